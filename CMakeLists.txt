@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.20)
+project(hddcal VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Misalignment calibration and navigation for HDD sensor units")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+option(HDDCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(HDDCAL_BUILD_BENCHMARKS "Build the Google Benchmark program" ON)
+option(HDDCAL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.0 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt 8 REQUIRED)
+find_package(FastFloat REQUIRED)
+find_package(CLI11 2.0 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(hddcal_warnings INTERFACE)
+target_compile_options(hddcal_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(HDDCAL_SANITIZE)
+  target_compile_options(hddcal_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(hddcal_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+add_subdirectory(apps/hddcal)
+
+if(HDDCAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HDDCAL_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# --- install and the exported CMake package -------------------------------------------------
+install(DIRECTORY include/hddcal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS hddcal EXPORT hddcalTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS hddcal_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT hddcalTargets NAMESPACE hddcal:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hddcal)
+configure_package_config_file(cmake/hddcalConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/hddcalConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hddcal)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/hddcalConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/hddcalConfig.cmake ${PROJECT_BINARY_DIR}/hddcalConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hddcal)

@@ -1,0 +1,48 @@
+// hddcal calibrate PROCEDURE.csv -o CALIBRATION.json [--method ml|paper]
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "format.hpp"
+#include "hddcal/io.hpp"
+#include "hddcal/ml_calibrator.hpp"
+#include "hddcal/paper_calibrator.hpp"
+
+namespace hddcal::cli {
+
+Action add_calibrate(CLI::App& app) {
+  struct Args {
+    std::string input, output, method = "ml";
+    double acc_sigma = 0, mag_sigma = 0;
+    bool no_tilt = false, quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  app.add_option("procedure", a->input, "procedure recording (CSV, formats.md)")->required();
+  app.add_option("-o,--output", a->output, "calibration result (JSON)")->required();
+  app.add_option("--method", a->method, "estimator: ml (joint maximum likelihood, default) or paper")
+      ->check(CLI::IsMember({"ml", "paper"}));
+  app.add_option("--acc-sigma", a->acc_sigma, "accelerometer noise σ per step, mg (default: estimated)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--mag-sigma", a->mag_sigma, "magnetometer noise σ per step, nT (default: estimated)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--no-tilt", a->no_tilt, "ml: do not estimate the turntable tilt");
+  app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
+  return [a]() {
+    set_current_input(a->input);
+    const Recording rec = read_procedure(a->input);
+    Calibration cal;
+    if (a->method == "paper") {
+      cal = calibrate_paper(rec);
+    } else {
+      MlOptions o;
+      o.acc_sigma_mg = a->acc_sigma;
+      o.mag_sigma_nT = a->mag_sigma;
+      o.estimate_tilt = !a->no_tilt;
+      cal = calibrate_ml(rec, o);
+    }
+    write_file_atomic(a->output, calibration_to_json(cal, &rec));
+    if (!a->quiet) fmt::print("{}", format_calibration_table(cal));
+    return 0;
+  };
+}
+
+}  // namespace hddcal::cli

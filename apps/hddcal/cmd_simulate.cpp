@@ -1,0 +1,38 @@
+// hddcal simulate [--preset paper|random|aligned] -o PROCEDURE.csv [--truth TRUTH.json]
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "format.hpp"
+#include "hddcal/io.hpp"
+#include "hddcal/simulation.hpp"
+
+namespace hddcal::cli {
+
+Action add_simulate(CLI::App& app) {
+  struct Args {
+    std::string output, truth, preset = "paper";
+    std::uint64_t seed = 1;
+    SimulationSpec spec;
+  };
+  auto a = std::make_shared<Args>();
+  app.add_option("-o,--output", a->output, "procedure recording to write (CSV)")->required();
+  app.add_option("--truth", a->truth, "truth to write (JSON)");
+  app.add_option("--preset", a->preset, "unit: paper (Table 1), random (±3°), aligned")
+      ->check(CLI::IsMember({"paper", "random", "aligned"}))
+      ->capture_default_str();
+  app.add_option("--seed", a->seed, "random seed")->capture_default_str();
+  add_condition_options(app, a->spec);
+  return [a]() {
+    SimulationSpec spec = a->spec;
+    spec.triads = simulation_preset(a->preset, a->seed).triads;
+    spec.seed = a->seed;
+    const Simulation sim = simulate_procedure(spec);
+    const std::string csv = recording_to_csv(sim.recording);
+    const std::string truth = truth_to_json(sim);
+    write_file_atomic(a->output, csv);
+    if (!a->truth.empty()) write_file_atomic(a->truth, truth);
+    return 0;
+  };
+}
+
+}  // namespace hddcal::cli

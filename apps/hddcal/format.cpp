@@ -1,0 +1,47 @@
+#include "format.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "hddcal/rotation.hpp"
+
+namespace hddcal::cli {
+
+std::string format_calibration_table(const Calibration& cal) {
+  std::string out = fmt::format("method {}: misalignment (deg, ±1σ), offset, residual RMS\n", cal.method);
+  out += fmt::format("{:<6} {:>17} {:>17} {:>17}   {:>27}  {:>9}\n", "triad", "azimuth", "pitch",
+                     "roll", "offset", "rms");
+  for (const auto& t : cal.triads) {
+    const auto s = t.sigma_rad();
+    out += fmt::format("{:<6}", t.triad.name);
+    for (int a = 0; a < 3; ++a)
+      out += fmt::format(" {:>9.4f} ±{:<6.4f}", rad2deg(t.angles_rad[a]), rad2deg(s[a]));
+    out += fmt::format("   {:>8.2f} {:>8.2f} {:>8.2f} {:<2}  {:>6.3f} {}\n", t.offset[0], t.offset[1],
+                       t.offset[2], t.triad.unit(), t.residual_rms, t.triad.unit());
+  }
+  for (const auto& f : cal.flags) out += fmt::format("flag {}: {}\n", f.code, f.message);
+  return out;
+}
+
+bool stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
+
+}  // namespace hddcal::cli
+
+namespace hddcal::cli {
+
+void add_condition_options(CLI::App& app, SimulationSpec& s) {
+  const char* g = "Procedure conditions";
+  app.add_option("--roll-steps", s.roll_steps, "steps of the roll turn")->group(g)->capture_default_str();
+  app.add_option("--azimuth-steps", s.azimuth_steps, "steps of the azimuth turn")->group(g)->capture_default_str();
+  app.add_option("--acc-noise", s.acc_noise_mg, "accelerometer noise σ per step, mg")->group(g)->capture_default_str();
+  app.add_option("--mag-noise", s.mag_noise_nT, "magnetometer noise σ per step, nT")->group(g)->capture_default_str();
+  app.add_option("--step-error", s.step_error_deg, "σ of the step angles about nominal, deg")->group(g)->capture_default_str();
+  app.add_option("--tilt", s.tilt_deg, "σ of the turntable axis tilt per component, deg")->group(g)->capture_default_str();
+  app.add_option("--pointing", s.pointing_nT, "σ of the x field (axis off magnetic West), nT")->group(g)->capture_default_str();
+  app.add_option("--gradient", s.gradient_nT, "σ of each magnetometer's own field per component, nT")->group(g)->capture_default_str();
+  app.add_option("--drift", s.drift_nT, "σ of a linear field drift over each rotation, nT")->group(g)->capture_default_str();
+  app.add_option("--gravity", s.gravity_mg, "nominal gravity, mg")->group(g)->capture_default_str();
+  app.add_flag("--blank-angles", s.blank_angles, "leave angle_deg empty")->group(g);
+}
+
+}  // namespace hddcal::cli

@@ -1,0 +1,28 @@
+// Terminal formatting shared by the subcommands.
+#pragma once
+
+#include <string>
+
+#include "hddcal/calibration.hpp"
+
+namespace hddcal::cli {
+
+/// A table of the angles (deg) with 1σ, offsets and residuals, and the flags.
+std::string format_calibration_table(const Calibration& cal);
+
+/// True when stderr is a terminal (progress lines are shown only there).
+bool stderr_is_terminal();
+
+}  // namespace hddcal::cli
+
+#include <CLI/CLI.hpp>
+
+#include "hddcal/simulation.hpp"
+
+namespace hddcal::cli {
+
+/// Registers the procedure-condition options (noise, step errors, tilt, ...) on `app`,
+/// bound to `spec` (whose defaults are the paper's conditions).
+void add_condition_options(CLI::App& app, SimulationSpec& spec);
+
+}  // namespace hddcal::cli

@@ -1,0 +1,55 @@
+// hddcal: misalignment calibration and navigation for HDD sensor units.
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <map>
+
+#include "commands.hpp"
+#include "hddcal/errors.hpp"
+
+namespace hddcal::cli {
+namespace {
+std::string g_input;
+}
+void set_current_input(const std::string& path) { g_input = path; }
+}  // namespace hddcal::cli
+
+int main(int argc, char** argv) {
+  using namespace hddcal;
+  CLI::App app{"hddcal: misalignment calibration and navigation of HDD sensor units"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "hddcal 0.1.0");
+  std::map<CLI::App*, cli::Action> actions;
+  auto add = [&](const char* name, const char* help, cli::Action (*fn)(CLI::App&)) {
+    auto* sub = app.add_subcommand(name, help);
+    actions[sub] = fn(*sub);
+  };
+  add("calibrate", "estimate misalignments and offsets from a procedure recording", cli::add_calibrate);
+  add("simulate", "simulate a calibration procedure with known truth", cli::add_simulate);
+  add("montecarlo", "Monte Carlo of the estimators against the Cramér–Rao bound", cli::add_montecarlo);
+  add("demo", "the paper's experiment end to end on a simulated unit", cli::add_demo);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  auto where = [](const std::string& msg) {
+    return cli::g_input.empty() ? msg : fmt::format("{}: {}", cli::g_input, msg);
+  };
+  try {
+    for (auto* sub : app.get_subcommands()) return actions.at(sub)();
+  } catch (const InputError& e) {
+    fmt::print(stderr, "hddcal: {}\n", e.what());
+    return 2;
+  } catch (const ObservabilityError& e) {
+    fmt::print(stderr, "hddcal: {}\n", where(e.what()));
+    return 3;
+  } catch (const SolverError& e) {
+    fmt::print(stderr, "hddcal: {}\n", where(e.what()));
+    return 4;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "hddcal: {}\n", where(e.what()));
+    return 1;
+  }
+  return 0;
+}

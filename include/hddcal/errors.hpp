@@ -1,0 +1,54 @@
+// Typed errors of the hddcal library. The library never prints and never exits: it throws
+// one of these, and the command-line tool turns it into one line on stderr.
+#pragma once
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+
+namespace hddcal {
+
+/// Base of every error hddcal throws.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Bad input data: a file that cannot be read or does not follow `formats.md`.
+/// `line` and `column` are 1-based; 0 means "not applicable" (e.g. an unreadable path).
+class InputError : public Error {
+ public:
+  InputError(std::string file, std::size_t line, std::size_t column, std::string what);
+  const std::string& file() const noexcept { return file_; }
+  std::size_t line() const noexcept { return line_; }
+  std::size_t column() const noexcept { return column_; }
+  /// The bare message, without the "file:line:column: " prefix of what().
+  const std::string& message() const noexcept { return message_; }
+
+ private:
+  std::string file_;
+  std::size_t line_;
+  std::size_t column_;
+  std::string message_;
+};
+
+/// The recording cannot determine a parameter of the model (a rotation missing, half a turn,
+/// too few steps, a rank-deficient Fisher information). The message names what is missing.
+class ObservabilityError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// The numerical solver failed (no convergence, non-finite cost).
+class SolverError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// An invalid argument or option passed to the library (not a data problem).
+class ArgumentError : public Error {
+ public:
+  using Error::Error;
+};
+
+}  // namespace hddcal

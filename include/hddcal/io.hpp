@@ -1,0 +1,39 @@
+// Reading and writing the files of formats.md. Every reader throws InputError naming the file,
+// the line and the column of the first problem; no reader modifies its input. Writers go
+// through a temporary file renamed into place, so a failure never leaves a partial output.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "hddcal/calibration.hpp"
+#include "hddcal/recording.hpp"
+
+namespace hddcal {
+
+/// Plausibility limits used by the reader to catch readings in the wrong unit.
+struct ReadOptions {
+  /// Median |acc| must lie in this range (mg); 1 g = 1000 mg.
+  double min_gravity_mg = 500.0, max_gravity_mg = 2000.0;
+  /// Median |mag| must lie in this range (nT); the Earth's field is 22,000–67,000 nT.
+  double min_field_nT = 5000.0, max_field_nT = 200000.0;
+};
+
+/// Parses a procedure recording (formats.md) from text; `source` names it in errors.
+Recording parse_procedure(std::string_view text, const std::string& source,
+                          const ReadOptions& options = {});
+/// Reads a procedure recording from a file.
+Recording read_procedure(const std::filesystem::path& path, const ReadOptions& options = {});
+
+/// Writes `text` to `path` atomically: a temporary file beside it, renamed on success.
+void write_file_atomic(const std::filesystem::path& path, std::string_view text);
+
+/// The calibration result as JSON (format "hddcal.calibration.v1", formats.md) plus the
+/// diagnostics an engineer needs to trust it.
+std::string calibration_to_json(const Calibration& calibration, const Recording* recording = nullptr);
+/// Parses a calibration JSON (the required keys of formats.md; extra keys are ignored).
+Calibration calibration_from_json(std::string_view text, const std::string& source);
+Calibration read_calibration(const std::filesystem::path& path);
+
+}  // namespace hddcal

@@ -1,0 +1,79 @@
+// The maximum-likelihood misalignment calibration (method "ml", the default).
+//
+// One joint fit of every triad of the unit to the whole procedure, solved with Ceres'
+// Levenberg–Marquardt. The model (docs/model.md):
+//
+//   roll step i:     m_k,i = C_k Tx(φ_i) f_k + o_k
+//   azimuth step j:  m_k,j = C_k Θᵀ Tz(ψ_j) Θ f_k + o_k,   Θ = Tx(τ_x) Ty(τ_y)
+//
+// with f_acc = [0, 0, g] (gravity in W, mg) and f_k the Earth's field at magnetometer k in W
+// (nT, free: pointing error and gradient are absorbed). Unknowns: γ_k, δ_k, ε_k, o_k per triad,
+// every step angle φ_i and ψ_j, g, every f_k, and the turntable tilt τ. Residuals are weighted
+// by a noise σ per triad, estimated from the data unless given.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "hddcal/calibration.hpp"
+#include "hddcal/recording.hpp"
+
+namespace hddcal {
+
+/// Requirements every calibration method puts on a recording.
+struct CoverageOptions {
+  /// Fewest steps a rotation may have.
+  int min_steps = 6;
+  /// Largest gap (deg) allowed between neighbouring step angles of a full turn.
+  double max_gap_deg = 90.0;
+};
+
+/// Checks that the recording holds a full roll turn and a full azimuth turn, each with
+/// enough steps, and an accelerometer and at least one magnetometer. Throws
+/// ObservabilityError naming what is missing.
+void check_coverage(const Recording& recording, const CoverageOptions& options = {});
+
+/// First guess of the step angles (rad) of one rotation from the readings alone (the nominal
+/// angles are not used): the rotation of the measured vectors about the rotation axis,
+/// relative to step 0. Parallel to recording.steps_of(rotation).
+std::vector<double> initial_step_angles(const Recording& recording, Rotation rotation);
+
+struct MlOptions {
+  /// Noise σ per component (mg) of the accelerometer; 0 = estimate from the residuals.
+  double acc_sigma_mg = 0.0;
+  /// Noise σ per component (nT) of the magnetometers; 0 = estimate from the residuals.
+  double mag_sigma_nT = 0.0;
+  /// Estimate the tilt of the azimuth turntable's axis (2 parameters).
+  bool estimate_tilt = true;
+  /// Levenberg–Marquardt iterations at most, per pass.
+  int max_iterations = 100;
+  /// Reweighting passes when the noise is estimated (each re-solves from the last fit).
+  int noise_passes = 2;
+  /// Compute the covariance (sigma_deg) and check the rank of the Fisher information.
+  bool compute_covariance = true;
+  CoverageOptions coverage;
+};
+
+/// Parameters of the ml model, all angles in radians. Also the simulator's truth in the same
+/// layout, for the Cramér–Rao bound.
+struct MlParameters {
+  std::vector<Eigen::Vector3d> angles;   ///< per triad [γ, δ, ε]
+  std::vector<Eigen::Vector3d> offsets;  ///< per triad, unit
+  std::vector<Eigen::Vector3d> fields;   ///< per triad, field in W ([0,0,g] for acc)
+  std::vector<double> roll, azimuth;     ///< step angles, parallel to steps_of()
+  Eigen::Vector2d tilt = Eigen::Vector2d::Zero();
+};
+
+/// Fits the ml model. Throws ObservabilityError when the recording cannot determine the
+/// parameters, SolverError when the solver fails.
+Calibration calibrate_ml(const Recording& recording, const MlOptions& options = {});
+
+/// Cramér–Rao bound (rad²) of the angles [γ_k, δ_k, ε_k for every triad, in triad order] at
+/// `truth`, with noise σ per triad (`sigma`, unit): the angle block of the inverse Fisher
+/// information of the ml model, every other parameter marginalised. No unbiased estimator of
+/// the model has a smaller covariance. Throws ObservabilityError if the information is singular.
+Eigen::MatrixXd cramer_rao_angles(const Recording& recording, const MlParameters& truth,
+                                  const std::vector<double>& sigma, bool estimate_tilt = true);
+
+}  // namespace hddcal

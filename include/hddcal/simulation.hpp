@@ -1,0 +1,70 @@
+// Simulated calibration procedures with known truth. The simulator shares only the
+// conventions with the estimators (conventions.md), no code: it builds its rotations from
+// Eigen::AngleAxis, so a sign slip in either shows up as a disagreement.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hddcal/ml_calibrator.hpp"
+#include "hddcal/recording.hpp"
+
+namespace hddcal {
+
+/// One triad of a simulated unit.
+struct SimTriad {
+  std::string name;                 ///< column prefix: "acc", "mag1", ...
+  TriadKind kind = TriadKind::Magnetometer;
+  Eigen::Vector3d misalignment_deg = Eigen::Vector3d::Zero();  ///< [γ azimuth, δ pitch, ε roll]
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();            ///< mg or nT
+};
+
+/// A unit and the conditions of its calibration procedure. Units: mg, nT, deg.
+struct SimulationSpec {
+  std::vector<SimTriad> triads;
+  int roll_steps = 24;              ///< steps of the roll turn (equal division of 360°)
+  int azimuth_steps = 24;           ///< steps of the azimuth turn
+  double gravity_mg = 1000.0;
+  /// The Earth's field in W for a unit pointing exactly West (nT): [0, horizontal, vertical].
+  Eigen::Vector3d field_W_nT{0.0, 20000.0, 44000.0};
+  double acc_noise_mg = 0.3;        ///< σ per component per step
+  double mag_noise_nT = 10.0;       ///< σ per component per step
+  double step_error_deg = 0.5;      ///< σ of each step angle about its nominal value
+  double tilt_deg = 0.03;           ///< σ of the turntable axis' x and y components (deg)
+  double pointing_nT = 100.0;       ///< σ of the x field (axis off magnetic West)
+  double gradient_nT = 10.0;        ///< σ per component of each magnetometer's own field
+  double drift_nT = 0.0;            ///< σ per component of a linear drift over each rotation
+  double gravity_rel_sigma = 0.001; ///< relative σ of the gravity magnitude
+  bool blank_angles = false;        ///< leave angle_deg empty in the recording
+  std::uint64_t seed = 1;
+};
+
+/// The standard unit: one accelerometer and two magnetometers with the given angles and
+/// offsets drawn with σ 15 mg and 300 nT from `seed`.
+/// Preset "paper": the misalignments of the paper's Table 1; "random": uniform in ±3°;
+/// "aligned": zero misalignments and offsets.
+SimulationSpec simulation_preset(const std::string& preset, std::uint64_t seed);
+
+/// The truth of a simulated procedure, in the layout of the ml model.
+struct SimulationTruth {
+  MlParameters parameters;     ///< angles in rad, step angles in rad, fields per triad in W
+  double gravity_mg = 0.0;
+  Eigen::Vector2d tilt_deg = Eigen::Vector2d::Zero();  ///< axis x, y components (deg)
+};
+
+struct Simulation {
+  Recording recording;
+  SimulationTruth truth;
+};
+
+/// Simulates the paper's procedure (roll turn, then azimuth turn) for `spec`.
+Simulation simulate_procedure(const SimulationSpec& spec);
+
+/// The recording as procedure CSV (formats.md), and the truth as JSON (the layout of the
+/// shared examples' *.truth.json, plus the fields and step angles).
+std::string recording_to_csv(const Recording& recording);
+std::string truth_to_json(const Simulation& simulation);
+
+}  // namespace hddcal

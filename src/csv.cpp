@@ -1,0 +1,141 @@
+#include "csv.hpp"
+
+#include <fast_float/fast_float.h>
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include "hddcal/errors.hpp"
+
+namespace hddcal::csv {
+namespace {
+
+std::string_view trim(std::string_view s, std::size_t& offset) {
+  std::size_t b = 0;
+  while (b < s.size() && (s[b] == ' ' || s[b] == '\t')) ++b;
+  std::size_t e = s.size();
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t')) --e;
+  offset += b;
+  return s.substr(b, e - b);
+}
+
+// Splits one line at commas; fields may be double-quoted (no embedded quotes or commas needed
+// by formats.md, but a quoted label is accepted).
+void split(std::string_view line, std::vector<std::string_view>& fields,
+           std::vector<std::size_t>& positions) {
+  fields.clear();
+  positions.clear();
+  std::size_t start = 0;
+  while (true) {
+    std::size_t end = line.find(',', start);
+    if (end == std::string_view::npos) end = line.size();
+    std::size_t offset = start;
+    std::string_view f = trim(line.substr(start, end - start), offset);
+    if (f.size() >= 2 && f.front() == '"' && f.back() == '"') {
+      f = f.substr(1, f.size() - 2);
+      ++offset;
+    }
+    fields.push_back(f);
+    positions.push_back(offset + 1);
+    if (end == line.size()) break;
+    start = end + 1;
+  }
+}
+
+}  // namespace
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return out;
+}
+
+Table parse(std::string_view text, const std::string& source) {
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  Table table;
+  bool have_header = false;
+  std::size_t line_no = 0;
+  std::size_t pos = 0;
+  std::vector<std::string_view> fields;
+  std::vector<std::size_t> positions;
+  while (pos < text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string_view::npos) nl = text.size();
+    std::string_view line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    for (std::size_t c = 0; c < line.size(); ++c) {
+      const auto b = static_cast<unsigned char>(line[c]);
+      if ((b < 0x20 && b != '\t') || b == 0x7F)
+        throw InputError(source, line_no, c + 1,
+                         fmt::format("not a text CSV file: control byte 0x{:02X}", b));
+    }
+    std::size_t first = 0;
+    while (first < line.size() && (line[first] == ' ' || line[first] == '\t')) ++first;
+    if (first == line.size() || line[first] == '#') continue;
+    split(line, fields, positions);
+    if (!have_header) {
+      have_header = true;
+      table.header.line = line_no;
+      for (std::size_t i = 0; i < fields.size(); ++i) {
+        if (fields[i].empty())
+          throw InputError(source, line_no, positions[i], "empty column name in the header");
+        table.header.names.emplace_back(lower(fields[i]));
+        table.header.positions.push_back(positions[i]);
+        for (std::size_t j = 0; j < i; ++j)
+          if (table.header.names[j] == table.header.names[i])
+            throw InputError(source, line_no, positions[i],
+                             fmt::format("duplicate column '{}'", table.header.names[i]));
+      }
+      continue;
+    }
+    if (fields.size() != table.header.names.size()) {
+      const std::size_t col = fields.size() > table.header.names.size()
+                                  ? positions[table.header.names.size()]
+                                  : line.size() + 1;
+      throw InputError(source, line_no, col,
+                       fmt::format("expected {} fields as in the header, found {}",
+                                   table.header.names.size(), fields.size()));
+    }
+    table.rows.push_back(Row{line_no, fields, positions});
+  }
+  if (!have_header) throw InputError(source, 1, 1, "the file is empty: no header row");
+  return table;
+}
+
+double parse_number(std::string_view field, const std::string& source, std::size_t line,
+                    std::size_t column, const char* what) {
+  double v = 0.0;
+  const char* b = field.data();
+  const char* e = b + field.size();
+  if (b != e && *b == '+') ++b;  // fast_float, like from_chars, refuses a leading '+'
+  const auto r = fast_float::from_chars(b, e, v);
+  if (field.empty() || r.ec != std::errc() || r.ptr != e)
+    throw InputError(source, line, column,
+                     fmt::format("{}: '{}' is not a number", what, std::string(field)));
+  if (!std::isfinite(v))
+    throw InputError(source, line, column,
+                     fmt::format("{}: '{}' is not a finite number", what, std::string(field)));
+  return v;
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path.string(), 0, 0, "cannot read: is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), 0, 0, fmt::format("cannot read: {}", std::strerror(errno)));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path.string(), 0, 0, "cannot read: I/O error");
+  return ss.str();
+}
+
+}  // namespace hddcal::csv

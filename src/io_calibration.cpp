@@ -1,0 +1,189 @@
+// Calibration JSON (formats.md, "Calibration result") and atomic file output.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "csv.hpp"
+#include "hddcal/errors.hpp"
+#include "hddcal/io.hpp"
+#include "hddcal/rotation.hpp"
+
+namespace hddcal {
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view text) {
+  namespace fs = std::filesystem;
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::random_device rd;
+  const fs::path tmp = dir / fmt::format(".{}.{:08x}.tmp", path.filename().string(), rd());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path.string(), 0, 0, fmt::format("cannot write: {}", std::strerror(errno)));
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw InputError(path.string(), 0, 0, "cannot write: I/O error");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw InputError(path.string(), 0, 0, "cannot write: " + ec.message());
+  }
+}
+
+namespace {
+
+nlohmann::ordered_json vec(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
+
+nlohmann::ordered_json angles_json(const Eigen::Vector3d& rad) {
+  return {{"azimuth", rad2deg(rad[0])}, {"pitch", rad2deg(rad[1])}, {"roll", rad2deg(rad[2])}};
+}
+
+}  // namespace
+
+std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
+  nlohmann::ordered_json j;
+  j["format"] = "hddcal.calibration.v1";
+  j["method"] = cal.method;
+  if (rec) j["source"] = rec->source;
+  auto& sensors = j["sensors"];
+  for (const auto& t : cal.triads) {
+    nlohmann::ordered_json s;
+    s["misalignment_deg"] = angles_json(t.angles_rad);
+    s["sigma_deg"] = angles_json(t.sigma_rad());
+    s["offset"] = vec(t.offset);
+    s["unit"] = t.triad.unit();
+    s["kind"] = to_string(t.triad.kind);
+    s["offset_sigma"] = vec(t.covariance.diagonal().tail<3>().cwiseMax(0.0).cwiseSqrt());
+    s["residual_rms"] = t.residual_rms;
+    s["noise_sigma"] = t.noise_sigma;
+    if (t.field_W) s["field_W"] = vec(*t.field_W);
+    // Covariance of [γ, δ, ε (deg), o_x, o_y, o_z (unit)].
+    Eigen::Matrix<double, 6, 6> cov = t.covariance;
+    const double d = rad2deg(1.0);
+    cov.topLeftCorner<3, 3>() *= d * d;
+    cov.topRightCorner<3, 3>() *= d;
+    cov.bottomLeftCorner<3, 3>() *= d;
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (int r = 0; r < 6; ++r) {
+      nlohmann::ordered_json row = nlohmann::ordered_json::array();
+      for (int c = 0; c < 6; ++c) row.push_back(cov(r, c));
+      rows.push_back(row);
+    }
+    s["covariance"] = {{"order", {"azimuth_deg", "pitch_deg", "roll_deg", "offset_x", "offset_y", "offset_z"}},
+                       {"matrix", rows}};
+    const Eigen::Matrix3d C = t.C_sensor_housing();
+    s["C_sensor_housing"] = {{C(0, 0), C(0, 1), C(0, 2)}, {C(1, 0), C(1, 1), C(1, 2)}, {C(2, 0), C(2, 1), C(2, 2)}};
+    sensors[t.triad.name] = s;
+  }
+  // Alignment of each magnetometer to the accelerometer: C_k C_accᵀ (conventions.md).
+  if (const auto* acc = cal.find("acc")) {
+    for (const auto& t : cal.triads) {
+      if (t.triad.kind != TriadKind::Magnetometer) continue;
+      const Eigen::Matrix3d R = t.C_sensor_housing() * acc->C_sensor_housing().transpose();
+      sensors[t.triad.name]["C_sensor_acc"] = {
+          {R(0, 0), R(0, 1), R(0, 2)}, {R(1, 0), R(1, 1), R(1, 2)}, {R(2, 0), R(2, 1), R(2, 2)}};
+    }
+    if (acc->field_W) j["gravity_mg"] = (*acc->field_W)[2];
+  }
+  if (cal.tilt_deg) j["turntable_tilt_deg"] = {(*cal.tilt_deg)[0], (*cal.tilt_deg)[1]};
+  if (rec && (!cal.roll_angles_deg.empty() || !cal.azimuth_angles_deg.empty())) {
+    auto& steps = j["steps"];
+    steps = nlohmann::ordered_json::array();
+    for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
+      const auto idx = rec->steps_of(r);
+      const auto& fitted = r == Rotation::Roll ? cal.roll_angles_deg : cal.azimuth_angles_deg;
+      for (std::size_t s = 0; s < idx.size() && s < fitted.size(); ++s) {
+        nlohmann::ordered_json st;
+        st["rotation"] = to_string(r);
+        st["step"] = rec->steps[idx[s]].index;
+        st["nominal_deg"] = rec->steps[idx[s]].nominal_deg ? nlohmann::ordered_json(*rec->steps[idx[s]].nominal_deg)
+                                                           : nlohmann::ordered_json(nullptr);
+        st["fitted_deg"] = fitted[s];
+        steps.push_back(st);
+      }
+    }
+  }
+  auto& flags = j["flags"];
+  flags = nlohmann::ordered_json::array();
+  for (const auto& f : cal.flags) flags.push_back({{"code", f.code}, {"message", f.message}});
+  j["solver"] = {{"iterations", cal.iterations},
+                 {"final_cost", cal.final_cost},
+                 {"residuals", cal.num_residuals},
+                 {"parameters", cal.num_parameters}};
+  return j.dump(2) + "\n";
+}
+
+Calibration calibration_from_json(std::string_view text, const std::string& source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // Translate the byte offset into line and column.
+    std::size_t line = 1, col = 1;
+    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') ++line, col = 1;
+      else ++col;
+    }
+    throw InputError(source, line, col, "not valid JSON");
+  }
+  auto bad = [&](const std::string& what) { return InputError(source, 0, 0, what); };
+  if (!j.is_object() || j.value("format", "") != "hddcal.calibration.v1")
+    throw bad("not an hddcal calibration (expected \"format\": \"hddcal.calibration.v1\")");
+  if (!j.contains("sensors") || !j["sensors"].is_object()) throw bad("missing object 'sensors'");
+  Calibration cal;
+  cal.method = j.value("method", "");
+  try {
+    for (const auto& [name, s] : j["sensors"].items()) {
+      TriadCalibration t;
+      t.triad.name = name;
+      const std::string unit = s.at("unit").get<std::string>();
+      t.triad.kind = unit == "mg" ? TriadKind::Accelerometer : TriadKind::Magnetometer;
+      const auto& m = s.at("misalignment_deg");
+      t.angles_rad = Eigen::Vector3d(deg2rad(m.at("azimuth").get<double>()), deg2rad(m.at("pitch").get<double>()),
+                                     deg2rad(m.at("roll").get<double>()));
+      const auto& o = s.at("offset");
+      if (!o.is_array() || o.size() != 3) throw bad(fmt::format("sensors.{}.offset: expected three numbers", name));
+      t.offset = Eigen::Vector3d(o[0].get<double>(), o[1].get<double>(), o[2].get<double>());
+      if (s.contains("covariance")) {
+        const auto& rows = s["covariance"].at("matrix");
+        const double d = deg2rad(1.0);
+        for (int r = 0; r < 6; ++r)
+          for (int c = 0; c < 6; ++c)
+            t.covariance(r, c) = rows.at(r).at(c).get<double>() * (r < 3 ? d : 1.0) * (c < 3 ? d : 1.0);
+      } else if (s.contains("sigma_deg")) {
+        const auto& sg = s["sigma_deg"];
+        const double v[3] = {sg.at("azimuth").get<double>(), sg.at("pitch").get<double>(), sg.at("roll").get<double>()};
+        for (int a = 0; a < 3; ++a) t.covariance(a, a) = deg2rad(v[a]) * deg2rad(v[a]);
+      }
+      t.residual_rms = s.value("residual_rms", 0.0);
+      t.noise_sigma = s.value("noise_sigma", 0.0);
+      if (s.contains("field_W")) {
+        const auto& f = s["field_W"];
+        t.field_W = Eigen::Vector3d(f.at(0).get<double>(), f.at(1).get<double>(), f.at(2).get<double>());
+      }
+      cal.triads.push_back(t);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw bad(std::string("bad calibration: ") + e.what());
+  }
+  // The accelerometer first, as in a Recording.
+  std::stable_partition(cal.triads.begin(), cal.triads.end(),
+                        [](const TriadCalibration& t) { return t.triad.kind == TriadKind::Accelerometer; });
+  return cal;
+}
+
+Calibration read_calibration(const std::filesystem::path& path) {
+  return calibration_from_json(csv::read_text(path), path.string());
+}
+
+}  // namespace hddcal

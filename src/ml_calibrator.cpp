@@ -1,0 +1,182 @@
+// The maximum-likelihood calibration (method "ml"): see ml_calibrator.hpp and docs/model.md.
+#include "hddcal/ml_calibrator.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "hddcal/errors.hpp"
+#include "ml_model.hpp"
+#include "observability.hpp"
+
+namespace hddcal {
+namespace {
+
+constexpr double kDefaultAccSigma_mg = 1.0;
+constexpr double kDefaultMagSigma_nT = 10.0;
+/// Steps whose whitened residual norm (3 components) exceeds this are flagged.
+constexpr double kOutlierNorm = 5.0;
+/// Fitted step angles further than this from their nominal value are flagged (deg).
+constexpr double kNominalMismatch_deg = 5.0;
+
+MlParameters initial_parameters(const Recording& rec) {
+  MlParameters p;
+  const auto roll_idx = rec.steps_of(Rotation::Roll);
+  p.roll = initial_step_angles(rec, Rotation::Roll);
+  p.azimuth = initial_step_angles(rec, Rotation::Azimuth);
+  const std::size_t acc = rec.accelerometer();
+  std::vector<double> g;
+  for (const auto& s : rec.steps) g.push_back(s.readings[acc].norm());
+  std::nth_element(g.begin(), g.begin() + g.size() / 2, g.end());
+  for (std::size_t k = 0; k < rec.triads.size(); ++k) {
+    p.angles.push_back(Eigen::Vector3d::Zero());
+    p.offsets.push_back(Eigen::Vector3d::Zero());
+    if (k == acc) {
+      p.fields.emplace_back(0.0, 0.0, g[g.size() / 2]);
+    } else {
+      // f_H = Tx(φ0) f_W at roll step 0, misalignment and offset neglected.
+      p.fields.push_back(Tx(p.roll[0]).transpose() * rec.steps[roll_idx[0]].readings[k]);
+    }
+  }
+  return p;
+}
+
+std::vector<double> default_sigmas(const Recording& rec, const MlOptions& o) {
+  std::vector<double> s;
+  for (const auto& t : rec.triads) {
+    const bool acc = t.kind == TriadKind::Accelerometer;
+    const double given = acc ? o.acc_sigma_mg : o.mag_sigma_nT;
+    s.push_back(given > 0 ? given : (acc ? kDefaultAccSigma_mg : kDefaultMagSigma_nT));
+  }
+  return s;
+}
+
+void check_summary(const ceres::Solver::Summary& s) {
+  if (s.termination_type == ceres::FAILURE || !std::isfinite(s.final_cost))
+    throw SolverError("the ml fit failed: " + s.message);
+}
+
+}  // namespace
+
+Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
+  check_coverage(rec, options.coverage);
+  const std::size_t nt = rec.triads.size();
+  std::vector<double> sigma = default_sigmas(rec, options);
+  const bool estimate_noise = options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0;
+
+  MlParameters params = initial_parameters(rec);
+  auto model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt);
+  auto summary = model->solve(options.max_iterations);
+  check_summary(summary);
+  int iterations = static_cast<int>(summary.iterations.size());
+
+  const int passes = estimate_noise ? std::max(1, options.noise_passes) : 0;
+  for (int pass = 0; pass < passes; ++pass) {
+    // σ_k² = SSR_k / n_k scaled by n / (n − p) for the degrees of freedom the fit used.
+    const auto ssr = model->weighted_ssr_per_triad();
+    const double n = static_cast<double>(model->num_residuals());
+    const double dof = n - static_cast<double>(model->num_parameters());
+    const double per_triad = n / static_cast<double>(nt);
+    for (std::size_t k = 0; k < nt; ++k) {
+      const bool acc = rec.triads[k].kind == TriadKind::Accelerometer;
+      if ((acc ? options.acc_sigma_mg : options.mag_sigma_nT) > 0) continue;  // given
+      const double est = sigma[k] * std::sqrt(ssr[k] / per_triad * n / dof);
+      const double floor = 1e-9 * (acc ? 1000.0 : 50000.0);  // noise-free data
+      sigma[k] = std::max(est, floor);
+    }
+    params = model->parameters();
+    model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt);
+    summary = model->solve(options.max_iterations);
+    check_summary(summary);
+    iterations += static_cast<int>(summary.iterations.size());
+  }
+  params = model->parameters();
+
+  Calibration cal;
+  cal.method = "ml";
+  cal.iterations = iterations;
+  cal.final_cost = summary.final_cost;
+  cal.num_residuals = model->num_residuals();
+  cal.num_parameters = model->num_parameters();
+  const auto rms = model->rms_per_triad();
+  for (std::size_t k = 0; k < nt; ++k) {
+    TriadCalibration t;
+    t.triad = rec.triads[k];
+    t.angles_rad = params.angles[k];
+    for (int a = 0; a < 3; ++a) t.angles_rad[a] = wrap_pi(t.angles_rad[a]);
+    t.offset = params.offsets[k];
+    t.field_W = params.fields[k];
+    t.residual_rms = rms[k];
+    t.noise_sigma = sigma[k];
+    cal.triads.push_back(t);
+  }
+  for (double a : params.roll) cal.roll_angles_deg.push_back(rad2deg(a));
+  for (double a : params.azimuth) cal.azimuth_angles_deg.push_back(rad2deg(a));
+  if (options.estimate_tilt) {
+    // Report the axis Θᵀ e_z by its x and y components in W.
+    const Eigen::Vector3d axis = (Tx(params.tilt[0]) * Ty(params.tilt[1])).transpose() * Eigen::Vector3d::UnitZ();
+    cal.tilt_deg = Eigen::Vector2d(rad2deg(std::asin(axis[0])), rad2deg(std::asin(axis[1])));
+  }
+
+  if (options.compute_covariance) {
+    std::vector<std::string> names;
+    const Eigen::MatrixXd J = model->jacobian(&names);
+    const Eigen::MatrixXd cov = detail::covariance_or_throw(J, names);
+    const auto cols = model->angle_columns();
+    // Column layout per triad: misalignment (3), offset (3), field (1 or 3).
+    for (std::size_t k = 0; k < nt; ++k) {
+      const int c = cols[k];
+      cal.triads[k].covariance = cov.block(c, c, 6, 6);
+    }
+  }
+
+  // Quality flags.
+  const auto norms = model->step_residual_norms();
+  for (std::size_t i = 0; i < rec.steps.size(); ++i)
+    for (std::size_t k = 0; k < nt; ++k)
+      if (norms[i][k] > kOutlierNorm)
+        cal.flags.push_back({"outlier_step",
+                             fmt::format("{} step {}{}: {} residual {:.1f}σ; was the unit settled?",
+                                         to_string(rec.steps[i].rotation), rec.steps[i].index,
+                                         rec.steps[i].line ? fmt::format(" (line {})", rec.steps[i].line) : "",
+                                         rec.triads[k].name, norms[i][k])});
+  for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
+    const auto idx = rec.steps_of(r);
+    const auto& fitted = r == Rotation::Roll ? cal.roll_angles_deg : cal.azimuth_angles_deg;
+    for (std::size_t s = 0; s < idx.size(); ++s) {
+      const auto& nominal = rec.steps[idx[s]].nominal_deg;
+      if (!nominal) continue;
+      const double d = rad2deg(wrap_pi(deg2rad(fitted[s] - *nominal)));
+      if (std::abs(d) > kNominalMismatch_deg)
+        cal.flags.push_back({"nominal_angle_mismatch",
+                             fmt::format("{} step {}: fitted angle {:.1f}° is {:.1f}° from the "
+                                         "nominal {:.1f}°",
+                                         to_string(r), rec.steps[idx[s]].index, fitted[s], d, *nominal)});
+    }
+  }
+  if (cal.tilt_deg && cal.tilt_deg->norm() > 0.5)
+    cal.flags.push_back({"large_tilt", fmt::format("the turntable axis is tilted by {:.2f}°; level it",
+                                                   cal.tilt_deg->norm())});
+  if (summary.termination_type != ceres::CONVERGENCE)
+    cal.flags.push_back({"not_converged", "the solver stopped before convergence: " + summary.message});
+  return cal;
+}
+
+Eigen::MatrixXd cramer_rao_angles(const Recording& rec, const MlParameters& truth,
+                                  const std::vector<double>& sigma, bool estimate_tilt) {
+  detail::MlProblem model(rec, truth, sigma, estimate_tilt);
+  std::vector<std::string> names;
+  const Eigen::MatrixXd J = model.jacobian(&names);
+  const Eigen::MatrixXd cov = detail::covariance_or_throw(J, names);
+  const auto cols = model.angle_columns();
+  const int n = static_cast<int>(cols.size()) * 3;
+  Eigen::MatrixXd out(n, n);
+  for (std::size_t a = 0; a < cols.size(); ++a)
+    for (std::size_t b = 0; b < cols.size(); ++b)
+      out.block<3, 3>(3 * a, 3 * b) = cov.block<3, 3>(cols[a], cols[b]);
+  return out;
+}
+
+}  // namespace hddcal

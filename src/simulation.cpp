@@ -1,0 +1,171 @@
+// The procedure simulator. Deliberately written without the estimators' rotation helpers:
+// every rotation here is an Eigen::AngleAxis (active), transposed where a passive one is meant.
+#include "hddcal/simulation.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+#include <cmath>
+#include <random>
+
+#include "hddcal/errors.hpp"
+
+namespace hddcal {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// Coordinates of a fixed vector in a frame turned (actively) by `angle` about `axis`.
+Eigen::Matrix3d passive(double angle, const Eigen::Vector3d& axis) {
+  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix().transpose();
+}
+
+// C_sensor_housing for azimuth γ, pitch δ, roll ε (rad): z, then y, then x, passive.
+Eigen::Matrix3d sensor_from_housing(const Eigen::Vector3d& gde) {
+  return (Eigen::AngleAxisd(gde[2], Eigen::Vector3d::UnitX()) *
+          Eigen::AngleAxisd(gde[1], Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(gde[0], Eigen::Vector3d::UnitZ()))
+      .toRotationMatrix()
+      .transpose();
+}
+
+}  // namespace
+
+SimulationSpec simulation_preset(const std::string& preset, std::uint64_t seed) {
+  SimulationSpec spec;
+  spec.seed = seed;
+  std::mt19937_64 rng(seed ^ 0x9E3779B97F4A7C15ULL);
+  std::normal_distribution<double> acc_off(0.0, 15.0), mag_off(0.0, 300.0);
+  std::uniform_real_distribution<double> ang(-3.0, 3.0);
+  const std::vector<std::string> names{"acc", "mag1", "mag2"};
+  // Zikmund & Včelák, Table 1: azimuth, pitch, roll misalignment (deg).
+  const Eigen::Vector3d table1[3] = {{-2.4, 0.1, 0.0}, {0.6, 1.0, -3.0}, {-0.1, 0.2, 3.1}};
+  for (int k = 0; k < 3; ++k) {
+    SimTriad t;
+    t.name = names[k];
+    t.kind = k == 0 ? TriadKind::Accelerometer : TriadKind::Magnetometer;
+    if (preset == "paper") t.misalignment_deg = table1[k];
+    else if (preset == "random") t.misalignment_deg = {ang(rng), ang(rng), ang(rng)};
+    else if (preset != "aligned")
+      throw ArgumentError("unknown simulation preset '" + preset + "' (paper, random, aligned)");
+    if (preset != "aligned")
+      for (int a = 0; a < 3; ++a) t.offset[a] = k == 0 ? acc_off(rng) : mag_off(rng);
+    spec.triads.push_back(t);
+  }
+  return spec;
+}
+
+Simulation simulate_procedure(const SimulationSpec& spec) {
+  if (spec.triads.empty()) throw ArgumentError("simulation: no triads");
+  if (spec.roll_steps < 1 || spec.azimuth_steps < 1) throw ArgumentError("simulation: no steps");
+  std::mt19937_64 rng(spec.seed);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  auto normal = [&](double sigma) { return sigma * N01(rng); };
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Z = Eigen::Vector3d::UnitZ();
+
+  Simulation sim;
+  Recording& rec = sim.recording;
+  rec.source = "simulation";
+  for (const auto& t : spec.triads) rec.triads.push_back(Triad{t.name, t.kind});
+
+  const double g = spec.gravity_mg * (1.0 + normal(spec.gravity_rel_sigma));
+  // Turntable axis in W: its x and y components are the tilt (as in the shared examples).
+  const Eigen::Vector2d tilt(normal(spec.tilt_deg) * kDeg, normal(spec.tilt_deg) * kDeg);
+  const Eigen::Vector3d axis = Eigen::Vector3d(tilt[0], tilt[1], 1.0).normalized();
+  Eigen::Vector3d earth = spec.field_W_nT;
+  earth[0] += normal(spec.pointing_nT);
+
+  std::vector<Eigen::Vector3d> field(spec.triads.size());
+  std::vector<Eigen::Matrix3d> C(spec.triads.size());
+  for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+    C[k] = sensor_from_housing(spec.triads[k].misalignment_deg * kDeg);
+    if (spec.triads[k].kind == TriadKind::Accelerometer) {
+      field[k] = Eigen::Vector3d(0.0, 0.0, g);
+    } else {
+      field[k] = earth + Eigen::Vector3d(normal(spec.gradient_nT), normal(spec.gradient_nT),
+                                         normal(spec.gradient_nT));
+    }
+  }
+
+  auto& truth = sim.truth;
+  truth.gravity_mg = g;
+  truth.tilt_deg = tilt / kDeg;
+  // The ml model's tilt angles Θ = Tx(τx) Ty(τy), with the axis Θᵀ e_z.
+  truth.parameters.tilt = Eigen::Vector2d(-std::asin(axis[1]), std::atan2(axis[0], axis[2]));
+  for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+    truth.parameters.angles.push_back(spec.triads[k].misalignment_deg * kDeg);
+    truth.parameters.offsets.push_back(spec.triads[k].offset);
+    truth.parameters.fields.push_back(field[k]);
+  }
+
+  for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
+    const int n = r == Rotation::Roll ? spec.roll_steps : spec.azimuth_steps;
+    // Diurnal drift, common to the magnetometers: linear over the rotation.
+    const Eigen::Vector3d drift(normal(spec.drift_nT), normal(spec.drift_nT), normal(spec.drift_nT));
+    for (int s = 0; s < n; ++s) {
+      const double nominal = 360.0 * s / n;
+      const double actual = (nominal + normal(spec.step_error_deg)) * kDeg;
+      (r == Rotation::Roll ? truth.parameters.roll : truth.parameters.azimuth).push_back(actual);
+      const Eigen::Matrix3d H_W = r == Rotation::Roll ? passive(actual, X) : passive(actual, axis);
+      Step step;
+      step.rotation = r;
+      step.index = s;
+      if (!spec.blank_angles) step.nominal_deg = nominal;
+      const double frac = n > 1 ? static_cast<double>(s) / (n - 1) : 0.0;
+      for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+        const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
+        const Eigen::Vector3d f_W = acc ? field[k] : Eigen::Vector3d(field[k] + frac * drift);
+        const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
+        const Eigen::Vector3d noise(normal(sigma), normal(sigma), normal(sigma));
+        step.readings.push_back(C[k] * (H_W * f_W) + spec.triads[k].offset + noise);
+      }
+      rec.steps.push_back(std::move(step));
+    }
+  }
+  return sim;
+}
+
+std::string recording_to_csv(const Recording& rec) {
+  std::string out = "rotation";
+  bool groups = false;
+  for (const auto& s : rec.steps) groups |= !s.group.empty();
+  if (groups) out += ",group";
+  out += ",step,angle_deg";
+  for (const auto& t : rec.triads) out += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
+  out += '\n';
+  for (const auto& s : rec.steps) {
+    out += to_string(s.rotation);
+    if (groups) out += "," + s.group;
+    out += fmt::format(",{},", s.index);
+    if (s.nominal_deg) out += fmt::format("{}", *s.nominal_deg);
+    for (const auto& m : s.readings) out += fmt::format(",{:.6f},{:.6f},{:.6f}", m[0], m[1], m[2]);
+    out += '\n';
+  }
+  return out;
+}
+
+std::string truth_to_json(const Simulation& sim) {
+  nlohmann::ordered_json j;
+  j["format"] = "hddcal.truth.v1";
+  const auto& p = sim.truth.parameters;
+  for (std::size_t k = 0; k < sim.recording.triads.size(); ++k) {
+    auto& t = j[sim.recording.triads[k].name];
+    t["azimuth"] = p.angles[k][0] / kDeg;
+    t["pitch"] = p.angles[k][1] / kDeg;
+    t["roll"] = p.angles[k][2] / kDeg;
+    t["offset"] = {p.offsets[k][0], p.offsets[k][1], p.offsets[k][2]};
+    if (sim.recording.triads[k].kind == TriadKind::Magnetometer)
+      t["field_W_nT"] = {p.fields[k][0], p.fields[k][1], p.fields[k][2]};
+  }
+  j["g_mg"] = sim.truth.gravity_mg;
+  j["tilt_deg"] = {sim.truth.tilt_deg[0], sim.truth.tilt_deg[1]};
+  std::vector<double> roll, az;
+  for (double a : p.roll) roll.push_back(a / kDeg);
+  for (double a : p.azimuth) az.push_back(a / kDeg);
+  j["roll_angles_deg"] = roll;
+  j["azimuth_angles_deg"] = az;
+  return j.dump(1) + "\n";
+}
+
+}  // namespace hddcal
