@@ -2,6 +2,8 @@
 // the step angles from the readings.
 #include <fmt/format.h>
 
+#include <Eigen/QR>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -30,6 +32,29 @@ std::string line_range(const Recording& rec, const std::vector<std::size_t>& idx
   return fmt::format(" (lines {}–{})", lo, hi);
 }
 
+// Centre of the circle the readings of triad k trace in the (u, v) plane: the algebraic
+// (Kåsa) least-squares fit u² + v² = 2a·u + 2b·v + c, right for arcs as well as full turns;
+// the centroid where the points do not span a circle.
+Eigen::Vector2d circle_centre(const Recording& rec, const std::vector<std::size_t>& idx, std::size_t k,
+                              int u, int v) {
+  const auto n = static_cast<Eigen::Index>(idx.size());
+  Eigen::MatrixXd A(n, 3);
+  Eigen::VectorXd b(n);
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& m = rec.steps[idx[static_cast<std::size_t>(i)]].readings[k];
+    A.row(i) << 2 * m[u], 2 * m[v], 1.0;
+    b[i] = m[u] * m[u] + m[v] * m[v];
+    centroid += Eigen::Vector2d(m[u], m[v]);
+  }
+  centroid /= static_cast<double>(n);
+  if (n < 3) return centroid;
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
+  if (qr.rank() < 3) return centroid;
+  const Eigen::Vector3d x = qr.solve(b);
+  return x.head<2>().allFinite() ? Eigen::Vector2d(x.head<2>()) : centroid;
+}
+
 }  // namespace
 
 std::vector<double> initial_step_angles(const Recording& rec, Rotation rotation) {
@@ -41,9 +66,7 @@ std::vector<double> initial_step_angles(const Recording& rec, Rotation rotation)
   std::vector<std::complex<double>> sum(idx.size(), 0.0);
   for (std::size_t k = 0; k < rec.triads.size(); ++k) {
     const double noise = rec.triads[k].kind == TriadKind::Accelerometer ? 1.0 : 10.0;
-    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-    for (auto i : idx) centre += Eigen::Vector2d(rec.steps[i].readings[k][u], rec.steps[i].readings[k][v]);
-    centre /= static_cast<double>(idx.size());
+    const Eigen::Vector2d centre = circle_centre(rec, idx, k, u, v);
     std::vector<std::complex<double>> z;
     for (auto i : idx)
       z.emplace_back(rec.steps[i].readings[k][u] - centre[0], rec.steps[i].readings[k][v] - centre[1]);

@@ -9,7 +9,6 @@
 #include <fstream>
 #include <map>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -24,6 +23,19 @@ namespace {
 double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
+}
+
+// "acc_x" → ("acc", 0), "mag12_z" → ("mag12", 2); other names → nullopt.
+std::optional<std::pair<std::string, int>> triad_column(const std::string& name) {
+  if (name.size() < 5 || name[name.size() - 2] != '_') return std::nullopt;
+  const char axis = name.back();
+  if (axis < 'x' || axis > 'z') return std::nullopt;
+  const std::string prefix = name.substr(0, name.size() - 2);
+  const bool acc = prefix == "acc";
+  const bool mag = prefix.size() > 3 && prefix.starts_with("mag") &&
+                   prefix.find_first_not_of("0123456789", 3) == std::string::npos;
+  if (!acc && !mag) return std::nullopt;
+  return std::pair{prefix, axis - 'x'};
 }
 
 // Column indices of one triad's x, y, z.
@@ -57,12 +69,9 @@ Recording parse_procedure(std::string_view text, const std::string& source,
 
   // Triads: acc and magK, each with _x, _y, _z.
   std::vector<TriadColumns> triads;
-  const std::regex triad_re(R"((acc|mag[0-9]+)_([xyz]))");
   std::map<std::string, std::array<std::optional<std::size_t>, 3>> found;
-  for (std::size_t c = 0; c < header.names.size(); ++c) {
-    std::smatch m;
-    if (std::regex_match(header.names[c], m, triad_re)) found[m[1]][m[2].str()[0] - 'x'] = c;
-  }
+  for (std::size_t c = 0; c < header.names.size(); ++c)
+    if (const auto t = triad_column(header.names[c])) found[t->first][t->second] = c;
   if (!found.count("acc")) throw fail(header.line, 1, "missing columns 'acc_x', 'acc_y', 'acc_z'");
   std::vector<std::pair<int, std::string>> mags;
   for (const auto& [name, cols] : found) {

@@ -62,7 +62,7 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> N01(0.0, 1.0);
   auto normal = [&](double sigma) { return sigma * N01(rng); };
-  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Z = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX();
 
   Simulation sim;
   Recording& rec = sim.recording;
