@@ -5,6 +5,7 @@ add_library(hddcal
   errors.cpp
   io_calibration.cpp
   io_procedure.cpp
+  io_sensor_log.cpp
   ml_calibrator.cpp
   ml_model.cpp
   montecarlo.cpp
@@ -12,6 +13,8 @@ add_library(hddcal
   paper_calibrator.cpp
   recording.cpp
   simulation.cpp
+  survey.cpp
+  tracking.cpp
 )
 add_library(hddcal::hddcal ALIAS hddcal)
 target_include_directories(hddcal PUBLIC

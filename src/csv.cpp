@@ -3,7 +3,10 @@
 #include <fast_float/fast_float.h>
 #include <fmt/format.h>
 
+#include <array>
 #include <cerrno>
+#include <map>
+#include <optional>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -108,6 +111,41 @@ Table parse(std::string_view text, const std::string& source) {
   }
   if (!have_header) throw InputError(source, 1, 1, "the file is empty: no header row");
   return table;
+}
+
+std::vector<TriadColumns> find_triads(const Header& header, const std::string& source,
+                                      const std::string& family) {
+  // "acc_x" → ("acc", 0); "mag12_z" → ("mag12", 2) for the family "mag".
+  std::map<std::pair<int, std::string>, std::array<std::optional<std::size_t>, 3>> found;
+  for (std::size_t c = 0; c < header.names.size(); ++c) {
+    const std::string& name = header.names[c];
+    if (name.size() < family.size() + 2 || name[name.size() - 2] != '_') continue;
+    const char axis = name.back();
+    if (axis < 'x' || axis > 'z') continue;
+    const std::string prefix = name.substr(0, name.size() - 2);
+    if (!prefix.starts_with(family)) continue;
+    const std::string digits = prefix.substr(family.size());
+    if (family == "acc" ? !digits.empty()
+                        : digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
+      continue;
+    found[{digits.empty() ? 0 : std::stoi(digits), prefix}][static_cast<std::size_t>(axis - 'x')] = c;
+  }
+  std::vector<TriadColumns> out;
+  for (const auto& [key, cols] : found) {
+    TriadColumns t{key.second, {0, 0, 0}};
+    for (std::size_t a = 0; a < 3; ++a) {
+      if (!cols[a]) {
+        std::size_t at = 0;
+        for (const auto& c : cols)
+          if (c) at = *c;
+        throw InputError(source, header.line, header.positions[at],
+                         fmt::format("missing column '{}_{}'", key.second, char('x' + a)));
+      }
+      t.col[a] = *cols[a];
+    }
+    out.push_back(t);
+  }
+  return out;
 }
 
 double parse_number(std::string_view field, const std::string& source, std::size_t line,

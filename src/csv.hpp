@@ -42,4 +42,13 @@ std::string read_text(const std::filesystem::path& path);
 
 std::string lower(std::string_view s);
 
+/// Triads found in a header: prefix → column of x, y, z, for the prefixes "acc", "magK" and
+/// "coilK". Throws InputError at the header when a triad lacks a component.
+struct TriadColumns {
+  std::string name;
+  std::size_t col[3];
+};
+std::vector<TriadColumns> find_triads(const Header& header, const std::string& source,
+                                      const std::string& family);
+
 }  // namespace hddcal::csv

@@ -25,25 +25,6 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// "acc_x" → ("acc", 0), "mag12_z" → ("mag12", 2); other names → nullopt.
-std::optional<std::pair<std::string, int>> triad_column(const std::string& name) {
-  if (name.size() < 5 || name[name.size() - 2] != '_') return std::nullopt;
-  const char axis = name.back();
-  if (axis < 'x' || axis > 'z') return std::nullopt;
-  const std::string prefix = name.substr(0, name.size() - 2);
-  const bool acc = prefix == "acc";
-  const bool mag = prefix.size() > 3 && prefix.starts_with("mag") &&
-                   prefix.find_first_not_of("0123456789", 3) == std::string::npos;
-  if (!acc && !mag) return std::nullopt;
-  return std::pair{prefix, axis - 'x'};
-}
-
-// Column indices of one triad's x, y, z.
-struct TriadColumns {
-  Triad triad;
-  std::size_t col[3];
-};
-
 }  // namespace
 
 Recording parse_procedure(std::string_view text, const std::string& source,
@@ -68,32 +49,17 @@ Recording parse_procedure(std::string_view text, const std::string& source,
   if (!col_step) throw fail(header.line, 1, "missing column 'step'");
 
   // Triads: acc and magK, each with _x, _y, _z.
-  std::vector<TriadColumns> triads;
-  std::map<std::string, std::array<std::optional<std::size_t>, 3>> found;
-  for (std::size_t c = 0; c < header.names.size(); ++c)
-    if (const auto t = triad_column(header.names[c])) found[t->first][t->second] = c;
-  if (!found.count("acc")) throw fail(header.line, 1, "missing columns 'acc_x', 'acc_y', 'acc_z'");
-  std::vector<std::pair<int, std::string>> mags;
-  for (const auto& [name, cols] : found) {
-    for (int a = 0; a < 3; ++a)
-      if (!cols[a]) {
-        // Point at the column of the triad that is present.
-        std::size_t at = 0;
-        for (const auto& c : cols)
-          if (c) at = *c;
-        throw fail(header.line, header.positions[at],
-                   fmt::format("missing column '{}_{}'", name, char('x' + a)));
-      }
-    if (name != "acc") mags.emplace_back(std::stoi(name.substr(3)), name);
-  }
-  if (mags.empty()) throw fail(header.line, 1, "missing magnetometer columns ('mag1_x', 'mag1_y', 'mag1_z')");
-  std::sort(mags.begin(), mags.end());
-  auto add = [&](const std::string& name, TriadKind kind) {
-    const auto& c = found[name];
-    triads.push_back({Triad{name, kind}, {*c[0], *c[1], *c[2]}});
+  struct TriadColumns {
+    Triad triad;
+    std::size_t col[3];
   };
-  add("acc", TriadKind::Accelerometer);
-  for (const auto& [n, name] : mags) add(name, TriadKind::Magnetometer);
+  std::vector<TriadColumns> triads;
+  const auto acc = csv::find_triads(header, source, "acc");
+  if (acc.empty()) throw fail(header.line, 1, "missing columns 'acc_x', 'acc_y', 'acc_z'");
+  const auto mags = csv::find_triads(header, source, "mag");
+  if (mags.empty()) throw fail(header.line, 1, "missing magnetometer columns ('mag1_x', 'mag1_y', 'mag1_z')");
+  for (const auto& t : acc) triads.push_back({Triad{t.name, TriadKind::Accelerometer}, {t.col[0], t.col[1], t.col[2]}});
+  for (const auto& t : mags) triads.push_back({Triad{t.name, TriadKind::Magnetometer}, {t.col[0], t.col[1], t.col[2]}});
 
   Recording rec;
   rec.source = source;

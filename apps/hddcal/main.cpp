@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   add("calibrate", "estimate misalignments and offsets from a procedure recording", cli::add_calibrate);
   add("simulate", "simulate a calibration procedure with known truth", cli::add_simulate);
   add("montecarlo", "Monte Carlo of the estimators against the Cramér–Rao bound", cli::add_montecarlo);
+  add("survey", "orientation and survey checks of every row of a recording", cli::add_survey);
+  add("track", "locate the excitation coil for every epoch of a tracking recording", cli::add_track);
   add("demo", "the paper's experiment end to end on a simulated unit", cli::add_demo);
   try {
     app.parse(argc, argv);

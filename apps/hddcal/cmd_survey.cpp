@@ -1,0 +1,60 @@
+// hddcal survey RECORDING.csv [--calibration CALIBRATION.json] -o SURVEY.csv
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "hddcal/io.hpp"
+#include "hddcal/rotation.hpp"
+#include "hddcal/survey.hpp"
+
+namespace hddcal::cli {
+
+Action add_survey(CLI::App& app) {
+  struct Args {
+    std::string input, calibration, output;
+    std::vector<double> reference;
+    double gravity = 0;
+    SurveyOptions o;
+  };
+  auto a = std::make_shared<Args>();
+  app.add_option("recording", a->input, "any recording with acc_* and magK_* columns (CSV)")->required();
+  app.add_option("--calibration", a->calibration, "calibration (JSON); without it the raw readings are used");
+  app.add_option("-o,--output", a->output, "survey result (CSV)")->required();
+  app.add_option("--reference", a->reference, "reference total field and dip: TOTAL_nT,DIP_deg")->delimiter(',')->expected(2);
+  app.add_option("--reference-gravity", a->gravity, "reference total gravity, mg");
+  app.add_option("--max-field-error", a->o.max_field_error_nT, "limit of |ΔB|, nT")->capture_default_str();
+  app.add_option("--max-dip-error", a->o.max_dip_error_deg, "limit of |Δdip|, deg")->capture_default_str();
+  app.add_option("--max-gravity-error", a->o.max_gravity_error_mg, "limit of |ΔG|, mg")->capture_default_str();
+  return [a]() {
+    set_current_input(a->input);
+    const SensorLog log = read_sensor_log(a->input);
+    std::optional<Calibration> cal;
+    if (!a->calibration.empty()) cal = read_calibration(a->calibration);
+    SurveyOptions o = a->o;
+    if (a->reference.size() == 2) {
+      o.reference_field_nT = a->reference[0];
+      o.reference_dip_deg = a->reference[1];
+    }
+    if (a->gravity > 0) o.reference_gravity_mg = a->gravity;
+    std::string out;
+    for (const auto& n : log.id_names) out += n + ",";
+    out += "azimuth_deg,pitch_deg,roll_deg,inclination_deg,gtotal_mg,btotal_nT,dip_deg";
+    for (const auto& t : log.triads)
+      if (t.kind == TriadKind::Magnetometer) out += fmt::format(",azimuth_{}_deg", t.name);
+    out += ",dg_mg,db_nT,ddip_deg,pass\n";
+    auto opt = [](const std::optional<double>& v) { return v ? fmt::format("{:.4f}", *v) : std::string(); };
+    for (const auto& row : log.rows) {
+      const SurveyStation s = survey_station(log.triads, row.readings, cal ? &*cal : nullptr, o);
+      for (const auto& id : row.ids) out += id + ",";
+      out += fmt::format("{:.4f},{:.4f},{:.4f},{:.4f},{:.3f},{:.1f},{:.4f}", rad2deg(s.orientation.azimuth),
+                         rad2deg(s.orientation.pitch), rad2deg(s.orientation.roll), 90.0 - rad2deg(s.orientation.pitch),
+                         s.gravity_mg, s.field_nT, rad2deg(s.dip));
+      for (double az : s.azimuth_per_mag) out += fmt::format(",{:.4f}", rad2deg(az));
+      out += fmt::format(",{},{},{},{}\n", opt(s.gravity_error_mg), opt(s.field_error_nT), opt(s.dip_error_deg),
+                         s.pass ? "pass" : "fail");
+    }
+    write_file_atomic(a->output, out);
+    return 0;
+  };
+}
+
+}  // namespace hddcal::cli

@@ -1,0 +1,68 @@
+#include "hddcal/survey.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hddcal/errors.hpp"
+#include "hddcal/rotation.hpp"
+
+namespace hddcal {
+
+Orientation orientation_from(const Eigen::Vector3d& g, const Eigen::Vector3d& b) {
+  Orientation o;
+  o.pitch = std::atan2(-g[0], std::hypot(g[1], g[2]));
+  o.roll = std::atan2(g[1], g[2]);
+  const Eigen::Vector3d level = (Tx(o.roll) * Ty(o.pitch)).transpose() * b;
+  double a = std::atan2(-level[1], level[0]);
+  if (a < 0) a += 2 * kPi;
+  o.azimuth = a;
+  return o;
+}
+
+Eigen::Matrix3d C_housing_nav(const Orientation& o) { return housing_from_nav(o.azimuth, o.pitch, o.roll); }
+
+double dip_angle(const Eigen::Vector3d& g, const Eigen::Vector3d& b) {
+  // sin(dip) = (g·b) / (|g| |b|): the field's component along down.
+  return std::asin(std::clamp(g.dot(b) / (g.norm() * b.norm()), -1.0, 1.0));
+}
+
+SurveyStation survey_station(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
+                             const Calibration* cal, const SurveyOptions& options) {
+  if (readings.size() != triads.size()) throw ArgumentError("survey: one reading per triad is needed");
+  Eigen::Vector3d g = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> mags;
+  bool have_acc = false;
+  for (std::size_t k = 0; k < triads.size(); ++k) {
+    const Eigen::Vector3d f = cal ? cal->triad(triads[k].name).to_housing(readings[k]) : readings[k];
+    if (triads[k].kind == TriadKind::Accelerometer) {
+      g = f;
+      have_acc = true;
+    } else {
+      mags.push_back(f);
+      b += f;
+    }
+  }
+  if (!have_acc || mags.empty()) throw ArgumentError("survey: an accelerometer and a magnetometer are needed");
+  b /= static_cast<double>(mags.size());
+  SurveyStation s;
+  s.orientation = orientation_from(g, b);
+  for (const auto& m : mags) s.azimuth_per_mag.push_back(orientation_from(g, m).azimuth);
+  s.gravity_mg = g.norm();
+  s.field_nT = b.norm();
+  s.dip = dip_angle(g, b);
+  if (options.reference_gravity_mg) {
+    s.gravity_error_mg = s.gravity_mg - *options.reference_gravity_mg;
+    s.pass &= std::abs(*s.gravity_error_mg) <= options.max_gravity_error_mg;
+  }
+  if (options.reference_field_nT) {
+    s.field_error_nT = s.field_nT - *options.reference_field_nT;
+    s.pass &= std::abs(*s.field_error_nT) <= options.max_field_error_nT;
+  }
+  if (options.reference_dip_deg) {
+    s.dip_error_deg = rad2deg(s.dip) - *options.reference_dip_deg;
+    s.pass &= std::abs(*s.dip_error_deg) <= options.max_dip_error_deg;
+  }
+  return s;
+}
+
+}  // namespace hddcal
