@@ -15,6 +15,7 @@ Orientation orientation_from(const Eigen::Vector3d& g, const Eigen::Vector3d& b)
   const Eigen::Vector3d level = (Tx(o.roll) * Ty(o.pitch)).transpose() * b;
   double a = std::atan2(-level[1], level[0]);
   if (a < 0) a += 2 * kPi;
+  if (a >= 2 * kPi) a = 0.0;  // −0.0…1 rounds to 2π
   o.azimuth = a;
   return o;
 }
