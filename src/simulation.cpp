@@ -14,7 +14,8 @@
 namespace hddcal {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
 
 // Coordinates of a fixed vector in a frame turned (actively) by `angle` about `axis`.
 Eigen::Matrix3d passive(double angle, const Eigen::Vector3d& axis) {
@@ -124,6 +125,49 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
     }
   }
   return sim;
+}
+
+std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const TrackingSimSpec& spec) {
+  std::mt19937_64 rng(spec.seed);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::vector<TrackingEpoch> out;
+  std::vector<Eigen::Matrix3d> C;
+  for (const auto& t : unit.triads) C.push_back(sensor_from_housing(t.misalignment_deg * kDeg));
+  for (int e = 0; e < spec.epochs; ++e) {
+    const double A = 2 * kPi * U(rng), P = (30 * U(rng) - 15) * kDeg, R = 2 * kPi * U(rng) - kPi;
+    // f_H = Tx(R) Ty(P) Tz(A) f_N, from active rotations.
+    const Eigen::Matrix3d H_N = (Eigen::AngleAxisd(A, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(P, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(R, Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix()
+                                    .transpose();
+    const double range = spec.min_range_m + (spec.max_range_m - spec.min_range_m) * U(rng);
+    const double off = 30 * kDeg * std::sqrt(U(rng)), dir = 2 * kPi * U(rng);
+    const Eigen::Vector3d ahead_H(std::cos(off), std::sin(off) * std::cos(dir), std::sin(off) * std::sin(dir));
+    TrackingEpoch ep;
+    ep.position_N = H_N.transpose() * (range * ahead_H);
+    ep.moment_N = -spec.moment_Am2 * ep.position_N.normalized();
+    ep.pose_rad = Eigen::Vector3d(A, P, R);
+    const Eigen::Vector3d g_N(0, 0, unit.gravity_mg);
+    std::size_t mag = 0;
+    for (std::size_t k = 0; k < unit.triads.size(); ++k) {
+      const bool acc = unit.triads[k].kind == TriadKind::Accelerometer;
+      const double sigma = acc ? unit.acc_noise_mg : unit.mag_noise_nT;
+      const Eigen::Vector3d n(sigma * N01(rng), sigma * N01(rng), sigma * N01(rng));
+      ep.earth.push_back(C[k] * (H_N * (acc ? g_N : spec.field_N_nT)) + unit.triads[k].offset + n);
+      if (acc) continue;
+      // Coil field at the magnetometer: offset from the coil to the sensor, in N.
+      const Eigen::Vector3d d = H_N.transpose() * spec.mag_positions_H.at(mag++) - ep.position_N;
+      const double r = d.norm();
+      const Eigen::Vector3d u = d / r;
+      const Eigen::Vector3d B = 100.0 * (3.0 * ep.moment_N.dot(u) * u - ep.moment_N) / (r * r * r);
+      const Eigen::Vector3d nc(spec.coil_noise_nT * N01(rng), spec.coil_noise_nT * N01(rng), spec.coil_noise_nT * N01(rng));
+      ep.coil.push_back(C[k] * (H_N * B) + nc);
+    }
+    out.push_back(std::move(ep));
+  }
+  return out;
 }
 
 std::string recording_to_csv(const Recording& rec) {

@@ -1,5 +1,9 @@
-// hddcal demo: simulate the paper's unit, calibrate it, print the result beside Table 1.
+// hddcal demo: the paper's experiment end to end. Simulate the paper's unit, run the
+// calibration procedure, calibrate, then locate a coil at 5–40 m over random poses with and
+// without the correction (the paper's Fig. 3 against Fig. 8).
 #include <fmt/format.h>
+
+#include <algorithm>
 
 #include "commands.hpp"
 #include "format.hpp"
@@ -7,15 +11,21 @@
 #include "hddcal/paper_calibrator.hpp"
 #include "hddcal/rotation.hpp"
 #include "hddcal/simulation.hpp"
+#include "hddcal/tracking.hpp"
 
 namespace hddcal::cli {
 
 Action add_demo(CLI::App& app) {
-  auto seed = std::make_shared<std::uint64_t>(1);
-  app.add_option("--seed", *seed, "random seed of the simulated procedure")->capture_default_str();
-  return [seed]() {
-    SimulationSpec spec = simulation_preset("paper", *seed);
-    spec.seed = *seed;
+  struct Args {
+    std::uint64_t seed = 1;
+    int epochs = 300;
+  };
+  auto a = std::make_shared<Args>();
+  app.add_option("--seed", a->seed, "random seed of the simulated procedure")->capture_default_str();
+  app.add_option("--epochs", a->epochs, "tracking epochs")->capture_default_str()->check(CLI::PositiveNumber);
+  return [a]() {
+    SimulationSpec spec = simulation_preset("paper", a->seed);
+    spec.seed = a->seed;
     const Simulation sim = simulate_procedure(spec);
     fmt::print("Simulated the paper's unit (Zikmund & Včelák, Table 1): 1 accelerometer, 2 "
                "magnetometers;\n{} + {} steps, noise {} mg / {} nT, step errors σ {}°, tilt σ {}°, "
@@ -25,19 +35,45 @@ Action add_demo(CLI::App& app) {
     const Calibration ml = calibrate_ml(sim.recording);
     const Calibration paper = calibrate_paper(sim.recording);
     static const char* ang[] = {"azimuth", "pitch", "roll"};
-    fmt::print("{:<6} {:<8} {:>9} {:>19} {:>10}\n", "triad", "angle", "Table 1", "ml (±1σ)", "paper");
+    fmt::print("Calibration (deg)\n{:<6} {:<8} {:>9} {:>19} {:>10}\n", "triad", "angle", "Table 1", "ml (±1σ)", "paper");
     for (std::size_t k = 0; k < ml.triads.size(); ++k)
-      for (int a = 0; a < 3; ++a)
-        fmt::print("{:<6} {:<8} {:>9.2f} {:>10.4f} ±{:<7.4f} {:>10.4f}\n", ml.triads[k].triad.name, ang[a],
-                   spec.triads[k].misalignment_deg[a], rad2deg(ml.triads[k].angles_rad[a]),
-                   rad2deg(ml.triads[k].sigma_rad()[a]), rad2deg(paper.triads[k].angles_rad[a]));
-    double worst_ml = 0, worst_paper = 0;
-    for (std::size_t k = 0; k < ml.triads.size(); ++k)
-      for (int a = 0; a < 3; ++a) {
-        worst_ml = std::max(worst_ml, std::abs(rad2deg(ml.triads[k].angles_rad[a]) - spec.triads[k].misalignment_deg[a]));
-        worst_paper = std::max(worst_paper, std::abs(rad2deg(paper.triads[k].angles_rad[a]) - spec.triads[k].misalignment_deg[a]));
+      for (int i = 0; i < 3; ++i)
+        fmt::print("{:<6} {:<8} {:>9.2f} {:>10.4f} ±{:<7.4f} {:>10.4f}\n", ml.triads[k].triad.name, ang[i],
+                   spec.triads[k].misalignment_deg[i], rad2deg(ml.triads[k].angles_rad[i]),
+                   rad2deg(ml.triads[k].sigma_rad()[i]), rad2deg(paper.triads[k].angles_rad[i]));
+
+    TrackingSimSpec ts;
+    ts.epochs = a->epochs;
+    ts.seed = a->seed + 1000;
+    const auto epochs = simulate_tracking(spec, ts);
+    const Calibration* methods[] = {nullptr, &paper, &ml};
+    const char* names[] = {"raw", "paper", "ml"};
+    const double edges[] = {5, 10, 15, 20, 25, 30, 35, 40.0001};
+    std::vector<std::vector<std::vector<double>>> err(3, std::vector<std::vector<double>>(7));
+    for (const auto& e : epochs) {
+      const double range = e.position_N.norm();
+      const int bin = static_cast<int>(std::upper_bound(std::begin(edges), std::end(edges), range) - std::begin(edges)) - 1;
+      for (int m = 0; m < 3; ++m) {
+        const CoilFix f = locate_coil(sim.recording.triads, e.earth, e.coil, e.moment_N, methods[m]);
+        err[m][static_cast<std::size_t>(std::clamp(bin, 0, 6))].push_back((f.position_N - e.position_N).norm());
       }
-    fmt::print("\nlargest angle error: ml {:.4f}°, paper {:.4f}°\n", worst_ml, worst_paper);
+    }
+    auto median = [](std::vector<double> v) {
+      if (v.empty()) return 0.0;
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    fmt::print("\nCoil position error against range, {} epochs (median / max, m): the paper's Fig. 3 "
+               "(raw) against Fig. 8 (calibrated)\n{:<10} {:>6} {:>17} {:>17} {:>17}\n",
+               epochs.size(), "range (m)", "epochs", "raw", "paper", "ml");
+    for (int b = 0; b < 7; ++b) {
+      fmt::print("{:>4.0f}–{:<4.0f} {:>6}", edges[b], std::floor(edges[b + 1]), err[0][b].size());
+      for (int m = 0; m < 3; ++m) {
+        const auto& v = err[m][static_cast<std::size_t>(b)];
+        fmt::print(" {:>8.3f} / {:<6.3f}", median(v), v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()));
+      }
+      fmt::print("\n");
+    }
     return 0;
   };
 }

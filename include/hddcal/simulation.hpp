@@ -62,6 +62,28 @@ struct Simulation {
 /// Simulates the paper's procedure (roll turn, then azimuth turn) for `spec`.
 Simulation simulate_procedure(const SimulationSpec& spec);
 
+/// Tracking epochs of a simulated unit (the triads of `spec`, same misalignments and offsets):
+/// random poses (any azimuth, pitch ±15°, any roll), the coil at a range drawn uniformly in
+/// [min_range_m, max_range_m] within ±30° of the unit's axis ahead, its moment of
+/// `moment_Am2` pointing back at the unit, coil-field noise `coil_noise_nT`.
+struct TrackingSimSpec {
+  int epochs = 300;
+  double min_range_m = 5.0, max_range_m = 40.0;
+  double moment_Am2 = 2000.0;
+  double coil_noise_nT = 0.02;
+  Eigen::Vector3d field_N_nT{20000.0, 0.0, 44000.0};
+  std::vector<Eigen::Vector3d> mag_positions_H{{0.5, 0.0, 0.0}, {-0.5, 0.0, 0.0}};
+  std::uint64_t seed = 2;
+};
+struct TrackingEpoch {
+  std::vector<Eigen::Vector3d> earth;  ///< acc, then magnetometers: raw half-sum readings
+  std::vector<Eigen::Vector3d> coil;   ///< per magnetometer: raw half-difference readings
+  Eigen::Vector3d moment_N;            ///< A·m²
+  Eigen::Vector3d position_N;          ///< truth: coil relative to the reference point (m)
+  Eigen::Vector3d pose_rad;            ///< truth: azimuth, pitch, roll
+};
+std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const TrackingSimSpec& spec);
+
 /// The recording as procedure CSV (formats.md), and the truth as JSON (the layout of the
 /// shared examples' *.truth.json, plus the fields and step angles).
 std::string recording_to_csv(const Recording& recording);
