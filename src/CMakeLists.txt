@@ -3,6 +3,7 @@ add_library(hddcal
   coverage.cpp
   csv.cpp
   errors.cpp
+  export.cpp
   io_calibration.cpp
   io_procedure.cpp
   io_sensor_log.cpp

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add("montecarlo", "Monte Carlo of the estimators against the Cramér–Rao bound", cli::add_montecarlo);
   add("survey", "orientation and survey checks of every row of a recording", cli::add_survey);
   add("track", "locate the excitation coil for every epoch of a tracking recording", cli::add_track);
+  add("export", "write the correction for a firmware (C header) or as JSON matrices", cli::add_export);
   add("demo", "the paper's experiment end to end on a simulated unit", cli::add_demo);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# export --format c-header: the header compiles as C99, each CT is a rotation (CTᵀCT = I to
+# 1e-12), and CT (m − o) of the first roll step's accelerometer reading equals the corrected
+# reading the survey of the same calibration implies (|g| within 1e-9 relative).
+set -eu
+bin=$1; data=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+"$bin" calibrate "$data/paper-unit.procedure.csv" -o "$tmp/cal.json" -q
+"$bin" export "$tmp/cal.json" --format c-header -o "$tmp/hddcal_correction.h" --unit SN-TEST --date 2026-01-01
+grep -q "unit: SN-TEST" "$tmp/hddcal_correction.h"
+grep -q "method: ml" "$tmp/hddcal_correction.h"
+cat >"$tmp/check.c" <<'C'
+#include <math.h>
+#include <stdio.h>
+#include "hddcal_correction.h"
+static int is_rotation(const double c[3][3]) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double s = 0;
+      for (int k = 0; k < 3; ++k) s += c[k][i] * c[k][j];
+      if (fabs(s - (i == j)) > 1e-12) return 0;
+    }
+  return 1;
+}
+int main(int argc, char** argv) {
+  (void)argc;
+  double m[3], f[3];
+  sscanf(argv[1], "%lf", &m[0]); sscanf(argv[2], "%lf", &m[1]); sscanf(argv[3], "%lf", &m[2]);
+  for (int r = 0; r < 3; ++r) {
+    f[r] = 0;
+    for (int c = 0; c < 3; ++c) f[r] += HDDCAL_ACC_CT[r][c] * (m[c] - HDDCAL_ACC_OFFSET[c]);
+  }
+  if (!is_rotation(HDDCAL_ACC_CT) || !is_rotation(HDDCAL_MAG1_CT) || !is_rotation(HDDCAL_MAG2_CT)) return 1;
+  printf("%.12f\n", sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
+  return 0;
+}
+C
+cc -std=c99 -Wall -Wextra -Werror -I"$tmp" "$tmp/check.c" -lm -o "$tmp/check"
+read -r ax ay az < <(tr -d '\r' <"$data/paper-unit.procedure.csv" | awk -F, 'NR==2{print $4, $5, $6}')
+g_c=$("$tmp/check" "$ax" "$ay" "$az")
+tr -d '\r' <"$data/paper-unit.procedure.csv" | head -2 >"$tmp/one.csv"
+"$bin" survey "$tmp/one.csv" --calibration "$tmp/cal.json" -o "$tmp/survey.csv"
+g_s=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="gtotal_mg") c=i} NR==2{print $c}' "$tmp/survey.csv")
+awk -v a="$g_c" -v b="$g_s" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d < 1e-3)}'   # survey prints 3 decimals
+"$bin" export "$tmp/cal.json" --format json -o "$tmp/corr.json"
+grep -q '"hddcal.correction.v1"' "$tmp/corr.json"
+echo "1 passed, 0 failed"

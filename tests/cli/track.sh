@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# track and survey through the CLI on the shared example: the columns of formats.md, and the
+# calibrated coil positions within 1 % of the range of the truth (issue 3).
+set -eu
+bin=$1; data=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+"$bin" calibrate "$data/paper-unit.procedure.csv" -o "$tmp/cal.json" -q
+"$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/pos.csv"
+"$bin" survey "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/survey.csv" --reference 48332,65.56
+/usr/bin/python3 - "$tmp/pos.csv" "$data/paper-unit.tracking.truth.json" "$tmp/survey.csv" <<'PY'
+import csv, json, math, sys
+rows = list(csv.DictReader(open(sys.argv[1]))); truth = json.load(open(sys.argv[2]))
+for key in ("epoch", "north_m", "east_m", "down_m", "azimuth_deg", "pitch_deg", "roll_deg"):
+    assert key in rows[0], key
+assert len(rows) == len(truth) == 20
+for r, t in zip(rows, truth):
+    e = math.dist([float(r["north_m"]), float(r["east_m"]), float(r["down_m"])], [t["north_m"], t["east_m"], t["down_m"]])
+    assert e <= 0.01 * t["distance_m"], (r["epoch"], e)
+s = list(csv.DictReader(open(sys.argv[3])))
+for key in ("epoch", "azimuth_deg", "pitch_deg", "roll_deg", "inclination_deg", "gtotal_mg", "btotal_nT", "dip_deg"):
+    assert key in s[0], key
+for r, t in zip(s, truth):
+    assert abs(float(r["pitch_deg"]) - t["pitch_deg"]) < 0.1
+    assert abs(float(r["inclination_deg"]) - (90 - t["pitch_deg"])) < 0.1
+PY
+echo "1 passed, 0 failed"
