@@ -93,7 +93,6 @@ std::vector<double> initial_step_angles(const Recording& rec, Rotation rotation)
 }
 
 void check_coverage(const Recording& rec, const CoverageOptions& options) {
-  const std::string src = rec.source;
   bool has_acc = false;
   for (const auto& t : rec.triads) has_acc |= t.kind == TriadKind::Accelerometer;
   if (!has_acc) throw ObservabilityError("the recording has no accelerometer (acc_x, acc_y, acc_z)");

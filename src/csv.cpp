@@ -148,6 +148,18 @@ std::vector<TriadColumns> find_triads(const Header& header, const std::string& s
   return out;
 }
 
+std::vector<UnitTriad> find_unit_triads(const Header& header, const std::string& source) {
+  const auto acc = find_triads(header, source, "acc");
+  if (acc.empty()) throw InputError(source, header.line, 1, "missing columns 'acc_x', 'acc_y', 'acc_z'");
+  const auto mags = find_triads(header, source, "mag");
+  if (mags.empty())
+    throw InputError(source, header.line, 1, "missing magnetometer columns ('mag1_x', 'mag1_y', 'mag1_z')");
+  std::vector<UnitTriad> out;
+  for (const auto& t : acc) out.push_back({Triad{t.name, TriadKind::Accelerometer}, t});
+  for (const auto& t : mags) out.push_back({Triad{t.name, TriadKind::Magnetometer}, t});
+  return out;
+}
+
 double parse_number(std::string_view field, const std::string& source, std::size_t line,
                     std::size_t column, const char* what) {
   double v = 0.0;

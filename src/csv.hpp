@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "hddcal/recording.hpp"
+
 namespace hddcal::csv {
 
 struct Row {
@@ -50,5 +52,13 @@ struct TriadColumns {
 };
 std::vector<TriadColumns> find_triads(const Header& header, const std::string& source,
                                       const std::string& family);
+
+/// The unit's triads: the accelerometer ("acc") first, then the magnetometers ("magK") in
+/// numeric order. Throws InputError at the header when either is missing.
+struct UnitTriad {
+  Triad triad;
+  TriadColumns columns;
+};
+std::vector<UnitTriad> find_unit_triads(const Header& header, const std::string& source);
 
 }  // namespace hddcal::csv

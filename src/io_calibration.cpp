@@ -1,6 +1,5 @@
 // Calibration JSON (formats.md, "Calibration result") and atomic file output.
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>

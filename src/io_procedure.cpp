@@ -1,16 +1,10 @@
 // Procedure CSV reader (formats.md, "Procedure recording").
-#include <fast_float/fast_float.h>
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <array>
 #include <charconv>
-#include <cmath>
-#include <fstream>
-#include <map>
 #include <optional>
 #include <set>
-#include <sstream>
 #include <tuple>
 
 #include "csv.hpp"
@@ -48,18 +42,7 @@ Recording parse_procedure(std::string_view text, const std::string& source,
   if (!col_rotation) throw fail(header.line, 1, "missing column 'rotation'");
   if (!col_step) throw fail(header.line, 1, "missing column 'step'");
 
-  // Triads: acc and magK, each with _x, _y, _z.
-  struct TriadColumns {
-    Triad triad;
-    std::size_t col[3];
-  };
-  std::vector<TriadColumns> triads;
-  const auto acc = csv::find_triads(header, source, "acc");
-  if (acc.empty()) throw fail(header.line, 1, "missing columns 'acc_x', 'acc_y', 'acc_z'");
-  const auto mags = csv::find_triads(header, source, "mag");
-  if (mags.empty()) throw fail(header.line, 1, "missing magnetometer columns ('mag1_x', 'mag1_y', 'mag1_z')");
-  for (const auto& t : acc) triads.push_back({Triad{t.name, TriadKind::Accelerometer}, {t.col[0], t.col[1], t.col[2]}});
-  for (const auto& t : mags) triads.push_back({Triad{t.name, TriadKind::Magnetometer}, {t.col[0], t.col[1], t.col[2]}});
+  const std::vector<csv::UnitTriad> triads = csv::find_unit_triads(header, source);
 
   Recording rec;
   rec.source = source;
@@ -103,10 +86,10 @@ Recording parse_procedure(std::string_view text, const std::string& source,
     for (const auto& t : triads) {
       Eigen::Vector3d v;
       for (int a = 0; a < 3; ++a) {
-        if (field(t.col[a]).empty())
-          throw fail(row.line, row.positions[t.col[a]],
-                     fmt::format("empty value in column '{}'", header.names[t.col[a]]));
-        v[a] = number(t.col[a], header.names[t.col[a]].c_str());
+        if (field(t.columns.col[a]).empty())
+          throw fail(row.line, row.positions[t.columns.col[a]],
+                     fmt::format("empty value in column '{}'", header.names[t.columns.col[a]]));
+        v[a] = number(t.columns.col[a], header.names[t.columns.col[a]].c_str());
       }
       step.readings.push_back(v);
     }
@@ -127,7 +110,7 @@ Recording parse_procedure(std::string_view text, const std::string& source,
       if (acc && med > 0.5 && med < 2.0) hint = "; it looks like g";
       else if (acc && med > 5 && med < 20) hint = "; it looks like m/s²";
       else if (!acc && med > 10 && med < 100) hint = "; it looks like µT";
-      throw fail(first.line, first.positions[triads[k].col[0]],
+      throw fail(first.line, first.positions[triads[k].columns.col[0]],
                  fmt::format("{} '{}' readings have a median magnitude of {:.4g}, expected {} to "
                              "{} {}{}",
                              acc ? "accelerometer" : "magnetometer", triads[k].triad.name, med, lo,

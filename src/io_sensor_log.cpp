@@ -12,14 +12,9 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source) {
   const auto& h = table.header;
   SensorLog log;
   log.source = source;
-  const auto acc = csv::find_triads(h, source, "acc");
-  const auto mags = csv::find_triads(h, source, "mag");
+  const auto unit = csv::find_unit_triads(h, source);
   const auto coils = csv::find_triads(h, source, "coil");
-  if (acc.empty()) throw InputError(source, h.line, 1, "missing columns 'acc_x', 'acc_y', 'acc_z'");
-  if (mags.empty()) throw InputError(source, h.line, 1, "missing magnetometer columns ('mag1_x', 'mag1_y', 'mag1_z')");
-  std::vector<csv::TriadColumns> cols;
-  for (const auto& t : acc) log.triads.push_back({t.name, TriadKind::Accelerometer}), cols.push_back(t);
-  for (const auto& t : mags) log.triads.push_back({t.name, TriadKind::Magnetometer}), cols.push_back(t);
+  for (const auto& t : unit) log.triads.push_back(t.triad);
   for (const auto& t : coils) log.coils.push_back(t.name);
   std::vector<std::size_t> id_cols, moment_cols;
   for (const char* id : {"rotation", "group", "step", "epoch"})
@@ -43,7 +38,7 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source) {
     SensorLog::Row r;
     r.line = row.line;
     for (auto c : id_cols) r.ids.emplace_back(row.fields[c]);
-    for (const auto& t : cols) r.readings.push_back(triad(row, t));
+    for (const auto& t : unit) r.readings.push_back(triad(row, t.columns));
     for (const auto& t : coils) r.coil.push_back(triad(row, t));
     if (!moment_cols.empty()) {
       Eigen::Vector3d m;

@@ -156,7 +156,8 @@ std::vector<int> MlProblem::angle_columns() const {
   std::vector<int> cols;
   int c = 0;
   for (const auto& b : ordered_blocks()) {
-    if (b.name.size() > 12 && b.name.ends_with(" misalignment")) cols.push_back(c);
+    for (const auto& a : angles)
+      if (b.ptr == a.data()) cols.push_back(c);
     c += b.size;
   }
   return cols;

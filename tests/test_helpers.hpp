@@ -1,10 +1,16 @@
 // Shared helpers of the test suite.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "hddcal/calibration.hpp"
+#include "hddcal/rotation.hpp"
+#include "hddcal/simulation.hpp"
 
 namespace hddcal::test {
 
@@ -15,6 +21,25 @@ inline std::filesystem::path data(const std::string& name) {
 inline nlohmann::json read_json(const std::string& name) {
   std::ifstream in(data(name));
   return nlohmann::json::parse(in);
+}
+
+/// Every angle of `cal` against a truth JSON of the shared examples (deg).
+inline void expect_angles(const Calibration& cal, const nlohmann::json& truth, double tol_deg) {
+  for (const auto& t : cal.triads) {
+    SCOPED_TRACE(t.triad.name);
+    const auto& tr = truth.at(t.triad.name);
+    EXPECT_NEAR(rad2deg(t.angles_rad[0]), tr.at("azimuth").get<double>(), tol_deg);
+    EXPECT_NEAR(rad2deg(t.angles_rad[1]), tr.at("pitch").get<double>(), tol_deg);
+    EXPECT_NEAR(rad2deg(t.angles_rad[2]), tr.at("roll").get<double>(), tol_deg);
+  }
+}
+
+/// Every angle of `cal` against the misalignments a simulation was given (deg).
+inline void expect_angles(const Calibration& cal, const SimulationSpec& spec, double tol_deg) {
+  for (std::size_t k = 0; k < cal.triads.size(); ++k)
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(rad2deg(cal.triads[k].angles_rad[a]), spec.triads[k].misalignment_deg[a], tol_deg)
+          << cal.triads[k].triad.name << " angle " << a;
 }
 
 }  // namespace hddcal::test

@@ -14,17 +14,6 @@ using namespace hddcal;
 
 namespace {
 
-// Every angle of `cal` against the truth JSON of the shared examples (deg).
-void expect_truth(const Calibration& cal, const nlohmann::json& truth, double tol_deg) {
-  for (const auto& t : cal.triads) {
-    SCOPED_TRACE(t.triad.name);
-    const auto& tr = truth.at(t.triad.name);
-    EXPECT_NEAR(rad2deg(t.angles_rad[0]), tr.at("azimuth").get<double>(), tol_deg);
-    EXPECT_NEAR(rad2deg(t.angles_rad[1]), tr.at("pitch").get<double>(), tol_deg);
-    EXPECT_NEAR(rad2deg(t.angles_rad[2]), tr.at("roll").get<double>(), tol_deg);
-  }
-}
-
 SimulationSpec noise_free(const std::string& preset, std::uint64_t seed) {
   SimulationSpec s = simulation_preset(preset, seed);
   s.seed = seed;
@@ -42,7 +31,7 @@ TEST_P(SharedExample, MlWithinTwoHundredthsOfADegree) {
   const Recording rec = read_procedure(test::data(GetParam() + ".procedure.csv"));
   const auto truth = test::read_json(GetParam() + ".truth.json");
   const Calibration cal = calibrate_ml(rec);
-  expect_truth(cal, truth, 0.02);
+  test::expect_angles(cal, truth, 0.02);
   // Offsets: within 3 mg and 15 nT (σ ≈ 0.2 mg and 5 nT; the recording drifts by ~3 nT).
   for (const auto& t : cal.triads) {
     const auto& o = truth.at(t.triad.name).at("offset");
@@ -72,10 +61,7 @@ TEST(MlCalibrator, NoiseFreeRecoversTruthExactly) {
       SimulationSpec spec = noise_free(preset, seed);
       spec.blank_angles = seed == 2;
       const Simulation sim = simulate_procedure(spec);
-      const Calibration cal = calibrate_ml(sim.recording);
-      for (std::size_t k = 0; k < cal.triads.size(); ++k)
-        for (int a = 0; a < 3; ++a)
-          EXPECT_NEAR(rad2deg(cal.triads[k].angles_rad[a]), spec.triads[k].misalignment_deg[a], 1e-6);
+      test::expect_angles(calibrate_ml(sim.recording), spec, 1e-6);
     }
   }
 }

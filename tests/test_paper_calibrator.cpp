@@ -17,13 +17,7 @@ TEST(PaperCalibrator, SharedExamplesWithinTwoTenthsOfADegree) {
   for (const std::string name : {"paper-unit", "unit-b"}) {
     SCOPED_TRACE(name);
     const Calibration cal = calibrate_paper(read_procedure(test::data(name + ".procedure.csv")));
-    const auto truth = test::read_json(name + ".truth.json");
-    for (const auto& t : cal.triads) {
-      const auto& tr = truth.at(t.triad.name);
-      EXPECT_NEAR(rad2deg(t.angles_rad[0]), tr.at("azimuth").get<double>(), 0.2);
-      EXPECT_NEAR(rad2deg(t.angles_rad[1]), tr.at("pitch").get<double>(), 0.2);
-      EXPECT_NEAR(rad2deg(t.angles_rad[2]), tr.at("roll").get<double>(), 0.2);
-    }
+    test::expect_angles(cal, test::read_json(name + ".truth.json"), 0.2);
   }
 }
 
@@ -37,10 +31,7 @@ TEST(PaperCalibrator, NoiseFreeIdealRecoversTruthExactly) {
       SimulationSpec s = simulation_preset(preset, seed);
       s.seed = seed;
       s.acc_noise_mg = s.mag_noise_nT = s.tilt_deg = s.pointing_nT = s.gradient_nT = s.step_error_deg = 0.0;
-      const Calibration cal = calibrate_paper(simulate_procedure(s).recording);
-      for (std::size_t k = 0; k < cal.triads.size(); ++k)
-        for (int a = 0; a < 3; ++a)
-          EXPECT_NEAR(rad2deg(cal.triads[k].angles_rad[a]), s.triads[k].misalignment_deg[a], 1e-6);
+      test::expect_angles(calibrate_paper(simulate_procedure(s).recording), s, 1e-6);
     }
   }
 }

@@ -47,7 +47,6 @@ Action add_demo(CLI::App& app) {
     ts.seed = a->seed + 1000;
     const auto epochs = simulate_tracking(spec, ts);
     const Calibration* methods[] = {nullptr, &paper, &ml};
-    const char* names[] = {"raw", "paper", "ml"};
     const double edges[] = {5, 10, 15, 20, 25, 30, 35, 40.0001};
     std::vector<std::vector<std::vector<double>>> err(3, std::vector<std::vector<double>>(7));
     for (const auto& e : epochs) {

@@ -1,9 +1,11 @@
 // Terminal formatting shared by the subcommands.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <string>
 
 #include "hddcal/calibration.hpp"
+#include "hddcal/simulation.hpp"
 
 namespace hddcal::cli {
 
@@ -12,14 +14,6 @@ std::string format_calibration_table(const Calibration& cal);
 
 /// True when stderr is a terminal (progress lines are shown only there).
 bool stderr_is_terminal();
-
-}  // namespace hddcal::cli
-
-#include <CLI/CLI.hpp>
-
-#include "hddcal/simulation.hpp"
-
-namespace hddcal::cli {
 
 /// Registers the procedure-condition options (noise, step errors, tilt, ...) on `app`,
 /// bound to `spec` (whose defaults are the paper's conditions).
