@@ -98,6 +98,15 @@ void check_coverage(const Recording& rec, const CoverageOptions& options) {
   if (!has_acc) throw ObservabilityError("the recording has no accelerometer (acc_x, acc_y, acc_z)");
   if (rec.magnetometers().empty())
     throw ObservabilityError("the recording has no magnetometer (mag1_x, mag1_y, mag1_z)");
+  for (std::size_t i = 0; i < rec.steps.size(); ++i) {
+    const Step& s = rec.steps[i];
+    if (s.readings.size() != rec.triads.size())
+      throw ArgumentError(fmt::format("step {}: {} readings for {} triads", i, s.readings.size(), rec.triads.size()));
+    for (std::size_t k = 0; k < s.readings.size(); ++k)
+      if (!s.readings[k].allFinite())
+        throw ArgumentError(fmt::format("step {} ({} {}{}): {} reading is not finite", i, to_string(s.rotation),
+                                        s.index, s.line ? fmt::format(", line {}", s.line) : "", rec.triads[k].name));
+  }
   std::vector<std::string> groups;
   for (auto i : rec.steps_of(Rotation::Roll))
     if (std::find(groups.begin(), groups.end(), rec.steps[i].group) == groups.end())

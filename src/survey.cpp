@@ -66,4 +66,19 @@ SurveyStation survey_station(const std::vector<Triad>& triads, const std::vector
   return s;
 }
 
+SurveyOptions with_calibration_references(SurveyOptions o, const Calibration& calibration) {
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const auto& t : calibration.triads)
+    if (t.triad.kind == TriadKind::Magnetometer && t.field_W) f += *t.field_W, ++n;
+  if (n > 0 && !o.reference_field_nT) {
+    f /= n;
+    o.reference_field_nT = f.norm();
+    if (!o.reference_dip_deg) o.reference_dip_deg = rad2deg(std::atan2(f[2], std::hypot(f[0], f[1])));
+  }
+  if (!o.reference_gravity_mg)
+    if (const auto* acc = calibration.find("acc"); acc && acc->field_W) o.reference_gravity_mg = acc->field_W->norm();
+  return o;
+}
+
 }  // namespace hddcal

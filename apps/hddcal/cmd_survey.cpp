@@ -36,19 +36,7 @@ Action add_survey(CLI::App& app) {
     }
     if (a->gravity > 0) o.reference_gravity_mg = a->gravity;
     // Without --reference: the field and gravity the calibration estimated at the site (W).
-    if (cal && !o.reference_field_nT) {
-      Eigen::Vector3d f = Eigen::Vector3d::Zero();
-      int n = 0;
-      for (const auto& t : cal->triads)
-        if (t.triad.kind == TriadKind::Magnetometer && t.field_W) f += *t.field_W, ++n;
-      if (n > 0) {
-        f /= n;
-        o.reference_field_nT = f.norm();
-        o.reference_dip_deg = rad2deg(std::atan2(f[2], std::hypot(f[0], f[1])));  // W: z down
-      }
-      if (!o.reference_gravity_mg)
-        if (const auto* acc = cal->find("acc"); acc && acc->field_W) o.reference_gravity_mg = acc->field_W->norm();
-    }
+    if (cal) o = with_calibration_references(o, *cal);
     std::string out;
     for (const auto& n : log.id_names) out += n + ",";
     out += "azimuth_deg,pitch_deg,roll_deg,inclination_deg,gtotal_mg,btotal_nT,dip_deg";

@@ -35,6 +35,11 @@ struct SurveyOptions {
   double max_gravity_error_mg = 2.5;
 };
 
+/// `options` with the references it lacks taken from the calibration: the total field and dip
+/// of the mean field the calibration estimated at its magnetometers (W, z down), and the
+/// gravity it estimated. References already set are kept.
+SurveyOptions with_calibration_references(SurveyOptions options, const Calibration& calibration);
+
 /// One surveyed station.
 struct SurveyStation {
   Orientation orientation;                 ///< from the accelerometer and the mean magnetometer

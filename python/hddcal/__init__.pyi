@@ -1,0 +1,160 @@
+# Type stubs of the hddcal package (the native module hddcal._hddcal re-exported).
+# Units: mg (accelerometer), nT (magnetometers), m, deg unless a name says otherwise.
+import os
+from typing import Any, Literal, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+CalibrationDict = dict[str, Any]
+"""A calibration in the layout of the JSON format "hddcal.calibration.v1" (formats.md)."""
+PathLike = Union[str, os.PathLike[str]]
+ArrayLike = npt.ArrayLike
+
+class Error(RuntimeError):
+    """Base of every error hddcal raises."""
+
+class ArgumentError(Error):
+    """An invalid argument or option (not a data problem)."""
+
+class SolverError(Error):
+    """The numerical solver failed (no convergence, non-finite cost)."""
+
+class ObservabilityError(Error):
+    """The recording cannot determine a parameter; the message names it."""
+
+class InputError(Error):
+    """Bad input data, with its place in the file."""
+    file: str
+    line: int
+    """1-based; 0 = not applicable."""
+    column: int
+    """1-based; 0 = not applicable."""
+    message: str
+    """The message without the "file:line:column: " prefix."""
+
+class Recording:
+    """A procedure recording (formats.md); steps sorted by (rotation, group, index)."""
+    def __init__(
+        self,
+        triads: Sequence[str],
+        rotation: Sequence[Literal["roll", "azimuth", "static"]],
+        readings: ArrayLike,
+        *,
+        group: Optional[Sequence[str]] = None,
+        nominal_deg: Optional[ArrayLike] = None,
+        time_s: Optional[ArrayLike] = None,
+        source: str = "python",
+    ) -> None:
+        """readings: (steps, triads, 3) in mg / nT, sensor frame; accelerometer first."""
+    @property
+    def source(self) -> str: ...
+    @property
+    def triads(self) -> list[str]:
+        """Triad names, accelerometer first."""
+    @property
+    def units(self) -> list[str]:
+        """'mg' or 'nT' per triad."""
+    @property
+    def rotation(self) -> list[str]:
+        """Per step: 'roll', 'azimuth' or 'static'."""
+    @property
+    def group(self) -> list[str]:
+        """Per step: roll-group label ('' without the column)."""
+    @property
+    def index(self) -> npt.NDArray[np.int64]:
+        """Per step: order within its rotation and group, from 0."""
+    @property
+    def nominal_deg(self) -> npt.NDArray[np.float64]:
+        """Per step: nominal angle (deg), NaN where not recorded."""
+    @property
+    def time_s(self) -> npt.NDArray[np.float64]:
+        """Per step: time (s), NaN where not recorded."""
+    @property
+    def line(self) -> npt.NDArray[np.int64]:
+        """Per step: 1-based line in the source file (0 if synthetic)."""
+    @property
+    def readings(self) -> npt.NDArray[np.float64]:
+        """(steps, triads, 3): mg or nT, sensor frame."""
+    def to_csv(self) -> str:
+        """The recording as procedure CSV text (formats.md)."""
+    def __len__(self) -> int: ...
+
+def read_procedure(path: PathLike) -> Recording:
+    """Reads a procedure recording (CSV). Raises InputError naming file:line:column."""
+
+def write_procedure(recording: Recording, path: PathLike) -> None:
+    """Writes a procedure recording (CSV) atomically."""
+
+def calibrate(
+    recording: Recording,
+    method: Literal["ml", "paper"] = "ml",
+    *,
+    acc_sigma_mg: float = 0.0,
+    mag_sigma_nT: float = 0.0,
+    estimate_tilt: bool = True,
+    compute_covariance: bool = True,
+) -> CalibrationDict:
+    """Calibrates the unit; σ = 0 estimates the noise. Angles in the result are in degrees."""
+
+def load_calibration(path: PathLike) -> CalibrationDict:
+    """Reads and validates a calibration JSON file."""
+
+def correct(
+    calibration: Union[CalibrationDict, PathLike], triad: str, readings: ArrayLike
+) -> npt.NDArray[np.float64]:
+    """Corrected readings in the housing frame H: f_H = C_sensor_housingᵀ (m − o); (n, 3) or (3,)."""
+
+def simulate(
+    preset: Literal["paper", "random", "aligned"] = "paper",
+    seed: int = 1,
+    *,
+    roll_steps: int = 24,
+    azimuth_steps: int = 24,
+    acc_noise_mg: float = 0.3,
+    mag_noise_nT: float = 10.0,
+    step_error_deg: float = 0.5,
+    tilt_deg: float = 0.03,
+    pointing_nT: float = 100.0,
+    gradient_nT: float = 10.0,
+    drift_nT: float = 0.0,
+    gravity_mg: float = 1000.0,
+    blank_angles: bool = False,
+) -> tuple[Recording, dict[str, Any]]:
+    """Simulates the paper's procedure; returns (recording, truth in the *.truth.json layout)."""
+
+def survey(
+    readings: Union[Recording, ArrayLike],
+    calibration: Union[CalibrationDict, PathLike, None] = None,
+    *,
+    triads: Optional[Sequence[str]] = None,
+    reference_field_nT: Optional[float] = None,
+    reference_dip_deg: Optional[float] = None,
+    reference_gravity_mg: Optional[float] = None,
+) -> dict[str, npt.NDArray[Any]]:
+    """Orientation (deg) and quality checks per station; keys azimuth_deg, pitch_deg, roll_deg,
+    gravity_mg, field_nT, dip_deg, azimuth_per_mag_deg, gravity_error_mg, field_error_nT,
+    dip_error_deg, pass."""
+
+def track(
+    earth: ArrayLike,
+    coil: ArrayLike,
+    moment_N: ArrayLike,
+    calibration: Union[CalibrationDict, PathLike, None] = None,
+    *,
+    triads: Optional[Sequence[str]] = None,
+    mag_positions_H: Optional[ArrayLike] = None,
+    initial_N: Optional[ArrayLike] = None,
+    coil_noise_nT: float = 0.05,
+) -> dict[str, Any]:
+    """Coil position per epoch; keys position_N (n, 3; m, NED), range_m, residual_nT,
+    azimuth_deg, pitch_deg, roll_deg, quality."""
+
+def read_log(path: PathLike) -> dict[str, Any]:
+    """Any recording with acc and magK columns; keys source, triads, coils, ids, readings,
+    coil, coil_moment_N."""
+
+def dipole_field(moment: ArrayLike, r: ArrayLike) -> npt.NDArray[np.float64]:
+    """Field (nT) of a dipole of moment (A·m²) at offset r (m)."""

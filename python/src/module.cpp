@@ -1,0 +1,490 @@
+// The native module hddcal._hddcal: the library's calibration, simulation, survey and tracking
+// for Python, on numpy arrays. A thin layer: every computation is the C++ library's; this file
+// only converts arrays and dicts at the edge (calibrations travel as the JSON of formats.md,
+// parsed into plain dicts), and turns the library's typed errors into Python exceptions.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hddcal/errors.hpp"
+#include "hddcal/io.hpp"
+#include "hddcal/ml_calibrator.hpp"
+#include "hddcal/paper_calibrator.hpp"
+#include "hddcal/rotation.hpp"
+#include "hddcal/simulation.hpp"
+#include "hddcal/survey.hpp"
+#include "hddcal/tracking.hpp"
+
+namespace py = pybind11;
+using namespace hddcal;
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---- arrays ---------------------------------------------------------------------------------
+
+/// An (n, k, 3) array as n rows of k vectors; a (k, 3) array is one row. Throws ArgumentError.
+std::vector<std::vector<Eigen::Vector3d>> rows_of_vectors(const Array& a, const char* what, std::size_t k) {
+  py::buffer_info b = a.request();
+  std::size_t n = 1;
+  if (b.ndim == 3) n = static_cast<std::size_t>(b.shape[0]);
+  const bool ok = (b.ndim == 3 && b.shape[1] == static_cast<py::ssize_t>(k) && b.shape[2] == 3) ||
+                  (b.ndim == 2 && b.shape[0] == static_cast<py::ssize_t>(k) && b.shape[1] == 3);
+  if (!ok) throw ArgumentError(std::string(what) + ": expected an array of shape (n, " + std::to_string(k) + ", 3)");
+  const double* p = static_cast<const double*>(b.ptr);
+  std::vector<std::vector<Eigen::Vector3d>> out(n, std::vector<Eigen::Vector3d>(k));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < k; ++j, p += 3) out[i][j] = Eigen::Vector3d(p[0], p[1], p[2]);
+  return out;
+}
+
+/// An (n, 3) array (or one 3-vector, repeated n times).
+std::vector<Eigen::Vector3d> vectors_of(const Array& a, const char* what, std::size_t n) {
+  py::buffer_info b = a.request();
+  const double* p = static_cast<const double*>(b.ptr);
+  if (b.ndim == 1 && b.shape[0] == 3) return std::vector<Eigen::Vector3d>(n, Eigen::Vector3d(p[0], p[1], p[2]));
+  if (b.ndim != 2 || b.shape[1] != 3 || static_cast<std::size_t>(b.shape[0]) != n)
+    throw ArgumentError(std::string(what) + ": expected a 3-vector or an array of shape (" + std::to_string(n) + ", 3)");
+  std::vector<Eigen::Vector3d> out(n);
+  for (std::size_t i = 0; i < n; ++i, p += 3) out[i] = Eigen::Vector3d(p[0], p[1], p[2]);
+  return out;
+}
+
+Array to_array(const std::vector<std::vector<Eigen::Vector3d>>& rows, std::size_t k) {
+  Array a({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(k), py::ssize_t{3}});
+  double* p = a.mutable_data();
+  for (const auto& r : rows)
+    for (const auto& v : r) *p++ = v[0], *p++ = v[1], *p++ = v[2];
+  return a;
+}
+
+Array to_array(const std::vector<Eigen::Vector3d>& v) {
+  Array a({static_cast<py::ssize_t>(v.size()), py::ssize_t{3}});
+  double* p = a.mutable_data();
+  for (const auto& x : v) *p++ = x[0], *p++ = x[1], *p++ = x[2];
+  return a;
+}
+
+Array to_array(const std::vector<double>& v) {
+  Array a(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+// ---- calibrations as dicts ------------------------------------------------------------------
+
+py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+/// A calibration from a dict (the JSON of formats.md) or a path to a calibration file.
+Calibration calibration_of(const py::object& c) {
+  if (py::isinstance<py::str>(c) || py::hasattr(c, "__fspath__"))
+    return read_calibration(py::str(py::module_::import("os").attr("fspath")(c)).cast<std::string>());
+  if (!py::isinstance<py::dict>(c)) throw ArgumentError("calibration: expected a dict (hddcal.calibration.v1) or a path");
+  const std::string text = py::module_::import("json").attr("dumps")(c).cast<std::string>();
+  return calibration_from_json(text, "<calibration dict>");
+}
+
+std::optional<Calibration> optional_calibration(const py::object& c) {
+  if (c.is_none()) return std::nullopt;
+  return calibration_of(c);
+}
+
+/// The unit's triads by name: given, else those of the calibration, else acc, mag1..magN.
+std::vector<Triad> triads_of(const std::optional<std::vector<std::string>>& names, const Calibration* cal,
+                             std::size_t count) {
+  std::vector<Triad> t;
+  if (names) {
+    for (const auto& n : *names)
+      t.push_back({n, n.rfind("acc", 0) == 0 ? TriadKind::Accelerometer : TriadKind::Magnetometer});
+  } else if (cal && cal->triads.size() == count) {
+    for (const auto& c : cal->triads) t.push_back(c.triad);
+  } else {
+    t.push_back({"acc", TriadKind::Accelerometer});
+    for (std::size_t i = 1; i < count; ++i) t.push_back({"mag" + std::to_string(i), TriadKind::Magnetometer});
+  }
+  if (t.size() != count) throw ArgumentError("triads: " + std::to_string(t.size()) + " names for " + std::to_string(count) + " triads in the readings");
+  return t;
+}
+
+std::size_t triads_in(const Array& a) {
+  const auto b = a.request();
+  if (b.ndim == 3) return static_cast<std::size_t>(b.shape[1]);
+  if (b.ndim == 2) return static_cast<std::size_t>(b.shape[0]);
+  throw ArgumentError("readings: expected an array of shape (n, triads, 3)");
+}
+
+Rotation rotation_of(const std::string& s) {
+  if (s == "roll") return Rotation::Roll;
+  if (s == "azimuth") return Rotation::Azimuth;
+  if (s == "static") return Rotation::Static;
+  throw ArgumentError("rotation: '" + s + "' is not roll, azimuth or static");
+}
+
+// ---- Recording ------------------------------------------------------------------------------
+
+Recording make_recording(const std::vector<std::string>& triads, const std::vector<std::string>& rotation,
+                         const Array& readings, const std::optional<std::vector<std::string>>& group,
+                         const std::optional<Array>& nominal_deg, const std::optional<Array>& time_s,
+                         const std::string& source) {
+  Recording r;
+  r.source = source;
+  r.triads = triads_of(triads, nullptr, triads.size());
+  const auto rows = rows_of_vectors(readings, "readings", triads.size());
+  const std::size_t n = readings.request().ndim == 3 ? rows.size() : 1;
+  if (rotation.size() != n) throw ArgumentError("rotation: one entry per step expected");
+  if (group && group->size() != n) throw ArgumentError("group: one entry per step expected");
+  auto column = [n](const std::optional<Array>& a, const char* what) {
+    std::vector<double> v(n, kNaN);
+    if (a) {
+      if (a->size() != static_cast<py::ssize_t>(n)) throw ArgumentError(std::string(what) + ": one entry per step expected");
+      std::copy(a->data(), a->data() + n, v.begin());
+    }
+    return v;
+  };
+  const auto nominal = column(nominal_deg, "nominal_deg"), time = column(time_s, "time_s");
+  std::map<std::pair<Rotation, std::string>, int> counter;
+  for (std::size_t i = 0; i < n; ++i) {
+    Step s;
+    s.rotation = rotation_of(rotation[i]);
+    if (group) s.group = (*group)[i];
+    s.index = counter[{s.rotation, s.group}]++;
+    if (std::isfinite(nominal[i])) s.nominal_deg = nominal[i];
+    if (std::isfinite(time[i])) s.time_s = time[i];
+    s.readings = rows[i];
+    r.steps.push_back(std::move(s));
+  }
+  r.sort_steps();
+  return r;
+}
+
+template <class F>
+Array step_column(const Recording& r, F f) {
+  std::vector<double> v;
+  for (const auto& s : r.steps) v.push_back(f(s));
+  return to_array(v);
+}
+
+// ---- survey and track results ---------------------------------------------------------------
+
+py::dict survey_rows(const std::vector<Triad>& triads, const std::vector<std::vector<Eigen::Vector3d>>& rows,
+                     const Calibration* cal, SurveyOptions o) {
+  if (cal) o = with_calibration_references(o, *cal);
+  std::vector<double> az, pitch, roll, g, b, dip, dg, db, ddip;
+  std::vector<std::vector<double>> az_mag;
+  std::vector<bool> pass;
+  {
+    py::gil_scoped_release nogil;
+    for (const auto& r : rows) {
+      const SurveyStation s = survey_station(triads, r, cal, o);
+      az.push_back(rad2deg(s.orientation.azimuth));
+      pitch.push_back(rad2deg(s.orientation.pitch));
+      roll.push_back(rad2deg(s.orientation.roll));
+      g.push_back(s.gravity_mg), b.push_back(s.field_nT), dip.push_back(rad2deg(s.dip));
+      dg.push_back(s.gravity_error_mg.value_or(kNaN));
+      db.push_back(s.field_error_nT.value_or(kNaN));
+      ddip.push_back(s.dip_error_deg.value_or(kNaN));
+      std::vector<double> am;
+      for (double a : s.azimuth_per_mag) am.push_back(rad2deg(a));
+      az_mag.push_back(am);
+      pass.push_back(s.pass);
+    }
+  }
+  const std::size_t nm = az_mag.empty() ? 0 : az_mag.front().size();
+  Array am({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(nm)});
+  for (std::size_t i = 0; i < rows.size(); ++i) std::copy(az_mag[i].begin(), az_mag[i].end(), am.mutable_data() + i * nm);
+  py::array_t<bool> pa(static_cast<py::ssize_t>(pass.size()));
+  for (std::size_t i = 0; i < pass.size(); ++i) pa.mutable_data()[i] = pass[i];
+  py::dict d;
+  d["azimuth_deg"] = to_array(az), d["pitch_deg"] = to_array(pitch), d["roll_deg"] = to_array(roll);
+  d["gravity_mg"] = to_array(g), d["field_nT"] = to_array(b), d["dip_deg"] = to_array(dip);
+  d["azimuth_per_mag_deg"] = am;
+  d["gravity_error_mg"] = to_array(dg), d["field_error_nT"] = to_array(db), d["dip_error_deg"] = to_array(ddip);
+  d["pass"] = pa;
+  return d;
+}
+
+void register_errors(py::module_& m) {
+  static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+  static py::exception<ArgumentError> argument(m, "ArgumentError", error.ptr());
+  static py::exception<SolverError> solver(m, "SolverError", error.ptr());
+  static py::exception<ObservabilityError> observability(m, "ObservabilityError", error.ptr());
+  static py::exception<InputError> input(m, "InputError", error.ptr());
+  error.doc() = "Base of every error hddcal raises.";
+  argument.doc() = "An invalid argument or option (not a data problem).";
+  solver.doc() = "The numerical solver failed (no convergence, non-finite cost).";
+  observability.doc() = "The recording cannot determine a parameter; the message names it.";
+  input.doc() = "Bad input data. Attributes: file, line, column (1-based; 0 = not applicable), message.";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      py::object exc = py::handle(input.ptr())(e.what());
+      exc.attr("file") = e.file(), exc.attr("line") = e.line(), exc.attr("column") = e.column();
+      exc.attr("message") = e.message();
+      PyErr_SetObject(input.ptr(), exc.ptr());
+    } catch (const ObservabilityError& e) {
+      observability(e.what());
+    } catch (const SolverError& e) {
+      solver(e.what());
+    } catch (const ArgumentError& e) {
+      argument(e.what());
+    } catch (const Error& e) {
+      error(e.what());
+    }
+  });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_hddcal, m) {
+  m.doc() = "hddcal: misalignment calibration and navigation of HDD sensor units (native module).";
+  register_errors(m);
+
+  py::class_<Recording>(m, "Recording", R"doc(
+A procedure recording (formats.md): one step per static position, readings per triad in the
+triad's own unit (mg for the accelerometer, nT for magnetometers), in the sensor frame. Steps
+are kept sorted by (rotation, group, index).)doc")
+      .def(py::init(&make_recording), py::arg("triads"), py::arg("rotation"), py::arg("readings"), py::kw_only(),
+           py::arg("group") = py::none(), py::arg("nominal_deg") = py::none(), py::arg("time_s") = py::none(),
+           py::arg("source") = "python",
+           R"doc(Builds a recording from arrays.
+
+triads: names of the triads, accelerometer first ("acc", "mag1", "mag2").
+rotation: per step "roll", "azimuth" or "static".
+readings: array (steps, triads, 3), mg or nT, sensor frame.
+group: per step roll-group label; nominal_deg: per step nominal angle (deg, NaN = none);
+time_s: per step time (s, NaN = none).)doc")
+      .def_readonly("source", &Recording::source, "File name or description.")
+      .def_property_readonly("triads", [](const Recording& r) {
+          std::vector<std::string> v;
+          for (const auto& t : r.triads) v.push_back(t.name);
+          return v; }, "Triad names, accelerometer first.")
+      .def_property_readonly("units", [](const Recording& r) {
+          std::vector<std::string> v;
+          for (const auto& t : r.triads) v.push_back(t.unit());
+          return v; }, "Unit per triad: 'mg' or 'nT'.")
+      .def_property_readonly("rotation", [](const Recording& r) {
+          std::vector<std::string> v;
+          for (const auto& s : r.steps) v.push_back(to_string(s.rotation));
+          return v; }, "Per step: 'roll', 'azimuth' or 'static'.")
+      .def_property_readonly("group", [](const Recording& r) {
+          std::vector<std::string> v;
+          for (const auto& s : r.steps) v.push_back(s.group);
+          return v; }, "Per step: roll-group label ('' without the column).")
+      .def_property_readonly("index", [](const Recording& r) {
+          return step_column(r, [](const Step& s) { return double(s.index); }).attr("astype")("int64"); },
+          "Per step: order within its rotation and group, from 0.")
+      .def_property_readonly("nominal_deg", [](const Recording& r) {
+          return step_column(r, [](const Step& s) { return s.nominal_deg.value_or(kNaN); }); },
+          "Per step: nominal angle (deg), NaN where not recorded.")
+      .def_property_readonly("time_s", [](const Recording& r) {
+          return step_column(r, [](const Step& s) { return s.time_s.value_or(kNaN); }); },
+          "Per step: time (s), NaN where not recorded.")
+      .def_property_readonly("line", [](const Recording& r) {
+          return step_column(r, [](const Step& s) { return double(s.line); }).attr("astype")("int64"); },
+          "Per step: 1-based line in the source file (0 if synthetic).")
+      .def_property_readonly("readings", [](const Recording& r) {
+          std::vector<std::vector<Eigen::Vector3d>> rows;
+          for (const auto& s : r.steps) rows.push_back(s.readings);
+          return to_array(rows, r.triads.size()); }, "Array (steps, triads, 3): mg or nT, sensor frame.")
+      .def("to_csv", &recording_to_csv, "The recording as procedure CSV text (formats.md).")
+      .def("__len__", [](const Recording& r) { return r.steps.size(); })
+      .def("__repr__", [](const Recording& r) {
+        return "<hddcal.Recording '" + r.source + "': " + std::to_string(r.steps.size()) + " steps, " +
+               std::to_string(r.triads.size()) + " triads>"; });
+
+  m.def("read_procedure", [](const py::object& path) {
+        return read_procedure(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>()); },
+        py::arg("path"), "Reads a procedure recording (CSV, formats.md). Raises InputError naming file:line:column.");
+  m.def("write_procedure", [](const Recording& r, const py::object& path) {
+        write_file_atomic(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), recording_to_csv(r)); },
+        py::arg("recording"), py::arg("path"), "Writes a procedure recording (CSV) atomically.");
+
+  m.def("calibrate", [](const Recording& r, const std::string& method, double acc_sigma_mg, double mag_sigma_nT,
+                        bool estimate_tilt, bool compute_covariance) {
+        Calibration c;
+        {
+          py::gil_scoped_release nogil;
+          if (method == "ml") {
+            MlOptions o;
+            o.acc_sigma_mg = acc_sigma_mg, o.mag_sigma_nT = mag_sigma_nT;
+            o.estimate_tilt = estimate_tilt, o.compute_covariance = compute_covariance;
+            c = calibrate_ml(r, o);
+          } else if (method == "paper") {
+            PaperOptions o;
+            o.compute_covariance = compute_covariance;
+            c = calibrate_paper(r, o);
+          } else {
+            throw ArgumentError("method: '" + method + "' is not ml or paper");
+          }
+        }
+        return json_loads(calibration_to_json(c, &r)); },
+        py::arg("recording"), py::arg("method") = "ml", py::kw_only(), py::arg("acc_sigma_mg") = 0.0,
+        py::arg("mag_sigma_nT") = 0.0, py::arg("estimate_tilt") = true, py::arg("compute_covariance") = true,
+        R"doc(Calibrates the unit from a procedure recording.
+
+method: "ml" (joint maximum likelihood, default) or "paper" (Zikmund & Včelák eqs. 3, 6).
+acc_sigma_mg, mag_sigma_nT: noise σ per component (mg, nT); 0 = estimate from the residuals.
+Returns the calibration as a dict: the JSON of formats.md ("hddcal.calibration.v1"), angles in
+degrees, offsets in the triad's unit, misalignment C_sensor_housing per triad.
+Raises ObservabilityError when the recording cannot determine the parameters.)doc");
+
+  m.def("load_calibration", [](const py::object& path) {
+        const Calibration c = calibration_of(py::module_::import("os").attr("fspath")(path));
+        return json_loads(calibration_to_json(c)); },
+        py::arg("path"), "Reads a calibration JSON file (validated) as a dict.");
+
+  m.def("correct", [](const py::object& calibration, const std::string& triad, const Array& readings) {
+        const Calibration c = calibration_of(calibration);
+        const TriadCalibration& t = c.triad(triad);
+        const auto b = readings.request();
+        const std::size_t n = b.ndim == 2 ? static_cast<std::size_t>(b.shape[0]) : 1;
+        if (!((b.ndim == 2 && b.shape[1] == 3) || (b.ndim == 1 && b.shape[0] == 3)))
+          throw ArgumentError("readings: expected an array of shape (n, 3)");
+        std::vector<Eigen::Vector3d> out;
+        for (const auto& v : vectors_of(Array(readings).reshape({py::ssize_t(n), py::ssize_t{3}}), "readings", n))
+          out.push_back(t.to_housing(v));
+        Array a = to_array(out);
+        return b.ndim == 1 ? Array(a.reshape({py::ssize_t{3}})) : a; },
+        py::arg("calibration"), py::arg("triad"), py::arg("readings"),
+        R"doc(Corrected readings of one triad in the housing frame H: f_H = C_sensor_housingᵀ (m − o).
+
+readings: array (n, 3) or (3,), the triad's unit (mg or nT), sensor frame. Returns the same shape.)doc");
+
+  const SimulationSpec d;
+  m.def("simulate", [](const std::string& preset, std::uint64_t seed, int roll_steps, int azimuth_steps,
+                       double acc_noise_mg, double mag_noise_nT, double step_error_deg, double tilt_deg,
+                       double pointing_nT, double gradient_nT, double drift_nT, double gravity_mg, bool blank_angles) {
+        SimulationSpec s = simulation_preset(preset, seed);
+        s.seed = seed, s.roll_steps = roll_steps, s.azimuth_steps = azimuth_steps;
+        s.acc_noise_mg = acc_noise_mg, s.mag_noise_nT = mag_noise_nT, s.step_error_deg = step_error_deg;
+        s.tilt_deg = tilt_deg, s.pointing_nT = pointing_nT, s.gradient_nT = gradient_nT, s.drift_nT = drift_nT;
+        s.gravity_mg = gravity_mg, s.blank_angles = blank_angles;
+        const Simulation sim = simulate_procedure(s);
+        return py::make_tuple(sim.recording, json_loads(truth_to_json(sim))); },
+        py::arg("preset") = "paper", py::arg("seed") = 1, py::kw_only(), py::arg("roll_steps") = d.roll_steps,
+        py::arg("azimuth_steps") = d.azimuth_steps, py::arg("acc_noise_mg") = d.acc_noise_mg,
+        py::arg("mag_noise_nT") = d.mag_noise_nT, py::arg("step_error_deg") = d.step_error_deg,
+        py::arg("tilt_deg") = d.tilt_deg, py::arg("pointing_nT") = d.pointing_nT, py::arg("gradient_nT") = d.gradient_nT,
+        py::arg("drift_nT") = d.drift_nT, py::arg("gravity_mg") = d.gravity_mg, py::arg("blank_angles") = d.blank_angles,
+        R"doc(Simulates the paper's procedure (a roll turn, then an azimuth turn).
+
+preset: "paper" (Table 1 misalignments), "random" (uniform ±3°) or "aligned".
+The conditions are σ values: noise per step (mg, nT), step angles about nominal (deg), turntable
+tilt per axis component (deg), x field from pointing off magnetic West (nT), each
+magnetometer's own field (nT), linear drift per rotation (nT). Returns (Recording, truth dict)
+with the truth in the layout of the shared examples' *.truth.json (angles in degrees).)doc");
+
+  m.def("survey", [](const py::object& readings, const py::object& calibration,
+                     const std::optional<std::vector<std::string>>& triads, std::optional<double> reference_field_nT,
+                     std::optional<double> reference_dip_deg, std::optional<double> reference_gravity_mg) {
+        const std::optional<Calibration> cal = optional_calibration(calibration);
+        SurveyOptions o;
+        o.reference_field_nT = reference_field_nT, o.reference_dip_deg = reference_dip_deg;
+        o.reference_gravity_mg = reference_gravity_mg;
+        if (py::isinstance<Recording>(readings)) {
+          const Recording& r = readings.cast<const Recording&>();
+          std::vector<std::vector<Eigen::Vector3d>> rows;
+          for (const auto& s : r.steps) rows.push_back(s.readings);
+          return survey_rows(r.triads, rows, cal ? &*cal : nullptr, o);
+        }
+        const Array a = readings.cast<Array>();
+        const std::size_t k = triads_in(a);
+        return survey_rows(triads_of(triads, cal ? &*cal : nullptr, k), rows_of_vectors(a, "readings", k),
+                           cal ? &*cal : nullptr, o); },
+        py::arg("readings"), py::arg("calibration") = py::none(), py::kw_only(), py::arg("triads") = py::none(),
+        py::arg("reference_field_nT") = py::none(), py::arg("reference_dip_deg") = py::none(),
+        py::arg("reference_gravity_mg") = py::none(),
+        R"doc(Surveys stations: orientation from corrected gravity and field, and the quality checks.
+
+readings: a Recording, or an array (n, triads, 3) of raw readings (mg, nT; sensor frame),
+accelerometer first. calibration: a dict or a path; None uses the raw readings.
+References not given come from the calibration's estimated field and gravity.
+Returns a dict of arrays: azimuth_deg (clockwise from magnetic North), pitch_deg (nose up),
+roll_deg, gravity_mg, field_nT, dip_deg, azimuth_per_mag_deg (n, magnetometers), the errors
+against the references (NaN without one) and pass.)doc");
+
+  m.def("track", [](const Array& earth, const Array& coil, const Array& moment_N, const py::object& calibration,
+                    const std::optional<std::vector<std::string>>& triads, const std::optional<Array>& mag_positions_H,
+                    const std::optional<Array>& initial_N, double coil_noise_nT) {
+        const std::optional<Calibration> cal = optional_calibration(calibration);
+        const std::size_t k = triads_in(earth);
+        const auto e = rows_of_vectors(earth, "earth", k);
+        const auto c = rows_of_vectors(coil, "coil", k - 1);
+        if (c.size() != e.size()) throw ArgumentError("coil: one row per epoch of earth expected");
+        const auto m = vectors_of(moment_N, "moment_N", e.size());
+        TrackingOptions o;
+        o.coil_noise_nT = coil_noise_nT;
+        if (mag_positions_H) o.mag_positions_H = vectors_of(*mag_positions_H, "mag_positions_H", k - 1);
+        if (initial_N) o.initial_N = vectors_of(*initial_N, "initial_N", 1).front();
+        const std::vector<Triad> t = triads_of(triads, cal ? &*cal : nullptr, k);
+        std::vector<Eigen::Vector3d> pos;
+        std::vector<double> range, residual, az, pitch, roll;
+        std::vector<std::string> quality;
+        {
+          py::gil_scoped_release nogil;
+          for (std::size_t i = 0; i < e.size(); ++i) {
+            const CoilFix f = locate_coil(t, e[i], c[i], m[i], cal ? &*cal : nullptr, o);
+            pos.push_back(f.position_N), range.push_back(f.range_m), residual.push_back(f.residual_nT);
+            az.push_back(rad2deg(f.unit.azimuth)), pitch.push_back(rad2deg(f.unit.pitch)), roll.push_back(rad2deg(f.unit.roll));
+            quality.push_back(f.quality);
+          }
+        }
+        py::dict d;
+        d["position_N"] = to_array(pos), d["range_m"] = to_array(range), d["residual_nT"] = to_array(residual);
+        d["azimuth_deg"] = to_array(az), d["pitch_deg"] = to_array(pitch), d["roll_deg"] = to_array(roll);
+        d["quality"] = quality;
+        return d; },
+        py::arg("earth"), py::arg("coil"), py::arg("moment_N"), py::arg("calibration") = py::none(), py::kw_only(),
+        py::arg("triads") = py::none(), py::arg("mag_positions_H") = py::none(), py::arg("initial_N") = py::none(),
+        py::arg("coil_noise_nT") = TrackingOptions{}.coil_noise_nT,
+        R"doc(Locates the excitation coil for each epoch.
+
+earth: array (n, triads, 3) of raw half-sum readings (mg, nT), accelerometer first.
+coil: array (n, magnetometers, 3) of raw half-difference readings (nT).
+moment_N: the coil's moment in N (A·m²): a 3-vector or an array (n, 3).
+mag_positions_H: magnetometer positions in H (m), default ±0.5 m on the axis.
+Returns a dict: position_N (n, 3; m, north-east-down, coil relative to the reference point),
+range_m, residual_nT, the unit's azimuth_deg/pitch_deg/roll_deg, quality ("ok", "ambiguous",
+"poor_fit").)doc");
+
+  m.def("read_log", [](const py::object& path) {
+        const SensorLog log = read_sensor_log(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>());
+        std::vector<std::vector<Eigen::Vector3d>> earth, coil;
+        std::vector<Eigen::Vector3d> moment;
+        py::dict ids;
+        std::vector<std::vector<std::string>> id_columns(log.id_names.size());
+        for (const auto& r : log.rows) {
+          earth.push_back(r.readings), coil.push_back(r.coil);
+          moment.push_back(r.coil_moment_N.value_or(Eigen::Vector3d::Constant(kNaN)));
+          for (std::size_t i = 0; i < r.ids.size(); ++i) id_columns[i].push_back(r.ids[i]);
+        }
+        for (std::size_t i = 0; i < log.id_names.size(); ++i) ids[py::str(log.id_names[i])] = id_columns[i];
+        std::vector<std::string> names;
+        for (const auto& t : log.triads) names.push_back(t.name);
+        py::dict d;
+        d["source"] = log.source, d["triads"] = names, d["coils"] = log.coils, d["ids"] = ids;
+        d["readings"] = to_array(earth, log.triads.size());
+        d["coil"] = to_array(coil, log.coils.size());
+        d["coil_moment_N"] = to_array(moment);
+        return d; },
+        py::arg("path"), R"doc(Reads any recording with acc and magK columns (procedure or tracking, formats.md).
+
+Returns a dict: triads, coils, ids (column name -> list of text), readings (n, triads, 3; mg,
+nT), coil (n, coils, 3; nT), coil_moment_N (n, 3; A·m², NaN where absent).)doc");
+
+  m.def("dipole_field", [](const Array& moment, const Array& r) {
+        const Eigen::Vector3d b = dipole_field(vectors_of(moment, "moment", 1).front(), vectors_of(r, "r", 1).front());
+        return to_array(std::vector<Eigen::Vector3d>{b}).reshape({py::ssize_t{3}}); },
+        py::arg("moment"), py::arg("r"),
+        "Field (nT) of a dipole of moment `moment` (A·m²) at offset `r` (m): 100 (3 (m·r̂) r̂ − m) / |r|³.");
+}

@@ -1,0 +1,73 @@
+"""Survey and tracking from Python against the shared tracking example's truth."""
+import numpy as np
+import pytest
+
+import hddcal
+from conftest import truth
+
+
+@pytest.fixture(scope="module")
+def cal():
+    import conftest
+    return hddcal.calibrate(hddcal.read_procedure(conftest.DATA / "paper-unit.procedure.csv"))
+
+
+def test_track_shared_example(data, cal):
+    # Issue 3's bounds: ≤ 0.1 m median and ≤ 0.25 m max at 25–40 m, ≤ 1 % of range everywhere.
+    log = hddcal.read_log(data / "paper-unit.tracking.csv")
+    assert log["triads"] == ["acc", "mag1", "mag2"] and log["coils"] == ["coil1", "coil2"]
+    fix = hddcal.track(log["readings"], log["coil"], log["coil_moment_N"], cal)
+    true = truth("paper-unit.tracking.truth.json")
+    r = np.array([[t["north_m"], t["east_m"], t["down_m"]] for t in true])
+    rng = np.array([t["distance_m"] for t in true])
+    err = np.linalg.norm(fix["position_N"] - r, axis=1)
+    far = (rng >= 25) & (rng <= 40)
+    assert far.sum() >= 4
+    assert np.median(err[far]) <= 0.1 and err[far].max() <= 0.25
+    assert np.all(err / rng <= 0.01)
+    np.testing.assert_allclose(fix["range_m"], np.linalg.norm(fix["position_N"], axis=1), rtol=1e-9)
+    # Without calibration the 1–3° misalignments cost about half a metre at 30 m.
+    raw = hddcal.track(log["readings"], log["coil"], log["coil_moment_N"])
+    assert np.median(np.linalg.norm(raw["position_N"] - r, axis=1)[far]) >= 0.5
+
+
+def test_survey_orientation_of_tracking_epochs(data, cal):
+    # Against the truth's pose per epoch. Pitch and roll come from gravity with 0.3 mg noise
+    # (σ ≈ 0.017°): within 0.1°. Azimuth also takes the levelling error, amplified by
+    # tan(dip) ≈ 2.2, and the field noise: within 0.25°. Raw, the 1–3° misalignments dominate:
+    # the corrected median azimuth error is at least ten times smaller.
+    log = hddcal.read_log(data / "paper-unit.tracking.csv")
+    true = truth("paper-unit.tracking.truth.json")
+
+    def errors(calibration):
+        s = hddcal.survey(log["readings"], calibration)
+        def wrap(d):
+            return np.abs((np.asarray(d) + 180.0) % 360.0 - 180.0)
+        return (wrap(s["azimuth_deg"] - [t["azimuth_deg"] for t in true]),
+                np.abs(s["pitch_deg"] - [t["pitch_deg"] for t in true]),
+                wrap(s["roll_deg"] - [t["roll_deg"] for t in true]), s)
+
+    az, pitch, roll, s = errors(cal)
+    assert pitch.max() < 0.1 and roll.max() < 0.1 and az.max() < 0.25
+    assert s["azimuth_per_mag_deg"].shape == (len(true), 2)
+    raw_az = errors(None)[0]
+    assert np.median(az) * 10 < np.median(raw_az)
+
+
+def test_survey_recording_quality_checks(data, cal):
+    # The calibration's own procedure against the field and gravity it estimated: every
+    # station passes the usual limits (300 nT, 0.25°, 2.5 mg); gravity within 1 mg of g.
+    rec = hddcal.read_procedure(data / "paper-unit.procedure.csv")
+    s = hddcal.survey(rec, cal)
+    assert s["pass"].dtype == bool and s["pass"].all()
+    assert np.max(np.abs(s["gravity_error_mg"])) < 1.0
+    # Without a calibration or references there is nothing to check against: NaN, and pass.
+    raw = hddcal.survey(rec)
+    assert np.isnan(raw["field_error_nT"]).all() and raw["pass"].all()
+
+
+def test_dipole_field_axis_and_equator():
+    # B = μ0/4π (3(m·r̂)r̂ − m)/r³, μ0/4π = 100 nT·m/A: 2·100·m/r³ on the axis, −100·m/r³ across.
+    m, r = 2000.0, 10.0
+    np.testing.assert_allclose(hddcal.dipole_field([0, 0, m], [0, 0, r]), [0, 0, 2 * 100 * m / r**3], atol=1e-12)
+    np.testing.assert_allclose(hddcal.dipole_field([0, 0, m], [r, 0, 0]), [0, 0, -100 * m / r**3], atol=1e-12)
