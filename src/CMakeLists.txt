@@ -13,6 +13,7 @@ add_library(hddcal
   observability.cpp
   paper_calibrator.cpp
   recording.cpp
+  sensor_model.cpp
   simulation.cpp
   survey.cpp
   tracking.cpp

@@ -172,6 +172,26 @@ Calibration calibration_from_json(std::string_view text, const std::string& sour
       }
       cal.triads.push_back(t);
     }
+    // Optional diagnostics: the fitted step angles (in steps_of() order), the tilt, the flags.
+    if (j.contains("steps"))
+      for (const auto& st : j["steps"]) {
+        const std::string r = st.at("rotation").get<std::string>();
+        if (r != "roll" && r != "azimuth") throw bad("steps: rotation '" + r + "' is not roll or azimuth");
+        (r == "roll" ? cal.roll_angles_deg : cal.azimuth_angles_deg).push_back(st.at("fitted_deg").get<double>());
+      }
+    if (j.contains("turntable_tilt_deg")) {
+      const auto& t = j["turntable_tilt_deg"];
+      cal.tilt_deg = Eigen::Vector2d(t.at(0).get<double>(), t.at(1).get<double>());
+    }
+    if (j.contains("flags"))
+      for (const auto& f : j["flags"]) cal.flags.push_back({f.at("code").get<std::string>(), f.value("message", "")});
+    if (j.contains("solver")) {
+      const auto& sv = j["solver"];
+      cal.iterations = sv.value("iterations", 0);
+      cal.final_cost = sv.value("final_cost", 0.0);
+      cal.num_residuals = sv.value("residuals", std::size_t{0});
+      cal.num_parameters = sv.value("parameters", std::size_t{0});
+    }
   } catch (const nlohmann::json::exception& e) {
     throw bad(std::string("bad calibration: ") + e.what());
   }

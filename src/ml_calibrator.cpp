@@ -1,5 +1,6 @@
 // The maximum-likelihood calibration (method "ml"): see ml_calibrator.hpp and docs/model.md.
 #include "hddcal/ml_calibrator.hpp"
+#include "hddcal/sensor_model.hpp"
 
 #include <fmt/format.h>
 
@@ -115,9 +116,7 @@ Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
   for (double a : params.roll) cal.roll_angles_deg.push_back(rad2deg(a));
   for (double a : params.azimuth) cal.azimuth_angles_deg.push_back(rad2deg(a));
   if (options.estimate_tilt) {
-    // Report the axis Θᵀ e_z by its x and y components in W.
-    const Eigen::Vector3d axis = (Tx(params.tilt[0]) * Ty(params.tilt[1])).transpose() * Eigen::Vector3d::UnitZ();
-    cal.tilt_deg = Eigen::Vector2d(rad2deg(std::asin(axis[0])), rad2deg(std::asin(axis[1])));
+    cal.tilt_deg = turntable_axis_deg(params.tilt);
   }
 
   if (options.compute_covariance) {

@@ -9,6 +9,7 @@
 
 #include "hddcal/ml_calibrator.hpp"
 #include "hddcal/rotation.hpp"
+#include "hddcal/sensor_model.hpp"
 
 namespace hddcal::detail {
 
@@ -18,9 +19,7 @@ struct RollResidual {
   double inv_sigma;
   template <typename T>
   bool operator()(const T* phi, const T* angles, const T* offset, const T* field, T* r) const {
-    const Vector3<T> f(field[0], field[1], field[2]);
-    const Vector3<T> m = misalignment_matrix(angles[0], angles[1], angles[2]) * (Tx(phi[0]) * f) +
-                         Vector3<T>(offset[0], offset[1], offset[2]);
+    const Vector3<T> m = sensor_reading(angles, offset, roll_field_H(phi[0], Vector3<T>(field[0], field[1], field[2])));
     for (int a = 0; a < 3; ++a) r[a] = (T(measured[a]) - m[a]) * inv_sigma;
     return true;
   }
@@ -34,11 +33,8 @@ struct AzimuthResidual {
   template <typename T>
   bool operator()(const T* psi, const T* angles, const T* offset, const T* field, const T* tilt,
                   T* r) const {
-    const Vector3<T> f(field[0], field[1], field[2]);
-    const Matrix3<T> theta = Tx(tilt[0]) * Ty(tilt[1]);
-    const Vector3<T> m = misalignment_matrix(angles[0], angles[1], angles[2]) *
-                             (theta.transpose() * (Tz(psi[0]) * (theta * f))) +
-                         Vector3<T>(offset[0], offset[1], offset[2]);
+    const Vector3<T> m = sensor_reading(
+        angles, offset, azimuth_field_H(psi[0], tilt[0], tilt[1], Vector3<T>(field[0], field[1], field[2])));
     for (int a = 0; a < 3; ++a) r[a] = (T(measured[a]) - m[a]) * inv_sigma;
     return true;
   }

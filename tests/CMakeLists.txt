@@ -10,6 +10,7 @@ add_executable(hddcal_tests
   test_montecarlo.cpp
   test_survey.cpp
   test_tracking.cpp
+  test_sensor_model.cpp
 )
 target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json hddcal_warnings)
 target_compile_definitions(hddcal_tests PRIVATE HDDCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -23,6 +23,16 @@ inline nlohmann::json read_json(const std::string& name) {
   return nlohmann::json::parse(in);
 }
 
+/// A simulation preset without sensor noise: step errors, tilt, pointing error, gradient and
+/// offsets stay.
+inline SimulationSpec noise_free(const std::string& preset, std::uint64_t seed) {
+  SimulationSpec s = simulation_preset(preset, seed);
+  s.seed = seed;
+  s.acc_noise_mg = 0.0;
+  s.mag_noise_nT = 0.0;
+  return s;
+}
+
 /// Every angle of `cal` against a truth JSON of the shared examples (deg).
 inline void expect_angles(const Calibration& cal, const nlohmann::json& truth, double tol_deg) {
   for (const auto& t : cal.triads) {

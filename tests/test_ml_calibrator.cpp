@@ -12,18 +12,6 @@
 
 using namespace hddcal;
 
-namespace {
-
-SimulationSpec noise_free(const std::string& preset, std::uint64_t seed) {
-  SimulationSpec s = simulation_preset(preset, seed);
-  s.seed = seed;
-  s.acc_noise_mg = 0.0;
-  s.mag_noise_nT = 0.0;
-  return s;  // step errors, tilt, pointing error, gradient and offsets stay
-}
-
-}  // namespace
-
 // Goal of issue 2: ml within 0.02° of the truth for every angle of both shared examples.
 class SharedExample : public ::testing::TestWithParam<std::string> {};
 
@@ -58,7 +46,7 @@ TEST(MlCalibrator, NoiseFreeRecoversTruthExactly) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     for (const char* preset : {"paper", "random"}) {
       SCOPED_TRACE(std::string(preset) + " seed " + std::to_string(seed));
-      SimulationSpec spec = noise_free(preset, seed);
+      SimulationSpec spec = test::noise_free(preset, seed);
       spec.blank_angles = seed == 2;
       const Simulation sim = simulate_procedure(spec);
       test::expect_angles(calibrate_ml(sim.recording), spec, 1e-6);
