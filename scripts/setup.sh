@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages hddcal builds and tests with. Idempotent: does nothing when
-# everything is present. Run as root (or with sudo available).
+# Installs the Debian 12 packages hddcal builds with; with --test also those its whole test
+# suite needs (the Python package's, and headless Chromium for the HTML report).
+# Idempotent: does nothing when everything is present. Run as root (or with sudo available).
 set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libceres-dev libcli11-dev nlohmann-json3-dev libfmt-dev libfast-float-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  libgtest-dev libgmock-dev libbenchmark-dev libjs-chart.js
 )
+if [[ "${1:-}" == "--test" ]]; then
+  packages+=(pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib chromium fonts-dejavu-core)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -3,7 +3,7 @@
 # AddressSanitizer + UBSan build), and runs every test with CTest in both.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh
+scripts/setup.sh --test
 jobs=$(nproc)
 
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DHDDCAL_BUILD_PYTHON=ON >/dev/null

@@ -1,3 +1,21 @@
+# Resources of the HTML report, compiled in: Chart.js from Debian's libjs-chart.js (MIT; its
+# licence banner stays in the file) and the report's own script.
+find_file(HDDCAL_CHARTJS chart.min.js PATHS /usr/share/javascript/chart.js NO_DEFAULT_PATH REQUIRED
+          DOC "Chart.js UMD bundle (Debian: libjs-chart.js)")
+set(embedded)
+foreach(pair "chartjs=${HDDCAL_CHARTJS}" "report_js=${CMAKE_CURRENT_SOURCE_DIR}/report/report.js"
+             "report_css=${CMAKE_CURRENT_SOURCE_DIR}/report/report.css")
+  string(REPLACE "=" ";" pair "${pair}")
+  list(GET pair 0 symbol)
+  list(GET pair 1 input)
+  set(output ${CMAKE_CURRENT_BINARY_DIR}/embedded_${symbol}.cpp)
+  add_custom_command(OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${input} -DOUTPUT=${output} -DSYMBOL=embedded_${symbol}
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
+    DEPENDS ${input} ${PROJECT_SOURCE_DIR}/cmake/embed.cmake VERBATIM)
+  list(APPEND embedded ${output})
+endforeach()
+
 add_library(hddcal
   calibration.cpp
   coverage.cpp
@@ -7,16 +25,19 @@ add_library(hddcal
   io_calibration.cpp
   io_procedure.cpp
   io_sensor_log.cpp
+  io_truth.cpp
   ml_calibrator.cpp
   ml_model.cpp
   montecarlo.cpp
   observability.cpp
   paper_calibrator.cpp
   recording.cpp
+  report.cpp
   sensor_model.cpp
   simulation.cpp
   survey.cpp
   tracking.cpp
+  ${embedded}
 )
 add_library(hddcal::hddcal ALIAS hddcal)
 target_include_directories(hddcal PUBLIC

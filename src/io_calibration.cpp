@@ -9,34 +9,51 @@
 
 #include "csv.hpp"
 #include "hddcal/errors.hpp"
+#include "json_input.hpp"
 #include "hddcal/io.hpp"
 #include "hddcal/rotation.hpp"
 
 namespace hddcal {
 
-void write_file_atomic(const std::filesystem::path& path, std::string_view text) {
+void write_files_atomic(const std::vector<std::pair<std::filesystem::path, std::string>>& files) {
   namespace fs = std::filesystem;
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::random_device rd;
-  const fs::path tmp = dir / fmt::format(".{}.{:08x}.tmp", path.filename().string(), rd());
-  {
+  std::vector<fs::path> temps;
+  auto discard = [&temps] {
+    std::error_code ignored;
+    for (const auto& t : temps) fs::remove(t, ignored);
+  };
+  // Every file to a temporary beside it first; only when all are written, rename them all.
+  for (const auto& [path, text] : files) {
+    const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+    const fs::path tmp = dir / fmt::format(".{}.{:08x}.tmp", path.filename().string(), rd());
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string(), 0, 0, fmt::format("cannot write: {}", std::strerror(errno)));
+    if (!out) {
+      const std::string why = std::strerror(errno);
+      discard();
+      throw InputError(path.string(), 0, 0, "cannot write: " + why);
+    }
+    temps.push_back(tmp);
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
     out.flush();
     if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
+      discard();
       throw InputError(path.string(), 0, 0, "cannot write: I/O error");
     }
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw InputError(path.string(), 0, 0, "cannot write: " + ec.message());
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::error_code ec;
+    fs::rename(temps[i], files[i].first, ec);
+    if (ec) {
+      temps.erase(temps.begin(), temps.begin() + static_cast<std::ptrdiff_t>(i));
+      discard();
+      throw InputError(files[i].first.string(), 0, 0, "cannot write: " + ec.message());
+    }
   }
+}
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view text) {
+  write_files_atomic({{path, std::string(text)}});
 }
 
 namespace {
@@ -123,18 +140,7 @@ std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
 }
 
 Calibration calibration_from_json(std::string_view text, const std::string& source) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    // Translate the byte offset into line and column.
-    std::size_t line = 1, col = 1;
-    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') ++line, col = 1;
-      else ++col;
-    }
-    throw InputError(source, line, col, "not valid JSON");
-  }
+  nlohmann::json j = detail::parse_json(text, source);
   auto bad = [&](const std::string& what) { return InputError(source, 0, 0, what); };
   if (!j.is_object() || j.value("format", "") != "hddcal.calibration.v1")
     throw bad("not an hddcal calibration (expected \"format\": \"hddcal.calibration.v1\")");

@@ -17,8 +17,6 @@ namespace {
 
 constexpr double kDefaultAccSigma_mg = 1.0;
 constexpr double kDefaultMagSigma_nT = 10.0;
-/// Steps whose whitened residual norm (3 components) exceeds this are flagged.
-constexpr double kOutlierNorm = 5.0;
 /// Fitted step angles further than this from their nominal value are flagged (deg).
 constexpr double kNominalMismatch_deg = 5.0;
 
@@ -135,7 +133,7 @@ Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
   const auto norms = model->step_residual_norms();
   for (std::size_t i = 0; i < rec.steps.size(); ++i)
     for (std::size_t k = 0; k < nt; ++k)
-      if (norms[i][k] > kOutlierNorm)
+      if (norms[i][k] > kOutlierSigma)
         cal.flags.push_back({"outlier_step",
                              fmt::format("{} step {}{}: {} residual {:.1f}σ; was the unit settled?",
                                          to_string(rec.steps[i].rotation), rec.steps[i].index,

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "hddcal/errors.hpp"
+#include "hddcal/paper_calibrator.hpp"
 
 namespace hddcal {
 namespace {
@@ -40,13 +41,11 @@ SimulationSpec simulation_preset(const std::string& preset, std::uint64_t seed) 
   std::normal_distribution<double> acc_off(0.0, 15.0), mag_off(0.0, 300.0);
   std::uniform_real_distribution<double> ang(-3.0, 3.0);
   const std::vector<std::string> names{"acc", "mag1", "mag2"};
-  // Zikmund & Včelák, Table 1: azimuth, pitch, roll misalignment (deg).
-  const Eigen::Vector3d table1[3] = {{-2.4, 0.1, 0.0}, {0.6, 1.0, -3.0}, {-0.1, 0.2, 3.1}};
   for (int k = 0; k < 3; ++k) {
     SimTriad t;
     t.name = names[k];
     t.kind = k == 0 ? TriadKind::Accelerometer : TriadKind::Magnetometer;
-    if (preset == "paper") t.misalignment_deg = table1[k];
+    if (preset == "paper") t.misalignment_deg = paper_table1()[static_cast<std::size_t>(k)].misalignment_deg;
     else if (preset == "random") t.misalignment_deg = {ang(rng), ang(rng), ang(rng)};
     else if (preset != "aligned")
       throw ArgumentError("unknown simulation preset '" + preset + "' (paper, random, aligned)");

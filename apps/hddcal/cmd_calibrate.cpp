@@ -1,4 +1,4 @@
-// hddcal calibrate PROCEDURE.csv -o CALIBRATION.json [--method ml|paper]
+// hddcal calibrate PROCEDURE.csv -o CALIBRATION.json [--method ml|paper] [--report REPORT.html]
 #include <fmt/format.h>
 
 #include "commands.hpp"
@@ -6,12 +6,13 @@
 #include "hddcal/io.hpp"
 #include "hddcal/ml_calibrator.hpp"
 #include "hddcal/paper_calibrator.hpp"
+#include "hddcal/report.hpp"
 
 namespace hddcal::cli {
 
 Action add_calibrate(CLI::App& app) {
   struct Args {
-    std::string input, output, method = "ml";
+    std::string input, output, report, method = "ml";
     double acc_sigma = 0, mag_sigma = 0;
     bool no_tilt = false, quiet = false;
   };
@@ -25,6 +26,7 @@ Action add_calibrate(CLI::App& app) {
   app.add_option("--mag-sigma", a->mag_sigma, "magnetometer noise σ per step, nT (default: estimated)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--no-tilt", a->no_tilt, "ml: do not estimate the turntable tilt");
+  app.add_option("--report", a->report, "also write the calibration report (HTML, self-contained)");
   app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
   return [a]() {
     set_current_input(a->input);
@@ -39,7 +41,16 @@ Action add_calibrate(CLI::App& app) {
       o.estimate_tilt = !a->no_tilt;
       cal = calibrate_ml(rec, o);
     }
-    write_file_atomic(a->output, calibration_to_json(cal, &rec));
+    std::vector<std::pair<std::filesystem::path, std::string>> out{{a->output, calibration_to_json(cal, &rec)}};
+    if (!a->report.empty()) {
+      ReportInput in;
+      in.title = "hddcal calibration report: " + rec.source;
+      in.generated = generated_line("calibrate --method " + a->method);
+      in.calibration = &cal;
+      in.recording = &rec;
+      out.emplace_back(a->report, report_html(in));
+    }
+    write_files_atomic(out);
     if (!a->quiet) fmt::print("{}", format_calibration_table(cal));
     return 0;
   };

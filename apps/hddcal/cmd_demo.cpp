@@ -8,7 +8,9 @@
 #include "commands.hpp"
 #include "format.hpp"
 #include "hddcal/ml_calibrator.hpp"
+#include "hddcal/io.hpp"
 #include "hddcal/paper_calibrator.hpp"
+#include "hddcal/report.hpp"
 #include "hddcal/rotation.hpp"
 #include "hddcal/simulation.hpp"
 #include "hddcal/tracking.hpp"
@@ -19,10 +21,12 @@ Action add_demo(CLI::App& app) {
   struct Args {
     std::uint64_t seed = 1;
     int epochs = 300;
+    std::string report;
   };
   auto a = std::make_shared<Args>();
   app.add_option("--seed", a->seed, "random seed of the simulated procedure")->capture_default_str();
   app.add_option("--epochs", a->epochs, "tracking epochs")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--report", a->report, "also write the report (HTML): the ml calibration and the tracking errors");
   return [a]() {
     SimulationSpec spec = simulation_preset("paper", a->seed);
     spec.seed = a->seed;
@@ -49,12 +53,19 @@ Action add_demo(CLI::App& app) {
     const Calibration* methods[] = {nullptr, &paper, &ml};
     const double edges[] = {5, 10, 15, 20, 25, 30, 35, 40.0001};
     std::vector<std::vector<std::vector<double>>> err(3, std::vector<std::vector<double>>(7));
+    ReportTracking rt;
+    rt.title = fmt::format("{} simulated epochs of the paper's unit", epochs.size());
+    for (const char* name : {"raw (no correction)", "paper", "ml"}) rt.error_vs_range.push_back({name, {}, {}});
     for (const auto& e : epochs) {
       const double range = e.position_N.norm();
       const int bin = static_cast<int>(std::upper_bound(std::begin(edges), std::end(edges), range) - std::begin(edges)) - 1;
       for (int m = 0; m < 3; ++m) {
         const CoilFix f = locate_coil(sim.recording.triads, e.earth, e.coil, e.moment_N, methods[m]);
         err[m][static_cast<std::size_t>(std::clamp(bin, 0, 6))].push_back((f.position_N - e.position_N).norm());
+        auto& series = rt.error_vs_range[static_cast<std::size_t>(m)];
+        series.range_m.push_back(range);
+        series.value_m.push_back((f.position_N - e.position_N).norm());
+        if (m == 2) rt.positions_N.push_back(f.position_N), rt.truth_N.push_back(e.position_N);
       }
     }
     auto median = [](std::vector<double> v) {
@@ -72,6 +83,16 @@ Action add_demo(CLI::App& app) {
         fmt::print(" {:>8.3f} / {:<6.3f}", median(v), v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()));
       }
       fmt::print("\n");
+    }
+    if (!a->report.empty()) {
+      ReportInput in;
+      in.title = "hddcal demo: the paper's experiment on a simulated unit";
+      in.generated = generated_line(fmt::format("demo --seed {}", a->seed));
+      in.calibration = &ml;
+      in.recording = &sim.recording;
+      in.tracking = rt;
+      write_file_atomic(a->report, report_html(in));
+      fmt::print("\nReport: {}\n", a->report);
     }
     return 0;
   };

@@ -1,6 +1,9 @@
 #include "format.hpp"
 
+#include <fmt/chrono.h>
 #include <fmt/format.h>
+
+#include <ctime>
 #include <unistd.h>
 
 #include "hddcal/rotation.hpp"
@@ -42,6 +45,10 @@ void add_condition_options(CLI::App& app, SimulationSpec& s) {
   app.add_option("--drift", s.drift_nT, "σ of a linear field drift over each rotation, nT")->group(g)->capture_default_str();
   app.add_option("--gravity", s.gravity_mg, "nominal gravity, mg")->group(g)->capture_default_str();
   app.add_flag("--blank-angles", s.blank_angles, "leave angle_deg empty")->group(g);
+}
+
+std::string generated_line(const std::string& command) {
+  return fmt::format("Made by hddcal 0.1.0 ({}) on {:%Y-%m-%d %H:%M} UTC.", command, fmt::gmtime(std::time(nullptr)));
 }
 
 }  // namespace hddcal::cli

@@ -12,6 +12,9 @@ namespace hddcal::cli {
 /// A table of the angles (deg) with 1σ, offsets and residuals, and the flags.
 std::string format_calibration_table(const Calibration& cal);
 
+/// The report's "generated" line: the tool, the command and the UTC time.
+std::string generated_line(const std::string& command);
+
 /// True when stderr is a terminal (progress lines are shown only there).
 bool stderr_is_terminal();
 

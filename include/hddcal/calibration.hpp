@@ -12,6 +12,10 @@
 
 namespace hddcal {
 
+/// A step whose whitened residual norm |r|/σ exceeds this is flagged as an outlier (σ units).
+/// For three Gaussian components |r|/σ > 5 has probability 1e-5 per step and triad.
+constexpr double kOutlierSigma = 5.0;
+
 /// Calibration of one triad.
 struct TriadCalibration {
   Triad triad;

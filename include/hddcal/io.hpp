@@ -8,6 +8,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "hddcal/calibration.hpp"
 #include "hddcal/recording.hpp"
@@ -48,8 +50,17 @@ struct SensorLog {
 SensorLog parse_sensor_log(std::string_view text, const std::string& source);
 SensorLog read_sensor_log(const std::filesystem::path& path);
 
+/// True coil positions of a simulated tracking recording (m, N), in epoch order: a JSON array
+/// of objects with `north_m`, `east_m`, `down_m` (the layout of the shared examples'
+/// `*.tracking.truth.json`).
+std::vector<Eigen::Vector3d> parse_tracking_truth(std::string_view text, const std::string& source);
+std::vector<Eigen::Vector3d> read_tracking_truth(const std::filesystem::path& path);
+
 /// Writes `text` to `path` atomically: a temporary file beside it, renamed on success.
 void write_file_atomic(const std::filesystem::path& path, std::string_view text);
+/// Writes several files all or none: each to a temporary beside it, then, when every one is
+/// written, renamed into place (a failed write leaves every target as it was).
+void write_files_atomic(const std::vector<std::pair<std::filesystem::path, std::string>>& files);
 
 /// The calibration result as JSON (format "hddcal.calibration.v1", formats.md) plus the
 /// diagnostics an engineer needs to trust it.

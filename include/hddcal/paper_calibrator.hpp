@@ -7,11 +7,21 @@
 // and steady. Where these do not hold its angles are biased (about 0.1° per 100 nT of x field).
 #pragma once
 
+#include <vector>
+
 #include "hddcal/calibration.hpp"
 #include "hddcal/ml_calibrator.hpp"
 #include "hddcal/recording.hpp"
 
 namespace hddcal {
+
+/// One row of the paper's Table 1: the misalignments Zikmund & Včelák measured on their unit.
+struct PaperTableRow {
+  const char* triad;                 ///< "acc", "mag1", "mag2"
+  Eigen::Vector3d misalignment_deg;  ///< [γ azimuth, δ pitch, ε roll] (deg)
+};
+/// Zikmund & Včelák, Table 1 (acc, mag1, mag2).
+const std::vector<PaperTableRow>& paper_table1();
 
 struct PaperOptions {
   int max_iterations = 200;

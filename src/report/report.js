@@ -1,0 +1,260 @@
+// hddcal report: builds the page from the JSON in #hddcal-data with Chart.js (inlined above).
+// When done it sets on <body>: data-status="rendered", data-charts (count), data-errors (count
+// of script errors), and on each canvas data-points (data points given) and data-ink (pixels
+// drawn), and data-height (page height, px), so that a headless browser can check that every plot rendered with data.
+"use strict";
+(function () {
+  const errors = [];
+  function reportError(msg) {
+    errors.push(String(msg));
+    document.body.dataset.errors = String(errors.length);
+    const bar = document.getElementById("errors");
+    if (bar) { bar.style.display = "block"; bar.textContent = "Report script error: " + errors.join("; "); }
+  }
+  window.addEventListener("error", (e) => reportError(e.message));
+
+  const data = JSON.parse(document.getElementById("hddcal-data").textContent);
+  const root = document.getElementById("report");
+  const AXES = ["x", "y", "z"];
+  const COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
+  const charts = [];
+
+  function el(tag, attrs, ...children) {
+    const e = document.createElement(tag);
+    for (const [k, v] of Object.entries(attrs || {})) {
+      if (k === "class") e.className = v; else e.setAttribute(k, v);
+    }
+    for (const c of children) e.append(c instanceof Node ? c : document.createTextNode(String(c)));
+    return e;
+  }
+  const fmt = (v, d) => (v === null || v === undefined || Number.isNaN(v) ? "–" : Number(v).toFixed(d));
+
+  // Deep merge of plain option objects (b wins).
+  function merge(a, b) {
+    const out = Object.assign({}, a);
+    for (const [k, v] of Object.entries(b)) {
+      const plain = v && typeof v === "object" && !Array.isArray(v) && typeof v !== "function";
+      out[k] = plain && out[k] && typeof out[k] === "object" ? merge(out[k], v) : v;
+    }
+    return out;
+  }
+
+  // One chart: datasets of {label, points [{x,y}], line, color, ...}; axis titles.
+  function chart(parent, title, xTitle, yTitle, datasets, caption, extra) {
+    const box = el("div", { class: "box" });
+    const canvas = el("canvas");
+    box.append(canvas);
+    const card = el("div", { class: "chart" }, el("h3", {}, title), box);
+    if (caption) card.append(el("div", { class: "caption" }, caption));
+    parent.append(card);
+    const sets = datasets.map((d, i) => ({
+      label: d.label,
+      data: d.points,
+      showLine: !!d.line,
+      borderColor: d.color || COLORS[i % COLORS.length],
+      backgroundColor: d.fill || d.color || COLORS[i % COLORS.length],
+      pointRadius: d.line && !d.markers ? 0 : (d.radius || 3),
+      pointStyle: d.style || "circle",
+      borderWidth: d.line ? 1.5 : 1,
+      borderDash: d.dash || [],
+      order: d.line ? 1 : 0,
+    }));
+    const c = new Chart(canvas.getContext("2d"), {
+      type: "scatter",
+      data: { datasets: sets },
+      options: merge({
+        animation: false,
+        responsive: true,
+        maintainAspectRatio: false,
+        plugins: { legend: { labels: { boxWidth: 10, font: { size: 11 } } } },
+        scales: {
+          x: { title: { display: true, text: xTitle } },
+          y: { title: { display: true, text: yTitle } },
+        },
+      }, extra || {}),
+    });
+    canvas.dataset.points = String(sets.reduce((n, d) => n + d.data.length, 0));
+    charts.push({ chart: c, canvas });
+    return c;
+  }
+
+  function header() {
+    root.append(el("div", { id: "errors" }));
+    root.append(el("h1", {}, data.title));
+    if (data.source) root.append(el("p", { class: "meta" }, "Recording: " + data.source));
+    if (data.generated) root.append(el("p", { class: "meta" }, data.generated));
+  }
+
+  function calibrationTable(cal) {
+    root.append(el("h2", {}, "Calibration (" + cal.method + ")"));
+    const flags = el("ul", { class: "flags" });
+    if (cal.flags.length === 0) flags.append(el("li", { class: "ok" }, "No quality flags."));
+    for (const f of cal.flags) flags.append(el("li", {}, el("span", { class: "flag-code" }, f.code), " " + f.message));
+    root.append(flags);
+
+    const head = ["triad", "angle", "estimate (deg)", "±1σ (deg)"];
+    if (cal.table1) head.push("Table 1 (deg)", "difference (deg)");
+    const t = el("table", {}, el("tr", {}, ...head.map((h, i) => el("th", { class: i < 2 ? "name" : "" }, h))));
+    for (const tr of cal.triads) {
+      ["azimuth γ", "pitch δ", "roll ε"].forEach((name, a) => {
+        const row = el("tr", {}, el("td", { class: "name" }, a === 0 ? tr.name : ""), el("td", { class: "name" }, name),
+          el("td", {}, fmt(tr.angles_deg[a], 4)), el("td", {}, tr.sigma_deg ? fmt(tr.sigma_deg[a], 4) : "–"));
+        if (cal.table1) {
+          const diff = tr.angles_deg[a] - tr.table1_deg[a];
+          row.append(el("td", {}, fmt(tr.table1_deg[a], 1)), el("td", {}, fmt(diff, 3)));
+        }
+        t.append(row);
+      });
+    }
+    root.append(t);
+    if (cal.table1) root.append(el("p", { class: "note" }, cal.table1_note +
+      " Table 1 gives the angles to 0.1°; the paper claims 0.2° accuracy."));
+
+    const t2 = el("table", {}, el("tr", {}, ...["triad", "unit", "offset x", "offset y", "offset z", "±1σ offset",
+      "noise σ", "residual RMS", "field in W (x, y, z)", "|field|"].map((h, i) => el("th", { class: i < 2 ? "name" : "" }, h))));
+    for (const tr of cal.triads) {
+      const f = tr.field_W;
+      t2.append(el("tr", {}, el("td", { class: "name" }, tr.name), el("td", { class: "name" }, tr.unit),
+        ...tr.offset.map((o) => el("td", {}, fmt(o, 2))),
+        el("td", {}, tr.offset_sigma ? tr.offset_sigma.map((v) => fmt(v, 2)).join(" / ") : "–"),
+        el("td", {}, fmt(tr.noise_sigma, 3)), el("td", {}, fmt(tr.residual_rms, 3)),
+        el("td", {}, f ? f.map((v) => fmt(v, 1)).join(", ") : "–"),
+        el("td", {}, f ? fmt(Math.hypot(...f), 1) : "–")));
+    }
+    root.append(t2);
+    const extra = [];
+    if (cal.tilt_deg) extra.push(`turntable axis tilt (x, y): ${fmt(cal.tilt_deg[0], 4)}°, ${fmt(cal.tilt_deg[1], 4)}°`);
+    extra.push(`solver: ${cal.solver.iterations} iterations, ${cal.solver.residuals} residuals, ${cal.solver.parameters} parameters`);
+    root.append(el("p", { class: "note" }, extra.join("; ") + "."));
+  }
+
+  const pts = (xs, ys) => xs.map((x, i) => ({ x, y: ys[i] }));
+
+  // The x axis of a turn plot: one full turn, ticks every 45°.
+  function angleAxis(turn) {
+    return { scales: { x: { min: 0, max: 360, ticks: { stepSize: 45 } } } };
+  }
+
+  function turns(list) {
+    for (const turn of list) {
+      const roll = turn.rotation === "roll";
+      root.append(el("h2", {}, roll ? "Roll turn (paper Figs. 4–5)" : "Azimuth turn (paper Figs. 6–7)"));
+      root.append(el("p", { class: "note" }, `Step angles: ${turn.angle_source}. ` + (roll
+        ? "During a roll turn about the housing axis x the x component in H is constant; a misaligned triad sees part of y and z in its x."
+        : "During an azimuth turn about the vertical the z component in H is constant (up to the turntable tilt); a misaligned triad sees part of x and y in its z.")));
+      const grid = el("div", { class: "grid" });
+      root.append(grid);
+      const ax = turn.axis;
+      const plane = [0, 1, 2].filter((i) => i !== ax);
+      for (const tr of turn.triads) {
+        const a = tr.steps.angle_deg;
+        const o = tr.offset[ax];
+        const sets = [
+          { label: `raw ${AXES[ax]} − offset`, points: pts(a, tr.steps.raw.map((v) => v[ax] - o)), color: COLORS[3], style: "crossRot", radius: 4 },
+          { label: `corrected ${AXES[ax]} (H)`, points: pts(a, tr.steps.corrected.map((v) => v[ax])), color: COLORS[2] },
+        ];
+        if (tr.curve) {
+          const c = tr.curve;
+          sets.push({ label: "model, raw − offset", points: pts(c.angle_deg, c.raw.map((v) => v[ax] - o)), color: COLORS[3], line: true, dash: [4, 3] });
+          sets.push({ label: "expected in H", points: pts(c.angle_deg, c.expected_H.map((v) => v[ax])), color: COLORS[2], line: true });
+        }
+        chart(grid, `${tr.name}: ${AXES[ax]} component (axis of the turn)`, `${turn.rotation} angle (deg)`, tr.unit, sets,
+          tr.curve ? "" : "No expected curve: this method does not estimate the field in W.", angleAxis(turn));
+        const sets2 = [];
+        plane.forEach((p, i) => {
+          sets2.push({ label: `corrected ${AXES[p]} (H)`, points: pts(a, tr.steps.corrected.map((v) => v[p])), color: COLORS[i] });
+          if (tr.curve) sets2.push({ label: `expected ${AXES[p]}`, points: pts(tr.curve.angle_deg, tr.curve.expected_H.map((v) => v[p])), color: COLORS[i], line: true });
+        });
+        chart(grid, `${tr.name}: ${AXES[plane[0]]} and ${AXES[plane[1]]} in H`, `${turn.rotation} angle (deg)`, tr.unit, sets2, "", angleAxis(turn));
+      }
+    }
+  }
+
+  function residuals(res) {
+    root.append(el("h2", {}, "Residuals per step"));
+    if (!res.available) { root.append(el("p", { class: "note" }, "No residuals: " + res.note)); return; }
+    root.append(el("p", { class: "note" }, `Whitened residuals (measured − model) / σ per component, σ the triad's noise estimate. ` +
+      `Steps with |r|/σ > ${res.threshold_sigma} are marked as outliers: ${res.outliers} found.`));
+    const grid = el("div", { class: "grid" });
+    root.append(grid);
+    for (const tr of res.triads) {
+      const seq = tr.steps.map((_, i) => i);
+      const sets = AXES.map((axis, a) => ({ label: axis, points: pts(seq, tr.steps.map((s) => s.r[a])), color: COLORS[a], radius: 2.5 }));
+      const out = tr.steps.map((s, i) => ({ s, i })).filter((e) => e.s.outlier);
+      sets.push({ label: "outlier |r|/σ", points: out.map((e) => ({ x: e.i, y: e.s.norm })), color: COLORS[3], style: "triangle", radius: 7 });
+      const n = seq.length - 1;
+      sets.push({ label: `±${res.threshold_sigma}σ`, points: [{ x: 0, y: res.threshold_sigma }, { x: n, y: res.threshold_sigma }], color: "#888", line: true, dash: [2, 2] });
+      sets.push({ label: "", points: [{ x: 0, y: -res.threshold_sigma }, { x: n, y: -res.threshold_sigma }], color: "#888", line: true, dash: [2, 2] });
+      const rollSteps = tr.steps.filter((s) => s.rotation === "roll").length;
+      const names = out.map((e) => `${e.s.rotation} ${e.s.index}${e.s.line ? " (line " + e.s.line + ")" : ""}`);
+      chart(grid, `${tr.name}: residuals (σ = ${fmt(tr.sigma, 3)} ${tr.unit})`, `step (roll 0–${rollSteps - 1}, then azimuth)`, "r / σ", sets,
+        names.length ? "Outliers: " + names.join(", ") : "No outliers.",
+        { scales: { x: { min: 0, max: n } }, plugins: { legend: { labels: { filter: (item) => item.text !== "" } } } });
+    }
+  }
+
+  function tracking(t) {
+    root.append(el("h2", {}, "Tracking: " + t.title + " (paper Figs. 3 and 8)"));
+    const grid = el("div", { class: "grid" });
+    root.append(grid);
+    const sets = t.series.map((s, i) => ({ label: s.name, points: pts(s.range_m, s.value_m), color: COLORS[[3, 1, 2, 0, 4][i % 5]], radius: 2.5 }));
+    chart(grid, t.value_label + " against range", "range (m)", t.value_label + ", log scale", sets, "",
+      { scales: { y: { type: "logarithmic" } } });
+    const pos = [{ label: "located (corrected)", points: t.positions_N.map((p) => ({ x: p[1], y: p[0] })), color: COLORS[2], radius: 3 }];
+    if (t.truth_N.length) pos.push({ label: "truth", points: t.truth_N.map((p) => ({ x: p[1], y: p[0] })), color: "#222", style: "crossRot", radius: 5 });
+    pos.push({ label: "unit", points: [{ x: 0, y: 0 }], color: COLORS[3], style: "rectRot", radius: 7 });
+    chart(grid, "Located coil positions (plan view)", "east (m)", "north (m)", pos);
+    if (t.series.length) {
+      const tab = el("table", {}, el("tr", {}, el("th", { class: "name" }, "series"), el("th", {}, "epochs"),
+        el("th", {}, "median (m)"), el("th", {}, "max (m)"), el("th", {}, "median at 25–40 m")));
+      for (const s of t.series) {
+        const v = [...s.value_m].sort((a, b) => a - b);
+        const far = s.value_m.filter((_, i) => s.range_m[i] >= 25 && s.range_m[i] <= 40).sort((a, b) => a - b);
+        const med = (x) => (x.length ? x[Math.floor(x.length / 2)] : NaN);
+        tab.append(el("tr", {}, el("td", { class: "name" }, s.name), el("td", {}, v.length), el("td", {}, fmt(med(v), 3)),
+          el("td", {}, fmt(v[v.length - 1], 3)), el("td", {}, fmt(med(far), 3))));
+      }
+      root.append(tab);
+    }
+  }
+
+  // Data points Chart.js placed inside the plot area.
+  function drawn(c) {
+    const a = c.chartArea;
+    let n = 0;
+    c.data.datasets.forEach((d, i) => {
+      for (const e of c.getDatasetMeta(i).data)
+        if (Number.isFinite(e.x) && Number.isFinite(e.y) && e.x >= a.left - 1 && e.x <= a.right + 1 && e.y >= a.top - 1 && e.y <= a.bottom + 1) n++;
+    });
+    return n;
+  }
+
+  // Pixels drawn on a canvas (non-transparent), to show that a chart really painted.
+  function ink(canvas) {
+    const ctx = canvas.getContext("2d");
+    const img = ctx.getImageData(0, 0, canvas.width, canvas.height).data;
+    let n = 0;
+    for (let i = 3; i < img.length; i += 4) if (img[i] !== 0) n++;
+    return n;
+  }
+
+  try {
+    header();
+    if (data.calibration) calibrationTable(data.calibration);
+    if (data.turns) turns(data.turns);
+    if (data.residuals) residuals(data.residuals);
+    if (data.tracking) tracking(data.tracking);
+    for (const c of charts) {
+      c.chart.update("none");
+      c.canvas.dataset.ink = String(ink(c.canvas));
+      c.canvas.dataset.drawn = String(drawn(c.chart));
+    }
+    document.body.dataset.charts = String(charts.length);
+    document.body.dataset.height = String(document.documentElement.scrollHeight);
+    document.body.dataset.status = "rendered";
+  } catch (e) {
+    reportError(e && e.stack ? e.stack : e);
+    document.body.dataset.status = "failed";
+  }
+  if (!document.body.dataset.errors) document.body.dataset.errors = "0";
+})();

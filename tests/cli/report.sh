@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The HTML reports of calibrate, report, track and demo, opened in headless Chromium
+# (tests/report/check_report.py); screenshots kept in ARTIFACTS. Also: a report that cannot
+# be written leaves no output at all.
+set -u
+hddcal=$1; data=$2; artifacts=$3
+check="$(dirname "$0")/../report/check_report.py"
+py=$(command -v /usr/bin/python3 || command -v python3)
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+mkdir -p "$artifacts"
+pass=0; fail=0
+ok() { echo "ok: $1"; pass=$((pass + 1)); }
+bad() { echo "FAIL: $1"; fail=$((fail + 1)); }
+run_check() {  # report min_charts [screenshot]
+  if "$py" "$check" "$1" --min-charts "$2" ${3:+--screenshot "$3"}; then pass=$((pass + 1)); else fail=$((fail + 1)); fi
+}
+
+proc="$data/paper-unit.procedure.csv"
+# 3 triads × 2 turns × 2 charts + 3 residual charts = 15.
+"$hddcal" calibrate "$proc" -o "$tmp/cal.json" --report "$tmp/calibrate.html" -q && ok "calibrate --report" || bad "calibrate --report"
+run_check "$tmp/calibrate.html" 15 "$artifacts/report-calibrate.png"
+"$hddcal" report "$tmp/cal.json" "$proc" -o "$tmp/report.html" && ok "report" || bad "report"
+run_check "$tmp/report.html" 15
+# The paper's method: no step angles, so turn plots without curves and no residual charts (12).
+"$hddcal" calibrate "$data/unit-b.procedure.csv" --method paper -o "$tmp/paper.json" --report "$tmp/paper.html" -q \
+  && ok "calibrate --method paper --report" || bad "calibrate --method paper --report"
+run_check "$tmp/paper.html" 12
+# Tracking with the truth: error against range and the positions (2 charts).
+"$hddcal" track "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/pos.csv" \
+  --truth "$data/paper-unit.tracking.truth.json" --report "$tmp/track.html" && ok "track --report" || bad "track --report"
+run_check "$tmp/track.html" 2 "$artifacts/report-track.png"
+# The demo: calibration (15) and tracking (2).
+"$hddcal" demo --epochs 120 --report "$tmp/demo.html" >/dev/null && ok "demo --report" || bad "demo --report"
+run_check "$tmp/demo.html" 17 "$artifacts/report-demo.png"
+
+# All or none: an unwritable report leaves no calibration either.
+"$hddcal" calibrate "$proc" -o "$tmp/none.json" --report "$tmp/no/such/dir/r.html" -q 2>"$tmp/err"
+rc=$?
+if [[ $rc -ne 0 && ! -e "$tmp/none.json" && $(wc -l <"$tmp/err") -eq 1 ]]; then ok "unwritable report: exit $rc, no output, one line"; else bad "unwritable report (exit $rc)"; fi
+# A bad calibration file: one line naming it, no report.
+printf '{"format": "hddcal.calibration.v1", "sensors": [' >"$tmp/broken.json"
+"$hddcal" report "$tmp/broken.json" "$proc" -o "$tmp/broken.html" 2>"$tmp/err"
+rc=$?
+if [[ $rc -eq 2 && ! -e "$tmp/broken.html" ]] && grep -q "broken.json:1:" "$tmp/err"; then ok "broken calibration: $(cat "$tmp/err")"; else bad "broken calibration (exit $rc: $(cat "$tmp/err"))"; fi
+# The checker itself refuses a page that logs to the console or shows an empty chart.
+printf '<!DOCTYPE html><body data-status="rendered" data-errors="0" data-charts="1"><canvas data-points="0"></canvas><script>console.error("boom")</script></body>' >"$tmp/fake.html"
+if "$py" "$check" "$tmp/fake.html" --min-charts 1 >"$tmp/out"; then bad "checker accepted a broken page"; else ok "checker refuses a broken page: $(cat "$tmp/out")"; fi
+echo "$pass passed, $fail failed"
+[[ $fail -eq 0 ]]
