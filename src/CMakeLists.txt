@@ -20,8 +20,11 @@ add_library(hddcal
   calibration.cpp
   coverage.cpp
   csv.cpp
+  ellipsoid_fit.cpp
   errors.cpp
   export.cpp
+  general_calibrator.cpp
+  general_model.cpp
   io_calibration.cpp
   io_procedure.cpp
   io_sensor_log.cpp

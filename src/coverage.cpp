@@ -92,7 +92,7 @@ std::vector<double> initial_step_angles(const Recording& rec, Rotation rotation)
   return out;
 }
 
-void check_coverage(const Recording& rec, const CoverageOptions& options) {
+void check_readings(const Recording& rec) {
   bool has_acc = false;
   for (const auto& t : rec.triads) has_acc |= t.kind == TriadKind::Accelerometer;
   if (!has_acc) throw ObservabilityError("the recording has no accelerometer (acc_x, acc_y, acc_z)");
@@ -107,6 +107,10 @@ void check_coverage(const Recording& rec, const CoverageOptions& options) {
         throw ArgumentError(fmt::format("step {} ({} {}{}): {} reading is not finite", i, to_string(s.rotation),
                                         s.index, s.line ? fmt::format(", line {}", s.line) : "", rec.triads[k].name));
   }
+}
+
+void check_coverage(const Recording& rec, const CoverageOptions& options) {
+  check_readings(rec);
   std::vector<std::string> groups;
   for (auto i : rec.steps_of(Rotation::Roll))
     if (std::find(groups.begin(), groups.end(), rec.steps[i].group) == groups.end())
@@ -114,7 +118,7 @@ void check_coverage(const Recording& rec, const CoverageOptions& options) {
   if (groups.size() > 1)
     throw ObservabilityError(fmt::format(
         "the recording has {} roll groups; this method needs the paper's single level roll turn "
-        "(several roll groups at other pointings are not supported yet)",
+        "(several roll groups at other pointings need the general model: calibrate_general)",
         groups.size()));
   for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
     const auto idx = rec.steps_of(r);

@@ -21,7 +21,7 @@ std::string export_c_header(const Calibration& cal, const ExportIdentity& id) {
   for (const auto& t : cal.triads) {
     std::string name = t.triad.name;
     for (char& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    const Eigen::Matrix3d Ct = t.C_sensor_housing().transpose();
+    const Eigen::Matrix3d Ct = t.correction_matrix();
     const auto s = t.sigma_rad();
     out += fmt::format("/* {} ({}): misalignment azimuth {:.4f}, pitch {:.4f}, roll {:.4f} deg (1 sigma {:.4f}, {:.4f}, {:.4f}) */\n",
                        t.triad.name, t.triad.unit(), rad2deg(t.angles_rad[0]), rad2deg(t.angles_rad[1]),
@@ -44,7 +44,7 @@ std::string export_json_matrices(const Calibration& cal, const ExportIdentity& i
   j["method"] = cal.method;
   j["source"] = id.source;
   for (const auto& t : cal.triads) {
-    const Eigen::Matrix3d Ct = t.C_sensor_housing().transpose();
+    const Eigen::Matrix3d Ct = t.correction_matrix();
     j["triads"][t.triad.name] = {
         {"CT", {{Ct(0, 0), Ct(0, 1), Ct(0, 2)}, {Ct(1, 0), Ct(1, 1), Ct(1, 2)}, {Ct(2, 0), Ct(2, 1), Ct(2, 2)}}},
         {"offset", {t.offset[0], t.offset[1], t.offset[2]}},

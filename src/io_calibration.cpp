@@ -1,6 +1,7 @@
 // Calibration JSON (formats.md, "Calibration result") and atomic file output.
 #include <fmt/format.h>
 
+#include <Eigen/LU>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -70,6 +71,8 @@ std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
   nlohmann::ordered_json j;
   j["format"] = "hddcal.calibration.v1";
   j["method"] = cal.method;
+  j["model"] = cal.model;
+  j["roll_reference"] = cal.roll_reference;
   if (rec) j["source"] = rec->source;
   auto& sensors = j["sensors"];
   for (const auto& t : cal.triads) {
@@ -97,6 +100,22 @@ std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
     }
     s["covariance"] = {{"order", {"azimuth_deg", "pitch_deg", "roll_deg", "offset_x", "offset_y", "offset_z"}},
                        {"matrix", rows}};
+    if (t.scalar_K) {
+      const Eigen::Matrix3d& K = *t.scalar_K;
+      nlohmann::ordered_json sc;
+      sc["model"] = "m = K C f_H + o, K lower triangular (rows: sensitivity vectors of the sensor axes)";
+      sc["matrix_K"] = {{K(0, 0), K(0, 1), K(0, 2)}, {K(1, 0), K(1, 1), K(1, 2)}, {K(2, 0), K(2, 1), K(2, 2)}};
+      if (t.scalar_sigma) {
+        const auto& e = *t.scalar_sigma;
+        sc["sigma_K"] = {{e[0], 0.0, 0.0}, {e[1], e[2], 0.0}, {e[3], e[4], e[5]}};
+      }
+      sc["sensitivity"] = vec(t.sensitivities());
+      sc["non_orthogonality_deg"] = {{"xy", t.non_orthogonality_deg()[0]}, {"xz", t.non_orthogonality_deg()[1]},
+                                     {"yz", t.non_orthogonality_deg()[2]}};
+      s["scalar"] = sc;
+    }
+    const Eigen::Matrix3d M = t.correction_matrix();
+    s["correction_matrix"] = {{M(0, 0), M(0, 1), M(0, 2)}, {M(1, 0), M(1, 1), M(1, 2)}, {M(2, 0), M(2, 1), M(2, 2)}};
     const Eigen::Matrix3d C = t.C_sensor_housing();
     s["C_sensor_housing"] = {{C(0, 0), C(0, 1), C(0, 2)}, {C(1, 0), C(1, 1), C(1, 2)}, {C(2, 0), C(2, 1), C(2, 2)}};
     sensors[t.triad.name] = s;
@@ -112,7 +131,22 @@ std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
     if (acc->field_W) j["gravity_mg"] = (*acc->field_W)[2];
   }
   if (cal.tilt_deg) j["turntable_tilt_deg"] = {(*cal.tilt_deg)[0], (*cal.tilt_deg)[1]};
-  if (rec && (!cal.roll_angles_deg.empty() || !cal.azimuth_angles_deg.empty())) {
+  if (rec && !cal.step_fits.empty()) {
+    auto& steps = j["steps"];
+    steps = nlohmann::ordered_json::array();
+    for (const auto& f : cal.step_fits) {
+      const Step& st = rec->steps.at(f.step);
+      steps.push_back({{"rotation", to_string(st.rotation)},
+                       {"group", st.group},
+                       {"step", st.index},
+                       {"line", st.line},
+                       {"nominal_deg", st.nominal_deg ? nlohmann::ordered_json(*st.nominal_deg) : nlohmann::ordered_json(nullptr)},
+                       {"fitted_deg", f.angle_deg ? nlohmann::ordered_json(*f.angle_deg) : nlohmann::ordered_json(nullptr)},
+                       {"weight", f.weight},
+                       {"residual_sigma", f.residual_sigma},
+                       {"outlier", f.outlier}});
+    }
+  } else if (rec && (!cal.roll_angles_deg.empty() || !cal.azimuth_angles_deg.empty())) {
     auto& steps = j["steps"];
     steps = nlohmann::ordered_json::array();
     for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
@@ -127,6 +161,22 @@ std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
         st["fitted_deg"] = fitted[s];
         steps.push_back(st);
       }
+    }
+  }
+  if (!cal.observability.empty()) {
+    auto& obs = j["observability"];
+    obs = nlohmann::ordered_json::array();
+    for (const auto& o : cal.observability) {
+      nlohmann::ordered_json e{{"parameter", o.parameter}, {"status", o.status}};
+      if (o.status == "determined") {
+        const bool angle = o.parameter.find("misalignment") != std::string::npos ||
+                           o.parameter.find("pointing") != std::string::npos || o.parameter.find("tilt") != std::string::npos ||
+                           o.parameter.find("start") != std::string::npos;
+        e[angle ? "sigma_deg" : "sigma"] = angle ? rad2deg(o.sigma) : o.sigma;
+      } else {
+        e["note"] = o.note;
+      }
+      obs.push_back(e);
     }
   }
   auto& flags = j["flags"];
@@ -147,6 +197,8 @@ Calibration calibration_from_json(std::string_view text, const std::string& sour
   if (!j.contains("sensors") || !j["sensors"].is_object()) throw bad("missing object 'sensors'");
   Calibration cal;
   cal.method = j.value("method", "");
+  cal.model = j.value("model", "rotations");
+  cal.roll_reference = j.value("roll_reference", "housing");
   try {
     for (const auto& [name, s] : j["sensors"].items()) {
       TriadCalibration t;
@@ -172,6 +224,14 @@ Calibration calibration_from_json(std::string_view text, const std::string& sour
       }
       t.residual_rms = s.value("residual_rms", 0.0);
       t.noise_sigma = s.value("noise_sigma", 0.0);
+      if (s.contains("scalar") && s["scalar"].contains("matrix_K")) {
+        const auto& k = s["scalar"]["matrix_K"];
+        Eigen::Matrix3d K;
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) K(r, c) = k.at(r).at(c).get<double>();
+        if (!(K.determinant() > 0)) throw bad(fmt::format("sensors.{}.scalar.matrix_K: not an invertible scalar matrix", name));
+        t.scalar_K = K;
+      }
       if (s.contains("field_W")) {
         const auto& f = s["field_W"];
         t.field_W = Eigen::Vector3d(f.at(0).get<double>(), f.at(1).get<double>(), f.at(2).get<double>());
@@ -179,7 +239,7 @@ Calibration calibration_from_json(std::string_view text, const std::string& sour
       cal.triads.push_back(t);
     }
     // Optional diagnostics: the fitted step angles (in steps_of() order), the tilt, the flags.
-    if (j.contains("steps"))
+    if (j.contains("steps") && cal.model != "general")
       for (const auto& st : j["steps"]) {
         const std::string r = st.at("rotation").get<std::string>();
         if (r != "roll" && r != "azimuth") throw bad("steps: rotation '" + r + "' is not roll or azimuth");

@@ -60,6 +60,7 @@ void check_summary(const ceres::Solver::Summary& s) {
 }  // namespace
 
 Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
+  if (uses_general_model(rec, options)) return calibrate_general(rec, options);
   check_coverage(rec, options.coverage);
   const std::size_t nt = rec.triads.size();
   std::vector<double> sigma = default_sigmas(rec, options);

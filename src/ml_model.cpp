@@ -59,32 +59,12 @@ MlProblem::MlProblem(const Recording& rec, const MlParameters& start,
 }
 
 ceres::Solver::Summary MlProblem::solve(int max_iterations) {
-  ceres::Solver::Options o;
-  o.minimizer_type = ceres::TRUST_REGION;
-  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   // The step angles touch only their own step's residuals: eliminate them (Schur complement),
   // leaving a small dense system in the triad, field and tilt parameters.
-  o.linear_solver_type = ceres::DENSE_SCHUR;
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (auto& a : roll) ordering->AddElementToGroup(&a, 0);
-  for (auto& a : azimuth) ordering->AddElementToGroup(&a, 0);
-  for (std::size_t k = 0; k < angles.size(); ++k) {
-    ordering->AddElementToGroup(angles[k].data(), 1);
-    ordering->AddElementToGroup(offsets[k].data(), 1);
-    ordering->AddElementToGroup(fields[k].data(), 1);
-  }
-  ordering->AddElementToGroup(tilt.data(), 1);
-  o.linear_solver_ordering = ordering;
-  o.max_num_iterations = max_iterations;
-  o.function_tolerance = 1e-15;
-  o.gradient_tolerance = 1e-16;
-  o.parameter_tolerance = 1e-13;
-  o.num_threads = 1;
-  o.logging_type = ceres::SILENT;
-  o.minimizer_progress_to_stdout = false;
-  ceres::Solver::Summary summary;
-  ceres::Solve(o, problem_.get(), &summary);
-  return summary;
+  std::vector<double*> steps;
+  for (auto& a : roll) steps.push_back(&a);
+  for (auto& a : azimuth) steps.push_back(&a);
+  return solve_schur(*problem_, steps, max_iterations);
 }
 
 MlParameters MlProblem::parameters() const {

@@ -57,4 +57,28 @@ Eigen::MatrixXd covariance_or_throw(const Eigen::MatrixXd& J, const std::vector<
   return scale.cwiseInverse().asDiagonal() * inv * scale.cwiseInverse().asDiagonal();
 }
 
+ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations) {
+  ceres::Solver::Options o;
+  o.minimizer_type = ceres::TRUST_REGION;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.linear_solver_type = ceres::DENSE_SCHUR;
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (double* b : eliminate) ordering->AddElementToGroup(b, 0);
+  std::vector<double*> all;
+  problem.GetParameterBlocks(&all);
+  for (double* b : all)
+    if (ordering->GroupId(b) < 0) ordering->AddElementToGroup(b, 1);
+  o.linear_solver_ordering = ordering;
+  o.max_num_iterations = max_iterations;
+  o.function_tolerance = 1e-15;
+  o.gradient_tolerance = 1e-16;
+  o.parameter_tolerance = 1e-13;
+  o.num_threads = 1;
+  o.logging_type = ceres::SILENT;
+  o.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(o, &problem, &summary);
+  return summary;
+}
+
 }  // namespace hddcal::detail

@@ -10,6 +10,10 @@
 
 namespace hddcal::detail {
 
+/// Solves `problem` by Levenberg–Marquardt with DENSE_SCHUR, eliminating the blocks of
+/// `eliminate` first (per-step nuisance parameters), silent, to tight tolerances.
+ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations);
+
 /// The Jacobian of `problem`'s residuals (loss functions off) with respect to `blocks`, in
 /// their tangent spaces and in that order, as a dense matrix.
 Eigen::MatrixXd dense_jacobian(ceres::Problem& problem, const std::vector<double*>& blocks);

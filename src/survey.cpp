@@ -81,4 +81,34 @@ SurveyOptions with_calibration_references(SurveyOptions o, const Calibration& ca
   return o;
 }
 
+std::vector<GroupSpread> pointing_spread(const std::vector<Triad>& triads,
+                                         const std::vector<std::vector<Eigen::Vector3d>>& readings,
+                                         const std::vector<std::string>& group, const Calibration* calibration) {
+  if (group.size() != readings.size()) throw ArgumentError("pointing_spread: one group label per row expected");
+  std::vector<std::string> names;
+  std::vector<std::vector<Eigen::Vector3d>> pointing;
+  for (std::size_t i = 0; i < readings.size(); ++i) {
+    if (group[i].empty()) continue;
+    const Orientation o = survey_station(triads, readings[i], calibration).orientation;
+    const Eigen::Vector3d x(std::cos(o.pitch) * std::cos(o.azimuth), std::cos(o.pitch) * std::sin(o.azimuth),
+                            -std::sin(o.pitch));
+    const auto it = std::find(names.begin(), names.end(), group[i]);
+    if (it == names.end()) names.push_back(group[i]), pointing.push_back({x});
+    else pointing[static_cast<std::size_t>(it - names.begin())].push_back(x);
+  }
+  std::vector<GroupSpread> out;
+  for (std::size_t g = 0; g < names.size(); ++g) {
+    const auto& v = pointing[g];
+    if (v.size() < 2) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& x : v) mean += x;
+    mean /= static_cast<double>(v.size());
+    Eigen::Vector3d var = Eigen::Vector3d::Zero();
+    for (const auto& x : v) var += (x - mean).cwiseAbs2();
+    var /= static_cast<double>(v.size() - 1);
+    out.push_back({names[g], v.size(), rad2deg(var.cwiseSqrt().norm())});
+  }
+  return out;
+}
+
 }  // namespace hddcal

@@ -81,7 +81,7 @@ CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::V
   for (int k = 0; k < 2; ++k) {
     const auto& t = triads[mags[static_cast<std::size_t>(k)]];
     // The coil field has no offset (half-difference): only the rotation is corrected.
-    const Eigen::Vector3d b_H = cal ? Eigen::Vector3d(cal->triad(t.name).C_sensor_housing().transpose() * coil[static_cast<std::size_t>(k)])
+    const Eigen::Vector3d b_H = cal ? Eigen::Vector3d(cal->triad(t.name).correction_matrix() * coil[static_cast<std::size_t>(k)])
                                     : coil[static_cast<std::size_t>(k)];
     fit.B[k] = N_H * b_H;
     fit.p[k] = N_H * options.mag_positions_H[static_cast<std::size_t>(k)];

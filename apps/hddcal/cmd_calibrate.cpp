@@ -12,7 +12,8 @@ namespace hddcal::cli {
 
 Action add_calibrate(CLI::App& app) {
   struct Args {
-    std::string input, output, report, method = "ml";
+    std::string input, output, report, method = "ml", scalar = "auto";
+    double huber = MlOptions{}.huber_sigma, gravity = MlOptions{}.gravity_mg;
     double acc_sigma = 0, mag_sigma = 0;
     bool no_tilt = false, quiet = false;
   };
@@ -26,6 +27,12 @@ Action add_calibrate(CLI::App& app) {
   app.add_option("--mag-sigma", a->mag_sigma, "magnetometer noise σ per step, nT (default: estimated)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--no-tilt", a->no_tilt, "ml: do not estimate the turntable tilt");
+  app.add_option("--scalar", a->scalar, "ml: also estimate sensitivities and non-orthogonality (auto: with static shots)")
+      ->check(CLI::IsMember({"on", "off", "auto"}))->capture_default_str();
+  app.add_option("--huber", a->huber, "ml: robust loss threshold on |r|/σ per step (0 = least squares)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--gravity", a->gravity, "ml --scalar: gravity that sets the accelerometer's scale, mg")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--report", a->report, "also write the calibration report (HTML, self-contained)");
   app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
   return [a]() {
@@ -39,6 +46,9 @@ Action add_calibrate(CLI::App& app) {
       o.acc_sigma_mg = a->acc_sigma;
       o.mag_sigma_nT = a->mag_sigma;
       o.estimate_tilt = !a->no_tilt;
+      o.scalar = a->scalar == "on" ? ScalarMode::On : a->scalar == "off" ? ScalarMode::Off : ScalarMode::Auto;
+      o.huber_sigma = a->huber;
+      o.gravity_mg = a->gravity;
       cal = calibrate_ml(rec, o);
     }
     std::vector<std::pair<std::filesystem::path, std::string>> out{{a->output, calibration_to_json(cal, &rec)}};

@@ -55,6 +55,27 @@ Action add_survey(CLI::App& app) {
                          s.pass ? "pass" : "fail");
     }
     write_file_atomic(a->output, out);
+    // Roll groups: the spread of the pointing within each (the shots share one pointing).
+    std::size_t rot = log.id_names.size(), grp = log.id_names.size();
+    for (std::size_t i = 0; i < log.id_names.size(); ++i) {
+      if (log.id_names[i] == "rotation") rot = i;
+      if (log.id_names[i] == "group") grp = i;
+    }
+    if (rot < log.id_names.size() && grp < log.id_names.size()) {
+      std::vector<std::vector<Eigen::Vector3d>> readings;
+      std::vector<std::string> group;
+      for (const auto& row : log.rows) {
+        readings.push_back(row.readings);
+        group.push_back(row.ids[rot] == "roll" ? row.ids[grp] : "");
+      }
+      const auto spread = pointing_spread(log.triads, readings, group, cal ? &*cal : nullptr);
+      double sum = 0;
+      for (const auto& g : spread) {
+        fmt::print("roll group {}: {} shots, pointing spread {:.3f}°\n", g.group, g.shots, g.spread_deg);
+        sum += g.spread_deg;
+      }
+      if (!spread.empty()) fmt::print("mean pointing spread {:.3f}°\n", sum / static_cast<double>(spread.size()));
+    }
     return 0;
   };
 }

@@ -33,10 +33,24 @@ struct TriadCalibration {
   /// the accelerometer, the Earth's field for a magnetometer. Not estimated by every method.
   std::optional<Eigen::Vector3d> field_W;
 
+  /// Scalar calibration (sensitivities and non-orthogonality), where estimated: the
+  /// lower-triangular K of the general model m = K C f_H + o (sensor_model.hpp). Unset means
+  /// K = I (the sensor model of conventions.md, after a scalar calibration done elsewhere).
+  std::optional<Eigen::Matrix3d> scalar_K;
+  /// One standard deviation of the six free entries of K (k0..k5, row by row), where estimated.
+  std::optional<Eigen::Matrix<double, 6, 1>> scalar_sigma;
+
   /// C_sensor_housing: maps housing coordinates to sensor coordinates.
   Eigen::Matrix3d C_sensor_housing() const;
-  /// The corrected reading in the housing frame: f_H = C_sensorᵀ (m − o).
+  /// The matrix that corrects a reading: f_H = M (m − o), M = Cᵀ K⁻¹ (Cᵀ without K).
+  Eigen::Matrix3d correction_matrix() const;
+  /// The corrected reading in the housing frame: f_H = Cᵀ K⁻¹ (m − o).
   Eigen::Vector3d to_housing(const Eigen::Vector3d& m) const;
+  /// Sensitivity of each sensor axis (norms of the rows of K; 1 without K).
+  Eigen::Vector3d sensitivities() const;
+  /// Non-orthogonality of the sensor axes (deg): the angles between the rows of K minus 90°,
+  /// for the pairs xy, xz, yz (0 without K).
+  Eigen::Vector3d non_orthogonality_deg() const;
   /// One standard deviation of γ, δ, ε (rad), from the covariance.
   Eigen::Vector3d sigma_rad() const;
 };
@@ -45,6 +59,23 @@ struct TriadCalibration {
 struct QualityFlag {
   std::string code;     ///< e.g. "large_residual", "nominal_angle_mismatch"
   std::string message;  ///< one sentence for a person
+};
+
+/// The fit at one step of the recording.
+struct StepFit {
+  std::size_t step = 0;           ///< index into Recording::steps
+  std::optional<double> angle_deg;  ///< fitted rotation angle (roll φ or azimuth ψ), where the model has one
+  double weight = 1.0;            ///< robust-loss weight of the step (smallest over its triads), 1 = full
+  double residual_sigma = 0.0;    ///< largest whitened residual norm |r|/σ over its triads
+  bool outlier = false;           ///< residual_sigma > kOutlierSigma
+};
+
+/// What the recording determines, from the Fisher information at the solution.
+struct ObservabilityItem {
+  std::string parameter;  ///< e.g. "mag1 misalignment (roll)", "acc scalar k2"
+  std::string status;     ///< "determined" or "fixed" (held by a gauge choice)
+  double sigma = 0.0;     ///< one standard deviation (rad for angles, else the unit), determined only
+  std::string note;       ///< why it is fixed
 };
 
 /// A complete calibration of a unit.
@@ -58,6 +89,15 @@ struct Calibration {
   /// y components in W, as angles (deg; asin of the unit vector's components).
   std::optional<Eigen::Vector2d> tilt_deg;
   std::vector<QualityFlag> flags;
+  /// "rotations": the paper's procedure model (a level roll turn and an azimuth turn);
+  /// "general": roll groups at any pointing, static shots, scalar errors (issue 4).
+  std::string model = "rotations";
+  /// "housing": the roll misalignments are relative to the housing's roll reference (a
+  /// position of known roll, such as the azimuth turn); "accelerometer": the recording has no
+  /// such position, and ε is relative to the accelerometer's (whose ε is then 0 by definition).
+  std::string roll_reference = "housing";
+  std::vector<StepFit> step_fits;               ///< per step, where the method reports it
+  std::vector<ObservabilityItem> observability;  ///< where the method reports it
   // Solver diagnostics.
   int iterations = 0;
   double final_cost = 0.0;

@@ -29,6 +29,10 @@ struct CoverageOptions {
   double max_gap_deg = 90.0;
 };
 
+/// Checks that the recording has an accelerometer, at least one magnetometer and finite
+/// readings for every triad at every step (ObservabilityError, ArgumentError).
+void check_readings(const Recording& recording);
+
 /// Checks that the recording holds a full roll turn and a full azimuth turn, each with
 /// enough steps, and an accelerometer and at least one magnetometer. Throws
 /// ObservabilityError naming what is missing.
@@ -38,6 +42,14 @@ void check_coverage(const Recording& recording, const CoverageOptions& options =
 /// angles are not used): the rotation of the measured vectors about the rotation axis,
 /// relative to step 0. Parallel to recording.steps_of(rotation).
 std::vector<double> initial_step_angles(const Recording& recording, Rotation rotation);
+
+/// Whether the ml fit also estimates each triad's scalar calibration (sensitivities and
+/// non-orthogonality, the lower-triangular K of sensor_model.hpp).
+enum class ScalarMode {
+  Off,   ///< K = I: the readings are already scalar-calibrated (the paper's assumption)
+  On,    ///< estimate K (needs readings over many orientations: static shots, roll groups)
+  Auto,  ///< On when the recording has static shots, else Off
+};
 
 struct MlOptions {
   /// Noise σ per component (mg) of the accelerometer; 0 = estimate from the residuals.
@@ -53,6 +65,14 @@ struct MlOptions {
   /// Compute the covariance (sigma_deg) and check the rank of the Fisher information.
   bool compute_covariance = true;
   CoverageOptions coverage;
+  /// Scalar calibration (see ScalarMode). On, static shots or several roll groups select the
+  /// general model (roll groups at any pointing, static shots, docs/model.md).
+  ScalarMode scalar = ScalarMode::Auto;
+  /// Robust loss: Huber on the whitened residual norm |r|/σ of each step and triad, with this
+  /// threshold (σ units); a step beyond it counts with weight threshold/|r|. 0 = least squares.
+  double huber_sigma = 3.0;
+  /// Gravity (mg) that fixes the accelerometer's scale when its K is estimated.
+  double gravity_mg = 1000.0;
 };
 
 /// Parameters of the ml model, all angles in radians. Also the simulator's truth in the same
@@ -64,6 +84,16 @@ struct MlParameters {
   std::vector<double> roll, azimuth;     ///< step angles, parallel to steps_of()
   Eigen::Vector2d tilt = Eigen::Vector2d::Zero();
 };
+
+/// True when `calibrate_ml` uses the general model for this recording and these options.
+bool uses_general_model(const Recording& recording, const MlOptions& options = {});
+
+/// The general model alone (what calibrate_ml calls when uses_general_model): every shot an
+/// orientation shared as the procedure shares it (a pointing per roll group, a free rotation
+/// per static shot, the turntable for an azimuth turn), scalar errors where asked. Without an
+/// azimuth turn the roll misalignments are relative to the accelerometer
+/// (Calibration::roll_reference).
+Calibration calibrate_general(const Recording& recording, const MlOptions& options = {});
 
 /// Fits the ml model. Throws ObservabilityError when the recording cannot determine the
 /// parameters, SolverError when the solver fails.

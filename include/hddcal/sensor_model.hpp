@@ -39,6 +39,25 @@ Vector3<T> sensor_reading(const T* angles, const T* offset, const Vector3<T>& f_
   return misalignment_matrix(angles[0], angles[1], angles[2]) * f_H + Vector3<T>(offset[0], offset[1], offset[2]);
 }
 
+/// The scalar calibration matrix of a triad from its 6 parameters: the lower-triangular
+/// K = [k0 0 0; k1 k2 0; k3 k4 k5]. Row i is the sensitivity vector of sensor axis i in the
+/// misaligned frame: its norm the axis' sensitivity, the angles between rows the axes'
+/// non-orthogonality. The identity is a triad without scalar errors.
+template <typename T>
+Matrix3<T> scalar_matrix(const T* k) {
+  const T z(0);
+  Matrix3<T> m;
+  m << k[0], z, z, k[1], k[2], z, k[3], k[4], k[5];
+  return m;
+}
+
+/// The reading with scalar errors: m = K C(γ, δ, ε) f_H + o (the general model, issue 4).
+template <typename T>
+Vector3<T> sensor_reading(const T* K, const T* angles, const T* offset, const Vector3<T>& f_H) {
+  return scalar_matrix(K) * (misalignment_matrix(angles[0], angles[1], angles[2]) * f_H) +
+         Vector3<T>(offset[0], offset[1], offset[2]);
+}
+
 /// The turntable axis Θᵀ e_z, reported by its x and y components in W as angles (deg,
 /// asin of the components), from the tilt parameters τ = [τx, τy] (rad).
 Eigen::Vector2d turntable_axis_deg(const Eigen::Vector2d& tilt_rad);

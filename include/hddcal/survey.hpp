@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "hddcal/calibration.hpp"
@@ -53,5 +54,23 @@ struct SurveyStation {
 /// (accelerometer first), corrected with `calibration` where given.
 SurveyStation survey_station(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
                              const Calibration* calibration, const SurveyOptions& options = {});
+
+/// The spread of the pointing within one roll group: the metric of the CircuitPython_mag_cal
+/// project (shared/realdata/README.md). Per shot the unit pointing vector in N from the
+/// surveyed azimuth A and pitch P, [cos P cos A, cos P sin A, −sin P]; its sample standard
+/// deviation per component over the group (n − 1); the norm of those, as an angle (deg).
+/// A perfect calibration gives 0 (the shots of a group share their pointing).
+struct GroupSpread {
+  std::string group;
+  std::size_t shots = 0;
+  double spread_deg = 0.0;
+};
+
+/// The pointing spread of every roll group: `readings` per row (the order of `triads`),
+/// `group` per row its roll group label, empty for rows of no roll group. Groups in order
+/// of first appearance; groups of fewer than two shots are left out.
+std::vector<GroupSpread> pointing_spread(const std::vector<Triad>& triads,
+                                         const std::vector<std::vector<Eigen::Vector3d>>& readings,
+                                         const std::vector<std::string>& group, const Calibration* calibration);
 
 }  // namespace hddcal
