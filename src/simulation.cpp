@@ -97,6 +97,7 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
     truth.parameters.angles.push_back(spec.triads[k].misalignment_deg * kDeg);
     truth.parameters.offsets.push_back(spec.triads[k].offset);
     truth.parameters.fields.push_back(field[k]);
+    truth.scalar_K.push_back(Eigen::Matrix3d::Identity());
   }
 
   for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
@@ -123,6 +124,83 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
       rec.steps.push_back(std::move(step));
     }
   }
+  return sim;
+}
+
+Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterSpec& ps) {
+  if (spec.triads.empty()) throw ArgumentError("simulation: no triads");
+  if (ps.groups < 1 || ps.group_steps < 1 || ps.static_shots < 0) throw ArgumentError("simulation: no roll groups");
+  std::mt19937_64 rng(spec.seed);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  auto normal = [&](double sigma) { return sigma * N01(rng); };
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+
+  Simulation sim;
+  Recording& rec = sim.recording;
+  rec.source = "simulation (scatter + roll groups)";
+  for (const auto& t : spec.triads) rec.triads.push_back(Triad{t.name, t.kind});
+  const double g = spec.gravity_mg * (1.0 + normal(spec.gravity_rel_sigma));
+  std::vector<Eigen::Vector3d> field(spec.triads.size());
+  std::vector<Eigen::Matrix3d> A(spec.triads.size());  // reading = A f_H + o, A = K C
+  auto& truth = sim.truth;
+  truth.gravity_mg = g;
+  for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+    const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
+    field[k] = acc ? Eigen::Vector3d(0.0, 0.0, g)
+                   : Eigen::Vector3d(spec.field_W_nT + Eigen::Vector3d(normal(spec.gradient_nT), normal(spec.gradient_nT),
+                                                                         normal(spec.gradient_nT)));
+    // Sensor axes in the misaligned frame: x along it, y tilted toward x by the xy
+    // non-orthogonality, z tilted toward x and y; rows of K are sensitivity × axis.
+    const double nx = U(rng) * ps.non_orthogonality_deg * kDeg, ny = U(rng) * ps.non_orthogonality_deg * kDeg,
+                 nz = U(rng) * ps.non_orthogonality_deg * kDeg;
+    const Eigen::Vector3d ax = X, ay = Eigen::AngleAxisd(-nx, Z) * Y,
+                          az = Eigen::AngleAxisd(nz, X) * (Eigen::AngleAxisd(-ny, Y) * Z);
+    Eigen::Matrix3d K;
+    K.row(0) = (1.0 + U(rng) * ps.scale_error) * ax.transpose();
+    K.row(1) = (1.0 + U(rng) * ps.scale_error) * ay.transpose();
+    K.row(2) = (1.0 + U(rng) * ps.scale_error) * az.transpose();
+    A[k] = K * sensor_from_housing(spec.triads[k].misalignment_deg * kDeg);
+    truth.scalar_K.push_back(K);
+    truth.parameters.angles.push_back(spec.triads[k].misalignment_deg * kDeg);
+    truth.parameters.offsets.push_back(spec.triads[k].offset);
+    truth.parameters.fields.push_back(field[k]);
+  }
+  auto shoot = [&](Step step, const Eigen::Matrix3d& H_W) {
+    for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+      const double sigma = spec.triads[k].kind == TriadKind::Accelerometer ? spec.acc_noise_mg : spec.mag_noise_nT;
+      step.readings.push_back(A[k] * (H_W * field[k]) + spec.triads[k].offset +
+                              Eigen::Vector3d(normal(sigma), normal(sigma), normal(sigma)));
+    }
+    rec.steps.push_back(std::move(step));
+  };
+  for (int s = 0; s < ps.static_shots; ++s) {
+    const Eigen::Quaterniond q(Eigen::Vector4d(N01(rng), N01(rng), N01(rng), N01(rng)).normalized());
+    Step step;
+    step.rotation = Rotation::Static;
+    step.group = "scatter";
+    step.index = s;
+    shoot(step, q.toRotationMatrix());
+  }
+  int roll_shot = 0;
+  for (int gi = 0; gi < ps.groups; ++gi) {
+    const double azimuth = (gi * ps.group_spacing_deg + 10.0 * U(rng)) * kDeg, incl = U(rng) * ps.inclination_deg * kDeg;
+    for (int s = 0; s < ps.group_steps; ++s, ++roll_shot) {
+      const double nominal = 360.0 * s / ps.group_steps;
+      const double phi = (nominal + normal(spec.step_error_deg)) * kDeg;
+      // The housing: pointed (azimuth about the vertical, then inclination), then rolled.
+      Eigen::Matrix3d H_W = (Eigen::AngleAxisd(azimuth, Z) * Eigen::AngleAxisd(incl, Y) * Eigen::AngleAxisd(phi, X))
+                                .toRotationMatrix().transpose();
+      if (roll_shot == ps.bumped_step) H_W = passive(ps.bump_deg * kDeg, Y) * H_W;
+      Step step;
+      step.rotation = Rotation::Roll;
+      step.group = std::string(1, static_cast<char>('A' + gi));
+      step.index = s;
+      if (!spec.blank_angles) step.nominal_deg = nominal;
+      shoot(step, H_W);
+    }
+  }
+  rec.sort_steps();
   return sim;
 }
 

@@ -12,6 +12,7 @@ add_executable(hddcal_tests
   test_tracking.cpp
   test_sensor_model.cpp
   test_report.cpp
+  test_general_calibrator.cpp
 )
 target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json hddcal_warnings)
 target_compile_definitions(hddcal_tests PRIVATE HDDCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -25,3 +26,4 @@ add_test(NAME cli_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/export.sh 
 add_test(NAME cli_track COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/track.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_BINARY_DIR}/test-artifacts)
 set_tests_properties(cli_report PROPERTIES TIMEOUT 900)
+add_test(NAME cli_sap6_real_recordings COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sap6.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)

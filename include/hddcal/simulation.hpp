@@ -50,6 +50,8 @@ SimulationSpec simulation_preset(const std::string& preset, std::uint64_t seed);
 /// The truth of a simulated procedure, in the layout of the ml model.
 struct SimulationTruth {
   MlParameters parameters;     ///< angles in rad, step angles in rad, fields per triad in W
+  /// Per triad the scalar matrix K of sensor_model.hpp (identity where none was simulated).
+  std::vector<Eigen::Matrix3d> scalar_K;
   double gravity_mg = 0.0;
   Eigen::Vector2d tilt_deg = Eigen::Vector2d::Zero();  ///< axis x, y components (deg)
 };
@@ -61,6 +63,30 @@ struct Simulation {
 
 /// Simulates the paper's procedure (roll turn, then azimuth turn) for `spec`.
 Simulation simulate_procedure(const SimulationSpec& spec);
+
+/// A procedure for units that cannot go on a turntable (the sap6 recordings' procedure,
+/// shared/realdata/README.md): static shots over the sphere, then roll groups, each rolled
+/// about the housing axis through a full turn at one fixed, nearly level pointing, the
+/// pointings spread in azimuth. With scalar errors per triad: every sensor axis' sensitivity
+/// and non-orthogonality. Units: deg.
+struct ScatterSpec {
+  int static_shots = 8;          ///< free orientations, uniform over all rotations
+  int groups = 2;                ///< roll groups "A", "B", ...
+  int group_steps = 8;           ///< shots per group, in equal steps of a full turn
+  double group_spacing_deg = 90; ///< azimuth between neighbouring groups' pointings
+  double inclination_deg = 5;    ///< pointings' inclination uniform in ±this
+  double scale_error = 0.01;     ///< each axis' sensitivity 1 + uniform ±this
+  double non_orthogonality_deg = 0.5;  ///< each axis pair's non-orthogonality uniform ±this
+  /// A roll step (index over all roll shots) whose housing is displaced, as when the unit
+  /// was bumped or not settled: pitched by bump_deg about its y axis; −1 = none.
+  int bumped_step = -1;
+  double bump_deg = 2.0;
+};
+
+/// Simulates the scatter + roll-group procedure for the unit and noise of `unit` (its step
+/// error is the roll angles' σ about nominal; drift, tilt and pointing are not used). Truth
+/// misalignments are those of `unit`; the truth's scalar_K holds the scalar errors.
+Simulation simulate_scatter_procedure(const SimulationSpec& unit, const ScatterSpec& procedure);
 
 /// Tracking epochs of a simulated unit (the triads of `spec`, same misalignments and offsets):
 /// random poses (any azimuth, pitch ±15°, any roll), the coil at a range drawn uniformly in
