@@ -38,6 +38,7 @@ add_library(hddcal
   report.cpp
   sensor_model.cpp
   simulation.cpp
+  step_fits.cpp
   survey.cpp
   tracking.cpp
   ${embedded}

@@ -15,6 +15,7 @@
 #include "hddcal/errors.hpp"
 #include "hddcal/ml_calibrator.hpp"
 #include "observability.hpp"
+#include "step_fits.hpp"
 
 namespace hddcal {
 namespace {
@@ -200,7 +201,7 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
     std::vector<std::string> names;
     const double n_par = static_cast<double>(model->jacobian(&names).cols());
     const double n_res = static_cast<double>(model->num_residuals());
-    const auto ssr = model->ssr_per_triad(kOutlierSigma);
+    const auto ssr = detail::inlier_ssr(model->step_residual_norms(), kOutlierSigma);
     for (std::size_t k = 0; k < nt; ++k) {
       const bool is_acc = rec.triads[k].kind == TriadKind::Accelerometer;
       if ((is_acc ? options.acc_sigma_mg : options.mag_sigma_nT) > 0 || ssr[k].second == 0) continue;
@@ -287,25 +288,12 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
                          "no azimuth turn: the roll misalignments are relative to the accelerometer (its roll is 0 by definition)"});
 
   // Per step: the fitted angle, the robust weight and the outliers, named.
+  std::vector<std::optional<double>> fitted(ns);
   for (std::size_t i = 0; i < ns; ++i) {
-    StepFit f;
-    f.step = i;
-    const Step& s = rec.steps[i];
-    if (s.rotation == Rotation::Roll) f.angle_deg = rad2deg(wrap_pi(fit.phi[i]));
-    if (s.rotation == Rotation::Azimuth) f.angle_deg = rad2deg(wrap_pi(fit.psi[i]));
-    std::size_t worst = 0;
-    for (std::size_t k = 0; k < nt; ++k)
-      if (norms[i][k] > norms[i][worst]) worst = k;
-    f.residual_sigma = norms[i][worst];
-    f.weight = options.huber_sigma > 0 && f.residual_sigma > options.huber_sigma ? options.huber_sigma / f.residual_sigma : 1.0;
-    f.outlier = f.residual_sigma > kOutlierSigma;
-    if (f.outlier)
-      cal.flags.push_back({"outlier_step", fmt::format("{}{}{} step {}{}: {} residual {:.1f}σ, weight {:.3f}; was the unit settled?",
-                                                       to_string(s.rotation), s.group.empty() ? "" : " ", s.group, s.index,
-                                                       s.line ? fmt::format(" (line {})", s.line) : "",
-                                                       rec.triads[worst].name, f.residual_sigma, f.weight)});
-    cal.step_fits.push_back(f);
+    if (rec.steps[i].rotation == Rotation::Roll) fitted[i] = rad2deg(wrap_pi(fit.phi[i]));
+    if (rec.steps[i].rotation == Rotation::Azimuth) fitted[i] = rad2deg(wrap_pi(fit.psi[i]));
   }
+  detail::add_step_fits(cal, rec, norms, fitted, options.huber_sigma);
   if (summary.termination_type != ceres::CONVERGENCE)
     cal.flags.push_back({"not_converged", "the solver stopped before convergence: " + summary.message});
   return cal;

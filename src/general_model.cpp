@@ -140,15 +140,6 @@ std::vector<std::vector<double>> GeneralProblem::step_residual_norms() {
   return out;
 }
 
-std::vector<std::pair<double, int>> GeneralProblem::ssr_per_triad(double exclude_sigma) {
-  std::vector<std::pair<double, int>> out(rec_.triads.size(), {0.0, 0});
-  const auto norms = step_residual_norms();
-  for (std::size_t i = 0; i < norms.size(); ++i)
-    for (std::size_t k = 0; k < norms[i].size(); ++k)
-      if (norms[i][k] <= exclude_sigma) out[k].first += norms[i][k] * norms[i][k], out[k].second += 1;
-  return out;
-}
-
 std::vector<GeneralProblem::Block> GeneralProblem::blocks() {
   std::vector<Block> out;
   auto& P = *problem_;

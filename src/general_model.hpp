@@ -55,8 +55,6 @@ class GeneralProblem {
 
   /// Per step and triad, the whitened residual norm |r|/σ.
   std::vector<std::vector<double>> step_residual_norms();
-  /// Per triad: Σ|r/σ|² over its steps whose norm is below `exclude_sigma`, and their count.
-  std::vector<std::pair<double, int>> ssr_per_triad(double exclude_sigma);
 
   struct Block {
     double* ptr;

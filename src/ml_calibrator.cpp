@@ -11,6 +11,7 @@
 #include "hddcal/errors.hpp"
 #include "ml_model.hpp"
 #include "observability.hpp"
+#include "step_fits.hpp"
 
 namespace hddcal {
 namespace {
@@ -67,7 +68,7 @@ Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
   const bool estimate_noise = options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0;
 
   MlParameters params = initial_parameters(rec);
-  auto model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt);
+  auto model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt, options.huber_sigma);
   auto summary = model->solve(options.max_iterations);
   check_summary(summary);
   int iterations = static_cast<int>(summary.iterations.size());
@@ -75,19 +76,19 @@ Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
   const int passes = estimate_noise ? std::max(1, options.noise_passes) : 0;
   for (int pass = 0; pass < passes; ++pass) {
     // σ_k² = SSR_k / n_k scaled by n / (n − p) for the degrees of freedom the fit used.
-    const auto ssr = model->weighted_ssr_per_triad();
+    // Outlier steps (> kOutlierSigma) left out of the estimate.
+    const auto ssr = detail::inlier_ssr(model->step_residual_norms(), kOutlierSigma);
     const double n = static_cast<double>(model->num_residuals());
     const double dof = n - static_cast<double>(model->num_parameters());
-    const double per_triad = n / static_cast<double>(nt);
     for (std::size_t k = 0; k < nt; ++k) {
       const bool acc = rec.triads[k].kind == TriadKind::Accelerometer;
-      if ((acc ? options.acc_sigma_mg : options.mag_sigma_nT) > 0) continue;  // given
-      const double est = sigma[k] * std::sqrt(ssr[k] / per_triad * n / dof);
+      if ((acc ? options.acc_sigma_mg : options.mag_sigma_nT) > 0 || ssr[k].second == 0) continue;  // given
+      const double est = sigma[k] * std::sqrt(ssr[k].first / (3.0 * ssr[k].second) * n / dof);
       const double floor = 1e-9 * (acc ? 1000.0 : 50000.0);  // noise-free data
       sigma[k] = std::max(est, floor);
     }
     params = model->parameters();
-    model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt);
+    model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt, options.huber_sigma);
     summary = model->solve(options.max_iterations);
     check_summary(summary);
     iterations += static_cast<int>(summary.iterations.size());
@@ -131,15 +132,13 @@ Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
   }
 
   // Quality flags.
-  const auto norms = model->step_residual_norms();
-  for (std::size_t i = 0; i < rec.steps.size(); ++i)
-    for (std::size_t k = 0; k < nt; ++k)
-      if (norms[i][k] > kOutlierSigma)
-        cal.flags.push_back({"outlier_step",
-                             fmt::format("{} step {}{}: {} residual {:.1f}σ; was the unit settled?",
-                                         to_string(rec.steps[i].rotation), rec.steps[i].index,
-                                         rec.steps[i].line ? fmt::format(" (line {})", rec.steps[i].line) : "",
-                                         rec.triads[k].name, norms[i][k])});
+  std::vector<std::optional<double>> fitted(rec.steps.size());
+  {
+    const auto roll = rec.steps_of(Rotation::Roll), az = rec.steps_of(Rotation::Azimuth);
+    for (std::size_t s = 0; s < roll.size(); ++s) fitted[roll[s]] = cal.roll_angles_deg[s];
+    for (std::size_t s = 0; s < az.size(); ++s) fitted[az[s]] = cal.azimuth_angles_deg[s];
+  }
+  detail::add_step_fits(cal, rec, model->step_residual_norms(), fitted, options.huber_sigma);
   for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
     const auto idx = rec.steps_of(r);
     const auto& fitted = r == Rotation::Roll ? cal.roll_angles_deg : cal.azimuth_angles_deg;

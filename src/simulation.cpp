@@ -108,7 +108,8 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
       const double nominal = 360.0 * s / n;
       const double actual = (nominal + normal(spec.step_error_deg)) * kDeg;
       (r == Rotation::Roll ? truth.parameters.roll : truth.parameters.azimuth).push_back(actual);
-      const Eigen::Matrix3d H_W = r == Rotation::Roll ? passive(actual, X) : passive(actual, axis);
+      Eigen::Matrix3d H_W = r == Rotation::Roll ? passive(actual, X) : passive(actual, axis);
+      if (r == Rotation::Roll && s == spec.bumped_step) H_W = passive(spec.bump_deg * kDeg, Eigen::Vector3d::UnitY()) * H_W;
       Step step;
       step.rotation = r;
       step.index = s;
@@ -191,7 +192,7 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
       // The housing: pointed (azimuth about the vertical, then inclination), then rolled.
       Eigen::Matrix3d H_W = (Eigen::AngleAxisd(azimuth, Z) * Eigen::AngleAxisd(incl, Y) * Eigen::AngleAxisd(phi, X))
                                 .toRotationMatrix().transpose();
-      if (roll_shot == ps.bumped_step) H_W = passive(ps.bump_deg * kDeg, Y) * H_W;
+      if (roll_shot == spec.bumped_step) H_W = passive(spec.bump_deg * kDeg, Y) * H_W;
       Step step;
       step.rotation = Rotation::Roll;
       step.group = std::string(1, static_cast<char>('A' + gi));

@@ -139,10 +139,10 @@ TEST(GeneralCalibrator, MonteCarloWithinReportedSigma) {
 // as without it within 2σ, and that shot named with its weight.
 TEST(GeneralCalibrator, DisplacedStepIsNamedAndDoesNotPullTheFit) {
   const SimulationSpec spec = unit(21, true);
-  ScatterSpec clean_proc, bumped_proc;
-  bumped_proc.bumped_step = 3;  // group A, step 3
-  const Calibration clean = calibrate_ml(simulate_scatter_procedure(spec, clean_proc).recording);
-  const Calibration bumped = calibrate_ml(simulate_scatter_procedure(spec, bumped_proc).recording);
+  SimulationSpec bumped_spec = spec;
+  bumped_spec.bumped_step = 3;  // group A, step 3
+  const Calibration clean = calibrate_ml(simulate_scatter_procedure(spec, ScatterSpec{}).recording);
+  const Calibration bumped = calibrate_ml(simulate_scatter_procedure(bumped_spec, ScatterSpec{}).recording);
   for (std::size_t k = 0; k < clean.triads.size(); ++k)
     for (int a = 0; a < 3; ++a)
       EXPECT_NEAR(bumped.triads[k].angles_rad[a], clean.triads[k].angles_rad[a], 2 * clean.triads[k].sigma_rad()[a] + 1e-12)

@@ -121,3 +121,34 @@ TEST(MlCalibrator, SingularInformationNamesTheParameters) {
     EXPECT_NE(std::string(e.what()).find("cannot determine"), std::string::npos) << e.what();
   }
 }
+
+namespace hddcal {
+// Issue 4: one roll step of the paper's procedure displaced by 2° (the housing pitched, as when
+// bumped or not settled): the same angles as without it within 2σ, and that step named with
+// its weight. The step's own angle is free, so only the pitch shows: 35 mg of gravity, ≈ 100σ.
+TEST(MlCalibrator, DisplacedStepIsNamedAndDoesNotPullTheFit) {
+  SimulationSpec spec = simulation_preset("paper", 8);
+  spec.seed = 8;
+  SimulationSpec bumped = spec;
+  bumped.bumped_step = 5;
+  const Calibration clean = calibrate_ml(simulate_procedure(spec).recording);
+  const Calibration cal = calibrate_ml(simulate_procedure(bumped).recording);
+  EXPECT_EQ(cal.model, "rotations");
+  for (std::size_t k = 0; k < clean.triads.size(); ++k)
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(cal.triads[k].angles_rad[a], clean.triads[k].angles_rad[a], 2 * clean.triads[k].sigma_rad()[a])
+          << clean.triads[k].triad.name << " angle " << a;
+  int named = 0;
+  for (const auto& f : cal.flags)
+    if (f.code == "outlier_step") {
+      EXPECT_NE(f.message.find("roll step 5"), std::string::npos) << f.message;
+      ++named;
+    }
+  EXPECT_EQ(named, 1);
+  ASSERT_EQ(cal.step_fits.size(), cal.triads.empty() ? 0u : simulate_procedure(bumped).recording.steps.size());
+  EXPECT_LT(cal.step_fits[5].weight, 0.1);
+  EXPECT_EQ(cal.step_fits[4].weight, 1.0);
+  // The noise estimate leaves the outlier out: the accelerometer's σ stays near 0.3 mg.
+  EXPECT_NEAR(cal.triad("acc").noise_sigma, spec.acc_noise_mg, 0.1);
+}
+}  // namespace hddcal

@@ -38,6 +38,10 @@ struct SimulationSpec {
   double drift_nT = 0.0;            ///< σ per component of a linear drift over each rotation
   double gravity_rel_sigma = 0.001; ///< relative σ of the gravity magnitude
   bool blank_angles = false;        ///< leave angle_deg empty in the recording
+  /// A roll step (index over the roll shots, in order) whose housing is displaced, as when the
+  /// unit was bumped or not settled: pitched by bump_deg about its y axis; −1 = none.
+  int bumped_step = -1;
+  double bump_deg = 2.0;
   std::uint64_t seed = 1;
 };
 
@@ -77,14 +81,11 @@ struct ScatterSpec {
   double inclination_deg = 5;    ///< pointings' inclination uniform in ±this
   double scale_error = 0.01;     ///< each axis' sensitivity 1 + uniform ±this
   double non_orthogonality_deg = 0.5;  ///< each axis pair's non-orthogonality uniform ±this
-  /// A roll step (index over all roll shots) whose housing is displaced, as when the unit
-  /// was bumped or not settled: pitched by bump_deg about its y axis; −1 = none.
-  int bumped_step = -1;
-  double bump_deg = 2.0;
 };
 
 /// Simulates the scatter + roll-group procedure for the unit and noise of `unit` (its step
-/// error is the roll angles' σ about nominal; drift, tilt and pointing are not used). Truth
+/// error is the roll angles' σ about nominal, its bumped_step the displaced roll shot; drift,
+/// tilt and pointing are not used). Truth
 /// misalignments are those of `unit`; the truth's scalar_K holds the scalar errors.
 Simulation simulate_scatter_procedure(const SimulationSpec& unit, const ScatterSpec& procedure);
 

@@ -1,0 +1,38 @@
+#include "step_fits.hpp"
+
+#include <fmt/format.h>
+
+namespace hddcal::detail {
+
+void add_step_fits(Calibration& cal, const Recording& rec, const std::vector<std::vector<double>>& norms,
+                   const std::vector<std::optional<double>>& angle_deg, double huber_sigma) {
+  for (std::size_t i = 0; i < rec.steps.size(); ++i) {
+    const Step& s = rec.steps[i];
+    StepFit f;
+    f.step = i;
+    f.angle_deg = angle_deg[i];
+    std::size_t worst = 0;
+    for (std::size_t k = 0; k < norms[i].size(); ++k)
+      if (norms[i][k] > norms[i][worst]) worst = k;
+    f.residual_sigma = norms[i][worst];
+    f.weight = huber_sigma > 0 && f.residual_sigma > huber_sigma ? huber_sigma / f.residual_sigma : 1.0;
+    f.outlier = f.residual_sigma > kOutlierSigma;
+    if (f.outlier)
+      cal.flags.push_back({"outlier_step",
+                           fmt::format("{}{}{} step {}{}: {} residual {:.1f}σ, weight {:.3f}; was the unit settled?",
+                                       to_string(s.rotation), s.group.empty() ? "" : " ", s.group, s.index,
+                                       s.line ? fmt::format(" (line {})", s.line) : "", rec.triads[worst].name,
+                                       f.residual_sigma, f.weight)});
+    cal.step_fits.push_back(f);
+  }
+}
+
+std::vector<std::pair<double, int>> inlier_ssr(const std::vector<std::vector<double>>& norms, double exclude_sigma) {
+  std::vector<std::pair<double, int>> out(norms.empty() ? 0 : norms.front().size(), {0.0, 0});
+  for (const auto& step : norms)
+    for (std::size_t k = 0; k < step.size(); ++k)
+      if (step[k] <= exclude_sigma) out[k].first += step[k] * step[k], out[k].second += 1;
+  return out;
+}
+
+}  // namespace hddcal::detail
