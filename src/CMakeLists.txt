@@ -36,6 +36,7 @@ add_library(hddcal
   paper_calibrator.cpp
   recording.cpp
   report.cpp
+  segment.cpp
   sensor_model.cpp
   simulation.cpp
   step_fits.cpp

@@ -59,58 +59,85 @@ std::string lower(std::string_view s) {
   return out;
 }
 
+LineParser::LineParser(std::string source) : source_(std::move(source)) {}
+
+bool LineParser::feed(std::string_view line, std::size_t line_no, Row& row) {
+  if (line_no == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  for (std::size_t c = 0; c < line.size(); ++c) {
+    const auto b = static_cast<unsigned char>(line[c]);
+    if ((b < 0x20 && b != '\t') || b == 0x7F)
+      throw InputError(source_, line_no, c + 1, fmt::format("not a text CSV file: control byte 0x{:02X}", b));
+  }
+  std::size_t first = 0;
+  while (first < line.size() && (line[first] == ' ' || line[first] == '\t')) ++first;
+  if (first == line.size() || line[first] == '#') return false;
+  split(line, row.fields, row.positions);
+  row.line = line_no;
+  if (!have_header_) {
+    have_header_ = true;
+    header_.line = line_no;
+    for (std::size_t i = 0; i < row.fields.size(); ++i) {
+      if (row.fields[i].empty()) throw InputError(source_, line_no, row.positions[i], "empty column name in the header");
+      header_.names.emplace_back(lower(row.fields[i]));
+      header_.positions.push_back(row.positions[i]);
+      for (std::size_t j = 0; j < i; ++j)
+        if (header_.names[j] == header_.names[i])
+          throw InputError(source_, line_no, row.positions[i], fmt::format("duplicate column '{}'", header_.names[i]));
+    }
+    return false;
+  }
+  if (row.fields.size() != header_.names.size()) {
+    const std::size_t col = row.fields.size() > header_.names.size() ? row.positions[header_.names.size()] : line.size() + 1;
+    throw InputError(source_, line_no, col,
+                     fmt::format("expected {} fields as in the header, found {}", header_.names.size(), row.fields.size()));
+  }
+  return true;
+}
+
+void LineParser::finish() const {
+  if (!have_header_) throw InputError(source_, 1, 1, "the file is empty: no header row");
+}
+
 Table parse(std::string_view text, const std::string& source) {
-  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  LineParser parser(source);
   Table table;
-  bool have_header = false;
-  std::size_t line_no = 0;
-  std::size_t pos = 0;
-  std::vector<std::string_view> fields;
-  std::vector<std::size_t> positions;
+  std::size_t line_no = 0, pos = 0;
+  Row row;
   while (pos < text.size()) {
     std::size_t nl = text.find('\n', pos);
     if (nl == std::string_view::npos) nl = text.size();
-    std::string_view line = text.substr(pos, nl - pos);
+    if (parser.feed(text.substr(pos, nl - pos), ++line_no, row)) table.rows.push_back(row);
     pos = nl + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    for (std::size_t c = 0; c < line.size(); ++c) {
-      const auto b = static_cast<unsigned char>(line[c]);
-      if ((b < 0x20 && b != '\t') || b == 0x7F)
-        throw InputError(source, line_no, c + 1,
-                         fmt::format("not a text CSV file: control byte 0x{:02X}", b));
-    }
-    std::size_t first = 0;
-    while (first < line.size() && (line[first] == ' ' || line[first] == '\t')) ++first;
-    if (first == line.size() || line[first] == '#') continue;
-    split(line, fields, positions);
-    if (!have_header) {
-      have_header = true;
-      table.header.line = line_no;
-      for (std::size_t i = 0; i < fields.size(); ++i) {
-        if (fields[i].empty())
-          throw InputError(source, line_no, positions[i], "empty column name in the header");
-        table.header.names.emplace_back(lower(fields[i]));
-        table.header.positions.push_back(positions[i]);
-        for (std::size_t j = 0; j < i; ++j)
-          if (table.header.names[j] == table.header.names[i])
-            throw InputError(source, line_no, positions[i],
-                             fmt::format("duplicate column '{}'", table.header.names[i]));
-      }
-      continue;
-    }
-    if (fields.size() != table.header.names.size()) {
-      const std::size_t col = fields.size() > table.header.names.size()
-                                  ? positions[table.header.names.size()]
-                                  : line.size() + 1;
-      throw InputError(source, line_no, col,
-                       fmt::format("expected {} fields as in the header, found {}",
-                                   table.header.names.size(), fields.size()));
-    }
-    table.rows.push_back(Row{line_no, fields, positions});
   }
-  if (!have_header) throw InputError(source, 1, 1, "the file is empty: no header row");
+  parser.finish();
+  table.header = parser.header();
   return table;
+}
+
+void stream_rows(const std::filesystem::path& path, const std::function<void(const Header&)>& on_header,
+                 const std::function<void(const Row&, std::uint64_t bytes_read)>& on_row) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), 0, 0, fmt::format("cannot open: {}", std::strerror(errno)));
+  std::vector<char> buffer(1 << 20);
+  in.rdbuf()->pubsetbuf(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+  LineParser parser(path.string());
+  std::string line;
+  std::size_t line_no = 0;
+  std::uint64_t bytes = 0;
+  bool header_seen = false;
+  Row row;
+  while (std::getline(in, line)) {
+    bytes += line.size() + 1;
+    if (parser.feed(line, ++line_no, row)) {
+      on_row(row, bytes);
+    } else if (!header_seen && parser.has_header()) {
+      header_seen = true;
+      on_header(parser.header());
+    }
+  }
+  if (in.bad()) throw InputError(path.string(), line_no, 0, "read error");
+  parser.finish();
 }
 
 std::vector<TriadColumns> find_triads(const Header& header, const std::string& source,

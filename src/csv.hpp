@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -28,6 +30,30 @@ struct Table {
   Header header;
   std::vector<Row> rows;
 };
+
+/// The line-by-line rules of every reader: a UTF-8 BOM on line 1 and `\r\n` are accepted,
+/// lines starting with '#' and blank lines are skipped, the first other line is the header,
+/// every row must have as many fields as the header, control bytes are refused (InputError).
+class LineParser {
+ public:
+  explicit LineParser(std::string source);
+  /// One line (without its '\n'); true when it is a data row, then in `row` (views into `line`).
+  bool feed(std::string_view line, std::size_t line_no, Row& row);
+  bool has_header() const { return have_header_; }
+  const Header& header() const { return header_; }
+  /// Throws when the input ended without a header.
+  void finish() const;
+
+ private:
+  std::string source_;
+  Header header_;
+  bool have_header_ = false;
+};
+
+/// Streams a file's rows with the rules of LineParser, in constant memory: `on_header` once,
+/// then `on_row` per data row (its views valid during the call) with the bytes read so far.
+void stream_rows(const std::filesystem::path& path, const std::function<void(const Header&)>& on_header,
+                 const std::function<void(const Row&, std::uint64_t bytes_read)>& on_row);
 
 /// Splits CSV text: a UTF-8 BOM and `\r\n` are accepted, lines starting with '#' and blank
 /// lines are skipped, the first other line is the header. Every row must have as many fields

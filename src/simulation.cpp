@@ -205,6 +205,74 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
   return sim;
 }
 
+SimulatedLog simulate_log(const SimulationSpec& spec, const LogSpec& log) {
+  if (!(log.rate_hz > 0) || !(log.dwell_s > 0) || log.move_s < 0) throw ArgumentError("simulation: bad log timing");
+  // The procedure's truth (step angles, tilt, fields) from the per-step simulator, noise-free.
+  SimulationSpec quiet = spec;
+  quiet.acc_noise_mg = quiet.mag_noise_nT = 0.0;
+  const Simulation base = simulate_procedure(quiet);
+  SimulatedLog out;
+  out.truth = base.truth;
+  const auto& tp = base.truth.parameters;
+  const Eigen::Vector3d axis =
+      Eigen::Vector3d(base.truth.tilt_deg[0] * kDeg, base.truth.tilt_deg[1] * kDeg, 1.0).normalized();
+  std::vector<Eigen::Matrix3d> C;
+  for (const auto& t : spec.triads) C.push_back(sensor_from_housing(t.misalignment_deg * kDeg));
+  // Each step's housing orientation H_W (f_H = H_W f_W), in procedure order.
+  std::vector<Eigen::Quaterniond> pose;
+  for (double a : tp.roll) pose.emplace_back(passive(a, Eigen::Vector3d::UnitX()));
+  for (double a : tp.azimuth) pose.emplace_back(passive(a, axis));
+
+  std::mt19937_64 rng(spec.seed ^ 0x5DEECE66DULL);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  const double per_dwell = std::floor(log.dwell_s * log.rate_hz);
+  std::string& csv = out.csv;
+  csv = "time_s";
+  if (log.marker) csv += ",label";
+  for (const auto& t : spec.triads) csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
+  csv += "\n";
+  out.dwell_means.source = "simulated log (dwell means)";
+  for (const auto& t : spec.triads) out.dwell_means.triads.push_back(Triad{t.name, t.kind});
+  const double dt = 1.0 / log.rate_hz;
+  double t = 0.0;
+  auto sample = [&](const Eigen::Matrix3d& H_W, const char* label, std::vector<Eigen::Vector3d>* sum) {
+    csv += fmt::format("{:.4f}", t);
+    if (log.marker) csv += std::string(",") + label;
+    for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+      const double sigma = (spec.triads[k].kind == TriadKind::Accelerometer ? spec.acc_noise_mg : spec.mag_noise_nT) *
+                           std::sqrt(per_dwell);
+      const Eigen::Vector3d m = C[k] * (H_W * tp.fields[k]) + spec.triads[k].offset +
+                                Eigen::Vector3d(sigma * N01(rng), sigma * N01(rng), sigma * N01(rng));
+      if (sum) (*sum)[k] += m;
+      csv += fmt::format(",{:.4f},{:.4f},{:.4f}", m[0], m[1], m[2]);
+    }
+    csv += "\n";
+    t += dt;
+  };
+  const std::size_t n_roll = tp.roll.size();
+  for (std::size_t i = 0; i < pose.size(); ++i) {
+    const bool roll = i < n_roll;
+    std::vector<Eigen::Vector3d> sum(spec.triads.size(), Eigen::Vector3d::Zero());
+    const Eigen::Matrix3d H_W = pose[i].toRotationMatrix();
+    for (int s = 0; s < static_cast<int>(per_dwell); ++s) sample(H_W, roll ? "roll" : "azimuth", &sum);
+    Step step;
+    step.rotation = roll ? Rotation::Roll : Rotation::Azimuth;
+    step.index = static_cast<int>(roll ? i : i - n_roll);
+    if (!spec.blank_angles) step.nominal_deg = 360.0 * step.index / static_cast<double>(roll ? n_roll : tp.azimuth.size());
+    for (auto& v : sum) step.readings.push_back(v / per_dwell);
+    out.dwell_means.steps.push_back(std::move(step));
+    if (i + 1 < pose.size()) {
+      const int moves = static_cast<int>(std::floor(log.move_s * log.rate_hz));
+      for (int s = 1; s <= moves; ++s) {
+        // A smooth turn (cosine speed profile) from this pose to the next.
+        const double u = 0.5 - 0.5 * std::cos(kPi * s / (moves + 1));
+        sample(pose[i].slerp(u, pose[i + 1]).toRotationMatrix(), "", nullptr);
+      }
+    }
+  }
+  return out;
+}
+
 std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const TrackingSimSpec& spec) {
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> N01(0.0, 1.0);

@@ -13,6 +13,7 @@ add_executable(hddcal_tests
   test_sensor_model.cpp
   test_report.cpp
   test_general_calibrator.cpp
+  test_segment.cpp
 )
 target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json hddcal_warnings)
 target_compile_definitions(hddcal_tests PRIVATE HDDCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -27,3 +28,4 @@ add_test(NAME cli_track COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/track.sh $<
 add_test(NAME cli_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_BINARY_DIR}/test-artifacts)
 set_tests_properties(cli_report PROPERTIES TIMEOUT 900)
 add_test(NAME cli_sap6_real_recordings COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sap6.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME cli_segment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/segment.sh $<TARGET_FILE:hddcal_cli>)

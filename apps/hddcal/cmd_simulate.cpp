@@ -10,7 +10,8 @@ namespace hddcal::cli {
 
 Action add_simulate(CLI::App& app) {
   struct Args {
-    std::string output, truth, preset = "paper";
+    std::string output, truth, log, preset = "paper";
+    LogSpec log_spec;
     std::uint64_t seed = 1;
     SimulationSpec spec;
   };
@@ -22,6 +23,8 @@ Action add_simulate(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--seed", a->seed, "random seed")->capture_default_str();
   add_condition_options(app, a->spec);
+  app.add_option("--log", a->log, "also write the procedure as a continuous log (CSV, time_s, label, triads)");
+  app.add_option("--log-rate", a->log_spec.rate_hz, "log sampling rate, Hz")->capture_default_str()->check(CLI::Range(1.0, 10000.0));
   return [a]() {
     SimulationSpec spec = a->spec;
     spec.triads = simulation_preset(a->preset, a->seed).triads;
@@ -29,8 +32,10 @@ Action add_simulate(CLI::App& app) {
     const Simulation sim = simulate_procedure(spec);
     const std::string csv = recording_to_csv(sim.recording);
     const std::string truth = truth_to_json(sim);
-    write_file_atomic(a->output, csv);
-    if (!a->truth.empty()) write_file_atomic(a->truth, truth);
+    std::vector<std::pair<std::filesystem::path, std::string>> files{{a->output, csv}};
+    if (!a->truth.empty()) files.emplace_back(a->truth, truth);
+    if (!a->log.empty()) files.emplace_back(a->log, simulate_log(spec, a->log_spec).csv);
+    write_files_atomic(files);
     return 0;
   };
 }

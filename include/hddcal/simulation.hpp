@@ -89,6 +89,24 @@ struct ScatterSpec {
 /// misalignments are those of `unit`; the truth's scalar_K holds the scalar errors.
 Simulation simulate_scatter_procedure(const SimulationSpec& unit, const ScatterSpec& procedure);
 
+/// A continuous log of the paper's procedure, as a logger records it: the unit dwells at each
+/// step, then turns smoothly to the next (and from the roll turn's end to the azimuth turn's
+/// start).
+struct LogSpec {
+  double rate_hz = 100.0;
+  double dwell_s = 3.0;  ///< static time per step
+  double move_s = 1.5;   ///< motion between steps
+  bool marker = true;    ///< a `label` column: "roll" / "azimuth" while static, empty in motion
+};
+struct SimulatedLog {
+  std::string csv;           ///< time_s, [label], acc_*, magK_* per sample
+  Recording dwell_means;     ///< the procedure with each step the exact mean of its dwell's samples
+  SimulationTruth truth;
+};
+/// Simulates the log. The per-sample noise is the spec's per-step noise × √(samples per
+/// dwell), so the dwell means carry the spec's noise.
+SimulatedLog simulate_log(const SimulationSpec& spec, const LogSpec& log);
+
 /// Tracking epochs of a simulated unit (the triads of `spec`, same misalignments and offsets):
 /// random poses (any azimuth, pitch ±15°, any roll), the coil at a range drawn uniformly in
 /// [min_range_m, max_range_m] within ±30° of the unit's axis ahead, its moment of
