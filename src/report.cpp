@@ -96,6 +96,17 @@ std::vector<double> plot_angles(const Calibration& cal, const Recording& rec, Ro
     *source = "fitted";
     return fitted;
   }
+  // The general model reports each step's fitted angle with its step fit.
+  if (cal.step_fits.size() == rec.steps.size()) {
+    std::vector<double> a;
+    for (auto i : idx)
+      if (cal.step_fits[i].angle_deg) a.push_back(*cal.step_fits[i].angle_deg);
+    if (a.size() == idx.size()) {
+      for (double& v : a) v = v < 0 ? v + 360.0 : v;
+      *source = "fitted (general model: roll groups at their own pointings, shown together)";
+      return a;
+    }
+  }
   std::vector<double> a;
   bool nominal = true;
   for (auto i : idx) nominal &= rec.steps[i].nominal_deg.has_value();
@@ -136,7 +147,8 @@ json turns_json(const Calibration& cal, const Recording& rec) {
         corrected.push_back(vec(t.to_housing(m)));
       }
       tr["steps"] = {{"angle_deg", a}, {"raw", raw}, {"corrected", corrected}};
-      if (t.field_W) {
+      // Expected curves need one pointing for the whole turn: the rotations model's.
+      if (t.field_W && cal.model != "general") {
         json ca = json::array(), craw = json::array(), cexp = json::array();
         for (int i = 0; i < kCurvePoints; ++i) {
           const double angle = 360.0 * i / (kCurvePoints - 1);
@@ -160,6 +172,12 @@ json turns_json(const Calibration& cal, const Recording& rec) {
 json residuals_json(const Calibration& cal, const Recording& rec, double outlier_sigma) {
   json j;
   j["threshold_sigma"] = outlier_sigma;
+  if (cal.model == "general") {
+    j["available"] = false;
+    j["note"] = "the general model's residuals are listed per step in the calibration JSON (steps[].residual_sigma, weight, outlier); "
+                "the outliers are among the flags above";
+    return j;
+  }
   std::vector<StepPrediction> pred;
   try {
     pred = predict_steps(cal, rec);

@@ -96,6 +96,9 @@ def calibrate(
     mag_sigma_nT: float = 0.0,
     estimate_tilt: bool = True,
     compute_covariance: bool = True,
+    scalar: Literal["on", "off", "auto"] = "auto",
+    huber_sigma: float = 3.0,
+    gravity_mg: float = 1000.0,
 ) -> CalibrationDict:
     """Calibrates the unit; σ = 0 estimates the noise. Angles in the result are in degrees."""
 

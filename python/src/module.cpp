@@ -310,7 +310,8 @@ time_s: per step time (s, NaN = none).)doc")
         py::arg("recording"), py::arg("path"), "Writes a procedure recording (CSV) atomically.");
 
   m.def("calibrate", [](const Recording& r, const std::string& method, double acc_sigma_mg, double mag_sigma_nT,
-                        bool estimate_tilt, bool compute_covariance) {
+                        bool estimate_tilt, bool compute_covariance, const std::string& scalar, double huber_sigma,
+                        double gravity_mg) {
         Calibration c;
         {
           py::gil_scoped_release nogil;
@@ -318,6 +319,11 @@ time_s: per step time (s, NaN = none).)doc")
             MlOptions o;
             o.acc_sigma_mg = acc_sigma_mg, o.mag_sigma_nT = mag_sigma_nT;
             o.estimate_tilt = estimate_tilt, o.compute_covariance = compute_covariance;
+            if (scalar == "on") o.scalar = ScalarMode::On;
+            else if (scalar == "off") o.scalar = ScalarMode::Off;
+            else if (scalar == "auto") o.scalar = ScalarMode::Auto;
+            else throw ArgumentError("scalar: '" + scalar + "' is not on, off or auto");
+            o.huber_sigma = huber_sigma, o.gravity_mg = gravity_mg;
             c = calibrate_ml(r, o);
           } else if (method == "paper") {
             PaperOptions o;
@@ -330,10 +336,16 @@ time_s: per step time (s, NaN = none).)doc")
         return json_loads(calibration_to_json(c, &r)); },
         py::arg("recording"), py::arg("method") = "ml", py::kw_only(), py::arg("acc_sigma_mg") = 0.0,
         py::arg("mag_sigma_nT") = 0.0, py::arg("estimate_tilt") = true, py::arg("compute_covariance") = true,
+        py::arg("scalar") = "auto", py::arg("huber_sigma") = MlOptions{}.huber_sigma,
+        py::arg("gravity_mg") = MlOptions{}.gravity_mg,
         R"doc(Calibrates the unit from a procedure recording.
 
 method: "ml" (joint maximum likelihood, default) or "paper" (Zikmund & Včelák eqs. 3, 6).
 acc_sigma_mg, mag_sigma_nT: noise σ per component (mg, nT); 0 = estimate from the residuals.
+scalar: "on", "off" or "auto" (on with static shots): also estimate sensitivities and
+non-orthogonality; static shots, several roll groups or scalar="on" select the general model.
+huber_sigma: robust loss threshold on |r|/σ per step (0 = least squares).
+gravity_mg: gravity that sets the accelerometer's scale when scalar is on (mg).
 Returns the calibration as a dict: the JSON of formats.md ("hddcal.calibration.v1"), angles in
 degrees, offsets in the triad's unit, misalignment C_sensor_housing per triad.
 Raises ObservabilityError when the recording cannot determine the parameters.)doc");

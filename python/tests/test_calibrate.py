@@ -93,3 +93,21 @@ def test_correct_levels_the_roll_turn(data):
     offset = np.array(cal["sensors"]["acc"]["offset"])
     np.testing.assert_allclose(np.linalg.norm(f_H, axis=1), np.linalg.norm(raw - offset, axis=1), rtol=1e-12)
     np.testing.assert_allclose(hddcal.correct(cal, "acc", raw[0]), f_H[0], rtol=1e-12)
+
+
+def test_real_sap6_recording_general_model(data):
+    # shared/realdata (sap6): scatter + two roll groups, no azimuth turn. The general model
+    # with scalar calibration; the peer's linear calibration reaches a pointing spread of
+    # 0.724° on HC (sap6/README.md): within a roll group the corrected pointing must agree
+    # better than that. Computed here from hddcal.survey as the README defines it.
+    rec = hddcal.read_procedure(data / "sap6" / "HC.procedure.csv")
+    cal = hddcal.calibrate(rec)
+    assert cal["model"] == "general" and cal["roll_reference"] == "accelerometer"
+    assert "scalar" in cal["sensors"]["mag1"]
+    s = hddcal.survey(rec, cal)
+    az, pitch = np.radians(s["azimuth_deg"]), np.radians(s["pitch_deg"])
+    x = np.stack([np.cos(pitch) * np.cos(az), np.cos(pitch) * np.sin(az), -np.sin(pitch)], axis=1)
+    groups = np.array(rec.group)
+    roll = np.array(rec.rotation) == "roll"
+    spreads = [np.degrees(np.linalg.norm(np.std(x[roll & (groups == g)], axis=0, ddof=1))) for g in ("A", "B")]
+    assert np.mean(spreads) < 0.724

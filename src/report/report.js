@@ -159,7 +159,7 @@
           sets.push({ label: "expected in H", points: pts(c.angle_deg, c.expected_H.map((v) => v[ax])), color: COLORS[2], line: true });
         }
         chart(grid, `${tr.name}: ${AXES[ax]} component (axis of the turn)`, `${turn.rotation} angle (deg)`, tr.unit, sets,
-          tr.curve ? "" : "No expected curve: this method does not estimate the field in W.", angleAxis(turn));
+          tr.curve ? "" : "No expected curve: the paper's method estimates no field in W, and the general model's roll groups each have their own pointing.", angleAxis(turn));
         const sets2 = [];
         plane.forEach((p, i) => {
           sets2.push({ label: `corrected ${AXES[p]} (H)`, points: pts(a, tr.steps.corrected.map((v) => v[p])), color: COLORS[i] });
