@@ -214,6 +214,14 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
     check_summary(summary);
     iterations += static_cast<int>(summary.iterations.size());
   }
+  // Gross outliers (beyond kOutlierSigma): one more solve with them all but rejected.
+  if (options.huber_sigma > 0) config.rejected = detail::gross_outliers(model->step_residual_norms());
+  if (!config.rejected.empty()) {
+    model = std::make_unique<detail::GeneralProblem>(rec, group_of, model->parameters(), sigma, config);
+    summary = model->solve(options.max_iterations);
+    check_summary(summary);
+    iterations += static_cast<int>(summary.iterations.size());
+  }
   const detail::GeneralParameters& fit = model->parameters();
 
   Calibration cal;
@@ -293,7 +301,7 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
     if (rec.steps[i].rotation == Rotation::Roll) fitted[i] = rad2deg(wrap_pi(fit.phi[i]));
     if (rec.steps[i].rotation == Rotation::Azimuth) fitted[i] = rad2deg(wrap_pi(fit.psi[i]));
   }
-  detail::add_step_fits(cal, rec, norms, fitted, options.huber_sigma);
+  detail::add_step_fits(cal, rec, norms, fitted, options.huber_sigma, config.rejected);
   if (summary.termination_type != ceres::CONVERGENCE)
     cal.flags.push_back({"not_converged", "the solver stopped before convergence: " + summary.message});
   return cal;

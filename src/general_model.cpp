@@ -6,6 +6,7 @@
 
 #include "hddcal/errors.hpp"
 #include "observability.hpp"
+#include "step_fits.hpp"
 
 namespace hddcal::detail {
 namespace {
@@ -75,7 +76,7 @@ GeneralProblem::GeneralProblem(const Recording& rec, const std::vector<int>& gro
   for (std::size_t i = 0; i < ns; ++i) {
     const Step& s = rec.steps[i];
     for (std::size_t k = 0; k < nt; ++k) {
-      ceres::LossFunction* loss = huber > 0 ? new ceres::HuberLoss(huber) : nullptr;
+      ceres::LossFunction* loss = block_loss(huber, !config.rejected.empty() && config.rejected[i][k]);
       double* common[] = {p_.K[k].data(), p_.angles[k].data(), p_.offsets[k].data(), p_.fields[k].data()};
       const double w = 1.0 / sigma[k];
       ceres::ResidualBlockId id = nullptr;

@@ -42,6 +42,7 @@ struct GeneralConfig {
   bool estimate_tilt = true;   ///< with an azimuth turn
   double huber_sigma = 3.0;    ///< Huber threshold on |r|/σ per step and triad; 0 = plain least squares
   double gravity_mg = 1000.0;  ///< g held here when K_acc is estimated
+  std::vector<std::vector<bool>> rejected;  ///< [step][triad] gross outliers; empty = none
 };
 
 class GeneralProblem {

@@ -93,6 +93,16 @@ Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
     check_summary(summary);
     iterations += static_cast<int>(summary.iterations.size());
   }
+  // Gross outliers (beyond kOutlierSigma): one more solve with them all but rejected.
+  const detail::Rejected rejected =
+      options.huber_sigma > 0 ? detail::gross_outliers(model->step_residual_norms()) : detail::Rejected{};
+  if (!rejected.empty()) {
+    params = model->parameters();
+    model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt, options.huber_sigma, rejected);
+    summary = model->solve(options.max_iterations);
+    check_summary(summary);
+    iterations += static_cast<int>(summary.iterations.size());
+  }
   params = model->parameters();
 
   Calibration cal;
@@ -138,7 +148,7 @@ Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
     for (std::size_t s = 0; s < roll.size(); ++s) fitted[roll[s]] = cal.roll_angles_deg[s];
     for (std::size_t s = 0; s < az.size(); ++s) fitted[az[s]] = cal.azimuth_angles_deg[s];
   }
-  detail::add_step_fits(cal, rec, model->step_residual_norms(), fitted, options.huber_sigma);
+  detail::add_step_fits(cal, rec, model->step_residual_norms(), fitted, options.huber_sigma, rejected);
   for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
     const auto idx = rec.steps_of(r);
     const auto& fitted = r == Rotation::Roll ? cal.roll_angles_deg : cal.azimuth_angles_deg;

@@ -4,11 +4,13 @@
 
 #include "hddcal/errors.hpp"
 #include "observability.hpp"
+#include "step_fits.hpp"
 
 namespace hddcal::detail {
 
 MlProblem::MlProblem(const Recording& rec, const MlParameters& start,
-                     const std::vector<double>& sigma, bool estimate_tilt, double huber_sigma)
+                     const std::vector<double>& sigma, bool estimate_tilt, double huber_sigma,
+                     const std::vector<std::vector<bool>>& rejected)
     : rec_(rec),
       roll_idx_(rec.steps_of(Rotation::Roll)),
       az_idx_(rec.steps_of(Rotation::Azimuth)),
@@ -33,16 +35,17 @@ MlProblem::MlProblem(const Recording& rec, const MlParameters& start,
   po.enable_fast_removal = false;
   problem_ = std::make_unique<ceres::Problem>(po);
   auto& p = *problem_;
-  // Huber on the whitened norm of each step and triad; ρ acts on |r|², so its threshold is σ².
-  auto loss = [huber_sigma]() -> ceres::LossFunction* {
-    return huber_sigma > 0 ? new ceres::HuberLoss(huber_sigma) : nullptr;
+  // Huber on the whitened norm of each step and triad; gross outliers of a previous solution
+  // (rejected) keep a tiny weight.
+  auto loss = [&](std::size_t step, std::size_t k) {
+    return block_loss(huber_sigma, !rejected.empty() && rejected[step][k]);
   };
 
   for (std::size_t s = 0; s < roll_idx_.size(); ++s)
     for (std::size_t k = 0; k < nt; ++k) {
       auto* cost = new ceres::AutoDiffCostFunction<RollResidual, 3, 1, 3, 3, 3>(
           new RollResidual{rec.steps[roll_idx_[s]].readings[k], 1.0 / sigma[k]});
-      auto id = p.AddResidualBlock(cost, loss(), &roll[s], angles[k].data(), offsets[k].data(),
+      auto id = p.AddResidualBlock(cost, loss(roll_idx_[s], k), &roll[s], angles[k].data(), offsets[k].data(),
                                    fields[k].data());
       blocks_.emplace_back(id, k);
       block_step_.emplace_back(roll_idx_[s], k);
@@ -51,7 +54,7 @@ MlProblem::MlProblem(const Recording& rec, const MlParameters& start,
     for (std::size_t k = 0; k < nt; ++k) {
       auto* cost = new ceres::AutoDiffCostFunction<AzimuthResidual, 3, 1, 3, 3, 3, 2>(
           new AzimuthResidual{rec.steps[az_idx_[s]].readings[k], 1.0 / sigma[k]});
-      auto id = p.AddResidualBlock(cost, loss(), &azimuth[s], angles[k].data(),
+      auto id = p.AddResidualBlock(cost, loss(az_idx_[s], k), &azimuth[s], angles[k].data(),
                                    offsets[k].data(), fields[k].data(), tilt.data());
       blocks_.emplace_back(id, k);
       block_step_.emplace_back(az_idx_[s], k);

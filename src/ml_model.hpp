@@ -46,7 +46,7 @@ class MlProblem {
   /// `sigma`: noise σ per triad (unit). Roll groups other than one and static steps are
   /// not part of this model.
   MlProblem(const Recording& rec, const MlParameters& start, const std::vector<double>& sigma,
-            bool estimate_tilt, double huber_sigma = 0.0);
+            bool estimate_tilt, double huber_sigma = 0.0, const std::vector<std::vector<bool>>& rejected = {});
 
   ceres::Problem& problem() { return *problem_; }
   /// Solves in place; returns the Ceres summary.

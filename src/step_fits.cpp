@@ -4,8 +4,22 @@
 
 namespace hddcal::detail {
 
+ceres::LossFunction* block_loss(double huber_sigma, bool rejected) {
+  ceres::LossFunction* huber = huber_sigma > 0 ? new ceres::HuberLoss(huber_sigma) : nullptr;
+  if (!rejected) return huber;
+  return new ceres::ScaledLoss(huber, kRejectedWeight, ceres::TAKE_OWNERSHIP);
+}
+
+Rejected gross_outliers(const std::vector<std::vector<double>>& norms) {
+  Rejected r(norms.size());
+  bool any = false;
+  for (std::size_t i = 0; i < norms.size(); ++i)
+    for (double n : norms[i]) r[i].push_back(n > kRejectSigma), any |= n > kRejectSigma;
+  return any ? r : Rejected{};
+}
+
 void add_step_fits(Calibration& cal, const Recording& rec, const std::vector<std::vector<double>>& norms,
-                   const std::vector<std::optional<double>>& angle_deg, double huber_sigma) {
+                   const std::vector<std::optional<double>>& angle_deg, double huber_sigma, const Rejected& rejected) {
   for (std::size_t i = 0; i < rec.steps.size(); ++i) {
     const Step& s = rec.steps[i];
     StepFit f;
@@ -16,13 +30,15 @@ void add_step_fits(Calibration& cal, const Recording& rec, const std::vector<std
       if (norms[i][k] > norms[i][worst]) worst = k;
     f.residual_sigma = norms[i][worst];
     f.weight = huber_sigma > 0 && f.residual_sigma > huber_sigma ? huber_sigma / f.residual_sigma : 1.0;
+    const bool was_rejected = !rejected.empty() && rejected[i][worst];
+    if (was_rejected) f.weight *= kRejectedWeight;
     f.outlier = f.residual_sigma > kOutlierSigma;
     if (f.outlier)
       cal.flags.push_back({"outlier_step",
-                           fmt::format("{}{}{} step {}{}: {} residual {:.1f}σ, weight {:.3f}; was the unit settled?",
+                           fmt::format("{}{}{} step {}{}: {} residual {:.1f}σ, weight {:.2g}{}; was the unit settled?",
                                        to_string(s.rotation), s.group.empty() ? "" : " ", s.group, s.index,
                                        s.line ? fmt::format(" (line {})", s.line) : "", rec.triads[worst].name,
-                                       f.residual_sigma, f.weight)});
+                                       f.residual_sigma, f.weight, was_rejected ? " (rejected)" : "")});
     cal.step_fits.push_back(f);
   }
 }

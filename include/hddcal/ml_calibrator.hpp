@@ -69,7 +69,9 @@ struct MlOptions {
   /// general model (roll groups at any pointing, static shots, docs/model.md).
   ScalarMode scalar = ScalarMode::Auto;
   /// Robust loss: Huber on the whitened residual norm |r|/σ of each step and triad, with this
-  /// threshold (σ units); a step beyond it counts with weight threshold/|r|. 0 = least squares.
+  /// threshold (σ units); a step beyond it counts with weight threshold/|r|, and one beyond
+  /// 10σ (a gross outlier) is then rejected (weight 1e-4) in one more solve. 0 = plain least
+  /// squares. Steps beyond kOutlierSigma are flagged either way.
   double huber_sigma = 3.0;
   /// Gravity (mg) that fixes the accelerometer's scale when its K is estimated.
   double gravity_mg = 1000.0;
