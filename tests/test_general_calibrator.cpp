@@ -177,4 +177,31 @@ TEST(GeneralCalibrator, ObservabilityReportAndJson) {
   EXPECT_NEAR((back.triads[1].to_housing(m) - cal.triads[1].to_housing(m)).norm(), 0.0, 1e-6);
 }
 
+// The general model with an azimuth turn (the paper's procedure plus three static shots,
+// scalar off): the roll reference is the housing again, and the angles are those of the
+// rotations model on the same turns within 1σ.
+TEST(GeneralCalibrator, WithAnAzimuthTurnMatchesTheRotationsModel) {
+  const Recording rec = read_procedure(test::data("paper-unit.procedure.csv"));
+  Recording more = rec;
+  const auto roll = rec.steps_of(Rotation::Roll);
+  for (int i = 0; i < 3; ++i) {
+    Step s = rec.steps[roll[static_cast<std::size_t>(5 * i)]];
+    s.rotation = Rotation::Static, s.group = "", s.index = i, s.nominal_deg.reset();
+    more.steps.push_back(s);
+  }
+  more.sort_steps();
+  MlOptions o;
+  o.scalar = ScalarMode::Off;
+  const Calibration general = calibrate_ml(more, o), rotations = calibrate_ml(rec);
+  EXPECT_EQ(general.model, "general");
+  EXPECT_EQ(general.roll_reference, "housing");
+  ASSERT_TRUE(general.tilt_deg.has_value());
+  for (std::size_t k = 0; k < rec.triads.size(); ++k)
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(general.triads[k].angles_rad[a], rotations.triads[k].angles_rad[a], rotations.triads[k].sigma_rad()[a])
+          << rec.triads[k].name << " angle " << a;
+  // And the shared truth (tests/data/paper-unit.truth.json) within the ml tolerance of 0.02°.
+  test::expect_angles(general, test::read_json("paper-unit.truth.json"), 0.02);
+}
+
 }  // namespace hddcal

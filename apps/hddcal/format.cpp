@@ -22,6 +22,20 @@ std::string format_calibration_table(const Calibration& cal) {
     out += fmt::format("   {:>8.2f} {:>8.2f} {:>8.2f} {:<2}  {:>6.3f} {}\n", t.offset[0], t.offset[1],
                        t.offset[2], t.triad.unit(), t.residual_rms, t.triad.unit());
   }
+  if (!cal.observability.empty()) {
+    std::size_t determined = 0;
+    for (const auto& o : cal.observability) determined += o.status == "determined";
+    out += fmt::format("observability: {} parameters determined (σ in the JSON); fixed:", determined);
+    for (const auto& o : cal.observability)
+      if (o.status != "determined") out += fmt::format("\n  {}: {}", o.parameter, o.note);
+    out += "\n";
+  }
+  for (const auto& t : cal.triads)
+    if (t.scalar_K) {
+      const Eigen::Vector3d s = t.sensitivities(), n = t.non_orthogonality_deg();
+      out += fmt::format("{:<6} scalar: sensitivity {:.5f} {:.5f} {:.5f}, non-orthogonality xy {:+.3f}° xz {:+.3f}° yz {:+.3f}°\n",
+                         t.triad.name, s[0], s[1], s[2], n[0], n[1], n[2]);
+    }
   for (const auto& f : cal.flags) out += fmt::format("flag {}: {}\n", f.code, f.message);
   return out;
 }
