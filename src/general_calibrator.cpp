@@ -191,11 +191,15 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   config.estimate_tilt = options.estimate_tilt;
   config.huber_sigma = options.huber_sigma;
   config.gravity_mg = options.gravity_mg;
+  // Pass 0 in plain least squares when the noise is to be estimated (its σ is only a default);
+  // the robust loss starts once σ is estimated.
+  const bool estimate_noise = options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0;
+  if (estimate_noise) config.huber_sigma = 0.0;
   auto model = std::make_unique<detail::GeneralProblem>(rec, group_of, p, sigma, config);
   auto summary = model->solve(options.max_iterations);
   check_summary(summary);
   int iterations = static_cast<int>(summary.iterations.size());
-  const bool estimate_noise = options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0;
+  config.huber_sigma = options.huber_sigma;
   const int passes = estimate_noise ? std::max(1, options.noise_passes) : 0;
   for (int pass = 0; pass < passes; ++pass) {
     std::vector<std::string> names;

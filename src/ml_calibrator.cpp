@@ -68,7 +68,10 @@ Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
   const bool estimate_noise = options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0;
 
   MlParameters params = initial_parameters(rec);
-  auto model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt, options.huber_sigma);
+  // Pass 0 in plain least squares when the noise is to be estimated: its σ is only a default,
+  // so a threshold in σ units would mean little; the robust loss starts once σ is estimated.
+  auto model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt,
+                                                   estimate_noise ? 0.0 : options.huber_sigma);
   auto summary = model->solve(options.max_iterations);
   check_summary(summary);
   int iterations = static_cast<int>(summary.iterations.size());
