@@ -20,8 +20,6 @@
 namespace hddcal {
 namespace {
 
-constexpr double kDefaultAccSigma_mg = 1.0;
-constexpr double kDefaultMagSigma_nT = 10.0;
 /// Fewest steps of a roll group (it must determine the roll axis in every triad).
 constexpr int kMinGroupSteps = 4;
 
@@ -57,11 +55,6 @@ std::vector<std::string> roll_groups(const Recording& rec) {
 
 bool scalar_on(const Recording& rec, const MlOptions& o) {
   return o.scalar == ScalarMode::On || (o.scalar == ScalarMode::Auto && has_static(rec));
-}
-
-void check_summary(const ceres::Solver::Summary& s) {
-  if (s.termination_type == ceres::FAILURE || !std::isfinite(s.final_cost))
-    throw SolverError("the ml fit (general model) failed: " + s.message);
 }
 
 std::array<double, 3> arr(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
@@ -180,12 +173,7 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
     }
 
   // Maximum likelihood, then the noise re-estimated (outliers left out) and solved again.
-  std::vector<double> sigma;
-  for (const auto& t : rec.triads) {
-    const bool is_acc = t.kind == TriadKind::Accelerometer;
-    const double given = is_acc ? options.acc_sigma_mg : options.mag_sigma_nT;
-    sigma.push_back(given > 0 ? given : (is_acc ? kDefaultAccSigma_mg : kDefaultMagSigma_nT));
-  }
+  std::vector<double> sigma = detail::initial_sigmas(rec, options);
   detail::GeneralConfig config;
   config.scalar = scalar;
   config.estimate_tilt = options.estimate_tilt;
@@ -197,33 +185,24 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   if (estimate_noise) config.huber_sigma = 0.0;
   auto model = std::make_unique<detail::GeneralProblem>(rec, group_of, p, sigma, config);
   auto summary = model->solve(options.max_iterations);
-  check_summary(summary);
+  detail::check_summary(summary, "ml fit (general model)");
   int iterations = static_cast<int>(summary.iterations.size());
   config.huber_sigma = options.huber_sigma;
   const int passes = estimate_noise ? std::max(1, options.noise_passes) : 0;
   for (int pass = 0; pass < passes; ++pass) {
-    std::vector<std::string> names;
-    const double n_par = static_cast<double>(model->jacobian(&names).cols());
-    const double n_res = static_cast<double>(model->num_residuals());
-    const auto ssr = detail::inlier_ssr(model->step_residual_norms(), kOutlierSigma);
-    for (std::size_t k = 0; k < nt; ++k) {
-      const bool is_acc = rec.triads[k].kind == TriadKind::Accelerometer;
-      if ((is_acc ? options.acc_sigma_mg : options.mag_sigma_nT) > 0 || ssr[k].second == 0) continue;
-      const double dof_scale = n_res / std::max(n_res - n_par, 1.0);
-      const double est = sigma[k] * std::sqrt(ssr[k].first / (3.0 * ssr[k].second) * dof_scale);
-      sigma[k] = std::max(est, 1e-9 * (is_acc ? 1000.0 : 50000.0));
-    }
+    detail::reestimate_sigmas(sigma, rec, options, model->step_residual_norms(), model->num_residuals(),
+                              model->num_parameters());
     model = std::make_unique<detail::GeneralProblem>(rec, group_of, model->parameters(), sigma, config);
     summary = model->solve(options.max_iterations);
-    check_summary(summary);
+    detail::check_summary(summary, "ml fit (general model)");
     iterations += static_cast<int>(summary.iterations.size());
   }
-  // Gross outliers (beyond kOutlierSigma): one more solve with them all but rejected.
+  // Gross outliers (beyond kRejectSigma): one more solve with them all but rejected.
   if (options.huber_sigma > 0) config.rejected = detail::gross_outliers(model->step_residual_norms());
   if (!config.rejected.empty()) {
     model = std::make_unique<detail::GeneralProblem>(rec, group_of, model->parameters(), sigma, config);
     summary = model->solve(options.max_iterations);
-    check_summary(summary);
+    detail::check_summary(summary, "ml fit (general model)");
     iterations += static_cast<int>(summary.iterations.size());
   }
   const detail::GeneralParameters& fit = model->parameters();

@@ -149,10 +149,6 @@ std::vector<GeneralProblem::Block> GeneralProblem::blocks() {
     const int size = P.ParameterBlockTangentSize(ptr);
     if (auto h = held_.find(ptr); h != held_.end())
       for (auto it = h->second.rbegin(); it != h->second.rend(); ++it) comps.erase(comps.begin() + *it);
-    if (static_cast<int>(comps.size()) != size) {
-      comps.clear();
-      for (int t = 0; t < size; ++t) comps.push_back(fmt::format("{}", t));
-    }
     out.push_back({ptr, size, name, comps});
   };
   for (std::size_t k = 0; k < rec_.triads.size(); ++k) {
@@ -173,6 +169,12 @@ std::vector<GeneralProblem::Block> GeneralProblem::blocks() {
     else add(&p_.psi[i], label + " angle", {"angle"});
   }
   return out;
+}
+
+std::size_t GeneralProblem::num_parameters() {
+  std::size_t n = 0;
+  for (const auto& b : blocks()) n += static_cast<std::size_t>(b.tangent_size);
+  return n;
 }
 
 Eigen::MatrixXd GeneralProblem::jacobian(std::vector<std::string>* names) {

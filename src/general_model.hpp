@@ -67,6 +67,8 @@ class GeneralProblem {
   std::vector<Block> blocks();
   Eigen::MatrixXd jacobian(std::vector<std::string>* column_names);
   std::size_t num_residuals() const { return static_cast<std::size_t>(problem_->NumResiduals()); }
+  /// Free parameters (tangent space; gauges and constant blocks excluded).
+  std::size_t num_parameters();
   bool has_azimuth() const { return has_azimuth_; }
 
  private:

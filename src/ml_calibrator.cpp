@@ -16,8 +16,6 @@
 namespace hddcal {
 namespace {
 
-constexpr double kDefaultAccSigma_mg = 1.0;
-constexpr double kDefaultMagSigma_nT = 10.0;
 /// Fitted step angles further than this from their nominal value are flagged (deg).
 constexpr double kNominalMismatch_deg = 5.0;
 
@@ -43,28 +41,13 @@ MlParameters initial_parameters(const Recording& rec) {
   return p;
 }
 
-std::vector<double> default_sigmas(const Recording& rec, const MlOptions& o) {
-  std::vector<double> s;
-  for (const auto& t : rec.triads) {
-    const bool acc = t.kind == TriadKind::Accelerometer;
-    const double given = acc ? o.acc_sigma_mg : o.mag_sigma_nT;
-    s.push_back(given > 0 ? given : (acc ? kDefaultAccSigma_mg : kDefaultMagSigma_nT));
-  }
-  return s;
-}
-
-void check_summary(const ceres::Solver::Summary& s) {
-  if (s.termination_type == ceres::FAILURE || !std::isfinite(s.final_cost))
-    throw SolverError("the ml fit failed: " + s.message);
-}
-
 }  // namespace
 
 Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
   if (uses_general_model(rec, options)) return calibrate_general(rec, options);
   check_coverage(rec, options.coverage);
   const std::size_t nt = rec.triads.size();
-  std::vector<double> sigma = default_sigmas(rec, options);
+  std::vector<double> sigma = detail::initial_sigmas(rec, options);
   const bool estimate_noise = options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0;
 
   MlParameters params = initial_parameters(rec);
@@ -73,37 +56,27 @@ Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
   auto model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt,
                                                    estimate_noise ? 0.0 : options.huber_sigma);
   auto summary = model->solve(options.max_iterations);
-  check_summary(summary);
+  detail::check_summary(summary, "ml fit");
   int iterations = static_cast<int>(summary.iterations.size());
 
   const int passes = estimate_noise ? std::max(1, options.noise_passes) : 0;
   for (int pass = 0; pass < passes; ++pass) {
-    // σ_k² = SSR_k / n_k scaled by n / (n − p) for the degrees of freedom the fit used.
-    // Outlier steps (> kOutlierSigma) left out of the estimate.
-    const auto ssr = detail::inlier_ssr(model->step_residual_norms(), kOutlierSigma);
-    const double n = static_cast<double>(model->num_residuals());
-    const double dof = n - static_cast<double>(model->num_parameters());
-    for (std::size_t k = 0; k < nt; ++k) {
-      const bool acc = rec.triads[k].kind == TriadKind::Accelerometer;
-      if ((acc ? options.acc_sigma_mg : options.mag_sigma_nT) > 0 || ssr[k].second == 0) continue;  // given
-      const double est = sigma[k] * std::sqrt(ssr[k].first / (3.0 * ssr[k].second) * n / dof);
-      const double floor = 1e-9 * (acc ? 1000.0 : 50000.0);  // noise-free data
-      sigma[k] = std::max(est, floor);
-    }
+    detail::reestimate_sigmas(sigma, rec, options, model->step_residual_norms(), model->num_residuals(),
+                              model->num_parameters());
     params = model->parameters();
     model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt, options.huber_sigma);
     summary = model->solve(options.max_iterations);
-    check_summary(summary);
+    detail::check_summary(summary, "ml fit");
     iterations += static_cast<int>(summary.iterations.size());
   }
-  // Gross outliers (beyond kOutlierSigma): one more solve with them all but rejected.
+  // Gross outliers (beyond kRejectSigma): one more solve with them all but rejected.
   const detail::Rejected rejected =
       options.huber_sigma > 0 ? detail::gross_outliers(model->step_residual_norms()) : detail::Rejected{};
   if (!rejected.empty()) {
     params = model->parameters();
     model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt, options.huber_sigma, rejected);
     summary = model->solve(options.max_iterations);
-    check_summary(summary);
+    detail::check_summary(summary, "ml fit");
     iterations += static_cast<int>(summary.iterations.size());
   }
   params = model->parameters();

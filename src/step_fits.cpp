@@ -2,7 +2,48 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
+#include "hddcal/errors.hpp"
+
 namespace hddcal::detail {
+
+namespace {
+constexpr double kDefaultAccSigma_mg = 1.0;
+constexpr double kDefaultMagSigma_nT = 10.0;
+
+double given_sigma(const Triad& t, const MlOptions& o) {
+  return t.kind == TriadKind::Accelerometer ? o.acc_sigma_mg : o.mag_sigma_nT;
+}
+}  // namespace
+
+std::vector<double> initial_sigmas(const Recording& rec, const MlOptions& o) {
+  std::vector<double> s;
+  for (const auto& t : rec.triads) {
+    const double given = given_sigma(t, o);
+    s.push_back(given > 0 ? given : (t.kind == TriadKind::Accelerometer ? kDefaultAccSigma_mg : kDefaultMagSigma_nT));
+  }
+  return s;
+}
+
+void reestimate_sigmas(std::vector<double>& sigma, const Recording& rec, const MlOptions& o,
+                       const std::vector<std::vector<double>>& norms, std::size_t n_residuals, std::size_t n_parameters) {
+  const auto ssr = inlier_ssr(norms, kOutlierSigma);
+  const double n = static_cast<double>(n_residuals);
+  const double dof_scale = n / std::max(n - static_cast<double>(n_parameters), 1.0);
+  for (std::size_t k = 0; k < sigma.size(); ++k) {
+    if (given_sigma(rec.triads[k], o) > 0 || ssr[k].second == 0) continue;
+    const double est = sigma[k] * std::sqrt(ssr[k].first / (3.0 * ssr[k].second) * dof_scale);
+    const double floor = 1e-9 * (rec.triads[k].kind == TriadKind::Accelerometer ? 1000.0 : 50000.0);  // noise-free data
+    sigma[k] = std::max(est, floor);
+  }
+}
+
+void check_summary(const ceres::Solver::Summary& s, const char* what) {
+  if (s.termination_type == ceres::FAILURE || !std::isfinite(s.final_cost))
+    throw SolverError(std::string("the ") + what + " failed: " + s.message);
+}
 
 ceres::LossFunction* block_loss(double huber_sigma, bool rejected) {
   ceres::LossFunction* huber = huber_sigma > 0 ? new ceres::HuberLoss(huber_sigma) : nullptr;

@@ -1,4 +1,5 @@
-// Private: the per-step diagnostics both ml models report (weights, outliers named).
+// Private: what both ml models share around their solves: the noise σ per triad (start and
+// re-estimate), the solver check, and the per-step diagnostics (weights, outliers named).
 #pragma once
 
 #include <ceres/ceres.h>
@@ -7,9 +8,22 @@
 #include <vector>
 
 #include "hddcal/calibration.hpp"
+#include "hddcal/ml_calibrator.hpp"
 #include "hddcal/recording.hpp"
 
 namespace hddcal::detail {
+
+/// The starting σ per triad (unit): the given σ, else 1 mg / 10 nT.
+std::vector<double> initial_sigmas(const Recording& rec, const MlOptions& o);
+
+/// Re-estimates the σ of every triad whose σ was not given from the whitened residual norms
+/// ([step][triad]) of a fit with `sigma`: σ_k² = SSR_k / (3 n_k) · n / (n − p) over the steps
+/// within kOutlierSigma, n residuals and p free parameters in all.
+void reestimate_sigmas(std::vector<double>& sigma, const Recording& rec, const MlOptions& o,
+                       const std::vector<std::vector<double>>& norms, std::size_t n_residuals, std::size_t n_parameters);
+
+/// Throws SolverError ("the <what> failed: ...") when a solve failed.
+void check_summary(const ceres::Solver::Summary& s, const char* what);
 
 /// [step][triad]: true for a block rejected as a gross outlier.
 using Rejected = std::vector<std::vector<bool>>;

@@ -82,12 +82,17 @@ Array to_array(const std::vector<double>& v) {
 
 // ---- calibrations as dicts ------------------------------------------------------------------
 
+/// A str or os.PathLike as a path string (os.fspath).
+std::string path_of(const py::object& p) {
+  return py::str(py::module_::import("os").attr("fspath")(p)).cast<std::string>();
+}
+
 py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 
 /// A calibration from a dict (the JSON of formats.md) or a path to a calibration file.
 Calibration calibration_of(const py::object& c) {
   if (py::isinstance<py::str>(c) || py::hasattr(c, "__fspath__"))
-    return read_calibration(py::str(py::module_::import("os").attr("fspath")(c)).cast<std::string>());
+    return read_calibration(path_of(c));
   if (!py::isinstance<py::dict>(c)) throw ArgumentError("calibration: expected a dict (hddcal.calibration.v1) or a path");
   const std::string text = py::module_::import("json").attr("dumps")(c).cast<std::string>();
   return calibration_from_json(text, "<calibration dict>");
@@ -303,10 +308,10 @@ time_s: per step time (s, NaN = none).)doc")
                std::to_string(r.triads.size()) + " triads>"; });
 
   m.def("read_procedure", [](const py::object& path) {
-        return read_procedure(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>()); },
+        return read_procedure(path_of(path)); },
         py::arg("path"), "Reads a procedure recording (CSV, formats.md). Raises InputError naming file:line:column.");
   m.def("write_procedure", [](const Recording& r, const py::object& path) {
-        write_file_atomic(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), recording_to_csv(r)); },
+        write_file_atomic(path_of(path), recording_to_csv(r)); },
         py::arg("recording"), py::arg("path"), "Writes a procedure recording (CSV) atomically.");
 
   m.def("calibrate", [](const Recording& r, const std::string& method, double acc_sigma_mg, double mag_sigma_nT,
@@ -351,7 +356,7 @@ degrees, offsets in the triad's unit, misalignment C_sensor_housing per triad.
 Raises ObservabilityError when the recording cannot determine the parameters.)doc");
 
   m.def("load_calibration", [](const py::object& path) {
-        const Calibration c = calibration_of(py::module_::import("os").attr("fspath")(path));
+        const Calibration c = read_calibration(path_of(path));
         return json_loads(calibration_to_json(c)); },
         py::arg("path"), "Reads a calibration JSON file (validated) as a dict.");
 
@@ -470,7 +475,7 @@ range_m, residual_nT, the unit's azimuth_deg/pitch_deg/roll_deg, quality ("ok", 
 "poor_fit").)doc");
 
   m.def("read_log", [](const py::object& path) {
-        const SensorLog log = read_sensor_log(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>());
+        const SensorLog log = read_sensor_log(path_of(path));
         std::vector<std::vector<Eigen::Vector3d>> earth, coil;
         std::vector<Eigen::Vector3d> moment;
         py::dict ids;
