@@ -56,6 +56,7 @@ endif()
 
 # --- install and the exported CMake package -------------------------------------------------
 install(DIRECTORY include/hddcal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PROJECT_BINARY_DIR}/include/hddcal/core/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hddcal/core)
 install(TARGETS hddcal EXPORT hddcalTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -4,10 +4,10 @@
 
 #include <filesystem>
 
-#include "hddcal/io.hpp"
-#include "hddcal/ml_calibrator.hpp"
-#include "hddcal/paper_calibrator.hpp"
-#include "hddcal/simulation.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/estimation/paper_calibrator.hpp"
+#include "hddcal/simulation/simulation.hpp"
 
 namespace {
 

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "hddcal/segment.hpp"
-#include "hddcal/simulation.hpp"
+#include "hddcal/procedure/segment.hpp"
+#include "hddcal/simulation/simulation.hpp"
 
 namespace {
 

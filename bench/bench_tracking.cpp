@@ -3,9 +3,9 @@
 
 #include <filesystem>
 
-#include "hddcal/io.hpp"
-#include "hddcal/ml_calibrator.hpp"
-#include "hddcal/tracking.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/navigation/tracking.hpp"
 
 namespace {
 

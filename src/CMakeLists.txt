@@ -3,8 +3,8 @@
 find_file(HDDCAL_CHARTJS chart.min.js PATHS /usr/share/javascript/chart.js NO_DEFAULT_PATH REQUIRED
           DOC "Chart.js UMD bundle (Debian: libjs-chart.js)")
 set(embedded)
-foreach(pair "chartjs=${HDDCAL_CHARTJS}" "report_js=${CMAKE_CURRENT_SOURCE_DIR}/report/report.js"
-             "report_css=${CMAKE_CURRENT_SOURCE_DIR}/report/report.css")
+foreach(pair "chartjs=${HDDCAL_CHARTJS}" "report_js=${CMAKE_CURRENT_SOURCE_DIR}/output/report/report.js"
+             "report_css=${CMAKE_CURRENT_SOURCE_DIR}/output/report/report.css")
   string(REPLACE "=" ";" pair "${pair}")
   list(GET pair 0 symbol)
   list(GET pair 1 input)
@@ -16,38 +16,31 @@ foreach(pair "chartjs=${HDDCAL_CHARTJS}" "report_js=${CMAKE_CURRENT_SOURCE_DIR}/
   list(APPEND embedded ${output})
 endforeach()
 
+# The version, from project(): one definition, in a generated header.
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/hddcal/core/version.hpp @ONLY)
+
+# Layers, each using only those above it in this list (docs/architecture.md).
+set(hddcal_core core/calibration.cpp core/errors.cpp core/paper_table1.cpp core/recording.cpp core/sensor_model.cpp)
+set(hddcal_io io/atomic_output.cpp io/calibration_json.cpp io/csv.cpp io/procedure_reader.cpp io/sensor_log.cpp io/tracking_truth.cpp)
+set(hddcal_procedure procedure/coverage.cpp procedure/segment.cpp)
+set(hddcal_estimation estimation/ellipsoid_fit.cpp estimation/general_calibrator.cpp estimation/general_model.cpp
+    estimation/ml_calibrator.cpp estimation/paper_calibrator.cpp estimation/robust_fit.cpp
+    estimation/rotations_model.cpp estimation/solver.cpp estimation/step_prediction.cpp)
+set(hddcal_navigation navigation/survey.cpp navigation/tracking.cpp)
+set(hddcal_simulation simulation/montecarlo.cpp simulation/simulation.cpp)
+set(hddcal_output output/export.cpp output/report.cpp)
+
 add_library(hddcal
-  calibration.cpp
-  coverage.cpp
-  csv.cpp
-  ellipsoid_fit.cpp
-  errors.cpp
-  export.cpp
-  general_calibrator.cpp
-  general_model.cpp
-  io_calibration.cpp
-  io_procedure.cpp
-  io_sensor_log.cpp
-  io_truth.cpp
-  ml_calibrator.cpp
-  ml_model.cpp
-  montecarlo.cpp
-  observability.cpp
-  paper_calibrator.cpp
-  recording.cpp
-  report.cpp
-  segment.cpp
-  sensor_model.cpp
-  simulation.cpp
-  step_fits.cpp
-  survey.cpp
-  tracking.cpp
+  ${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_estimation} ${hddcal_navigation}
+  ${hddcal_simulation} ${hddcal_output}
   ${embedded}
 )
 add_library(hddcal::hddcal ALIAS hddcal)
 target_include_directories(hddcal PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(hddcal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hddcal
   PUBLIC Eigen3::Eigen
   PRIVATE Ceres::ceres nlohmann_json::nlohmann_json fmt::fmt FastFloat::fast_float

@@ -2,18 +2,18 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(hddcal_tests
-  test_rotation.cpp
-  test_io.cpp
-  test_simulation.cpp
-  test_ml_calibrator.cpp
-  test_paper_calibrator.cpp
-  test_montecarlo.cpp
-  test_survey.cpp
-  test_tracking.cpp
-  test_sensor_model.cpp
-  test_report.cpp
-  test_general_calibrator.cpp
-  test_segment.cpp
+  core/test_rotation.cpp
+  io/test_io.cpp
+  simulation/test_simulation.cpp
+  estimation/test_ml_calibrator.cpp
+  estimation/test_paper_calibrator.cpp
+  simulation/test_montecarlo.cpp
+  navigation/test_survey.cpp
+  navigation/test_tracking.cpp
+  core/test_sensor_model.cpp
+  output/test_report.cpp
+  estimation/test_general_calibrator.cpp
+  procedure/test_segment.cpp
 )
 target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json hddcal_warnings)
 target_compile_definitions(hddcal_tests PRIVATE HDDCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

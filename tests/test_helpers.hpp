@@ -8,9 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "hddcal/calibration.hpp"
-#include "hddcal/rotation.hpp"
-#include "hddcal/simulation.hpp"
+#include "hddcal/core/calibration.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/simulation/simulation.hpp"
 
 namespace hddcal::test {
 

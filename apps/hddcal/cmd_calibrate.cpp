@@ -3,10 +3,10 @@
 
 #include "commands.hpp"
 #include "format.hpp"
-#include "hddcal/io.hpp"
-#include "hddcal/ml_calibrator.hpp"
-#include "hddcal/paper_calibrator.hpp"
-#include "hddcal/report.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/estimation/paper_calibrator.hpp"
+#include "hddcal/output/report.hpp"
 
 namespace hddcal::cli {
 

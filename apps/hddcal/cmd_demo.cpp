@@ -7,13 +7,13 @@
 
 #include "commands.hpp"
 #include "format.hpp"
-#include "hddcal/ml_calibrator.hpp"
-#include "hddcal/io.hpp"
-#include "hddcal/paper_calibrator.hpp"
-#include "hddcal/report.hpp"
-#include "hddcal/rotation.hpp"
-#include "hddcal/simulation.hpp"
-#include "hddcal/tracking.hpp"
+#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/estimation/paper_calibrator.hpp"
+#include "hddcal/output/report.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/simulation/simulation.hpp"
+#include "hddcal/navigation/tracking.hpp"
 
 namespace hddcal::cli {
 

@@ -4,8 +4,8 @@
 #include <chrono>
 
 #include "commands.hpp"
-#include "hddcal/export.hpp"
-#include "hddcal/io.hpp"
+#include "hddcal/output/export.hpp"
+#include "hddcal/io/io.hpp"
 
 namespace hddcal::cli {
 

@@ -7,8 +7,8 @@
 
 #include "commands.hpp"
 #include "format.hpp"
-#include "hddcal/io.hpp"
-#include "hddcal/montecarlo.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/simulation/montecarlo.hpp"
 
 namespace hddcal::cli {
 namespace {

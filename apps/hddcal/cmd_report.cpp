@@ -1,8 +1,8 @@
 // hddcal report CALIBRATION.json PROCEDURE.csv -o REPORT.html
 #include "commands.hpp"
 #include "format.hpp"
-#include "hddcal/io.hpp"
-#include "hddcal/report.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/output/report.hpp"
 
 namespace hddcal::cli {
 

@@ -6,8 +6,8 @@
 
 #include "commands.hpp"
 #include "format.hpp"
-#include "hddcal/io.hpp"
-#include "hddcal/segment.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/procedure/segment.hpp"
 
 namespace hddcal::cli {
 namespace {

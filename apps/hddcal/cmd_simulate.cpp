@@ -3,8 +3,8 @@
 
 #include "commands.hpp"
 #include "format.hpp"
-#include "hddcal/io.hpp"
-#include "hddcal/simulation.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/simulation/simulation.hpp"
 
 namespace hddcal::cli {
 

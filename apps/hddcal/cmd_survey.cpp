@@ -2,9 +2,9 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "hddcal/io.hpp"
-#include "hddcal/rotation.hpp"
-#include "hddcal/survey.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/navigation/survey.hpp"
 
 namespace hddcal::cli {
 

@@ -3,12 +3,12 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "hddcal/errors.hpp"
+#include "hddcal/core/errors.hpp"
 #include "format.hpp"
-#include "hddcal/io.hpp"
-#include "hddcal/report.hpp"
-#include "hddcal/rotation.hpp"
-#include "hddcal/tracking.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/output/report.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/navigation/tracking.hpp"
 
 namespace hddcal::cli {
 

@@ -6,7 +6,8 @@
 #include <ctime>
 #include <unistd.h>
 
-#include "hddcal/rotation.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/core/version.hpp"
 
 namespace hddcal::cli {
 
@@ -62,7 +63,7 @@ void add_condition_options(CLI::App& app, SimulationSpec& s) {
 }
 
 std::string generated_line(const std::string& command) {
-  return fmt::format("Made by hddcal 0.1.0 ({}) on {:%Y-%m-%d %H:%M} UTC.", command, fmt::gmtime(std::time(nullptr)));
+  return fmt::format("Made by hddcal {} ({}) on {:%Y-%m-%d %H:%M} UTC.", kVersion, command, fmt::gmtime(std::time(nullptr)));
 }
 
 }  // namespace hddcal::cli

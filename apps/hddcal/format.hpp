@@ -4,8 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "hddcal/calibration.hpp"
-#include "hddcal/simulation.hpp"
+#include "hddcal/core/calibration.hpp"
+#include "hddcal/simulation/simulation.hpp"
 
 namespace hddcal::cli {
 

@@ -5,7 +5,8 @@
 #include <map>
 
 #include "commands.hpp"
-#include "hddcal/errors.hpp"
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/version.hpp"
 
 namespace hddcal::cli {
 namespace {
@@ -18,7 +19,7 @@ int main(int argc, char** argv) {
   using namespace hddcal;
   CLI::App app{"hddcal: misalignment calibration and navigation of HDD sensor units"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "hddcal 0.1.0");
+  app.set_version_flag("--version", std::string("hddcal ") + hddcal::kVersion);
   std::map<CLI::App*, cli::Action> actions;
   auto add = [&](const char* name, const char* help, cli::Action (*fn)(CLI::App&)) {
     auto* sub = app.add_subcommand(name, help);

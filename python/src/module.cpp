@@ -13,14 +13,14 @@
 #include <string>
 #include <vector>
 
-#include "hddcal/errors.hpp"
-#include "hddcal/io.hpp"
-#include "hddcal/ml_calibrator.hpp"
-#include "hddcal/paper_calibrator.hpp"
-#include "hddcal/rotation.hpp"
-#include "hddcal/simulation.hpp"
-#include "hddcal/survey.hpp"
-#include "hddcal/tracking.hpp"
+#include "hddcal/core/errors.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/estimation/paper_calibrator.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/simulation/simulation.hpp"
+#include "hddcal/navigation/survey.hpp"
+#include "hddcal/navigation/tracking.hpp"
 
 namespace py = pybind11;
 using namespace hddcal;

@@ -1,0 +1,111 @@
+// The result of a misalignment calibration: per triad the misalignment C_sensor_housing and
+// the offset o of the sensor model `m = C_sensor_housing f_H + o` (conventions.md), with their
+// covariance and the diagnostics of the fit.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hddcal/core/recording.hpp"
+
+namespace hddcal {
+
+/// A step whose whitened residual norm |r|/σ exceeds this is flagged as an outlier (σ units).
+/// For three Gaussian components |r|/σ > 5 has probability 1e-5 per step and triad.
+constexpr double kOutlierSigma = 5.0;
+
+/// Calibration of one triad.
+struct TriadCalibration {
+  Triad triad;
+  /// Misalignment angles (rad): [γ azimuth, δ pitch, ε roll], C = Tz(γ) Ty(δ) Tx(ε).
+  Eigen::Vector3d angles_rad = Eigen::Vector3d::Zero();
+  /// Offset o in the triad's unit (mg or nT), sensor frame.
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  /// Covariance of [γ, δ, ε (rad), o (unit)]; zero when not computed.
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  /// RMS of the fit residuals of this triad (unit), over all its components.
+  double residual_rms = 0.0;
+  /// Noise standard deviation per component used to weight this triad (unit).
+  double noise_sigma = 0.0;
+  /// Reference field estimated at this triad in the site frame W (unit): gravity [0,0,g] for
+  /// the accelerometer, the Earth's field for a magnetometer. Not estimated by every method.
+  std::optional<Eigen::Vector3d> field_W;
+
+  /// Scalar calibration (sensitivities and non-orthogonality), where estimated: the
+  /// lower-triangular K of the general model m = K C f_H + o (sensor_model.hpp). Unset means
+  /// K = I (the sensor model of conventions.md, after a scalar calibration done elsewhere).
+  std::optional<Eigen::Matrix3d> scalar_K;
+  /// One standard deviation of the six free entries of K (k0..k5, row by row), where estimated.
+  std::optional<Eigen::Matrix<double, 6, 1>> scalar_sigma;
+
+  /// C_sensor_housing: maps housing coordinates to sensor coordinates.
+  Eigen::Matrix3d C_sensor_housing() const;
+  /// The matrix that corrects a reading: f_H = M (m − o), M = Cᵀ K⁻¹ (Cᵀ without K).
+  Eigen::Matrix3d correction_matrix() const;
+  /// The corrected reading in the housing frame: f_H = Cᵀ K⁻¹ (m − o).
+  Eigen::Vector3d to_housing(const Eigen::Vector3d& m) const;
+  /// Sensitivity of each sensor axis (norms of the rows of K; 1 without K).
+  Eigen::Vector3d sensitivities() const;
+  /// Non-orthogonality of the sensor axes (deg): the angles between the rows of K minus 90°,
+  /// for the pairs xy, xz, yz (0 without K).
+  Eigen::Vector3d non_orthogonality_deg() const;
+  /// One standard deviation of γ, δ, ε (rad), from the covariance.
+  Eigen::Vector3d sigma_rad() const;
+};
+
+/// A quality flag of a calibration: a short code and a sentence.
+struct QualityFlag {
+  std::string code;     ///< e.g. "large_residual", "nominal_angle_mismatch"
+  std::string message;  ///< one sentence for a person
+};
+
+/// The fit at one step of the recording.
+struct StepFit {
+  std::size_t step = 0;           ///< index into Recording::steps
+  std::optional<double> angle_deg;  ///< fitted rotation angle (roll φ or azimuth ψ), where the model has one
+  double weight = 1.0;            ///< robust-loss weight of the step (smallest over its triads), 1 = full
+  double residual_sigma = 0.0;    ///< largest whitened residual norm |r|/σ over its triads
+  bool outlier = false;           ///< residual_sigma > kOutlierSigma
+};
+
+/// What the recording determines, from the Fisher information at the solution.
+struct ObservabilityItem {
+  std::string parameter;  ///< e.g. "mag1 misalignment (roll)", "acc scalar k2"
+  std::string status;     ///< "determined" or "fixed" (held by a gauge choice)
+  double sigma = 0.0;     ///< one standard deviation (rad for angles, else the unit), determined only
+  std::string note;       ///< why it is fixed
+};
+
+/// A complete calibration of a unit.
+struct Calibration {
+  std::string method;  ///< "ml" or "paper"
+  std::vector<TriadCalibration> triads;
+  /// Fitted step angles (deg), parallel to the recording's steps_of(Roll) / steps_of(Azimuth);
+  /// empty for methods that do not fit them.
+  std::vector<double> roll_angles_deg, azimuth_angles_deg;
+  /// Tilt of the azimuth turntable's axis from the vertical, where estimated: the axis' x and
+  /// y components in W, as angles (deg; asin of the unit vector's components).
+  std::optional<Eigen::Vector2d> tilt_deg;
+  std::vector<QualityFlag> flags;
+  /// "rotations": the paper's procedure model (a level roll turn and an azimuth turn);
+  /// "general": roll groups at any pointing, static shots, scalar errors (issue 4).
+  std::string model = "rotations";
+  /// "housing": the roll misalignments are relative to the housing's roll reference (a
+  /// position of known roll, such as the azimuth turn); "accelerometer": the recording has no
+  /// such position, and ε is relative to the accelerometer's (whose ε is then 0 by definition).
+  std::string roll_reference = "housing";
+  std::vector<StepFit> step_fits;               ///< per step, where the method reports it
+  std::vector<ObservabilityItem> observability;  ///< where the method reports it
+  // Solver diagnostics.
+  int iterations = 0;
+  double final_cost = 0.0;
+  std::size_t num_residuals = 0, num_parameters = 0;
+
+  /// The triad of this name; throws ArgumentError if absent.
+  const TriadCalibration& triad(const std::string& name) const;
+  const TriadCalibration* find(const std::string& name) const;
+};
+
+}  // namespace hddcal

@@ -1,0 +1,90 @@
+// The maximum-likelihood misalignment calibration (method "ml", the default).
+//
+// One joint fit of every triad of the unit to the whole procedure, solved with Ceres'
+// Levenberg–Marquardt. The model (docs/model.md):
+//
+//   roll step i:     m_k,i = C_k Tx(φ_i) f_k + o_k
+//   azimuth step j:  m_k,j = C_k Θᵀ Tz(ψ_j) Θ f_k + o_k,   Θ = Tx(τ_x) Ty(τ_y)
+//
+// with f_acc = [0, 0, g] (gravity in W, mg) and f_k the Earth's field at magnetometer k in W
+// (nT, free: pointing error and gradient are absorbed). Unknowns: γ_k, δ_k, ε_k, o_k per triad,
+// every step angle φ_i and ψ_j, g, every f_k, and the turntable tilt τ. Residuals are weighted
+// by a noise σ per triad, estimated from the data unless given.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "hddcal/core/calibration.hpp"
+#include "hddcal/core/recording.hpp"
+#include "hddcal/procedure/coverage.hpp"
+
+namespace hddcal {
+
+/// Whether the ml fit also estimates each triad's scalar calibration (sensitivities and
+/// non-orthogonality, the lower-triangular K of sensor_model.hpp).
+enum class ScalarMode {
+  Off,   ///< K = I: the readings are already scalar-calibrated (the paper's assumption)
+  On,    ///< estimate K (needs readings over many orientations: static shots, roll groups)
+  Auto,  ///< On when the recording has static shots, else Off
+};
+
+struct MlOptions {
+  /// Noise σ per component (mg) of the accelerometer; 0 = estimate from the residuals.
+  double acc_sigma_mg = 0.0;
+  /// Noise σ per component (nT) of the magnetometers; 0 = estimate from the residuals.
+  double mag_sigma_nT = 0.0;
+  /// Estimate the tilt of the azimuth turntable's axis (2 parameters).
+  bool estimate_tilt = true;
+  /// Levenberg–Marquardt iterations at most, per pass.
+  int max_iterations = 100;
+  /// Reweighting passes when the noise is estimated (each re-solves from the last fit).
+  int noise_passes = 2;
+  /// Compute the covariance (sigma_deg) and check the rank of the Fisher information.
+  bool compute_covariance = true;
+  CoverageOptions coverage;
+  /// Scalar calibration (see ScalarMode). On, static shots or several roll groups select the
+  /// general model (roll groups at any pointing, static shots, docs/model.md).
+  ScalarMode scalar = ScalarMode::Auto;
+  /// Robust loss: Huber on the whitened residual norm |r|/σ of each step and triad, with this
+  /// threshold (σ units); a step beyond it counts with weight threshold/|r|, and one beyond
+  /// 10σ (a gross outlier) is then rejected (weight 1e-4) in one more solve. 0 = plain least
+  /// squares. Steps beyond kOutlierSigma are flagged either way.
+  double huber_sigma = 3.0;
+  /// Gravity (mg) that fixes the accelerometer's scale when its K is estimated.
+  double gravity_mg = 1000.0;
+};
+
+/// Parameters of the ml model, all angles in radians. Also the simulator's truth in the same
+/// layout, for the Cramér–Rao bound.
+struct MlParameters {
+  std::vector<Eigen::Vector3d> angles;   ///< per triad [γ, δ, ε]
+  std::vector<Eigen::Vector3d> offsets;  ///< per triad, unit
+  std::vector<Eigen::Vector3d> fields;   ///< per triad, field in W ([0,0,g] for acc)
+  std::vector<double> roll, azimuth;     ///< step angles, parallel to steps_of()
+  Eigen::Vector2d tilt = Eigen::Vector2d::Zero();
+};
+
+/// True when `calibrate_ml` uses the general model for this recording and these options.
+bool uses_general_model(const Recording& recording, const MlOptions& options = {});
+
+/// The general model alone (what calibrate_ml calls when uses_general_model): every shot an
+/// orientation shared as the procedure shares it (a pointing per roll group, a free rotation
+/// per static shot, the turntable for an azimuth turn), scalar errors where asked. Without an
+/// azimuth turn the roll misalignments are relative to the accelerometer
+/// (Calibration::roll_reference).
+Calibration calibrate_general(const Recording& recording, const MlOptions& options = {});
+
+/// Fits the ml model. Throws ObservabilityError when the recording cannot determine the
+/// parameters, SolverError when the solver fails.
+Calibration calibrate_ml(const Recording& recording, const MlOptions& options = {});
+
+/// Cramér–Rao bound (rad²) of the angles [γ_k, δ_k, ε_k for every triad, in triad order] at
+/// `truth`, with noise σ per triad (`sigma`, unit): the angle block of the inverse Fisher
+/// information of the ml model, every other parameter marginalised. No unbiased estimator of
+/// the model has a smaller covariance. Throws ObservabilityError if the information is singular.
+Eigen::MatrixXd cramer_rao_angles(const Recording& recording, const MlParameters& truth,
+                                  const std::vector<double>& sigma, bool estimate_tilt = true);
+
+}  // namespace hddcal

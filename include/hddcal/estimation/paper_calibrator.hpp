@@ -1,0 +1,26 @@
+// The paper's misalignment calibration (method "paper"): Zikmund & Včelák, criteria of
+// eqs. (3) and (6) with the errata of conventions.md fixed, solved per triad with Ceres'
+// Levenberg–Marquardt. See docs/model.md, "The paper's method", for each interpretation.
+//
+// It assumes what the paper assumes: the housing axis points exactly to magnetic West during
+// the roll turn (zero x field), the turntable axis is vertical and the field is homogeneous
+// and steady. Where these do not hold its angles are biased (about 0.1° per 100 nT of x field).
+#pragma once
+
+#include <vector>
+
+#include "hddcal/core/calibration.hpp"
+#include "hddcal/procedure/coverage.hpp"
+#include "hddcal/core/recording.hpp"
+
+namespace hddcal {
+
+struct PaperOptions {
+  int max_iterations = 200;
+  bool compute_covariance = true;
+  CoverageOptions coverage;
+};
+
+Calibration calibrate_paper(const Recording& recording, const PaperOptions& options = {});
+
+}  // namespace hddcal

@@ -1,0 +1,37 @@
+// Recordings with accelerometer and magnetometer columns of any kind (procedure, tracking,
+// survey stations): the reader. Throws InputError (file:line:column).
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "hddcal/core/recording.hpp"
+
+namespace hddcal {
+
+/// Any recording with accelerometer and magnetometer columns (a procedure or a tracking
+/// recording, formats.md): the triads `acc`, `magK` and, where present, the coil-field triads
+/// `coilK` (kind Magnetometer, named "coilK"), plus the identifying columns kept as text.
+struct SensorLog {
+  std::string source;
+  std::vector<Triad> triads;       ///< acc, mag1..magN (the recording's triads)
+  std::vector<std::string> coils;  ///< coil1..coilN present (half-difference readings)
+  std::vector<std::string> id_names;  ///< of rotation, group, step, epoch: those present
+  struct Row {
+    std::size_t line = 0;
+    std::vector<std::string> ids;              ///< parallel to id_names
+    std::vector<Eigen::Vector3d> readings;     ///< parallel to triads
+    std::vector<Eigen::Vector3d> coil;         ///< parallel to coils
+    std::optional<Eigen::Vector3d> coil_moment_N;  ///< coil_m_n, coil_m_e, coil_m_d (A·m²)
+  };
+  std::vector<Row> rows;
+};
+SensorLog parse_sensor_log(std::string_view text, const std::string& source);
+SensorLog read_sensor_log(const std::filesystem::path& path);
+
+}  // namespace hddcal

@@ -1,0 +1,76 @@
+// Survey: the unit's orientation from corrected gravity and field, and the usual survey
+// quality checks (total gravity, total field, dip) against reference values.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hddcal/core/calibration.hpp"
+
+namespace hddcal {
+
+/// Orientation of the housing in N (rad): f_H = Tx(roll) Ty(pitch) Tz(azimuth) f_N.
+struct Orientation {
+  double azimuth = 0.0;  ///< clockwise from (magnetic) North, in [0, 2π)
+  double pitch = 0.0;    ///< nose up, in [−π/2, π/2]
+  double roll = 0.0;     ///< right side down, in (−π, π]
+};
+
+/// Pitch and roll from gravity in H (the accelerometer reads the gravity vector: a level,
+/// unrolled unit reads [0, 0, +g]), azimuth from the field in H (any unit). With g_H =
+/// [−g sin P, g cos P sin R, g cos P cos R] and the levelled field b_L = Ty(P)ᵀ Tx(R)ᵀ b_H =
+/// Tz(A) [B_h, 0, B_v]: A = atan2(−b_L,y, b_L,x).
+Orientation orientation_from(const Eigen::Vector3d& gravity_H, const Eigen::Vector3d& field_H);
+/// C_housing_nav for an orientation: f_H = C_housing_nav f_N.
+Eigen::Matrix3d C_housing_nav(const Orientation& o);
+/// Dip of the field (rad, positive down) from gravity and field in H.
+double dip_angle(const Eigen::Vector3d& gravity_H, const Eigen::Vector3d& field_H);
+
+/// Reference values and limits of the survey quality checks (the usual MWD limits).
+struct SurveyOptions {
+  std::optional<double> reference_field_nT, reference_dip_deg, reference_gravity_mg;
+  double max_field_error_nT = 300.0;
+  double max_dip_error_deg = 0.25;
+  double max_gravity_error_mg = 2.5;
+};
+
+/// `options` with the references it lacks taken from the calibration: the total field and dip
+/// of the mean field the calibration estimated at its magnetometers (W, z down), and the
+/// gravity it estimated. References already set are kept.
+SurveyOptions with_calibration_references(SurveyOptions options, const Calibration& calibration);
+
+/// One surveyed station.
+struct SurveyStation {
+  Orientation orientation;                 ///< from the accelerometer and the mean magnetometer
+  std::vector<double> azimuth_per_mag;     ///< rad, per magnetometer
+  double gravity_mg = 0.0, field_nT = 0.0, dip = 0.0;  ///< totals and dip (rad)
+  std::optional<double> gravity_error_mg, field_error_nT, dip_error_deg;  ///< vs reference
+  bool pass = true;                        ///< every check with a reference is within limits
+};
+
+/// Surveys one station: `readings` are the raw triad readings in the order of `triads`
+/// (accelerometer first), corrected with `calibration` where given.
+SurveyStation survey_station(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
+                             const Calibration* calibration, const SurveyOptions& options = {});
+
+/// The spread of the pointing within one roll group: the metric of the CircuitPython_mag_cal
+/// project (shared/realdata/README.md). Per shot the unit pointing vector in N from the
+/// surveyed azimuth A and pitch P, [cos P cos A, cos P sin A, −sin P]; its sample standard
+/// deviation per component over the group (n − 1); the norm of those, as an angle (deg).
+/// A perfect calibration gives 0 (the shots of a group share their pointing).
+struct GroupSpread {
+  std::string group;
+  std::size_t shots = 0;
+  double spread_deg = 0.0;
+};
+
+/// The pointing spread of every roll group: `readings` per row (the order of `triads`),
+/// `group` per row its roll group label, empty for rows of no roll group. Groups in order
+/// of first appearance; groups of fewer than two shots are left out.
+std::vector<GroupSpread> pointing_spread(const std::vector<Triad>& triads,
+                                         const std::vector<std::vector<Eigen::Vector3d>>& readings,
+                                         const std::vector<std::string>& group, const Calibration* calibration);
+
+}  // namespace hddcal

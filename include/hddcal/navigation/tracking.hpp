@@ -1,0 +1,47 @@
+// The magnetic tracker: the position of an excitation coil (a magnetic dipole) relative to the
+// unit's reference point, in N, from the coil's field at the unit's magnetometers.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hddcal/core/calibration.hpp"
+#include "hddcal/navigation/survey.hpp"
+
+namespace hddcal {
+
+/// The field (nT) of a dipole of moment `moment` (A·m²) at offset `r` (m) from it:
+/// B = 100 (3 (m·r̂) r̂ − m) / |r|³  (μ0/4π = 100 nT·m/A).
+Eigen::Vector3d dipole_field(const Eigen::Vector3d& moment, const Eigen::Vector3d& r);
+
+struct TrackingOptions {
+  /// Magnetometer positions in H (m), in magnetometer order; default mag1 at +0.5 m,
+  /// mag2 at −0.5 m on the axis (conventions.md).
+  std::vector<Eigen::Vector3d> mag_positions_H{{0.5, 0.0, 0.0}, {-0.5, 0.0, 0.0}};
+  /// A first guess of the coil's position (N, m); without it the fit starts from the
+  /// closed-form dipole inversion and tries both r and −r.
+  std::optional<Eigen::Vector3d> initial_N;
+  /// Noise of the coil field per component (nT): decides when r and −r cannot be told apart.
+  double coil_noise_nT = 0.05;
+};
+
+/// One located coil.
+struct CoilFix {
+  Eigen::Vector3d position_N = Eigen::Vector3d::Zero();  ///< coil relative to the reference point (m)
+  double range_m = 0.0;
+  double residual_nT = 0.0;       ///< RMS of the dipole fit residuals
+  Orientation unit;               ///< the unit's orientation used
+  bool ambiguous = false;         ///< r and −r fit equally well within the noise
+  std::string quality;            ///< "ok", "ambiguous", "poor_fit"
+};
+
+/// Locates the coil for one epoch. `earth` are the raw half-sum readings (acc first, then the
+/// magnetometers, in the order of `triads`), `coil` the raw half-difference readings of each
+/// magnetometer (nT); `moment_N` the coil's moment (A·m², in N).
+CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
+                    const std::vector<Eigen::Vector3d>& coil, const Eigen::Vector3d& moment_N,
+                    const Calibration* calibration, const TrackingOptions& options = {});
+
+}  // namespace hddcal

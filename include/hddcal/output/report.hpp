@@ -1,0 +1,54 @@
+// The calibration report: one self-contained HTML page (no network, no files beside it) that
+// shows what an engineer checks before trusting a calibration, in the manner of the paper's
+// Figs. 3–8 and Table 1: each triad's components during the roll and azimuth turns, raw and
+// corrected, with the model's expected curves; the residuals per step with the outliers
+// marked; the angles with their uncertainties, offsets, fields, noise and flags; and, for
+// tracking, the position error against range and the located coil positions.
+//
+// The plots are drawn by Chart.js (Debian's libjs-chart.js, MIT), compiled into the library
+// and inlined into the page with the report's own script; the data travel as JSON inside it.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hddcal/core/calibration.hpp"
+#include "hddcal/core/recording.hpp"
+
+namespace hddcal {
+
+/// Tracking results to show.
+struct ReportTracking {
+  std::string title;  ///< e.g. "300 simulated epochs" or the tracking file's name
+  /// One curve of error against range, e.g. "raw", "paper", "ml".
+  struct Series {
+    std::string name;
+    std::vector<double> range_m, value_m;  ///< parallel
+  };
+  std::vector<Series> error_vs_range;
+  /// What value_m is: the position error against the truth, or (without a truth) the shift
+  /// the correction makes to the located position.
+  std::string value_label = "position error (m)";
+  std::vector<Eigen::Vector3d> positions_N;  ///< located coil positions (m, N), corrected
+  std::vector<Eigen::Vector3d> truth_N;      ///< true positions (m, N), where known; else empty
+};
+
+struct ReportInput {
+  std::string title = "hddcal calibration report";
+  std::string generated;  ///< a line on how the page was made (command, date)
+  /// The calibration to show; may be null for a tracking-only page.
+  const Calibration* calibration = nullptr;
+  /// The procedure it came from: the turn plots and residuals need it; may be null.
+  const Recording* recording = nullptr;
+  std::optional<ReportTracking> tracking;
+  /// A step is marked as an outlier when its whitened residual norm exceeds this (σ units).
+  double outlier_sigma = kOutlierSigma;
+};
+
+/// The report page. Throws ArgumentError when the calibration does not belong to the
+/// recording (other triads).
+std::string report_html(const ReportInput& input);
+
+}  // namespace hddcal

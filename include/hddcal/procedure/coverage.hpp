@@ -1,0 +1,36 @@
+// Coverage checks: does a recording hold what a calibration needs (the rotations, enough steps,
+// full turns, finite readings), and the first guess of the step angles from the readings.
+#pragma once
+
+#include <vector>
+
+#include "hddcal/core/recording.hpp"
+
+namespace hddcal {
+
+/// Requirements every calibration method puts on a recording.
+struct CoverageOptions {
+  /// Fewest steps a rotation may have.
+  int min_steps = 6;
+  /// Fewest steps of one roll group of the general model: it must show the roll axis in
+  /// every triad (the axis is a circle's normal: three shots determine it, four check it).
+  int min_group_steps = 4;
+  /// Largest gap (deg) allowed between neighbouring step angles of a full turn.
+  double max_gap_deg = 90.0;
+};
+
+/// Checks that the recording has an accelerometer, at least one magnetometer and finite
+/// readings for every triad at every step (ObservabilityError, ArgumentError).
+void check_readings(const Recording& recording);
+
+/// Checks that the recording holds a full roll turn and a full azimuth turn, each with
+/// enough steps, and an accelerometer and at least one magnetometer. Throws
+/// ObservabilityError naming what is missing.
+void check_coverage(const Recording& recording, const CoverageOptions& options = {});
+
+/// First guess of the step angles (rad) of one rotation from the readings alone (the nominal
+/// angles are not used): the rotation of the measured vectors about the rotation axis,
+/// relative to step 0. Parallel to recording.steps_of(rotation).
+std::vector<double> initial_step_angles(const Recording& recording, Rotation rotation);
+
+}  // namespace hddcal

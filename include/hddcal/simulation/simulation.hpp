@@ -1,0 +1,147 @@
+// Simulated calibration procedures with known truth. The simulator shares only the
+// conventions with the estimators (conventions.md), no code: it builds its rotations from
+// Eigen::AngleAxis, so a sign slip in either shows up as a disagreement.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hddcal/core/recording.hpp"
+
+namespace hddcal {
+
+/// One triad of a simulated unit.
+struct SimTriad {
+  std::string name;                 ///< column prefix: "acc", "mag1", ...
+  TriadKind kind = TriadKind::Magnetometer;
+  Eigen::Vector3d misalignment_deg = Eigen::Vector3d::Zero();  ///< [γ azimuth, δ pitch, ε roll]
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();            ///< mg or nT
+};
+
+/// A unit and the conditions of its calibration procedure. Units: mg, nT, deg.
+struct SimulationSpec {
+  std::vector<SimTriad> triads;
+  int roll_steps = 24;              ///< steps of the roll turn (equal division of 360°)
+  int azimuth_steps = 24;           ///< steps of the azimuth turn
+  double gravity_mg = 1000.0;
+  /// The Earth's field in W for a unit pointing exactly West (nT): [0, horizontal, vertical].
+  Eigen::Vector3d field_W_nT{0.0, 20000.0, 44000.0};
+  double acc_noise_mg = 0.3;        ///< σ per component per step
+  double mag_noise_nT = 10.0;       ///< σ per component per step
+  double step_error_deg = 0.5;      ///< σ of each step angle about its nominal value
+  double tilt_deg = 0.03;           ///< σ of the turntable axis' x and y components (deg)
+  double pointing_nT = 100.0;       ///< σ of the x field (axis off magnetic West)
+  double gradient_nT = 10.0;        ///< σ per component of each magnetometer's own field
+  double drift_nT = 0.0;            ///< σ per component of a linear drift over each rotation
+  double gravity_rel_sigma = 0.001; ///< relative σ of the gravity magnitude
+  bool blank_angles = false;        ///< leave angle_deg empty in the recording
+  /// A roll step (index over the roll shots, in order) whose housing is displaced, as when the
+  /// unit was bumped or not settled: pitched by bump_deg about its y axis; −1 = none.
+  int bumped_step = -1;
+  double bump_deg = 2.0;
+  std::uint64_t seed = 1;
+};
+
+/// The standard unit: one accelerometer and two magnetometers with the given angles and
+/// offsets drawn with σ 15 mg and 300 nT from `seed`.
+/// Preset "paper": the misalignments of the paper's Table 1; "random": uniform in ±3°;
+/// "aligned": zero misalignments and offsets.
+SimulationSpec simulation_preset(const std::string& preset, std::uint64_t seed);
+
+/// The true parameters of a simulated procedure (the simulator's own type: it shares the
+/// conventions with the estimators, not their code). Angles in radians.
+struct SimulatedParameters {
+  std::vector<Eigen::Vector3d> angles;   ///< per triad [γ, δ, ε] (rad)
+  std::vector<Eigen::Vector3d> offsets;  ///< per triad (mg or nT)
+  std::vector<Eigen::Vector3d> fields;   ///< per triad, the field in W ([0, 0, g] for acc; mg or nT)
+  std::vector<double> roll, azimuth;     ///< true step angles (rad), in procedure order
+  /// The turntable tilt as Θ = Tx(τx) Ty(τy) of sensor_model.hpp (rad).
+  Eigen::Vector2d tilt = Eigen::Vector2d::Zero();
+};
+
+/// The truth of a simulated procedure.
+struct SimulationTruth {
+  SimulatedParameters parameters;
+  /// Per triad the scalar matrix K of sensor_model.hpp (identity where none was simulated).
+  std::vector<Eigen::Matrix3d> scalar_K;
+  double gravity_mg = 0.0;
+  Eigen::Vector2d tilt_deg = Eigen::Vector2d::Zero();  ///< axis x, y components (deg)
+};
+
+struct Simulation {
+  Recording recording;
+  SimulationTruth truth;
+};
+
+/// Simulates the paper's procedure (roll turn, then azimuth turn) for `spec`.
+Simulation simulate_procedure(const SimulationSpec& spec);
+
+/// A procedure for units that cannot go on a turntable (the sap6 recordings' procedure,
+/// shared/realdata/README.md): static shots over the sphere, then roll groups, each rolled
+/// about the housing axis through a full turn at one fixed, nearly level pointing, the
+/// pointings spread in azimuth. With scalar errors per triad: every sensor axis' sensitivity
+/// and non-orthogonality. Units: deg.
+struct ScatterSpec {
+  int static_shots = 8;          ///< free orientations, uniform over all rotations
+  int groups = 2;                ///< roll groups "A", "B", ...
+  int group_steps = 8;           ///< shots per group, in equal steps of a full turn
+  double group_spacing_deg = 90; ///< azimuth between neighbouring groups' pointings
+  double inclination_deg = 5;    ///< pointings' inclination uniform in ±this
+  double scale_error = 0.01;     ///< each axis' sensitivity 1 + uniform ±this
+  double non_orthogonality_deg = 0.5;  ///< each axis pair's non-orthogonality uniform ±this
+};
+
+/// Simulates the scatter + roll-group procedure for the unit and noise of `unit` (its step
+/// error is the roll angles' σ about nominal, its bumped_step the displaced roll shot; drift,
+/// tilt and pointing are not used). Truth
+/// misalignments are those of `unit`; the truth's scalar_K holds the scalar errors.
+Simulation simulate_scatter_procedure(const SimulationSpec& unit, const ScatterSpec& procedure);
+
+/// A continuous log of the paper's procedure, as a logger records it: the unit dwells at each
+/// step, then turns smoothly to the next (and from the roll turn's end to the azimuth turn's
+/// start).
+struct LogSpec {
+  double rate_hz = 100.0;
+  double dwell_s = 3.0;  ///< static time per step
+  double move_s = 1.5;   ///< motion between steps
+  bool marker = true;    ///< a `label` column: "roll" / "azimuth" while static, empty in motion
+};
+struct SimulatedLog {
+  std::string csv;           ///< time_s, [label], acc_*, magK_* per sample
+  Recording dwell_means;     ///< the procedure with each step the exact mean of its dwell's samples
+  SimulationTruth truth;
+};
+/// Simulates the log. The per-sample noise is the spec's per-step noise × √(samples per
+/// dwell), so the dwell means carry the spec's noise.
+SimulatedLog simulate_log(const SimulationSpec& spec, const LogSpec& log);
+
+/// Tracking epochs of a simulated unit (the triads of `spec`, same misalignments and offsets):
+/// random poses (any azimuth, pitch ±15°, any roll), the coil at a range drawn uniformly in
+/// [min_range_m, max_range_m] within ±30° of the unit's axis ahead, its moment of
+/// `moment_Am2` pointing back at the unit, coil-field noise `coil_noise_nT`.
+struct TrackingSimSpec {
+  int epochs = 300;
+  double min_range_m = 5.0, max_range_m = 40.0;
+  double moment_Am2 = 2000.0;
+  double coil_noise_nT = 0.02;
+  Eigen::Vector3d field_N_nT{20000.0, 0.0, 44000.0};
+  std::vector<Eigen::Vector3d> mag_positions_H{{0.5, 0.0, 0.0}, {-0.5, 0.0, 0.0}};
+  std::uint64_t seed = 2;
+};
+struct TrackingEpoch {
+  std::vector<Eigen::Vector3d> earth;  ///< acc, then magnetometers: raw half-sum readings
+  std::vector<Eigen::Vector3d> coil;   ///< per magnetometer: raw half-difference readings
+  Eigen::Vector3d moment_N;            ///< A·m²
+  Eigen::Vector3d position_N;          ///< truth: coil relative to the reference point (m)
+  Eigen::Vector3d pose_rad;            ///< truth: azimuth, pitch, roll
+};
+std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const TrackingSimSpec& spec);
+
+/// The recording as procedure CSV (formats.md), and the truth as JSON (the layout of the
+/// shared examples' *.truth.json, plus the fields and step angles).
+std::string recording_to_csv(const Recording& recording);
+std::string truth_to_json(const Simulation& simulation);
+
+}  // namespace hddcal

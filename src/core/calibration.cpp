@@ -1,0 +1,52 @@
+#include "hddcal/core/calibration.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+
+namespace hddcal {
+
+Eigen::Matrix3d TriadCalibration::C_sensor_housing() const {
+  return misalignment_matrix(angles_rad[0], angles_rad[1], angles_rad[2]);
+}
+
+Eigen::Matrix3d TriadCalibration::correction_matrix() const {
+  const Eigen::Matrix3d Ct = C_sensor_housing().transpose();
+  return scalar_K ? Eigen::Matrix3d(Ct * scalar_K->inverse()) : Ct;
+}
+
+Eigen::Vector3d TriadCalibration::to_housing(const Eigen::Vector3d& m) const {
+  return correction_matrix() * (m - offset);
+}
+
+Eigen::Vector3d TriadCalibration::sensitivities() const {
+  return scalar_K ? Eigen::Vector3d(scalar_K->rowwise().norm()) : Eigen::Vector3d::Ones();
+}
+
+Eigen::Vector3d TriadCalibration::non_orthogonality_deg() const {
+  if (!scalar_K) return Eigen::Vector3d::Zero();
+  const Eigen::Matrix3d& K = *scalar_K;
+  auto angle = [&](int i, int j) {
+    return rad2deg(std::acos(K.row(i).normalized().dot(K.row(j).normalized()))) - 90.0;
+  };
+  return {angle(0, 1), angle(0, 2), angle(1, 2)};
+}
+
+Eigen::Vector3d TriadCalibration::sigma_rad() const {
+  return covariance.diagonal().head<3>().cwiseMax(0.0).cwiseSqrt();
+}
+
+const TriadCalibration* Calibration::find(const std::string& name) const {
+  for (const auto& t : triads)
+    if (t.triad.name == name) return &t;
+  return nullptr;
+}
+
+const TriadCalibration& Calibration::triad(const std::string& name) const {
+  if (const auto* t = find(name)) return *t;
+  throw ArgumentError("the calibration has no triad '" + name + "'");
+}
+
+}  // namespace hddcal

@@ -1,0 +1,49 @@
+#include "hddcal/core/recording.hpp"
+
+#include <algorithm>
+#include <tuple>
+
+#include "hddcal/core/errors.hpp"
+
+namespace hddcal {
+
+const char* to_string(Rotation r) {
+  switch (r) {
+    case Rotation::Roll: return "roll";
+    case Rotation::Azimuth: return "azimuth";
+    case Rotation::Static: return "static";
+  }
+  return "?";
+}
+
+const char* to_string(TriadKind k) {
+  return k == TriadKind::Accelerometer ? "accelerometer" : "magnetometer";
+}
+
+std::size_t Recording::accelerometer() const {
+  for (std::size_t k = 0; k < triads.size(); ++k)
+    if (triads[k].kind == TriadKind::Accelerometer) return k;
+  throw ArgumentError("the recording has no accelerometer");
+}
+
+std::vector<std::size_t> Recording::magnetometers() const {
+  std::vector<std::size_t> out;
+  for (std::size_t k = 0; k < triads.size(); ++k)
+    if (triads[k].kind == TriadKind::Magnetometer) out.push_back(k);
+  return out;
+}
+
+std::vector<std::size_t> Recording::steps_of(Rotation r) const {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].rotation == r) out.push_back(i);
+  return out;
+}
+
+void Recording::sort_steps() {
+  std::stable_sort(steps.begin(), steps.end(), [](const Step& a, const Step& b) {
+    return std::tie(a.rotation, a.group, a.index) < std::tie(b.rotation, b.group, b.index);
+  });
+}
+
+}  // namespace hddcal

@@ -1,0 +1,88 @@
+// Private: the general model of issue 4 as a Ceres problem. Every shot of the recording is an
+// orientation R_i of the housing in W (f_H = R_i f_W), parametrised by what the procedure
+// shares between shots:
+//
+//   roll group g:  R_i = Tx(φ_i) Ty(θ_g) Tz(ψ_g)       one pointing (θ_g, ψ_g) per group
+//   static shot:   R_i = R(q_i)                         a free rotation (unit quaternion)
+//   azimuth turn:  R_i = Θᵀ Tz(ψ_i) Θ Ty(θ_a) Tz(ψ_a)   the housing at roll 0 at the start
+//
+// and each triad k reads m = K_k C_k R_i f_k + o_k (sensor_model.hpp), with f_acc = [0,0,g]
+// and f_mag1 = [0, b_y, b_z] (W's azimuth is magnetic West's); other magnetometers' fields
+// are free. Gauges: K_mag(0,0) = 1 (a magnetometer's absolute scale needs a known field),
+// g fixed when K_acc is estimated, ψ_0 = 0 of the azimuth turn, and without an azimuth turn
+// ε_acc = 0 (no position of known roll).
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <array>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/core/sensor_model.hpp"
+
+namespace hddcal::detail {
+
+struct GeneralParameters {
+  std::vector<std::array<double, 6>> K;  ///< per triad, scalar matrix entries
+  std::vector<std::array<double, 3>> angles, offsets, fields;
+  std::vector<std::array<double, 2>> pointing;  ///< per roll group: θ, ψ
+  std::vector<double> phi;                      ///< per step: roll angle (roll steps)
+  std::vector<std::array<double, 4>> q;         ///< per step: quaternion x, y, z, w (static steps)
+  std::vector<double> psi;                      ///< per step: azimuth angle (azimuth steps)
+  std::array<double, 2> start{0.0, 0.0};        ///< azimuth turn start: θ_a, ψ_a
+  std::array<double, 2> tilt{0.0, 0.0};
+};
+
+struct GeneralConfig {
+  bool scalar = false;         ///< estimate K
+  bool estimate_tilt = true;   ///< with an azimuth turn
+  double huber_sigma = 3.0;    ///< Huber threshold on |r|/σ per step and triad; 0 = plain least squares
+  double gravity_mg = 1000.0;  ///< g held here when K_acc is estimated
+  std::vector<std::vector<bool>> rejected;  ///< [step][triad] gross outliers; empty = none
+};
+
+class GeneralProblem {
+ public:
+  /// `group_of_step`: per step, its roll group's index (roll steps) or −1.
+  GeneralProblem(const Recording& rec, const std::vector<int>& group_of_step, const GeneralParameters& start,
+                 const std::vector<double>& sigma, const GeneralConfig& config);
+
+  ceres::Solver::Summary solve(int max_iterations);
+  GeneralParameters& parameters() { return p_; }
+
+  /// Per step and triad, the whitened residual norm |r|/σ.
+  std::vector<std::vector<double>> step_residual_norms();
+
+  struct Block {
+    double* ptr;
+    int tangent_size;
+    std::string name;
+    std::vector<std::string> components;  ///< one name per tangent column
+  };
+  /// Every free parameter block, in the covariance's column order.
+  std::vector<Block> blocks();
+  Eigen::MatrixXd jacobian(std::vector<std::string>* column_names);
+  std::size_t num_residuals() const { return static_cast<std::size_t>(problem_->NumResiduals()); }
+  /// Free parameters (tangent space; gauges and constant blocks excluded).
+  std::size_t num_parameters();
+  bool has_azimuth() const { return has_azimuth_; }
+
+ private:
+  /// Holds `components` of a block constant (a gauge), remembered for the column names.
+  void hold(double* block, int size, const std::vector<int>& components);
+
+  const Recording& rec_;
+  GeneralParameters p_;
+  std::vector<double> sigma_;
+  GeneralConfig config_;
+  bool has_azimuth_ = false;
+  std::unique_ptr<ceres::Problem> problem_;
+  std::map<const double*, std::vector<int>> held_;
+  std::vector<std::pair<ceres::ResidualBlockId, std::pair<std::size_t, std::size_t>>> blocks_;  // (step, triad)
+};
+
+}  // namespace hddcal::detail

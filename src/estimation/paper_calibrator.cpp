@@ -1,0 +1,136 @@
+// The paper's method (Zikmund & Včelák, eqs. 3 and 6, errata of conventions.md fixed).
+// Interpretations are documented in docs/model.md, "The paper's method".
+#include "hddcal/estimation/paper_calibrator.hpp"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "estimation/solver.hpp"
+
+namespace hddcal {
+namespace {
+
+/// The criteria of one triad, with c = Cᵀ(m − o) the corrected reading (housing frame):
+///   accelerometer (eq. 3, with the erratum's y criterion):
+///     roll steps:     c_x = 0
+///     azimuth steps:  c_x = 0, c_y = 0
+///     all steps:      |m − o| − mean|m − o| = 0        (stdev(norm(A)), per step)
+///   magnetometer (eq. 6, erratum: z in the third criterion):
+///     roll steps:     c_x = 0
+///     all steps:      |m − o| − mean|m − o| = 0        (stdev(norm(M)), per step)
+///     azimuth steps:  c_z − mean(c_z) = 0               (stdev of z, per step)
+///     azimuth turn:   √N · mean(c_x) = 0                ("the offset of the x axis ... zero")
+struct PaperCriteria {
+  std::vector<Eigen::Vector3d> roll, azimuth;
+  bool accelerometer;
+
+  int num_residuals() const {
+    const int nr = static_cast<int>(roll.size()), na = static_cast<int>(azimuth.size());
+    return accelerometer ? nr + 2 * na + nr + na : nr + (nr + na) + na + 1;
+  }
+
+  template <typename T>
+  bool operator()(const T* angles, const T* offset, T* r) const {
+    const Matrix3<T> Ct = misalignment_matrix(angles[0], angles[1], angles[2]).transpose();
+    const Vector3<T> o(offset[0], offset[1], offset[2]);
+    std::vector<T> norms;
+    int i = 0;
+    for (const auto& m : roll) {
+      const Vector3<T> d = m.cast<T>() - o;
+      r[i++] = (Ct * d)[0];
+      norms.push_back(d.norm());
+    }
+    T zsum(0), xsum(0);
+    std::vector<T> z;
+    for (const auto& m : azimuth) {
+      const Vector3<T> d = m.cast<T>() - o;
+      const Vector3<T> c = Ct * d;
+      if (accelerometer) {
+        r[i++] = c[0];
+        r[i++] = c[1];
+      } else {
+        z.push_back(c[2]);
+        zsum += c[2];
+        xsum += c[0];
+      }
+      norms.push_back(d.norm());
+    }
+    T mean(0);
+    for (const auto& n : norms) mean += n;
+    mean /= T(static_cast<double>(norms.size()));
+    for (const auto& n : norms) r[i++] = n - mean;
+    if (!accelerometer) {
+      const T na(static_cast<double>(azimuth.size()));
+      for (const auto& v : z) r[i++] = v - zsum / na;
+      r[i++] = xsum / sqrt(na);
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+Calibration calibrate_paper(const Recording& rec, const PaperOptions& options) {
+  check_coverage(rec, options.coverage);
+  Calibration cal;
+  cal.method = "paper";
+  const auto roll_idx = rec.steps_of(Rotation::Roll);
+  const auto az_idx = rec.steps_of(Rotation::Azimuth);
+  for (std::size_t k = 0; k < rec.triads.size(); ++k) {
+    auto* criteria = new PaperCriteria;
+    criteria->accelerometer = rec.triads[k].kind == TriadKind::Accelerometer;
+    for (auto i : roll_idx) criteria->roll.push_back(rec.steps[i].readings[k]);
+    for (auto i : az_idx) criteria->azimuth.push_back(rec.steps[i].readings[k]);
+    const int nres = criteria->num_residuals();
+
+    std::array<double, 3> angles{0, 0, 0}, offset{0, 0, 0};
+    ceres::Problem problem;
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PaperCriteria, ceres::DYNAMIC, 3, 3>(criteria, nres),
+        nullptr, angles.data(), offset.data());
+    ceres::Solver::Options o;
+    o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    o.linear_solver_type = ceres::DENSE_QR;
+    o.max_num_iterations = options.max_iterations;
+    o.function_tolerance = 1e-15;
+    o.gradient_tolerance = 1e-16;
+    o.parameter_tolerance = 1e-13;
+    o.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(o, &problem, &summary);
+    if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost))
+      throw SolverError(fmt::format("the paper fit of {} failed: {}", rec.triads[k].name, summary.message));
+    cal.iterations += static_cast<int>(summary.iterations.size());
+    cal.final_cost += summary.final_cost;
+    cal.num_residuals += static_cast<std::size_t>(nres);
+    cal.num_parameters += 6;
+
+    TriadCalibration t;
+    t.triad = rec.triads[k];
+    t.angles_rad = Eigen::Vector3d(wrap_pi(angles[0]), wrap_pi(angles[1]), wrap_pi(angles[2]));
+    t.offset = Eigen::Vector3d(offset[0], offset[1], offset[2]);
+    // The criteria's residual scatter stands in for the noise: s² = SSR / (n − 6).
+    const double s2 = 2.0 * summary.final_cost / std::max(1, nres - 6);
+    t.residual_rms = std::sqrt(2.0 * summary.final_cost / nres);
+    t.noise_sigma = std::sqrt(s2);
+    if (options.compute_covariance) {
+      const double s = std::max(std::sqrt(s2), 1e-12);
+      const Eigen::MatrixXd J = detail::dense_jacobian(problem, {angles.data(), offset.data()}) / s;
+      const std::string n = rec.triads[k].name;
+      t.covariance = detail::covariance_or_throw(
+          J, {n + " misalignment (azimuth)", n + " misalignment (pitch)", n + " misalignment (roll)",
+              n + " offset x", n + " offset y", n + " offset z"});
+    }
+    if (summary.termination_type != ceres::CONVERGENCE)
+      cal.flags.push_back({"not_converged", fmt::format("{}: the solver stopped before convergence: {}",
+                                                        rec.triads[k].name, summary.message)});
+    cal.triads.push_back(t);
+  }
+  return cal;
+}
+
+}  // namespace hddcal

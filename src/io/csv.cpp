@@ -1,0 +1,218 @@
+#include "io/csv.hpp"
+
+#include <fast_float/fast_float.h>
+#include <fmt/format.h>
+
+#include <array>
+#include <cerrno>
+#include <map>
+#include <optional>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include "hddcal/core/errors.hpp"
+
+namespace hddcal::csv {
+namespace {
+
+std::string_view trim(std::string_view s, std::size_t& offset) {
+  std::size_t b = 0;
+  while (b < s.size() && (s[b] == ' ' || s[b] == '\t')) ++b;
+  std::size_t e = s.size();
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t')) --e;
+  offset += b;
+  return s.substr(b, e - b);
+}
+
+// Splits one line at commas; fields may be double-quoted (no embedded quotes or commas needed
+// by formats.md, but a quoted label is accepted).
+void split(std::string_view line, std::vector<std::string_view>& fields,
+           std::vector<std::size_t>& positions) {
+  fields.clear();
+  positions.clear();
+  std::size_t start = 0;
+  while (true) {
+    std::size_t end = line.find(',', start);
+    if (end == std::string_view::npos) end = line.size();
+    std::size_t offset = start;
+    std::string_view f = trim(line.substr(start, end - start), offset);
+    if (f.size() >= 2 && f.front() == '"' && f.back() == '"') {
+      f = f.substr(1, f.size() - 2);
+      ++offset;
+    }
+    fields.push_back(f);
+    positions.push_back(offset + 1);
+    if (end == line.size()) break;
+    start = end + 1;
+  }
+}
+
+}  // namespace
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return out;
+}
+
+LineParser::LineParser(std::string source) : source_(std::move(source)) {}
+
+bool LineParser::feed(std::string_view line, std::size_t line_no, Row& row) {
+  if (line_no == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  for (std::size_t c = 0; c < line.size(); ++c) {
+    const auto b = static_cast<unsigned char>(line[c]);
+    if ((b < 0x20 && b != '\t') || b == 0x7F)
+      throw InputError(source_, line_no, c + 1, fmt::format("not a text CSV file: control byte 0x{:02X}", b));
+  }
+  std::size_t first = 0;
+  while (first < line.size() && (line[first] == ' ' || line[first] == '\t')) ++first;
+  if (first == line.size() || line[first] == '#') return false;
+  split(line, row.fields, row.positions);
+  row.line = line_no;
+  if (!have_header_) {
+    have_header_ = true;
+    header_.line = line_no;
+    for (std::size_t i = 0; i < row.fields.size(); ++i) {
+      if (row.fields[i].empty()) throw InputError(source_, line_no, row.positions[i], "empty column name in the header");
+      header_.names.emplace_back(lower(row.fields[i]));
+      header_.positions.push_back(row.positions[i]);
+      for (std::size_t j = 0; j < i; ++j)
+        if (header_.names[j] == header_.names[i])
+          throw InputError(source_, line_no, row.positions[i], fmt::format("duplicate column '{}'", header_.names[i]));
+    }
+    return false;
+  }
+  if (row.fields.size() != header_.names.size()) {
+    const std::size_t col = row.fields.size() > header_.names.size() ? row.positions[header_.names.size()] : line.size() + 1;
+    throw InputError(source_, line_no, col,
+                     fmt::format("expected {} fields as in the header, found {}", header_.names.size(), row.fields.size()));
+  }
+  return true;
+}
+
+void LineParser::finish() const {
+  if (!have_header_) throw InputError(source_, 1, 1, "the file is empty: no header row");
+}
+
+Table parse(std::string_view text, const std::string& source) {
+  LineParser parser(source);
+  Table table;
+  std::size_t line_no = 0, pos = 0;
+  Row row;
+  while (pos < text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string_view::npos) nl = text.size();
+    if (parser.feed(text.substr(pos, nl - pos), ++line_no, row)) table.rows.push_back(row);
+    pos = nl + 1;
+  }
+  parser.finish();
+  table.header = parser.header();
+  return table;
+}
+
+void stream_rows(const std::filesystem::path& path, const std::function<void(const Header&)>& on_header,
+                 const std::function<void(const Row&, std::uint64_t bytes_read)>& on_row) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), 0, 0, fmt::format("cannot open: {}", std::strerror(errno)));
+  std::vector<char> buffer(1 << 20);
+  in.rdbuf()->pubsetbuf(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+  LineParser parser(path.string());
+  std::string line;
+  std::size_t line_no = 0;
+  std::uint64_t bytes = 0;
+  bool header_seen = false;
+  Row row;
+  while (std::getline(in, line)) {
+    bytes += line.size() + 1;
+    if (parser.feed(line, ++line_no, row)) {
+      on_row(row, bytes);
+    } else if (!header_seen && parser.has_header()) {
+      header_seen = true;
+      on_header(parser.header());
+    }
+  }
+  if (in.bad()) throw InputError(path.string(), line_no, 0, "read error");
+  parser.finish();
+}
+
+std::vector<TriadColumns> find_triads(const Header& header, const std::string& source,
+                                      const std::string& family) {
+  // "acc_x" → ("acc", 0); "mag12_z" → ("mag12", 2) for the family "mag".
+  std::map<std::pair<int, std::string>, std::array<std::optional<std::size_t>, 3>> found;
+  for (std::size_t c = 0; c < header.names.size(); ++c) {
+    const std::string& name = header.names[c];
+    if (name.size() < family.size() + 2 || name[name.size() - 2] != '_') continue;
+    const char axis = name.back();
+    if (axis < 'x' || axis > 'z') continue;
+    const std::string prefix = name.substr(0, name.size() - 2);
+    if (!prefix.starts_with(family)) continue;
+    const std::string digits = prefix.substr(family.size());
+    if (family == "acc" ? !digits.empty()
+                        : digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
+      continue;
+    found[{digits.empty() ? 0 : std::stoi(digits), prefix}][static_cast<std::size_t>(axis - 'x')] = c;
+  }
+  std::vector<TriadColumns> out;
+  for (const auto& [key, cols] : found) {
+    TriadColumns t{key.second, {0, 0, 0}};
+    for (std::size_t a = 0; a < 3; ++a) {
+      if (!cols[a]) {
+        std::size_t at = 0;
+        for (const auto& c : cols)
+          if (c) at = *c;
+        throw InputError(source, header.line, header.positions[at],
+                         fmt::format("missing column '{}_{}'", key.second, char('x' + a)));
+      }
+      t.col[a] = *cols[a];
+    }
+    out.push_back(t);
+  }
+  return out;
+}
+
+std::vector<UnitTriad> find_unit_triads(const Header& header, const std::string& source) {
+  const auto acc = find_triads(header, source, "acc");
+  if (acc.empty()) throw InputError(source, header.line, 1, "missing columns 'acc_x', 'acc_y', 'acc_z'");
+  const auto mags = find_triads(header, source, "mag");
+  if (mags.empty())
+    throw InputError(source, header.line, 1, "missing magnetometer columns ('mag1_x', 'mag1_y', 'mag1_z')");
+  std::vector<UnitTriad> out;
+  for (const auto& t : acc) out.push_back({Triad{t.name, TriadKind::Accelerometer}, t});
+  for (const auto& t : mags) out.push_back({Triad{t.name, TriadKind::Magnetometer}, t});
+  return out;
+}
+
+double parse_number(std::string_view field, const std::string& source, std::size_t line,
+                    std::size_t column, const char* what) {
+  double v = 0.0;
+  const char* b = field.data();
+  const char* e = b + field.size();
+  if (b != e && *b == '+') ++b;  // fast_float, like from_chars, refuses a leading '+'
+  const auto r = fast_float::from_chars(b, e, v);
+  if (field.empty() || r.ec != std::errc() || r.ptr != e)
+    throw InputError(source, line, column,
+                     fmt::format("{}: '{}' is not a number", what, std::string(field)));
+  if (!std::isfinite(v))
+    throw InputError(source, line, column,
+                     fmt::format("{}: '{}' is not a finite number", what, std::string(field)));
+  return v;
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path.string(), 0, 0, "cannot read: is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), 0, 0, fmt::format("cannot read: {}", std::strerror(errno)));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path.string(), 0, 0, "cannot read: I/O error");
+  return ss.str();
+}
+
+}  // namespace hddcal::csv

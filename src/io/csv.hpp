@@ -1,0 +1,90 @@
+// Private CSV helpers shared by the readers: a strict tokenizer that keeps line and column of
+// every field, and number parsing with fast_float.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hddcal/core/recording.hpp"
+
+namespace hddcal::csv {
+
+struct Row {
+  std::size_t line = 0;                  ///< 1-based line number in the file
+  std::vector<std::string_view> fields;  ///< trimmed fields (views into the text)
+  std::vector<std::size_t> positions;    ///< 1-based column of each field
+};
+
+struct Header {
+  std::size_t line = 0;
+  std::vector<std::string> names;
+  std::vector<std::size_t> positions;
+};
+
+struct Table {
+  Header header;
+  std::vector<Row> rows;
+};
+
+/// The line-by-line rules of every reader: a UTF-8 BOM on line 1 and `\r\n` are accepted,
+/// lines starting with '#' and blank lines are skipped, the first other line is the header,
+/// every row must have as many fields as the header, control bytes are refused (InputError).
+class LineParser {
+ public:
+  explicit LineParser(std::string source);
+  /// One line (without its '\n'); true when it is a data row, then in `row` (views into `line`).
+  bool feed(std::string_view line, std::size_t line_no, Row& row);
+  bool has_header() const { return have_header_; }
+  const Header& header() const { return header_; }
+  /// Throws when the input ended without a header.
+  void finish() const;
+
+ private:
+  std::string source_;
+  Header header_;
+  bool have_header_ = false;
+};
+
+/// Streams a file's rows with the rules of LineParser, in constant memory: `on_header` once,
+/// then `on_row` per data row (its views valid during the call) with the bytes read so far.
+void stream_rows(const std::filesystem::path& path, const std::function<void(const Header&)>& on_header,
+                 const std::function<void(const Row&, std::uint64_t bytes_read)>& on_row);
+
+/// Splits CSV text: a UTF-8 BOM and `\r\n` are accepted, lines starting with '#' and blank
+/// lines are skipped, the first other line is the header. Every row must have as many fields
+/// as the header. Rejects binary data (NUL or control bytes). Throws InputError. The views in
+/// the rows point into `text`, which must outlive the table.
+Table parse(std::string_view text, const std::string& source);
+
+/// Parses a finite floating-point number that fills the whole field (fast_float).
+double parse_number(std::string_view field, const std::string& source, std::size_t line,
+                    std::size_t column, const char* what);
+
+/// Reads a whole file; throws InputError (line 0) when it cannot be opened or read.
+std::string read_text(const std::filesystem::path& path);
+
+std::string lower(std::string_view s);
+
+/// Triads found in a header: prefix → column of x, y, z, for the prefixes "acc", "magK" and
+/// "coilK". Throws InputError at the header when a triad lacks a component.
+struct TriadColumns {
+  std::string name;
+  std::size_t col[3];
+};
+std::vector<TriadColumns> find_triads(const Header& header, const std::string& source,
+                                      const std::string& family);
+
+/// The unit's triads: the accelerometer ("acc") first, then the magnetometers ("magK") in
+/// numeric order. Throws InputError at the header when either is missing.
+struct UnitTriad {
+  Triad triad;
+  TriadColumns columns;
+};
+std::vector<UnitTriad> find_unit_triads(const Header& header, const std::string& source);
+
+}  // namespace hddcal::csv

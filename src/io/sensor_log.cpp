@@ -1,0 +1,59 @@
+// Reader of any recording with triad columns (procedure or tracking, formats.md).
+#include <fmt/format.h>
+
+#include "io/csv.hpp"
+#include "hddcal/core/errors.hpp"
+#include "hddcal/io/io.hpp"
+
+namespace hddcal {
+
+SensorLog parse_sensor_log(std::string_view text, const std::string& source) {
+  const csv::Table table = csv::parse(text, source);
+  const auto& h = table.header;
+  SensorLog log;
+  log.source = source;
+  const auto unit = csv::find_unit_triads(h, source);
+  const auto coils = csv::find_triads(h, source, "coil");
+  for (const auto& t : unit) log.triads.push_back(t.triad);
+  for (const auto& t : coils) log.coils.push_back(t.name);
+  std::vector<std::size_t> id_cols, moment_cols;
+  for (const char* id : {"rotation", "group", "step", "epoch"})
+    for (std::size_t c = 0; c < h.names.size(); ++c)
+      if (h.names[c] == id) log.id_names.push_back(id), id_cols.push_back(c);
+  for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
+    for (std::size_t c = 0; c < h.names.size(); ++c)
+      if (h.names[c] == m) moment_cols.push_back(c);
+  if (!moment_cols.empty() && moment_cols.size() != 3)
+    throw InputError(source, h.line, 1, "the coil moment needs all of 'coil_m_n', 'coil_m_e', 'coil_m_d'");
+  if (table.rows.empty()) throw InputError(source, h.line, 1, "header only: the file has no data rows");
+
+  auto triad = [&](const csv::Row& row, const csv::TriadColumns& t) {
+    Eigen::Vector3d v;
+    for (int a = 0; a < 3; ++a)
+      v[a] = csv::parse_number(row.fields[t.col[a]], source, row.line, row.positions[t.col[a]],
+                               h.names[t.col[a]].c_str());
+    return v;
+  };
+  for (const auto& row : table.rows) {
+    SensorLog::Row r;
+    r.line = row.line;
+    for (auto c : id_cols) r.ids.emplace_back(row.fields[c]);
+    for (const auto& t : unit) r.readings.push_back(triad(row, t.columns));
+    for (const auto& t : coils) r.coil.push_back(triad(row, t));
+    if (!moment_cols.empty()) {
+      Eigen::Vector3d m;
+      for (int a = 0; a < 3; ++a)
+        m[a] = csv::parse_number(row.fields[moment_cols[a]], source, row.line, row.positions[moment_cols[a]],
+                                 h.names[moment_cols[a]].c_str());
+      r.coil_moment_N = m;
+    }
+    log.rows.push_back(std::move(r));
+  }
+  return log;
+}
+
+SensorLog read_sensor_log(const std::filesystem::path& path) {
+  return parse_sensor_log(csv::read_text(path), path.string());
+}
+
+}  // namespace hddcal

@@ -1,0 +1,127 @@
+// The magnetic tracker: dipole inversion, then Levenberg–Marquardt (ceres::TinySolver, made
+// for small dense problems) over both magnetometers.
+#include "hddcal/navigation/tracking.hpp"
+
+#include <ceres/tiny_solver.h>
+#include <ceres/tiny_solver_autodiff_function.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+
+namespace hddcal {
+namespace {
+
+template <typename T>
+Vector3<T> dipole(const Eigen::Vector3d& m, const Vector3<T>& r) {
+  const T d = r.norm();
+  const Vector3<T> u = r / d;
+  const Vector3<T> mt = m.cast<T>();
+  return (T(3.0) * mt.dot(u) * u - mt) * (T(100.0) / (d * d * d));
+}
+
+// Residuals over two magnetometers (the common unit): B_model(p_k − r) − B_k, nT.
+struct DipoleFit {
+  using Scalar = double;
+  enum { NUM_RESIDUALS = 6, NUM_PARAMETERS = 3 };
+  Eigen::Vector3d p[2], B[2], m;
+  template <typename T>
+  bool operator()(const T* r, T* res) const {
+    const Vector3<T> c(r[0], r[1], r[2]);
+    for (int k = 0; k < 2; ++k) {
+      const Vector3<T> e = dipole(m, Vector3<T>(p[k].cast<T>() - c)) - B[k].cast<T>();
+      for (int a = 0; a < 3; ++a) res[3 * k + a] = e[a];
+    }
+    return true;
+  }
+};
+
+// Closed-form inversion of one dipole reading: the offsets d (coil → sensor) that explain B.
+// With q = (B·m̂)/|B| and c = cos²θ (θ between d and m): q²(1 + 3c) = (3c − 1)², then
+// ρ³ = 100 |m| √(1 + 3c) / |B| and d̂ ∥ ±(B ρ³/100 + m).
+std::vector<Eigen::Vector3d> invert_dipole(const Eigen::Vector3d& B, const Eigen::Vector3d& m) {
+  const double q = B.dot(m) / (B.norm() * m.norm());
+  const double bq = 6.0 + 3.0 * q * q, disc = std::max(0.0, bq * bq - 36.0 * (1.0 - q * q));
+  double c = 1.0;
+  for (double root : {(bq + std::sqrt(disc)) / 18.0, (bq - std::sqrt(disc)) / 18.0})
+    if (root >= -1e-12 && root <= 1.0 + 1e-12 && (3.0 * root - 1.0) * q >= -1e-9) c = std::clamp(root, 0.0, 1.0);
+  const double rho = std::cbrt(100.0 * m.norm() * std::sqrt(1.0 + 3.0 * c) / B.norm());
+  const Eigen::Vector3d v = B * (rho * rho * rho / 100.0) + m;
+  std::vector<Eigen::Vector3d> out;
+  if (v.norm() > 0.1 * m.norm()) {
+    out.push_back(rho * v.normalized());
+    out.push_back(-rho * v.normalized());
+  } else {  // near the dipole's equator: d̂ ⊥ m, direction unknown in that plane
+    const Eigen::Vector3d a = m.unitOrthogonal(), b = m.normalized().cross(a);
+    for (int i = 0; i < 8; ++i) out.push_back(rho * (std::cos(i * kPi / 4) * a + std::sin(i * kPi / 4) * b));
+  }
+  return out;
+}
+
+}  // namespace
+
+Eigen::Vector3d dipole_field(const Eigen::Vector3d& moment, const Eigen::Vector3d& r) {
+  return dipole<double>(moment, r);
+}
+
+CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
+                    const std::vector<Eigen::Vector3d>& coil, const Eigen::Vector3d& moment_N,
+                    const Calibration* cal, const TrackingOptions& options) {
+  std::vector<std::size_t> mags;
+  for (std::size_t k = 0; k < triads.size(); ++k)
+    if (triads[k].kind == TriadKind::Magnetometer) mags.push_back(k);
+  if (mags.size() != 2 || coil.size() != 2 || options.mag_positions_H.size() < 2)
+    throw ArgumentError("tracking: two magnetometers with coil readings and positions are needed");
+  const SurveyStation st = survey_station(triads, earth, cal);
+  const Eigen::Matrix3d N_H = C_housing_nav(st.orientation).transpose();
+  DipoleFit fit;
+  fit.m = moment_N;
+  for (int k = 0; k < 2; ++k) {
+    const auto& t = triads[mags[static_cast<std::size_t>(k)]];
+    // The coil field has no offset (half-difference): only the rotation is corrected.
+    const Eigen::Vector3d b_H = cal ? Eigen::Vector3d(cal->triad(t.name).correction_matrix() * coil[static_cast<std::size_t>(k)])
+                                    : coil[static_cast<std::size_t>(k)];
+    fit.B[k] = N_H * b_H;
+    fit.p[k] = N_H * options.mag_positions_H[static_cast<std::size_t>(k)];
+  }
+  const Eigen::Vector3d centre = 0.5 * (fit.p[0] + fit.p[1]);
+
+  std::vector<Eigen::Vector3d> starts;
+  if (options.initial_N) starts.push_back(*options.initial_N);
+  else
+    for (const auto& d : invert_dipole(0.5 * (fit.B[0] + fit.B[1]), moment_N)) starts.push_back(centre - d);
+
+  ceres::TinySolverAutoDiffFunction<DipoleFit, 6, 3> f(fit);
+  ceres::TinySolver<decltype(f)> solver;
+  solver.options.max_num_iterations = 50;
+  solver.options.gradient_tolerance = 1e-14;
+  solver.options.parameter_tolerance = 1e-12;
+  struct Solution {
+    Eigen::Vector3d r;
+    double cost;
+  };
+  std::vector<Solution> sols;
+  for (const auto& s : starts) {
+    Eigen::Vector3d r = s;
+    const auto& summary = solver.Solve(f, &r);
+    if (r.allFinite()) sols.push_back({r, summary.final_cost});
+  }
+  if (sols.empty()) throw SolverError("tracking: the dipole fit failed");
+  std::sort(sols.begin(), sols.end(), [](const auto& a, const auto& b) { return a.cost < b.cost; });
+  CoilFix fix;
+  fix.position_N = sols[0].r;
+  fix.range_m = (sols[0].r - centre).norm();
+  fix.residual_nT = std::sqrt(2.0 * sols[0].cost / 6.0);
+  fix.unit = st.orientation;
+  // The mirrored solution (about the centre) fits as well: r and −r not told apart.
+  const double s2 = options.coil_noise_nT * options.coil_noise_nT;
+  for (std::size_t i = 1; i < sols.size(); ++i)
+    if ((sols[i].r - sols[0].r).norm() > 0.5 * fix.range_m && 2.0 * (sols[i].cost - sols[0].cost) / s2 < 9.0)
+      fix.ambiguous = true;
+  fix.quality = fix.ambiguous ? "ambiguous" : (fix.residual_nT > 5.0 * options.coil_noise_nT ? "poor_fit" : "ok");
+  return fix;
+}
+
+}  // namespace hddcal

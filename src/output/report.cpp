@@ -1,0 +1,296 @@
+// The HTML report: the data as JSON, the page around it, Chart.js and report.js inlined.
+#include "hddcal/output/report.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string_view>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/paper_table1.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/core/sensor_model.hpp"
+#include "hddcal/estimation/step_prediction.hpp"
+
+namespace hddcal {
+namespace detail {
+extern const unsigned char embedded_chartjs[], embedded_report_js[], embedded_report_css[];
+extern const std::size_t embedded_chartjs_size, embedded_report_js_size, embedded_report_css_size;
+}  // namespace detail
+
+namespace {
+
+void append(std::string& page, const unsigned char* bytes, std::size_t size) {
+  page.append(reinterpret_cast<const char*>(bytes), size);
+}
+
+using json = nlohmann::ordered_json;
+
+/// Table 1 is shown beside the result when the unit is the paper's: its triads, every angle
+/// within this of the table (deg).
+constexpr double kTable1Match_deg = 0.5;
+/// Resolution of the expected curves (deg).
+constexpr int kCurvePoints = 181;
+
+json vec(const Eigen::Vector3d& v) { return json::array({v[0], v[1], v[2]}); }
+
+json deg(const Eigen::Vector3d& rad) { return vec(rad * (180.0 / kPi)); }
+
+const PaperTableRow* table1_row(const std::string& triad) {
+  for (const auto& r : paper_table1())
+    if (triad == r.triad) return &r;
+  return nullptr;
+}
+
+bool is_paper_unit(const Calibration& cal) {
+  if (cal.triads.size() != paper_table1().size()) return false;
+  for (const auto& t : cal.triads) {
+    const PaperTableRow* r = table1_row(t.triad.name);
+    if (!r || ((t.angles_rad * (180.0 / kPi)) - r->misalignment_deg).cwiseAbs().maxCoeff() > kTable1Match_deg)
+      return false;
+  }
+  return true;
+}
+
+json calibration_json(const Calibration& cal) {
+  json j;
+  j["method"] = cal.method;
+  const bool paper_unit = is_paper_unit(cal);
+  j["table1"] = paper_unit;
+  j["table1_note"] = paper_unit ? fmt::format("Table 1 of Zikmund & Včelák is shown because every angle is within {}° "
+                                              "of it: this is the paper's unit or a simulation of it.",
+                                              kTable1Match_deg)
+                                : "";
+  json triads = json::array();
+  for (const auto& t : cal.triads) {
+    json r;
+    r["name"] = t.triad.name;
+    r["unit"] = t.triad.unit();
+    r["angles_deg"] = deg(t.angles_rad);
+    r["sigma_deg"] = t.covariance.isZero() ? json(nullptr) : deg(t.sigma_rad());
+    r["offset"] = vec(t.offset);
+    r["offset_sigma"] = t.covariance.isZero() ? json(nullptr)
+                                              : vec(t.covariance.diagonal().tail<3>().cwiseSqrt());
+    r["noise_sigma"] = t.noise_sigma;
+    r["residual_rms"] = t.residual_rms;
+    r["field_W"] = t.field_W ? vec(*t.field_W) : json(nullptr);
+    const PaperTableRow* row = paper_unit ? table1_row(t.triad.name) : nullptr;
+    r["table1_deg"] = row ? vec(row->misalignment_deg) : json(nullptr);
+    triads.push_back(r);
+  }
+  j["triads"] = triads;
+  j["tilt_deg"] = cal.tilt_deg ? json::array({(*cal.tilt_deg)[0], (*cal.tilt_deg)[1]}) : json(nullptr);
+  json flags = json::array();
+  for (const auto& f : cal.flags) flags.push_back({{"code", f.code}, {"message", f.message}});
+  j["flags"] = flags;
+  j["solver"] = {{"iterations", cal.iterations}, {"residuals", cal.num_residuals}, {"parameters", cal.num_parameters}};
+  return j;
+}
+
+/// Angle (deg) of every step of a rotation for the plots: fitted where the method fits step
+/// angles, else nominal, else equal division of the turn.
+std::vector<double> plot_angles(const Calibration& cal, const Recording& rec, Rotation r, std::string* source) {
+  const auto idx = rec.steps_of(r);
+  const auto& fitted = r == Rotation::Roll ? cal.roll_angles_deg : cal.azimuth_angles_deg;
+  if (fitted.size() == idx.size()) {
+    *source = "fitted";
+    return fitted;
+  }
+  // The general model reports each step's fitted angle with its step fit.
+  if (cal.step_fits.size() == rec.steps.size()) {
+    std::vector<double> a;
+    for (auto i : idx)
+      if (cal.step_fits[i].angle_deg) a.push_back(*cal.step_fits[i].angle_deg);
+    if (a.size() == idx.size()) {
+      for (double& v : a) v = v < 0 ? v + 360.0 : v;
+      *source = "fitted (general model: roll groups at their own pointings, shown together)";
+      return a;
+    }
+  }
+  std::vector<double> a;
+  bool nominal = true;
+  for (auto i : idx) nominal &= rec.steps[i].nominal_deg.has_value();
+  *source = nominal ? "nominal" : "equal division (no angles recorded)";
+  for (std::size_t s = 0; s < idx.size(); ++s)
+    a.push_back(nominal ? *rec.steps[idx[s]].nominal_deg : 360.0 * static_cast<double>(s) / static_cast<double>(idx.size()));
+  return a;
+}
+
+json turns_json(const Calibration& cal, const Recording& rec) {
+  const Eigen::Vector2d tilt = cal.tilt_deg ? turntable_tilt_rad(*cal.tilt_deg) : Eigen::Vector2d::Zero();
+  json turns = json::array();
+  for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
+    const auto idx = rec.steps_of(r);
+    if (idx.empty()) continue;
+    std::string angle_source;
+    const std::vector<double> angles = plot_angles(cal, rec, r, &angle_source);
+    auto field_H = [&](double angle_deg, const Eigen::Vector3d& f_W) {
+      return r == Rotation::Roll ? roll_field_H(deg2rad(angle_deg), f_W)
+                                 : azimuth_field_H(deg2rad(angle_deg), tilt[0], tilt[1], f_W);
+    };
+    json turn;
+    turn["rotation"] = to_string(r);
+    turn["axis"] = r == Rotation::Roll ? 0 : 2;  // the component the turn leaves constant
+    turn["angle_source"] = angle_source;
+    json triads = json::array();
+    for (std::size_t k = 0; k < rec.triads.size(); ++k) {
+      const TriadCalibration& t = cal.triad(rec.triads[k].name);
+      json tr;
+      tr["name"] = t.triad.name;
+      tr["unit"] = t.triad.unit();
+      tr["offset"] = vec(t.offset);
+      json a = json::array(), raw = json::array(), corrected = json::array();
+      for (std::size_t s = 0; s < idx.size(); ++s) {
+        const Eigen::Vector3d& m = rec.steps[idx[s]].readings[k];
+        a.push_back(angles[s]);
+        raw.push_back(vec(m));
+        corrected.push_back(vec(t.to_housing(m)));
+      }
+      tr["steps"] = {{"angle_deg", a}, {"raw", raw}, {"corrected", corrected}};
+      // Expected curves need one pointing for the whole turn: the rotations model's.
+      if (t.field_W && cal.model != "general") {
+        json ca = json::array(), craw = json::array(), cexp = json::array();
+        for (int i = 0; i < kCurvePoints; ++i) {
+          const double angle = 360.0 * i / (kCurvePoints - 1);
+          const Eigen::Vector3d f_H = field_H(angle, *t.field_W);
+          ca.push_back(angle);
+          cexp.push_back(vec(f_H));
+          craw.push_back(vec(sensor_reading(t.angles_rad.data(), t.offset.data(), f_H)));
+        }
+        tr["curve"] = {{"angle_deg", ca}, {"raw", craw}, {"expected_H", cexp}};
+      } else {
+        tr["curve"] = nullptr;
+      }
+      triads.push_back(tr);
+    }
+    turn["triads"] = triads;
+    turns.push_back(turn);
+  }
+  return turns;
+}
+
+json residuals_json(const Calibration& cal, const Recording& rec, double outlier_sigma) {
+  json j;
+  j["threshold_sigma"] = outlier_sigma;
+  if (cal.model == "general") {
+    j["available"] = false;
+    j["note"] = "the general model's residuals are listed per step in the calibration JSON (steps[].residual_sigma, weight, outlier); "
+                "the outliers are among the flags above";
+    return j;
+  }
+  std::vector<StepPrediction> pred;
+  try {
+    pred = predict_steps(cal, rec);
+  } catch (const ArgumentError& e) {
+    j["available"] = false;
+    j["note"] = e.what();
+    return j;
+  }
+  j["available"] = true;
+  json triads = json::array();
+  std::size_t outliers = 0;
+  for (std::size_t k = 0; k < rec.triads.size(); ++k) {
+    const TriadCalibration& t = cal.triad(rec.triads[k].name);
+    const double sigma = t.noise_sigma > 0 ? t.noise_sigma : 1.0;
+    json steps = json::array();
+    for (Rotation r : {Rotation::Roll, Rotation::Azimuth})
+      for (auto i : rec.steps_of(r)) {
+        const Eigen::Vector3d w = (rec.steps[i].readings[k] - pred[i].reading[k]) / sigma;
+        const bool outlier = w.norm() > outlier_sigma;
+        outliers += outlier;
+        steps.push_back({{"rotation", to_string(r)},
+                         {"index", rec.steps[i].index},
+                         {"line", rec.steps[i].line},
+                         {"r", vec(w)},
+                         {"norm", w.norm()},
+                         {"outlier", outlier}});
+      }
+    triads.push_back({{"name", t.triad.name}, {"unit", t.triad.unit()}, {"sigma", sigma}, {"steps", steps}});
+  }
+  j["triads"] = triads;
+  j["outliers"] = outliers;
+  return j;
+}
+
+json tracking_json(const ReportTracking& t) {
+  json j;
+  j["title"] = t.title;
+  j["value_label"] = t.value_label;
+  json series = json::array();
+  for (const auto& s : t.error_vs_range) {
+    if (s.range_m.size() != s.value_m.size())
+      throw ArgumentError("report: tracking series '" + s.name + "' has ranges and values of different lengths");
+    series.push_back({{"name", s.name}, {"range_m", s.range_m}, {"value_m", s.value_m}});
+  }
+  j["series"] = series;
+  auto points = [](const std::vector<Eigen::Vector3d>& v) {
+    json a = json::array();
+    for (const auto& p : v) a.push_back(vec(p));
+    return a;
+  };
+  j["positions_N"] = points(t.positions_N);
+  j["truth_N"] = points(t.truth_N);
+  return j;
+}
+
+/// JSON inside <script>: every "<" (which can only stand inside a JSON string) as \u003c, so
+/// that no text from the input can end the element or open a comment or a script in it.
+std::string script_safe(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    if (c == '<') out += "\\u003c";
+    else out += c;
+  }
+  return out;
+}
+
+std::string html_escape(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string report_html(const ReportInput& in) {
+  json data;
+  data["title"] = in.title;
+  data["generated"] = in.generated;
+  if (in.calibration) {
+    data["calibration"] = calibration_json(*in.calibration);
+    if (in.recording) {
+      for (const auto& t : in.recording->triads)
+        if (!in.calibration->find(t.name))
+          throw ArgumentError("report: the calibration has no triad " + t.name + " of the recording " + in.recording->source);
+      data["source"] = in.recording->source;
+      data["turns"] = turns_json(*in.calibration, *in.recording);
+      data["residuals"] = residuals_json(*in.calibration, *in.recording, in.outlier_sigma);
+    }
+  }
+  if (in.tracking) data["tracking"] = tracking_json(*in.tracking);
+
+  std::string page;
+  page.reserve(detail::embedded_chartjs_size + 200000);
+  page += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+  page += "<meta name=\"generator\" content=\"hddcal\">\n<title>" + html_escape(in.title) + "</title>\n<style>\n";
+  append(page, detail::embedded_report_css, detail::embedded_report_css_size);
+  page += "</style>\n<script>\n";
+  append(page, detail::embedded_chartjs, detail::embedded_chartjs_size);
+  page += "\n</script>\n</head>\n<body>\n<main id=\"report\"></main>\n";
+  page += "<script type=\"application/json\" id=\"hddcal-data\">\n" + script_safe(data.dump()) + "\n</script>\n<script>\n";
+  append(page, detail::embedded_report_js, detail::embedded_report_js_size);
+  page += "\n</script>\n</body>\n</html>\n";
+  return page;
+}
+
+}  // namespace hddcal

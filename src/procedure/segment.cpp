@@ -1,0 +1,319 @@
+#include "hddcal/procedure/segment.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <optional>
+
+#include "io/csv.hpp"
+#include "hddcal/core/errors.hpp"
+
+namespace hddcal {
+namespace {
+
+/// Histogram of log10 values for a streaming median in constant memory (0.005 decades).
+class LogHistogram {
+ public:
+  void add(double v) {
+    if (!(v > 0)) v = kLo;
+    const auto b = static_cast<std::size_t>(std::clamp((std::log10(v) - kLog0) / kStep, 0.0, double(kBins - 1)));
+    ++bins_[b], ++n_;
+  }
+  double median() const {
+    std::size_t c = 0;
+    for (std::size_t b = 0; b < kBins; ++b)
+      if ((c += bins_[b]) * 2 >= n_) return std::pow(10.0, kLog0 + (static_cast<double>(b) + 0.5) * kStep);
+    return 0.0;
+  }
+  std::size_t count() const { return n_; }
+
+ private:
+  static constexpr double kLog0 = -6.0, kStep = 0.005, kLo = 1e-6;
+  static constexpr std::size_t kBins = 2800;  // 1e-6 … 1e8
+  std::array<std::size_t, kBins> bins_{};
+  std::size_t n_ = 0;
+};
+
+/// Sums over samples: per triad component Σ(x − ref) and Σ(x − ref)².
+struct Block {
+  std::size_t n = 0;
+  std::vector<double> sum, sumsq;
+  double t0 = 0, t1 = 0;
+  std::size_t line0 = 0, line1 = 0;
+  std::string marker;
+  bool mixed = false;
+
+  explicit Block(std::size_t comps = 0) : sum(comps, 0.0), sumsq(comps, 0.0) {}
+  void add(const std::vector<double>& x, double t, std::size_t line, std::string_view m) {
+    if (n == 0) t0 = t, line0 = line, marker = std::string(m);
+    else if (m != marker) mixed = true;
+    for (std::size_t c = 0; c < x.size(); ++c) sum[c] += x[c], sumsq[c] += x[c] * x[c];
+    t1 = t, line1 = line, ++n;
+  }
+  void merge(const Block& b) {
+    if (n == 0) t0 = b.t0, line0 = b.line0, marker = b.marker;
+    for (std::size_t c = 0; c < sum.size(); ++c) sum[c] += b.sum[c], sumsq[c] += b.sumsq[c];
+    t1 = b.t1, line1 = b.line1, n += b.n;
+    mixed = mixed || b.mixed || b.marker != marker;
+  }
+  double mean(std::size_t c) const { return sum[c] / static_cast<double>(n); }
+  double stddev(std::size_t c) const {
+    if (n < 2) return 0.0;
+    const double v = (sumsq[c] - sum[c] * sum[c] / static_cast<double>(n)) / static_cast<double>(n - 1);
+    return std::sqrt(std::max(v, 0.0));
+  }
+};
+
+struct Columns {
+  std::size_t time = 0;
+  std::vector<csv::UnitTriad> triads;
+  std::optional<std::size_t> marker;
+  std::vector<std::string> names;  ///< reading columns, for errors
+};
+
+/// Streams the log once, calling on_block for every block of `window_s`.
+template <class OnBlock>
+void for_each_block(const std::filesystem::path& path, const SegmentOptions& o, int pass, Columns& cols,
+                    std::vector<double>& ref, std::size_t& samples, double& t_first, double& t_last, OnBlock on_block) {
+  const std::string source = path.string();
+  std::error_code ec;
+  const double size = std::max(1.0, static_cast<double>(std::filesystem::file_size(path, ec)));
+  std::optional<Block> block;
+  std::vector<double> x;
+  std::optional<double> prev_t;
+  std::size_t rows = 0;
+  csv::stream_rows(
+      path,
+      [&](const csv::Header& h) {
+        const auto t = std::find(h.names.begin(), h.names.end(), "time_s");
+        if (t == h.names.end()) throw InputError(source, h.line, 1, "a log needs a time_s column (seconds)");
+        cols.time = static_cast<std::size_t>(t - h.names.begin());
+        cols.triads = csv::find_unit_triads(h, source);
+        for (const auto& t : cols.triads)
+          for (const char* axis : {"_x", "_y", "_z"}) cols.names.push_back(t.triad.name + axis);
+        if (!o.marker_column.empty()) {
+          const auto m = std::find(h.names.begin(), h.names.end(), csv::lower(o.marker_column));
+          if (m == h.names.end())
+            throw InputError(source, h.line, 1, fmt::format("no marker column '{}'", o.marker_column));
+          cols.marker = static_cast<std::size_t>(m - h.names.begin());
+        }
+      },
+      [&](const csv::Row& r, std::uint64_t bytes) {
+        const double t = csv::parse_number(r.fields[cols.time], source, r.line, r.positions[cols.time], "time_s");
+        if (prev_t && !(t > *prev_t))
+          throw InputError(source, r.line, r.positions[cols.time], fmt::format("time_s {} does not increase", t));
+        prev_t = t;
+        x.clear();
+        for (std::size_t k = 0; k < cols.triads.size(); ++k)
+          for (int a = 0; a < 3; ++a) {
+            const std::size_t c = cols.triads[k].columns.col[a];
+            x.push_back(csv::parse_number(r.fields[c], source, r.line, r.positions[c], cols.names[3 * k + static_cast<std::size_t>(a)].c_str()));
+          }
+        if (ref.empty()) ref = x, t_first = t;
+        for (std::size_t c = 0; c < x.size(); ++c) x[c] -= ref[c];
+        if (block && t >= block->t0 + o.window_s) {
+          on_block(*block);
+          block.reset();
+        }
+        if (!block) block.emplace(x.size());
+        block->add(x, t, r.line, cols.marker ? r.fields[*cols.marker] : std::string_view());
+        ++samples, t_last = t;
+        if (o.progress && ++rows % 65536 == 0 && !o.progress((pass + static_cast<double>(bytes) / size) / 2.0))
+          throw Error("stopped");
+      });
+  if (block) on_block(*block);
+  if (samples == 0) throw InputError(source, 0, 0, "the log has no samples");
+}
+
+}  // namespace
+
+std::vector<PlanEntry> parse_plan(const std::string& text) {
+  std::vector<PlanEntry> plan;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    std::size_t end = text.find(',', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string item = text.substr(pos, end - pos);
+    const auto colon = item.find(':');
+    if (colon == std::string::npos) throw ArgumentError("plan: '" + item + "' is not ROTATION[/GROUP]:COUNT");
+    std::string rot = item.substr(0, colon), group;
+    if (const auto slash = rot.find('/'); slash != std::string::npos) group = rot.substr(slash + 1), rot = rot.substr(0, slash);
+    PlanEntry e;
+    if (rot == "roll") e.rotation = Rotation::Roll;
+    else if (rot == "azimuth") e.rotation = Rotation::Azimuth;
+    else if (rot == "static") e.rotation = Rotation::Static;
+    else throw ArgumentError("plan: rotation '" + rot + "' is not roll, azimuth or static");
+    e.group = group;
+    try {
+      std::size_t used = 0;
+      e.count = std::stoi(item.substr(colon + 1), &used);
+      if (used != item.size() - colon - 1 || e.count < 1) throw std::invalid_argument("count");
+    } catch (const std::exception&) {
+      throw ArgumentError("plan: '" + item + "' needs a positive count");
+    }
+    plan.push_back(e);
+    pos = end + 1;
+  }
+  return plan;
+}
+
+Segmentation segment_log(const std::filesystem::path& path, const SegmentOptions& o) {
+  if (!(o.window_s > 0) || !(o.quiet_factor > 0) || !(o.jump_sigma > 0))
+    throw ArgumentError("segment: window, quiet factor and jump σ must be positive");
+  if (o.plan.empty() && o.marker_column.empty())
+    throw ArgumentError("segment: give a plan or a marker column to label the intervals");
+  const std::string source = path.string();
+  Columns cols;
+  std::vector<double> ref;
+  std::size_t samples = 0;
+  double t_first = 0, t_last = 0;
+
+  // Pass 1: the noise per triad, as the median block spread.
+  std::vector<LogHistogram> hist;
+  for_each_block(path, o, 0, cols, ref, samples, t_first, t_last, [&](const Block& b) {
+    if (b.n < 2) return;
+    if (hist.empty()) hist.resize(cols.triads.size());
+    for (std::size_t k = 0; k < cols.triads.size(); ++k)
+      hist[k].add(std::max({b.stddev(3 * k), b.stddev(3 * k + 1), b.stddev(3 * k + 2)}));
+  });
+  Segmentation seg;
+  for (const auto& t : cols.triads) seg.triads.push_back(t.triad);
+  if (hist.empty()) throw InputError(source, 0, 0, "the log is shorter than one window: no noise estimate");
+  for (const auto& h : hist) seg.noise.push_back(h.median());
+  seg.samples = samples;
+  seg.rate_hz = t_last > t_first ? static_cast<double>(samples - 1) / (t_last - t_first) : 0.0;
+
+  // Pass 2: quiet blocks, runs of them less a guard block at each end.
+  const std::size_t nt = cols.triads.size();
+  auto quiet = [&](const Block& b) {
+    if (b.n < 2 || b.mixed || (cols.marker && b.marker.empty())) return false;
+    for (std::size_t k = 0; k < nt; ++k)
+      for (int a = 0; a < 3; ++a)
+        if (b.stddev(3 * k + static_cast<std::size_t>(a)) > o.quiet_factor * seg.noise[k]) return false;
+    return true;
+  };
+  // A quiet block continues the run when its mean agrees with the run's within jump_sigma σ
+  // of the difference (sample noise σ_s: σ_s √(1/n_block + 1/n_run)).
+  Block run(3 * nt), interval(3 * nt);
+  std::optional<Block> pending;
+  auto continues = [&](const Block& b) {
+    if (run.n == 0 || b.marker != run.marker) return false;
+    const double scale = std::sqrt(1.0 / static_cast<double>(b.n) + 1.0 / static_cast<double>(run.n));
+    for (std::size_t k = 0; k < nt; ++k)
+      for (int a = 0; a < 3; ++a) {
+        const std::size_t c = 3 * k + static_cast<std::size_t>(a);
+        if (std::abs(b.mean(c) - run.mean(c)) > o.jump_sigma * seg.noise[k] * scale) return false;
+      }
+    return true;
+  };
+  auto close = [&] {
+    if (interval.n >= 2 && interval.t1 - interval.t0 >= o.min_duration_s) {
+      StaticInterval s;
+      s.t_start_s = interval.t0, s.t_end_s = interval.t1, s.samples = interval.n;
+      s.first_line = interval.line0, s.last_line = interval.line1, s.marker = interval.marker;
+      for (std::size_t k = 0; k < nt; ++k) {
+        Eigen::Vector3d m, sd;
+        for (int a = 0; a < 3; ++a) {
+          const std::size_t c = 3 * k + static_cast<std::size_t>(a);
+          m[a] = interval.mean(c) + ref[c], sd[a] = interval.stddev(c);
+        }
+        s.mean.push_back(m), s.stddev.push_back(sd);
+      }
+      seg.intervals.push_back(std::move(s));
+    }
+    interval = Block(3 * nt), run = Block(3 * nt);
+    pending.reset();
+  };
+  samples = 0;
+  for_each_block(path, o, 1, cols, ref, samples, t_first, t_last, [&](const Block& b) {
+    if (!quiet(b)) {
+      close();
+      return;
+    }
+    if (continues(b)) {
+      if (pending) interval.merge(*pending);
+      pending = b;
+    } else {
+      close();  // a new run; its first block is the guard, left out of the interval
+    }
+    run.merge(b);
+  });
+  close();
+
+  // Labels: by the plan, in order, or by the marker.
+  Recording& rec = seg.recording;
+  rec.source = source;
+  rec.triads = seg.triads;
+  auto step_of = [&](const StaticInterval& s) {
+    Step st;
+    st.time_s = 0.5 * (s.t_start_s + s.t_end_s);
+    st.readings = s.mean;
+    st.line = s.first_line;
+    return st;
+  };
+  if (!o.plan.empty()) {
+    int total = 0;
+    for (const auto& e : o.plan) total += e.count;
+    if (total != static_cast<int>(seg.intervals.size())) {
+      std::string where;
+      for (std::size_t i = 0; i < seg.intervals.size() && i < 60; ++i)
+        where += fmt::format("{}{:.1f}–{:.1f} s", i ? ", " : "", seg.intervals[i].t_start_s, seg.intervals[i].t_end_s);
+      throw InputError(source, 0, 0,
+                       fmt::format("found {} static intervals, the plan has {} steps (intervals: {})",
+                                   seg.intervals.size(), total, where));
+    }
+    std::size_t i = 0;
+    for (const auto& e : o.plan)
+      for (int s = 0; s < e.count; ++s, ++i) {
+        Step st = step_of(seg.intervals[i]);
+        st.rotation = e.rotation, st.group = e.group, st.index = s;
+        if (e.rotation != Rotation::Static) st.nominal_deg = 360.0 * s / e.count;
+        rec.steps.push_back(std::move(st));
+      }
+  } else if (cols.marker) {
+    std::map<std::pair<int, std::string>, int> counter;
+    for (const auto& iv : seg.intervals) {
+      Step st = step_of(iv);
+      const auto slash = iv.marker.find('/');
+      const std::string rot = csv::lower(iv.marker.substr(0, slash));
+      st.group = slash == std::string::npos ? "" : iv.marker.substr(slash + 1);
+      if (rot == "roll") st.rotation = Rotation::Roll;
+      else if (rot == "azimuth") st.rotation = Rotation::Azimuth;
+      else if (rot == "static") st.rotation = Rotation::Static;
+      else throw InputError(source, iv.first_line, 0, fmt::format("marker '{}' is not roll, azimuth or static[/GROUP]", iv.marker));
+      st.index = counter[{static_cast<int>(st.rotation), st.group}]++;
+      rec.steps.push_back(std::move(st));
+    }
+  }
+  rec.sort_steps();
+  return seg;
+}
+
+std::string segmentation_to_csv(const Segmentation& seg) {
+  std::string out = fmt::format("# segmented from {}: {} samples at {:.1f} Hz, {} static intervals; noise per sample",
+                                seg.recording.source, seg.samples, seg.rate_hz, seg.intervals.size());
+  for (std::size_t k = 0; k < seg.triads.size(); ++k)
+    out += fmt::format(" {} {:.3g} {}", seg.triads[k].name, seg.noise[k], seg.triads[k].unit());
+  out += "\nrotation,group,step,angle_deg,time_s,samples,duration_s";
+  for (const auto& t : seg.triads) out += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
+  for (const auto& t : seg.triads) out += fmt::format(",{}_noise", t.name);
+  out += "\n";
+  for (const Step& s : seg.recording.steps) {
+    const StaticInterval* iv = nullptr;
+    for (const auto& i : seg.intervals)
+      if (i.first_line == s.line) iv = &i;
+    out += fmt::format("{},{},{},{},{:.4f},{},{:.3f}", to_string(s.rotation), s.group, s.index,
+                       s.nominal_deg ? fmt::format("{:g}", *s.nominal_deg) : "", s.time_s.value_or(0.0),
+                       iv ? iv->samples : 0, iv ? iv->t_end_s - iv->t_start_s : 0.0);
+    for (const auto& m : s.readings) out += fmt::format(",{:.4f},{:.4f},{:.4f}", m[0], m[1], m[2]);
+    if (iv)
+      for (const auto& sd : iv->stddev) out += fmt::format(",{:.4g}", sd.norm() / std::sqrt(3.0));
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace hddcal

@@ -1,0 +1,361 @@
+// The procedure simulator. Deliberately written without the estimators' rotation helpers:
+// every rotation here is an Eigen::AngleAxis (active), transposed where a passive one is meant.
+#include "hddcal/simulation/simulation.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+#include <cmath>
+#include <random>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/paper_table1.hpp"
+
+namespace hddcal {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// Coordinates of a fixed vector in a frame turned (actively) by `angle` about `axis`.
+Eigen::Matrix3d passive(double angle, const Eigen::Vector3d& axis) {
+  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix().transpose();
+}
+
+// C_sensor_housing for azimuth γ, pitch δ, roll ε (rad): z, then y, then x, passive.
+Eigen::Matrix3d sensor_from_housing(const Eigen::Vector3d& gde) {
+  return (Eigen::AngleAxisd(gde[2], Eigen::Vector3d::UnitX()) *
+          Eigen::AngleAxisd(gde[1], Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(gde[0], Eigen::Vector3d::UnitZ()))
+      .toRotationMatrix()
+      .transpose();
+}
+
+}  // namespace
+
+SimulationSpec simulation_preset(const std::string& preset, std::uint64_t seed) {
+  SimulationSpec spec;
+  spec.seed = seed;
+  std::mt19937_64 rng(seed ^ 0x9E3779B97F4A7C15ULL);
+  std::normal_distribution<double> acc_off(0.0, 15.0), mag_off(0.0, 300.0);
+  std::uniform_real_distribution<double> ang(-3.0, 3.0);
+  const std::vector<std::string> names{"acc", "mag1", "mag2"};
+  for (int k = 0; k < 3; ++k) {
+    SimTriad t;
+    t.name = names[k];
+    t.kind = k == 0 ? TriadKind::Accelerometer : TriadKind::Magnetometer;
+    if (preset == "paper") t.misalignment_deg = paper_table1()[static_cast<std::size_t>(k)].misalignment_deg;
+    else if (preset == "random") t.misalignment_deg = {ang(rng), ang(rng), ang(rng)};
+    else if (preset != "aligned")
+      throw ArgumentError("unknown simulation preset '" + preset + "' (paper, random, aligned)");
+    if (preset != "aligned")
+      for (int a = 0; a < 3; ++a) t.offset[a] = k == 0 ? acc_off(rng) : mag_off(rng);
+    spec.triads.push_back(t);
+  }
+  return spec;
+}
+
+Simulation simulate_procedure(const SimulationSpec& spec) {
+  if (spec.triads.empty()) throw ArgumentError("simulation: no triads");
+  if (spec.roll_steps < 1 || spec.azimuth_steps < 1) throw ArgumentError("simulation: no steps");
+  std::mt19937_64 rng(spec.seed);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  auto normal = [&](double sigma) { return sigma * N01(rng); };
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX();
+
+  Simulation sim;
+  Recording& rec = sim.recording;
+  rec.source = "simulation";
+  for (const auto& t : spec.triads) rec.triads.push_back(Triad{t.name, t.kind});
+
+  const double g = spec.gravity_mg * (1.0 + normal(spec.gravity_rel_sigma));
+  // Turntable axis in W: its x and y components are the tilt (as in the shared examples).
+  const Eigen::Vector2d tilt(normal(spec.tilt_deg) * kDeg, normal(spec.tilt_deg) * kDeg);
+  const Eigen::Vector3d axis = Eigen::Vector3d(tilt[0], tilt[1], 1.0).normalized();
+  Eigen::Vector3d earth = spec.field_W_nT;
+  earth[0] += normal(spec.pointing_nT);
+
+  std::vector<Eigen::Vector3d> field(spec.triads.size());
+  std::vector<Eigen::Matrix3d> C(spec.triads.size());
+  for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+    C[k] = sensor_from_housing(spec.triads[k].misalignment_deg * kDeg);
+    if (spec.triads[k].kind == TriadKind::Accelerometer) {
+      field[k] = Eigen::Vector3d(0.0, 0.0, g);
+    } else {
+      field[k] = earth + Eigen::Vector3d(normal(spec.gradient_nT), normal(spec.gradient_nT),
+                                         normal(spec.gradient_nT));
+    }
+  }
+
+  auto& truth = sim.truth;
+  truth.gravity_mg = g;
+  truth.tilt_deg = tilt / kDeg;
+  // The ml model's tilt angles Θ = Tx(τx) Ty(τy), with the axis Θᵀ e_z.
+  truth.parameters.tilt = Eigen::Vector2d(-std::asin(axis[1]), std::atan2(axis[0], axis[2]));
+  for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+    truth.parameters.angles.push_back(spec.triads[k].misalignment_deg * kDeg);
+    truth.parameters.offsets.push_back(spec.triads[k].offset);
+    truth.parameters.fields.push_back(field[k]);
+    truth.scalar_K.push_back(Eigen::Matrix3d::Identity());
+  }
+
+  for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
+    const int n = r == Rotation::Roll ? spec.roll_steps : spec.azimuth_steps;
+    // Diurnal drift, common to the magnetometers: linear over the rotation.
+    const Eigen::Vector3d drift(normal(spec.drift_nT), normal(spec.drift_nT), normal(spec.drift_nT));
+    for (int s = 0; s < n; ++s) {
+      const double nominal = 360.0 * s / n;
+      const double actual = (nominal + normal(spec.step_error_deg)) * kDeg;
+      (r == Rotation::Roll ? truth.parameters.roll : truth.parameters.azimuth).push_back(actual);
+      Eigen::Matrix3d H_W = r == Rotation::Roll ? passive(actual, X) : passive(actual, axis);
+      if (r == Rotation::Roll && s == spec.bumped_step) H_W = passive(spec.bump_deg * kDeg, Eigen::Vector3d::UnitY()) * H_W;
+      Step step;
+      step.rotation = r;
+      step.index = s;
+      if (!spec.blank_angles) step.nominal_deg = nominal;
+      const double frac = n > 1 ? static_cast<double>(s) / (n - 1) : 0.0;
+      for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+        const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
+        const Eigen::Vector3d f_W = acc ? field[k] : Eigen::Vector3d(field[k] + frac * drift);
+        const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
+        const Eigen::Vector3d noise(normal(sigma), normal(sigma), normal(sigma));
+        step.readings.push_back(C[k] * (H_W * f_W) + spec.triads[k].offset + noise);
+      }
+      rec.steps.push_back(std::move(step));
+    }
+  }
+  return sim;
+}
+
+Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterSpec& ps) {
+  if (spec.triads.empty()) throw ArgumentError("simulation: no triads");
+  if (ps.groups < 1 || ps.group_steps < 1 || ps.static_shots < 0) throw ArgumentError("simulation: no roll groups");
+  std::mt19937_64 rng(spec.seed);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  auto normal = [&](double sigma) { return sigma * N01(rng); };
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+
+  Simulation sim;
+  Recording& rec = sim.recording;
+  rec.source = "simulation (scatter + roll groups)";
+  for (const auto& t : spec.triads) rec.triads.push_back(Triad{t.name, t.kind});
+  const double g = spec.gravity_mg * (1.0 + normal(spec.gravity_rel_sigma));
+  std::vector<Eigen::Vector3d> field(spec.triads.size());
+  std::vector<Eigen::Matrix3d> A(spec.triads.size());  // reading = A f_H + o, A = K C
+  auto& truth = sim.truth;
+  truth.gravity_mg = g;
+  for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+    const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
+    field[k] = acc ? Eigen::Vector3d(0.0, 0.0, g)
+                   : Eigen::Vector3d(spec.field_W_nT + Eigen::Vector3d(normal(spec.gradient_nT), normal(spec.gradient_nT),
+                                                                         normal(spec.gradient_nT)));
+    // Sensor axes in the misaligned frame: x along it, y tilted toward x by the xy
+    // non-orthogonality, z tilted toward x and y; rows of K are sensitivity × axis.
+    const double nx = U(rng) * ps.non_orthogonality_deg * kDeg, ny = U(rng) * ps.non_orthogonality_deg * kDeg,
+                 nz = U(rng) * ps.non_orthogonality_deg * kDeg;
+    const Eigen::Vector3d ax = X, ay = Eigen::AngleAxisd(-nx, Z) * Y,
+                          az = Eigen::AngleAxisd(nz, X) * (Eigen::AngleAxisd(-ny, Y) * Z);
+    Eigen::Matrix3d K;
+    K.row(0) = (1.0 + U(rng) * ps.scale_error) * ax.transpose();
+    K.row(1) = (1.0 + U(rng) * ps.scale_error) * ay.transpose();
+    K.row(2) = (1.0 + U(rng) * ps.scale_error) * az.transpose();
+    A[k] = K * sensor_from_housing(spec.triads[k].misalignment_deg * kDeg);
+    truth.scalar_K.push_back(K);
+    truth.parameters.angles.push_back(spec.triads[k].misalignment_deg * kDeg);
+    truth.parameters.offsets.push_back(spec.triads[k].offset);
+    truth.parameters.fields.push_back(field[k]);
+  }
+  auto shoot = [&](Step step, const Eigen::Matrix3d& H_W) {
+    for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+      const double sigma = spec.triads[k].kind == TriadKind::Accelerometer ? spec.acc_noise_mg : spec.mag_noise_nT;
+      step.readings.push_back(A[k] * (H_W * field[k]) + spec.triads[k].offset +
+                              Eigen::Vector3d(normal(sigma), normal(sigma), normal(sigma)));
+    }
+    rec.steps.push_back(std::move(step));
+  };
+  for (int s = 0; s < ps.static_shots; ++s) {
+    const Eigen::Quaterniond q(Eigen::Vector4d(N01(rng), N01(rng), N01(rng), N01(rng)).normalized());
+    Step step;
+    step.rotation = Rotation::Static;
+    step.group = "scatter";
+    step.index = s;
+    shoot(step, q.toRotationMatrix());
+  }
+  int roll_shot = 0;
+  for (int gi = 0; gi < ps.groups; ++gi) {
+    const double azimuth = (gi * ps.group_spacing_deg + 10.0 * U(rng)) * kDeg, incl = U(rng) * ps.inclination_deg * kDeg;
+    for (int s = 0; s < ps.group_steps; ++s, ++roll_shot) {
+      const double nominal = 360.0 * s / ps.group_steps;
+      const double phi = (nominal + normal(spec.step_error_deg)) * kDeg;
+      // The housing: pointed (azimuth about the vertical, then inclination), then rolled.
+      Eigen::Matrix3d H_W = (Eigen::AngleAxisd(azimuth, Z) * Eigen::AngleAxisd(incl, Y) * Eigen::AngleAxisd(phi, X))
+                                .toRotationMatrix().transpose();
+      if (roll_shot == spec.bumped_step) H_W = passive(spec.bump_deg * kDeg, Y) * H_W;
+      Step step;
+      step.rotation = Rotation::Roll;
+      step.group = std::string(1, static_cast<char>('A' + gi));
+      step.index = s;
+      if (!spec.blank_angles) step.nominal_deg = nominal;
+      shoot(step, H_W);
+    }
+  }
+  rec.sort_steps();
+  return sim;
+}
+
+SimulatedLog simulate_log(const SimulationSpec& spec, const LogSpec& log) {
+  if (!(log.rate_hz > 0) || !(log.dwell_s > 0) || log.move_s < 0) throw ArgumentError("simulation: bad log timing");
+  // The procedure's truth (step angles, tilt, fields) from the per-step simulator, noise-free.
+  SimulationSpec quiet = spec;
+  quiet.acc_noise_mg = quiet.mag_noise_nT = 0.0;
+  const Simulation base = simulate_procedure(quiet);
+  SimulatedLog out;
+  out.truth = base.truth;
+  const auto& tp = base.truth.parameters;
+  const Eigen::Vector3d axis =
+      Eigen::Vector3d(base.truth.tilt_deg[0] * kDeg, base.truth.tilt_deg[1] * kDeg, 1.0).normalized();
+  std::vector<Eigen::Matrix3d> C;
+  for (const auto& t : spec.triads) C.push_back(sensor_from_housing(t.misalignment_deg * kDeg));
+  // Each step's housing orientation H_W (f_H = H_W f_W), in procedure order.
+  std::vector<Eigen::Quaterniond> pose;
+  for (double a : tp.roll) pose.emplace_back(passive(a, Eigen::Vector3d::UnitX()));
+  for (double a : tp.azimuth) pose.emplace_back(passive(a, axis));
+
+  std::mt19937_64 rng(spec.seed ^ 0x5DEECE66DULL);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  const double per_dwell = std::floor(log.dwell_s * log.rate_hz);
+  std::string& csv = out.csv;
+  csv = "time_s";
+  if (log.marker) csv += ",label";
+  for (const auto& t : spec.triads) csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
+  csv += "\n";
+  out.dwell_means.source = "simulated log (dwell means)";
+  for (const auto& t : spec.triads) out.dwell_means.triads.push_back(Triad{t.name, t.kind});
+  const double dt = 1.0 / log.rate_hz;
+  double t = 0.0;
+  auto sample = [&](const Eigen::Matrix3d& H_W, const char* label, std::vector<Eigen::Vector3d>* sum) {
+    csv += fmt::format("{:.4f}", t);
+    if (log.marker) csv += std::string(",") + label;
+    for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+      const double sigma = (spec.triads[k].kind == TriadKind::Accelerometer ? spec.acc_noise_mg : spec.mag_noise_nT) *
+                           std::sqrt(per_dwell);
+      const Eigen::Vector3d m = C[k] * (H_W * tp.fields[k]) + spec.triads[k].offset +
+                                Eigen::Vector3d(sigma * N01(rng), sigma * N01(rng), sigma * N01(rng));
+      if (sum) (*sum)[k] += m;
+      csv += fmt::format(",{:.4f},{:.4f},{:.4f}", m[0], m[1], m[2]);
+    }
+    csv += "\n";
+    t += dt;
+  };
+  const std::size_t n_roll = tp.roll.size();
+  for (std::size_t i = 0; i < pose.size(); ++i) {
+    const bool roll = i < n_roll;
+    std::vector<Eigen::Vector3d> sum(spec.triads.size(), Eigen::Vector3d::Zero());
+    const Eigen::Matrix3d H_W = pose[i].toRotationMatrix();
+    for (int s = 0; s < static_cast<int>(per_dwell); ++s) sample(H_W, roll ? "roll" : "azimuth", &sum);
+    Step step;
+    step.rotation = roll ? Rotation::Roll : Rotation::Azimuth;
+    step.index = static_cast<int>(roll ? i : i - n_roll);
+    if (!spec.blank_angles) step.nominal_deg = 360.0 * step.index / static_cast<double>(roll ? n_roll : tp.azimuth.size());
+    for (auto& v : sum) step.readings.push_back(v / per_dwell);
+    out.dwell_means.steps.push_back(std::move(step));
+    if (i + 1 < pose.size()) {
+      const int moves = static_cast<int>(std::floor(log.move_s * log.rate_hz));
+      for (int s = 1; s <= moves; ++s) {
+        // A smooth turn (cosine speed profile) from this pose to the next.
+        const double u = 0.5 - 0.5 * std::cos(kPi * s / (moves + 1));
+        sample(pose[i].slerp(u, pose[i + 1]).toRotationMatrix(), "", nullptr);
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const TrackingSimSpec& spec) {
+  std::mt19937_64 rng(spec.seed);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::vector<TrackingEpoch> out;
+  std::vector<Eigen::Matrix3d> C;
+  for (const auto& t : unit.triads) C.push_back(sensor_from_housing(t.misalignment_deg * kDeg));
+  for (int e = 0; e < spec.epochs; ++e) {
+    const double A = 2 * kPi * U(rng), P = (30 * U(rng) - 15) * kDeg, R = 2 * kPi * U(rng) - kPi;
+    // f_H = Tx(R) Ty(P) Tz(A) f_N, from active rotations.
+    const Eigen::Matrix3d H_N = (Eigen::AngleAxisd(A, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(P, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(R, Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix()
+                                    .transpose();
+    const double range = spec.min_range_m + (spec.max_range_m - spec.min_range_m) * U(rng);
+    const double off = 30 * kDeg * std::sqrt(U(rng)), dir = 2 * kPi * U(rng);
+    const Eigen::Vector3d ahead_H(std::cos(off), std::sin(off) * std::cos(dir), std::sin(off) * std::sin(dir));
+    TrackingEpoch ep;
+    ep.position_N = H_N.transpose() * (range * ahead_H);
+    ep.moment_N = -spec.moment_Am2 * ep.position_N.normalized();
+    ep.pose_rad = Eigen::Vector3d(A, P, R);
+    const Eigen::Vector3d g_N(0, 0, unit.gravity_mg);
+    std::size_t mag = 0;
+    for (std::size_t k = 0; k < unit.triads.size(); ++k) {
+      const bool acc = unit.triads[k].kind == TriadKind::Accelerometer;
+      const double sigma = acc ? unit.acc_noise_mg : unit.mag_noise_nT;
+      const Eigen::Vector3d n(sigma * N01(rng), sigma * N01(rng), sigma * N01(rng));
+      ep.earth.push_back(C[k] * (H_N * (acc ? g_N : spec.field_N_nT)) + unit.triads[k].offset + n);
+      if (acc) continue;
+      // Coil field at the magnetometer: offset from the coil to the sensor, in N.
+      const Eigen::Vector3d d = H_N.transpose() * spec.mag_positions_H.at(mag++) - ep.position_N;
+      const double r = d.norm();
+      const Eigen::Vector3d u = d / r;
+      const Eigen::Vector3d B = 100.0 * (3.0 * ep.moment_N.dot(u) * u - ep.moment_N) / (r * r * r);
+      const Eigen::Vector3d nc(spec.coil_noise_nT * N01(rng), spec.coil_noise_nT * N01(rng), spec.coil_noise_nT * N01(rng));
+      ep.coil.push_back(C[k] * (H_N * B) + nc);
+    }
+    out.push_back(std::move(ep));
+  }
+  return out;
+}
+
+std::string recording_to_csv(const Recording& rec) {
+  std::string out = "rotation";
+  bool groups = false;
+  for (const auto& s : rec.steps) groups |= !s.group.empty();
+  if (groups) out += ",group";
+  out += ",step,angle_deg";
+  for (const auto& t : rec.triads) out += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
+  out += '\n';
+  for (const auto& s : rec.steps) {
+    out += to_string(s.rotation);
+    if (groups) out += "," + s.group;
+    out += fmt::format(",{},", s.index);
+    if (s.nominal_deg) out += fmt::format("{}", *s.nominal_deg);
+    for (const auto& m : s.readings) out += fmt::format(",{:.6f},{:.6f},{:.6f}", m[0], m[1], m[2]);
+    out += '\n';
+  }
+  return out;
+}
+
+std::string truth_to_json(const Simulation& sim) {
+  nlohmann::ordered_json j;
+  j["format"] = "hddcal.truth.v1";
+  const auto& p = sim.truth.parameters;
+  for (std::size_t k = 0; k < sim.recording.triads.size(); ++k) {
+    auto& t = j[sim.recording.triads[k].name];
+    t["azimuth"] = p.angles[k][0] / kDeg;
+    t["pitch"] = p.angles[k][1] / kDeg;
+    t["roll"] = p.angles[k][2] / kDeg;
+    t["offset"] = {p.offsets[k][0], p.offsets[k][1], p.offsets[k][2]};
+    if (sim.recording.triads[k].kind == TriadKind::Magnetometer)
+      t["field_W_nT"] = {p.fields[k][0], p.fields[k][1], p.fields[k][2]};
+  }
+  j["g_mg"] = sim.truth.gravity_mg;
+  j["tilt_deg"] = {sim.truth.tilt_deg[0], sim.truth.tilt_deg[1]};
+  std::vector<double> roll, az;
+  for (double a : p.roll) roll.push_back(a / kDeg);
+  for (double a : p.azimuth) az.push_back(a / kDeg);
+  j["roll_angles_deg"] = roll;
+  j["azimuth_angles_deg"] = az;
+  return j.dump(1) + "\n";
+}
+
+}  // namespace hddcal

@@ -1,0 +1,62 @@
+// The dipole model and the tracker against the shared tracking example (independent simulator).
+#include "hddcal/navigation/tracking.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "hddcal/io/io.hpp"
+#include "hddcal/estimation/ml_calibrator.hpp"
+#include "../test_helpers.hpp"
+
+using namespace hddcal;
+
+// B = 100 (3 (m·r̂) r̂ − m) / r³ nT: on the axis 2·100·m/r³, on the equator −100·m/r³.
+TEST(Dipole, AxisEquatorAndFallOff) {
+  const Eigen::Vector3d m(0, 0, 2000);
+  for (double r : {1.0, 5.0, 30.0}) {
+    EXPECT_NEAR((dipole_field(m, {0, 0, r}) - Eigen::Vector3d(0, 0, 2 * 100 * 2000 / (r * r * r))).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((dipole_field(m, {r, 0, 0}) - Eigen::Vector3d(0, 0, -100 * 2000 / (r * r * r))).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(dipole_field(m, {0, 0, 2 * r}).norm() * 8.0, dipole_field(m, {0, 0, r}).norm(), 1e-9);
+  }
+  // Symmetric in r ↔ −r.
+  EXPECT_NEAR((dipole_field(m, {3, -4, 5}) - dipole_field(m, {-3, 4, -5})).norm(), 0.0, 1e-12);
+}
+
+namespace {
+struct Errors {
+  std::vector<double> far, all_rel;  // errors at 25–40 m (m); error/range everywhere
+};
+Errors track_example(const Calibration* cal) {
+  const SensorLog log = read_sensor_log(test::data("paper-unit.tracking.csv"));
+  const auto truth = test::read_json("paper-unit.tracking.truth.json");
+  Errors e;
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    const auto& row = log.rows[i];
+    const CoilFix f = locate_coil(log.triads, row.readings, row.coil, *row.coil_moment_N, cal);
+    const auto& t = truth.at(i);
+    const Eigen::Vector3d r(t.at("north_m").get<double>(), t.at("east_m").get<double>(), t.at("down_m").get<double>());
+    const double err = (f.position_N - r).norm(), range = t.at("distance_m").get<double>();
+    if (range >= 25 && range <= 40) e.far.push_back(err);
+    e.all_rel.push_back(err / range);
+  }
+  return e;
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+}  // namespace
+
+// Issue 3: calibrate the shared procedure, track its 20 epochs: ≤ 0.1 m median and ≤ 0.25 m
+// max at 25–40 m, ≤ 1 % of the range everywhere; without correction ≥ 0.5 m median far out.
+TEST(Tracker, SharedExampleWithAndWithoutCalibration) {
+  const Calibration cal = calibrate_ml(read_procedure(test::data("paper-unit.procedure.csv")));
+  const Errors c = track_example(&cal);
+  ASSERT_GE(c.far.size(), 4u);
+  EXPECT_LE(median(c.far), 0.1);
+  EXPECT_LE(*std::max_element(c.far.begin(), c.far.end()), 0.25);
+  EXPECT_LE(*std::max_element(c.all_rel.begin(), c.all_rel.end()), 0.01);
+  const Errors raw = track_example(nullptr);
+  EXPECT_GE(median(raw.far), 0.5);
+}
