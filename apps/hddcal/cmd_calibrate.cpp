@@ -4,8 +4,7 @@
 #include "commands.hpp"
 #include "format.hpp"
 #include "hddcal/io/io.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
-#include "hddcal/estimation/paper_calibrator.hpp"
+#include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/output/report.hpp"
 
 namespace hddcal::cli {
@@ -36,21 +35,18 @@ Action add_calibrate(CLI::App& app) {
   app.add_option("--report", a->report, "also write the calibration report (HTML, self-contained)");
   app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
   return [a]() {
+    CalibrationOptions o;
+    o.method = *method_from_string(a->method);
+    o.ml.acc_sigma_mg = a->acc_sigma;
+    o.ml.mag_sigma_nT = a->mag_sigma;
+    o.ml.estimate_tilt = !a->no_tilt;
+    o.ml.scalar = *scalar_mode_from_string(a->scalar);
+    o.ml.huber_sigma = a->huber;
+    o.ml.gravity_mg = a->gravity;
+    o.validate();
     set_current_input(a->input);
     const Recording rec = read_procedure(a->input);
-    Calibration cal;
-    if (a->method == "paper") {
-      cal = calibrate_paper(rec);
-    } else {
-      MlOptions o;
-      o.acc_sigma_mg = a->acc_sigma;
-      o.mag_sigma_nT = a->mag_sigma;
-      o.estimate_tilt = !a->no_tilt;
-      o.scalar = a->scalar == "on" ? ScalarMode::On : a->scalar == "off" ? ScalarMode::Off : ScalarMode::Auto;
-      o.huber_sigma = a->huber;
-      o.gravity_mg = a->gravity;
-      cal = calibrate_ml(rec, o);
-    }
+    const Calibration cal = calibrate(rec, o);
     std::vector<std::pair<std::filesystem::path, std::string>> out{{a->output, calibration_to_json(cal, &rec)}};
     if (!a->report.empty()) {
       ReportInput in;

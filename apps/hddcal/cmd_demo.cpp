@@ -44,7 +44,7 @@ Action add_demo(CLI::App& app) {
       for (int i = 0; i < 3; ++i)
         fmt::print("{:<6} {:<8} {:>9.2f} {:>10.4f} ±{:<7.4f} {:>10.4f}\n", ml.triads[k].triad.name, ang[i],
                    spec.triads[k].misalignment_deg[i], rad2deg(ml.triads[k].angles_rad[i]),
-                   rad2deg(ml.triads[k].sigma_rad()[i]), rad2deg(paper.triads[k].angles_rad[i]));
+                   rad2deg(ml.triads[k].sigma_rad().value()[i]), rad2deg(paper.triads[k].angles_rad[i]));
 
     TrackingSimSpec ts;
     ts.epochs = a->epochs;

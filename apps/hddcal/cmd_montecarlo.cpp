@@ -21,7 +21,7 @@ std::string format_result(const MonteCarloResult& r) {
   std::string out = fmt::format("Monte Carlo: {} of {} runs{}\n", r.runs_completed, r.runs_requested,
                                 r.stopped ? " (stopped early)" : "");
   out += fmt::format("{:<6} {:<8} {:>10}", "triad", "angle", "CRB (deg)");
-  for (const auto& m : r.methods) out += fmt::format(" {:>11} {:>7} {:>7}", m.method + " RMS", "ratio", "2σ cov");
+  for (const auto& m : r.methods) out += fmt::format(" {:>11} {:>7} {:>7}", std::string(to_string(m.method)) + " RMS", "ratio", "2σ cov");
   out += "\n";
   for (Eigen::Index k = 0; k < r.crb_deg.rows(); ++k)
     for (int a = 0; a < 3; ++a) {
@@ -32,7 +32,7 @@ std::string format_result(const MonteCarloResult& r) {
       out += "\n";
     }
   for (const auto& m : r.methods) {
-    out += fmt::format("{}: worst-angle RMS {:.5f}°{}\n", m.method, m.rms_deg.maxCoeff(),
+    out += fmt::format("{}: worst-angle RMS {:.5f}°{}\n", to_string(m.method), m.rms_deg.maxCoeff(),
                        m.failures ? fmt::format(", {} runs failed", m.failures) : "");
   }
   return out;
@@ -79,7 +79,7 @@ Action add_montecarlo(CLI::App& app) {
           auto& e = j["angles"][r.triads[static_cast<std::size_t>(k)]][ang[c]];
           e["crb_deg"] = r.crb_deg(k, c);
           for (const auto& m : r.methods)
-            e[m.method] = {{"rms_deg", m.rms_deg(k, c)}, {"bias_deg", m.bias_deg(k, c)},
+            e[to_string(m.method)] = {{"rms_deg", m.rms_deg(k, c)}, {"bias_deg", m.bias_deg(k, c)},
                            {"ratio", m.rms_deg(k, c) / r.crb_deg(k, c)}, {"coverage_2sigma", m.coverage(k, c)}};
         }
       write_file_atomic(a->output, j.dump(2) + "\n");

@@ -86,7 +86,7 @@ Action add_track(CLI::App& app) {
         if (cal) rt.error_vs_range.push_back({"|corrected − raw|", raw_series.range_m, raw_series.value_m});
       } else {
         if (cal) rt.error_vs_range.push_back(raw_series);
-        if (cal) cal_series.name = "calibrated (" + cal->method + ")";
+        if (cal) cal_series.name = std::string("calibrated (") + to_string(cal->method) + ")";
         rt.error_vs_range.push_back(cal_series);
       }
       ReportInput in;

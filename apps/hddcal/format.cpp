@@ -12,23 +12,24 @@
 namespace hddcal::cli {
 
 std::string format_calibration_table(const Calibration& cal) {
-  std::string out = fmt::format("method {}: misalignment (deg, ±1σ), offset, residual RMS\n", cal.method);
+  std::string out = fmt::format("method {}: misalignment (deg, ±1σ), offset, residual RMS\n", to_string(cal.method));
   out += fmt::format("{:<6} {:>17} {:>17} {:>17}   {:>27}  {:>9}\n", "triad", "azimuth", "pitch",
                      "roll", "offset", "rms");
   for (const auto& t : cal.triads) {
     const auto s = t.sigma_rad();
     out += fmt::format("{:<6}", t.triad.name);
     for (int a = 0; a < 3; ++a)
-      out += fmt::format(" {:>9.4f} ±{:<6.4f}", rad2deg(t.angles_rad[a]), rad2deg(s[a]));
+      out += s ? fmt::format(" {:>9.4f} ±{:<6.4f}", rad2deg(t.angles_rad[a]), rad2deg((*s)[a]))
+               : fmt::format(" {:>9.4f} {:<7}", rad2deg(t.angles_rad[a]), "");
     out += fmt::format("   {:>8.2f} {:>8.2f} {:>8.2f} {:<2}  {:>6.3f} {}\n", t.offset[0], t.offset[1],
                        t.offset[2], t.triad.unit(), t.residual_rms, t.triad.unit());
   }
   if (!cal.observability.empty()) {
     std::size_t determined = 0;
-    for (const auto& o : cal.observability) determined += o.status == "determined";
+    for (const auto& o : cal.observability) determined += o.status == ParameterStatus::Determined;
     out += fmt::format("observability: {} parameters determined (σ in the JSON); fixed:", determined);
     for (const auto& o : cal.observability)
-      if (o.status != "determined") out += fmt::format("\n  {}: {}", o.parameter, o.note);
+      if (o.status != ParameterStatus::Determined) out += fmt::format("\n  {}: {}", o.label, o.note);
     out += "\n";
   }
   for (const auto& t : cal.triads)

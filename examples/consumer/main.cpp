@@ -1,8 +1,5 @@
 // Calibrates a procedure recording with an installed hddcal and prints the angles.
-#include <hddcal/errors.hpp>
-#include <hddcal/io.hpp>
-#include <hddcal/ml_calibrator.hpp>
-#include <hddcal/rotation.hpp>
+#include <hddcal/hddcal.hpp>
 #include <iostream>
 
 int main(int argc, char** argv) {
@@ -12,7 +9,7 @@ int main(int argc, char** argv) {
   }
   try {
     const hddcal::Recording rec = hddcal::read_procedure(argv[1]);
-    const hddcal::Calibration cal = hddcal::calibrate_ml(rec);
+    const hddcal::Calibration cal = hddcal::calibrate(rec);  // ml, the default method
     for (const auto& t : cal.triads)
       std::cout << t.triad.name << ": azimuth " << hddcal::rad2deg(t.angles_rad[0]) << " deg, pitch "
                 << hddcal::rad2deg(t.angles_rad[1]) << " deg, roll " << hddcal::rad2deg(t.angles_rad[2])
@@ -21,5 +18,6 @@ int main(int argc, char** argv) {
     std::cerr << "consumer: " << e.what() << "\n";
     return 1;
   }
+  std::cout << "hddcal " << hddcal::kVersion << "\n";
   return 0;
 }

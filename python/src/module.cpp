@@ -15,8 +15,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
-#include "hddcal/estimation/paper_calibrator.hpp"
+#include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/simulation.hpp"
 #include "hddcal/navigation/survey.hpp"
@@ -127,10 +126,8 @@ std::size_t triads_in(const Array& a) {
   throw ArgumentError("readings: expected an array of shape (n, triads, 3)");
 }
 
-Rotation rotation_of(const std::string& s) {
-  if (s == "roll") return Rotation::Roll;
-  if (s == "azimuth") return Rotation::Azimuth;
-  if (s == "static") return Rotation::Static;
+StepKind rotation_of(const std::string& s) {
+  if (const auto kind = step_kind_from_string(s)) return *kind;
   throw ArgumentError("rotation: '" + s + "' is not roll, azimuth or static");
 }
 
@@ -156,7 +153,7 @@ Recording make_recording(const std::vector<std::string>& triads, const std::vect
     return v;
   };
   const auto nominal = column(nominal_deg, "nominal_deg"), time = column(time_s, "time_s");
-  std::map<std::pair<Rotation, std::string>, int> counter;
+  std::map<std::pair<StepKind, std::string>, int> counter;
   for (std::size_t i = 0; i < n; ++i) {
     Step s;
     s.rotation = rotation_of(rotation[i]);
@@ -317,26 +314,22 @@ time_s: per step time (s, NaN = none).)doc")
   m.def("calibrate", [](const Recording& r, const std::string& method, double acc_sigma_mg, double mag_sigma_nT,
                         bool estimate_tilt, bool compute_covariance, const std::string& scalar, double huber_sigma,
                         double gravity_mg) {
+        CalibrationOptions o;
+        const auto m = method_from_string(method);
+        if (!m) throw ArgumentError("method: '" + method + "' is not ml or paper");
+        const auto sm = scalar_mode_from_string(scalar);
+        if (!sm) throw ArgumentError("scalar: '" + scalar + "' is not on, off or auto");
+        o.method = *m;
+        o.ml.acc_sigma_mg = acc_sigma_mg, o.ml.mag_sigma_nT = mag_sigma_nT;
+        o.ml.estimate_tilt = estimate_tilt, o.ml.compute_covariance = compute_covariance;
+        o.ml.scalar = *sm;
+        o.ml.huber_sigma = huber_sigma, o.ml.gravity_mg = gravity_mg;
+        o.paper.compute_covariance = compute_covariance;
+        o.validate();
         Calibration c;
         {
           py::gil_scoped_release nogil;
-          if (method == "ml") {
-            MlOptions o;
-            o.acc_sigma_mg = acc_sigma_mg, o.mag_sigma_nT = mag_sigma_nT;
-            o.estimate_tilt = estimate_tilt, o.compute_covariance = compute_covariance;
-            if (scalar == "on") o.scalar = ScalarMode::On;
-            else if (scalar == "off") o.scalar = ScalarMode::Off;
-            else if (scalar == "auto") o.scalar = ScalarMode::Auto;
-            else throw ArgumentError("scalar: '" + scalar + "' is not on, off or auto");
-            o.huber_sigma = huber_sigma, o.gravity_mg = gravity_mg;
-            c = calibrate_ml(r, o);
-          } else if (method == "paper") {
-            PaperOptions o;
-            o.compute_covariance = compute_covariance;
-            c = calibrate_paper(r, o);
-          } else {
-            throw ArgumentError("method: '" + method + "' is not ml or paper");
-          }
+          c = calibrate(r, o);
         }
         return json_loads(calibration_to_json(c, &r)); },
         py::arg("recording"), py::arg("method") = "ml", py::kw_only(), py::arg("acc_sigma_mg") = 0.0,

@@ -5,8 +5,27 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "core/enum_names.hpp"
 
 namespace hddcal {
+namespace {
+constexpr detail::EnumNames<Method, 2> kMethods{{{Method::Ml, "ml"}, {Method::Paper, "paper"}}};
+constexpr detail::EnumNames<Model, 2> kModels{{{Model::Rotations, "rotations"}, {Model::General, "general"}}};
+constexpr detail::EnumNames<RollReference, 2> kRollReferences{
+    {{RollReference::Housing, "housing"}, {RollReference::Accelerometer, "accelerometer"}}};
+constexpr detail::EnumNames<ParameterStatus, 2> kStatuses{
+    {{ParameterStatus::Determined, "determined"}, {ParameterStatus::Fixed, "fixed"}}};
+}  // namespace
+
+const char* to_string(Method m) { return detail::enum_name(kMethods, m); }
+const char* to_string(Model m) { return detail::enum_name(kModels, m); }
+const char* to_string(RollReference r) { return detail::enum_name(kRollReferences, r); }
+const char* to_string(ParameterStatus s) { return detail::enum_name(kStatuses, s); }
+std::optional<Method> method_from_string(std::string_view t) { return detail::enum_from_name(kMethods, t); }
+std::optional<Model> model_from_string(std::string_view t) { return detail::enum_from_name(kModels, t); }
+std::optional<RollReference> roll_reference_from_string(std::string_view t) {
+  return detail::enum_from_name(kRollReferences, t);
+}
 
 Eigen::Matrix3d TriadCalibration::C_sensor_housing() const {
   return misalignment_matrix(angles_rad[0], angles_rad[1], angles_rad[2]);
@@ -34,13 +53,25 @@ Eigen::Vector3d TriadCalibration::non_orthogonality_deg() const {
   return {angle(0, 1), angle(0, 2), angle(1, 2)};
 }
 
-Eigen::Vector3d TriadCalibration::sigma_rad() const {
-  return covariance.diagonal().head<3>().cwiseMax(0.0).cwiseSqrt();
+std::optional<Eigen::Vector3d> TriadCalibration::sigma_rad() const {
+  if (!covariance) return std::nullopt;
+  return Eigen::Vector3d(covariance->diagonal().head<3>().cwiseMax(0.0).cwiseSqrt());
+}
+
+std::optional<Eigen::Vector3d> TriadCalibration::offset_sigma() const {
+  if (!covariance) return std::nullopt;
+  return Eigen::Vector3d(covariance->diagonal().tail<3>().cwiseMax(0.0).cwiseSqrt());
 }
 
 const TriadCalibration* Calibration::find(const std::string& name) const {
   for (const auto& t : triads)
     if (t.triad.name == name) return &t;
+  return nullptr;
+}
+
+const TriadCalibration* Calibration::accelerometer() const {
+  for (const auto& t : triads)
+    if (t.triad.kind == TriadKind::Accelerometer) return &t;
   return nullptr;
 }
 

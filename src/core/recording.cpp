@@ -1,19 +1,29 @@
 #include "hddcal/core/recording.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <string>
 #include <tuple>
 
 #include "hddcal/core/errors.hpp"
 
 namespace hddcal {
 
-const char* to_string(Rotation r) {
+const char* to_string(StepKind r) {
   switch (r) {
-    case Rotation::Roll: return "roll";
-    case Rotation::Azimuth: return "azimuth";
-    case Rotation::Static: return "static";
+    case StepKind::Roll: return "roll";
+    case StepKind::Azimuth: return "azimuth";
+    case StepKind::Static: return "static";
   }
   return "?";
+}
+
+std::optional<StepKind> step_kind_from_string(std::string_view text) {
+  std::string lower(text);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (StepKind k : {StepKind::Roll, StepKind::Azimuth, StepKind::Static})
+    if (lower == to_string(k)) return k;
+  return std::nullopt;
 }
 
 const char* to_string(TriadKind k) {
@@ -33,7 +43,7 @@ std::vector<std::size_t> Recording::magnetometers() const {
   return out;
 }
 
-std::vector<std::size_t> Recording::steps_of(Rotation r) const {
+std::vector<std::size_t> Recording::steps_of(StepKind r) const {
   std::vector<std::size_t> out;
   for (std::size_t i = 0; i < steps.size(); ++i)
     if (steps[i].rotation == r) out.push_back(i);

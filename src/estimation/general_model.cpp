@@ -60,79 +60,89 @@ struct TurnResidual {
 }  // namespace
 
 GeneralProblem::GeneralProblem(const Recording& rec, const std::vector<int>& group_of_step,
-                               const GeneralParameters& start, const std::vector<double>& sigma,
-                               const GeneralConfig& config)
-    : rec_(rec), p_(start), sigma_(sigma), config_(config) {
+                               const GeneralParameters& start, bool scalar, bool estimate_tilt)
+    : rec_(rec), group_of_step_(group_of_step), p_(start), scalar_(scalar), estimate_tilt_(estimate_tilt) {
   const std::size_t nt = rec.triads.size(), ns = rec.steps.size();
   if (p_.K.size() != nt || p_.angles.size() != nt || p_.offsets.size() != nt || p_.fields.size() != nt ||
-      p_.phi.size() != ns || p_.q.size() != ns || p_.psi.size() != ns || sigma.size() != nt || group_of_step.size() != ns)
+      p_.phi.size() != ns || p_.q.size() != ns || p_.psi.size() != ns || group_of_step.size() != ns)
     throw ArgumentError("general model: parameter sizes do not match the recording");
+  has_azimuth_ = !rec.steps_of(StepKind::Azimuth).empty();
+}
+
+void GeneralProblem::build(const std::vector<double>& sigma, const LossSettings& loss) {
+  const std::size_t nt = rec_.triads.size(), ns = rec_.steps.size();
+  if (sigma.size() != nt) throw ArgumentError("general model: one σ per triad is needed");
+  blocks_.clear();
+  fixed_.clear();
+  problem_.reset();
   ceres::Problem::Options po;
   po.enable_fast_removal = false;
   problem_ = std::make_unique<ceres::Problem>(po);
   auto& P = *problem_;
-  const double huber = config.huber_sigma;
-  std::vector<int> az_steps;
   for (std::size_t i = 0; i < ns; ++i) {
-    const Step& s = rec.steps[i];
+    const Step& s = rec_.steps[i];
     for (std::size_t k = 0; k < nt; ++k) {
-      ceres::LossFunction* loss = block_loss(huber, !config.rejected.empty() && config.rejected[i][k]);
+      ceres::LossFunction* lf = block_loss(loss, i, k);
       double* common[] = {p_.K[k].data(), p_.angles[k].data(), p_.offsets[k].data(), p_.fields[k].data()};
       const double w = 1.0 / sigma[k];
       ceres::ResidualBlockId id = nullptr;
-      if (s.rotation == Rotation::Roll) {
+      if (s.rotation == StepKind::Roll) {
         auto* cost = new ceres::AutoDiffCostFunction<GroupRollResidual, 3, 6, 3, 3, 3, 1, 2>(
             new GroupRollResidual{s.readings[k], w});
-        id = P.AddResidualBlock(cost, loss, common[0], common[1], common[2], common[3], &p_.phi[i],
-                                p_.pointing[static_cast<std::size_t>(group_of_step[i])].data());
-      } else if (s.rotation == Rotation::Static) {
+        id = P.AddResidualBlock(cost, lf, common[0], common[1], common[2], common[3], &p_.phi[i],
+                                p_.pointing[static_cast<std::size_t>(group_of_step_[i])].data());
+      } else if (s.rotation == StepKind::Static) {
         auto* cost = new ceres::AutoDiffCostFunction<StaticResidual, 3, 6, 3, 3, 3, 4>(new StaticResidual{s.readings[k], w});
-        id = P.AddResidualBlock(cost, loss, common[0], common[1], common[2], common[3], p_.q[i].data());
+        id = P.AddResidualBlock(cost, lf, common[0], common[1], common[2], common[3], p_.q[i].data());
       } else {
         auto* cost = new ceres::AutoDiffCostFunction<TurnResidual, 3, 6, 3, 3, 3, 1, 2, 2>(new TurnResidual{s.readings[k], w});
-        id = P.AddResidualBlock(cost, loss, common[0], common[1], common[2], common[3], &p_.psi[i], p_.start.data(),
+        id = P.AddResidualBlock(cost, lf, common[0], common[1], common[2], common[3], &p_.psi[i], p_.start.data(),
                                 p_.tilt.data());
-        if (k == 0) az_steps.push_back(static_cast<int>(i));
       }
       blocks_.push_back({id, {i, k}});
     }
-    if (s.rotation == Rotation::Static) P.SetManifold(p_.q[i].data(), new ceres::EigenQuaternionManifold);
+    if (s.rotation == StepKind::Static) P.SetManifold(p_.q[i].data(), new ceres::EigenQuaternionManifold);
   }
-  has_azimuth_ = !az_steps.empty();
-  if (has_azimuth_) {
-    P.SetParameterBlockConstant(&p_.psi[static_cast<std::size_t>(az_steps.front())]);  // ψ_0 = 0 defines the start
-    if (!config.estimate_tilt) P.SetParameterBlockConstant(p_.tilt.data());
-  }
-  const std::size_t acc = rec.accelerometer();
-  const auto mags = rec.magnetometers();
-  for (std::size_t k = 0; k < nt; ++k) {
-    if (!config.scalar) P.SetParameterBlockConstant(p_.K[k].data());
-    else if (k != acc) hold(p_.K[k].data(), 6, {0});
-  }
-  // Gravity [0, 0, g]: g free only while the accelerometer's scale is not.
-  if (config.scalar) P.SetParameterBlockConstant(p_.fields[acc].data());
-  else hold(p_.fields[acc].data(), 3, {0, 1});
-  // W's azimuth: the first magnetometer's field has no x component.
-  hold(p_.fields[mags.front()].data(), 3, {0});
-  if (!has_azimuth_) hold(p_.angles[acc].data(), 3, {2});
+  fix_gauges();
 }
 
-void GeneralProblem::hold(double* block, int size, const std::vector<int>& components) {
+void GeneralProblem::fix_gauges() {
+  auto& P = *problem_;
+  if (has_azimuth_) {
+    const auto az = rec_.steps_of(StepKind::Azimuth);
+    P.SetParameterBlockConstant(&p_.psi[az.front()]);  // ψ_0 = 0 defines the start
+    if (!estimate_tilt_) P.SetParameterBlockConstant(p_.tilt.data());
+  }
+  const std::size_t acc = rec_.accelerometer();
+  const auto mags = rec_.magnetometers();
+  for (std::size_t k = 0; k < rec_.triads.size(); ++k) {
+    if (!scalar_) P.SetParameterBlockConstant(p_.K[k].data());
+    else if (k != acc) fix_gauge(p_.K[k].data(), 6, {0});
+  }
+  // Gravity [0, 0, g]: g free only while the accelerometer's scale is not.
+  if (scalar_) P.SetParameterBlockConstant(p_.fields[acc].data());
+  else fix_gauge(p_.fields[acc].data(), 3, {0, 1});
+  // W's azimuth: the first magnetometer's field has no x component.
+  fix_gauge(p_.fields[mags.front()].data(), 3, {0});
+  if (!has_azimuth_) fix_gauge(p_.angles[acc].data(), 3, {2});
+}
+
+void GeneralProblem::fix_gauge(double* block, int size, const std::vector<int>& components) {
   problem_->SetManifold(block, new ceres::SubsetManifold(size, components));
-  held_[block] = components;
+  fixed_[block] = components;
 }
 
 ceres::Solver::Summary GeneralProblem::solve(int max_iterations) {
   std::vector<double*> shots;  // each shot's orientation: eliminated first
   for (std::size_t i = 0; i < rec_.steps.size(); ++i) {
-    const Rotation r = rec_.steps[i].rotation;
-    shots.push_back(r == Rotation::Roll ? &p_.phi[i] : r == Rotation::Static ? p_.q[i].data() : &p_.psi[i]);
+    const StepKind r = rec_.steps[i].rotation;
+    shots.push_back(r == StepKind::Roll ? &p_.phi[i] : r == StepKind::Static ? p_.q[i].data() : &p_.psi[i]);
   }
   return solve_schur(*problem_, shots, max_iterations);
 }
 
-std::vector<std::vector<double>> GeneralProblem::step_residual_norms() {
-  std::vector<std::vector<double>> out(rec_.steps.size(), std::vector<double>(rec_.triads.size(), 0.0));
+StepNorms GeneralProblem::step_residual_norms() {
+  StepNorms out(rec_.steps.size(), std::vector<double>(rec_.triads.size(), 0.0));
   for (const auto& [id, sk] : blocks_) {
     double r[3];
     problem_->EvaluateResidualBlock(id, false, nullptr, r, nullptr);  // without the loss
@@ -144,47 +154,51 @@ std::vector<std::vector<double>> GeneralProblem::step_residual_norms() {
 std::vector<GeneralProblem::Block> GeneralProblem::blocks() {
   std::vector<Block> out;
   auto& P = *problem_;
-  auto add = [&](double* ptr, const std::string& name, std::vector<std::string> comps) {
+  auto add = [&](double* ptr, Quantity q, int owner, int size) {
     if (!P.HasParameterBlock(ptr) || P.IsParameterBlockConstant(ptr)) return;
-    const int size = P.ParameterBlockTangentSize(ptr);
-    if (auto h = held_.find(ptr); h != held_.end())
+    std::vector<int> comps;
+    for (int c = 0; c < size; ++c) comps.push_back(c);
+    if (auto h = fixed_.find(ptr); h != fixed_.end())
       for (auto it = h->second.rbegin(); it != h->second.rend(); ++it) comps.erase(comps.begin() + *it);
-    out.push_back({ptr, size, name, comps});
+    out.push_back({ptr, q, owner, comps});
   };
   for (std::size_t k = 0; k < rec_.triads.size(); ++k) {
-    const std::string& n = rec_.triads[k].name;
-    add(p_.angles[k].data(), n + " misalignment", {"azimuth", "pitch", "roll"});
-    add(p_.offsets[k].data(), n + " offset", {"x", "y", "z"});
-    add(p_.K[k].data(), n + " scalar", {"k0", "k1", "k2", "k3", "k4", "k5"});
-    add(p_.fields[k].data(), n + " field", {"x", "y", "z"});
+    const int owner = static_cast<int>(k);
+    add(p_.angles[k].data(), Quantity::Misalignment, owner, 3);
+    add(p_.offsets[k].data(), Quantity::Offset, owner, 3);
+    add(p_.K[k].data(), Quantity::Scalar, owner, 6);
+    add(p_.fields[k].data(), Quantity::Field, owner, 3);
   }
-  for (std::size_t g = 0; g < p_.pointing.size(); ++g) add(p_.pointing[g].data(), fmt::format("roll group {} pointing", g), {"inclination", "azimuth"});
-  add(p_.start.data(), "azimuth turn start", {"pitch", "azimuth"});
-  add(p_.tilt.data(), "turntable tilt", {"x", "y"});
+  for (std::size_t g = 0; g < p_.pointing.size(); ++g) add(p_.pointing[g].data(), Quantity::Pointing, static_cast<int>(g), 2);
+  add(p_.start.data(), Quantity::TurnStart, -1, 2);
+  add(p_.tilt.data(), Quantity::TurntableTilt, -1, 2);
   for (std::size_t i = 0; i < rec_.steps.size(); ++i) {
-    const Step& s = rec_.steps[i];
-    const std::string label = fmt::format("{}{}{} step {}", to_string(s.rotation), s.group.empty() ? "" : " ", s.group, s.index);
-    if (s.rotation == Rotation::Roll) add(&p_.phi[i], label + " angle", {"angle"});
-    else if (s.rotation == Rotation::Static) add(p_.q[i].data(), label + " orientation", {"a", "b", "c"});
-    else add(&p_.psi[i], label + " angle", {"angle"});
+    const StepKind r = rec_.steps[i].rotation;
+    const int owner = static_cast<int>(i);
+    if (r == StepKind::Roll) add(&p_.phi[i], Quantity::StepAngle, owner, 1);
+    else if (r == StepKind::Static) add(p_.q[i].data(), Quantity::StepOrientation, owner, 3);
+    else add(&p_.psi[i], Quantity::StepAngle, owner, 1);
   }
   return out;
 }
 
 std::size_t GeneralProblem::num_parameters() {
   std::size_t n = 0;
-  for (const auto& b : blocks()) n += static_cast<std::size_t>(b.tangent_size);
+  for (const auto& b : blocks()) n += b.components.size();
   return n;
 }
 
-Eigen::MatrixXd GeneralProblem::jacobian(std::vector<std::string>* names) {
+Eigen::MatrixXd GeneralProblem::jacobian(std::vector<Column>* columns) {
   const auto bl = blocks();
   std::vector<double*> ptrs;
-  if (names) names->clear();
+  if (columns) columns->clear();
   for (const auto& b : bl) {
     ptrs.push_back(b.ptr);
-    if (names)
-      for (const auto& c : b.components) names->push_back(b.name + " (" + c + ")");
+    if (columns)
+      for (int c : b.components) {
+        const ParameterId id{b.quantity, b.owner, c};
+        columns->push_back({id, parameter_label(id, rec_)});
+      }
   }
   return dense_jacobian(*problem_, ptrs);
 }

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "estimation/robust_fit.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
 #include "hddcal/core/sensor_model.hpp"
 
@@ -37,51 +38,46 @@ struct GeneralParameters {
   std::array<double, 2> tilt{0.0, 0.0};
 };
 
-struct GeneralConfig {
-  bool scalar = false;         ///< estimate K
-  bool estimate_tilt = true;   ///< with an azimuth turn
-  double huber_sigma = 3.0;    ///< Huber threshold on |r|/σ per step and triad; 0 = plain least squares
-  double gravity_mg = 1000.0;  ///< g held here when K_acc is estimated
-  std::vector<std::vector<bool>> rejected;  ///< [step][triad] gross outliers; empty = none
-};
-
-class GeneralProblem {
+/// The general model over one recording, its parameters held between builds.
+class GeneralProblem final : public FitProblem {
  public:
-  /// `group_of_step`: per step, its roll group's index (roll steps) or −1.
+  /// `group_of_step`: per step, its roll group's index (roll steps) or −1. `scalar`: estimate
+  /// each triad's K (else K = I, held). `estimate_tilt`: the turntable tilt, with an azimuth turn.
   GeneralProblem(const Recording& rec, const std::vector<int>& group_of_step, const GeneralParameters& start,
-                 const std::vector<double>& sigma, const GeneralConfig& config);
+                 bool scalar, bool estimate_tilt);
 
-  ceres::Solver::Summary solve(int max_iterations);
-  GeneralParameters& parameters() { return p_; }
+  void build(const std::vector<double>& sigma, const LossSettings& loss) override;
+  ceres::Solver::Summary solve(int max_iterations) override;
+  StepNorms step_residual_norms() override;
+  std::size_t num_residuals() const override { return static_cast<std::size_t>(problem_->NumResiduals()); }
+  std::size_t num_parameters() override;
+  Eigen::MatrixXd jacobian(std::vector<Column>* columns) override;
 
-  /// Per step and triad, the whitened residual norm |r|/σ.
-  std::vector<std::vector<double>> step_residual_norms();
+  const GeneralParameters& parameters() const { return p_; }
+  bool has_azimuth() const { return has_azimuth_; }
+  bool scalar() const { return scalar_; }
 
+ private:
   struct Block {
     double* ptr;
-    int tangent_size;
-    std::string name;
-    std::vector<std::string> components;  ///< one name per tangent column
+    Quantity quantity;
+    int owner;
+    std::vector<int> components;  ///< the free components, one per tangent column
   };
   /// Every free parameter block, in the covariance's column order.
   std::vector<Block> blocks();
-  Eigen::MatrixXd jacobian(std::vector<std::string>* column_names);
-  std::size_t num_residuals() const { return static_cast<std::size_t>(problem_->NumResiduals()); }
-  /// Free parameters (tangent space; gauges and constant blocks excluded).
-  std::size_t num_parameters();
-  bool has_azimuth() const { return has_azimuth_; }
-
- private:
-  /// Holds `components` of a block constant (a gauge), remembered for the column names.
-  void hold(double* block, int size, const std::vector<int>& components);
+  /// Holds `components` of a block constant: a gauge, remembered for the column names.
+  void fix_gauge(double* block, int size, const std::vector<int>& components);
+  /// The gauges of the model (file comment).
+  void fix_gauges();
 
   const Recording& rec_;
+  std::vector<int> group_of_step_;
   GeneralParameters p_;
-  std::vector<double> sigma_;
-  GeneralConfig config_;
+  bool scalar_, estimate_tilt_;
   bool has_azimuth_ = false;
   std::unique_ptr<ceres::Problem> problem_;
-  std::map<const double*, std::vector<int>> held_;
+  std::map<const double*, std::vector<int>> fixed_;
   std::vector<std::pair<ceres::ResidualBlockId, std::pair<std::size_t, std::size_t>>> blocks_;  // (step, triad)
 };
 

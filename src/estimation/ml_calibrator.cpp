@@ -1,38 +1,41 @@
-// The maximum-likelihood calibration (method "ml"): see ml_calibrator.hpp and docs/model.md.
+// The maximum-likelihood calibration (method "ml") with the rotations model: see
+// ml_calibrator.hpp and docs/model.md. The general model is in general_calibrator.cpp.
 #include "hddcal/estimation/ml_calibrator.hpp"
-#include "hddcal/core/sensor_model.hpp"
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
-#include "hddcal/core/errors.hpp"
+#include "core/enum_names.hpp"
+#include "estimation/robust_fit.hpp"
 #include "estimation/rotations_model.hpp"
 #include "estimation/solver.hpp"
-#include "estimation/robust_fit.hpp"
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/sensor_model.hpp"
+#include "hddcal/core/statistics.hpp"
 
 namespace hddcal {
 namespace {
 
 /// Fitted step angles further than this from their nominal value are flagged (deg).
 constexpr double kNominalMismatch_deg = 5.0;
+/// A turntable axis tilted by more than this is flagged (deg).
+constexpr double kLargeTilt_deg = 0.5;
 
 MlParameters initial_parameters(const Recording& rec) {
   MlParameters p;
-  const auto roll_idx = rec.steps_of(Rotation::Roll);
-  p.roll = initial_step_angles(rec, Rotation::Roll);
-  p.azimuth = initial_step_angles(rec, Rotation::Azimuth);
+  const auto roll_idx = rec.steps_of(StepKind::Roll);
+  p.roll = initial_step_angles(rec, StepKind::Roll);
+  p.azimuth = initial_step_angles(rec, StepKind::Azimuth);
   const std::size_t acc = rec.accelerometer();
   std::vector<double> g;
   for (const auto& s : rec.steps) g.push_back(s.readings[acc].norm());
-  std::nth_element(g.begin(), g.begin() + g.size() / 2, g.end());
   for (std::size_t k = 0; k < rec.triads.size(); ++k) {
     p.angles.push_back(Eigen::Vector3d::Zero());
     p.offsets.push_back(Eigen::Vector3d::Zero());
     if (k == acc) {
-      p.fields.emplace_back(0.0, 0.0, g[g.size() / 2]);
+      p.fields.emplace_back(0.0, 0.0, median(g));
     } else {
       // f_H = Tx(φ0) f_W at roll step 0, misalignment and offset neglected.
       p.fields.push_back(Tx(p.roll[0]).transpose() * rec.steps[roll_idx[0]].readings[k]);
@@ -41,124 +44,100 @@ MlParameters initial_parameters(const Recording& rec) {
   return p;
 }
 
-}  // namespace
-
-Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
-  if (uses_general_model(rec, options)) return calibrate_general(rec, options);
-  check_coverage(rec, options.coverage);
-  const std::size_t nt = rec.triads.size();
-  std::vector<double> sigma = detail::initial_sigmas(rec, options);
-  const bool estimate_noise = options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0;
-
-  MlParameters params = initial_parameters(rec);
-  // Pass 0 in plain least squares when the noise is to be estimated: its σ is only a default,
-  // so a threshold in σ units would mean little; the robust loss starts once σ is estimated.
-  auto model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt,
-                                                   estimate_noise ? 0.0 : options.huber_sigma);
-  auto summary = model->solve(options.max_iterations);
-  detail::check_summary(summary, "ml fit");
-  int iterations = static_cast<int>(summary.iterations.size());
-
-  const int passes = estimate_noise ? std::max(1, options.noise_passes) : 0;
-  for (int pass = 0; pass < passes; ++pass) {
-    detail::reestimate_sigmas(sigma, rec, options, model->step_residual_norms(), model->num_residuals(),
-                              model->num_parameters());
-    params = model->parameters();
-    model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt, options.huber_sigma);
-    summary = model->solve(options.max_iterations);
-    detail::check_summary(summary, "ml fit");
-    iterations += static_cast<int>(summary.iterations.size());
+/// Flags the steps whose fitted angle is far from the recorded nominal one.
+void flag_nominal_mismatch(Calibration& cal, const Recording& rec) {
+  for (const StepFit& f : cal.step_fits) {
+    const Step& s = rec.steps[f.step];
+    if (!s.nominal_deg || !f.angle_deg) continue;
+    const double d = rad2deg(wrap_pi(deg2rad(*f.angle_deg - *s.nominal_deg)));
+    if (std::abs(d) > kNominalMismatch_deg)
+      cal.flags.push_back({"nominal_angle_mismatch",
+                           fmt::format("{} step {}: fitted angle {:.1f}° is {:.1f}° from the nominal {:.1f}°",
+                                       to_string(s.rotation), s.index, *f.angle_deg, d, *s.nominal_deg)});
   }
-  // Gross outliers (beyond kRejectSigma): one more solve with them all but rejected.
-  const detail::Rejected rejected =
-      options.huber_sigma > 0 ? detail::gross_outliers(model->step_residual_norms()) : detail::Rejected{};
-  if (!rejected.empty()) {
-    params = model->parameters();
-    model = std::make_unique<detail::MlProblem>(rec, params, sigma, options.estimate_tilt, options.huber_sigma, rejected);
-    summary = model->solve(options.max_iterations);
-    detail::check_summary(summary, "ml fit");
-    iterations += static_cast<int>(summary.iterations.size());
-  }
-  params = model->parameters();
+}
 
+/// The calibration of a solved rotations model.
+Calibration rotations_result(detail::RotationsProblem& model, const detail::RobustFit& fit, const Recording& rec,
+                             const MlOptions& options) {
+  const MlParameters params = model.parameters();
   Calibration cal;
-  cal.method = "ml";
-  cal.iterations = iterations;
-  cal.final_cost = summary.final_cost;
-  cal.num_residuals = model->num_residuals();
-  cal.num_parameters = model->num_parameters();
-  const auto rms = model->rms_per_triad();
-  for (std::size_t k = 0; k < nt; ++k) {
-    TriadCalibration t;
-    t.triad = rec.triads[k];
-    t.angles_rad = params.angles[k];
-    for (int a = 0; a < 3; ++a) t.angles_rad[a] = wrap_pi(t.angles_rad[a]);
-    t.offset = params.offsets[k];
-    t.field_W = params.fields[k];
-    t.residual_rms = rms[k];
-    t.noise_sigma = sigma[k];
-    cal.triads.push_back(t);
-  }
-  for (double a : params.roll) cal.roll_angles_deg.push_back(rad2deg(a));
-  for (double a : params.azimuth) cal.azimuth_angles_deg.push_back(rad2deg(a));
-  if (options.estimate_tilt) {
-    cal.tilt_deg = turntable_axis_deg(params.tilt);
-  }
-
+  cal.method = Method::Ml;
+  cal.model = Model::Rotations;
+  cal.iterations = fit.iterations;
+  cal.final_cost = fit.summary.final_cost;
+  cal.num_residuals = model.num_residuals();
+  cal.num_parameters = model.num_parameters();
+  const auto rms = model.rms_per_triad();
+  for (std::size_t k = 0; k < rec.triads.size(); ++k)
+    cal.triads.push_back(detail::triad_result(rec.triads[k], params.angles[k].data(), params.offsets[k].data(),
+                                              params.fields[k].data(), rms[k], fit.sigma[k]));
+  if (options.estimate_tilt) cal.tilt_deg = turntable_axis_deg(params.tilt);
   if (options.compute_covariance) {
-    std::vector<std::string> names;
-    const Eigen::MatrixXd J = model->jacobian(&names);
-    const Eigen::MatrixXd cov = detail::covariance_or_throw(J, names);
-    const auto cols = model->angle_columns();
-    // Column layout per triad: misalignment (3), offset (3), field (1 or 3).
-    for (std::size_t k = 0; k < nt; ++k) {
-      const int c = cols[k];
-      cal.triads[k].covariance = cov.block(c, c, 6, 6);
-    }
+    std::vector<detail::Column> columns;
+    const Eigen::MatrixXd J = model.jacobian(&columns);
+    detail::assign_triad_covariances(cal, detail::covariance_or_throw(J, detail::labels(columns)), columns, false);
   }
-
-  // Quality flags.
+  // Per step: the fitted angle (deg, unwrapped along the turn), the weight, the outliers.
   std::vector<std::optional<double>> fitted(rec.steps.size());
-  {
-    const auto roll = rec.steps_of(Rotation::Roll), az = rec.steps_of(Rotation::Azimuth);
-    for (std::size_t s = 0; s < roll.size(); ++s) fitted[roll[s]] = cal.roll_angles_deg[s];
-    for (std::size_t s = 0; s < az.size(); ++s) fitted[az[s]] = cal.azimuth_angles_deg[s];
-  }
-  detail::add_step_fits(cal, rec, model->step_residual_norms(), fitted, options.huber_sigma, rejected);
-  for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
-    const auto idx = rec.steps_of(r);
-    const auto& fitted = r == Rotation::Roll ? cal.roll_angles_deg : cal.azimuth_angles_deg;
-    for (std::size_t s = 0; s < idx.size(); ++s) {
-      const auto& nominal = rec.steps[idx[s]].nominal_deg;
-      if (!nominal) continue;
-      const double d = rad2deg(wrap_pi(deg2rad(fitted[s] - *nominal)));
-      if (std::abs(d) > kNominalMismatch_deg)
-        cal.flags.push_back({"nominal_angle_mismatch",
-                             fmt::format("{} step {}: fitted angle {:.1f}° is {:.1f}° from the "
-                                         "nominal {:.1f}°",
-                                         to_string(r), rec.steps[idx[s]].index, fitted[s], d, *nominal)});
-    }
-  }
-  if (cal.tilt_deg && cal.tilt_deg->norm() > 0.5)
+  const auto roll = rec.steps_of(StepKind::Roll), az = rec.steps_of(StepKind::Azimuth);
+  for (std::size_t s = 0; s < roll.size(); ++s) fitted[roll[s]] = rad2deg(params.roll[s]);
+  for (std::size_t s = 0; s < az.size(); ++s) fitted[az[s]] = rad2deg(params.azimuth[s]);
+  detail::add_step_fits(cal, rec, model.step_residual_norms(), fitted, options.huber_sigma, fit.rejected);
+  flag_nominal_mismatch(cal, rec);
+  if (cal.tilt_deg && cal.tilt_deg->norm() > kLargeTilt_deg)
     cal.flags.push_back({"large_tilt", fmt::format("the turntable axis is tilted by {:.2f}°; level it",
                                                    cal.tilt_deg->norm())});
-  if (summary.termination_type != ceres::CONVERGENCE)
-    cal.flags.push_back({"not_converged", "the solver stopped before convergence: " + summary.message});
+  detail::flag_convergence(cal, fit.summary);
   return cal;
+}
+
+constexpr detail::EnumNames<ScalarMode, 3> kScalarModes{
+    {{ScalarMode::On, "on"}, {ScalarMode::Off, "off"}, {ScalarMode::Auto, "auto"}}};
+
+}  // namespace
+
+const char* to_string(ScalarMode m) { return detail::enum_name(kScalarModes, m); }
+std::optional<ScalarMode> scalar_mode_from_string(std::string_view t) { return detail::enum_from_name(kScalarModes, t); }
+
+void MlOptions::validate() const {
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw ArgumentError(what);
+  };
+  require(std::isfinite(acc_sigma_mg) && acc_sigma_mg >= 0, "the accelerometer noise σ must be ≥ 0 mg (0: estimate it)");
+  require(std::isfinite(mag_sigma_nT) && mag_sigma_nT >= 0, "the magnetometer noise σ must be ≥ 0 nT (0: estimate it)");
+  require(max_iterations >= 1, "at least one solver iteration is needed");
+  require(noise_passes >= 0, "the noise passes must be ≥ 0");
+  require(std::isfinite(huber_sigma) && huber_sigma >= 0, "the Huber threshold must be ≥ 0 σ (0: least squares)");
+  require(std::isfinite(gravity_mg) && gravity_mg > 0, "gravity must be a positive number of mg");
+  require(coverage.min_steps >= 1 && coverage.min_group_steps >= 1, "the fewest steps must be at least 1");
+  require(coverage.max_gap_deg > 0 && coverage.max_gap_deg <= 360, "the largest gap must lie in (0°, 360°]");
+}
+
+Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
+  options.validate();
+  if (uses_general_model(rec, options)) return calibrate_general(rec, options);
+  check_coverage(rec, options.coverage);
+  detail::RotationsProblem model(rec, initial_parameters(rec), options.estimate_tilt);
+  const detail::RobustFit fit = detail::fit_robustly(model, rec, options, "ml fit");
+  return rotations_result(model, fit, rec, options);
 }
 
 Eigen::MatrixXd cramer_rao_angles(const Recording& rec, const MlParameters& truth,
                                   const std::vector<double>& sigma, bool estimate_tilt) {
-  detail::MlProblem model(rec, truth, sigma, estimate_tilt);
-  std::vector<std::string> names;
-  const Eigen::MatrixXd J = model.jacobian(&names);
-  const Eigen::MatrixXd cov = detail::covariance_or_throw(J, names);
-  const auto cols = model.angle_columns();
-  const int n = static_cast<int>(cols.size()) * 3;
+  detail::RotationsProblem model(rec, truth, estimate_tilt);
+  model.build(sigma, {});
+  std::vector<detail::Column> columns;
+  const Eigen::MatrixXd J = model.jacobian(&columns);
+  const Eigen::MatrixXd cov = detail::covariance_or_throw(J, detail::labels(columns));
+  // The angle block [γ, δ, ε] of each triad.
+  std::vector<Eigen::Index> cols;
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    if (columns[c].id.quantity == Quantity::Misalignment) cols.push_back(static_cast<Eigen::Index>(c));
+  const auto n = static_cast<Eigen::Index>(cols.size());
   Eigen::MatrixXd out(n, n);
-  for (std::size_t a = 0; a < cols.size(); ++a)
-    for (std::size_t b = 0; b < cols.size(); ++b)
-      out.block<3, 3>(3 * a, 3 * b) = cov.block<3, 3>(cols[a], cols[b]);
+  for (Eigen::Index a = 0; a < n; ++a)
+    for (Eigen::Index b = 0; b < n; ++b) out(a, b) = cov(cols[static_cast<std::size_t>(a)], cols[static_cast<std::size_t>(b)]);
   return out;
 }
 

@@ -6,37 +6,69 @@
 #include <cmath>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/procedure/coverage.hpp"
 
 namespace hddcal::detail {
-
 namespace {
-constexpr double kDefaultAccSigma_mg = 1.0;
-constexpr double kDefaultMagSigma_nT = 10.0;
+
+/// σ never drops below this fraction of the typical field (noise-free data would give 0).
+constexpr double kSigmaFloorRelative = 1e-9;
 
 double given_sigma(const Triad& t, const MlOptions& o) {
   return t.kind == TriadKind::Accelerometer ? o.acc_sigma_mg : o.mag_sigma_nT;
 }
+
+int solve_checked(FitProblem& problem, const MlOptions& options, const char* what, RobustFit& fit) {
+  fit.summary = problem.solve(options.max_iterations);
+  check_summary(fit.summary, what);
+  return static_cast<int>(fit.summary.iterations.size());
+}
+
 }  // namespace
+
+RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOptions& options, const char* what) {
+  RobustFit fit;
+  fit.sigma = initial_sigmas(rec, options);
+  const bool estimate_noise = options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0;
+  // Pass 0 in plain least squares when the noise is to be estimated: its σ is only a default,
+  // so a threshold in σ units would mean little; the robust loss starts once σ is estimated.
+  problem.build(fit.sigma, {estimate_noise ? 0.0 : options.huber_sigma, {}});
+  fit.iterations = solve_checked(problem, options, what, fit);
+  const int passes = estimate_noise ? std::max(1, options.noise_passes) : 0;
+  for (int pass = 0; pass < passes; ++pass) {
+    reestimate_sigmas(fit.sigma, rec, options, problem.step_residual_norms(), problem.num_residuals(),
+                      problem.num_parameters());
+    problem.build(fit.sigma, {options.huber_sigma, {}});
+    fit.iterations += solve_checked(problem, options, what, fit);
+  }
+  // Gross outliers (beyond kRejectSigma): one more solve with them all but rejected.
+  if (options.huber_sigma > 0) fit.rejected = gross_outliers(problem.step_residual_norms());
+  if (!fit.rejected.empty()) {
+    problem.build(fit.sigma, {options.huber_sigma, fit.rejected});
+    fit.iterations += solve_checked(problem, options, what, fit);
+  }
+  return fit;
+}
 
 std::vector<double> initial_sigmas(const Recording& rec, const MlOptions& o) {
   std::vector<double> s;
   for (const auto& t : rec.triads) {
     const double given = given_sigma(t, o);
-    s.push_back(given > 0 ? given : (t.kind == TriadKind::Accelerometer ? kDefaultAccSigma_mg : kDefaultMagSigma_nT));
+    s.push_back(given > 0 ? given : typical_noise(t.kind));
   }
   return s;
 }
 
-void reestimate_sigmas(std::vector<double>& sigma, const Recording& rec, const MlOptions& o,
-                       const std::vector<std::vector<double>>& norms, std::size_t n_residuals, std::size_t n_parameters) {
+void reestimate_sigmas(std::vector<double>& sigma, const Recording& rec, const MlOptions& o, const StepNorms& norms,
+                       std::size_t n_residuals, std::size_t n_parameters) {
   const auto ssr = inlier_ssr(norms, kOutlierSigma);
   const double n = static_cast<double>(n_residuals);
   const double dof_scale = n / std::max(n - static_cast<double>(n_parameters), 1.0);
   for (std::size_t k = 0; k < sigma.size(); ++k) {
     if (given_sigma(rec.triads[k], o) > 0 || ssr[k].second == 0) continue;
     const double est = sigma[k] * std::sqrt(ssr[k].first / (3.0 * ssr[k].second) * dof_scale);
-    const double floor = 1e-9 * (rec.triads[k].kind == TriadKind::Accelerometer ? 1000.0 : 50000.0);  // noise-free data
-    sigma[k] = std::max(est, floor);
+    sigma[k] = std::max(est, kSigmaFloorRelative * typical_field(rec.triads[k].kind));
   }
 }
 
@@ -51,7 +83,11 @@ ceres::LossFunction* block_loss(double huber_sigma, bool rejected) {
   return new ceres::ScaledLoss(huber, kRejectedWeight, ceres::TAKE_OWNERSHIP);
 }
 
-Rejected gross_outliers(const std::vector<std::vector<double>>& norms) {
+ceres::LossFunction* block_loss(const LossSettings& loss, std::size_t step, std::size_t triad) {
+  return block_loss(loss.huber_sigma, !loss.rejected.empty() && loss.rejected[step][triad]);
+}
+
+Rejected gross_outliers(const StepNorms& norms) {
   Rejected r(norms.size());
   bool any = false;
   for (std::size_t i = 0; i < norms.size(); ++i)
@@ -59,7 +95,7 @@ Rejected gross_outliers(const std::vector<std::vector<double>>& norms) {
   return any ? r : Rejected{};
 }
 
-void add_step_fits(Calibration& cal, const Recording& rec, const std::vector<std::vector<double>>& norms,
+void add_step_fits(Calibration& cal, const Recording& rec, const StepNorms& norms,
                    const std::vector<std::optional<double>>& angle_deg, double huber_sigma, const Rejected& rejected) {
   for (std::size_t i = 0; i < rec.steps.size(); ++i) {
     const Step& s = rec.steps[i];
@@ -84,12 +120,89 @@ void add_step_fits(Calibration& cal, const Recording& rec, const std::vector<std
   }
 }
 
-std::vector<std::pair<double, int>> inlier_ssr(const std::vector<std::vector<double>>& norms, double exclude_sigma) {
+std::vector<std::pair<double, int>> inlier_ssr(const StepNorms& norms, double exclude_sigma) {
   std::vector<std::pair<double, int>> out(norms.empty() ? 0 : norms.front().size(), {0.0, 0});
   for (const auto& step : norms)
     for (std::size_t k = 0; k < step.size(); ++k)
       if (step[k] <= exclude_sigma) out[k].first += step[k] * step[k], out[k].second += 1;
   return out;
+}
+
+void assign_triad_covariances(Calibration& cal, const Eigen::MatrixXd& cov, const std::vector<Column>& columns,
+                              bool scalar) {
+  // Column of each (quantity, triad, component) the triad results need; −1 where not free.
+  auto column_of = [&](Quantity q, std::size_t k, int c) -> Eigen::Index {
+    for (std::size_t i = 0; i < columns.size(); ++i)
+      if (columns[i].id == ParameterId{q, static_cast<int>(k), c}) return static_cast<Eigen::Index>(i);
+    return -1;
+  };
+  for (std::size_t k = 0; k < cal.triads.size(); ++k) {
+    std::array<Eigen::Index, 6> col{};
+    for (int i = 0; i < 3; ++i) {
+      col[static_cast<std::size_t>(i)] = column_of(Quantity::Misalignment, k, i);
+      col[static_cast<std::size_t>(i + 3)] = column_of(Quantity::Offset, k, i);
+    }
+    Eigen::Matrix<double, 6, 6> c = Eigen::Matrix<double, 6, 6>::Zero();
+    for (int r = 0; r < 6; ++r)
+      for (int s = 0; s < 6; ++s)
+        if (col[static_cast<std::size_t>(r)] >= 0 && col[static_cast<std::size_t>(s)] >= 0)
+          c(r, s) = cov(col[static_cast<std::size_t>(r)], col[static_cast<std::size_t>(s)]);
+    cal.triads[k].covariance = c;
+    if (scalar) {
+      Eigen::Matrix<double, 6, 1> sk = Eigen::Matrix<double, 6, 1>::Zero();
+      for (int i = 0; i < 6; ++i)
+        if (const Eigen::Index a = column_of(Quantity::Scalar, k, i); a >= 0) sk[i] = std::sqrt(cov(a, a));
+      cal.triads[k].scalar_sigma = sk;
+    }
+  }
+}
+
+TriadCalibration triad_result(const Triad& triad, const double* angles, const double* offset, const double* field_W,
+                              double residual_rms, double noise_sigma) {
+  TriadCalibration t;
+  t.triad = triad;
+  for (int a = 0; a < 3; ++a) t.angles_rad[a] = wrap_pi(angles[a]);
+  t.offset = Eigen::Vector3d(offset[0], offset[1], offset[2]);
+  t.field_W = Eigen::Vector3d(field_W[0], field_W[1], field_W[2]);
+  t.residual_rms = residual_rms;
+  t.noise_sigma = noise_sigma;
+  return t;
+}
+
+std::string parameter_label(const ParameterId& id, const Recording& rec) {
+  const std::string component = component_name(id.quantity, id.component);
+  switch (id.quantity) {
+    case Quantity::Misalignment:
+    case Quantity::Offset:
+    case Quantity::Scalar:
+    case Quantity::Field:
+      return fmt::format("{} {} ({})", rec.triads.at(static_cast<std::size_t>(id.owner)).name, to_string(id.quantity),
+                         component);
+    case Quantity::Pointing:
+      return fmt::format("roll group {} pointing ({})", roll_groups(rec).at(static_cast<std::size_t>(id.owner)),
+                         component);
+    case Quantity::TurnStart: return fmt::format("azimuth turn start ({})", component);
+    case Quantity::TurntableTilt: return fmt::format("turntable tilt ({})", component);
+    case Quantity::StepAngle:
+    case Quantity::StepOrientation: {
+      const Step& s = rec.steps.at(static_cast<std::size_t>(id.owner));
+      const std::string step = fmt::format("{}{}{} step {}", to_string(s.rotation), s.group.empty() ? "" : " ",
+                                           s.group, s.index);
+      return id.quantity == Quantity::StepAngle ? step + " angle" : fmt::format("{} orientation ({})", step, component);
+    }
+  }
+  return "?";
+}
+
+std::vector<std::string> labels(const std::vector<Column>& columns) {
+  std::vector<std::string> out;
+  for (const auto& c : columns) out.push_back(c.label);
+  return out;
+}
+
+void flag_convergence(Calibration& cal, const ceres::Solver::Summary& summary) {
+  if (summary.termination_type != ceres::CONVERGENCE)
+    cal.flags.push_back({"not_converged", "the solver stopped before convergence: " + summary.message});
 }
 
 }  // namespace hddcal::detail

@@ -1,31 +1,33 @@
-// Private: what both ml models share around their solves: the noise σ per triad (start and
-// re-estimate), the solver check, and the per-step diagnostics (weights, outliers named).
+// Private: the one robust-fit driver of the ml models, and what it shares around their solves.
+//
+// A model of the procedure (the rotations model, the general model) is a FitProblem: it holds
+// its parameters and builds its Ceres problem from them for a given noise σ per triad and
+// robust loss. fit_robustly() runs the same sequence on any of them:
+//
+//   1. solve with the given σ (or the typical noise), in plain least squares when σ is to be
+//      estimated (a threshold in σ units means little before);
+//   2. per pass: σ re-estimated from the residuals of the steps within kOutlierSigma, solved
+//      again with the Huber loss;
+//   3. gross outliers (beyond kRejectSigma at the robust solution) rejected in one more solve.
 #pragma once
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "hddcal/core/calibration.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/core/parameter_id.hpp"
 #include "hddcal/core/recording.hpp"
+#include "hddcal/estimation/ml_calibrator.hpp"
 
 namespace hddcal::detail {
 
-/// The starting σ per triad (unit): the given σ, else 1 mg / 10 nT.
-std::vector<double> initial_sigmas(const Recording& rec, const MlOptions& o);
-
-/// Re-estimates the σ of every triad whose σ was not given from the whitened residual norms
-/// ([step][triad]) of a fit with `sigma`: σ_k² = SSR_k / (3 n_k) · n / (n − p) over the steps
-/// within kOutlierSigma, n residuals and p free parameters in all.
-void reestimate_sigmas(std::vector<double>& sigma, const Recording& rec, const MlOptions& o,
-                       const std::vector<std::vector<double>>& norms, std::size_t n_residuals, std::size_t n_parameters);
-
-/// Throws SolverError ("the <what> failed: ...") when a solve failed.
-void check_summary(const ceres::Solver::Summary& s, const char* what);
-
-/// [step][triad]: true for a block rejected as a gross outlier.
+/// [step][triad]: whitened residual norms |r|/σ (loss not applied).
+using StepNorms = std::vector<std::vector<double>>;
+/// [step][triad]: true for a block rejected as a gross outlier; empty = none.
 using Rejected = std::vector<std::vector<bool>>;
 
 /// A block this far out (|r|/σ) at the robust solution is a gross outlier (a bump, a step not
@@ -36,21 +38,95 @@ constexpr double kRejectSigma = 10.0;
 /// determined.
 constexpr double kRejectedWeight = 1e-4;
 
+/// The robust loss of one build of a problem.
+struct LossSettings {
+  double huber_sigma = 0.0;  ///< Huber threshold on |r|/σ per step and triad; 0 = least squares
+  Rejected rejected;         ///< gross outliers, kept at kRejectedWeight
+};
+
+/// One column of a model's Jacobian (a tangent-space parameter).
+struct Column {
+  ParameterId id;
+  std::string label;  ///< for people and for error messages
+};
+
+/// A parameter's label for people: "mag1 misalignment (roll)", "acc offset (x)", "roll group A
+/// pointing (inclination)", "roll step 3 angle", ...
+std::string parameter_label(const ParameterId& id, const Recording& rec);
+/// The labels of `columns`, in order.
+std::vector<std::string> labels(const std::vector<Column>& columns);
+
+/// A model of the procedure as a weighted least-squares problem over its own parameters.
+class FitProblem {
+ public:
+  virtual ~FitProblem() = default;
+  /// (Re)builds the Ceres problem at the current parameter values, residuals whitened by
+  /// `sigma` (per triad, unit), with `loss`.
+  virtual void build(const std::vector<double>& sigma, const LossSettings& loss) = 0;
+  /// Solves the built problem in place (Levenberg–Marquardt, per-shot parameters eliminated).
+  virtual ceres::Solver::Summary solve(int max_iterations) = 0;
+  /// Per step (Recording::steps) and triad |r|/σ; 0 for steps the model does not use.
+  virtual StepNorms step_residual_norms() = 0;
+  virtual std::size_t num_residuals() const = 0;
+  /// Free parameters (tangent space; gauges and constant blocks excluded).
+  virtual std::size_t num_parameters() = 0;
+  /// The whitened Jacobian (loss off) over every free parameter, and its columns.
+  virtual Eigen::MatrixXd jacobian(std::vector<Column>* columns) = 0;
+};
+
+/// What fit_robustly leaves besides the solved problem.
+struct RobustFit {
+  std::vector<double> sigma;  ///< noise σ per triad (unit): given, or estimated
+  Rejected rejected;          ///< the blocks rejected in the last solve
+  ceres::Solver::Summary summary;  ///< of the last solve
+  int iterations = 0;         ///< LM iterations over all solves
+};
+
+/// Runs the robust-fit sequence (file comment) on `problem`. `what` names the fit in errors.
+/// Throws SolverError when a solve fails.
+RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOptions& options, const char* what);
+
+/// The starting σ per triad (unit): the given σ, else the typical noise of its kind.
+std::vector<double> initial_sigmas(const Recording& rec, const MlOptions& o);
+
+/// Re-estimates the σ of every triad whose σ was not given from the whitened residual norms
+/// of a fit with `sigma`: σ_k² = SSR_k / (3 n_k) · n / (n − p) over the steps within
+/// kOutlierSigma, n residuals and p free parameters in all.
+void reestimate_sigmas(std::vector<double>& sigma, const Recording& rec, const MlOptions& o, const StepNorms& norms,
+                       std::size_t n_residuals, std::size_t n_parameters);
+
+/// Throws SolverError ("the <what> failed: ...") when a solve failed.
+void check_summary(const ceres::Solver::Summary& s, const char* what);
+
 /// The loss of one residual block: Huber with threshold `huber_sigma` (none when 0), scaled by
 /// kRejectedWeight when rejected; nullptr for plain least squares.
 ceres::LossFunction* block_loss(double huber_sigma, bool rejected);
+/// block_loss for the block of (step, triad) under `loss`.
+ceres::LossFunction* block_loss(const LossSettings& loss, std::size_t step, std::size_t triad);
 
 /// The blocks beyond kRejectSigma; empty when there are none.
-Rejected gross_outliers(const std::vector<std::vector<double>>& norms);
+Rejected gross_outliers(const StepNorms& norms);
 
-/// Fills cal.step_fits and the outlier_step flags from the whitened residual norms
-/// ([step][triad]), the fitted angle of each step (deg, where the model has one) and the
-/// Huber threshold (σ units; 0 = none).
-void add_step_fits(Calibration& cal, const Recording& rec, const std::vector<std::vector<double>>& norms,
+/// Fills cal.step_fits and the outlier_step flags from the whitened residual norms, the
+/// fitted angle of each step (deg, where the model has one) and the Huber threshold (σ units;
+/// 0 = none).
+void add_step_fits(Calibration& cal, const Recording& rec, const StepNorms& norms,
                    const std::vector<std::optional<double>>& angle_deg, double huber_sigma,
                    const Rejected& rejected = {});
 
 /// Per triad Σ|r/σ|² over the steps whose norm is at most `exclude_sigma`, and their count.
-std::vector<std::pair<double, int>> inlier_ssr(const std::vector<std::vector<double>>& norms, double exclude_sigma);
+std::vector<std::pair<double, int>> inlier_ssr(const StepNorms& norms, double exclude_sigma);
+
+/// Copies each triad's 6 × 6 covariance of [misalignment, offset] and, where `scalar`, the σ of
+/// its K from the covariance `cov` of the model's `columns`.
+void assign_triad_covariances(Calibration& cal, const Eigen::MatrixXd& cov, const std::vector<Column>& columns,
+                              bool scalar);
+
+/// The triad's calibration from fitted values: angles wrapped into (−π, π].
+TriadCalibration triad_result(const Triad& triad, const double* angles, const double* offset, const double* field_W,
+                              double residual_rms, double noise_sigma);
+
+/// Adds the not_converged flag when the last solve stopped before convergence.
+void flag_convergence(Calibration& cal, const ceres::Solver::Summary& summary);
 
 }  // namespace hddcal::detail

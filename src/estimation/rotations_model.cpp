@@ -2,171 +2,148 @@
 
 #include <fmt/format.h>
 
-#include "hddcal/core/errors.hpp"
 #include "estimation/solver.hpp"
-#include "estimation/robust_fit.hpp"
+#include "hddcal/core/errors.hpp"
 
 namespace hddcal::detail {
+namespace {
+std::array<double, 3> arr(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
+}  // namespace
 
-MlProblem::MlProblem(const Recording& rec, const MlParameters& start,
-                     const std::vector<double>& sigma, bool estimate_tilt, double huber_sigma,
-                     const std::vector<std::vector<bool>>& rejected)
+RotationsProblem::RotationsProblem(const Recording& rec, const MlParameters& start, bool estimate_tilt)
     : rec_(rec),
-      roll_idx_(rec.steps_of(Rotation::Roll)),
-      az_idx_(rec.steps_of(Rotation::Azimuth)),
-      sigma_(sigma),
+      roll_idx_(rec.steps_of(StepKind::Roll)),
+      az_idx_(rec.steps_of(StepKind::Azimuth)),
       estimate_tilt_(estimate_tilt) {
   const std::size_t nt = rec.triads.size();
   if (start.angles.size() != nt || start.offsets.size() != nt || start.fields.size() != nt ||
-      sigma.size() != nt || start.roll.size() != roll_idx_.size() ||
-      start.azimuth.size() != az_idx_.size())
+      start.roll.size() != roll_idx_.size() || start.azimuth.size() != az_idx_.size())
     throw ArgumentError("ml model: parameter sizes do not match the recording");
-  auto arr = [](const Eigen::Vector3d& v) { return std::array<double, 3>{v[0], v[1], v[2]}; };
   for (std::size_t k = 0; k < nt; ++k) {
-    angles.push_back(arr(start.angles[k]));
-    offsets.push_back(arr(start.offsets[k]));
-    fields.push_back(arr(start.fields[k]));
+    angles_.push_back(arr(start.angles[k]));
+    offsets_.push_back(arr(start.offsets[k]));
+    fields_.push_back(arr(start.fields[k]));
   }
-  roll = start.roll;
-  azimuth = start.azimuth;
-  tilt = {start.tilt[0], start.tilt[1]};
+  roll_ = start.roll;
+  azimuth_ = start.azimuth;
+  tilt_ = {start.tilt[0], start.tilt[1]};
+}
 
+void RotationsProblem::build(const std::vector<double>& sigma, const LossSettings& loss) {
+  const std::size_t nt = rec_.triads.size();
+  if (sigma.size() != nt) throw ArgumentError("ml model: one σ per triad is needed");
+  sigma_ = sigma;
+  blocks_.clear();
+  block_step_.clear();
+  problem_.reset();
   ceres::Problem::Options po;
   po.enable_fast_removal = false;
   problem_ = std::make_unique<ceres::Problem>(po);
   auto& p = *problem_;
-  // Huber on the whitened norm of each step and triad; gross outliers of a previous solution
-  // (rejected) keep a tiny weight.
-  auto loss = [&](std::size_t step, std::size_t k) {
-    return block_loss(huber_sigma, !rejected.empty() && rejected[step][k]);
-  };
-
   for (std::size_t s = 0; s < roll_idx_.size(); ++s)
     for (std::size_t k = 0; k < nt; ++k) {
       auto* cost = new ceres::AutoDiffCostFunction<RollResidual, 3, 1, 3, 3, 3>(
-          new RollResidual{rec.steps[roll_idx_[s]].readings[k], 1.0 / sigma[k]});
-      auto id = p.AddResidualBlock(cost, loss(roll_idx_[s], k), &roll[s], angles[k].data(), offsets[k].data(),
-                                   fields[k].data());
-      blocks_.emplace_back(id, k);
+          new RollResidual{rec_.steps[roll_idx_[s]].readings[k], 1.0 / sigma[k]});
+      blocks_.push_back(p.AddResidualBlock(cost, block_loss(loss, roll_idx_[s], k), &roll_[s], angles_[k].data(),
+                                           offsets_[k].data(), fields_[k].data()));
       block_step_.emplace_back(roll_idx_[s], k);
     }
   for (std::size_t s = 0; s < az_idx_.size(); ++s)
     for (std::size_t k = 0; k < nt; ++k) {
       auto* cost = new ceres::AutoDiffCostFunction<AzimuthResidual, 3, 1, 3, 3, 3, 2>(
-          new AzimuthResidual{rec.steps[az_idx_[s]].readings[k], 1.0 / sigma[k]});
-      auto id = p.AddResidualBlock(cost, loss(az_idx_[s], k), &azimuth[s], angles[k].data(),
-                                   offsets[k].data(), fields[k].data(), tilt.data());
-      blocks_.emplace_back(id, k);
+          new AzimuthResidual{rec_.steps[az_idx_[s]].readings[k], 1.0 / sigma[k]});
+      blocks_.push_back(p.AddResidualBlock(cost, block_loss(loss, az_idx_[s], k), &azimuth_[s], angles_[k].data(),
+                                           offsets_[k].data(), fields_[k].data(), tilt_.data()));
       block_step_.emplace_back(az_idx_[s], k);
     }
   // Gravity in W is [0, 0, g]: only its magnitude is free.
-  const std::size_t acc = rec.accelerometer();
-  p.SetManifold(fields[acc].data(), new ceres::SubsetManifold(3, {0, 1}));
-  if (!estimate_tilt_) p.SetParameterBlockConstant(tilt.data());
+  p.SetManifold(fields_[rec_.accelerometer()].data(), new ceres::SubsetManifold(3, {0, 1}));
+  if (!estimate_tilt_) p.SetParameterBlockConstant(tilt_.data());
 }
 
-ceres::Solver::Summary MlProblem::solve(int max_iterations) {
+ceres::Solver::Summary RotationsProblem::solve(int max_iterations) {
   // The step angles touch only their own step's residuals: eliminate them (Schur complement),
   // leaving a small dense system in the triad, field and tilt parameters.
   std::vector<double*> steps;
-  for (auto& a : roll) steps.push_back(&a);
-  for (auto& a : azimuth) steps.push_back(&a);
+  for (auto& a : roll_) steps.push_back(&a);
+  for (auto& a : azimuth_) steps.push_back(&a);
   return solve_schur(*problem_, steps, max_iterations);
 }
 
-MlParameters MlProblem::parameters() const {
+MlParameters RotationsProblem::parameters() const {
   MlParameters out;
-  for (std::size_t k = 0; k < angles.size(); ++k) {
-    out.angles.emplace_back(angles[k][0], angles[k][1], angles[k][2]);
-    out.offsets.emplace_back(offsets[k][0], offsets[k][1], offsets[k][2]);
-    out.fields.emplace_back(fields[k][0], fields[k][1], fields[k][2]);
+  for (std::size_t k = 0; k < angles_.size(); ++k) {
+    out.angles.emplace_back(angles_[k][0], angles_[k][1], angles_[k][2]);
+    out.offsets.emplace_back(offsets_[k][0], offsets_[k][1], offsets_[k][2]);
+    out.fields.emplace_back(fields_[k][0], fields_[k][1], fields_[k][2]);
   }
-  out.roll = roll;
-  out.azimuth = azimuth;
-  out.tilt = {tilt[0], tilt[1]};
+  out.roll = roll_;
+  out.azimuth = azimuth_;
+  out.tilt = {tilt_[0], tilt_[1]};
   return out;
 }
 
-std::vector<std::vector<double>> MlProblem::step_residual_norms() {
-  std::vector<std::vector<double>> out(rec_.steps.size(), std::vector<double>(angles.size(), 0.0));
+StepNorms RotationsProblem::step_residual_norms() {
+  StepNorms out(rec_.steps.size(), std::vector<double>(angles_.size(), 0.0));
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     double cost = 0;
-    problem_->EvaluateResidualBlock(blocks_[b].first, false, &cost, nullptr, nullptr);
+    problem_->EvaluateResidualBlock(blocks_[b], false, &cost, nullptr, nullptr);
     out[block_step_[b].first][block_step_[b].second] = std::sqrt(2.0 * cost);
   }
   return out;
 }
 
-std::vector<double> MlProblem::weighted_ssr_per_triad() {
-  std::vector<double> ssr(angles.size(), 0.0);
-  for (const auto& [id, k] : blocks_) {
+std::vector<double> RotationsProblem::rms_per_triad() {
+  std::vector<double> ssr(angles_.size(), 0.0);
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
     double cost = 0;
-    problem_->EvaluateResidualBlock(id, false, &cost, nullptr, nullptr);
-    ssr[k] += 2.0 * cost;
+    problem_->EvaluateResidualBlock(blocks_[b], false, &cost, nullptr, nullptr);
+    ssr[block_step_[b].second] += 2.0 * cost;
   }
-  return ssr;
-}
-
-std::vector<double> MlProblem::rms_per_triad() {
-  auto ssr = weighted_ssr_per_triad();
   const double n = 3.0 * static_cast<double>(roll_idx_.size() + az_idx_.size());
   for (std::size_t k = 0; k < ssr.size(); ++k) ssr[k] = sigma_[k] * std::sqrt(ssr[k] / n);
   return ssr;
 }
 
-std::vector<MlProblem::BlockInfo> MlProblem::ordered_blocks() const {
-  std::vector<BlockInfo> out;
-  auto* self = const_cast<MlProblem*>(this);
+std::vector<RotationsProblem::Block> RotationsProblem::ordered_blocks() {
+  std::vector<Block> out;
   const std::size_t acc = rec_.accelerometer();
-  for (std::size_t k = 0; k < angles.size(); ++k) {
-    const auto& n = rec_.triads[k].name;
-    out.push_back({self->angles[k].data(), 3, n + " misalignment"});
-    out.push_back({self->offsets[k].data(), 3, n + " offset"});
-    out.push_back({self->fields[k].data(), k == acc ? 1 : 3, k == acc ? "gravity magnitude" : n + " field"});
+  for (std::size_t k = 0; k < angles_.size(); ++k) {
+    const int owner = static_cast<int>(k);
+    out.push_back({angles_[k].data(), 3, Quantity::Misalignment, owner});
+    out.push_back({offsets_[k].data(), 3, Quantity::Offset, owner});
+    out.push_back({fields_[k].data(), k == acc ? 1 : 3, Quantity::Field, owner});
   }
-  if (estimate_tilt_) out.push_back({self->tilt.data(), 2, "turntable tilt"});
-  for (std::size_t s = 0; s < roll.size(); ++s)
-    out.push_back({self->roll.data() + s, 1, fmt::format("roll step {} angle", rec_.steps[roll_idx_[s]].index)});
-  for (std::size_t s = 0; s < azimuth.size(); ++s)
-    out.push_back({self->azimuth.data() + s, 1,
-                   fmt::format("azimuth step {} angle", rec_.steps[az_idx_[s]].index)});
+  if (estimate_tilt_) out.push_back({tilt_.data(), 2, Quantity::TurntableTilt, -1});
+  for (std::size_t s = 0; s < roll_.size(); ++s)
+    out.push_back({&roll_[s], 1, Quantity::StepAngle, static_cast<int>(roll_idx_[s])});
+  for (std::size_t s = 0; s < azimuth_.size(); ++s)
+    out.push_back({&azimuth_[s], 1, Quantity::StepAngle, static_cast<int>(az_idx_[s])});
   return out;
 }
 
-std::size_t MlProblem::num_parameters() const {
+std::size_t RotationsProblem::num_parameters() {
   std::size_t n = 0;
   for (const auto& b : ordered_blocks()) n += static_cast<std::size_t>(b.size);
   return n;
 }
 
-std::vector<int> MlProblem::angle_columns() const {
-  std::vector<int> cols;
-  int c = 0;
-  for (const auto& b : ordered_blocks()) {
-    for (const auto& a : angles)
-      if (b.ptr == a.data()) cols.push_back(c);
-    c += b.size;
-  }
-  return cols;
-}
-
-Eigen::MatrixXd MlProblem::jacobian(std::vector<std::string>* column_names) {
+Eigen::MatrixXd RotationsProblem::jacobian(std::vector<Column>* columns) {
   const auto blocks = ordered_blocks();
   std::vector<double*> ptrs;
-  for (const auto& b : blocks) ptrs.push_back(b.ptr);
-  Eigen::MatrixXd J = dense_jacobian(*problem_, ptrs);
-  if (column_names) {
-    column_names->clear();
-    static const char* xyz[] = {" x", " y", " z"};
-    static const char* ang[] = {" (azimuth)", " (pitch)", " (roll)"};
-    for (const auto& b : blocks)
-      for (int i = 0; i < b.size; ++i) {
-        if (b.size == 1) column_names->push_back(b.name);
-        else if (b.name.ends_with("misalignment")) column_names->push_back(b.name + ang[i]);
-        else column_names->push_back(b.name + xyz[i]);
-      }
+  if (columns) columns->clear();
+  const std::size_t acc = rec_.accelerometer();
+  for (const auto& b : blocks) {
+    ptrs.push_back(b.ptr);
+    if (!columns) continue;
+    for (int i = 0; i < b.size; ++i) {
+      // Gravity's one free component is its magnitude, the z of [0, 0, g].
+      const bool gravity = b.quantity == Quantity::Field && b.owner == static_cast<int>(acc);
+      const ParameterId id{b.quantity, b.owner, gravity ? 2 : i};
+      columns->push_back({id, parameter_label(id, rec_)});
+    }
   }
-  return J;
+  return dense_jacobian(*problem_, ptrs);
 }
 
 }  // namespace hddcal::detail

@@ -1,19 +1,27 @@
-// Private: the ml model as a Ceres problem, shared by the estimator and the Cramér–Rao bound.
+// Private: the rotations model (the paper's procedure: a level roll turn and an azimuth turn)
+// as a FitProblem, shared by the ml estimator and the Cramér–Rao bound.
+//
+//   roll step i:     m_k,i = C_k Tx(φ_i) f_k + o_k
+//   azimuth step j:  m_k,j = C_k Θᵀ Tz(ψ_j) Θ f_k + o_k,   Θ = Tx(τx) Ty(τy)
+//
+// f_acc = [0, 0, g]; f_k free per magnetometer (pointing error and gradient absorbed).
 #pragma once
 
 #include <ceres/ceres.h>
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/robust_fit.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/core/sensor_model.hpp"
+#include "hddcal/estimation/ml_calibrator.hpp"
 
 namespace hddcal::detail {
 
-/// Roll step: m = C(γ,δ,ε) Tx(φ) f + o,  residual r = (m_measured − m) / σ.
+/// Roll step: r = (m_measured − C(γ,δ,ε) Tx(φ) f − o) / σ.
 struct RollResidual {
   Eigen::Vector3d measured;
   double inv_sigma;
@@ -26,7 +34,7 @@ struct RollResidual {
 };
 
 /// Azimuth step on a turntable whose axis is tilted by Θ = Tx(τx) Ty(τy) from the vertical of
-/// W, the housing level (in W) at ψ = 0: m = C Θᵀ Tz(ψ) Θ f + o.
+/// W, the housing level (in W) at ψ = 0: r = (m_measured − C Θᵀ Tz(ψ) Θ f − o) / σ.
 struct AzimuthResidual {
   Eigen::Vector3d measured;
   double inv_sigma;
@@ -40,55 +48,44 @@ struct AzimuthResidual {
   }
 };
 
-/// Parameter storage and the Ceres problem of the ml model over one recording.
-class MlProblem {
+class RotationsProblem final : public FitProblem {
  public:
-  /// `sigma`: noise σ per triad (unit). Roll groups other than one and static steps are
-  /// not part of this model.
-  MlProblem(const Recording& rec, const MlParameters& start, const std::vector<double>& sigma,
-            bool estimate_tilt, double huber_sigma = 0.0, const std::vector<std::vector<bool>>& rejected = {});
+  /// The recording's roll and azimuth steps (one roll group, no static shots), from `start`.
+  RotationsProblem(const Recording& rec, const MlParameters& start, bool estimate_tilt);
 
-  ceres::Problem& problem() { return *problem_; }
-  /// Solves in place; returns the Ceres summary.
-  ceres::Solver::Summary solve(int max_iterations);
+  void build(const std::vector<double>& sigma, const LossSettings& loss) override;
+  ceres::Solver::Summary solve(int max_iterations) override;
+  StepNorms step_residual_norms() override;
+  std::size_t num_residuals() const override { return static_cast<std::size_t>(problem_->NumResiduals()); }
+  std::size_t num_parameters() override;
+  Eigen::MatrixXd jacobian(std::vector<Column>* columns) override;
+
   MlParameters parameters() const;
-
-  /// Whitened residuals per triad (3 per step), sum of squares.
-  std::vector<double> weighted_ssr_per_triad();
   /// Unweighted RMS residual per triad (unit).
   std::vector<double> rms_per_triad();
-  /// Per step and triad the weighted residual norm, for outlier flags: [step][triad].
-  std::vector<std::vector<double>> step_residual_norms();
-
-  /// Dense Jacobian of the whitened residuals in the tangent space, and a name per column.
-  Eigen::MatrixXd jacobian(std::vector<std::string>* column_names = nullptr);
-  /// Column ranges of the angle blocks [γ, δ, ε] of each triad in jacobian().
-  std::vector<int> angle_columns() const;
-
-  std::size_t num_residuals() const { return static_cast<std::size_t>(problem_->NumResiduals()); }
-  /// Free parameters (tangent space; constant blocks excluded).
-  std::size_t num_parameters() const;
-
-  // Storage (stable addresses; sized once in the constructor).
-  std::vector<std::array<double, 3>> angles, offsets, fields;
-  std::vector<double> roll, azimuth;
-  std::array<double, 2> tilt{0.0, 0.0};
 
  private:
-  struct BlockInfo {
+  struct Block {
     double* ptr;
     int size;  // tangent size
-    std::string name;
+    Quantity quantity;
+    int owner;
   };
-  std::vector<BlockInfo> ordered_blocks() const;
+  /// Every free block in the covariance's column order: per triad misalignment, offset and
+  /// field (gravity: its magnitude only), the tilt, then the step angles.
+  std::vector<Block> ordered_blocks();
 
   const Recording& rec_;
   std::vector<std::size_t> roll_idx_, az_idx_;
-  std::vector<std::pair<ceres::ResidualBlockId, std::size_t>> blocks_;  // block → triad
-  std::vector<std::pair<std::size_t, std::size_t>> block_step_;         // block → (step, triad)
-  std::vector<double> sigma_;
   bool estimate_tilt_;
+  // Storage (stable addresses; sized once in the constructor).
+  std::vector<std::array<double, 3>> angles_, offsets_, fields_;
+  std::vector<double> roll_, azimuth_;
+  std::array<double, 2> tilt_{0.0, 0.0};
+  std::vector<double> sigma_;
   std::unique_ptr<ceres::Problem> problem_;
+  std::vector<ceres::ResidualBlockId> blocks_;
+  std::vector<std::pair<std::size_t, std::size_t>> block_step_;  // block → (step, triad)
 };
 
 }  // namespace hddcal::detail

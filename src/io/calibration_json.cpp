@@ -1,145 +1,132 @@
-// Calibration JSON (formats.md, "Calibration result") and atomic file output.
+// Calibration JSON (formats.md, "Calibration result"): the writer and the reader.
+#include "hddcal/io/calibration_json.hpp"
+
 #include <fmt/format.h>
 
 #include <Eigen/LU>
-#include <cerrno>
-#include <cstring>
-#include <fstream>
+#include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <nlohmann/json.hpp>
-#include <random>
 
-#include "io/csv.hpp"
 #include "hddcal/core/errors.hpp"
-#include "io/json_input.hpp"
-#include "hddcal/io/io.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "io/csv.hpp"
+#include "io/json_eigen.hpp"
+#include "io/json_input.hpp"
 
 namespace hddcal {
 
 namespace {
 
-nlohmann::ordered_json vec(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
+using ojson = nlohmann::ordered_json;
+using detail::to_json_array;
 
-nlohmann::ordered_json angles_json(const Eigen::Vector3d& rad) {
+ojson angles_json(const Eigen::Vector3d& rad) {
   return {{"azimuth", rad2deg(rad[0])}, {"pitch", rad2deg(rad[1])}, {"roll", rad2deg(rad[2])}};
+}
+
+ojson optional_json(const std::optional<double>& v) { return v ? ojson(*v) : ojson(nullptr); }
+
+/// Covariance of [γ, δ, ε (deg), o_x, o_y, o_z (unit)].
+ojson covariance_json(const Eigen::Matrix<double, 6, 6>& rad) {
+  Eigen::Matrix<double, 6, 6> cov = rad;
+  const double d = rad2deg(1.0);
+  cov.topLeftCorner<3, 3>() *= d * d;
+  cov.topRightCorner<3, 3>() *= d;
+  cov.bottomLeftCorner<3, 3>() *= d;
+  return {{"order", {"azimuth_deg", "pitch_deg", "roll_deg", "offset_x", "offset_y", "offset_z"}},
+          {"matrix", to_json_array(cov)}};
+}
+
+ojson scalar_json(const TriadCalibration& t) {
+  const Eigen::Matrix3d& K = *t.scalar_K;
+  ojson sc;
+  sc["model"] = "m = K C f_H + o, K lower triangular (rows: sensitivity vectors of the sensor axes)";
+  sc["matrix_K"] = to_json_array(K);
+  if (t.scalar_sigma) {
+    const auto& e = *t.scalar_sigma;
+    sc["sigma_K"] = {{e[0], 0.0, 0.0}, {e[1], e[2], 0.0}, {e[3], e[4], e[5]}};
+  }
+  sc["sensitivity"] = to_json_array(t.sensitivities());
+  const Eigen::Vector3d n = t.non_orthogonality_deg();
+  sc["non_orthogonality_deg"] = {{"xy", n[0]}, {"xz", n[1]}, {"yz", n[2]}};
+  return sc;
+}
+
+ojson triad_json(const TriadCalibration& t) {
+  ojson s;
+  s["misalignment_deg"] = angles_json(t.angles_rad);
+  s["sigma_deg"] = t.sigma_rad() ? angles_json(*t.sigma_rad()) : ojson(nullptr);
+  s["offset"] = to_json_array(t.offset);
+  s["unit"] = t.triad.unit();
+  s["kind"] = to_string(t.triad.kind);
+  s["offset_sigma"] = t.offset_sigma() ? to_json_array(*t.offset_sigma()) : ojson(nullptr);
+  s["residual_rms"] = t.residual_rms;
+  s["noise_sigma"] = t.noise_sigma;
+  if (t.field_W) s["field_W"] = to_json_array(*t.field_W);
+  s["covariance"] = t.covariance ? covariance_json(*t.covariance) : ojson(nullptr);
+  if (t.scalar_K) s["scalar"] = scalar_json(t);
+  s["correction_matrix"] = to_json_array(t.correction_matrix());
+  s["C_sensor_housing"] = to_json_array(t.C_sensor_housing());
+  return s;
+}
+
+ojson steps_json(const Calibration& cal, const Recording& rec) {
+  ojson steps = ojson::array();
+  for (const auto& f : cal.step_fits) {
+    const Step& st = rec.steps.at(f.step);
+    steps.push_back({{"rotation", to_string(st.rotation)},
+                     {"group", st.group},
+                     {"step", st.index},
+                     {"line", st.line},
+                     {"nominal_deg", optional_json(st.nominal_deg)},
+                     {"fitted_deg", optional_json(f.angle_deg)},
+                     {"weight", f.weight},
+                     {"residual_sigma", f.residual_sigma},
+                     {"outlier", f.outlier}});
+  }
+  return steps;
+}
+
+ojson observability_json(const Calibration& cal) {
+  ojson obs = ojson::array();
+  for (const auto& o : cal.observability) {
+    ojson e{{"parameter", o.label}, {"status", to_string(o.status)}};
+    if (o.status == ParameterStatus::Determined) {
+      if (is_angle(o.parameter.quantity)) e["sigma_deg"] = rad2deg(o.sigma);
+      else e["sigma"] = o.sigma;
+    } else {
+      e["note"] = o.note;
+    }
+    obs.push_back(e);
+  }
+  return obs;
 }
 
 }  // namespace
 
 std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
-  nlohmann::ordered_json j;
+  ojson j;
   j["format"] = "hddcal.calibration.v1";
-  j["method"] = cal.method;
-  j["model"] = cal.model;
-  j["roll_reference"] = cal.roll_reference;
+  j["method"] = to_string(cal.method);
+  j["model"] = to_string(cal.model);
+  j["roll_reference"] = to_string(cal.roll_reference);
   if (rec) j["source"] = rec->source;
   auto& sensors = j["sensors"];
-  for (const auto& t : cal.triads) {
-    nlohmann::ordered_json s;
-    s["misalignment_deg"] = angles_json(t.angles_rad);
-    s["sigma_deg"] = angles_json(t.sigma_rad());
-    s["offset"] = vec(t.offset);
-    s["unit"] = t.triad.unit();
-    s["kind"] = to_string(t.triad.kind);
-    s["offset_sigma"] = vec(t.covariance.diagonal().tail<3>().cwiseMax(0.0).cwiseSqrt());
-    s["residual_rms"] = t.residual_rms;
-    s["noise_sigma"] = t.noise_sigma;
-    if (t.field_W) s["field_W"] = vec(*t.field_W);
-    // Covariance of [γ, δ, ε (deg), o_x, o_y, o_z (unit)].
-    Eigen::Matrix<double, 6, 6> cov = t.covariance;
-    const double d = rad2deg(1.0);
-    cov.topLeftCorner<3, 3>() *= d * d;
-    cov.topRightCorner<3, 3>() *= d;
-    cov.bottomLeftCorner<3, 3>() *= d;
-    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-    for (int r = 0; r < 6; ++r) {
-      nlohmann::ordered_json row = nlohmann::ordered_json::array();
-      for (int c = 0; c < 6; ++c) row.push_back(cov(r, c));
-      rows.push_back(row);
-    }
-    s["covariance"] = {{"order", {"azimuth_deg", "pitch_deg", "roll_deg", "offset_x", "offset_y", "offset_z"}},
-                       {"matrix", rows}};
-    if (t.scalar_K) {
-      const Eigen::Matrix3d& K = *t.scalar_K;
-      nlohmann::ordered_json sc;
-      sc["model"] = "m = K C f_H + o, K lower triangular (rows: sensitivity vectors of the sensor axes)";
-      sc["matrix_K"] = {{K(0, 0), K(0, 1), K(0, 2)}, {K(1, 0), K(1, 1), K(1, 2)}, {K(2, 0), K(2, 1), K(2, 2)}};
-      if (t.scalar_sigma) {
-        const auto& e = *t.scalar_sigma;
-        sc["sigma_K"] = {{e[0], 0.0, 0.0}, {e[1], e[2], 0.0}, {e[3], e[4], e[5]}};
-      }
-      sc["sensitivity"] = vec(t.sensitivities());
-      sc["non_orthogonality_deg"] = {{"xy", t.non_orthogonality_deg()[0]}, {"xz", t.non_orthogonality_deg()[1]},
-                                     {"yz", t.non_orthogonality_deg()[2]}};
-      s["scalar"] = sc;
-    }
-    const Eigen::Matrix3d M = t.correction_matrix();
-    s["correction_matrix"] = {{M(0, 0), M(0, 1), M(0, 2)}, {M(1, 0), M(1, 1), M(1, 2)}, {M(2, 0), M(2, 1), M(2, 2)}};
-    const Eigen::Matrix3d C = t.C_sensor_housing();
-    s["C_sensor_housing"] = {{C(0, 0), C(0, 1), C(0, 2)}, {C(1, 0), C(1, 1), C(1, 2)}, {C(2, 0), C(2, 1), C(2, 2)}};
-    sensors[t.triad.name] = s;
-  }
+  for (const auto& t : cal.triads) sensors[t.triad.name] = triad_json(t);
   // Alignment of each magnetometer to the accelerometer: C_k C_accᵀ (conventions.md).
-  if (const auto* acc = cal.find("acc")) {
-    for (const auto& t : cal.triads) {
-      if (t.triad.kind != TriadKind::Magnetometer) continue;
-      const Eigen::Matrix3d R = t.C_sensor_housing() * acc->C_sensor_housing().transpose();
-      sensors[t.triad.name]["C_sensor_acc"] = {
-          {R(0, 0), R(0, 1), R(0, 2)}, {R(1, 0), R(1, 1), R(1, 2)}, {R(2, 0), R(2, 1), R(2, 2)}};
-    }
+  if (const auto* acc = cal.accelerometer()) {
+    for (const auto& t : cal.triads)
+      if (t.triad.kind == TriadKind::Magnetometer)
+        sensors[t.triad.name]["C_sensor_acc"] = to_json_array(Eigen::Matrix3d(t.C_sensor_housing() * acc->C_sensor_housing().transpose()));
     if (acc->field_W) j["gravity_mg"] = (*acc->field_W)[2];
   }
   if (cal.tilt_deg) j["turntable_tilt_deg"] = {(*cal.tilt_deg)[0], (*cal.tilt_deg)[1]};
-  if (rec && !cal.step_fits.empty()) {
-    auto& steps = j["steps"];
-    steps = nlohmann::ordered_json::array();
-    for (const auto& f : cal.step_fits) {
-      const Step& st = rec->steps.at(f.step);
-      steps.push_back({{"rotation", to_string(st.rotation)},
-                       {"group", st.group},
-                       {"step", st.index},
-                       {"line", st.line},
-                       {"nominal_deg", st.nominal_deg ? nlohmann::ordered_json(*st.nominal_deg) : nlohmann::ordered_json(nullptr)},
-                       {"fitted_deg", f.angle_deg ? nlohmann::ordered_json(*f.angle_deg) : nlohmann::ordered_json(nullptr)},
-                       {"weight", f.weight},
-                       {"residual_sigma", f.residual_sigma},
-                       {"outlier", f.outlier}});
-    }
-  } else if (rec && (!cal.roll_angles_deg.empty() || !cal.azimuth_angles_deg.empty())) {
-    auto& steps = j["steps"];
-    steps = nlohmann::ordered_json::array();
-    for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
-      const auto idx = rec->steps_of(r);
-      const auto& fitted = r == Rotation::Roll ? cal.roll_angles_deg : cal.azimuth_angles_deg;
-      for (std::size_t s = 0; s < idx.size() && s < fitted.size(); ++s) {
-        nlohmann::ordered_json st;
-        st["rotation"] = to_string(r);
-        st["step"] = rec->steps[idx[s]].index;
-        st["nominal_deg"] = rec->steps[idx[s]].nominal_deg ? nlohmann::ordered_json(*rec->steps[idx[s]].nominal_deg)
-                                                           : nlohmann::ordered_json(nullptr);
-        st["fitted_deg"] = fitted[s];
-        steps.push_back(st);
-      }
-    }
-  }
-  if (!cal.observability.empty()) {
-    auto& obs = j["observability"];
-    obs = nlohmann::ordered_json::array();
-    for (const auto& o : cal.observability) {
-      nlohmann::ordered_json e{{"parameter", o.parameter}, {"status", o.status}};
-      if (o.status == "determined") {
-        const bool angle = o.parameter.find("misalignment") != std::string::npos ||
-                           o.parameter.find("pointing") != std::string::npos || o.parameter.find("tilt") != std::string::npos ||
-                           o.parameter.find("start") != std::string::npos;
-        e[angle ? "sigma_deg" : "sigma"] = angle ? rad2deg(o.sigma) : o.sigma;
-      } else {
-        e["note"] = o.note;
-      }
-      obs.push_back(e);
-    }
-  }
+  if (rec && !cal.step_fits.empty()) j["steps"] = steps_json(cal, *rec);
+  if (!cal.observability.empty()) j["observability"] = observability_json(cal);
   auto& flags = j["flags"];
-  flags = nlohmann::ordered_json::array();
+  flags = ojson::array();
   for (const auto& f : cal.flags) flags.push_back({{"code", f.code}, {"message", f.message}});
   j["solver"] = {{"iterations", cal.iterations},
                  {"final_cost", cal.final_cost},
@@ -148,77 +135,171 @@ std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
   return j.dump(2) + "\n";
 }
 
+namespace {
+
+/// Reads the values of a calibration JSON with their key path in every error
+/// ("sensors.mag2.offset: expected three finite numbers").
+class JsonFields {
+ public:
+  explicit JsonFields(std::string source) : source_(std::move(source)) {}
+
+  [[nodiscard]] InputError error(const std::string& path, const std::string& what) const {
+    return InputError(source_, 0, 0, path.empty() ? what : path + ": " + what);
+  }
+  const nlohmann::json& member(const nlohmann::json& object, const std::string& path, const char* key) const {
+    if (!object.is_object()) throw error(path, "expected an object");
+    const auto it = object.find(key);
+    if (it == object.end()) throw error(join(path, key), "missing");
+    return *it;
+  }
+  double number(const nlohmann::json& v, const std::string& path) const {
+    if (!v.is_number()) throw error(path, "expected a number");
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) throw error(path, "expected a finite number");
+    return x;
+  }
+  double number(const nlohmann::json& object, const std::string& path, const char* key) const {
+    return number(member(object, path, key), join(path, key));
+  }
+  std::string text(const nlohmann::json& v, const std::string& path) const {
+    if (!v.is_string()) throw error(path, "expected a string");
+    return v.get<std::string>();
+  }
+  template <int N>
+  Eigen::Matrix<double, N, 1> vector(const nlohmann::json& v, const std::string& path) const {
+    if (!v.is_array() || v.size() != static_cast<std::size_t>(N))
+      throw error(path, fmt::format("expected {} finite numbers", N));
+    Eigen::Matrix<double, N, 1> out;
+    for (int i = 0; i < N; ++i) out[i] = number(v[static_cast<std::size_t>(i)], fmt::format("{}[{}]", path, i));
+    return out;
+  }
+  template <int N>
+  Eigen::Matrix<double, N, N> matrix(const nlohmann::json& v, const std::string& path) const {
+    if (!v.is_array() || v.size() != static_cast<std::size_t>(N)) throw error(path, fmt::format("expected {} rows", N));
+    Eigen::Matrix<double, N, N> out;
+    for (int r = 0; r < N; ++r)
+      out.row(r) = vector<N>(v[static_cast<std::size_t>(r)], fmt::format("{}[{}]", path, r)).transpose();
+    return out;
+  }
+  Eigen::Vector3d angles_rad(const nlohmann::json& v, const std::string& path) const {
+    return {deg2rad(number(v, path, "azimuth")), deg2rad(number(v, path, "pitch")), deg2rad(number(v, path, "roll"))};
+  }
+  static std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+ private:
+  std::string source_;
+};
+
+/// A triad name becomes a C identifier in the export: letters, digits and '_', not starting
+/// with a digit, at most 32 characters.
+bool is_identifier(const std::string& name) {
+  if (name.empty() || name.size() > 32 || std::isdigit(static_cast<unsigned char>(name[0]))) return false;
+  return std::all_of(name.begin(), name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+}
+
+std::optional<Eigen::Matrix<double, 6, 6>> covariance_from_json(const nlohmann::json& s, const std::string& path,
+                                                                const JsonFields& in) {
+  const double d = deg2rad(1.0);
+  Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
+  if (s.contains("covariance") && !s["covariance"].is_null()) {
+    const std::string cpath = path + ".covariance";
+    cov = in.matrix<6>(in.member(s["covariance"], cpath, "matrix"), cpath + ".matrix");
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) cov(r, c) *= (r < 3 ? d : 1.0) * (c < 3 ? d : 1.0);
+  } else if (s.contains("sigma_deg") && !s["sigma_deg"].is_null()) {
+    const Eigen::Vector3d sigma = in.angles_rad(s["sigma_deg"], path + ".sigma_deg");
+    if ((sigma.array() < 0).any()) throw in.error(path + ".sigma_deg", "a standard deviation must be ≥ 0");
+    cov.diagonal().head<3>() = sigma.cwiseAbs2();
+  } else {
+    return std::nullopt;
+  }
+  if ((cov.diagonal().array() < 0).any()) throw in.error(path + ".covariance", "a variance must be ≥ 0");
+  return cov;
+}
+
+TriadCalibration triad_from_json(const std::string& name, const nlohmann::json& s, const JsonFields& in) {
+  const std::string path = "sensors." + name;
+  if (!is_identifier(name))
+    throw in.error(path, "a triad name must be an identifier (letters, digits, '_'; at most 32 characters)");
+  TriadCalibration t;
+  t.triad.name = name;
+  const std::string unit = in.text(in.member(s, path, "unit"), path + ".unit");
+  if (unit != "mg" && unit != "nT") throw in.error(path + ".unit", fmt::format("unit '{}' is not mg or nT", unit.substr(0, 20)));
+  t.triad.kind = unit == "mg" ? TriadKind::Accelerometer : TriadKind::Magnetometer;
+  t.angles_rad = in.angles_rad(in.member(s, path, "misalignment_deg"), path + ".misalignment_deg");
+  t.offset = in.vector<3>(in.member(s, path, "offset"), path + ".offset");
+  t.covariance = covariance_from_json(s, path, in);
+  if (s.contains("residual_rms")) t.residual_rms = in.number(s, path, "residual_rms");
+  if (s.contains("noise_sigma")) t.noise_sigma = in.number(s, path, "noise_sigma");
+  if (t.residual_rms < 0 || t.noise_sigma < 0) throw in.error(path, "residual_rms and noise_sigma must be ≥ 0");
+  if (s.contains("scalar") && s["scalar"].contains("matrix_K")) {
+    const Eigen::Matrix3d K = in.matrix<3>(s["scalar"]["matrix_K"], path + ".scalar.matrix_K");
+    if (!(K.determinant() > 0)) throw in.error(path + ".scalar.matrix_K", "not an invertible scalar matrix");
+    t.scalar_K = K;
+  }
+  if (s.contains("field_W")) t.field_W = in.vector<3>(s["field_W"], path + ".field_W");
+  return t;
+}
+
+StepFit step_from_json(const nlohmann::json& st, std::size_t i, const JsonFields& in) {
+  const std::string path = fmt::format("steps[{}]", i);
+  StepFit f;
+  f.step = i;
+  if (st.contains("fitted_deg") && !st["fitted_deg"].is_null()) f.angle_deg = in.number(st, path, "fitted_deg");
+  if (st.contains("weight")) f.weight = in.number(st, path, "weight");
+  if (st.contains("residual_sigma")) f.residual_sigma = in.number(st, path, "residual_sigma");
+  if (st.contains("outlier")) f.outlier = st["outlier"].is_boolean() && st["outlier"].get<bool>();
+  return f;
+}
+
+template <typename E>
+E enum_from_json(const nlohmann::json& j, const char* key, E fallback, std::optional<E> (*parse)(std::string_view),
+                 const JsonFields& in) {
+  if (!j.contains(key)) return fallback;
+  const std::string text = in.text(j[key], key);
+  if (const auto e = parse(text)) return *e;
+  throw in.error(key, fmt::format("'{}' is not a known value", text.substr(0, 40)));
+}
+
+}  // namespace
+
 Calibration calibration_from_json(std::string_view text, const std::string& source) {
-  nlohmann::json j = detail::parse_json(text, source);
-  auto bad = [&](const std::string& what) { return InputError(source, 0, 0, what); };
-  if (!j.is_object() || j.value("format", "") != "hddcal.calibration.v1")
-    throw bad("not an hddcal calibration (expected \"format\": \"hddcal.calibration.v1\")");
-  if (!j.contains("sensors") || !j["sensors"].is_object()) throw bad("missing object 'sensors'");
+  const nlohmann::json j = detail::parse_json(text, source);
+  const JsonFields in(source);
+  if (!j.is_object() || !j.contains("format") || j["format"] != "hddcal.calibration.v1")
+    throw in.error("", "not an hddcal calibration (expected \"format\": \"hddcal.calibration.v1\")");
+  if (!j.contains("sensors") || !j["sensors"].is_object() || j["sensors"].empty())
+    throw in.error("sensors", "expected an object with one entry per triad");
   Calibration cal;
-  cal.method = j.value("method", "");
-  cal.model = j.value("model", "rotations");
-  cal.roll_reference = j.value("roll_reference", "housing");
-  try {
-    for (const auto& [name, s] : j["sensors"].items()) {
-      TriadCalibration t;
-      t.triad.name = name;
-      const std::string unit = s.at("unit").get<std::string>();
-      t.triad.kind = unit == "mg" ? TriadKind::Accelerometer : TriadKind::Magnetometer;
-      const auto& m = s.at("misalignment_deg");
-      t.angles_rad = Eigen::Vector3d(deg2rad(m.at("azimuth").get<double>()), deg2rad(m.at("pitch").get<double>()),
-                                     deg2rad(m.at("roll").get<double>()));
-      const auto& o = s.at("offset");
-      if (!o.is_array() || o.size() != 3) throw bad(fmt::format("sensors.{}.offset: expected three numbers", name));
-      t.offset = Eigen::Vector3d(o[0].get<double>(), o[1].get<double>(), o[2].get<double>());
-      if (s.contains("covariance")) {
-        const auto& rows = s["covariance"].at("matrix");
-        const double d = deg2rad(1.0);
-        for (int r = 0; r < 6; ++r)
-          for (int c = 0; c < 6; ++c)
-            t.covariance(r, c) = rows.at(r).at(c).get<double>() * (r < 3 ? d : 1.0) * (c < 3 ? d : 1.0);
-      } else if (s.contains("sigma_deg")) {
-        const auto& sg = s["sigma_deg"];
-        const double v[3] = {sg.at("azimuth").get<double>(), sg.at("pitch").get<double>(), sg.at("roll").get<double>()};
-        for (int a = 0; a < 3; ++a) t.covariance(a, a) = deg2rad(v[a]) * deg2rad(v[a]);
-      }
-      t.residual_rms = s.value("residual_rms", 0.0);
-      t.noise_sigma = s.value("noise_sigma", 0.0);
-      if (s.contains("scalar") && s["scalar"].contains("matrix_K")) {
-        const auto& k = s["scalar"]["matrix_K"];
-        Eigen::Matrix3d K;
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) K(r, c) = k.at(r).at(c).get<double>();
-        if (!(K.determinant() > 0)) throw bad(fmt::format("sensors.{}.scalar.matrix_K: not an invertible scalar matrix", name));
-        t.scalar_K = K;
-      }
-      if (s.contains("field_W")) {
-        const auto& f = s["field_W"];
-        t.field_W = Eigen::Vector3d(f.at(0).get<double>(), f.at(1).get<double>(), f.at(2).get<double>());
-      }
-      cal.triads.push_back(t);
-    }
-    // Optional diagnostics: the fitted step angles (in steps_of() order), the tilt, the flags.
-    if (j.contains("steps") && cal.model != "general")
-      for (const auto& st : j["steps"]) {
-        const std::string r = st.at("rotation").get<std::string>();
-        if (r != "roll" && r != "azimuth") throw bad("steps: rotation '" + r + "' is not roll or azimuth");
-        (r == "roll" ? cal.roll_angles_deg : cal.azimuth_angles_deg).push_back(st.at("fitted_deg").get<double>());
-      }
-    if (j.contains("turntable_tilt_deg")) {
-      const auto& t = j["turntable_tilt_deg"];
-      cal.tilt_deg = Eigen::Vector2d(t.at(0).get<double>(), t.at(1).get<double>());
-    }
-    if (j.contains("flags"))
-      for (const auto& f : j["flags"]) cal.flags.push_back({f.at("code").get<std::string>(), f.value("message", "")});
-    if (j.contains("solver")) {
-      const auto& sv = j["solver"];
-      cal.iterations = sv.value("iterations", 0);
-      cal.final_cost = sv.value("final_cost", 0.0);
-      cal.num_residuals = sv.value("residuals", std::size_t{0});
-      cal.num_parameters = sv.value("parameters", std::size_t{0});
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw bad(std::string("bad calibration: ") + e.what());
+  cal.method = enum_from_json(j, "method", Method::Ml, &method_from_string, in);
+  cal.model = enum_from_json(j, "model", Model::Rotations, &model_from_string, in);
+  cal.roll_reference = enum_from_json(j, "roll_reference", RollReference::Housing, &roll_reference_from_string, in);
+  for (const auto& [name, s] : j["sensors"].items()) {
+    for (const auto& other : cal.triads)
+      if (csv::lower(other.triad.name) == csv::lower(name))
+        throw in.error("sensors." + name, fmt::format("clashes with the triad '{}' (names differ only in case)", other.triad.name));
+    cal.triads.push_back(triad_from_json(name, s, in));
+  }
+  if (std::count_if(cal.triads.begin(), cal.triads.end(),
+                    [](const TriadCalibration& t) { return t.triad.kind == TriadKind::Accelerometer; }) > 1)
+    throw in.error("sensors", "more than one triad in mg (one accelerometer per unit)");
+  // Optional diagnostics: the fitted step angles (one per step of the recording), the tilt, the flags.
+  if (j.contains("steps")) {
+    if (!j["steps"].is_array()) throw in.error("steps", "expected an array");
+    for (std::size_t i = 0; i < j["steps"].size(); ++i) cal.step_fits.push_back(step_from_json(j["steps"][i], i, in));
+  }
+  if (j.contains("turntable_tilt_deg")) cal.tilt_deg = in.vector<2>(j["turntable_tilt_deg"], "turntable_tilt_deg");
+  if (j.contains("flags") && j["flags"].is_array())
+    for (const auto& f : j["flags"])
+      if (f.is_object() && f.contains("code") && f["code"].is_string())
+        cal.flags.push_back({f["code"].get<std::string>(), f.contains("message") && f["message"].is_string() ? f["message"].get<std::string>() : ""});
+  if (j.contains("solver") && j["solver"].is_object()) {
+    const auto& sv = j["solver"];
+    auto count = [&](const char* key) { return sv.contains(key) && sv[key].is_number_unsigned() ? sv[key].get<std::size_t>() : 0; };
+    cal.iterations = static_cast<int>(count("iterations"));
+    cal.final_cost = sv.contains("final_cost") && sv["final_cost"].is_number() ? sv["final_cost"].get<double>() : 0.0;
+    cal.num_residuals = count("residuals");
+    cal.num_parameters = count("parameters");
   }
   // The accelerometer first, as in a Recording.
   std::stable_partition(cal.triads.begin(), cal.triads.end(),

@@ -50,15 +50,12 @@ Recording parse_procedure(std::string_view text, const std::string& source,
 
   if (table.rows.empty()) throw fail(header.line, 1, "header only: the file has no data rows");
 
-  std::set<std::tuple<Rotation, std::string, int>> seen;
+  std::set<std::tuple<StepKind, std::string, int>> seen;
   for (const auto& row : table.rows) {
     auto field = [&](std::size_t c) { return row.fields[c]; };
     Step step;
     step.line = row.line;
-    const std::string rot = csv::lower(field(*col_rotation));
-    if (rot == "roll") step.rotation = Rotation::Roll;
-    else if (rot == "azimuth") step.rotation = Rotation::Azimuth;
-    else if (rot == "static") step.rotation = Rotation::Static;
+    if (const auto kind = step_kind_from_string(field(*col_rotation))) step.rotation = *kind;
     else
       throw fail(row.line, row.positions[*col_rotation],
                  fmt::format("unknown rotation '{}' (expected roll, azimuth or static)",

@@ -77,7 +77,7 @@ SurveyOptions with_calibration_references(SurveyOptions o, const Calibration& ca
     if (!o.reference_dip_deg) o.reference_dip_deg = rad2deg(std::atan2(f[2], std::hypot(f[0], f[1])));
   }
   if (!o.reference_gravity_mg)
-    if (const auto* acc = calibration.find("acc"); acc && acc->field_W) o.reference_gravity_mg = acc->field_W->norm();
+    if (const auto* acc = calibration.accelerometer(); acc && acc->field_W) o.reference_gravity_mg = acc->field_W->norm();
   return o;
 }
 

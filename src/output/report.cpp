@@ -55,7 +55,7 @@ bool is_paper_unit(const Calibration& cal) {
 
 json calibration_json(const Calibration& cal) {
   json j;
-  j["method"] = cal.method;
+  j["method"] = to_string(cal.method);
   const bool paper_unit = is_paper_unit(cal);
   j["table1"] = paper_unit;
   j["table1_note"] = paper_unit ? fmt::format("Table 1 of Zikmund & Včelák is shown because every angle is within {}° "
@@ -68,10 +68,9 @@ json calibration_json(const Calibration& cal) {
     r["name"] = t.triad.name;
     r["unit"] = t.triad.unit();
     r["angles_deg"] = deg(t.angles_rad);
-    r["sigma_deg"] = t.covariance.isZero() ? json(nullptr) : deg(t.sigma_rad());
+    r["sigma_deg"] = t.sigma_rad() ? deg(*t.sigma_rad()) : json(nullptr);
     r["offset"] = vec(t.offset);
-    r["offset_sigma"] = t.covariance.isZero() ? json(nullptr)
-                                              : vec(t.covariance.diagonal().tail<3>().cwiseSqrt());
+    r["offset_sigma"] = t.offset_sigma() ? vec(*t.offset_sigma()) : json(nullptr);
     r["noise_sigma"] = t.noise_sigma;
     r["residual_rms"] = t.residual_rms;
     r["field_W"] = t.field_W ? vec(*t.field_W) : json(nullptr);
@@ -90,19 +89,18 @@ json calibration_json(const Calibration& cal) {
 
 /// Angle (deg) of every step of a rotation for the plots: fitted where the method fits step
 /// angles, else nominal, else equal division of the turn.
-std::vector<double> plot_angles(const Calibration& cal, const Recording& rec, Rotation r, std::string* source) {
+std::vector<double> plot_angles(const Calibration& cal, const Recording& rec, StepKind r, std::string* source) {
   const auto idx = rec.steps_of(r);
-  const auto& fitted = r == Rotation::Roll ? cal.roll_angles_deg : cal.azimuth_angles_deg;
-  if (fitted.size() == idx.size()) {
-    *source = "fitted";
-    return fitted;
-  }
-  // The general model reports each step's fitted angle with its step fit.
+  // Each step's fitted angle is kept with its step fit.
   if (cal.step_fits.size() == rec.steps.size()) {
     std::vector<double> a;
     for (auto i : idx)
       if (cal.step_fits[i].angle_deg) a.push_back(*cal.step_fits[i].angle_deg);
     if (a.size() == idx.size()) {
+      if (cal.model == Model::Rotations) {
+        *source = "fitted";  // unwrapped along the turn
+        return a;
+      }
       for (double& v : a) v = v < 0 ? v + 360.0 : v;
       *source = "fitted (general model: roll groups at their own pointings, shown together)";
       return a;
@@ -120,18 +118,18 @@ std::vector<double> plot_angles(const Calibration& cal, const Recording& rec, Ro
 json turns_json(const Calibration& cal, const Recording& rec) {
   const Eigen::Vector2d tilt = cal.tilt_deg ? turntable_tilt_rad(*cal.tilt_deg) : Eigen::Vector2d::Zero();
   json turns = json::array();
-  for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
+  for (StepKind r : {StepKind::Roll, StepKind::Azimuth}) {
     const auto idx = rec.steps_of(r);
     if (idx.empty()) continue;
     std::string angle_source;
     const std::vector<double> angles = plot_angles(cal, rec, r, &angle_source);
     auto field_H = [&](double angle_deg, const Eigen::Vector3d& f_W) {
-      return r == Rotation::Roll ? roll_field_H(deg2rad(angle_deg), f_W)
+      return r == StepKind::Roll ? roll_field_H(deg2rad(angle_deg), f_W)
                                  : azimuth_field_H(deg2rad(angle_deg), tilt[0], tilt[1], f_W);
     };
     json turn;
     turn["rotation"] = to_string(r);
-    turn["axis"] = r == Rotation::Roll ? 0 : 2;  // the component the turn leaves constant
+    turn["axis"] = r == StepKind::Roll ? 0 : 2;  // the component the turn leaves constant
     turn["angle_source"] = angle_source;
     json triads = json::array();
     for (std::size_t k = 0; k < rec.triads.size(); ++k) {
@@ -149,7 +147,7 @@ json turns_json(const Calibration& cal, const Recording& rec) {
       }
       tr["steps"] = {{"angle_deg", a}, {"raw", raw}, {"corrected", corrected}};
       // Expected curves need one pointing for the whole turn: the rotations model's.
-      if (t.field_W && cal.model != "general") {
+      if (t.field_W && cal.model != Model::General) {
         json ca = json::array(), craw = json::array(), cexp = json::array();
         for (int i = 0; i < kCurvePoints; ++i) {
           const double angle = 360.0 * i / (kCurvePoints - 1);
@@ -173,7 +171,7 @@ json turns_json(const Calibration& cal, const Recording& rec) {
 json residuals_json(const Calibration& cal, const Recording& rec, double outlier_sigma) {
   json j;
   j["threshold_sigma"] = outlier_sigma;
-  if (cal.model == "general") {
+  if (cal.model == Model::General) {
     j["available"] = false;
     j["note"] = "the general model's residuals are listed per step in the calibration JSON (steps[].residual_sigma, weight, outlier); "
                 "the outliers are among the flags above";
@@ -194,7 +192,7 @@ json residuals_json(const Calibration& cal, const Recording& rec, double outlier
     const TriadCalibration& t = cal.triad(rec.triads[k].name);
     const double sigma = t.noise_sigma > 0 ? t.noise_sigma : 1.0;
     json steps = json::array();
-    for (Rotation r : {Rotation::Roll, Rotation::Azimuth})
+    for (StepKind r : {StepKind::Roll, StepKind::Azimuth})
       for (auto i : rec.steps_of(r)) {
         const Eigen::Vector3d w = (rec.steps[i].readings[k] - pred[i].reading[k]) / sigma;
         const bool outlier = w.norm() > outlier_sigma;

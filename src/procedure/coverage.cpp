@@ -17,8 +17,8 @@ namespace {
 
 // Plane coordinates (u, v) about the rotation axis such that a passive rotation by a moves the
 // angle atan2(v, u) by −a: (y, z) about x for the roll, (x, y) about z for the azimuth.
-std::pair<int, int> plane_axes(Rotation r) {
-  return r == Rotation::Roll ? std::pair{1, 2} : std::pair{0, 1};
+std::pair<int, int> plane_axes(StepKind r) {
+  return r == StepKind::Roll ? std::pair{1, 2} : std::pair{0, 1};
 }
 
 std::string line_range(const Recording& rec, const std::vector<std::size_t>& idx) {
@@ -57,7 +57,18 @@ Eigen::Vector2d circle_centre(const Recording& rec, const std::vector<std::size_
 
 }  // namespace
 
-std::vector<double> initial_step_angles(const Recording& rec, Rotation rotation) {
+std::vector<std::string> roll_groups(const Recording& rec) {
+  std::vector<std::string> groups;
+  for (auto i : rec.steps_of(StepKind::Roll))
+    if (std::find(groups.begin(), groups.end(), rec.steps[i].group) == groups.end()) groups.push_back(rec.steps[i].group);
+  return groups;
+}
+
+bool has_static_shots(const Recording& rec) {
+  return std::any_of(rec.steps.begin(), rec.steps.end(), [](const Step& s) { return s.rotation == StepKind::Static; });
+}
+
+std::vector<double> initial_step_angles(const Recording& rec, StepKind rotation) {
   const auto idx = rec.steps_of(rotation);
   std::vector<double> out(idx.size(), 0.0);
   if (idx.empty()) return out;
@@ -65,7 +76,7 @@ std::vector<double> initial_step_angles(const Recording& rec, Rotation rotation)
   // Circular mean over triads of the angle change, weighted by (radius / typical noise)².
   std::vector<std::complex<double>> sum(idx.size(), 0.0);
   for (std::size_t k = 0; k < rec.triads.size(); ++k) {
-    const double noise = rec.triads[k].kind == TriadKind::Accelerometer ? 1.0 : 10.0;
+    const double noise = typical_noise(rec.triads[k].kind);
     const Eigen::Vector2d centre = circle_centre(rec, idx, k, u, v);
     std::vector<std::complex<double>> z;
     for (auto i : idx)
@@ -78,7 +89,7 @@ std::vector<double> initial_step_angles(const Recording& rec, Rotation rotation)
     }
   }
   double a0 = 0.0;
-  if (rotation == Rotation::Roll) {
+  if (rotation == StepKind::Roll) {
     // Absolute roll of step 0 from gravity: f_H = Tx(φ)[0,0,g] = [0, g sin φ, g cos φ].
     const auto& a = rec.steps[idx[0]].readings[rec.accelerometer()];
     a0 = std::atan2(a[1], a[2]);
@@ -111,19 +122,16 @@ void check_readings(const Recording& rec) {
 
 void check_coverage(const Recording& rec, const CoverageOptions& options) {
   check_readings(rec);
-  std::vector<std::string> groups;
-  for (auto i : rec.steps_of(Rotation::Roll))
-    if (std::find(groups.begin(), groups.end(), rec.steps[i].group) == groups.end())
-      groups.push_back(rec.steps[i].group);
+  const std::vector<std::string> groups = roll_groups(rec);
   if (groups.size() > 1)
     throw ObservabilityError(fmt::format(
         "the recording has {} roll groups; this method needs the paper's single level roll turn "
         "(several roll groups at other pointings need the general model: calibrate_general)",
         groups.size()));
-  for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
+  for (StepKind r : {StepKind::Roll, StepKind::Azimuth}) {
     const auto idx = rec.steps_of(r);
     const char* name = to_string(r);
-    const char* what = r == Rotation::Roll
+    const char* what = r == StepKind::Roll
                            ? "it determines the azimuth and pitch misalignments"
                            : "it determines the roll misalignments and the turntable tilt";
     if (idx.empty())

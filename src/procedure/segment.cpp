@@ -142,9 +142,7 @@ std::vector<PlanEntry> parse_plan(const std::string& text) {
     std::string rot = item.substr(0, colon), group;
     if (const auto slash = rot.find('/'); slash != std::string::npos) group = rot.substr(slash + 1), rot = rot.substr(0, slash);
     PlanEntry e;
-    if (rot == "roll") e.rotation = Rotation::Roll;
-    else if (rot == "azimuth") e.rotation = Rotation::Azimuth;
-    else if (rot == "static") e.rotation = Rotation::Static;
+    if (const auto kind = step_kind_from_string(rot)) e.rotation = *kind;
     else throw ArgumentError("plan: rotation '" + rot + "' is not roll, azimuth or static");
     e.group = group;
     try {
@@ -270,7 +268,7 @@ Segmentation segment_log(const std::filesystem::path& path, const SegmentOptions
       for (int s = 0; s < e.count; ++s, ++i) {
         Step st = step_of(seg.intervals[i]);
         st.rotation = e.rotation, st.group = e.group, st.index = s;
-        if (e.rotation != Rotation::Static) st.nominal_deg = 360.0 * s / e.count;
+        if (e.rotation != StepKind::Static) st.nominal_deg = 360.0 * s / e.count;
         rec.steps.push_back(std::move(st));
       }
   } else if (cols.marker) {
@@ -278,11 +276,8 @@ Segmentation segment_log(const std::filesystem::path& path, const SegmentOptions
     for (const auto& iv : seg.intervals) {
       Step st = step_of(iv);
       const auto slash = iv.marker.find('/');
-      const std::string rot = csv::lower(iv.marker.substr(0, slash));
       st.group = slash == std::string::npos ? "" : iv.marker.substr(slash + 1);
-      if (rot == "roll") st.rotation = Rotation::Roll;
-      else if (rot == "azimuth") st.rotation = Rotation::Azimuth;
-      else if (rot == "static") st.rotation = Rotation::Static;
+      if (const auto kind = step_kind_from_string(iv.marker.substr(0, slash))) st.rotation = *kind;
       else throw InputError(source, iv.first_line, 0, fmt::format("marker '{}' is not roll, azimuth or static[/GROUP]", iv.marker));
       st.index = counter[{static_cast<int>(st.rotation), st.group}]++;
       rec.steps.push_back(std::move(st));

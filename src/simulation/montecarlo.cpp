@@ -5,8 +5,7 @@
 #include <thread>
 
 #include "hddcal/core/errors.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
-#include "hddcal/estimation/paper_calibrator.hpp"
+#include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/core/rotation.hpp"
 
 namespace hddcal {
@@ -36,8 +35,6 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& options,
                                 const std::function<void(int, int)>& progress,
                                 const std::atomic<bool>* stop) {
   if (options.runs < 1) throw ArgumentError("montecarlo: runs must be at least 1");
-  for (const auto& m : options.methods)
-    if (m != "ml" && m != "paper") throw ArgumentError("montecarlo: unknown method '" + m + "'");
   const std::size_t nm = options.methods.size();
   std::vector<RunResult> results(static_cast<std::size_t>(options.runs));
   std::atomic<int> next{0}, done{0};
@@ -60,14 +57,16 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& options,
       r.crb_var.resize(static_cast<Eigen::Index>(nt), 3);
       for (std::size_t k = 0; k < nt; ++k)
         for (int a = 0; a < 3; ++a) r.crb_var(k, a) = crb(3 * k + a, 3 * k + a);
-      for (const auto& m : options.methods) {
+      for (const Method m : options.methods) {
         try {
-          const Calibration cal = m == "ml" ? calibrate_ml(sim.recording) : calibrate_paper(sim.recording);
+          CalibrationOptions co;
+          co.method = m;
+          const Calibration cal = calibrate(sim.recording, co);
           Eigen::MatrixXd err(nt, 3), sig(nt, 3);
           for (std::size_t k = 0; k < nt; ++k) {
             const auto& t = cal.triads[k];
             for (int a = 0; a < 3; ++a) err(k, a) = wrap_pi(t.angles_rad[a] - sim.truth.parameters.angles[k][a]);
-            sig.row(k) = t.sigma_rad().transpose();
+            sig.row(k) = t.sigma_rad().value().transpose();
           }
           r.error.emplace_back(err);
           r.sigma.emplace_back(sig);

@@ -100,16 +100,16 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
     truth.scalar_K.push_back(Eigen::Matrix3d::Identity());
   }
 
-  for (Rotation r : {Rotation::Roll, Rotation::Azimuth}) {
-    const int n = r == Rotation::Roll ? spec.roll_steps : spec.azimuth_steps;
+  for (StepKind r : {StepKind::Roll, StepKind::Azimuth}) {
+    const int n = r == StepKind::Roll ? spec.roll_steps : spec.azimuth_steps;
     // Diurnal drift, common to the magnetometers: linear over the rotation.
     const Eigen::Vector3d drift(normal(spec.drift_nT), normal(spec.drift_nT), normal(spec.drift_nT));
     for (int s = 0; s < n; ++s) {
       const double nominal = 360.0 * s / n;
       const double actual = (nominal + normal(spec.step_error_deg)) * kDeg;
-      (r == Rotation::Roll ? truth.parameters.roll : truth.parameters.azimuth).push_back(actual);
-      Eigen::Matrix3d H_W = r == Rotation::Roll ? passive(actual, X) : passive(actual, axis);
-      if (r == Rotation::Roll && s == spec.bumped_step) H_W = passive(spec.bump_deg * kDeg, Eigen::Vector3d::UnitY()) * H_W;
+      (r == StepKind::Roll ? truth.parameters.roll : truth.parameters.azimuth).push_back(actual);
+      Eigen::Matrix3d H_W = r == StepKind::Roll ? passive(actual, X) : passive(actual, axis);
+      if (r == StepKind::Roll && s == spec.bumped_step) H_W = passive(spec.bump_deg * kDeg, Eigen::Vector3d::UnitY()) * H_W;
       Step step;
       step.rotation = r;
       step.index = s;
@@ -178,7 +178,7 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
   for (int s = 0; s < ps.static_shots; ++s) {
     const Eigen::Quaterniond q(Eigen::Vector4d(N01(rng), N01(rng), N01(rng), N01(rng)).normalized());
     Step step;
-    step.rotation = Rotation::Static;
+    step.rotation = StepKind::Static;
     step.group = "scatter";
     step.index = s;
     shoot(step, q.toRotationMatrix());
@@ -194,7 +194,7 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
                                 .toRotationMatrix().transpose();
       if (roll_shot == spec.bumped_step) H_W = passive(spec.bump_deg * kDeg, Y) * H_W;
       Step step;
-      step.rotation = Rotation::Roll;
+      step.rotation = StepKind::Roll;
       step.group = std::string(1, static_cast<char>('A' + gi));
       step.index = s;
       if (!spec.blank_angles) step.nominal_deg = nominal;
@@ -256,7 +256,7 @@ SimulatedLog simulate_log(const SimulationSpec& spec, const LogSpec& log) {
     const Eigen::Matrix3d H_W = pose[i].toRotationMatrix();
     for (int s = 0; s < static_cast<int>(per_dwell); ++s) sample(H_W, roll ? "roll" : "azimuth", &sum);
     Step step;
-    step.rotation = roll ? Rotation::Roll : Rotation::Azimuth;
+    step.rotation = roll ? StepKind::Roll : StepKind::Azimuth;
     step.index = static_cast<int>(roll ? i : i - n_roll);
     if (!spec.blank_angles) step.nominal_deg = 360.0 * step.index / static_cast<double>(roll ? n_roll : tp.azimuth.size());
     for (auto& v : sum) step.readings.push_back(v / per_dwell);

@@ -43,14 +43,14 @@ std::vector<Compared> compare(const Calibration& cal, const Simulation& sim, con
     const std::string& n = t.triad.name;
     Eigen::Vector3d truth = sim.truth.parameters.angles[k];
     truth[2] -= acc[2];  // roll relative to the accelerometer (no azimuth turn)
-    const Eigen::Vector3d s = t.sigma_rad();
+    const Eigen::Vector3d s = t.sigma_rad().value();
     for (int a = 0; a < 3; ++a) {
       if (k == 0 && a == 2) continue;  // ε_acc ≡ 0 by definition
       out.push_back({n + " angle " + std::to_string(a), wrap_pi(t.angles_rad[a] - truth[a]), s[a]});
     }
     for (int a = 0; a < 3; ++a)
       out.push_back({n + " offset " + std::to_string(a), t.offset[a] - spec.triads[k].offset[a],
-                     std::sqrt(t.covariance(3 + a, 3 + a))});
+                     std::sqrt(t.covariance.value()(3 + a, 3 + a))});
     // K: the magnetometers' relative to their x sensitivity (its gauge).
     Eigen::Matrix3d K = sim.truth.scalar_K[k];
     if (t.triad.kind == TriadKind::Magnetometer) K /= K(0, 0);
@@ -100,8 +100,8 @@ TEST(GeneralCalibrator, NoiseFreeRecoversEverything) {
     MlOptions o;
     o.acc_sigma_mg = 0.3, o.mag_sigma_nT = 10.0;
     const Calibration cal = calibrate_ml(sim.recording, o);
-    EXPECT_EQ(cal.model, "general");
-    EXPECT_EQ(cal.roll_reference, "accelerometer");
+    EXPECT_EQ(cal.model, Model::General);
+    EXPECT_EQ(cal.roll_reference, RollReference::Accelerometer);
     ASSERT_EQ(compare(cal, sim, spec).size(), 33u);  // acc 2 + 3 + 6, each magnetometer 3 + 3 + 5
     for (const auto& c : compare(cal, sim, spec)) EXPECT_NEAR(c.error, 0.0, c.name.find("offset") != std::string::npos ? 1e-5 : 1e-8) << c.name;
   }
@@ -145,7 +145,7 @@ TEST(GeneralCalibrator, DisplacedStepIsNamedAndDoesNotPullTheFit) {
   const Calibration bumped = calibrate_ml(simulate_scatter_procedure(bumped_spec, ScatterSpec{}).recording);
   for (std::size_t k = 0; k < clean.triads.size(); ++k)
     for (int a = 0; a < 3; ++a)
-      EXPECT_NEAR(bumped.triads[k].angles_rad[a], clean.triads[k].angles_rad[a], 2 * clean.triads[k].sigma_rad()[a] + 1e-12)
+      EXPECT_NEAR(bumped.triads[k].angles_rad[a], clean.triads[k].angles_rad[a], 2 * clean.triads[k].sigma_rad().value()[a] + 1e-12)
           << clean.triads[k].triad.name << " angle " << a;
   int named = 0;
   for (const auto& f : bumped.flags)
@@ -183,22 +183,22 @@ TEST(GeneralCalibrator, ObservabilityReportAndJson) {
 TEST(GeneralCalibrator, WithAnAzimuthTurnMatchesTheRotationsModel) {
   const Recording rec = read_procedure(test::data("paper-unit.procedure.csv"));
   Recording more = rec;
-  const auto roll = rec.steps_of(Rotation::Roll);
+  const auto roll = rec.steps_of(StepKind::Roll);
   for (int i = 0; i < 3; ++i) {
     Step s = rec.steps[roll[static_cast<std::size_t>(5 * i)]];
-    s.rotation = Rotation::Static, s.group = "", s.index = i, s.nominal_deg.reset();
+    s.rotation = StepKind::Static, s.group = "", s.index = i, s.nominal_deg.reset();
     more.steps.push_back(s);
   }
   more.sort_steps();
   MlOptions o;
   o.scalar = ScalarMode::Off;
   const Calibration general = calibrate_ml(more, o), rotations = calibrate_ml(rec);
-  EXPECT_EQ(general.model, "general");
-  EXPECT_EQ(general.roll_reference, "housing");
+  EXPECT_EQ(general.model, Model::General);
+  EXPECT_EQ(general.roll_reference, RollReference::Housing);
   ASSERT_TRUE(general.tilt_deg.has_value());
   for (std::size_t k = 0; k < rec.triads.size(); ++k)
     for (int a = 0; a < 3; ++a)
-      EXPECT_NEAR(general.triads[k].angles_rad[a], rotations.triads[k].angles_rad[a], rotations.triads[k].sigma_rad()[a])
+      EXPECT_NEAR(general.triads[k].angles_rad[a], rotations.triads[k].angles_rad[a], rotations.triads[k].sigma_rad().value()[a])
           << rec.triads[k].name << " angle " << a;
   // And the shared truth (tests/data/paper-unit.truth.json) within the ml tolerance of 0.02°.
   test::expect_angles(general, test::read_json("paper-unit.truth.json"), 0.02);

@@ -34,8 +34,8 @@ TEST_P(SharedExample, MlWithinTwoHundredthsOfADegree) {
   // The reported σ is in the range the noise implies (0.3 mg, 8 nT over 24 + 24 steps).
   for (const auto& t : cal.triads)
     for (int a = 0; a < 3; ++a) {
-      EXPECT_GT(rad2deg(t.sigma_rad()[a]), 0.001);
-      EXPECT_LT(rad2deg(t.sigma_rad()[a]), 0.01);
+      EXPECT_GT(rad2deg(t.sigma_rad().value()[a]), 0.001);
+      EXPECT_LT(rad2deg(t.sigma_rad().value()[a]), 0.01);
     }
 }
 
@@ -81,7 +81,7 @@ std::string observability_message(const Recording& rec) {
   ADD_FAILURE() << "no ObservabilityError";
   return "";
 }
-Recording keep(const Recording& rec, Rotation r, const std::function<bool(const Step&)>& keep_step) {
+Recording keep(const Recording& rec, StepKind r, const std::function<bool(const Step&)>& keep_step) {
   Recording out = rec;
   out.steps.clear();
   for (const auto& s : rec.steps)
@@ -91,26 +91,26 @@ Recording keep(const Recording& rec, Rotation r, const std::function<bool(const 
 }  // namespace
 
 TEST(MlCalibrator, MissingRotationIsNamed) {
-  const auto msg = observability_message(keep(standard(), Rotation::Azimuth, [](const Step&) { return false; }));
+  const auto msg = observability_message(keep(standard(), StepKind::Azimuth, [](const Step&) { return false; }));
   EXPECT_NE(msg.find("no azimuth rotation"), std::string::npos) << msg;
-  const auto msg2 = observability_message(keep(standard(), Rotation::Roll, [](const Step&) { return false; }));
+  const auto msg2 = observability_message(keep(standard(), StepKind::Roll, [](const Step&) { return false; }));
   EXPECT_NE(msg2.find("no roll rotation"), std::string::npos) << msg2;
 }
 
 TEST(MlCalibrator, HalfATurnIsRefused) {
-  const auto msg = observability_message(keep(standard(), Rotation::Roll, [](const Step& s) { return s.index < 12; }));
+  const auto msg = observability_message(keep(standard(), StepKind::Roll, [](const Step& s) { return s.index < 12; }));
   EXPECT_NE(msg.find("roll rotation covers only about"), std::string::npos) << msg;
 }
 
 TEST(MlCalibrator, TooFewStepsAreRefused) {
-  const auto msg = observability_message(keep(standard(), Rotation::Azimuth, [](const Step& s) { return s.index % 6 == 0; }));
+  const auto msg = observability_message(keep(standard(), StepKind::Azimuth, [](const Step& s) { return s.index % 6 == 0; }));
   EXPECT_NE(msg.find("azimuth rotation has only 4 steps"), std::string::npos) << msg;
 }
 
 // The rank check itself: with the azimuth turn reduced to one position nothing fixes the
 // accelerometer's roll against the roll step angles.
 TEST(MlCalibrator, SingularInformationNamesTheParameters) {
-  const Recording rec = keep(standard(), Rotation::Azimuth, [](const Step& s) { return s.index == 0; });
+  const Recording rec = keep(standard(), StepKind::Azimuth, [](const Step& s) { return s.index == 0; });
   MlOptions o;
   o.coverage.min_steps = 1;
   o.coverage.max_gap_deg = 360.0;
@@ -133,10 +133,10 @@ TEST(MlCalibrator, DisplacedStepIsNamedAndDoesNotPullTheFit) {
   bumped.bumped_step = 5;
   const Calibration clean = calibrate_ml(simulate_procedure(spec).recording);
   const Calibration cal = calibrate_ml(simulate_procedure(bumped).recording);
-  EXPECT_EQ(cal.model, "rotations");
+  EXPECT_EQ(cal.model, Model::Rotations);
   for (std::size_t k = 0; k < clean.triads.size(); ++k)
     for (int a = 0; a < 3; ++a)
-      EXPECT_NEAR(cal.triads[k].angles_rad[a], clean.triads[k].angles_rad[a], 2 * clean.triads[k].sigma_rad()[a])
+      EXPECT_NEAR(cal.triads[k].angles_rad[a], clean.triads[k].angles_rad[a], 2 * clean.triads[k].sigma_rad().value()[a])
           << clean.triads[k].triad.name << " angle " << a;
   int named = 0;
   for (const auto& f : cal.flags)

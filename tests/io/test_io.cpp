@@ -33,8 +33,8 @@ TEST(ProcedureReader, ReadsTheSharedExample) {
   ASSERT_EQ(r.triads.size(), 3u);
   EXPECT_EQ(r.triads[0].name, "acc");
   EXPECT_EQ(r.triads[2].name, "mag2");
-  EXPECT_EQ(r.steps_of(Rotation::Roll).size(), 24u);
-  EXPECT_EQ(r.steps_of(Rotation::Azimuth).size(), 24u);
+  EXPECT_EQ(r.steps_of(StepKind::Roll).size(), 24u);
+  EXPECT_EQ(r.steps_of(StepKind::Azimuth).size(), 24u);
   // First data row of the file (line 2): acc_x = 8.042334.
   EXPECT_DOUBLE_EQ(r.steps[0].readings[0][0], 8.042334);
   EXPECT_EQ(r.steps[0].line, 2u);
@@ -118,7 +118,7 @@ TEST(ProcedureReader, UnreadablePath) {
 
 TEST(CalibrationJson, RoundTrip) {
   Calibration cal;
-  cal.method = "ml";
+  cal.method = Method::Ml;
   TriadCalibration t;
   t.triad = {"acc", TriadKind::Accelerometer};
   t.angles_rad = {-0.04, 0.002, 0.001};
@@ -139,7 +139,7 @@ TEST(CalibrationJson, RoundTrip) {
   for (std::size_t k = 0; k < 2; ++k) {
     EXPECT_NEAR((back.triads[k].angles_rad - cal.triads[k].angles_rad).norm(), 0.0, 1e-15);
     EXPECT_NEAR((back.triads[k].offset - cal.triads[k].offset).norm(), 0.0, 1e-12);
-    EXPECT_NEAR((back.triads[k].covariance - cal.triads[k].covariance).norm(), 0.0, 1e-20);
+    EXPECT_NEAR((*back.triads[k].covariance - *cal.triads[k].covariance).norm(), 0.0, 1e-20);
   }
 }
 

@@ -36,7 +36,7 @@ nlohmann::json report_of(const Calibration& cal, const Recording& rec) {
 // mag1 only; every other step of every triad stays below 5σ.
 TEST(Report, MarksTheInjectedOutlierOnly) {
   Recording rec = read_procedure(test::data("paper-unit.procedure.csv"));
-  const std::size_t bumped = rec.steps_of(Rotation::Roll)[7];
+  const std::size_t bumped = rec.steps_of(StepKind::Roll)[7];
   rec.steps[bumped].readings[1] += Eigen::Vector3d(0.0, 300.0, 0.0);
   const auto j = report_of(calibrate_ml(rec), rec);
   ASSERT_TRUE(j["residuals"]["available"].get<bool>());

@@ -53,7 +53,7 @@ TEST(Segment, SameCalibrationAsThePerStepRecording) {
     const Calibration a = calibrate_ml(seg.recording), b = calibrate_ml(log.dwell_means);
     for (std::size_t k = 0; k < a.triads.size(); ++k)
       for (int i = 0; i < 3; ++i)
-        EXPECT_NEAR(a.triads[k].angles_rad[i], b.triads[k].angles_rad[i], b.triads[k].sigma_rad()[i])
+        EXPECT_NEAR(a.triads[k].angles_rad[i], b.triads[k].angles_rad[i], b.triads[k].sigma_rad().value()[i])
             << a.triads[k].triad.name << " angle " << i;
     // The intervals' sample spread is the simulated per-sample noise (0.3 mg × √1000) within 10 %.
     const double acc_sample_sigma = 0.3 * std::sqrt(1000.0);
@@ -78,8 +78,8 @@ TEST(Segment, MarkerColumnLabels) {
   SegmentOptions o;
   o.marker_column = "label";
   const Segmentation seg = segment_log(file.path, o);
-  ASSERT_EQ(seg.recording.steps_of(Rotation::Roll).size(), 24u);
-  ASSERT_EQ(seg.recording.steps_of(Rotation::Azimuth).size(), 24u);
+  ASSERT_EQ(seg.recording.steps_of(StepKind::Roll).size(), 24u);
+  ASSERT_EQ(seg.recording.steps_of(StepKind::Azimuth).size(), 24u);
   SegmentOptions p;
   p.plan = parse_plan("roll:24,azimuth:24");
   const Segmentation by_plan = segment_log(file.path, p);

@@ -15,7 +15,7 @@ TEST(MonteCarlo, MlIsEfficientAndHonestAndBeatsThePaper) {
   ASSERT_EQ(r.runs_completed, 120);
   const auto& ml = r.methods[0];
   const auto& paper = r.methods[1];
-  ASSERT_EQ(ml.method, "ml");
+  ASSERT_EQ(ml.method, Method::Ml);
   EXPECT_EQ(ml.failures, 0);
   // 120 runs estimate an RMS to ±6.5 % (1σ): 1.2 × (1 + 2 × 0.065) ≈ 1.35 as the test's limit.
   const Eigen::MatrixXd ratio = ml.rms_deg.cwiseQuotient(r.crb_deg);

@@ -23,7 +23,7 @@ SimulationSpec ideal(const std::string& preset) {
 TEST(Simulation, AlignedUnitReadsTheFieldsOfConventions) {
   const Simulation sim = simulate_procedure(ideal("aligned"));
   const auto& r = sim.recording;
-  const auto roll = r.steps_of(Rotation::Roll), az = r.steps_of(Rotation::Azimuth);
+  const auto roll = r.steps_of(StepKind::Roll), az = r.steps_of(StepKind::Azimuth);
   ASSERT_EQ(roll.size(), 4u);
   ASSERT_EQ(az.size(), 4u);
   EXPECT_NEAR((r.steps[roll[0]].readings[0] - Eigen::Vector3d(0, 0, 1000)).norm(), 0.0, 1e-9);
@@ -40,7 +40,7 @@ TEST(Simulation, AzimuthMisalignmentShowsOnXDuringRoll) {
   SimulationSpec s = ideal("aligned");
   s.triads[0].misalignment_deg = {-2.4, 0.0, 0.0};
   const Simulation sim = simulate_procedure(s);
-  const auto roll = sim.recording.steps_of(Rotation::Roll);
+  const auto roll = sim.recording.steps_of(StepKind::Roll);
   EXPECT_NEAR(sim.recording.steps[roll[1]].readings[0][0], 1000.0 * std::sin(-2.4 * kPi / 180), 1e-9);
 }
 

@@ -6,8 +6,10 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "hddcal/core/parameter_id.hpp"
 #include "hddcal/core/recording.hpp"
 
 namespace hddcal {
@@ -23,8 +25,8 @@ struct TriadCalibration {
   Eigen::Vector3d angles_rad = Eigen::Vector3d::Zero();
   /// Offset o in the triad's unit (mg or nT), sensor frame.
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-  /// Covariance of [γ, δ, ε (rad), o (unit)]; zero when not computed.
-  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  /// Covariance of [γ, δ, ε (rad), o (unit)]; unset when not computed.
+  std::optional<Eigen::Matrix<double, 6, 6>> covariance;
   /// RMS of the fit residuals of this triad (unit), over all its components.
   double residual_rms = 0.0;
   /// Noise standard deviation per component used to weight this triad (unit).
@@ -51,8 +53,10 @@ struct TriadCalibration {
   /// Non-orthogonality of the sensor axes (deg): the angles between the rows of K minus 90°,
   /// for the pairs xy, xz, yz (0 without K).
   Eigen::Vector3d non_orthogonality_deg() const;
-  /// One standard deviation of γ, δ, ε (rad), from the covariance.
-  Eigen::Vector3d sigma_rad() const;
+  /// One standard deviation of γ, δ, ε (rad), from the covariance; unset without one.
+  std::optional<Eigen::Vector3d> sigma_rad() const;
+  /// One standard deviation of the offset's components (unit); unset without a covariance.
+  std::optional<Eigen::Vector3d> offset_sigma() const;
 };
 
 /// A quality flag of a calibration: a short code and a sentence.
@@ -70,33 +74,58 @@ struct StepFit {
   bool outlier = false;           ///< residual_sigma > kOutlierSigma
 };
 
+/// The estimator that made a calibration.
+enum class Method {
+  Ml,     ///< joint maximum likelihood (the default; docs/model.md)
+  Paper,  ///< the paper's criteria, eqs. (3) and (6), errata fixed
+};
+/// The procedure model an ml calibration was fitted with.
+enum class Model {
+  Rotations,  ///< the paper's procedure: a level roll turn and an azimuth turn
+  General,    ///< roll groups at any pointing, static shots, scalar errors
+};
+/// What the roll misalignments ε are relative to.
+enum class RollReference {
+  Housing,        ///< the housing's roll reference: a position of known roll (the azimuth turn)
+  Accelerometer,  ///< no such position: ε relative to the accelerometer's (whose ε is 0)
+};
+/// Whether the recording determines a parameter.
+enum class ParameterStatus {
+  Determined,  ///< from the data, with a standard deviation
+  Fixed,       ///< held by a gauge choice (a reason is given)
+};
+
+const char* to_string(Method m);
+const char* to_string(Model m);
+const char* to_string(RollReference r);
+const char* to_string(ParameterStatus s);
+/// The enum of a name written by to_string; unset for any other text.
+std::optional<Method> method_from_string(std::string_view text);
+std::optional<Model> model_from_string(std::string_view text);
+std::optional<RollReference> roll_reference_from_string(std::string_view text);
+
 /// What the recording determines, from the Fisher information at the solution.
 struct ObservabilityItem {
-  std::string parameter;  ///< e.g. "mag1 misalignment (roll)", "acc scalar k2"
-  std::string status;     ///< "determined" or "fixed" (held by a gauge choice)
-  double sigma = 0.0;     ///< one standard deviation (rad for angles, else the unit), determined only
-  std::string note;       ///< why it is fixed
+  ParameterId parameter;
+  std::string label;       ///< for a person: e.g. "mag1 misalignment (roll)", "acc scalar (k2)"
+  ParameterStatus status = ParameterStatus::Determined;
+  double sigma = 0.0;      ///< one standard deviation (rad for angles, else the unit), determined only
+  std::string note;        ///< why it is fixed
 };
 
 /// A complete calibration of a unit.
 struct Calibration {
-  std::string method;  ///< "ml" or "paper"
+  Method method = Method::Ml;
   std::vector<TriadCalibration> triads;
-  /// Fitted step angles (deg), parallel to the recording's steps_of(Roll) / steps_of(Azimuth);
-  /// empty for methods that do not fit them.
-  std::vector<double> roll_angles_deg, azimuth_angles_deg;
   /// Tilt of the azimuth turntable's axis from the vertical, where estimated: the axis' x and
   /// y components in W, as angles (deg; asin of the unit vector's components).
   std::optional<Eigen::Vector2d> tilt_deg;
   std::vector<QualityFlag> flags;
-  /// "rotations": the paper's procedure model (a level roll turn and an azimuth turn);
-  /// "general": roll groups at any pointing, static shots, scalar errors (issue 4).
-  std::string model = "rotations";
-  /// "housing": the roll misalignments are relative to the housing's roll reference (a
-  /// position of known roll, such as the azimuth turn); "accelerometer": the recording has no
-  /// such position, and ε is relative to the accelerometer's (whose ε is then 0 by definition).
-  std::string roll_reference = "housing";
-  std::vector<StepFit> step_fits;               ///< per step, where the method reports it
+  Model model = Model::Rotations;
+  RollReference roll_reference = RollReference::Housing;
+  /// Per step of the recording (parallel to Recording::steps), where the method reports it:
+  /// the one store of the fitted step angles. Empty for the paper's method.
+  std::vector<StepFit> step_fits;
   std::vector<ObservabilityItem> observability;  ///< where the method reports it
   // Solver diagnostics.
   int iterations = 0;
@@ -106,6 +135,8 @@ struct Calibration {
   /// The triad of this name; throws ArgumentError if absent.
   const TriadCalibration& triad(const std::string& name) const;
   const TriadCalibration* find(const std::string& name) const;
+  /// The accelerometer's calibration (the triad of kind Accelerometer); null if none.
+  const TriadCalibration* accelerometer() const;
 };
 
 }  // namespace hddcal

@@ -6,21 +6,41 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace hddcal {
 
-/// What the whole unit did between the steps of a rotation (conventions.md).
-enum class Rotation {
-  Roll,     ///< a turn about the housing axis: f_H = Tx(φ) f_W
-  Azimuth,  ///< a turn about the (nearly) vertical turntable axis: f_H ≈ Tz(ψ) f_W
-  Static,   ///< a free orientation
+/// What a step of the procedure is (the `rotation` column of formats.md, conventions.md): a
+/// position of one of the two rotations of the whole unit, or a shot at a free orientation.
+enum class StepKind {
+  Roll,     ///< a step of a turn about the housing axis: f_H = Tx(φ) f_W
+  Azimuth,  ///< a step of a turn about the (nearly) vertical turntable axis: f_H ≈ Tz(ψ) f_W
+  Static,   ///< a static shot at a free orientation (no rotation shared with other steps)
 };
 
 enum class TriadKind { Accelerometer, Magnetometer };
 
-const char* to_string(Rotation r);
+/// "roll", "azimuth", "static": the names of the `rotation` column.
+const char* to_string(StepKind r);
 const char* to_string(TriadKind k);
+/// The step kind of a `rotation` column's text (any case); unset for any other text.
+std::optional<StepKind> step_kind_from_string(std::string_view text);
+
+/// Typical white noise of one reading per component, for weights before the noise is
+/// estimated and for the first guess of step angles: 1 mg (MEMS accelerometer), 10 nT
+/// (fluxgate magnetometer, the paper's unit).
+constexpr double kTypicalAccNoise_mg = 1.0;
+constexpr double kTypicalMagNoise_nT = 10.0;
+constexpr double typical_noise(TriadKind k) {
+  return k == TriadKind::Accelerometer ? kTypicalAccNoise_mg : kTypicalMagNoise_nT;
+}
+/// Typical magnitude of the sensed field (1 g = 1000 mg; an Earth's field of 50,000 nT).
+constexpr double kTypicalGravity_mg = 1000.0;
+constexpr double kTypicalEarthField_nT = 50000.0;
+constexpr double typical_field(TriadKind k) {
+  return k == TriadKind::Accelerometer ? kTypicalGravity_mg : kTypicalEarthField_nT;
+}
 
 /// One tri-axial sensor of the unit, named by its column prefix (`acc`, `mag1`, ...).
 struct Triad {
@@ -32,7 +52,7 @@ struct Triad {
 
 /// One static position of the procedure.
 struct Step {
-  Rotation rotation = Rotation::Roll;
+  StepKind rotation = StepKind::Roll;
   std::string group;                     ///< roll group label; empty without the column
   int index = 0;                         ///< order within its rotation (and group), from 0
   std::optional<double> nominal_deg;     ///< nominal rotation angle (deg); approximate only
@@ -52,7 +72,7 @@ struct Recording {
   /// Indices of the magnetometers in `triads`.
   std::vector<std::size_t> magnetometers() const;
   /// Indices into `steps` of the steps of one rotation, in recording order.
-  std::vector<std::size_t> steps_of(Rotation r) const;
+  std::vector<std::size_t> steps_of(StepKind r) const;
   /// Sorts the steps by (rotation, group, index).
   void sort_steps();
 };

@@ -14,6 +14,7 @@
 
 #include <functional>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "hddcal/core/calibration.hpp"
@@ -29,6 +30,11 @@ enum class ScalarMode {
   On,    ///< estimate K (needs readings over many orientations: static shots, roll groups)
   Auto,  ///< On when the recording has static shots, else Off
 };
+
+/// "on", "off", "auto".
+const char* to_string(ScalarMode m);
+/// The mode of a name written by to_string; unset for any other text.
+std::optional<ScalarMode> scalar_mode_from_string(std::string_view text);
 
 struct MlOptions {
   /// Noise σ per component (mg) of the accelerometer; 0 = estimate from the residuals.
@@ -53,11 +59,16 @@ struct MlOptions {
   /// squares. Steps beyond kOutlierSigma are flagged either way.
   double huber_sigma = 3.0;
   /// Gravity (mg) that fixes the accelerometer's scale when its K is estimated.
-  double gravity_mg = 1000.0;
+  double gravity_mg = kTypicalGravity_mg;
+
+  /// Throws ArgumentError naming the first option out of its range (σ ≥ 0, iterations ≥ 1,
+  /// huber ≥ 0, gravity > 0, coverage limits). The estimators call it; so can a caller that
+  /// wants the message before reading any data.
+  void validate() const;
 };
 
-/// Parameters of the ml model, all angles in radians. Also the simulator's truth in the same
-/// layout, for the Cramér–Rao bound.
+/// Parameters of the rotations model, all angles in radians (the layout of the Cramér–Rao
+/// bound's truth).
 struct MlParameters {
   std::vector<Eigen::Vector3d> angles;   ///< per triad [γ, δ, ε]
   std::vector<Eigen::Vector3d> offsets;  ///< per triad, unit

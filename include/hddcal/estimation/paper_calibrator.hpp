@@ -16,11 +16,18 @@
 namespace hddcal {
 
 struct PaperOptions {
+  /// Levenberg–Marquardt iterations at most, per triad.
   int max_iterations = 200;
+  /// The covariance of each triad's angles and offset from its criteria's scatter.
   bool compute_covariance = true;
   CoverageOptions coverage;
+
+  /// Throws ArgumentError naming the first option out of its range.
+  void validate() const;
 };
 
+/// Fits each triad to the paper's criteria. Throws ObservabilityError when the recording lacks
+/// a full roll or azimuth turn, SolverError when a fit fails.
 Calibration calibrate_paper(const Recording& recording, const PaperOptions& options = {});
 
 }  // namespace hddcal

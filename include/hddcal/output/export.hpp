@@ -1,4 +1,6 @@
-// Firmware export of a calibration: the corrections f_H = C_kᵀ (m_k − o_k) per triad.
+// Firmware export of a calibration: per triad the correction f_H = M_k (m_k − o_k), with
+// M_k = C_kᵀ K_k⁻¹ the calibration's correction matrix (TriadCalibration::correction_matrix;
+// C_kᵀ alone where no scalar calibration K_k was estimated).
 #pragma once
 
 #include <string>
@@ -12,11 +14,13 @@ struct ExportIdentity {
   std::string unit, date, source;
 };
 
-/// A C header (C99) a navigation firmware includes: per triad `HDDCAL_<NAME>_CT[3][3]`
-/// (C_sensor_housingᵀ, row-major) and `HDDCAL_<NAME>_OFFSET[3]` (mg or nT), with the method,
-/// unit, date and source in a comment.
+/// A C header (C99) a navigation firmware includes: per triad `HDDCAL_<NAME>_CT[3][3]` (the
+/// correction matrix M = Cᵀ K⁻¹, row-major; the name kept from when it was Cᵀ alone) and
+/// `HDDCAL_<NAME>_OFFSET[3]` (mg or nT), with the method, unit, date and source in a comment.
+/// Throws ArgumentError when a triad name is no C identifier, two names clash in upper case,
+/// or a value is not finite; comment text is made safe (no "*/", no control characters).
 std::string export_c_header(const Calibration& cal, const ExportIdentity& id);
-/// The same matrices and offsets as plain JSON ("hddcal.correction.v1").
+/// The same matrices and offsets as plain JSON ("hddcal.correction.v1"): `CT` is M = Cᵀ K⁻¹.
 std::string export_json_matrices(const Calibration& cal, const ExportIdentity& id);
 
 }  // namespace hddcal

@@ -2,6 +2,7 @@
 // full turns, finite readings), and the first guess of the step angles from the readings.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "hddcal/core/recording.hpp"
@@ -28,9 +29,15 @@ void check_readings(const Recording& recording);
 /// ObservabilityError naming what is missing.
 void check_coverage(const Recording& recording, const CoverageOptions& options = {});
 
+/// The roll groups' labels (Step::group of the roll steps), in order of first appearance; one
+/// empty label for a recording without a group column.
+std::vector<std::string> roll_groups(const Recording& recording);
+/// True when the recording holds static shots.
+bool has_static_shots(const Recording& recording);
+
 /// First guess of the step angles (rad) of one rotation from the readings alone (the nominal
 /// angles are not used): the rotation of the measured vectors about the rotation axis,
 /// relative to step 0. Parallel to recording.steps_of(rotation).
-std::vector<double> initial_step_angles(const Recording& recording, Rotation rotation);
+std::vector<double> initial_step_angles(const Recording& recording, StepKind rotation);
 
 }  // namespace hddcal

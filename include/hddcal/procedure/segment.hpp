@@ -22,7 +22,7 @@ namespace hddcal {
 
 /// One entry of a procedure plan: `count` steps of one rotation (and roll group).
 struct PlanEntry {
-  Rotation rotation = Rotation::Roll;
+  StepKind rotation = StepKind::Roll;
   std::string group;
   int count = 0;
 };

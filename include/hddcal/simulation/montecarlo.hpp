@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "hddcal/core/calibration.hpp"
 #include "hddcal/simulation/simulation.hpp"
 
 namespace hddcal {
@@ -21,13 +22,13 @@ struct MonteCarloOptions {
   SimulationSpec conditions;
   std::uint64_t seed = 1;  ///< run i uses seed + i
   int threads = 2;
-  std::vector<std::string> methods{"ml", "paper"};
+  std::vector<Method> methods{Method::Ml, Method::Paper};
 };
 
 /// Per method: for every triad (rows, in recording order) and angle (columns: azimuth,
 /// pitch, roll), in degrees where applicable.
 struct MethodStats {
-  std::string method;
+  Method method = Method::Ml;
   Eigen::MatrixXd rms_deg;     ///< RMS error over the completed runs
   Eigen::MatrixXd bias_deg;    ///< mean error
   Eigen::MatrixXd coverage;    ///< fraction of runs with |error| ≤ 2σ_reported

@@ -1,0 +1,25 @@
+// One entry to the calibration estimators: the method chosen by an option, the options of
+// every method in one type validated in one place (the CLI and the Python module both call it).
+#pragma once
+
+#include "hddcal/core/calibration.hpp"
+#include "hddcal/core/recording.hpp"
+#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/estimation/paper_calibrator.hpp"
+
+namespace hddcal {
+
+struct CalibrationOptions {
+  Method method = Method::Ml;  ///< ml (the most accurate, the default) or the paper's criteria
+  MlOptions ml;                ///< used by Method::Ml
+  PaperOptions paper;          ///< used by Method::Paper
+
+  /// Throws ArgumentError naming the first option out of its range (of the chosen method).
+  void validate() const;
+};
+
+/// Calibrates `recording` with the chosen method. Throws ArgumentError (options),
+/// ObservabilityError (what the recording cannot determine), SolverError.
+Calibration calibrate(const Recording& recording, const CalibrationOptions& options = {});
+
+}  // namespace hddcal

@@ -1,0 +1,42 @@
+#include "hddcal/core/parameter_id.hpp"
+
+#include <array>
+#include <string>
+
+#include "core/enum_names.hpp"
+
+namespace hddcal {
+namespace {
+constexpr detail::EnumNames<Quantity, 9> kQuantities{{{Quantity::Misalignment, "misalignment"},
+                                                      {Quantity::Offset, "offset"},
+                                                      {Quantity::Scalar, "scalar"},
+                                                      {Quantity::Field, "field"},
+                                                      {Quantity::Pointing, "pointing"},
+                                                      {Quantity::TurnStart, "start"},
+                                                      {Quantity::TurntableTilt, "tilt"},
+                                                      {Quantity::StepAngle, "angle"},
+                                                      {Quantity::StepOrientation, "orientation"}}};
+}  // namespace
+
+const char* to_string(Quantity q) { return detail::enum_name(kQuantities, q); }
+
+std::string component_name(Quantity q, int c) {
+  static const std::array<const char*, 3> angles{"azimuth", "pitch", "roll"}, xyz{"x", "y", "z"},
+      abc{"a", "b", "c"};
+  static const std::array<const char*, 2> pointing{"inclination", "azimuth"}, start{"pitch", "azimuth"};
+  const auto i = static_cast<std::size_t>(c);
+  switch (q) {
+    case Quantity::Misalignment: return angles.at(i);
+    case Quantity::Offset:
+    case Quantity::Field: return xyz.at(i);
+    case Quantity::Scalar: return "k" + std::to_string(c);
+    case Quantity::Pointing: return pointing.at(i);
+    case Quantity::TurnStart: return start.at(i);
+    case Quantity::TurntableTilt: return xyz.at(i);
+    case Quantity::StepAngle: return "angle";
+    case Quantity::StepOrientation: return abc.at(i);
+  }
+  return "?";
+}
+
+}  // namespace hddcal
