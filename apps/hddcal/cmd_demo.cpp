@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "format.hpp"
+#include "hddcal/core/statistics.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/estimation/paper_calibrator.hpp"
@@ -68,11 +69,6 @@ Action add_demo(CLI::App& app) {
         if (m == 2) rt.positions_N.push_back(f.position_N), rt.truth_N.push_back(e.position_N);
       }
     }
-    auto median = [](std::vector<double> v) {
-      if (v.empty()) return 0.0;
-      std::sort(v.begin(), v.end());
-      return v[v.size() / 2];
-    };
     fmt::print("\nCoil position error against range, {} epochs (median / max, m): the paper's Fig. 3 "
                "(raw) against Fig. 8 (calibrated)\n{:<10} {:>6} {:>17} {:>17} {:>17}\n",
                epochs.size(), "range (m)", "epochs", "raw", "paper", "ml");

@@ -77,7 +77,7 @@ Action add_track(CLI::App& app) {
       out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{}\n",
                          epoch_col < row.ids.size() ? row.ids[epoch_col] : std::to_string(i), f.position_N[0],
                          f.position_N[1], f.position_N[2], f.range_m, rad2deg(f.unit.azimuth), rad2deg(f.unit.pitch),
-                         rad2deg(f.unit.roll), f.residual_nT, f.quality);
+                         rad2deg(f.unit.roll), f.residual_nT, to_string(f.quality));
     }
     std::vector<std::pair<std::filesystem::path, std::string>> files{{a->output, out}};
     if (!a->report.empty()) {

@@ -446,7 +446,7 @@ against the references (NaN without one) and pass.)doc");
             const CoilFix f = locate_coil(t, e[i], c[i], m[i], cal ? &*cal : nullptr, o);
             pos.push_back(f.position_N), range.push_back(f.range_m), residual.push_back(f.residual_nT);
             az.push_back(rad2deg(f.unit.azimuth)), pitch.push_back(rad2deg(f.unit.pitch)), roll.push_back(rad2deg(f.unit.roll));
-            quality.push_back(f.quality);
+            quality.push_back(to_string(f.quality));
           }
         }
         py::dict d;

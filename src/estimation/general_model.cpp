@@ -74,10 +74,7 @@ void GeneralProblem::build(const std::vector<double>& sigma, const LossSettings&
   if (sigma.size() != nt) throw ArgumentError("general model: one σ per triad is needed");
   blocks_.clear();
   fixed_.clear();
-  problem_.reset();
-  ceres::Problem::Options po;
-  po.enable_fast_removal = false;
-  problem_ = std::make_unique<ceres::Problem>(po);
+  problem_ = new_problem(std::move(problem_));
   auto& P = *problem_;
   for (std::size_t i = 0; i < ns; ++i) {
     const Step& s = rec_.steps[i];

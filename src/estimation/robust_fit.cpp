@@ -51,6 +51,13 @@ RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOption
   return fit;
 }
 
+std::unique_ptr<ceres::Problem> new_problem(std::unique_ptr<ceres::Problem> old) {
+  old.reset();
+  ceres::Problem::Options options;
+  options.enable_fast_removal = false;
+  return std::make_unique<ceres::Problem>(options);
+}
+
 std::vector<double> initial_sigmas(const Recording& rec, const MlOptions& o) {
   std::vector<double> s;
   for (const auto& t : rec.triads) {

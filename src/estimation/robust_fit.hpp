@@ -14,6 +14,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -73,6 +74,10 @@ class FitProblem {
   /// The whitened Jacobian (loss off) over every free parameter, and its columns.
   virtual Eigen::MatrixXd jacobian(std::vector<Column>* columns) = 0;
 };
+
+/// A fresh Ceres problem for a FitProblem's build, the old one (if any) released first so that
+/// its residual blocks, costs and losses are gone before the new ones are made.
+std::unique_ptr<ceres::Problem> new_problem(std::unique_ptr<ceres::Problem> old);
 
 /// What fit_robustly leaves besides the solved problem.
 struct RobustFit {

@@ -35,10 +35,7 @@ void RotationsProblem::build(const std::vector<double>& sigma, const LossSetting
   sigma_ = sigma;
   blocks_.clear();
   block_step_.clear();
-  problem_.reset();
-  ceres::Problem::Options po;
-  po.enable_fast_removal = false;
-  problem_ = std::make_unique<ceres::Problem>(po);
+  problem_ = new_problem(std::move(problem_));
   auto& p = *problem_;
   for (std::size_t s = 0; s < roll_idx_.size(); ++s)
     for (std::size_t k = 0; k < nt; ++k) {

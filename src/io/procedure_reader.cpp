@@ -7,6 +7,7 @@
 #include <set>
 #include <tuple>
 
+#include "hddcal/core/statistics.hpp"
 #include "io/csv.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
@@ -14,9 +15,28 @@
 namespace hddcal {
 namespace {
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
+/// Units: catch an accelerometer in g or m/s², a magnetometer in µT or G, by the median
+/// magnitude of each triad's readings.
+void check_units(const Recording& rec, const std::vector<csv::UnitTriad>& triads, const csv::Row& first, const std::string& source,
+                 const ReadOptions& options) {
+  for (std::size_t k = 0; k < triads.size(); ++k) {
+    std::vector<double> norms;
+    for (const auto& s : rec.steps) norms.push_back(s.readings[k].norm());
+    const double med = median(norms);
+    const bool acc = triads[k].triad.kind == TriadKind::Accelerometer;
+    const double lo = acc ? options.min_gravity_mg : options.min_field_nT;
+    const double hi = acc ? options.max_gravity_mg : options.max_field_nT;
+    if (med < lo || med > hi) {
+      std::string hint;
+      if (acc && med > 0.5 && med < 2.0) hint = "; it looks like g";
+      else if (acc && med > 5 && med < 20) hint = "; it looks like m/s²";
+      else if (!acc && med > 10 && med < 100) hint = "; it looks like µT";
+      throw InputError(source, first.line, first.positions[triads[k].columns.col[0]],
+                       fmt::format("{} '{}' readings have a median magnitude of {:.4g}, expected {} to {} {}{}",
+                                   acc ? "accelerometer" : "magnetometer", triads[k].triad.name, med, lo, hi,
+                                   triads[k].triad.unit(), hint));
+    }
+  }
 }
 
 }  // namespace
@@ -93,28 +113,7 @@ Recording parse_procedure(std::string_view text, const std::string& source,
     rec.steps.push_back(std::move(step));
   }
 
-  // Units: catch an accelerometer in g or m/s², a magnetometer in µT or G.
-  const auto& first = table.rows.front();
-  for (std::size_t k = 0; k < triads.size(); ++k) {
-    std::vector<double> norms;
-    for (const auto& s : rec.steps) norms.push_back(s.readings[k].norm());
-    const double med = median(norms);
-    const bool acc = triads[k].triad.kind == TriadKind::Accelerometer;
-    const double lo = acc ? options.min_gravity_mg : options.min_field_nT;
-    const double hi = acc ? options.max_gravity_mg : options.max_field_nT;
-    if (med < lo || med > hi) {
-      std::string hint;
-      if (acc && med > 0.5 && med < 2.0) hint = "; it looks like g";
-      else if (acc && med > 5 && med < 20) hint = "; it looks like m/s²";
-      else if (!acc && med > 10 && med < 100) hint = "; it looks like µT";
-      throw fail(first.line, first.positions[triads[k].columns.col[0]],
-                 fmt::format("{} '{}' readings have a median magnitude of {:.4g}, expected {} to "
-                             "{} {}{}",
-                             acc ? "accelerometer" : "magnetometer", triads[k].triad.name, med, lo,
-                             hi, triads[k].triad.unit(), hint));
-    }
-  }
-
+  check_units(rec, triads, table.rows.front(), source, options);
   rec.sort_steps();
   return rec;
 }

@@ -5,6 +5,8 @@
 #include <ceres/tiny_solver.h>
 #include <ceres/tiny_solver_autodiff_function.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -22,17 +24,20 @@ Vector3<T> dipole(const Eigen::Vector3d& m, const Vector3<T>& r) {
   return (T(3.0) * mt.dot(u) * u - mt) * (T(100.0) / (d * d * d));
 }
 
-// Residuals over two magnetometers (the common unit): B_model(p_k − r) − B_k, nT.
+// Residuals over every magnetometer k (positions p_k and coil fields B_k in N, nT):
+// e_k = B_model(p_k − r) − B_k for the coil at r.
 struct DipoleFit {
   using Scalar = double;
-  enum { NUM_RESIDUALS = 6, NUM_PARAMETERS = 3 };
-  Eigen::Vector3d p[2], B[2], m;
+  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = 3 };
+  std::vector<Eigen::Vector3d> p, B;
+  Eigen::Vector3d m;
+  int NumResiduals() const { return static_cast<int>(3 * p.size()); }
   template <typename T>
   bool operator()(const T* r, T* res) const {
     const Vector3<T> c(r[0], r[1], r[2]);
-    for (int k = 0; k < 2; ++k) {
+    for (std::size_t k = 0; k < p.size(); ++k) {
       const Vector3<T> e = dipole(m, Vector3<T>(p[k].cast<T>() - c)) - B[k].cast<T>();
-      for (int a = 0; a < 3; ++a) res[3 * k + a] = e[a];
+      for (int a = 0; a < 3; ++a) res[3 * k + static_cast<std::size_t>(a)] = e[a];
     }
     return true;
   }
@@ -66,36 +71,49 @@ Eigen::Vector3d dipole_field(const Eigen::Vector3d& moment, const Eigen::Vector3
   return dipole<double>(moment, r);
 }
 
+const char* to_string(FixQuality q) {
+  switch (q) {
+    case FixQuality::Ok: return "ok";
+    case FixQuality::Ambiguous: return "ambiguous";
+    case FixQuality::PoorFit: return "poor_fit";
+  }
+  return "?";
+}
+
 CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
                     const std::vector<Eigen::Vector3d>& coil, const Eigen::Vector3d& moment_N,
                     const Calibration* cal, const TrackingOptions& options) {
   std::vector<std::size_t> mags;
   for (std::size_t k = 0; k < triads.size(); ++k)
     if (triads[k].kind == TriadKind::Magnetometer) mags.push_back(k);
-  if (mags.size() != 2 || coil.size() != 2 || options.mag_positions_H.size() < 2)
-    throw ArgumentError("tracking: two magnetometers with coil readings and positions are needed");
+  if (mags.empty() || coil.size() != mags.size() || options.mag_positions_H.size() < mags.size())
+    throw ArgumentError(fmt::format("tracking: {} magnetometers, {} coil readings and {} positions: one of each per "
+                                    "magnetometer is needed",
+                                    mags.size(), coil.size(), options.mag_positions_H.size()));
   const SurveyStation st = survey_station(triads, earth, cal);
   const Eigen::Matrix3d N_H = C_housing_nav(st.orientation).transpose();
   DipoleFit fit;
   fit.m = moment_N;
-  for (int k = 0; k < 2; ++k) {
-    const auto& t = triads[mags[static_cast<std::size_t>(k)]];
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero(), mean_B = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < mags.size(); ++k) {
     // The coil field has no offset (half-difference): only the rotation is corrected.
-    const Eigen::Vector3d b_H = cal ? Eigen::Vector3d(cal->triad(t.name).correction_matrix() * coil[static_cast<std::size_t>(k)])
-                                    : coil[static_cast<std::size_t>(k)];
-    fit.B[k] = N_H * b_H;
-    fit.p[k] = N_H * options.mag_positions_H[static_cast<std::size_t>(k)];
+    const Eigen::Vector3d b_H = cal ? Eigen::Vector3d(cal->triad(triads[mags[k]].name).correction_matrix() * coil[k]) : coil[k];
+    fit.B.push_back(N_H * b_H);
+    fit.p.push_back(N_H * options.mag_positions_H[k]);
+    centre += fit.p.back();
+    mean_B += fit.B.back();
   }
-  const Eigen::Vector3d centre = 0.5 * (fit.p[0] + fit.p[1]);
+  centre /= static_cast<double>(mags.size());
+  mean_B /= static_cast<double>(mags.size());
 
   std::vector<Eigen::Vector3d> starts;
   if (options.initial_N) starts.push_back(*options.initial_N);
   else
-    for (const auto& d : invert_dipole(0.5 * (fit.B[0] + fit.B[1]), moment_N)) starts.push_back(centre - d);
+    for (const auto& d : invert_dipole(mean_B, moment_N)) starts.push_back(centre - d);
 
-  ceres::TinySolverAutoDiffFunction<DipoleFit, 6, 3> f(fit);
+  ceres::TinySolverAutoDiffFunction<DipoleFit, Eigen::Dynamic, 3> f(fit);
   ceres::TinySolver<decltype(f)> solver;
-  solver.options.max_num_iterations = 50;
+  solver.options.max_num_iterations = options.max_iterations;
   solver.options.gradient_tolerance = 1e-14;
   solver.options.parameter_tolerance = 1e-12;
   struct Solution {
@@ -106,21 +124,24 @@ CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::V
   for (const auto& s : starts) {
     Eigen::Vector3d r = s;
     const auto& summary = solver.Solve(f, &r);
-    if (r.allFinite()) sols.push_back({r, summary.final_cost});
+    if (r.allFinite() && std::isfinite(summary.final_cost)) sols.push_back({r, summary.final_cost});
   }
   if (sols.empty()) throw SolverError("tracking: the dipole fit failed");
   std::sort(sols.begin(), sols.end(), [](const auto& a, const auto& b) { return a.cost < b.cost; });
   CoilFix fix;
   fix.position_N = sols[0].r;
   fix.range_m = (sols[0].r - centre).norm();
-  fix.residual_nT = std::sqrt(2.0 * sols[0].cost / 6.0);
+  fix.residual_nT = std::sqrt(2.0 * sols[0].cost / static_cast<double>(fit.NumResiduals()));
   fix.unit = st.orientation;
   // The mirrored solution (about the centre) fits as well: r and −r not told apart.
   const double s2 = options.coil_noise_nT * options.coil_noise_nT;
   for (std::size_t i = 1; i < sols.size(); ++i)
-    if ((sols[i].r - sols[0].r).norm() > 0.5 * fix.range_m && 2.0 * (sols[i].cost - sols[0].cost) / s2 < 9.0)
+    if ((sols[i].r - sols[0].r).norm() > options.mirror_separation * fix.range_m &&
+        2.0 * (sols[i].cost - sols[0].cost) / s2 < options.ambiguity_chi2)
       fix.ambiguous = true;
-  fix.quality = fix.ambiguous ? "ambiguous" : (fix.residual_nT > 5.0 * options.coil_noise_nT ? "poor_fit" : "ok");
+  fix.quality = fix.ambiguous ? FixQuality::Ambiguous
+                : fix.residual_nT > options.poor_fit_sigma * options.coil_noise_nT ? FixQuality::PoorFit
+                                                                                   : FixQuality::Ok;
   return fix;
 }
 

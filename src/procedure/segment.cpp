@@ -158,132 +158,167 @@ std::vector<PlanEntry> parse_plan(const std::string& text) {
   return plan;
 }
 
+namespace {
+
+/// The state both passes share: the columns, the reference the samples are taken relative to,
+/// and the sample count and time span.
+struct LogScan {
+  Columns cols;
+  std::vector<double> ref;
+  std::size_t samples = 0;
+  double t_first = 0, t_last = 0;
+};
+
+/// Pass 1: the noise per triad, as the median over blocks of the largest component spread.
+void estimate_noise(const std::filesystem::path& path, const SegmentOptions& o, LogScan& scan, Segmentation& seg) {
+  std::vector<LogHistogram> hist;
+  for_each_block(path, o, 0, scan.cols, scan.ref, scan.samples, scan.t_first, scan.t_last, [&](const Block& b) {
+    if (b.n < 2) return;
+    if (hist.empty()) hist.resize(scan.cols.triads.size());
+    for (std::size_t k = 0; k < scan.cols.triads.size(); ++k)
+      hist[k].add(std::max({b.stddev(3 * k), b.stddev(3 * k + 1), b.stddev(3 * k + 2)}));
+  });
+  for (const auto& t : scan.cols.triads) seg.triads.push_back(t.triad);
+  if (hist.empty()) throw InputError(path.string(), 0, 0, "the log is shorter than one window: no noise estimate");
+  for (const auto& h : hist) seg.noise.push_back(h.median());
+  seg.samples = scan.samples;
+  seg.rate_hz = scan.t_last > scan.t_first ? static_cast<double>(scan.samples - 1) / (scan.t_last - scan.t_first) : 0.0;
+}
+
+/// Pass 2: the static intervals, runs of quiet blocks less a guard block at each end.
+class IntervalFinder {
+ public:
+  IntervalFinder(const SegmentOptions& o, const LogScan& scan, Segmentation& seg)
+      : o_(o), scan_(scan), seg_(seg), nt_(scan.cols.triads.size()), run_(3 * nt_), interval_(3 * nt_) {}
+
+  void add(const Block& b) {
+    if (!quiet(b)) {
+      close();
+      return;
+    }
+    if (continues(b)) {
+      if (pending_) interval_.merge(*pending_);
+      pending_ = b;
+    } else {
+      close();  // a new run; its first block is the guard, left out of the interval
+    }
+    run_.merge(b);
+  }
+
+  /// Ends the current run, keeping its interval when long enough.
+  void close() {
+    if (interval_.n >= 2 && interval_.t1 - interval_.t0 >= o_.min_duration_s) {
+      StaticInterval s;
+      s.t_start_s = interval_.t0, s.t_end_s = interval_.t1, s.samples = interval_.n;
+      s.first_line = interval_.line0, s.last_line = interval_.line1, s.marker = interval_.marker;
+      for (std::size_t k = 0; k < nt_; ++k) {
+        Eigen::Vector3d m, sd;
+        for (int a = 0; a < 3; ++a) {
+          const std::size_t c = 3 * k + static_cast<std::size_t>(a);
+          m[a] = interval_.mean(c) + scan_.ref[c], sd[a] = interval_.stddev(c);
+        }
+        s.mean.push_back(m), s.stddev.push_back(sd);
+      }
+      seg_.intervals.push_back(std::move(s));
+    }
+    interval_ = Block(3 * nt_), run_ = Block(3 * nt_);
+    pending_.reset();
+  }
+
+ private:
+  bool quiet(const Block& b) const {
+    if (b.n < 2 || b.mixed || (scan_.cols.marker && b.marker.empty())) return false;
+    for (std::size_t k = 0; k < nt_; ++k)
+      for (int a = 0; a < 3; ++a)
+        if (b.stddev(3 * k + static_cast<std::size_t>(a)) > o_.quiet_factor * seg_.noise[k]) return false;
+    return true;
+  }
+  // A quiet block continues the run when its mean agrees with the run's within jump_sigma σ
+  // of the difference (sample noise σ_s: σ_s √(1/n_block + 1/n_run)).
+  bool continues(const Block& b) const {
+    if (run_.n == 0 || b.marker != run_.marker) return false;
+    const double scale = std::sqrt(1.0 / static_cast<double>(b.n) + 1.0 / static_cast<double>(run_.n));
+    for (std::size_t k = 0; k < nt_; ++k)
+      for (int a = 0; a < 3; ++a) {
+        const std::size_t c = 3 * k + static_cast<std::size_t>(a);
+        if (std::abs(b.mean(c) - run_.mean(c)) > o_.jump_sigma * seg_.noise[k] * scale) return false;
+      }
+    return true;
+  }
+
+  const SegmentOptions& o_;
+  const LogScan& scan_;
+  Segmentation& seg_;
+  std::size_t nt_;
+  Block run_, interval_;
+  std::optional<Block> pending_;
+};
+
+Step step_of(const StaticInterval& s) {
+  Step st;
+  st.time_s = 0.5 * (s.t_start_s + s.t_end_s);
+  st.readings = s.mean;
+  st.line = s.first_line;
+  return st;
+}
+
+/// Labels the intervals in order by the plan (its counts must add up to the intervals).
+void label_by_plan(Segmentation& seg, const std::vector<PlanEntry>& plan, const std::string& source) {
+  int total = 0;
+  for (const auto& e : plan) total += e.count;
+  if (total != static_cast<int>(seg.intervals.size())) {
+    std::string where;
+    for (std::size_t i = 0; i < seg.intervals.size() && i < 60; ++i)
+      where += fmt::format("{}{:.1f}–{:.1f} s", i ? ", " : "", seg.intervals[i].t_start_s, seg.intervals[i].t_end_s);
+    throw InputError(source, 0, 0,
+                     fmt::format("found {} static intervals, the plan has {} steps (intervals: {})",
+                                 seg.intervals.size(), total, where));
+  }
+  std::size_t i = 0;
+  for (const auto& e : plan)
+    for (int s = 0; s < e.count; ++s, ++i) {
+      Step st = step_of(seg.intervals[i]);
+      st.rotation = e.rotation, st.group = e.group, st.index = s;
+      if (e.rotation != StepKind::Static) st.nominal_deg = 360.0 * s / e.count;
+      seg.recording.steps.push_back(std::move(st));
+    }
+}
+
+/// Labels each interval by its marker text, "rotation[/group]".
+void label_by_marker(Segmentation& seg, const std::string& source) {
+  std::map<std::pair<int, std::string>, int> counter;
+  for (const auto& iv : seg.intervals) {
+    Step st = step_of(iv);
+    const auto slash = iv.marker.find('/');
+    st.group = slash == std::string::npos ? "" : iv.marker.substr(slash + 1);
+    if (const auto kind = step_kind_from_string(iv.marker.substr(0, slash))) st.rotation = *kind;
+    else throw InputError(source, iv.first_line, 0, fmt::format("marker '{}' is not roll, azimuth or static[/GROUP]", iv.marker));
+    st.index = counter[{static_cast<int>(st.rotation), st.group}]++;
+    seg.recording.steps.push_back(std::move(st));
+  }
+}
+
+}  // namespace
+
 Segmentation segment_log(const std::filesystem::path& path, const SegmentOptions& o) {
   if (!(o.window_s > 0) || !(o.quiet_factor > 0) || !(o.jump_sigma > 0))
     throw ArgumentError("segment: window, quiet factor and jump σ must be positive");
   if (o.plan.empty() && o.marker_column.empty())
     throw ArgumentError("segment: give a plan or a marker column to label the intervals");
   const std::string source = path.string();
-  Columns cols;
-  std::vector<double> ref;
-  std::size_t samples = 0;
-  double t_first = 0, t_last = 0;
-
-  // Pass 1: the noise per triad, as the median block spread.
-  std::vector<LogHistogram> hist;
-  for_each_block(path, o, 0, cols, ref, samples, t_first, t_last, [&](const Block& b) {
-    if (b.n < 2) return;
-    if (hist.empty()) hist.resize(cols.triads.size());
-    for (std::size_t k = 0; k < cols.triads.size(); ++k)
-      hist[k].add(std::max({b.stddev(3 * k), b.stddev(3 * k + 1), b.stddev(3 * k + 2)}));
-  });
+  LogScan scan;
   Segmentation seg;
-  for (const auto& t : cols.triads) seg.triads.push_back(t.triad);
-  if (hist.empty()) throw InputError(source, 0, 0, "the log is shorter than one window: no noise estimate");
-  for (const auto& h : hist) seg.noise.push_back(h.median());
-  seg.samples = samples;
-  seg.rate_hz = t_last > t_first ? static_cast<double>(samples - 1) / (t_last - t_first) : 0.0;
-
-  // Pass 2: quiet blocks, runs of them less a guard block at each end.
-  const std::size_t nt = cols.triads.size();
-  auto quiet = [&](const Block& b) {
-    if (b.n < 2 || b.mixed || (cols.marker && b.marker.empty())) return false;
-    for (std::size_t k = 0; k < nt; ++k)
-      for (int a = 0; a < 3; ++a)
-        if (b.stddev(3 * k + static_cast<std::size_t>(a)) > o.quiet_factor * seg.noise[k]) return false;
-    return true;
-  };
-  // A quiet block continues the run when its mean agrees with the run's within jump_sigma σ
-  // of the difference (sample noise σ_s: σ_s √(1/n_block + 1/n_run)).
-  Block run(3 * nt), interval(3 * nt);
-  std::optional<Block> pending;
-  auto continues = [&](const Block& b) {
-    if (run.n == 0 || b.marker != run.marker) return false;
-    const double scale = std::sqrt(1.0 / static_cast<double>(b.n) + 1.0 / static_cast<double>(run.n));
-    for (std::size_t k = 0; k < nt; ++k)
-      for (int a = 0; a < 3; ++a) {
-        const std::size_t c = 3 * k + static_cast<std::size_t>(a);
-        if (std::abs(b.mean(c) - run.mean(c)) > o.jump_sigma * seg.noise[k] * scale) return false;
-      }
-    return true;
-  };
-  auto close = [&] {
-    if (interval.n >= 2 && interval.t1 - interval.t0 >= o.min_duration_s) {
-      StaticInterval s;
-      s.t_start_s = interval.t0, s.t_end_s = interval.t1, s.samples = interval.n;
-      s.first_line = interval.line0, s.last_line = interval.line1, s.marker = interval.marker;
-      for (std::size_t k = 0; k < nt; ++k) {
-        Eigen::Vector3d m, sd;
-        for (int a = 0; a < 3; ++a) {
-          const std::size_t c = 3 * k + static_cast<std::size_t>(a);
-          m[a] = interval.mean(c) + ref[c], sd[a] = interval.stddev(c);
-        }
-        s.mean.push_back(m), s.stddev.push_back(sd);
-      }
-      seg.intervals.push_back(std::move(s));
-    }
-    interval = Block(3 * nt), run = Block(3 * nt);
-    pending.reset();
-  };
-  samples = 0;
-  for_each_block(path, o, 1, cols, ref, samples, t_first, t_last, [&](const Block& b) {
-    if (!quiet(b)) {
-      close();
-      return;
-    }
-    if (continues(b)) {
-      if (pending) interval.merge(*pending);
-      pending = b;
-    } else {
-      close();  // a new run; its first block is the guard, left out of the interval
-    }
-    run.merge(b);
-  });
-  close();
-
-  // Labels: by the plan, in order, or by the marker.
-  Recording& rec = seg.recording;
-  rec.source = source;
-  rec.triads = seg.triads;
-  auto step_of = [&](const StaticInterval& s) {
-    Step st;
-    st.time_s = 0.5 * (s.t_start_s + s.t_end_s);
-    st.readings = s.mean;
-    st.line = s.first_line;
-    return st;
-  };
-  if (!o.plan.empty()) {
-    int total = 0;
-    for (const auto& e : o.plan) total += e.count;
-    if (total != static_cast<int>(seg.intervals.size())) {
-      std::string where;
-      for (std::size_t i = 0; i < seg.intervals.size() && i < 60; ++i)
-        where += fmt::format("{}{:.1f}–{:.1f} s", i ? ", " : "", seg.intervals[i].t_start_s, seg.intervals[i].t_end_s);
-      throw InputError(source, 0, 0,
-                       fmt::format("found {} static intervals, the plan has {} steps (intervals: {})",
-                                   seg.intervals.size(), total, where));
-    }
-    std::size_t i = 0;
-    for (const auto& e : o.plan)
-      for (int s = 0; s < e.count; ++s, ++i) {
-        Step st = step_of(seg.intervals[i]);
-        st.rotation = e.rotation, st.group = e.group, st.index = s;
-        if (e.rotation != StepKind::Static) st.nominal_deg = 360.0 * s / e.count;
-        rec.steps.push_back(std::move(st));
-      }
-  } else if (cols.marker) {
-    std::map<std::pair<int, std::string>, int> counter;
-    for (const auto& iv : seg.intervals) {
-      Step st = step_of(iv);
-      const auto slash = iv.marker.find('/');
-      st.group = slash == std::string::npos ? "" : iv.marker.substr(slash + 1);
-      if (const auto kind = step_kind_from_string(iv.marker.substr(0, slash))) st.rotation = *kind;
-      else throw InputError(source, iv.first_line, 0, fmt::format("marker '{}' is not roll, azimuth or static[/GROUP]", iv.marker));
-      st.index = counter[{static_cast<int>(st.rotation), st.group}]++;
-      rec.steps.push_back(std::move(st));
-    }
-  }
-  rec.sort_steps();
+  estimate_noise(path, o, scan, seg);
+  scan.samples = 0;
+  IntervalFinder finder(o, scan, seg);
+  for_each_block(path, o, 1, scan.cols, scan.ref, scan.samples, scan.t_first, scan.t_last,
+                 [&](const Block& b) { finder.add(b); });
+  finder.close();
+  seg.recording.source = source;
+  seg.recording.triads = seg.triads;
+  if (!o.plan.empty()) label_by_plan(seg, o.plan, source);
+  else if (scan.cols.marker) label_by_marker(seg, source);
+  seg.recording.sort_steps();
   return seg;
 }
 

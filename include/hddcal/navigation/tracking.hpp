@@ -25,7 +25,24 @@ struct TrackingOptions {
   std::optional<Eigen::Vector3d> initial_N;
   /// Noise of the coil field per component (nT): decides when r and −r cannot be told apart.
   double coil_noise_nT = 0.05;
+  /// Levenberg–Marquardt iterations at most per start.
+  int max_iterations = 50;
+  /// Another solution this far from the best (as a fraction of the range) is a mirror of it.
+  double mirror_separation = 0.5;
+  /// r and −r are not told apart when their χ² differ by less than this (9: 3σ).
+  double ambiguity_chi2 = 9.0;
+  /// A fit whose RMS residual exceeds this many coil_noise_nT is a poor fit.
+  double poor_fit_sigma = 5.0;
 };
+
+/// How far a fix can be trusted.
+enum class FixQuality {
+  Ok,         ///< one solution, residuals within the noise
+  Ambiguous,  ///< r and −r fit equally well within the noise
+  PoorFit,    ///< residuals beyond poor_fit_sigma × the noise
+};
+/// "ok", "ambiguous", "poor_fit".
+const char* to_string(FixQuality q);
 
 /// One located coil.
 struct CoilFix {
@@ -34,12 +51,14 @@ struct CoilFix {
   double residual_nT = 0.0;       ///< RMS of the dipole fit residuals
   Orientation unit;               ///< the unit's orientation used
   bool ambiguous = false;         ///< r and −r fit equally well within the noise
-  std::string quality;            ///< "ok", "ambiguous", "poor_fit"
+  FixQuality quality = FixQuality::Ok;
 };
 
 /// Locates the coil for one epoch. `earth` are the raw half-sum readings (acc first, then the
 /// magnetometers, in the order of `triads`), `coil` the raw half-difference readings of each
-/// magnetometer (nT); `moment_N` the coil's moment (A·m², in N).
+/// magnetometer (nT), one per magnetometer and one position each in `options` (any number,
+/// at least one); `moment_N` the coil's moment (A·m², in N). Throws ArgumentError when the
+/// counts disagree, SolverError when no start converges.
 CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
                     const std::vector<Eigen::Vector3d>& coil, const Eigen::Vector3d& moment_N,
                     const Calibration* calibration, const TrackingOptions& options = {});
