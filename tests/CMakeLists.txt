@@ -12,6 +12,7 @@ add_executable(hddcal_tests
   navigation/test_tracking.cpp
   core/test_sensor_model.cpp
   output/test_report.cpp
+  output/test_export.cpp
   estimation/test_general_calibrator.cpp
   procedure/test_segment.cpp
 )
@@ -29,3 +30,4 @@ add_test(NAME cli_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report.sh 
 set_tests_properties(cli_report PROPERTIES TIMEOUT 900)
 add_test(NAME cli_sap6_real_recordings COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sap6.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_segment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/segment.sh $<TARGET_FILE:hddcal_cli>)
+add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})

@@ -245,12 +245,8 @@ void register_errors(py::module_& m) {
   });
 }
 
-}  // namespace
-
-PYBIND11_MODULE(_hddcal, m) {
-  m.doc() = "hddcal: misalignment calibration and navigation of HDD sensor units (native module).";
-  register_errors(m);
-
+/// The Recording class and the procedure reader and writer (core, io).
+void bind_recordings(py::module_& m) {
   py::class_<Recording>(m, "Recording", R"doc(
 A procedure recording (formats.md): one step per static position, readings per triad in the
 triad's own unit (mg for the accelerometer, nT for magnetometers), in the sensor frame. Steps
@@ -310,7 +306,10 @@ time_s: per step time (s, NaN = none).)doc")
   m.def("write_procedure", [](const Recording& r, const py::object& path) {
         write_file_atomic(path_of(path), recording_to_csv(r)); },
         py::arg("recording"), py::arg("path"), "Writes a procedure recording (CSV) atomically.");
+}
 
+/// calibrate, load_calibration, correct (estimation).
+void bind_calibration(py::module_& m) {
   m.def("calibrate", [](const Recording& r, const std::string& method, double acc_sigma_mg, double mag_sigma_nT,
                         bool estimate_tilt, bool compute_covariance, const std::string& scalar, double huber_sigma,
                         double gravity_mg) {
@@ -369,7 +368,10 @@ Raises ObservabilityError when the recording cannot determine the parameters.)do
         R"doc(Corrected readings of one triad in the housing frame H: f_H = C_sensor_housingᵀ (m − o).
 
 readings: array (n, 3) or (3,), the triad's unit (mg or nT), sensor frame. Returns the same shape.)doc");
+}
 
+/// simulate (simulation).
+void bind_simulation(py::module_& m) {
   const SimulationSpec d;
   m.def("simulate", [](const std::string& preset, std::uint64_t seed, int roll_steps, int azimuth_steps,
                        double acc_noise_mg, double mag_noise_nT, double step_error_deg, double tilt_deg,
@@ -393,7 +395,10 @@ The conditions are σ values: noise per step (mg, nT), step angles about nominal
 tilt per axis component (deg), x field from pointing off magnetic West (nT), each
 magnetometer's own field (nT), linear drift per rotation (nT). Returns (Recording, truth dict)
 with the truth in the layout of the shared examples' *.truth.json (angles in degrees).)doc");
+}
 
+/// survey (navigation).
+void bind_survey(py::module_& m) {
   m.def("survey", [](const py::object& readings, const py::object& calibration,
                      const std::optional<std::vector<std::string>>& triads, std::optional<double> reference_field_nT,
                      std::optional<double> reference_dip_deg, std::optional<double> reference_gravity_mg) {
@@ -422,7 +427,10 @@ References not given come from the calibration's estimated field and gravity.
 Returns a dict of arrays: azimuth_deg (clockwise from magnetic North), pitch_deg (nose up),
 roll_deg, gravity_mg, field_nT, dip_deg, azimuth_per_mag_deg (n, magnetometers), the errors
 against the references (NaN without one) and pass.)doc");
+}
 
+/// track, read_log, dipole_field (navigation).
+void bind_tracking(py::module_& m) {
   m.def("track", [](const Array& earth, const Array& coil, const Array& moment_N, const py::object& calibration,
                     const std::optional<std::vector<std::string>>& triads, const std::optional<Array>& mag_positions_H,
                     const std::optional<Array>& initial_N, double coil_noise_nT) {
@@ -497,4 +505,16 @@ nT), coil (n, coils, 3; nT), coil_moment_N (n, 3; A·m², NaN where absent).)doc
         return to_array(std::vector<Eigen::Vector3d>{b}).reshape({py::ssize_t{3}}); },
         py::arg("moment"), py::arg("r"),
         "Field (nT) of a dipole of moment `moment` (A·m²) at offset `r` (m): 100 (3 (m·r̂) r̂ − m) / |r|³.");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_hddcal, m) {
+  m.doc() = "hddcal: misalignment calibration and navigation of HDD sensor units (native module).";
+  register_errors(m);
+  bind_recordings(m);
+  bind_calibration(m);
+  bind_simulation(m);
+  bind_survey(m);
+  bind_tracking(m);
 }

@@ -19,14 +19,14 @@ namespace {
 constexpr std::size_t kMaxCommentText = 200;
 
 /// Text safe inside a C comment: printable ASCII and UTF-8 kept, control characters dropped,
-/// "*/" broken up, cut to kMaxCommentText.
+/// "*/" and "/*" broken up, cut to kMaxCommentText.
 std::string comment_text(const std::string& text, const char* fallback) {
   if (text.empty()) return fallback;
   std::string out;
   for (char c : text.substr(0, kMaxCommentText)) {
     const auto u = static_cast<unsigned char>(c);
     if (u < 0x20 || u == 0x7f) continue;
-    if (c == '/' && !out.empty() && out.back() == '*') out += ' ';
+    if ((c == '/' && !out.empty() && out.back() == '*') || (c == '*' && !out.empty() && out.back() == '/')) out += ' ';
     out += c;
   }
   return out.empty() ? fallback : out;

@@ -6,7 +6,9 @@
 #include <algorithm>
 
 #include "hddcal/io/io.hpp"
+#include "hddcal/core/errors.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/simulation/simulation.hpp"
 #include "../test_helpers.hpp"
 
 using namespace hddcal;
@@ -59,4 +61,30 @@ TEST(Tracker, SharedExampleWithAndWithoutCalibration) {
   EXPECT_LE(*std::max_element(c.all_rel.begin(), c.all_rel.end()), 0.01);
   const Errors raw = track_example(nullptr);
   EXPECT_GE(median(raw.far), 0.5);
+}
+
+// Any number of magnetometers: an aligned unit (no misalignment, no offset) with a third
+// magnetometer off the axis, located without calibration from noise of 0.02 nT: every fix
+// within 0.5 % of its range at 5–40 m (the dipole field at 40 m is ~3 nT); the counts of coil
+// readings and positions must match the magnetometers.
+TEST(Tracker, ThreeMagnetometers) {
+  SimulationSpec unit = simulation_preset("aligned", 1);
+  SimTriad mag3 = unit.triads.back();
+  mag3.name = "mag3";
+  unit.triads.push_back(mag3);
+  TrackingSimSpec spec;
+  spec.epochs = 100;
+  spec.mag_positions_H = {{0.5, 0.0, 0.0}, {-0.5, 0.0, 0.0}, {0.0, 0.3, 0.0}};
+  const auto epochs = simulate_tracking(unit, spec);
+  std::vector<Triad> triads;
+  for (const auto& t : unit.triads) triads.push_back(Triad{t.name, t.kind});
+  TrackingOptions options;
+  options.mag_positions_H = spec.mag_positions_H;
+  for (const auto& e : epochs) {
+    const CoilFix f = locate_coil(triads, e.earth, e.coil, e.moment_N, nullptr, options);
+    EXPECT_LE((f.position_N - e.position_N).norm(), 0.005 * e.position_N.norm());
+  }
+  const auto& e = epochs.front();
+  const std::vector<Eigen::Vector3d> two_coils(e.coil.begin(), e.coil.begin() + 2);
+  EXPECT_THROW(locate_coil(triads, e.earth, two_coils, e.moment_N, nullptr, options), ArgumentError);
 }

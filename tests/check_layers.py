@@ -1,0 +1,22 @@
+"""The layers hold: a file of one layer (include/hddcal/LAYER/, src/LAYER/) includes hddcal
+headers of its own layer or of layers below it only (docs/architecture.md)."""
+import pathlib
+import re
+import sys
+
+LAYERS = ["core", "io", "procedure", "estimation", "navigation", "simulation", "output"]
+root = pathlib.Path(sys.argv[1])
+include = re.compile(r'#include\s+[<"](?:hddcal/)?(' + "|".join(LAYERS) + r')/')
+bad, checked = [], 0
+for base in (root / "include" / "hddcal", root / "src"):
+    for layer in LAYERS:
+        for f in sorted((base / layer).rglob("*.[ch]pp")):
+            checked += 1
+            for n, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
+                m = include.match(line.strip())
+                if m and LAYERS.index(m.group(1)) > LAYERS.index(layer):
+                    bad.append(f"{f.relative_to(root)}:{n}: layer {layer} includes {m.group(1)}: {line.strip()}")
+print("\n".join(bad))
+print(f"{checked} files checked")
+print(f"{checked - len(set(b.split(':')[0] for b in bad))} passed, {len(set(b.split(':')[0] for b in bad))} failed")
+sys.exit(1 if bad else 0)
