@@ -108,7 +108,7 @@ def load_calibration(path: PathLike) -> CalibrationDict:
 def correct(
     calibration: Union[CalibrationDict, PathLike], triad: str, readings: ArrayLike
 ) -> npt.NDArray[np.float64]:
-    """Corrected readings in the housing frame H: f_H = C_sensor_housingᵀ (m − o); (n, 3) or (3,)."""
+    """Corrected readings in the housing frame H: f_H = C_sensor_housingᵀ K⁻¹ (m − o) (K = I without a scalar calibration); (n, 3) or (3,)."""
 
 def simulate(
     preset: Literal["paper", "random", "aligned"] = "paper",

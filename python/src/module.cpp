@@ -365,7 +365,7 @@ Raises ObservabilityError when the recording cannot determine the parameters.)do
         Array a = to_array(out);
         return b.ndim == 1 ? Array(a.reshape({py::ssize_t{3}})) : a; },
         py::arg("calibration"), py::arg("triad"), py::arg("readings"),
-        R"doc(Corrected readings of one triad in the housing frame H: f_H = C_sensor_housingᵀ (m − o).
+        R"doc(Corrected readings of one triad in the housing frame H: f_H = C_sensor_housingᵀ K⁻¹ (m − o), K = I without a scalar calibration.
 
 readings: array (n, 3) or (3,), the triad's unit (mg or nT), sensor frame. Returns the same shape.)doc");
 }

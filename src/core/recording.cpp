@@ -5,25 +5,22 @@
 #include <string>
 #include <tuple>
 
+#include "core/enum_names.hpp"
 #include "hddcal/core/errors.hpp"
 
 namespace hddcal {
 
-const char* to_string(StepKind r) {
-  switch (r) {
-    case StepKind::Roll: return "roll";
-    case StepKind::Azimuth: return "azimuth";
-    case StepKind::Static: return "static";
-  }
-  return "?";
-}
+namespace {
+constexpr detail::EnumNames<StepKind, 3> kStepKinds{
+    {{StepKind::Roll, "roll"}, {StepKind::Azimuth, "azimuth"}, {StepKind::Static, "static"}}};
+}  // namespace
+
+const char* to_string(StepKind r) { return detail::enum_name(kStepKinds, r); }
 
 std::optional<StepKind> step_kind_from_string(std::string_view text) {
   std::string lower(text);
   for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  for (StepKind k : {StepKind::Roll, StepKind::Azimuth, StepKind::Static})
-    if (lower == to_string(k)) return k;
-  return std::nullopt;
+  return detail::enum_from_name(kStepKinds, lower);
 }
 
 const char* to_string(TriadKind k) {

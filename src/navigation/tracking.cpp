@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/enum_names.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 
@@ -72,12 +73,9 @@ Eigen::Vector3d dipole_field(const Eigen::Vector3d& moment, const Eigen::Vector3
 }
 
 const char* to_string(FixQuality q) {
-  switch (q) {
-    case FixQuality::Ok: return "ok";
-    case FixQuality::Ambiguous: return "ambiguous";
-    case FixQuality::PoorFit: return "poor_fit";
-  }
-  return "?";
+  static constexpr detail::EnumNames<FixQuality, 3> kNames{
+      {{FixQuality::Ok, "ok"}, {FixQuality::Ambiguous, "ambiguous"}, {FixQuality::PoorFit, "poor_fit"}}};
+  return detail::enum_name(kNames, q);
 }
 
 CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
