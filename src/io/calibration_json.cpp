@@ -218,13 +218,13 @@ std::optional<Eigen::Matrix<double, 6, 6>> covariance_from_json(const nlohmann::
 }
 
 TriadCalibration triad_from_json(const std::string& name, const nlohmann::json& s, const JsonFields& in) {
-  const std::string path = "sensors." + name;
+  const std::string path = "sensors." + csv::excerpt(name);
   if (!is_identifier(name))
     throw in.error(path, "a triad name must be an identifier (letters, digits, '_'; at most 32 characters)");
   TriadCalibration t;
   t.triad.name = name;
   const std::string unit = in.text(in.member(s, path, "unit"), path + ".unit");
-  if (unit != "mg" && unit != "nT") throw in.error(path + ".unit", fmt::format("unit '{}' is not mg or nT", unit.substr(0, 20)));
+  if (unit != "mg" && unit != "nT") throw in.error(path + ".unit", fmt::format("unit '{}' is not mg or nT", csv::excerpt(unit)));
   t.triad.kind = unit == "mg" ? TriadKind::Accelerometer : TriadKind::Magnetometer;
   t.angles_rad = in.angles_rad(in.member(s, path, "misalignment_deg"), path + ".misalignment_deg");
   t.offset = in.vector<3>(in.member(s, path, "offset"), path + ".offset");
@@ -258,7 +258,7 @@ E enum_from_json(const nlohmann::json& j, const char* key, E fallback, std::opti
   if (!j.contains(key)) return fallback;
   const std::string text = in.text(j[key], key);
   if (const auto e = parse(text)) return *e;
-  throw in.error(key, fmt::format("'{}' is not a known value", text.substr(0, 40)));
+  throw in.error(key, fmt::format("'{}' is not a known value", csv::excerpt(text)));
 }
 
 }  // namespace
@@ -277,7 +277,7 @@ Calibration calibration_from_json(std::string_view text, const std::string& sour
   for (const auto& [name, s] : j["sensors"].items()) {
     for (const auto& other : cal.triads)
       if (csv::lower(other.triad.name) == csv::lower(name))
-        throw in.error("sensors." + name, fmt::format("clashes with the triad '{}' (names differ only in case)", other.triad.name));
+        throw in.error("sensors." + csv::excerpt(name), fmt::format("clashes with the triad '{}' (names differ only in case)", other.triad.name));
     cal.triads.push_back(triad_from_json(name, s, in));
   }
   if (std::count_if(cal.triads.begin(), cal.triads.end(),
@@ -308,7 +308,7 @@ Calibration calibration_from_json(std::string_view text, const std::string& sour
 }
 
 Calibration read_calibration(const std::filesystem::path& path) {
-  return calibration_from_json(csv::read_text(path), path.string());
+  return calibration_from_json(csv::read_text(path, csv::kMaxCalibrationBytes), path.string());
 }
 
 }  // namespace hddcal

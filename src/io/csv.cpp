@@ -52,6 +52,28 @@ void split(std::string_view line, std::vector<std::string_view>& fields,
 
 }  // namespace
 
+std::string excerpt(std::string_view text) {
+  if (text.size() <= kMaxEchoed) return std::string(text);
+  std::size_t cut = kMaxEchoed;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // a whole UTF-8 character
+  return fmt::format("{}… ({} characters)", text.substr(0, cut), text.size());
+}
+
+void check_regular_file(const std::filesystem::path& path, std::uintmax_t max_bytes) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status))
+    throw InputError(path.string(), 0, 0, fmt::format("cannot read: {}", ec ? ec.message() : "no such file"));
+  if (std::filesystem::is_directory(status)) throw InputError(path.string(), 0, 0, "cannot read: is a directory");
+  if (!std::filesystem::is_regular_file(status))
+    throw InputError(path.string(), 0, 0, "cannot read: not a regular file (a device, pipe or socket)");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_bytes)
+    throw InputError(path.string(), 0, 0,
+                     fmt::format("the file has {} bytes, more than the {} MiB this kind of input may have", size,
+                                 max_bytes >> 20));
+}
+
 std::string lower(std::string_view s) {
   std::string out(s);
   for (char& c : out)
@@ -83,7 +105,7 @@ bool LineParser::feed(std::string_view line, std::size_t line_no, Row& row) {
       header_.positions.push_back(row.positions[i]);
       for (std::size_t j = 0; j < i; ++j)
         if (header_.names[j] == header_.names[i])
-          throw InputError(source_, line_no, row.positions[i], fmt::format("duplicate column '{}'", header_.names[i]));
+          throw InputError(source_, line_no, row.positions[i], fmt::format("duplicate column '{}'", excerpt(header_.names[i])));
     }
     return false;
   }
@@ -116,19 +138,23 @@ Table parse(std::string_view text, const std::string& source) {
 }
 
 void stream_rows(const std::filesystem::path& path, const std::function<void(const Header&)>& on_header,
-                 const std::function<void(const Row&, std::uint64_t bytes_read)>& on_row) {
+                 const std::function<void(const Row&, std::uint64_t bytes_read)>& on_row, std::uintmax_t max_bytes) {
+  check_regular_file(path, max_bytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, 0, fmt::format("cannot open: {}", std::strerror(errno)));
   std::vector<char> buffer(1 << 20);
   in.rdbuf()->pubsetbuf(buffer.data(), static_cast<std::streamsize>(buffer.size()));
   LineParser parser(path.string());
-  std::string line;
+  std::vector<char> line_buffer(kMaxLineBytes + 1);
   std::size_t line_no = 0;
   std::uint64_t bytes = 0;
   bool header_seen = false;
   Row row;
-  while (std::getline(in, line)) {
-    bytes += line.size() + 1;
+  while (in.getline(line_buffer.data(), static_cast<std::streamsize>(line_buffer.size())) || in.gcount() > 0) {
+    if (in.fail() && !in.eof())
+      throw InputError(path.string(), line_no + 1, 0, fmt::format("a line longer than {} bytes", kMaxLineBytes));
+    const std::string_view line(line_buffer.data(), std::strlen(line_buffer.data()));
+    bytes += static_cast<std::uint64_t>(in.gcount());
     if (parser.feed(line, ++line_no, row)) {
       on_row(row, bytes);
     } else if (!header_seen && parser.has_header()) {
@@ -155,6 +181,9 @@ std::vector<TriadColumns> find_triads(const Header& header, const std::string& s
     if (family == "acc" ? !digits.empty()
                         : digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
       continue;
+    if (digits.size() > 4)
+      throw InputError(source, header.line, header.positions[c],
+                       fmt::format("column '{}': a triad number has at most 4 digits", excerpt(name)));
     found[{digits.empty() ? 0 : std::stoi(digits), prefix}][static_cast<std::size_t>(axis - 'x')] = c;
   }
   std::vector<TriadColumns> out;
@@ -196,17 +225,15 @@ double parse_number(std::string_view field, const std::string& source, std::size
   const auto r = fast_float::from_chars(b, e, v);
   if (field.empty() || r.ec != std::errc() || r.ptr != e)
     throw InputError(source, line, column,
-                     fmt::format("{}: '{}' is not a number", what, std::string(field)));
+                     fmt::format("{}: '{}' is not a number", what, excerpt(field)));
   if (!std::isfinite(v))
     throw InputError(source, line, column,
-                     fmt::format("{}: '{}' is not a finite number", what, std::string(field)));
+                     fmt::format("{}: '{}' is not a finite number", what, excerpt(field)));
   return v;
 }
 
-std::string read_text(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(path.string(), 0, 0, "cannot read: is a directory");
+std::string read_text(const std::filesystem::path& path, std::uintmax_t max_bytes) {
+  check_regular_file(path, max_bytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, 0, fmt::format("cannot read: {}", std::strerror(errno)));
   std::ostringstream ss;

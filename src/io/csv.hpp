@@ -50,10 +50,33 @@ class LineParser {
   bool have_header_ = false;
 };
 
+/// Size limits of the inputs (bytes): far above any real file of the kind, low enough that a
+/// wrong file (a disk image, /dev/zero) is refused before it is read. A procedure of 100,000
+/// steps with 8 triads is ~25 MB; a calibration JSON of one is ~60 MB.
+constexpr std::uintmax_t kMaxProcedureBytes = std::uintmax_t{256} << 20;
+constexpr std::uintmax_t kMaxCalibrationBytes = std::uintmax_t{256} << 20;
+/// Sensor logs read whole (survey and tracking recordings): ~1 GiB of text in memory at most.
+constexpr std::uintmax_t kMaxSensorLogBytes = std::uintmax_t{1} << 30;
+/// Streamed logs (segment): constant memory, so only the disk limits them (1 TiB).
+constexpr std::uintmax_t kMaxStreamedBytes = std::uintmax_t{1} << 40;
+/// Longest line of a CSV input (bytes); 100 triads of full-precision numbers take ~6 KB.
+constexpr std::size_t kMaxLineBytes = 64 * 1024;
+/// Longest piece of a field echoed in an error message (characters).
+constexpr std::size_t kMaxEchoed = 40;
+
+/// `text` cut to kMaxEchoed characters for an error message, with its length where cut.
+std::string excerpt(std::string_view text);
+
+/// Throws InputError (line 0) unless `path` is a regular file of at most `max_bytes`: a
+/// directory, device, pipe or socket is refused before anything is read.
+void check_regular_file(const std::filesystem::path& path, std::uintmax_t max_bytes);
+
 /// Streams a file's rows with the rules of LineParser, in constant memory: `on_header` once,
 /// then `on_row` per data row (its views valid during the call) with the bytes read so far.
+/// Lines longer than kMaxLineBytes are refused.
 void stream_rows(const std::filesystem::path& path, const std::function<void(const Header&)>& on_header,
-                 const std::function<void(const Row&, std::uint64_t bytes_read)>& on_row);
+                 const std::function<void(const Row&, std::uint64_t bytes_read)>& on_row,
+                 std::uintmax_t max_bytes = kMaxStreamedBytes);
 
 /// Splits CSV text: a UTF-8 BOM and `\r\n` are accepted, lines starting with '#' and blank
 /// lines are skipped, the first other line is the header. Every row must have as many fields
@@ -65,8 +88,9 @@ Table parse(std::string_view text, const std::string& source);
 double parse_number(std::string_view field, const std::string& source, std::size_t line,
                     std::size_t column, const char* what);
 
-/// Reads a whole file; throws InputError (line 0) when it cannot be opened or read.
-std::string read_text(const std::filesystem::path& path);
+/// Reads a whole regular file of at most `max_bytes`; throws InputError (line 0) when it is
+/// not one or cannot be read.
+std::string read_text(const std::filesystem::path& path, std::uintmax_t max_bytes);
 
 std::string lower(std::string_view s);
 

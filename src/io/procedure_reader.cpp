@@ -9,35 +9,15 @@
 
 #include "hddcal/core/statistics.hpp"
 #include "io/csv.hpp"
+#include "io/plausibility.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
 
 namespace hddcal {
 namespace {
 
-/// Units: catch an accelerometer in g or m/s², a magnetometer in µT or G, by the median
-/// magnitude of each triad's readings.
-void check_units(const Recording& rec, const std::vector<csv::UnitTriad>& triads, const csv::Row& first, const std::string& source,
-                 const ReadOptions& options) {
-  for (std::size_t k = 0; k < triads.size(); ++k) {
-    std::vector<double> norms;
-    for (const auto& s : rec.steps) norms.push_back(s.readings[k].norm());
-    const double med = median(norms);
-    const bool acc = triads[k].triad.kind == TriadKind::Accelerometer;
-    const double lo = acc ? options.min_gravity_mg : options.min_field_nT;
-    const double hi = acc ? options.max_gravity_mg : options.max_field_nT;
-    if (med < lo || med > hi) {
-      std::string hint;
-      if (acc && med > 0.5 && med < 2.0) hint = "; it looks like g";
-      else if (acc && med > 5 && med < 20) hint = "; it looks like m/s²";
-      else if (!acc && med > 10 && med < 100) hint = "; it looks like µT";
-      throw InputError(source, first.line, first.positions[triads[k].columns.col[0]],
-                       fmt::format("{} '{}' readings have a median magnitude of {:.4g}, expected {} to {} {}{}",
-                                   acc ? "accelerometer" : "magnetometer", triads[k].triad.name, med, lo, hi,
-                                   triads[k].triad.unit(), hint));
-    }
-  }
-}
+/// Largest step index accepted (a procedure has tens of steps; a segmented log thousands).
+constexpr long long kMaxStepIndex = 1000000;
 
 }  // namespace
 
@@ -79,15 +59,15 @@ Recording parse_procedure(std::string_view text, const std::string& source,
     else
       throw fail(row.line, row.positions[*col_rotation],
                  fmt::format("unknown rotation '{}' (expected roll, azimuth or static)",
-                             std::string(field(*col_rotation))));
+                             csv::excerpt(field(*col_rotation))));
     if (col_group) step.group = std::string(field(*col_group));
 
     const auto step_text = field(*col_step);
     long long idx = 0;
     const auto [p, ec] = std::from_chars(step_text.data(), step_text.data() + step_text.size(), idx);
-    if (ec != std::errc() || p != step_text.data() + step_text.size() || idx < 0 || idx > 1000000)
+    if (ec != std::errc() || p != step_text.data() + step_text.size() || idx < 0 || idx > kMaxStepIndex)
       throw fail(row.line, row.positions[*col_step],
-                 fmt::format("step must be a non-negative integer, found '{}'", std::string(step_text)));
+                 fmt::format("step must be an integer from 0 to {}, found '{}'", kMaxStepIndex, csv::excerpt(step_text)));
     step.index = static_cast<int>(idx);
     if (!seen.insert({step.rotation, step.group, step.index}).second)
       throw fail(row.line, row.positions[*col_step],
@@ -113,13 +93,21 @@ Recording parse_procedure(std::string_view text, const std::string& source,
     rec.steps.push_back(std::move(step));
   }
 
-  check_units(rec, triads, table.rows.front(), source, options);
+  std::vector<std::vector<Eigen::Vector3d>> per_triad(triads.size());
+  for (const auto& st : rec.steps)
+    for (std::size_t k = 0; k < triads.size(); ++k) per_triad[k].push_back(st.readings[k]);
+  detail::check_units(triads, per_triad, table.rows.front(), source, options);
+  // Then each reading (after the units, whose error says more when the whole file is off).
+  for (std::size_t i = 0; i < table.rows.size(); ++i)
+    for (std::size_t k = 0; k < triads.size(); ++k)
+      detail::check_reading(rec.steps[i].readings[k], triads[k].triad.kind, false, triads[k].triad.name,
+                            table.rows[i], triads[k].columns, source, options);
   rec.sort_steps();
   return rec;
 }
 
 Recording read_procedure(const std::filesystem::path& path, const ReadOptions& options) {
-  return parse_procedure(csv::read_text(path), path.string(), options);
+  return parse_procedure(csv::read_text(path, csv::kMaxProcedureBytes), path.string(), options);
 }
 
 }  // namespace hddcal

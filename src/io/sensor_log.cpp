@@ -2,12 +2,13 @@
 #include <fmt/format.h>
 
 #include "io/csv.hpp"
+#include "io/plausibility.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
 
 namespace hddcal {
 
-SensorLog parse_sensor_log(std::string_view text, const std::string& source) {
+SensorLog parse_sensor_log(std::string_view text, const std::string& source, const ReadOptions& options) {
   const csv::Table table = csv::parse(text, source);
   const auto& h = table.header;
   SensorLog log;
@@ -49,11 +50,25 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source) {
     }
     log.rows.push_back(std::move(r));
   }
+  std::vector<std::vector<Eigen::Vector3d>> per_triad(unit.size());
+  for (const auto& r : log.rows)
+    for (std::size_t k = 0; k < unit.size(); ++k) per_triad[k].push_back(r.readings[k]);
+  detail::check_units(unit, per_triad, table.rows.front(), source, options);
+  // Then each reading (after the units, whose error says more when the whole file is off).
+  for (std::size_t i = 0; i < table.rows.size(); ++i) {
+    const auto& row = table.rows[i];
+    for (std::size_t k = 0; k < unit.size(); ++k)
+      detail::check_reading(log.rows[i].readings[k], unit[k].triad.kind, false, unit[k].triad.name, row,
+                            unit[k].columns, source, options);
+    for (std::size_t k = 0; k < coils.size(); ++k)
+      detail::check_reading(log.rows[i].coil[k], TriadKind::Magnetometer, true, coils[k].name, row, coils[k], source,
+                            options);
+  }
   return log;
 }
 
-SensorLog read_sensor_log(const std::filesystem::path& path) {
-  return parse_sensor_log(csv::read_text(path), path.string());
+SensorLog read_sensor_log(const std::filesystem::path& path, const ReadOptions& options) {
+  return parse_sensor_log(csv::read_text(path, csv::kMaxSensorLogBytes), path.string(), options);
 }
 
 }  // namespace hddcal

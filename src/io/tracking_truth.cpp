@@ -29,7 +29,7 @@ std::vector<Eigen::Vector3d> parse_tracking_truth(std::string_view text, const s
 }
 
 std::vector<Eigen::Vector3d> read_tracking_truth(const std::filesystem::path& path) {
-  return parse_tracking_truth(csv::read_text(path), path.string());
+  return parse_tracking_truth(csv::read_text(path, csv::kMaxSensorLogBytes), path.string());
 }
 
 }  // namespace hddcal

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hddcal/core/recording.hpp"
+#include "hddcal/io/plausibility.hpp"
 
 namespace hddcal {
 
@@ -31,7 +32,9 @@ struct SensorLog {
   };
   std::vector<Row> rows;
 };
-SensorLog parse_sensor_log(std::string_view text, const std::string& source);
-SensorLog read_sensor_log(const std::filesystem::path& path);
+/// Every reading is checked as the procedure reader checks it (io/plausibility.hpp): per
+/// reading against its sensor's range, per triad the median against its unit's.
+SensorLog parse_sensor_log(std::string_view text, const std::string& source, const ReadOptions& options = {});
+SensorLog read_sensor_log(const std::filesystem::path& path, const ReadOptions& options = {});
 
 }  // namespace hddcal

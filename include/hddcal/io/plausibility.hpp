@@ -1,0 +1,26 @@
+// Physical plausibility of readings, shared by every reader: each reading within what its
+// sensor can show at rest in the Earth's fields, and each triad's median magnitude within the
+// range of its unit (a file in g, m/s², µT or G is caught by the median).
+#pragma once
+
+namespace hddcal {
+
+/// Limits of the readers (units as the readings: mg, nT).
+struct ReadOptions {
+  /// Median |acc| must lie in this range (mg); 1 g = 1000 mg.
+  double min_gravity_mg = 500.0, max_gravity_mg = 2000.0;
+  /// Median |mag| must lie in this range (nT); the Earth's field is 22,000–67,000 nT.
+  double min_field_nT = 5000.0, max_field_nT = 200000.0;
+  /// Every single accelerometer reading of a static unit: |a| within this range (mg). A
+  /// MEMS accelerometer at rest reads 1 g plus its offset (tens of mg); 0.2–4 g leaves room
+  /// for a bump, never for a wrong unit or a corrupt value.
+  double min_acc_reading_mg = 200.0, max_acc_reading_mg = 4000.0;
+  /// Every single magnetometer reading: |m| at most this (nT). The Earth's field, offsets of
+  /// several µT and the housing's magnetisation stay far below 0.5 mT.
+  double max_mag_reading_nT = 500000.0;
+  /// Every coil-field reading (half-difference): |b| at most this (nT); a 2000 A·m² coil at
+  /// 0.5 m gives ~3·10⁶ nT.
+  double max_coil_reading_nT = 1.0e7;
+};
+
+}  // namespace hddcal
