@@ -22,19 +22,28 @@ Action add_calibrate(CLI::App& app) {
   app.add_option("--method", a->method, "estimator: ml (joint maximum likelihood, default) or paper")
       ->check(CLI::IsMember({"ml", "paper"}));
   app.add_option("--acc-sigma", a->acc_sigma, "accelerometer noise σ per step, mg (default: estimated)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   app.add_option("--mag-sigma", a->mag_sigma, "magnetometer noise σ per step, nT (default: estimated)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   app.add_flag("--no-tilt", a->no_tilt, "ml: do not estimate the turntable tilt");
   app.add_option("--scalar", a->scalar, "ml: also estimate sensitivities and non-orthogonality (auto: with static shots)")
       ->check(CLI::IsMember({"on", "off", "auto"}))->capture_default_str();
   app.add_option("--huber", a->huber, "ml: robust loss threshold on |r|/σ per step (0 = least squares)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(non_negative())->capture_default_str();
   app.add_option("--gravity", a->gravity, "ml --scalar: gravity that sets the accelerometer's scale, mg")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(positive())->capture_default_str();
   app.add_option("--report", a->report, "also write the calibration report (HTML, self-contained)");
   app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
-  return [a]() {
+  return [a, &app]() {
+    if (a->method == "paper")
+      refuse_unused({{"--acc-sigma", app.count("--acc-sigma") > 0},
+                     {"--mag-sigma", app.count("--mag-sigma") > 0},
+                     {"--scalar", app.count("--scalar") > 0},
+                     {"--huber", app.count("--huber") > 0},
+                     {"--gravity", app.count("--gravity") > 0},
+                     {"--no-tilt", app.count("--no-tilt") > 0}},
+                    "with --method paper (it fits the paper's criteria, without noise weights, scalar terms, "
+                    "robust loss or tilt)");
     CalibrationOptions o;
     o.method = *method_from_string(a->method);
     o.ml.acc_sigma_mg = a->acc_sigma;
@@ -44,6 +53,7 @@ Action add_calibrate(CLI::App& app) {
     o.ml.huber_sigma = a->huber;
     o.ml.gravity_mg = a->gravity;
     o.validate();
+    check_outputs({a->input}, {a->output, a->report});
     set_current_input(a->input);
     const Recording rec = read_procedure(a->input);
     const Calibration cal = calibrate(rec, o);
@@ -56,7 +66,7 @@ Action add_calibrate(CLI::App& app) {
       in.recording = &rec;
       out.emplace_back(a->report, report_html(in));
     }
-    write_files_atomic(out);
+    write_outputs(out);
     if (!a->quiet) fmt::print("{}", format_calibration_table(cal));
     return 0;
   };

@@ -26,7 +26,7 @@ Action add_demo(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   app.add_option("--seed", a->seed, "random seed of the simulated procedure")->capture_default_str();
-  app.add_option("--epochs", a->epochs, "tracking epochs")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--epochs", a->epochs, "tracking epochs")->capture_default_str()->check(at_least(1));
   app.add_option("--report", a->report, "also write the report (HTML): the ml calibration and the tracking errors");
   return [a]() {
     SimulationSpec spec = simulation_preset("paper", a->seed);
@@ -87,7 +87,7 @@ Action add_demo(CLI::App& app) {
       in.calibration = &ml;
       in.recording = &sim.recording;
       in.tracking = rt;
-      write_file_atomic(a->report, report_html(in));
+      write_outputs({{a->report, report_html(in)}});
       fmt::print("\nReport: {}\n", a->report);
     }
     return 0;

@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "commands.hpp"
+#include "format.hpp"
 #include "hddcal/output/export.hpp"
 #include "hddcal/io/io.hpp"
 
@@ -19,8 +20,9 @@ Action add_export(CLI::App& app) {
   app.add_option("--format", a->format, "c-header or json")->check(CLI::IsMember({"c-header", "json"}))->capture_default_str();
   app.add_option("-o,--output", a->output, "file to write")->required();
   app.add_option("--unit", a->id.unit, "unit identity (serial number) for the comment");
-  app.add_option("--date", a->id.date, "calibration date (default: today, UTC)");
+  app.add_option("--date", a->id.date, "calibration date YYYY-MM-DD (default: today, UTC)")->check(iso_date());
   return [a]() {
+    check_outputs({a->input}, {a->output});
     set_current_input(a->input);
     const Calibration cal = read_calibration(a->input);
     ExportIdentity id = a->id;
@@ -31,7 +33,7 @@ Action add_export(CLI::App& app) {
       id.date = fmt::format("{:04}-{:02}-{:02}", static_cast<int>(ymd.year()), static_cast<unsigned>(ymd.month()),
                             static_cast<unsigned>(ymd.day()));
     }
-    write_file_atomic(a->output, a->format == "json" ? export_json_matrices(cal, id) : export_c_header(cal, id));
+    write_outputs({{a->output, a->format == "json" ? export_json_matrices(cal, id) : export_c_header(cal, id)}});
     return 0;
   };
 }

@@ -15,6 +15,7 @@ Action add_report(CLI::App& app) {
   app.add_option("procedure", a->procedure, "the procedure recording it came from (CSV)")->required();
   app.add_option("-o,--output", a->output, "report to write (HTML, self-contained)")->required();
   return [a]() {
+    check_outputs({a->calibration, a->procedure}, {a->output});
     set_current_input(a->calibration);
     const Calibration cal = read_calibration(a->calibration);
     set_current_input(a->procedure);
@@ -24,7 +25,7 @@ Action add_report(CLI::App& app) {
     in.generated = generated_line("report " + a->calibration);
     in.calibration = &cal;
     in.recording = &rec;
-    write_file_atomic(a->output, report_html(in));
+    write_outputs({{a->output, report_html(in)}});
     return 0;
   };
 }

@@ -26,6 +26,7 @@ Action add_simulate(CLI::App& app) {
   app.add_option("--log", a->log, "also write the procedure as a continuous log (CSV, time_s, label, triads)");
   app.add_option("--log-rate", a->log_spec.rate_hz, "log sampling rate, Hz")->capture_default_str()->check(CLI::Range(1.0, 10000.0));
   return [a]() {
+    check_outputs({}, {a->output, a->truth, a->log});
     SimulationSpec spec = a->spec;
     spec.triads = simulation_preset(a->preset, a->seed).triads;
     spec.seed = a->seed;
@@ -35,7 +36,7 @@ Action add_simulate(CLI::App& app) {
     std::vector<std::pair<std::filesystem::path, std::string>> files{{a->output, csv}};
     if (!a->truth.empty()) files.emplace_back(a->truth, truth);
     if (!a->log.empty()) files.emplace_back(a->log, simulate_log(spec, a->log_spec).csv);
-    write_files_atomic(files);
+    write_outputs(files);
     return 0;
   };
 }

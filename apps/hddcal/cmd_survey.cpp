@@ -1,7 +1,11 @@
 // hddcal survey RECORDING.csv [--calibration CALIBRATION.json] -o SURVEY.csv
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "commands.hpp"
+#include "format.hpp"
+#include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/navigation/survey.hpp"
@@ -20,17 +24,22 @@ Action add_survey(CLI::App& app) {
   app.add_option("--calibration", a->calibration, "calibration (JSON); without it the raw readings are used");
   app.add_option("-o,--output", a->output, "survey result (CSV)")->required();
   app.add_option("--reference", a->reference, "reference total field and dip: TOTAL_nT,DIP_deg")->delimiter(',')->expected(2);
-  app.add_option("--reference-gravity", a->gravity, "reference total gravity, mg");
-  app.add_option("--max-field-error", a->o.max_field_error_nT, "limit of |ΔB|, nT")->capture_default_str();
-  app.add_option("--max-dip-error", a->o.max_dip_error_deg, "limit of |Δdip|, deg")->capture_default_str();
-  app.add_option("--max-gravity-error", a->o.max_gravity_error_mg, "limit of |ΔG|, mg")->capture_default_str();
+  app.add_option("--reference-gravity", a->gravity, "reference total gravity, mg")->check(positive());
+  app.add_option("--max-field-error", a->o.max_field_error_nT, "limit of |ΔB|, nT")->capture_default_str()->check(non_negative());
+  app.add_option("--max-dip-error", a->o.max_dip_error_deg, "limit of |Δdip|, deg")->capture_default_str()->check(non_negative());
+  app.add_option("--max-gravity-error", a->o.max_gravity_error_mg, "limit of |ΔG|, mg")->capture_default_str()->check(non_negative());
   return [a]() {
+    check_outputs({a->input, a->calibration}, {a->output});
     set_current_input(a->input);
     const SensorLog log = read_sensor_log(a->input);
     std::optional<Calibration> cal;
     if (!a->calibration.empty()) cal = read_calibration(a->calibration);
+    if (cal) require_triads(*cal, a->calibration, log.triads, a->input);
     SurveyOptions o = a->o;
     if (a->reference.size() == 2) {
+      if (!(std::isfinite(a->reference[0]) && a->reference[0] > 0 && std::isfinite(a->reference[1]) &&
+            std::abs(a->reference[1]) <= 90))
+        throw ArgumentError("--reference: the total field must be a positive number of nT and the dip lie in −90…90°");
       o.reference_field_nT = a->reference[0];
       o.reference_dip_deg = a->reference[1];
     }
@@ -54,7 +63,7 @@ Action add_survey(CLI::App& app) {
       out += fmt::format(",{},{},{},{}\n", opt(s.gravity_error_mg), opt(s.field_error_nT), opt(s.dip_error_deg),
                          s.pass ? "pass" : "fail");
     }
-    write_file_atomic(a->output, out);
+    write_outputs({{a->output, out}});
     // Roll groups: the spread of the pointing within each (the shots share one pointing).
     std::size_t rot = log.id_names.size(), grp = log.id_names.size();
     for (std::size_t i = 0; i < log.id_names.size(); ++i) {

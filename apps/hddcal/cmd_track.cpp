@@ -73,12 +73,14 @@ struct TrackReport {
 };
 
 int run_track(const TrackArgs& a) {
+  check_outputs({a.input, a.calibration, a.truth}, {a.output, a.report});
   set_current_input(a.input);
   const SensorLog log = read_sensor_log(a.input);
   if (log.coils.empty() || log.coils.size() != log.triads.size() - 1)
     throw InputError(a.input, 1, 1, "tracking needs acc, mag1…magN and as many coil1…coilN columns");
   std::optional<Calibration> cal;
   if (!a.calibration.empty()) cal = read_calibration(a.calibration);
+  if (cal) require_triads(*cal, a.calibration, log.triads, a.input);
   const TrackingOptions o = tracking_options(a, log);
   std::vector<Eigen::Vector3d> truth;
   if (!a.truth.empty()) {
@@ -111,7 +113,7 @@ int run_track(const TrackArgs& a) {
   }
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, out}};
   if (!a.report.empty()) files.emplace_back(a.report, report.html(log, cal ? &*cal : nullptr, !truth.empty()));
-  write_files_atomic(files);
+  write_outputs(files);
   return 0;
 }
 
@@ -127,7 +129,7 @@ Action add_track(CLI::App& app) {
                  "magnetometer positions in H: x1,y1,z1,x2,y2,z2,... (m), one triple per magnetometer")
       ->delimiter(',')->expected(3, 3 * 64);
   app.add_option("--initial", a->initial, "first guess of the coil position in N: N,E,D (m)")->delimiter(',')->expected(3);
-  app.add_option("--coil-noise", a->o.coil_noise_nT, "coil-field noise per component, nT")->capture_default_str();
+  app.add_option("--coil-noise", a->o.coil_noise_nT, "coil-field noise per component, nT")->capture_default_str()->check(positive());
   app.add_option("-o,--output", a->output, "positions (CSV)")->required();
   app.add_option("--report", a->report, "also write a report (HTML): positions, and error or correction against range");
   app.add_option("--truth", a->truth, "true coil positions (JSON array of north_m, east_m, down_m) for the report's errors");

@@ -3,10 +3,17 @@
 #include <fmt/chrono.h>
 #include <fmt/format.h>
 
+#include <csignal>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <ctime>
+#include <optional>
 #include <unistd.h>
 
+#include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "hddcal/io/atomic_output.hpp"
 #include "hddcal/core/version.hpp"
 
 namespace hddcal::cli {
@@ -44,22 +51,128 @@ std::string format_calibration_table(const Calibration& cal) {
 
 bool stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
 
+namespace {
+std::atomic<bool> g_signal{false};  // lock-free: safe to set from a signal handler
+extern "C" void on_signal(int) { g_signal.store(true); }
+}  // namespace
+
+void install_interrupt_handler() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool interrupted() { return g_signal.load(); }
+const std::atomic<bool>* interrupt_flag() { return &g_signal; }
+
+void throw_if_interrupted() {
+  if (interrupted()) throw Interrupted();
+}
+
+void check_outputs(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs) {
+  std::vector<std::filesystem::path> in, out;
+  for (const auto& i : inputs)
+    if (!i.empty()) in.emplace_back(i);
+  for (const auto& o : outputs)
+    if (!o.empty()) out.emplace_back(o);
+  check_distinct_paths(in, out);
+}
+
+void write_outputs(const std::vector<std::pair<std::filesystem::path, std::string>>& files) {
+  throw_if_interrupted();
+  write_files_atomic(files, [] { return !interrupted(); });
+}
+
 }  // namespace hddcal::cli
 
 namespace hddcal::cli {
 
+namespace {
+std::optional<double> number_of(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(v)) return v;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+std::string shown(const std::string& text) { return text.size() > 40 ? text.substr(0, 40) + "…" : text; }
+}  // namespace
+
+CLI::Validator positive() {
+  return CLI::Validator(
+      [](std::string& t) {
+        const auto v = number_of(t);
+        return v && *v > 0 ? std::string() : "must be a positive number, found '" + shown(t) + "'";
+      },
+      "POSITIVE");
+}
+
+CLI::Validator non_negative() {
+  return CLI::Validator(
+      [](std::string& t) {
+        const auto v = number_of(t);
+        return v && *v >= 0 ? std::string() : "must be a number ≥ 0, found '" + shown(t) + "'";
+      },
+      "≥0");
+}
+
+CLI::Validator at_least(int n) {
+  return CLI::Validator(
+      [n](std::string& t) {
+        const auto v = number_of(t);
+        return v && *v >= n && *v == std::floor(*v) && *v < 1e9 ? std::string()
+                                                                : fmt::format("must be a whole number ≥ {}, found '{}'", n, shown(t));
+      },
+      fmt::format("INT≥{}", n));
+}
+
+CLI::Validator iso_date() {
+  return CLI::Validator(
+      [](std::string& t) {
+        unsigned y = 0, m = 0, d = 0;
+        char extra = 0;
+        if (std::sscanf(t.c_str(), "%4u-%2u-%2u%c", &y, &m, &d, &extra) == 3 && t.size() == 10) {
+          const std::chrono::year_month_day ymd{std::chrono::year(static_cast<int>(y)), std::chrono::month(m),
+                                                std::chrono::day(d)};
+          if (ymd.ok()) return std::string();
+        }
+        return "must be a date YYYY-MM-DD, found '" + shown(t) + "'";
+      },
+      "YYYY-MM-DD");
+}
+
+void refuse_unused(const std::vector<std::pair<const char*, bool>>& given, const std::string& why) {
+  for (const auto& [name, was_given] : given)
+    if (was_given) throw ArgumentError(fmt::format("{} does nothing {}", name, why));
+}
+
+void require_triads(const Calibration& cal, const std::string& cal_path, const std::vector<Triad>& triads,
+                    const std::string& recording_path) {
+  for (const auto& t : triads) {
+    const TriadCalibration* c = cal.find(t.name);
+    if (!c) throw InputError(cal_path, 0, 0, fmt::format("has no triad '{}', which {} has", t.name, recording_path));
+    if (c->triad.kind != t.kind)
+      throw InputError(cal_path, 0, 0, fmt::format("triad '{}' is in {} here, in {} in {}", t.name, c->triad.unit(),
+                                                   t.unit(), recording_path));
+  }
+}
+
 void add_condition_options(CLI::App& app, SimulationSpec& s) {
   const char* g = "Procedure conditions";
-  app.add_option("--roll-steps", s.roll_steps, "steps of the roll turn")->group(g)->capture_default_str();
-  app.add_option("--azimuth-steps", s.azimuth_steps, "steps of the azimuth turn")->group(g)->capture_default_str();
-  app.add_option("--acc-noise", s.acc_noise_mg, "accelerometer noise σ per step, mg")->group(g)->capture_default_str();
-  app.add_option("--mag-noise", s.mag_noise_nT, "magnetometer noise σ per step, nT")->group(g)->capture_default_str();
-  app.add_option("--step-error", s.step_error_deg, "σ of the step angles about nominal, deg")->group(g)->capture_default_str();
-  app.add_option("--tilt", s.tilt_deg, "σ of the turntable axis tilt per component, deg")->group(g)->capture_default_str();
-  app.add_option("--pointing", s.pointing_nT, "σ of the x field (axis off magnetic West), nT")->group(g)->capture_default_str();
-  app.add_option("--gradient", s.gradient_nT, "σ of each magnetometer's own field per component, nT")->group(g)->capture_default_str();
-  app.add_option("--drift", s.drift_nT, "σ of a linear field drift over each rotation, nT")->group(g)->capture_default_str();
-  app.add_option("--gravity", s.gravity_mg, "nominal gravity, mg")->group(g)->capture_default_str();
+  app.add_option("--roll-steps", s.roll_steps, "steps of the roll turn")->group(g)->capture_default_str()->check(at_least(1));
+  app.add_option("--azimuth-steps", s.azimuth_steps, "steps of the azimuth turn")->group(g)->capture_default_str()->check(at_least(1));
+  app.add_option("--acc-noise", s.acc_noise_mg, "accelerometer noise σ per step, mg")->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--mag-noise", s.mag_noise_nT, "magnetometer noise σ per step, nT")->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--step-error", s.step_error_deg, "σ of the step angles about nominal, deg")->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--tilt", s.tilt_deg, "σ of the turntable axis tilt per component, deg")->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--pointing", s.pointing_nT, "σ of the x field (axis off magnetic West), nT")->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--gradient", s.gradient_nT, "σ of each magnetometer's own field per component, nT")->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--drift", s.drift_nT, "σ of a linear field drift over each rotation, nT")->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--gravity", s.gravity_mg, "nominal gravity, mg")->group(g)->capture_default_str()->check(positive());
   app.add_flag("--blank-angles", s.blank_angles, "leave angle_deg empty")->group(g);
 }
 

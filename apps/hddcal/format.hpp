@@ -2,7 +2,11 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/simulation/simulation.hpp"
@@ -15,8 +19,48 @@ std::string format_calibration_table(const Calibration& cal);
 /// The report's "generated" line: the tool, the command and the UTC time.
 std::string generated_line(const std::string& command);
 
+/// The exit codes of every subcommand (README, "Exit status").
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitError = 1,          ///< an unexpected failure
+  kExitBadInput = 2,       ///< an input file is unreadable or does not follow formats.md
+  kExitNotDetermined = 3,  ///< the recording cannot determine what was asked
+  kExitSolver = 4,         ///< the numerical solver failed
+  kExitUsage = 64,         ///< bad options or arguments (sysexits' EX_USAGE)
+  kExitInterrupted = 130,  ///< stopped by SIGINT (Ctrl-C) or SIGTERM; no output written
+};
+
+/// Catches SIGINT and SIGTERM: they set a flag that long work polls (interrupted()) instead of
+/// killing the process, so that no partial output or temporary file is left.
+void install_interrupt_handler();
+bool interrupted();
+/// The flag itself, for library calls that take a stop flag (run_montecarlo).
+const std::atomic<bool>* interrupt_flag();
+/// Throws Interrupted when a signal came.
+void throw_if_interrupted();
+
+/// Refuses, before any work, outputs that are one of the inputs or named twice (empty names
+/// skipped).
+void check_outputs(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs);
+/// Writes the command's outputs all or none (write_files_atomic), unless interrupted.
+void write_outputs(const std::vector<std::pair<std::filesystem::path, std::string>>& files);
+
 /// True when stderr is a terminal (progress lines are shown only there).
 bool stderr_is_terminal();
+
+/// Option checks with one readable line each (CLI11's own ranges print 309-digit limits).
+CLI::Validator positive();      ///< a finite number > 0
+CLI::Validator non_negative();  ///< a finite number ≥ 0
+CLI::Validator at_least(int n); ///< a whole number ≥ n
+CLI::Validator iso_date();      ///< a calendar date YYYY-MM-DD
+
+/// Refuses options that change nothing in this run: `given` lists (option, whether given);
+/// `why` says why they do nothing (e.g. "with --method paper").
+void refuse_unused(const std::vector<std::pair<const char*, bool>>& given, const std::string& why);
+
+/// InputError naming the calibration file when it lacks a triad of the recording.
+void require_triads(const Calibration& calibration, const std::string& calibration_path,
+                    const std::vector<Triad>& triads, const std::string& recording_path);
 
 /// Registers the procedure-condition options (noise, step errors, tilt, ...) on `app`,
 /// bound to `spec` (whose defaults are the paper's conditions).

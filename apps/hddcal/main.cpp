@@ -5,6 +5,7 @@
 #include <map>
 
 #include "commands.hpp"
+#include "format.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/version.hpp"
 
@@ -37,25 +38,33 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);  // prints the help or the one-line usage error
+    return code == 0 ? cli::kExitOk : cli::kExitUsage;
   }
   auto where = [](const std::string& msg) {
     return cli::g_input.empty() ? msg : fmt::format("{}: {}", cli::g_input, msg);
   };
+  cli::install_interrupt_handler();
   try {
     for (auto* sub : app.get_subcommands()) return actions.at(sub)();
+  } catch (const Interrupted&) {
+    fmt::print(stderr, "hddcal: interrupted; no output written\n");
+    return cli::kExitInterrupted;
   } catch (const InputError& e) {
     fmt::print(stderr, "hddcal: {}\n", e.what());
-    return 2;
+    return cli::kExitBadInput;
   } catch (const ObservabilityError& e) {
     fmt::print(stderr, "hddcal: {}\n", where(e.what()));
-    return 3;
+    return cli::kExitNotDetermined;
   } catch (const SolverError& e) {
     fmt::print(stderr, "hddcal: {}\n", where(e.what()));
-    return 4;
+    return cli::kExitSolver;
+  } catch (const ArgumentError& e) {
+    fmt::print(stderr, "hddcal: {}\n", e.what());
+    return cli::kExitUsage;
   } catch (const std::exception& e) {
     fmt::print(stderr, "hddcal: {}\n", where(e.what()));
-    return 1;
+    return cli::kExitError;
   }
-  return 0;
+  return cli::kExitOk;
 }

@@ -6,6 +6,10 @@
 #include <algorithm>
 #include <numeric>
 
+#include <glog/logging.h>
+
+#include <mutex>
+
 #include "hddcal/core/errors.hpp"
 
 namespace hddcal::detail {
@@ -57,6 +61,17 @@ Eigen::MatrixXd covariance_or_throw(const Eigen::MatrixXd& J, const std::vector<
   return scale.cwiseInverse().asDiagonal() * inv * scale.cwiseInverse().asDiagonal();
 }
 
+void silence_solver_logs() {
+  static std::once_flag once;
+  // Ceres reports through glog, to stderr by default; the library never prints (its errors
+  // are thrown), so only fatal messages (a failed internal check, then abort) remain.
+  std::call_once(once, [] {
+    FLAGS_minloglevel = google::GLOG_FATAL;
+    FLAGS_stderrthreshold = google::GLOG_FATAL;
+    FLAGS_logtostderr = false;
+  });
+}
+
 ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations) {
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
@@ -76,6 +91,7 @@ ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<do
   o.num_threads = 1;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
+  silence_solver_logs();
   ceres::Solver::Summary summary;
   ceres::Solve(o, &problem, &summary);
   return summary;

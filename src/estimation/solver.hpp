@@ -10,6 +10,9 @@
 
 namespace hddcal::detail {
 
+/// Keeps the solver's own log lines (glog) off stderr, once per process; every solve calls it.
+void silence_solver_logs();
+
 /// Solves `problem` by Levenberg–Marquardt with DENSE_SCHUR, eliminating the blocks of
 /// `eliminate` first (per-step nuisance parameters), silent, to tight tolerances.
 ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations);

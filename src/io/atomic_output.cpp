@@ -10,43 +10,121 @@
 
 #include "hddcal/core/errors.hpp"
 
+#include <functional>
+
 namespace hddcal {
 
-void write_files_atomic(const std::vector<std::pair<std::filesystem::path, std::string>>& files) {
-  namespace fs = std::filesystem;
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Where an output really goes: through a symbolic link to its target (the link is kept).
+fs::path resolved(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(path, ec))) {
+    const fs::path target = fs::read_symlink(path, ec);
+    if (!ec) return target.is_absolute() ? target : path.parent_path() / target;
+  }
+  return path;
+}
+
+/// Refuses a target that is a directory or another non-regular file, or a read-only file.
+void check_target(const fs::path& shown, const fs::path& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) return;  // a new file
+  if (fs::is_directory(st)) throw InputError(shown.string(), 0, 0, "cannot write: is a directory");
+  if (!fs::is_regular_file(st)) throw InputError(shown.string(), 0, 0, "cannot write: not a regular file");
+  if ((st.permissions() & fs::perms::owner_write) == fs::perms::none)
+    throw InputError(shown.string(), 0, 0, "cannot write: the file is read-only");
+}
+
+}  // namespace
+
+void check_distinct_paths(const std::vector<fs::path>& inputs, const std::vector<fs::path>& outputs) {
+  auto same = [](const fs::path& a, const fs::path& b) {
+    std::error_code ec;
+    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+    return fs::weakly_canonical(resolved(a), ec) == fs::weakly_canonical(resolved(b), ec);
+  };
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    for (const auto& in : inputs)
+      if (!in.empty() && same(in, outputs[i]))
+        throw InputError(outputs[i].string(), 0, 0, fmt::format("the output would overwrite the input {}", in.string()));
+    for (std::size_t j = 0; j < i; ++j)
+      if (same(outputs[j], outputs[i]))
+        throw InputError(outputs[i].string(), 0, 0, "named twice as an output");
+  }
+}
+
+void write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& files,
+                        const std::function<bool()>& proceed) {
   std::random_device rd;
-  std::vector<fs::path> temps;
-  auto discard = [&temps] {
+  std::vector<fs::path> targets, temps, backups;
+  auto discard = [&] {
     std::error_code ignored;
     for (const auto& t : temps) fs::remove(t, ignored);
+    for (const auto& b : backups) fs::remove(b, ignored);
   };
-  // Every file to a temporary beside it first; only when all are written, rename them all.
   for (const auto& [path, text] : files) {
-    const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-    const fs::path tmp = dir / fmt::format(".{}.{:08x}.tmp", path.filename().string(), rd());
+    targets.push_back(resolved(path));
+    check_target(path, targets.back());
+  }
+  // Every file to a temporary beside its target first, with the old file's mode.
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const fs::path& target = targets[i];
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    const fs::path tmp = dir / fmt::format(".{}.{:08x}.tmp", target.filename().string(), rd());
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) {
       const std::string why = std::strerror(errno);
       discard();
-      throw InputError(path.string(), 0, 0, "cannot write: " + why);
+      throw InputError(files[i].first.string(), 0, 0, "cannot write: " + why);
     }
     temps.push_back(tmp);
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
+    out.write(files[i].second.data(), static_cast<std::streamsize>(files[i].second.size()));
+    out.close();
+    std::error_code ec;
+    const fs::file_status old = fs::status(target, ec);
+    if (!ec && fs::exists(old)) fs::permissions(tmp, old.permissions(), ec);
     if (!out) {
       discard();
-      throw InputError(path.string(), 0, 0, "cannot write: I/O error");
+      throw InputError(files[i].first.string(), 0, 0, "cannot write: I/O error");
+    }
+  }
+  if (proceed && !proceed()) {
+    discard();
+    throw Interrupted();
+  }
+  // Old files kept as hard links until every rename has succeeded, then dropped.
+  std::vector<bool> had_old(files.size(), false);
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::error_code ec;
+    fs::path backup = temps[i];
+    backup += ".old";
+    if (fs::exists(targets[i], ec)) {
+      fs::create_hard_link(targets[i], backup, ec);
+      if (!ec) backups.push_back(backup), had_old[i] = true;
     }
   }
   for (std::size_t i = 0; i < files.size(); ++i) {
     std::error_code ec;
-    fs::rename(temps[i], files[i].first, ec);
-    if (ec) {
-      temps.erase(temps.begin(), temps.begin() + static_cast<std::ptrdiff_t>(i));
-      discard();
-      throw InputError(files[i].first.string(), 0, 0, "cannot write: " + ec.message());
+    fs::rename(temps[i], targets[i], ec);
+    if (!ec) continue;
+    // Put back what was replaced so far, then report.
+    std::size_t b = 0;
+    for (std::size_t j = 0; j < i; ++j) {
+      std::error_code ignored;
+      if (had_old[j]) fs::rename(backups[b], targets[j], ignored);
+      else fs::remove(targets[j], ignored);
+      b += had_old[j];
     }
+    temps.erase(temps.begin(), temps.begin() + static_cast<std::ptrdiff_t>(i));
+    discard();
+    throw InputError(files[i].first.string(), 0, 0, "cannot write: " + ec.message());
   }
+  temps.clear();
+  discard();
 }
 
 void write_file_atomic(const std::filesystem::path& path, std::string_view text) {

@@ -9,7 +9,7 @@ namespace hddcal::detail {
 
 void check_reading(const Eigen::Vector3d& m, TriadKind kind, bool coil, const std::string& name, const csv::Row& row,
                    const csv::TriadColumns& columns, const std::string& source, const ReadOptions& o) {
-  const double norm = m.norm();
+  const double norm = m.stableNorm();  // no overflow to inf for absurd values
   double lo = 0.0, hi = 0.0;
   const char* what = "";
   if (coil) hi = o.max_coil_reading_nT, what = "a coil-field reading";

@@ -9,6 +9,7 @@
 #include <complex>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/io/plausibility.hpp"
 #include "hddcal/procedure/coverage.hpp"
 #include "hddcal/core/rotation.hpp"
 
@@ -113,10 +114,20 @@ void check_readings(const Recording& rec) {
     const Step& s = rec.steps[i];
     if (s.readings.size() != rec.triads.size())
       throw ArgumentError(fmt::format("step {}: {} readings for {} triads", i, s.readings.size(), rec.triads.size()));
-    for (std::size_t k = 0; k < s.readings.size(); ++k)
-      if (!s.readings[k].allFinite())
-        throw ArgumentError(fmt::format("step {} ({} {}{}): {} reading is not finite", i, to_string(s.rotation),
-                                        s.index, s.line ? fmt::format(", line {}", s.line) : "", rec.triads[k].name));
+    for (std::size_t k = 0; k < s.readings.size(); ++k) {
+      const auto where = [&] {
+        return fmt::format("step {} ({} {}{}): {} reading", i, to_string(s.rotation), s.index,
+                           s.line ? fmt::format(", line {}", s.line) : "", rec.triads[k].name);
+      };
+      if (!s.readings[k].allFinite()) throw ArgumentError(where() + " is not finite");
+      // The readers' per-reading limits (io/plausibility.hpp), for recordings built in memory.
+      const ReadOptions limits;
+      const double norm = s.readings[k].stableNorm();
+      const bool acc = rec.triads[k].kind == TriadKind::Accelerometer;
+      if (acc ? norm < limits.min_acc_reading_mg || norm > limits.max_acc_reading_mg : norm > limits.max_mag_reading_nT)
+        throw ArgumentError(fmt::format("{} has |m| = {:.4g} {}, outside what the sensor can read", where(), norm,
+                                        rec.triads[k].unit()));
+    }
   }
 }
 

@@ -122,7 +122,7 @@ void for_each_block(const std::filesystem::path& path, const SegmentOptions& o, 
         block->add(x, t, r.line, cols.marker ? r.fields[*cols.marker] : std::string_view());
         ++samples, t_last = t;
         if (o.progress && ++rows % 65536 == 0 && !o.progress((pass + static_cast<double>(bytes) / size) / 2.0))
-          throw Error("stopped");
+          throw Interrupted();
       });
   if (block) on_block(*block);
   if (samples == 0) throw InputError(source, 0, 0, "the log has no samples");

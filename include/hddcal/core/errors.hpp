@@ -51,4 +51,10 @@ class ArgumentError : public Error {
   using Error::Error;
 };
 
+/// Work stopped on request (the caller's stop flag, an interrupt) before any output was made.
+class Interrupted : public Error {
+ public:
+  Interrupted() : Error("interrupted") {}
+};
+
 }  // namespace hddcal

@@ -45,7 +45,7 @@ struct SegmentOptions {
   /// "static"); empty text marks motion. Used when `plan` is empty.
   std::string marker_column;
   /// Called with the fraction of the file read (0–1) per pass; return false to stop
-  /// (the segmentation then throws Error("stopped")).
+  /// (the segmentation then throws Interrupted).
   std::function<bool(double)> progress;
 };
 

@@ -32,7 +32,8 @@ struct MethodStats {
   Eigen::MatrixXd rms_deg;     ///< RMS error over the completed runs
   Eigen::MatrixXd bias_deg;    ///< mean error
   Eigen::MatrixXd coverage;    ///< fraction of runs with |error| ≤ 2σ_reported
-  int failures = 0;            ///< runs where the estimator threw
+  int completed = 0;           ///< runs where the estimator gave a calibration (the statistics' n)
+  int failures = 0;            ///< runs where the estimator threw (left out of the statistics)
 };
 
 struct MonteCarloResult {
@@ -40,6 +41,7 @@ struct MonteCarloResult {
   bool stopped = false;                  ///< interrupted before all runs
   std::vector<std::string> triads;
   Eigen::MatrixXd crb_deg;               ///< √(mean CRB variance) per triad and angle
+  int crb_failures = 0;                  ///< runs whose Fisher information was singular (no CRB)
   std::vector<MethodStats> methods;
 };
 
