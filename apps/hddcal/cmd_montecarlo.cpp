@@ -90,9 +90,11 @@ Action add_montecarlo(CLI::App& app) {
     if (tty) fmt::print(stderr, "\n");
     throw_if_interrupted();  // a stopped run writes nothing and keeps the old output
     fmt::print("{}", format_result(r));
+    for (const auto& m : r.methods)  // nothing to write: no statistics without a single run
+      if (m.completed == 0)
+        throw ObservabilityError(fmt::format("montecarlo: every one of the {} runs of {} failed", m.failures,
+                                             to_string(m.method)));
     if (!a->output.empty()) write_outputs({{a->output, result_json(r, a->mc)}});
-    for (const auto& m : r.methods)
-      if (m.completed == 0) throw ObservabilityError(fmt::format("montecarlo: every run of {} failed", to_string(m.method)));
     return 0;
   };
 }

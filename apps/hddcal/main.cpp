@@ -38,8 +38,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);  // prints the help or the one-line usage error
-    return code == 0 ? cli::kExitOk : cli::kExitUsage;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    fmt::print(stderr, "hddcal: {} (see --help)\n", e.what());
+    return cli::kExitUsage;
   }
   auto where = [](const std::string& msg) {
     return cli::g_input.empty() ? msg : fmt::format("{}: {}", cli::g_input, msg);

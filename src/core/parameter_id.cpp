@@ -29,7 +29,7 @@ std::string component_name(Quantity q, int c) {
     case Quantity::Misalignment: return angles.at(i);
     case Quantity::Offset:
     case Quantity::Field: return xyz.at(i);
-    case Quantity::Scalar: return "k" + std::to_string(c);
+    case Quantity::Scalar: return std::string("k").append(std::to_string(c));
     case Quantity::Pointing: return pointing.at(i);
     case Quantity::TurnStart: return start.at(i);
     case Quantity::TurntableTilt: return xyz.at(i);

@@ -227,6 +227,8 @@ TriadCalibration triad_from_json(const std::string& name, const nlohmann::json& 
   if (unit != "mg" && unit != "nT") throw in.error(path + ".unit", fmt::format("unit '{}' is not mg or nT", csv::excerpt(unit)));
   t.triad.kind = unit == "mg" ? TriadKind::Accelerometer : TriadKind::Magnetometer;
   t.angles_rad = in.angles_rad(in.member(s, path, "misalignment_deg"), path + ".misalignment_deg");
+  if ((t.angles_rad.array().abs() > kPi).any())
+    throw in.error(path + ".misalignment_deg", "an angle must lie within ±180°");
   t.offset = in.vector<3>(in.member(s, path, "offset"), path + ".offset");
   t.covariance = covariance_from_json(s, path, in);
   if (s.contains("residual_rms")) t.residual_rms = in.number(s, path, "residual_rms");

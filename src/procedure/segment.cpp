@@ -160,6 +160,9 @@ std::vector<PlanEntry> parse_plan(const std::string& text) {
 
 namespace {
 
+/// Fewest samples a window must hold for its spread to mean anything (10 Hz at 0.5 s).
+constexpr double kMinWindowSamples = 5.0;
+
 /// The state both passes share: the columns, the reference the samples are taken relative to,
 /// and the sample count and time span.
 struct LogScan {
@@ -192,17 +195,29 @@ class IntervalFinder {
       : o_(o), scan_(scan), seg_(seg), nt_(scan.cols.triads.size()), run_(3 * nt_), interval_(3 * nt_) {}
 
   void add(const Block& b) {
+    const bool new_mark = !b.marker.empty() && b.marker != last_marker_;
+    last_marker_ = b.marker;
     if (!quiet(b)) {
       close();
-      return;
-    }
-    if (continues(b)) {
+    } else if (continues(b)) {
       if (pending_) interval_.merge(*pending_);
       pending_ = b;
     } else {
       close();  // a new run; its first block is the guard, left out of the interval
     }
-    run_.merge(b);
+    if (new_mark) marked_.push_back({b.marker, b.line0, false});
+    if (quiet(b)) run_.merge(b);
+  }
+
+  /// With a marker column: a marked stretch of the log that gave no static interval (the
+  /// unit never settled there, or the stretch is shorter than the guards and min_duration).
+  void check_marked(const std::string& source) const {
+    for (const auto& m : marked_)
+      if (!m.found)
+        throw InputError(source, m.line, 0,
+                         fmt::format("the samples marked '{}' from this line give no static interval (not settled, or "
+                                     "shorter than {} s plus two {} s guard windows)",
+                                     csv::excerpt(m.marker), o_.min_duration_s, o_.window_s));
   }
 
   /// Ends the current run, keeping its interval when long enough.
@@ -220,6 +235,7 @@ class IntervalFinder {
         s.mean.push_back(m), s.stddev.push_back(sd);
       }
       seg_.intervals.push_back(std::move(s));
+      if (!marked_.empty()) marked_.back().found = true;
     }
     interval_ = Block(3 * nt_), run_ = Block(3 * nt_);
     pending_.reset();
@@ -252,6 +268,13 @@ class IntervalFinder {
   std::size_t nt_;
   Block run_, interval_;
   std::optional<Block> pending_;
+  struct Marked {
+    std::string marker;
+    std::size_t line;
+    bool found;
+  };
+  std::vector<Marked> marked_;
+  std::string last_marker_;
 };
 
 Step step_of(const StaticInterval& s) {
@@ -309,11 +332,17 @@ Segmentation segment_log(const std::filesystem::path& path, const SegmentOptions
   LogScan scan;
   Segmentation seg;
   estimate_noise(path, o, scan, seg);
+  if (seg.rate_hz * o.window_s < kMinWindowSamples)
+    throw InputError(source, 0, 0,
+                     fmt::format("the log is sampled at {:.3g} Hz: a {} s window holds fewer than {} samples (segment "
+                                 "needs {:.3g} Hz or more, or a longer --window)",
+                                 seg.rate_hz, o.window_s, kMinWindowSamples, kMinWindowSamples / o.window_s));
   scan.samples = 0;
   IntervalFinder finder(o, scan, seg);
   for_each_block(path, o, 1, scan.cols, scan.ref, scan.samples, scan.t_first, scan.t_last,
                  [&](const Block& b) { finder.add(b); });
   finder.close();
+  if (scan.cols.marker) finder.check_marked(source);
   seg.recording.source = source;
   seg.recording.triads = seg.triads;
   if (!o.plan.empty()) label_by_plan(seg, o.plan, source);

@@ -85,8 +85,9 @@ TEST(Export, HeaderCorrectsLikeToHousing) {
       const Eigen::Vector3d expected = t.to_housing(m);
       EXPECT_LT((corrected_by_header(s, header, ident, m) - expected).norm(), 1e-9 * expected.norm()) << t.triad.name;
     }
-    if (std::string(file).find("sap6") != std::string::npos)
+    if (std::string(file).find("sap6") != std::string::npos) {
       EXPECT_TRUE(cal.triads[1].scalar_K.has_value());  // the case where CT is not Cᵀ alone
+    }
   }
 }
 
