@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages hddcal builds with; with --test also those its whole test
-# suite needs (the Python package's, and headless Chromium for the HTML report).
+# suite needs (the Python package's, headless Chromium for the HTML report, clang and its
+# libFuzzer runtime for the readers' fuzz targets).
 # Idempotent: does nothing when everything is present. Run as root (or with sudo available).
 set -euo pipefail
 
@@ -10,7 +11,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libjs-chart.js
 )
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib chromium fonts-dejavu-core)
+  packages+=(pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib chromium fonts-dejavu-core
+             clang libclang-rt-14-dev)
 fi
 
 missing=()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh clone: installs what is missing, builds (Release, then an
-# AddressSanitizer + UBSan build), and runs every test with CTest in both.
+# AddressSanitizer + UBSan build), runs every test with CTest in both, then fuzzes the readers.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --test
@@ -16,3 +16,6 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHDDCAL_SAN
 cmake --build build-asan -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j "$jobs" -E install_and_consume
+
+# The readers fuzzed with libFuzzer under ASan + UBSan, 15 s each (scripts/fuzz.sh).
+scripts/fuzz.sh

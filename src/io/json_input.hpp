@@ -20,6 +20,9 @@ inline nlohmann::json parse_json(std::string_view text, const std::string& sourc
       else ++col;
     }
     throw InputError(source, line, col, "not valid JSON");
+  } catch (const nlohmann::json::exception& e) {
+    // out_of_range 406: a number beyond a double (1e400); the only other error parse() raises.
+    throw InputError(source, 0, 0, e.id == 406 ? "a number too large for a double" : "not valid JSON");
   }
 }
 

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Fuzzes every reader with libFuzzer under ASan + UBSan for a bounded time (default 15 s each,
+# FUZZ_SECONDS to change): builds build-fuzz with clang, then runs each target on a copy of its
+# corpus (tests/fuzz/corpus/NAME; the copy takes what the run finds, the repository is left as
+# it is). Prints each run's executions; exits non-zero on the first crash, leak or UB report.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${FUZZ_SECONDS:-15}
+targets=(procedure sensor_log calibration_json tracking_truth)
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHDDCAL_FUZZ=ON \
+  -DHDDCAL_BUILD_TESTS=OFF -DHDDCAL_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+passed=0
+for t in "${targets[@]}"; do
+  cp -r "tests/fuzz/corpus/$t" "$work/$t"
+  log="$work/$t.log"
+  if ! ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+       "build-fuzz/bin/fuzz_$t" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=4096 \
+       -print_final_stats=1 -artifact_prefix="$work/$t-" "$work/$t" >"$log" 2>&1; then
+    tail -40 "$log"
+    echo "fuzz_$t: FAILED (artifacts above)"
+    echo "$passed passed, 1 failed"
+    exit 1
+  fi
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1)
+  echo "fuzz_$t: $runs executions in ${seconds} s, $cov, corpus $(ls "$work/$t" | wc -l) inputs, no crash"
+  passed=$((passed + 1))
+done
+echo "$passed passed, 0 failed"
