@@ -7,6 +7,7 @@
 #include "hddcal/io/io.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
 #include "hddcal/estimation/paper_calibrator.hpp"
+#include "hddcal/simulation/montecarlo.hpp"
 #include "hddcal/simulation/simulation.hpp"
 
 namespace {
@@ -57,6 +58,28 @@ void BM_CalibrateEndToEnd(benchmark::State& state) {
   std::filesystem::remove(out);
 }
 BENCHMARK(BM_CalibrateEndToEnd)->Unit(benchmark::kMillisecond);
+
+// The paper's two turns plus N static shots at random orientations (the general model with
+// scalar calibration, covariance included): how the cost grows with the recording.
+void BM_CalibrateStatic(benchmark::State& state) {
+  hddcal::SimulationSpec spec = hddcal::simulation_preset("paper", 1);
+  spec.static_shots = static_cast<int>(state.range(0));
+  const hddcal::Recording rec = hddcal::simulate_procedure(spec).recording;
+  for (auto _ : state) benchmark::DoNotOptimize(hddcal::calibrate_ml(rec));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_CalibrateStatic)->Arg(10)->Arg(250)->Arg(2000)->Arg(10000)->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+
+// One run of the Monte Carlo (simulate, Cramér–Rao bound, ml and paper), single-threaded.
+void BM_MonteCarloRun(benchmark::State& state) {
+  hddcal::MonteCarloOptions o;
+  o.runs = 10;
+  o.threads = 1;
+  for (auto _ : state) benchmark::DoNotOptimize(hddcal::run_montecarlo(o));
+  state.SetItemsProcessed(state.iterations() * o.runs);
+}
+BENCHMARK(BM_MonteCarloRun)->Unit(benchmark::kMillisecond);
 
 void BM_ReadProcedure(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(hddcal::read_procedure(kStandard));

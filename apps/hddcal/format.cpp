@@ -174,6 +174,8 @@ void add_condition_options(CLI::App& app, SimulationSpec& s) {
   app.add_option("--drift", s.drift_nT, "σ of a linear field drift over each rotation, nT")->group(g)->capture_default_str()->check(non_negative());
   app.add_option("--gravity", s.gravity_mg, "nominal gravity, mg")->group(g)->capture_default_str()->check(positive());
   app.add_flag("--blank-angles", s.blank_angles, "leave angle_deg empty")->group(g);
+  app.add_option("--static-shots", s.static_shots, "static shots at random orientations after the turns")
+      ->group(g)->capture_default_str()->check(at_least(0));
 }
 
 std::string generated_line(const std::string& command) {

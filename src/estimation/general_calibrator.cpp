@@ -92,15 +92,14 @@ Calibration general_result(detail::GeneralProblem& model, const detail::RobustFi
   }
   if (model.has_azimuth() && options.estimate_tilt) cal.tilt_deg = turntable_axis_deg({p.tilt[0], p.tilt[1]});
 
-  std::vector<detail::Column> columns;
-  const Eigen::MatrixXd J = model.jacobian(&columns);
-  cal.num_parameters = static_cast<std::size_t>(J.cols());
-  std::optional<Eigen::MatrixXd> cov;
+  cal.num_parameters = model.num_parameters();
   if (options.compute_covariance) {
-    cov = detail::covariance_or_throw(J, detail::labels(columns));
-    detail::assign_triad_covariances(cal, *cov, columns, model.scalar());
+    const detail::GlobalCovariance cov = detail::global_covariance(model);
+    detail::assign_triad_covariances(cal, cov.covariance, cov.columns, model.scalar());
+    add_observability(cal, rec, model, cov.columns, &cov.covariance, options);
+  } else {
+    add_observability(cal, rec, model, {}, nullptr, options);
   }
-  add_observability(cal, rec, model, columns, cov ? &*cov : nullptr, options);
 
   // Per step: the fitted angle, the robust weight and the outliers, named.
   std::vector<std::optional<double>> fitted(ns);

@@ -185,19 +185,17 @@ std::size_t GeneralProblem::num_parameters() {
   return n;
 }
 
-Eigen::MatrixXd GeneralProblem::jacobian(std::vector<Column>* columns) {
-  const auto bl = blocks();
-  std::vector<double*> ptrs;
-  if (columns) columns->clear();
-  for (const auto& b : bl) {
-    ptrs.push_back(b.ptr);
-    if (columns)
-      for (int c : b.components) {
-        const ParameterId id{b.quantity, b.owner, c};
-        columns->push_back({id, parameter_label(id, rec_)});
-      }
+std::vector<ParameterBlock> GeneralProblem::free_blocks() {
+  std::vector<ParameterBlock> out;
+  for (const auto& b : blocks()) {
+    ParameterBlock pb{b.ptr, {}};
+    for (int c : b.components) {
+      const ParameterId id{b.quantity, b.owner, c};
+      pb.columns.push_back({id, parameter_label(id, rec_)});
+    }
+    out.push_back(std::move(pb));
   }
-  return dense_jacobian(*problem_, ptrs);
+  return out;
 }
 
 }  // namespace hddcal::detail

@@ -51,7 +51,8 @@ class GeneralProblem final : public FitProblem {
   StepNorms step_residual_norms() override;
   std::size_t num_residuals() const override { return static_cast<std::size_t>(problem_->NumResiduals()); }
   std::size_t num_parameters() override;
-  Eigen::MatrixXd jacobian(std::vector<Column>* columns) override;
+  std::vector<ParameterBlock> free_blocks() override;
+  ceres::Problem& problem() override { return *problem_; }
 
   const GeneralParameters& parameters() const { return p_; }
   bool has_azimuth() const { return has_azimuth_; }

@@ -74,9 +74,8 @@ Calibration rotations_result(detail::RotationsProblem& model, const detail::Robu
                                               params.fields[k].data(), rms[k], fit.sigma[k]));
   if (options.estimate_tilt) cal.tilt_deg = turntable_axis_deg(params.tilt);
   if (options.compute_covariance) {
-    std::vector<detail::Column> columns;
-    const Eigen::MatrixXd J = model.jacobian(&columns);
-    detail::assign_triad_covariances(cal, detail::covariance_or_throw(J, detail::labels(columns)), columns, false);
+    const detail::GlobalCovariance cov = detail::global_covariance(model);
+    detail::assign_triad_covariances(cal, cov.covariance, cov.columns, false);
   }
   // Per step: the fitted angle (deg, unwrapped along the turn), the weight, the outliers.
   std::vector<std::optional<double>> fitted(rec.steps.size());
@@ -127,9 +126,9 @@ Eigen::MatrixXd cramer_rao_angles(const Recording& rec, const MlParameters& trut
                                   const std::vector<double>& sigma, bool estimate_tilt) {
   detail::RotationsProblem model(rec, truth, estimate_tilt);
   model.build(sigma, {});
-  std::vector<detail::Column> columns;
-  const Eigen::MatrixXd J = model.jacobian(&columns);
-  const Eigen::MatrixXd cov = detail::covariance_or_throw(J, detail::labels(columns));
+  const detail::GlobalCovariance global = detail::global_covariance(model);
+  const Eigen::MatrixXd& cov = global.covariance;
+  const std::vector<detail::Column>& columns = global.columns;
   // The angle block [γ, δ, ε] of each triad.
   std::vector<Eigen::Index> cols;
   for (std::size_t c = 0; c < columns.size(); ++c)

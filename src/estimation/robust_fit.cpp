@@ -7,6 +7,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "estimation/solver.hpp"
 #include "hddcal/procedure/coverage.hpp"
 
 namespace hddcal::detail {
@@ -204,6 +205,27 @@ std::string parameter_label(const ParameterId& id, const Recording& rec) {
 std::vector<std::string> labels(const std::vector<Column>& columns) {
   std::vector<std::string> out;
   for (const auto& c : columns) out.push_back(c.label);
+  return out;
+}
+
+GlobalCovariance global_covariance(FitProblem& problem) {
+  GlobalCovariance out;
+  std::vector<double*> global, shots;
+  std::vector<std::string> global_names;
+  std::vector<std::vector<std::string>> shot_names;
+  for (auto& b : problem.free_blocks()) {
+    out.num_parameters += b.columns.size();
+    const bool per_shot = is_per_shot(b.columns.front().id.quantity);
+    if (!per_shot && !shots.empty()) throw ArgumentError("global_covariance: per-shot blocks must come last");
+    if (per_shot) {
+      shots.push_back(b.ptr);
+      shot_names.push_back(labels(b.columns));
+    } else {
+      global.push_back(b.ptr);
+      for (auto& c : b.columns) global_names.push_back(c.label), out.columns.push_back(std::move(c));
+    }
+  }
+  out.covariance = schur_covariance_or_throw(problem.problem(), global, global_names, shots, shot_names);
   return out;
 }
 

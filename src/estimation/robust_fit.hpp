@@ -57,6 +57,12 @@ std::string parameter_label(const ParameterId& id, const Recording& rec);
 /// The labels of `columns`, in order.
 std::vector<std::string> labels(const std::vector<Column>& columns);
 
+/// A parameter block and its free columns.
+struct ParameterBlock {
+  double* ptr;
+  std::vector<Column> columns;
+};
+
 /// A model of the procedure as a weighted least-squares problem over its own parameters.
 class FitProblem {
  public:
@@ -71,9 +77,25 @@ class FitProblem {
   virtual std::size_t num_residuals() const = 0;
   /// Free parameters (tangent space; gauges and constant blocks excluded).
   virtual std::size_t num_parameters() = 0;
-  /// The whitened Jacobian (loss off) over every free parameter, and its columns.
-  virtual Eigen::MatrixXd jacobian(std::vector<Column>* columns) = 0;
+  /// Every free parameter block with its columns (tangent space): the unit's parameters
+  /// first, the per-shot ones (is_per_shot) last.
+  virtual std::vector<ParameterBlock> free_blocks() = 0;
+  /// The built Ceres problem.
+  virtual ceres::Problem& problem() = 0;
 };
+
+/// The covariance of a model's global (not per-shot) parameters and their columns.
+struct GlobalCovariance {
+  Eigen::MatrixXd covariance;   ///< (JᵀJ)⁻¹ of the global columns, the shots marginalised
+  std::vector<Column> columns;  ///< the global columns, in the covariance's order
+  std::size_t num_parameters = 0;  ///< global and per-shot columns
+};
+
+/// The Fisher information of `problem` at its parameters with every per-shot block eliminated
+/// (Schur complement, shot by shot), inverted with the rank check of covariance_or_throw:
+/// time and memory linear in the shots. Throws ObservabilityError naming what the recording
+/// cannot determine.
+GlobalCovariance global_covariance(FitProblem& problem);
 
 /// A fresh Ceres problem for a FitProblem's build, the old one (if any) released first so that
 /// its residual blocks, costs and losses are gone before the new ones are made.

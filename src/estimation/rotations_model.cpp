@@ -125,22 +125,20 @@ std::size_t RotationsProblem::num_parameters() {
   return n;
 }
 
-Eigen::MatrixXd RotationsProblem::jacobian(std::vector<Column>* columns) {
-  const auto blocks = ordered_blocks();
-  std::vector<double*> ptrs;
-  if (columns) columns->clear();
+std::vector<ParameterBlock> RotationsProblem::free_blocks() {
+  std::vector<ParameterBlock> out;
   const std::size_t acc = rec_.accelerometer();
-  for (const auto& b : blocks) {
-    ptrs.push_back(b.ptr);
-    if (!columns) continue;
+  for (const auto& b : ordered_blocks()) {
+    ParameterBlock pb{b.ptr, {}};
     for (int i = 0; i < b.size; ++i) {
       // Gravity's one free component is its magnitude, the z of [0, 0, g].
       const bool gravity = b.quantity == Quantity::Field && b.owner == static_cast<int>(acc);
       const ParameterId id{b.quantity, b.owner, gravity ? 2 : i};
-      columns->push_back({id, parameter_label(id, rec_)});
+      pb.columns.push_back({id, parameter_label(id, rec_)});
     }
+    out.push_back(std::move(pb));
   }
-  return dense_jacobian(*problem_, ptrs);
+  return out;
 }
 
 }  // namespace hddcal::detail

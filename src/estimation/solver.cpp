@@ -26,39 +26,104 @@ Eigen::MatrixXd dense_jacobian(ceres::Problem& problem, const std::vector<double
   return J;
 }
 
-Eigen::MatrixXd covariance_or_throw(const Eigen::MatrixXd& J, const std::vector<std::string>& names,
-                                    double rcond) {
-  const Eigen::Index n = J.cols();
-  Eigen::VectorXd scale = J.colwise().norm().transpose();
-  for (Eigen::Index c = 0; c < n; ++c)
-    if (scale[c] == 0.0) {
+namespace {
+
+/// The parameters of the weakest direction `v`, largest share first (up to four).
+std::string weakest_direction(const Eigen::VectorXd& v, const std::vector<std::string>& names) {
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(v.size()));
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return std::abs(v[a]) > std::abs(v[b]); });
+  std::string list;
+  for (std::size_t i = 0; i < order.size() && i < 4; ++i) {
+    if (std::abs(v[order[i]]) < 0.2) break;
+    list += (list.empty() ? "" : ", ") + names[static_cast<std::size_t>(order[i])];
+  }
+  return list;
+}
+
+/// (D F D)⁻¹ scaled back, D = diag(1/scale): the inverse of the information F whose columns
+/// have the norms `scale`, with the rank check.
+Eigen::MatrixXd inverse_or_throw(const Eigen::MatrixXd& F, const Eigen::VectorXd& scale,
+                                 const std::vector<std::string>& names, double rcond) {
+  for (Eigen::Index c = 0; c < scale.size(); ++c)
+    if (scale[c] == 0.0)
       throw ObservabilityError(fmt::format("the recording cannot determine the {}: no reading depends on it",
                                            names[static_cast<std::size_t>(c)]));
-    }
-  const Eigen::MatrixXd Js = J * scale.cwiseInverse().asDiagonal();
-  const Eigen::MatrixXd F = Js.transpose() * Js;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(F);
+  const Eigen::MatrixXd Fs = scale.cwiseInverse().asDiagonal() * F * scale.cwiseInverse().asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Fs);
   const Eigen::VectorXd& ev = es.eigenvalues();  // ascending
-  const double limit = rcond * ev[n - 1];
-  if (ev[0] <= limit) {
-    // Name the parameters of the weakest direction, largest share first.
-    const Eigen::VectorXd v = es.eigenvectors().col(0);
-    std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](auto a, auto b) { return std::abs(v[a]) > std::abs(v[b]); });
-    std::string list;
-    for (std::size_t i = 0; i < order.size() && i < 4; ++i) {
-      if (std::abs(v[order[i]]) < 0.2) break;
-      list += (list.empty() ? "" : ", ") + names[static_cast<std::size_t>(order[i])];
-    }
+  const Eigen::Index n = ev.size();
+  if (ev[0] <= rcond * ev[n - 1])
     throw ObservabilityError(fmt::format(
         "the recording cannot determine {} (the Fisher information is singular along them: "
         "reciprocal condition {:.1e}); add the rotation or steps that move them",
-        list, ev[0] / ev[n - 1]));
-  }
-  const Eigen::MatrixXd inv = es.eigenvectors() * ev.cwiseInverse().asDiagonal() *
-                              es.eigenvectors().transpose();
+        weakest_direction(es.eigenvectors().col(0), names), ev[0] / ev[n - 1]));
+  const Eigen::MatrixXd inv = es.eigenvectors() * ev.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
   return scale.cwiseInverse().asDiagonal() * inv * scale.cwiseInverse().asDiagonal();
+}
+
+}  // namespace
+
+Eigen::MatrixXd covariance_or_throw(const Eigen::MatrixXd& J, const std::vector<std::string>& names,
+                                    double rcond) {
+  const Eigen::VectorXd scale = J.colwise().norm().transpose();
+  return inverse_or_throw(J.transpose() * J, scale, names, rcond);
+}
+
+Eigen::MatrixXd schur_covariance_or_throw(ceres::Problem& problem, const std::vector<double*>& global,
+                                          const std::vector<std::string>& global_names,
+                                          const std::vector<double*>& shots,
+                                          const std::vector<std::vector<std::string>>& shot_names,
+                                          double rcond) {
+  std::vector<double*> blocks = global;
+  blocks.insert(blocks.end(), shots.begin(), shots.end());
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = blocks;
+  eo.apply_loss_function = false;
+  ceres::CRSMatrix J;
+  problem.Evaluate(eo, nullptr, nullptr, nullptr, &J);
+  const auto ng = static_cast<Eigen::Index>(global_names.size());
+  // Shot of every column beyond the global ones, and each shot's first column.
+  std::vector<int> shot_of_col, first_col;
+  for (std::size_t s = 0; s < shots.size(); ++s) {
+    first_col.push_back(static_cast<int>(ng + static_cast<Eigen::Index>(shot_of_col.size())));
+    shot_of_col.insert(shot_of_col.end(), shot_names[s].size(), static_cast<int>(s));
+  }
+  if (J.num_cols != ng + static_cast<Eigen::Index>(shot_of_col.size()))
+    throw ArgumentError("schur_covariance: the names do not match the blocks' tangent sizes");
+  // The rows of each shot (a row touches the columns of one shot at most).
+  std::vector<std::vector<int>> rows_of(shots.size());
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(ng, ng);
+  Eigen::VectorXd g(ng);
+  for (int r = 0; r < J.num_rows; ++r) {
+    g.setZero();
+    int shot = -1;
+    for (int i = J.rows[r]; i < J.rows[r + 1]; ++i) {
+      if (J.cols[i] < ng) g[J.cols[i]] = J.values[i];
+      else shot = shot_of_col[static_cast<std::size_t>(J.cols[i] - ng)];
+    }
+    S.selfadjointView<Eigen::Lower>().rankUpdate(g);
+    if (shot >= 0) rows_of[static_cast<std::size_t>(shot)].push_back(r);
+  }
+  S = S.selfadjointView<Eigen::Lower>();
+  const Eigen::VectorXd scale = S.diagonal().cwiseSqrt();  // the global columns' norms
+  // Eliminate each shot: S −= F_gs F_ss⁻¹ F_sg.
+  for (std::size_t s = 0; s < shots.size(); ++s) {
+    const auto k = static_cast<Eigen::Index>(shot_names[s].size());
+    const auto m = static_cast<Eigen::Index>(rows_of[s].size());
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, ng), B = Eigen::MatrixXd::Zero(m, k);
+    for (Eigen::Index q = 0; q < m; ++q) {
+      const int r = rows_of[s][static_cast<std::size_t>(q)];
+      for (int i = J.rows[r]; i < J.rows[r + 1]; ++i) {
+        if (J.cols[i] < ng) A(q, J.cols[i]) = J.values[i];
+        else B(q, J.cols[i] - first_col[s]) = J.values[i];
+      }
+    }
+    const Eigen::MatrixXd Fss_inv = inverse_or_throw(B.transpose() * B, B.colwise().norm().transpose(), shot_names[s], rcond);
+    const Eigen::MatrixXd Fgs = A.transpose() * B;
+    S.noalias() -= Fgs * Fss_inv * Fgs.transpose();
+  }
+  return inverse_or_throw(S, scale, global_names, rcond);
 }
 
 void silence_solver_logs() {

@@ -28,4 +28,17 @@ Eigen::MatrixXd dense_jacobian(ceres::Problem& problem, const std::vector<double
 Eigen::MatrixXd covariance_or_throw(const Eigen::MatrixXd& J, const std::vector<std::string>& names,
                                     double rcond = 1e-12);
 
+/// The covariance of the `global` blocks of `problem` (residuals whitened, loss off) with every
+/// block of `shots` marginalised: F = JᵀJ split into global (g) and per-shot (s) parts, each
+/// shot's columns touching only its own residuals, S = F_gg − Σ_shots F_gs F_ss⁻¹ F_sg, and
+/// S⁻¹ with the rank check of covariance_or_throw (columns scaled by √F_gg's diagonal).
+/// Time and memory are linear in the number of shots. A shot whose own parameters the data do
+/// not determine, or a direction of S below `rcond`, throws ObservabilityError naming them.
+/// `shot_names[i]` names the tangent columns of shots[i].
+Eigen::MatrixXd schur_covariance_or_throw(ceres::Problem& problem, const std::vector<double*>& global,
+                                          const std::vector<std::string>& global_names,
+                                          const std::vector<double*>& shots,
+                                          const std::vector<std::vector<std::string>>& shot_names,
+                                          double rcond = 1e-12);
+
 }  // namespace hddcal::detail

@@ -59,6 +59,7 @@ SimulationSpec simulation_preset(const std::string& preset, std::uint64_t seed) 
 Simulation simulate_procedure(const SimulationSpec& spec) {
   if (spec.triads.empty()) throw ArgumentError("simulation: no triads");
   if (spec.roll_steps < 1 || spec.azimuth_steps < 1) throw ArgumentError("simulation: no steps");
+  if (spec.static_shots < 0) throw ArgumentError("simulation: a negative number of static shots");
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> N01(0.0, 1.0);
   auto normal = [&](double sigma) { return sigma * N01(rng); };
@@ -124,6 +125,21 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
       }
       rec.steps.push_back(std::move(step));
     }
+  }
+  for (int s = 0; s < spec.static_shots; ++s) {
+    const Eigen::Quaterniond q(Eigen::Vector4d(N01(rng), N01(rng), N01(rng), N01(rng)).normalized());
+    const Eigen::Matrix3d H_W = q.toRotationMatrix();
+    Step step;
+    step.rotation = StepKind::Static;
+    step.group = "scatter";
+    step.index = s;
+    for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+      const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
+      const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
+      const Eigen::Vector3d noise(normal(sigma), normal(sigma), normal(sigma));
+      step.readings.push_back(C[k] * (H_W * field[k]) + spec.triads[k].offset + noise);
+    }
+    rec.steps.push_back(std::move(step));
   }
   return sim;
 }

@@ -37,6 +37,9 @@ struct SimulationSpec {
   double drift_nT = 0.0;            ///< σ per component of a linear drift over each rotation
   double gravity_rel_sigma = 0.001; ///< relative σ of the gravity magnitude
   bool blank_angles = false;        ///< leave angle_deg empty in the recording
+  /// Static shots after the two turns, at orientations uniform over all rotations (group
+  /// "scatter"): the recording a long tumble or a segmented log adds (the general model).
+  int static_shots = 0;
   /// A roll step (index over the roll shots, in order) whose housing is displaced, as when the
   /// unit was bumped or not settled: pitched by bump_deg about its y axis; −1 = none.
   int bumped_step = -1;
