@@ -9,6 +9,7 @@
 #include <glog/logging.h>
 
 #include <mutex>
+#include <thread>
 
 #include "hddcal/core/errors.hpp"
 
@@ -27,6 +28,10 @@ Eigen::MatrixXd dense_jacobian(ceres::Problem& problem, const std::vector<double
 }
 
 namespace {
+
+/// From this many residual blocks on (about 600 static shots of a 3-triad unit), solves use
+/// every core.
+constexpr int kParallelResidualBlocks = 2000;
 
 /// The parameters of the weakest direction `v`, largest share first (up to four).
 std::string weakest_direction(const Eigen::VectorXd& v, const std::vector<std::string>& names) {
@@ -153,7 +158,11 @@ ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<do
   o.function_tolerance = 1e-15;
   o.gradient_tolerance = 1e-16;
   o.parameter_tolerance = 1e-13;
-  o.num_threads = 1;
+  // Large recordings (segmented logs, long tumbles) use both cores; the standard procedure stays
+  // on one, which keeps it bit-for-bit reproducible and leaves the cores to the Monte Carlo.
+  o.num_threads = problem.NumResidualBlocks() >= kParallelResidualBlocks
+                      ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))
+                      : 1;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   silence_solver_logs();
