@@ -70,8 +70,9 @@ class FitProblem {
   /// (Re)builds the Ceres problem at the current parameter values, residuals whitened by
   /// `sigma` (per triad, unit), with `loss`.
   virtual void build(const std::vector<double>& sigma, const LossSettings& loss) = 0;
-  /// Solves the built problem in place (Levenberg–Marquardt, per-shot parameters eliminated).
-  virtual ceres::Solver::Summary solve(int max_iterations) = 0;
+  /// Solves the built problem in place (Levenberg–Marquardt, per-shot parameters eliminated);
+  /// `coarse` for an intermediate solve that only starts the next one.
+  virtual ceres::Solver::Summary solve(int max_iterations, bool coarse) = 0;
   /// Per step (Recording::steps) and triad |r|/σ; 0 for steps the model does not use.
   virtual StepNorms step_residual_norms() = 0;
   virtual std::size_t num_residuals() const = 0;

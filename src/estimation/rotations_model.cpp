@@ -58,13 +58,13 @@ void RotationsProblem::build(const std::vector<double>& sigma, const LossSetting
   if (!estimate_tilt_) p.SetParameterBlockConstant(tilt_.data());
 }
 
-ceres::Solver::Summary RotationsProblem::solve(int max_iterations) {
+ceres::Solver::Summary RotationsProblem::solve(int max_iterations, bool coarse) {
   // The step angles touch only their own step's residuals: eliminate them (Schur complement),
   // leaving a small dense system in the triad, field and tilt parameters.
   std::vector<double*> steps;
   for (auto& a : roll_) steps.push_back(&a);
   for (auto& a : azimuth_) steps.push_back(&a);
-  return solve_schur(*problem_, steps, max_iterations);
+  return solve_schur(*problem_, steps, max_iterations, coarse);
 }
 
 MlParameters RotationsProblem::parameters() const {

@@ -32,6 +32,8 @@ namespace {
 /// From this many residual blocks on (about 600 static shots of a 3-triad unit), solves use
 /// every core.
 constexpr int kParallelResidualBlocks = 2000;
+/// Relative cost change that ends an intermediate solve.
+constexpr double kCoarseFunctionTolerance = 1e-10;
 
 /// The parameters of the weakest direction `v`, largest share first (up to four).
 std::string weakest_direction(const Eigen::VectorXd& v, const std::vector<std::string>& names) {
@@ -142,7 +144,8 @@ void silence_solver_logs() {
   });
 }
 
-ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations) {
+ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations,
+                                   bool coarse) {
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -155,9 +158,9 @@ ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<do
     if (ordering->GroupId(b) < 0) ordering->AddElementToGroup(b, 1);
   o.linear_solver_ordering = ordering;
   o.max_num_iterations = max_iterations;
-  o.function_tolerance = 1e-15;
-  o.gradient_tolerance = 1e-16;
-  o.parameter_tolerance = 1e-13;
+  o.function_tolerance = coarse ? kCoarseFunctionTolerance : 1e-15;
+  o.gradient_tolerance = coarse ? kCoarseFunctionTolerance * 1e-2 : 1e-16;
+  o.parameter_tolerance = coarse ? kCoarseFunctionTolerance * 1e-2 : 1e-13;
   // Large recordings (segmented logs, long tumbles) use both cores; the standard procedure stays
   // on one, which keeps it bit-for-bit reproducible and leaves the cores to the Monte Carlo.
   o.num_threads = problem.NumResidualBlocks() >= kParallelResidualBlocks

@@ -15,7 +15,10 @@ void silence_solver_logs();
 
 /// Solves `problem` by Levenberg–Marquardt with DENSE_SCHUR, eliminating the blocks of
 /// `eliminate` first (per-step nuisance parameters), silent, to tight tolerances.
-ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations);
+/// `coarse`: tolerances for an intermediate solve whose solution only starts the next one
+/// (relative cost change 1e-10 instead of 1e-15).
+ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations,
+                                   bool coarse = false);
 
 /// The Jacobian of `problem`'s residuals (loss functions off) with respect to `blocks`, in
 /// their tangent spaces and in that order, as a dense matrix.
