@@ -32,8 +32,9 @@ namespace {
 /// From this many residual blocks on (about 600 static shots of a 3-triad unit), solves use
 /// every core.
 constexpr int kParallelResidualBlocks = 2000;
-/// Relative cost change that ends an intermediate solve.
+/// Relative cost change that ends an intermediate solve, and a final one.
 constexpr double kCoarseFunctionTolerance = 1e-10;
+constexpr double kFinalFunctionTolerance = 1e-13;
 
 /// The parameters of the weakest direction `v`, largest share first (up to four).
 std::string weakest_direction(const Eigen::VectorXd& v, const std::vector<std::string>& names) {
@@ -158,7 +159,9 @@ ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<do
     if (ordering->GroupId(b) < 0) ordering->AddElementToGroup(b, 1);
   o.linear_solver_ordering = ordering;
   o.max_num_iterations = max_iterations;
-  o.function_tolerance = coarse ? kCoarseFunctionTolerance : 1e-15;
+  // Final solves stop at a relative cost change of 1e-13: the angles then sit within 2·10⁻⁶ σ
+  // of the 1e-15 solution (paper-unit), which took 19 LM iterations to reach instead of 7.
+  o.function_tolerance = coarse ? kCoarseFunctionTolerance : kFinalFunctionTolerance;
   o.gradient_tolerance = coarse ? kCoarseFunctionTolerance * 1e-2 : 1e-16;
   o.parameter_tolerance = coarse ? kCoarseFunctionTolerance * 1e-2 : 1e-13;
   // Large recordings (segmented logs, long tumbles) use both cores; the standard procedure stays
