@@ -32,6 +32,28 @@ Eigen::Matrix3d sensor_from_housing(const Eigen::Vector3d& gde) {
       .transpose();
 }
 
+/// The spec's static shots: orientations uniform over all rotations, group "scatter".
+void add_static_shots(const SimulationSpec& spec, const std::vector<Eigen::Matrix3d>& C,
+                      const std::vector<Eigen::Vector3d>& field, std::mt19937_64& rng, Recording& rec) {
+  std::normal_distribution<double> N01(0.0, 1.0);
+  auto normal = [&](double sigma) { return sigma * N01(rng); };
+  for (int s = 0; s < spec.static_shots; ++s) {
+    const Eigen::Quaterniond q(Eigen::Vector4d(N01(rng), N01(rng), N01(rng), N01(rng)).normalized());
+    const Eigen::Matrix3d H_W = q.toRotationMatrix();
+    Step step;
+    step.rotation = StepKind::Static;
+    step.group = "scatter";
+    step.index = s;
+    for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+      const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
+      const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
+      const Eigen::Vector3d noise(normal(sigma), normal(sigma), normal(sigma));
+      step.readings.push_back(C[k] * (H_W * field[k]) + spec.triads[k].offset + noise);
+    }
+    rec.steps.push_back(std::move(step));
+  }
+}
+
 }  // namespace
 
 SimulationSpec simulation_preset(const std::string& preset, std::uint64_t seed) {
@@ -126,21 +148,7 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
       rec.steps.push_back(std::move(step));
     }
   }
-  for (int s = 0; s < spec.static_shots; ++s) {
-    const Eigen::Quaterniond q(Eigen::Vector4d(N01(rng), N01(rng), N01(rng), N01(rng)).normalized());
-    const Eigen::Matrix3d H_W = q.toRotationMatrix();
-    Step step;
-    step.rotation = StepKind::Static;
-    step.group = "scatter";
-    step.index = s;
-    for (std::size_t k = 0; k < spec.triads.size(); ++k) {
-      const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
-      const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
-      const Eigen::Vector3d noise(normal(sigma), normal(sigma), normal(sigma));
-      step.readings.push_back(C[k] * (H_W * field[k]) + spec.triads[k].offset + noise);
-    }
-    rec.steps.push_back(std::move(step));
-  }
+  add_static_shots(spec, C, field, rng, rec);
   return sim;
 }
 

@@ -1,18 +1,7 @@
-// libFuzzer target: the tracking_truth reader on arbitrary bytes. It must return or throw one of hddcal's
-// typed errors (InputError for bad input); any other exception, a crash, a leak or undefined
-// behaviour (ASan + UBSan) is a finding.
-#include <cstddef>
-#include <cstdint>
-#include <string_view>
-
-#include "hddcal/core/errors.hpp"
+// libFuzzer target: the tracking_truth reader on arbitrary bytes (fuzz_reader.hpp).
+#include "fuzz_reader.hpp"
 #include "hddcal/io/io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
-  try {
-    (void)hddcal::parse_tracking_truth(text, "fuzz");
-  } catch (const hddcal::Error&) {
-  }
-  return 0;
+  return fuzz_reader(data, size, [](std::string_view text) { return hddcal::parse_tracking_truth(text, "fuzz"); });
 }
