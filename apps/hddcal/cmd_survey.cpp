@@ -9,6 +9,7 @@
 #include "hddcal/io/io.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/navigation/survey.hpp"
+#include "hddcal/navigation/survey_uncertainty.hpp"
 
 namespace hddcal::cli {
 
@@ -16,7 +17,7 @@ Action add_survey(CLI::App& app) {
   struct Args {
     std::string input, calibration, output;
     std::vector<double> reference;
-    double gravity = 0;
+    double gravity = 0, acc_sigma = 0, mag_sigma = 0;
     SurveyOptions o;
   };
   auto a = std::make_shared<Args>();
@@ -25,6 +26,10 @@ Action add_survey(CLI::App& app) {
   app.add_option("-o,--output", a->output, "survey result (CSV)")->required();
   app.add_option("--reference", a->reference, "reference total field and dip: TOTAL_nT,DIP_deg")->delimiter(',')->expected(2);
   app.add_option("--reference-gravity", a->gravity, "reference total gravity, mg")->check(positive());
+  app.add_option("--acc-sigma", a->acc_sigma, "accelerometer noise σ per reading, mg (default: the calibration's)")
+      ->check(positive());
+  app.add_option("--mag-sigma", a->mag_sigma, "magnetometer noise σ per reading, nT (default: the calibration's)")
+      ->check(positive());
   app.add_option("--max-field-error", a->o.max_field_error_nT, "limit of |ΔB|, nT")->capture_default_str()->check(non_negative());
   app.add_option("--max-dip-error", a->o.max_dip_error_deg, "limit of |Δdip|, deg")->capture_default_str()->check(non_negative());
   app.add_option("--max-gravity-error", a->o.max_gravity_error_mg, "limit of |ΔG|, mg")->capture_default_str()->check(non_negative());
@@ -51,7 +56,14 @@ Action add_survey(CLI::App& app) {
     out += "azimuth_deg,pitch_deg,roll_deg,inclination_deg,gtotal_mg,btotal_nT,dip_deg";
     for (const auto& t : log.triads)
       if (t.kind == TriadKind::Magnetometer) out += fmt::format(",azimuth_{}_deg", t.name);
-    out += ",dg_mg,db_nT,ddip_deg,pass\n";
+    out += ",dg_mg,db_nT,ddip_deg,pass,sigma_azimuth_deg,sigma_inclination_deg,sigma_toolface_deg\n";
+    // The noise per triad: given, or the calibration's estimate; without either, no σ.
+    std::optional<std::vector<double>> noise;
+    try {
+      noise = survey_noise(log.triads, cal ? &*cal : nullptr, a->acc_sigma, a->mag_sigma);
+    } catch (const ArgumentError&) {
+      if (a->acc_sigma > 0 || a->mag_sigma > 0) throw;
+    }
     auto opt = [](const std::optional<double>& v) { return v ? fmt::format("{:.4f}", *v) : std::string(); };
     for (const auto& row : log.rows) {
       const SurveyStation s = survey_station(log.triads, row.readings, cal ? &*cal : nullptr, o);
@@ -60,8 +72,14 @@ Action add_survey(CLI::App& app) {
                          rad2deg(s.orientation.pitch), rad2deg(s.orientation.roll), 90.0 - rad2deg(s.orientation.pitch),
                          s.gravity_mg, s.field_nT, rad2deg(s.dip));
       for (double az : s.azimuth_per_mag) out += fmt::format(",{:.4f}", rad2deg(az));
-      out += fmt::format(",{},{},{},{}\n", opt(s.gravity_error_mg), opt(s.field_error_nT), opt(s.dip_error_deg),
+      out += fmt::format(",{},{},{},{}", opt(s.gravity_error_mg), opt(s.field_error_nT), opt(s.dip_error_deg),
                          s.pass ? "pass" : "fail");
+      if (noise) {
+        const SurveySigma sg = survey_sigma(log.triads, row.readings, cal ? &*cal : nullptr, *noise);
+        out += fmt::format(",{:.5f},{:.5f},{:.5f}\n", rad2deg(sg.azimuth), rad2deg(sg.inclination), rad2deg(sg.toolface));
+      } else {
+        out += ",,,\n";
+      }
     }
     write_outputs({{a->output, out}});
     // Roll groups: the spread of the pointing within each (the shots share one pointing).

@@ -20,6 +20,7 @@
 #include "hddcal/io/sensor_log.hpp"
 #include "hddcal/io/tracking_truth.hpp"
 #include "hddcal/navigation/survey.hpp"
+#include "hddcal/navigation/survey_uncertainty.hpp"
 #include "hddcal/navigation/tracking.hpp"
 #include "hddcal/output/export.hpp"
 #include "hddcal/output/report.hpp"
