@@ -136,10 +136,13 @@ def survey(
     reference_field_nT: Optional[float] = None,
     reference_dip_deg: Optional[float] = None,
     reference_gravity_mg: Optional[float] = None,
+    acc_sigma_mg: float = 0.0,
+    mag_sigma_nT: float = 0.0,
 ) -> dict[str, npt.NDArray[Any]]:
     """Orientation (deg) and quality checks per station; keys azimuth_deg, pitch_deg, roll_deg,
     gravity_mg, field_nT, dip_deg, azimuth_per_mag_deg, gravity_error_mg, field_error_nT,
-    dip_error_deg, pass."""
+    dip_error_deg, pass, and the 1σ sigma_azimuth_deg, sigma_inclination_deg,
+    sigma_toolface_deg (NaN when no noise is known)."""
 
 def track(
     earth: ArrayLike,

@@ -19,6 +19,7 @@
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/simulation.hpp"
 #include "hddcal/navigation/survey.hpp"
+#include "hddcal/navigation/survey_uncertainty.hpp"
 #include "hddcal/navigation/tracking.hpp"
 
 namespace py = pybind11;
@@ -178,9 +179,15 @@ Array step_column(const Recording& r, F f) {
 // ---- survey and track results ---------------------------------------------------------------
 
 py::dict survey_rows(const std::vector<Triad>& triads, const std::vector<std::vector<Eigen::Vector3d>>& rows,
-                     const Calibration* cal, SurveyOptions o) {
+                     const Calibration* cal, SurveyOptions o, double acc_sigma_mg, double mag_sigma_nT) {
   if (cal) o = with_calibration_references(o, *cal);
-  std::vector<double> az, pitch, roll, g, b, dip, dg, db, ddip;
+  std::optional<std::vector<double>> noise;
+  try {
+    noise = survey_noise(triads, cal, acc_sigma_mg, mag_sigma_nT);
+  } catch (const ArgumentError&) {
+    if (acc_sigma_mg > 0 || mag_sigma_nT > 0) throw;
+  }
+  std::vector<double> az, pitch, roll, g, b, dip, dg, db, ddip, s_az, s_inc, s_tf;
   std::vector<std::vector<double>> az_mag;
   std::vector<bool> pass;
   {
@@ -198,6 +205,11 @@ py::dict survey_rows(const std::vector<Triad>& triads, const std::vector<std::ve
       for (double a : s.azimuth_per_mag) am.push_back(rad2deg(a));
       az_mag.push_back(am);
       pass.push_back(s.pass);
+      const std::optional<SurveySigma> sg =
+          noise ? std::optional<SurveySigma>(survey_sigma(triads, r, cal, *noise)) : std::nullopt;
+      s_az.push_back(sg ? rad2deg(sg->azimuth) : kNaN);
+      s_inc.push_back(sg ? rad2deg(sg->inclination) : kNaN);
+      s_tf.push_back(sg ? rad2deg(sg->toolface) : kNaN);
     }
   }
   const std::size_t nm = az_mag.empty() ? 0 : az_mag.front().size();
@@ -208,6 +220,8 @@ py::dict survey_rows(const std::vector<Triad>& triads, const std::vector<std::ve
   py::dict d;
   d["azimuth_deg"] = to_array(az), d["pitch_deg"] = to_array(pitch), d["roll_deg"] = to_array(roll);
   d["gravity_mg"] = to_array(g), d["field_nT"] = to_array(b), d["dip_deg"] = to_array(dip);
+  d["sigma_azimuth_deg"] = to_array(s_az), d["sigma_inclination_deg"] = to_array(s_inc);
+  d["sigma_toolface_deg"] = to_array(s_tf);
   d["azimuth_per_mag_deg"] = am;
   d["gravity_error_mg"] = to_array(dg), d["field_error_nT"] = to_array(db), d["dip_error_deg"] = to_array(ddip);
   d["pass"] = pa;
@@ -401,7 +415,8 @@ with the truth in the layout of the shared examples' *.truth.json (angles in deg
 void bind_survey(py::module_& m) {
   m.def("survey", [](const py::object& readings, const py::object& calibration,
                      const std::optional<std::vector<std::string>>& triads, std::optional<double> reference_field_nT,
-                     std::optional<double> reference_dip_deg, std::optional<double> reference_gravity_mg) {
+                     std::optional<double> reference_dip_deg, std::optional<double> reference_gravity_mg,
+                     double acc_sigma_mg, double mag_sigma_nT) {
         const std::optional<Calibration> cal = optional_calibration(calibration);
         SurveyOptions o;
         o.reference_field_nT = reference_field_nT, o.reference_dip_deg = reference_dip_deg;
@@ -410,15 +425,15 @@ void bind_survey(py::module_& m) {
           const Recording& r = readings.cast<const Recording&>();
           std::vector<std::vector<Eigen::Vector3d>> rows;
           for (const auto& s : r.steps) rows.push_back(s.readings);
-          return survey_rows(r.triads, rows, cal ? &*cal : nullptr, o);
+          return survey_rows(r.triads, rows, cal ? &*cal : nullptr, o, acc_sigma_mg, mag_sigma_nT);
         }
         const Array a = readings.cast<Array>();
         const std::size_t k = triads_in(a);
         return survey_rows(triads_of(triads, cal ? &*cal : nullptr, k), rows_of_vectors(a, "readings", k),
-                           cal ? &*cal : nullptr, o); },
+                           cal ? &*cal : nullptr, o, acc_sigma_mg, mag_sigma_nT); },
         py::arg("readings"), py::arg("calibration") = py::none(), py::kw_only(), py::arg("triads") = py::none(),
         py::arg("reference_field_nT") = py::none(), py::arg("reference_dip_deg") = py::none(),
-        py::arg("reference_gravity_mg") = py::none(),
+        py::arg("reference_gravity_mg") = py::none(), py::arg("acc_sigma_mg") = 0.0, py::arg("mag_sigma_nT") = 0.0,
         R"doc(Surveys stations: orientation from corrected gravity and field, and the quality checks.
 
 readings: a Recording, or an array (n, triads, 3) of raw readings (mg, nT; sensor frame),
@@ -426,7 +441,10 @@ accelerometer first. calibration: a dict or a path; None uses the raw readings.
 References not given come from the calibration's estimated field and gravity.
 Returns a dict of arrays: azimuth_deg (clockwise from magnetic North), pitch_deg (nose up),
 roll_deg, gravity_mg, field_nT, dip_deg, azimuth_per_mag_deg (n, magnetometers), the errors
-against the references (NaN without one) and pass.)doc");
+against the references (NaN without one), pass, and the 1σ sigma_azimuth_deg,
+sigma_inclination_deg, sigma_toolface_deg: the readings' noise (acc_sigma_mg, mag_sigma_nT in
+mg, nT; 0 = the calibration's estimate) and the calibration's covariance propagated (NaN
+when no noise is known).)doc");
 }
 
 /// track, read_log, dipole_field (navigation).

@@ -71,3 +71,22 @@ def test_dipole_field_axis_and_equator():
     m, r = 2000.0, 10.0
     np.testing.assert_allclose(hddcal.dipole_field([0, 0, m], [0, 0, r]), [0, 0, 2 * 100 * m / r**3], atol=1e-12)
     np.testing.assert_allclose(hddcal.dipole_field([0, 0, m], [r, 0, 0]), [0, 0, -100 * m / r**3], atol=1e-12)
+
+
+def test_survey_sigma_on_the_shared_stations(data, cal):
+    # The shared stations (independent simulator, 0.3 mg and 8 nT): the stated σ covers the
+    # error against the truth: RMS of error/σ within 0.6–1.4 for 20 draws (sampling 1σ ≈ 0.16)
+    # per angle. Without a calibration and without a given noise there is no σ (NaN); a given
+    # noise replaces the calibration's estimate.
+    log = hddcal.read_log(data / "paper-unit.stations.csv")
+    true = truth("paper-unit.stations.truth.json")["stations"]
+    s = hddcal.survey(log["readings"], cal)
+    def wrap(d):
+        return (np.asarray(d) + 180.0) % 360.0 - 180.0
+    for key, sigma in (("azimuth_deg", "sigma_azimuth_deg"), ("inclination_deg", "sigma_inclination_deg")):
+        est = s[key] if key != "inclination_deg" else 90.0 - s["pitch_deg"]
+        z = wrap(est - [t[key] for t in true]) / s[sigma]
+        assert 0.6 < np.sqrt(np.mean(z ** 2)) < 1.4, (key, z)
+    assert np.isnan(hddcal.survey(log["readings"])["sigma_azimuth_deg"]).all()
+    noise_only = hddcal.survey(log["readings"], cal, acc_sigma_mg=0.3, mag_sigma_nT=8.0)
+    assert (noise_only["sigma_azimuth_deg"] > 0).all()
