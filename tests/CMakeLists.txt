@@ -11,6 +11,7 @@ add_executable(hddcal_tests
   navigation/test_survey.cpp
   navigation/test_tracking.cpp
   navigation/test_survey_uncertainty.cpp
+  navigation/test_fix_uncertainty.cpp
   core/test_sensor_model.cpp
   output/test_report.cpp
   output/test_export.cpp

@@ -10,6 +10,9 @@
 #include "hddcal/io/io.hpp"
 #include "hddcal/output/report.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "hddcal/navigation/fix_uncertainty.hpp"
+#include "hddcal/navigation/survey.hpp"
+#include "hddcal/navigation/survey_uncertainty.hpp"
 #include "hddcal/navigation/tracking.hpp"
 
 namespace hddcal::cli {
@@ -17,9 +20,45 @@ namespace {
 
 struct TrackArgs {
   std::string input, calibration, output, report, truth;
-  std::vector<double> moment, positions, initial;
+  std::vector<double> moment, positions, initial, reference;
   TrackingOptions o;
+  double acc_sigma = 0, mag_sigma = 0, moment_sigma = 0, position_sigma = 0;
 };
+
+/// The input σ of the fixes: the Earth-field noise given or the calibration's estimate (none
+/// known: no σ columns), the coil noise, the moment's and the positions' σ.
+std::optional<FixInputSigma> input_sigma(const TrackArgs& a, const SensorLog& log, const Calibration* cal) {
+  FixInputSigma s;
+  try {
+    s.earth_noise = survey_noise(log.triads, cal, a.acc_sigma, a.mag_sigma);
+  } catch (const ArgumentError&) {
+    if (a.acc_sigma > 0 || a.mag_sigma > 0) throw;
+    return std::nullopt;
+  }
+  s.coil_noise_nT = a.o.coil_noise_nT;
+  s.moment_rel_sigma = a.moment_sigma;
+  s.mag_position_sigma_m = a.position_sigma;
+  return s;
+}
+
+/// The uncertainty columns of one fix (empty without input σ) and its quality.
+std::string uncertainty_columns(const TrackArgs& a, const SensorLog& log, const SensorLog::Row& row,
+                                const Eigen::Vector3d& m, const Calibration* cal, const TrackingOptions& o,
+                                const std::optional<FixInputSigma>& sigma, const CoilFix& f) {
+  bool qc = true;
+  if (a.reference.size() == 2) {
+    SurveyOptions so;
+    so.reference_field_nT = a.reference[0];
+    so.reference_dip_deg = a.reference[1];
+    qc = survey_station(log.triads, row.readings, cal, so).pass;
+  }
+  if (!sigma) return fmt::format(",,,,,,,,,,,{}", qc ? to_string(f.quality) : "earth_field_qc");
+  const FixUncertainty u = fix_uncertainty(log.triads, row.readings, row.coil, m, cal, o, *sigma, f);
+  const Eigen::Matrix3d& c = u.covariance_N;
+  return fmt::format(",{:.4f},{:.4f},{:.4f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.2f},{:.1f},{}", u.sigma_N[0],
+                     u.sigma_N[1], u.sigma_N[2], c(0, 1), c(0, 2), c(1, 2), u.ellipse_major_m, u.ellipse_minor_m,
+                     u.ellipse_azimuth_deg, u.snr, fix_quality(f, u, qc));
+}
 
 /// The tracking options from the arguments: magnetometer positions (three numbers each, one
 /// triple per magnetometer of the recording), the first guess.
@@ -82,6 +121,7 @@ int run_track(const TrackArgs& a) {
   if (!a.calibration.empty()) cal = read_calibration(a.calibration);
   if (cal) require_triads(*cal, a.calibration, log.triads, a.input);
   const TrackingOptions o = tracking_options(a, log);
+  const std::optional<FixInputSigma> sigma = input_sigma(a, log, cal ? &*cal : nullptr);
   std::vector<Eigen::Vector3d> truth;
   if (!a.truth.empty()) {
     truth = read_tracking_truth(a.truth);
@@ -91,7 +131,9 @@ int run_track(const TrackArgs& a) {
   TrackReport report;
   report.rt.title = log.source;
   report.rt.truth_N = truth;
-  std::string out = "epoch,north_m,east_m,down_m,range_m,azimuth_deg,pitch_deg,roll_deg,residual_nT,quality\n";
+  std::string out =
+      "epoch,north_m,east_m,down_m,range_m,azimuth_deg,pitch_deg,roll_deg,residual_nT,sigma_north_m,sigma_east_m,"
+      "sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2,ellipse_major_m,ellipse_minor_m,ellipse_azimuth_deg,snr,quality\n";
   const auto epoch_col = std::find(log.id_names.begin(), log.id_names.end(), "epoch") - log.id_names.begin();
   for (std::size_t i = 0; i < log.rows.size(); ++i) {
     const auto& row = log.rows[i];
@@ -106,10 +148,11 @@ int run_track(const TrackArgs& a) {
       report.add(f, raw ? &*raw : nullptr, truth.empty() ? nullptr : &truth[i]);
     }
     const auto e = static_cast<std::size_t>(epoch_col);
-    out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{}\n",
+    out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}",
                        e < row.ids.size() ? row.ids[e] : std::to_string(i), f.position_N[0], f.position_N[1],
                        f.position_N[2], f.range_m, rad2deg(f.unit.azimuth), rad2deg(f.unit.pitch),
-                       rad2deg(f.unit.roll), f.residual_nT, to_string(f.quality));
+                       rad2deg(f.unit.roll), f.residual_nT);
+    out += uncertainty_columns(a, log, row, m, cal ? &*cal : nullptr, o, sigma, f) + "\n";
   }
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, out}};
   if (!a.report.empty()) files.emplace_back(a.report, report.html(log, cal ? &*cal : nullptr, !truth.empty()));
@@ -130,6 +173,14 @@ Action add_track(CLI::App& app) {
       ->delimiter(',')->expected(3, 3 * 64);
   app.add_option("--initial", a->initial, "first guess of the coil position in N: N,E,D (m)")->delimiter(',')->expected(3);
   app.add_option("--coil-noise", a->o.coil_noise_nT, "coil-field noise per component, nT")->capture_default_str()->check(positive());
+  app.add_option("--acc-sigma", a->acc_sigma, "accelerometer noise σ per reading, mg (default: the calibration's)")
+      ->check(positive());
+  app.add_option("--mag-sigma", a->mag_sigma, "magnetometer noise σ per reading, nT (default: the calibration's)")
+      ->check(positive());
+  app.add_option("--coil-moment-sigma", a->moment_sigma, "relative σ of the coil moment (0.01 = 1 %)")->check(non_negative());
+  app.add_option("--mag-position-sigma", a->position_sigma, "σ per component of the magnetometer positions, m")
+      ->check(non_negative());
+  app.add_option("--reference", a->reference, "Earth-field QC of each epoch: TOTAL_nT,DIP_deg")->delimiter(',')->expected(2);
   app.add_option("-o,--output", a->output, "positions (CSV)")->required();
   app.add_option("--report", a->report, "also write a report (HTML): positions, and error or correction against range");
   app.add_option("--truth", a->truth, "true coil positions (JSON array of north_m, east_m, down_m) for the report's errors");

@@ -5,7 +5,7 @@ set -eu
 bin=$1; data=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 "$bin" calibrate "$data/paper-unit.procedure.csv" -o "$tmp/cal.json" -q
-"$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/pos.csv"
+"$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/pos.csv" --coil-noise 0.02
 "$bin" survey "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/survey.csv" --reference 48332,65.56
 /usr/bin/python3 - "$tmp/pos.csv" "$data/paper-unit.tracking.truth.json" "$tmp/survey.csv" <<'PY'
 import csv, json, math, sys
@@ -16,6 +16,16 @@ assert len(rows) == len(truth) == 20
 for r, t in zip(rows, truth):
     e = math.dist([float(r["north_m"]), float(r["east_m"]), float(r["down_m"])], [t["north_m"], t["east_m"], t["down_m"]])
     assert e <= 0.01 * t["distance_m"], (r["epoch"], e)
+# Every fix carries its covariance (formats.md): for the example's 20 epochs (coil noise
+# 0.02 nT, the calibration's own noise and covariance) the RMS of error/σ per component lies
+# within 0.6–1.5 (its sampling 1σ for 20 draws is ~0.16), and the 95 % ellipse is ≥ 2σ_min.
+for key in ("sigma_north_m", "sigma_east_m", "sigma_down_m", "cov_ne_m2", "cov_nd_m2", "cov_ed_m2",
+            "ellipse_major_m", "ellipse_minor_m", "ellipse_azimuth_deg", "snr", "quality"):
+    assert key in rows[0], key
+for key, s in (("north_m", "sigma_north_m"), ("east_m", "sigma_east_m"), ("down_m", "sigma_down_m")):
+    z = [(float(r[key]) - t[key]) / float(r[s]) for r, t in zip(rows, truth)]
+    assert 0.6 < math.sqrt(sum(x * x for x in z) / len(z)) < 1.5, (key, z)
+assert all(r["quality"] == "ok" for r in rows), [r["quality"] for r in rows]
 s = list(csv.DictReader(open(sys.argv[3])))
 for key in ("epoch", "azimuth_deg", "pitch_deg", "roll_deg", "inclination_deg", "gtotal_mg", "btotal_nT", "dip_deg"):
     assert key in s[0], key
@@ -23,4 +33,4 @@ for r, t in zip(s, truth):
     assert abs(float(r["pitch_deg"]) - t["pitch_deg"]) < 0.1
     assert abs(float(r["inclination_deg"]) - (90 - t["pitch_deg"])) < 0.1
 PY
-echo "1 passed, 0 failed"
+echo "2 passed, 0 failed"

@@ -1,0 +1,119 @@
+#include "hddcal/navigation/fix_uncertainty.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <functional>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+
+namespace hddcal {
+namespace {
+
+/// Step of the central differences, as a fraction of each input's σ.
+constexpr double kStepOfSigma = 1e-2;
+/// χ² of 2 degrees of freedom at 95 %: the horizontal ellipse's scale.
+constexpr double kChi2Horizontal95 = 5.991464547107979;
+
+/// One scalar input: how to perturb it by ±h, and its σ.
+struct Perturbation {
+  double sigma;
+  // Applies +h (sign 1) or −h (sign −1) to copies of the inputs.
+  std::function<void(double, std::vector<Eigen::Vector3d>&, std::vector<Eigen::Vector3d>&, Eigen::Vector3d&,
+                     Calibration&, TrackingOptions&)>
+      apply;
+};
+
+}  // namespace
+
+FixUncertainty fix_uncertainty(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
+                               const std::vector<Eigen::Vector3d>& coil, const Eigen::Vector3d& moment_N,
+                               const Calibration* cal, const TrackingOptions& options, const FixInputSigma& sigma,
+                               const CoilFix& fix) {
+  if (sigma.earth_noise.size() != triads.size())
+    throw ArgumentError("fix_uncertainty: one Earth-field noise σ per triad is needed");
+  std::vector<Perturbation> inputs;
+  for (std::size_t k = 0; k < triads.size(); ++k)
+    for (int a = 0; a < 3; ++a)
+      inputs.push_back({sigma.earth_noise[k], [k, a](double h, auto& e, auto&, auto&, auto&, auto&) { e[k][a] += h; }});
+  for (std::size_t m = 0; m < coil.size(); ++m)
+    for (int a = 0; a < 3; ++a)
+      inputs.push_back({sigma.coil_noise_nT, [m, a](double h, auto&, auto& c, auto&, auto&, auto&) { c[m][a] += h; }});
+  if (sigma.moment_rel_sigma > 0)
+    inputs.push_back({sigma.moment_rel_sigma, [](double h, auto&, auto&, auto& mo, auto&, auto&) { mo *= 1.0 + h; }});
+  if (sigma.mag_position_sigma_m > 0)
+    for (std::size_t m = 0; m < coil.size(); ++m)
+      for (int a = 0; a < 3; ++a)
+        inputs.push_back({sigma.mag_position_sigma_m,
+                          [m, a](double h, auto&, auto&, auto&, auto&, auto& o) { o.mag_positions_H[m][a] += h; }});
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  TrackingOptions start = options;
+  start.initial_N = fix.position_N;  // the perturbed fits start at the fix: the same branch
+  auto derivative = [&](const Perturbation& p, double h) {
+    std::vector<Eigen::Vector3d> e1 = earth, e2 = earth, c1 = coil, c2 = coil;
+    Eigen::Vector3d m1 = moment_N, m2 = moment_N;
+    Calibration k1 = cal ? *cal : Calibration{}, k2 = k1;
+    TrackingOptions o1 = start, o2 = start;
+    p.apply(h, e1, c1, m1, k1, o1);
+    p.apply(-h, e2, c2, m2, k2, o2);
+    const Eigen::Vector3d r1 = locate_coil(triads, e1, c1, m1, cal ? &k1 : nullptr, o1).position_N;
+    const Eigen::Vector3d r2 = locate_coil(triads, e2, c2, m2, cal ? &k2 : nullptr, o2).position_N;
+    return Eigen::Vector3d((r1 - r2) / (2 * h));
+  };
+  for (const auto& p : inputs) {
+    if (!(p.sigma > 0)) continue;
+    const Eigen::Vector3d d = derivative(p, kStepOfSigma * p.sigma);
+    cov += p.sigma * p.sigma * d * d.transpose();
+  }
+  // The calibration: per triad J C Jᵀ over its [γ, δ, ε, o] (correlated within the triad).
+  if (cal && sigma.calibration)
+    for (std::size_t k = 0; k < triads.size(); ++k) {
+      const TriadCalibration* t = cal->find(triads[k].name);
+      if (!t || !t->covariance) continue;
+      const auto index = static_cast<std::size_t>(t - cal->triads.data());
+      const Eigen::Matrix<double, 6, 6>& C = *t->covariance;
+      Eigen::Matrix<double, 3, 6> J = Eigen::Matrix<double, 3, 6>::Zero();
+      for (int q = 0; q < 6; ++q) {
+        const double s = std::sqrt(std::max(C(q, q), 0.0));
+        if (!(s > 0)) continue;
+        const Perturbation p{s, [index, q](double h, auto&, auto&, auto&, Calibration& c, auto&) {
+                               auto& tc = c.triads[index];
+                               if (q < 3) tc.angles_rad[q] += h;
+                               else tc.offset[q - 3] += h;
+                             }};
+        J.col(q) = derivative(p, kStepOfSigma * s);
+      }
+      cov += J * C * J.transpose();
+    }
+  FixUncertainty u;
+  u.covariance_N = cov;
+  u.sigma_N = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov.topLeftCorner<2, 2>());
+  const Eigen::Vector2d major = es.eigenvectors().col(1);
+  u.ellipse_major_m = std::sqrt(kChi2Horizontal95 * std::max(es.eigenvalues()[1], 0.0));
+  u.ellipse_minor_m = std::sqrt(kChi2Horizontal95 * std::max(es.eigenvalues()[0], 0.0));
+  double az = rad2deg(std::atan2(major[1], major[0]));  // east over north
+  if (az < 0) az += 180.0;
+  if (az >= 180.0) az -= 180.0;
+  u.ellipse_azimuth_deg = az;
+  double power = 0.0;
+  for (const auto& c : coil) power += c.squaredNorm();
+  u.snr = coil.empty() ? 0.0
+                       : std::sqrt(power / static_cast<double>(coil.size())) / (sigma.coil_noise_nT * std::sqrt(3.0));
+  return u;
+}
+
+std::string fix_quality(const CoilFix& fix, const FixUncertainty& u, bool earth_qc_passed, double min_snr) {
+  std::string out;
+  auto add = [&](const char* reason) {
+    if (!out.empty()) out += ';';
+    out += reason;
+  };
+  if (u.snr < min_snr) add("low_snr");
+  if (!earth_qc_passed) add("earth_field_qc");
+  if (fix.quality == FixQuality::Ambiguous) add("ambiguous");
+  if (fix.quality == FixQuality::PoorFit) add("poor_fit");
+  return out.empty() ? "ok" : out;
+}
+
+}  // namespace hddcal
