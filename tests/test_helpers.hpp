@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/core/rotation.hpp"
@@ -50,6 +52,20 @@ inline void expect_angles(const Calibration& cal, const SimulationSpec& spec, do
     for (int a = 0; a < 3; ++a)
       EXPECT_NEAR(rad2deg(cal.triads[k].angles_rad[a]), spec.triads[k].misalignment_deg[a], tol_deg)
           << cal.triads[k].triad.name << " angle " << a;
+}
+
+/// RMS of a sample (of error/σ in the coverage tests: 1 for an honest σ).
+inline double rms(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
+/// Fraction of |v| ≤ k (of error/σ: 95.4 % for k = 2 and an honest σ).
+inline double fraction_within(const std::vector<double>& v, double k) {
+  double n = 0;
+  for (double x : v) n += std::abs(x) <= k;
+  return n / static_cast<double>(v.size());
 }
 
 }  // namespace hddcal::test

@@ -9,9 +9,12 @@
 
 #include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/simulation/simulation.hpp"
+#include "../test_helpers.hpp"
 #include <Eigen/Eigenvalues>
 
 using namespace hddcal;
+using test::fraction_within;
+using test::rms;
 
 namespace {
 
@@ -20,17 +23,6 @@ struct Coverage {
   std::vector<double> inside;  // 1 where the horizontal error lies in the 95 % ellipse
 };
 
-double rms(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s / static_cast<double>(v.size()));
-}
-
-double fraction_within(const std::vector<double>& v, double k) {
-  double n = 0;
-  for (double x : v) n += std::abs(x) <= k;
-  return n / static_cast<double>(v.size());
-}
 
 }  // namespace
 

@@ -16,6 +16,8 @@
 #include "../test_helpers.hpp"
 
 using namespace hddcal;
+using test::fraction_within;
+using test::rms;
 
 namespace {
 
@@ -29,17 +31,6 @@ void add(ZScores& z, const Orientation& estimated, const Eigen::Vector3d& truth_
   z.toolface.push_back(wrap_pi(estimated.roll - truth_rad[2]) / s.toolface);
 }
 
-double rms(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s / static_cast<double>(v.size()));
-}
-
-double within_2sigma(const std::vector<double>& v) {
-  double n = 0;
-  for (double x : v) n += std::abs(x) <= 2.0;
-  return n / static_cast<double>(v.size());
-}
 
 }  // namespace
 
@@ -66,12 +57,12 @@ TEST(SurveyUncertainty, MonteCarloCoverage) {
   }
   ASSERT_EQ(z.azimuth.size(), 500u);
   for (const auto* v : {&z.azimuth, &z.inclination, &z.toolface})
-    std::printf("RMS of error/σ %.3f, within 2σ %.1f %%\n", rms(*v), 100 * within_2sigma(*v));
+    std::printf("RMS of error/σ %.3f, within 2σ %.1f %%\n", rms(*v), 100 * fraction_within(*v, 2.0));
   for (const auto* v : {&z.azimuth, &z.inclination, &z.toolface}) {
     EXPECT_GE(rms(*v), 0.9);
     EXPECT_LE(rms(*v), 1.1);
-    EXPECT_GE(within_2sigma(*v), 0.93);
-    EXPECT_LE(within_2sigma(*v), 0.97);
+    EXPECT_GE(fraction_within(*v, 2.0), 0.93);
+    EXPECT_LE(fraction_within(*v, 2.0), 0.97);
   }
 }
 
@@ -95,7 +86,7 @@ TEST(SurveyUncertainty, SharedStations) {
   for (const auto* v : {&z.azimuth, &z.inclination, &z.toolface}) {
     EXPECT_GE(rms(*v), 0.6);
     EXPECT_LE(rms(*v), 1.4);
-    EXPECT_GE(within_2sigma(*v), 17.0 / 20.0);
+    EXPECT_GE(fraction_within(*v, 2.0), 17.0 / 20.0);
   }
 }
 
