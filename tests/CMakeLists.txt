@@ -12,6 +12,7 @@ add_executable(hddcal_tests
   navigation/test_tracking.cpp
   navigation/test_survey_uncertainty.cpp
   navigation/test_fix_uncertainty.cpp
+  navigation/test_demodulation.cpp
   core/test_sensor_model.cpp
   output/test_report.cpp
   output/test_export.cpp
@@ -34,3 +35,4 @@ add_test(NAME cli_sap6_real_recordings COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/
 add_test(NAME cli_segment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/segment.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_hostile_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME cli_tracklog COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tracklog.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)

@@ -10,6 +10,7 @@
 #include "hddcal/io/io.hpp"
 #include "hddcal/output/report.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "hddcal/navigation/demodulation.hpp"
 #include "hddcal/navigation/fix_uncertainty.hpp"
 #include "hddcal/navigation/survey.hpp"
 #include "hddcal/navigation/survey_uncertainty.hpp"
@@ -23,6 +24,8 @@ struct TrackArgs {
   std::vector<double> moment, positions, initial, reference;
   TrackingOptions o;
   double acc_sigma = 0, mag_sigma = 0, moment_sigma = 0, position_sigma = 0;
+  double window = 0;
+  DemodulationOptions demod;
 };
 
 /// The input σ of the fixes: the Earth-field noise given or the calibration's estimate (none
@@ -111,9 +114,89 @@ struct TrackReport {
   }
 };
 
+/// The fix of a demodulated epoch. Without coil_state the polarity of the square wave is
+/// unknown: both signs are fitted, the better kept, `ambiguous` where they fit alike.
+CoilFix fix_of(const std::vector<Triad>& triads, const DemodulatedEpoch& d, const Eigen::Vector3d& m,
+               const Calibration* cal, TrackingOptions o, bool synchronous) {
+  o.coil_noise_nT = std::sqrt(d.coil_covariance.diagonal().mean());
+  const CoilFix plus = locate_coil(triads, d.earth, d.coil, m, cal, o);
+  if (synchronous) return plus;
+  std::vector<Eigen::Vector3d> flipped;
+  for (const auto& c : d.coil) flipped.push_back(-c);
+  const CoilFix minus = locate_coil(triads, d.earth, flipped, m, cal, o);
+  const double n = 3.0 * static_cast<double>(d.coil.size()), s2 = o.coil_noise_nT * o.coil_noise_nT;
+  const double chi2_plus = n * plus.residual_nT * plus.residual_nT / s2, chi2_minus = n * minus.residual_nT * minus.residual_nT / s2;
+  CoilFix best = chi2_plus <= chi2_minus ? plus : minus;
+  if (std::abs(chi2_plus - chi2_minus) < o.ambiguity_chi2) best.ambiguous = true, best.quality = FixQuality::Ambiguous;
+  return best;
+}
+
+/// track on a tracking log: each epoch demodulated, located and given its covariance, in
+/// constant memory (one epoch's samples at a time).
+int run_track_log(const TrackArgs& a) {
+  std::optional<Calibration> cal;
+  if (!a.calibration.empty()) cal = read_calibration(a.calibration);
+  std::vector<Triad> triads;
+  bool synchronous = false;
+  std::optional<TrackingOptions> o;
+  std::string out =
+      "epoch,north_m,east_m,down_m,range_m,azimuth_deg,pitch_deg,roll_deg,residual_nT,sigma_north_m,sigma_east_m,"
+      "sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2,ellipse_major_m,ellipse_minor_m,ellipse_azimuth_deg,snr,quality,"
+      "samples,coil_frequency_hz\n";
+  read_tracking_log(
+      a.input, a.window,
+      [&](const std::vector<Triad>& t, bool has_state) {
+        triads = t, synchronous = has_state;
+        if (cal) require_triads(*cal, a.calibration, triads, a.input);
+        SensorLog shape;
+        shape.triads = triads;
+        o = tracking_options(a, shape);
+      },
+      [&](const EpochSamples& e) {
+        throw_if_interrupted();
+        const DemodulatedEpoch d = demodulate_epoch(triads, e, a.demod, a.input);
+        Eigen::Vector3d m;
+        if (a.moment.size() == 3) m = Eigen::Vector3d(a.moment[0], a.moment[1], a.moment[2]);
+        else if (e.moment_N) m = *e.moment_N;
+        else throw InputError(a.input, e.first_line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
+        const Calibration* c = cal ? &*cal : nullptr;
+        const CoilFix f = fix_of(triads, d, m, c, *o, synchronous);
+        FixInputSigma sigma;
+        sigma.earth_noise = d.earth_sigma;
+        sigma.coil_covariance = d.coil_covariance;
+        sigma.moment_rel_sigma = a.moment_sigma;
+        sigma.mag_position_sigma_m = a.position_sigma;
+        std::vector<Eigen::Vector3d> coil = d.coil;
+        if (!synchronous && (f.position_N - locate_coil(triads, d.earth, d.coil, m, c, *o).position_N).norm() > 1e-9)
+          for (auto& v : coil) v = -v;  // the fix kept the other polarity
+        const FixUncertainty u = fix_uncertainty(triads, d.earth, coil, m, c, *o, sigma, f);
+        bool qc = true;
+        if (a.reference.size() == 2) {
+          SurveyOptions so;
+          so.reference_field_nT = a.reference[0], so.reference_dip_deg = a.reference[1];
+          qc = survey_station(triads, d.earth, c, so).pass;
+        }
+        const Eigen::Matrix3d& cv = u.covariance_N;
+        out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6f},{:.6f},"
+                           "{:.6f},{:.4f},{:.4f},{:.2f},{:.1f},{},{},{:.5f}\n",
+                           e.epoch, f.position_N[0], f.position_N[1], f.position_N[2], f.range_m,
+                           rad2deg(f.unit.azimuth), rad2deg(f.unit.pitch), rad2deg(f.unit.roll), f.residual_nT,
+                           u.sigma_N[0], u.sigma_N[1], u.sigma_N[2], cv(0, 1), cv(0, 2), cv(1, 2), u.ellipse_major_m,
+                           u.ellipse_minor_m, u.ellipse_azimuth_deg, u.snr, fix_quality(f, u, qc), d.samples_used,
+                           d.frequency_hz);
+      });
+  write_outputs({{a.output, out}});
+  return 0;
+}
+
 int run_track(const TrackArgs& a) {
   check_outputs({a.input, a.calibration, a.truth}, {a.output, a.report});
   set_current_input(a.input);
+  if (is_tracking_log(a.input)) {
+    if (!a.report.empty() || !a.truth.empty())
+      throw ArgumentError("--report and --truth take a tracking recording, not yet a tracking log");
+    return run_track_log(a);
+  }
   const SensorLog log = read_sensor_log(a.input);
   if (log.coils.empty() || log.coils.size() != log.triads.size() - 1)
     throw InputError(a.input, 1, 1, "tracking needs acc, mag1…magN and as many coil1…coilN columns");
@@ -181,6 +264,14 @@ Action add_track(CLI::App& app) {
   app.add_option("--mag-position-sigma", a->position_sigma, "σ per component of the magnetometer positions, m")
       ->check(non_negative());
   app.add_option("--reference", a->reference, "Earth-field QC of each epoch: TOTAL_nT,DIP_deg")->delimiter(',')->expected(2);
+  const char* g = "Tracking logs (time_s column)";
+  app.add_option("--coil-frequency", a->demod.coil_frequency_hz, "the coil's square-wave frequency, Hz")
+      ->group(g)->capture_default_str()->check(positive());
+  app.add_option("--mains", a->demod.mains_hz, "mains frequency, Hz")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--window", a->window, "cut a log without an epoch column into windows of this length, s")
+      ->group(g)->check(positive());
+  app.add_option("--settle", a->demod.settle_s, "leave out samples this long after a switch, s")
+      ->group(g)->capture_default_str()->check(non_negative());
   app.add_option("-o,--output", a->output, "positions (CSV)")->required();
   app.add_option("--report", a->report, "also write a report (HTML): positions, and error or correction against range");
   app.add_option("--truth", a->truth, "true coil positions (JSON array of north_m, east_m, down_m) for the report's errors");

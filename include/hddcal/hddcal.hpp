@@ -22,6 +22,7 @@
 #include "hddcal/navigation/survey.hpp"
 #include "hddcal/navigation/survey_uncertainty.hpp"
 #include "hddcal/navigation/tracking.hpp"
+#include "hddcal/navigation/demodulation.hpp"
 #include "hddcal/navigation/fix_uncertainty.hpp"
 #include "hddcal/output/export.hpp"
 #include "hddcal/output/report.hpp"

@@ -36,9 +36,10 @@ FixUncertainty fix_uncertainty(const std::vector<Triad>& triads, const std::vect
   for (std::size_t k = 0; k < triads.size(); ++k)
     for (int a = 0; a < 3; ++a)
       inputs.push_back({sigma.earth_noise[k], [k, a](double h, auto& e, auto&, auto&, auto&, auto&) { e[k][a] += h; }});
-  for (std::size_t m = 0; m < coil.size(); ++m)
-    for (int a = 0; a < 3; ++a)
-      inputs.push_back({sigma.coil_noise_nT, [m, a](double h, auto&, auto& c, auto&, auto&, auto&) { c[m][a] += h; }});
+  if (!sigma.coil_covariance)
+    for (std::size_t m = 0; m < coil.size(); ++m)
+      for (int a = 0; a < 3; ++a)
+        inputs.push_back({sigma.coil_noise_nT, [m, a](double h, auto&, auto& c, auto&, auto&, auto&) { c[m][a] += h; }});
   if (sigma.moment_rel_sigma > 0)
     inputs.push_back({sigma.moment_rel_sigma, [](double h, auto&, auto&, auto& mo, auto&, auto&) { mo *= 1.0 + h; }});
   if (sigma.mag_position_sigma_m > 0)
@@ -64,6 +65,21 @@ FixUncertainty fix_uncertainty(const std::vector<Triad>& triads, const std::vect
     if (!(p.sigma > 0)) continue;
     const Eigen::Vector3d d = derivative(p, kStepOfSigma * p.sigma);
     cov += p.sigma * p.sigma * d * d.transpose();
+  }
+  // Correlated coil fields: J Σ Jᵀ over the stacked coil readings.
+  if (sigma.coil_covariance) {
+    const Eigen::MatrixXd& S = *sigma.coil_covariance;
+    const auto nc = static_cast<Eigen::Index>(3 * coil.size());
+    if (S.rows() != nc || S.cols() != nc) throw ArgumentError("fix_uncertainty: the coil covariance must be 3M × 3M");
+    Eigen::MatrixXd J(3, nc);
+    for (Eigen::Index i = 0; i < nc; ++i) {
+      const double s = std::sqrt(std::max(S(i, i), 0.0));
+      const auto m = static_cast<std::size_t>(i / 3);
+      const int a = static_cast<int>(i % 3);
+      const Perturbation p{s, [m, a](double h, auto&, auto& c, auto&, auto&, auto&) { c[m][a] += h; }};
+      J.col(i) = s > 0 ? derivative(p, kStepOfSigma * s) : Eigen::Vector3d::Zero();
+    }
+    cov += J * S * J.transpose();
   }
   // The calibration: per triad J C Jᵀ over its [γ, δ, ε, o] (correlated within the triad).
   if (cal && sigma.calibration)
@@ -98,8 +114,10 @@ FixUncertainty fix_uncertainty(const std::vector<Triad>& triads, const std::vect
   u.ellipse_azimuth_deg = az;
   double power = 0.0;
   for (const auto& c : coil) power += c.squaredNorm();
-  u.snr = coil.empty() ? 0.0
-                       : std::sqrt(power / static_cast<double>(coil.size())) / (sigma.coil_noise_nT * std::sqrt(3.0));
+  const double noise = sigma.coil_covariance
+                          ? std::sqrt(sigma.coil_covariance->diagonal().mean())
+                          : sigma.coil_noise_nT;
+  u.snr = coil.empty() ? 0.0 : std::sqrt(power / static_cast<double>(coil.size())) / (noise * std::sqrt(3.0));
   return u;
 }
 

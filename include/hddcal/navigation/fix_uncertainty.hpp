@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,9 @@ struct FixInputSigma {
   std::vector<double> earth_noise;
   /// Noise per component of each coil-field (half-difference) reading (nT).
   double coil_noise_nT = 0.05;
+  /// The full covariance of the stacked coil fields (3M × 3M, nT²), where known (a
+  /// demodulated log: the magnetometers' errors are correlated); replaces coil_noise_nT.
+  std::optional<Eigen::MatrixXd> coil_covariance;
   /// Relative σ of the coil's moment magnitude (0.01 = 1 %); 0 = exact.
   double moment_rel_sigma = 0.0;
   /// σ per component of each magnetometer's position in H (m); 0 = exact.
