@@ -44,17 +44,21 @@ std::optional<FixInputSigma> input_sigma(const TrackArgs& a, const SensorLog& lo
   return s;
 }
 
+/// The Earth-field QC of one epoch against --reference; passes without one.
+bool earth_qc(const TrackArgs& a, const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
+              const Calibration* cal) {
+  if (a.reference.size() != 2) return true;
+  SurveyOptions so;
+  so.reference_field_nT = a.reference[0];
+  so.reference_dip_deg = a.reference[1];
+  return survey_station(triads, earth, cal, so).pass;
+}
+
 /// The uncertainty columns of one fix (empty without input σ) and its quality.
 std::string uncertainty_columns(const TrackArgs& a, const SensorLog& log, const SensorLog::Row& row,
                                 const Eigen::Vector3d& m, const Calibration* cal, const TrackingOptions& o,
                                 const std::optional<FixInputSigma>& sigma, const CoilFix& f) {
-  bool qc = true;
-  if (a.reference.size() == 2) {
-    SurveyOptions so;
-    so.reference_field_nT = a.reference[0];
-    so.reference_dip_deg = a.reference[1];
-    qc = survey_station(log.triads, row.readings, cal, so).pass;
-  }
+  const bool qc = earth_qc(a, log.triads, row.readings, cal);
   if (!sigma) return fmt::format(",,,,,,,,,,,{}", qc ? to_string(f.quality) : "earth_field_qc");
   const FixUncertainty u = fix_uncertainty(log.triads, row.readings, row.coil, m, cal, o, *sigma, f);
   const Eigen::Matrix3d& c = u.covariance_N;
@@ -116,9 +120,11 @@ struct TrackReport {
 
 /// The fix of a demodulated epoch. Without coil_state the polarity of the square wave is
 /// unknown: both signs are fitted, the better kept, `ambiguous` where they fit alike.
+/// `coil` is set to the coil fields of the kept polarity.
 CoilFix fix_of(const std::vector<Triad>& triads, const DemodulatedEpoch& d, const Eigen::Vector3d& m,
-               const Calibration* cal, TrackingOptions o, bool synchronous) {
+               const Calibration* cal, TrackingOptions o, bool synchronous, std::vector<Eigen::Vector3d>& coil) {
   o.coil_noise_nT = std::sqrt(d.coil_covariance.diagonal().mean());
+  coil = d.coil;
   const CoilFix plus = locate_coil(triads, d.earth, d.coil, m, cal, o);
   if (synchronous) return plus;
   std::vector<Eigen::Vector3d> flipped;
@@ -127,6 +133,7 @@ CoilFix fix_of(const std::vector<Triad>& triads, const DemodulatedEpoch& d, cons
   const double n = 3.0 * static_cast<double>(d.coil.size()), s2 = o.coil_noise_nT * o.coil_noise_nT;
   const double chi2_plus = n * plus.residual_nT * plus.residual_nT / s2, chi2_minus = n * minus.residual_nT * minus.residual_nT / s2;
   CoilFix best = chi2_plus <= chi2_minus ? plus : minus;
+  if (chi2_plus > chi2_minus) coil = flipped;
   if (std::abs(chi2_plus - chi2_minus) < o.ambiguity_chi2) best.ambiguous = true, best.quality = FixQuality::Ambiguous;
   return best;
 }
@@ -160,22 +167,15 @@ int run_track_log(const TrackArgs& a) {
         else if (e.moment_N) m = *e.moment_N;
         else throw InputError(a.input, e.first_line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
         const Calibration* c = cal ? &*cal : nullptr;
-        const CoilFix f = fix_of(triads, d, m, c, *o, synchronous);
+        std::vector<Eigen::Vector3d> coil;
+        const CoilFix f = fix_of(triads, d, m, c, *o, synchronous, coil);
         FixInputSigma sigma;
         sigma.earth_noise = d.earth_sigma;
         sigma.coil_covariance = d.coil_covariance;
         sigma.moment_rel_sigma = a.moment_sigma;
         sigma.mag_position_sigma_m = a.position_sigma;
-        std::vector<Eigen::Vector3d> coil = d.coil;
-        if (!synchronous && (f.position_N - locate_coil(triads, d.earth, d.coil, m, c, *o).position_N).norm() > 1e-9)
-          for (auto& v : coil) v = -v;  // the fix kept the other polarity
         const FixUncertainty u = fix_uncertainty(triads, d.earth, coil, m, c, *o, sigma, f);
-        bool qc = true;
-        if (a.reference.size() == 2) {
-          SurveyOptions so;
-          so.reference_field_nT = a.reference[0], so.reference_dip_deg = a.reference[1];
-          qc = survey_station(triads, d.earth, c, so).pass;
-        }
+        const bool qc = earth_qc(a, triads, d.earth, c);
         const Eigen::Matrix3d& cv = u.covariance_N;
         out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6f},{:.6f},"
                            "{:.6f},{:.4f},{:.4f},{:.2f},{:.1f},{},{},{:.5f}\n",
