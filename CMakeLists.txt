@@ -24,6 +24,8 @@ find_package(Ceres 2.0 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt 8 REQUIRED)
 find_package(FastFloat REQUIRED)
+# The error models' weighting functions are formulas read from tables (OWSG layout).
+find_package(muparser 2.3 REQUIRED)
 find_package(CLI11 2.0 REQUIRED)
 find_package(Threads REQUIRED)
 

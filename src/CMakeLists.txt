@@ -20,13 +20,13 @@ endforeach()
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/hddcal/core/version.hpp @ONLY)
 
 # Layers, each using only those above it in this list (docs/architecture.md).
-set(hddcal_core core/calibration.cpp core/errors.cpp core/paper_table1.cpp core/parameter_id.cpp core/recording.cpp core/sensor_model.cpp)
-set(hddcal_io io/atomic_output.cpp io/calibration_json.cpp io/csv.cpp io/plausibility.cpp io/procedure_reader.cpp io/sensor_log.cpp io/tracking_truth.cpp io/tracking_log.cpp)
+set(hddcal_core core/calibration.cpp core/error_model.cpp core/errors.cpp core/formula.cpp core/paper_table1.cpp core/parameter_id.cpp core/recording.cpp core/sensor_model.cpp)
+set(hddcal_io io/atomic_output.cpp io/calibration_json.cpp io/csv.cpp io/error_model_reader.cpp io/plausibility.cpp io/procedure_reader.cpp io/sensor_log.cpp io/tracking_truth.cpp io/tracking_log.cpp)
 set(hddcal_procedure procedure/coverage.cpp procedure/segment.cpp)
 set(hddcal_estimation estimation/calibrate.cpp estimation/ellipsoid_fit.cpp estimation/general_calibrator.cpp estimation/general_model.cpp estimation/general_start.cpp
     estimation/ml_calibrator.cpp estimation/paper_calibrator.cpp estimation/robust_fit.cpp
     estimation/rotations_model.cpp estimation/solver.cpp estimation/step_prediction.cpp)
-set(hddcal_navigation navigation/survey.cpp navigation/survey_uncertainty.cpp navigation/tracking.cpp navigation/fix_uncertainty.cpp navigation/demodulation.cpp)
+set(hddcal_navigation navigation/bore_path.cpp navigation/horizontal_ellipse.cpp navigation/path_uncertainty.cpp navigation/survey.cpp navigation/survey_uncertainty.cpp navigation/tracking.cpp navigation/fix_uncertainty.cpp navigation/demodulation.cpp)
 set(hddcal_simulation simulation/montecarlo.cpp simulation/simulation.cpp)
 set(hddcal_output output/export.cpp output/report.cpp)
 
@@ -43,6 +43,6 @@ target_include_directories(hddcal PUBLIC
 target_include_directories(hddcal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hddcal
   PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres nlohmann_json::nlohmann_json fmt::fmt FastFloat::fast_float
+  PRIVATE Ceres::ceres muparser::muparser nlohmann_json::nlohmann_json fmt::fmt FastFloat::fast_float
           $<BUILD_INTERFACE:hddcal_warnings>)
 set_target_properties(hddcal PROPERTIES POSITION_INDEPENDENT_CODE ON)

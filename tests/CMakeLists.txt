@@ -13,6 +13,7 @@ add_executable(hddcal_tests
   navigation/test_survey_uncertainty.cpp
   navigation/test_fix_uncertainty.cpp
   navigation/test_demodulation.cpp
+  navigation/test_path_uncertainty.cpp
   core/test_sensor_model.cpp
   output/test_report.cpp
   output/test_export.cpp

@@ -2,7 +2,9 @@
 #pragma once
 
 #include "hddcal/core/calibration.hpp"
+#include "hddcal/core/error_model.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/formula.hpp"
 #include "hddcal/core/paper_table1.hpp"
 #include "hddcal/core/parameter_id.hpp"
 #include "hddcal/core/recording.hpp"
@@ -16,9 +18,13 @@
 #include "hddcal/estimation/step_prediction.hpp"
 #include "hddcal/io/atomic_output.hpp"
 #include "hddcal/io/calibration_json.hpp"
+#include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/procedure_reader.hpp"
 #include "hddcal/io/sensor_log.hpp"
 #include "hddcal/io/tracking_truth.hpp"
+#include "hddcal/navigation/bore_path.hpp"
+#include "hddcal/navigation/horizontal_ellipse.hpp"
+#include "hddcal/navigation/path_uncertainty.hpp"
 #include "hddcal/navigation/survey.hpp"
 #include "hddcal/navigation/survey_uncertainty.hpp"
 #include "hddcal/navigation/tracking.hpp"

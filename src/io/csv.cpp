@@ -27,15 +27,33 @@ std::string_view trim(std::string_view s, std::size_t& offset) {
   return s.substr(b, e - b);
 }
 
-// Splits one line at commas; fields may be double-quoted (no embedded quotes or commas needed
-// by formats.md, but a quoted label is accepted).
-void split(std::string_view line, std::vector<std::string_view>& fields,
-           std::vector<std::size_t>& positions) {
+// Splits one line at commas. A field may be double-quoted (RFC 4180); its quotes may enclose
+// commas (the OWSG error-model tables' formulas), and a doubled quote inside stays doubled in
+// the view. Returns the 1-based column of an unterminated quote, 0 when the line is whole.
+std::size_t split(std::string_view line, std::vector<std::string_view>& fields,
+                  std::vector<std::size_t>& positions) {
   fields.clear();
   positions.clear();
   std::size_t start = 0;
   while (true) {
-    std::size_t end = line.find(',', start);
+    std::size_t lead = start;
+    while (lead < line.size() && (line[lead] == ' ' || line[lead] == '\t')) ++lead;
+    std::size_t end;
+    if (lead < line.size() && line[lead] == '"') {
+      std::size_t close = lead + 1;
+      while (true) {
+        close = line.find('"', close);
+        if (close == std::string_view::npos) return lead + 1;
+        if (close + 1 < line.size() && line[close + 1] == '"') {
+          close += 2;
+          continue;
+        }
+        break;
+      }
+      end = line.find(',', close);
+    } else {
+      end = line.find(',', start);
+    }
     if (end == std::string_view::npos) end = line.size();
     std::size_t offset = start;
     std::string_view f = trim(line.substr(start, end - start), offset);
@@ -48,6 +66,7 @@ void split(std::string_view line, std::vector<std::string_view>& fields,
     if (end == line.size()) break;
     start = end + 1;
   }
+  return 0;
 }
 
 }  // namespace
@@ -94,7 +113,8 @@ bool LineParser::feed(std::string_view line, std::size_t line_no, Row& row) {
   std::size_t first = 0;
   while (first < line.size() && (line[first] == ' ' || line[first] == '\t')) ++first;
   if (first == line.size() || line[first] == '#') return false;
-  split(line, row.fields, row.positions);
+  if (const std::size_t open = split(line, row.fields, row.positions))
+    throw InputError(source_, line_no, open, "a quoted field is not closed on its line");
   row.line = line_no;
   if (!have_header_) {
     have_header_ = true;

@@ -1,4 +1,5 @@
 #include "hddcal/navigation/fix_uncertainty.hpp"
+#include "hddcal/navigation/horizontal_ellipse.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -12,8 +13,6 @@ namespace {
 
 /// Step of the central differences, as a fraction of each input's σ.
 constexpr double kStepOfSigma = 1e-2;
-/// χ² of 2 degrees of freedom at 95 %: the horizontal ellipse's scale.
-constexpr double kChi2Horizontal95 = 5.991464547107979;
 
 /// One scalar input: how to perturb it by ±h, and its σ.
 struct Perturbation {
@@ -104,14 +103,10 @@ FixUncertainty fix_uncertainty(const std::vector<Triad>& triads, const std::vect
   FixUncertainty u;
   u.covariance_N = cov;
   u.sigma_N = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov.topLeftCorner<2, 2>());
-  const Eigen::Vector2d major = es.eigenvectors().col(1);
-  u.ellipse_major_m = std::sqrt(kChi2Horizontal95 * std::max(es.eigenvalues()[1], 0.0));
-  u.ellipse_minor_m = std::sqrt(kChi2Horizontal95 * std::max(es.eigenvalues()[0], 0.0));
-  double az = rad2deg(std::atan2(major[1], major[0]));  // east over north
-  if (az < 0) az += 180.0;
-  if (az >= 180.0) az -= 180.0;
-  u.ellipse_azimuth_deg = az;
+  const HorizontalEllipse ellipse = horizontal_ellipse_95(cov);
+  u.ellipse_major_m = ellipse.major_m;
+  u.ellipse_minor_m = ellipse.minor_m;
+  u.ellipse_azimuth_deg = ellipse.azimuth_deg;
   double power = 0.0;
   for (const auto& c : coil) power += c.squaredNorm();
   const double noise = sigma.coil_covariance

@@ -6,6 +6,7 @@
 
 #include "hddcal/io/atomic_output.hpp"
 #include "hddcal/io/calibration_json.hpp"
+#include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/plausibility.hpp"
 #include "hddcal/io/procedure_reader.hpp"
 #include "hddcal/io/sensor_log.hpp"

@@ -1,0 +1,48 @@
+// Readers of the bore-path inputs (formats.md, "Bore path"): an error model in the OWSG table
+// layout, its header, the site's reference data, and the survey stations.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hddcal/core/error_model.hpp"
+
+namespace hddcal {
+
+/// An OWSG-style model table (`../shared/iscwsa/*.model.csv`): columns `Code`, `Magnitude`,
+/// `Units`, `Prop.`, `Depth Formula`, `Inclination Formula`, `Azimuth Formula` (required),
+/// `Term Description`, `Wt.Fn.` and the three `Singularity … Formula` columns (optional).
+/// Every magnitude is converted to SI by its unit (m, ft, 1/m, 1/ft, deg, rad, deg.nT, nT,
+/// m/s2, mg, -); every formula is compiled, so a wrong name is refused at its cell.
+///
+/// With `errata`, the published ISCWSA MWD Rev5 table's two known propagation errata are
+/// corrected (and said in the term's `erratum`): its XYM2 row prints R and its XYM4E row S,
+/// where the Rev5 workbook's own diagnostic data treat XYM2 as systematic (as Rev4 prints it)
+/// and XYM4E as random (as XYM3E). Only rows printed so, in a table with the Rev5 XYM3E and
+/// XYM4E terms (SPE 90408 Alt. 3), are touched.
+ErrorModel parse_error_model(std::string_view text, const std::string& source, bool errata = true);
+ErrorModel read_error_model(const std::filesystem::path& path, bool errata = true);
+
+/// The model's header (`*.model-info.json`): its name, "Revision No", "Default Tortusity (rad/m)"
+/// (the workbooks' spelling; "Tortuosity" is accepted too).
+ErrorModelInfo parse_error_model_info(std::string_view text, const std::string& source);
+ErrorModelInfo read_error_model_info(const std::filesystem::path& path);
+
+/// The site's reference data (`*.reference.json`: an object, or one under "reference"):
+/// "G (m/s2)", "Btotal (nT)", "Dip (deg)", "Declination (deg)" required; "Latitude (deg)",
+/// "Convergence (deg)", "Azimuth Ref" (TRUE or GRID), "Depth Units" (m or ft),
+/// "Vertical Inc Limit (deg)", "Feet to metres conversion" optional.
+SiteReference parse_site_reference(std::string_view text, const std::string& source);
+SiteReference read_site_reference(const std::filesystem::path& path);
+
+/// Survey stations: `md`, `inclination_deg`, `azimuth_true_deg` (md in the reference's depth
+/// units; the azimuth grid when the reference says GRID), or a survey result of `survey`
+/// with `md_m`, `inclination_deg` and the magnetic `azimuth_deg` (turned to true with the
+/// reference's declination). The depth must increase strictly; at least two stations.
+std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::string& source,
+                                             const SiteReference& reference);
+std::vector<BoreStation> read_bore_stations(const std::filesystem::path& path, const SiteReference& reference);
+
+}  // namespace hddcal

@@ -1,0 +1,53 @@
+// The bore path from survey stations by minimum curvature, and its deviation from a plan.
+//
+// Source: the minimum-curvature method (Taylor & Mason 1972; SPE 84246 for its numerics):
+// between two stations the path is the circular arc tangent to both station directions.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "hddcal/core/error_model.hpp"
+
+namespace hddcal {
+
+/// The unit tangent of the bore in N (north, east, down) at inclination `inclination_rad`
+/// (from the vertical) and azimuth `azimuth_rad` (clockwise from North).
+Eigen::Vector3d bore_tangent(double inclination_rad, double azimuth_rad);
+
+/// The "high side" unit vector ∂t/∂I (up, across the bore, in its vertical plane) and the
+/// "right" unit vector (horizontal, to the right of the direction of travel), in N.
+Eigen::Vector3d bore_high_side(double inclination_rad, double azimuth_rad);
+Eigen::Vector3d bore_right(double azimuth_rad);
+
+/// Minimum-curvature positions of `stations` in N (m), relative to the first station.
+std::vector<Eigen::Vector3d> minimum_curvature(const std::vector<BoreStation>& stations);
+
+/// A point of a minimum-curvature path: its measured depth, position (N, m) and tangent.
+struct PathPoint {
+  double md_m = 0.0;
+  Eigen::Vector3d position_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tangent_N = Eigen::Vector3d::UnitZ();
+};
+
+/// The point at measured depth `md_m` of the path through `stations` (positions from
+/// minimum_curvature), on the arc of its course; clamped to the first and last station.
+PathPoint point_at_md(const std::vector<BoreStation>& stations, const std::vector<Eigen::Vector3d>& positions_N,
+                      double md_m);
+
+/// A station's offset from a designed path, in the plan's frame at the closest plan point.
+struct PlanDeviation {
+  double plan_md_m = 0.0;  ///< measured depth of the closest point of the plan
+  double distance_m = 0.0; ///< |station − plan point|
+  double high_m = 0.0;     ///< above (+) or below (−) the plan, across the bore
+  double right_m = 0.0;    ///< right (+) or left (−) of the plan, looking along the bore
+  double along_m = 0.0;    ///< ahead (+) of the closest point, along the plan's tangent
+  double sigma_high_m = 0.0, sigma_right_m = 0.0;  ///< the station's 1σ in those directions
+};
+
+/// The offset of `position_N` (covariance `covariance_N`, m²) from the plan through
+/// `plan` (positions `plan_positions_N`, the same origin as the station's).
+PlanDeviation deviation_from_plan(const std::vector<BoreStation>& plan, const std::vector<Eigen::Vector3d>& plan_positions_N,
+                                  const Eigen::Vector3d& position_N, const Eigen::Matrix3d& covariance_N);
+
+}  // namespace hddcal

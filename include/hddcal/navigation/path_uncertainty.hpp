@@ -1,0 +1,66 @@
+// The position uncertainty of a bore path from a survey tool's error model: every term's
+// weighting function, the position derivatives of minimum curvature, and the propagation
+// modes, per source and in total (the ISCWSA MWD method).
+//
+// Source: Williamson, SPE 67616 (2000), Appendix A: the error vectors e_k = (∂Δr_k/∂p_k +
+// ∂Δr_{k+1}/∂p_k) σ_i ∂p_k/∂ε_i (eq. A-4..A-6, with the balanced-tangential derivatives of
+// minimum curvature), e*_K = ∂Δr_K/∂p_K σ_i ∂p_K/∂ε_i at the station of interest, and their
+// sums: random Σ e_k e_kᵀ + e*e*ᵀ, systematic (Σ e_k + e*)(Σ e_k + e*)ᵀ (eq. A-28). Checked
+// against the ISCWSA example workbooks (../shared/iscwsa/, tests/navigation/test_path_uncertainty).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "hddcal/core/error_model.hpp"
+
+namespace hddcal {
+
+/// How the first course (tie-on → first station) takes the first station's angular errors.
+enum class FirstCourse {
+  /// As any course: half from the first station (the tie-on is error-free). ISCWSA Rev4.
+  HalfWeight,
+  /// The tie-on's direction is the first station's: its inclination and azimuth errors act
+  /// over the whole first course. ISCWSA Rev5 (its workbook's diagnostic data).
+  WholeCourse,
+};
+
+struct PathUncertaintyOptions {
+  FirstCourse first_course = FirstCourse::WholeCourse;
+  /// The tortuosity of the course-length terms (XCL, SPE 187249), rad/m: 1°/100 ft.
+  double tortuosity_rad_per_m = 0.000572615;
+};
+
+/// The options a model implies: its header's tortuosity; WholeCourse for revision 5 and
+/// later, HalfWeight for earlier; without a revision, WholeCourse when the model has
+/// course-length terms (a Rev5-generation table), else HalfWeight.
+PathUncertaintyOptions options_for(const ErrorModel& model);
+
+struct PathUncertainty {
+  std::vector<Eigen::Vector3d> position_N;  ///< minimum curvature, from the first station (m)
+  std::vector<double> tvd_m;                ///< true vertical depth (the first station's md + down)
+  std::vector<std::string> sources;         ///< the terms' codes, in the model's order
+  /// source_covariance[i][k]: the covariance of station k's position from term i (N, m²).
+  std::vector<std::vector<Eigen::Matrix3d>> source_covariance;
+  std::vector<Eigen::Matrix3d> covariance_N;  ///< the sum over the terms (m²)
+};
+
+/// The positions of `stations` and their covariances under `model` at the site `reference`.
+///
+/// Per term: the weighting functions evaluated at every station (Inc, AzT, AzM = AzT −
+/// declination, Dip, BField, Gfield, MD, TVD); near vertical (inclination below the
+/// reference's limit) the singularity formulas as a position error per metre of course,
+/// for terms that have them. Terms whose formulas read the previous station (IncPrev, AzPrev,
+/// MDPrev), or whose weighting function is XCL, are course-length terms (SPE 187249):
+/// magnitude × course length × max(direction change over the course, tortuosity × course),
+/// along the high side (a code ending in H: the inclination change) or to the right (ending
+/// in L or A: sin I × the azimuth change, none after a vertical station), both otherwise.
+/// They follow the paper, not their formula cells: the workbooks' cells (a constant 0.02165,
+/// the same two formulas on both rows) disagree with the workbooks' own diagnostic data,
+/// which the paper's form with the header's tortuosity (1°/100 ft) reproduces. Throws ArgumentError for a non-finite error
+/// (a formula singular where the term has no singularity formulas).
+PathUncertainty path_uncertainty(const std::vector<BoreStation>& stations, const ErrorModel& model,
+                                 const SiteReference& reference, const PathUncertaintyOptions& options);
+
+}  // namespace hddcal

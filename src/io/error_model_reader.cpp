@@ -1,0 +1,263 @@
+// Readers of the bore-path inputs: the OWSG model table, its header, the site reference and
+// the survey stations (formats.md, "Bore path").
+#include "hddcal/io/error_model_reader.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/formula.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "io/csv.hpp"
+#include "io/json_input.hpp"
+
+namespace hddcal {
+
+namespace {
+
+/// Size limit of the small inputs here (bytes): a model table has tens of rows, a well
+/// tens of thousands of stations.
+constexpr std::uintmax_t kMaxModelBytes = std::uintmax_t{16} << 20;
+
+/// The factor to SI of a magnitude's unit, as the OWSG tables write them.
+std::optional<double> unit_to_si(std::string u) {
+  u = csv::lower(u);
+  if (u.empty() || u == "-" || u == "m" || u == "1/m" || u == "nt" || u == "m/s2" || u == "m/s^2" || u == "rad" ||
+      u == "rad.nt" || u == "m/m")
+    return 1.0;
+  if (u == "ft") return 0.3048;
+  if (u == "1/ft") return 1.0 / 0.3048;
+  if (u == "deg" || u == "deg.nt" || u == "°") return kPi / 180.0;
+  if (u == "mg") return 9.80665e-3;
+  return std::nullopt;
+}
+
+std::optional<Propagation> propagation_of(std::string p) {
+  p = csv::lower(p);
+  if (p == "r" || p == "random") return Propagation::Random;
+  if (p == "s" || p == "systematic") return Propagation::Systematic;
+  if (p == "w" || p == "well" || p == "per well") return Propagation::PerWell;
+  if (p == "g" || p == "global") return Propagation::Global;
+  return std::nullopt;
+}
+
+std::optional<std::size_t> column(const csv::Header& h, std::initializer_list<const char*> names) {
+  for (const char* n : names)
+    for (std::size_t i = 0; i < h.names.size(); ++i)
+      if (h.names[i] == n) return i;
+  return std::nullopt;
+}
+
+std::size_t required(const csv::Header& h, std::initializer_list<const char*> names, const std::string& source) {
+  if (auto c = column(h, names)) return *c;
+  throw InputError(source, h.line, 1, fmt::format("missing column '{}'", *names.begin()));
+}
+
+const nlohmann::json* member(const nlohmann::json& j, std::initializer_list<const char*> keys) {
+  for (const char* k : keys)
+    if (j.contains(k)) return &j[k];
+  return nullptr;
+}
+
+/// The published ISCWSA MWD Rev5 table's propagation errata (see parse_error_model).
+void correct_rev5_errata(ErrorModel& m) {
+  auto find = [&](const char* code, const char* weighting) -> ErrorTerm* {
+    for (auto& t : m.terms)
+      if (t.code == code && csv::lower(t.weighting) == csv::lower(weighting)) return &t;
+    return nullptr;
+  };
+  ErrorTerm* xym2 = find("XYM2", "XYM2");
+  ErrorTerm* xym3e = find("XYM3E", "XYM3L");
+  ErrorTerm* xym4e = find("XYM4E", "XYM4L");
+  if (!xym3e || !xym4e) return;  // not a Rev5-generation table
+  if (xym2 && xym2->propagation == Propagation::Random) {
+    xym2->propagation = Propagation::Systematic;
+    xym2->erratum = "XYM2 printed R, taken as S (the Rev5 workbook's diagnostics; Rev4 prints S)";
+  }
+  if (xym4e->propagation == Propagation::Systematic && xym3e->propagation == Propagation::Random) {
+    xym4e->propagation = Propagation::Random;
+    xym4e->erratum = "XYM4E printed S, taken as R (the Rev5 workbook's diagnostics, as XYM3E)";
+  }
+}
+
+}  // namespace
+
+ErrorModel parse_error_model(std::string_view text, const std::string& source, bool errata) {
+  const csv::Table t = csv::parse(text, source);
+  const auto& h = t.header;
+  const std::size_t c_code = required(h, {"code"}, source);
+  const std::size_t c_mag = required(h, {"magnitude"}, source);
+  const std::size_t c_unit = required(h, {"units", "unit"}, source);
+  const std::size_t c_prop = required(h, {"prop.", "propagation", "prop"}, source);
+  const std::size_t c_d = required(h, {"depth formula"}, source);
+  const std::size_t c_i = required(h, {"inclination formula"}, source);
+  const std::size_t c_a = required(h, {"azimuth formula"}, source);
+  const auto c_desc = column(h, {"term description", "description"});
+  const auto c_wt = column(h, {"wt.fn.", "weighting function"});
+  const auto c_sn = column(h, {"singularity north formula"});
+  const auto c_se = column(h, {"singularity east formula"});
+  const auto c_sv = column(h, {"singularity vert. formula", "singularity vertical formula"});
+  ErrorModel m;
+  m.source = source;
+  const auto& vars = error_model_variables();
+  for (const auto& r : t.rows) {
+    ErrorTerm e;
+    e.line = r.line;
+    e.code = std::string(r.fields[c_code]);
+    if (e.code.empty()) throw InputError(source, r.line, r.positions[c_code], "empty term code");
+    for (const auto& other : m.terms)
+      if (other.code == e.code)
+        throw InputError(source, r.line, r.positions[c_code],
+                         fmt::format("term '{}' appears twice (first on line {})", csv::excerpt(e.code), other.line));
+    if (c_desc) e.description = std::string(r.fields[*c_desc]);
+    e.weighting = c_wt ? std::string(r.fields[*c_wt]) : e.code;
+    e.magnitude_as_given = csv::parse_number(r.fields[c_mag], source, r.line, r.positions[c_mag], "magnitude");
+    if (e.magnitude_as_given < 0)
+      throw InputError(source, r.line, r.positions[c_mag], "a magnitude is a 1σ and cannot be negative");
+    e.unit = std::string(r.fields[c_unit]);
+    const auto si = unit_to_si(e.unit);
+    if (!si)
+      throw InputError(source, r.line, r.positions[c_unit],
+                       fmt::format("unknown unit '{}' (m, ft, 1/m, 1/ft, deg, rad, deg.nT, nT, m/s2, mg or -)",
+                                   csv::excerpt(e.unit)));
+    e.magnitude = e.magnitude_as_given * *si;
+    const auto prop = propagation_of(std::string(r.fields[c_prop]));
+    if (!prop)
+      throw InputError(source, r.line, r.positions[c_prop],
+                       fmt::format("unsupported propagation '{}' (R, S, W or G)", csv::excerpt(r.fields[c_prop])));
+    e.propagation = *prop;
+    struct Cell {
+      std::optional<std::size_t> col;
+      std::string* out;
+    };
+    for (const Cell& cell : {Cell{c_d, &e.depth}, Cell{c_i, &e.inclination}, Cell{c_a, &e.azimuth},
+                             Cell{c_sn, &e.singular_north}, Cell{c_se, &e.singular_east},
+                             Cell{c_sv, &e.singular_vertical}}) {
+      if (!cell.col) continue;
+      const std::string_view f = r.fields[*cell.col];
+      try {
+        *cell.out = Formula(std::string(f), vars).text();
+      } catch (const ArgumentError& err) {
+        throw InputError(source, r.line, r.positions[*cell.col], err.what());
+      }
+    }
+    m.terms.push_back(std::move(e));
+  }
+  if (m.terms.empty()) throw InputError(source, h.line, 1, "the model has no terms");
+  if (errata) correct_rev5_errata(m);
+  return m;
+}
+
+ErrorModel read_error_model(const std::filesystem::path& path, bool errata) {
+  return parse_error_model(csv::read_text(path, kMaxModelBytes), path.string(), errata);
+}
+
+ErrorModelInfo parse_error_model_info(std::string_view text, const std::string& source) {
+  const nlohmann::json j = detail::parse_json(text, source);
+  if (!j.is_object()) throw InputError(source, 1, 1, "expected a JSON object (the model's header)");
+  ErrorModelInfo info;
+  if (const auto* n = member(j, {"Short Name", "Long Name"}); n && n->is_string()) info.name = n->get<std::string>();
+  if (const auto* r = member(j, {"Revision No"})) {
+    if (!r->is_number_integer()) throw InputError(source, 0, 0, "'Revision No' must be an integer");
+    info.revision = r->get<int>();
+  }
+  if (const auto* t = member(j, {"Default Tortusity (rad/m)", "Default Tortuosity (rad/m)"})) {
+    if (!t->is_number() || !std::isfinite(t->get<double>()) || t->get<double>() < 0 || t->get<double>() > 0.1)
+      throw InputError(source, 0, 0, "'Default Tortuosity (rad/m)' must be a number in 0…0.1 rad/m");
+    info.tortuosity_rad_per_m = t->get<double>();
+  }
+  return info;
+}
+
+ErrorModelInfo read_error_model_info(const std::filesystem::path& path) {
+  return parse_error_model_info(csv::read_text(path, kMaxModelBytes), path.string());
+}
+
+SiteReference parse_site_reference(std::string_view text, const std::string& source) {
+  const nlohmann::json root = detail::parse_json(text, source);
+  const nlohmann::json& j = root.is_object() && root.contains("reference") ? root["reference"] : root;
+  if (!j.is_object()) throw InputError(source, 1, 1, "expected a JSON object of reference data");
+  auto number = [&](const char* key, double lo, double hi, std::optional<double> fallback) {
+    if (!j.contains(key)) {
+      if (fallback) return *fallback;
+      throw InputError(source, 0, 0, fmt::format("missing '{}'", key));
+    }
+    const auto& v = j[key];
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < lo || v.get<double>() > hi)
+      throw InputError(source, 0, 0, fmt::format("'{}' must be a number in {}…{}", key, lo, hi));
+    return v.get<double>();
+  };
+  auto word = [&](const char* key, const char* fallback) {
+    if (!j.contains(key)) return std::string(fallback);
+    if (!j[key].is_string()) throw InputError(source, 0, 0, fmt::format("'{}' must be a string", key));
+    return csv::lower(j[key].get<std::string>());
+  };
+  SiteReference r;
+  r.gravity_m_s2 = number("G (m/s2)", 9.7, 9.9, std::nullopt);
+  r.field_nT = number("Btotal (nT)", 10000, 100000, std::nullopt);
+  r.dip_rad = deg2rad(number("Dip (deg)", -89.9, 89.9, std::nullopt));
+  r.declination_rad = deg2rad(number("Declination (deg)", -180, 180, std::nullopt));
+  r.latitude_rad = deg2rad(number("Latitude (deg)", -90, 90, 0.0));
+  r.convergence_rad = deg2rad(number("Convergence (deg)", -180, 180, 0.0));
+  r.vertical_inc_limit_rad = deg2rad(number("Vertical Inc Limit (deg)", 1e-9, 5, 0.0001));
+  r.feet_to_m = number("Feet to metres conversion", 0.3, 0.31, 0.3048);
+  const std::string ref = word("Azimuth Ref", "true");
+  if (ref != "true" && ref != "grid") throw InputError(source, 0, 0, "'Azimuth Ref' must be TRUE or GRID");
+  r.grid_azimuth = ref == "grid";
+  const std::string units = word("Depth Units", "m");
+  if (units != "m" && units != "ft") throw InputError(source, 0, 0, "'Depth Units' must be m or ft");
+  r.feet = units == "ft";
+  return r;
+}
+
+SiteReference read_site_reference(const std::filesystem::path& path) {
+  return parse_site_reference(csv::read_text(path, kMaxModelBytes), path.string());
+}
+
+std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::string& source,
+                                             const SiteReference& reference) {
+  const csv::Table t = csv::parse(text, source);
+  const auto& h = t.header;
+  // The ISCWSA layout (md in the reference's units, true or grid azimuth) or a survey result.
+  const auto c_md = column(h, {"md"});
+  const auto c_mdm = column(h, {"md_m"});
+  const bool survey = !c_md && c_mdm;
+  if (!c_md && !c_mdm) throw InputError(source, h.line, 1, "missing column 'md' (or 'md_m' of a survey result)");
+  const std::size_t md = c_md ? *c_md : *c_mdm;
+  const std::size_t inc = required(h, {"inclination_deg"}, source);
+  const std::size_t az = survey ? required(h, {"azimuth_deg"}, source) : required(h, {"azimuth_true_deg"}, source);
+  const double to_m = survey ? 1.0 : reference.depth_to_m();
+  const double turn = survey ? reference.declination_rad : (reference.grid_azimuth ? reference.convergence_rad : 0.0);
+  std::vector<BoreStation> out;
+  out.reserve(t.rows.size());
+  for (const auto& r : t.rows) {
+    BoreStation s;
+    s.md_text = std::string(r.fields[md]);
+    s.md_m = csv::parse_number(r.fields[md], source, r.line, r.positions[md], "measured depth") * to_m;
+    const double i = csv::parse_number(r.fields[inc], source, r.line, r.positions[inc], "inclination");
+    if (i < 0 || i > 180) throw InputError(source, r.line, r.positions[inc], "an inclination lies in 0…180°");
+    const double a = csv::parse_number(r.fields[az], source, r.line, r.positions[az], "azimuth");
+    if (a < -360 || a > 720) throw InputError(source, r.line, r.positions[az], "an azimuth lies in 0…360°");
+    if (!out.empty() && !(s.md_m > out.back().md_m))
+      throw InputError(source, r.line, r.positions[md],
+                       fmt::format("the measured depth must increase from station to station ({} after {})",
+                                   csv::excerpt(s.md_text), csv::excerpt(out.back().md_text)));
+    s.inclination_rad = deg2rad(i);
+    double azimuth = deg2rad(a) + turn;
+    azimuth = std::fmod(azimuth, 2 * kPi);
+    if (azimuth < 0) azimuth += 2 * kPi;
+    s.azimuth_rad = azimuth;
+    out.push_back(std::move(s));
+  }
+  if (out.size() < 2) throw InputError(source, h.line, 1, "a bore path needs at least two stations");
+  return out;
+}
+
+std::vector<BoreStation> read_bore_stations(const std::filesystem::path& path, const SiteReference& reference) {
+  return parse_bore_stations(csv::read_text(path, csv::kMaxSensorLogBytes), path.string(), reference);
+}
+
+}  // namespace hddcal

@@ -1,0 +1,199 @@
+#include "hddcal/navigation/path_uncertainty.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <algorithm>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/formula.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/navigation/bore_path.hpp"
+
+namespace hddcal {
+
+namespace {
+
+using Mat3 = Eigen::Matrix3d;
+using Vec3 = Eigen::Vector3d;
+
+/// The values of error_model_variables() at one station.
+enum Var { kInc, kAzT, kAzM, kAz, kDip, kBField, kGField, kMD, kTVD, kIncPrev, kAzPrev, kMDPrev, kLat, kTortuosity, kVars };
+
+std::string csv_upper(std::string s) {
+  for (auto& ch : s) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+bool reads_previous(const Formula& f) { return f.uses("incprev") || f.uses("azprev") || f.uses("mdprev"); }
+
+/// Which way a course-length term acts, from its code's last letter.
+struct CourseDirections {
+  bool high = true, lateral = true;
+};
+CourseDirections course_directions(const std::string& code) {
+  const char last = code.empty() ? ' ' : static_cast<char>(std::toupper(static_cast<unsigned char>(code.back())));
+  if (last == 'H') return {true, false};
+  if (last == 'L' || last == 'A') return {false, true};
+  return {};
+}
+
+/// A term's compiled formulas.
+struct CompiledTerm {
+  Formula depth, inc, az, sn, se, sv;
+  bool course_length = false, singular = false;
+  CourseDirections directions;
+};
+
+CompiledTerm compile(const ErrorTerm& t) {
+  const auto& v = error_model_variables();
+  CompiledTerm c{Formula(t.depth, v),          Formula(t.inclination, v),   Formula(t.azimuth, v),
+                 Formula(t.singular_north, v), Formula(t.singular_east, v), Formula(t.singular_vertical, v),
+                 false, false, {}};
+  c.course_length = csv_upper(t.weighting) == "XCL" || reads_previous(c.depth) || reads_previous(c.inc) ||
+                    reads_previous(c.az);
+  if (c.course_length) c.directions = course_directions(t.code);
+  c.singular = t.has_singularity();
+  return c;
+}
+
+}  // namespace
+
+PathUncertaintyOptions options_for(const ErrorModel& model) {
+  PathUncertaintyOptions o;
+  if (model.info.tortuosity_rad_per_m) o.tortuosity_rad_per_m = *model.info.tortuosity_rad_per_m;
+  if (model.info.revision) {
+    o.first_course = *model.info.revision >= 5 ? FirstCourse::WholeCourse : FirstCourse::HalfWeight;
+    return o;
+  }
+  bool course_terms = false;
+  for (const auto& t : model.terms) course_terms = course_terms || compile(t).course_length;
+  o.first_course = course_terms ? FirstCourse::WholeCourse : FirstCourse::HalfWeight;
+  return o;
+}
+
+PathUncertainty path_uncertainty(const std::vector<BoreStation>& st, const ErrorModel& model,
+                                 const SiteReference& ref, const PathUncertaintyOptions& options) {
+  if (st.size() < 2) throw ArgumentError("path_uncertainty: at least two stations");
+  if (!(options.tortuosity_rad_per_m >= 0) || !std::isfinite(options.tortuosity_rad_per_m))
+    throw ArgumentError("path_uncertainty: the tortuosity must be a finite number ≥ 0 rad/m");
+  const std::size_t n = st.size();
+  PathUncertainty out;
+  out.position_N = minimum_curvature(st);
+  out.tvd_m.resize(n);
+  for (std::size_t k = 0; k < n; ++k) out.tvd_m[k] = st.front().md_m + out.position_N[k].z();
+
+  // Per station: the variables, the tangent, the course lengths, and the derivatives of the
+  // courses' displacement by the station's (D, I, A): A_k = ∂Δr_k/∂p_k, B_k = ∂Δr_{k+1}/∂p_k.
+  std::vector<std::array<double, kVars>> vars(n);
+  std::vector<Vec3> t(n), high(n), right(n);
+  std::vector<double> course(n, 0.0);  // course[k] = D_k − D_{k−1}
+  std::vector<bool> vertical(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double inc = st[k].inclination_rad, az = st[k].azimuth_rad;
+    t[k] = bore_tangent(inc, az);
+    high[k] = bore_high_side(inc, az);
+    right[k] = bore_right(az);
+    vertical[k] = inc < ref.vertical_inc_limit_rad;
+    if (k > 0) course[k] = st[k].md_m - st[k - 1].md_m;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    auto& v = vars[k];
+    const std::size_t p = k > 0 ? k - 1 : 0;
+    v[kInc] = st[k].inclination_rad;
+    v[kAzT] = v[kAz] = st[k].azimuth_rad;
+    v[kAzM] = st[k].azimuth_rad - ref.declination_rad;
+    v[kDip] = ref.dip_rad;
+    v[kBField] = ref.field_nT;
+    v[kGField] = ref.gravity_m_s2;
+    v[kMD] = st[k].md_m;
+    v[kTVD] = out.tvd_m[k];
+    v[kIncPrev] = st[p].inclination_rad;
+    // The azimuth change within ±π, none after a vertical station (its azimuth is arbitrary).
+    v[kAzPrev] = vertical[p] ? v[kAzT] : v[kAzT] - wrap_pi(st[k].azimuth_rad - st[p].azimuth_rad);
+    v[kMDPrev] = st[p].md_m;
+    v[kLat] = ref.latitude_rad;
+    v[kTortuosity] = options.tortuosity_rad_per_m;
+  }
+  std::vector<Mat3> A(n, Mat3::Zero()), B(n, Mat3::Zero());
+  for (std::size_t k = 0; k < n; ++k) {
+    const double inc = st[k].inclination_rad, az = st[k].azimuth_rad;
+    const Vec3 d_inc(std::cos(inc) * std::cos(az), std::cos(inc) * std::sin(az), -std::sin(inc));
+    const Vec3 d_az(-std::sin(inc) * std::sin(az), std::sin(inc) * std::cos(az), 0.0);
+    if (k > 0) {
+      const double w = (k == 1 && options.first_course == FirstCourse::WholeCourse) ? 2.0 : 1.0;
+      A[k].col(0) = 0.5 * (t[k - 1] + t[k]);
+      A[k].col(1) = 0.5 * course[k] * w * d_inc;
+      A[k].col(2) = 0.5 * course[k] * w * d_az;
+    }
+    if (k > 0 && k + 1 < n) {
+      B[k].col(0) = -0.5 * (t[k] + t[k + 1]);
+      B[k].col(1) = 0.5 * course[k + 1] * d_inc;
+      B[k].col(2) = 0.5 * course[k + 1] * d_az;
+    }
+  }
+
+  out.covariance_N.assign(n, Mat3::Zero());
+  std::vector<Vec3> e(n), e_star(n);
+  for (const auto& term : model.terms) {
+    const CompiledTerm c = compile(term);
+    const double mag = term.magnitude;
+    for (std::size_t k = 0; k < n; ++k) {
+      e[k].setZero();
+      e_star[k].setZero();
+      if (k == 0) continue;  // the tie-on carries no error of this survey
+      const std::span<const double> v(vars[k]);
+      if (c.course_length) {
+        // SPE 187249: the course's own direction error, its length times the larger of the
+        // direction change and the tortuosity over the course, across the bore.
+        const double floor = options.tortuosity_rad_per_m * course[k];
+        const double d_inc = std::abs(st[k].inclination_rad - st[k - 1].inclination_rad);
+        const double d_lat = vertical[k - 1] ? 0.0
+                                             : std::abs(std::sin(st[k].inclination_rad) *
+                                                        wrap_pi(st[k].azimuth_rad - st[k - 1].azimuth_rad));
+        Vec3 d = Vec3::Zero();
+        if (c.directions.high) d += std::max(d_inc, floor) * high[k];
+        if (c.directions.lateral) d += std::max(d_lat, floor) * right[k];
+        e[k] = e_star[k] = mag * course[k] * d;
+      } else if (c.singular && vertical[k]) {
+        // Near vertical: the singularity formulas give the error per metre of course.
+        const Vec3 s(c.sn.evaluate(v), c.se.evaluate(v), c.sv.evaluate(v));
+        const double w = (k == 1 && options.first_course == FirstCourse::WholeCourse) ? 2.0 : 1.0;
+        const double next = k + 1 < n ? course[k + 1] : 0.0;
+        e_star[k] = mag * 0.5 * w * course[k] * s;
+        e[k] = mag * 0.5 * (w * course[k] + next) * s;
+      } else {
+        const Vec3 eps = mag * Vec3(c.depth.evaluate(v), c.inc.evaluate(v), c.az.evaluate(v));
+        e_star[k] = A[k] * eps;
+        e[k] = (A[k] + B[k]) * eps;
+      }
+      if (!e[k].allFinite() || !e_star[k].allFinite())
+        throw ArgumentError(fmt::format("term {} (line {}): its error is not finite at md {} (a formula singular "
+                                        "there, without singularity formulas)",
+                                        term.code, term.line, st[k].md_text.empty() ? fmt::format("{}", st[k].md_m) : st[k].md_text));
+    }
+    std::vector<Mat3> cov(n, Mat3::Zero());
+    if (term.propagation == Propagation::Random) {
+      Mat3 sum = Mat3::Zero();
+      for (std::size_t k = 0; k < n; ++k) {
+        cov[k] = sum + e_star[k] * e_star[k].transpose();
+        sum += e[k] * e[k].transpose();
+      }
+    } else {  // one value per leg, well or all wells: in one survey leg the same
+      Vec3 sum = Vec3::Zero();
+      for (std::size_t k = 0; k < n; ++k) {
+        const Vec3 total = sum + e_star[k];
+        cov[k] = total * total.transpose();
+        sum += e[k];
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) out.covariance_N[k] += cov[k];
+    out.sources.push_back(term.code);
+    out.source_covariance.push_back(std::move(cov));
+  }
+  return out;
+}
+
+}  // namespace hddcal
