@@ -170,9 +170,10 @@ PathUncertainty path_uncertainty(const std::vector<BoreStation>& st, const Error
         e[k] = (A[k] + B[k]) * eps;
       }
       if (!e[k].allFinite() || !e_star[k].allFinite())
-        throw ArgumentError(fmt::format("term {} (line {}): its error is not finite at md {} (a formula singular "
-                                        "there, without singularity formulas)",
-                                        term.code, term.line, st[k].md_text.empty() ? fmt::format("{}", st[k].md_m) : st[k].md_text));
+        throw InputError(model.source, term.line, 0,
+                         fmt::format("term {}: its error is not finite at md {} (a formula singular there, and the "
+                                     "term has no singularity formulas)",
+                                     term.code, st[k].md_text.empty() ? fmt::format("{}", st[k].md_m) : st[k].md_text));
     }
     std::vector<Mat3> cov(n, Mat3::Zero());
     if (term.propagation == Propagation::Random) {

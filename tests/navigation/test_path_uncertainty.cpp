@@ -56,10 +56,12 @@ std::vector<Diagnostic> read_validation(const std::filesystem::path& p) {
 
 /// Every source's six elements at every validation depth within 1 % + 0.002 m² (issue 15's
 /// tolerance; the diagnostic tables are printed to 4 decimals), and the totals.
-void check_example(const std::string& name, double* worst_excess) {
+/// With `header`, the model's header is read too; without, the options are inferred from
+/// the table alone (the command line's case when no model-info file sits beside the table).
+void check_example(const std::string& name, double* worst_excess, bool header = true) {
   const auto ref = read_site_reference(kIscwsa / (name + ".reference.json"));
   auto model = read_error_model(kIscwsa / (name + ".model.csv"));
-  model.info = read_error_model_info(kIscwsa / (name + ".model-info.json"));
+  if (header) model.info = read_error_model_info(kIscwsa / (name + ".model-info.json"));
   const auto stations = read_bore_stations(kIscwsa / (name + ".wellpath.csv"), ref);
   const PathUncertainty u = path_uncertainty(stations, model, ref, options_for(model));
   const auto diag = read_validation(kIscwsa / (name + ".validation.csv"));
@@ -96,13 +98,14 @@ void check_example(const std::string& name, double* worst_excess) {
 TEST(PathUncertainty, IscwsaRev4Example1MatchesDiagnostics) {
   double worst = 0;
   check_example("mwd-rev4.example-1", &worst);
-  RecordProperty("worst_over_tolerance", std::to_string(worst));
+  check_example("mwd-rev4.example-1", &worst, false);
   std::printf("rev4: worst deviation %.3f of the tolerance\n", worst);
 }
 
 TEST(PathUncertainty, IscwsaRev5Example1MatchesDiagnostics) {
   double worst = 0;
   check_example("mwd-rev5.example-1", &worst);
+  check_example("mwd-rev5.example-1", &worst, false);
   std::printf("rev5: worst deviation %.3f of the tolerance\n", worst);
 }
 

@@ -58,8 +58,9 @@ struct PathUncertainty {
 /// in L or A: sin I × the azimuth change, none after a vertical station), both otherwise.
 /// They follow the paper, not their formula cells: the workbooks' cells (a constant 0.02165,
 /// the same two formulas on both rows) disagree with the workbooks' own diagnostic data,
-/// which the paper's form with the header's tortuosity (1°/100 ft) reproduces. Throws ArgumentError for a non-finite error
-/// (a formula singular where the term has no singularity formulas).
+/// which the paper's form with the header's tortuosity (1°/100 ft) reproduces. Throws InputError (the model's file and
+/// the term's line) for a non-finite error: a formula singular where the term has no
+/// singularity formulas.
 PathUncertainty path_uncertainty(const std::vector<BoreStation>& stations, const ErrorModel& model,
                                  const SiteReference& reference, const PathUncertaintyOptions& options);
 

@@ -1,0 +1,126 @@
+// hddcal path STATIONS.csv --model MODEL.csv --reference REFERENCE.json -o PATH.csv
+//            [--per-source SOURCES.csv] [--plan PLAN.csv] [--model-info INFO.json]
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "commands.hpp"
+#include "format.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/io/io.hpp"
+#include "hddcal/navigation/bore_path.hpp"
+#include "hddcal/navigation/horizontal_ellipse.hpp"
+#include "hddcal/navigation/path_uncertainty.hpp"
+
+namespace hddcal::cli {
+
+namespace {
+
+struct PathArgs {
+  std::string stations, model, model_info, reference, output, per_source, plan;
+  bool as_printed = false;
+  double tortuosity_deg_per_100ft = 0.0;
+};
+
+/// `MODEL.model.csv` → `MODEL.model-info.json`, the shared layout's header beside its table.
+std::string sibling_model_info(const std::string& model) {
+  const std::string suffix = ".model.csv";
+  if (model.size() <= suffix.size() || model.compare(model.size() - suffix.size(), suffix.size(), suffix) != 0) return {};
+  const std::string info = model.substr(0, model.size() - suffix.size()) + ".model-info.json";
+  std::error_code ec;
+  return std::filesystem::is_regular_file(info, ec) ? info : std::string();
+}
+
+std::string six(const Eigen::Matrix3d& c) {
+  return fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", c(0, 0), c(1, 1), c(2, 2), c(0, 1), c(0, 2), c(1, 2));
+}
+
+int run_path(const PathArgs& a) {
+  check_outputs({a.stations, a.model, a.model_info, a.reference, a.plan}, {a.output, a.per_source});
+  set_current_input(a.stations);
+  const SiteReference ref = read_site_reference(a.reference);
+  ErrorModel model = read_error_model(a.model, !a.as_printed);
+  const std::string info = a.model_info.empty() ? sibling_model_info(a.model) : a.model_info;
+  if (!info.empty()) model.info = read_error_model_info(info);
+  const std::vector<BoreStation> stations = read_bore_stations(a.stations, ref);
+  std::vector<BoreStation> plan;
+  if (!a.plan.empty()) plan = read_bore_stations(a.plan, ref);
+  PathUncertaintyOptions o = options_for(model);
+  if (a.tortuosity_deg_per_100ft > 0) o.tortuosity_rad_per_m = deg2rad(a.tortuosity_deg_per_100ft) / (100 * 0.3048);
+  const PathUncertainty u = path_uncertainty(stations, model, ref, o);
+
+  // The plan and the survey share the survey's first station (its tie-on onto the plan).
+  std::vector<Eigen::Vector3d> plan_pos;
+  Eigen::Vector3d tie = Eigen::Vector3d::Zero();
+  if (!plan.empty()) {
+    plan_pos = minimum_curvature(plan);
+    tie = point_at_md(plan, plan_pos, stations.front().md_m).position_N;
+  }
+  std::string out = "md,north_m,east_m,tvd_m,nn_m2,ee_m2,vv_m2,ne_m2,nv_m2,ev_m2,ellipse_major_m,ellipse_minor_m,"
+                    "ellipse_azimuth_deg,inclination_deg,azimuth_true_deg";
+  if (!plan.empty())
+    out += ",plan_md,high_m,right_m,along_m,sigma_high_m,sigma_right_m,high_in_sigma,right_in_sigma";
+  out += "\n";
+  for (std::size_t k = 0; k < stations.size(); ++k) {
+    const auto& p = u.position_N[k];
+    const HorizontalEllipse e = horizontal_ellipse_95(u.covariance_N[k]);
+    out += fmt::format("{},{:.4f},{:.4f},{:.4f},{},{:.4f},{:.4f},{:.2f},{:.4f},{:.4f}", stations[k].md_text, p.x(), p.y(),
+                       u.tvd_m[k], six(u.covariance_N[k]), e.major_m, e.minor_m, e.azimuth_deg,
+                       rad2deg(stations[k].inclination_rad), rad2deg(stations[k].azimuth_rad));
+    if (!plan.empty()) {
+      const PlanDeviation d = deviation_from_plan(plan, plan_pos, tie + p, u.covariance_N[k]);
+      auto in_sigma = [](double v, double s) { return s > 0 ? fmt::format("{:.3f}", v / s) : std::string(); };
+      const double plan_md = d.plan_md_m / (ref.feet && plan.front().md_text.size() ? ref.feet_to_m : 1.0);
+      out += fmt::format(",{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{}", plan_md, d.high_m, d.right_m, d.along_m,
+                         d.sigma_high_m, d.sigma_right_m, in_sigma(d.high_m, d.sigma_high_m),
+                         in_sigma(d.right_m, d.sigma_right_m));
+    }
+    out += "\n";
+  }
+  std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, out}};
+  if (!a.per_source.empty()) {
+    std::string src = "md,source,nn,ee,vv,ne,nv,ev\n";
+    for (std::size_t k = 0; k < stations.size(); ++k) {
+      for (std::size_t i = 0; i < u.sources.size(); ++i)
+        src += fmt::format("{},{},{}\n", stations[k].md_text, u.sources[i], six(u.source_covariance[i][k]));
+      src += fmt::format("{},TOTAL,{}\n", stations[k].md_text, six(u.covariance_N[k]));
+    }
+    files.emplace_back(a.per_source, std::move(src));
+  }
+  write_outputs(files);
+
+  for (const auto& t : model.terms)
+    if (!t.erratum.empty()) fmt::print("note: {} line {}: {}\n", a.model, t.line, t.erratum);
+  fmt::print("model {}{}: {} terms; first course {}, tortuosity {:.6g} rad/m\n", a.model,
+             model.info.name.empty() ? "" : " (" + model.info.name + ")", model.terms.size(),
+             o.first_course == FirstCourse::WholeCourse ? "whole (Rev5)" : "half (Rev4)", o.tortuosity_rad_per_m);
+  const auto& last = u.position_N.back();
+  const HorizontalEllipse e = horizontal_ellipse_95(u.covariance_N.back());
+  fmt::print("{} stations to md {}: north {:.2f} m, east {:.2f} m, tvd {:.2f} m; 95 % ellipse {:.2f} × {:.2f} m at "
+             "{:.1f}°, σ vertical {:.2f} m\n",
+             stations.size(), stations.back().md_text, last.x(), last.y(), u.tvd_m.back(), e.major_m, e.minor_m,
+             e.azimuth_deg, std::sqrt(std::max(0.0, u.covariance_N.back()(2, 2))));
+  return kExitOk;
+}
+
+}  // namespace
+
+Action add_path(CLI::App& app) {
+  auto a = std::make_shared<PathArgs>();
+  app.add_option("stations", a->stations, "survey stations: md,inclination_deg,azimuth_true_deg, or a survey result with md_m")
+      ->required();
+  app.add_option("--model", a->model, "error model, OWSG table layout (CSV)")->required();
+  app.add_option("--reference", a->reference, "site reference data (JSON)")->required();
+  app.add_option("-o,--output", a->output, "positions and covariances per station (CSV)")->required();
+  app.add_option("--per-source", a->per_source, "every source's covariance per station (CSV)");
+  app.add_option("--plan", a->plan, "the designed path, stations as the survey's (CSV): deviations in metres and σ");
+  app.add_option("--model-info", a->model_info,
+                 "the model's header (JSON); default: MODEL.model-info.json beside a MODEL.model.csv");
+  app.add_flag("--as-printed", a->as_printed, "take the table as printed (no correction of known errata)");
+  app.add_option("--tortuosity", a->tortuosity_deg_per_100ft,
+                 "tortuosity of the course-length terms, deg/100 ft (default: the model header's, else 1)")
+      ->check(positive());
+  return [a]() { return run_path(*a); };
+}
+
+}  // namespace hddcal::cli

@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# hddcal path (issue 15) on the ISCWSA example wells (tests/data/iscwsa): SOURCES.csv against
+# the workbooks' diagnostic covariances (every source, six elements, 1 % + 0.002 m²); the same
+# well in feet gives the same positions (m) and covariances (m²); a plan offset by a known
+# amount is seen as that deviation; bad inputs get one line, exit 2 and no output.
+set -eu
+bin=$1; data=$2/iscwsa
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok() { pass=$((pass + 1)); }
+ko() { echo "FAIL: $*"; fail=$((fail + 1)); }
+for rev in rev4 rev5; do
+  w=$data/mwd-$rev.example-1
+  "$bin" path "$w.wellpath.csv" --model "$w.model.csv" --reference "$w.reference.json" \
+      -o "$tmp/$rev.csv" --per-source "$tmp/$rev.sources.csv" > "$tmp/$rev.out"
+  if /usr/bin/python3 - "$tmp/$rev.sources.csv" "$w.validation.csv" <<'PY'
+import csv, sys
+got = {}
+for r in csv.DictReader(open(sys.argv[1])):
+    got[(float(r["md"]), r["source"])] = [float(r[k]) for k in ("nn", "ee", "vv", "ne", "nv", "ev")]
+worst, n = 0.0, 0
+for r in csv.DictReader(open(sys.argv[2])):
+    src = {"XCLA": "XCLL", "Totals": "TOTAL"}.get(r["source"], r["source"])   # the workbooks' names
+    g = got[(float(r["md"]), src)]
+    for k, v in zip(("nn", "ee", "vv", "ne", "nv", "ev"), g):
+        ref = float(r[k]); tol = 0.01 * abs(ref) + 0.002
+        worst = max(worst, abs(v - ref) / tol); n += 1
+print(f"{sys.argv[2]}: {n} elements, worst deviation {worst:.3f} of the tolerance")
+sys.exit(0 if worst <= 1 else 1)
+PY
+  then ok; else ko "$rev diagnostics"; fi
+done
+
+# Feet: the same well with md in ft and the reference saying ft.
+w=$data/mwd-rev5.example-1
+awk -F, 'NR == 1 { print; next } { printf "%.10g,%s,%s\n", $1 / 0.3048, $2, $3 }' "$w.wellpath.csv" > "$tmp/ft.csv"
+sed 's/"Depth Units": "m"/"Depth Units": "ft"/' "$w.reference.json" > "$tmp/ft.reference.json"
+"$bin" path "$tmp/ft.csv" --model "$w.model.csv" --model-info "$w.model-info.json" --reference "$tmp/ft.reference.json" \
+    -o "$tmp/ft.path.csv" > /dev/null
+if /usr/bin/python3 - "$tmp/rev5.csv" "$tmp/ft.path.csv" <<'PY'
+import csv, sys
+a = list(csv.DictReader(open(sys.argv[1]))); b = list(csv.DictReader(open(sys.argv[2])))
+assert len(a) == len(b)
+for x, y in zip(a, b):
+    assert abs(float(x["md"]) - float(y["md"]) * 0.3048) < 1e-5
+    for k in ("north_m", "east_m", "tvd_m"): assert abs(float(x[k]) - float(y[k])) < 2e-4, (k, x[k], y[k])
+    for k in ("nn_m2", "ee_m2", "vv_m2", "ne_m2"): assert abs(float(x[k]) - float(y[k])) <= 1e-6 * max(1, abs(float(x[k]))), (k, x[k], y[k])
+PY
+then ok; else ko "feet"; fi
+
+# A horizontal plan heading east and a bore drilled straight at 1° below it (inclination 89°,
+# azimuth 91°): at md L it is L·sin 1° low, L·cos 1°·sin 1° to the right (south) of the
+# plan, abreast of the plan's md L·cos² 1° (closed form, to 1 mm).
+printf 'md,inclination_deg,azimuth_true_deg\n0,90,90\n500,90,90\n' > "$tmp/plan.csv"
+printf 'md,inclination_deg,azimuth_true_deg\n0,89,91\n100,89,91\n200,89,91\n300,89,91\n' > "$tmp/bore.csv"
+"$bin" path "$tmp/bore.csv" --model "$w.model.csv" --reference "$w.reference.json" --plan "$tmp/plan.csv" \
+    -o "$tmp/dev.csv" > /dev/null
+if /usr/bin/python3 - "$tmp/dev.csv" <<'PY'
+import csv, math, sys
+s = math.sin(math.radians(1)); c = math.cos(math.radians(1))
+for r in csv.DictReader(open(sys.argv[1])):
+    L = float(r["md"])
+    assert abs(float(r["high_m"]) + L * s) < 1e-3, r
+    assert abs(float(r["right_m"]) - L * s * c) < 1e-3, r
+    assert abs(float(r["plan_md"]) - L * c * c) < 1e-3, r
+    if L > 0:
+        assert abs(float(r["high_in_sigma"]) - float(r["high_m"]) / float(r["sigma_high_m"])) < 2e-3, r
+PY
+then ok; else ko "plan"; fi
+
+# Bad inputs: one line naming the file (line, column), exit 2, no output.
+bad() {  # name, expected text, args...
+  local name=$1 text=$2; shift 2
+  rm -f "$tmp/out.csv"
+  set +e; "$bin" path "$@" -o "$tmp/out.csv" > /dev/null 2> "$tmp/err"; rc=$?; set -e
+  if [[ $rc -eq 2 && ! -e "$tmp/out.csv" && $(wc -l < "$tmp/err") -eq 1 ]] && grep -q -- "$text" "$tmp/err"; then ok
+  else ko "$name (rc $rc): $(cat "$tmp/err")"; fi
+}
+printf 'md,inclination_deg,azimuth_true_deg\n0,0,0\n30,2,10\n30,3,10\n' > "$tmp/dup.csv"
+bad "md not increasing" "dup.csv:4:1: the measured depth must increase" "$tmp/dup.csv" --model "$w.model.csv" --reference "$w.reference.json"
+printf 'md,inclination_deg,azimuth_true_deg\n0,0,0\n30,200,10\n' > "$tmp/inc.csv"
+bad "inclination out of range" "inc.csv:3:4: an inclination lies" "$tmp/inc.csv" --model "$w.model.csv" --reference "$w.reference.json"
+sed 's/^6,ABZ,\(.*\),0.004,m\/s2,/6,ABZ,\1,0.004,furlong,/' "$w.model.csv" > "$tmp/unit.model.csv"
+bad "unknown unit" "unit.model.csv:7:.*unknown unit 'furlong'" "$w.wellpath.csv" --model "$tmp/unit.model.csv" --reference "$w.reference.json"
+sed 's/-Sin(Inc) \/ Gfield/-Sin(Incl) \/ Gfield/' "$w.model.csv" > "$tmp/name.model.csv"
+bad "unknown variable" "name.model.csv:7:.*incl" "$w.wellpath.csv" --model "$tmp/name.model.csv" --reference "$w.reference.json"
+sed 's/"Dip (deg)": 72/"Dip (deg)": 95/' "$w.reference.json" > "$tmp/dip.json"
+bad "dip out of range" "dip.json: 'Dip (deg)' must be a number" "$w.wellpath.csv" --model "$w.model.csv" --reference "$tmp/dip.json"
+sed 's/,S,1,0,0,,0,-Sin(Inc)/,Q,1,0,0,,0,-Sin(Inc)/' "$w.model.csv" > "$tmp/prop.model.csv"
+bad "unknown propagation" "unsupported propagation 'Q'" "$w.wellpath.csv" --model "$tmp/prop.model.csv" --reference "$w.reference.json"
+# A term singular at vertical without singularity formulas: refused at the term's line.
+sed "s/,0,Abs(Sin(Inc)),0,,,/,0,1 \/ Sin(Inc),0,,,/" "$w.model.csv" > "$tmp/sing.model.csv"
+bad "singular without formulas" "sing.model.csv:31: term XYM1: its error is not finite" "$w.wellpath.csv" --model "$tmp/sing.model.csv" --reference "$w.reference.json"
+cp "$w.wellpath.csv" "$tmp/in.csv"; before=$(sha256sum < "$tmp/in.csv")
+set +e; "$bin" path "$tmp/in.csv" --model "$w.model.csv" --reference "$w.reference.json" -o "$tmp/in.csv" 2>/dev/null; rc=$?; set -e
+if [[ $rc -ne 0 && $(sha256sum < "$tmp/in.csv") == "$before" ]]; then ok; else ko "output over input"; fi
+echo "$pass passed, $fail failed"
+[[ $fail -eq 0 ]]
