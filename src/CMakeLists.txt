@@ -1,10 +1,13 @@
-# Resources of the HTML report, compiled in: Chart.js from Debian's libjs-chart.js (MIT; its
-# licence banner stays in the file) and the report's own script.
+# Resources compiled in: the ISCWSA MWD Rev5 error model (the base of a unit's tool model);
+# for the HTML report Chart.js from Debian's libjs-chart.js (MIT; its licence banner stays in
+# the file) and the report's own script.
 find_file(HDDCAL_CHARTJS chart.min.js PATHS /usr/share/javascript/chart.js NO_DEFAULT_PATH REQUIRED
           DOC "Chart.js UMD bundle (Debian: libjs-chart.js)")
 set(embedded)
 foreach(pair "chartjs=${HDDCAL_CHARTJS}" "report_js=${CMAKE_CURRENT_SOURCE_DIR}/output/report/report.js"
-             "report_css=${CMAKE_CURRENT_SOURCE_DIR}/output/report/report.css")
+             "report_css=${CMAKE_CURRENT_SOURCE_DIR}/output/report/report.css"
+             "rev5_model=${CMAKE_CURRENT_SOURCE_DIR}/io/models/iscwsa-mwd-rev5.model.csv"
+             "rev5_info=${CMAKE_CURRENT_SOURCE_DIR}/io/models/iscwsa-mwd-rev5.model-info.json")
   string(REPLACE "=" ";" pair "${pair}")
   list(GET pair 0 symbol)
   list(GET pair 1 input)
@@ -26,7 +29,7 @@ set(hddcal_procedure procedure/coverage.cpp procedure/segment.cpp)
 set(hddcal_estimation estimation/calibrate.cpp estimation/ellipsoid_fit.cpp estimation/general_calibrator.cpp estimation/general_model.cpp estimation/general_start.cpp
     estimation/ml_calibrator.cpp estimation/paper_calibrator.cpp estimation/robust_fit.cpp
     estimation/rotations_model.cpp estimation/solver.cpp estimation/step_prediction.cpp)
-set(hddcal_navigation navigation/bore_path.cpp navigation/horizontal_ellipse.cpp navigation/path_uncertainty.cpp navigation/survey.cpp navigation/survey_uncertainty.cpp navigation/tracking.cpp navigation/fix_uncertainty.cpp navigation/demodulation.cpp)
+set(hddcal_navigation navigation/bore_path.cpp navigation/horizontal_ellipse.cpp navigation/path_uncertainty.cpp navigation/tool_model.cpp navigation/survey.cpp navigation/survey_uncertainty.cpp navigation/tracking.cpp navigation/fix_uncertainty.cpp navigation/demodulation.cpp)
 set(hddcal_simulation simulation/montecarlo.cpp simulation/simulation.cpp)
 set(hddcal_output output/export.cpp output/report.cpp)
 

@@ -14,6 +14,7 @@ add_executable(hddcal_tests
   navigation/test_fix_uncertainty.cpp
   navigation/test_demodulation.cpp
   navigation/test_path_uncertainty.cpp
+  navigation/test_tool_model.cpp
   core/test_sensor_model.cpp
   output/test_report.cpp
   output/test_export.cpp
@@ -38,3 +39,4 @@ add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_
 add_test(NAME cli_hostile_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_tracklog COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tracklog.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_path COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/path.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME cli_path_hdd COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/path_hdd.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)

@@ -1,5 +1,9 @@
 #include "hddcal/core/error_model.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <numbers>
+
 #include "enum_names.hpp"
 
 namespace hddcal {
@@ -12,6 +16,19 @@ constexpr detail::EnumNames<Propagation, 4> kPropagationNames{{{Propagation::Ran
 }  // namespace
 
 const char* to_string(Propagation p) { return detail::enum_name(kPropagationNames, p); }
+
+std::optional<double> error_model_unit_to_si(const std::string& unit) {
+  std::string u = unit;
+  std::transform(u.begin(), u.end(), u.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (u.empty() || u == "-" || u == "m" || u == "1/m" || u == "nt" || u == "m/s2" || u == "m/s^2" || u == "rad" ||
+      u == "rad.nt" || u == "m/m")
+    return 1.0;
+  if (u == "ft") return 0.3048;
+  if (u == "1/ft") return 1.0 / 0.3048;
+  if (u == "deg" || u == "deg.nt") return std::numbers::pi / 180.0;
+  if (u == "mg") return 9.80665e-3;
+  return std::nullopt;
+}
 
 const std::vector<std::string>& error_model_variables() {
   static const std::vector<std::string> names{"inc", "azt", "azm", "az", "dip", "bfield", "gfield",

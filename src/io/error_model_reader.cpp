@@ -22,19 +22,6 @@ namespace {
 /// tens of thousands of stations.
 constexpr std::uintmax_t kMaxModelBytes = std::uintmax_t{16} << 20;
 
-/// The factor to SI of a magnitude's unit, as the OWSG tables write them.
-std::optional<double> unit_to_si(std::string u) {
-  u = csv::lower(u);
-  if (u.empty() || u == "-" || u == "m" || u == "1/m" || u == "nt" || u == "m/s2" || u == "m/s^2" || u == "rad" ||
-      u == "rad.nt" || u == "m/m")
-    return 1.0;
-  if (u == "ft") return 0.3048;
-  if (u == "1/ft") return 1.0 / 0.3048;
-  if (u == "deg" || u == "deg.nt" || u == "°") return kPi / 180.0;
-  if (u == "mg") return 9.80665e-3;
-  return std::nullopt;
-}
-
 std::optional<Propagation> propagation_of(std::string p) {
   p = csv::lower(p);
   if (p == "r" || p == "random") return Propagation::Random;
@@ -100,6 +87,9 @@ ErrorModel parse_error_model(std::string_view text, const std::string& source, b
   const auto c_sn = column(h, {"singularity north formula"});
   const auto c_se = column(h, {"singularity east formula"});
   const auto c_sv = column(h, {"singularity vert. formula", "singularity vertical formula"});
+  const auto c_ref = column(h, {"wt.fn. source"});
+  const auto c_type = column(h, {"type"});
+  const auto c_comment = column(h, {"wt.fn. comment"});
   ErrorModel m;
   m.source = source;
   const auto& vars = error_model_variables();
@@ -114,11 +104,14 @@ ErrorModel parse_error_model(std::string_view text, const std::string& source, b
                          fmt::format("term '{}' appears twice (first on line {})", csv::excerpt(e.code), other.line));
     if (c_desc) e.description = std::string(r.fields[*c_desc]);
     e.weighting = c_wt ? std::string(r.fields[*c_wt]) : e.code;
+    if (c_ref) e.reference = std::string(r.fields[*c_ref]);
+    if (c_type) e.type = std::string(r.fields[*c_type]);
+    if (c_comment) e.comment = std::string(r.fields[*c_comment]);
     e.magnitude_as_given = csv::parse_number(r.fields[c_mag], source, r.line, r.positions[c_mag], "magnitude");
     if (e.magnitude_as_given < 0)
       throw InputError(source, r.line, r.positions[c_mag], "a magnitude is a 1σ and cannot be negative");
     e.unit = std::string(r.fields[c_unit]);
-    const auto si = unit_to_si(e.unit);
+    const auto si = error_model_unit_to_si(e.unit);
     if (!si)
       throw InputError(source, r.line, r.positions[c_unit],
                        fmt::format("unknown unit '{}' (m, ft, 1/m, 1/ft, deg, rad, deg.nT, nT, m/s2, mg or -)",
@@ -153,6 +146,19 @@ ErrorModel parse_error_model(std::string_view text, const std::string& source, b
 
 ErrorModel read_error_model(const std::filesystem::path& path, bool errata) {
   return parse_error_model(csv::read_text(path, kMaxModelBytes), path.string(), errata);
+}
+
+namespace detail {
+extern const unsigned char embedded_rev5_model[], embedded_rev5_info[];
+extern const std::size_t embedded_rev5_model_size, embedded_rev5_info_size;
+}  // namespace detail
+
+ErrorModel builtin_rev5_model() {
+  const std::string_view table(reinterpret_cast<const char*>(detail::embedded_rev5_model), detail::embedded_rev5_model_size);
+  const std::string_view info(reinterpret_cast<const char*>(detail::embedded_rev5_info), detail::embedded_rev5_info_size);
+  ErrorModel m = parse_error_model(table, "ISCWSA MWD Rev5 (built in)");
+  m.info = parse_error_model_info(info, "ISCWSA MWD Rev5 (built in)");
+  return m;
 }
 
 ErrorModelInfo parse_error_model_info(std::string_view text, const std::string& source) {

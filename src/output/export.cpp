@@ -103,4 +103,48 @@ std::string export_json_matrices(const Calibration& cal, const ExportIdentity& i
   return j.dump(2) + "\n";
 }
 
+namespace {
+
+/// A CSV field, quoted (quotes doubled) when it holds a comma, a quote or leading blanks.
+std::string csv_field(const std::string& f) {
+  if (f.find_first_of(",\"") == std::string::npos && (f.empty() || f.front() != ' ')) return f;
+  std::string q = "\"";
+  for (char c : f) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
+std::string export_owsg_model(const ErrorModel& model) {
+  std::string out =
+      "No,Code,Term Description,Wt.Fn.,Wt.Fn. Source,Type,Magnitude,Units,Prop.,P1,P2,P3,Wt.Fn. Comment,Depth Formula,"
+      "Inclination Formula,Azimuth Formula,Singularity North Formula,Singularity East Formula,Singularity Vert. Formula\n";
+  std::size_t no = 0;
+  for (const auto& t : model.terms) {
+    if (!std::isfinite(t.magnitude_as_given)) throw ArgumentError(fmt::format("term {}: magnitude not finite", t.code));
+    const Propagation p = t.propagation;
+    const char* flags = p == Propagation::Random ? "0,0,0" : p == Propagation::Systematic ? "1,0,0"
+                        : p == Propagation::PerWell                          ? "1,1,0"
+                                                                             : "1,1,1";
+    out += fmt::format("{},{},{},{},{},{},{:.9g},{},{},{},{},{},{},{},{},{},{}\n", ++no, csv_field(t.code),
+                       csv_field(t.description), csv_field(t.weighting), csv_field(t.reference), csv_field(t.type),
+                       t.magnitude_as_given, csv_field(t.unit), to_string(p), flags, csv_field(t.comment),
+                       csv_field(t.depth), csv_field(t.inclination), csv_field(t.azimuth), csv_field(t.singular_north),
+                       csv_field(t.singular_east), csv_field(t.singular_vertical));
+  }
+  return out;
+}
+
+std::string export_owsg_model_info(const ErrorModel& model, const ExportIdentity& id) {
+  nlohmann::ordered_json j;
+  j["Short Name"] = model.info.name;
+  if (model.info.revision) j["Revision No"] = *model.info.revision;
+  if (model.info.tortuosity_rad_per_m) j["Default Tortusity (rad/m)"] = *model.info.tortuosity_rad_per_m;
+  j["Source"] = std::string("hddcal ") + kVersion;
+  j["Unit"] = id.unit;
+  j["Calibration Date"] = id.date;
+  j["Calibration"] = id.source;
+  return j.dump(1) + "\n";
+}
+
 }  // namespace hddcal

@@ -172,8 +172,16 @@ TEST(PathUncertainty, RandomAndSystematicPropagationOfAConstantBias) {
   // ε·D along the bore (D = sum of courses); a random reference error gives ε at every depth.
   SiteReference ref;
   ErrorModel m;
-  m.terms.push_back({"DSF", "", "DSF", 0.001, "-", 0.001, Propagation::Systematic, "MD", "0", "0", "", "", "", 1, ""});
-  m.terms.push_back({"DREF", "", "DREF", 0.35, "m", 0.35, Propagation::Random, "1", "0", "0", "", "", "", 2, ""});
+  auto term = [](const char* code, double magnitude, Propagation p, const char* depth) {
+    ErrorTerm t;
+    t.code = t.weighting = code;
+    t.magnitude = t.magnitude_as_given = magnitude;
+    t.propagation = p;
+    t.depth = depth;
+    return t;
+  };
+  m.terms.push_back(term("DSF", 0.001, Propagation::Systematic, "MD"));
+  m.terms.push_back(term("DREF", 0.35, Propagation::Random, "1"));
   std::vector<BoreStation> s;
   for (int k = 0; k <= 20; ++k) s.push_back({30.0 * k, 0.0, 0.0, ""});
   const auto u = path_uncertainty(s, m, ref, {});

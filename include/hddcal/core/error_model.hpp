@@ -28,6 +28,9 @@ struct ErrorTerm {
   std::string code;         ///< the source's code (`MBZ`, `XYM3E`); unique in the model
   std::string description;
   std::string weighting;    ///< the weighting function's name (`Wt.Fn.`: MBZ, XCL, …)
+  std::string reference;    ///< where the weighting function comes from (`Wt.Fn. Source`)
+  std::string type;         ///< the table's `Type` (Depth, Sensor, AziRef, Align, …)
+  std::string comment;      ///< the table's `Wt.Fn. Comment`
   double magnitude = 0.0;   ///< 1σ in SI units: m, 1/m, rad, m/s², nT, rad·nT or 1
   std::string unit;         ///< the table's unit of the magnitude, as written
   double magnitude_as_given = 0.0;  ///< in `unit`
@@ -59,6 +62,10 @@ struct ErrorModel {
   std::vector<ErrorTerm> terms;
   ErrorModelInfo info;
 };
+
+/// The factor that turns a magnitude in `unit` (as the OWSG tables write it: m, ft, 1/m,
+/// 1/ft, deg, rad, deg.nT, nT, m/s2, mg, -) into SI; unset for an unknown unit.
+std::optional<double> error_model_unit_to_si(const std::string& unit);
 
 /// The variables a weighting formula may read, in the order of their values:
 /// Inc, AzT (true azimuth), AzM (magnetic), Az (the survey's azimuth, = AzT), Dip (rad),

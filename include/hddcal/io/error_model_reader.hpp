@@ -25,6 +25,10 @@ namespace hddcal {
 ErrorModel parse_error_model(std::string_view text, const std::string& source, bool errata = true);
 ErrorModel read_error_model(const std::filesystem::path& path, bool errata = true);
 
+/// The ISCWSA MWD Rev5 model (the OWSG table of ../shared/iscwsa, compiled in), with its
+/// header and its errata corrected: the default base of a unit's own tool model.
+ErrorModel builtin_rev5_model();
+
 /// The model's header (`*.model-info.json`): its name, "Revision No", "Default Tortusity (rad/m)"
 /// (the workbooks' spelling; "Tortuosity" is accepted too).
 ErrorModelInfo parse_error_model_info(std::string_view text, const std::string& source);

@@ -1,0 +1,46 @@
+// A survey tool model for one calibrated unit: the ISCWSA sensor terms from the unit's own
+// calibration, every other term from a base model.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "hddcal/core/calibration.hpp"
+#include "hddcal/core/error_model.hpp"
+
+namespace hddcal {
+
+struct ToolModelOptions {
+  /// Add a random (R) twin of every bias term for the readings' noise at a station (the
+  /// calibration's noise σ per reading): code + "-R".
+  bool noise_terms = true;
+};
+
+/// What each replaced term was set from, for the report and the note.
+struct ToolModelTerm {
+  std::string code;
+  double base_magnitude = 0.0, own_magnitude = 0.0;  ///< in the term's unit
+  std::string unit, from;                             ///< `from`: the calibration's quantity
+};
+
+struct ToolModel {
+  ErrorModel model;
+  std::vector<ToolModelTerm> replaced;
+};
+
+/// The unit's tool model: `base` with its sensor terms' magnitudes replaced by the
+/// calibration's 1σ (the unit's axes: housing x is the tool's z, housing y and z its x and y):
+/// - ABZ, ABXY-TI1S/2S: the accelerometer's offset σ along x, and the RMS of y and z (mg →
+///   m/s²); MBZ, MBXY-TI1S/2S: the same of the mean magnetometer (survey's azimuth is from
+///   the mean of the magnetometers: σ of the mean of independent offsets).
+/// - ASZ, ASXY-TI1S/2S/3S, MSZ, MSXY-TI1S/2S/3S: the σ of the sensitivities (K's diagonal),
+///   where the calibration estimated K; otherwise the base's (the scalar calibration was
+///   done elsewhere, and its accuracy is the base's claim).
+/// - XYM1, XYM2, XYM3(E), XYM4(E): the RMS σ of the calibrated axis tilts (γ, δ) of the
+///   accelerometer and the mean magnetometer: the sensors' residual misalignment to the
+///   housing. The housing's own misalignment in the bore is SAG/SAGE, kept from the base.
+/// Throws ArgumentError when the calibration has no covariance or no accelerometer or
+/// magnetometer.
+ToolModel tool_error_model(const Calibration& calibration, const ErrorModel& base, const ToolModelOptions& options = {});
+
+}  // namespace hddcal
