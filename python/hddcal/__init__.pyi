@@ -144,6 +144,18 @@ def survey(
     dip_error_deg, pass, and the 1σ sigma_azimuth_deg, sigma_inclination_deg,
     sigma_toolface_deg (NaN when no noise is known)."""
 
+def path(
+    stations: Union[PathLike, ArrayLike],
+    model: Optional[PathLike] = None,
+    reference: Union[PathLike, dict[str, Any], None] = None,
+    *,
+    calibration: Union[CalibrationDict, PathLike, None] = None,
+) -> dict[str, Any]:
+    """Bore path by minimum curvature with its covariance from an OWSG error model (None =
+    ISCWSA MWD Rev5 built in; calibration: the sensor terms from the unit's own calibration);
+    keys md_m, position_N, tvd_m, covariance_N (n, 3, 3; m²), sources (code -> (n, 3, 3)),
+    ellipse_major_m, ellipse_minor_m, ellipse_azimuth_deg."""
+
 def track(
     earth: ArrayLike,
     coil: ArrayLike,

@@ -21,6 +21,9 @@
 #include "hddcal/navigation/survey.hpp"
 #include "hddcal/navigation/survey_uncertainty.hpp"
 #include "hddcal/navigation/tracking.hpp"
+#include "hddcal/navigation/horizontal_ellipse.hpp"
+#include "hddcal/navigation/path_uncertainty.hpp"
+#include "hddcal/navigation/tool_model.hpp"
 
 namespace py = pybind11;
 using namespace hddcal;
@@ -85,6 +88,13 @@ Array to_array(const std::vector<double>& v) {
 /// A str or os.PathLike as a path string (os.fspath).
 std::string path_of(const py::object& p) {
   return py::str(py::module_::import("os").attr("fspath")(p)).cast<std::string>();
+}
+
+/// A number as text that reads back to the same double.
+std::string fmt_g(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
 }
 
 py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
@@ -525,6 +535,70 @@ nT), coil (n, coils, 3; nT), coil_moment_N (n, 3; A·m², NaN where absent).)doc
         "Field (nT) of a dipole of moment `moment` (A·m²) at offset `r` (m): 100 (3 (m·r̂) r̂ − m) / |r|³.");
 }
 
+/// A (3, 3) matrix per item: an array (n, 3, 3).
+Array to_array(const std::vector<Eigen::Matrix3d>& v) {
+  Array a({static_cast<py::ssize_t>(v.size()), py::ssize_t{3}, py::ssize_t{3}});
+  double* p = a.mutable_data();
+  for (const auto& c : v)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) *p++ = c(i, j);
+  return a;
+}
+
+/// path (bore path and its uncertainty).
+void bind_path(py::module_& m) {
+  m.def("path", [](const py::object& stations, const py::object& model, const py::object& reference,
+                   const py::object& calibration) {
+        // The site: a dict of the reference JSON's keys, or a path to one.
+        const SiteReference ref = py::isinstance<py::dict>(reference)
+            ? parse_site_reference(py::module_::import("json").attr("dumps")(reference).cast<std::string>(), "<reference dict>")
+            : read_site_reference(path_of(reference));
+        std::vector<BoreStation> st;
+        if (py::isinstance<py::str>(stations) || py::hasattr(stations, "__fspath__")) {
+          st = read_bore_stations(path_of(stations), ref);
+        } else {
+          const Array a = stations.cast<Array>();
+          py::buffer_info b = a.request();
+          if (b.ndim != 2 || b.shape[1] != 3) throw ArgumentError("stations: expected a path or an array (n, 3): md, inclination_deg, azimuth_true_deg");
+          const double* p = static_cast<const double*>(b.ptr);
+          std::string csv = "md,inclination_deg,azimuth_true_deg\n";
+          for (py::ssize_t i = 0; i < b.shape[0]; ++i, p += 3) csv += fmt_g(p[0]) + "," + fmt_g(p[1]) + "," + fmt_g(p[2]) + "\n";
+          st = parse_bore_stations(csv, "<stations array>", ref);  // the same checks as a file's
+        }
+        ErrorModel em = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
+        if (!calibration.is_none()) em = tool_error_model(calibration_of(calibration), em).model;
+        PathUncertainty u;
+        {
+          py::gil_scoped_release nogil;
+          u = path_uncertainty(st, em, ref, options_for(em));
+        }
+        std::vector<double> md, tvd, major, minor, az;
+        for (std::size_t k = 0; k < st.size(); ++k) {
+          const HorizontalEllipse e = horizontal_ellipse_95(u.covariance_N[k]);
+          md.push_back(st[k].md_m), tvd.push_back(u.tvd_m[k]);
+          major.push_back(e.major_m), minor.push_back(e.minor_m), az.push_back(e.azimuth_deg);
+        }
+        py::dict sources;
+        for (std::size_t i = 0; i < u.sources.size(); ++i) sources[py::str(u.sources[i])] = to_array(u.source_covariance[i]);
+        py::dict d;
+        d["md_m"] = to_array(md), d["position_N"] = to_array(u.position_N), d["tvd_m"] = to_array(tvd);
+        d["covariance_N"] = to_array(u.covariance_N), d["sources"] = sources;
+        d["ellipse_major_m"] = to_array(major), d["ellipse_minor_m"] = to_array(minor), d["ellipse_azimuth_deg"] = to_array(az);
+        return d; },
+        py::arg("stations"), py::arg("model") = py::none(), py::arg("reference") = py::none(), py::kw_only(),
+        py::arg("calibration") = py::none(),
+        R"doc(The bore path by minimum curvature and its covariance from an ISCWSA-style error model.
+
+stations: a path (md,inclination_deg,azimuth_true_deg, or a survey result with md_m) or an
+array (n, 3) of md (the reference's depth units), inclination and true azimuth (deg).
+model: a path to an OWSG model table; None = the ISCWSA MWD Rev5 model built in.
+reference: the site's reference data, a dict of the reference JSON's keys or a path.
+calibration: a calibration (dict or path): the model's sensor terms become the unit's own.
+Returns a dict: md_m, position_N (n, 3; m, from the first station), tvd_m, covariance_N
+(n, 3, 3; m²), sources (code -> (n, 3, 3)), and the horizontal 95 % ellipse per station
+(ellipse_major_m, ellipse_minor_m, ellipse_azimuth_deg).)doc");
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_hddcal, m) {
@@ -535,4 +609,5 @@ PYBIND11_MODULE(_hddcal, m) {
   bind_simulation(m);
   bind_survey(m);
   bind_tracking(m);
+  bind_path(m);
 }

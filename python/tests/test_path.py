@@ -1,0 +1,63 @@
+"""hddcal.path against the ISCWSA example well's diagnostics (tests/data/iscwsa) and closed forms."""
+import csv
+import math
+
+import numpy as np
+import pytest
+
+import hddcal
+
+
+@pytest.fixture(scope="module")
+def cal():
+    import conftest
+    return hddcal.calibrate(hddcal.read_procedure(conftest.DATA / "paper-unit.procedure.csv"))
+
+
+def test_path_matches_iscwsa_rev5_diagnostics(data):
+    w = data / "iscwsa" / "mwd-rev5.example-1"
+    p = hddcal.path(f"{w}.wellpath.csv", f"{w}.model.csv", f"{w}.reference.json")
+    n = len(p["md_m"])
+    assert p["position_N"].shape == (n, 3) and p["covariance_N"].shape == (n, 3, 3)
+    checked = 0
+    for r in csv.DictReader(open(f"{w}.validation.csv")):
+        k = int(np.argmin(np.abs(p["md_m"] - float(r["md"]))))
+        code = {"XCLA": "XCLL"}.get(r["source"], r["source"])
+        c = p["covariance_N"][k] if code == "TOTAL" else p["sources"][code][k]
+        for key, (i, j) in zip(("nn", "ee", "vv", "ne", "nv", "ev"), ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))):
+            ref = float(r[key])
+            assert abs(c[i, j] - ref) <= 0.01 * abs(ref) + 0.002, (r["md"], code, key)   # issue 15's tolerance
+            checked += 1
+    assert checked == 36 * 4 * 6
+
+
+def test_path_of_an_array_and_the_built_in_model(data):
+    # A straight hold: positions are the course times the tangent; the built-in Rev5 model.
+    ref = {"G (m/s2)": 9.81, "Btotal (nT)": 48300, "Dip (deg)": 65.6, "Declination (deg)": 5}
+    st = np.array([[9.6 * k, 80.0, 120.0] for k in range(20)])
+    p = hddcal.path(st, None, ref)
+    t = np.array([math.sin(math.radians(80)) * math.cos(math.radians(120)),
+                  math.sin(math.radians(80)) * math.sin(math.radians(120)), math.cos(math.radians(80))])
+    np.testing.assert_allclose(p["position_N"], st[:, :1] * t, atol=1e-9)
+    # The covariance is symmetric, positive semi-definite, and grows along the hole.
+    c = p["covariance_N"]
+    np.testing.assert_allclose(c, np.transpose(c, (0, 2, 1)), atol=1e-12)
+    assert np.all(np.linalg.eigvalsh(c[1:]) > -1e-9)
+    assert np.all(np.diff(p["ellipse_major_m"]) >= -1e-9)
+
+
+def test_path_with_the_units_own_sensor_terms(data, cal):
+    st = str(data / "hdd" / "crossing.stations.csv")
+    ref = str(data / "hdd" / "reference.json")
+    generic = hddcal.path(st, None, ref)
+    own = hddcal.path(st, None, ref, calibration=cal)
+    assert own["sources"]["MBZ"][-1][1, 1] < generic["sources"]["MBZ"][-1][1, 1]   # the calibration's σ ≪ 70 nT
+    np.testing.assert_allclose(own["sources"]["AMIL"], generic["sources"]["AMIL"])  # kept from the base
+    assert own["ellipse_major_m"][-1] <= generic["ellipse_major_m"][-1]
+
+
+def test_bad_stations_raise_input_error(data, tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("md,inclination_deg,azimuth_true_deg\n0,0,0\n0,1,0\n")
+    with pytest.raises(hddcal.InputError, match="bad.csv:3:1"):
+        hddcal.path(bad, None, str(data / "hdd" / "reference.json"))
