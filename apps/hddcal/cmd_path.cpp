@@ -11,13 +11,14 @@
 #include "hddcal/navigation/bore_path.hpp"
 #include "hddcal/navigation/horizontal_ellipse.hpp"
 #include "hddcal/navigation/path_uncertainty.hpp"
+#include "hddcal/output/report.hpp"
 
 namespace hddcal::cli {
 
 namespace {
 
 struct PathArgs {
-  std::string stations, model, model_info, reference, output, per_source, plan;
+  std::string stations, model, model_info, reference, output, per_source, plan, report;
   bool as_printed = false;
   double tortuosity_deg_per_100ft = 0.0;
 };
@@ -36,7 +37,7 @@ std::string six(const Eigen::Matrix3d& c) {
 }
 
 int run_path(const PathArgs& a) {
-  check_outputs({a.stations, a.model, a.model_info, a.reference, a.plan}, {a.output, a.per_source});
+  check_outputs({a.stations, a.model, a.model_info, a.reference, a.plan}, {a.output, a.per_source, a.report});
   set_current_input(a.stations);
   const SiteReference ref = read_site_reference(a.reference);
   ErrorModel model = read_error_model(a.model, !a.as_printed);
@@ -87,6 +88,20 @@ int run_path(const PathArgs& a) {
     }
     files.emplace_back(a.per_source, std::move(src));
   }
+  if (!a.report.empty()) {
+    ReportInput r;
+    r.title = "hddcal bore path report";
+    r.generated = generated_line("path");
+    ReportPath rp;
+    rp.title = fmt::format("{} with {}", std::filesystem::path(a.stations).filename().string(),
+                           model.info.name.empty() ? std::filesystem::path(a.model).filename().string() : model.info.name);
+    for (const auto& s : stations) rp.md_m.push_back(s.md_m);
+    rp.positions_N = u.position_N;
+    rp.covariance_N = u.covariance_N;
+    for (const auto& x : plan_pos) rp.plan_N.push_back(x - tie);
+    r.path = std::move(rp);
+    files.emplace_back(a.report, report_html(r));
+  }
   write_outputs(files);
 
   for (const auto& t : model.terms)
@@ -114,6 +129,7 @@ Action add_path(CLI::App& app) {
   app.add_option("-o,--output", a->output, "positions and covariances per station (CSV)")->required();
   app.add_option("--per-source", a->per_source, "every source's covariance per station (CSV)");
   app.add_option("--plan", a->plan, "the designed path, stations as the survey's (CSV): deviations in metres and σ");
+  app.add_option("--report", a->report, "HTML report: plan view and vertical section with the 95 % ellipses");
   app.add_option("--model-info", a->model_info,
                  "the model's header (JSON); default: MODEL.model-info.json beside a MODEL.model.csv");
   app.add_flag("--as-printed", a->as_printed, "take the table as printed (no correction of known errata)");

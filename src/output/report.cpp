@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string_view>
@@ -12,6 +13,7 @@
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/core/sensor_model.hpp"
 #include "hddcal/estimation/step_prediction.hpp"
+#include "hddcal/navigation/horizontal_ellipse.hpp"
 
 namespace hddcal {
 namespace detail {
@@ -232,6 +234,59 @@ json tracking_json(const ReportTracking& t) {
   return j;
 }
 
+/// The 95 % ellipse of a 2 × 2 covariance about `centre`, as a closed polygon of `n` points.
+json ellipse_polygon(const Eigen::Vector2d& centre, const Eigen::Matrix2d& cov, int n = 48) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+  const Eigen::Vector2d ax = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() * std::sqrt(kChi2Horizontal95);
+  json poly = json::array();
+  for (int i = 0; i <= n; ++i) {
+    const double t = 2 * kPi * i / n;
+    const Eigen::Vector2d p = centre + es.eigenvectors() * Eigen::Vector2d(ax[0] * std::cos(t), ax[1] * std::sin(t));
+    poly.push_back({p[0], p[1]});
+  }
+  return poly;
+}
+
+json path_json(const ReportPath& p) {
+  const std::size_t n = p.positions_N.size();
+  if (n < 2 || p.md_m.size() != n || p.covariance_N.size() != n)
+    throw ArgumentError("report: a bore path needs two stations or more, each with its md and covariance");
+  // The vertical section's azimuth: from the first station to the last.
+  const Eigen::Vector3d d = p.positions_N.back() - p.positions_N.front();
+  const double az = std::hypot(d.x(), d.y()) > 1e-9 ? std::atan2(d.y(), d.x()) : 0.0;
+  const Eigen::Vector3d u(std::cos(az), std::sin(az), 0.0);
+  auto section = [&](const Eigen::Vector3d& x) { return Eigen::Vector2d(u.dot(x), x.z()); };
+  json j;
+  j["title"] = p.title;
+  j["section_azimuth_deg"] = std::fmod(rad2deg(az) + 360.0, 360.0);
+  json st = json::array(), plan = json::array(), plan_view = json::array(), vertical = json::array();
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& x = p.positions_N[k];
+    st.push_back({{"md", p.md_m[k]}, {"n", x.x()}, {"e", x.y()}, {"s", section(x)[0]}, {"v", x.z()}});
+  }
+  for (const auto& x : p.plan_N) plan.push_back({{"n", x.x()}, {"e", x.y()}, {"s", section(x)[0]}, {"v", x.z()}});
+  const std::size_t every = std::max<std::size_t>(1, (n - 1) / std::max<std::size_t>(1, p.ellipses));
+  for (std::size_t k = every; k < n; k += every) {
+    const std::size_t i = (k + every >= n) ? n - 1 : k;  // the last station always
+    const auto& c = p.covariance_N[i];
+    const auto& x = p.positions_N[i];
+    // Plan view: x = east, y = north.
+    Eigen::Matrix2d ne;
+    ne << c(1, 1), c(1, 0), c(0, 1), c(0, 0);
+    plan_view.push_back({{"md", p.md_m[i]}, {"points", ellipse_polygon({x.y(), x.x()}, ne)}});
+    // Vertical section: along the section azimuth and down.
+    Eigen::Matrix<double, 2, 3> J;
+    J << u.transpose(), 0, 0, 1;
+    vertical.push_back({{"md", p.md_m[i]}, {"points", ellipse_polygon(section(x), J * c * J.transpose())}});
+    if (i == n - 1) break;
+  }
+  j["stations"] = st;
+  j["plan"] = plan;
+  j["plan_ellipses"] = plan_view;
+  j["section_ellipses"] = vertical;
+  return j;
+}
+
 /// JSON inside <script>: every "<" (which can only stand inside a JSON string) as \u003c, so
 /// that no text from the input can end the element or open a comment or a script in it.
 std::string script_safe(const std::string& s) {
@@ -276,6 +331,7 @@ std::string report_html(const ReportInput& in) {
     }
   }
   if (in.tracking) data["tracking"] = tracking_json(*in.tracking);
+  if (in.path) data["path"] = path_json(*in.path);
 
   std::string page;
   page.reserve(detail::embedded_chartjs_size + 200000);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The HTML reports of calibrate, report, track and demo, opened in headless Chromium
+# The HTML reports of calibrate, report, track, path and demo, opened in headless Chromium
 # (tests/report/check_report.py); screenshots kept in ARTIFACTS. Also: a report that cannot
 # be written leaves no output at all.
 set -u
@@ -32,6 +32,12 @@ run_check "$tmp/track.html" 2 "$artifacts/report-track.png"
 # The demo: calibration (15) and tracking (2).
 "$hddcal" demo --epochs 120 --report "$tmp/demo.html" >/dev/null && ok "demo --report" || bad "demo --report"
 run_check "$tmp/demo.html" 17 "$artifacts/report-demo.png"
+
+# A bore path (issue 15): plan view and vertical section with the ellipses (2 charts).
+"$hddcal" path "$data/hdd/crossing.stations.csv" --model "$data/iscwsa/mwd-rev5.example-1.model.csv" \
+  --reference "$data/hdd/reference.json" --plan "$data/hdd/crossing.stations.csv" -o "$tmp/path.csv" \
+  --report "$tmp/path.html" >/dev/null && ok "path --report" || bad "path --report"
+run_check "$tmp/path.html" 2 "$artifacts/report-path.png"
 
 # All or none: an unwritable report leaves no calibration either.
 "$hddcal" calibrate "$proc" -o "$tmp/none.json" --report "$tmp/no/such/dir/r.html" -q 2>"$tmp/err"

@@ -3,7 +3,8 @@
 // Figs. 3–8 and Table 1: each triad's components during the roll and azimuth turns, raw and
 // corrected, with the model's expected curves; the residuals per step with the outliers
 // marked; the angles with their uncertainties, offsets, fields, noise and flags; and, for
-// tracking, the position error against range and the located coil positions.
+// tracking, the position error against range and the located coil positions; for a bore
+// path, its plan view and vertical section with the 95 % ellipses of its stations.
 //
 // The plots are drawn by Chart.js (Debian's libjs-chart.js, MIT), compiled into the library
 // and inlined into the page with the report's own script; the data travel as JSON inside it.
@@ -35,6 +36,17 @@ struct ReportTracking {
   std::vector<Eigen::Vector3d> truth_N;      ///< true positions (m, N), where known; else empty
 };
 
+/// A bore path to show: plan view and vertical section with the 95 % ellipses.
+struct ReportPath {
+  std::string title;                          ///< e.g. the stations file's name and the model
+  std::vector<double> md_m;                   ///< per station
+  std::vector<Eigen::Vector3d> positions_N;   ///< minimum curvature (m, N: north, east, down)
+  std::vector<Eigen::Matrix3d> covariance_N;  ///< per station (m²)
+  std::vector<Eigen::Vector3d> plan_N;        ///< the designed path (m, N), where given
+  /// Ellipses drawn at this many stations, evenly spaced, and at the last.
+  std::size_t ellipses = 12;
+};
+
 struct ReportInput {
   std::string title = "hddcal calibration report";
   std::string generated;  ///< a line on how the page was made (command, date)
@@ -43,6 +55,7 @@ struct ReportInput {
   /// The procedure it came from: the turn plots and residuals need it; may be null.
   const Recording* recording = nullptr;
   std::optional<ReportTracking> tracking;
+  std::optional<ReportPath> path;
   /// A step is marked as an outlier when its whitened residual norm exceeds this (σ units).
   double outlier_sigma = kOutlierSigma;
 };

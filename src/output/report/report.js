@@ -218,6 +218,25 @@
     }
   }
 
+  function borePath(p) {
+    root.append(el("h2", {}, "Bore path: " + p.title));
+    const grid = el("div", { class: "grid" });
+    root.append(grid);
+    const plan = [{ label: "drilled (minimum curvature)", points: p.stations.map((s) => ({ x: s.e, y: s.n })), line: true, color: COLORS[2] }];
+    const section = [{ label: "drilled (minimum curvature)", points: p.stations.map((s) => ({ x: s.s, y: s.v })), line: true, color: COLORS[2] }];
+    if (p.plan.length) {
+      plan.push({ label: "plan", points: p.plan.map((s) => ({ x: s.e, y: s.n })), line: true, color: "#222", dash: [5, 4] });
+      section.push({ label: "plan", points: p.plan.map((s) => ({ x: s.s, y: s.v })), line: true, color: "#222", dash: [5, 4] });
+    }
+    const ring = (list, out) => list.forEach((e, i) => out.push({ label: i === 0 ? "95 % ellipse" : "", points: e.points.map((q) => ({ x: q[0], y: q[1] })), line: true, color: COLORS[3] }));
+    ring(p.plan_ellipses, plan);
+    ring(p.section_ellipses, section);
+    const legend = { plugins: { legend: { labels: { filter: (item) => item.text !== "" } } } };
+    chart(grid, "Plan view", "east (m)", "north (m)", plan, "Horizontal 95 % ellipses (χ²₂ = 5.99) at evenly spaced stations and the last.", legend);
+    chart(grid, `Vertical section (azimuth ${fmt(p.section_azimuth_deg, 1)}°)`, "along the section (m)", "true vertical depth (m, down)", section,
+      "95 % ellipses of the position in the section's plane.", merge(legend, { scales: { y: { reverse: true } } }));
+  }
+
   // Data points Chart.js placed inside the plot area.
   function drawn(c) {
     const a = c.chartArea;
@@ -244,6 +263,7 @@
     if (data.turns) turns(data.turns);
     if (data.residuals) residuals(data.residuals);
     if (data.tracking) tracking(data.tracking);
+    if (data.path) borePath(data.path);
     for (const c of charts) {
       c.chart.update("none");
       c.canvas.dataset.ink = String(ink(c.canvas));
