@@ -47,6 +47,7 @@ int run_path(const PathArgs& a) {
   std::vector<BoreStation> plan;
   if (!a.plan.empty()) plan = read_bore_stations(a.plan, ref);
   PathUncertaintyOptions o = options_for(model);
+  o.per_source = !a.per_source.empty();
   if (a.tortuosity_deg_per_100ft > 0) o.tortuosity_rad_per_m = deg2rad(a.tortuosity_deg_per_100ft) / (100 * 0.3048);
   const PathUncertainty u = path_uncertainty(stations, model, ref, o);
 

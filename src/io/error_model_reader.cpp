@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -18,9 +19,14 @@ namespace hddcal {
 
 namespace {
 
-/// Size limit of the small inputs here (bytes): a model table has tens of rows, a well
-/// tens of thousands of stations.
+/// Size limit of the inputs here (bytes): a model table has tens of rows; a well has at most
+/// tens of thousands of stations (16 MiB is ~500,000 ISCWSA rows, whose per-source
+/// covariances take ~1.3 GB).
 constexpr std::uintmax_t kMaxModelBytes = std::uintmax_t{16} << 20;
+/// The largest measured depth taken (m): ten times the longest well drilled.
+constexpr double kMaxDepthM = 100e3;
+/// A course may not turn by more than this (rad): at 180° its arc is undefined.
+constexpr double kMaxDoglegRad = kPi - 1e-6;
 
 std::optional<Propagation> propagation_of(std::string p) {
   p = csv::lower(p);
@@ -247,6 +253,8 @@ std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::s
     if (i < 0 || i > 180) throw InputError(source, r.line, r.positions[inc], "an inclination lies in 0…180°");
     const double a = csv::parse_number(r.fields[az], source, r.line, r.positions[az], "azimuth");
     if (a < -360 || a > 720) throw InputError(source, r.line, r.positions[az], "an azimuth lies in 0…360°");
+    if (std::abs(s.md_m) > kMaxDepthM)
+      throw InputError(source, r.line, r.positions[md], fmt::format("a measured depth beyond {} km", kMaxDepthM / 1000));
     if (!out.empty() && !(s.md_m > out.back().md_m))
       throw InputError(source, r.line, r.positions[md],
                        fmt::format("the measured depth must increase from station to station ({} after {})",
@@ -256,6 +264,13 @@ std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::s
     azimuth = std::fmod(azimuth, 2 * kPi);
     if (azimuth < 0) azimuth += 2 * kPi;
     s.azimuth_rad = azimuth;
+    if (!out.empty()) {
+      const auto& p = out.back();
+      const double c = std::sin(p.inclination_rad) * std::sin(s.inclination_rad) * std::cos(s.azimuth_rad - p.azimuth_rad) +
+                       std::cos(p.inclination_rad) * std::cos(s.inclination_rad);
+      if (std::acos(std::clamp(c, -1.0, 1.0)) > kMaxDoglegRad)
+        throw InputError(source, r.line, r.positions[inc], "the course turns the bore round (a 180° dogleg): its arc is undefined");
+    }
     out.push_back(std::move(s));
   }
   if (out.size() < 2) throw InputError(source, h.line, 1, "a bore path needs at least two stations");
@@ -263,7 +278,7 @@ std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::s
 }
 
 std::vector<BoreStation> read_bore_stations(const std::filesystem::path& path, const SiteReference& reference) {
-  return parse_bore_stations(csv::read_text(path, csv::kMaxSensorLogBytes), path.string(), reference);
+  return parse_bore_stations(csv::read_text(path, kMaxModelBytes), path.string(), reference);
 }
 
 }  // namespace hddcal

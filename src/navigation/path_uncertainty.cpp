@@ -192,7 +192,7 @@ PathUncertainty path_uncertainty(const std::vector<BoreStation>& st, const Error
     }
     for (std::size_t k = 0; k < n; ++k) out.covariance_N[k] += cov[k];
     out.sources.push_back(term.code);
-    out.source_covariance.push_back(std::move(cov));
+    if (options.per_source) out.source_covariance.push_back(std::move(cov));
   }
   return out;
 }

@@ -44,7 +44,8 @@ SiteReference read_site_reference(const std::filesystem::path& path);
 /// Survey stations: `md`, `inclination_deg`, `azimuth_true_deg` (md in the reference's depth
 /// units; the azimuth grid when the reference says GRID), or a survey result of `survey`
 /// with `md_m`, `inclination_deg` and the magnetic `azimuth_deg` (turned to true with the
-/// reference's declination). The depth must increase strictly; at least two stations.
+/// reference's declination). The depth must increase strictly and stay within ±100 km, no
+/// course may turn the bore round (180°), at least two stations; files up to 16 MiB.
 std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::string& source,
                                              const SiteReference& reference);
 std::vector<BoreStation> read_bore_stations(const std::filesystem::path& path, const SiteReference& reference);

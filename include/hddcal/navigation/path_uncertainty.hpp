@@ -30,6 +30,9 @@ struct PathUncertaintyOptions {
   FirstCourse first_course = FirstCourse::WholeCourse;
   /// The tortuosity of the course-length terms (XCL, SPE 187249), rad/m: 1°/100 ft.
   double tortuosity_rad_per_m = 0.000572615;
+  /// Keep every source's covariance per station (terms × stations × 72 B); false keeps only
+  /// the total (PathUncertainty::source_covariance left empty).
+  bool per_source = true;
 };
 
 /// The options a model implies: its header's tortuosity; WholeCourse for revision 5 and
