@@ -124,14 +124,14 @@ struct TrackReport {
 CoilFix fix_of(const std::vector<Triad>& triads, const DemodulatedEpoch& d, const Eigen::Vector3d& m,
                const Calibration* cal, TrackingOptions o, bool synchronous, std::vector<Eigen::Vector3d>& coil) {
   o.coil_noise_nT = std::sqrt(d.coil_covariance.diagonal().mean());
+  o.coil_covariance = d.coil_covariance;  // the fit weighted by the channels' full covariance
   coil = d.coil;
   const CoilFix plus = locate_coil(triads, d.earth, d.coil, m, cal, o);
   if (synchronous) return plus;
   std::vector<Eigen::Vector3d> flipped;
   for (const auto& c : d.coil) flipped.push_back(-c);
   const CoilFix minus = locate_coil(triads, d.earth, flipped, m, cal, o);
-  const double n = 3.0 * static_cast<double>(d.coil.size()), s2 = o.coil_noise_nT * o.coil_noise_nT;
-  const double chi2_plus = n * plus.residual_nT * plus.residual_nT / s2, chi2_minus = n * minus.residual_nT * minus.residual_nT / s2;
+  const double chi2_plus = plus.chi2, chi2_minus = minus.chi2;
   CoilFix best = chi2_plus <= chi2_minus ? plus : minus;
   if (chi2_plus > chi2_minus) coil = flipped;
   if (std::abs(chi2_plus - chi2_minus) < o.ambiguity_chi2) best.ambiguous = true, best.quality = FixQuality::Ambiguous;
@@ -168,13 +168,15 @@ int run_track_log(const TrackArgs& a) {
         else throw InputError(a.input, e.first_line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
         const Calibration* c = cal ? &*cal : nullptr;
         std::vector<Eigen::Vector3d> coil;
-        const CoilFix f = fix_of(triads, d, m, c, *o, synchronous, coil);
+        TrackingOptions oe = *o;
+        oe.coil_covariance = d.coil_covariance;
+        const CoilFix f = fix_of(triads, d, m, c, oe, synchronous, coil);
         FixInputSigma sigma;
         sigma.earth_noise = d.earth_sigma;
         sigma.coil_covariance = d.coil_covariance;
         sigma.moment_rel_sigma = a.moment_sigma;
         sigma.mag_position_sigma_m = a.position_sigma;
-        const FixUncertainty u = fix_uncertainty(triads, d.earth, coil, m, c, *o, sigma, f);
+        const FixUncertainty u = fix_uncertainty(triads, d.earth, coil, m, c, oe, sigma, f);
         const bool qc = earth_qc(a, triads, d.earth, c);
         const Eigen::Matrix3d& cv = u.covariance_N;
         out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6f},{:.6f},"

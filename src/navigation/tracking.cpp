@@ -2,6 +2,7 @@
 // for small dense problems) over both magnetometers.
 #include "hddcal/navigation/tracking.hpp"
 
+#include <Eigen/Cholesky>
 #include <ceres/tiny_solver.h>
 #include <ceres/tiny_solver_autodiff_function.h>
 
@@ -26,21 +27,35 @@ Vector3<T> dipole(const Eigen::Vector3d& m, const Vector3<T>& r) {
 }
 
 // Residuals over every magnetometer k (positions p_k and coil fields B_k in N, nT):
-// e_k = B_model(p_k − r) − B_k for the coil at r.
+// e_k = B_model(p_k − r) − B_k for the coil at r, whitened: res = W e with W = L⁻¹ for the
+// coil fields' covariance L Lᵀ in N (W = I/σ for independent noise σ).
 struct DipoleFit {
   using Scalar = double;
   enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = 3 };
   std::vector<Eigen::Vector3d> p, B;
   Eigen::Vector3d m;
+  Eigen::MatrixXd W;
   int NumResiduals() const { return static_cast<int>(3 * p.size()); }
   template <typename T>
   bool operator()(const T* r, T* res) const {
     const Vector3<T> c(r[0], r[1], r[2]);
+    std::vector<T> e(3 * p.size());
     for (std::size_t k = 0; k < p.size(); ++k) {
-      const Vector3<T> e = dipole(m, Vector3<T>(p[k].cast<T>() - c)) - B[k].cast<T>();
-      for (int a = 0; a < 3; ++a) res[3 * k + static_cast<std::size_t>(a)] = e[a];
+      const Vector3<T> ek = dipole(m, Vector3<T>(p[k].cast<T>() - c)) - B[k].cast<T>();
+      for (int a = 0; a < 3; ++a) e[3 * k + static_cast<std::size_t>(a)] = ek[a];
+    }
+    for (Eigen::Index i = 0; i < W.rows(); ++i) {
+      T acc(0.0);
+      for (Eigen::Index j = 0; j <= i; ++j) acc += T(W(i, j)) * e[static_cast<std::size_t>(j)];  // W lower-triangular
+      res[i] = acc;
     }
     return true;
+  }
+  /// The unwhitened residuals at r (nT).
+  Eigen::VectorXd raw(const Eigen::Vector3d& r) const {
+    Eigen::VectorXd e(3 * static_cast<Eigen::Index>(p.size()));
+    for (std::size_t k = 0; k < p.size(); ++k) e.segment<3>(3 * static_cast<Eigen::Index>(k)) = dipole(m, Eigen::Vector3d(p[k] - r)) - B[k];
+    return e;
   }
 };
 
@@ -103,6 +118,24 @@ CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::V
   }
   centre /= static_cast<double>(mags.size());
   mean_B /= static_cast<double>(mags.size());
+  // The whitening: the coil readings' covariance carried into N (T = blockdiag(N_H M_k)).
+  const Eigen::Index n3 = 3 * static_cast<Eigen::Index>(mags.size());
+  if (options.coil_covariance) {
+    const Eigen::MatrixXd& S = *options.coil_covariance;
+    if (S.rows() != n3 || S.cols() != n3)
+      throw ArgumentError(fmt::format("tracking: the coil covariance is {}×{}, {}×{} expected", S.rows(), S.cols(), n3, n3));
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(n3, n3);
+    for (std::size_t k = 0; k < mags.size(); ++k) {
+      const Eigen::Matrix3d M = cal ? cal->triad(triads[mags[k]].name).correction_matrix() : Eigen::Matrix3d::Identity();
+      T.block<3, 3>(3 * static_cast<Eigen::Index>(k), 3 * static_cast<Eigen::Index>(k)) = N_H * M;
+    }
+    const Eigen::LLT<Eigen::MatrixXd> llt(T * S * T.transpose());
+    if (llt.info() != Eigen::Success) throw ArgumentError("tracking: the coil covariance is not positive definite");
+    fit.W = llt.matrixL().solve(Eigen::MatrixXd::Identity(n3, n3));
+  } else {
+    if (!(options.coil_noise_nT > 0)) throw ArgumentError("tracking: the coil noise must be positive");
+    fit.W = Eigen::MatrixXd::Identity(n3, n3) / options.coil_noise_nT;
+  }
 
   std::vector<Eigen::Vector3d> starts;
   if (options.initial_N) starts.push_back(*options.initial_N);
@@ -129,17 +162,17 @@ CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::V
   CoilFix fix;
   fix.position_N = sols[0].r;
   fix.range_m = (sols[0].r - centre).norm();
-  fix.residual_nT = std::sqrt(2.0 * sols[0].cost / static_cast<double>(fit.NumResiduals()));
+  fix.residual_nT = std::sqrt(fit.raw(sols[0].r).squaredNorm() / static_cast<double>(fit.NumResiduals()));
+  fix.chi2 = 2.0 * sols[0].cost;
   fix.unit = st.orientation;
   // The mirrored solution (about the centre) fits as well: r and −r not told apart.
-  const double s2 = options.coil_noise_nT * options.coil_noise_nT;
   for (std::size_t i = 1; i < sols.size(); ++i)
     if ((sols[i].r - sols[0].r).norm() > options.mirror_separation * fix.range_m &&
-        2.0 * (sols[i].cost - sols[0].cost) / s2 < options.ambiguity_chi2)
+        2.0 * (sols[i].cost - sols[0].cost) < options.ambiguity_chi2)
       fix.ambiguous = true;
-  fix.quality = fix.ambiguous ? FixQuality::Ambiguous
-                : fix.residual_nT > options.poor_fit_sigma * options.coil_noise_nT ? FixQuality::PoorFit
-                                                                                   : FixQuality::Ok;
+  // Poor: the whitened RMS residual beyond poor_fit_sigma.
+  const bool poor = std::sqrt(fix.chi2 / static_cast<double>(fit.NumResiduals())) > options.poor_fit_sigma;
+  fix.quality = fix.ambiguous ? FixQuality::Ambiguous : poor ? FixQuality::PoorFit : FixQuality::Ok;
   return fix;
 }
 

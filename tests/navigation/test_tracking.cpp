@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
 
 #include "hddcal/io/io.hpp"
 #include "hddcal/core/errors.hpp"
@@ -87,4 +90,45 @@ TEST(Tracker, ThreeMagnetometers) {
   const auto& e = epochs.front();
   const std::vector<Eigen::Vector3d> two_coils(e.coil.begin(), e.coil.begin() + 2);
   EXPECT_THROW(locate_coil(triads, e.earth, two_coils, e.moment_N, nullptr, options), ArgumentError);
+}
+
+// Issue 13: the dipole fit weighted by the coil fields' full covariance. Interference common to
+// both magnetometers (σ 0.5 nT per component, the same at both) over independent noise
+// (0.02 nT): the weighted fit knows that the difference of the two readings, which carries the
+// range, is clean, and so locates the coil better than the fit that takes the noise as
+// independent. 300 seeded fixes at 20–30 m, a level unit heading north, no calibration.
+TEST(Tracker, FullCovarianceWeightingBeatsIndependentNoise) {
+  std::mt19937 rng(20261214);
+  std::normal_distribution<double> n01;
+  const std::vector<Triad> triads{{"acc", TriadKind::Accelerometer}, {"mag1", TriadKind::Magnetometer}, {"mag2", TriadKind::Magnetometer}};
+  // Level, heading north: H = N, gravity [0,0,1000] mg, the field [20000, 0, 44000] nT.
+  const std::vector<Eigen::Vector3d> earth{{0, 0, 1000}, {20000, 0, 44000}, {20000, 0, 44000}};
+  const double common = 0.5, own = 0.02;
+  Eigen::MatrixXd S = Eigen::MatrixXd::Identity(6, 6) * own * own;
+  for (int a = 0; a < 3; ++a) S(a, a + 3) = S(a + 3, a) = common * common, S(a, a) += common * common, S(a + 3, a + 3) += common * common;
+  double sum_w = 0, sum_i = 0;
+  const int trials = 300;
+  for (int t = 0; t < trials; ++t) {
+    const double range = 20 + 10 * (t % 11) / 10.0, az = 0.3 * n01(rng);
+    const Eigen::Vector3d r(range * std::cos(az), range * std::sin(az), 2.0 * n01(rng));
+    const Eigen::Vector3d m = -1000.0 * r.normalized();
+    const Eigen::Vector3d c(common * n01(rng), common * n01(rng), common * n01(rng));
+    std::vector<Eigen::Vector3d> coil;
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.5, 0, 0), Eigen::Vector3d(-0.5, 0, 0)})
+      coil.push_back(dipole_field(m, p - r) + c + own * Eigen::Vector3d(n01(rng), n01(rng), n01(rng)));
+    TrackingOptions independent;
+    independent.coil_noise_nT = std::sqrt(common * common + own * own);
+    independent.initial_N = r;
+    TrackingOptions weighted = independent;
+    weighted.coil_covariance = S;
+    sum_i += (locate_coil(triads, earth, coil, m, nullptr, independent).position_N - r).squaredNorm();
+    sum_w += (locate_coil(triads, earth, coil, m, nullptr, weighted).position_N - r).squaredNorm();
+  }
+  const double rms_w = std::sqrt(sum_w / trials), rms_i = std::sqrt(sum_i / trials);
+  std::printf("RMS error: weighted %.3f m, independent %.3f m\n", rms_w, rms_i);
+  EXPECT_LT(rms_w, 0.5 * rms_i);
+  // A covariance that is not positive definite is refused.
+  TrackingOptions bad;
+  bad.coil_covariance = Eigen::MatrixXd::Zero(6, 6);
+  EXPECT_THROW(locate_coil(triads, earth, {{1, 0, 0}, {1, 0, 0}}, {0, 0, 1000}, nullptr, bad), ArgumentError);
 }

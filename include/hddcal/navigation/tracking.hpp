@@ -23,8 +23,14 @@ struct TrackingOptions {
   /// A first guess of the coil's position (N, m); without it the fit starts from the
   /// closed-form dipole inversion and tries both r and −r.
   std::optional<Eigen::Vector3d> initial_N;
-  /// Noise of the coil field per component (nT): decides when r and −r cannot be told apart.
+  /// Noise of the coil field per component (nT): weights the fit and decides when r and −r
+  /// cannot be told apart.
   double coil_noise_nT = 0.05;
+  /// The full covariance of the stacked raw coil readings (3M × 3M, nT², in the order of the
+  /// magnetometers, each in its sensor frame), where known (a demodulated log: the
+  /// magnetometers share the interference); replaces coil_noise_nT. The fit is then weighted
+  /// by its inverse, carried into N through each triad's correction and the orientation.
+  std::optional<Eigen::MatrixXd> coil_covariance;
   /// Levenberg–Marquardt iterations at most per start.
   int max_iterations = 50;
   /// Another solution this far from the best (as a fraction of the range) is a mirror of it.
@@ -49,6 +55,7 @@ struct CoilFix {
   Eigen::Vector3d position_N = Eigen::Vector3d::Zero();  ///< coil relative to the reference point (m)
   double range_m = 0.0;
   double residual_nT = 0.0;       ///< RMS of the dipole fit residuals
+  double chi2 = 0.0;              ///< the fit's weighted sum of squared residuals (σ units)
   Orientation unit;               ///< the unit's orientation used
   bool ambiguous = false;         ///< r and −r fit equally well within the noise
   FixQuality quality = FixQuality::Ok;
@@ -57,8 +64,9 @@ struct CoilFix {
 /// Locates the coil for one epoch. `earth` are the raw half-sum readings (acc first, then the
 /// magnetometers, in the order of `triads`), `coil` the raw half-difference readings of each
 /// magnetometer (nT), one per magnetometer and one position each in `options` (any number,
-/// at least one); `moment_N` the coil's moment (A·m², in N). Throws ArgumentError when the
-/// counts disagree, SolverError when no start converges.
+/// at least one); `moment_N` the coil's moment (A·m², in N). The fit minimises the residuals
+/// whitened by the coil noise (or its full covariance). Throws ArgumentError when the counts
+/// disagree or the covariance is not positive definite, SolverError when no start converges.
 CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
                     const std::vector<Eigen::Vector3d>& coil, const Eigen::Vector3d& moment_N,
                     const Calibration* calibration, const TrackingOptions& options = {});
