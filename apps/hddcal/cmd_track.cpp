@@ -54,13 +54,16 @@ bool earth_qc(const TrackArgs& a, const std::vector<Triad>& triads, const std::v
   return survey_station(triads, earth, cal, so).pass;
 }
 
-/// The uncertainty columns of one fix (empty without input σ) and its quality.
+/// The uncertainty columns of one fix (empty without input σ) and its quality; `u` the fix's
+/// uncertainty where computed.
 std::string uncertainty_columns(const TrackArgs& a, const SensorLog& log, const SensorLog::Row& row,
                                 const Eigen::Vector3d& m, const Calibration* cal, const TrackingOptions& o,
-                                const std::optional<FixInputSigma>& sigma, const CoilFix& f) {
+                                const std::optional<FixInputSigma>& sigma, const CoilFix& f,
+                                std::optional<FixUncertainty>& out) {
   const bool qc = earth_qc(a, log.triads, row.readings, cal);
   if (!sigma) return fmt::format(",,,,,,,,,,,{}", qc ? to_string(f.quality) : "earth_field_qc");
   const FixUncertainty u = fix_uncertainty(log.triads, row.readings, row.coil, m, cal, o, *sigma, f);
+  out = u;
   const Eigen::Matrix3d& c = u.covariance_N;
   return fmt::format(",{:.4f},{:.4f},{:.4f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.2f},{:.1f},{}", u.sigma_N[0],
                      u.sigma_N[1], u.sigma_N[2], c(0, 1), c(0, 2), c(1, 2), u.ellipse_major_m, u.ellipse_minor_m,
@@ -91,10 +94,14 @@ struct TrackReport {
   ReportTracking rt;
   ReportTracking::Series raw{"raw (no correction)", {}, {}}, calibrated{"calibrated", {}, {}};
 
-  void add(const CoilFix& fix, const CoilFix* raw_fix, const Eigen::Vector3d* truth) {
+  void add(const CoilFix& fix, const CoilFix* raw_fix, const Eigen::Vector3d* truth, const FixUncertainty* u) {
     rt.positions_N.push_back(fix.position_N);
+    if (u) rt.covariance_N.push_back(u->covariance_N);
     const double range = truth ? truth->norm() : fix.range_m;
-    if (truth) calibrated.range_m.push_back(range), calibrated.value_m.push_back((fix.position_N - *truth).norm());
+    if (truth) {
+      calibrated.range_m.push_back(range), calibrated.value_m.push_back((fix.position_N - *truth).norm());
+      if (u) calibrated.sigma_m.push_back(std::sqrt(u->covariance_N.trace()));
+    }
     if (raw_fix) {
       raw.range_m.push_back(range);
       raw.value_m.push_back(truth ? (raw_fix->position_N - *truth).norm() : (fix.position_N - raw_fix->position_N).norm());
@@ -150,6 +157,12 @@ int run_track_log(const TrackArgs& a) {
       "epoch,north_m,east_m,down_m,range_m,azimuth_deg,pitch_deg,roll_deg,residual_nT,sigma_north_m,sigma_east_m,"
       "sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2,ellipse_major_m,ellipse_minor_m,ellipse_azimuth_deg,snr,quality,"
       "samples,coil_frequency_hz\n";
+  std::vector<Eigen::Vector3d> truth;
+  if (!a.truth.empty()) truth = read_tracking_truth(a.truth);
+  TrackReport report;
+  report.rt.title = a.input;
+  report.rt.truth_N = truth;
+  std::size_t epochs = 0;
   read_tracking_log(
       a.input, a.window,
       [&](const std::vector<Triad>& t, bool has_state) {
@@ -177,6 +190,17 @@ int run_track_log(const TrackArgs& a) {
         sigma.moment_rel_sigma = a.moment_sigma;
         sigma.mag_position_sigma_m = a.position_sigma;
         const FixUncertainty u = fix_uncertainty(triads, d.earth, coil, m, c, oe, sigma, f);
+        if (!truth.empty() && epochs >= truth.size())
+          throw InputError(a.truth, 0, 0, fmt::format("{} epochs, the tracking log has more", truth.size()));
+        if (!a.report.empty()) {
+          std::optional<CoilFix> raw;
+          if (c) {
+            std::vector<Eigen::Vector3d> raw_coil;
+            raw = fix_of(triads, d, m, nullptr, oe, synchronous, raw_coil);
+          }
+          report.add(f, raw ? &*raw : nullptr, truth.empty() ? nullptr : &truth[epochs], &u);
+        }
+        ++epochs;
         const bool qc = earth_qc(a, triads, d.earth, c);
         const Eigen::Matrix3d& cv = u.covariance_N;
         out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6f},{:.6f},"
@@ -187,7 +211,16 @@ int run_track_log(const TrackArgs& a) {
                            u.ellipse_minor_m, u.ellipse_azimuth_deg, u.snr, fix_quality(f, u, qc), d.samples_used,
                            d.frequency_hz);
       });
-  write_outputs({{a.output, out}});
+  if (!truth.empty() && epochs != truth.size())
+    throw InputError(a.truth, 0, 0, fmt::format("{} epochs, the tracking log has {}", truth.size(), epochs));
+  std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, out}};
+  if (!a.report.empty()) {
+    SensorLog shape;
+    shape.source = a.input;
+    shape.triads = triads;
+    files.emplace_back(a.report, report.html(shape, cal ? &*cal : nullptr, !truth.empty()));
+  }
+  write_outputs(files);
   return 0;
 }
 
@@ -195,8 +228,6 @@ int run_track(const TrackArgs& a) {
   check_outputs({a.input, a.calibration, a.truth}, {a.output, a.report});
   set_current_input(a.input);
   if (is_tracking_log(a.input)) {
-    if (!a.report.empty() || !a.truth.empty())
-      throw ArgumentError("--report and --truth take a tracking recording, not yet a tracking log");
     return run_track_log(a);
   }
   const SensorLog log = read_sensor_log(a.input);
@@ -227,17 +258,18 @@ int run_track(const TrackArgs& a) {
     else if (row.coil_moment_N) m = *row.coil_moment_N;
     else throw InputError(a.input, row.line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
     const CoilFix f = locate_coil(log.triads, row.readings, row.coil, m, cal ? &*cal : nullptr, o);
-    if (!a.report.empty()) {
-      std::optional<CoilFix> raw;
-      if (cal) raw = locate_coil(log.triads, row.readings, row.coil, m, nullptr, o);
-      report.add(f, raw ? &*raw : nullptr, truth.empty() ? nullptr : &truth[i]);
-    }
     const auto e = static_cast<std::size_t>(epoch_col);
     out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}",
                        e < row.ids.size() ? row.ids[e] : std::to_string(i), f.position_N[0], f.position_N[1],
                        f.position_N[2], f.range_m, rad2deg(f.unit.azimuth), rad2deg(f.unit.pitch),
                        rad2deg(f.unit.roll), f.residual_nT);
-    out += uncertainty_columns(a, log, row, m, cal ? &*cal : nullptr, o, sigma, f) + "\n";
+    std::optional<FixUncertainty> u;
+    out += uncertainty_columns(a, log, row, m, cal ? &*cal : nullptr, o, sigma, f, u) + "\n";
+    if (!a.report.empty()) {
+      std::optional<CoilFix> raw;
+      if (cal) raw = locate_coil(log.triads, row.readings, row.coil, m, nullptr, o);
+      report.add(f, raw ? &*raw : nullptr, truth.empty() ? nullptr : &truth[i], u ? &*u : nullptr);
+    }
   }
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, out}};
   if (!a.report.empty()) files.emplace_back(a.report, report.html(log, cal ? &*cal : nullptr, !truth.empty()));

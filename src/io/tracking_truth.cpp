@@ -11,7 +11,9 @@
 namespace hddcal {
 
 std::vector<Eigen::Vector3d> parse_tracking_truth(std::string_view text, const std::string& source) {
-  nlohmann::json j = detail::parse_json(text, source);
+  nlohmann::json root = detail::parse_json(text, source);
+  // An array of epochs, or an object with one under "epochs" (the tracking logs' truth).
+  const nlohmann::json& j = root.is_object() && root.contains("epochs") ? root["epochs"] : root;
   if (!j.is_array()) throw InputError(source, 1, 1, "expected an array of epochs with north_m, east_m, down_m");
   std::vector<Eigen::Vector3d> out;
   for (std::size_t i = 0; i < j.size(); ++i) {

@@ -213,6 +213,8 @@ json residuals_json(const Calibration& cal, const Recording& rec, double outlier
   return j;
 }
 
+json ellipse_polygon(const Eigen::Vector2d& centre, const Eigen::Matrix2d& cov, int n = 48);
+
 json tracking_json(const ReportTracking& t) {
   json j;
   j["title"] = t.title;
@@ -221,7 +223,9 @@ json tracking_json(const ReportTracking& t) {
   for (const auto& s : t.error_vs_range) {
     if (s.range_m.size() != s.value_m.size())
       throw ArgumentError("report: tracking series '" + s.name + "' has ranges and values of different lengths");
-    series.push_back({{"name", s.name}, {"range_m", s.range_m}, {"value_m", s.value_m}});
+    if (!s.sigma_m.empty() && s.sigma_m.size() != s.range_m.size())
+      throw ArgumentError("report: tracking series '" + s.name + "' has σ and ranges of different lengths");
+    series.push_back({{"name", s.name}, {"range_m", s.range_m}, {"value_m", s.value_m}, {"sigma_m", s.sigma_m}});
   }
   j["series"] = series;
   auto points = [](const std::vector<Eigen::Vector3d>& v) {
@@ -231,11 +235,23 @@ json tracking_json(const ReportTracking& t) {
   };
   j["positions_N"] = points(t.positions_N);
   j["truth_N"] = points(t.truth_N);
+  json ellipses = json::array();
+  if (!t.covariance_N.empty()) {
+    if (t.covariance_N.size() != t.positions_N.size())
+      throw ArgumentError("report: one covariance per located position is needed");
+    for (std::size_t k = 0; k < t.positions_N.size(); ++k) {
+      const auto& c = t.covariance_N[k];
+      Eigen::Matrix2d en;  // x = east, y = north
+      en << c(1, 1), c(1, 0), c(0, 1), c(0, 0);
+      ellipses.push_back(ellipse_polygon({t.positions_N[k].y(), t.positions_N[k].x()}, en));
+    }
+  }
+  j["ellipses"] = ellipses;
   return j;
 }
 
 /// The 95 % ellipse of a 2 × 2 covariance about `centre`, as a closed polygon of `n` points.
-json ellipse_polygon(const Eigen::Vector2d& centre, const Eigen::Matrix2d& cov, int n = 48) {
+json ellipse_polygon(const Eigen::Vector2d& centre, const Eigen::Matrix2d& cov, int n) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
   const Eigen::Vector2d ax = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() * std::sqrt(kChi2Horizontal95);
   json poly = json::array();

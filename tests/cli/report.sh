@@ -33,6 +33,11 @@ run_check "$tmp/track.html" 2 "$artifacts/report-track.png"
 "$hddcal" demo --epochs 120 --report "$tmp/demo.html" >/dev/null && ok "demo --report" || bad "demo --report"
 run_check "$tmp/demo.html" 17 "$artifacts/report-demo.png"
 
+# A raw tracking log with its truth (issue 13): errors with the 2σ band, fixes with ellipses.
+"$hddcal" track "$data/paper-unit.tracklog.csv" --calibration "$tmp/cal.json" -o "$tmp/log.csv" \
+  --truth "$data/paper-unit.tracklog.truth.json" --report "$tmp/tracklog.html" && ok "track LOG --report" || bad "track LOG --report"
+run_check "$tmp/tracklog.html" 2 "$artifacts/report-tracklog.png"
+if grep -q '"sigma_m":\[[0-9]' "$tmp/tracklog.html" && grep -q '"ellipses":\[\[\[' "$tmp/tracklog.html"; then ok "tracklog report carries σ and ellipses"; else bad "tracklog report without σ or ellipses"; fi
 # A bore path (issue 15): plan view and vertical section with the ellipses (2 charts).
 "$hddcal" path "$data/hdd/crossing.stations.csv" --model "$data/iscwsa/mwd-rev5.example-1.model.csv" \
   --reference "$data/hdd/reference.json" --plan "$data/hdd/crossing.stations.csv" -o "$tmp/path.csv" \

@@ -27,6 +27,10 @@ struct ReportTracking {
   struct Series {
     std::string name;
     std::vector<double> range_m, value_m;  ///< parallel
+    /// The fixes' 1σ (m, √trace of the covariance), parallel, where known: drawn as the
+    /// 2σ band the errors should stay within about 95 % of the time (for a 3-D error the
+    /// norm's RMS is this σ).
+    std::vector<double> sigma_m = {};
   };
   std::vector<Series> error_vs_range;
   /// What value_m is: the position error against the truth, or (without a truth) the shift
@@ -34,6 +38,9 @@ struct ReportTracking {
   std::string value_label = "position error (m)";
   std::vector<Eigen::Vector3d> positions_N;  ///< located coil positions (m, N), corrected
   std::vector<Eigen::Vector3d> truth_N;      ///< true positions (m, N), where known; else empty
+  /// The fixes' covariances (m², N), parallel to positions_N, where known: their horizontal
+  /// 95 % ellipses are drawn in the plan view.
+  std::vector<Eigen::Matrix3d> covariance_N;
 };
 
 /// A bore path to show: plan view and vertical section with the 95 % ellipses.

@@ -198,12 +198,19 @@
     const grid = el("div", { class: "grid" });
     root.append(grid);
     const sets = t.series.map((s, i) => ({ label: s.name, points: pts(s.range_m, s.value_m), color: COLORS[[3, 1, 2, 0, 4][i % 5]], radius: 2.5 }));
+    t.series.forEach((s, i) => {
+      if (!s.sigma_m || !s.sigma_m.length) return;
+      const band = s.range_m.map((r, k) => ({ x: r, y: 2 * s.sigma_m[k] })).sort((a, b) => a.x - b.x);
+      sets.push({ label: s.name + ": 2σ", points: band, line: true, markers: false, color: COLORS[[3, 1, 2, 0, 4][i % 5]], dash: [4, 3] });
+    });
     chart(grid, t.value_label + " against range", "range (m)", t.value_label + ", log scale", sets, "",
       { scales: { y: { type: "logarithmic" } } });
     const pos = [{ label: "located (corrected)", points: t.positions_N.map((p) => ({ x: p[1], y: p[0] })), color: COLORS[2], radius: 3 }];
     if (t.truth_N.length) pos.push({ label: "truth", points: t.truth_N.map((p) => ({ x: p[1], y: p[0] })), color: "#222", style: "crossRot", radius: 5 });
     pos.push({ label: "unit", points: [{ x: 0, y: 0 }], color: COLORS[3], style: "rectRot", radius: 7 });
-    chart(grid, "Located coil positions (plan view)", "east (m)", "north (m)", pos);
+    (t.ellipses || []).forEach((e, i) => pos.push({ label: i === 0 ? "95 % ellipse" : "", points: e.map((q) => ({ x: q[0], y: q[1] })), line: true, color: COLORS[2] }));
+    chart(grid, "Located coil positions (plan view)", "east (m)", "north (m)", pos, t.ellipses && t.ellipses.length ? "Each fix with its horizontal 95 % ellipse." : "",
+      { plugins: { legend: { labels: { filter: (item) => item.text !== "" } } } });
     if (t.series.length) {
       const tab = el("table", {}, el("tr", {}, el("th", { class: "name" }, "series"), el("th", {}, "epochs"),
         el("th", {}, "median (m)"), el("th", {}, "max (m)"), el("th", {}, "median at 25–40 m")));
