@@ -11,6 +11,7 @@
 #include "hddcal/output/report.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/navigation/demodulation.hpp"
+#include "hddcal/navigation/epoch_fix.hpp"
 #include "hddcal/navigation/fix_uncertainty.hpp"
 #include "hddcal/navigation/survey.hpp"
 #include "hddcal/navigation/survey_uncertainty.hpp"
@@ -125,26 +126,6 @@ struct TrackReport {
   }
 };
 
-/// The fix of a demodulated epoch. Without coil_state the polarity of the square wave is
-/// unknown: both signs are fitted, the better kept, `ambiguous` where they fit alike.
-/// `coil` is set to the coil fields of the kept polarity.
-CoilFix fix_of(const std::vector<Triad>& triads, const DemodulatedEpoch& d, const Eigen::Vector3d& m,
-               const Calibration* cal, TrackingOptions o, bool synchronous, std::vector<Eigen::Vector3d>& coil) {
-  o.coil_noise_nT = std::sqrt(d.coil_covariance.diagonal().mean());
-  o.coil_covariance = d.coil_covariance;  // the fit weighted by the channels' full covariance
-  coil = d.coil;
-  const CoilFix plus = locate_coil(triads, d.earth, d.coil, m, cal, o);
-  if (synchronous) return plus;
-  std::vector<Eigen::Vector3d> flipped;
-  for (const auto& c : d.coil) flipped.push_back(-c);
-  const CoilFix minus = locate_coil(triads, d.earth, flipped, m, cal, o);
-  const double chi2_plus = plus.chi2, chi2_minus = minus.chi2;
-  CoilFix best = chi2_plus <= chi2_minus ? plus : minus;
-  if (chi2_plus > chi2_minus) coil = flipped;
-  if (std::abs(chi2_plus - chi2_minus) < o.ambiguity_chi2) best.ambiguous = true, best.quality = FixQuality::Ambiguous;
-  return best;
-}
-
 /// track on a tracking log: each epoch demodulated, located and given its covariance, in
 /// constant memory (one epoch's samples at a time).
 int run_track_log(const TrackArgs& a) {
@@ -180,24 +161,14 @@ int run_track_log(const TrackArgs& a) {
         else if (e.moment_N) m = *e.moment_N;
         else throw InputError(a.input, e.first_line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
         const Calibration* c = cal ? &*cal : nullptr;
-        std::vector<Eigen::Vector3d> coil;
-        TrackingOptions oe = *o;
-        oe.coil_covariance = d.coil_covariance;
-        const CoilFix f = fix_of(triads, d, m, c, oe, synchronous, coil);
-        FixInputSigma sigma;
-        sigma.earth_noise = d.earth_sigma;
-        sigma.coil_covariance = d.coil_covariance;
-        sigma.moment_rel_sigma = a.moment_sigma;
-        sigma.mag_position_sigma_m = a.position_sigma;
-        const FixUncertainty u = fix_uncertainty(triads, d.earth, coil, m, c, oe, sigma, f);
+        const EpochFix ef = locate_epoch(triads, d, m, c, *o, synchronous, a.moment_sigma, a.position_sigma);
+        const CoilFix& f = ef.fix;
+        const FixUncertainty& u = ef.uncertainty;
         if (!truth.empty() && epochs >= truth.size())
           throw InputError(a.truth, 0, 0, fmt::format("{} epochs, the tracking log has more", truth.size()));
         if (!a.report.empty()) {
           std::optional<CoilFix> raw;
-          if (c) {
-            std::vector<Eigen::Vector3d> raw_coil;
-            raw = fix_of(triads, d, m, nullptr, oe, synchronous, raw_coil);
-          }
+          if (c) raw = locate_epoch(triads, d, m, nullptr, *o, synchronous).fix;
           report.add(f, raw ? &*raw : nullptr, truth.empty() ? nullptr : &truth[epochs], &u);
         }
         ++epochs;

@@ -29,6 +29,8 @@
 #include "hddcal/navigation/survey_uncertainty.hpp"
 #include "hddcal/navigation/tracking.hpp"
 #include "hddcal/navigation/demodulation.hpp"
+#include "hddcal/navigation/epoch_fix.hpp"
+#include "hddcal/navigation/tool_model.hpp"
 #include "hddcal/navigation/fix_uncertainty.hpp"
 #include "hddcal/output/export.hpp"
 #include "hddcal/output/report.hpp"

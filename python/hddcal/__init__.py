@@ -26,6 +26,7 @@ from ._hddcal import (
     simulate,
     survey,
     track,
+    track_log,
     write_procedure,
 )
 
@@ -48,5 +49,6 @@ __all__ = [
     "simulate",
     "survey",
     "track",
+    "track_log",
     "write_procedure",
 ]

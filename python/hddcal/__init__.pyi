@@ -144,6 +144,22 @@ def survey(
     dip_error_deg, pass, and the 1σ sigma_azimuth_deg, sigma_inclination_deg,
     sigma_toolface_deg (NaN when no noise is known)."""
 
+def track_log(
+    path: PathLike,
+    calibration: Union[CalibrationDict, PathLike, None] = None,
+    *,
+    coil_frequency_hz: float = 2.0,
+    mains_hz: float = 50.0,
+    window_s: float = 0.0,
+    coil_moment_N: Optional[ArrayLike] = None,
+    mag_positions_H: Optional[ArrayLike] = None,
+    coil_moment_sigma: float = 0.0,
+    mag_position_sigma_m: float = 0.0,
+) -> dict[str, Any]:
+    """Fixes of a raw tracking log with their covariances; keys epoch, position_N,
+    covariance_N (n, 3, 3; m²), sigma_N, range_m, residual_nT, ellipse_major_m,
+    ellipse_minor_m, ellipse_azimuth_deg, snr, coil_frequency_hz, quality."""
+
 def path(
     stations: Union[PathLike, ArrayLike],
     model: Optional[PathLike] = None,

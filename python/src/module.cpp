@@ -21,6 +21,8 @@
 #include "hddcal/navigation/survey.hpp"
 #include "hddcal/navigation/survey_uncertainty.hpp"
 #include "hddcal/navigation/tracking.hpp"
+#include "hddcal/navigation/demodulation.hpp"
+#include "hddcal/navigation/epoch_fix.hpp"
 #include "hddcal/navigation/horizontal_ellipse.hpp"
 #include "hddcal/navigation/path_uncertainty.hpp"
 #include "hddcal/navigation/tool_model.hpp"
@@ -74,6 +76,16 @@ Array to_array(const std::vector<Eigen::Vector3d>& v) {
   Array a({static_cast<py::ssize_t>(v.size()), py::ssize_t{3}});
   double* p = a.mutable_data();
   for (const auto& x : v) *p++ = x[0], *p++ = x[1], *p++ = x[2];
+  return a;
+}
+
+/// A (3, 3) matrix per item: an array (n, 3, 3).
+Array to_array(const std::vector<Eigen::Matrix3d>& v) {
+  Array a({static_cast<py::ssize_t>(v.size()), py::ssize_t{3}, py::ssize_t{3}});
+  double* p = a.mutable_data();
+  for (const auto& c : v)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) *p++ = c(i, j);
   return a;
 }
 
@@ -503,6 +515,72 @@ Returns a dict: position_N (n, 3; m, north-east-down, coil relative to the refer
 range_m, residual_nT, the unit's azimuth_deg/pitch_deg/roll_deg, quality ("ok", "ambiguous",
 "poor_fit").)doc");
 
+  m.def("track_log", [](const py::object& path, const py::object& calibration, double coil_frequency_hz, double mains_hz,
+                        double window_s, const std::optional<Array>& coil_moment_N,
+                        const std::optional<Array>& mag_positions_H, double coil_moment_sigma, double mag_position_sigma_m) {
+        const std::optional<Calibration> cal = optional_calibration(calibration);
+        const std::string file = path_of(path);
+        DemodulationOptions dem;
+        dem.coil_frequency_hz = coil_frequency_hz;
+        dem.mains_hz = mains_hz;
+        TrackingOptions o;
+        std::optional<Eigen::Vector3d> moment;
+        if (coil_moment_N) moment = vectors_of(*coil_moment_N, "coil_moment_N", 1).front();
+        std::vector<Triad> triads;
+        bool synchronous = false;
+        std::vector<std::string> epochs, quality;
+        std::vector<Eigen::Vector3d> pos, sig;
+        std::vector<Eigen::Matrix3d> cov;
+        std::vector<double> range, residual, major, minor, az, snr, freq;
+        {
+          py::gil_scoped_release nogil;
+          read_tracking_log(
+              file, window_s,
+              [&](const std::vector<Triad>& t, bool has_state) {
+                triads = t, synchronous = has_state;
+                const std::size_t mags = t.size() - 1;
+                if (mag_positions_H) {
+                  py::gil_scoped_acquire gil;
+                  o.mag_positions_H = vectors_of(*mag_positions_H, "mag_positions_H", mags);
+                } else if (o.mag_positions_H.size() < mags) {
+                  throw ArgumentError(std::to_string(mags) + " magnetometers: give their positions (mag_positions_H)");
+                }
+                if (cal)
+                  for (const auto& tr : t)
+                    if (!cal->find(tr.name)) throw ArgumentError("the calibration has no triad " + tr.name + " of the log");
+              },
+              [&](const EpochSamples& e) {
+                const DemodulatedEpoch d = demodulate_epoch(triads, e, dem, file);
+                if (!moment && !e.moment_N)
+                  throw InputError(file, e.first_line, 1, "no coil moment: give coil_moment_N or coil_m_n/e/d columns");
+                const EpochFix f = locate_epoch(triads, d, moment ? *moment : *e.moment_N, cal ? &*cal : nullptr, o,
+                                                synchronous, coil_moment_sigma, mag_position_sigma_m);
+                epochs.push_back(e.epoch), pos.push_back(f.fix.position_N), cov.push_back(f.uncertainty.covariance_N);
+                sig.push_back(f.uncertainty.sigma_N), range.push_back(f.fix.range_m), residual.push_back(f.fix.residual_nT);
+                major.push_back(f.uncertainty.ellipse_major_m), minor.push_back(f.uncertainty.ellipse_minor_m);
+                az.push_back(f.uncertainty.ellipse_azimuth_deg), snr.push_back(f.uncertainty.snr), freq.push_back(d.frequency_hz);
+                quality.push_back(fix_quality(f.fix, f.uncertainty, true));
+              });
+        }
+        py::dict d;
+        d["epoch"] = epochs, d["position_N"] = to_array(pos), d["covariance_N"] = to_array(cov), d["sigma_N"] = to_array(sig);
+        d["range_m"] = to_array(range), d["residual_nT"] = to_array(residual), d["ellipse_major_m"] = to_array(major);
+        d["ellipse_minor_m"] = to_array(minor), d["ellipse_azimuth_deg"] = to_array(az), d["snr"] = to_array(snr);
+        d["coil_frequency_hz"] = to_array(freq), d["quality"] = quality;
+        return d; },
+        py::arg("path"), py::arg("calibration") = py::none(), py::kw_only(),
+        py::arg("coil_frequency_hz") = DemodulationOptions{}.coil_frequency_hz, py::arg("mains_hz") = DemodulationOptions{}.mains_hz,
+        py::arg("window_s") = 0.0, py::arg("coil_moment_N") = py::none(), py::arg("mag_positions_H") = py::none(),
+        py::arg("coil_moment_sigma") = 0.0, py::arg("mag_position_sigma_m") = 0.0,
+        R"doc(Locates the coil for every epoch of a raw tracking log (formats.md, "Tracking log").
+
+Each epoch is demodulated (level, drift, the coil's square wave, mains; synchronous with a
+coil_state column, else frequency and phase estimated near coil_frequency_hz), and located by
+the dipole fit weighted by the coil fields' covariance. Returns a dict: epoch (list), position_N
+(n, 3; m), covariance_N (n, 3, 3; m²), sigma_N (n, 3), range_m, residual_nT, the horizontal
+95 % ellipse (ellipse_major_m, ellipse_minor_m, ellipse_azimuth_deg), snr, coil_frequency_hz,
+quality ("ok" or its reasons).)doc");
+
   m.def("read_log", [](const py::object& path) {
         const SensorLog log = read_sensor_log(path_of(path));
         std::vector<std::vector<Eigen::Vector3d>> earth, coil;
@@ -533,16 +611,6 @@ nT), coil (n, coils, 3; nT), coil_moment_N (n, 3; A·m², NaN where absent).)doc
         return to_array(std::vector<Eigen::Vector3d>{b}).reshape({py::ssize_t{3}}); },
         py::arg("moment"), py::arg("r"),
         "Field (nT) of a dipole of moment `moment` (A·m²) at offset `r` (m): 100 (3 (m·r̂) r̂ − m) / |r|³.");
-}
-
-/// A (3, 3) matrix per item: an array (n, 3, 3).
-Array to_array(const std::vector<Eigen::Matrix3d>& v) {
-  Array a({static_cast<py::ssize_t>(v.size()), py::ssize_t{3}, py::ssize_t{3}});
-  double* p = a.mutable_data();
-  for (const auto& c : v)
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) *p++ = c(i, j);
-  return a;
 }
 
 /// path (bore path and its uncertainty).

@@ -90,3 +90,22 @@ def test_survey_sigma_on_the_shared_stations(data, cal):
     assert np.isnan(hddcal.survey(log["readings"])["sigma_azimuth_deg"]).all()
     noise_only = hddcal.survey(log["readings"], cal, acc_sigma_mg=0.3, mag_sigma_nT=8.0)
     assert (noise_only["sigma_azimuth_deg"] > 0).all()
+
+
+def test_track_log_shared_examples(data, cal):
+    # Issue 13: every epoch of the shared raw logs located; at 25–40 m the median error ≤ 0.2 m
+    # (sync) and ≤ 0.3 m (async); each fix with a symmetric positive-definite covariance whose
+    # diagonal is sigma_N².
+    for name, kw in (("paper-unit.tracklog", {}), ("paper-unit.tracklog-async", {"coil_frequency_hz": 2.0})):
+        fix = hddcal.track_log(data / f"{name}.csv", cal, **kw)
+        true = truth(f"{name}.truth.json")["epochs"]
+        assert len(fix["epoch"]) == len(true)
+        r = np.array([[t["north_m"], t["east_m"], t["down_m"]] for t in true])
+        rng = np.array([t["distance_m"] for t in true])
+        err = np.linalg.norm(fix["position_N"] - r, axis=1)
+        far = (rng >= 25) & (rng <= 40)
+        assert np.median(err[far]) <= (0.2 if not kw else 0.3), name
+        c = fix["covariance_N"]
+        np.testing.assert_allclose(c, np.transpose(c, (0, 2, 1)), atol=1e-15)
+        assert np.all(np.linalg.eigvalsh(c) > 0)
+        np.testing.assert_allclose(np.sqrt(np.diagonal(c, axis1=1, axis2=2)), fix["sigma_N"], rtol=1e-12)
