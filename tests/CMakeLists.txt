@@ -15,6 +15,7 @@ add_executable(hddcal_tests
   navigation/test_demodulation.cpp
   navigation/test_path_uncertainty.cpp
   navigation/test_tool_model.cpp
+  navigation/test_epoch_fix.cpp
   core/test_sensor_model.cpp
   output/test_report.cpp
   output/test_export.cpp

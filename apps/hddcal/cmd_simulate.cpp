@@ -3,6 +3,7 @@
 
 #include "commands.hpp"
 #include "format.hpp"
+#include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/simulation/simulation.hpp"
 
@@ -10,8 +11,10 @@ namespace hddcal::cli {
 
 Action add_simulate(CLI::App& app) {
   struct Args {
-    std::string output, truth, log, preset = "paper";
+    std::string output, truth, log, preset = "paper", tracking_log, tracking_truth;
     LogSpec log_spec;
+    TrackingLogSpec tl;
+    bool asynchronous = false;
     std::uint64_t seed = 1;
     SimulationSpec spec;
   };
@@ -25,8 +28,20 @@ Action add_simulate(CLI::App& app) {
   add_condition_options(app, a->spec);
   app.add_option("--log", a->log, "also write the procedure as a continuous log (CSV, time_s, label, triads)");
   app.add_option("--log-rate", a->log_spec.rate_hz, "log sampling rate, Hz")->capture_default_str()->check(CLI::Range(1.0, 10000.0));
+  const char* g = "Tracking logs";
+  app.add_option("--tracking-log", a->tracking_log, "also write raw tracking logs of the unit (CSV, formats.md)")->group(g);
+  app.add_option("--tracking-truth", a->tracking_truth, "their truth (JSON: epochs with the coil's position)")->group(g);
+  app.add_option("--epochs", a->tl.placement.epochs, "epochs of the tracking log")->group(g)->capture_default_str()->check(at_least(1));
+  app.add_flag("--async", a->asynchronous, "no coil_state column; the coil off its nominal frequency at a random phase and polarity")->group(g);
+  app.add_option("--coil-frequency", a->tl.coil_frequency_hz, "the coil's square wave, Hz")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--min-range", a->tl.placement.min_range_m, "nearest coil, m")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--max-range", a->tl.placement.max_range_m, "farthest coil, m")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--mains-nT", a->tl.mains_nT, "mains interference amplitude, nT")->group(g)->capture_default_str()->check(non_negative());
   return [a]() {
-    check_outputs({}, {a->output, a->truth, a->log});
+    check_outputs({}, {a->output, a->truth, a->log, a->tracking_log, a->tracking_truth});
+    if (a->tracking_log.empty()) refuse_unused({{"--tracking-truth", !a->tracking_truth.empty()}}, "without --tracking-log");
+    if (a->tl.placement.min_range_m > a->tl.placement.max_range_m)
+      throw ArgumentError("--min-range must not exceed --max-range");
     SimulationSpec spec = a->spec;
     spec.triads = simulation_preset(a->preset, a->seed).triads;
     spec.seed = a->seed;
@@ -36,6 +51,14 @@ Action add_simulate(CLI::App& app) {
     std::vector<std::pair<std::filesystem::path, std::string>> files{{a->output, csv}};
     if (!a->truth.empty()) files.emplace_back(a->truth, truth);
     if (!a->log.empty()) files.emplace_back(a->log, simulate_log(spec, a->log_spec).csv);
+    if (!a->tracking_log.empty()) {
+      TrackingLogSpec tl = a->tl;
+      tl.synchronous = !a->asynchronous;
+      tl.placement.seed = a->seed + 1;
+      const SimulatedTrackingLog sl = simulate_tracking_log(spec, tl);
+      files.emplace_back(a->tracking_log, sl.csv);
+      if (!a->tracking_truth.empty()) files.emplace_back(a->tracking_truth, sl.truth_json);
+    }
     write_outputs(files);
     return 0;
   };

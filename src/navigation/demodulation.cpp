@@ -23,6 +23,9 @@ int square(double t, double f, double t0) {
 }
 
 /// Time since the last switch of the square wave (f, t0) before t.
+/// What the square wave's search leaves out after each switch (s).
+constexpr double kSearchSettle_s = 0.02;
+
 double since_switch(double t, double f, double t0) {
   const double half = 0.5 / f, u = std::fmod(t - t0, half);
   return u < 0 ? u + half : u;
@@ -101,13 +104,18 @@ std::pair<double, double> estimate_square_wave(const EpochSamples& e, const std:
   // Phases referred to the epoch's middle: there a frequency error moves no switch, so phase
   // and frequency are nearly independent in the fit.
   const double f0 = o.coil_frequency_hz, t_start = t_mid;
+  // The search leaves out less after each switch than the final fit: its residual per sample
+  // compares designs that keep different samples, and a wide gap lets a misplaced switch
+  // hide the samples that would refute it (at 40 ms the estimate slid to the band's edge).
+  DemodulationOptions search = o;
+  search.settle_s = std::min(o.settle_s, kSearchSettle_s);
   double best_f = f0, best_t0 = t_start, best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < kFrequencySteps; ++i) {
     const double f = f0 * (1.0 + o.frequency_tolerance * (2.0 * i / (kFrequencySteps - 1) - 1.0));
     // Half a period: t0 and t0 + T/2 differ only in the polarity, which the fix decides.
     for (int j = 0; j < kPhaseSteps; ++j) {
       const double t0 = t_start + 0.5 * j / (kPhaseSteps * f);
-      const double v = rss(e, mags, f, t0, t_mid, o);
+      const double v = rss(e, mags, f, t0, t_mid, search);
       if (v < best) best = v, best_f = f, best_t0 = t0;
     }
   }
@@ -124,9 +132,9 @@ std::pair<double, double> estimate_square_wave(const EpochSamples& e, const std:
   };
   for (int pass = 0; pass < 4; ++pass) {
     const double step_t = 0.5 / (kPhaseSteps * best_f);
-    best_t0 = refine(best_t0 - step_t, best_t0 + step_t, [&](double t0) { return rss(e, mags, best_f, t0, t_mid, o); });
+    best_t0 = refine(best_t0 - step_t, best_t0 + step_t, [&](double t0) { return rss(e, mags, best_f, t0, t_mid, search); });
     const double step_f = 2.0 * o.frequency_tolerance * f0 / (kFrequencySteps - 1);
-    best_f = refine(best_f - step_f, best_f + step_f, [&](double f) { return rss(e, mags, f, best_t0, t_mid, o); });
+    best_f = refine(best_f - step_f, best_f + step_f, [&](double f) { return rss(e, mags, f, best_t0, t_mid, search); });
   }
   return {best_f, best_t0};
 }
@@ -151,10 +159,11 @@ DemodulatedEpoch demodulate_epoch(const std::vector<Triad>& triads, const EpochS
   std::vector<double> s;
   std::vector<bool> keep;
   if (!e.coil_state.empty()) {
-    // Synchronous: the commanded state; samples within settle_s after a change left out.
+    // Synchronous: the commanded state; samples within settle_s after a change left out, and
+    // within settle_s of the epoch's start (the coil may have switched just before it).
     s.assign(e.time_s.size(), 0.0);
     keep.assign(e.time_s.size(), true);
-    double last_switch = -std::numeric_limits<double>::infinity();
+    double last_switch = e.time_s.front();
     for (std::size_t i = 0; i < e.time_s.size(); ++i) {
       if (i > 0 && e.coil_state[i] != e.coil_state[i - 1]) last_switch = e.time_s[i];
       s[i] = e.coil_state[i];

@@ -340,6 +340,94 @@ std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const T
   return out;
 }
 
+SimulatedTrackingLog simulate_tracking_log(const SimulationSpec& unit, const TrackingLogSpec& spec) {
+  // The placements (pose, coil position and moment) of simulate_tracking, its readings unused.
+  TrackingSimSpec placement = spec.placement;
+  placement.coil_noise_nT = 0.0;
+  SimulatedTrackingLog out;
+  out.epochs = simulate_tracking(unit, placement);
+  std::mt19937_64 rng(spec.placement.seed + 7919);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::vector<Eigen::Matrix3d> C;
+  for (const auto& t : unit.triads) C.push_back(sensor_from_housing(t.misalignment_deg * kDeg));
+  std::string& csv = out.csv;
+  csv = "time_s,epoch";
+  for (const auto& t : unit.triads) csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
+  if (spec.synchronous) csv += ",coil_state";
+  csv += ",coil_m_n,coil_m_e,coil_m_d\n";
+  const int samples = static_cast<int>(std::lround(spec.rate_hz * spec.window_s));
+  const Eigen::Vector3d mains_dir = Eigen::Vector3d(N01(rng), N01(rng), N01(rng)).normalized();
+  nlohmann::json epochs = nlohmann::json::array();
+  double t0 = 0.0;
+  for (std::size_t e = 0; e < out.epochs.size(); ++e) {
+    TrackingEpoch& ep = out.epochs[e];
+    const Eigen::Vector3d A = ep.pose_rad;
+    const Eigen::Matrix3d H_N = (Eigen::AngleAxisd(A[0], Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(A[1], Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(A[2], Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix()
+                                    .transpose();
+    // The coil's field at each magnetometer per unit current (nT), in the sensors' frames.
+    std::vector<Eigen::Vector3d> coil_S(unit.triads.size(), Eigen::Vector3d::Zero());
+    std::size_t mag = 0;
+    for (std::size_t k = 0; k < unit.triads.size(); ++k) {
+      if (unit.triads[k].kind == TriadKind::Accelerometer) continue;
+      const Eigen::Vector3d d = H_N.transpose() * placement.mag_positions_H.at(mag++) - ep.position_N;
+      const double r = d.norm();
+      const Eigen::Vector3d u = d / r;
+      coil_S[k] = C[k] * (H_N * (100.0 * (3.0 * ep.moment_N.dot(u) * u - ep.moment_N) / (r * r * r)));
+    }
+    const double f = spec.synchronous ? spec.coil_frequency_hz : spec.coil_frequency_hz * (1.0 - spec.frequency_error);
+    const double phase = spec.synchronous ? 0.0 : U(rng) / f;  // s
+    const double polarity = spec.synchronous ? 1.0 : (U(rng) < 0.5 ? -1.0 : 1.0);
+    const Eigen::Vector3d drift = spec.drift_nT_per_min / 60.0 * Eigen::Vector3d(N01(rng), N01(rng), N01(rng)).normalized();
+    const double mains_phase = 2 * kPi * U(rng);
+    for (int i = 0; i < samples; ++i) {
+      const double t = static_cast<double>(i) / spec.rate_hz;
+      // The square wave: its state and the time since its last switch.
+      const double cycles = (t + phase) * f;
+      const double frac = cycles - std::floor(cycles);
+      const int state = frac < 0.5 ? 1 : -1;
+      const double since = (frac < 0.5 ? frac : frac - 0.5) / f;
+      // The current settles from the previous state: s(t) = state (1 − 2 e^{−since/τ}).
+      const double current = polarity * state * (1.0 - 2.0 * std::exp(-since / spec.settle_tau_s));
+      const double mains = spec.mains_nT * std::sin(2 * kPi * spec.mains_hz * (t0 + t) + mains_phase);
+      csv += fmt::format("{:.5f},{}", t0 + t, e);
+      for (std::size_t k = 0; k < unit.triads.size(); ++k) {
+        const bool acc = unit.triads[k].kind == TriadKind::Accelerometer;
+        const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
+        Eigen::Vector3d m;
+        if (acc) {
+          m = C[k] * (H_N * Eigen::Vector3d(0, 0, unit.gravity_mg));
+        } else {
+          const Eigen::Vector3d field = placement.field_N_nT + drift * (t0 + t);
+          m = C[k] * (H_N * field) + current * coil_S[k] + mains * mains_dir;
+        }
+        m += unit.triads[k].offset + sigma * Eigen::Vector3d(N01(rng), N01(rng), N01(rng));
+        csv += fmt::format(",{:.3f},{:.3f},{:.3f}", m[0], m[1], m[2]);
+      }
+      if (spec.synchronous) csv += fmt::format(",{}", state);
+      csv += fmt::format(",{:.3f},{:.3f},{:.3f}\n", ep.moment_N[0], ep.moment_N[1], ep.moment_N[2]);
+    }
+    // The moment is that of positive current (the log's coil_m_*); without coil_state the
+    // polarity is the fit's to find.
+    epochs.push_back({{"epoch", e}, {"north_m", ep.position_N[0]}, {"east_m", ep.position_N[1]},
+                      {"down_m", ep.position_N[2]}, {"distance_m", ep.position_N.norm()},
+                      {"azimuth_deg", A[0] / kDeg}, {"pitch_deg", A[1] / kDeg}, {"roll_deg", A[2] / kDeg},
+                      {"moment_n", ep.moment_N[0]}, {"moment_e", ep.moment_N[1]}, {"moment_d", ep.moment_N[2]}});
+    ep.earth.clear(), ep.coil.clear();
+    t0 += spec.window_s + 1.0;  // a second between epochs
+  }
+  nlohmann::json cfg = {{"moment", spec.placement.moment_Am2}, {"fs", spec.rate_hz}, {"window_s", spec.window_s},
+                        {"f_coil", spec.coil_frequency_hz}, {"sync", spec.synchronous},
+                        {"f_err", spec.synchronous ? 0.0 : spec.frequency_error}, {"mag_noise", spec.mag_noise_nT},
+                        {"acc_noise", spec.acc_noise_mg}, {"mains_nT", spec.mains_nT},
+                        {"drift_nT_min", spec.drift_nT_per_min}, {"tau_s", spec.settle_tau_s}};
+  out.truth_json = nlohmann::json{{"epochs", epochs}, {"cfg", cfg}}.dump(1) + "\n";
+  return out;
+}
+
 std::string recording_to_csv(const Recording& rec) {
   std::string out = "rotation";
   bool groups = false;

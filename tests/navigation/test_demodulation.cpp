@@ -45,7 +45,7 @@ Synthetic synthetic(std::mt19937_64& rng, bool sync, double f_err, double t0) {
     s.samples.readings.push_back(r);
     if (sync) s.samples.coil_state.push_back(state);
   }
-  s.samples.epoch = "0";
+  s.samples.epoch = std::string(1, '0');  // not = "0": GCC 12 warns falsely there (bug 105329)
   return s;
 }
 

@@ -31,7 +31,12 @@ struct DemodulationOptions {
   double frequency_tolerance = 0.005;  ///< relative uncertainty of it without coil_state
   double mains_hz = 50.0;           ///< 50 or 60
   int mains_harmonics = 3;          ///< mains terms: f_m, 2 f_m, ... (those below Nyquist)
-  double settle_s = 0.02;           ///< samples this long after a switch are left out (s)
+  /// Samples this long after a switch (and after the epoch's start) are left out (s). The
+  /// current "settles within about 20 ms" (formats.md): to a few per cent, as an exponential of
+  /// τ ≈ 5 ms does; what is left then biases the coil amplitude by ~0.1 %, more than the
+  /// noise at short range (a Monte Carlo over simulated logs showed RMS error/σ 1.3 at 5–15 m).
+  /// 40 ms (8 τ) keeps the bias below 1e-4 and costs 16 % of the samples at 2 Hz.
+  double settle_s = 0.04;
 };
 
 /// One demodulated epoch: what a tracking recording's row holds, with its covariance.

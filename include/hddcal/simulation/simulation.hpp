@@ -142,6 +142,32 @@ struct TrackingEpoch {
 };
 std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const TrackingSimSpec& spec);
 
+/// Raw tracking logs of a simulated unit (formats.md, "Tracking log"), like the shared
+/// examples: per epoch a still unit at a random pose and the coil placed as simulate_tracking
+/// places it, sampled at `rate_hz` for `window_s`; per sample white noise (`acc_noise_mg`,
+/// `mag_noise_nT`), mains interference of `mains_nT` along one direction common to every
+/// magnetometer, the Earth's field drifting by `drift_nT_per_min`, the coil current a square
+/// wave of `coil_frequency_hz` settling with time constant `settle_tau_s` after each switch.
+/// Synchronous logs carry `coil_state`; asynchronous ones do not, and their coil runs
+/// `frequency_error` (relative) off the nominal at a random phase and polarity.
+struct TrackingLogSpec {
+  TrackingSimSpec placement;       ///< epochs, ranges, moment, field, magnetometer positions, seed
+  double rate_hz = 200.0, window_s = 5.0;
+  double coil_frequency_hz = 2.0;
+  bool synchronous = true;
+  double frequency_error = 0.001;
+  double acc_noise_mg = 2.0, mag_noise_nT = 1.0;
+  double mains_hz = 50.0, mains_nT = 3.0;
+  double drift_nT_per_min = 2.0;
+  double settle_tau_s = 0.005;
+};
+struct SimulatedTrackingLog {
+  std::string csv;                      ///< the log (time_s, epoch, acc_*, magK_*, [coil_state], coil_m_*)
+  std::vector<TrackingEpoch> epochs;    ///< the truth per epoch (position, moment, pose); earth/coil empty
+  std::string truth_json;               ///< {"epochs": [...], "cfg": {...}} as the shared examples
+};
+SimulatedTrackingLog simulate_tracking_log(const SimulationSpec& unit, const TrackingLogSpec& spec);
+
 /// The recording as procedure CSV (formats.md), and the truth as JSON (the layout of the
 /// shared examples' *.truth.json, plus the fields and step angles).
 std::string recording_to_csv(const Recording& recording);
