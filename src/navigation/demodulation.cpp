@@ -22,10 +22,11 @@ int square(double t, double f, double t0) {
   return u - std::floor(u) < 0.5 ? 1 : -1;
 }
 
-/// Time since the last switch of the square wave (f, t0) before t.
-/// What the square wave's search leaves out after each switch (s).
-constexpr double kSearchSettle_s = 0.02;
+/// The current's settling time constant the square wave's search models (s): a current that
+/// "settles within about 20 ms" (formats.md) is an exponential of about 5 ms.
+constexpr double kSearchTau_s = 0.005;
 
+/// Time since the last switch of the square wave (f, t0) before t.
 double since_switch(double t, double f, double t0) {
   const double half = 0.5 / f, u = std::fmod(t - t0, half);
   return u < 0 ? u + half : u;
@@ -84,17 +85,21 @@ void square_wave(const EpochSamples& e, double f, double t0, double settle, std:
   }
 }
 
-/// Residual sum of squares over all channels of the fit with the square wave (f, t0).
-double rss(const EpochSamples& e, const std::vector<std::size_t>& mags, double f, double t0, double t_mid,
-           const DemodulationOptions& o) {
-  std::vector<double> s;
-  std::vector<bool> keep;
-  square_wave(e, f, t0, o.settle_s, s, keep);
+/// The residual sum of squares over all channels of the fit with the square wave (f, t0), for
+/// its search: every sample kept, the current modelled as
+/// settling from the previous state, s(t) = ±(1 − 2 e^{−Δt/τ}). The residual is then a
+/// continuous function of the switch times (a switch between two samples moves the modelled
+/// transient), and every candidate is fitted to the same samples.
+double rss_settling(const EpochSamples& e, const std::vector<std::size_t>& mags, double f, double t0, double t_mid,
+                    const DemodulationOptions& o) {
+  std::vector<double> s(e.time_s.size());
+  const std::vector<bool> keep(e.time_s.size(), true);
+  for (std::size_t i = 0; i < e.time_s.size(); ++i)
+    s[i] = square(e.time_s[i], f, t0) * (1.0 - 2.0 * std::exp(-since_switch(e.time_s[i], f, t0) / kSearchTau_s));
   const Design d = design(e, s, keep, t_mid, o);
   const Eigen::MatrixXd Y = channels(e, mags, d);
   const Eigen::MatrixXd B = d.X.colPivHouseholderQr().solve(Y);
-  // Per sample, so that designs keeping different samples compare.
-  return (Y - d.X * B).squaredNorm() / static_cast<double>(d.rows.size());
+  return (Y - d.X * B).squaredNorm();
 }
 
 /// The asynchronous square wave: the frequency within the tolerance and the phase that
@@ -104,18 +109,13 @@ std::pair<double, double> estimate_square_wave(const EpochSamples& e, const std:
   // Phases referred to the epoch's middle: there a frequency error moves no switch, so phase
   // and frequency are nearly independent in the fit.
   const double f0 = o.coil_frequency_hz, t_start = t_mid;
-  // The search leaves out less after each switch than the final fit: its residual per sample
-  // compares designs that keep different samples, and a wide gap lets a misplaced switch
-  // hide the samples that would refute it (at 40 ms the estimate slid to the band's edge).
-  DemodulationOptions search = o;
-  search.settle_s = std::min(o.settle_s, kSearchSettle_s);
   double best_f = f0, best_t0 = t_start, best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < kFrequencySteps; ++i) {
     const double f = f0 * (1.0 + o.frequency_tolerance * (2.0 * i / (kFrequencySteps - 1) - 1.0));
     // Half a period: t0 and t0 + T/2 differ only in the polarity, which the fix decides.
     for (int j = 0; j < kPhaseSteps; ++j) {
       const double t0 = t_start + 0.5 * j / (kPhaseSteps * f);
-      const double v = rss(e, mags, f, t0, t_mid, search);
+      const double v = rss_settling(e, mags, f, t0, t_mid, o);
       if (v < best) best = v, best_f = f, best_t0 = t0;
     }
   }
@@ -132,9 +132,9 @@ std::pair<double, double> estimate_square_wave(const EpochSamples& e, const std:
   };
   for (int pass = 0; pass < 4; ++pass) {
     const double step_t = 0.5 / (kPhaseSteps * best_f);
-    best_t0 = refine(best_t0 - step_t, best_t0 + step_t, [&](double t0) { return rss(e, mags, best_f, t0, t_mid, search); });
+    best_t0 = refine(best_t0 - step_t, best_t0 + step_t, [&](double t0) { return rss_settling(e, mags, best_f, t0, t_mid, o); });
     const double step_f = 2.0 * o.frequency_tolerance * f0 / (kFrequencySteps - 1);
-    best_f = refine(best_f - step_f, best_f + step_f, [&](double f) { return rss(e, mags, f, best_t0, t_mid, search); });
+    best_f = refine(best_f - step_f, best_f + step_f, [&](double f) { return rss_settling(e, mags, f, best_t0, t_mid, o); });
   }
   return {best_f, best_t0};
 }

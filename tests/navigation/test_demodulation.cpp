@@ -73,22 +73,38 @@ TEST(Demodulation, SynchronousAmplitudesAndTheirCovariance) {
 }
 
 // Asynchronous: the frequency off by 0.3 % and an unknown phase. In 50 epochs the coil field is
-// recovered up to its sign within 5σ, and the estimated frequency puts the switches at the
-// epoch's edges (2.5 s from its middle) within two samples (10 ms): |Δf| ≤ 0.004 f. (The
-// issue's aim, well under a sample, is not reached yet: the largest error seen is 0.3 %.)
+// recovered up to its sign within 5σ, the frequency within 0.05 %, and every switch of the
+// epoch to within a quarter of a sample (the "well under a sample"; measured 0.70 ms
+// of the 5 ms sample, ±0.03 % in frequency): the search models the current's settling, so its
+// residual is continuous in the switch times.
 TEST(Demodulation, AsynchronousFrequencyPhaseAndPolarity) {
   std::mt19937_64 rng(8);
   std::uniform_real_distribution<double> phase(0.0, 0.5);
   DemodulationOptions o;
   o.coil_frequency_hz = 2.0;
+  double worst_switch_s = 0;
   for (int k = 0; k < 50; ++k) {
-    const Synthetic s = synthetic(rng, false, 0.003, phase(rng));
+    const double t0 = phase(rng);
+    const Synthetic s = synthetic(rng, false, 0.003, t0);
     const DemodulatedEpoch d = demodulate_epoch(kTriads, s.samples, o, "synthetic");
-    EXPECT_NEAR(d.frequency_hz, 2.006, 0.004 * 2.006);
+    EXPECT_NEAR(d.frequency_hz, 2.006, 0.0005 * 2.006);  // measured within ±0.03 %
+    // Every switch of the epoch placed to well under a sample (5 ms): within a quarter of one,
+    // at the middle and at both ends (where a frequency error moves them most). The polarity
+    // is the fit's, so switches are compared modulo half a period.
+    const double half_true = 0.5 / 2.006, half_est = 0.5 / d.frequency_hz;
+    const double t0_est = s.samples.time_s.front() + d.phase_s;
+    for (double t : {0.0, 2.5, 5.0}) {
+      const double k_true = std::round((t - t0) / half_true), k_est = std::round((t - t0_est) / half_est);
+      double diff = (t0_est + k_est * half_est) - (t0 + k_true * half_true);
+      diff -= half_true * std::round(diff / half_true);
+      worst_switch_s = std::max(worst_switch_s, std::abs(diff));
+    }
     const double sign = d.coil[0].dot(s.coil[0]) >= 0 ? 1.0 : -1.0;
     for (int m = 0; m < 2; ++m)
       for (int a = 0; a < 3; ++a)
         EXPECT_LE(std::abs(sign * d.coil[static_cast<std::size_t>(m)][a] - s.coil[static_cast<std::size_t>(m)][a]),
                   5 * std::sqrt(d.coil_covariance(3 * m + a, 3 * m + a)));
   }
+  std::printf("worst switch time error %.3f ms (a sample is 5 ms)\n", 1e3 * worst_switch_s);
+  EXPECT_LE(worst_switch_s, 0.25 / 200.0);
 }
