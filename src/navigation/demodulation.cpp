@@ -14,7 +14,7 @@ namespace hddcal {
 namespace {
 
 /// Phase steps of the asynchronous search per coil period, and golden-section refinements.
-constexpr int kPhaseSteps = 64, kFrequencySteps = 21, kRefinements = 40;
+constexpr int kPhaseSteps = 16, kFrequencySteps = 7, kRefinements = 25;
 
 /// The square wave's sign at t for frequency f and switch-on time t0: +1 in the first half.
 int square(double t, double f, double t0) {

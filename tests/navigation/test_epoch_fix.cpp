@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -25,7 +27,7 @@ namespace {
 
 struct Coverage {
   std::vector<double> z[3];
-  std::vector<double> error_m, range_m;
+  std::vector<double> error_m, range_m, sigma_m;
 };
 
 /// The fixes of `units` simulated units' logs (sync or not), their z-scores.
@@ -55,6 +57,7 @@ Coverage log_coverage(int units, bool synchronous, std::uint64_t seed0) {
                         for (int a = 0; a < 3; ++a) c.z[a].push_back(err[a] / f.uncertainty.sigma_N[a]);
                         c.error_m.push_back(err.norm());
                         c.range_m.push_back(sl.epochs.at(e).position_N.norm());
+                        c.sigma_m.push_back(std::sqrt(f.uncertainty.covariance_N.trace()));
                         ++e;
                       });
     EXPECT_EQ(e, 20u);
@@ -63,7 +66,24 @@ Coverage log_coverage(int units, bool synchronous, std::uint64_t seed0) {
   return c;
 }
 
+/// The accuracy against range (the note's table): per bin the median and 95th percentile of
+/// the error and the mean σ (√trace), printed.
+void print_accuracy(const Coverage& c, const char* what) {
+  for (const auto& [lo, hi] : {std::pair{5.0, 10.0}, {10.0, 20.0}, {20.0, 30.0}, {30.0, 40.0}}) {
+    std::vector<double> e, s;
+    for (std::size_t i = 0; i < c.range_m.size(); ++i)
+      if (c.range_m[i] >= lo && c.range_m[i] < hi) e.push_back(c.error_m[i]), s.push_back(c.sigma_m[i]);
+    if (e.empty()) continue;
+    std::sort(e.begin(), e.end());
+    double mean = 0;
+    for (double x : s) mean += x / static_cast<double>(s.size());
+    std::printf("%s %2.0f–%2.0f m: %3zu fixes, median %.3f m, 95th percentile %.3f m, mean σ %.3f m\n", what, lo, hi,
+                e.size(), e[e.size() / 2], e[std::min(e.size() - 1, static_cast<std::size_t>(0.95 * e.size()))], mean);
+  }
+}
+
 void expect_coverage(const Coverage& c, double rms_lo, double rms_hi, double in_lo, double in_hi, const char* what) {
+  print_accuracy(c, what);
   for (int a = 0; a < 3; ++a) {
     std::printf("%s %s: RMS of error/σ %.3f, within 2σ %.1f %% (%zu fixes)\n", what,
                 a == 0 ? "north" : a == 1 ? "east" : "down", test::rms(c.z[a]), 100 * test::fraction_within(c.z[a], 2.0),
