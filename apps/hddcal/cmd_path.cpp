@@ -61,7 +61,7 @@ int run_path(const PathArgs& a) {
   std::string out = "md,north_m,east_m,tvd_m,nn_m2,ee_m2,vv_m2,ne_m2,nv_m2,ev_m2,ellipse_major_m,ellipse_minor_m,"
                     "ellipse_azimuth_deg,inclination_deg,azimuth_true_deg";
   if (!plan.empty())
-    out += ",plan_md,high_m,right_m,along_m,sigma_high_m,sigma_right_m,high_in_sigma,right_in_sigma";
+    out += ",plan_md_m,high_m,right_m,along_m,sigma_high_m,sigma_right_m,high_in_sigma,right_in_sigma";
   out += "\n";
   for (std::size_t k = 0; k < stations.size(); ++k) {
     const auto& p = u.position_N[k];
@@ -72,8 +72,7 @@ int run_path(const PathArgs& a) {
     if (!plan.empty()) {
       const PlanDeviation d = deviation_from_plan(plan, plan_pos, tie + p, u.covariance_N[k]);
       auto in_sigma = [](double v, double s) { return s > 0 ? fmt::format("{:.3f}", v / s) : std::string(); };
-      const double plan_md = d.plan_md_m / (ref.feet && plan.front().md_text.size() ? ref.feet_to_m : 1.0);
-      out += fmt::format(",{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{}", plan_md, d.high_m, d.right_m, d.along_m,
+      out += fmt::format(",{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{}", d.plan_md_m, d.high_m, d.right_m, d.along_m,
                          d.sigma_high_m, d.sigma_right_m, in_sigma(d.high_m, d.sigma_high_m),
                          in_sigma(d.right_m, d.sigma_right_m));
     }

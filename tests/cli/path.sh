@@ -62,11 +62,29 @@ for r in csv.DictReader(open(sys.argv[1])):
     L = float(r["md"])
     assert abs(float(r["high_m"]) + L * s) < 1e-3, r
     assert abs(float(r["right_m"]) - L * s * c) < 1e-3, r
-    assert abs(float(r["plan_md"]) - L * c * c) < 1e-3, r
+    assert abs(float(r["plan_md_m"]) - L * c * c) < 1e-3, r
     if L > 0:
         assert abs(float(r["high_in_sigma"]) - float(r["high_m"]) / float(r["sigma_high_m"])) < 2e-3, r
 PY
 then ok; else ko "plan"; fi
+
+# A survey result with md_m (the shared stations given depths): its magnetic azimuth turned
+# by the reference's declination (5°), its md in metres whatever the reference's units.
+awk -F, 'NR == 1 { print "station,md_m," substr($0, index($0, ",") + 1); next }
+         { print $1 "," $1 * 9.6 "," substr($0, index($0, ",") + 1) }' "$2/paper-unit.stations.csv" > "$tmp/st.csv"
+"$bin" calibrate "$2/paper-unit.procedure.csv" -o "$tmp/cal.json" -q
+"$bin" survey "$tmp/st.csv" --calibration "$tmp/cal.json" -o "$tmp/survey.csv" > /dev/null
+"$bin" path "$tmp/survey.csv" --model "$w.model.csv" --reference "$2/hdd/reference.json" -o "$tmp/sp.csv" > /dev/null
+if /usr/bin/python3 - "$tmp/survey.csv" "$tmp/sp.csv" <<'PY'
+import csv, sys
+s = list(csv.DictReader(open(sys.argv[1]))); p = list(csv.DictReader(open(sys.argv[2])))
+assert len(s) == len(p) == 20
+for a, b in zip(s, p):
+    assert abs(float(a["md_m"]) - float(b["md"])) < 1e-9
+    assert abs((float(a["azimuth_deg"]) + 5 - float(b["azimuth_true_deg"]) + 180) % 360 - 180) < 1e-3, (a["azimuth_deg"], b["azimuth_true_deg"])
+    assert abs(float(a["inclination_deg"]) - float(b["inclination_deg"])) < 1e-3
+PY
+then ok; else ko "survey result as stations"; fi
 
 # Bad inputs: one line naming the file (line, column), exit 2, no output.
 bad() {  # name, expected text, args...
