@@ -12,6 +12,7 @@
 
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/simulation/simulation.hpp"
 
 namespace hddcal::test {
@@ -33,6 +34,23 @@ inline SimulationSpec noise_free(const std::string& preset, std::uint64_t seed) 
   s.acc_noise_mg = 0.0;
   s.mag_noise_nT = 0.0;
   return s;
+}
+
+/// A simulated unit of the "random" preset (misalignments within ±3°, seed `seed`) calibrated
+/// by the default method from its own simulated procedure: the start of every coverage
+/// Monte Carlo.
+struct CalibratedUnit {
+  SimulationSpec spec;
+  Calibration calibration;
+  std::vector<Triad> triads;
+};
+inline CalibratedUnit calibrated_random_unit(std::uint64_t seed) {
+  CalibratedUnit u;
+  u.spec = simulation_preset("random", seed);
+  u.spec.seed = seed;
+  u.calibration = calibrate(simulate_procedure(u.spec).recording);
+  for (const auto& t : u.spec.triads) u.triads.push_back(Triad{t.name, t.kind});
+  return u;
 }
 
 /// Every angle of `cal` against a truth JSON of the shared examples (deg).

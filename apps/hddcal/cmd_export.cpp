@@ -25,10 +25,7 @@ std::string today_utc() {
 /// The tool model: MODEL.csv, and its header beside it when the name ends in .model.csv.
 int export_owsg(const std::string& input, const std::string& output, const std::string& base_path,
                 const std::string& base_info, ExportIdentity id) {
-  const std::string suffix = ".model.csv";
-  std::string info_out;
-  if (output.size() > suffix.size() && output.compare(output.size() - suffix.size(), suffix.size(), suffix) == 0)
-    info_out = output.substr(0, output.size() - suffix.size()) + ".model-info.json";
+  const std::string info_out = model_info_beside(output);
   check_outputs({input, base_path, base_info}, {output, info_out});
   set_current_input(input);
   const Calibration cal = read_calibration(input);
@@ -38,13 +35,7 @@ int export_owsg(const std::string& input, const std::string& output, const std::
     base = builtin_rev5_model();
   } else {
     base = read_error_model(base_path);
-    std::string info = base_info;
-    if (info.empty() && base_path.size() > suffix.size() &&
-        base_path.compare(base_path.size() - suffix.size(), suffix.size(), suffix) == 0) {
-      const std::string sibling = base_path.substr(0, base_path.size() - suffix.size()) + ".model-info.json";
-      std::error_code ec;
-      if (std::filesystem::is_regular_file(sibling, ec)) info = sibling;
-    }
+    const std::string info = base_info.empty() ? existing_model_info_beside(base_path) : base_info;
     if (!info.empty()) base.info = read_error_model_info(info);
   }
   ToolModel tm;

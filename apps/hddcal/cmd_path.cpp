@@ -23,15 +23,6 @@ struct PathArgs {
   double tortuosity_deg_per_100ft = 0.0;
 };
 
-/// `MODEL.model.csv` → `MODEL.model-info.json`, the shared layout's header beside its table.
-std::string sibling_model_info(const std::string& model) {
-  const std::string suffix = ".model.csv";
-  if (model.size() <= suffix.size() || model.compare(model.size() - suffix.size(), suffix.size(), suffix) != 0) return {};
-  const std::string info = model.substr(0, model.size() - suffix.size()) + ".model-info.json";
-  std::error_code ec;
-  return std::filesystem::is_regular_file(info, ec) ? info : std::string();
-}
-
 std::string six(const Eigen::Matrix3d& c) {
   return fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", c(0, 0), c(1, 1), c(2, 2), c(0, 1), c(0, 2), c(1, 2));
 }
@@ -41,7 +32,7 @@ int run_path(const PathArgs& a) {
   set_current_input(a.stations);
   const SiteReference ref = read_site_reference(a.reference);
   ErrorModel model = read_error_model(a.model, !a.as_printed);
-  const std::string info = a.model_info.empty() ? sibling_model_info(a.model) : a.model_info;
+  const std::string info = a.model_info.empty() ? existing_model_info_beside(a.model) : a.model_info;
   if (!info.empty()) model.info = read_error_model_info(info);
   const std::vector<BoreStation> stations = read_bore_stations(a.stations, ref);
   std::vector<BoreStation> plan;

@@ -45,6 +45,14 @@ std::optional<FixInputSigma> input_sigma(const TrackArgs& a, const SensorLog& lo
   return s;
 }
 
+/// The coil's moment (A·m², N) of an epoch: --coil-moment, else the input's coil_m_* columns
+/// (`from_input`, at `line`).
+Eigen::Vector3d coil_moment(const TrackArgs& a, const std::optional<Eigen::Vector3d>& from_input, std::size_t line) {
+  if (a.moment.size() == 3) return {a.moment[0], a.moment[1], a.moment[2]};
+  if (from_input) return *from_input;
+  throw InputError(a.input, line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
+}
+
 /// The Earth-field QC of one epoch against --reference; passes without one.
 bool earth_qc(const TrackArgs& a, const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
               const Calibration* cal) {
@@ -156,10 +164,7 @@ int run_track_log(const TrackArgs& a) {
       [&](const EpochSamples& e) {
         throw_if_interrupted();
         const DemodulatedEpoch d = demodulate_epoch(triads, e, a.demod, a.input);
-        Eigen::Vector3d m;
-        if (a.moment.size() == 3) m = Eigen::Vector3d(a.moment[0], a.moment[1], a.moment[2]);
-        else if (e.moment_N) m = *e.moment_N;
-        else throw InputError(a.input, e.first_line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
+        const Eigen::Vector3d m = coil_moment(a, e.moment_N, e.first_line);
         const Calibration* c = cal ? &*cal : nullptr;
         const EpochFix ef = locate_epoch(triads, d, m, c, *o, synchronous, a.moment_sigma, a.position_sigma);
         const CoilFix& f = ef.fix;
@@ -168,7 +173,7 @@ int run_track_log(const TrackArgs& a) {
           throw InputError(a.truth, 0, 0, fmt::format("{} epochs, the tracking log has more", truth.size()));
         if (!a.report.empty()) {
           std::optional<CoilFix> raw;
-          if (c) raw = locate_epoch(triads, d, m, nullptr, *o, synchronous).fix;
+          if (c) raw = fix_epoch(triads, d, m, nullptr, *o, synchronous);
           report.add(f, raw ? &*raw : nullptr, truth.empty() ? nullptr : &truth[epochs], &u);
         }
         ++epochs;
@@ -224,10 +229,7 @@ int run_track(const TrackArgs& a) {
   const auto epoch_col = std::find(log.id_names.begin(), log.id_names.end(), "epoch") - log.id_names.begin();
   for (std::size_t i = 0; i < log.rows.size(); ++i) {
     const auto& row = log.rows[i];
-    Eigen::Vector3d m;
-    if (a.moment.size() == 3) m = Eigen::Vector3d(a.moment[0], a.moment[1], a.moment[2]);
-    else if (row.coil_moment_N) m = *row.coil_moment_N;
-    else throw InputError(a.input, row.line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
+    const Eigen::Vector3d m = coil_moment(a, row.coil_moment_N, row.line);
     const CoilFix f = locate_coil(log.triads, row.readings, row.coil, m, cal ? &*cal : nullptr, o);
     const auto e = static_cast<std::size_t>(epoch_col);
     out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}",

@@ -150,6 +150,18 @@ void refuse_unused(const std::vector<std::pair<const char*, bool>>& given, const
     if (was_given) throw ArgumentError(fmt::format("{} does nothing {}", name, why));
 }
 
+std::string model_info_beside(const std::string& model) {
+  const std::string suffix = ".model.csv";
+  if (model.size() <= suffix.size() || model.compare(model.size() - suffix.size(), suffix.size(), suffix) != 0) return {};
+  return model.substr(0, model.size() - suffix.size()) + ".model-info.json";
+}
+
+std::string existing_model_info_beside(const std::string& model) {
+  const std::string info = model_info_beside(model);
+  std::error_code ec;
+  return !info.empty() && std::filesystem::is_regular_file(info, ec) ? info : std::string();
+}
+
 void require_triads(const Calibration& cal, const std::string& cal_path, const std::vector<Triad>& triads,
                     const std::string& recording_path) {
   for (const auto& t : triads) {

@@ -62,6 +62,12 @@ void refuse_unused(const std::vector<std::pair<const char*, bool>>& given, const
 void require_triads(const Calibration& calibration, const std::string& calibration_path,
                     const std::vector<Triad>& triads, const std::string& recording_path);
 
+/// `MODEL.model.csv` → `MODEL.model-info.json`: the name of an OWSG table's header beside it
+/// (the shared layout); empty when `model` does not end in `.model.csv`.
+std::string model_info_beside(const std::string& model);
+/// The same, only when that file exists (else empty).
+std::string existing_model_info_beside(const std::string& model);
+
 /// Registers the procedure-condition options (noise, step errors, tilt, ...) on `app`,
 /// bound to `spec` (whose defaults are the paper's conditions).
 void add_condition_options(CLI::App& app, SimulationSpec& spec);

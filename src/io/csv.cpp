@@ -100,6 +100,13 @@ std::string lower(std::string_view s) {
   return out;
 }
 
+std::optional<std::size_t> find_column(const Header& h, std::initializer_list<const char*> names) {
+  for (const char* n : names)
+    for (std::size_t i = 0; i < h.names.size(); ++i)
+      if (h.names[i] == n) return i;
+  return std::nullopt;
+}
+
 LineParser::LineParser(std::string source) : source_(std::move(source)) {}
 
 bool LineParser::feed(std::string_view line, std::size_t line_no, Row& row) {

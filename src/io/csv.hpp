@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <initializer_list>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -93,6 +95,9 @@ double parse_number(std::string_view field, const std::string& source, std::size
 std::string read_text(const std::filesystem::path& path, std::uintmax_t max_bytes);
 
 std::string lower(std::string_view s);
+
+/// The index of the first of `names` (lower case) that the header has; unset for none.
+std::optional<std::size_t> find_column(const Header& header, std::initializer_list<const char*> names);
 
 /// Triads found in a header: prefix → column of x, y, z, for the prefixes "acc", "magK" and
 /// "coilK". Throws InputError at the header when a triad lacks a component.

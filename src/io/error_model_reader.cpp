@@ -37,15 +37,8 @@ std::optional<Propagation> propagation_of(std::string p) {
   return std::nullopt;
 }
 
-std::optional<std::size_t> column(const csv::Header& h, std::initializer_list<const char*> names) {
-  for (const char* n : names)
-    for (std::size_t i = 0; i < h.names.size(); ++i)
-      if (h.names[i] == n) return i;
-  return std::nullopt;
-}
-
 std::size_t required(const csv::Header& h, std::initializer_list<const char*> names, const std::string& source) {
-  if (auto c = column(h, names)) return *c;
+  if (auto c = csv::find_column(h, names)) return *c;
   throw InputError(source, h.line, 1, fmt::format("missing column '{}'", *names.begin()));
 }
 
@@ -88,14 +81,14 @@ ErrorModel parse_error_model(std::string_view text, const std::string& source, b
   const std::size_t c_d = required(h, {"depth formula"}, source);
   const std::size_t c_i = required(h, {"inclination formula"}, source);
   const std::size_t c_a = required(h, {"azimuth formula"}, source);
-  const auto c_desc = column(h, {"term description", "description"});
-  const auto c_wt = column(h, {"wt.fn.", "weighting function"});
-  const auto c_sn = column(h, {"singularity north formula"});
-  const auto c_se = column(h, {"singularity east formula"});
-  const auto c_sv = column(h, {"singularity vert. formula", "singularity vertical formula"});
-  const auto c_ref = column(h, {"wt.fn. source"});
-  const auto c_type = column(h, {"type"});
-  const auto c_comment = column(h, {"wt.fn. comment"});
+  const auto c_desc = csv::find_column(h, {"term description", "description"});
+  const auto c_wt = csv::find_column(h, {"wt.fn.", "weighting function"});
+  const auto c_sn = csv::find_column(h, {"singularity north formula"});
+  const auto c_se = csv::find_column(h, {"singularity east formula"});
+  const auto c_sv = csv::find_column(h, {"singularity vert. formula", "singularity vertical formula"});
+  const auto c_ref = csv::find_column(h, {"wt.fn. source"});
+  const auto c_type = csv::find_column(h, {"type"});
+  const auto c_comment = csv::find_column(h, {"wt.fn. comment"});
   ErrorModel m;
   m.source = source;
   const auto& vars = error_model_variables();
@@ -234,8 +227,8 @@ std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::s
   const csv::Table t = csv::parse(text, source);
   const auto& h = t.header;
   // The ISCWSA layout (md in the reference's units, true or grid azimuth) or a survey result.
-  const auto c_md = column(h, {"md"});
-  const auto c_mdm = column(h, {"md_m"});
+  const auto c_md = csv::find_column(h, {"md"});
+  const auto c_mdm = csv::find_column(h, {"md_m"});
   const bool survey = !c_md && c_mdm;
   if (!c_md && !c_mdm) throw InputError(source, h.line, 1, "missing column 'md' (or 'md_m' of a survey result)");
   const std::size_t md = c_md ? *c_md : *c_mdm;

@@ -25,12 +25,6 @@ struct LogColumns {
   std::vector<csv::UnitTriad> triads;
 };
 
-std::optional<std::size_t> column(const csv::Header& h, const char* name) {
-  const auto it = std::find(h.names.begin(), h.names.end(), name);
-  if (it == h.names.end()) return std::nullopt;
-  return static_cast<std::size_t>(it - h.names.begin());
-}
-
 }  // namespace
 
 bool is_tracking_log(const std::filesystem::path& path) {
@@ -90,13 +84,13 @@ void read_tracking_log(const std::filesystem::path& path, double window_s,
   csv::stream_rows(
       path,
       [&](const csv::Header& h) {
-        const auto t = column(h, "time_s");
+        const auto t = csv::find_column(h, {"time_s"});
         if (!t) throw InputError(source, h.line, 1, "a tracking log needs a time_s column (seconds)");
         cols.time = *t;
-        cols.epoch = column(h, "epoch");
-        cols.coil_state = column(h, "coil_state");
+        cols.epoch = csv::find_column(h, {"epoch"});
+        cols.coil_state = csv::find_column(h, {"coil_state"});
         for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
-          if (const auto c = column(h, m)) cols.moment.push_back(*c);
+          if (const auto c = csv::find_column(h, {m})) cols.moment.push_back(*c);
         if (!cols.moment.empty() && cols.moment.size() != 3)
           throw InputError(source, h.line, 1, "the coil moment needs all of 'coil_m_n', 'coil_m_e', 'coil_m_d'");
         if (!cols.epoch && !(window_s > 0))

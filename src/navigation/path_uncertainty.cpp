@@ -117,13 +117,17 @@ PathUncertainty path_uncertainty(const std::vector<BoreStation>& st, const Error
     v[kLat] = ref.latitude_rad;
     v[kTortuosity] = options.tortuosity_rad_per_m;
   }
+  // The first course's angular derivatives doubled for Rev5 (FirstCourse::WholeCourse).
+  const auto course_weight = [&](std::size_t k) {
+    return (k == 1 && options.first_course == FirstCourse::WholeCourse) ? 2.0 : 1.0;
+  };
   std::vector<Mat3> A(n, Mat3::Zero()), B(n, Mat3::Zero());
   for (std::size_t k = 0; k < n; ++k) {
     const double inc = st[k].inclination_rad, az = st[k].azimuth_rad;
     const Vec3 d_inc(std::cos(inc) * std::cos(az), std::cos(inc) * std::sin(az), -std::sin(inc));
     const Vec3 d_az(-std::sin(inc) * std::sin(az), std::sin(inc) * std::cos(az), 0.0);
     if (k > 0) {
-      const double w = (k == 1 && options.first_course == FirstCourse::WholeCourse) ? 2.0 : 1.0;
+      const double w = course_weight(k);
       A[k].col(0) = 0.5 * (t[k - 1] + t[k]);
       A[k].col(1) = 0.5 * course[k] * w * d_inc;
       A[k].col(2) = 0.5 * course[k] * w * d_az;
@@ -160,7 +164,7 @@ PathUncertainty path_uncertainty(const std::vector<BoreStation>& st, const Error
       } else if (c.singular && vertical[k]) {
         // Near vertical: the singularity formulas give the error per metre of course.
         const Vec3 s(c.sn.evaluate(v), c.se.evaluate(v), c.sv.evaluate(v));
-        const double w = (k == 1 && options.first_course == FirstCourse::WholeCourse) ? 2.0 : 1.0;
+        const double w = course_weight(k);
         const double next = k + 1 < n ? course[k + 1] : 0.0;
         e_star[k] = mag * 0.5 * w * course[k] * s;
         e[k] = mag * 0.5 * (w * course[k] + next) * s;

@@ -215,6 +215,13 @@ json residuals_json(const Calibration& cal, const Recording& rec, double outlier
 
 json ellipse_polygon(const Eigen::Vector2d& centre, const Eigen::Matrix2d& cov, int n = 48);
 
+/// The plan view's 95 % ellipse of a position (N) and its covariance: x = east, y = north.
+json plan_ellipse(const Eigen::Vector3d& x_N, const Eigen::Matrix3d& c) {
+  Eigen::Matrix2d en;
+  en << c(1, 1), c(1, 0), c(0, 1), c(0, 0);
+  return ellipse_polygon({x_N.y(), x_N.x()}, en);
+}
+
 json tracking_json(const ReportTracking& t) {
   json j;
   j["title"] = t.title;
@@ -239,12 +246,7 @@ json tracking_json(const ReportTracking& t) {
   if (!t.covariance_N.empty()) {
     if (t.covariance_N.size() != t.positions_N.size())
       throw ArgumentError("report: one covariance per located position is needed");
-    for (std::size_t k = 0; k < t.positions_N.size(); ++k) {
-      const auto& c = t.covariance_N[k];
-      Eigen::Matrix2d en;  // x = east, y = north
-      en << c(1, 1), c(1, 0), c(0, 1), c(0, 0);
-      ellipses.push_back(ellipse_polygon({t.positions_N[k].y(), t.positions_N[k].x()}, en));
-    }
+    for (std::size_t k = 0; k < t.positions_N.size(); ++k) ellipses.push_back(plan_ellipse(t.positions_N[k], t.covariance_N[k]));
   }
   j["ellipses"] = ellipses;
   return j;
@@ -286,10 +288,7 @@ json path_json(const ReportPath& p) {
     const std::size_t i = (k + every >= n) ? n - 1 : k;  // the last station always
     const auto& c = p.covariance_N[i];
     const auto& x = p.positions_N[i];
-    // Plan view: x = east, y = north.
-    Eigen::Matrix2d ne;
-    ne << c(1, 1), c(1, 0), c(0, 1), c(0, 0);
-    plan_view.push_back({{"md", p.md_m[i]}, {"points", ellipse_polygon({x.y(), x.x()}, ne)}});
+    plan_view.push_back({{"md", p.md_m[i]}, {"points", plan_ellipse(x, c)}});
     // Vertical section: along the section azimuth and down.
     Eigen::Matrix<double, 2, 3> J;
     J << u.transpose(), 0, 0, 1;

@@ -94,10 +94,15 @@ bad() {  # name, expected text, args...
   if [[ $rc -eq 2 && ! -e "$tmp/out.csv" && $(wc -l < "$tmp/err") -eq 1 ]] && grep -q -- "$text" "$tmp/err"; then ok
   else ko "$name (rc $rc): $(cat "$tmp/err")"; fi
 }
-printf 'md,inclination_deg,azimuth_true_deg\n0,0,0\n30,2,10\n30,3,10\n' > "$tmp/dup.csv"
-bad "md not increasing" "dup.csv:4:1: the measured depth must increase" "$tmp/dup.csv" --model "$w.model.csv" --reference "$w.reference.json"
-printf 'md,inclination_deg,azimuth_true_deg\n0,0,0\n30,200,10\n' > "$tmp/inc.csv"
-bad "inclination out of range" "inc.csv:3:4: an inclination lies" "$tmp/inc.csv" --model "$w.model.csv" --reference "$w.reference.json"
+bad_stations() {  # name, expected text, file name, station rows after the header
+  local name=$1 text=$2 file=$tmp/$3; shift 3
+  { echo "md,inclination_deg,azimuth_true_deg"; printf '%s\n' "$@"; } > "$file"
+  bad "$name" "$text" "$file" --model "$w.model.csv" --reference "$w.reference.json"
+}
+bad_stations "md not increasing" "dup.csv:4:1: the measured depth must increase" dup.csv 0,0,0 30,2,10 30,3,10
+bad_stations "inclination out of range" "inc.csv:3:4: an inclination lies" inc.csv 0,0,0 30,200,10
+bad_stations "180° dogleg" "round.csv:3:4: the course turns the bore round" round.csv 0,0,0 30,180,0
+bad_stations "absurd depth" "deep.csv:3:1: a measured depth beyond 100 km" deep.csv 0,0,0 1e300,10,0
 sed 's/^6,ABZ,\(.*\),0.004,m\/s2,/6,ABZ,\1,0.004,furlong,/' "$w.model.csv" > "$tmp/unit.model.csv"
 bad "unknown unit" "unit.model.csv:7:.*unknown unit 'furlong'" "$w.wellpath.csv" --model "$tmp/unit.model.csv" --reference "$w.reference.json"
 sed 's/-Sin(Inc) \/ Gfield/-Sin(Incl) \/ Gfield/' "$w.model.csv" > "$tmp/name.model.csv"
@@ -106,10 +111,6 @@ sed 's/"Dip (deg)": 72/"Dip (deg)": 95/' "$w.reference.json" > "$tmp/dip.json"
 bad "dip out of range" "dip.json: 'Dip (deg)' must be a number" "$w.wellpath.csv" --model "$w.model.csv" --reference "$tmp/dip.json"
 sed 's/,S,1,0,0,,0,-Sin(Inc)/,Q,1,0,0,,0,-Sin(Inc)/' "$w.model.csv" > "$tmp/prop.model.csv"
 bad "unknown propagation" "unsupported propagation 'Q'" "$w.wellpath.csv" --model "$tmp/prop.model.csv" --reference "$w.reference.json"
-printf 'md,inclination_deg,azimuth_true_deg\n0,0,0\n30,180,0\n' > "$tmp/round.csv"
-bad "180° dogleg" "round.csv:3:4: the course turns the bore round" "$tmp/round.csv" --model "$w.model.csv" --reference "$w.reference.json"
-printf 'md,inclination_deg,azimuth_true_deg\n0,0,0\n1e300,10,0\n' > "$tmp/deep.csv"
-bad "absurd depth" "deep.csv:3:1: a measured depth beyond 100 km" "$tmp/deep.csv" --model "$w.model.csv" --reference "$w.reference.json"
 printf '{"reference": {"G (m/s2)": 9.8, "Btotal (nT)": 50000, "Dip (deg)": 60}}' > "$tmp/nodec.json"
 bad "missing declination" "nodec.json: missing 'Declination (deg)'" "$w.wellpath.csv" --model "$w.model.csv" --reference "$tmp/nodec.json"
 printf 'Code,Magnitude,Units,Prop.,Depth Formula,Inclination Formula,Azimuth Formula\nX,1,deg,S,0,Sqr(-1),0\n' > "$tmp/nan.model.csv"

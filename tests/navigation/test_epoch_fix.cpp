@@ -36,9 +36,9 @@ Coverage log_coverage(int units, bool synchronous, std::uint64_t seed0) {
   const auto path = std::filesystem::temp_directory_path() /
                     ("hddcal_test_epoch_fix_" + std::to_string(seed0) + (synchronous ? "_sync" : "_async") + ".csv");
   for (int u = 0; u < units; ++u) {
-    SimulationSpec spec = simulation_preset("random", seed0 + u);
-    spec.seed = seed0 + u;
-    const Calibration cal = calibrate(simulate_procedure(spec).recording);
+    const test::CalibratedUnit unit = test::calibrated_random_unit(seed0 + u);
+    const SimulationSpec& spec = unit.spec;
+    const Calibration& cal = unit.calibration;  // a reference, not a binding: the lambda below takes it
     TrackingLogSpec ls;
     ls.placement.epochs = 20;
     ls.placement.moment_Am2 = 1000.0;

@@ -34,14 +34,10 @@ struct Coverage {
 TEST(FixUncertainty, MonteCarloCoverage) {
   Coverage c;
   for (std::uint64_t unit = 0; unit < 25; ++unit) {
-    SimulationSpec spec = simulation_preset("random", 300 + unit);
-    spec.seed = 300 + unit;
-    const Calibration cal = calibrate(simulate_procedure(spec).recording);
+    const auto [spec, cal, triads] = test::calibrated_random_unit(300 + unit);
     TrackingSimSpec ts;
     ts.epochs = 20;
     ts.seed = 3000 + unit;
-    std::vector<Triad> triads;
-    for (const auto& t : spec.triads) triads.push_back(Triad{t.name, t.kind});
     TrackingOptions options;
     options.coil_noise_nT = ts.coil_noise_nT;
     FixInputSigma sigma;

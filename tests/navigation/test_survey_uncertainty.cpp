@@ -41,14 +41,10 @@ void add(ZScores& z, const Orientation& estimated, const Eigen::Vector3d& truth_
 TEST(SurveyUncertainty, MonteCarloCoverage) {
   ZScores z;
   for (std::uint64_t unit = 0; unit < 50; ++unit) {
-    SimulationSpec spec = simulation_preset("random", 100 + unit);
-    spec.seed = 100 + unit;
-    const Calibration cal = calibrate(simulate_procedure(spec).recording);
+    const auto [spec, cal, triads] = test::calibrated_random_unit(100 + unit);
     TrackingSimSpec ts;
     ts.epochs = 10;
     ts.seed = 1000 + unit;
-    std::vector<Triad> triads;
-    for (const auto& t : spec.triads) triads.push_back(Triad{t.name, t.kind});
     const std::vector<double> noise{spec.acc_noise_mg, spec.mag_noise_nT, spec.mag_noise_nT};
     for (const TrackingEpoch& e : simulate_tracking(spec, ts)) {
       const SurveyStation st = survey_station(triads, e.earth, &cal);

@@ -18,6 +18,12 @@ struct EpochFix {
   std::vector<Eigen::Vector3d> coil;  ///< the coil fields of the polarity kept (nT)
 };
 
+/// The fix alone (no covariance), as locate_epoch makes it; `coil`, where given, is set to the
+/// coil fields of the polarity kept.
+CoilFix fix_epoch(const std::vector<Triad>& triads, const DemodulatedEpoch& d, const Eigen::Vector3d& moment_N,
+                  const Calibration* calibration, TrackingOptions options, bool synchronous,
+                  std::vector<Eigen::Vector3d>* coil = nullptr);
+
 /// Locates the coil of a demodulated epoch `d` (moment `moment_N`, A·m² in N): the dipole fit
 /// weighted by the epoch's coil covariance. Without `synchronous` (no coil_state) the
 /// polarity is unknown: both signs are fitted, the lower χ² kept, `ambiguous` where they
