@@ -20,9 +20,13 @@ add_executable(hddcal_tests
   output/test_report.cpp
   output/test_export.cpp
   estimation/test_general_calibrator.cpp
+  estimation/test_rotations_model.cpp
   procedure/test_segment.cpp
 )
 target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json hddcal_warnings)
+# The private estimation headers (src/) and Ceres for the tests of the models' residuals.
+target_include_directories(hddcal_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(hddcal_tests PRIVATE Ceres::ceres)
 target_compile_definitions(hddcal_tests PRIVATE HDDCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(hddcal_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

@@ -53,10 +53,11 @@ RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOption
   return fit;
 }
 
-std::unique_ptr<ceres::Problem> new_problem(std::unique_ptr<ceres::Problem> old) {
+std::unique_ptr<ceres::Problem> new_problem(std::unique_ptr<ceres::Problem> old, ceres::EvaluationCallback* callback) {
   old.reset();
   ceres::Problem::Options options;
   options.enable_fast_removal = false;
+  options.evaluation_callback = callback;
   return std::make_unique<ceres::Problem>(options);
 }
 

@@ -99,8 +99,10 @@ struct GlobalCovariance {
 GlobalCovariance global_covariance(FitProblem& problem);
 
 /// A fresh Ceres problem for a FitProblem's build, the old one (if any) released first so that
-/// its residual blocks, costs and losses are gone before the new ones are made.
-std::unique_ptr<ceres::Problem> new_problem(std::unique_ptr<ceres::Problem> old);
+/// its residual blocks, costs and losses are gone before the new ones are made; `callback`
+/// (not owned) computes what the residuals of an evaluation point share.
+std::unique_ptr<ceres::Problem> new_problem(std::unique_ptr<ceres::Problem> old,
+                                            ceres::EvaluationCallback* callback = nullptr);
 
 /// What fit_robustly leaves besides the solved problem.
 struct RobustFit {

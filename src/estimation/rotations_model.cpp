@@ -1,5 +1,7 @@
 #include "estimation/rotations_model.hpp"
 
+#include <optional>
+
 #include <fmt/format.h>
 
 #include "estimation/solver.hpp"
@@ -7,8 +9,103 @@
 
 namespace hddcal::detail {
 namespace {
-std::array<double, 3> arr(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
+
+using RowJacobian3 = Eigen::Matrix<double, 3, kTriadBlockSize, Eigen::RowMajor>;
+
 }  // namespace
+
+MisalignmentJacobian::MisalignmentJacobian(const double* gde) {
+  if (gde) angles = {gde[0], gde[1], gde[2]};
+  const Eigen::Matrix3d Tz_g = Tz(angles[0]), Ty_d = Ty(angles[1]), Tx_e = Tx(angles[2]);
+  C = Tz_g * Ty_d * Tx_e;
+  dC = {dTz(angles[0]) * Ty_d * Tx_e, Tz_g * dTy(angles[1]) * Tx_e, Tz_g * Ty_d * dTx(angles[2])};
+}
+
+TiltJacobian::TiltJacobian(const double* t) {
+  if (t) tau = {t[0], t[1]};
+  const Eigen::Matrix3d Tx_t = Tx(tau[0]), Ty_t = Ty(tau[1]);
+  theta = Tx_t * Ty_t;
+  dtheta = {dTx(tau[0]) * Ty_t, Tx_t * dTy(tau[1])};
+}
+
+SharedRotations::SharedRotations(const std::vector<std::array<double, kTriadBlockSize>>& triads, const std::array<double, 2>& tilt)
+    : triads_(triads), tilt_(tilt) {
+  update();
+}
+
+void SharedRotations::PrepareForEvaluation(bool, bool new_evaluation_point) {
+  if (new_evaluation_point) update();
+}
+
+void SharedRotations::update() {
+  triad_.clear();
+  for (const auto& x : triads_) triad_.emplace_back(x.data() + kTriadAngles);
+  tilt_jacobian_ = TiltJacobian(tilt_.data());
+}
+
+void triad_residual(const Eigen::Vector3d& measured, double w, const double* triad, const MisalignmentJacobian& M,
+                    const Eigen::Matrix3d& A, double* r, double* J_triad) {
+  const Eigen::Map<const Eigen::Vector3d> o(triad + kTriadOffset), f_W(triad + kTriadField);
+  const Eigen::Vector3d f_H = A * f_W;
+  Eigen::Map<Eigen::Vector3d> residual(r);
+  residual = (measured - M.C * f_H - o) * w;
+  if (!J_triad) return;
+  Eigen::Map<RowJacobian3> J(J_triad);
+  for (int a = 0; a < 3; ++a) J.col(kTriadAngles + a) = -w * (M.dC[static_cast<std::size_t>(a)] * f_H);
+  J.block<3, 3>(0, kTriadOffset) = -w * Eigen::Matrix3d::Identity();
+  J.block<3, 3>(0, kTriadField) = -w * (M.C * A);
+}
+
+namespace {
+
+/// The shared Jacobian when it was computed at `params`, else `local` computed there.
+template <typename Shared>
+const Shared& at_point(const Shared* shared, const double* params, std::optional<Shared>& local) {
+  if (shared && shared->computed_at(params)) return *shared;
+  return local.emplace(params);
+}
+
+}  // namespace
+
+bool RollCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const double phi = parameters[0][0];
+  const double* triad = parameters[1];
+  std::optional<MisalignmentJacobian> local;
+  const MisalignmentJacobian& M = at_point(shared_, triad + kTriadAngles, local);
+  triad_residual(measured_, *w_, triad, M, Tx(phi), residuals, jacobians ? jacobians[1] : nullptr);
+  if (jacobians && jacobians[0]) {
+    Eigen::Map<Eigen::Vector3d> J_phi(jacobians[0]);
+    J_phi = -*w_ * (M.C * (dTx(phi) * Eigen::Map<const Eigen::Vector3d>(triad + kTriadField)));
+  }
+  return true;
+}
+
+bool AzimuthCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const double psi = parameters[0][0];
+  const double* triad = parameters[1];
+  std::optional<MisalignmentJacobian> local;
+  const MisalignmentJacobian& M = at_point(shared_, triad + kTriadAngles, local);
+  std::optional<TiltJacobian> local_tilt;
+  const TiltJacobian& T = at_point(shared_tilt_, parameters[2], local_tilt);
+  const Eigen::Matrix3d Tz_p = Tz(psi);
+  const Eigen::Matrix3d A = T.theta.transpose() * Tz_p * T.theta;
+  triad_residual(measured_, *w_, triad, M, A, residuals, jacobians ? jacobians[1] : nullptr);
+  if (!jacobians) return true;
+  const Eigen::Map<const Eigen::Vector3d> f_W(triad + kTriadField);
+  const Eigen::Vector3d theta_f = T.theta * f_W;
+  if (jacobians[0]) {
+    Eigen::Map<Eigen::Vector3d> J_psi(jacobians[0]);
+    J_psi = -*w_ * (M.C * (T.theta.transpose() * (dTz(psi) * theta_f)));
+  }
+  if (jacobians[2]) {
+    Eigen::Map<Eigen::Matrix<double, 3, 2, Eigen::RowMajor>> J(jacobians[2]);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const Eigen::Vector3d dA_f = T.dtheta[i].transpose() * (Tz_p * theta_f) + T.theta.transpose() * (Tz_p * (T.dtheta[i] * f_W));
+      J.col(static_cast<Eigen::Index>(i)) = -*w_ * (M.C * dA_f);
+    }
+  }
+  return true;
+}
 
 RotationsProblem::RotationsProblem(const Recording& rec, const MlParameters& start, bool estimate_tilt)
     : rec_(rec),
@@ -20,10 +117,15 @@ RotationsProblem::RotationsProblem(const Recording& rec, const MlParameters& sta
       start.roll.size() != roll_idx_.size() || start.azimuth.size() != az_idx_.size())
     throw ArgumentError("ml model: parameter sizes do not match the recording");
   for (std::size_t k = 0; k < nt; ++k) {
-    angles_.push_back(arr(start.angles[k]));
-    offsets_.push_back(arr(start.offsets[k]));
-    fields_.push_back(arr(start.fields[k]));
+    std::array<double, kTriadBlockSize> x{};
+    for (int a = 0; a < 3; ++a) {
+      x[static_cast<std::size_t>(kTriadAngles + a)] = start.angles[k][a];
+      x[static_cast<std::size_t>(kTriadOffset + a)] = start.offsets[k][a];
+      x[static_cast<std::size_t>(kTriadField + a)] = start.fields[k][a];
+    }
+    triads_.push_back(x);
   }
+  inv_sigma_.assign(nt, 1.0);
   roll_ = start.roll;
   azimuth_ = start.azimuth;
   tilt_ = {start.tilt[0], start.tilt[1]};
@@ -33,28 +135,34 @@ void RotationsProblem::build(const std::vector<double>& sigma, const LossSetting
   const std::size_t nt = rec_.triads.size();
   if (sigma.size() != nt) throw ArgumentError("ml model: one σ per triad is needed");
   sigma_ = sigma;
-  blocks_.clear();
-  block_step_.clear();
-  problem_ = new_problem(std::move(problem_));
+  for (std::size_t k = 0; k < nt; ++k) inv_sigma_[k] = 1.0 / sigma[k];
+  // Built once: a later build only changes σ (the costs read inv_sigma_) and the losses, so the
+  // problem's structure, and the solver's analysis of it, stay.
+  if (problem_) {
+    for (std::size_t b = 0; b < blocks_.size(); ++b)
+      losses_[b]->Reset(block_loss(loss, block_step_[b].first, block_step_[b].second), ceres::TAKE_OWNERSHIP);
+    return;
+  }
+  shared_ = std::make_unique<SharedRotations>(triads_, tilt_);
+  problem_ = new_problem(nullptr, shared_.get());
   auto& p = *problem_;
+  auto add = [&](ceres::CostFunction* cost, std::size_t step, std::size_t k, std::vector<double*> blocks) {
+    losses_.push_back(new ceres::LossFunctionWrapper(block_loss(loss, step, k), ceres::TAKE_OWNERSHIP));
+    blocks_.push_back(p.AddResidualBlock(cost, losses_.back(), blocks));
+    block_step_.emplace_back(step, k);
+  };
   for (std::size_t s = 0; s < roll_idx_.size(); ++s)
-    for (std::size_t k = 0; k < nt; ++k) {
-      auto* cost = new ceres::AutoDiffCostFunction<RollResidual, 3, 1, 3, 3, 3>(
-          new RollResidual{rec_.steps[roll_idx_[s]].readings[k], 1.0 / sigma[k]});
-      blocks_.push_back(p.AddResidualBlock(cost, block_loss(loss, roll_idx_[s], k), &roll_[s], angles_[k].data(),
-                                           offsets_[k].data(), fields_[k].data()));
-      block_step_.emplace_back(roll_idx_[s], k);
-    }
+    for (std::size_t k = 0; k < nt; ++k)
+      add(new RollCost(rec_.steps[roll_idx_[s]].readings[k], &inv_sigma_[k], &shared_->triad(k)), roll_idx_[s], k,
+          {&roll_[s], triads_[k].data()});
   for (std::size_t s = 0; s < az_idx_.size(); ++s)
-    for (std::size_t k = 0; k < nt; ++k) {
-      auto* cost = new ceres::AutoDiffCostFunction<AzimuthResidual, 3, 1, 3, 3, 3, 2>(
-          new AzimuthResidual{rec_.steps[az_idx_[s]].readings[k], 1.0 / sigma[k]});
-      blocks_.push_back(p.AddResidualBlock(cost, block_loss(loss, az_idx_[s], k), &azimuth_[s], angles_[k].data(),
-                                           offsets_[k].data(), fields_[k].data(), tilt_.data()));
-      block_step_.emplace_back(az_idx_[s], k);
-    }
+    for (std::size_t k = 0; k < nt; ++k)
+      add(new AzimuthCost(rec_.steps[az_idx_[s]].readings[k], &inv_sigma_[k], &shared_->triad(k), &shared_->tilt()),
+          az_idx_[s], k,
+          {&azimuth_[s], triads_[k].data(), tilt_.data()});
   // Gravity in W is [0, 0, g]: only its magnitude is free.
-  p.SetManifold(fields_[rec_.accelerometer()].data(), new ceres::SubsetManifold(3, {0, 1}));
+  p.SetManifold(triads_[rec_.accelerometer()].data(),
+                new ceres::SubsetManifold(kTriadBlockSize, {kTriadField, kTriadField + 1}));
   if (!estimate_tilt_) p.SetParameterBlockConstant(tilt_.data());
 }
 
@@ -69,10 +177,10 @@ ceres::Solver::Summary RotationsProblem::solve(int max_iterations, bool coarse) 
 
 MlParameters RotationsProblem::parameters() const {
   MlParameters out;
-  for (std::size_t k = 0; k < angles_.size(); ++k) {
-    out.angles.emplace_back(angles_[k][0], angles_[k][1], angles_[k][2]);
-    out.offsets.emplace_back(offsets_[k][0], offsets_[k][1], offsets_[k][2]);
-    out.fields.emplace_back(fields_[k][0], fields_[k][1], fields_[k][2]);
+  for (const auto& x : triads_) {
+    out.angles.emplace_back(x[kTriadAngles], x[kTriadAngles + 1], x[kTriadAngles + 2]);
+    out.offsets.emplace_back(x[kTriadOffset], x[kTriadOffset + 1], x[kTriadOffset + 2]);
+    out.fields.emplace_back(x[kTriadField], x[kTriadField + 1], x[kTriadField + 2]);
   }
   out.roll = roll_;
   out.azimuth = azimuth_;
@@ -81,20 +189,22 @@ MlParameters RotationsProblem::parameters() const {
 }
 
 StepNorms RotationsProblem::step_residual_norms() {
-  StepNorms out(rec_.steps.size(), std::vector<double>(angles_.size(), 0.0));
+  StepNorms out(rec_.steps.size(), std::vector<double>(triads_.size(), 0.0));
+  shared_->update();  // the parameters may have changed since the last evaluation
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     double cost = 0;
-    problem_->EvaluateResidualBlock(blocks_[b], false, &cost, nullptr, nullptr);
+    problem_->EvaluateResidualBlockAssumingParametersUnchanged(blocks_[b], false, &cost, nullptr, nullptr);
     out[block_step_[b].first][block_step_[b].second] = std::sqrt(2.0 * cost);
   }
   return out;
 }
 
 std::vector<double> RotationsProblem::rms_per_triad() {
-  std::vector<double> ssr(angles_.size(), 0.0);
+  std::vector<double> ssr(triads_.size(), 0.0);
+  shared_->update();
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     double cost = 0;
-    problem_->EvaluateResidualBlock(blocks_[b], false, &cost, nullptr, nullptr);
+    problem_->EvaluateResidualBlockAssumingParametersUnchanged(blocks_[b], false, &cost, nullptr, nullptr);
     ssr[block_step_[b].second] += 2.0 * cost;
   }
   const double n = 3.0 * static_cast<double>(roll_idx_.size() + az_idx_.size());
@@ -102,43 +212,45 @@ std::vector<double> RotationsProblem::rms_per_triad() {
   return ssr;
 }
 
-std::vector<RotationsProblem::Block> RotationsProblem::ordered_blocks() {
-  std::vector<Block> out;
+std::vector<ParameterBlock> RotationsProblem::free_blocks() {
+  // Per triad misalignment, offset and field (gravity: its magnitude only, the z of [0, 0, g]),
+  // the tilt, then the step angles.
+  std::vector<ParameterBlock> out;
+  auto add = [&](ParameterBlock& b, Quantity q, int owner, int component) {
+    const ParameterId id{q, owner, component};
+    b.columns.push_back({id, parameter_label(id, rec_)});
+  };
   const std::size_t acc = rec_.accelerometer();
-  for (std::size_t k = 0; k < angles_.size(); ++k) {
+  for (std::size_t k = 0; k < triads_.size(); ++k) {
     const int owner = static_cast<int>(k);
-    out.push_back({angles_[k].data(), 3, Quantity::Misalignment, owner});
-    out.push_back({offsets_[k].data(), 3, Quantity::Offset, owner});
-    out.push_back({fields_[k].data(), k == acc ? 1 : 3, Quantity::Field, owner});
+    ParameterBlock b{triads_[k].data(), {}};
+    for (Quantity q : {Quantity::Misalignment, Quantity::Offset})
+      for (int c = 0; c < 3; ++c) add(b, q, owner, c);
+    for (int c = k == acc ? 2 : 0; c < 3; ++c) add(b, Quantity::Field, owner, c);
+    out.push_back(std::move(b));
   }
-  if (estimate_tilt_) out.push_back({tilt_.data(), 2, Quantity::TurntableTilt, -1});
-  for (std::size_t s = 0; s < roll_.size(); ++s)
-    out.push_back({&roll_[s], 1, Quantity::StepAngle, static_cast<int>(roll_idx_[s])});
-  for (std::size_t s = 0; s < azimuth_.size(); ++s)
-    out.push_back({&azimuth_[s], 1, Quantity::StepAngle, static_cast<int>(az_idx_[s])});
+  if (estimate_tilt_) {
+    ParameterBlock b{tilt_.data(), {}};
+    for (int c = 0; c < 2; ++c) add(b, Quantity::TurntableTilt, -1, c);
+    out.push_back(std::move(b));
+  }
+  for (std::size_t s = 0; s < roll_.size(); ++s) {
+    ParameterBlock b{&roll_[s], {}};
+    add(b, Quantity::StepAngle, static_cast<int>(roll_idx_[s]), 0);
+    out.push_back(std::move(b));
+  }
+  for (std::size_t s = 0; s < azimuth_.size(); ++s) {
+    ParameterBlock b{&azimuth_[s], {}};
+    add(b, Quantity::StepAngle, static_cast<int>(az_idx_[s]), 0);
+    out.push_back(std::move(b));
+  }
   return out;
 }
 
 std::size_t RotationsProblem::num_parameters() {
   std::size_t n = 0;
-  for (const auto& b : ordered_blocks()) n += static_cast<std::size_t>(b.size);
+  for (const auto& b : free_blocks()) n += b.columns.size();
   return n;
-}
-
-std::vector<ParameterBlock> RotationsProblem::free_blocks() {
-  std::vector<ParameterBlock> out;
-  const std::size_t acc = rec_.accelerometer();
-  for (const auto& b : ordered_blocks()) {
-    ParameterBlock pb{b.ptr, {}};
-    for (int i = 0; i < b.size; ++i) {
-      // Gravity's one free component is its magnitude, the z of [0, 0, g].
-      const bool gravity = b.quantity == Quantity::Field && b.owner == static_cast<int>(acc);
-      const ParameterId id{b.quantity, b.owner, gravity ? 2 : i};
-      pb.columns.push_back({id, parameter_label(id, rec_)});
-    }
-    out.push_back(std::move(pb));
-  }
-  return out;
 }
 
 }  // namespace hddcal::detail

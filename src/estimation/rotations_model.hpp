@@ -21,31 +21,90 @@
 
 namespace hddcal::detail {
 
-/// Roll step: r = (m_measured − C(γ,δ,ε) Tx(φ) f − o) / σ.
-struct RollResidual {
-  Eigen::Vector3d measured;
-  double inv_sigma;
-  template <typename T>
-  bool operator()(const T* phi, const T* angles, const T* offset, const T* field, T* r) const {
-    const Vector3<T> m = sensor_reading(angles, offset, roll_field_H(phi[0], Vector3<T>(field[0], field[1], field[2])));
-    for (int a = 0; a < 3; ++a) r[a] = (T(measured[a]) - m[a]) * inv_sigma;
-    return true;
-  }
+/// One triad's parameters in the rotations model, packed in one block (fewer blocks per
+/// residual keep the solver's bookkeeping and the Schur elimination small):
+/// [γ, δ, ε (rad), o (unit, 3), f_W (unit, 3)].
+constexpr int kTriadBlockSize = 9;
+constexpr int kTriadAngles = 0, kTriadOffset = 3, kTriadField = 6;
+
+/// A triad's misalignment C = Tz(γ) Ty(δ) Tx(ε) and its derivatives at one parameter point.
+struct MisalignmentJacobian {
+  std::array<double, 3> angles{};  ///< [γ, δ, ε] (rad) they were computed at
+  Eigen::Matrix3d C;
+  std::array<Eigen::Matrix3d, 3> dC;  ///< ∂C/∂γ = dTz Ty Tx, ∂C/∂δ = Tz dTy Tx, ∂C/∂ε = Tz Ty dTx
+  explicit MisalignmentJacobian(const double* gde = nullptr);
+  bool computed_at(const double* gde) const { return gde[0] == angles[0] && gde[1] == angles[1] && gde[2] == angles[2]; }
+};
+
+/// The turntable's tilt Θ = Tx(τx) Ty(τy) and its derivatives at one parameter point.
+struct TiltJacobian {
+  std::array<double, 2> tau{};  ///< [τx, τy] (rad) they were computed at
+  Eigen::Matrix3d theta;
+  std::array<Eigen::Matrix3d, 2> dtheta;  ///< ∂Θ/∂τx = dTx Ty, ∂Θ/∂τy = Tx dTy
+  explicit TiltJacobian(const double* t = nullptr);
+  bool computed_at(const double* t) const { return t[0] == tau[0] && t[1] == tau[1]; }
+};
+
+/// What every residual of one evaluation point shares, computed once per point before the
+/// residuals are (ceres::EvaluationCallback): each triad's MisalignmentJacobian and the tilt's.
+/// The costs use them only when they were computed at the parameters they are given, and
+/// compute their own otherwise, so an evaluation outside the solver stays right.
+class SharedRotations final : public ceres::EvaluationCallback {
+ public:
+  /// `triads` and `tilt`: the model's parameter storage (stable addresses).
+  SharedRotations(const std::vector<std::array<double, kTriadBlockSize>>& triads, const std::array<double, 2>& tilt);
+  void PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) override;
+  /// Recomputes everything at the current parameter values.
+  void update();
+  const MisalignmentJacobian& triad(std::size_t k) const { return triad_[k]; }
+  const TiltJacobian& tilt() const { return tilt_jacobian_; }
+
+ private:
+  const std::vector<std::array<double, kTriadBlockSize>>& triads_;
+  const std::array<double, 2>& tilt_;
+  std::vector<MisalignmentJacobian> triad_;
+  TiltJacobian tilt_jacobian_;
+};
+
+/// A reading m = C(γ, δ, ε) A f_W + o of one triad at one step, where A is the step's rotation
+/// of the site frame into H; `triad` the packed block, `M` its C at these parameters. Sets
+/// r = (m_measured − m)·w and, where `J_triad` (3 × 9, row-major) is given, ∂r/∂triad:
+///   ∂m/∂(γ, δ, ε) = (∂C/∂·) A f_W,  ∂m/∂o = I,  ∂m/∂f_W = C A.
+void triad_residual(const Eigen::Vector3d& measured, double w, const double* triad, const MisalignmentJacobian& M,
+                    const Eigen::Matrix3d& A, double* r, double* J_triad);
+
+/// Roll step (analytic derivatives): r = (m_measured − C(γ,δ,ε) Tx(φ) f_W − o) / σ, with
+/// ∂m/∂φ = C dTx(φ) f_W. Parameters: φ (rad), the triad's packed block.
+class RollCost final : public ceres::SizedCostFunction<3, 1, kTriadBlockSize> {
+ public:
+  /// `inv_sigma`: 1/σ of the triad (1/unit), read at every evaluation; `shared`: its C.
+  RollCost(const Eigen::Vector3d& measured, const double* inv_sigma, const MisalignmentJacobian* shared)
+      : measured_(measured), w_(inv_sigma), shared_(shared) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  Eigen::Vector3d measured_;
+  const double* w_;
+  const MisalignmentJacobian* shared_;
 };
 
 /// Azimuth step on a turntable whose axis is tilted by Θ = Tx(τx) Ty(τy) from the vertical of
-/// W, the housing level (in W) at ψ = 0: r = (m_measured − C Θᵀ Tz(ψ) Θ f − o) / σ.
-struct AzimuthResidual {
-  Eigen::Vector3d measured;
-  double inv_sigma;
-  template <typename T>
-  bool operator()(const T* psi, const T* angles, const T* offset, const T* field, const T* tilt,
-                  T* r) const {
-    const Vector3<T> m = sensor_reading(
-        angles, offset, azimuth_field_H(psi[0], tilt[0], tilt[1], Vector3<T>(field[0], field[1], field[2])));
-    for (int a = 0; a < 3; ++a) r[a] = (T(measured[a]) - m[a]) * inv_sigma;
-    return true;
-  }
+/// W, the housing level (in W) at ψ = 0 (analytic derivatives):
+/// r = (m_measured − C Θᵀ Tz(ψ) Θ f_W − o) / σ, with ∂A/∂ψ = Θᵀ dTz Θ and
+/// ∂A/∂τ = ∂Θᵀ Tz Θ + Θᵀ Tz ∂Θ. Parameters: ψ (rad), the triad's packed block, τ (rad, 2).
+class AzimuthCost final : public ceres::SizedCostFunction<3, 1, kTriadBlockSize, 2> {
+ public:
+  /// As RollCost; `shared_tilt`: the turntable's Θ.
+  AzimuthCost(const Eigen::Vector3d& measured, const double* inv_sigma, const MisalignmentJacobian* shared,
+              const TiltJacobian* shared_tilt)
+      : measured_(measured), w_(inv_sigma), shared_(shared), shared_tilt_(shared_tilt) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  Eigen::Vector3d measured_;
+  const double* w_;
+  const MisalignmentJacobian* shared_;
+  const TiltJacobian* shared_tilt_;
 };
 
 class RotationsProblem final : public FitProblem {
@@ -66,26 +125,20 @@ class RotationsProblem final : public FitProblem {
   std::vector<double> rms_per_triad();
 
  private:
-  struct Block {
-    double* ptr;
-    int size;  // tangent size
-    Quantity quantity;
-    int owner;
-  };
-  /// Every free block in the covariance's column order: per triad misalignment, offset and
-  /// field (gravity: its magnitude only), the tilt, then the step angles.
-  std::vector<Block> ordered_blocks();
 
   const Recording& rec_;
   std::vector<std::size_t> roll_idx_, az_idx_;
   bool estimate_tilt_;
   // Storage (stable addresses; sized once in the constructor).
-  std::vector<std::array<double, 3>> angles_, offsets_, fields_;
+  std::vector<std::array<double, kTriadBlockSize>> triads_;
   std::vector<double> roll_, azimuth_;
   std::array<double, 2> tilt_{0.0, 0.0};
   std::vector<double> sigma_;
+  std::vector<double> inv_sigma_;  // 1/σ per triad, read by the costs (sized once)
+  std::unique_ptr<SharedRotations> shared_;  // before problem_, which uses it
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<ceres::ResidualBlockId> blocks_;
+  std::vector<ceres::LossFunctionWrapper*> losses_;  // one per block, owned by problem_
   std::vector<std::pair<std::size_t, std::size_t>> block_step_;  // block → (step, triad)
 };
 

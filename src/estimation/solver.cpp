@@ -33,8 +33,8 @@ namespace {
 /// every core.
 constexpr int kParallelResidualBlocks = 2000;
 /// Relative cost change that ends an intermediate solve, and a final one.
-constexpr double kCoarseFunctionTolerance = 1e-10;
-constexpr double kFinalFunctionTolerance = 1e-13;
+constexpr double kCoarseFunctionTolerance = 1e-7;
+constexpr double kFinalFunctionTolerance = 1e-11;
 
 /// The parameters of the weakest direction `v`, largest share first (up to four).
 std::string weakest_direction(const Eigen::VectorXd& v, const std::vector<std::string>& names) {
@@ -99,38 +99,41 @@ Eigen::MatrixXd schur_covariance_or_throw(ceres::Problem& problem, const std::ve
   }
   if (J.num_cols != ng + static_cast<Eigen::Index>(shot_of_col.size()))
     throw ArgumentError("schur_covariance: the names do not match the blocks' tangent sizes");
-  // The rows of each shot (a row touches the columns of one shot at most).
+  // The global columns of every row, dense (rows × ng), and the rows of each shot (a row
+  // touches the columns of one shot at most).
+  Eigen::MatrixXd Jg = Eigen::MatrixXd::Zero(J.num_rows, ng);
   std::vector<std::vector<int>> rows_of(shots.size());
-  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(ng, ng);
-  Eigen::VectorXd g(ng);
   for (int r = 0; r < J.num_rows; ++r) {
-    g.setZero();
     int shot = -1;
     for (int i = J.rows[r]; i < J.rows[r + 1]; ++i) {
-      if (J.cols[i] < ng) g[J.cols[i]] = J.values[i];
+      if (J.cols[i] < ng) Jg(r, J.cols[i]) = J.values[i];
       else shot = shot_of_col[static_cast<std::size_t>(J.cols[i] - ng)];
     }
-    S.selfadjointView<Eigen::Lower>().rankUpdate(g);
     if (shot >= 0) rows_of[static_cast<std::size_t>(shot)].push_back(r);
   }
-  S = S.selfadjointView<Eigen::Lower>();
-  const Eigen::VectorXd scale = S.diagonal().cwiseSqrt();  // the global columns' norms
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(ng, ng);
+  S.selfadjointView<Eigen::Lower>().rankUpdate(Jg.transpose());  // F_gg
+  const Eigen::VectorXd scale = S.diagonal().cwiseSqrt();       // the global columns' norms
   // Eliminate each shot: S −= F_gs F_ss⁻¹ F_sg.
   for (std::size_t s = 0; s < shots.size(); ++s) {
     const auto k = static_cast<Eigen::Index>(shot_names[s].size());
-    const auto m = static_cast<Eigen::Index>(rows_of[s].size());
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, ng), B = Eigen::MatrixXd::Zero(m, k);
-    for (Eigen::Index q = 0; q < m; ++q) {
-      const int r = rows_of[s][static_cast<std::size_t>(q)];
-      for (int i = J.rows[r]; i < J.rows[r + 1]; ++i) {
-        if (J.cols[i] < ng) A(q, J.cols[i]) = J.values[i];
-        else B(q, J.cols[i] - first_col[s]) = J.values[i];
-      }
+    const auto& rows = rows_of[s];
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), k);
+    for (std::size_t q = 0; q < rows.size(); ++q)
+      for (int i = J.rows[rows[q]]; i < J.rows[rows[q] + 1]; ++i)
+        if (J.cols[i] >= ng) B(static_cast<Eigen::Index>(q), J.cols[i] - first_col[s]) = J.values[i];
+    const Eigen::MatrixXd Fgs = Jg(rows, Eigen::all).transpose() * B;
+    const Eigen::MatrixXd F_ss = B.transpose() * B;
+    const Eigen::VectorXd norms = B.colwise().norm().transpose();
+    if (k == 1 && norms[0] > 0.0) {
+      // One column: F_ss⁻¹ = 1/F_ss, and the rank check of inverse_or_throw always passes.
+      S.selfadjointView<Eigen::Lower>().rankUpdate(Fgs.col(0), -1.0 / F_ss(0, 0));
+    } else {
+      const Eigen::MatrixXd Fss_inv = inverse_or_throw(F_ss, norms, shot_names[s], rcond);
+      S.triangularView<Eigen::Lower>() -= Fgs * Fss_inv * Fgs.transpose();
     }
-    const Eigen::MatrixXd Fss_inv = inverse_or_throw(B.transpose() * B, B.colwise().norm().transpose(), shot_names[s], rcond);
-    const Eigen::MatrixXd Fgs = A.transpose() * B;
-    S.noalias() -= Fgs * Fss_inv * Fgs.transpose();
   }
+  S = S.selfadjointView<Eigen::Lower>();
   return inverse_or_throw(S, scale, global_names, rcond);
 }
 
@@ -159,8 +162,9 @@ ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<do
     if (ordering->GroupId(b) < 0) ordering->AddElementToGroup(b, 1);
   o.linear_solver_ordering = ordering;
   o.max_num_iterations = max_iterations;
-  // Final solves stop at a relative cost change of 1e-13: the angles then sit within 2·10⁻⁶ σ
-  // of the 1e-15 solution (paper-unit), which took 19 LM iterations to reach instead of 7.
+  // Final solves stop at a relative cost change of 1e-11 and intermediate ones at 1e-7: every
+  // angle and offset then sits within 7·10⁻⁵ σ of the 1e-15 solution and the noise σ within
+  // 2·10⁻⁵ of it (paper-unit), in 13 LM iterations over the three solves instead of 48.
   o.function_tolerance = coarse ? kCoarseFunctionTolerance : kFinalFunctionTolerance;
   o.gradient_tolerance = coarse ? kCoarseFunctionTolerance * 1e-2 : 1e-16;
   o.parameter_tolerance = coarse ? kCoarseFunctionTolerance * 1e-2 : 1e-13;

@@ -16,7 +16,7 @@ void silence_solver_logs();
 /// Solves `problem` by Levenberg–Marquardt with DENSE_SCHUR, eliminating the blocks of
 /// `eliminate` first (per-step nuisance parameters), silent, to tight tolerances.
 /// `coarse`: tolerances for an intermediate solve whose solution only starts the next one
-/// (relative cost change 1e-10 instead of 1e-15).
+/// (relative cost change 1e-7 instead of 1e-11).
 ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations,
                                    bool coarse = false);
 

@@ -51,3 +51,26 @@ TEST(Rotation, WrapPi) {
   EXPECT_DOUBLE_EQ(wrap_pi(-kPi), kPi);
   EXPECT_NEAR(wrap_pi(deg2rad(350.0)), deg2rad(-10.0), 1e-15);
 }
+
+// dT/da of each elementary rotation against a central difference (truncation error ~h²/6 of
+// the third derivative, ≤ 1e-10 with h = 1e-5 rad) and against the identity dT_i/da = −[e_i]× T_i
+// that the analytic Jacobians of the rotations model rely on, over seeded random angles.
+TEST(Rotation, ElementaryDerivativesMatchCentralDifferencesAndTheCrossProductForm) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-kPi, kPi);
+  const double h = 1e-5;
+  auto hat = [](const Eigen::Vector3d& v) {
+    Eigen::Matrix3d m;
+    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return m;
+  };
+  for (int i = 0; i < 500; ++i) {
+    const double a = i == 0 ? 0.0 : i == 1 ? kPi / 2 : u(rng);
+    EXPECT_NEAR((dTx(a) - (Tx(a + h) - Tx(a - h)) / (2 * h)).norm(), 0.0, 1e-10);
+    EXPECT_NEAR((dTy(a) - (Ty(a + h) - Ty(a - h)) / (2 * h)).norm(), 0.0, 1e-10);
+    EXPECT_NEAR((dTz(a) - (Tz(a + h) - Tz(a - h)) / (2 * h)).norm(), 0.0, 1e-10);
+    EXPECT_NEAR((dTx(a) + hat(Eigen::Vector3d::UnitX()) * Tx(a)).norm(), 0.0, 1e-15);
+    EXPECT_NEAR((dTy(a) + hat(Eigen::Vector3d::UnitY()) * Ty(a)).norm(), 0.0, 1e-15);
+    EXPECT_NEAR((dTz(a) + hat(Eigen::Vector3d::UnitZ()) * Tz(a)).norm(), 0.0, 1e-15);
+  }
+}
