@@ -129,13 +129,13 @@ void GeneralProblem::fix_gauge(double* block, int size, const std::vector<int>& 
   fixed_[block] = components;
 }
 
-ceres::Solver::Summary GeneralProblem::solve(int max_iterations, bool coarse) {
+ceres::Solver::Summary GeneralProblem::solve(int max_iterations, SolveStage stage) {
   std::vector<double*> shots;  // each shot's orientation: eliminated first
   for (std::size_t i = 0; i < rec_.steps.size(); ++i) {
     const StepKind r = rec_.steps[i].rotation;
     shots.push_back(r == StepKind::Roll ? &p_.phi[i] : r == StepKind::Static ? p_.q[i].data() : &p_.psi[i]);
   }
-  return solve_schur(*problem_, shots, max_iterations, coarse);
+  return solve_schur(*problem_, shots, max_iterations, stage);
 }
 
 StepNorms GeneralProblem::step_residual_norms() {

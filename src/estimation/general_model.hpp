@@ -47,7 +47,7 @@ class GeneralProblem final : public FitProblem {
                  bool scalar, bool estimate_tilt);
 
   void build(const std::vector<double>& sigma, const LossSettings& loss) override;
-  ceres::Solver::Summary solve(int max_iterations, bool coarse) override;
+  ceres::Solver::Summary solve(int max_iterations, SolveStage stage) override;
   StepNorms step_residual_norms() override;
   std::size_t num_residuals() const override { return static_cast<std::size_t>(problem_->NumResiduals()); }
   std::size_t num_parameters() override;

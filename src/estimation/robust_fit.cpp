@@ -20,8 +20,8 @@ double given_sigma(const Triad& t, const MlOptions& o) {
   return t.kind == TriadKind::Accelerometer ? o.acc_sigma_mg : o.mag_sigma_nT;
 }
 
-int solve_checked(FitProblem& problem, const MlOptions& options, const char* what, RobustFit& fit, bool coarse) {
-  fit.summary = problem.solve(options.max_iterations, coarse);
+int solve_checked(FitProblem& problem, const MlOptions& options, const char* what, RobustFit& fit, SolveStage stage) {
+  fit.summary = problem.solve(options.max_iterations, stage);
   check_summary(fit.summary, what);
   return static_cast<int>(fit.summary.iterations.size());
 }
@@ -34,21 +34,23 @@ RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOption
   const bool estimate_noise = options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0;
   // Pass 0 in plain least squares when the noise is to be estimated: its σ is only a default,
   // so a threshold in σ units would mean little; the robust loss starts once σ is estimated.
-  // Every solve but the last of the noise passes only starts the next one: coarse tolerances.
+  // Every solve but the last of the noise passes only gives σ and starts the next one: looser
+  // tolerances (SolveStage), the plain least-squares start the loosest.
   const int passes = estimate_noise ? std::max(1, options.noise_passes) : 0;
   problem.build(fit.sigma, {estimate_noise ? 0.0 : options.huber_sigma, {}});
-  fit.iterations = solve_checked(problem, options, what, fit, passes > 0);
+  fit.iterations = solve_checked(problem, options, what, fit, passes > 0 ? SolveStage::Start : SolveStage::Final);
   for (int pass = 0; pass < passes; ++pass) {
     reestimate_sigmas(fit.sigma, rec, options, problem.step_residual_norms(), problem.num_residuals(),
                       problem.num_parameters());
     problem.build(fit.sigma, {options.huber_sigma, {}});
-    fit.iterations += solve_checked(problem, options, what, fit, pass + 1 < passes);
+    fit.iterations +=
+        solve_checked(problem, options, what, fit, pass + 1 < passes ? SolveStage::Intermediate : SolveStage::Final);
   }
   // Gross outliers (beyond kRejectSigma): one more solve with them all but rejected.
   if (options.huber_sigma > 0) fit.rejected = gross_outliers(problem.step_residual_norms());
   if (!fit.rejected.empty()) {
     problem.build(fit.sigma, {options.huber_sigma, fit.rejected});
-    fit.iterations += solve_checked(problem, options, what, fit, false);
+    fit.iterations += solve_checked(problem, options, what, fit, SolveStage::Final);
   }
   return fit;
 }

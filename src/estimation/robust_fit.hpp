@@ -23,6 +23,7 @@
 #include "hddcal/core/parameter_id.hpp"
 #include "hddcal/core/recording.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/solver.hpp"
 
 namespace hddcal::detail {
 
@@ -71,8 +72,8 @@ class FitProblem {
   /// `sigma` (per triad, unit), with `loss`.
   virtual void build(const std::vector<double>& sigma, const LossSettings& loss) = 0;
   /// Solves the built problem in place (Levenberg–Marquardt, per-shot parameters eliminated);
-  /// `coarse` for an intermediate solve that only starts the next one.
-  virtual ceres::Solver::Summary solve(int max_iterations, bool coarse) = 0;
+  /// `stage`: how far (solver.hpp).
+  virtual ceres::Solver::Summary solve(int max_iterations, SolveStage stage) = 0;
   /// Per step (Recording::steps) and triad |r|/σ; 0 for steps the model does not use.
   virtual StepNorms step_residual_norms() = 0;
   virtual std::size_t num_residuals() const = 0;

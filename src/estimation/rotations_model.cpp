@@ -135,6 +135,7 @@ void RotationsProblem::build(const std::vector<double>& sigma, const LossSetting
   const std::size_t nt = rec_.triads.size();
   if (sigma.size() != nt) throw ArgumentError("ml model: one σ per triad is needed");
   sigma_ = sigma;
+  norms_.reset();
   for (std::size_t k = 0; k < nt; ++k) inv_sigma_[k] = 1.0 / sigma[k];
   // Built once: a later build only changes σ (the costs read inv_sigma_) and the losses, so the
   // problem's structure, and the solver's analysis of it, stay.
@@ -166,13 +167,14 @@ void RotationsProblem::build(const std::vector<double>& sigma, const LossSetting
   if (!estimate_tilt_) p.SetParameterBlockConstant(tilt_.data());
 }
 
-ceres::Solver::Summary RotationsProblem::solve(int max_iterations, bool coarse) {
+ceres::Solver::Summary RotationsProblem::solve(int max_iterations, SolveStage stage) {
   // The step angles touch only their own step's residuals: eliminate them (Schur complement),
   // leaving a small dense system in the triad, field and tilt parameters.
   std::vector<double*> steps;
   for (auto& a : roll_) steps.push_back(&a);
   for (auto& a : azimuth_) steps.push_back(&a);
-  return solve_schur(*problem_, steps, max_iterations, coarse);
+  norms_.reset();
+  return solve_schur(*problem_, steps, max_iterations, stage);
 }
 
 MlParameters RotationsProblem::parameters() const {
@@ -189,6 +191,8 @@ MlParameters RotationsProblem::parameters() const {
 }
 
 StepNorms RotationsProblem::step_residual_norms() {
+  // Once per solved point and σ: the robust-fit driver and the result both ask for them.
+  if (norms_) return *norms_;
   StepNorms out(rec_.steps.size(), std::vector<double>(triads_.size(), 0.0));
   shared_->update();  // the parameters may have changed since the last evaluation
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
@@ -196,17 +200,15 @@ StepNorms RotationsProblem::step_residual_norms() {
     problem_->EvaluateResidualBlockAssumingParametersUnchanged(blocks_[b], false, &cost, nullptr, nullptr);
     out[block_step_[b].first][block_step_[b].second] = std::sqrt(2.0 * cost);
   }
+  norms_ = out;
   return out;
 }
 
 std::vector<double> RotationsProblem::rms_per_triad() {
+  // σ_k √(Σ |r/σ_k|² / n) over the triad's blocks.
   std::vector<double> ssr(triads_.size(), 0.0);
-  shared_->update();
-  for (std::size_t b = 0; b < blocks_.size(); ++b) {
-    double cost = 0;
-    problem_->EvaluateResidualBlockAssumingParametersUnchanged(blocks_[b], false, &cost, nullptr, nullptr);
-    ssr[block_step_[b].second] += 2.0 * cost;
-  }
+  for (const auto& step : step_residual_norms())
+    for (std::size_t k = 0; k < step.size(); ++k) ssr[k] += step[k] * step[k];
   const double n = 3.0 * static_cast<double>(roll_idx_.size() + az_idx_.size());
   for (std::size_t k = 0; k < ssr.size(); ++k) ssr[k] = sigma_[k] * std::sqrt(ssr[k] / n);
   return ssr;
@@ -248,9 +250,9 @@ std::vector<ParameterBlock> RotationsProblem::free_blocks() {
 }
 
 std::size_t RotationsProblem::num_parameters() {
-  std::size_t n = 0;
-  for (const auto& b : free_blocks()) n += b.columns.size();
-  return n;
+  // free_blocks()' columns, without their labels: per triad 9 (the accelerometer 7), the tilt's
+  // 2, one per step.
+  return kTriadBlockSize * triads_.size() - 2 + (estimate_tilt_ ? 2 : 0) + roll_.size() + azimuth_.size();
 }
 
 }  // namespace hddcal::detail

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -113,7 +114,7 @@ class RotationsProblem final : public FitProblem {
   RotationsProblem(const Recording& rec, const MlParameters& start, bool estimate_tilt);
 
   void build(const std::vector<double>& sigma, const LossSettings& loss) override;
-  ceres::Solver::Summary solve(int max_iterations, bool coarse) override;
+  ceres::Solver::Summary solve(int max_iterations, SolveStage stage) override;
   StepNorms step_residual_norms() override;
   std::size_t num_residuals() const override { return static_cast<std::size_t>(problem_->NumResiduals()); }
   std::size_t num_parameters() override;
@@ -140,6 +141,7 @@ class RotationsProblem final : public FitProblem {
   std::vector<ceres::ResidualBlockId> blocks_;
   std::vector<ceres::LossFunctionWrapper*> losses_;  // one per block, owned by problem_
   std::vector<std::pair<std::size_t, std::size_t>> block_step_;  // block → (step, triad)
+  std::optional<StepNorms> norms_;  // at the current parameters and σ; reset by build and solve
 };
 
 }  // namespace hddcal::detail

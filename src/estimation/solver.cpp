@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <numeric>
@@ -32,9 +33,14 @@ namespace {
 /// From this many residual blocks on (about 600 static shots of a 3-triad unit), solves use
 /// every core.
 constexpr int kParallelResidualBlocks = 2000;
-/// Relative cost change that ends an intermediate solve, and a final one.
-constexpr double kCoarseFunctionTolerance = 1e-7;
+/// Relative cost change that ends a solve of each SolveStage.
+constexpr double kStartFunctionTolerance = 1e-5;
+constexpr double kIntermediateFunctionTolerance = 1e-7;
 constexpr double kFinalFunctionTolerance = 1e-11;
+
+/// The smallest reciprocal condition estimate of the column-scaled information that is
+/// inverted by Cholesky without the eigen-decomposition's rank check (see inverse_or_throw).
+constexpr double kCholeskyRcond = 1e-6;
 
 /// The parameters of the weakest direction `v`, largest share first (up to four).
 std::string weakest_direction(const Eigen::VectorXd& v, const std::vector<std::string>& names) {
@@ -58,6 +64,15 @@ Eigen::MatrixXd inverse_or_throw(const Eigen::MatrixXd& F, const Eigen::VectorXd
       throw ObservabilityError(fmt::format("the recording cannot determine the {}: no reading depends on it",
                                            names[static_cast<std::size_t>(c)]));
   const Eigen::MatrixXd Fs = scale.cwiseInverse().asDiagonal() * F * scale.cwiseInverse().asDiagonal();
+  // A well-conditioned information is inverted by Cholesky: its reciprocal condition
+  // estimate (1-norm) this far above `rcond` means λmin/λmax ≥ rcond₁/n passes the check below
+  // by orders of magnitude. Anything else takes the eigen-decomposition, which names the
+  // weakest direction.
+  const Eigen::LLT<Eigen::MatrixXd> llt(Fs);
+  if (llt.info() == Eigen::Success && llt.rcond() > kCholeskyRcond) {
+    const Eigen::MatrixXd inv = llt.solve(Eigen::MatrixXd::Identity(Fs.rows(), Fs.cols()));
+    return scale.cwiseInverse().asDiagonal() * inv * scale.cwiseInverse().asDiagonal();
+  }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Fs);
   const Eigen::VectorXd& ev = es.eigenvalues();  // ascending
   const Eigen::Index n = ev.size();
@@ -115,23 +130,30 @@ Eigen::MatrixXd schur_covariance_or_throw(ceres::Problem& problem, const std::ve
   S.selfadjointView<Eigen::Lower>().rankUpdate(Jg.transpose());  // F_gg
   const Eigen::VectorXd scale = S.diagonal().cwiseSqrt();       // the global columns' norms
   // Eliminate each shot: S −= F_gs F_ss⁻¹ F_sg.
+  Eigen::VectorXd f_gs(ng);
   for (std::size_t s = 0; s < shots.size(); ++s) {
     const auto k = static_cast<Eigen::Index>(shot_names[s].size());
     const auto& rows = rows_of[s];
+    if (k == 1) {
+      // One column b: F_gs = Jgᵀ b, F_ss = |b|², and the rank check of inverse_or_throw reduces
+      // to b ≠ 0.
+      f_gs.setZero();
+      double f_ss = 0.0;
+      for (int r : rows)
+        for (int i = J.rows[r]; i < J.rows[r + 1]; ++i)
+          if (J.cols[i] >= ng) f_gs += J.values[i] * Jg.row(r).transpose(), f_ss += J.values[i] * J.values[i];
+      if (f_ss > 0.0) {
+        S.selfadjointView<Eigen::Lower>().rankUpdate(f_gs, -1.0 / f_ss);
+        continue;
+      }
+    }
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), k);
     for (std::size_t q = 0; q < rows.size(); ++q)
       for (int i = J.rows[rows[q]]; i < J.rows[rows[q] + 1]; ++i)
         if (J.cols[i] >= ng) B(static_cast<Eigen::Index>(q), J.cols[i] - first_col[s]) = J.values[i];
     const Eigen::MatrixXd Fgs = Jg(rows, Eigen::all).transpose() * B;
-    const Eigen::MatrixXd F_ss = B.transpose() * B;
-    const Eigen::VectorXd norms = B.colwise().norm().transpose();
-    if (k == 1 && norms[0] > 0.0) {
-      // One column: F_ss⁻¹ = 1/F_ss, and the rank check of inverse_or_throw always passes.
-      S.selfadjointView<Eigen::Lower>().rankUpdate(Fgs.col(0), -1.0 / F_ss(0, 0));
-    } else {
-      const Eigen::MatrixXd Fss_inv = inverse_or_throw(F_ss, norms, shot_names[s], rcond);
-      S.triangularView<Eigen::Lower>() -= Fgs * Fss_inv * Fgs.transpose();
-    }
+    const Eigen::MatrixXd Fss_inv = inverse_or_throw(B.transpose() * B, B.colwise().norm().transpose(), shot_names[s], rcond);
+    S.triangularView<Eigen::Lower>() -= Fgs * Fss_inv * Fgs.transpose();
   }
   S = S.selfadjointView<Eigen::Lower>();
   return inverse_or_throw(S, scale, global_names, rcond);
@@ -149,7 +171,7 @@ void silence_solver_logs() {
 }
 
 ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations,
-                                   bool coarse) {
+                                   SolveStage stage) {
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -162,12 +184,15 @@ ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<do
     if (ordering->GroupId(b) < 0) ordering->AddElementToGroup(b, 1);
   o.linear_solver_ordering = ordering;
   o.max_num_iterations = max_iterations;
-  // Final solves stop at a relative cost change of 1e-11 and intermediate ones at 1e-7: every
-  // angle and offset then sits within 7·10⁻⁵ σ of the 1e-15 solution and the noise σ within
-  // 2·10⁻⁵ of it (paper-unit), in 13 LM iterations over the three solves instead of 48.
-  o.function_tolerance = coarse ? kCoarseFunctionTolerance : kFinalFunctionTolerance;
-  o.gradient_tolerance = coarse ? kCoarseFunctionTolerance * 1e-2 : 1e-16;
-  o.parameter_tolerance = coarse ? kCoarseFunctionTolerance * 1e-2 : 1e-13;
+  // With the start at 1e-5, intermediate solves at 1e-7 and the final one at 1e-11, every
+  // angle and offset sits within 7·10⁻⁵ σ of the 1e-15 solution and the noise σ within
+  // 2·10⁻⁵ of it (paper-unit), in 12 LM iterations over the three solves instead of 48.
+  const bool final_stage = stage == SolveStage::Final;
+  o.function_tolerance = stage == SolveStage::Start          ? kStartFunctionTolerance
+                         : stage == SolveStage::Intermediate ? kIntermediateFunctionTolerance
+                                                             : kFinalFunctionTolerance;
+  o.gradient_tolerance = final_stage ? 1e-16 : o.function_tolerance * 1e-2;
+  o.parameter_tolerance = final_stage ? 1e-13 : o.function_tolerance * 1e-2;
   // Large recordings (segmented logs, long tumbles) use both cores; the standard procedure stays
   // on one, which keeps it bit-for-bit reproducible and leaves the cores to the Monte Carlo.
   o.num_threads = problem.NumResidualBlocks() >= kParallelResidualBlocks

@@ -13,12 +13,21 @@ namespace hddcal::detail {
 /// Keeps the solver's own log lines (glog) off stderr, once per process; every solve calls it.
 void silence_solver_logs();
 
+/// How far a solve of the robust-fit sequence goes: the relative cost change that ends it.
+enum class SolveStage {
+  /// The plain least-squares start whose residuals only give the noise σ: 1e-5. Its cost is
+  /// stationary at the solution, so σ is then within ~1e-6 of the converged value.
+  Start,
+  /// A robust solve whose solution only gives σ and starts the next one: 1e-7.
+  Intermediate,
+  /// The result: 1e-11.
+  Final,
+};
+
 /// Solves `problem` by Levenberg–Marquardt with DENSE_SCHUR, eliminating the blocks of
-/// `eliminate` first (per-step nuisance parameters), silent, to tight tolerances.
-/// `coarse`: tolerances for an intermediate solve whose solution only starts the next one
-/// (relative cost change 1e-7 instead of 1e-11).
+/// `eliminate` first (per-step nuisance parameters), silent, to the tolerances of `stage`.
 ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations,
-                                   bool coarse = false);
+                                   SolveStage stage = SolveStage::Final);
 
 /// The Jacobian of `problem`'s residuals (loss functions off) with respect to `blocks`, in
 /// their tangent spaces and in that order, as a dense matrix.
