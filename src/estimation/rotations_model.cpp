@@ -28,8 +28,18 @@ TiltJacobian::TiltJacobian(const double* t) {
   dtheta = {dTx(tau[0]) * Ty_t, Tx_t * dTy(tau[1])};
 }
 
-SharedRotations::SharedRotations(const std::vector<std::array<double, kTriadBlockSize>>& triads, const std::array<double, 2>& tilt)
-    : triads_(triads), tilt_(tilt) {
+AzimuthStepJacobian::AzimuthStepJacobian(double p, const TiltJacobian& tilt) : psi(p), tau(tilt.tau) {
+  const Eigen::Matrix3d Tz_p = Tz(psi);
+  const Eigen::Matrix3d Tz_theta = Tz_p * tilt.theta;
+  A = tilt.theta.transpose() * Tz_theta;
+  dA_dpsi = tilt.theta.transpose() * dTz(psi) * tilt.theta;
+  for (std::size_t i = 0; i < 2; ++i)
+    dA_dtau[i] = tilt.dtheta[i].transpose() * Tz_theta + tilt.theta.transpose() * Tz_p * tilt.dtheta[i];
+}
+
+SharedRotations::SharedRotations(const std::vector<std::array<double, kTriadBlockSize>>& triads,
+                                 const std::vector<double>& azimuth, const std::array<double, 2>& tilt)
+    : triads_(triads), azimuth_(azimuth), tilt_(tilt) {
   update();
 }
 
@@ -40,7 +50,9 @@ void SharedRotations::PrepareForEvaluation(bool, bool new_evaluation_point) {
 void SharedRotations::update() {
   triad_.clear();
   for (const auto& x : triads_) triad_.emplace_back(x.data() + kTriadAngles);
-  tilt_jacobian_ = TiltJacobian(tilt_.data());
+  const TiltJacobian tilt(tilt_.data());
+  azimuth_step_.clear();
+  for (double psi : azimuth_) azimuth_step_.emplace_back(psi, tilt);
 }
 
 void triad_residual(const Eigen::Vector3d& measured, double w, const double* triad, const MisalignmentJacobian& M,
@@ -85,24 +97,20 @@ bool AzimuthCost::Evaluate(double const* const* parameters, double* residuals, d
   const double* triad = parameters[1];
   std::optional<MisalignmentJacobian> local;
   const MisalignmentJacobian& M = at_point(shared_, triad + kTriadAngles, local);
-  std::optional<TiltJacobian> local_tilt;
-  const TiltJacobian& T = at_point(shared_tilt_, parameters[2], local_tilt);
-  const Eigen::Matrix3d Tz_p = Tz(psi);
-  const Eigen::Matrix3d A = T.theta.transpose() * Tz_p * T.theta;
-  triad_residual(measured_, *w_, triad, M, A, residuals, jacobians ? jacobians[1] : nullptr);
+  std::optional<AzimuthStepJacobian> local_step;
+  const AzimuthStepJacobian& S = shared_step_ && shared_step_->computed_at(psi, parameters[2])
+                                     ? *shared_step_
+                                     : local_step.emplace(psi, parameters[2]);
+  triad_residual(measured_, *w_, triad, M, S.A, residuals, jacobians ? jacobians[1] : nullptr);
   if (!jacobians) return true;
   const Eigen::Map<const Eigen::Vector3d> f_W(triad + kTriadField);
-  const Eigen::Vector3d theta_f = T.theta * f_W;
   if (jacobians[0]) {
     Eigen::Map<Eigen::Vector3d> J_psi(jacobians[0]);
-    J_psi = -*w_ * (M.C * (T.theta.transpose() * (dTz(psi) * theta_f)));
+    J_psi = -*w_ * (M.C * (S.dA_dpsi * f_W));
   }
   if (jacobians[2]) {
     Eigen::Map<Eigen::Matrix<double, 3, 2, Eigen::RowMajor>> J(jacobians[2]);
-    for (std::size_t i = 0; i < 2; ++i) {
-      const Eigen::Vector3d dA_f = T.dtheta[i].transpose() * (Tz_p * theta_f) + T.theta.transpose() * (Tz_p * (T.dtheta[i] * f_W));
-      J.col(static_cast<Eigen::Index>(i)) = -*w_ * (M.C * dA_f);
-    }
+    for (std::size_t i = 0; i < 2; ++i) J.col(static_cast<Eigen::Index>(i)) = -*w_ * (M.C * (S.dA_dtau[i] * f_W));
   }
   return true;
 }
@@ -144,12 +152,13 @@ void RotationsProblem::build(const std::vector<double>& sigma, const LossSetting
       losses_[b]->Reset(block_loss(loss, block_step_[b].first, block_step_[b].second), ceres::TAKE_OWNERSHIP);
     return;
   }
-  shared_ = std::make_unique<SharedRotations>(triads_, tilt_);
+  shared_ = std::make_unique<SharedRotations>(triads_, azimuth_, tilt_);
   problem_ = new_problem(nullptr, shared_.get());
   auto& p = *problem_;
   auto add = [&](ceres::CostFunction* cost, std::size_t step, std::size_t k, std::vector<double*> blocks) {
     losses_.push_back(new ceres::LossFunctionWrapper(block_loss(loss, step, k), ceres::TAKE_OWNERSHIP));
     blocks_.push_back(p.AddResidualBlock(cost, losses_.back(), blocks));
+    costs_.emplace_back(cost, blocks);
     block_step_.emplace_back(step, k);
   };
   for (std::size_t s = 0; s < roll_idx_.size(); ++s)
@@ -158,7 +167,7 @@ void RotationsProblem::build(const std::vector<double>& sigma, const LossSetting
           {&roll_[s], triads_[k].data()});
   for (std::size_t s = 0; s < az_idx_.size(); ++s)
     for (std::size_t k = 0; k < nt; ++k)
-      add(new AzimuthCost(rec_.steps[az_idx_[s]].readings[k], &inv_sigma_[k], &shared_->triad(k), &shared_->tilt()),
+      add(new AzimuthCost(rec_.steps[az_idx_[s]].readings[k], &inv_sigma_[k], &shared_->triad(k), &shared_->azimuth_step(s)),
           az_idx_[s], k,
           {&azimuth_[s], triads_[k].data(), tilt_.data()});
   // Gravity in W is [0, 0, g]: only its magnitude is free.
@@ -195,10 +204,11 @@ StepNorms RotationsProblem::step_residual_norms() {
   if (norms_) return *norms_;
   StepNorms out(rec_.steps.size(), std::vector<double>(triads_.size(), 0.0));
   shared_->update();  // the parameters may have changed since the last evaluation
-  for (std::size_t b = 0; b < blocks_.size(); ++b) {
-    double cost = 0;
-    problem_->EvaluateResidualBlockAssumingParametersUnchanged(blocks_[b], false, &cost, nullptr, nullptr);
-    out[block_step_[b].first][block_step_[b].second] = std::sqrt(2.0 * cost);
+  for (std::size_t b = 0; b < costs_.size(); ++b) {
+    Eigen::Vector3d r;
+    if (!costs_[b].first->Evaluate(costs_[b].second.data(), r.data(), nullptr))
+      throw SolverError("ml model: a residual could not be evaluated");
+    out[block_step_[b].first][block_step_[b].second] = r.norm();
   }
   norms_ = out;
   return out;

@@ -43,28 +43,43 @@ struct TiltJacobian {
   Eigen::Matrix3d theta;
   std::array<Eigen::Matrix3d, 2> dtheta;  ///< ∂Θ/∂τx = dTx Ty, ∂Θ/∂τy = Tx dTy
   explicit TiltJacobian(const double* t = nullptr);
-  bool computed_at(const double* t) const { return t[0] == tau[0] && t[1] == tau[1]; }
+};
+
+/// An azimuth step's rotation A = Θᵀ Tz(ψ) Θ of W into H and its derivatives at one point.
+struct AzimuthStepJacobian {
+  double psi = 0.0;                ///< ψ (rad) it was computed at
+  std::array<double, 2> tau{};     ///< [τx, τy] (rad) it was computed at
+  Eigen::Matrix3d A;
+  Eigen::Matrix3d dA_dpsi;                ///< Θᵀ dTz Θ
+  std::array<Eigen::Matrix3d, 2> dA_dtau;  ///< ∂Θᵀ Tz Θ + Θᵀ Tz ∂Θ
+  AzimuthStepJacobian(double psi, const TiltJacobian& tilt);
+  AzimuthStepJacobian(double psi, const double* tau) : AzimuthStepJacobian(psi, TiltJacobian(tau)) {}
+  bool computed_at(double p, const double* t) const { return p == psi && t[0] == tau[0] && t[1] == tau[1]; }
 };
 
 /// What every residual of one evaluation point shares, computed once per point before the
-/// residuals are (ceres::EvaluationCallback): each triad's MisalignmentJacobian and the tilt's.
+/// residuals are (ceres::EvaluationCallback): each triad's MisalignmentJacobian and each
+/// azimuth step's AzimuthStepJacobian.
 /// The costs use them only when they were computed at the parameters they are given, and
 /// compute their own otherwise, so an evaluation outside the solver stays right.
 class SharedRotations final : public ceres::EvaluationCallback {
  public:
-  /// `triads` and `tilt`: the model's parameter storage (stable addresses).
-  SharedRotations(const std::vector<std::array<double, kTriadBlockSize>>& triads, const std::array<double, 2>& tilt);
+  /// `triads`, `azimuth` (step angles) and `tilt`: the model's parameter storage (stable
+  /// addresses, sizes fixed).
+  SharedRotations(const std::vector<std::array<double, kTriadBlockSize>>& triads, const std::vector<double>& azimuth,
+                  const std::array<double, 2>& tilt);
   void PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) override;
   /// Recomputes everything at the current parameter values.
   void update();
   const MisalignmentJacobian& triad(std::size_t k) const { return triad_[k]; }
-  const TiltJacobian& tilt() const { return tilt_jacobian_; }
+  const AzimuthStepJacobian& azimuth_step(std::size_t s) const { return azimuth_step_[s]; }
 
  private:
   const std::vector<std::array<double, kTriadBlockSize>>& triads_;
+  const std::vector<double>& azimuth_;
   const std::array<double, 2>& tilt_;
   std::vector<MisalignmentJacobian> triad_;
-  TiltJacobian tilt_jacobian_;
+  std::vector<AzimuthStepJacobian> azimuth_step_;
 };
 
 /// A reading m = C(γ, δ, ε) A f_W + o of one triad at one step, where A is the step's rotation
@@ -91,21 +106,21 @@ class RollCost final : public ceres::SizedCostFunction<3, 1, kTriadBlockSize> {
 
 /// Azimuth step on a turntable whose axis is tilted by Θ = Tx(τx) Ty(τy) from the vertical of
 /// W, the housing level (in W) at ψ = 0 (analytic derivatives):
-/// r = (m_measured − C Θᵀ Tz(ψ) Θ f_W − o) / σ, with ∂A/∂ψ = Θᵀ dTz Θ and
-/// ∂A/∂τ = ∂Θᵀ Tz Θ + Θᵀ Tz ∂Θ. Parameters: ψ (rad), the triad's packed block, τ (rad, 2).
+/// r = (m_measured − C A f_W − o) / σ with A = Θᵀ Tz(ψ) Θ (AzimuthStepJacobian).
+/// Parameters: ψ (rad), the triad's packed block, τ (rad, 2).
 class AzimuthCost final : public ceres::SizedCostFunction<3, 1, kTriadBlockSize, 2> {
  public:
-  /// As RollCost; `shared_tilt`: the turntable's Θ.
+  /// As RollCost; `shared_step`: the step's A.
   AzimuthCost(const Eigen::Vector3d& measured, const double* inv_sigma, const MisalignmentJacobian* shared,
-              const TiltJacobian* shared_tilt)
-      : measured_(measured), w_(inv_sigma), shared_(shared), shared_tilt_(shared_tilt) {}
+              const AzimuthStepJacobian* shared_step)
+      : measured_(measured), w_(inv_sigma), shared_(shared), shared_step_(shared_step) {}
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
   Eigen::Vector3d measured_;
   const double* w_;
   const MisalignmentJacobian* shared_;
-  const TiltJacobian* shared_tilt_;
+  const AzimuthStepJacobian* shared_step_;
 };
 
 class RotationsProblem final : public FitProblem {
@@ -140,6 +155,8 @@ class RotationsProblem final : public FitProblem {
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<ceres::ResidualBlockId> blocks_;
   std::vector<ceres::LossFunctionWrapper*> losses_;  // one per block, owned by problem_
+  // Each block's cost (owned by problem_) and parameters, to evaluate it without the problem.
+  std::vector<std::pair<const ceres::CostFunction*, std::vector<double*>>> costs_;
   std::vector<std::pair<std::size_t, std::size_t>> block_step_;  // block → (step, triad)
   std::optional<StepNorms> norms_;  // at the current parameters and σ; reset by build and solve
 };

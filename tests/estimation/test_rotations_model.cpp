@@ -82,14 +82,14 @@ TEST(RotationsModel, AnalyticJacobiansMatchNumericDifferentiation) {
     const Eigen::Vector3d measured(40000 * u(rng), 40000 * u(rng), 40000 * u(rng));
     const double w = 1.0 / 8.0;
     const MisalignmentJacobian shared(x.data() + kTriadAngles);
-    const TiltJacobian shared_tilt(tau.data());
+    const AzimuthStepJacobian shared_step(psi, tau.data());
     // Each cost with its shared Jacobians and without (computed in the cost).
     for (const bool use_shared : {true, false}) {
       const RollCost roll(measured, &w, use_shared ? &shared : nullptr);
       const ceres::NumericDiffCostFunction<RollReference, ceres::RIDDERS, 3, 1, kTriadBlockSize> roll_ref(
           new RollReference{measured, w}, ceres::TAKE_OWNERSHIP, 3, ridders);
       EXPECT_LT(worst_difference(roll, roll_ref, {&phi, x.data()}), 1e-9) << "roll sample " << i;
-      const AzimuthCost az(measured, &w, use_shared ? &shared : nullptr, use_shared ? &shared_tilt : nullptr);
+      const AzimuthCost az(measured, &w, use_shared ? &shared : nullptr, use_shared ? &shared_step : nullptr);
       const ceres::NumericDiffCostFunction<AzimuthReference, ceres::RIDDERS, 3, 1, kTriadBlockSize, 2> az_ref(
           new AzimuthReference{measured, w}, ceres::TAKE_OWNERSHIP, 3, ridders);
       EXPECT_LT(worst_difference(az, az_ref, {&psi, x.data(), tau.data()}), 1e-9) << "azimuth sample " << i;
