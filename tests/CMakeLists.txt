@@ -21,6 +21,7 @@ add_executable(hddcal_tests
   output/test_export.cpp
   estimation/test_general_calibrator.cpp
   estimation/test_rotations_model.cpp
+  estimation/test_nonlinear.cpp
   procedure/test_segment.cpp
 )
 target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json hddcal_warnings)

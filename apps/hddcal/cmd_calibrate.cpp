@@ -1,17 +1,42 @@
 // hddcal calibrate PROCEDURE.csv -o CALIBRATION.json [--method ml|paper] [--report REPORT.html]
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "commands.hpp"
 #include "format.hpp"
+#include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/output/report.hpp"
 
 namespace hddcal::cli {
+namespace {
+
+/// "NAME=D,NAME=D": triad names and non-linear degrees (ArgumentError naming what is wrong).
+std::vector<std::pair<std::string, int>> parse_nonlinear_degrees(const std::string& text) {
+  std::vector<std::pair<std::string, int>> out;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t end = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, end - at);
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 2 != item.size() || item[eq + 1] < '1' || item[eq + 1] > '9')
+      throw ArgumentError(fmt::format("--nonlinear: '{}' is not NAME=D (auto, off, or e.g. acc=3,mag1=1)", item.substr(0, 40)));
+    out.emplace_back(item.substr(0, eq), item[eq + 1] - '0');
+    at = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
 
 Action add_calibrate(CLI::App& app) {
   struct Args {
-    std::string input, output, report, method = "ml", scalar = "auto";
+    std::string input, output, report, method = "ml", scalar = "auto", nonlinear = "auto";
     double huber = MlOptions{}.huber_sigma, gravity = MlOptions{}.gravity_mg;
     double acc_sigma = 0, mag_sigma = 0;
     bool no_tilt = false, quiet = false;
@@ -32,6 +57,10 @@ Action add_calibrate(CLI::App& app) {
       ->check(non_negative())->capture_default_str();
   app.add_option("--gravity", a->gravity, "ml --scalar: gravity that sets the accelerometer's scale, mg")
       ->check(positive())->capture_default_str();
+  app.add_option("--nonlinear", a->nonlinear,
+                 "ml, general model: per-axis non-linear terms; auto (cross-validation over the roll groups "
+                 "chooses), off, or degrees as NAME=D,... (1-4; a study, e.g. out of sample)")
+      ->capture_default_str();
   app.add_option("--report", a->report, "also write the calibration report (HTML, self-contained)");
   app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
   return [a, &app]() {
@@ -41,7 +70,8 @@ Action add_calibrate(CLI::App& app) {
                      {"--scalar", app.count("--scalar") > 0},
                      {"--huber", app.count("--huber") > 0},
                      {"--gravity", app.count("--gravity") > 0},
-                     {"--no-tilt", app.count("--no-tilt") > 0}},
+                     {"--no-tilt", app.count("--no-tilt") > 0},
+                     {"--nonlinear", app.count("--nonlinear") > 0}},
                     "with --method paper (it fits the paper's criteria, without noise weights, scalar terms, "
                     "robust loss or tilt)");
     CalibrationOptions o;
@@ -52,6 +82,8 @@ Action add_calibrate(CLI::App& app) {
     o.ml.scalar = *scalar_mode_from_string(a->scalar);
     o.ml.huber_sigma = a->huber;
     o.ml.gravity_mg = a->gravity;
+    if (a->nonlinear == "off") o.ml.nonlinear_auto = false;
+    else if (a->nonlinear != "auto") o.ml.nonlinear_degree = parse_nonlinear_degrees(a->nonlinear);
     o.validate();
     check_outputs({a->input}, {a->output, a->report});
     set_current_input(a->input);

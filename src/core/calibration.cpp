@@ -37,7 +37,15 @@ Eigen::Matrix3d TriadCalibration::correction_matrix() const {
 }
 
 Eigen::Vector3d TriadCalibration::to_housing(const Eigen::Vector3d& m) const {
-  return correction_matrix() * (m - offset);
+  const Eigen::Vector3d v = m - offset;
+  return correction_matrix() * (nonlinearity ? nonlinearity->linearise(v) : v);
+}
+
+Eigen::Matrix3d TriadCalibration::differential_correction(const Eigen::Vector3d& m) const {
+  if (!nonlinearity) return correction_matrix();
+  Eigen::Vector3d slope;
+  for (int i = 0; i < 3; ++i) slope[i] = 1.0 + nonlinearity->slope(i, m[i] - offset[i]);
+  return correction_matrix() * slope.asDiagonal();
 }
 
 Eigen::Vector3d TriadCalibration::sensitivities() const {

@@ -4,10 +4,11 @@
 #include <string>
 
 #include "core/enum_names.hpp"
+#include "hddcal/core/nonlinearity.hpp"
 
 namespace hddcal {
 namespace {
-constexpr detail::EnumNames<Quantity, 9> kQuantities{{{Quantity::Misalignment, "misalignment"},
+constexpr detail::EnumNames<Quantity, 10> kQuantities{{{Quantity::Misalignment, "misalignment"},
                                                       {Quantity::Offset, "offset"},
                                                       {Quantity::Scalar, "scalar"},
                                                       {Quantity::Field, "field"},
@@ -15,7 +16,8 @@ constexpr detail::EnumNames<Quantity, 9> kQuantities{{{Quantity::Misalignment, "
                                                       {Quantity::TurnStart, "start"},
                                                       {Quantity::TurntableTilt, "tilt"},
                                                       {Quantity::StepAngle, "angle"},
-                                                      {Quantity::StepOrientation, "orientation"}}};
+                                                      {Quantity::StepOrientation, "orientation"},
+                                                      {Quantity::Nonlinearity, "non-linearity"}}};
 }  // namespace
 
 const char* to_string(Quantity q) { return detail::enum_name(kQuantities, q); }
@@ -35,6 +37,9 @@ std::string component_name(Quantity q, int c) {
     case Quantity::TurntableTilt: return xyz.at(i);
     case Quantity::StepAngle: return "angle";
     case Quantity::StepOrientation: return abc.at(i);
+    case Quantity::Nonlinearity:
+      return std::string(xyz.at(static_cast<std::size_t>(c / kNonlinearTermsPerAxis))) + " P" +
+             std::to_string(c % kNonlinearTermsPerAxis + 2);
   }
   return "?";
 }

@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "estimation/general_model.hpp"
 #include "estimation/general_start.hpp"
 #include "estimation/robust_fit.hpp"
 #include "estimation/solver.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/pointing.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
 
 namespace hddcal {
@@ -69,6 +71,153 @@ void add_observability(Calibration& cal, const Recording& rec, const detail::Gen
   }
 }
 
+/// A change of the non-linear degrees is taken only when it lowers the mean held-out pointing
+/// spread by at least this fraction (and every group's): a term the held-out shots do not
+/// clearly support is not fitted, so a linear triad keeps none.
+constexpr double kMinHeldOutGain = 0.10;
+
+Calibration general_result(detail::GeneralProblem& model, const detail::RobustFit& fit, const Recording& rec,
+                           const MlOptions& options);
+
+/// A general model fitted to one recording, with what it refers to.
+struct GeneralFit {
+  detail::GeneralStart start;
+  std::unique_ptr<detail::GeneralProblem> model;
+  detail::RobustFit fit;
+};
+
+/// The general model of `rec` with per-triad non-linear degrees `degree`, fitted robustly.
+GeneralFit fit_general(const Recording& rec, const MlOptions& options, const std::vector<int>& degree) {
+  const bool scalar = scalar_on(rec, options);
+  const auto groups = roll_groups(rec);
+  const std::vector<int> group_of = group_of_steps(rec, groups, options.coverage);
+  GeneralFit f;
+  f.start = detail::general_start(rec, group_of, groups.size(), scalar, options.gravity_mg);
+  f.model = std::make_unique<detail::GeneralProblem>(rec, group_of, f.start.parameters, scalar, options.estimate_tilt,
+                                                     degree);
+  f.fit = detail::fit_robustly(*f.model, rec, options, "ml fit (general model)");
+  return f;
+}
+
+/// `rec` with only the steps for which `keep` holds.
+template <typename Keep>
+Recording subset(const Recording& rec, Keep keep) {
+  Recording out;
+  out.source = rec.source;
+  out.triads = rec.triads;
+  for (const auto& s : rec.steps)
+    if (keep(s)) out.steps.push_back(s);
+  return out;
+}
+
+/// The pointing spread (deg) of roll group `group` under a calibration fitted, with degrees
+/// `degree`, to every other step: the shots of the group as a survey would see them (gravity
+/// from the accelerometer, the field the mean of the magnetometers, core/pointing.hpp).
+double held_out_spread(const Recording& rec, const MlOptions& options, const std::vector<int>& degree,
+                       const std::string& group) {
+  auto in_group = [&](const Step& s) { return s.rotation == StepKind::Roll && s.group == group; };
+  const Recording train = subset(rec, [&](const Step& s) { return !in_group(s); });
+  MlOptions fit_options = options;
+  fit_options.compute_covariance = false;
+  GeneralFit trained = fit_general(train, fit_options, degree);
+  const Calibration cal = general_result(*trained.model, trained.fit, train, fit_options);
+  const std::size_t acc = rec.accelerometer();
+  const auto mags = rec.magnetometers();
+  std::vector<Eigen::Vector3d> pointing;
+  for (const auto& s : rec.steps) {
+    if (!in_group(s)) continue;
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (auto k : mags) b += cal.triads[k].to_housing(s.readings[k]);
+    pointing.push_back(pointing_in_nav(cal.triads[acc].to_housing(s.readings[acc]), b));
+  }
+  return pointing_spread_deg(pointing);
+}
+
+/// The held-out pointing spread (deg) of every roll group left out in turn.
+std::vector<double> cross_validation_spreads(const Recording& rec, const MlOptions& options,
+                                             const std::vector<int>& degree) {
+  std::vector<double> out;
+  for (const auto& g : roll_groups(rec)) out.push_back(held_out_spread(rec, options, degree, g));
+  return out;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+/// True when `trial` beats `base` out of sample: the mean held-out spread lower by at least
+/// kMinHeldOutGain, and every group's lower.
+bool clearly_better(const std::vector<double>& trial, const std::vector<double>& base) {
+  for (std::size_t g = 0; g < trial.size(); ++g)
+    if (!(trial[g] < base[g])) return false;
+  return mean(trial) < (1.0 - kMinHeldOutGain) * mean(base);
+}
+
+/// Each triad's non-linear degree, chosen by leave-one-roll-group-out cross-validation of the
+/// pointing spread: from all linear, the single change of one triad's degree (1 …
+/// kMaxNonlinearDegree) that lowers the held-out spread most, by at least kMinHeldOutGain, is
+/// taken, and again until none does. Needs two roll groups (else every triad stays linear); a
+/// fold that cannot be fitted (the other steps alone leave the calibration undetermined)
+/// ends the search where it stands.
+std::vector<int> choose_nonlinear_degrees(const Recording& rec, const MlOptions& options) {
+  std::vector<int> degree(rec.triads.size(), 1);
+  if (!options.nonlinear_degree.empty()) {
+    for (const auto& [name, d] : options.nonlinear_degree) {
+      const auto it = std::find_if(rec.triads.begin(), rec.triads.end(), [&](const Triad& t) { return t.name == name; });
+      if (it == rec.triads.end()) throw ArgumentError("non-linear degree for " + name + ": the recording has no such triad");
+      degree[static_cast<std::size_t>(it - rec.triads.begin())] = d;
+    }
+    return degree;
+  }
+  if (!options.nonlinear_auto || roll_groups(rec).size() < 2) return degree;
+  try {
+    std::vector<double> best = cross_validation_spreads(rec, options, degree);
+    for (;;) {
+      std::vector<int> pick;
+      std::vector<double> pick_spreads = best;
+      for (std::size_t k = 0; k < degree.size(); ++k)
+        for (int d = 1; d <= kMaxNonlinearDegree; ++d) {
+          if (d == degree[k]) continue;
+          std::vector<int> trial = degree;
+          trial[k] = d;
+          const std::vector<double> spreads = cross_validation_spreads(rec, options, trial);
+          if (clearly_better(spreads, best) && (pick.empty() || mean(spreads) < mean(pick_spreads)))
+            pick = trial, pick_spreads = spreads;
+        }
+      if (pick.empty()) break;
+      degree = pick;
+      best = pick_spreads;
+    }
+  } catch (const Error&) {
+    // A fold the general model cannot fit: cross-validation says no more.
+  }
+  return degree;
+}
+
+/// Copies each non-linear triad's coefficients and, from the covariance columns, their σ.
+void add_nonlinearities(Calibration& cal, const detail::GeneralProblem& model,
+                        const std::vector<detail::Column>* columns, const Eigen::MatrixXd* cov) {
+  const detail::GeneralParameters& p = model.parameters();
+  for (std::size_t k = 0; k < cal.triads.size(); ++k) {
+    const int d = model.nonlinear_degree(k);
+    if (d < 2) continue;
+    AxisNonlinearity nl;
+    nl.degree = d;
+    nl.scale = p.nl_scale[k];
+    nl.coefficients = p.nl[k];
+    if (columns && cov)
+      for (std::size_t c = 0; c < columns->size(); ++c) {
+        const ParameterId& id = (*columns)[c].id;
+        if (id.quantity == Quantity::Nonlinearity && id.owner == static_cast<int>(k))
+          nl.sigma[static_cast<std::size_t>(id.component)] =
+              std::sqrt(std::max((*cov)(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(c)), 0.0));
+      }
+    cal.triads[k].nonlinearity = nl;
+  }
+}
+
 /// The calibration of a solved general model.
 Calibration general_result(detail::GeneralProblem& model, const detail::RobustFit& fit, const Recording& rec,
                            const MlOptions& options) {
@@ -97,8 +246,10 @@ Calibration general_result(detail::GeneralProblem& model, const detail::RobustFi
     const detail::GlobalCovariance cov = detail::global_covariance(model);
     detail::assign_triad_covariances(cal, cov.covariance, cov.columns, model.scalar());
     add_observability(cal, rec, model, cov.columns, &cov.covariance, options);
+    add_nonlinearities(cal, model, &cov.columns, &cov.covariance);
   } else {
     add_observability(cal, rec, model, {}, nullptr, options);
+    add_nonlinearities(cal, model, nullptr, nullptr);
   }
 
   // Per step: the fitted angle, the robust weight and the outliers, named.
@@ -120,13 +271,15 @@ bool uses_general_model(const Recording& rec, const MlOptions& o) {
 Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   options.validate();
   check_readings(rec);
-  const bool scalar = scalar_on(rec, options);
-  const auto groups = roll_groups(rec);
-  const std::vector<int> group_of = group_of_steps(rec, groups, options.coverage);
-  detail::GeneralStart start = detail::general_start(rec, group_of, groups.size(), scalar, options.gravity_mg);
-  detail::GeneralProblem model(rec, group_of, start.parameters, scalar, options.estimate_tilt);
-  const detail::RobustFit fit = detail::fit_robustly(model, rec, options, "ml fit (general model)");
-  Calibration cal = general_result(model, fit, rec, options);
+  // The linear fit first; its σ whitens every held-out cost, so that the candidates compare
+  // on one scale.
+  GeneralFit linear = fit_general(rec, options, std::vector<int>(rec.triads.size(), 1));
+  const std::vector<int> degree = choose_nonlinear_degrees(rec, options);
+  const bool nonlinear = std::any_of(degree.begin(), degree.end(), [](int d) { return d > 1; });
+  GeneralFit chosen = nonlinear ? fit_general(rec, options, degree) : std::move(linear);
+  const detail::GeneralStart& start = chosen.start;
+  Calibration cal = general_result(*chosen.model, chosen.fit, rec, options);
+  const detail::RobustFit& fit = chosen.fit;
   if (!start.sphere_starts.empty())
     cal.flags.insert(cal.flags.begin(),
                      {"scalar_start_sphere", fmt::format("the shots of {} do not span an ellipsoid; the scalar fit "

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 
 #include "hddcal/core/errors.hpp"
 #include "estimation/solver.hpp"
@@ -11,22 +12,50 @@
 namespace hddcal::detail {
 namespace {
 
-/// r = (m_measured − (K C R f + o)) / σ for an orientation R of the housing in W.
+/// A triad's non-linearity in a residual: its degree and field scale (unit).
+struct Linearity {
+  int degree = 1;
+  double scale = 1.0;
+};
+
+/// r = (m_measured − (K C R f + o)) / σ for an orientation R of the housing in W; with a
+/// non-linearity `nl` (coefficients, core/nonlinearity.hpp) r = (u(m_measured − o) − K C R f) / σ,
+/// u the linearised reading.
 template <typename T>
 void whitened(const Eigen::Vector3d& measured, double inv_sigma, const T* K, const T* angles, const T* offset,
-              const T* field, const Matrix3<T>& R, T* r) {
-  const Vector3<T> m = sensor_reading(K, angles, offset, Vector3<T>(R * Vector3<T>(field[0], field[1], field[2])));
-  for (int a = 0; a < 3; ++a) r[a] = (T(measured[a]) - m[a]) * inv_sigma;
+              const T* field, const Matrix3<T>& R, const T* nl, const Linearity& lin, T* r) {
+  const Vector3<T> f_H = R * Vector3<T>(field[0], field[1], field[2]);
+  if (!nl) {
+    const Vector3<T> m = sensor_reading(K, angles, offset, f_H);
+    for (int a = 0; a < 3; ++a) r[a] = (T(measured[a]) - m[a]) * inv_sigma;
+    return;
+  }
+  const Vector3<T> v = measured.cast<T>() - Vector3<T>(offset[0], offset[1], offset[2]);
+  const Vector3<T> u = linearised_reading(v, nl, lin.degree, lin.scale);
+  const Vector3<T> m = scalar_matrix(K) * (misalignment_matrix(angles[0], angles[1], angles[2]) * f_H);
+  for (int a = 0; a < 3; ++a) r[a] = (u[a] - m[a]) * inv_sigma;
 }
 
-/// Roll step of a group: R = Tx(φ) Ty(θ_g) Tz(ψ_g).
+/// Roll step of a group: R = Tx(φ) Ty(θ_g) Tz(ψ_g). The call with `nl` is the non-linear
+/// triad's (one more parameter block).
 struct GroupRollResidual {
   Eigen::Vector3d measured;
   double inv_sigma;
+  Linearity lin;
+  template <typename T>
+  Matrix3<T> R(const T* phi, const T* pointing) const {
+    return Tx(phi[0]) * Ty(pointing[0]) * Tz(pointing[1]);
+  }
   template <typename T>
   bool operator()(const T* K, const T* angles, const T* offset, const T* field, const T* phi, const T* pointing,
                   T* r) const {
-    whitened(measured, inv_sigma, K, angles, offset, field, Matrix3<T>(Tx(phi[0]) * Ty(pointing[0]) * Tz(pointing[1])), r);
+    whitened<T>(measured, inv_sigma, K, angles, offset, field, R(phi, pointing), nullptr, lin, r);
+    return true;
+  }
+  template <typename T>
+  bool operator()(const T* K, const T* angles, const T* offset, const T* field, const T* phi, const T* pointing,
+                  const T* nl, T* r) const {
+    whitened<T>(measured, inv_sigma, K, angles, offset, field, R(phi, pointing), nl, lin, r);
     return true;
   }
 };
@@ -35,10 +64,19 @@ struct GroupRollResidual {
 struct StaticResidual {
   Eigen::Vector3d measured;
   double inv_sigma;
+  Linearity lin;
+  template <typename T>
+  static Matrix3<T> R(const T* q) {
+    return Eigen::Quaternion<T>(q[3], q[0], q[1], q[2]).toRotationMatrix();
+  }
   template <typename T>
   bool operator()(const T* K, const T* angles, const T* offset, const T* field, const T* q, T* r) const {
-    const Eigen::Quaternion<T> quat(q[3], q[0], q[1], q[2]);
-    whitened(measured, inv_sigma, K, angles, offset, field, Matrix3<T>(quat.toRotationMatrix()), r);
+    whitened<T>(measured, inv_sigma, K, angles, offset, field, R(q), nullptr, lin, r);
+    return true;
+  }
+  template <typename T>
+  bool operator()(const T* K, const T* angles, const T* offset, const T* field, const T* q, const T* nl, T* r) const {
+    whitened<T>(measured, inv_sigma, K, angles, offset, field, R(q), nl, lin, r);
     return true;
   }
 };
@@ -47,12 +85,22 @@ struct StaticResidual {
 struct TurnResidual {
   Eigen::Vector3d measured;
   double inv_sigma;
+  Linearity lin;
+  template <typename T>
+  static Matrix3<T> R(const T* psi, const T* start, const T* tilt) {
+    const Matrix3<T> theta = Tx(tilt[0]) * Ty(tilt[1]);
+    return theta.transpose() * Tz(psi[0]) * theta * Ty(start[0]) * Tz(start[1]);
+  }
   template <typename T>
   bool operator()(const T* K, const T* angles, const T* offset, const T* field, const T* psi, const T* start,
                   const T* tilt, T* r) const {
-    const Matrix3<T> theta = Tx(tilt[0]) * Ty(tilt[1]);
-    const Matrix3<T> R = theta.transpose() * Tz(psi[0]) * theta * Ty(start[0]) * Tz(start[1]);
-    whitened(measured, inv_sigma, K, angles, offset, field, R, r);
+    whitened<T>(measured, inv_sigma, K, angles, offset, field, R(psi, start, tilt), nullptr, lin, r);
+    return true;
+  }
+  template <typename T>
+  bool operator()(const T* K, const T* angles, const T* offset, const T* field, const T* psi, const T* start,
+                  const T* tilt, const T* nl, T* r) const {
+    whitened<T>(measured, inv_sigma, K, angles, offset, field, R(psi, start, tilt), nl, lin, r);
     return true;
   }
 };
@@ -60,12 +108,23 @@ struct TurnResidual {
 }  // namespace
 
 GeneralProblem::GeneralProblem(const Recording& rec, const std::vector<int>& group_of_step,
-                               const GeneralParameters& start, bool scalar, bool estimate_tilt)
-    : rec_(rec), group_of_step_(group_of_step), p_(start), scalar_(scalar), estimate_tilt_(estimate_tilt) {
+                               const GeneralParameters& start, bool scalar, bool estimate_tilt,
+                               std::vector<int> nonlinear_degree)
+    : rec_(rec),
+      group_of_step_(group_of_step),
+      p_(start),
+      scalar_(scalar),
+      estimate_tilt_(estimate_tilt),
+      degree_(std::move(nonlinear_degree)) {
   const std::size_t nt = rec.triads.size(), ns = rec.steps.size();
   if (p_.K.size() != nt || p_.angles.size() != nt || p_.offsets.size() != nt || p_.fields.size() != nt ||
       p_.phi.size() != ns || p_.q.size() != ns || p_.psi.size() != ns || group_of_step.size() != ns)
     throw ArgumentError("general model: parameter sizes do not match the recording");
+  p_.nl.resize(nt, {});
+  p_.nl_scale.resize(nt, 1.0);
+  if (!degree_.empty() && degree_.size() != nt) throw ArgumentError("general model: one non-linear degree per triad");
+  for (int d : degree_)
+    if (d > kMaxNonlinearDegree) throw ArgumentError("general model: the non-linear degree is at most kMaxNonlinearDegree");
   has_azimuth_ = !rec.steps_of(StepKind::Azimuth).empty();
 }
 
@@ -83,18 +142,29 @@ void GeneralProblem::build(const std::vector<double>& sigma, const LossSettings&
       double* common[] = {p_.K[k].data(), p_.angles[k].data(), p_.offsets[k].data(), p_.fields[k].data()};
       const double w = 1.0 / sigma[k];
       ceres::ResidualBlockId id = nullptr;
+      const Linearity lin{nonlinear_degree(k), p_.nl_scale[k]};
+      double* nl = lin.degree > 1 ? p_.nl[k].data() : nullptr;
       if (s.rotation == StepKind::Roll) {
-        auto* cost = new ceres::AutoDiffCostFunction<GroupRollResidual, 3, 6, 3, 3, 3, 1, 2>(
-            new GroupRollResidual{s.readings[k], w});
-        id = P.AddResidualBlock(cost, lf, common[0], common[1], common[2], common[3], &p_.phi[i],
-                                p_.pointing[static_cast<std::size_t>(group_of_step_[i])].data());
+        auto* f = new GroupRollResidual{s.readings[k], w, lin};
+        double* pointing = p_.pointing[static_cast<std::size_t>(group_of_step_[i])].data();
+        id = nl ? P.AddResidualBlock(new ceres::AutoDiffCostFunction<GroupRollResidual, 3, 6, 3, 3, 3, 1, 2, kNonlinearTerms>(f),
+                                     lf, common[0], common[1], common[2], common[3], &p_.phi[i], pointing, nl)
+                : P.AddResidualBlock(new ceres::AutoDiffCostFunction<GroupRollResidual, 3, 6, 3, 3, 3, 1, 2>(f), lf,
+                                     common[0], common[1], common[2], common[3], &p_.phi[i], pointing);
       } else if (s.rotation == StepKind::Static) {
-        auto* cost = new ceres::AutoDiffCostFunction<StaticResidual, 3, 6, 3, 3, 3, 4>(new StaticResidual{s.readings[k], w});
-        id = P.AddResidualBlock(cost, lf, common[0], common[1], common[2], common[3], p_.q[i].data());
+        auto* f = new StaticResidual{s.readings[k], w, lin};
+        id = nl ? P.AddResidualBlock(new ceres::AutoDiffCostFunction<StaticResidual, 3, 6, 3, 3, 3, 4, kNonlinearTerms>(f),
+                                     lf, common[0], common[1], common[2], common[3], p_.q[i].data(), nl)
+                : P.AddResidualBlock(new ceres::AutoDiffCostFunction<StaticResidual, 3, 6, 3, 3, 3, 4>(f), lf,
+                                     common[0], common[1], common[2], common[3], p_.q[i].data());
       } else {
-        auto* cost = new ceres::AutoDiffCostFunction<TurnResidual, 3, 6, 3, 3, 3, 1, 2, 2>(new TurnResidual{s.readings[k], w});
-        id = P.AddResidualBlock(cost, lf, common[0], common[1], common[2], common[3], &p_.psi[i], p_.start.data(),
-                                p_.tilt.data());
+        auto* f = new TurnResidual{s.readings[k], w, lin};
+        id = nl ? P.AddResidualBlock(
+                      new ceres::AutoDiffCostFunction<TurnResidual, 3, 6, 3, 3, 3, 1, 2, 2, kNonlinearTerms>(f), lf,
+                      common[0], common[1], common[2], common[3], &p_.psi[i], p_.start.data(), p_.tilt.data(), nl)
+                : P.AddResidualBlock(new ceres::AutoDiffCostFunction<TurnResidual, 3, 6, 3, 3, 3, 1, 2, 2>(f), lf,
+                                     common[0], common[1], common[2], common[3], &p_.psi[i], p_.start.data(),
+                                     p_.tilt.data());
       }
       blocks_.push_back({id, {i, k}});
     }
@@ -119,6 +189,15 @@ void GeneralProblem::fix_gauges() {
   // Gravity [0, 0, g]: g free only while the accelerometer's scale is not.
   if (scalar_) P.SetParameterBlockConstant(p_.fields[acc].data());
   else fix_gauge(p_.fields[acc].data(), 3, {0, 1});
+  // A non-linear triad's coefficients beyond its degree are 0.
+  for (std::size_t k = 0; k < rec_.triads.size(); ++k)
+    if (const int d = nonlinear_degree(k); d > 1 && d < kMaxNonlinearDegree) {
+      std::vector<int> beyond;
+      for (int axis = 0; axis < 3; ++axis)
+        for (int n = d + 1; n <= kMaxNonlinearDegree; ++n) beyond.push_back(nonlinear_index(axis, n));
+      std::sort(beyond.begin(), beyond.end());
+      fix_gauge(p_.nl[k].data(), kNonlinearTerms, beyond);
+    }
   // W's azimuth: the first magnetometer's field has no x component.
   fix_gauge(p_.fields[mags.front()].data(), 3, {0});
   if (!has_azimuth_) fix_gauge(p_.angles[acc].data(), 3, {2});
@@ -165,6 +244,7 @@ std::vector<GeneralProblem::Block> GeneralProblem::blocks() {
     add(p_.offsets[k].data(), Quantity::Offset, owner, 3);
     add(p_.K[k].data(), Quantity::Scalar, owner, 6);
     add(p_.fields[k].data(), Quantity::Field, owner, 3);
+    if (nonlinear_degree(k) > 1) add(p_.nl[k].data(), Quantity::Nonlinearity, owner, kNonlinearTerms);
   }
   for (std::size_t g = 0; g < p_.pointing.size(); ++g) add(p_.pointing[g].data(), Quantity::Pointing, static_cast<int>(g), 2);
   add(p_.start.data(), Quantity::TurnStart, -1, 2);

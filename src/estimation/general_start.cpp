@@ -78,14 +78,17 @@ void fields_in_W(const Recording& rec, const std::vector<std::vector<Eigen::Vect
   const double g = scalar ? gravity_mg : median(g_norm);
   const double angle = median(down_to_field);  // between down and the field: 90° − dip
   for (std::size_t k = 0; k < rec.triads.size(); ++k) {
+    // The non-linearity's scale is the field's magnitude at the triad (core/nonlinearity.hpp).
     if (k == acc) {
       p.fields.push_back({0.0, 0.0, g});
+      p.nl_scale.push_back(g);
       continue;
     }
     std::vector<double> magnitude;
     for (const auto& v : u[k]) magnitude.push_back(v.norm());
     const double B = median(magnitude);
     p.fields.push_back({0.0, B * std::sin(angle), B * std::cos(angle)});
+    p.nl_scale.push_back(B);
   }
 }
 

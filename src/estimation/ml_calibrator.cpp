@@ -111,6 +111,9 @@ void MlOptions::validate() const {
   require(std::isfinite(gravity_mg) && gravity_mg > 0, "gravity must be a positive number of mg");
   require(coverage.min_steps >= 1 && coverage.min_group_steps >= 1, "the fewest steps must be at least 1");
   require(coverage.max_gap_deg > 0 && coverage.max_gap_deg <= 360, "the largest gap must lie in (0°, 360°]");
+  for (const auto& [name, d] : nonlinear_degree)
+    require(d >= 1 && d <= kMaxNonlinearDegree,
+            fmt::format("the non-linear degree of {} must lie in 1 … {}", name, kMaxNonlinearDegree));
 }
 
 Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {

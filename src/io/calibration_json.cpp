@@ -54,6 +54,24 @@ ojson scalar_json(const TriadCalibration& t) {
   return sc;
 }
 
+/// A triad's per-axis non-linearity: rows x, y, z; columns the Legendre degrees 2 … 4.
+ojson nonlinearity_json(const AxisNonlinearity& nl) {
+  auto table = [](const std::array<double, kNonlinearTerms>& c) {
+    ojson rows = ojson::array();
+    for (int axis = 0; axis < 3; ++axis) {
+      ojson row = ojson::array();
+      for (int n = 2; n <= kMaxNonlinearDegree; ++n) row.push_back(c[static_cast<std::size_t>(nonlinear_index(axis, n))]);
+      rows.push_back(row);
+    }
+    return rows;
+  };
+  return {{"model", "v = m - o; u_i = v_i + s * sum_{n=2..degree} c[i][n-2] * P_n(v_i / s) (Legendre); f_H = C^T K^-1 u"},
+          {"degree", nl.degree},
+          {"scale", nl.scale},
+          {"coefficients", table(nl.coefficients)},
+          {"sigma", table(nl.sigma)}};
+}
+
 ojson triad_json(const TriadCalibration& t) {
   ojson s;
   s["misalignment_deg"] = angles_json(t.angles_rad);
@@ -67,6 +85,7 @@ ojson triad_json(const TriadCalibration& t) {
   if (t.field_W) s["field_W"] = to_json_array(*t.field_W);
   s["covariance"] = t.covariance ? covariance_json(*t.covariance) : ojson(nullptr);
   if (t.scalar_K) s["scalar"] = scalar_json(t);
+  if (t.nonlinearity) s["nonlinearity"] = nonlinearity_json(*t.nonlinearity);
   s["correction_matrix"] = to_json_array(t.correction_matrix());
   s["C_sensor_housing"] = to_json_array(t.C_sensor_housing());
   return s;
@@ -173,12 +192,13 @@ class JsonFields {
     for (int i = 0; i < N; ++i) out[i] = number(v[static_cast<std::size_t>(i)], fmt::format("{}[{}]", path, i));
     return out;
   }
-  template <int N>
-  Eigen::Matrix<double, N, N> matrix(const nlohmann::json& v, const std::string& path) const {
-    if (!v.is_array() || v.size() != static_cast<std::size_t>(N)) throw error(path, fmt::format("expected {} rows", N));
-    Eigen::Matrix<double, N, N> out;
-    for (int r = 0; r < N; ++r)
-      out.row(r) = vector<N>(v[static_cast<std::size_t>(r)], fmt::format("{}[{}]", path, r)).transpose();
+  /// An R × C matrix as R rows of C finite numbers (C = R unless given).
+  template <int R, int C = R>
+  Eigen::Matrix<double, R, C> matrix(const nlohmann::json& v, const std::string& path) const {
+    if (!v.is_array() || v.size() != static_cast<std::size_t>(R)) throw error(path, fmt::format("expected {} rows", R));
+    Eigen::Matrix<double, R, C> out;
+    for (int r = 0; r < R; ++r)
+      out.row(r) = vector<C>(v[static_cast<std::size_t>(r)], fmt::format("{}[{}]", path, r)).transpose();
     return out;
   }
   Eigen::Vector3d angles_rad(const nlohmann::json& v, const std::string& path) const {
@@ -217,6 +237,38 @@ std::optional<Eigen::Matrix<double, 6, 6>> covariance_from_json(const nlohmann::
   return cov;
 }
 
+/// Largest |c| of a non-linearity that is read: 10 % of the field per term is far beyond any
+/// sensor this models (SAP6's MEMS: ~0.3 %); more is a broken file, not a sensor.
+constexpr double kMaxNonlinearCoefficient = 0.1;
+
+AxisNonlinearity nonlinearity_from_json(const nlohmann::json& j, const std::string& path, const JsonFields& in) {
+  AxisNonlinearity nl;
+  const double degree = in.number(j, path, "degree");
+  if (degree != std::floor(degree) || degree < 2 || degree > kMaxNonlinearDegree)
+    throw in.error(path + ".degree", fmt::format("the degree must be an integer from 2 to {}", kMaxNonlinearDegree));
+  nl.degree = static_cast<int>(degree);
+  nl.scale = in.number(j, path, "scale");
+  if (!(nl.scale > 0)) throw in.error(path + ".scale", "the scale must be > 0");
+  auto table = [&](const char* key, std::array<double, kNonlinearTerms>& out) {
+    const Eigen::Matrix<double, 3, kNonlinearTermsPerAxis> c =
+        in.matrix<3, kNonlinearTermsPerAxis>(in.member(j, path, key), path + "." + key);
+    for (int axis = 0; axis < 3; ++axis)
+      for (int n = 2; n <= kMaxNonlinearDegree; ++n) out[static_cast<std::size_t>(nonlinear_index(axis, n))] = c(axis, n - 2);
+  };
+  table("coefficients", nl.coefficients);
+  if (j.contains("sigma")) table("sigma", nl.sigma);
+  for (int axis = 0; axis < 3; ++axis)
+    for (int n = 2; n <= kMaxNonlinearDegree; ++n) {
+      const auto i = static_cast<std::size_t>(nonlinear_index(axis, n));
+      const std::string at = fmt::format("{}.coefficients[{}][{}]", path, axis, n - 2);
+      if (std::abs(nl.coefficients[i]) > kMaxNonlinearCoefficient)
+        throw in.error(at, fmt::format("|c| > {} is not a sensor's non-linearity", kMaxNonlinearCoefficient));
+      if (n > nl.degree && nl.coefficients[i] != 0.0) throw in.error(at, "a coefficient beyond the degree must be 0");
+      if (nl.sigma[i] < 0) throw in.error(fmt::format("{}.sigma[{}][{}]", path, axis, n - 2), "a standard deviation must be ≥ 0");
+    }
+  return nl;
+}
+
 TriadCalibration triad_from_json(const std::string& name, const nlohmann::json& s, const JsonFields& in) {
   const std::string path = "sensors." + csv::excerpt(name);
   if (!is_identifier(name))
@@ -240,6 +292,7 @@ TriadCalibration triad_from_json(const std::string& name, const nlohmann::json& 
     t.scalar_K = K;
   }
   if (s.contains("field_W")) t.field_W = in.vector<3>(s["field_W"], path + ".field_W");
+  if (s.contains("nonlinearity")) t.nonlinearity = nonlinearity_from_json(s["nonlinearity"], path + ".nonlinearity", in);
   return t;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/pointing.hpp"
 #include "hddcal/core/rotation.hpp"
 
 namespace hddcal {
@@ -90,6 +91,7 @@ std::vector<GroupSpread> pointing_spread(const std::vector<Triad>& triads,
   for (std::size_t i = 0; i < readings.size(); ++i) {
     if (group[i].empty()) continue;
     const Orientation o = survey_station(triads, readings[i], calibration).orientation;
+    // [cos P cos A, cos P sin A, −sin P], as pointing_in_nav gives it from the fields.
     const Eigen::Vector3d x(std::cos(o.pitch) * std::cos(o.azimuth), std::cos(o.pitch) * std::sin(o.azimuth),
                             -std::sin(o.pitch));
     const auto it = std::find(names.begin(), names.end(), group[i]);
@@ -97,17 +99,8 @@ std::vector<GroupSpread> pointing_spread(const std::vector<Triad>& triads,
     else pointing[static_cast<std::size_t>(it - names.begin())].push_back(x);
   }
   std::vector<GroupSpread> out;
-  for (std::size_t g = 0; g < names.size(); ++g) {
-    const auto& v = pointing[g];
-    if (v.size() < 2) continue;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& x : v) mean += x;
-    mean /= static_cast<double>(v.size());
-    Eigen::Vector3d var = Eigen::Vector3d::Zero();
-    for (const auto& x : v) var += (x - mean).cwiseAbs2();
-    var /= static_cast<double>(v.size() - 1);
-    out.push_back({names[g], v.size(), rad2deg(var.cwiseSqrt().norm())});
-  }
+  for (std::size_t g = 0; g < names.size(); ++g)
+    if (pointing[g].size() >= 2) out.push_back({names[g], pointing[g].size(), pointing_spread_deg(pointing[g])});
   return out;
 }
 

@@ -109,8 +109,11 @@ CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::V
   fit.m = moment_N;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero(), mean_B = Eigen::Vector3d::Zero();
   for (std::size_t k = 0; k < mags.size(); ++k) {
-    // The coil field has no offset (half-difference): only the rotation is corrected.
-    const Eigen::Vector3d b_H = cal ? Eigen::Vector3d(cal->triad(triads[mags[k]].name).correction_matrix() * coil[k]) : coil[k];
+    // The coil field has no offset (half-difference): only the rotation is corrected, with the
+    // sensor's slope at the Earth's field it rides on.
+    const Eigen::Vector3d b_H =
+        cal ? Eigen::Vector3d(cal->triad(triads[mags[k]].name).differential_correction(earth[mags[k]]) * coil[k])
+            : coil[k];
     fit.B.push_back(N_H * b_H);
     fit.p.push_back(N_H * options.mag_positions_H[k]);
     centre += fit.p.back();
@@ -126,7 +129,8 @@ CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::V
       throw ArgumentError(fmt::format("tracking: the coil covariance is {}×{}, {}×{} expected", S.rows(), S.cols(), n3, n3));
     Eigen::MatrixXd T = Eigen::MatrixXd::Zero(n3, n3);
     for (std::size_t k = 0; k < mags.size(); ++k) {
-      const Eigen::Matrix3d M = cal ? cal->triad(triads[mags[k]].name).correction_matrix() : Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d M = cal ? cal->triad(triads[mags[k]].name).differential_correction(earth[mags[k]])
+                                    : Eigen::Matrix3d::Identity();
       T.block<3, 3>(3 * static_cast<Eigen::Index>(k), 3 * static_cast<Eigen::Index>(k)) = N_H * M;
     }
     const Eigen::LLT<Eigen::MatrixXd> llt(T * S * T.transpose());

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/nonlinearity.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/core/version.hpp"
 #include "io/json_eigen.hpp"
@@ -62,7 +63,11 @@ std::string export_c_header(const Calibration& cal, const ExportIdentity& id) {
       " * unit: {}\n * date: {}\n * method: {}\n * source: {}\n"
       " * Correction of triad k: f_H = CT_k * (m_k - OFFSET_k), housing frame (x along the axis,\n"
       " * z down), m in mg (accelerometer) or nT (magnetometers). CT_k = C_k^T K_k^-1: the\n"
-      " * misalignment C_k transposed, times the inverse scalar matrix K_k where estimated. */\n"
+      " * misalignment C_k transposed, times the inverse scalar matrix K_k where estimated.\n"
+      " * A triad with HDDCAL_<T>_NL (a per-axis non-linearity) linearises v = m - OFFSET first:\n"
+      " *   u_i = v_i + NL_SCALE * sum_{{n=2..NL_DEGREE}} NL[i][n-2] * P_n(v_i / NL_SCALE),\n"
+      " *   P_2(x) = (3x^2 - 1)/2, P_3(x) = (5x^3 - 3x)/2, P_4(x) = (35x^4 - 30x^2 + 3)/8,\n"
+      " * and then f_H = CT * u. */\n"
       "#ifndef HDDCAL_CORRECTION_H\n#define HDDCAL_CORRECTION_H\n\n",
       kVersion, comment_text(id.unit, "(unknown)"), comment_text(id.date, "(unknown)"), to_string(cal.method),
       comment_text(id.source, "(unknown)"));
@@ -80,8 +85,24 @@ std::string export_c_header(const Calibration& cal, const ExportIdentity& id) {
     out += fmt::format("static const double HDDCAL_{}_CT[3][3] = {{\n", name);
     for (int r = 0; r < 3; ++r)
       out += fmt::format("  {{ {:.17g}, {:.17g}, {:.17g} }}{}\n", M(r, 0), M(r, 1), M(r, 2), r < 2 ? "," : "");
-    out += fmt::format("}};\nstatic const double HDDCAL_{}_OFFSET[3] = {{ {:.17g}, {:.17g}, {:.17g} }};\n\n", name,
+    out += fmt::format("}};\nstatic const double HDDCAL_{}_OFFSET[3] = {{ {:.17g}, {:.17g}, {:.17g} }};\n", name,
                        t.offset[0], t.offset[1], t.offset[2]);
+    if (const auto& nl = t.nonlinearity) {
+      out += fmt::format("/* {} non-linearity: Legendre degrees 2 ... {} per axis (rows x, y, z) */\n", t.triad.name,
+                         kMaxNonlinearDegree);
+      out += fmt::format("#define HDDCAL_{}_NL_DEGREE {}\nstatic const double HDDCAL_{}_NL_SCALE = {:.17g};\n", name,
+                         nl->degree, name, nl->scale);
+      out += fmt::format("static const double HDDCAL_{}_NL[3][{}] = {{\n", name, kNonlinearTermsPerAxis);
+      for (int axis = 0; axis < 3; ++axis) {
+        out += "  {";
+        for (int n = 2; n <= kMaxNonlinearDegree; ++n)
+          out += fmt::format(" {:.17g}{}", nl->coefficients[static_cast<std::size_t>(nonlinear_index(axis, n))],
+                             n < kMaxNonlinearDegree ? "," : "");
+        out += fmt::format(" }}{}\n", axis < 2 ? "," : "");
+      }
+      out += "};\n";
+    }
+    out += "\n";
   }
   out += "#endif /* HDDCAL_CORRECTION_H */\n";
   return out;
@@ -99,6 +120,20 @@ std::string export_json_matrices(const Calibration& cal, const ExportIdentity& i
     j["triads"][t.triad.name] = {{"CT", detail::to_json_array(t.correction_matrix())},
                                  {"offset", detail::to_json_array(t.offset)},
                                  {"unit", t.triad.unit()}};
+    if (const auto& nl = t.nonlinearity) {
+      nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+      for (int axis = 0; axis < 3; ++axis) {
+        nlohmann::ordered_json row = nlohmann::ordered_json::array();
+        for (int n = 2; n <= kMaxNonlinearDegree; ++n)
+          row.push_back(nl->coefficients[static_cast<std::size_t>(nonlinear_index(axis, n))]);
+        rows.push_back(row);
+      }
+      j["triads"][t.triad.name]["nonlinearity"] = {
+          {"model", "u_i = v_i + scale * sum_{n=2..degree} c[i][n-2] * P_n(v_i / scale), v = m - offset; f_H = CT u"},
+          {"degree", nl->degree},
+          {"scale", nl->scale},
+          {"coefficients", rows}};
+    }
   }
   return j.dump(2) + "\n";
 }

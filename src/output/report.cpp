@@ -4,11 +4,13 @@
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string_view>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/nonlinearity.hpp"
 #include "hddcal/core/paper_table1.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/core/sensor_model.hpp"
@@ -168,6 +170,47 @@ json turns_json(const Calibration& cal, const Recording& rec) {
     turns.push_back(turn);
   }
   return turns;
+}
+
+/// Each non-linear triad's fitted correction N_i(v) per axis over the full scale ±s, with a
+/// 2σ band from the coefficients' σ (their correlations neglected: the Legendre terms are
+/// orthogonal over uniformly spread readings), and the offset-free readings of the recording.
+json nonlinearity_json(const Calibration& cal, const Recording* rec) {
+  json out = json::array();
+  for (std::size_t k = 0; k < cal.triads.size(); ++k) {
+    const TriadCalibration& t = cal.triads[k];
+    if (!t.nonlinearity) continue;
+    const AxisNonlinearity& nl = *t.nonlinearity;
+    json tr;
+    tr["name"] = t.triad.name;
+    tr["unit"] = t.triad.unit();
+    tr["degree"] = nl.degree;
+    tr["scale"] = nl.scale;
+    json axes = json::array();
+    for (int axis = 0; axis < 3; ++axis) {
+      json v = json::array(), n = json::array(), band = json::array(), readings = json::array();
+      for (int i = 0; i < kCurvePoints; ++i) {
+        const double x = -1.0 + 2.0 * i / (kCurvePoints - 1);
+        double var = 0.0;
+        for (int d = 2; d <= nl.degree; ++d) {
+          const double term = nl.scale * nl.sigma[static_cast<std::size_t>(nonlinear_index(axis, d))] * legendre(d, x);
+          var += term * term;
+        }
+        v.push_back(x * nl.scale);
+        n.push_back(nl.correction(axis, x * nl.scale));
+        band.push_back(2.0 * std::sqrt(var));
+      }
+      if (rec)
+        if (const auto it = std::find_if(rec->triads.begin(), rec->triads.end(),
+                                         [&](const Triad& r) { return r.name == t.triad.name; });
+            it != rec->triads.end())
+          for (const auto& s : rec->steps) readings.push_back(s.readings[static_cast<std::size_t>(it - rec->triads.begin())][axis] - t.offset[axis]);
+      axes.push_back({{"v", v}, {"correction", n}, {"band", band}, {"readings", readings}});
+    }
+    tr["axes"] = axes;
+    out.push_back(tr);
+  }
+  return out;
 }
 
 json residuals_json(const Calibration& cal, const Recording& rec, double outlier_sigma) {
@@ -336,6 +379,7 @@ std::string report_html(const ReportInput& in) {
   data["generated"] = in.generated;
   if (in.calibration) {
     data["calibration"] = calibration_json(*in.calibration);
+    if (const json nl = nonlinearity_json(*in.calibration, in.recording); !nl.empty()) data["nonlinearity"] = nl;
     if (in.recording) {
       for (const auto& t : in.recording->triads)
         if (!in.calibration->find(t.name))

@@ -194,7 +194,10 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
   auto shoot = [&](Step step, const Eigen::Matrix3d& H_W) {
     for (std::size_t k = 0; k < spec.triads.size(); ++k) {
       const double sigma = spec.triads[k].kind == TriadKind::Accelerometer ? spec.acc_noise_mg : spec.mag_noise_nT;
-      step.readings.push_back(A[k] * (H_W * field[k]) + spec.triads[k].offset +
+      const Eigen::Vector3d u = A[k] * (H_W * field[k]);
+      const Eigen::Vector3d distorted =
+          linearised_reading<double>(u, spec.triads[k].nonlinearity.data(), kMaxNonlinearDegree, field[k].norm());
+      step.readings.push_back(distorted + spec.triads[k].offset +
                               Eigen::Vector3d(normal(sigma), normal(sigma), normal(sigma)));
     }
     rec.steps.push_back(std::move(step));

@@ -44,4 +44,44 @@ g_s=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="gtotal_mg") c=i} NR==2{print $c}
 awk -v a="$g_c" -v b="$g_s" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d < 1e-3)}'   # survey prints 3 decimals
 "$bin" export "$tmp/cal.json" --format json -o "$tmp/corr.json"
 grep -q '"hddcal.correction.v1"' "$tmp/corr.json"
-echo "1 passed, 0 failed"
+# A calibration with a non-linearity (the real recording CF, whose accelerometer the general
+# model gives Legendre terms): the header's documented formula, written out here in C, gives
+# the survey's |g| of a shot (to the survey's 3 decimals).
+"$bin" calibrate "$data/sap6/CF.procedure.csv" -o "$tmp/cf.json" -q
+grep -q '"nonlinearity"' "$tmp/cf.json"
+"$bin" export "$tmp/cf.json" --format c-header -o "$tmp/hddcal_correction.h"
+grep -q "HDDCAL_ACC_NL_DEGREE" "$tmp/hddcal_correction.h"
+cat >"$tmp/check_nl.c" <<'C'
+#include <math.h>
+#include <stdio.h>
+#include "hddcal_correction.h"
+static double P(int n, double x) {
+  return n == 2 ? (3 * x * x - 1) / 2 : n == 3 ? (5 * x * x * x - 3 * x) / 2 : (35 * pow(x, 4) - 30 * x * x + 3) / 8;
+}
+int main(int argc, char** argv) {
+  (void)argc;
+  double m[3], u[3], f[3];
+  for (int i = 0; i < 3; ++i) sscanf(argv[1 + i], "%lf", &m[i]);
+  for (int i = 0; i < 3; ++i) {
+    const double v = m[i] - HDDCAL_ACC_OFFSET[i];
+    u[i] = v;
+    for (int n = 2; n <= HDDCAL_ACC_NL_DEGREE; ++n) u[i] += HDDCAL_ACC_NL_SCALE * HDDCAL_ACC_NL[i][n - 2] * P(n, v / HDDCAL_ACC_NL_SCALE);
+  }
+  for (int r = 0; r < 3; ++r) {
+    f[r] = 0;
+    for (int c = 0; c < 3; ++c) f[r] += HDDCAL_ACC_CT[r][c] * u[c];
+  }
+  printf("%.12f\n", sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
+  return 0;
+}
+C
+cc -std=c99 -Wall -Wextra -Werror -I"$tmp" "$tmp/check_nl.c" -lm -o "$tmp/check_nl"
+read -r ax ay az < <(tr -d '\r' <"$data/sap6/CF.procedure.csv" | grep -v '^#' | awk -F, 'NR==2{print $5, $6, $7}')
+g_c=$("$tmp/check_nl" "$ax" "$ay" "$az")
+tr -d '\r' <"$data/sap6/CF.procedure.csv" | grep -v '^#' | head -2 >"$tmp/one_cf.csv"
+"$bin" survey "$tmp/one_cf.csv" --calibration "$tmp/cf.json" -o "$tmp/survey_cf.csv"
+g_s=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="gtotal_mg") c=i} NR==2{print $c}' "$tmp/survey_cf.csv")
+awk -v a="$g_c" -v b="$g_s" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d < 1e-3)}' || { echo "FAIL: header |g| $g_c, survey $g_s"; exit 1; }
+"$bin" export "$tmp/cf.json" --format json -o "$tmp/corr_cf.json"
+grep -q '"nonlinearity"' "$tmp/corr_cf.json"
+echo "2 passed, 0 failed"

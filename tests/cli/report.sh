@@ -25,6 +25,11 @@ run_check "$tmp/report.html" 15
 "$hddcal" calibrate "$data/unit-b.procedure.csv" --method paper -o "$tmp/paper.json" --report "$tmp/paper.html" -q \
   && ok "calibrate --method paper --report" || bad "calibrate --method paper --report"
 run_check "$tmp/paper.html" 12
+# The general model with a non-linear accelerometer (the real recording CF): 2 triads × the
+# roll turn's 2 charts + the accelerometer's 3 non-linearity charts = 7.
+"$hddcal" calibrate "$data/sap6/CF.procedure.csv" -o "$tmp/cf.json" --report "$tmp/cf.html" -q \
+  && ok "calibrate --report (non-linear)" || bad "calibrate --report (non-linear)"
+run_check "$tmp/cf.html" 7 "$artifacts/report-nonlinear.png"
 # Tracking with the truth: error against range and the positions (2 charts).
 "$hddcal" track "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/pos.csv" \
   --truth "$data/paper-unit.tracking.truth.json" --report "$tmp/track.html" && ok "track --report" || bad "track --report"

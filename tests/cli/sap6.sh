@@ -2,20 +2,44 @@
 # The real SAP6 recordings (tests/data/sap6, README there): calibrate, then survey; the mean
 # pointing spread within the roll groups must beat the peer's linear calibration (ellipsoid
 # fit then axis fit) on every recording. Its published values are the README's table.
+# Non-linear terms (issue 14, chosen by cross-validation): in sample never worse than hddcal's
+# own linear fit (--nonlinear off); out of sample (calibrated on the static shots and one roll
+# group, the other group surveyed, both ways) better than the linear fit wherever they were
+# chosen. The comparison with the peer's non-linear result is printed.
 set -u
 hddcal=$1; data=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 pass=0; fail=0
+spread() {  # calibration procedure → mean pointing spread
+  "$hddcal" survey "$2" --calibration "$1" -o "$tmp/s.csv" | sed -n 's/^mean pointing spread \([0-9.]*\)°$/\1/p'
+}
+held_out() {  # recording nonlinear-option → mean held-out spread over the two groups
+  local sum=0 s
+  for hold in A B; do
+    awk -F, -v h=$hold '/^#/ || $1=="rotation" || !($1=="roll" && $2==h)' "$1" >"$tmp/train.csv"
+    awk -F, -v h=$hold '/^#/ || $1=="rotation" || ($1=="roll" && $2==h)' "$1" >"$tmp/test.csv"
+    "$hddcal" calibrate "$tmp/train.csv" -o "$tmp/fold.json" --nonlinear "$2" -q || return 1
+    s=$(spread "$tmp/fold.json" "$tmp/test.csv"); [[ -n "$s" ]] || return 1
+    sum=$(awk -v a="$sum" -v b="$s" 'BEGIN { print a + b }')
+  done
+  awk -v a="$sum" 'BEGIN { printf "%.3f", a / 2 }'
+}
+lt() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a < b) }'; }
+le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
+echo "recording | in sample: hddcal (linear) | peer linear, non-linear | out of sample: hddcal, linear | terms"
 while read -r name linear nonlinear; do
-  "$hddcal" calibrate "$data/sap6/$name.procedure.csv" -o "$tmp/$name.json" -q || { echo "FAIL: $name calibrate"; fail=$((fail + 1)); continue; }
-  ours=$("$hddcal" survey "$data/sap6/$name.procedure.csv" --calibration "$tmp/$name.json" -o "$tmp/$name.csv" \
-         | sed -n 's/^mean pointing spread \([0-9.]*\)°$/\1/p')
-  if [[ -n "$ours" ]] && awk -v a="$ours" -v b="$linear" 'BEGIN { exit !(a < b) }'; then
-    echo "ok: $name pointing spread $ours° < linear $linear° (non-linear $nonlinear°)"; pass=$((pass + 1))
-  else
-    echo "FAIL: $name pointing spread '$ours'° not below linear $linear°"; fail=$((fail + 1))
-  fi
+  f="$data/sap6/$name.procedure.csv"
+  "$hddcal" calibrate "$f" -o "$tmp/$name.json" -q || { echo "FAIL: $name calibrate"; fail=$((fail + 1)); continue; }
+  "$hddcal" calibrate "$f" -o "$tmp/$name.linear.json" --nonlinear off -q || { echo "FAIL: $name calibrate --nonlinear off"; fail=$((fail + 1)); continue; }
+  ours=$(spread "$tmp/$name.json" "$f"); lin=$(spread "$tmp/$name.linear.json" "$f")
+  degrees=$(/usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(','.join(k + '=' + str(v.get('nonlinearity', {}).get('degree', 1)) for k, v in d['sensors'].items()))" "$tmp/$name.json")
+  oos=$(held_out "$f" "$degrees") || oos=""; oos_lin=$(held_out "$f" off) || oos_lin=""
+  echo "$name | $ours ($lin) | $linear, $nonlinear | $oos, $oos_lin | $degrees"
+  if [[ -n "$ours" ]] && lt "$ours" "$linear"; then pass=$((pass + 1)); else echo "FAIL: $name pointing spread '$ours'° not below the peer's linear $linear°"; fail=$((fail + 1)); fi
+  if [[ -n "$ours" && -n "$lin" ]] && le "$ours" "$lin"; then pass=$((pass + 1)); else echo "FAIL: $name: with terms $ours°, worse than linear $lin°"; fail=$((fail + 1)); fi
+  if [[ ! "$degrees" =~ =[2-9] ]] || { [[ -n "$oos" && -n "$oos_lin" ]] && lt "$oos" "$oos_lin"; }; then pass=$((pass + 1)); else echo "FAIL: $name: terms chosen but out of sample $oos° not below linear $oos_lin°"; fail=$((fail + 1)); fi
+  le "$ours" "$nonlinear" && echo "  $name: at or below the peer's non-linear $nonlinear°" || echo "  $name: above the peer's non-linear $nonlinear° by $(awk -v a="$ours" -v b="$nonlinear" 'BEGIN { printf "%.3f", a - b }')°"
 done < <(sed -n 's/^| \([A-Za-z_]*\) | \([0-9.]*\) | \([0-9.]*\) |$/\1 \2 \3/p' "$data/sap6/README.md")
-[[ $pass -eq 7 ]] || { echo "FAIL: expected 7 recordings in the README's table, found $((pass + fail))"; fail=$((fail + 1)); }
+[[ $pass -eq 21 ]] || { echo "FAIL: expected 3 checks on each of 7 recordings, $pass passed"; fail=$((fail + 1)); }
 echo "$pass passed, $fail failed"
 [[ $fail -eq 0 ]]

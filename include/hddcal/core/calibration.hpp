@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hddcal/core/nonlinearity.hpp"
 #include "hddcal/core/parameter_id.hpp"
 #include "hddcal/core/recording.hpp"
 
@@ -41,13 +42,21 @@ struct TriadCalibration {
   std::optional<Eigen::Matrix3d> scalar_K;
   /// One standard deviation of the six free entries of K (k0..k5, row by row), where estimated.
   std::optional<Eigen::Matrix<double, 6, 1>> scalar_sigma;
+  /// Per-axis non-linearity (core/nonlinearity.hpp), where the recording showed one: the
+  /// general model chooses it by cross-validation (docs/model.md). Unset means linear.
+  std::optional<AxisNonlinearity> nonlinearity;
 
   /// C_sensor_housing: maps housing coordinates to sensor coordinates.
   Eigen::Matrix3d C_sensor_housing() const;
   /// The matrix that corrects a reading: f_H = M (m − o), M = Cᵀ K⁻¹ (Cᵀ without K).
   Eigen::Matrix3d correction_matrix() const;
-  /// The corrected reading in the housing frame: f_H = Cᵀ K⁻¹ (m − o).
+  /// The corrected reading in the housing frame: f_H = Cᵀ K⁻¹ u, u = (m − o) linearised per
+  /// axis where a non-linearity was fitted (u = m − o otherwise).
   Eigen::Vector3d to_housing(const Eigen::Vector3d& m) const;
+  /// The matrix that corrects a small change δm of a reading near m (an alternating coil's
+  /// amplitude on the Earth's field): δf_H = D δm, D = Cᵀ K⁻¹ diag(1 + N_i'(m_i − o_i)), the
+  /// non-linearity's local slope (D = correction_matrix() for a linear triad).
+  Eigen::Matrix3d differential_correction(const Eigen::Vector3d& m) const;
   /// Sensitivity of each sensor axis (norms of the rows of K; 1 without K).
   Eigen::Vector3d sensitivities() const;
   /// Non-orthogonality of the sensor axes (deg): the angles between the rows of K minus 90°,

@@ -18,12 +18,13 @@ enum class Quantity {
   TurntableTilt,    ///< the turntable tilt τ [x, y] (rad)
   StepAngle,        ///< a step's roll or azimuth angle (rad), a per-shot nuisance parameter
   StepOrientation,  ///< a static shot's orientation (tangent of a quaternion), per shot
+  Nonlinearity,     ///< a triad's per-axis Legendre coefficients c_{i,n}, component nonlinear_index(i, n)
 };
 
 /// One scalar parameter.
 struct ParameterId {
   Quantity quantity = Quantity::Misalignment;
-  /// Whose: the triad (Misalignment, Offset, Scalar, Field), the roll group (Pointing), the
+  /// Whose: the triad (Misalignment, Offset, Scalar, Field, Nonlinearity), the roll group (Pointing), the
   /// step (StepAngle, StepOrientation); −1 for the unit's own (TurnStart, TurntableTilt).
   int owner = -1;
   int component = 0;  ///< within the quantity, as listed above

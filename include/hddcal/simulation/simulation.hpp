@@ -4,10 +4,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "hddcal/core/nonlinearity.hpp"
 #include "hddcal/core/recording.hpp"
 
 namespace hddcal {
@@ -18,6 +20,11 @@ struct SimTriad {
   TriadKind kind = TriadKind::Magnetometer;
   Eigen::Vector3d misalignment_deg = Eigen::Vector3d::Zero();  ///< [γ azimuth, δ pitch, ε roll]
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();            ///< mg or nT
+  /// Per-axis non-linearity of the readings (simulate_scatter_procedure only): the linear
+  /// reading u = K C f_H is distorted axis by axis to u_i + s Σ_n d_{i,n} P_n(u_i / s) before
+  /// the offset, s the field's magnitude, d in core/nonlinearity.hpp's order. The correction
+  /// hddcal fits is its inverse, c ≈ −d to first order. All 0: linear.
+  std::array<double, kNonlinearTerms> nonlinearity{};
 };
 
 /// A unit and the conditions of its calibration procedure. Units: mg, nT, deg.

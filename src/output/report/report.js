@@ -170,6 +170,29 @@
     }
   }
 
+  function nonlinearity(list) {
+    root.append(el("h2", {}, "Non-linearity per axis"));
+    root.append(el("p", { class: "note" }, "The correction N(v) the general model fitted to each axis (Legendre terms, chosen by " +
+      "cross-validation over the roll groups), over the full scale ±s, with its 2σ band; the marks at the bottom are the " +
+      "recording's offset-free readings on that axis."));
+    const grid = el("div", { class: "grid" });
+    root.append(grid);
+    for (const tr of list)
+      tr.axes.forEach((ax, a) => {
+        const upper = ax.v.map((v, i) => ({ x: v, y: ax.correction[i] + ax.band[i] }));
+        const lower = ax.v.map((v, i) => ({ x: v, y: ax.correction[i] - ax.band[i] }));
+        const lo = Math.min(...lower.map((p) => p.y));
+        const sets = [
+          { label: "N(v)", points: pts(ax.v, ax.correction), color: COLORS[a], line: true },
+          { label: "±2σ", points: upper, color: "#999", line: true, dash: [3, 3] },
+          { label: "", points: lower, color: "#999", line: true, dash: [3, 3] },
+          { label: "readings", points: ax.readings.map((v) => ({ x: v, y: lo })), color: "#444", style: "line", radius: 4 },
+        ];
+        chart(grid, `${tr.name} ${AXES[a]}: non-linearity (degree ${tr.degree})`, `v = m − o (${tr.unit})`, `N(v) (${tr.unit})`, sets,
+          `u = v + N(v), s = ${fmt(tr.scale, 1)} ${tr.unit}.`, { plugins: { legend: { labels: { filter: (item) => item.text !== "" } } } });
+      });
+  }
+
   function residuals(res) {
     root.append(el("h2", {}, "Residuals per step"));
     if (!res.available) { root.append(el("p", { class: "note" }, "No residuals: " + res.note)); return; }
@@ -268,6 +291,7 @@
     header();
     if (data.calibration) calibrationTable(data.calibration);
     if (data.turns) turns(data.turns);
+    if (data.nonlinearity) nonlinearity(data.nonlinearity);
     if (data.residuals) residuals(data.residuals);
     if (data.tracking) tracking(data.tracking);
     if (data.path) borePath(data.path);
