@@ -348,7 +348,7 @@ time_s: per step time (s, NaN = none).)doc")
 void bind_calibration(py::module_& m) {
   m.def("calibrate", [](const Recording& r, const std::string& method, double acc_sigma_mg, double mag_sigma_nT,
                         bool estimate_tilt, bool compute_covariance, const std::string& scalar, double huber_sigma,
-                        double gravity_mg) {
+                        double gravity_mg, const py::object& nonlinear) {
         CalibrationOptions o;
         const auto m = method_from_string(method);
         if (!m) throw ArgumentError("method: '" + method + "' is not ml or paper");
@@ -359,6 +359,16 @@ void bind_calibration(py::module_& m) {
         o.ml.estimate_tilt = estimate_tilt, o.ml.compute_covariance = compute_covariance;
         o.ml.scalar = *sm;
         o.ml.huber_sigma = huber_sigma, o.ml.gravity_mg = gravity_mg;
+        if (py::isinstance<py::str>(nonlinear)) {
+          const auto text = nonlinear.cast<std::string>();
+          if (text == "off") o.ml.nonlinear_auto = false;
+          else if (text != "auto") throw ArgumentError("nonlinear: '" + text + "' is not auto, off or a dict of degrees");
+        } else if (py::isinstance<py::dict>(nonlinear)) {
+          for (const auto& [name, degree] : nonlinear.cast<py::dict>())
+            o.ml.nonlinear_degree.emplace_back(py::str(name).cast<std::string>(), degree.cast<int>());
+        } else {
+          throw ArgumentError("nonlinear: expected \"auto\", \"off\" or a dict {triad: degree}");
+        }
         o.paper.compute_covariance = compute_covariance;
         o.validate();
         Calibration c;
@@ -370,7 +380,7 @@ void bind_calibration(py::module_& m) {
         py::arg("recording"), py::arg("method") = "ml", py::kw_only(), py::arg("acc_sigma_mg") = 0.0,
         py::arg("mag_sigma_nT") = 0.0, py::arg("estimate_tilt") = true, py::arg("compute_covariance") = true,
         py::arg("scalar") = "auto", py::arg("huber_sigma") = MlOptions{}.huber_sigma,
-        py::arg("gravity_mg") = MlOptions{}.gravity_mg,
+        py::arg("gravity_mg") = MlOptions{}.gravity_mg, py::arg("nonlinear") = "auto",
         R"doc(Calibrates the unit from a procedure recording.
 
 method: "ml" (joint maximum likelihood, default) or "paper" (Zikmund & Včelák eqs. 3, 6).
@@ -379,6 +389,8 @@ scalar: "on", "off" or "auto" (on with static shots): also estimate sensitivitie
 non-orthogonality; static shots, several roll groups or scalar="on" select the general model.
 huber_sigma: robust loss threshold on |r|/σ per step (0 = least squares).
 gravity_mg: gravity that sets the accelerometer's scale when scalar is on (mg).
+nonlinear: the general model's per-axis non-linear terms: "auto" (cross-validation over the
+roll groups chooses each triad's degree), "off", or {triad: degree 1-4} to fix them.
 Returns the calibration as a dict: the JSON of formats.md ("hddcal.calibration.v1"), angles in
 degrees, offsets in the triad's unit, misalignment C_sensor_housing per triad.
 Raises ObservabilityError when the recording cannot determine the parameters.)doc");

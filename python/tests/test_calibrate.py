@@ -111,3 +111,24 @@ def test_real_sap6_recording_general_model(data):
     roll = np.array(rec.rotation) == "roll"
     spreads = [np.degrees(np.linalg.norm(np.std(x[roll & (groups == g)], axis=0, ddof=1))) for g in ("A", "B")]
     assert np.mean(spreads) < 0.724
+
+
+def test_sap6_nonlinear_terms_and_correct(data):
+    # Issue 14: on the real recording CF the cross-validation gives the accelerometer Legendre
+    # terms (sap6.sh); the dict carries them, correct() applies them (against the formula of
+    # docs/model.md, to 1e-9 mg), and "off" gives the linear fit without them.
+    rec = hddcal.read_procedure(data / "sap6" / "CF.procedure.csv")
+    cal = hddcal.calibrate(rec)
+    nl = cal["sensors"]["acc"]["nonlinearity"]
+    assert nl["degree"] >= 2 and "nonlinearity" not in cal["sensors"]["mag1"]
+    m = rec.readings[0, 0]
+    acc = cal["sensors"]["acc"]
+    v = m - np.array(acc["offset"])
+    legendre = [lambda x: (3 * x**2 - 1) / 2, lambda x: (5 * x**3 - 3 * x) / 2, lambda x: (35 * x**4 - 30 * x**2 + 3) / 8]
+    s = nl["scale"]
+    u = v + np.array([s * sum(nl["coefficients"][i][n] * legendre[n](v[i] / s) for n in range(3)) for i in range(3)])
+    np.testing.assert_allclose(hddcal.correct(cal, "acc", m), np.array(acc["correction_matrix"]) @ u, atol=1e-9)
+    linear = hddcal.calibrate(rec, nonlinear="off")
+    assert "nonlinearity" not in linear["sensors"]["acc"]
+    fixed = hddcal.calibrate(rec, nonlinear={"acc": 2})
+    assert fixed["sensors"]["acc"]["nonlinearity"]["degree"] == 2

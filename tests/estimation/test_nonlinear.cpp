@@ -75,6 +75,27 @@ TEST(Nonlinearity, CorrectionAndSlopeMatchTheLinearisedReading) {
   EXPECT_NEAR(u[0] - v[0], -0.78, 1e-12);
 }
 
+// The correction of a small change near a reading (the coil amplitude on the Earth's field) is
+// the derivative of to_housing there: central differences of ±1 nT agree to 1e-9 relative;
+// without a non-linearity it is the correction matrix.
+TEST(Nonlinearity, DifferentialCorrectionIsTheDerivativeOfToHousing) {
+  TriadCalibration t;
+  t.triad = {"mag1", TriadKind::Magnetometer};
+  t.angles_rad = {0.01, -0.02, 0.03};
+  t.offset = {300.0, -200.0, 50.0};
+  EXPECT_NEAR((t.differential_correction({1, 2, 3}) - t.correction_matrix()).norm(), 0.0, 0.0);
+  AxisNonlinearity nl = sample_nonlinearity();
+  nl.scale = 48000.0;
+  t.nonlinearity = nl;
+  const Eigen::Vector3d m(20000.0, -30000.0, 35000.0);
+  const Eigen::Matrix3d D = t.differential_correction(m);
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Vector3d e = Eigen::Vector3d::Unit(j);
+    const Eigen::Vector3d fd = (t.to_housing(m + e) - t.to_housing(m - e)) / 2.0;
+    EXPECT_NEAR((D.col(j) - fd).norm(), 0.0, 1e-9 * D.col(j).norm()) << j;
+  }
+}
+
 // The calibration JSON keeps the non-linearity (to 1e-15) and refuses a broken one, naming
 // where.
 TEST(Nonlinearity, JsonRoundTripAndRefusals) {
