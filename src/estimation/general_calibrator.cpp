@@ -79,6 +79,18 @@ constexpr double kMinHeldOutGain = 0.10;
 Calibration general_result(detail::GeneralProblem& model, const detail::RobustFit& fit, const Recording& rec,
                            const MlOptions& options);
 
+/// Recordings of more shots than this are not cross-validated for non-linear terms: the search
+/// costs about 20 fits of the model (2 folds × 10 candidates for a 3-triad unit): 0.12 s
+/// instead of 0.01 s at 24 shots, 1 s at 100, 3.3 s at 266 and 24 s at 2,016 (against 0.09 s
+/// and 1 s linear).
+constexpr std::size_t kMaxCrossValidationShots = 100;
+
+/// True when the recording could be cross-validated (two roll groups, auto) but is too large.
+bool cross_validation_skipped(const Recording& rec, const MlOptions& options) {
+  return options.nonlinear_auto && options.nonlinear_degree.empty() && roll_groups(rec).size() >= 2 &&
+         rec.steps.size() > kMaxCrossValidationShots;
+}
+
 /// A general model fitted to one recording, with what it refers to.
 struct GeneralFit {
   detail::GeneralStart start;
@@ -158,7 +170,8 @@ bool clearly_better(const std::vector<double>& trial, const std::vector<double>&
 /// Each triad's non-linear degree, chosen by leave-one-roll-group-out cross-validation of the
 /// pointing spread: from all linear, the single change of one triad's degree (1 …
 /// kMaxNonlinearDegree) that lowers the held-out spread most, by at least kMinHeldOutGain, is
-/// taken, and again until none does. Needs two roll groups (else every triad stays linear); a
+/// taken, and again until none does. Needs two roll groups and at most kMaxCrossValidationShots
+/// shots (else every triad stays linear); a
 /// fold that cannot be fitted (the other steps alone leave the calibration undetermined)
 /// ends the search where it stands.
 std::vector<int> choose_nonlinear_degrees(const Recording& rec, const MlOptions& options) {
@@ -171,7 +184,7 @@ std::vector<int> choose_nonlinear_degrees(const Recording& rec, const MlOptions&
     }
     return degree;
   }
-  if (!options.nonlinear_auto || roll_groups(rec).size() < 2) return degree;
+  if (!options.nonlinear_auto || roll_groups(rec).size() < 2 || cross_validation_skipped(rec, options)) return degree;
   try {
     std::vector<double> best = cross_validation_spreads(rec, options, degree);
     for (;;) {
@@ -271,12 +284,8 @@ bool uses_general_model(const Recording& rec, const MlOptions& o) {
 Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   options.validate();
   check_readings(rec);
-  // The linear fit first; its σ whitens every held-out cost, so that the candidates compare
-  // on one scale.
-  GeneralFit linear = fit_general(rec, options, std::vector<int>(rec.triads.size(), 1));
   const std::vector<int> degree = choose_nonlinear_degrees(rec, options);
-  const bool nonlinear = std::any_of(degree.begin(), degree.end(), [](int d) { return d > 1; });
-  GeneralFit chosen = nonlinear ? fit_general(rec, options, degree) : std::move(linear);
+  GeneralFit chosen = fit_general(rec, options, degree);
   const detail::GeneralStart& start = chosen.start;
   Calibration cal = general_result(*chosen.model, chosen.fit, rec, options);
   const detail::RobustFit& fit = chosen.fit;
@@ -290,6 +299,11 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
                      {"roll_relative_to_accelerometer",
                       "no azimuth turn: the roll misalignments are relative to the accelerometer (its roll is 0 by "
                       "definition)"});
+  if (cross_validation_skipped(rec, options))
+    cal.flags.push_back({"nonlinear_not_checked",
+                         fmt::format("{} shots: the cross-validation of non-linear terms runs up to {} shots (about 20 fits); "
+                                     "every triad was kept linear (--nonlinear NAME=D fixes degrees)",
+                                     rec.steps.size(), kMaxCrossValidationShots)});
   detail::flag_convergence(cal, fit.summary);
   return cal;
 }

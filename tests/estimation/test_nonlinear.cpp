@@ -5,6 +5,7 @@
 // its terms back within their σ.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -169,6 +170,19 @@ TEST(Nonlinearity, LinearSensorsKeepNoTerms) {
     const Calibration cal = calibrate_ml(sim.recording);
     for (const auto& t : cal.triads) EXPECT_FALSE(t.nonlinearity) << "seed " << seed << " " << t.triad.name;
   }
+}
+
+// Beyond 100 shots the search is not run (its cost, docs/model.md): no terms, and a flag says so.
+TEST(Nonlinearity, LargeRecordingsAreNotSearchedAndSaySo) {
+  ScatterSpec procedure;
+  procedure.static_shots = 100;
+  const Simulation sim = simulate_scatter_procedure(scatter_unit(1), procedure);
+  const Calibration cal = calibrate_ml(sim.recording);
+  for (const auto& t : cal.triads) EXPECT_FALSE(t.nonlinearity);
+  EXPECT_TRUE(std::any_of(cal.flags.begin(), cal.flags.end(), [](const QualityFlag& f) { return f.code == "nonlinear_not_checked"; }));
+  const Calibration small = calibrate_ml(simulate_scatter_procedure(scatter_unit(1), ScatterSpec{}).recording);
+  EXPECT_FALSE(std::any_of(small.flags.begin(), small.flags.end(),
+                           [](const QualityFlag& f) { return f.code == "nonlinear_not_checked"; }));
 }
 
 // An accelerometer 0.3 % non-linear per axis (P2 and P3, 3 mg at full scale against 0.3 mg of
