@@ -177,10 +177,11 @@ bool clearly_better(const std::vector<double>& trial, const std::vector<double>&
 std::vector<int> choose_nonlinear_degrees(const Recording& rec, const MlOptions& options) {
   std::vector<int> degree(rec.triads.size(), 1);
   if (!options.nonlinear_degree.empty()) {
-    for (const auto& [name, d] : options.nonlinear_degree) {
+    for (const auto& named : options.nonlinear_degree) {
+      const std::string& name = named.first;
       const auto it = std::find_if(rec.triads.begin(), rec.triads.end(), [&](const Triad& t) { return t.name == name; });
       if (it == rec.triads.end()) throw ArgumentError("non-linear degree for " + name + ": the recording has no such triad");
-      degree[static_cast<std::size_t>(it - rec.triads.begin())] = d;
+      degree[static_cast<std::size_t>(it - rec.triads.begin())] = named.second;
     }
     return degree;
   }
