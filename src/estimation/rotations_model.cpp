@@ -148,7 +148,7 @@ void RotationsProblem::build(const std::vector<double>& sigma, const LossSetting
   // Built once: a later build only changes σ (the costs read inv_sigma_) and the losses, so the
   // problem's structure, and the solver's analysis of it, stay.
   if (problem_) {
-    for (std::size_t b = 0; b < blocks_.size(); ++b)
+    for (std::size_t b = 0; b < losses_.size(); ++b)
       losses_[b]->Reset(block_loss(loss, block_step_[b].first, block_step_[b].second), ceres::TAKE_OWNERSHIP);
     return;
   }
@@ -157,7 +157,7 @@ void RotationsProblem::build(const std::vector<double>& sigma, const LossSetting
   auto& p = *problem_;
   auto add = [&](ceres::CostFunction* cost, std::size_t step, std::size_t k, std::vector<double*> blocks) {
     losses_.push_back(new ceres::LossFunctionWrapper(block_loss(loss, step, k), ceres::TAKE_OWNERSHIP));
-    blocks_.push_back(p.AddResidualBlock(cost, losses_.back(), blocks));
+    p.AddResidualBlock(cost, losses_.back(), blocks);
     costs_.emplace_back(cost, blocks);
     block_step_.emplace_back(step, k);
   };

@@ -153,7 +153,6 @@ class RotationsProblem final : public FitProblem {
   std::vector<double> inv_sigma_;  // 1/σ per triad, read by the costs (sized once)
   std::unique_ptr<SharedRotations> shared_;  // before problem_, which uses it
   std::unique_ptr<ceres::Problem> problem_;
-  std::vector<ceres::ResidualBlockId> blocks_;
   std::vector<ceres::LossFunctionWrapper*> losses_;  // one per block, owned by problem_
   // Each block's cost (owned by problem_) and parameters, to evaluate it without the problem.
   std::vector<std::pair<const ceres::CostFunction*, std::vector<double*>>> costs_;

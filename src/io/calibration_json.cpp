@@ -56,15 +56,7 @@ ojson scalar_json(const TriadCalibration& t) {
 
 /// A triad's per-axis non-linearity: rows x, y, z; columns the Legendre degrees 2 … 4.
 ojson nonlinearity_json(const AxisNonlinearity& nl) {
-  auto table = [](const std::array<double, kNonlinearTerms>& c) {
-    ojson rows = ojson::array();
-    for (int axis = 0; axis < 3; ++axis) {
-      ojson row = ojson::array();
-      for (int n = 2; n <= kMaxNonlinearDegree; ++n) row.push_back(c[static_cast<std::size_t>(nonlinear_index(axis, n))]);
-      rows.push_back(row);
-    }
-    return rows;
-  };
+  auto table = [](const std::array<double, kNonlinearTerms>& c) { return to_json_array(nonlinear_table(c)); };
   return {{"model", "v = m - o; u_i = v_i + s * sum_{n=2..degree} c[i][n-2] * P_n(v_i / s) (Legendre); f_H = C^T K^-1 u"},
           {"degree", nl.degree},
           {"scale", nl.scale},
@@ -250,10 +242,7 @@ AxisNonlinearity nonlinearity_from_json(const nlohmann::json& j, const std::stri
   nl.scale = in.number(j, path, "scale");
   if (!(nl.scale > 0)) throw in.error(path + ".scale", "the scale must be > 0");
   auto table = [&](const char* key, std::array<double, kNonlinearTerms>& out) {
-    const Eigen::Matrix<double, 3, kNonlinearTermsPerAxis> c =
-        in.matrix<3, kNonlinearTermsPerAxis>(in.member(j, path, key), path + "." + key);
-    for (int axis = 0; axis < 3; ++axis)
-      for (int n = 2; n <= kMaxNonlinearDegree; ++n) out[static_cast<std::size_t>(nonlinear_index(axis, n))] = c(axis, n - 2);
+    Eigen::Map<NonlinearTable>(out.data()) = in.matrix<3, kNonlinearTermsPerAxis>(in.member(j, path, key), path + "." + key);
   };
   table("coefficients", nl.coefficients);
   if (j.contains("sigma")) table("sigma", nl.sigma);

@@ -121,18 +121,11 @@ std::string export_json_matrices(const Calibration& cal, const ExportIdentity& i
                                  {"offset", detail::to_json_array(t.offset)},
                                  {"unit", t.triad.unit()}};
     if (const auto& nl = t.nonlinearity) {
-      nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-      for (int axis = 0; axis < 3; ++axis) {
-        nlohmann::ordered_json row = nlohmann::ordered_json::array();
-        for (int n = 2; n <= kMaxNonlinearDegree; ++n)
-          row.push_back(nl->coefficients[static_cast<std::size_t>(nonlinear_index(axis, n))]);
-        rows.push_back(row);
-      }
       j["triads"][t.triad.name]["nonlinearity"] = {
           {"model", "u_i = v_i + scale * sum_{n=2..degree} c[i][n-2] * P_n(v_i / scale), v = m - offset; f_H = CT u"},
           {"degree", nl->degree},
           {"scale", nl->scale},
-          {"coefficients", rows}};
+          {"coefficients", detail::to_json_array(nonlinear_table(nl->coefficients))}};
     }
   }
   return j.dump(2) + "\n";

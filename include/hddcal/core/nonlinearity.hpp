@@ -42,6 +42,13 @@ double legendre_derivative(int n, double x);
 /// The index of coefficient c_{axis, degree} in a triad's kNonlinearTerms.
 constexpr int nonlinear_index(int axis, int degree) { return axis * kNonlinearTermsPerAxis + degree - 2; }
 
+/// A triad's coefficients as a table: rows the axes x, y, z, columns the degrees 2 … max
+/// (nonlinear_index order is that table's row-major storage).
+using NonlinearTable = Eigen::Matrix<double, 3, kNonlinearTermsPerAxis, Eigen::RowMajor>;
+inline Eigen::Map<const NonlinearTable> nonlinear_table(const std::array<double, kNonlinearTerms>& c) {
+  return Eigen::Map<const NonlinearTable>(c.data());
+}
+
 /// The linearised reading u of the offset-free reading v (unit), coefficients `c`
 /// (kNonlinearTerms, nonlinear_index order) up to `degree` (≤ 1: none), field scale `scale`.
 template <typename T>
