@@ -37,6 +37,30 @@ constexpr int kParallelResidualBlocks = 2000;
 constexpr double kStartFunctionTolerance = 1e-5;
 constexpr double kIntermediateFunctionTolerance = 1e-7;
 constexpr double kFinalFunctionTolerance = 1e-11;
+/// Cost decrease of an accepted step that ends a robust solve (SolveStage Intermediate and
+/// Final), absolute: the cost is ½χ² of the whitened residuals, so a Gauss–Newton step that
+/// lowers it by ΔC moved the parameters by √(2ΔC) in the Mahalanobis norm of their
+/// covariance, 1.4·10⁻² σ for the intermediate solve (only σ and the next start come from it)
+/// and 4.5·10⁻⁴ σ for the final one; the steps shrink by ~30× each (the robust loss makes
+/// the convergence linear), so what remains is smaller still. It spares the extra step that the
+/// relative tolerance needs to see the convergence (Ceres tests it on a candidate step, then
+/// discards that step).
+constexpr double kIntermediateCostChange = 1e-4;
+constexpr double kFinalCostChange = 1e-7;
+
+/// Ends a solve once an accepted step lowered the cost by no more than `cost_change`.
+class SmallStepStop final : public ceres::IterationCallback {
+ public:
+  explicit SmallStepStop(double cost_change) : cost_change_(cost_change) {}
+  double cost_change() const { return cost_change_; }
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    const bool small = it.iteration > 0 && it.step_is_successful && it.cost_change >= 0 && it.cost_change <= cost_change_;
+    return small ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  double cost_change_;
+};
 
 /// The smallest reciprocal condition estimate of the column-scaled information that is
 /// inverted by Cholesky without the eigen-decomposition's rank check (see inverse_or_throw).
@@ -198,11 +222,18 @@ ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<do
   o.num_threads = problem.NumResidualBlocks() >= kParallelResidualBlocks
                       ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))
                       : 1;
+  SmallStepStop small_step(final_stage ? kFinalCostChange : kIntermediateCostChange);
+  if (stage != SolveStage::Start) o.callbacks.push_back(&small_step);
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   silence_solver_logs();
   ceres::Solver::Summary summary;
   ceres::Solve(o, &problem, &summary);
+  if (summary.termination_type == ceres::USER_SUCCESS) {  // only SmallStepStop ends a solve so
+    summary.termination_type = ceres::CONVERGENCE;
+    summary.message = fmt::format("Cost change of the last step {:e} <= {:e}", summary.iterations.back().cost_change,
+                                  small_step.cost_change());
+  }
   return summary;
 }
 
