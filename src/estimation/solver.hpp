@@ -13,14 +13,16 @@ namespace hddcal::detail {
 /// Keeps the solver's own log lines (glog) off stderr, once per process; every solve calls it.
 void silence_solver_logs();
 
-/// How far a solve of the robust-fit sequence goes: the relative cost change that ends it.
+/// How far a solve of the robust-fit sequence goes (solver.cpp gives the numbers).
 enum class SolveStage {
-  /// The plain least-squares start whose residuals only give the noise σ: 1e-5. Its cost is
-  /// stationary at the solution, so σ is then within ~1e-6 of the converged value.
+  /// The plain least-squares start whose residuals only give the noise σ: relative cost change
+  /// 1e-5. Its cost is stationary at the solution, so σ is then within ~1e-6 of the converged
+  /// value.
   Start,
-  /// A robust solve whose solution only gives σ and starts the next one: 1e-7.
+  /// A robust solve whose solution only gives σ and starts the next one: it ends on an
+  /// accepted step that lowered the cost (½χ²) by ≤ 1e-2, or a relative change of 1e-7.
   Intermediate,
-  /// The result: 1e-11.
+  /// The result: an accepted step lowering the cost by ≤ 1e-7, or a relative change of 1e-11.
   Final,
 };
 
