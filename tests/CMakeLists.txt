@@ -22,6 +22,7 @@ add_executable(hddcal_tests
   estimation/test_general_calibrator.cpp
   estimation/test_rotations_model.cpp
   estimation/test_nonlinear.cpp
+  estimation/test_solver_ends.cpp
   procedure/test_segment.cpp
 )
 target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json hddcal_warnings)

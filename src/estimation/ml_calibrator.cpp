@@ -13,7 +13,6 @@
 #include "estimation/solver.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/sensor_model.hpp"
-#include "hddcal/core/statistics.hpp"
 
 namespace hddcal {
 namespace {
@@ -22,27 +21,6 @@ namespace {
 constexpr double kNominalMismatch_deg = 5.0;
 /// A turntable axis tilted by more than this is flagged (deg).
 constexpr double kLargeTilt_deg = 0.5;
-
-MlParameters initial_parameters(const Recording& rec) {
-  MlParameters p;
-  const auto roll_idx = rec.steps_of(StepKind::Roll);
-  p.roll = initial_step_angles(rec, StepKind::Roll);
-  p.azimuth = initial_step_angles(rec, StepKind::Azimuth);
-  const std::size_t acc = rec.accelerometer();
-  std::vector<double> g;
-  for (const auto& s : rec.steps) g.push_back(s.readings[acc].norm());
-  for (std::size_t k = 0; k < rec.triads.size(); ++k) {
-    p.angles.push_back(Eigen::Vector3d::Zero());
-    p.offsets.push_back(Eigen::Vector3d::Zero());
-    if (k == acc) {
-      p.fields.emplace_back(0.0, 0.0, median(g));
-    } else {
-      // f_H = Tx(φ0) f_W at roll step 0, misalignment and offset neglected.
-      p.fields.push_back(Tx(p.roll[0]).transpose() * rec.steps[roll_idx[0]].readings[k]);
-    }
-  }
-  return p;
-}
 
 /// Flags the steps whose fitted angle is far from the recorded nominal one.
 void flag_nominal_mismatch(Calibration& cal, const Recording& rec) {
@@ -120,7 +98,7 @@ Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {
   options.validate();
   if (uses_general_model(rec, options)) return calibrate_general(rec, options);
   check_coverage(rec, options.coverage);
-  detail::RotationsProblem model(rec, initial_parameters(rec), options.estimate_tilt);
+  detail::RotationsProblem model(rec, detail::initial_parameters(rec), options.estimate_tilt);
   const detail::RobustFit fit = detail::fit_robustly(model, rec, options, "ml fit");
   return rotations_result(model, fit, rec, options);
 }

@@ -6,6 +6,8 @@
 
 #include "estimation/solver.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/statistics.hpp"
+#include "hddcal/procedure/coverage.hpp"
 
 namespace hddcal::detail {
 namespace {
@@ -113,6 +115,27 @@ bool AzimuthCost::Evaluate(double const* const* parameters, double* residuals, d
     for (std::size_t i = 0; i < 2; ++i) J.col(static_cast<Eigen::Index>(i)) = -*w_ * (M.C * (S.dA_dtau[i] * f_W));
   }
   return true;
+}
+
+MlParameters initial_parameters(const Recording& rec) {
+  MlParameters p;
+  const auto roll_idx = rec.steps_of(StepKind::Roll);
+  p.roll = initial_step_angles(rec, StepKind::Roll);
+  p.azimuth = initial_step_angles(rec, StepKind::Azimuth);
+  const std::size_t acc = rec.accelerometer();
+  std::vector<double> g;
+  for (const auto& s : rec.steps) g.push_back(s.readings[acc].norm());
+  for (std::size_t k = 0; k < rec.triads.size(); ++k) {
+    p.angles.push_back(Eigen::Vector3d::Zero());
+    p.offsets.push_back(Eigen::Vector3d::Zero());
+    if (k == acc) {
+      p.fields.emplace_back(0.0, 0.0, median(g));
+    } else {
+      // f_H = Tx(φ0) f_W at roll step 0, misalignment and offset neglected.
+      p.fields.push_back(Tx(p.roll[0]).transpose() * rec.steps[roll_idx[0]].readings[k]);
+    }
+  }
+  return p;
 }
 
 RotationsProblem::RotationsProblem(const Recording& rec, const MlParameters& start, bool estimate_tilt)

@@ -123,6 +123,11 @@ class AzimuthCost final : public ceres::SizedCostFunction<3, 1, kTriadBlockSize,
   const AzimuthStepJacobian* shared_step_;
 };
 
+/// The start of a fit of `rec`'s turns: misalignments and offsets 0, the step angles from the
+/// recording (coverage.hpp, initial_step_angles), gravity [0, 0, median |m_acc|] and each
+/// magnetometer's field its first roll reading turned back by that step's angle.
+MlParameters initial_parameters(const Recording& rec);
+
 class RotationsProblem final : public FitProblem {
  public:
   /// The recording's roll and azimuth steps (one roll group, no static shots), from `start`.

@@ -37,6 +37,8 @@ constexpr int kParallelResidualBlocks = 2000;
 constexpr double kStartFunctionTolerance = 1e-5;
 constexpr double kIntermediateFunctionTolerance = 1e-7;
 constexpr double kFinalFunctionTolerance = 1e-11;
+/// Every tolerance of SolveStage::Converged.
+constexpr double kConvergedTolerance = 1e-15;
 /// Cost decrease of an accepted step that ends a robust solve (SolveStage Intermediate and
 /// Final), absolute: the cost is ½χ² of the whitened residuals, so a Gauss–Newton step that
 /// lowers it by ΔC moved the parameters by about √(2ΔC) in the Mahalanobis norm of their
@@ -216,16 +218,18 @@ ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<do
   const bool final_stage = stage == SolveStage::Final;
   o.function_tolerance = stage == SolveStage::Start          ? kStartFunctionTolerance
                          : stage == SolveStage::Intermediate ? kIntermediateFunctionTolerance
-                                                             : kFinalFunctionTolerance;
+                         : final_stage                       ? kFinalFunctionTolerance
+                                                             : kConvergedTolerance;
   o.gradient_tolerance = final_stage ? 1e-16 : o.function_tolerance * 1e-2;
   o.parameter_tolerance = final_stage ? 1e-13 : o.function_tolerance * 1e-2;
+  if (stage == SolveStage::Converged) o.gradient_tolerance = o.parameter_tolerance = kConvergedTolerance;
   // Large recordings (segmented logs, long tumbles) use both cores; the standard procedure stays
   // on one, which keeps it bit-for-bit reproducible and leaves the cores to the Monte Carlo.
   o.num_threads = problem.NumResidualBlocks() >= kParallelResidualBlocks
                       ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))
                       : 1;
   SmallStepStop small_step(final_stage ? kFinalCostChange : kIntermediateCostChange);
-  if (stage != SolveStage::Start) o.callbacks.push_back(&small_step);
+  if (stage == SolveStage::Intermediate || final_stage) o.callbacks.push_back(&small_step);
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   silence_solver_logs();

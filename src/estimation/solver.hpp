@@ -24,6 +24,9 @@ enum class SolveStage {
   Intermediate,
   /// The result: an accepted step lowering the cost by ≤ 1e-7, or a relative change of 1e-11.
   Final,
+  /// To machine precision (every tolerance 1e-15, no cost-decrease end): the reference the
+  /// ends above are measured against (tests, studies).
+  Converged,
 };
 
 /// Solves `problem` by Levenberg–Marquardt with DENSE_SCHUR, eliminating the blocks of
