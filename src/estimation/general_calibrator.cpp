@@ -185,7 +185,8 @@ std::vector<int> choose_nonlinear_degrees(const Recording& rec, const MlOptions&
     }
     return degree;
   }
-  if (!options.nonlinear_auto || roll_groups(rec).size() < 2 || cross_validation_skipped(rec, options)) return degree;
+  if (!options.nonlinear_auto || roll_groups(rec).size() < 2 || rec.steps.size() > kMaxCrossValidationShots)
+    return degree;
   try {
     std::vector<double> best = cross_validation_spreads(rec, options, degree);
     for (;;) {

@@ -33,22 +33,29 @@ namespace {
 /// From this many residual blocks on (about 600 static shots of a 3-triad unit), solves use
 /// every core.
 constexpr int kParallelResidualBlocks = 2000;
-/// Relative cost change that ends a solve of each SolveStage.
-constexpr double kStartFunctionTolerance = 1e-5;
-constexpr double kIntermediateFunctionTolerance = 1e-7;
-constexpr double kFinalFunctionTolerance = 1e-11;
-/// Every tolerance of SolveStage::Converged.
-constexpr double kConvergedTolerance = 1e-15;
-/// Cost decrease of an accepted step that ends a robust solve (SolveStage Intermediate and
-/// Final), absolute: the cost is ½χ² of the whitened residuals, so a Gauss–Newton step that
-/// lowers it by ΔC moved the parameters by about √(2ΔC) in the Mahalanobis norm of their
-/// covariance: 0.14 σ for the intermediate solve, whose solution only gives σ and the next
-/// start, and 4.5·10⁻⁴ σ for the final one, after which the steps keep shrinking by ~30× each
-/// (the robust loss makes the convergence linear). It spares the extra step that a relative
-/// tolerance needs to see the convergence (Ceres tests it on a candidate step, then discards
-/// that step).
-constexpr double kIntermediateCostChange = 1e-2;
-constexpr double kFinalCostChange = 1e-7;
+/// What ends a solve of one SolveStage: Ceres' relative tolerances (function: cost change,
+/// gradient, parameter step) and, for the robust solves, a cost decrease of an accepted step.
+struct StageEnds {
+  double function, gradient, parameter;
+  /// Absolute, 0 = none. The cost is ½χ² of the whitened residuals, so a Gauss–Newton step
+  /// that lowers it by ΔC moved the parameters by about √(2ΔC) in the Mahalanobis norm of
+  /// their covariance: 0.14 σ for the intermediate solve, whose solution only gives σ and the
+  /// next start, and 4.5·10⁻⁴ σ for the final one, after which the steps keep shrinking by ~30×
+  /// each (the robust loss makes the convergence linear). It spares the extra step that a
+  /// relative tolerance needs to see the convergence (Ceres tests it on a candidate step, then
+  /// discards that step).
+  double cost_change;
+};
+
+constexpr StageEnds stage_ends(SolveStage stage) {
+  switch (stage) {
+    case SolveStage::Start: return {1e-5, 1e-7, 1e-7, 0.0};
+    case SolveStage::Intermediate: return {1e-7, 1e-9, 1e-9, 1e-2};
+    case SolveStage::Final: return {1e-11, 1e-16, 1e-13, 1e-7};
+    case SolveStage::Converged: break;
+  }
+  return {1e-15, 1e-15, 1e-15, 0.0};
+}
 
 /// Ends a solve once an accepted step lowered the cost by no more than `cost_change`.
 class SmallStepStop final : public ceres::IterationCallback {
@@ -210,26 +217,21 @@ ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<do
     if (ordering->GroupId(b) < 0) ordering->AddElementToGroup(b, 1);
   o.linear_solver_ordering = ordering;
   o.max_num_iterations = max_iterations;
-  // With these ends (the start at 1e-5 relative, the robust solves at kIntermediateCostChange
-  // and kFinalCostChange, the relative 1e-7 and 1e-11 behind them), every angle and offset sits
-  // within 5.5·10⁻⁴ σ of the solution with all tolerances at 1e-15 and the noise σ within
-  // 2.3·10⁻⁴ of it (paper-unit; unit-b 3.7·10⁻⁵ σ), in 8 LM steps and 9 linear solves over the
-  // three solves (11 recorded iterations; 60 with every tolerance at 1e-15).
-  const bool final_stage = stage == SolveStage::Final;
-  o.function_tolerance = stage == SolveStage::Start          ? kStartFunctionTolerance
-                         : stage == SolveStage::Intermediate ? kIntermediateFunctionTolerance
-                         : final_stage                       ? kFinalFunctionTolerance
-                                                             : kConvergedTolerance;
-  o.gradient_tolerance = final_stage ? 1e-16 : o.function_tolerance * 1e-2;
-  o.parameter_tolerance = final_stage ? 1e-13 : o.function_tolerance * 1e-2;
-  if (stage == SolveStage::Converged) o.gradient_tolerance = o.parameter_tolerance = kConvergedTolerance;
+  // With these ends every angle and offset sits within 5.5·10⁻⁴ σ of the solution with all
+  // tolerances at 1e-15 and the noise σ within 2.3·10⁻⁴ of it (paper-unit; unit-b 3.7·10⁻⁵ σ),
+  // in 8 LM steps and 9 linear solves over the three solves (11 recorded iterations; 60 with
+  // every tolerance at 1e-15).
+  const StageEnds ends = stage_ends(stage);
+  o.function_tolerance = ends.function;
+  o.gradient_tolerance = ends.gradient;
+  o.parameter_tolerance = ends.parameter;
   // Large recordings (segmented logs, long tumbles) use both cores; the standard procedure stays
   // on one, which keeps it bit-for-bit reproducible and leaves the cores to the Monte Carlo.
   o.num_threads = problem.NumResidualBlocks() >= kParallelResidualBlocks
                       ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))
                       : 1;
-  SmallStepStop small_step(final_stage ? kFinalCostChange : kIntermediateCostChange);
-  if (stage == SolveStage::Intermediate || final_stage) o.callbacks.push_back(&small_step);
+  SmallStepStop small_step(ends.cost_change);
+  if (ends.cost_change > 0) o.callbacks.push_back(&small_step);
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   silence_solver_logs();
