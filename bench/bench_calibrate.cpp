@@ -71,6 +71,33 @@ void BM_CalibrateStatic(benchmark::State& state) {
 BENCHMARK(BM_CalibrateStatic)->Arg(10)->Arg(250)->Arg(2000)->Arg(10000)->Unit(benchmark::kMillisecond)
     ->Complexity(benchmark::oN);
 
+// The cross-validated search for non-linear terms (issue 14) on the scatter + two roll groups
+// procedure (2 × 8 roll shots) with N static shots, for a linear unit (range(1) = 0: the
+// Legendre search alone) and for one whose accelerometer has P2 and a cross-coupling
+// (range(1) = 1: the cross-coupling candidates too). SAP6's recordings have 8 static shots;
+// the search runs up to 100 shots in all.
+void BM_CalibrateNonlinearSearch(benchmark::State& state) {
+  hddcal::SimulationSpec spec = hddcal::simulation_preset("random", 1);
+  spec.gravity_rel_sigma = 0.0;
+  spec.step_error_deg = 2.0;
+  if (state.range(1) == 1) {
+    auto& d = spec.triads[0].nonlinearity;
+    for (int axis = 0; axis < 3; ++axis) {
+      d[hddcal::nonlinear_index(axis, 2)] = axis == 1 ? -0.003 : 0.003;
+      d[hddcal::cross_index(axis)] = axis == 1 ? -0.004 : 0.004;
+    }
+    spec.triads[0].nonlinearity_cross = 1;
+  }
+  hddcal::ScatterSpec procedure;
+  procedure.static_shots = static_cast<int>(state.range(0));
+  const hddcal::Recording rec = hddcal::simulate_scatter_procedure(spec, procedure).recording;
+  for (auto _ : state) benchmark::DoNotOptimize(hddcal::calibrate_ml(rec));
+  state.SetComplexityN(static_cast<std::int64_t>(rec.steps.size()));
+}
+BENCHMARK(BM_CalibrateNonlinearSearch)
+    ->ArgsProduct({{8, 24, 84}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
+
 // One run of the Monte Carlo (simulate, Cramér–Rao bound, ml and paper), single-threaded.
 void BM_MonteCarloRun(benchmark::State& state) {
   hddcal::MonteCarloOptions o;

@@ -16,17 +16,23 @@
 namespace hddcal::cli {
 namespace {
 
-/// "NAME=D,NAME=D": triad names and non-linear degrees (ArgumentError naming what is wrong).
-std::vector<std::pair<std::string, int>> parse_nonlinear_degrees(const std::string& text) {
-  std::vector<std::pair<std::string, int>> out;
+/// "NAME=D,NAME=D+xy": triad names and non-linear terms (core/nonlinearity.hpp's
+/// parse_nonlinear_shape; ArgumentError naming what is wrong).
+std::vector<std::pair<std::string, NonlinearShape>> parse_nonlinear_shapes(const std::string& text) {
+  std::vector<std::pair<std::string, NonlinearShape>> out;
   std::size_t at = 0;
   while (at <= text.size()) {
     const std::size_t end = std::min(text.find(',', at), text.size());
     const std::string item = text.substr(at, end - at);
     const std::size_t eq = item.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 2 != item.size() || item[eq + 1] < '1' || item[eq + 1] > '9')
-      throw ArgumentError(fmt::format("--nonlinear: '{}' is not NAME=D (auto, off, or e.g. acc=3,mag1=1)", item.substr(0, 40)));
-    out.emplace_back(item.substr(0, eq), item[eq + 1] - '0');
+    if (eq == std::string::npos || eq == 0)
+      throw ArgumentError(fmt::format("--nonlinear: '{}' is not NAME=D (auto, off, or e.g. acc=3,mag1=1 or acc=4+xy)",
+                                      item.substr(0, 40)));
+    try {
+      out.emplace_back(item.substr(0, eq), parse_nonlinear_shape(item.substr(eq + 1)));
+    } catch (const ArgumentError& e) {
+      throw ArgumentError(fmt::format("--nonlinear: {}: {}", item.substr(0, eq), e.what()));
+    }
     at = end + 1;
   }
   return out;
@@ -59,7 +65,8 @@ Action add_calibrate(CLI::App& app) {
       ->check(positive())->capture_default_str();
   app.add_option("--nonlinear", a->nonlinear,
                  "ml, general model: per-axis non-linear terms; auto (cross-validation over the roll groups "
-                 "chooses), off, or degrees as NAME=D,... (1-4; a study, e.g. out of sample)")
+                 "chooses), off, or terms as NAME=D,... (degree 1-4, +xy or +xz for a cross-coupling, e.g. "
+                 "acc=4+xy; a study, e.g. out of sample)")
       ->capture_default_str();
   app.add_option("--report", a->report, "also write the calibration report (HTML, self-contained)");
   app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
@@ -83,7 +90,7 @@ Action add_calibrate(CLI::App& app) {
     o.ml.huber_sigma = a->huber;
     o.ml.gravity_mg = a->gravity;
     if (a->nonlinear == "off") o.ml.nonlinear_auto = false;
-    else if (a->nonlinear != "auto") o.ml.nonlinear_degree = parse_nonlinear_degrees(a->nonlinear);
+    else if (a->nonlinear != "auto") o.ml.nonlinear_shape = parse_nonlinear_shapes(a->nonlinear);
     o.validate();
     check_outputs({a->input}, {a->output, a->report});
     set_current_input(a->input);

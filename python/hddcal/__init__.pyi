@@ -99,7 +99,7 @@ def calibrate(
     scalar: Literal["on", "off", "auto"] = "auto",
     huber_sigma: float = 3.0,
     gravity_mg: float = 1000.0,
-    nonlinear: Literal["auto", "off"] | dict[str, int] = "auto",
+    nonlinear: Literal["auto", "off"] | dict[str, int | str] = "auto",
 ) -> CalibrationDict:
     """Calibrates the unit; σ = 0 estimates the noise. Angles in the result are in degrees."""
 

@@ -364,10 +364,11 @@ void bind_calibration(py::module_& m) {
           if (text == "off") o.ml.nonlinear_auto = false;
           else if (text != "auto") throw ArgumentError("nonlinear: '" + text + "' is not auto, off or a dict of degrees");
         } else if (py::isinstance<py::dict>(nonlinear)) {
-          for (const auto& [name, degree] : nonlinear.cast<py::dict>())
-            o.ml.nonlinear_degree.emplace_back(py::str(name).cast<std::string>(), degree.cast<int>());
+          for (const auto& [name, terms] : nonlinear.cast<py::dict>())
+            o.ml.nonlinear_shape.emplace_back(py::str(name).cast<std::string>(),
+                                              parse_nonlinear_shape(py::str(terms).cast<std::string>()));
         } else {
-          throw ArgumentError("nonlinear: expected \"auto\", \"off\" or a dict {triad: degree}");
+          throw ArgumentError("nonlinear: expected \"auto\", \"off\" or a dict {triad: degree or \"4+xy\"}");
         }
         o.paper.compute_covariance = compute_covariance;
         o.validate();
@@ -389,8 +390,10 @@ scalar: "on", "off" or "auto" (on with static shots): also estimate sensitivitie
 non-orthogonality; static shots, several roll groups or scalar="on" select the general model.
 huber_sigma: robust loss threshold on |r|/σ per step (0 = least squares).
 gravity_mg: gravity that sets the accelerometer's scale when scalar is on (mg).
-nonlinear: the general model's per-axis non-linear terms: "auto" (cross-validation over the
-roll groups chooses each triad's degree), "off", or {triad: degree 1-4} to fix them.
+nonlinear: the general model's non-linear terms: "auto" (cross-validation over the roll groups
+chooses each triad's Legendre degree and cross-coupling), "off", or {triad: terms} to fix them,
+terms a degree 1-4 or a string "D", "D+xy", "D+xz" (a cross-coupling x·y, y·z, z·x or x·z,
+y·x, z·y, core/nonlinearity.hpp).
 Returns the calibration as a dict: the JSON of formats.md ("hddcal.calibration.v1"), angles in
 degrees, offsets in the triad's unit, misalignment C_sensor_housing per triad.
 Raises ObservabilityError when the recording cannot determine the parameters.)doc");

@@ -132,3 +132,26 @@ def test_sap6_nonlinear_terms_and_correct(data):
     assert "nonlinearity" not in linear["sensors"]["acc"]
     fixed = hddcal.calibrate(rec, nonlinear={"acc": 2})
     assert fixed["sensors"]["acc"]["nonlinearity"]["degree"] == 2
+
+
+def test_sap6_cross_coupling_and_correct(data):
+    # Issue 14: on JG the cross-validation gives the accelerometer Legendre terms and a
+    # cross-coupling with partners y, z, x (sap6.sh); correct() applies both, against the
+    # formula of docs/model.md written out here (to 1e-9 mg); terms fixed as "2+xz" come back
+    # with those partners.
+    rec = hddcal.read_procedure(data / "sap6" / "JG.procedure.csv")
+    cal = hddcal.calibrate(rec)
+    nl = cal["sensors"]["acc"]["nonlinearity"]
+    assert nl["cross_coupling"]["partner"] == ["y", "z", "x"]
+    acc = cal["sensors"]["acc"]
+    legendre = [lambda x: (3 * x**2 - 1) / 2, lambda x: (5 * x**3 - 3 * x) / 2, lambda x: (35 * x**4 - 30 * x**2 + 3) / 8]
+    s, e, p = nl["scale"], nl["cross_coupling"]["coefficients"], [1, 2, 0]
+    for m in rec.readings[:4, 0]:
+        x = (m - np.array(acc["offset"])) / s
+        u = s * x + np.array([s * sum(nl["coefficients"][i][n] * legendre[n](x[i]) for n in range(nl["degree"] - 1))
+                              + s * e[i] * x[i] * x[p[i]] for i in range(3)])
+        np.testing.assert_allclose(hddcal.correct(cal, "acc", m), np.array(acc["correction_matrix"]) @ u, atol=1e-9)
+    fixed = hddcal.calibrate(rec, nonlinear={"acc": "2+xz", "mag1": 1})
+    assert fixed["sensors"]["acc"]["nonlinearity"]["degree"] == 2
+    assert fixed["sensors"]["acc"]["nonlinearity"]["cross_coupling"]["partner"] == ["z", "x", "y"]
+    assert "nonlinearity" not in fixed["sensors"]["mag1"]

@@ -43,9 +43,7 @@ Eigen::Vector3d TriadCalibration::to_housing(const Eigen::Vector3d& m) const {
 
 Eigen::Matrix3d TriadCalibration::differential_correction(const Eigen::Vector3d& m) const {
   if (!nonlinearity) return correction_matrix();
-  Eigen::Vector3d slope;
-  for (int i = 0; i < 3; ++i) slope[i] = 1.0 + nonlinearity->slope(i, m[i] - offset[i]);
-  return correction_matrix() * slope.asDiagonal();
+  return correction_matrix() * nonlinearity->jacobian(m - offset);
 }
 
 Eigen::Vector3d TriadCalibration::sensitivities() const {

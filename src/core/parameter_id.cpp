@@ -38,6 +38,7 @@ std::string component_name(Quantity q, int c) {
     case Quantity::StepAngle: return "angle";
     case Quantity::StepOrientation: return abc.at(i);
     case Quantity::Nonlinearity:
+      if (c >= cross_index(0)) return std::string(xyz.at(static_cast<std::size_t>(c - cross_index(0)))) + " cross-coupling";
       return std::string(xyz.at(static_cast<std::size_t>(c / kNonlinearTermsPerAxis))) + " P" +
              std::to_string(c % kNonlinearTermsPerAxis + 2);
   }

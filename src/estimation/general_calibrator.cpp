@@ -71,7 +71,7 @@ void add_observability(Calibration& cal, const Recording& rec, const detail::Gen
   }
 }
 
-/// A change of the non-linear degrees is taken only when it lowers the mean held-out pointing
+/// A change of the non-linear terms is taken only when it lowers the mean held-out pointing
 /// spread by at least this fraction (and every group's): a term the held-out shots do not
 /// clearly support is not fitted, so a linear triad keeps none.
 constexpr double kMinHeldOutGain = 0.10;
@@ -80,14 +80,13 @@ Calibration general_result(detail::GeneralProblem& model, const detail::RobustFi
                            const MlOptions& options);
 
 /// Recordings of more shots than this are not cross-validated for non-linear terms: the search
-/// costs about 20 fits of the model (2 folds × 10 candidates for a 3-triad unit): 0.12 s
-/// instead of 0.01 s at 24 shots, 1 s at 100, 3.3 s at 266 and 24 s at 2,016 (against 0.09 s
-/// and 1 s linear).
+/// costs 2 folds × 3 degree changes per triad (2 more for a triad with P2, its cross-coupling)
+/// fits of the model per round of the search: about 20 for a 3-triad unit.
 constexpr std::size_t kMaxCrossValidationShots = 100;
 
 /// True when the recording could be cross-validated (two roll groups, auto) but is too large.
 bool cross_validation_skipped(const Recording& rec, const MlOptions& options) {
-  return options.nonlinear_auto && options.nonlinear_degree.empty() && roll_groups(rec).size() >= 2 &&
+  return options.nonlinear_auto && options.nonlinear_shape.empty() && roll_groups(rec).size() >= 2 &&
          rec.steps.size() > kMaxCrossValidationShots;
 }
 
@@ -98,15 +97,15 @@ struct GeneralFit {
   detail::RobustFit fit;
 };
 
-/// The general model of `rec` with per-triad non-linear degrees `degree`, fitted robustly.
-GeneralFit fit_general(const Recording& rec, const MlOptions& options, const std::vector<int>& degree) {
+/// The general model of `rec` with per-triad non-linear terms `shape`, fitted robustly.
+GeneralFit fit_general(const Recording& rec, const MlOptions& options, const std::vector<NonlinearShape>& shape) {
   const bool scalar = scalar_on(rec, options);
   const auto groups = roll_groups(rec);
   const std::vector<int> group_of = group_of_steps(rec, groups, options.coverage);
   GeneralFit f;
   f.start = detail::general_start(rec, group_of, groups.size(), scalar, options.gravity_mg);
   f.model = std::make_unique<detail::GeneralProblem>(rec, group_of, f.start.parameters, scalar, options.estimate_tilt,
-                                                     degree);
+                                                     shape);
   f.fit = detail::fit_robustly(*f.model, rec, options, "ml fit (general model)");
   return f;
 }
@@ -122,16 +121,16 @@ Recording subset(const Recording& rec, Keep keep) {
   return out;
 }
 
-/// The pointing spread (deg) of roll group `group` under a calibration fitted, with degrees
-/// `degree`, to every other step: the shots of the group as a survey would see them (gravity
+/// The pointing spread (deg) of roll group `group` under a calibration fitted, with the terms
+/// `shape`, to every other step: the shots of the group as a survey would see them (gravity
 /// from the accelerometer, the field the mean of the magnetometers, core/pointing.hpp).
-double held_out_spread(const Recording& rec, const MlOptions& options, const std::vector<int>& degree,
+double held_out_spread(const Recording& rec, const MlOptions& options, const std::vector<NonlinearShape>& shape,
                        const std::string& group) {
   auto in_group = [&](const Step& s) { return s.rotation == StepKind::Roll && s.group == group; };
   const Recording train = subset(rec, [&](const Step& s) { return !in_group(s); });
   MlOptions fit_options = options;
   fit_options.compute_covariance = false;
-  GeneralFit trained = fit_general(train, fit_options, degree);
+  GeneralFit trained = fit_general(train, fit_options, shape);
   const Calibration cal = general_result(*trained.model, trained.fit, train, fit_options);
   const std::size_t acc = rec.accelerometer();
   const auto mags = rec.magnetometers();
@@ -147,9 +146,9 @@ double held_out_spread(const Recording& rec, const MlOptions& options, const std
 
 /// The held-out pointing spread (deg) of every roll group left out in turn.
 std::vector<double> cross_validation_spreads(const Recording& rec, const MlOptions& options,
-                                             const std::vector<int>& degree) {
+                                             const std::vector<NonlinearShape>& shape) {
   std::vector<double> out;
-  for (const auto& g : roll_groups(rec)) out.push_back(held_out_spread(rec, options, degree, g));
+  for (const auto& g : roll_groups(rec)) out.push_back(held_out_spread(rec, options, shape, g));
   return out;
 }
 
@@ -167,48 +166,62 @@ bool clearly_better(const std::vector<double>& trial, const std::vector<double>&
   return mean(trial) < (1.0 - kMinHeldOutGain) * mean(base);
 }
 
-/// Each triad's non-linear degree, chosen by leave-one-roll-group-out cross-validation of the
-/// pointing spread: from all linear, the single change of one triad's degree (1 …
-/// kMaxNonlinearDegree) that lowers the held-out spread most, by at least kMinHeldOutGain, is
-/// taken, and again until none does. Needs two roll groups and at most kMaxCrossValidationShots
-/// shots (else every triad stays linear); a
-/// fold that cannot be fitted (the other steps alone leave the calibration undetermined)
-/// ends the search where it stands.
-std::vector<int> choose_nonlinear_degrees(const Recording& rec, const MlOptions& options) {
-  std::vector<int> degree(rec.triads.size(), 1);
-  if (!options.nonlinear_degree.empty()) {
-    for (const auto& named : options.nonlinear_degree) {
-      const std::string& name = named.first;
+/// The shapes one change away from `shape`: one triad's Legendre degree (1 …
+/// kMaxNonlinearDegree) or its cross-coupling (none, +xy, +xz) changed. A cross-coupling is a
+/// second-order term like P2 and is only tried on a triad that already has P2 (and goes with
+/// it): a triad the data show linear is not offered one, so the search over a linear unit is
+/// the Legendre search alone.
+std::vector<std::vector<NonlinearShape>> neighbours(const std::vector<NonlinearShape>& shape) {
+  std::vector<std::vector<NonlinearShape>> out;
+  for (std::size_t k = 0; k < shape.size(); ++k) {
+    for (int d = 1; d <= kMaxNonlinearDegree; ++d)
+      if (d != shape[k].degree) {
+        out.push_back(shape), out.back()[k].degree = d;
+        if (d < 2) out.back()[k].cross = 0;
+      }
+    if (shape[k].degree >= 2)
+      for (int c = 0; c <= 2; ++c)
+        if (c != shape[k].cross) out.push_back(shape), out.back()[k].cross = c;
+  }
+  return out;
+}
+
+/// Each triad's non-linear terms, chosen by leave-one-roll-group-out cross-validation of the
+/// pointing spread: from all linear, the single change of one triad's degree or cross-coupling
+/// (neighbours) that lowers the held-out spread most, by at least kMinHeldOutGain, is taken,
+/// and again until none does. Needs two roll groups and at most kMaxCrossValidationShots shots
+/// (else every triad stays linear); a fold that cannot be fitted (the other steps alone leave
+/// the calibration undetermined) ends the search where it stands.
+std::vector<NonlinearShape> choose_nonlinear_shapes(const Recording& rec, const MlOptions& options) {
+  std::vector<NonlinearShape> shape(rec.triads.size());
+  if (!options.nonlinear_shape.empty()) {
+    for (const auto& [name, given] : options.nonlinear_shape) {
       const auto it = std::find_if(rec.triads.begin(), rec.triads.end(), [&](const Triad& t) { return t.name == name; });
-      if (it == rec.triads.end()) throw ArgumentError("non-linear degree for " + name + ": the recording has no such triad");
-      degree[static_cast<std::size_t>(it - rec.triads.begin())] = named.second;
+      if (it == rec.triads.end()) throw ArgumentError("non-linear terms for " + name + ": the recording has no such triad");
+      shape[static_cast<std::size_t>(it - rec.triads.begin())] = given;
     }
-    return degree;
+    return shape;
   }
   if (!options.nonlinear_auto || roll_groups(rec).size() < 2 || rec.steps.size() > kMaxCrossValidationShots)
-    return degree;
+    return shape;
   try {
-    std::vector<double> best = cross_validation_spreads(rec, options, degree);
+    std::vector<double> best = cross_validation_spreads(rec, options, shape);
     for (;;) {
-      std::vector<int> pick;
+      std::vector<NonlinearShape> pick;
       std::vector<double> pick_spreads = best;
-      for (std::size_t k = 0; k < degree.size(); ++k)
-        for (int d = 1; d <= kMaxNonlinearDegree; ++d) {
-          if (d == degree[k]) continue;
-          std::vector<int> trial = degree;
-          trial[k] = d;
-          const std::vector<double> spreads = cross_validation_spreads(rec, options, trial);
-          if (clearly_better(spreads, best) && (pick.empty() || mean(spreads) < mean(pick_spreads)))
-            pick = trial, pick_spreads = spreads;
-        }
+      for (const auto& trial : neighbours(shape)) {
+        const std::vector<double> spreads = cross_validation_spreads(rec, options, trial);
+        if (clearly_better(spreads, best) && (pick.empty() || mean(spreads) < mean(pick_spreads)))
+          pick = trial, pick_spreads = spreads;
+      }
       if (pick.empty()) break;
-      degree = pick;
+      shape = pick;
       best = pick_spreads;
     }
   } catch (const Error&) {
     // A fold the general model cannot fit: cross-validation says no more.
   }
-  return degree;
+  return shape;
 }
 
 /// Copies each non-linear triad's coefficients and, from the covariance columns, their σ.
@@ -216,10 +229,10 @@ void add_nonlinearities(Calibration& cal, const detail::GeneralProblem& model,
                         const std::vector<detail::Column>* columns, const Eigen::MatrixXd* cov) {
   const detail::GeneralParameters& p = model.parameters();
   for (std::size_t k = 0; k < cal.triads.size(); ++k) {
-    const int d = model.nonlinear_degree(k);
-    if (d < 2) continue;
+    const NonlinearShape sh = model.nonlinear_shape(k);
+    if (sh.linear()) continue;
     AxisNonlinearity nl;
-    nl.degree = d;
+    nl.shape = sh;
     nl.scale = p.nl_scale[k];
     nl.coefficients = p.nl[k];
     if (columns && cov)
@@ -286,8 +299,8 @@ bool uses_general_model(const Recording& rec, const MlOptions& o) {
 Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   options.validate();
   check_readings(rec);
-  const std::vector<int> degree = choose_nonlinear_degrees(rec, options);
-  GeneralFit chosen = fit_general(rec, options, degree);
+  const std::vector<NonlinearShape> shape = choose_nonlinear_shapes(rec, options);
+  GeneralFit chosen = fit_general(rec, options, shape);
   const detail::GeneralStart& start = chosen.start;
   Calibration cal = general_result(*chosen.model, chosen.fit, rec, options);
   const detail::RobustFit& fit = chosen.fit;
@@ -303,8 +316,8 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
                       "definition)"});
   if (cross_validation_skipped(rec, options))
     cal.flags.push_back({"nonlinear_not_checked",
-                         fmt::format("{} shots: the cross-validation of non-linear terms runs up to {} shots (about 20 fits); "
-                                     "every triad was kept linear (--nonlinear NAME=D fixes degrees)",
+                         fmt::format("{} shots: the cross-validation of non-linear terms runs up to {} shots (about 20 fits a round); "
+                                     "every triad was kept linear (--nonlinear NAME=D fixes the terms)",
                                      rec.steps.size(), kMaxCrossValidationShots)});
   detail::flag_convergence(cal, fit.summary);
   return cal;

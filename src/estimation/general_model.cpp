@@ -12,9 +12,9 @@
 namespace hddcal::detail {
 namespace {
 
-/// A triad's non-linearity in a residual: its degree and field scale (unit).
+/// A triad's non-linearity in a residual: its terms and field scale (unit).
 struct Linearity {
-  int degree = 1;
+  NonlinearShape shape;
   double scale = 1.0;
 };
 
@@ -31,7 +31,7 @@ void whitened(const Eigen::Vector3d& measured, double inv_sigma, const T* K, con
     return;
   }
   const Vector3<T> v = measured.cast<T>() - Vector3<T>(offset[0], offset[1], offset[2]);
-  const Vector3<T> u = linearised_reading(v, nl, lin.degree, lin.scale);
+  const Vector3<T> u = linearised_reading(v, nl, lin.shape, lin.scale);
   const Vector3<T> m = scalar_matrix(K) * (misalignment_matrix(angles[0], angles[1], angles[2]) * f_H);
   for (int a = 0; a < 3; ++a) r[a] = (u[a] - m[a]) * inv_sigma;
 }
@@ -109,22 +109,23 @@ struct TurnResidual {
 
 GeneralProblem::GeneralProblem(const Recording& rec, const std::vector<int>& group_of_step,
                                const GeneralParameters& start, bool scalar, bool estimate_tilt,
-                               std::vector<int> nonlinear_degree)
+                               std::vector<NonlinearShape> nonlinear_shape)
     : rec_(rec),
       group_of_step_(group_of_step),
       p_(start),
       scalar_(scalar),
       estimate_tilt_(estimate_tilt),
-      degree_(std::move(nonlinear_degree)) {
+      shape_(std::move(nonlinear_shape)) {
   const std::size_t nt = rec.triads.size(), ns = rec.steps.size();
   if (p_.K.size() != nt || p_.angles.size() != nt || p_.offsets.size() != nt || p_.fields.size() != nt ||
       p_.phi.size() != ns || p_.q.size() != ns || p_.psi.size() != ns || group_of_step.size() != ns)
     throw ArgumentError("general model: parameter sizes do not match the recording");
   p_.nl.resize(nt, {});
   p_.nl_scale.resize(nt, 1.0);
-  if (!degree_.empty() && degree_.size() != nt) throw ArgumentError("general model: one non-linear degree per triad");
-  for (int d : degree_)
-    if (d > kMaxNonlinearDegree) throw ArgumentError("general model: the non-linear degree is at most kMaxNonlinearDegree");
+  if (!shape_.empty() && shape_.size() != nt) throw ArgumentError("general model: one non-linearity per triad");
+  for (const NonlinearShape& sh : shape_)
+    if (sh.degree > kMaxNonlinearDegree || sh.cross < 0 || sh.cross > 2)
+      throw ArgumentError("general model: a non-linearity of degree ≤ kMaxNonlinearDegree and cross-coupling 0, 1 or 2");
   has_azimuth_ = !rec.steps_of(StepKind::Azimuth).empty();
 }
 
@@ -142,8 +143,8 @@ void GeneralProblem::build(const std::vector<double>& sigma, const LossSettings&
       double* common[] = {p_.K[k].data(), p_.angles[k].data(), p_.offsets[k].data(), p_.fields[k].data()};
       const double w = 1.0 / sigma[k];
       ceres::ResidualBlockId id = nullptr;
-      const Linearity lin{nonlinear_degree(k), p_.nl_scale[k]};
-      double* nl = lin.degree > 1 ? p_.nl[k].data() : nullptr;
+      const Linearity lin{nonlinear_shape(k), p_.nl_scale[k]};
+      double* nl = lin.shape.linear() ? nullptr : p_.nl[k].data();
       if (s.rotation == StepKind::Roll) {
         auto* f = new GroupRollResidual{s.readings[k], w, lin};
         double* pointing = p_.pointing[static_cast<std::size_t>(group_of_step_[i])].data();
@@ -189,14 +190,16 @@ void GeneralProblem::fix_gauges() {
   // Gravity [0, 0, g]: g free only while the accelerometer's scale is not.
   if (scalar_) P.SetParameterBlockConstant(p_.fields[acc].data());
   else fix_gauge(p_.fields[acc].data(), 3, {0, 1});
-  // A non-linear triad's coefficients beyond its degree are 0.
+  // A non-linear triad's coefficients of terms it does not have are 0.
   for (std::size_t k = 0; k < rec_.triads.size(); ++k)
-    if (const int d = nonlinear_degree(k); d > 1 && d < kMaxNonlinearDegree) {
-      std::vector<int> beyond;
-      for (int axis = 0; axis < 3; ++axis)
-        for (int n = d + 1; n <= kMaxNonlinearDegree; ++n) beyond.push_back(nonlinear_index(axis, n));
-      std::sort(beyond.begin(), beyond.end());
-      fix_gauge(p_.nl[k].data(), kNonlinearTerms, beyond);
+    if (const NonlinearShape sh = nonlinear_shape(k); !sh.linear()) {
+      std::vector<int> unused;
+      for (int axis = 0; axis < 3; ++axis) {
+        for (int n = std::max(sh.degree, 1) + 1; n <= kMaxNonlinearDegree; ++n) unused.push_back(nonlinear_index(axis, n));
+        if (sh.cross == 0) unused.push_back(cross_index(axis));
+      }
+      std::sort(unused.begin(), unused.end());
+      if (!unused.empty()) fix_gauge(p_.nl[k].data(), kNonlinearTerms, unused);
     }
   // W's azimuth: the first magnetometer's field has no x component.
   fix_gauge(p_.fields[mags.front()].data(), 3, {0});
@@ -244,7 +247,7 @@ std::vector<GeneralProblem::Block> GeneralProblem::blocks() {
     add(p_.offsets[k].data(), Quantity::Offset, owner, 3);
     add(p_.K[k].data(), Quantity::Scalar, owner, 6);
     add(p_.fields[k].data(), Quantity::Field, owner, 3);
-    if (nonlinear_degree(k) > 1) add(p_.nl[k].data(), Quantity::Nonlinearity, owner, kNonlinearTerms);
+    if (!nonlinear_shape(k).linear()) add(p_.nl[k].data(), Quantity::Nonlinearity, owner, kNonlinearTerms);
   }
   for (std::size_t g = 0; g < p_.pointing.size(); ++g) add(p_.pointing[g].data(), Quantity::Pointing, static_cast<int>(g), 2);
   add(p_.start.data(), Quantity::TurnStart, -1, 2);

@@ -37,8 +37,8 @@ struct GeneralParameters {
   std::vector<double> psi;                      ///< per step: azimuth angle (azimuth steps)
   std::array<double, 2> start{0.0, 0.0};        ///< azimuth turn start: θ_a, ψ_a
   std::array<double, 2> tilt{0.0, 0.0};
-  /// Per triad the non-linearity's Legendre coefficients (core/nonlinearity.hpp) and its field
-  /// scale s (unit); used only by triads with a degree ≥ 2.
+  /// Per triad the non-linearity's coefficients (core/nonlinearity.hpp) and its field scale s
+  /// (unit); used only by non-linear triads.
   std::vector<std::array<double, kNonlinearTerms>> nl;
   std::vector<double> nl_scale;
 };
@@ -48,10 +48,9 @@ class GeneralProblem final : public FitProblem {
  public:
   /// `group_of_step`: per step, its roll group's index (roll steps) or −1. `scalar`: estimate
   /// each triad's K (else K = I, held). `estimate_tilt`: the turntable tilt, with an azimuth turn.
-  /// `nonlinear_degree`: per triad the highest Legendre degree of its non-linearity (≤ 1 or
-  /// empty: linear).
+  /// `nonlinear_shape`: per triad the terms of its non-linearity (empty: all linear).
   GeneralProblem(const Recording& rec, const std::vector<int>& group_of_step, const GeneralParameters& start,
-                 bool scalar, bool estimate_tilt, std::vector<int> nonlinear_degree = {});
+                 bool scalar, bool estimate_tilt, std::vector<NonlinearShape> nonlinear_shape = {});
 
   void build(const std::vector<double>& sigma, const LossSettings& loss) override;
   ceres::Solver::Summary solve(int max_iterations, SolveStage stage) override;
@@ -64,8 +63,8 @@ class GeneralProblem final : public FitProblem {
   const GeneralParameters& parameters() const { return p_; }
   bool has_azimuth() const { return has_azimuth_; }
   bool scalar() const { return scalar_; }
-  /// Triad k's non-linear degree (1: linear).
-  int nonlinear_degree(std::size_t k) const { return k < degree_.size() ? degree_[k] : 1; }
+  /// Triad k's non-linear terms.
+  NonlinearShape nonlinear_shape(std::size_t k) const { return k < shape_.size() ? shape_[k] : NonlinearShape{}; }
 
  private:
   struct Block {
@@ -85,7 +84,7 @@ class GeneralProblem final : public FitProblem {
   std::vector<int> group_of_step_;
   GeneralParameters p_;
   bool scalar_, estimate_tilt_;
-  std::vector<int> degree_;
+  std::vector<NonlinearShape> shape_;
   bool has_azimuth_ = false;
   std::unique_ptr<ceres::Problem> problem_;
   std::map<const double*, std::vector<int>> fixed_;

@@ -89,9 +89,11 @@ void MlOptions::validate() const {
   require(std::isfinite(gravity_mg) && gravity_mg > 0, "gravity must be a positive number of mg");
   require(coverage.min_steps >= 1 && coverage.min_group_steps >= 1, "the fewest steps must be at least 1");
   require(coverage.max_gap_deg > 0 && coverage.max_gap_deg <= 360, "the largest gap must lie in (0°, 360°]");
-  for (const auto& [name, d] : nonlinear_degree)
-    require(d >= 1 && d <= kMaxNonlinearDegree,
+  for (const auto& [name, sh] : nonlinear_shape) {
+    require(sh.degree >= 1 && sh.degree <= kMaxNonlinearDegree,
             fmt::format("the non-linear degree of {} must lie in 1 … {}", name, kMaxNonlinearDegree));
+    require(sh.cross >= 0 && sh.cross <= 2, fmt::format("the cross-coupling of {} must be 0 (none), 1 or 2", name));
+  }
 }
 
 Calibration calibrate_ml(const Recording& rec, const MlOptions& options) {

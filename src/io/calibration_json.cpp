@@ -54,14 +54,30 @@ ojson scalar_json(const TriadCalibration& t) {
   return sc;
 }
 
-/// A triad's per-axis non-linearity: rows x, y, z; columns the Legendre degrees 2 … 4.
+/// The axis names x, y, z.
+constexpr const char* kAxisName[] = {"x", "y", "z"};
+
+/// A triad's non-linearity: the Legendre coefficients with rows x, y, z and columns the
+/// degrees 2 … 4; the cross-coupling, where it has one, with each axis' partner.
 ojson nonlinearity_json(const AxisNonlinearity& nl) {
   auto table = [](const std::array<double, kNonlinearTerms>& c) { return to_json_array(nonlinear_table(c)); };
-  return {{"model", "v = m - o; u_i = v_i + s * sum_{n=2..degree} c[i][n-2] * P_n(v_i / s) (Legendre); f_H = C^T K^-1 u"},
-          {"degree", nl.degree},
-          {"scale", nl.scale},
-          {"coefficients", table(nl.coefficients)},
-          {"sigma", table(nl.sigma)}};
+  ojson j = {{"model",
+              "v = m - o; x = v / s; u_i = v_i + s * sum_{n=2..degree} c[i][n-2] * P_n(x_i) (Legendre) + s * e[i] * "
+              "x_i * x_partner[i] (cross_coupling; e = 0 without); f_H = C^T K^-1 u"},
+             {"degree", std::max(nl.shape.degree, 1)},
+             {"scale", nl.scale},
+             {"coefficients", table(nl.coefficients)},
+             {"sigma", table(nl.sigma)}};
+  if (nl.shape.cross != 0) {
+    ojson partner = ojson::array(), e = ojson::array(), sigma = ojson::array();
+    for (int i = 0; i < 3; ++i) {
+      partner.push_back(kAxisName[cross_partner(i, nl.shape.cross)]);
+      e.push_back(nl.coefficients[static_cast<std::size_t>(cross_index(i))]);
+      sigma.push_back(nl.sigma[static_cast<std::size_t>(cross_index(i))]);
+    }
+    j["cross_coupling"] = {{"partner", partner}, {"coefficients", e}, {"sigma", sigma}};
+  }
+  return j;
 }
 
 ojson triad_json(const TriadCalibration& t) {
@@ -233,12 +249,34 @@ std::optional<Eigen::Matrix<double, 6, 6>> covariance_from_json(const nlohmann::
 /// sensor this models (SAP6's MEMS: ~0.3 %); more is a broken file, not a sensor.
 constexpr double kMaxNonlinearCoefficient = 0.1;
 
+/// One coefficient and its σ, checked: |c| ≤ kMaxNonlinearCoefficient, 0 where the shape has no
+/// such term, σ ≥ 0.
+void check_nonlinear_term(double c, double sigma, bool used, const std::string& at, const std::string& sigma_at,
+                          const JsonFields& in) {
+  if (std::abs(c) > kMaxNonlinearCoefficient)
+    throw in.error(at, fmt::format("|c| > {} is not a sensor's non-linearity", kMaxNonlinearCoefficient));
+  if (!used && c != 0.0) throw in.error(at, "a coefficient beyond the degree must be 0");
+  if (sigma < 0) throw in.error(sigma_at, "a standard deviation must be ≥ 0");
+}
+
+/// The cross-coupling partners: one of the two cyclic arrangements (core/nonlinearity.hpp).
+int cross_from_json(const nlohmann::json& partner, const std::string& path, const JsonFields& in) {
+  if (partner.is_array() && partner.size() == 3)
+    for (int k = 1; k <= 2; ++k) {
+      bool all = true;
+      for (int i = 0; i < 3; ++i)
+        all = all && partner[static_cast<std::size_t>(i)] == kAxisName[cross_partner(i, k)];
+      if (all) return k;
+    }
+  throw in.error(path, "expected the partners [\"y\", \"z\", \"x\"] or [\"z\", \"x\", \"y\"]");
+}
+
 AxisNonlinearity nonlinearity_from_json(const nlohmann::json& j, const std::string& path, const JsonFields& in) {
   AxisNonlinearity nl;
   const double degree = in.number(j, path, "degree");
-  if (degree != std::floor(degree) || degree < 2 || degree > kMaxNonlinearDegree)
-    throw in.error(path + ".degree", fmt::format("the degree must be an integer from 2 to {}", kMaxNonlinearDegree));
-  nl.degree = static_cast<int>(degree);
+  if (degree != std::floor(degree) || degree < 1 || degree > kMaxNonlinearDegree)
+    throw in.error(path + ".degree", fmt::format("the degree must be an integer from 1 to {}", kMaxNonlinearDegree));
+  nl.shape.degree = static_cast<int>(degree);
   nl.scale = in.number(j, path, "scale");
   if (!(nl.scale > 0)) throw in.error(path + ".scale", "the scale must be > 0");
   auto table = [&](const char* key, std::array<double, kNonlinearTerms>& out) {
@@ -249,12 +287,26 @@ AxisNonlinearity nonlinearity_from_json(const nlohmann::json& j, const std::stri
   for (int axis = 0; axis < 3; ++axis)
     for (int n = 2; n <= kMaxNonlinearDegree; ++n) {
       const auto i = static_cast<std::size_t>(nonlinear_index(axis, n));
-      const std::string at = fmt::format("{}.coefficients[{}][{}]", path, axis, n - 2);
-      if (std::abs(nl.coefficients[i]) > kMaxNonlinearCoefficient)
-        throw in.error(at, fmt::format("|c| > {} is not a sensor's non-linearity", kMaxNonlinearCoefficient));
-      if (n > nl.degree && nl.coefficients[i] != 0.0) throw in.error(at, "a coefficient beyond the degree must be 0");
-      if (nl.sigma[i] < 0) throw in.error(fmt::format("{}.sigma[{}][{}]", path, axis, n - 2), "a standard deviation must be ≥ 0");
+      check_nonlinear_term(nl.coefficients[i], nl.sigma[i], n <= nl.shape.degree,
+                           fmt::format("{}.coefficients[{}][{}]", path, axis, n - 2),
+                           fmt::format("{}.sigma[{}][{}]", path, axis, n - 2), in);
     }
+  if (j.contains("cross_coupling")) {
+    const std::string cpath = path + ".cross_coupling";
+    const nlohmann::json& cc = j["cross_coupling"];
+    nl.shape.cross = cross_from_json(in.member(cc, cpath, "partner"), cpath + ".partner", in);
+    const Eigen::Vector3d e = in.vector<3>(in.member(cc, cpath, "coefficients"), cpath + ".coefficients");
+    const Eigen::Vector3d sigma =
+        cc.contains("sigma") ? Eigen::Vector3d(in.vector<3>(cc["sigma"], cpath + ".sigma")) : Eigen::Vector3d::Zero();
+    for (int axis = 0; axis < 3; ++axis) {
+      const auto i = static_cast<std::size_t>(cross_index(axis));
+      nl.coefficients[i] = e[axis], nl.sigma[i] = sigma[axis];
+      check_nonlinear_term(e[axis], sigma[axis], true, fmt::format("{}.coefficients[{}]", cpath, axis),
+                           fmt::format("{}.sigma[{}]", cpath, axis), in);
+    }
+  }
+  if (nl.shape.linear())
+    throw in.error(path + ".degree", "a non-linearity needs a degree from 2 or a cross_coupling");
   return nl;
 }
 

@@ -64,8 +64,9 @@ std::string export_c_header(const Calibration& cal, const ExportIdentity& id) {
       " * Correction of triad k: f_H = CT_k * (m_k - OFFSET_k), housing frame (x along the axis,\n"
       " * z down), m in mg (accelerometer) or nT (magnetometers). CT_k = C_k^T K_k^-1: the\n"
       " * misalignment C_k transposed, times the inverse scalar matrix K_k where estimated.\n"
-      " * A triad with HDDCAL_<T>_NL (a per-axis non-linearity) linearises v = m - OFFSET first:\n"
-      " *   u_i = v_i + NL_SCALE * sum_{{n=2..NL_DEGREE}} NL[i][n-2] * P_n(v_i / NL_SCALE),\n"
+      " * A triad with HDDCAL_<T>_NL (a non-linearity) linearises v = m - OFFSET first, x = v / NL_SCALE:\n"
+      " *   u_i = v_i + NL_SCALE * sum_{{n=2..NL_DEGREE}} NL[i][n-2] * P_n(x_i)\n"
+      " *             + NL_SCALE * NL_CROSS[i] * x_i * x_{{NL_PARTNER[i]}}   (cross-coupling; 0 without),\n"
       " *   P_2(x) = (3x^2 - 1)/2, P_3(x) = (5x^3 - 3x)/2, P_4(x) = (35x^4 - 30x^2 + 3)/8,\n"
       " * and then f_H = CT * u. */\n"
       "#ifndef HDDCAL_CORRECTION_H\n#define HDDCAL_CORRECTION_H\n\n",
@@ -88,10 +89,11 @@ std::string export_c_header(const Calibration& cal, const ExportIdentity& id) {
     out += fmt::format("}};\nstatic const double HDDCAL_{}_OFFSET[3] = {{ {:.17g}, {:.17g}, {:.17g} }};\n", name,
                        t.offset[0], t.offset[1], t.offset[2]);
     if (const auto& nl = t.nonlinearity) {
-      out += fmt::format("/* {} non-linearity: Legendre degrees 2 ... {} per axis (rows x, y, z) */\n", t.triad.name,
-                         kMaxNonlinearDegree);
+      out += fmt::format("/* {} non-linearity: Legendre degrees 2 ... {} per axis (rows x, y, z), then the\n"
+                         " * cross-coupling of each axis with its partner axis (0 = x, 1 = y, 2 = z) */\n",
+                         t.triad.name, kMaxNonlinearDegree);
       out += fmt::format("#define HDDCAL_{}_NL_DEGREE {}\nstatic const double HDDCAL_{}_NL_SCALE = {:.17g};\n", name,
-                         nl->degree, name, nl->scale);
+                         std::max(nl->shape.degree, 1), name, nl->scale);
       out += fmt::format("static const double HDDCAL_{}_NL[3][{}] = {{\n", name, kNonlinearTermsPerAxis);
       for (int axis = 0; axis < 3; ++axis) {
         out += "  {";
@@ -101,6 +103,12 @@ std::string export_c_header(const Calibration& cal, const ExportIdentity& id) {
         out += fmt::format(" }}{}\n", axis < 2 ? "," : "");
       }
       out += "};\n";
+      const auto e = [&](int i) { return nl->coefficients[static_cast<std::size_t>(cross_index(i))]; };
+      const int k = nl->shape.cross == 0 ? 1 : nl->shape.cross;  // partners of no use when NL_CROSS is 0
+      out += fmt::format("static const double HDDCAL_{}_NL_CROSS[3] = {{ {:.17g}, {:.17g}, {:.17g} }};\n", name, e(0),
+                         e(1), e(2));
+      out += fmt::format("static const int HDDCAL_{}_NL_PARTNER[3] = {{ {}, {}, {} }};\n", name, cross_partner(0, k),
+                         cross_partner(1, k), cross_partner(2, k));
     }
     out += "\n";
   }
@@ -121,11 +129,22 @@ std::string export_json_matrices(const Calibration& cal, const ExportIdentity& i
                                  {"offset", detail::to_json_array(t.offset)},
                                  {"unit", t.triad.unit()}};
     if (const auto& nl = t.nonlinearity) {
-      j["triads"][t.triad.name]["nonlinearity"] = {
-          {"model", "u_i = v_i + scale * sum_{n=2..degree} c[i][n-2] * P_n(v_i / scale), v = m - offset; f_H = CT u"},
-          {"degree", nl->degree},
-          {"scale", nl->scale},
-          {"coefficients", detail::to_json_array(nonlinear_table(nl->coefficients))}};
+      auto& j_nl = j["triads"][t.triad.name]["nonlinearity"];
+      j_nl = {{"model",
+               "v = m - offset; x = v / scale; u_i = v_i + scale * sum_{n=2..degree} c[i][n-2] * P_n(x_i) + scale * "
+               "cross[i] * x_i * x_partner[i]; f_H = CT u"},
+              {"degree", std::max(nl->shape.degree, 1)},
+              {"scale", nl->scale},
+              {"coefficients", detail::to_json_array(nonlinear_table(nl->coefficients))}};
+      if (nl->shape.cross != 0) {
+        nlohmann::ordered_json cross = nlohmann::ordered_json::array(), partner = nlohmann::ordered_json::array();
+        for (int i = 0; i < 3; ++i) {
+          cross.push_back(nl->coefficients[static_cast<std::size_t>(cross_index(i))]);
+          partner.push_back(cross_partner(i, nl->shape.cross));
+        }
+        j_nl["cross"] = cross;
+        j_nl["partner"] = partner;
+      }
     }
   }
   return j.dump(2) + "\n";

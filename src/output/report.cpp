@@ -172,9 +172,11 @@ json turns_json(const Calibration& cal, const Recording& rec) {
   return turns;
 }
 
-/// Each non-linear triad's fitted correction N_i(v) per axis over the full scale ±s, with a
-/// 2σ band from the coefficients' σ (their correlations neglected: the Legendre terms are
-/// orthogonal over uniformly spread readings), and the offset-free readings of the recording.
+/// Each non-linear triad's fitted correction per axis: its Legendre part N_i(v) over the full
+/// scale ±s, with a 2σ band from the coefficients' σ (their correlations neglected: the
+/// Legendre terms are orthogonal over uniformly spread readings); the cross-coupling
+/// coefficients with their σ; and, at the recording's offset-free readings, the whole
+/// correction u_i − v_i (the cross-coupling included: it depends on the partner axis too).
 json nonlinearity_json(const Calibration& cal, const Recording* rec) {
   json out = json::array();
   for (std::size_t k = 0; k < cal.triads.size(); ++k) {
@@ -184,15 +186,28 @@ json nonlinearity_json(const Calibration& cal, const Recording* rec) {
     json tr;
     tr["name"] = t.triad.name;
     tr["unit"] = t.triad.unit();
-    tr["degree"] = nl.degree;
+    tr["degree"] = std::max(nl.shape.degree, 1);
     tr["scale"] = nl.scale;
+    if (nl.shape.cross != 0) {
+      json cross = json::array();
+      for (int axis = 0; axis < 3; ++axis)
+        cross.push_back({{"partner", std::string(1, "xyz"[cross_partner(axis, nl.shape.cross)])},
+                         {"e", nl.coefficients[static_cast<std::size_t>(cross_index(axis))]},
+                         {"sigma", nl.sigma[static_cast<std::size_t>(cross_index(axis))]}});
+      tr["cross"] = cross;
+    }
+    const auto in_rec = rec ? std::find_if(rec->triads.begin(), rec->triads.end(),
+                                           [&](const Triad& r) { return r.name == t.triad.name; })
+                            : std::vector<Triad>::const_iterator{};
+    const bool has_readings = rec && in_rec != rec->triads.end();
     json axes = json::array();
     for (int axis = 0; axis < 3; ++axis) {
-      json v = json::array(), n = json::array(), band = json::array(), readings = json::array();
+      json v = json::array(), n = json::array(), band = json::array(), readings = json::array(),
+           total = json::array();
       for (int i = 0; i < kCurvePoints; ++i) {
         const double x = -1.0 + 2.0 * i / (kCurvePoints - 1);
         double var = 0.0;
-        for (int d = 2; d <= nl.degree; ++d) {
+        for (int d = 2; d <= nl.shape.degree; ++d) {
           const double term = nl.scale * nl.sigma[static_cast<std::size_t>(nonlinear_index(axis, d))] * legendre(d, x);
           var += term * term;
         }
@@ -200,12 +215,13 @@ json nonlinearity_json(const Calibration& cal, const Recording* rec) {
         n.push_back(nl.correction(axis, x * nl.scale));
         band.push_back(2.0 * std::sqrt(var));
       }
-      if (rec)
-        if (const auto it = std::find_if(rec->triads.begin(), rec->triads.end(),
-                                         [&](const Triad& r) { return r.name == t.triad.name; });
-            it != rec->triads.end())
-          for (const auto& s : rec->steps) readings.push_back(s.readings[static_cast<std::size_t>(it - rec->triads.begin())][axis] - t.offset[axis]);
-      axes.push_back({{"v", v}, {"correction", n}, {"band", band}, {"readings", readings}});
+      if (has_readings)
+        for (const auto& s : rec->steps) {
+          const Eigen::Vector3d off = s.readings[static_cast<std::size_t>(in_rec - rec->triads.begin())] - t.offset;
+          readings.push_back(off[axis]);
+          total.push_back(nl.linearise(off)[axis] - off[axis]);
+        }
+      axes.push_back({{"v", v}, {"correction", n}, {"band", band}, {"readings", readings}, {"total", total}});
     }
     tr["axes"] = axes;
     out.push_back(tr);

@@ -196,7 +196,8 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
       const double sigma = spec.triads[k].kind == TriadKind::Accelerometer ? spec.acc_noise_mg : spec.mag_noise_nT;
       const Eigen::Vector3d u = A[k] * (H_W * field[k]);
       const Eigen::Vector3d distorted =
-          linearised_reading<double>(u, spec.triads[k].nonlinearity.data(), kMaxNonlinearDegree, field[k].norm());
+          linearised_reading<double>(u, spec.triads[k].nonlinearity.data(),
+                                     NonlinearShape{kMaxNonlinearDegree, spec.triads[k].nonlinearity_cross}, field[k].norm());
       step.readings.push_back(distorted + spec.triads[k].offset +
                               Eigen::Vector3d(normal(sigma), normal(sigma), normal(sigma)));
     }

@@ -44,13 +44,10 @@ g_s=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="gtotal_mg") c=i} NR==2{print $c}
 awk -v a="$g_c" -v b="$g_s" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d < 1e-3)}'   # survey prints 3 decimals
 "$bin" export "$tmp/cal.json" --format json -o "$tmp/corr.json"
 grep -q '"hddcal.correction.v1"' "$tmp/corr.json"
-# A calibration with a non-linearity (the real recording CF, whose accelerometer the general
-# model gives Legendre terms): the header's documented formula, written out here in C, gives
-# the survey's |g| of a shot (to the survey's 3 decimals).
-"$bin" calibrate "$data/sap6/CF.procedure.csv" -o "$tmp/cf.json" -q
-grep -q '"nonlinearity"' "$tmp/cf.json"
-"$bin" export "$tmp/cf.json" --format c-header -o "$tmp/hddcal_correction.h"
-grep -q "HDDCAL_ACC_NL_DEGREE" "$tmp/hddcal_correction.h"
+# Calibrations with a non-linearity: the real recording CF, whose accelerometer the general
+# model gives Legendre terms, and JG, whose accelerometer it gives Legendre terms and a
+# cross-coupling. The header's documented formula, written out here in C, gives the survey's
+# |g| of a shot (to the survey's 3 decimals).
 cat >"$tmp/check_nl.c" <<'C'
 #include <math.h>
 #include <stdio.h>
@@ -60,12 +57,12 @@ static double P(int n, double x) {
 }
 int main(int argc, char** argv) {
   (void)argc;
-  double m[3], u[3], f[3];
+  double m[3], v[3], x[3], u[3], f[3];
   for (int i = 0; i < 3; ++i) sscanf(argv[1 + i], "%lf", &m[i]);
+  for (int i = 0; i < 3; ++i) v[i] = m[i] - HDDCAL_ACC_OFFSET[i], x[i] = v[i] / HDDCAL_ACC_NL_SCALE;
   for (int i = 0; i < 3; ++i) {
-    const double v = m[i] - HDDCAL_ACC_OFFSET[i];
-    u[i] = v;
-    for (int n = 2; n <= HDDCAL_ACC_NL_DEGREE; ++n) u[i] += HDDCAL_ACC_NL_SCALE * HDDCAL_ACC_NL[i][n - 2] * P(n, v / HDDCAL_ACC_NL_SCALE);
+    u[i] = v[i] + HDDCAL_ACC_NL_SCALE * HDDCAL_ACC_NL_CROSS[i] * x[i] * x[HDDCAL_ACC_NL_PARTNER[i]];
+    for (int n = 2; n <= HDDCAL_ACC_NL_DEGREE; ++n) u[i] += HDDCAL_ACC_NL_SCALE * HDDCAL_ACC_NL[i][n - 2] * P(n, x[i]);
   }
   for (int r = 0; r < 3; ++r) {
     f[r] = 0;
@@ -75,13 +72,20 @@ int main(int argc, char** argv) {
   return 0;
 }
 C
-cc -std=c99 -Wall -Wextra -Werror -I"$tmp" "$tmp/check_nl.c" -lm -o "$tmp/check_nl"
-read -r ax ay az < <(tr -d '\r' <"$data/sap6/CF.procedure.csv" | grep -v '^#' | awk -F, 'NR==2{print $5, $6, $7}')
-g_c=$("$tmp/check_nl" "$ax" "$ay" "$az")
-tr -d '\r' <"$data/sap6/CF.procedure.csv" | grep -v '^#' | head -2 >"$tmp/one_cf.csv"
-"$bin" survey "$tmp/one_cf.csv" --calibration "$tmp/cf.json" -o "$tmp/survey_cf.csv"
-g_s=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="gtotal_mg") c=i} NR==2{print $c}' "$tmp/survey_cf.csv")
-awk -v a="$g_c" -v b="$g_s" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d < 1e-3)}' || { echo "FAIL: header |g| $g_c, survey $g_s"; exit 1; }
-"$bin" export "$tmp/cf.json" --format json -o "$tmp/corr_cf.json"
-grep -q '"nonlinearity"' "$tmp/corr_cf.json"
+for rec in CF JG; do
+  "$bin" calibrate "$data/sap6/$rec.procedure.csv" -o "$tmp/nl.json" -q
+  grep -q '"nonlinearity"' "$tmp/nl.json"
+  if [[ $rec == JG ]]; then grep -q '"cross_coupling"' "$tmp/nl.json" || { echo "FAIL: JG without a cross-coupling"; exit 1; }; fi
+  "$bin" export "$tmp/nl.json" --format c-header -o "$tmp/hddcal_correction.h"
+  grep -q "HDDCAL_ACC_NL_DEGREE" "$tmp/hddcal_correction.h"
+  cc -std=c99 -Wall -Wextra -Werror -I"$tmp" "$tmp/check_nl.c" -lm -o "$tmp/check_nl"
+  tr -d '\r' <"$data/sap6/$rec.procedure.csv" | grep -v '^#' | head -2 >"$tmp/one_nl.csv"
+  read -r ax ay az < <(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="acc_x") c=i} NR==2{print $c, $(c+1), $(c+2)}' "$tmp/one_nl.csv")
+  g_c=$("$tmp/check_nl" "$ax" "$ay" "$az")
+  "$bin" survey "$tmp/one_nl.csv" --calibration "$tmp/nl.json" -o "$tmp/survey_nl.csv"
+  g_s=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="gtotal_mg") c=i} NR==2{print $c}' "$tmp/survey_nl.csv")
+  awk -v a="$g_c" -v b="$g_s" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d < 1e-3)}' || { echo "FAIL: $rec header |g| $g_c, survey $g_s"; exit 1; }
+  "$bin" export "$tmp/nl.json" --format json -o "$tmp/corr_nl.json"
+  grep -q '"nonlinearity"' "$tmp/corr_nl.json"
+done
 echo "2 passed, 0 failed"

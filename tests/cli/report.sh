@@ -30,6 +30,12 @@ run_check "$tmp/paper.html" 12
 "$hddcal" calibrate "$data/sap6/CF.procedure.csv" -o "$tmp/cf.json" --report "$tmp/cf.html" -q \
   && ok "calibrate --report (non-linear)" || bad "calibrate --report (non-linear)"
 run_check "$tmp/cf.html" 7 "$artifacts/report-nonlinear.png"
+# JG: the accelerometer also has a cross-coupling; its charts carry the whole correction at the
+# shots and the coefficients with their σ (7 charts again).
+"$hddcal" calibrate "$data/sap6/JG.procedure.csv" -o "$tmp/jg.json" --report "$tmp/jg.html" -q \
+  && ok "calibrate --report (cross-coupling)" || bad "calibrate --report (cross-coupling)"
+run_check "$tmp/jg.html" 7 "$artifacts/report-cross-coupling.png"
+if grep -q '"cross":\[{' "$tmp/jg.html" && grep -q '"total":\[-\?[0-9]' "$tmp/jg.html"; then ok "cross-coupling in the report"; else bad "report without the cross-coupling"; fi
 # Tracking with the truth: error against range and the positions (2 charts).
 "$hddcal" track "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/pos.csv" \
   --truth "$data/paper-unit.tracking.truth.json" --report "$tmp/track.html" && ok "track --report" || bad "track --report"

@@ -5,7 +5,9 @@
 # Non-linear terms (issue 14, chosen by cross-validation): in sample never worse than hddcal's
 # own linear fit (--nonlinear off); out of sample (calibrated on the static shots and one roll
 # group, the other group surveyed, both ways) better than the linear fit wherever they were
-# chosen. The comparison with the peer's non-linear result is printed.
+# chosen; and at or below the peer's non-linear calibration (per-axis radial basis terms after
+# the ellipsoid fit, the README's third column) on every recording, in sample as the peer
+# measures it.
 set -u
 hddcal=$1; data=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -32,14 +34,20 @@ while read -r name linear nonlinear; do
   "$hddcal" calibrate "$f" -o "$tmp/$name.json" -q || { echo "FAIL: $name calibrate"; fail=$((fail + 1)); continue; }
   "$hddcal" calibrate "$f" -o "$tmp/$name.linear.json" --nonlinear off -q || { echo "FAIL: $name calibrate --nonlinear off"; fail=$((fail + 1)); continue; }
   ours=$(spread "$tmp/$name.json" "$f"); lin=$(spread "$tmp/$name.linear.json" "$f")
-  degrees=$(/usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(','.join(k + '=' + str(v.get('nonlinearity', {}).get('degree', 1)) for k, v in d['sensors'].items()))" "$tmp/$name.json")
+  degrees=$(/usr/bin/python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+def terms(nl):  # the --nonlinear text of a triad's terms: D, D+xy or D+xz
+    cross = {'y': '+xy', 'z': '+xz'}[nl['cross_coupling']['partner'][0]] if 'cross_coupling' in nl else ''
+    return str(nl.get('degree', 1)) + cross
+print(','.join(k + '=' + terms(v.get('nonlinearity', {})) for k, v in d['sensors'].items()))" "$tmp/$name.json")
   oos=$(held_out "$f" "$degrees") || oos=""; oos_lin=$(held_out "$f" off) || oos_lin=""
   echo "$name | $ours ($lin) | $linear, $nonlinear | $oos, $oos_lin | $degrees"
   if [[ -n "$ours" ]] && lt "$ours" "$linear"; then pass=$((pass + 1)); else echo "FAIL: $name pointing spread '$ours'° not below the peer's linear $linear°"; fail=$((fail + 1)); fi
   if [[ -n "$ours" && -n "$lin" ]] && le "$ours" "$lin"; then pass=$((pass + 1)); else echo "FAIL: $name: with terms $ours°, worse than linear $lin°"; fail=$((fail + 1)); fi
   if [[ ! "$degrees" =~ =[2-9] ]] || { [[ -n "$oos" && -n "$oos_lin" ]] && lt "$oos" "$oos_lin"; }; then pass=$((pass + 1)); else echo "FAIL: $name: terms chosen but out of sample $oos° not below linear $oos_lin°"; fail=$((fail + 1)); fi
-  le "$ours" "$nonlinear" && echo "  $name: at or below the peer's non-linear $nonlinear°" || echo "  $name: above the peer's non-linear $nonlinear° by $(awk -v a="$ours" -v b="$nonlinear" 'BEGIN { printf "%.3f", a - b }')°"
+  if [[ -n "$ours" ]] && le "$ours" "$nonlinear"; then pass=$((pass + 1)); else echo "FAIL: $name pointing spread '$ours'° above the peer's non-linear $nonlinear°"; fail=$((fail + 1)); fi
 done < <(sed -n 's/^| \([A-Za-z_]*\) | \([0-9.]*\) | \([0-9.]*\) |$/\1 \2 \3/p' "$data/sap6/README.md")
-[[ $pass -eq 21 ]] || { echo "FAIL: expected 3 checks on each of 7 recordings, $pass passed"; fail=$((fail + 1)); }
+[[ $pass -eq 28 ]] || { echo "FAIL: expected 4 checks on each of 7 recordings, $pass passed"; fail=$((fail + 1)); }
 echo "$pass passed, $fail failed"
 [[ $fail -eq 0 ]]

@@ -1,8 +1,8 @@
-// Per-axis non-linear terms (issue 14, core/nonlinearity.hpp): the Legendre basis against its
-// closed forms, the correction's slope against differences, the JSON round trip and its
-// refusals, the pointing vector against the survey's, and the general model's choice by
-// cross-validation: linear sensors keep no terms; a simulated non-linear accelerometer gets
-// its terms back within their σ.
+// Non-linear terms (issue 14, core/nonlinearity.hpp): the Legendre basis against its closed
+// forms, the correction and its Jacobian against closed forms and differences, the JSON round
+// trip and its refusals, the pointing vector against the survey's, and the general model's
+// choice by cross-validation: linear sensors keep no terms; a simulated non-linear
+// accelerometer gets its terms back within their σ, Legendre or cross-coupling.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -51,7 +51,7 @@ TEST(Nonlinearity, LegendreClosedFormsDerivativesAndOrthogonality) {
 
 AxisNonlinearity sample_nonlinearity() {
   AxisNonlinearity nl;
-  nl.degree = 3;
+  nl.shape.degree = 3;
   nl.scale = 1000.0;
   nl.coefficients[nonlinear_index(0, 2)] = 0.003;
   nl.coefficients[nonlinear_index(1, 3)] = -0.002;
@@ -61,19 +61,54 @@ AxisNonlinearity sample_nonlinearity() {
   return nl;
 }
 
-// The correction of one axis is u_i − v_i, its slope the derivative (difference h = 1e-3 mg).
-TEST(Nonlinearity, CorrectionAndSlopeMatchTheLinearisedReading) {
-  const AxisNonlinearity nl = sample_nonlinearity();
+/// The sample with a cross-coupling of each axis with the next (x·y, y·z, z·x).
+AxisNonlinearity sample_cross_coupled() {
+  AxisNonlinearity nl = sample_nonlinearity();
+  nl.shape.cross = 1;
+  nl.coefficients[cross_index(0)] = 0.002;
+  nl.coefficients[cross_index(1)] = -0.001;
+  nl.coefficients[cross_index(2)] = 0.0005;
+  nl.sigma[cross_index(1)] = 0.0002;
+  return nl;
+}
+
+// Without a cross-coupling the correction of one axis is u_i − v_i; with one, the Jacobian is
+// the derivative of u (central differences, h = 1e-3 mg; error ~1e-10) and the x axis adds
+// s e_x x_x x_y to its Legendre part.
+TEST(Nonlinearity, CorrectionAndJacobianMatchTheLinearisedReading) {
   const Eigen::Vector3d v(400.0, -700.0, 550.0);
-  const Eigen::Vector3d u = nl.linearise(v);
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(nl.correction(i, v[i]), u[i] - v[i], 1e-12);
-    Eigen::Vector3d up = v, down = v;
-    up[i] += 1e-3, down[i] -= 1e-3;
-    EXPECT_NEAR(nl.slope(i, v[i]), (nl.linearise(up)[i] - nl.linearise(down)[i]) / 2e-3 - 1.0, 1e-8);
-  }
+  const AxisNonlinearity legendre_only = sample_nonlinearity();
+  const Eigen::Vector3d u = legendre_only.linearise(v);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(legendre_only.correction(i, v[i]), u[i] - v[i], 1e-12);
   // The x axis: 0.003 · 1000 · P2(0.4) = 3 · (3 · 0.16 − 1)/2 = −0.78 mg.
   EXPECT_NEAR(u[0] - v[0], -0.78, 1e-12);
+  const AxisNonlinearity nl = sample_cross_coupled();
+  // −0.78 mg + 1000 · 0.002 · 0.4 · (−0.7) = −0.78 − 0.56 mg; z: P2, P3 and 1000 · 0.0005 · 0.55 · 0.4.
+  EXPECT_NEAR(nl.linearise(v)[0] - v[0], -1.34, 1e-12);
+  EXPECT_NEAR(nl.linearise(v)[2] - v[2], nl.correction(2, v[2]) + 0.11, 1e-12);
+  for (const AxisNonlinearity& a : {legendre_only, nl}) {
+    const Eigen::Matrix3d J = a.jacobian(v);
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d h = 1e-3 * Eigen::Vector3d::Unit(j);
+      EXPECT_NEAR((J.col(j) - (a.linearise(v + h) - a.linearise(v - h)) / 2e-3).norm(), 0.0, 1e-8) << j;
+    }
+  }
+  EXPECT_NEAR(nl.jacobian(v)(0, 1), 0.002 * 0.4, 1e-15);  // ∂u_x/∂v_y = e_x x_x
+  EXPECT_DOUBLE_EQ(legendre_only.jacobian(v)(0, 1), 0.0);
+}
+
+// The shapes' text ("D", "D+xy", "D+xz") reads back what it writes, and anything else is
+// refused.
+TEST(Nonlinearity, ShapeTextRoundTripAndRefusals) {
+  for (int d = 1; d <= kMaxNonlinearDegree; ++d)
+    for (int c = 0; c <= 2; ++c) {
+      const NonlinearShape s{d, c};
+      EXPECT_EQ(parse_nonlinear_shape(to_string(s)), s) << to_string(s);
+    }
+  EXPECT_EQ(to_string(NonlinearShape{4, 1}), "4+xy");
+  EXPECT_EQ(to_string(NonlinearShape{1, 2}), "1+xz");
+  for (const char* bad : {"", "0", "5", "4+", "4+yx", "4xy", "+xy", "12", "4+xy+xz"})
+    EXPECT_THROW(parse_nonlinear_shape(bad), ArgumentError) << bad;
 }
 
 // The correction of a small change near a reading (the coil amplitude on the Earth's field) is
@@ -85,7 +120,7 @@ TEST(Nonlinearity, DifferentialCorrectionIsTheDerivativeOfToHousing) {
   t.angles_rad = {0.01, -0.02, 0.03};
   t.offset = {300.0, -200.0, 50.0};
   EXPECT_NEAR((t.differential_correction({1, 2, 3}) - t.correction_matrix()).norm(), 0.0, 0.0);
-  AxisNonlinearity nl = sample_nonlinearity();
+  AxisNonlinearity nl = sample_cross_coupled();
   nl.scale = 48000.0;
   t.nonlinearity = nl;
   const Eigen::Vector3d m(20000.0, -30000.0, 35000.0);
@@ -97,13 +132,13 @@ TEST(Nonlinearity, DifferentialCorrectionIsTheDerivativeOfToHousing) {
   }
 }
 
-// The calibration JSON keeps the non-linearity (to 1e-15) and refuses a broken one, naming
-// where.
+// The calibration JSON keeps the non-linearity, cross-coupling included (to 1e-15), and
+// refuses a broken one, naming where.
 TEST(Nonlinearity, JsonRoundTripAndRefusals) {
   Calibration cal;
   TriadCalibration t;
   t.triad = {"acc", TriadKind::Accelerometer};
-  t.nonlinearity = sample_nonlinearity();
+  t.nonlinearity = sample_cross_coupled();
   cal.triads.push_back(t);
   t.triad = {"mag1", TriadKind::Magnetometer};
   t.nonlinearity.reset();
@@ -113,11 +148,11 @@ TEST(Nonlinearity, JsonRoundTripAndRefusals) {
   ASSERT_TRUE(back.triads[0].nonlinearity);
   EXPECT_FALSE(back.triads[1].nonlinearity);
   const AxisNonlinearity& b = *back.triads[0].nonlinearity;
-  EXPECT_EQ(b.degree, 3);
+  EXPECT_EQ(b.shape, (NonlinearShape{3, 1}));
   EXPECT_DOUBLE_EQ(b.scale, 1000.0);
   for (int i = 0; i < kNonlinearTerms; ++i) {
-    EXPECT_NEAR(b.coefficients[static_cast<std::size_t>(i)], t.nonlinearity ? 0 : sample_nonlinearity().coefficients[static_cast<std::size_t>(i)], 1e-15);
-    EXPECT_NEAR(b.sigma[static_cast<std::size_t>(i)], sample_nonlinearity().sigma[static_cast<std::size_t>(i)], 1e-15);
+    EXPECT_NEAR(b.coefficients[static_cast<std::size_t>(i)], sample_cross_coupled().coefficients[static_cast<std::size_t>(i)], 1e-15);
+    EXPECT_NEAR(b.sigma[static_cast<std::size_t>(i)], sample_cross_coupled().sigma[static_cast<std::size_t>(i)], 1e-15);
   }
   const Eigen::Vector3d m(410.0, -690.0, 560.0);
   EXPECT_NEAR((back.triads[0].to_housing(m) - cal.triads[0].to_housing(m)).norm(), 0.0, 1e-12);
@@ -137,6 +172,38 @@ TEST(Nonlinearity, JsonRoundTripAndRefusals) {
   refused("\"degree\": 3", "\"degree\": 2", "coefficients[1][1]");  // a P3 term beyond degree 2
   refused("\"scale\": 1000.0", "\"scale\": -1.0", "sensors.acc.nonlinearity.scale");
   refused("0.003", "0.3", "coefficients[0][0]");
+  {  // partners x, z, x: not one of the two cyclic arrangements
+    std::string bad = json;
+    const auto y = bad.find("\"y\"", bad.find("\"partner\""));
+    ASSERT_NE(y, std::string::npos);
+    bad.replace(y, 3, "\"x\"");
+    try {
+      calibration_from_json(bad, "c.json");
+      ADD_FAILURE() << "accepted partners x, z, x";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("sensors.acc.nonlinearity.cross_coupling.partner"), std::string::npos) << e.what();
+    }
+  }
+  refused("0.0005", "-0.5", "cross_coupling.coefficients[2]");
+  // Degree 1 without a cross-coupling is no non-linearity at all.
+  std::string legendre_free = calibration_to_json(cal);
+  const auto cc = legendre_free.find(",\n        \"cross_coupling\"");
+  ASSERT_NE(cc, std::string::npos);
+  legendre_free.erase(cc, legendre_free.find('}', cc) + 1 - cc);
+  const auto deg = legendre_free.find("\"degree\": 3");
+  ASSERT_NE(deg, std::string::npos);
+  legendre_free.replace(deg, 11, "\"degree\": 1");
+  for (const char* term : {"0.003", "-0.002", "0.001", "0.0015"}) {
+    const auto at = legendre_free.find(term);
+    ASSERT_NE(at, std::string::npos) << term;
+    legendre_free.replace(at, std::string(term).size(), "0.0");
+  }
+  try {
+    calibration_from_json(legendre_free, "c.json");
+    ADD_FAILURE() << "accepted a non-linearity without terms";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs a degree from 2 or a cross_coupling"), std::string::npos) << e.what();
+  }
 }
 
 // The pointing vector from the two fields is the survey's [cos P cos A, cos P sin A, −sin P]
@@ -185,26 +252,34 @@ TEST(Nonlinearity, LargeRecordingsAreNotSearchedAndSaySo) {
                            [](const QualityFlag& f) { return f.code == "nonlinear_not_checked"; }));
 }
 
+/// A scatter unit of `seed` with 16 static shots whose accelerometer's readings carry the
+/// distortion `d` (core/nonlinearity.hpp's order; cross-coupling partners `cross`).
+Simulation distorted_accelerometer(std::uint64_t seed, const std::array<double, kNonlinearTerms>& d, int cross) {
+  SimulationSpec spec = scatter_unit(seed);
+  spec.triads[0].nonlinearity = d;
+  spec.triads[0].nonlinearity_cross = cross;
+  ScatterSpec procedure;
+  procedure.static_shots = 16;
+  return simulate_scatter_procedure(spec, procedure);
+}
+
 // An accelerometer 0.3 % non-linear per axis (P2 and P3, 3 mg at full scale against 0.3 mg of
 // noise): the terms are chosen for it and not for the magnetometers, the fitted correction is
 // the distortion's inverse (c = −d within 3σ + 2·10⁻⁴ for the second-order remainder d²n²),
 // and the roll groups' pointing spread falls below the linear fit's.
 TEST(Nonlinearity, NonlinearAccelerometerIsFoundAndInverted) {
   int found = 0;
+  std::array<double, kNonlinearTerms> d{};
+  d[nonlinear_index(0, 2)] = 0.003, d[nonlinear_index(1, 2)] = -0.003, d[nonlinear_index(2, 2)] = 0.002;
+  d[nonlinear_index(0, 3)] = -0.002, d[nonlinear_index(1, 3)] = 0.002, d[nonlinear_index(2, 3)] = 0.003;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-    SimulationSpec spec = scatter_unit(seed);
-    auto& d = spec.triads[0].nonlinearity;
-    d[nonlinear_index(0, 2)] = 0.003, d[nonlinear_index(1, 2)] = -0.003, d[nonlinear_index(2, 2)] = 0.002;
-    d[nonlinear_index(0, 3)] = -0.002, d[nonlinear_index(1, 3)] = 0.002, d[nonlinear_index(2, 3)] = 0.003;
-    ScatterSpec procedure;
-    procedure.static_shots = 16;
-    const Simulation sim = simulate_scatter_procedure(spec, procedure);
+    const Simulation sim = distorted_accelerometer(seed, d, 0);
     const Calibration cal = calibrate_ml(sim.recording);
     for (std::size_t k = 1; k < cal.triads.size(); ++k) EXPECT_FALSE(cal.triads[k].nonlinearity) << seed;
     if (!cal.triads[0].nonlinearity) continue;
     ++found;
     const AxisNonlinearity& nl = *cal.triads[0].nonlinearity;
-    EXPECT_GE(nl.degree, 3) << seed;
+    EXPECT_GE(nl.shape.degree, 3) << seed;
     for (int axis = 0; axis < 3; ++axis)
       for (int n = 2; n <= 3; ++n) {
         const auto i = static_cast<std::size_t>(nonlinear_index(axis, n));
@@ -225,6 +300,35 @@ TEST(Nonlinearity, NonlinearAccelerometerIsFoundAndInverted) {
     EXPECT_LT(mean_spread(cal), mean_spread(lin)) << seed;
   }
   EXPECT_EQ(found, 5);
+}
+
+// An accelerometer with P2 (0.2–0.3 %) and a cross-coupling of each axis with the next
+// (u_i += s d_i^× x_i x_{i+1}, 0.3–0.4 %: up to 2 mg against 0.3 mg of noise), the kind IEEE Std
+// 1293's K_ip describes, in 20 simulated units: cross-validation never gives the magnetometers
+// a term, nor the accelerometer the other arrangement of partners; it finds the cross-coupling
+// in at least 15 (measured: 15; 3 more get Legendre terms alone, 2 none: 24 + 16 shots at 0.3 mg
+// do not always show it clearly enough), and the fitted coefficients are the distortion's
+// inverse (e = −d^× within 4σ + 2·10⁻⁴, the second-order remainder: 60 coefficients, the
+// largest measured deviation 3.5σ).
+TEST(Nonlinearity, CrossCoupledAccelerometerIsFoundAndInverted) {
+  int found = 0;
+  std::array<double, kNonlinearTerms> d{};
+  d[nonlinear_index(0, 2)] = 0.003, d[nonlinear_index(1, 2)] = -0.003, d[nonlinear_index(2, 2)] = 0.002;
+  d[cross_index(0)] = 0.004, d[cross_index(1)] = -0.004, d[cross_index(2)] = 0.003;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const Simulation sim = distorted_accelerometer(seed, d, 1);
+    const Calibration cal = calibrate_ml(sim.recording);
+    for (std::size_t k = 1; k < cal.triads.size(); ++k) EXPECT_FALSE(cal.triads[k].nonlinearity) << seed;
+    if (!cal.triads[0].nonlinearity || cal.triads[0].nonlinearity->shape.cross == 0) continue;
+    ++found;
+    const AxisNonlinearity& nl = *cal.triads[0].nonlinearity;
+    EXPECT_EQ(nl.shape.cross, 1) << seed;
+    for (int axis = 0; axis < 3; ++axis) {
+      const auto i = static_cast<std::size_t>(cross_index(axis));
+      EXPECT_NEAR(nl.coefficients[i], -d[i], 4 * nl.sigma[i] + 2e-4) << "seed " << seed << " axis " << axis;
+    }
+  }
+  EXPECT_GE(found, 15);
 }
 
 }  // namespace

@@ -50,12 +50,13 @@ struct TriadCalibration {
   Eigen::Matrix3d C_sensor_housing() const;
   /// The matrix that corrects a reading: f_H = M (m − o), M = Cᵀ K⁻¹ (Cᵀ without K).
   Eigen::Matrix3d correction_matrix() const;
-  /// The corrected reading in the housing frame: f_H = Cᵀ K⁻¹ u, u = (m − o) linearised per
-  /// axis where a non-linearity was fitted (u = m − o otherwise).
+  /// The corrected reading in the housing frame: f_H = Cᵀ K⁻¹ u, u = (m − o) linearised
+  /// where a non-linearity was fitted (u = m − o otherwise).
   Eigen::Vector3d to_housing(const Eigen::Vector3d& m) const;
   /// The matrix that corrects a small change δm of a reading near m (an alternating coil's
-  /// amplitude on the Earth's field): δf_H = D δm, D = Cᵀ K⁻¹ diag(1 + N_i'(m_i − o_i)), the
-  /// non-linearity's local slope (D = correction_matrix() for a linear triad).
+  /// amplitude on the Earth's field): δf_H = D δm, D = Cᵀ K⁻¹ ∂u/∂v at v = m − o, the
+  /// non-linearity's local slope, cross-coupling included (D = correction_matrix() for a
+  /// linear triad).
   Eigen::Matrix3d differential_correction(const Eigen::Vector3d& m) const;
   /// Sensitivity of each sensor axis (norms of the rows of K; 1 without K).
   Eigen::Vector3d sensitivities() const;

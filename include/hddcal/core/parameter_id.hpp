@@ -18,7 +18,7 @@ enum class Quantity {
   TurntableTilt,    ///< the turntable tilt τ [x, y] (rad)
   StepAngle,        ///< a step's roll or azimuth angle (rad), a per-shot nuisance parameter
   StepOrientation,  ///< a static shot's orientation (tangent of a quaternion), per shot
-  Nonlinearity,     ///< a triad's per-axis Legendre coefficients c_{i,n}, component nonlinear_index(i, n)
+  Nonlinearity,     ///< a triad's non-linear coefficients: c_{i,n} at nonlinear_index(i, n), e_i at cross_index(i)
 };
 
 /// One scalar parameter.

@@ -61,14 +61,14 @@ struct MlOptions {
   double huber_sigma = 3.0;
   /// Gravity (mg) that fixes the accelerometer's scale when its K is estimated.
   double gravity_mg = kTypicalGravity_mg;
-  /// Per-axis non-linear terms (core/nonlinearity.hpp) of the general model. By default
-  /// leave-one-roll-group-out cross-validation chooses each triad's degree (it needs two roll
-  /// groups; docs/model.md); false keeps every triad linear.
+  /// Non-linear terms (core/nonlinearity.hpp) of the general model. By default
+  /// leave-one-roll-group-out cross-validation chooses each triad's Legendre degree and
+  /// cross-coupling (it needs two roll groups; docs/model.md); false keeps every triad linear.
   bool nonlinear_auto = true;
-  /// Degrees given instead (triad name → 1 … kMaxNonlinearDegree, 1 = linear; triads not
-  /// named are linear): for a study such as an out-of-sample check of a chosen model. Empty:
-  /// as nonlinear_auto says.
-  std::vector<std::pair<std::string, int>> nonlinear_degree;
+  /// Terms given instead (triad name → degree 1 … kMaxNonlinearDegree, 1 = none, and
+  /// cross-coupling; triads not named are linear): for a study such as an out-of-sample check
+  /// of a chosen model. Empty: as nonlinear_auto says.
+  std::vector<std::pair<std::string, NonlinearShape>> nonlinear_shape;
 
   /// Throws ArgumentError naming the first option out of its range (σ ≥ 0, iterations ≥ 1,
   /// huber ≥ 0, gravity > 0, coverage limits). The estimators call it; so can a caller that

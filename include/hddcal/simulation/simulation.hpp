@@ -20,11 +20,13 @@ struct SimTriad {
   TriadKind kind = TriadKind::Magnetometer;
   Eigen::Vector3d misalignment_deg = Eigen::Vector3d::Zero();  ///< [γ azimuth, δ pitch, ε roll]
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();            ///< mg or nT
-  /// Per-axis non-linearity of the readings (simulate_scatter_procedure only): the linear
-  /// reading u = K C f_H is distorted axis by axis to u_i + s Σ_n d_{i,n} P_n(u_i / s) before
-  /// the offset, s the field's magnitude, d in core/nonlinearity.hpp's order. The correction
-  /// hddcal fits is its inverse, c ≈ −d to first order. All 0: linear.
+  /// Non-linearity of the readings (simulate_scatter_procedure only): the linear reading
+  /// u = K C f_H is distorted to u_i + s Σ_n d_{i,n} P_n(u_i / s) + s d_i^× (u_i / s)(u_p / s)
+  /// before the offset, s the field's magnitude, d in core/nonlinearity.hpp's order, p the
+  /// partner of cross-coupling `nonlinearity_cross` (1 or 2; 0: none). The correction hddcal
+  /// fits is its inverse, c ≈ −d to first order. All 0: linear.
   std::array<double, kNonlinearTerms> nonlinearity{};
+  int nonlinearity_cross = 0;
 };
 
 /// A unit and the conditions of its calibration procedure. Units: mg, nT, deg.

@@ -174,7 +174,8 @@
     root.append(el("h2", {}, "Non-linearity per axis"));
     root.append(el("p", { class: "note" }, "The correction N(v) the general model fitted to each axis (Legendre terms, chosen by " +
       "cross-validation over the roll groups), over the full scale ±s, with its 2σ band; the marks at the bottom are the " +
-      "recording's offset-free readings on that axis."));
+      "recording's offset-free readings on that axis. A triad with a cross-coupling (u_i += s e_i x_i x_p, x = v / s, p the " +
+      "partner axis) also shows the whole correction u − v at each of the recording's shots: it depends on the partner's reading too."));
     const grid = el("div", { class: "grid" });
     root.append(grid);
     for (const tr of list)
@@ -188,8 +189,10 @@
           { label: "", points: lower, color: "#999", line: true, dash: [3, 3] },
           { label: "readings", points: ax.readings.map((v) => ({ x: v, y: lo })), color: "#444", style: "line", radius: 4 },
         ];
-        chart(grid, `${tr.name} ${AXES[a]}: non-linearity (degree ${tr.degree})`, `v = m − o (${tr.unit})`, `N(v) (${tr.unit})`, sets,
-          `u = v + N(v), s = ${fmt(tr.scale, 1)} ${tr.unit}.`, { plugins: { legend: { labels: { filter: (item) => item.text !== "" } } } });
+        if (tr.cross) sets.push({ label: "u − v at the shots", points: pts(ax.readings, ax.total), color: COLORS[3], radius: 3 });
+        const cross = tr.cross ? ` Cross-coupling with ${tr.cross[a].partner}: e = ${fmt(tr.cross[a].e * 1e3, 3)} ± ${fmt(tr.cross[a].sigma * 1e3, 3)} ‰.` : "";
+        chart(grid, `${tr.name} ${AXES[a]}: non-linearity (degree ${tr.degree}${tr.cross ? ", cross-coupling" : ""})`, `v = m − o (${tr.unit})`, `N(v) (${tr.unit})`, sets,
+          `u = v + N(v), s = ${fmt(tr.scale, 1)} ${tr.unit}.${cross}`, { plugins: { legend: { labels: { filter: (item) => item.text !== "" } } } });
       });
   }
 
