@@ -195,10 +195,11 @@ std::vector<std::vector<NonlinearShape>> neighbours(const std::vector<NonlinearS
 std::vector<NonlinearShape> choose_nonlinear_shapes(const Recording& rec, const MlOptions& options) {
   std::vector<NonlinearShape> shape(rec.triads.size());
   if (!options.nonlinear_shape.empty()) {
-    for (const auto& [name, given] : options.nonlinear_shape) {
+    for (const auto& named : options.nonlinear_shape) {
+      const std::string& name = named.first;  // not a structured binding: a lambda captures it (clang 14)
       const auto it = std::find_if(rec.triads.begin(), rec.triads.end(), [&](const Triad& t) { return t.name == name; });
       if (it == rec.triads.end()) throw ArgumentError("non-linear terms for " + name + ": the recording has no such triad");
-      shape[static_cast<std::size_t>(it - rec.triads.begin())] = given;
+      shape[static_cast<std::size_t>(it - rec.triads.begin())] = named.second;
     }
     return shape;
   }
