@@ -33,7 +33,7 @@ NonlinearShape parse_nonlinear_shape(const std::string& text) {
 }
 
 std::string to_string(const NonlinearShape& shape) {
-  return std::to_string(shape.degree < 1 ? 1 : shape.degree) + kCrossSuffix[shape.cross];
+  return std::to_string(shape.degree) + kCrossSuffix[shape.cross];
 }
 
 double AxisNonlinearity::correction(int axis, double v) const {

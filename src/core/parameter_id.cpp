@@ -5,6 +5,7 @@
 
 #include "core/enum_names.hpp"
 #include "hddcal/core/nonlinearity.hpp"
+#include "hddcal/core/rotation.hpp"
 
 namespace hddcal {
 namespace {
@@ -23,8 +24,8 @@ constexpr detail::EnumNames<Quantity, 10> kQuantities{{{Quantity::Misalignment, 
 const char* to_string(Quantity q) { return detail::enum_name(kQuantities, q); }
 
 std::string component_name(Quantity q, int c) {
-  static const std::array<const char*, 3> angles{"azimuth", "pitch", "roll"}, xyz{"x", "y", "z"},
-      abc{"a", "b", "c"};
+  static const std::array<const char*, 3> angles{"azimuth", "pitch", "roll"}, abc{"a", "b", "c"};
+  const auto& xyz = kAxisNames;
   static const std::array<const char*, 2> pointing{"inclination", "azimuth"}, start{"pitch", "azimuth"};
   const auto i = static_cast<std::size_t>(c);
   switch (q) {

@@ -124,8 +124,8 @@ GeneralProblem::GeneralProblem(const Recording& rec, const std::vector<int>& gro
   p_.nl_scale.resize(nt, 1.0);
   if (!shape_.empty() && shape_.size() != nt) throw ArgumentError("general model: one non-linearity per triad");
   for (const NonlinearShape& sh : shape_)
-    if (sh.degree > kMaxNonlinearDegree || sh.cross < 0 || sh.cross > 2)
-      throw ArgumentError("general model: a non-linearity of degree ≤ kMaxNonlinearDegree and cross-coupling 0, 1 or 2");
+    if (sh.degree < 1 || sh.degree > kMaxNonlinearDegree || sh.cross < 0 || sh.cross > 2)
+      throw ArgumentError("general model: a non-linearity of degree 1 … kMaxNonlinearDegree and cross-coupling 0, 1 or 2");
   has_azimuth_ = !rec.steps_of(StepKind::Azimuth).empty();
 }
 
@@ -195,7 +195,7 @@ void GeneralProblem::fix_gauges() {
     if (const NonlinearShape sh = nonlinear_shape(k); !sh.linear()) {
       std::vector<int> unused;
       for (int axis = 0; axis < 3; ++axis) {
-        for (int n = std::max(sh.degree, 1) + 1; n <= kMaxNonlinearDegree; ++n) unused.push_back(nonlinear_index(axis, n));
+        for (int n = sh.degree + 1; n <= kMaxNonlinearDegree; ++n) unused.push_back(nonlinear_index(axis, n));
         if (sh.cross == 0) unused.push_back(cross_index(axis));
       }
       std::sort(unused.begin(), unused.end());

@@ -54,9 +54,6 @@ ojson scalar_json(const TriadCalibration& t) {
   return sc;
 }
 
-/// The axis names x, y, z.
-constexpr const char* kAxisName[] = {"x", "y", "z"};
-
 /// A triad's non-linearity: the Legendre coefficients with rows x, y, z and columns the
 /// degrees 2 … 4; the cross-coupling, where it has one, with each axis' partner.
 ojson nonlinearity_json(const AxisNonlinearity& nl) {
@@ -64,14 +61,14 @@ ojson nonlinearity_json(const AxisNonlinearity& nl) {
   ojson j = {{"model",
               "v = m - o; x = v / s; u_i = v_i + s * sum_{n=2..degree} c[i][n-2] * P_n(x_i) (Legendre) + s * e[i] * "
               "x_i * x_partner[i] (cross_coupling; e = 0 without); f_H = C^T K^-1 u"},
-             {"degree", std::max(nl.shape.degree, 1)},
+             {"degree", nl.shape.degree},
              {"scale", nl.scale},
              {"coefficients", table(nl.coefficients)},
              {"sigma", table(nl.sigma)}};
   if (nl.shape.cross != 0) {
     ojson partner = ojson::array(), e = ojson::array(), sigma = ojson::array();
     for (int i = 0; i < 3; ++i) {
-      partner.push_back(kAxisName[cross_partner(i, nl.shape.cross)]);
+      partner.push_back(kAxisNames[static_cast<std::size_t>(cross_partner(i, nl.shape.cross))]);
       e.push_back(nl.coefficients[static_cast<std::size_t>(cross_index(i))]);
       sigma.push_back(nl.sigma[static_cast<std::size_t>(cross_index(i))]);
     }
@@ -265,7 +262,7 @@ int cross_from_json(const nlohmann::json& partner, const std::string& path, cons
     for (int k = 1; k <= 2; ++k) {
       bool all = true;
       for (int i = 0; i < 3; ++i)
-        all = all && partner[static_cast<std::size_t>(i)] == kAxisName[cross_partner(i, k)];
+        all = all && partner[static_cast<std::size_t>(i)] == kAxisNames[static_cast<std::size_t>(cross_partner(i, k))];
       if (all) return k;
     }
   throw in.error(path, "expected the partners [\"y\", \"z\", \"x\"] or [\"z\", \"x\", \"y\"]");

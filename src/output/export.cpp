@@ -93,7 +93,7 @@ std::string export_c_header(const Calibration& cal, const ExportIdentity& id) {
                          " * cross-coupling of each axis with its partner axis (0 = x, 1 = y, 2 = z) */\n",
                          t.triad.name, kMaxNonlinearDegree);
       out += fmt::format("#define HDDCAL_{}_NL_DEGREE {}\nstatic const double HDDCAL_{}_NL_SCALE = {:.17g};\n", name,
-                         std::max(nl->shape.degree, 1), name, nl->scale);
+                         nl->shape.degree, name, nl->scale);
       out += fmt::format("static const double HDDCAL_{}_NL[3][{}] = {{\n", name, kNonlinearTermsPerAxis);
       for (int axis = 0; axis < 3; ++axis) {
         out += "  {";
@@ -133,7 +133,7 @@ std::string export_json_matrices(const Calibration& cal, const ExportIdentity& i
       j_nl = {{"model",
                "v = m - offset; x = v / scale; u_i = v_i + scale * sum_{n=2..degree} c[i][n-2] * P_n(x_i) + scale * "
                "cross[i] * x_i * x_partner[i]; f_H = CT u"},
-              {"degree", std::max(nl->shape.degree, 1)},
+              {"degree", nl->shape.degree},
               {"scale", nl->scale},
               {"coefficients", detail::to_json_array(nonlinear_table(nl->coefficients))}};
       if (nl->shape.cross != 0) {

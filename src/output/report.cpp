@@ -186,12 +186,12 @@ json nonlinearity_json(const Calibration& cal, const Recording* rec) {
     json tr;
     tr["name"] = t.triad.name;
     tr["unit"] = t.triad.unit();
-    tr["degree"] = std::max(nl.shape.degree, 1);
+    tr["degree"] = nl.shape.degree;
     tr["scale"] = nl.scale;
     if (nl.shape.cross != 0) {
       json cross = json::array();
       for (int axis = 0; axis < 3; ++axis)
-        cross.push_back({{"partner", std::string(1, "xyz"[cross_partner(axis, nl.shape.cross)])},
+        cross.push_back({{"partner", kAxisNames[static_cast<std::size_t>(cross_partner(axis, nl.shape.cross))]},
                          {"e", nl.coefficients[static_cast<std::size_t>(cross_index(axis))]},
                          {"sigma", nl.sigma[static_cast<std::size_t>(cross_index(axis))]}});
       tr["cross"] = cross;
@@ -199,11 +199,17 @@ json nonlinearity_json(const Calibration& cal, const Recording* rec) {
     const auto in_rec = rec ? std::find_if(rec->triads.begin(), rec->triads.end(),
                                            [&](const Triad& r) { return r.name == t.triad.name; })
                             : std::vector<Triad>::const_iterator{};
-    const bool has_readings = rec && in_rec != rec->triads.end();
+    // Per axis, the recording's offset-free readings and the whole correction u − v there.
+    std::array<json, 3> readings{json::array(), json::array(), json::array()}, total = readings;
+    if (rec && in_rec != rec->triads.end())
+      for (const auto& s : rec->steps) {
+        const Eigen::Vector3d off = s.readings[static_cast<std::size_t>(in_rec - rec->triads.begin())] - t.offset;
+        const Eigen::Vector3d n_v = nl.linearise(off) - off;
+        for (std::size_t axis = 0; axis < 3; ++axis) readings[axis].push_back(off[axis]), total[axis].push_back(n_v[axis]);
+      }
     json axes = json::array();
     for (int axis = 0; axis < 3; ++axis) {
-      json v = json::array(), n = json::array(), band = json::array(), readings = json::array(),
-           total = json::array();
+      json v = json::array(), n = json::array(), band = json::array();
       for (int i = 0; i < kCurvePoints; ++i) {
         const double x = -1.0 + 2.0 * i / (kCurvePoints - 1);
         double var = 0.0;
@@ -215,13 +221,8 @@ json nonlinearity_json(const Calibration& cal, const Recording* rec) {
         n.push_back(nl.correction(axis, x * nl.scale));
         band.push_back(2.0 * std::sqrt(var));
       }
-      if (has_readings)
-        for (const auto& s : rec->steps) {
-          const Eigen::Vector3d off = s.readings[static_cast<std::size_t>(in_rec - rec->triads.begin())] - t.offset;
-          readings.push_back(off[axis]);
-          total.push_back(nl.linearise(off)[axis] - off[axis]);
-        }
-      axes.push_back({{"v", v}, {"correction", n}, {"band", band}, {"readings", readings}, {"total", total}});
+      const auto a = static_cast<std::size_t>(axis);
+      axes.push_back({{"v", v}, {"correction", n}, {"band", band}, {"readings", readings[a]}, {"total", total[a]}});
     }
     tr["axes"] = axes;
     out.push_back(tr);

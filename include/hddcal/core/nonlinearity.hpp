@@ -38,7 +38,7 @@ constexpr int kNonlinearTerms = 3 * kNonlinearTermsPerAxis + 3;
 
 /// Which terms a triad's non-linearity has.
 struct NonlinearShape {
-  int degree = 1;  ///< highest Legendre degree (≤ 1: none; at most kMaxNonlinearDegree)
+  int degree = 1;  ///< highest Legendre degree, 1 … kMaxNonlinearDegree (1: none)
   int cross = 0;   ///< k of the cross-coupling partner p(i) = (i + k) mod 3: 0 none, 1 or 2
   bool linear() const { return degree < 2 && cross == 0; }
   friend bool operator==(const NonlinearShape&, const NonlinearShape&) = default;

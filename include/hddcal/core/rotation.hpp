@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 
 namespace hddcal {
@@ -80,6 +81,9 @@ template <typename T>
 Matrix3<T> housing_from_nav(const T& azimuth, const T& pitch, const T& roll) {
   return Tx(roll) * Ty(pitch) * Tz(azimuth);
 }
+
+/// The names of a frame's axes 0, 1, 2.
+inline constexpr std::array<const char*, 3> kAxisNames{"x", "y", "z"};
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double deg2rad(double deg) { return deg * kPi / 180.0; }
