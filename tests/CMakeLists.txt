@@ -17,6 +17,7 @@ add_executable(hddcal_tests
   navigation/test_path_uncertainty.cpp
   navigation/test_path_pipeline.cpp
   navigation/test_horizontal_ellipse.cpp
+  navigation/test_interference.cpp
   navigation/test_geomagnetic_model.cpp
   navigation/test_tool_model.cpp
   navigation/test_epoch_fix.cpp

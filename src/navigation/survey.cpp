@@ -43,11 +43,14 @@ void SurveyOptions::validate() const {
 SurveyStation survey_station(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
                              const Calibration* cal, const SurveyOptions& options) {
   if (readings.size() != triads.size()) throw ArgumentError("survey: one reading per triad is needed");
+  if (!options.interference_H.empty() && options.interference_H.size() != triads.size())
+    throw ArgumentError("survey: one interference correction per triad is needed");
   Eigen::Vector3d g = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> mags;
   bool have_acc = false;
   for (std::size_t k = 0; k < triads.size(); ++k) {
-    const Eigen::Vector3d f = cal ? cal->triad(triads[k].name).to_housing(readings[k]) : readings[k];
+    Eigen::Vector3d f = cal ? cal->triad(triads[k].name).to_housing(readings[k]) : readings[k];
+    if (!options.interference_H.empty()) f -= options.interference_H[k];
     if (triads[k].kind == TriadKind::Accelerometer) {
       g = f;
       have_acc = true;

@@ -7,6 +7,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/navigation/survey.hpp"
+#include "hddcal/navigation/interference.hpp"
 
 namespace hddcal {
 namespace {
@@ -16,8 +17,8 @@ constexpr double kStepOfSigma = 1e-3;
 
 /// [azimuth, inclination, toolface] (rad) of a station.
 Eigen::Vector3d survey_angles(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
-                              const Calibration* cal) {
-  const Orientation o = survey_station(triads, readings, cal).orientation;
+                              const Calibration* cal, const SurveyOptions& options = {}) {
+  const Orientation o = survey_station(triads, readings, cal, options).orientation;
   return {o.azimuth, kPi / 2 - o.pitch, o.roll};
 }
 
@@ -43,10 +44,40 @@ std::vector<double> survey_noise(const std::vector<Triad>& triads, const Calibra
   return out;
 }
 
+namespace {
+
+/// The interference estimate's share: J Σ_θ Jᵀ, J the derivative of the angles by θ (central
+/// differences of the corrected survey along each column of θ).
+Eigen::Matrix3d interference_covariance(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
+                                        const Calibration* cal, const InterferenceEstimate& e) {
+  const Eigen::Index n = e.theta.size();
+  Eigen::MatrixXd J(3, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double h = kStepOfSigma * std::max(std::sqrt(std::max(e.covariance(j, j), 0.0)), 1e-3);
+    SurveyOptions plus, minus;
+    for (std::size_t k = 0; k < triads.size(); ++k) {
+      const Eigen::Vector3d d = e.field_map[k].col(j) * h;
+      plus.interference_H.push_back(e.field_at(k) + d);
+      minus.interference_H.push_back(e.field_at(k) - d);
+    }
+    J.col(j) = angle_difference(survey_angles(triads, readings, cal, plus), survey_angles(triads, readings, cal, minus)) /
+               (2 * h);
+  }
+  return J * e.covariance * J.transpose();
+}
+
+}  // namespace
+
 SurveySigma survey_sigma(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
-                         const Calibration* cal, const std::vector<double>& noise) {
+                         const Calibration* cal, const std::vector<double>& noise,
+                         const InterferenceEstimate* interference) {
   if (noise.size() != triads.size() || readings.size() != triads.size())
     throw ArgumentError("survey_sigma: one reading and one noise σ per triad are needed");
+  const bool corrected = interference && !interference->empty();
+  if (corrected && interference->field_map.size() != triads.size())
+    throw ArgumentError("survey_sigma: the interference estimate is of other triads");
+  SurveyOptions options;
+  if (corrected) options.interference_H = interference->correction();
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   // The readings' noise: Σ_k σ_k² J_k J_kᵀ, J_k the derivative by triad k's reading.
   for (std::size_t k = 0; k < triads.size(); ++k) {
@@ -55,7 +86,8 @@ SurveySigma survey_sigma(const std::vector<Triad>& triads, const std::vector<Eig
       std::vector<Eigen::Vector3d> plus = readings, minus = readings;
       plus[k][a] += h, minus[k][a] -= h;
       const Eigen::Vector3d d =
-          angle_difference(survey_angles(triads, plus, cal), survey_angles(triads, minus, cal)) / (2 * h);
+          angle_difference(survey_angles(triads, plus, cal, options), survey_angles(triads, minus, cal, options)) /
+          (2 * h);
       cov += noise[k] * noise[k] * d * d.transpose();
     }
   }
@@ -73,11 +105,13 @@ SurveySigma survey_sigma(const std::vector<Triad>& triads, const std::vector<Eig
         auto& tm = minus.triads[static_cast<std::size_t>(t - cal->triads.data())];
         if (p < 3) tp.angles_rad[p] += h, tm.angles_rad[p] -= h;
         else tp.offset[p - 3] += h, tm.offset[p - 3] -= h;
-        J.col(p) = angle_difference(survey_angles(triads, readings, &plus), survey_angles(triads, readings, &minus)) /
+        J.col(p) = angle_difference(survey_angles(triads, readings, &plus, options),
+                                    survey_angles(triads, readings, &minus, options)) /
                    (2 * h);
       }
       cov += J * C * J.transpose();
     }
+  if (corrected) cov += interference_covariance(triads, readings, cal, *interference);
   SurveySigma s;
   s.covariance = cov;
   s.azimuth = std::sqrt(std::max(cov(0, 0), 0.0));

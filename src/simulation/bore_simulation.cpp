@@ -18,6 +18,9 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 /// The most stations a simulated crossing may have.
 constexpr double kMaxStations = 1e6;
+/// Limits of a simulated BHA's poles (nT·m²: 10⁵ nT at 1 m) and cross-axial fields (nT).
+constexpr double kMaxPole_nT_m2 = 1e5;
+constexpr double kMaxCrossAxial_nT = 1e4;
 
 /// One piece of the design in its vertical plane: the inclination runs linearly in md from
 /// inc0 to inc1 (rad) over `length` (m): a straight tangent where they are equal, else a
@@ -74,6 +77,35 @@ void BoreSpec::validate() const {
     throw ArgumentError(fmt::format("bore: the entry and exit do not fit in {:g} m of length", length_m));
   if (bore_design_length(*this) / spacing_m > kMaxStations)
     throw ArgumentError(fmt::format("bore: more than {:g} stations", kMaxStations));
+  if (bha) {
+    bha->validate();
+    if (poles_nT_m2.size() != static_cast<std::size_t>(bha->num_poles()))
+      throw ArgumentError(fmt::format("bore: the BHA has {} pole(s): give one strength each", bha->num_poles()));
+  }
+  for (double p : poles_nT_m2)
+    if (!std::isfinite(p) || std::abs(p) > kMaxPole_nT_m2)
+      throw ArgumentError(fmt::format("bore: a pole strength must be finite, within ±{:g} nT·m²", kMaxPole_nT_m2));
+  for (const auto& c : cross_axial_nT)
+    if (!c.allFinite() || c.cwiseAbs().maxCoeff() > kMaxCrossAxial_nT)
+      throw ArgumentError(fmt::format("bore: a cross-axial field must be finite, within ±{:g} nT", kMaxCrossAxial_nT));
+}
+
+Eigen::Vector3d bore_interference_at(const BoreSpec& spec, const std::string& name, std::size_t index) {
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  if (!spec.bha) return d;
+  const Eigen::VectorXd a = spec.bha->axial_coefficients(name);
+  for (Eigen::Index j = 0; j < a.size(); ++j) d[0] += a[j] * spec.poles_nT_m2[static_cast<std::size_t>(j)];
+  if (index < spec.cross_axial_nT.size()) d.tail<2>() = spec.cross_axial_nT[index];
+  return d;
+}
+
+Eigen::Vector3d draw_local_field(double F, double dip_deg, double dec_deg, double sF, double sI, double sD,
+                                 std::uint64_t seed, double* drawn_declination_deg) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  const double f = F + sF * N01(rng), i = (dip_deg + sI * N01(rng)) * kDeg;
+  if (drawn_declination_deg) *drawn_declination_deg = dec_deg + sD * N01(rng);
+  return {f * std::cos(i), 0.0, f * std::sin(i)};
 }
 
 double bore_design_length(const BoreSpec& spec) {
@@ -120,6 +152,14 @@ SimulatedBore simulate_bore(const SimulationSpec& unit, const BoreSpec& spec) {
                     .toRotationMatrix()
                     .transpose());
   }
+  // The drill string's field in H per triad, constant over the run.
+  std::vector<Eigen::Vector3d> interference(unit.triads.size(), Eigen::Vector3d::Zero());
+  nlohmann::ordered_json interference_json = nlohmann::ordered_json::object();
+  for (std::size_t k = 0, m = 0; k < unit.triads.size(); ++k) {
+    if (unit.triads[k].kind != TriadKind::Magnetometer) continue;
+    interference[k] = bore_interference_at(spec, unit.triads[k].name, m++);
+    interference_json[unit.triads[k].name] = {interference[k][0], interference[k][1], interference[k][2]};
+  }
   SimulatedBore out;
   out.entry = bore_design_at(spec, 0.0);
   const double total = bore_design_length(spec);
@@ -152,7 +192,7 @@ SimulatedBore simulate_bore(const SimulationSpec& unit, const BoreSpec& spec) {
       const bool acc = unit.triads[k].kind == TriadKind::Accelerometer;
       const double sigma = acc ? unit.acc_noise_mg : unit.mag_noise_nT;
       const Eigen::Vector3d f_N = acc ? Eigen::Vector3d(0, 0, unit.gravity_mg) : spec.field_N_nT;
-      const Eigen::Vector3d m = C[k] * (H_N * f_N) + unit.triads[k].offset +
+      const Eigen::Vector3d m = C[k] * (H_N * f_N + interference[k]) + unit.triads[k].offset +
                                 sigma * Eigen::Vector3d(N01(rng), N01(rng), N01(rng));
       csv += fmt::format(",{:.4f},{:.4f},{:.4f}", m[0], m[1], m[2]);
     }
@@ -169,9 +209,17 @@ SimulatedBore simulate_bore(const SimulationSpec& unit, const BoreSpec& spec) {
       {"radius_m", spec.radius_m},       {"spacing_m", spec.spacing_m},             {"md_total_m", total},
       {"entry_tangent_m", l.entry_tangent}, {"level_m", l.level},                   {"exit_tangent_m", l.exit_tangent},
       {"field_N_nT", {spec.field_N_nT[0], spec.field_N_nT[1], spec.field_N_nT[2]}},
-      {"acc_noise_mg", unit.acc_noise_mg}, {"mag_noise_nT", unit.mag_noise_nT},     {"seed", spec.seed}};
+      {"acc_noise_mg", unit.acc_noise_mg}, {"mag_noise_nT", unit.mag_noise_nT},     {"seed", spec.seed},
+      {"interference_H_nT", interference_json}};
+  nlohmann::ordered_json cfg_out = cfg;
+  if (spec.bha) {
+    nlohmann::ordered_json poles = nlohmann::ordered_json::object();
+    const auto names = spec.bha->pole_names();
+    for (std::size_t j = 0; j < names.size(); ++j) poles[names[j]] = spec.poles_nT_m2[j];
+    cfg_out["poles_nT_m2"] = poles;
+  }
   const nlohmann::ordered_json truth = {
-      {"format", "hddcal.bore-truth.v1"}, {"tie_on", to_json(out.entry)}, {"stations", stations}, {"cfg", cfg}};
+      {"format", "hddcal.bore-truth.v1"}, {"tie_on", to_json(out.entry)}, {"stations", stations}, {"cfg", cfg_out}};
   out.truth_json = truth.dump(1) + "\n";
   return out;
 }

@@ -38,6 +38,10 @@ struct SurveyOptions {
   double max_field_error_nT = 300.0;
   double max_dip_error_deg = 0.25;
   double max_gravity_error_mg = 2.5;
+  /// The drill string's interference per triad (nT, housing frame, in the order of the triads;
+  /// empty = none), subtracted from each reading after the calibration: a run's estimate
+  /// (InterferenceEstimate::correction, navigation/interference.hpp).
+  std::vector<Eigen::Vector3d> interference_H;
   /// Throws ArgumentError for a reference a sensor cannot read (a field in µT, a gravity in
   /// m/s² or g, named as such: io/plausibility.hpp), a dip outside ±90° or a negative limit.
   void validate() const;
@@ -58,7 +62,8 @@ struct SurveyStation {
 };
 
 /// Surveys one station: `readings` are the raw triad readings in the order of `triads`
-/// (accelerometer first), corrected with `calibration` where given.
+/// (accelerometer first), corrected with `calibration` where given and then for the
+/// interference of `options` where it has one.
 SurveyStation survey_station(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
                              const Calibration* calibration, const SurveyOptions& options = {});
 

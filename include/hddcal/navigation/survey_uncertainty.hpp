@@ -10,6 +10,8 @@
 
 namespace hddcal {
 
+struct InterferenceEstimate;
+
 /// 1σ of a station's angles (rad).
 struct SurveySigma {
   double azimuth = 0.0;      ///< magnetic azimuth, from the mean magnetometer
@@ -27,8 +29,11 @@ struct SurveySigma {
 /// The derivatives are central differences of survey_station itself (steps of 10⁻⁴ σ scale),
 /// so the propagation follows exactly the orientation the survey reports. Without a
 /// calibration the raw readings are the housing frame and only the noise counts.
+///   - where `interference` is a run's estimate (not empty), its covariance Σ_θ (J Σ_θ Jᵀ, J the
+///     derivative by θ); the angles are then those of the readings corrected by it.
 SurveySigma survey_sigma(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
-                         const Calibration* calibration, const std::vector<double>& noise);
+                         const Calibration* calibration, const std::vector<double>& noise,
+                         const InterferenceEstimate* interference = nullptr);
 
 /// The noise σ per triad a calibration estimated (its noise_sigma), for survey_sigma;
 /// `acc_sigma_mg` / `mag_sigma_nT` > 0 override it. Throws ArgumentError when neither gives one.

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "hddcal/core/bha.hpp"
 #include "hddcal/simulation/simulation.hpp"
 
 namespace hddcal {
@@ -26,8 +27,16 @@ struct BoreSpec {
   /// The Earth's field in N at the site (nT): [horizontal, 0, vertical] for magnetic North.
   Eigen::Vector3d field_N_nT{20000.0, 0.0, 44000.0};
   std::uint64_t seed = 3;
+  /// The drill string's interference (shared/spec/interference.md): the BHA's geometry with
+  /// its pole strengths (nT·m², in the order of BhaGeometry::pole_names) and a constant
+  /// cross-axial field per magnetometer (nT, housing y and z, in the unit's magnetometer
+  /// order; missing ones are zero). Without a BHA the readings carry no interference.
+  std::optional<BhaGeometry> bha;
+  std::vector<double> poles_nT_m2;
+  std::vector<Eigen::Vector2d> cross_axial_nT;
   /// Throws ArgumentError for a design that cannot be drilled (a bend that does not fit the
-  /// depth or the length, non-positive lengths, angles outside 0…60°).
+  /// depth or the length, non-positive lengths, angles outside 0…60°), or a BHA with other than
+  /// one strength per pole or strengths not finite.
   void validate() const;
 };
 
@@ -40,6 +49,18 @@ struct BoreTruthStation {
   double pitch_deg = 0.0, roll_deg = 0.0;
   Eigen::Vector3d position_N = Eigen::Vector3d::Zero();  ///< north, east, TVD from the entry (m)
 };
+
+/// The interference the spec's BHA gives at magnetometer `name` (nT, housing frame): the
+/// poles' axial field and its cross-axial field (`index`: its place among the magnetometers).
+Eigen::Vector3d bore_interference_at(const BoreSpec& spec, const std::string& name, std::size_t index);
+
+/// A local field drawn within a reference's 1σ (a model's error: the field at a site differs
+/// from the model's by crustal anomalies): total field, dip and declination each offset by a
+/// normal draw of its σ. Returns [horizontal, 0, vertical] (nT) in magnetic N and sets
+/// `declination_deg` to the drawn declination.
+Eigen::Vector3d draw_local_field(double field_nT, double dip_deg, double declination_deg, double field_sigma_nT,
+                                 double dip_sigma_deg, double declination_sigma_deg, std::uint64_t seed,
+                                 double* drawn_declination_deg);
 
 struct SimulatedBore {
   /// Survey stations (formats.md, a survey recording): station, md_m, acc_*, magK_* per row,

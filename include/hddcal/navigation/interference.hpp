@@ -1,0 +1,142 @@
+// The drill string's magnetic interference of a run, estimated from all its survey stations at
+// once (shared/spec/interference.md): maximum likelihood with the covariance, each station's
+// orientation its own parameter block, the run's interference and the local field global.
+//
+// The model of a station i (housing frame H, readings corrected with the calibration):
+//
+//   g_i   = C_H_N(A_i, P_i, R_i) [0, 0, G]                                   (mg)
+//   b_k,i = C_H_N(A_i, P_i, R_i) [F cos I, 0, F sin I] + ΔB_k                 (nT)
+//   ΔB_k  = [a_kᵀ p, c_k,y, c_k,z]
+//
+// with A, P, R the station's magnetic azimuth, pitch and roll, G the gravity, F and I the local
+// total field and dip, p the axial terms (the BHA's pole strengths, nT·m², a_k their field per
+// unit strength at magnetometer k, core/bha.hpp; without a BHA one axial field per
+// magnetometer, nT) and c_k the constant cross-axial field of magnetometer k (nT). What tells:
+//
+//   - the magnetometers' difference b_1 − b_2 = ΔB_1 − ΔB_2 at every station, whatever the
+//     orientation (mode Dual);
+//   - multi-station analysis: the reference's F and I as priors with the model's σ, so that
+//     |b| and the dip against them show an axial error wherever the axis is not perpendicular
+//     to the field (mode Msa: the magnetometers' mean, their difference unused).
+//
+// Every interference term has a weak Gaussian prior (InterferenceOptions): a combination the
+// run cannot determine then keeps the prior's σ instead of a confident wrong value, and the
+// estimate says which terms are determined and why the others are not.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hddcal/core/bha.hpp"
+#include "hddcal/core/recording.hpp"
+
+namespace hddcal {
+
+/// Which information the estimate uses.
+enum class InterferenceMode {
+  Auto,  ///< everything there is: the difference (≥ 2 magnetometers) and the reference (if given)
+  Dual,  ///< the magnetometers' difference alone; the local field a free parameter
+  Msa,   ///< multi-station analysis of the magnetometers' mean against the reference
+  Off,   ///< no estimate
+};
+const char* to_string(InterferenceMode m);
+/// The mode named "auto", "dual", "msa" or "off"; unset for any other text.
+std::optional<InterferenceMode> interference_mode_from_string(const std::string& text);
+
+/// The reference field at the site with its 1σ (a model's error model or a local survey).
+struct ReferencePrior {
+  double field_nT = 0.0;        ///< total field F (nT)
+  double dip_rad = 0.0;         ///< dip I (rad, positive down)
+  double field_sigma_nT = 0.0;  ///< 1σ of F (nT), > 0
+  double dip_sigma_rad = 0.0;   ///< 1σ of I (rad), > 0
+  /// Throws ArgumentError for a field outside 10 000…100 000 nT, a dip outside ±90° or a σ not > 0.
+  void validate() const;
+};
+
+struct InterferenceOptions {
+  InterferenceMode mode = InterferenceMode::Auto;
+  /// The BHA's geometry: its poles are the axial terms. Without it each magnetometer has an
+  /// axial field of its own.
+  std::optional<BhaGeometry> bha;
+  /// 1σ of the axial terms' prior, as the field a term gives at the nearest magnetometer (nT):
+  /// twice the largest typical axial interference (100–500 nT, interference.md), weak
+  /// against what a run determines (a few nT).
+  double axial_prior_nT = 1000.0;
+  /// 1σ of the cross-axial fields' prior (nT): typical ones are tens of nT.
+  double cross_prior_nT = 300.0;
+  /// Noise σ per component of a station's reading: accelerometer (mg), magnetometers (nT);
+  /// 0 = estimated from the run's residuals.
+  double acc_sigma_mg = 0.0, mag_sigma_nT = 0.0;
+  /// Huber threshold on a station's whitened residual norm (σ units); beyond 10σ a station is
+  /// rejected (as the calibration's robust fit does).
+  double huber_sigma = 3.0;
+  /// A term is determined when the run leaves it at most this fraction of its prior's σ.
+  double determined_ratio = 0.5;
+  int max_iterations = 100;
+  /// Throws ArgumentError naming the first option out of range (priors > 0, σ ≥ 0, ratio in
+  /// (0, 1), iterations ≥ 1) or a BHA its own validate() refuses.
+  void validate() const;
+};
+
+/// One estimated term, for people and files.
+struct InterferenceTerm {
+  std::string name;          ///< "pole behind", "mag1 axial", "mag2 cross (y)", "mag1 axial field", "Btotal", ...
+  std::string unit;          ///< "nT·m²", "nT", "deg", "mg"
+  double value = 0.0;        ///< in `unit`
+  double sigma = 0.0;        ///< 1σ, in `unit`
+  double prior_sigma = 0.0;  ///< the prior's 1σ; 0 = no prior
+  bool determined = true;    ///< σ ≤ determined_ratio × prior σ (always, without a prior)
+  std::string why;           ///< for a term not determined: why the run cannot tell it
+};
+
+/// How one station fitted.
+struct InterferenceStationFit {
+  std::string label;             ///< the station's name (or its index)
+  double residual_sigma = 0.0;   ///< worst whitened residual norm of its readings (σ units)
+  double weight = 1.0;           ///< Huber weight (× 10⁻⁴ when rejected)
+  bool outlier = false;          ///< beyond kOutlierSigma
+  bool rejected = false;         ///< beyond 10σ: rejected
+};
+
+struct InterferenceEstimate {
+  InterferenceMode mode = InterferenceMode::Off;  ///< the mode used (Auto resolved)
+  std::vector<std::string> triads;                ///< the run's triads, in the readings' order
+  /// The interference terms' values θ (axial terms, then cross-axial y, z per magnetometer; the
+  /// units of `terms`) and their covariance, the stations' orientations and the local field
+  /// marginalised.
+  Eigen::VectorXd theta;
+  Eigen::MatrixXd covariance;
+  /// Per triad (the readings' order) the 3 × θ map of ΔB_H = map θ (nT); zero for the
+  /// accelerometer.
+  std::vector<Eigen::MatrixXd> field_map;
+  /// θ's terms in order; then per magnetometer its axial field ("mag1 axial field", nT), the
+  /// combination a correction uses; then Btotal, dip and gravity.
+  std::vector<InterferenceTerm> terms;
+  double field_nT = 0.0, dip_rad = 0.0, gravity_mg = 0.0;  ///< the local field estimated
+  double acc_sigma_mg = 0.0, mag_sigma_nT = 0.0;           ///< the noise used (given or estimated)
+  std::vector<InterferenceStationFit> stations;
+  std::vector<std::string> notes;  ///< what is not determined and why; stations rejected
+
+  bool empty() const { return theta.size() == 0; }
+  /// ΔB_H (nT) at triad `k` (the readings' order) by the estimate; zero when empty.
+  Eigen::Vector3d field_at(std::size_t k) const;
+  /// field_at for every triad: the correction SurveyOptions::interference_H takes.
+  std::vector<Eigen::Vector3d> correction() const;
+};
+
+/// Estimates the interference of a run. `readings_H[i][k]`: station i's reading of triad k in
+/// the housing frame (calibrated), the accelerometer first as in `triads`; `labels` names the
+/// stations in messages (empty: their index). `reference` is needed by Msa (and used by Auto
+/// where given). Throws ArgumentError for a mode the unit or the reference cannot serve (Dual
+/// with one magnetometer, Msa without a reference), fewer than 3 stations or a BHA that does
+/// not place every magnetometer; SolverError when the fit fails. Mode Off returns an empty
+/// estimate.
+InterferenceEstimate estimate_interference(const std::vector<Triad>& triads,
+                                           const std::vector<std::vector<Eigen::Vector3d>>& readings_H,
+                                           const std::optional<ReferencePrior>& reference,
+                                           const InterferenceOptions& options,
+                                           const std::vector<std::string>& labels = {});
+
+}  // namespace hddcal
