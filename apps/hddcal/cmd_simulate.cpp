@@ -4,16 +4,63 @@
 #include "commands.hpp"
 #include "format.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/io/bha_json.hpp"
+#include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/simulation/bore_simulation.hpp"
 #include "hddcal/simulation/simulation.hpp"
+#include "site_option.hpp"
 
 namespace hddcal::cli {
 
+namespace {
+
+struct BoreArgs {
+  std::string bore, bore_truth, bha, reference_out;
+  std::vector<double> poles, cross;
+  SiteArgs site;
+  BoreSpec spec;
+};
+
+/// The crossing of the arguments: its BHA with poles and cross-axial fields, and at a site the
+/// local field drawn within the WMM2025's σ of the model (whose reference goes to
+/// --reference-out, what a surveyor would take).
+BoreSpec bore_spec_of(const BoreArgs& b, std::uint64_t seed, std::vector<std::pair<std::filesystem::path, std::string>>& files) {
+  BoreSpec bore = b.spec;
+  bore.seed = seed;
+  if (b.bha.empty()) {
+    refuse_unused({{"--poles", !b.poles.empty()}, {"--cross-axial", !b.cross.empty()}}, "without --bha");
+  } else {
+    bore.bha = read_bha(b.bha);
+    bore.poles_nT_m2 = b.poles;
+    if (b.cross.size() % 2 != 0) throw ArgumentError("--cross-axial: give Y,Z (nT) per magnetometer");
+    for (std::size_t i = 0; i + 1 < b.cross.size(); i += 2) bore.cross_axial_nT.emplace_back(b.cross[i], b.cross[i + 1]);
+  }
+  if (!b.site.given()) {
+    refuse_unused({{"--reference-out", !b.reference_out.empty()}}, "without --site");
+    return bore;
+  }
+  const SiteAt at = site_at(b.site);
+  const GeomagneticModel& model = GeomagneticModel::wmm2025();
+  const SiteReference r = site_reference(model, at.site, at.decimal_year, b.site.extrapolate);
+  double declination = 0;
+  bore.field_N_nT = draw_local_field(r.field_nT, rad2deg(r.dip_rad), rad2deg(r.declination_rad), *r.field_sigma_nT,
+                                     rad2deg(*r.dip_sigma_rad), rad2deg(*r.declination_sigma_rad), seed + 17, &declination);
+  bore.declination_deg = declination;
+  if (!b.reference_out.empty()) {
+    const ReferenceProvenance p{model.name(), b.site.date, at.decimal_year, at.site.longitude_deg, at.site.height_m};
+    files.emplace_back(b.reference_out, site_reference_to_json(r, p));
+  }
+  return bore;
+}
+
+}  // namespace
+
 Action add_simulate(CLI::App& app) {
   struct Args {
-    std::string output, truth, log, preset = "paper", tracking_log, tracking_truth, bore, bore_truth;
-    BoreSpec bore_spec;
+    std::string output, truth, log, preset = "paper", tracking_log, tracking_truth;
+    BoreArgs bore;
     LogSpec log_spec;
     TrackingLogSpec tl;
     bool asynchronous = false;
@@ -40,9 +87,17 @@ Action add_simulate(CLI::App& app) {
   app.add_option("--max-range", a->tl.placement.max_range_m, "farthest coil, m")->group(g)->capture_default_str()->check(positive());
   app.add_option("--mains-nT", a->tl.mains_nT, "mains interference amplitude, nT")->group(g)->capture_default_str()->check(non_negative());
   const char* b = "Bore (an HDD crossing surveyed by the unit)";
-  BoreSpec& bs = a->bore_spec;
-  app.add_option("--bore", a->bore, "also write survey stations along a crossing (CSV: station, md_m, triads)")->group(b);
-  app.add_option("--bore-truth", a->bore_truth, "their truth (JSON: tie-on and per station md, angles, north, east, TVD)")->group(b);
+  BoreSpec& bs = a->bore.spec;
+  app.add_option("--bore", a->bore.bore, "also write survey stations along a crossing (CSV: station, md_m, triads)")->group(b);
+  app.add_option("--bore-truth", a->bore.bore_truth, "their truth (JSON: tie-on and per station md, angles, north, east, TVD)")->group(b);
+  app.add_option("--bha", a->bore.bha, "the BHA's geometry (JSON, hddcal.bha.v1): its steel ends interfere")->group(b);
+  app.add_option("--poles", a->bore.poles, "the BHA's pole strengths, nT·m², behind then ahead (those it has)")
+      ->group(b)->delimiter(',');
+  app.add_option("--cross-axial", a->bore.cross, "a constant cross-axial field per magnetometer: Y1,Z1[,Y2,Z2...] nT")
+      ->group(b)->delimiter(',');
+  add_site_options(app, a->bore.site, false);
+  app.add_option("--reference-out", a->bore.reference_out,
+                 "with --site: the model's reference (JSON); the local field is drawn within its σ")->group(b);
   app.add_option("--heading", bs.heading_deg, "the crossing's magnetic azimuth, deg")->group(b)->capture_default_str();
   app.add_option("--declination", bs.declination_deg, "the site's declination, deg (true = magnetic + this)")->group(b)->capture_default_str();
   app.add_option("--length", bs.length_m, "horizontal length entry → exit, m")->group(b)->capture_default_str()->check(positive());
@@ -52,9 +107,13 @@ Action add_simulate(CLI::App& app) {
   app.add_option("--radius", bs.radius_m, "radius of the bends, m")->group(b)->capture_default_str()->check(positive());
   app.add_option("--spacing", bs.spacing_m, "station spacing along the bore, m")->group(b)->capture_default_str()->check(positive());
   return [a]() {
-    check_outputs({}, {a->output, a->truth, a->log, a->tracking_log, a->tracking_truth, a->bore, a->bore_truth});
+    check_outputs({a->bore.bha}, {a->output, a->truth, a->log, a->tracking_log, a->tracking_truth, a->bore.bore,
+                                  a->bore.bore_truth, a->bore.reference_out});
     if (a->tracking_log.empty()) refuse_unused({{"--tracking-truth", !a->tracking_truth.empty()}}, "without --tracking-log");
-    if (a->bore.empty()) refuse_unused({{"--bore-truth", !a->bore_truth.empty()}}, "without --bore");
+    if (a->bore.bore.empty())
+      refuse_unused({{"--bore-truth", !a->bore.bore_truth.empty()}, {"--bha", !a->bore.bha.empty()},
+                     {"--site", a->bore.site.given()}, {"--reference-out", !a->bore.reference_out.empty()}},
+                    "without --bore");
     if (a->tl.placement.min_range_m > a->tl.placement.max_range_m)
       throw ArgumentError("--min-range must not exceed --max-range");
     SimulationSpec spec = a->spec;
@@ -74,12 +133,10 @@ Action add_simulate(CLI::App& app) {
       files.emplace_back(a->tracking_log, sl.csv);
       if (!a->tracking_truth.empty()) files.emplace_back(a->tracking_truth, sl.truth_json);
     }
-    if (!a->bore.empty()) {
-      BoreSpec bore = a->bore_spec;
-      bore.seed = a->seed + 2;
-      const SimulatedBore sb = simulate_bore(spec, bore);
-      files.emplace_back(a->bore, sb.stations_csv);
-      if (!a->bore_truth.empty()) files.emplace_back(a->bore_truth, sb.truth_json);
+    if (!a->bore.bore.empty()) {
+      const SimulatedBore sb = simulate_bore(spec, bore_spec_of(a->bore, a->seed + 2, files));
+      files.emplace_back(a->bore.bore, sb.stations_csv);
+      if (!a->bore.bore_truth.empty()) files.emplace_back(a->bore.bore_truth, sb.truth_json);
     }
     write_outputs(files);
     return 0;

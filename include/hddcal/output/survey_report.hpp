@@ -1,0 +1,26 @@
+// A survey run's files: the survey result (formats.md, "Survey result") and the interference
+// estimate (`hddcal.interference.v1`).
+#pragma once
+
+#include <string>
+
+#include "hddcal/io/sensor_log.hpp"
+#include "hddcal/navigation/survey_pipeline.hpp"
+
+namespace hddcal {
+
+/// The survey result of `run` over the rows of `log`: the log's identifying columns, then
+/// azimuth_deg (magnetic, corrected), pitch_deg, roll_deg, inclination_deg (90° + pitch),
+/// gtotal_mg, btotal_nT, dip_deg, azimuth_<mag>_deg per magnetometer, dg_mg, db_nT, ddip_deg,
+/// pass, sigma_azimuth_deg, sigma_inclination_deg, sigma_toolface_deg (empty without a noise
+/// σ); with an interference estimate also azimuth_uncorrected_deg, btotal_uncorrected_nT and
+/// dip_uncorrected_deg; with a declination σ also sigma_azimuth_true_deg.
+std::string survey_to_csv(const SensorLog& log, const SurveyRun& run);
+
+/// The interference estimate as JSON: {"format": "hddcal.interference.v1", "mode", "terms"
+/// (name, unit, value, sigma, prior_sigma, determined, why), "theta" (names, values,
+/// covariance), "field_H_nT" and "field_map" per magnetometer, "noise", "stations_rejected",
+/// "outliers", "notes"}.
+std::string interference_to_json(const InterferenceEstimate& estimate);
+
+}  // namespace hddcal
