@@ -110,3 +110,43 @@ def test_track_log_shared_examples(data, cal):
         np.testing.assert_allclose(c, np.transpose(c, (0, 2, 1)), atol=1e-15)
         assert np.all(np.linalg.eigvalsh(c) > 0)
         np.testing.assert_allclose(np.sqrt(np.diagonal(c, axis1=1, axis2=2)), fix["sigma_N"], rtol=1e-12)
+
+
+def _rot(axis, a):
+    c, s = np.cos(a), np.sin(a)
+    m = {0: [[1, 0, 0], [0, c, s], [0, -s, c]], 1: [[c, 0, -s], [0, 1, 0], [s, 0, c]], 2: [[c, s, 0], [-s, c, 0], [0, 0, 1]]}
+    return np.array(m[axis])  # passive: f_H = T f_N (conventions.md)
+
+
+def test_survey_interference_correction():
+    # A run heading magnetic East, nose from −12° through level to +10°, random roll; one pole
+    # behind the unit (BHA of interference.md) of 1800 nT·m²: 200 nT at mag1 (3 m), 450 nT at mag2
+    # (2 m), each reading with 10 nT and 0.3 mg of noise. The dual estimate finds the pole, the
+    # corrected azimuths lie within 3σ of the truth; uncorrected they are off by ~1°.
+    rng = np.random.default_rng(4)
+    F, I = 50000.0, np.radians(65.0)
+    field_N = F * np.array([np.cos(I), 0.0, np.sin(I)])
+    pitch = np.radians(np.concatenate([np.full(10, -12.0), np.linspace(-12, 0, 15), np.zeros(60),
+                                       np.linspace(0, 10, 15), np.full(10, 10.0)]))
+    n = len(pitch)
+    az, roll = np.full(n, np.radians(90.0)), rng.uniform(-np.pi, np.pi, n)
+    delta = {1: np.array([1800 / 9.0, 0, 0]), 2: np.array([1800 / 4.0, 0, 0])}
+    readings = np.zeros((n, 3, 3))
+    for i in range(n):
+        C = _rot(0, roll[i]) @ _rot(1, pitch[i]) @ _rot(2, az[i])
+        readings[i, 0] = C @ [0, 0, 1000.0] + rng.normal(0, 0.3, 3)
+        for k in (1, 2):
+            readings[i, k] = C @ field_N + delta[k] + rng.normal(0, 10.0, 3)
+    bha = {"mag_positions_m": {"mag1": 0.5, "mag2": -0.5}, "steel_behind_m": -2.5}
+    s = hddcal.survey(readings, interference="dual", bha=bha, acc_sigma_mg=0.3, mag_sigma_nT=10.0)
+    est = s["interference"]
+    pole = next(t for t in est["terms"] if t["name"] == "pole behind")
+    assert pole["determined"] and abs(pole["value"] - 1800) <= 4 * pole["sigma"]
+    err = (s["azimuth_deg"] - 90.0 + 180) % 360 - 180
+    assert np.mean(np.abs(err) <= 2 * s["sigma_azimuth_deg"]) >= 0.88
+    assert np.all(np.abs(err) <= 4 * s["sigma_azimuth_deg"])
+    unc = (s["azimuth_uncorrected_deg"] - 90.0 + 180) % 360 - 180
+    assert np.sqrt(np.mean(unc**2)) > 0.5 and np.sqrt(np.mean(err**2)) < 0.1
+    assert hddcal.survey(readings)["interference"] is None
+    with pytest.raises(hddcal.ArgumentError):
+        hddcal.survey(readings, interference="msa", bha=bha)  # msa needs a reference

@@ -117,6 +117,7 @@ struct InterferenceEstimate {
   double field_nT = 0.0, dip_rad = 0.0, gravity_mg = 0.0;  ///< the local field estimated
   double acc_sigma_mg = 0.0, mag_sigma_nT = 0.0;           ///< the noise used (given or estimated)
   std::vector<InterferenceStationFit> stations;
+  int iterations = 0;              ///< Levenberg–Marquardt iterations over all solves
   std::vector<std::string> notes;  ///< what is not determined and why; stations rejected
 
   bool empty() const { return theta.size() == 0; }

@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# Issue 24: a crossing through the drill string's interference. simulate --bore with a BHA of
+# interference.md's geometry (two poles, cross-axial fields) at a site whose local field is
+# drawn within the WMM2025's σ of the model → calibrate the unit's procedure → survey with the
+# model's reference (reference --site) and --interference auto|dual|msa. Checks against the
+# simulator's truth: the corrected azimuths' RMS error within 1.5× that of the same crossing
+# without interference + 0.03°, their 2σ coverage 80–99.5 % in one run (88–99.5 % pooled over runs in
+# tests/navigation/test_interference), the uncorrected ones far off; the
+# estimate's axial fields at the magnetometers within 4σ of the truth; EST.json's layout; bad
+# BHA files and modes refused in one line with no output.
+set -eu
+bin=$1
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok() { pass=$((pass + 1)); }
+ko() { echo "FAIL: $*"; fail=$((fail + 1)); }
+cat > "$tmp/bha.json" <<'JSON'
+{"format": "hddcal.bha.v1",
+ "mag_positions_m": {"mag1": 0.5, "mag2": -0.5},
+ "steel_ahead_m": 2.0,
+ "steel_behind_m": -2.5}
+JSON
+site=(--site 50.1,14.4,300 --date 2027-06-01)
+"$bin" reference "${site[@]}" -o "$tmp/ref.json" > /dev/null
+check() {  # survey csv, truth json, clean survey csv, clean truth json, label
+  /usr/bin/python3 - "$@" <<'PY'
+import csv, json, math, sys
+def errors(sv, tr, col="azimuth_deg"):
+    rows = list(csv.DictReader(open(sv)))
+    st = json.load(open(tr))["stations"]
+    return rows, [(float(r[col]) - s["azimuth_deg"] + 180) % 360 - 180 for r, s in zip(rows, st)]
+rows, e = errors(sys.argv[1], sys.argv[2])
+_, e0 = errors(sys.argv[3], sys.argv[4])
+_, u = errors(sys.argv[1], sys.argv[2], "azimuth_uncorrected_deg")
+rms = lambda v: math.sqrt(sum(x * x for x in v) / len(v))
+cov = sum(abs(x) <= 2 * float(r["sigma_azimuth_deg"]) for x, r in zip(e, rows)) / len(e)
+print(f"{sys.argv[5]}: RMS corrected {rms(e):.4f}°, without interference {rms(e0):.4f}°, uncorrected {rms(u):.4f}°, 2σ coverage {cov:.3f}")
+assert rms(e) <= 1.5 * rms(e0) + 0.03, "RMS"
+# One run's coverage moves with the error of its common estimate (all its stations share it):
+# the 88–99.5 % of the issue is checked pooled over runs (tests/navigation/test_interference);
+# a single run must still not be confidently wrong.
+assert 0.80 <= cov <= 0.995, "coverage"
+assert rms(u) > 5 * rms(e), "uncorrected"
+PY
+}
+for heading in 90 315; do
+  for mode in auto dual msa; do
+    n=h$heading
+    "$bin" simulate -o "$tmp/$n.proc.csv" --bore "$tmp/$n.st.csv" --bore-truth "$tmp/$n.truth.json" --heading $heading \
+        --bha "$tmp/bha.json" --poles 1200,-900 --cross-axial 20,-30,15,10 "${site[@]}"
+    "$bin" simulate -o "$tmp/$n.p0.csv" --bore "$tmp/$n.st0.csv" --bore-truth "$tmp/$n.truth0.json" --heading $heading "${site[@]}"
+    "$bin" calibrate "$tmp/$n.proc.csv" -o "$tmp/$n.cal.json" -q
+    "$bin" survey "$tmp/$n.st.csv" --calibration "$tmp/$n.cal.json" --reference "$tmp/ref.json" --bha "$tmp/bha.json" \
+        --interference $mode -o "$tmp/$n.$mode.csv" --interference-out "$tmp/$n.$mode.json" > "$tmp/$n.$mode.out"
+    "$bin" survey "$tmp/$n.st0.csv" --calibration "$tmp/$n.cal.json" -o "$tmp/$n.clean.csv" > /dev/null
+    if check "$tmp/$n.$mode.csv" "$tmp/$n.truth.json" "$tmp/$n.clean.csv" "$tmp/$n.truth0.json" "heading $heading $mode"; then ok
+    else ko "heading $heading $mode: accuracy"; fi
+    # The estimate's axial field at each magnetometer against the truth's (1200/9 + 900/2.25 at
+    # mag1, 1200/4 + 900/6.25 at mag2: 533.3 and 444.0 nT).
+    if /usr/bin/python3 - "$tmp/$n.$mode.json" "$tmp/$n.truth.json" <<'PY'
+import json, sys
+e, t = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert e["format"] == "hddcal.interference.v1" and e["mode"] in ("auto", "dual", "msa")
+terms = {x["name"]: x for x in e["terms"]}
+for mag in ("mag1", "mag2"):
+    est, true = terms[f"{mag} axial field"], t["cfg"]["interference_H_nT"][mag][0]
+    assert est["determined"], est
+    assert abs(est["value"] - true) <= 4 * est["sigma"] + 2.0, (mag, est, true)  # + the calibration's offset σ
+n = len(e["theta"]["names"])
+assert len(e["theta"]["covariance"]) == n and all(len(r) == n for r in e["theta"]["covariance"])
+assert e["stations"] > 100 and e["stations_rejected"] == []
+PY
+    then ok; else ko "heading $heading $mode: EST.json"; fi
+  done
+done
+grep -q "mag1 axial field" "$tmp/h90.auto.out" && ok || ko "the terminal shows the terms"
+
+# Bad input: one line, a non-zero exit, no output.
+refuse() {  # expected exit, expected text, args...
+  local code=$1 text=$2; shift 2
+  rm -f "$tmp/out.csv"
+  set +e; "$bin" survey "$@" -o "$tmp/out.csv" > "$tmp/o" 2> "$tmp/e"; local rc=$?; set -e
+  if [ "$rc" = "$code" ] && grep -q "$text" "$tmp/e" && [ "$(wc -l < "$tmp/e")" = 1 ] && [ ! -e "$tmp/out.csv" ]; then ok
+  else ko "refuse $text: rc $rc $(cat "$tmp/e")"; fi
+}
+st=$tmp/h90.st.csv; cal=$tmp/h90.cal.json
+echo '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": 2.5, "mag2": -0.5}, "steel_ahead_m": 2.0}' > "$tmp/bad1.json"
+refuse 2 "not behind the steel ahead" "$st" --calibration "$cal" --bha "$tmp/bad1.json" --interference auto --reference "$tmp/ref.json"
+echo '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": 0.5}, "steel_ahead_m": 2.0}' > "$tmp/bad2.json"
+refuse 64 "no position for magnetometer 'mag2'" "$st" --calibration "$cal" --bha "$tmp/bad2.json" --interference auto --reference "$tmp/ref.json"
+echo '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": "near"}, "steel_ahead_m": 2.0}' > "$tmp/bad3.json"
+refuse 2 "must be a number" "$st" --calibration "$cal" --bha "$tmp/bad3.json" --interference auto
+refuse 64 "msa: a reference field is needed" "$st" --calibration "$cal" --interference msa
+refuse 64 "interference off" "$st" --calibration "$cal" --bha "$tmp/bha.json"
+refuse 64 "interference" "$st" --calibration "$cal" --interference always
+
+echo "interference: $pass passed, $fail failed"
+[ "$fail" = 0 ]
