@@ -1,4 +1,5 @@
 // hddcal export CALIBRATION.json --format c-header|json|owsg -o OUT [--unit SN] [--date D] [--base MODEL.csv]
+//               [--interference EST.json]
 #include <fmt/format.h>
 
 #include <chrono>
@@ -9,6 +10,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/output/export.hpp"
 #include "hddcal/io/io.hpp"
+#include "hddcal/io/interference_json.hpp"
 #include "hddcal/navigation/tool_model.hpp"
 
 namespace hddcal::cli {
@@ -24,9 +26,11 @@ std::string today_utc() {
 
 /// The tool model: MODEL.csv, and its header beside it when the name ends in .model.csv.
 int export_owsg(const std::string& input, const std::string& output, const std::string& base_path,
-                const std::string& base_info, ExportIdentity id) {
+                const std::string& base_info, const std::string& interference, ExportIdentity id) {
   const std::string info_out = model_info_beside(output);
-  check_outputs({input, base_path, base_info}, {output, info_out});
+  check_outputs({input, base_path, base_info, interference}, {output, info_out});
+  ToolModelOptions options;
+  if (!interference.empty()) options.axial_interference_nT = read_interference_summary(interference).mean_axial_sigma_nT;
   set_current_input(input);
   const Calibration cal = read_calibration(input);
   ErrorModel base;
@@ -40,7 +44,7 @@ int export_owsg(const std::string& input, const std::string& output, const std::
   }
   ToolModel tm;
   try {
-    tm = tool_error_model(cal, base);
+    tm = tool_error_model(cal, base, options);
   } catch (const ArgumentError& e) {
     throw InputError(input, 0, 0, e.what());
   }
@@ -59,7 +63,7 @@ int export_owsg(const std::string& input, const std::string& output, const std::
 
 Action add_export(CLI::App& app) {
   struct Args {
-    std::string input, output, format = "c-header", base, base_info;
+    std::string input, output, format = "c-header", base, base_info, interference;
     ExportIdentity id;
   };
   auto a = std::make_shared<Args>();
@@ -69,12 +73,16 @@ Action add_export(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--base", a->base, "owsg: the model whose other terms the tool model keeps (default: ISCWSA MWD Rev5)");
   app.add_option("--base-info", a->base_info, "owsg: the base model's header (default: BASE.model-info.json beside it)");
+  app.add_option("--interference", a->interference,
+                 "owsg: a run's interference estimate (JSON, survey --interference-out): AMIL sized by what it left");
   app.add_option("-o,--output", a->output, "file to write")->required();
   app.add_option("--unit", a->id.unit, "unit identity (serial number) for the comment");
   app.add_option("--date", a->id.date, "calibration date YYYY-MM-DD (default: today, UTC)")->check(iso_date());
   return [a]() {
-    if (a->format == "owsg") return export_owsg(a->input, a->output, a->base, a->base_info, a->id);
-    refuse_unused({{"--base", !a->base.empty()}, {"--base-info", !a->base_info.empty()}}, "unless --format owsg");
+    if (a->format == "owsg") return export_owsg(a->input, a->output, a->base, a->base_info, a->interference, a->id);
+    refuse_unused({{"--base", !a->base.empty()}, {"--base-info", !a->base_info.empty()},
+                   {"--interference", !a->interference.empty()}},
+                  "unless --format owsg");
     check_outputs({a->input}, {a->output});
     set_current_input(a->input);
     const Calibration cal = read_calibration(a->input);

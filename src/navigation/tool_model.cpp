@@ -99,6 +99,8 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
       {"XYM4", true, tilt, "acc and mean mag axis tilt RMS σ"},
       {"XYM3E", true, tilt, "acc and mean mag axis tilt RMS σ"},
       {"XYM4E", true, tilt, "acc and mean mag axis tilt RMS σ"},
+      {"AMIL", options.axial_interference_nT.has_value(), options.axial_interference_nT.value_or(0.0),
+       "the run's interference estimate: σ of the mean mag's axial field"},
   };
   ToolModel out;
   out.model = base;

@@ -75,6 +75,33 @@ PY
 done
 grep -q "mag1 axial field" "$tmp/h90.auto.out" && ok || ko "the terminal shows the terms"
 
+# The unit's tool model with AMIL sized by what the run left (export --interference): the mean
+# magnetometer's axial σ instead of Rev5's 220 nT; path then shows what the correction bought:
+# the horizontal 95 % ellipse at the exit of the East crossing shrinks.
+"$bin" export "$tmp/h90.cal.json" --format owsg -o "$tmp/tool.model.csv" > /dev/null
+"$bin" export "$tmp/h90.cal.json" --format owsg --interference "$tmp/h90.auto.json" -o "$tmp/tooli.model.csv" > "$tmp/exp.out"
+if /usr/bin/python3 - "$tmp/tool.model.csv" "$tmp/tooli.model.csv" "$tmp/h90.auto.json" <<'PY'
+import csv, json, sys
+amil = lambda f: next(float(r["Magnitude"]) for r in csv.DictReader(open(f)) if r["Code"] == "AMIL")
+e = json.load(open(sys.argv[3]))
+sig = {t["name"]: t["sigma"] for t in e["terms"]}
+assert amil(sys.argv[1]) == 220.0
+# The mean of two axial fields: at most the larger σ, at least half of it.
+own = amil(sys.argv[2])
+assert 0.5 * max(sig["mag1 axial field"], sig["mag2 axial field"]) <= own <= max(sig["mag1 axial field"], sig["mag2 axial field"]) + 1e-6, own
+PY
+then ok; else ko "export --interference: AMIL"; fi
+"$bin" path "$tmp/h90.auto.csv" --model "$tmp/tool.model.csv" --reference "$tmp/ref.json" -o "$tmp/p_generic.csv" > /dev/null
+"$bin" path "$tmp/h90.auto.csv" --model "$tmp/tooli.model.csv" --reference "$tmp/ref.json" -o "$tmp/p_own.csv" > /dev/null
+if /usr/bin/python3 - "$tmp/p_generic.csv" "$tmp/p_own.csv" <<'PY'
+import csv, sys
+last = lambda f: list(csv.DictReader(open(f)))[-1]
+g, o = last(sys.argv[1]), last(sys.argv[2])
+print(f"exit: 95 % major axis {float(g['ellipse_major_m']):.2f} m with AMIL 220 nT, {float(o['ellipse_major_m']):.2f} m with the run's")
+assert float(o["ellipse_major_m"]) < 0.9 * float(g["ellipse_major_m"])
+PY
+then ok; else ko "path: the correction shrinks the ellipse"; fi
+
 # Bad input: one line, a non-zero exit, no output.
 refuse() {  # expected exit, expected text, args...
   local code=$1 text=$2; shift 2

@@ -2,6 +2,7 @@
 // calibration, every other term from a base model.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,10 @@ struct ToolModelOptions {
   /// Add a random (R) twin of every bias term for the readings' noise at a station (the
   /// calibration's noise σ per reading): code + "-R".
   bool noise_terms = true;
+  /// AMIL's magnitude (nT) where a run's interference estimate sized it: the 1σ of the mean
+  /// magnetometer's axial field the estimate leaves (what the correction did not remove),
+  /// instead of the base's generic value (Rev5: 220 nT). Unset: the base's.
+  std::optional<double> axial_interference_nT;
 };
 
 /// What each replaced term was set from, for the report and the note.

@@ -1,0 +1,72 @@
+#include "hddcal/io/interference_json.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "hddcal/core/errors.hpp"
+#include "io/csv.hpp"
+#include "io/json_input.hpp"
+
+namespace hddcal {
+namespace {
+
+/// An estimate's file holds θ's covariance and a map per magnetometer: a few kB; its station
+/// list grows with the run (10⁶ stations ≈ 100 MB at most).
+constexpr std::uintmax_t kMaxEstimateBytes = std::uintmax_t{256} << 20;
+
+Eigen::MatrixXd matrix(const nlohmann::json& j, const std::string& key, const std::string& source) {
+  if (!j.is_array() || j.empty() || !j[0].is_array())
+    throw InputError(source, 0, 0, fmt::format("'{}' must be an array of rows", key));
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(j.size()), static_cast<Eigen::Index>(j[0].size()));
+  for (std::size_t r = 0; r < j.size(); ++r) {
+    if (!j[r].is_array() || j[r].size() != j[0].size())
+      throw InputError(source, 0, 0, fmt::format("'{}': rows of unequal length", key));
+    for (std::size_t c = 0; c < j[r].size(); ++c) {
+      if (!j[r][c].is_number()) throw InputError(source, 0, 0, fmt::format("'{}': a value is not a number", key));
+      m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = j[r][c].get<double>();
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+InterferenceSummary parse_interference_summary(std::string_view text, const std::string& source) {
+  const nlohmann::json j = detail::parse_json(text, source);
+  if (!j.is_object() || !j.contains("format") || j["format"] != "hddcal.interference.v1")
+    throw InputError(source, 0, 0, "'format' must be \"hddcal.interference.v1\" (survey --interference-out)");
+  for (const char* key : {"mode", "theta", "field_map", "terms"})
+    if (!j.contains(key)) throw InputError(source, 0, 0, fmt::format("missing '{}'", key));
+  if (!j["theta"].is_object() || !j["theta"].contains("covariance"))
+    throw InputError(source, 0, 0, "missing 'theta.covariance'");
+  const Eigen::MatrixXd cov = matrix(j["theta"]["covariance"], "theta.covariance", source);
+  if (cov.rows() != cov.cols()) throw InputError(source, 0, 0, "'theta.covariance' must be square");
+  if (!j["field_map"].is_object() || j["field_map"].empty())
+    throw InputError(source, 0, 0, "'field_map' must name the magnetometers' maps");
+  Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(cov.cols());
+  for (const auto& [name, map] : j["field_map"].items()) {
+    const Eigen::MatrixXd m = matrix(map, "field_map." + name, source);
+    if (m.rows() != 3 || m.cols() != cov.cols())
+      throw InputError(source, 0, 0, fmt::format("'field_map.{}' must be 3 × {}", csv::excerpt(name), cov.cols()));
+    r += m.row(0) / static_cast<double>(j["field_map"].size());
+  }
+  InterferenceSummary s;
+  s.mode = j["mode"].is_string() ? j["mode"].get<std::string>() : "";
+  const double var = (r * cov * r.transpose()).value();
+  if (!std::isfinite(var) || var < 0) throw InputError(source, 0, 0, "'theta.covariance' gives no finite σ");
+  s.mean_axial_sigma_nT = std::sqrt(var);
+  for (const auto& t : j["terms"])
+    if (t.is_object() && t.contains("name") && t["name"].is_string() &&
+        t["name"].get<std::string>().ends_with("axial field") && t.contains("determined"))
+      s.determined &= t["determined"] == true;
+  return s;
+}
+
+InterferenceSummary read_interference_summary(const std::filesystem::path& path) {
+  return parse_interference_summary(csv::read_text(path, kMaxEstimateBytes), path.string());
+}
+
+}  // namespace hddcal
