@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-15}
 targets=(procedure sensor_log calibration_json tracking_truth error_model bore_stations site_reference tracking_log
-         segment_log geomagnetic_coefficients)
+         segment_log geomagnetic_coefficients bha_json interference_json)
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHDDCAL_FUZZ=ON \
   -DHDDCAL_BUILD_TESTS=OFF -DHDDCAL_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]/#/fuzz_}"

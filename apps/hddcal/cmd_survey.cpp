@@ -14,6 +14,7 @@
 #include "hddcal/io/io.hpp"
 #include "hddcal/io/plausibility.hpp"
 #include "hddcal/navigation/survey_pipeline.hpp"
+#include "hddcal/output/report.hpp"
 #include "hddcal/output/survey_report.hpp"
 #include "site_option.hpp"
 
@@ -22,7 +23,7 @@ namespace hddcal::cli {
 namespace {
 
 struct SurveyArgs {
-  std::string input, calibration, output, reference, bha, interference = "off", interference_out;
+  std::string input, calibration, output, reference, bha, interference = "off", interference_out, report;
   double gravity = 0;
   SurveyRunOptions o;
   SiteArgs site;
@@ -48,6 +49,8 @@ Action add_survey(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "dual", "msa", "off"}));
   app.add_option("--interference-out", a->interference_out, "the interference estimate (JSON)");
+  app.add_option("--report", a->report,
+                 "the run's page (HTML): |B| and dip against the reference before and after, the estimate");
   app.add_option("--acc-sigma", a->o.acc_sigma_mg, "accelerometer noise σ per reading, mg (default: the calibration's)")
       ->check(positive());
   app.add_option("--mag-sigma", a->o.mag_sigma_nT, "magnetometer noise σ per reading, nT (default: the calibration's)")
@@ -81,6 +84,19 @@ void print_interference(const InterferenceEstimate& e) {
   for (const auto& n : e.notes) fmt::print("  note: {}\n", n);
 }
 
+/// The run's page: per station against its md where the log has one.
+std::string run_report(const SensorLog& log, const SurveyRun& run, const std::string& input) {
+  ReportInput in;
+  in.title = "hddcal survey run: " + input;
+  in.generated = generated_line("survey");
+  ReportRun r{input, &run, {}};
+  for (std::size_t c = 0; c < log.id_names.size(); ++c)
+    if (log.id_names[c] == "md_m")
+      for (const auto& row : log.rows) r.md_m.push_back(std::strtod(row.ids[c].c_str(), nullptr));
+  in.run = r;
+  return report_html(in);
+}
+
 /// The reference of --reference (numbers or a file) or --site/--date into the options.
 void take_reference(const SurveyArgs& a, SurveyRunOptions& o) {
   if (a.site.given() && !a.reference.empty()) throw ArgumentError("--reference and --site: give one reference");
@@ -107,9 +123,10 @@ void take_reference(const SurveyArgs& a, SurveyRunOptions& o) {
 }
 
 int run_survey(const SurveyArgs* a) {
-  check_outputs({a->input, a->calibration, a->bha, a->reference}, {a->output, a->interference_out});
+  check_outputs({a->input, a->calibration, a->bha, a->reference}, {a->output, a->interference_out, a->report});
   if (a->interference == "off")
-    refuse_unused({{"--interference-out", !a->interference_out.empty()}, {"--bha", !a->bha.empty()}},
+    refuse_unused({{"--interference-out", !a->interference_out.empty()}, {"--bha", !a->bha.empty()},
+                   {"--report", !a->report.empty()}},
                   "with --interference off");
   SurveyRunOptions o = a->o;
   take_reference(*a, o);
@@ -124,6 +141,7 @@ int run_survey(const SurveyArgs* a) {
   const SurveyRun run = survey_run(log, cal ? &*cal : nullptr, o);
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a->output, survey_to_csv(log, run)}};
   if (!a->interference_out.empty()) files.emplace_back(a->interference_out, interference_to_json(run.interference));
+  if (!a->report.empty()) files.emplace_back(a->report, run_report(log, run, a->input));
   write_outputs(files);
   print_interference(run.interference);
   double sum = 0;

@@ -362,6 +362,41 @@ json path_json(const ReportPath& p) {
   return j;
 }
 
+json run_json(const ReportRun& r) {
+  if (!r.run || r.run->interference.empty())
+    throw ArgumentError("report: a survey run's page needs its interference estimate");
+  const SurveyRun& run = *r.run;
+  json j;
+  j["title"] = r.title;
+  json before = json::array(), after = json::array();
+  for (std::size_t i = 0; i < run.stations.size(); ++i) {
+    const double x = i < r.md_m.size() ? r.md_m[i] : static_cast<double>(i);
+    const SurveyStation& a = run.stations[i].station;
+    const SurveyStation& b = run.stations[i].uncorrected ? *run.stations[i].uncorrected : a;
+    auto point = [&](const SurveyStation& s) {
+      return json{{"x", x}, {"db", s.field_error_nT ? json(*s.field_error_nT) : json()},
+                  {"ddip", s.dip_error_deg ? json(*s.dip_error_deg) : json()}};
+    };
+    before.push_back(point(b));
+    after.push_back(point(a));
+  }
+  j["x_label"] = r.md_m.empty() ? "station" : "measured depth (m)";
+  j["before"] = before;
+  j["after"] = after;
+  json terms = json::array();
+  for (const auto& t : run.interference.terms)
+    terms.push_back({{"name", t.name}, {"unit", t.unit}, {"value", t.value}, {"sigma", t.sigma},
+                     {"prior", t.prior_sigma}, {"determined", t.determined}, {"why", t.why}});
+  j["mode"] = to_string(run.interference.mode);
+  j["terms"] = terms;
+  json rejected = json::array();
+  for (const auto& st : run.interference.stations)
+    if (st.rejected) rejected.push_back({{"station", st.label}, {"residual_sigma", st.residual_sigma}});
+  j["rejected"] = rejected;
+  j["notes"] = run.interference.notes;
+  return j;
+}
+
 /// JSON inside <script>: every "<" (which can only stand inside a JSON string) as \u003c, so
 /// that no text from the input can end the element or open a comment or a script in it.
 std::string script_safe(const std::string& s) {
@@ -408,6 +443,7 @@ std::string report_html(const ReportInput& in) {
   }
   if (in.tracking) data["tracking"] = tracking_json(*in.tracking);
   if (in.path) data["path"] = path_json(*in.path);
+  if (in.run) data["run"] = run_json(*in.run);
 
   std::string page;
   page.reserve(detail::embedded_chartjs_size + 200000);

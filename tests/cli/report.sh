@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The HTML reports of calibrate, report, track, path and demo, opened in headless Chromium
+# The HTML reports of calibrate, report, track, path, survey and demo, opened in headless Chromium
 # (tests/report/check_report.py); screenshots kept in ARTIFACTS. Also: a report that cannot
 # be written leaves no output at all.
 set -u
@@ -54,6 +54,15 @@ if grep -q '"sigma_m":\[[0-9]' "$tmp/tracklog.html" && grep -q '"ellipses":\[\[\
   --reference "$data/hdd/reference.json" --plan "$data/hdd/crossing.stations.csv" -o "$tmp/path.csv" \
   --report "$tmp/path.html" >/dev/null && ok "path --report" || bad "path --report"
 run_check "$tmp/path.html" 2 "$artifacts/report-path.png"
+
+# A survey run with the drill string's interference (issue 24): |B| and dip before and after
+# (2 charts) and the estimate's table. The aligned unit needs no calibration.
+printf '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": 0.5, "mag2": -0.5}, "steel_behind_m": -2.5}\n' > "$tmp/bha.json"
+"$hddcal" simulate --preset aligned -o "$tmp/al.csv" --bore "$tmp/run.csv" --bha "$tmp/bha.json" --poles 2000 \
+  && "$hddcal" survey "$tmp/run.csv" --reference 50000,65 --bha "$tmp/bha.json" --interference auto --mag-sigma 10 \
+       --acc-sigma 0.3 -o "$tmp/run.sv.csv" --report "$tmp/run.html" >/dev/null && ok "survey --report" || bad "survey --report"
+run_check "$tmp/run.html" 2 "$artifacts/report-survey-run.png"
+if grep -q '"name":"pole behind"' "$tmp/run.html"; then ok "the run's page carries the estimate"; else bad "the run's page without the estimate"; fi
 
 # All or none: an unwritable report leaves no calibration either.
 "$hddcal" calibrate "$proc" -o "$tmp/none.json" --report "$tmp/no/such/dir/r.html" -q 2>"$tmp/err"

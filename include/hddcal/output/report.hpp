@@ -17,6 +17,7 @@
 
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/core/recording.hpp"
+#include "hddcal/navigation/survey_pipeline.hpp"
 
 namespace hddcal {
 
@@ -54,6 +55,15 @@ struct ReportPath {
   std::size_t ellipses = 12;
 };
 
+/// A survey run corrected for the drill string's interference: per station |B| and the dip
+/// against the reference before and after the correction, the estimate with its σ (which terms
+/// the run determines and why not), the stations rejected.
+struct ReportRun {
+  std::string title;               ///< e.g. the stations file's name
+  const SurveyRun* run = nullptr;  ///< with an interference estimate and reference checks
+  std::vector<double> md_m;        ///< per station; empty: their index
+};
+
 struct ReportInput {
   std::string title = "hddcal calibration report";
   std::string generated;  ///< a line on how the page was made (command, date)
@@ -63,6 +73,7 @@ struct ReportInput {
   const Recording* recording = nullptr;
   std::optional<ReportTracking> tracking;
   std::optional<ReportPath> path;
+  std::optional<ReportRun> run;
   /// A step is marked as an outlier when its whitened residual norm exceeds this (σ units).
   double outlier_sigma = kOutlierSigma;
 };

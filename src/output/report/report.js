@@ -270,6 +270,29 @@
       "95 % ellipses of the position in the section's plane.", merge(legend, { scales: { y: { reverse: true } } }));
   }
 
+  function surveyRun(r) {
+    root.append(el("h2", {}, "Survey run: " + r.title + " (interference " + r.mode + ")"));
+    const grid = el("div", { class: "grid" });
+    root.append(grid);
+    const series = (list, key) => list.filter((p) => p[key] !== null).map((p) => ({ x: p.x, y: p[key] }));
+    chart(grid, "Total field against the reference", r.x_label, "|B| − reference (nT)",
+      [{ label: "uncorrected", points: series(r.before, "db"), color: COLORS[3], radius: 2.5 },
+       { label: "corrected", points: series(r.after, "db"), color: COLORS[2], radius: 2.5 }],
+      "What the drill string adds to |B| at each station, and what the run's estimate leaves: the corrected ones sit at the local field's departure from the reference (the estimate's Btotal), within the reference's σ.");
+    chart(grid, "Dip against the reference", r.x_label, "dip − reference (deg)",
+      [{ label: "uncorrected", points: series(r.before, "ddip"), color: COLORS[3], radius: 2.5 },
+       { label: "corrected", points: series(r.after, "ddip"), color: COLORS[2], radius: 2.5 }], "");
+    const tab = el("table", {}, el("tr", {}, el("th", { class: "name" }, "term"), el("th", {}, "value"), el("th", {}, "1σ"),
+      el("th", {}, "prior 1σ"), el("th", {}, "unit"), el("th", { class: "name" }, "determined by the run")));
+    for (const t of r.terms)
+      tab.append(el("tr", {}, el("td", { class: "name" }, t.name), el("td", {}, fmt(t.value, 2)), el("td", {}, fmt(t.sigma, 3)),
+        el("td", {}, t.prior > 0 ? fmt(t.prior, 1) : "–"), el("td", {}, t.unit), el("td", { class: "name" }, t.determined ? "yes" : "no: " + t.why)));
+    root.append(tab);
+    root.append(el("p", {}, r.rejected.length ? "Stations rejected: " + r.rejected.map((s) => `${s.station} (${fmt(s.residual_sigma, 1)}σ)`).join(", ")
+      : "No station rejected."));
+    for (const n of r.notes) root.append(el("p", { class: "caption" }, n));
+  }
+
   // Data points Chart.js placed inside the plot area.
   function drawn(c) {
     const a = c.chartArea;
@@ -298,6 +321,7 @@
     if (data.residuals) residuals(data.residuals);
     if (data.tracking) tracking(data.tracking);
     if (data.path) borePath(data.path);
+    if (data.run) surveyRun(data.run);
     for (const c of charts) {
       c.chart.update("none");
       c.canvas.dataset.ink = String(ink(c.canvas));
