@@ -14,7 +14,7 @@
 #include "hddcal/output/report.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/simulation.hpp"
-#include "hddcal/navigation/tracking.hpp"
+#include "hddcal/navigation/tracking_pipeline.hpp"
 
 namespace hddcal::cli {
 
@@ -51,23 +51,38 @@ Action add_demo(CLI::App& app) {
     ts.epochs = a->epochs;
     ts.seed = a->seed + 1000;
     const auto epochs = simulate_tracking(spec, ts);
+    // The epochs as a tracking recording, located by the tracking pipeline raw, with the
+    // paper's calibration and with ml's; errors against the truth.
+    SensorLog log;
+    log.source = "simulated tracking";
+    log.triads = sim.recording.triads;
+    for (std::size_t j = 1; j < log.triads.size(); ++j) log.coils.push_back("coil" + std::to_string(j));
+    std::vector<Eigen::Vector3d> truth;
+    for (std::size_t i = 0; i < epochs.size(); ++i) {
+      SensorLog::Row r;
+      r.line = i + 1, r.readings = epochs[i].earth, r.coil = epochs[i].coil, r.coil_moment_N = epochs[i].moment_N;
+      log.rows.push_back(std::move(r));
+      truth.push_back(epochs[i].position_N);
+    }
     const Calibration* methods[] = {nullptr, &paper, &ml};
+    const char* names[] = {"raw (no correction)", "paper", "ml"};
     const double edges[] = {5, 10, 15, 20, 25, 30, 35, 40.0001};
     std::vector<std::vector<std::vector<double>>> err(3, std::vector<std::vector<double>>(7));
     ReportTracking rt;
     rt.title = fmt::format("{} simulated epochs of the paper's unit", epochs.size());
-    for (const char* name : {"raw (no correction)", "paper", "ml"}) rt.error_vs_range.push_back({name, {}, {}});
-    for (const auto& e : epochs) {
-      const double range = e.position_N.norm();
-      const int bin = static_cast<int>(std::upper_bound(std::begin(edges), std::end(edges), range) - std::begin(edges)) - 1;
-      for (int m = 0; m < 3; ++m) {
-        const CoilFix f = locate_coil(sim.recording.triads, e.earth, e.coil, e.moment_N, methods[m]);
-        err[m][static_cast<std::size_t>(std::clamp(bin, 0, 6))].push_back((f.position_N - e.position_N).norm());
-        auto& series = rt.error_vs_range[static_cast<std::size_t>(m)];
-        series.range_m.push_back(range);
-        series.value_m.push_back((f.position_N - e.position_N).norm());
-        if (m == 2) rt.positions_N.push_back(f.position_N), rt.truth_N.push_back(e.position_N);
+    rt.truth_N = truth;
+    for (int m = 0; m < 3; ++m) {
+      const TrackRun run = track_recording(log, methods[m], TrackRunOptions{});
+      const std::vector<double> e = fix_errors(run, truth);
+      ReportTracking::Series series{names[m], {}, {}};
+      for (std::size_t i = 0; i < e.size(); ++i) {
+        const double range = truth[i].norm();
+        const auto bin = std::upper_bound(std::begin(edges), std::end(edges), range) - std::begin(edges) - 1;
+        err[static_cast<std::size_t>(m)][static_cast<std::size_t>(std::clamp<long>(bin, 0, 6))].push_back(e[i]);
+        series.range_m.push_back(range), series.value_m.push_back(e[i]);
+        if (m == 2) rt.positions_N.push_back(run.epochs[i].fix.position_N);
       }
+      rt.error_vs_range.push_back(std::move(series));
     }
     fmt::print("\nCoil position error against range, {} epochs (median / max, m): the paper's Fig. 3 "
                "(raw) against Fig. 8 (calibrated)\n{:<10} {:>6} {:>17} {:>17} {:>17}\n",

@@ -163,9 +163,8 @@ def track_log(
     coil_moment_sigma: float = 0.0,
     mag_position_sigma_m: float = 0.0,
 ) -> dict[str, Any]:
-    """Fixes of a raw tracking log with their covariances; keys epoch, position_N,
-    covariance_N (n, 3, 3; m²), sigma_N, range_m, residual_nT, ellipse_major_m,
-    ellipse_minor_m, ellipse_azimuth_deg, snr, coil_frequency_hz, quality."""
+    """Fixes of a raw tracking log with their covariances; the keys of track() with
+    coil_frequency_hz and samples."""
 
 def path(
     stations: Union[PathLike, ArrayLike],
@@ -206,9 +205,15 @@ def track(
     mag_positions_H: Optional[ArrayLike] = None,
     initial_N: Optional[ArrayLike] = None,
     coil_noise_nT: float = 0.05,
+    acc_sigma_mg: float = 0.0,
+    mag_sigma_nT: float = 0.0,
+    coil_moment_sigma: float = 0.0,
+    mag_position_sigma_m: float = 0.0,
 ) -> dict[str, Any]:
-    """Coil position per epoch; keys position_N (n, 3; m, NED), range_m, residual_nT,
-    azimuth_deg, pitch_deg, roll_deg, quality."""
+    """Coil position per epoch; keys epoch, position_N (n, 3; m, NED), range_m, residual_nT,
+    azimuth_deg, pitch_deg, roll_deg, quality, and (NaN where the noise is unknown)
+    covariance_N (n, 3, 3; m²), sigma_N, ellipse_major_m, ellipse_minor_m, ellipse_azimuth_deg,
+    snr."""
 
 def read_log(path: PathLike) -> dict[str, Any]:
     """Any recording with acc and magK columns; keys source, triads, coils, ids, readings,

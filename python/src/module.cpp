@@ -22,6 +22,7 @@
 #include "hddcal/navigation/survey.hpp"
 #include "hddcal/navigation/survey_uncertainty.hpp"
 #include "hddcal/navigation/survey_pipeline.hpp"
+#include "hddcal/navigation/tracking_pipeline.hpp"
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/navigation/tracking.hpp"
 #include "hddcal/navigation/demodulation.hpp"
@@ -57,11 +58,13 @@ std::vector<std::vector<Eigen::Vector3d>> rows_of_vectors(const Array& a, const 
   return out;
 }
 
-/// An (n, 3) array (or one 3-vector, repeated n times).
+/// An (n, 3) array (or one 3-vector, repeated n times); n = 0 takes any number of rows.
 std::vector<Eigen::Vector3d> vectors_of(const Array& a, const char* what, std::size_t n) {
   py::buffer_info b = a.request();
   const double* p = static_cast<const double*>(b.ptr);
-  if (b.ndim == 1 && b.shape[0] == 3) return std::vector<Eigen::Vector3d>(n, Eigen::Vector3d(p[0], p[1], p[2]));
+  if (b.ndim == 1 && b.shape[0] == 3)
+    return std::vector<Eigen::Vector3d>(std::max<std::size_t>(n, 1), Eigen::Vector3d(p[0], p[1], p[2]));
+  if (n == 0 && b.ndim == 2 && b.shape[1] == 3) n = static_cast<std::size_t>(b.shape[0]);  // any count
   if (b.ndim != 2 || b.shape[1] != 3 || static_cast<std::size_t>(b.shape[0]) != n)
     throw ArgumentError(std::string(what) + ": expected a 3-vector or an array of shape (" + std::to_string(n) + ", 3)");
   std::vector<Eigen::Vector3d> out(n);
@@ -544,105 +547,104 @@ azimuth_uncorrected_deg beside and "interference": its terms with σ, which the 
 and why not, the stations rejected, notes.)doc");
 }
 
+/// A tracking run as the dict of track() and track_log().
+py::dict tracking_dict(const TrackRun& run) {
+  std::vector<std::string> epochs, quality;
+  std::vector<Eigen::Vector3d> pos, sig;
+  std::vector<Eigen::Matrix3d> cov;
+  std::vector<double> range, residual, az, pitch, roll, major, minor, ell, snr, freq, samples;
+  const Eigen::Vector3d nan3 = Eigen::Vector3d::Constant(kNaN);
+  for (const auto& e : run.epochs) {
+    const CoilFix& f = e.fix;
+    epochs.push_back(e.epoch), quality.push_back(e.quality);
+    pos.push_back(f.position_N), range.push_back(f.range_m), residual.push_back(f.residual_nT);
+    az.push_back(rad2deg(f.unit.azimuth)), pitch.push_back(rad2deg(f.unit.pitch)), roll.push_back(rad2deg(f.unit.roll));
+    const auto& u = e.uncertainty;
+    cov.push_back(u ? u->covariance_N : Eigen::Matrix3d::Constant(kNaN));
+    sig.push_back(u ? u->sigma_N : nan3);
+    major.push_back(u ? u->ellipse_major_m : kNaN), minor.push_back(u ? u->ellipse_minor_m : kNaN);
+    ell.push_back(u ? u->ellipse_azimuth_deg : kNaN), snr.push_back(u ? u->snr : kNaN);
+    freq.push_back(e.frequency_hz), samples.push_back(static_cast<double>(e.samples));
+  }
+  py::dict d;
+  d["epoch"] = epochs, d["position_N"] = to_array(pos), d["covariance_N"] = to_array(cov), d["sigma_N"] = to_array(sig);
+  d["range_m"] = to_array(range), d["residual_nT"] = to_array(residual);
+  d["azimuth_deg"] = to_array(az), d["pitch_deg"] = to_array(pitch), d["roll_deg"] = to_array(roll);
+  d["ellipse_major_m"] = to_array(major), d["ellipse_minor_m"] = to_array(minor), d["ellipse_azimuth_deg"] = to_array(ell);
+  d["snr"] = to_array(snr), d["quality"] = quality;
+  if (run.from_log) d["coil_frequency_hz"] = to_array(freq), d["samples"] = to_array(samples);
+  return d;
+}
+
 /// track, read_log, dipole_field (navigation).
 void bind_tracking(py::module_& m) {
   m.def("track", [](const Array& earth, const Array& coil, const Array& moment_N, const py::object& calibration,
                     const std::optional<std::vector<std::string>>& triads, const std::optional<Array>& mag_positions_H,
-                    const std::optional<Array>& initial_N, double coil_noise_nT) {
+                    const std::optional<Array>& initial_N, double coil_noise_nT, double acc_sigma_mg,
+                    double mag_sigma_nT, double coil_moment_sigma, double mag_position_sigma_m) {
         const std::optional<Calibration> cal = optional_calibration(calibration);
         const std::size_t k = triads_in(earth);
+        SensorLog log;
+        log.source = "readings";
+        log.triads = triads_of(triads, cal ? &*cal : nullptr, k);
+        for (std::size_t j = 1; j < k; ++j) log.coils.push_back("coil" + std::to_string(j));
         const auto e = rows_of_vectors(earth, "earth", k);
         const auto c = rows_of_vectors(coil, "coil", k - 1);
         if (c.size() != e.size()) throw ArgumentError("coil: one row per epoch of earth expected");
         const auto m = vectors_of(moment_N, "moment_N", e.size());
-        TrackingOptions o;
-        o.coil_noise_nT = coil_noise_nT;
-        if (mag_positions_H) o.mag_positions_H = vectors_of(*mag_positions_H, "mag_positions_H", k - 1);
-        if (initial_N) o.initial_N = vectors_of(*initial_N, "initial_N", 1).front();
-        const std::vector<Triad> t = triads_of(triads, cal ? &*cal : nullptr, k);
-        std::vector<Eigen::Vector3d> pos;
-        std::vector<double> range, residual, az, pitch, roll;
-        std::vector<std::string> quality;
+        for (std::size_t i = 0; i < e.size(); ++i) {
+          SensorLog::Row r;
+          r.line = i + 1, r.readings = e[i], r.coil = c[i], r.coil_moment_N = m[i];
+          log.rows.push_back(std::move(r));
+        }
+        TrackRunOptions o;
+        o.tracking.coil_noise_nT = coil_noise_nT;
+        if (mag_positions_H) o.tracking.mag_positions_H = vectors_of(*mag_positions_H, "mag_positions_H", k - 1);
+        if (initial_N) o.tracking.initial_N = vectors_of(*initial_N, "initial_N", 1).front();
+        o.acc_sigma_mg = acc_sigma_mg, o.mag_sigma_nT = mag_sigma_nT;
+        o.moment_rel_sigma = coil_moment_sigma, o.mag_position_sigma_m = mag_position_sigma_m;
+        TrackRun run;
         {
           py::gil_scoped_release nogil;
-          for (std::size_t i = 0; i < e.size(); ++i) {
-            const CoilFix f = locate_coil(t, e[i], c[i], m[i], cal ? &*cal : nullptr, o);
-            pos.push_back(f.position_N), range.push_back(f.range_m), residual.push_back(f.residual_nT);
-            az.push_back(rad2deg(f.unit.azimuth)), pitch.push_back(rad2deg(f.unit.pitch)), roll.push_back(rad2deg(f.unit.roll));
-            quality.push_back(to_string(f.quality));
-          }
+          run = track_recording(log, cal ? &*cal : nullptr, o);
         }
-        py::dict d;
-        d["position_N"] = to_array(pos), d["range_m"] = to_array(range), d["residual_nT"] = to_array(residual);
-        d["azimuth_deg"] = to_array(az), d["pitch_deg"] = to_array(pitch), d["roll_deg"] = to_array(roll);
-        d["quality"] = quality;
-        return d; },
+        return tracking_dict(run); },
         py::arg("earth"), py::arg("coil"), py::arg("moment_N"), py::arg("calibration") = py::none(), py::kw_only(),
         py::arg("triads") = py::none(), py::arg("mag_positions_H") = py::none(), py::arg("initial_N") = py::none(),
-        py::arg("coil_noise_nT") = TrackingOptions{}.coil_noise_nT,
-        R"doc(Locates the excitation coil for each epoch.
+        py::arg("coil_noise_nT") = TrackingOptions{}.coil_noise_nT, py::arg("acc_sigma_mg") = 0.0,
+        py::arg("mag_sigma_nT") = 0.0, py::arg("coil_moment_sigma") = 0.0, py::arg("mag_position_sigma_m") = 0.0,
+        R"doc(Locates the excitation coil for each epoch (the pipeline `track` runs).
 
 earth: array (n, triads, 3) of raw half-sum readings (mg, nT), accelerometer first.
 coil: array (n, magnetometers, 3) of raw half-difference readings (nT).
 moment_N: the coil's moment in N (A·m²): a 3-vector or an array (n, 3).
 mag_positions_H: magnetometer positions in H (m), default ±0.5 m on the axis.
-Returns a dict: position_N (n, 3; m, north-east-down, coil relative to the reference point),
-range_m, residual_nT, the unit's azimuth_deg/pitch_deg/roll_deg, quality ("ok", "ambiguous",
-"poor_fit").)doc");
+acc_sigma_mg, mag_sigma_nT: the Earth-field noise per reading (0 = the calibration's estimate);
+coil_moment_sigma (relative), mag_position_sigma_m: the other input σ.
+Returns a dict: epoch, position_N (n, 3; m, north-east-down, coil relative to the reference
+point), range_m, residual_nT, the unit's azimuth_deg/pitch_deg/roll_deg, quality ("ok" or
+its reasons), and where the noise is known covariance_N (n, 3, 3; m²), sigma_N, the
+horizontal 95 % ellipse (ellipse_major_m, ellipse_minor_m, ellipse_azimuth_deg) and snr (NaN
+where unknown).)doc");
 
   m.def("track_log", [](const py::object& path, const py::object& calibration, double coil_frequency_hz, double mains_hz,
                         double window_s, const std::optional<Array>& coil_moment_N,
                         const std::optional<Array>& mag_positions_H, double coil_moment_sigma, double mag_position_sigma_m) {
         const std::optional<Calibration> cal = optional_calibration(calibration);
+        TrackRunOptions o;
+        o.demodulation.coil_frequency_hz = coil_frequency_hz;
+        o.demodulation.mains_hz = mains_hz;
+        o.window_s = window_s;
+        if (coil_moment_N) o.coil_moment_N = vectors_of(*coil_moment_N, "coil_moment_N", 1).front();
+        if (mag_positions_H) o.tracking.mag_positions_H = vectors_of(*mag_positions_H, "mag_positions_H", 0);
+        o.moment_rel_sigma = coil_moment_sigma, o.mag_position_sigma_m = mag_position_sigma_m;
         const std::string file = path_of(path);
-        DemodulationOptions dem;
-        dem.coil_frequency_hz = coil_frequency_hz;
-        dem.mains_hz = mains_hz;
-        TrackingOptions o;
-        std::optional<Eigen::Vector3d> moment;
-        if (coil_moment_N) moment = vectors_of(*coil_moment_N, "coil_moment_N", 1).front();
-        std::vector<Triad> triads;
-        bool synchronous = false;
-        std::vector<std::string> epochs, quality;
-        std::vector<Eigen::Vector3d> pos, sig;
-        std::vector<Eigen::Matrix3d> cov;
-        std::vector<double> range, residual, major, minor, az, snr, freq;
+        TrackRun run;
         {
           py::gil_scoped_release nogil;
-          read_tracking_log(
-              file, window_s,
-              [&](const std::vector<Triad>& t, bool has_state) {
-                triads = t, synchronous = has_state;
-                const std::size_t mags = t.size() - 1;
-                if (mag_positions_H) {
-                  py::gil_scoped_acquire gil;
-                  o.mag_positions_H = vectors_of(*mag_positions_H, "mag_positions_H", mags);
-                } else if (o.mag_positions_H.size() < mags) {
-                  throw ArgumentError(std::to_string(mags) + " magnetometers: give their positions (mag_positions_H)");
-                }
-                if (cal)
-                  for (const auto& tr : t)
-                    if (!cal->find(tr.name)) throw ArgumentError("the calibration has no triad " + tr.name + " of the log");
-              },
-              [&](const EpochSamples& e) {
-                const DemodulatedEpoch d = demodulate_epoch(triads, e, dem, file);
-                if (!moment && !e.moment_N)
-                  throw InputError(file, e.first_line, 1, "no coil moment: give coil_moment_N or coil_m_n/e/d columns");
-                const EpochFix f = locate_epoch(triads, d, moment ? *moment : *e.moment_N, cal ? &*cal : nullptr, o,
-                                                synchronous, coil_moment_sigma, mag_position_sigma_m);
-                epochs.push_back(e.epoch), pos.push_back(f.fix.position_N), cov.push_back(f.uncertainty.covariance_N);
-                sig.push_back(f.uncertainty.sigma_N), range.push_back(f.fix.range_m), residual.push_back(f.fix.residual_nT);
-                major.push_back(f.uncertainty.ellipse_major_m), minor.push_back(f.uncertainty.ellipse_minor_m);
-                az.push_back(f.uncertainty.ellipse_azimuth_deg), snr.push_back(f.uncertainty.snr), freq.push_back(d.frequency_hz);
-                quality.push_back(fix_quality(f.fix, f.uncertainty, true));
-              });
+          run = track_log(file, cal ? &*cal : nullptr, o);
         }
-        py::dict d;
-        d["epoch"] = epochs, d["position_N"] = to_array(pos), d["covariance_N"] = to_array(cov), d["sigma_N"] = to_array(sig);
-        d["range_m"] = to_array(range), d["residual_nT"] = to_array(residual), d["ellipse_major_m"] = to_array(major);
-        d["ellipse_minor_m"] = to_array(minor), d["ellipse_azimuth_deg"] = to_array(az), d["snr"] = to_array(snr);
-        d["coil_frequency_hz"] = to_array(freq), d["quality"] = quality;
-        return d; },
+        return tracking_dict(run); },
         py::arg("path"), py::arg("calibration") = py::none(), py::kw_only(),
         py::arg("coil_frequency_hz") = DemodulationOptions{}.coil_frequency_hz, py::arg("mains_hz") = DemodulationOptions{}.mains_hz,
         py::arg("window_s") = 0.0, py::arg("coil_moment_N") = py::none(), py::arg("mag_positions_H") = py::none(),
@@ -651,10 +653,9 @@ range_m, residual_nT, the unit's azimuth_deg/pitch_deg/roll_deg, quality ("ok", 
 
 Each epoch is demodulated (level, drift, the coil's square wave, mains; synchronous with a
 coil_state column, else frequency and phase estimated near coil_frequency_hz), and located by
-the dipole fit weighted by the coil fields' covariance. Returns a dict: epoch (list), position_N
-(n, 3; m), covariance_N (n, 3, 3; m²), sigma_N (n, 3), range_m, residual_nT, the horizontal
-95 % ellipse (ellipse_major_m, ellipse_minor_m, ellipse_azimuth_deg), snr, coil_frequency_hz,
-quality ("ok" or its reasons).)doc");
+the dipole fit weighted by the coil fields' covariance. Returns the dict of track() (epoch,
+position_N, covariance_N, sigma_N, range_m, residual_nT, the unit's angles, the horizontal 95 %
+ellipse, snr, quality) with coil_frequency_hz and samples per epoch.)doc");
 
   m.def("read_log", [](const py::object& path) {
         const SensorLog log = read_sensor_log(path_of(path));

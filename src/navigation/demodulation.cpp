@@ -209,4 +209,13 @@ DemodulatedEpoch demodulate_epoch(const std::vector<Triad>& triads, const EpochS
   return out;
 }
 
+void DemodulationOptions::validate() const {
+  for (double f : {coil_frequency_hz, mains_hz})
+    if (!(f > 0 && f <= 1e4)) throw ArgumentError("demodulation: a frequency must lie in (0, 10 000] Hz");
+  if (!(frequency_tolerance >= 0 && frequency_tolerance < 0.5))
+    throw ArgumentError("demodulation: the frequency tolerance must lie in [0, 0.5)");
+  if (mains_harmonics < 0 || mains_harmonics > 20) throw ArgumentError("demodulation: 0 to 20 mains harmonics");
+  if (!(settle_s >= 0) || !std::isfinite(settle_s)) throw ArgumentError("demodulation: the settling time must be ≥ 0 s");
+}
+
 }  // namespace hddcal

@@ -37,6 +37,9 @@ struct DemodulationOptions {
   /// noise at short range (a Monte Carlo over simulated logs showed RMS error/σ 1.3 at 5–15 m).
   /// 40 ms (8 τ) keeps the bias below 1e-4 and costs 16 % of the samples at 2 Hz.
   double settle_s = 0.04;
+  /// Throws ArgumentError for a frequency not > 0 (or beyond 10 kHz), a tolerance outside
+  /// [0, 0.5), fewer than 0 or more than 20 mains harmonics, a settling time < 0.
+  void validate() const;
 };
 
 /// One demodulated epoch: what a tracking recording's row holds, with its covariance.
