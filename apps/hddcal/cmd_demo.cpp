@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 
 #include "commands.hpp"
 #include "format.hpp"
@@ -17,6 +18,78 @@
 #include "hddcal/navigation/tracking_pipeline.hpp"
 
 namespace hddcal::cli {
+
+namespace {
+
+/// The angles of Table 1 against the ml calibration (±1σ) and the paper's.
+void print_calibrations(const SimulationSpec& spec, const Calibration& ml, const Calibration& paper) {
+  static const char* ang[] = {"azimuth", "pitch", "roll"};
+  fmt::print("Calibration (deg)\n{:<6} {:<8} {:>9} {:>19} {:>10}\n", "triad", "angle", "Table 1", "ml (±1σ)", "paper");
+  for (std::size_t k = 0; k < ml.triads.size(); ++k)
+    for (int i = 0; i < 3; ++i)
+      fmt::print("{:<6} {:<8} {:>9.2f} {:>10.4f} ±{:<7.4f} {:>10.4f}\n", ml.triads[k].triad.name, ang[i],
+                 spec.triads[k].misalignment_deg[i], rad2deg(ml.triads[k].angles_rad[i]),
+                 rad2deg(ml.triads[k].sigma_rad().value()[i]), rad2deg(paper.triads[k].angles_rad[i]));
+}
+
+/// The simulated epochs as a tracking recording (what the unit would have written).
+SensorLog tracking_recording(const std::vector<Triad>& triads, const std::vector<TrackingEpoch>& epochs) {
+  SensorLog log;
+  log.source = "simulated tracking";
+  log.triads = triads;
+  for (std::size_t j = 1; j < triads.size(); ++j) log.coils.push_back("coil" + std::to_string(j));
+  for (std::size_t i = 0; i < epochs.size(); ++i) {
+    SensorLog::Row r;
+    r.line = i + 1, r.readings = epochs[i].earth, r.coil = epochs[i].coil, r.coil_moment_N = epochs[i].moment_N;
+    log.rows.push_back(std::move(r));
+  }
+  return log;
+}
+
+constexpr std::array<double, 8> kEdges{5, 10, 15, 20, 25, 30, 35, 40.0001};  ///< range bins (m)
+
+/// The epochs located by the tracking pipeline raw, with the paper's calibration and with
+/// ml's (`methods`); the errors against the truth per range bin, and the report's data.
+ReportTracking track_methods(const std::vector<Triad>& triads, const std::vector<TrackingEpoch>& epochs,
+                             const std::array<const Calibration*, 3>& methods,
+                             std::vector<std::vector<std::vector<double>>>& err) {
+  const SensorLog log = tracking_recording(triads, epochs);
+  static const char* names[] = {"raw (no correction)", "paper", "ml"};
+  ReportTracking rt;
+  rt.title = fmt::format("{} simulated epochs of the paper's unit", epochs.size());
+  for (const auto& e : epochs) rt.truth_N.push_back(e.position_N);
+  err.assign(3, std::vector<std::vector<double>>(kEdges.size() - 1));
+  for (std::size_t m = 0; m < 3; ++m) {
+    const TrackRun run = track_recording(log, methods[m], TrackRunOptions{});
+    const std::vector<double> e = fix_errors(run, rt.truth_N);
+    ReportTracking::Series series{names[m], {}, {}};
+    for (std::size_t i = 0; i < e.size(); ++i) {
+      const double range = rt.truth_N[i].norm();
+      const long bin = std::upper_bound(kEdges.begin(), kEdges.end(), range) - kEdges.begin() - 1;
+      err[m][static_cast<std::size_t>(std::clamp<long>(bin, 0, 6))].push_back(e[i]);
+      series.range_m.push_back(range), series.value_m.push_back(e[i]);
+      if (m == 2) rt.positions_N.push_back(run.epochs[i].fix.position_N);
+    }
+    rt.error_vs_range.push_back(std::move(series));
+  }
+  return rt;
+}
+
+void print_errors(const std::vector<std::vector<std::vector<double>>>& err, std::size_t epochs) {
+  fmt::print("\nCoil position error against range, {} epochs (median / max, m): the paper's Fig. 3 "
+             "(raw) against Fig. 8 (calibrated)\n{:<10} {:>6} {:>17} {:>17} {:>17}\n",
+             epochs, "range (m)", "epochs", "raw", "paper", "ml");
+  for (std::size_t b = 0; b + 1 < kEdges.size(); ++b) {
+    fmt::print("{:>4.0f}–{:<4.0f} {:>6}", kEdges[b], std::floor(kEdges[b + 1]), err[0][b].size());
+    for (std::size_t m = 0; m < 3; ++m) {
+      const auto& v = err[m][b];
+      fmt::print(" {:>8.3f} / {:<6.3f}", median(v), v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()));
+    }
+    fmt::print("\n");
+  }
+}
+
+}  // namespace
 
 Action add_demo(CLI::App& app) {
   struct Args {
@@ -39,62 +112,14 @@ Action add_demo(CLI::App& app) {
                spec.step_error_deg, spec.tilt_deg, spec.pointing_nT, spec.gradient_nT);
     const Calibration ml = calibrate_ml(sim.recording);
     const Calibration paper = calibrate_paper(sim.recording);
-    static const char* ang[] = {"azimuth", "pitch", "roll"};
-    fmt::print("Calibration (deg)\n{:<6} {:<8} {:>9} {:>19} {:>10}\n", "triad", "angle", "Table 1", "ml (±1σ)", "paper");
-    for (std::size_t k = 0; k < ml.triads.size(); ++k)
-      for (int i = 0; i < 3; ++i)
-        fmt::print("{:<6} {:<8} {:>9.2f} {:>10.4f} ±{:<7.4f} {:>10.4f}\n", ml.triads[k].triad.name, ang[i],
-                   spec.triads[k].misalignment_deg[i], rad2deg(ml.triads[k].angles_rad[i]),
-                   rad2deg(ml.triads[k].sigma_rad().value()[i]), rad2deg(paper.triads[k].angles_rad[i]));
-
+    print_calibrations(spec, ml, paper);
     TrackingSimSpec ts;
     ts.epochs = a->epochs;
     ts.seed = a->seed + 1000;
     const auto epochs = simulate_tracking(spec, ts);
-    // The epochs as a tracking recording, located by the tracking pipeline raw, with the
-    // paper's calibration and with ml's; errors against the truth.
-    SensorLog log;
-    log.source = "simulated tracking";
-    log.triads = sim.recording.triads;
-    for (std::size_t j = 1; j < log.triads.size(); ++j) log.coils.push_back("coil" + std::to_string(j));
-    std::vector<Eigen::Vector3d> truth;
-    for (std::size_t i = 0; i < epochs.size(); ++i) {
-      SensorLog::Row r;
-      r.line = i + 1, r.readings = epochs[i].earth, r.coil = epochs[i].coil, r.coil_moment_N = epochs[i].moment_N;
-      log.rows.push_back(std::move(r));
-      truth.push_back(epochs[i].position_N);
-    }
-    const Calibration* methods[] = {nullptr, &paper, &ml};
-    const char* names[] = {"raw (no correction)", "paper", "ml"};
-    const double edges[] = {5, 10, 15, 20, 25, 30, 35, 40.0001};
-    std::vector<std::vector<std::vector<double>>> err(3, std::vector<std::vector<double>>(7));
-    ReportTracking rt;
-    rt.title = fmt::format("{} simulated epochs of the paper's unit", epochs.size());
-    rt.truth_N = truth;
-    for (int m = 0; m < 3; ++m) {
-      const TrackRun run = track_recording(log, methods[m], TrackRunOptions{});
-      const std::vector<double> e = fix_errors(run, truth);
-      ReportTracking::Series series{names[m], {}, {}};
-      for (std::size_t i = 0; i < e.size(); ++i) {
-        const double range = truth[i].norm();
-        const auto bin = std::upper_bound(std::begin(edges), std::end(edges), range) - std::begin(edges) - 1;
-        err[static_cast<std::size_t>(m)][static_cast<std::size_t>(std::clamp<long>(bin, 0, 6))].push_back(e[i]);
-        series.range_m.push_back(range), series.value_m.push_back(e[i]);
-        if (m == 2) rt.positions_N.push_back(run.epochs[i].fix.position_N);
-      }
-      rt.error_vs_range.push_back(std::move(series));
-    }
-    fmt::print("\nCoil position error against range, {} epochs (median / max, m): the paper's Fig. 3 "
-               "(raw) against Fig. 8 (calibrated)\n{:<10} {:>6} {:>17} {:>17} {:>17}\n",
-               epochs.size(), "range (m)", "epochs", "raw", "paper", "ml");
-    for (int b = 0; b < 7; ++b) {
-      fmt::print("{:>4.0f}–{:<4.0f} {:>6}", edges[b], std::floor(edges[b + 1]), err[0][b].size());
-      for (int m = 0; m < 3; ++m) {
-        const auto& v = err[m][static_cast<std::size_t>(b)];
-        fmt::print(" {:>8.3f} / {:<6.3f}", median(v), v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()));
-      }
-      fmt::print("\n");
-    }
+    std::vector<std::vector<std::vector<double>>> err;
+    const ReportTracking rt = track_methods(sim.recording.triads, epochs, {nullptr, &paper, &ml}, err);
+    print_errors(err, epochs.size());
     if (!a->report.empty()) {
       ReportInput in;
       in.title = "hddcal demo: the paper's experiment on a simulated unit";

@@ -577,7 +577,7 @@ py::dict tracking_dict(const TrackRun& run) {
 }
 
 /// track, read_log, dipole_field (navigation).
-void bind_tracking(py::module_& m) {
+void bind_track(py::module_& m) {
   m.def("track", [](const Array& earth, const Array& coil, const Array& moment_N, const py::object& calibration,
                     const std::optional<std::vector<std::string>>& triads, const std::optional<Array>& mag_positions_H,
                     const std::optional<Array>& initial_N, double coil_noise_nT, double acc_sigma_mg,
@@ -627,6 +627,10 @@ its reasons), and where the noise is known covariance_N (n, 3, 3; m²), sigma_N,
 horizontal 95 % ellipse (ellipse_major_m, ellipse_minor_m, ellipse_azimuth_deg) and snr (NaN
 where unknown).)doc");
 
+}
+
+/// track_log (navigation).
+void bind_track_log(py::module_& m) {
   m.def("track_log", [](const py::object& path, const py::object& calibration, double coil_frequency_hz, double mains_hz,
                         double window_s, const std::optional<Array>& coil_moment_N,
                         const std::optional<Array>& mag_positions_H, double coil_moment_sigma, double mag_position_sigma_m) {
@@ -657,6 +661,12 @@ the dipole fit weighted by the coil fields' covariance. Returns the dict of trac
 position_N, covariance_N, sigma_N, range_m, residual_nT, the unit's angles, the horizontal 95 %
 ellipse, snr, quality) with coil_frequency_hz and samples per epoch.)doc");
 
+}
+
+/// read_log (io), dipole_field (navigation).
+void bind_tracking(py::module_& m) {
+  bind_track(m);
+  bind_track_log(m);
   m.def("read_log", [](const py::object& path) {
         const SensorLog log = read_sensor_log(path_of(path));
         std::vector<std::vector<Eigen::Vector3d>> earth, coil;

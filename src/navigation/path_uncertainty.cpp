@@ -97,37 +97,30 @@ PathUncertaintyOptions options_for(const ErrorModel& model) {
   return o;
 }
 
-PathUncertainty path_uncertainty(const std::vector<BoreStation>& st, const ErrorModel& model,
-                                 const SiteReference& ref, const PathUncertaintyOptions& options) {
-  if (st.size() < 2) throw ArgumentError("path_uncertainty: at least two stations");
-  if (!(options.tortuosity_rad_per_m >= 0 && options.tortuosity_rad_per_m <= 1.0))
-    throw ArgumentError("the tortuosity must be a finite number of 0 to 1 rad/m");
-  const std::size_t n = st.size();
-  PathUncertainty out;
-  if (!options.origin_N.allFinite()) throw ArgumentError("path_uncertainty: the origin must be finite");
-  out.position_N = minimum_curvature(st);
-  out.tvd_m.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    out.position_N[k] += options.origin_N;
-    out.tvd_m[k] = out.position_N[k].z();
-  }
+namespace {
 
-  // Per station: the variables, the tangent, the course lengths, and the derivatives of the
-  // courses' displacement by the station's (D, I, A): A_k = ∂Δr_k/∂p_k, B_k = ∂Δr_{k+1}/∂p_k.
-  std::vector<std::array<double, kVars>> vars(n);
-  std::vector<Vec3> t(n), high(n), right(n);
-  std::vector<double> course(n, 0.0);  // course[k] = D_k − D_{k−1}
-  std::vector<bool> vertical(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double inc = st[k].inclination_rad, az = st[k].azimuth_rad;
-    t[k] = bore_tangent(inc, az);
-    high[k] = bore_high_side(inc, az);
-    right[k] = bore_right(az);
-    vertical[k] = inc < ref.vertical_inc_limit_rad;
-    if (k > 0) course[k] = st[k].md_m - st[k - 1].md_m;
+/// What every term's errors share: per station the variables of the weighting formulas, the
+/// tangent, high side and right, the course to it, whether it is near vertical, and the
+/// derivatives of the courses' displacement by its (D, I, A): A_k = ∂Δr_k/∂p_k,
+/// B_k = ∂Δr_{k+1}/∂p_k.
+struct PathLinearization {
+  std::vector<std::array<double, kVars>> vars;
+  std::vector<Vec3> t, high, right;
+  std::vector<double> course;  ///< course[k] = D_k − D_{k−1}
+  std::vector<bool> vertical;
+  std::vector<Mat3> A, B;
+  double course_weight(std::size_t k, const PathUncertaintyOptions& o) const {
+    // The first course's angular derivatives doubled for Rev5 (FirstCourse::WholeCourse).
+    return (k == 1 && o.first_course == FirstCourse::WholeCourse) ? 2.0 : 1.0;
   }
+};
+
+void set_variables(PathLinearization& l, const std::vector<BoreStation>& st, const std::vector<double>& tvd,
+                   const SiteReference& ref, const PathUncertaintyOptions& options) {
+  const std::size_t n = st.size();
+  l.vars.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    auto& v = vars[k];
+    auto& v = l.vars[k];
     const std::size_t p = k > 0 ? k - 1 : 0;
     v[kInc] = st[k].inclination_rad;
     v[kAzT] = v[kAz] = st[k].azimuth_rad;
@@ -136,95 +129,160 @@ PathUncertainty path_uncertainty(const std::vector<BoreStation>& st, const Error
     v[kBField] = ref.field_nT;
     v[kGField] = ref.gravity_m_s2;
     v[kMD] = st[k].md_m;
-    v[kTVD] = out.tvd_m[k];
+    v[kTVD] = tvd[k];
     v[kIncPrev] = st[p].inclination_rad;
     // The azimuth change within ±π, none after a vertical station (its azimuth is arbitrary).
-    v[kAzPrev] = vertical[p] ? v[kAzT] : v[kAzT] - wrap_pi(st[k].azimuth_rad - st[p].azimuth_rad);
+    v[kAzPrev] = l.vertical[p] ? v[kAzT] : v[kAzT] - wrap_pi(st[k].azimuth_rad - st[p].azimuth_rad);
     v[kMDPrev] = st[p].md_m;
     v[kLat] = ref.latitude_rad;
     v[kTortuosity] = options.tortuosity_rad_per_m;
   }
-  // The first course's angular derivatives doubled for Rev5 (FirstCourse::WholeCourse).
-  const auto course_weight = [&](std::size_t k) {
-    return (k == 1 && options.first_course == FirstCourse::WholeCourse) ? 2.0 : 1.0;
-  };
-  std::vector<Mat3> A(n, Mat3::Zero()), B(n, Mat3::Zero());
+}
+
+PathLinearization linearize(const std::vector<BoreStation>& st, const std::vector<double>& tvd,
+                            const SiteReference& ref, const PathUncertaintyOptions& options) {
+  const std::size_t n = st.size();
+  PathLinearization l;
+  l.t.resize(n), l.high.resize(n), l.right.resize(n), l.course.assign(n, 0.0), l.vertical.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double inc = st[k].inclination_rad, az = st[k].azimuth_rad;
+    l.t[k] = bore_tangent(inc, az);
+    l.high[k] = bore_high_side(inc, az);
+    l.right[k] = bore_right(az);
+    l.vertical[k] = inc < ref.vertical_inc_limit_rad;
+    if (k > 0) l.course[k] = st[k].md_m - st[k - 1].md_m;
+  }
+  set_variables(l, st, tvd, ref, options);
+  l.A.assign(n, Mat3::Zero()), l.B.assign(n, Mat3::Zero());
   for (std::size_t k = 0; k < n; ++k) {
     const double inc = st[k].inclination_rad, az = st[k].azimuth_rad;
     const Vec3 d_inc(std::cos(inc) * std::cos(az), std::cos(inc) * std::sin(az), -std::sin(inc));
     const Vec3 d_az(-std::sin(inc) * std::sin(az), std::sin(inc) * std::cos(az), 0.0);
     if (k > 0) {
-      const double w = course_weight(k);
-      A[k].col(0) = 0.5 * (t[k - 1] + t[k]);
-      A[k].col(1) = 0.5 * course[k] * w * d_inc;
-      A[k].col(2) = 0.5 * course[k] * w * d_az;
+      const double w = l.course_weight(k, options);
+      l.A[k].col(0) = 0.5 * (l.t[k - 1] + l.t[k]);
+      l.A[k].col(1) = 0.5 * l.course[k] * w * d_inc;
+      l.A[k].col(2) = 0.5 * l.course[k] * w * d_az;
     }
     if (k > 0 && k + 1 < n) {
-      B[k].col(0) = -0.5 * (t[k] + t[k + 1]);
-      B[k].col(1) = 0.5 * course[k + 1] * d_inc;
-      B[k].col(2) = 0.5 * course[k + 1] * d_az;
+      l.B[k].col(0) = -0.5 * (l.t[k] + l.t[k + 1]);
+      l.B[k].col(1) = 0.5 * l.course[k + 1] * d_inc;
+      l.B[k].col(2) = 0.5 * l.course[k + 1] * d_az;
     }
   }
+  return l;
+}
 
-  out.covariance_N.assign(n, Mat3::Zero());
-  std::vector<Vec3> e(n), e_star(n);
-  for (const auto& term : model.terms) {
-    const CompiledTerm c = compile(term);
-    const double mag = term.magnitude;
-    const auto weight = [&](const Formula& f, std::size_t which, std::span<const double> v, std::size_t k) {
-      return checked_weight(f.evaluate(v), which, model, term, st[k], vertical[k] && !c.singular);
-    };
+/// A course-length term's error at station k (SPE 187249): the course's own direction error,
+/// its length times the larger of the direction change and the tortuosity over the course,
+/// across the bore.
+Vec3 course_length_error(const CompiledTerm& c, double mag, const std::vector<BoreStation>& st,
+                         const PathLinearization& l, const PathUncertaintyOptions& options, std::size_t k) {
+  const double floor = options.tortuosity_rad_per_m * l.course[k];
+  const double d_inc = std::abs(st[k].inclination_rad - st[k - 1].inclination_rad);
+  const double d_lat = l.vertical[k - 1] ? 0.0
+                                         : std::abs(std::sin(st[k].inclination_rad) *
+                                                    wrap_pi(st[k].azimuth_rad - st[k - 1].azimuth_rad));
+  Vec3 d = Vec3::Zero();
+  if (c.directions.high) d += std::max(d_inc, floor) * l.high[k];
+  if (c.directions.lateral) d += std::max(d_lat, floor) * l.right[k];
+  return mag * l.course[k] * d;
+}
+
+/// One term's errors at every station.
+PathTermErrors term_errors(const ErrorTerm& term, const ErrorModel& model, const std::vector<BoreStation>& st,
+                           const PathLinearization& l, const PathUncertaintyOptions& options) {
+  const std::size_t n = st.size();
+  const CompiledTerm c = compile(term);
+  const double mag = term.magnitude;
+  const auto weight = [&](const Formula& f, std::size_t which, std::span<const double> v, std::size_t k) {
+    return checked_weight(f.evaluate(v), which, model, term, st[k], l.vertical[k] && !c.singular);
+  };
+  PathTermErrors out{term.code, term.propagation, std::vector<Vec3>(n, Vec3::Zero()), std::vector<Vec3>(n, Vec3::Zero())};
+  auto& e = out.e;
+  auto& e_star = out.e_star;
+  for (std::size_t k = 1; k < n; ++k) {  // the tie-on (k = 0) carries no error of this survey
+    const std::span<const double> v(l.vars[k]);
+    if (c.course_length) {
+      e[k] = e_star[k] = course_length_error(c, mag, st, l, options, k);
+    } else if (c.singular && l.vertical[k]) {
+      // Near vertical: the singularity formulas give the error per metre of course.
+      const Vec3 s(weight(c.sn, 3, v, k), weight(c.se, 4, v, k), weight(c.sv, 5, v, k));
+      const double w = l.course_weight(k, options);
+      const double next = k + 1 < n ? l.course[k + 1] : 0.0;
+      e_star[k] = mag * 0.5 * w * l.course[k] * s;
+      e[k] = mag * 0.5 * (w * l.course[k] + next) * s;
+    } else {
+      const Vec3 eps = mag * Vec3(weight(c.depth, 0, v, k), weight(c.inc, 1, v, k), weight(c.az, 2, v, k));
+      e_star[k] = l.A[k] * eps;
+      e[k] = (l.A[k] + l.B[k]) * eps;
+    }
+    if (!e[k].allFinite() || !e_star[k].allFinite())
+      throw InputError(model.source, term.line, 0,
+                       fmt::format("term {}: its error is not finite at md {} (a formula singular there, and the "
+                                   "term has no singularity formulas)",
+                                   term.code, st[k].md_text.empty() ? fmt::format("{}", st[k].md_m) : st[k].md_text));
+  }
+  return out;
+}
+
+/// A term's covariance at every station from its errors: a random term's errors independent
+/// per station, a systematic one's (per leg, well or all wells: in one survey leg the same)
+/// one value shared by all.
+std::vector<Mat3> term_covariance(const PathTermErrors& t) {
+  const std::size_t n = t.e.size();
+  std::vector<Mat3> cov(n, Mat3::Zero());
+  if (t.propagation == Propagation::Random) {
+    Mat3 sum = Mat3::Zero();
     for (std::size_t k = 0; k < n; ++k) {
-      e[k].setZero();
-      e_star[k].setZero();
-      if (k == 0) continue;  // the tie-on carries no error of this survey
-      const std::span<const double> v(vars[k]);
-      if (c.course_length) {
-        // SPE 187249: the course's own direction error, its length times the larger of the
-        // direction change and the tortuosity over the course, across the bore.
-        const double floor = options.tortuosity_rad_per_m * course[k];
-        const double d_inc = std::abs(st[k].inclination_rad - st[k - 1].inclination_rad);
-        const double d_lat = vertical[k - 1] ? 0.0
-                                             : std::abs(std::sin(st[k].inclination_rad) *
-                                                        wrap_pi(st[k].azimuth_rad - st[k - 1].azimuth_rad));
-        Vec3 d = Vec3::Zero();
-        if (c.directions.high) d += std::max(d_inc, floor) * high[k];
-        if (c.directions.lateral) d += std::max(d_lat, floor) * right[k];
-        e[k] = e_star[k] = mag * course[k] * d;
-      } else if (c.singular && vertical[k]) {
-        // Near vertical: the singularity formulas give the error per metre of course.
-        const Vec3 s(weight(c.sn, 3, v, k), weight(c.se, 4, v, k), weight(c.sv, 5, v, k));
-        const double w = course_weight(k);
-        const double next = k + 1 < n ? course[k + 1] : 0.0;
-        e_star[k] = mag * 0.5 * w * course[k] * s;
-        e[k] = mag * 0.5 * (w * course[k] + next) * s;
-      } else {
-        const Vec3 eps = mag * Vec3(weight(c.depth, 0, v, k), weight(c.inc, 1, v, k), weight(c.az, 2, v, k));
-        e_star[k] = A[k] * eps;
-        e[k] = (A[k] + B[k]) * eps;
-      }
-      if (!e[k].allFinite() || !e_star[k].allFinite())
-        throw InputError(model.source, term.line, 0,
-                         fmt::format("term {}: its error is not finite at md {} (a formula singular there, and the "
-                                     "term has no singularity formulas)",
-                                     term.code, st[k].md_text.empty() ? fmt::format("{}", st[k].md_m) : st[k].md_text));
+      cov[k] = sum + t.e_star[k] * t.e_star[k].transpose();
+      sum += t.e[k] * t.e[k].transpose();
     }
-    std::vector<Mat3> cov(n, Mat3::Zero());
-    if (term.propagation == Propagation::Random) {
-      Mat3 sum = Mat3::Zero();
-      for (std::size_t k = 0; k < n; ++k) {
-        cov[k] = sum + e_star[k] * e_star[k].transpose();
-        sum += e[k] * e[k].transpose();
-      }
-    } else {  // one value per leg, well or all wells: in one survey leg the same
-      Vec3 sum = Vec3::Zero();
-      for (std::size_t k = 0; k < n; ++k) {
-        const Vec3 total = sum + e_star[k];
-        cov[k] = total * total.transpose();
-        sum += e[k];
-      }
+  } else {
+    Vec3 sum = Vec3::Zero();
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec3 total = sum + t.e_star[k];
+      cov[k] = total * total.transpose();
+      sum += t.e[k];
     }
-    for (std::size_t k = 0; k < n; ++k) out.covariance_N[k] += cov[k];
+  }
+  return cov;
+}
+
+/// The stations' positions from the origin, refusing what the propagation cannot take.
+std::vector<Vec3> positions_of(const std::vector<BoreStation>& st, const PathUncertaintyOptions& options) {
+  if (st.size() < 2) throw ArgumentError("path_uncertainty: at least two stations");
+  if (!(options.tortuosity_rad_per_m >= 0 && options.tortuosity_rad_per_m <= 1.0))
+    throw ArgumentError("the tortuosity must be a finite number of 0 to 1 rad/m");
+  if (!options.origin_N.allFinite()) throw ArgumentError("path_uncertainty: the origin must be finite");
+  std::vector<Vec3> p = minimum_curvature(st);
+  for (auto& x : p) x += options.origin_N;
+  return p;
+}
+
+}  // namespace
+
+std::vector<PathTermErrors> path_term_errors(const std::vector<BoreStation>& st, const ErrorModel& model,
+                                             const SiteReference& ref, const PathUncertaintyOptions& options) {
+  const std::vector<Vec3> p = positions_of(st, options);
+  std::vector<double> tvd;
+  for (const auto& x : p) tvd.push_back(x.z());
+  const PathLinearization l = linearize(st, tvd, ref, options);
+  std::vector<PathTermErrors> out;
+  for (const auto& term : model.terms) out.push_back(term_errors(term, model, st, l, options));
+  return out;
+}
+
+PathUncertainty path_uncertainty(const std::vector<BoreStation>& st, const ErrorModel& model,
+                                 const SiteReference& ref, const PathUncertaintyOptions& options) {
+  PathUncertainty out;
+  out.position_N = positions_of(st, options);
+  for (const auto& x : out.position_N) out.tvd_m.push_back(x.z());
+  const PathLinearization l = linearize(st, out.tvd_m, ref, options);
+  out.covariance_N.assign(st.size(), Mat3::Zero());
+  for (const auto& term : model.terms) {
+    std::vector<Mat3> cov = term_covariance(term_errors(term, model, st, l, options));
+    for (std::size_t k = 0; k < st.size(); ++k) out.covariance_N[k] += cov[k];
     out.sources.push_back(term.code);
     if (options.per_source) out.source_covariance.push_back(std::move(cov));
   }

@@ -107,6 +107,58 @@ void TrackingOptions::validate() const {
     if (!(v > 0) || !std::isfinite(v)) throw ArgumentError("tracking: the thresholds must be finite numbers > 0");
 }
 
+namespace {
+
+/// The whitening of the fit's residuals: the coil readings' covariance carried into N
+/// (T = blockdiag(N_H M_k)), else the coil noise per component.
+Eigen::MatrixXd whitening(const std::vector<Triad>& triads, const std::vector<std::size_t>& mags,
+                          const std::vector<Eigen::Vector3d>& earth, const Calibration* cal,
+                          const TrackingOptions& options, const Eigen::Matrix3d& N_H) {
+  const Eigen::Index n3 = 3 * static_cast<Eigen::Index>(mags.size());
+  if (!options.coil_covariance) {
+    if (!(options.coil_noise_nT > 0)) throw ArgumentError("tracking: the coil noise must be positive");
+    return Eigen::MatrixXd::Identity(n3, n3) / options.coil_noise_nT;
+  }
+  const Eigen::MatrixXd& S = *options.coil_covariance;
+  if (S.rows() != n3 || S.cols() != n3)
+    throw ArgumentError(fmt::format("tracking: the coil covariance is {}×{}, {}×{} expected", S.rows(), S.cols(), n3, n3));
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(n3, n3);
+  for (std::size_t k = 0; k < mags.size(); ++k) {
+    const Eigen::Matrix3d M = cal ? cal->triad(triads[mags[k]].name).differential_correction(earth[mags[k]])
+                                  : Eigen::Matrix3d::Identity();
+    T.block<3, 3>(3 * static_cast<Eigen::Index>(k), 3 * static_cast<Eigen::Index>(k)) = N_H * M;
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(T * S * T.transpose());
+  if (llt.info() != Eigen::Success) throw ArgumentError("tracking: the coil covariance is not positive definite");
+  return llt.matrixL().solve(Eigen::MatrixXd::Identity(n3, n3));
+}
+
+struct DipoleSolution {
+  Eigen::Vector3d r;
+  double cost;
+};
+
+/// The dipole fit from every start, the solutions best first; SolverError when none converged.
+std::vector<DipoleSolution> solve_dipole(const DipoleFit& fit, const std::vector<Eigen::Vector3d>& starts,
+                                         const TrackingOptions& options) {
+  ceres::TinySolverAutoDiffFunction<DipoleFit, Eigen::Dynamic, 3> f(fit);
+  ceres::TinySolver<decltype(f)> solver;
+  solver.options.max_num_iterations = options.max_iterations;
+  solver.options.gradient_tolerance = 1e-14;
+  solver.options.parameter_tolerance = 1e-12;
+  std::vector<DipoleSolution> sols;
+  for (const auto& s : starts) {
+    Eigen::Vector3d r = s;
+    const auto& summary = solver.Solve(f, &r);
+    if (r.allFinite() && std::isfinite(summary.final_cost)) sols.push_back({r, summary.final_cost});
+  }
+  if (sols.empty()) throw SolverError("tracking: the dipole fit failed");
+  std::sort(sols.begin(), sols.end(), [](const auto& a, const auto& b) { return a.cost < b.cost; });
+  return sols;
+}
+
+}  // namespace
+
 CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
                     const std::vector<Eigen::Vector3d>& coil, const Eigen::Vector3d& moment_N,
                     const Calibration* cal, const TrackingOptions& options) {
@@ -138,48 +190,12 @@ CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::V
   }
   centre /= static_cast<double>(mags.size());
   mean_B /= static_cast<double>(mags.size());
-  // The whitening: the coil readings' covariance carried into N (T = blockdiag(N_H M_k)).
-  const Eigen::Index n3 = 3 * static_cast<Eigen::Index>(mags.size());
-  if (options.coil_covariance) {
-    const Eigen::MatrixXd& S = *options.coil_covariance;
-    if (S.rows() != n3 || S.cols() != n3)
-      throw ArgumentError(fmt::format("tracking: the coil covariance is {}×{}, {}×{} expected", S.rows(), S.cols(), n3, n3));
-    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(n3, n3);
-    for (std::size_t k = 0; k < mags.size(); ++k) {
-      const Eigen::Matrix3d M = cal ? cal->triad(triads[mags[k]].name).differential_correction(earth[mags[k]])
-                                    : Eigen::Matrix3d::Identity();
-      T.block<3, 3>(3 * static_cast<Eigen::Index>(k), 3 * static_cast<Eigen::Index>(k)) = N_H * M;
-    }
-    const Eigen::LLT<Eigen::MatrixXd> llt(T * S * T.transpose());
-    if (llt.info() != Eigen::Success) throw ArgumentError("tracking: the coil covariance is not positive definite");
-    fit.W = llt.matrixL().solve(Eigen::MatrixXd::Identity(n3, n3));
-  } else {
-    if (!(options.coil_noise_nT > 0)) throw ArgumentError("tracking: the coil noise must be positive");
-    fit.W = Eigen::MatrixXd::Identity(n3, n3) / options.coil_noise_nT;
-  }
-
+  fit.W = whitening(triads, mags, earth, cal, options, N_H);
   std::vector<Eigen::Vector3d> starts;
   if (options.initial_N) starts.push_back(*options.initial_N);
   else
     for (const auto& d : invert_dipole(mean_B, moment_N)) starts.push_back(centre - d);
-
-  ceres::TinySolverAutoDiffFunction<DipoleFit, Eigen::Dynamic, 3> f(fit);
-  ceres::TinySolver<decltype(f)> solver;
-  solver.options.max_num_iterations = options.max_iterations;
-  solver.options.gradient_tolerance = 1e-14;
-  solver.options.parameter_tolerance = 1e-12;
-  struct Solution {
-    Eigen::Vector3d r;
-    double cost;
-  };
-  std::vector<Solution> sols;
-  for (const auto& s : starts) {
-    Eigen::Vector3d r = s;
-    const auto& summary = solver.Solve(f, &r);
-    if (r.allFinite() && std::isfinite(summary.final_cost)) sols.push_back({r, summary.final_cost});
-  }
-  if (sols.empty()) throw SolverError("tracking: the dipole fit failed");
-  std::sort(sols.begin(), sols.end(), [](const auto& a, const auto& b) { return a.cost < b.cost; });
+  const std::vector<DipoleSolution> sols = solve_dipole(fit, starts, options);
   CoilFix fix;
   fix.position_N = sols[0].r;
   fix.range_m = (sols[0].r - centre).norm();

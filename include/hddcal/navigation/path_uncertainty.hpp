@@ -70,4 +70,18 @@ struct PathUncertainty {
 PathUncertainty path_uncertainty(const std::vector<BoreStation>& stations, const ErrorModel& model,
                                  const SiteReference& reference, const PathUncertaintyOptions& options);
 
+/// One error term as a linear model of the path's error (the same e_k path_uncertainty sums):
+/// its amplitude ε (unit normal; one per station for a random term, one shared by every
+/// station for a systematic one) moves station k by
+///   systematic: Δr_k = ε (e_star_k + Σ_{j<k} e_j),   random: Δr_k = ε_k e_star_k + Σ_{j<k} ε_j e_j
+/// (m, N). e_0 = 0: the tie-on carries no error of the survey.
+struct PathTermErrors {
+  std::string code;
+  Propagation propagation = Propagation::Systematic;
+  std::vector<Eigen::Vector3d> e, e_star;  ///< per station (m per unit amplitude)
+};
+/// Every term's errors along `stations` (path_uncertainty's linearisation); same throws.
+std::vector<PathTermErrors> path_term_errors(const std::vector<BoreStation>& stations, const ErrorModel& model,
+                                             const SiteReference& reference, const PathUncertaintyOptions& options);
+
 }  // namespace hddcal
