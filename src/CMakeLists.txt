@@ -32,7 +32,7 @@ set(hddcal_estimation estimation/calibrate.cpp estimation/ellipsoid_fit.cpp esti
     estimation/rotations_model.cpp estimation/solver.cpp estimation/step_prediction.cpp)
 set(hddcal_navigation navigation/bore_path.cpp navigation/tracking_pipeline.cpp navigation/survey_pipeline.cpp navigation/interference.cpp navigation/geomagnetic_model.cpp navigation/horizontal_ellipse.cpp navigation/path_uncertainty.cpp navigation/path_pipeline.cpp navigation/tool_model.cpp navigation/epoch_fix.cpp navigation/survey.cpp navigation/survey_uncertainty.cpp navigation/tracking.cpp navigation/fix_uncertainty.cpp navigation/demodulation.cpp)
 set(hddcal_simulation simulation/bore_simulation.cpp simulation/montecarlo.cpp simulation/simulation.cpp)
-set(hddcal_output output/export.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp)
+set(hddcal_output output/export.cpp output/path_report.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp)
 
 add_library(hddcal
   ${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_estimation} ${hddcal_navigation}

@@ -14,6 +14,7 @@
 #include "hddcal/navigation/horizontal_ellipse.hpp"
 #include "hddcal/navigation/path_pipeline.hpp"
 #include "hddcal/navigation/path_uncertainty.hpp"
+#include "hddcal/output/path_report.hpp"
 #include "hddcal/output/report.hpp"
 #include "site_option.hpp"
 
@@ -29,9 +30,6 @@ struct PathArgs {
   double tortuosity_deg_per_100ft = 0.0;
 };
 
-std::string six(const Eigen::Matrix3d& c) {
-  return fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", c(0, 0), c(1, 1), c(2, 2), c(0, 1), c(0, 2), c(1, 2));
-}
 
 int run_path(const PathArgs& a) {
   check_outputs({a.stations, a.model, a.model_info, a.reference, a.plan}, {a.output, a.per_source, a.report});
@@ -59,49 +57,16 @@ int run_path(const PathArgs& a) {
   if (!a.plan_tie_on.empty()) o.plan_tie_on = tie_on_from(a.plan_tie_on, plan_units, "--plan-tie-on");
   const BorePath bp = compute_bore_path(stations, model, ref, o, plan);
   const PathUncertainty& u = bp.survey;
-
-  std::string out = "md,north_m,east_m,tvd_m,nn_m2,ee_m2,vv_m2,ne_m2,nv_m2,ev_m2,ellipse_major_m,ellipse_minor_m,"
-                    "ellipse_azimuth_deg,inclination_deg,azimuth_true_deg";
-  if (!plan.empty())
-    out += ",plan_md_m,high_m,right_m,along_m,sigma_high_m,sigma_right_m,high_in_sigma,right_in_sigma";
-  out += "\n";
-  for (std::size_t k = 0; k < stations.size(); ++k) {
-    const auto& p = u.position_N[k];
-    const HorizontalEllipse e = horizontal_ellipse_95(u.covariance_N[k]);
-    out += fmt::format("{},{:.4f},{:.4f},{:.4f},{},{:.4f},{:.4f},{:.2f},{:.4f},{:.4f}", stations[k].md_text, p.x(), p.y(),
-                       u.tvd_m[k], six(u.covariance_N[k]), e.major_m, e.minor_m, e.azimuth_deg,
-                       rad2deg(stations[k].inclination_rad), rad2deg(stations[k].azimuth_rad));
-    if (!plan.empty()) {
-      const PlanDeviation& d = bp.deviations[k];
-      auto in_sigma = [](double v, double s) { return s > 0 ? fmt::format("{:.3f}", v / s) : std::string(); };
-      out += fmt::format(",{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{}", d.plan_md_m, d.high_m, d.right_m, d.along_m,
-                         d.sigma_high_m, d.sigma_right_m, in_sigma(d.high_m, d.sigma_high_m),
-                         in_sigma(d.right_m, d.sigma_right_m));
-    }
-    out += "\n";
-  }
-  std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, out}};
-  if (!a.per_source.empty()) {
-    std::string src = "md,source,nn,ee,vv,ne,nv,ev\n";
-    for (std::size_t k = 0; k < stations.size(); ++k) {
-      for (std::size_t i = 0; i < u.sources.size(); ++i)
-        src += fmt::format("{},{},{}\n", csv_field(stations[k].md_text), csv_field(u.sources[i]), six(u.source_covariance[i][k]));
-      src += fmt::format("{},TOTAL,{}\n", stations[k].md_text, six(u.covariance_N[k]));
-    }
-    files.emplace_back(a.per_source, std::move(src));
-  }
+  std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, path_to_csv(stations, bp)}};
+  if (!a.per_source.empty()) files.emplace_back(a.per_source, path_sources_to_csv(stations, u));
   if (!a.report.empty()) {
     ReportInput r;
     r.title = "hddcal bore path report";
     r.generated = generated_line("path");
-    ReportPath rp;
-    rp.title = fmt::format("{} with {}", std::filesystem::path(a.stations).filename().string(),
-                           model.info.name.empty() ? std::filesystem::path(a.model).filename().string() : model.info.name);
-    for (const auto& s : stations) rp.md_m.push_back(s.md_m);
-    rp.positions_N = u.position_N;
-    rp.covariance_N = u.covariance_N;
-    rp.plan_N = bp.plan_N;
-    r.path = std::move(rp);
+    r.path = report_path_data(stations, bp,
+                              fmt::format("{} with {}", std::filesystem::path(a.stations).filename().string(),
+                                          model.info.name.empty() ? std::filesystem::path(a.model).filename().string()
+                                                                  : model.info.name));
     files.emplace_back(a.report, report_html(r));
   }
   write_outputs(files);

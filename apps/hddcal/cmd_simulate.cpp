@@ -55,6 +55,30 @@ BoreSpec bore_spec_of(const BoreArgs& b, std::uint64_t seed, std::vector<std::pa
   return bore;
 }
 
+/// The bore's options: the crossing's design, its BHA and its site.
+void add_bore_options(CLI::App& app, BoreArgs& b) {
+  const char* g = "Bore (an HDD crossing surveyed by the unit)";
+  BoreSpec& bs = b.spec;
+  app.add_option("--bore", b.bore, "also write survey stations along a crossing (CSV: station, md_m, triads)")->group(g);
+  app.add_option("--bore-truth", b.bore_truth, "their truth (JSON: tie-on and per station md, angles, north, east, TVD)")->group(g);
+  app.add_option("--bha", b.bha, "the BHA's geometry (JSON, hddcal.bha.v1): its steel ends interfere")->group(g);
+  app.add_option("--poles", b.poles, "the BHA's pole strengths, nT·m², behind then ahead (those it has)")
+      ->group(g)->delimiter(',');
+  app.add_option("--cross-axial", b.cross, "a constant cross-axial field per magnetometer: Y1,Z1[,Y2,Z2...] nT")
+      ->group(g)->delimiter(',');
+  add_site_options(app, b.site, false);
+  app.add_option("--reference-out", b.reference_out,
+                 "with --site: the model's reference (JSON); the local field is drawn within its σ")->group(g);
+  app.add_option("--heading", bs.heading_deg, "the crossing's magnetic azimuth, deg")->group(g)->capture_default_str();
+  app.add_option("--declination", bs.declination_deg, "the site's declination, deg (true = magnetic + this)")->group(g)->capture_default_str();
+  app.add_option("--length", bs.length_m, "horizontal length entry → exit, m")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--depth", bs.depth_m, "depth of the level run, m")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--entry-angle", bs.entry_deg, "entry angle below the horizontal, deg")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--exit-angle", bs.exit_deg, "exit angle above the horizontal, deg")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--radius", bs.radius_m, "radius of the bends, m")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--spacing", bs.spacing_m, "station spacing along the bore, m")->group(g)->capture_default_str()->check(positive());
+}
+
 }  // namespace
 
 Action add_simulate(CLI::App& app) {
@@ -86,26 +110,7 @@ Action add_simulate(CLI::App& app) {
   app.add_option("--min-range", a->tl.placement.min_range_m, "nearest coil, m")->group(g)->capture_default_str()->check(positive());
   app.add_option("--max-range", a->tl.placement.max_range_m, "farthest coil, m")->group(g)->capture_default_str()->check(positive());
   app.add_option("--mains-nT", a->tl.mains_nT, "mains interference amplitude, nT")->group(g)->capture_default_str()->check(non_negative());
-  const char* b = "Bore (an HDD crossing surveyed by the unit)";
-  BoreSpec& bs = a->bore.spec;
-  app.add_option("--bore", a->bore.bore, "also write survey stations along a crossing (CSV: station, md_m, triads)")->group(b);
-  app.add_option("--bore-truth", a->bore.bore_truth, "their truth (JSON: tie-on and per station md, angles, north, east, TVD)")->group(b);
-  app.add_option("--bha", a->bore.bha, "the BHA's geometry (JSON, hddcal.bha.v1): its steel ends interfere")->group(b);
-  app.add_option("--poles", a->bore.poles, "the BHA's pole strengths, nT·m², behind then ahead (those it has)")
-      ->group(b)->delimiter(',');
-  app.add_option("--cross-axial", a->bore.cross, "a constant cross-axial field per magnetometer: Y1,Z1[,Y2,Z2...] nT")
-      ->group(b)->delimiter(',');
-  add_site_options(app, a->bore.site, false);
-  app.add_option("--reference-out", a->bore.reference_out,
-                 "with --site: the model's reference (JSON); the local field is drawn within its σ")->group(b);
-  app.add_option("--heading", bs.heading_deg, "the crossing's magnetic azimuth, deg")->group(b)->capture_default_str();
-  app.add_option("--declination", bs.declination_deg, "the site's declination, deg (true = magnetic + this)")->group(b)->capture_default_str();
-  app.add_option("--length", bs.length_m, "horizontal length entry → exit, m")->group(b)->capture_default_str()->check(positive());
-  app.add_option("--depth", bs.depth_m, "depth of the level run, m")->group(b)->capture_default_str()->check(positive());
-  app.add_option("--entry-angle", bs.entry_deg, "entry angle below the horizontal, deg")->group(b)->capture_default_str()->check(positive());
-  app.add_option("--exit-angle", bs.exit_deg, "exit angle above the horizontal, deg")->group(b)->capture_default_str()->check(positive());
-  app.add_option("--radius", bs.radius_m, "radius of the bends, m")->group(b)->capture_default_str()->check(positive());
-  app.add_option("--spacing", bs.spacing_m, "station spacing along the bore, m")->group(b)->capture_default_str()->check(positive());
+  add_bore_options(app, a->bore);
   return [a]() {
     check_outputs({a->bore.bha}, {a->output, a->truth, a->log, a->tracking_log, a->tracking_truth, a->bore.bore,
                                   a->bore.bore_truth, a->bore.reference_out});

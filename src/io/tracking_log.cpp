@@ -68,94 +68,134 @@ static void check_epoch_units(const EpochSamples& e, const std::vector<csv::Unit
   }
 }
 
+namespace {
+
+/// The reader's state over one log: its columns, the epoch being gathered, the epochs seen.
+class TrackingLogReader {
+ public:
+  using HeaderCallback = std::function<void(const std::vector<Triad>&, bool)>;
+  using EpochCallback = std::function<void(const EpochSamples&)>;
+  TrackingLogReader(std::string source, double window_s, const ReadOptions& options, const HeaderCallback& on_header,
+                    const EpochCallback& on_epoch)
+      : source_(std::move(source)), window_s_(window_s), options_(options), on_header_(on_header), on_epoch_(on_epoch) {}
+
+  void header(const csv::Header& h) {
+    const auto t = csv::find_column(h, {"time_s"});
+    if (!t) throw InputError(source_, h.line, 1, "a tracking log needs a time_s column (seconds)");
+    cols_.time = *t;
+    cols_.epoch = csv::find_column(h, {"epoch"});
+    cols_.coil_state = csv::find_column(h, {"coil_state"});
+    for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
+      if (const auto c = csv::find_column(h, {m})) cols_.moment.push_back(*c);
+    if (!cols_.moment.empty() && cols_.moment.size() != 3)
+      throw InputError(source_, h.line, 1, "the coil moment needs all of 'coil_m_n', 'coil_m_e', 'coil_m_d'");
+    if (!cols_.epoch && !(window_s_ > 0))
+      throw InputError(source_, h.line, 1, "no epoch column: give --window SECONDS to cut the log into epochs");
+    cols_.triads = csv::find_unit_triads(h, source_);
+    std::vector<Triad> triads;
+    for (const auto& u : cols_.triads) triads.push_back(u.triad);
+    on_header_(triads, cols_.coil_state.has_value());
+  }
+
+  void row(const csv::Row& r) {
+    const double t = csv::parse_number(r.fields[cols_.time], source_, r.line, r.positions[cols_.time], "time_s");
+    const std::string epoch = epoch_of(r, t);
+    if (epoch != current_.epoch || current_.time_s.empty()) start_epoch(epoch, r);
+    if (prev_t_ && !(t > *prev_t_))
+      throw InputError(source_, r.line, r.positions[cols_.time], fmt::format("time_s {} does not increase", t));
+    prev_t_ = t;
+    current_.time_s.push_back(t);
+    current_.readings.push_back(sample_of(r));
+    if (cols_.coil_state) current_.coil_state.push_back(coil_state_of(r));
+    if (!cols_.moment.empty()) {
+      // Every row's moment is checked; the epoch takes its first sample's.
+      const Eigen::Vector3d m = moment_of(r);
+      if (!current_.moment_N) current_.moment_N = m;
+    }
+  }
+
+  void flush() {
+    if (current_.time_s.empty()) return;
+    check_epoch_units(current_, cols_.triads, source_, options_);
+    on_epoch_(current_);
+    seen_.push_back(current_.epoch);
+    current_ = EpochSamples{};
+  }
+
+  bool no_samples() const { return seen_.empty(); }
+
+ private:
+  std::string epoch_of(const csv::Row& r, double t) {
+    if (cols_.epoch) {
+      detail::check_identifier(r.fields[*cols_.epoch], r, *cols_.epoch, "epoch", source_);
+      return std::string(r.fields[*cols_.epoch]);
+    }
+    if (!window_start_ || t >= *window_start_ + window_s_) window_start_ = t, ++windows_;
+    return std::to_string(windows_ - 1);
+  }
+
+  void start_epoch(const std::string& epoch, const csv::Row& r) {
+    flush();
+    if (std::find(seen_.begin(), seen_.end(), epoch) != seen_.end())
+      throw InputError(source_, r.line, cols_.epoch ? r.positions[*cols_.epoch] : 1,
+                       fmt::format("epoch '{}' appears again after other epochs", csv::excerpt(epoch)));
+    current_.epoch = epoch;
+    current_.first_line = r.line;
+    prev_t_.reset();
+  }
+
+  std::vector<Eigen::Vector3d> sample_of(const csv::Row& r) const {
+    std::vector<Eigen::Vector3d> sample;
+    for (const auto& u : cols_.triads) {
+      Eigen::Vector3d v;
+      for (int a = 0; a < 3; ++a)
+        v[a] = csv::parse_number(r.fields[u.columns.col[a]], source_, r.line, r.positions[u.columns.col[a]],
+                                 (u.triad.name + "_" + char('x' + a)).c_str());
+      detail::check_reading(v, u.triad.kind, false, u.triad.name, r, u.columns, source_, options_);
+      sample.push_back(v);
+    }
+    return sample;
+  }
+
+  int coil_state_of(const csv::Row& r) const {
+    const std::size_t c = *cols_.coil_state;
+    const double s = csv::parse_number(r.fields[c], source_, r.line, r.positions[c], "coil_state");
+    if (s != -1.0 && s != 0.0 && s != 1.0) throw InputError(source_, r.line, r.positions[c], "coil_state must be -1, 0 or 1");
+    return static_cast<int>(s);
+  }
+
+  Eigen::Vector3d moment_of(const csv::Row& r) const {
+    Eigen::Vector3d m;
+    for (std::size_t a = 0; a < 3; ++a)
+      m[static_cast<Eigen::Index>(a)] =
+          csv::parse_number(r.fields[cols_.moment[a]], source_, r.line, r.positions[cols_.moment[a]], "coil moment");
+    detail::check_moment(m, r, cols_.moment.data(), source_, options_);
+    return m;
+  }
+
+  std::string source_;
+  double window_s_;
+  const ReadOptions& options_;
+  const HeaderCallback& on_header_;
+  const EpochCallback& on_epoch_;
+  LogColumns cols_;
+  EpochSamples current_;
+  std::optional<double> prev_t_, window_start_;
+  std::size_t windows_ = 0;
+  std::vector<std::string> seen_;
+};
+
+}  // namespace
+
 void read_tracking_log(const std::filesystem::path& path, double window_s,
                        const std::function<void(const std::vector<Triad>&, bool)>& on_header,
                        const std::function<void(const EpochSamples&)>& on_epoch, const ReadOptions& options) {
-  const std::string source = path.string();
-  LogColumns cols;
-  EpochSamples current;
-  std::optional<double> prev_t, window_start;
-  std::size_t windows = 0;
-  std::vector<std::string> seen;
-  auto flush = [&] {
-    if (current.time_s.empty()) return;
-    check_epoch_units(current, cols.triads, source, options);
-    on_epoch(current);
-    seen.push_back(current.epoch);
-    current = EpochSamples{};
-  };
+  TrackingLogReader reader(path.string(), window_s, options, on_header, on_epoch);
   csv::stream_rows(
-      path,
-      [&](const csv::Header& h) {
-        const auto t = csv::find_column(h, {"time_s"});
-        if (!t) throw InputError(source, h.line, 1, "a tracking log needs a time_s column (seconds)");
-        cols.time = *t;
-        cols.epoch = csv::find_column(h, {"epoch"});
-        cols.coil_state = csv::find_column(h, {"coil_state"});
-        for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
-          if (const auto c = csv::find_column(h, {m})) cols.moment.push_back(*c);
-        if (!cols.moment.empty() && cols.moment.size() != 3)
-          throw InputError(source, h.line, 1, "the coil moment needs all of 'coil_m_n', 'coil_m_e', 'coil_m_d'");
-        if (!cols.epoch && !(window_s > 0))
-          throw InputError(source, h.line, 1, "no epoch column: give --window SECONDS to cut the log into epochs");
-        cols.triads = csv::find_unit_triads(h, source);
-        std::vector<Triad> triads;
-        for (const auto& u : cols.triads) triads.push_back(u.triad);
-        on_header(triads, cols.coil_state.has_value());
-      },
-      [&](const csv::Row& r, std::uint64_t) {
-        const double t = csv::parse_number(r.fields[cols.time], source, r.line, r.positions[cols.time], "time_s");
-        std::string epoch;
-        if (cols.epoch) {
-          detail::check_identifier(r.fields[*cols.epoch], r, *cols.epoch, "epoch", source);
-          epoch = std::string(r.fields[*cols.epoch]);
-        } else {
-          if (!window_start || t >= *window_start + window_s) window_start = t, ++windows;
-          epoch = std::to_string(windows - 1);
-        }
-        if (epoch != current.epoch || current.time_s.empty()) {
-          if (!current.time_s.empty()) flush();
-          if (std::find(seen.begin(), seen.end(), epoch) != seen.end())
-            throw InputError(source, r.line, cols.epoch ? r.positions[*cols.epoch] : 1,
-                             fmt::format("epoch '{}' appears again after other epochs", csv::excerpt(epoch)));
-          current.epoch = epoch;
-          current.first_line = r.line;
-          prev_t.reset();
-        }
-        if (prev_t && !(t > *prev_t))
-          throw InputError(source, r.line, r.positions[cols.time], fmt::format("time_s {} does not increase", t));
-        prev_t = t;
-        current.time_s.push_back(t);
-        std::vector<Eigen::Vector3d> sample;
-        for (const auto& u : cols.triads) {
-          Eigen::Vector3d v;
-          for (int a = 0; a < 3; ++a)
-            v[a] = csv::parse_number(r.fields[u.columns.col[a]], source, r.line, r.positions[u.columns.col[a]],
-                                     (u.triad.name + "_" + char('x' + a)).c_str());
-          detail::check_reading(v, u.triad.kind, false, u.triad.name, r, u.columns, source, options);
-          sample.push_back(v);
-        }
-        current.readings.push_back(std::move(sample));
-        if (cols.coil_state) {
-          const double s = csv::parse_number(r.fields[*cols.coil_state], source, r.line, r.positions[*cols.coil_state],
-                                             "coil_state");
-          if (s != -1.0 && s != 0.0 && s != 1.0)
-            throw InputError(source, r.line, r.positions[*cols.coil_state], "coil_state must be -1, 0 or 1");
-          current.coil_state.push_back(static_cast<int>(s));
-        }
-        if (!cols.moment.empty()) {
-          // Every row's moment is checked; the epoch takes its first sample's.
-          Eigen::Vector3d m;
-          for (int a = 0; a < 3; ++a)
-            m[a] = csv::parse_number(r.fields[cols.moment[static_cast<std::size_t>(a)]], source, r.line,
-                                     r.positions[cols.moment[static_cast<std::size_t>(a)]], "coil moment");
-          detail::check_moment(m, r, cols.moment.data(), source, options);
-          if (!current.moment_N) current.moment_N = m;
-        }
-      },
+      path, [&](const csv::Header& h) { reader.header(h); }, [&](const csv::Row& r, std::uint64_t) { reader.row(r); },
       csv::kMaxStreamedBytes, options.stop);
-  flush();
-  if (seen.empty()) throw InputError(source, 0, 0, "the log has no samples");
+  reader.flush();
+  if (reader.no_samples()) throw InputError(path.string(), 0, 0, "the log has no samples");
 }
 
 }  // namespace hddcal

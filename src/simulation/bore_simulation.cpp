@@ -138,20 +138,59 @@ BoreTruthStation bore_design_at(const BoreSpec& spec, double md) {
   return t;
 }
 
+namespace {
+
+/// Each triad's misalignment as a matrix: C = Tz(γ) Ty(δ) Tx(ε), passive.
+std::vector<Eigen::Matrix3d> misalignments(const SimulationSpec& unit) {
+  std::vector<Eigen::Matrix3d> C;
+  for (const auto& t : unit.triads) {
+    const Eigen::Vector3d m = t.misalignment_deg * kDeg;
+    C.push_back((Eigen::AngleAxisd(m[2], Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(m[1], Eigen::Vector3d::UnitY()) *
+                 Eigen::AngleAxisd(m[0], Eigen::Vector3d::UnitZ()))
+                    .toRotationMatrix()
+                    .transpose());
+  }
+  return C;
+}
+
+nlohmann::ordered_json station_json(const BoreTruthStation& t) {
+  return nlohmann::ordered_json{{"md_m", t.md_m},           {"inclination_deg", t.inclination_deg},
+                                {"azimuth_deg", t.azimuth_deg}, {"azimuth_true_deg", t.azimuth_true_deg},
+                                {"pitch_deg", t.pitch_deg},   {"roll_deg", t.roll_deg},
+                                {"north_m", t.position_N[0]}, {"east_m", t.position_N[1]},
+                                {"tvd_m", t.position_N[2]}};
+}
+
+/// The truth's "cfg": the design, the conditions, the interference per magnetometer.
+nlohmann::ordered_json bore_config(const SimulationSpec& unit, const BoreSpec& spec,
+                                   const nlohmann::ordered_json& interference) {
+  const Layout l = layout(spec);
+  nlohmann::ordered_json cfg = {
+      {"heading_deg", spec.heading_deg}, {"declination_deg", spec.declination_deg}, {"length_m", spec.length_m},
+      {"depth_m", spec.depth_m},         {"entry_deg", spec.entry_deg},             {"exit_deg", spec.exit_deg},
+      {"radius_m", spec.radius_m},       {"spacing_m", spec.spacing_m},             {"md_total_m", bore_design_length(spec)},
+      {"entry_tangent_m", l.entry_tangent}, {"level_m", l.level},                   {"exit_tangent_m", l.exit_tangent},
+      {"field_N_nT", {spec.field_N_nT[0], spec.field_N_nT[1], spec.field_N_nT[2]}},
+      {"acc_noise_mg", unit.acc_noise_mg}, {"mag_noise_nT", unit.mag_noise_nT},     {"seed", spec.seed},
+      {"interference_H_nT", interference}};
+  if (spec.bha) {
+    nlohmann::ordered_json poles = nlohmann::ordered_json::object();
+    const auto names = spec.bha->pole_names();
+    for (std::size_t j = 0; j < names.size(); ++j) poles[names[j]] = spec.poles_nT_m2[j];
+    cfg["poles_nT_m2"] = poles;
+  }
+  return cfg;
+}
+
+}  // namespace
+
 SimulatedBore simulate_bore(const SimulationSpec& unit, const BoreSpec& spec) {
   spec.validate();
   if (unit.triads.empty()) throw ArgumentError("bore: a unit with triads is needed");
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> N01(0.0, 1.0);
   std::uniform_real_distribution<double> U(-180.0, 180.0);
-  std::vector<Eigen::Matrix3d> C;
-  for (const auto& t : unit.triads) {
-    const Eigen::Vector3d m = t.misalignment_deg * kDeg;  // C = Tz(γ) Ty(δ) Tx(ε), passive
-    C.push_back((Eigen::AngleAxisd(m[2], Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(m[1], Eigen::Vector3d::UnitY()) *
-                 Eigen::AngleAxisd(m[0], Eigen::Vector3d::UnitZ()))
-                    .toRotationMatrix()
-                    .transpose());
-  }
+  const std::vector<Eigen::Matrix3d> C = misalignments(unit);
   // The drill string's field in H per triad, constant over the run.
   std::vector<Eigen::Vector3d> interference(unit.triads.size(), Eigen::Vector3d::Zero());
   nlohmann::ordered_json interference_json = nlohmann::ordered_json::object();
@@ -171,13 +210,6 @@ SimulatedBore simulate_bore(const SimulationSpec& unit, const BoreSpec& spec) {
   for (const auto& t : unit.triads) csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
   csv += "\n";
   nlohmann::ordered_json stations = nlohmann::ordered_json::array();
-  auto to_json = [](const BoreTruthStation& t) {
-    return nlohmann::ordered_json{{"md_m", t.md_m},           {"inclination_deg", t.inclination_deg},
-                                  {"azimuth_deg", t.azimuth_deg}, {"azimuth_true_deg", t.azimuth_true_deg},
-                                  {"pitch_deg", t.pitch_deg},   {"roll_deg", t.roll_deg},
-                                  {"north_m", t.position_N[0]}, {"east_m", t.position_N[1]},
-                                  {"tvd_m", t.position_N[2]}};
-  };
   for (std::size_t i = 0; i < mds.size(); ++i) {
     BoreTruthStation t = bore_design_at(spec, mds[i]);
     t.roll_deg = U(rng);
@@ -197,29 +229,15 @@ SimulatedBore simulate_bore(const SimulationSpec& unit, const BoreSpec& spec) {
       csv += fmt::format(",{:.4f},{:.4f},{:.4f}", m[0], m[1], m[2]);
     }
     csv += "\n";
-    auto j = to_json(t);
+    auto j = station_json(t);
     j["station"] = i;
     stations.push_back(j);
     out.stations.push_back(t);
   }
-  const Layout l = layout(spec);
-  const nlohmann::ordered_json cfg = {
-      {"heading_deg", spec.heading_deg}, {"declination_deg", spec.declination_deg}, {"length_m", spec.length_m},
-      {"depth_m", spec.depth_m},         {"entry_deg", spec.entry_deg},             {"exit_deg", spec.exit_deg},
-      {"radius_m", spec.radius_m},       {"spacing_m", spec.spacing_m},             {"md_total_m", total},
-      {"entry_tangent_m", l.entry_tangent}, {"level_m", l.level},                   {"exit_tangent_m", l.exit_tangent},
-      {"field_N_nT", {spec.field_N_nT[0], spec.field_N_nT[1], spec.field_N_nT[2]}},
-      {"acc_noise_mg", unit.acc_noise_mg}, {"mag_noise_nT", unit.mag_noise_nT},     {"seed", spec.seed},
-      {"interference_H_nT", interference_json}};
-  nlohmann::ordered_json cfg_out = cfg;
-  if (spec.bha) {
-    nlohmann::ordered_json poles = nlohmann::ordered_json::object();
-    const auto names = spec.bha->pole_names();
-    for (std::size_t j = 0; j < names.size(); ++j) poles[names[j]] = spec.poles_nT_m2[j];
-    cfg_out["poles_nT_m2"] = poles;
-  }
-  const nlohmann::ordered_json truth = {
-      {"format", "hddcal.bore-truth.v1"}, {"tie_on", to_json(out.entry)}, {"stations", stations}, {"cfg", cfg_out}};
+  const nlohmann::ordered_json truth = {{"format", "hddcal.bore-truth.v1"},
+                                        {"tie_on", station_json(out.entry)},
+                                        {"stations", stations},
+                                        {"cfg", bore_config(unit, spec, interference_json)}};
   out.truth_json = truth.dump(1) + "\n";
   return out;
 }

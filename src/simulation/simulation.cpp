@@ -344,35 +344,22 @@ std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const T
   return out;
 }
 
-SimulatedTrackingLog simulate_tracking_log(const SimulationSpec& unit, const TrackingLogSpec& spec) {
-  // The placements (pose, coil position and moment) of simulate_tracking, its readings unused.
-  TrackingSimSpec placement = spec.placement;
-  placement.coil_noise_nT = 0.0;
-  SimulatedTrackingLog out;
-  out.epochs = simulate_tracking(unit, placement);
-  std::mt19937_64 rng(spec.placement.seed + 7919);
-  std::normal_distribution<double> N01(0.0, 1.0);
-  std::uniform_real_distribution<double> U(0.0, 1.0);
+namespace {
+
+/// Writes a tracking log's samples epoch by epoch: the unit, the log's conditions, the
+/// triads' misalignments, the mains' direction and the random draws shared over the log.
+struct TrackingLogWriter {
+  const SimulationSpec& unit;
+  const TrackingLogSpec& spec;
+  const TrackingSimSpec& placement;
   std::vector<Eigen::Matrix3d> C;
-  for (const auto& t : unit.triads) C.push_back(sensor_from_housing(t.misalignment_deg * kDeg));
-  std::string& csv = out.csv;
-  csv = "time_s,epoch";
-  for (const auto& t : unit.triads) csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
-  if (spec.synchronous) csv += ",coil_state";
-  csv += ",coil_m_n,coil_m_e,coil_m_d\n";
-  const int samples = static_cast<int>(std::lround(spec.rate_hz * spec.window_s));
-  const Eigen::Vector3d mains_dir = Eigen::Vector3d(N01(rng), N01(rng), N01(rng)).normalized();
-  nlohmann::json epochs = nlohmann::json::array();
-  double t0 = 0.0;
-  for (std::size_t e = 0; e < out.epochs.size(); ++e) {
-    TrackingEpoch& ep = out.epochs[e];
-    const Eigen::Vector3d A = ep.pose_rad;
-    const Eigen::Matrix3d H_N = (Eigen::AngleAxisd(A[0], Eigen::Vector3d::UnitZ()) *
-                                 Eigen::AngleAxisd(A[1], Eigen::Vector3d::UnitY()) *
-                                 Eigen::AngleAxisd(A[2], Eigen::Vector3d::UnitX()))
-                                    .toRotationMatrix()
-                                    .transpose();
-    // The coil's field at each magnetometer per unit current (nT), in the sensors' frames.
+  std::mt19937_64 rng;
+  Eigen::Vector3d mains_dir = Eigen::Vector3d::UnitX();
+  std::normal_distribution<double> N01{0.0, 1.0};  // one of each over the log: the same draws
+  std::uniform_real_distribution<double> U{0.0, 1.0};
+
+  /// The coil's field at each magnetometer per unit current (nT), in the sensors' frames.
+  std::vector<Eigen::Vector3d> coil_fields(const TrackingEpoch& ep, const Eigen::Matrix3d& H_N) const {
     std::vector<Eigen::Vector3d> coil_S(unit.triads.size(), Eigen::Vector3d::Zero());
     std::size_t mag = 0;
     for (std::size_t k = 0; k < unit.triads.size(); ++k) {
@@ -382,11 +369,19 @@ SimulatedTrackingLog simulate_tracking_log(const SimulationSpec& unit, const Tra
       const Eigen::Vector3d u = d / r;
       coil_S[k] = C[k] * (H_N * (100.0 * (3.0 * ep.moment_N.dot(u) * u - ep.moment_N) / (r * r * r)));
     }
+    return coil_S;
+  }
+
+  /// One epoch's samples from t0 (s): the coil's square wave (settling from each switch), the
+  /// Earth's field drifting, mains along one direction, white noise.
+  void write_epoch(std::string& csv, std::size_t e, const TrackingEpoch& ep, const Eigen::Matrix3d& H_N, double t0) {
+    const std::vector<Eigen::Vector3d> coil_S = coil_fields(ep, H_N);
     const double f = spec.synchronous ? spec.coil_frequency_hz : spec.coil_frequency_hz * (1.0 - spec.frequency_error);
     const double phase = spec.synchronous ? 0.0 : U(rng) / f;  // s
     const double polarity = spec.synchronous ? 1.0 : (U(rng) < 0.5 ? -1.0 : 1.0);
     const Eigen::Vector3d drift = spec.drift_nT_per_min / 60.0 * Eigen::Vector3d(N01(rng), N01(rng), N01(rng)).normalized();
     const double mains_phase = 2 * kPi * U(rng);
+    const int samples = static_cast<int>(std::lround(spec.rate_hz * spec.window_s));
     for (int i = 0; i < samples; ++i) {
       const double t = static_cast<double>(i) / spec.rate_hz;
       // The square wave: its state and the time since its last switch.
@@ -414,6 +409,38 @@ SimulatedTrackingLog simulate_tracking_log(const SimulationSpec& unit, const Tra
       if (spec.synchronous) csv += fmt::format(",{}", state);
       csv += fmt::format(",{:.3f},{:.3f},{:.3f}\n", ep.moment_N[0], ep.moment_N[1], ep.moment_N[2]);
     }
+  }
+};
+
+}  // namespace
+
+SimulatedTrackingLog simulate_tracking_log(const SimulationSpec& unit, const TrackingLogSpec& spec) {
+  // The placements (pose, coil position and moment) of simulate_tracking, its readings unused.
+  TrackingSimSpec placement = spec.placement;
+  placement.coil_noise_nT = 0.0;
+  SimulatedTrackingLog out;
+  out.epochs = simulate_tracking(unit, placement);
+  TrackingLogWriter writer{unit, spec, placement, {}, std::mt19937_64(spec.placement.seed + 7919)};
+  for (const auto& t : unit.triads) writer.C.push_back(sensor_from_housing(t.misalignment_deg * kDeg));
+  std::string& csv = out.csv;
+  csv = "time_s,epoch";
+  for (const auto& t : unit.triads) csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
+  if (spec.synchronous) csv += ",coil_state";
+  csv += ",coil_m_n,coil_m_e,coil_m_d\n";
+  auto& N01 = writer.N01;
+  auto& rng = writer.rng;
+  writer.mains_dir = Eigen::Vector3d(N01(rng), N01(rng), N01(rng)).normalized();
+  nlohmann::json epochs = nlohmann::json::array();
+  double t0 = 0.0;
+  for (std::size_t e = 0; e < out.epochs.size(); ++e) {
+    TrackingEpoch& ep = out.epochs[e];
+    const Eigen::Vector3d A = ep.pose_rad;
+    const Eigen::Matrix3d H_N = (Eigen::AngleAxisd(A[0], Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(A[1], Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(A[2], Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix()
+                                    .transpose();
+    writer.write_epoch(csv, e, ep, H_N, t0);
     // The moment is that of positive current (the log's coil_m_*); without coil_state the
     // polarity is the fit's to find.
     epochs.push_back({{"epoch", e}, {"north_m", ep.position_N[0]}, {"east_m", ep.position_N[1]},

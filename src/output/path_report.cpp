@@ -1,0 +1,67 @@
+#include "hddcal/output/path_report.hpp"
+
+#include <fmt/format.h>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/io/csv_field.hpp"
+#include "hddcal/navigation/horizontal_ellipse.hpp"
+
+namespace hddcal {
+namespace {
+
+std::string six(const Eigen::Matrix3d& c) {
+  return fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", c(0, 0), c(1, 1), c(2, 2), c(0, 1), c(0, 2), c(1, 2));
+}
+
+std::string deviation_columns(const PlanDeviation& d) {
+  auto in_sigma = [](double v, double s) { return s > 0 ? fmt::format("{:.3f}", v / s) : std::string(); };
+  return fmt::format(",{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{}", d.plan_md_m, d.high_m, d.right_m, d.along_m,
+                     d.sigma_high_m, d.sigma_right_m, in_sigma(d.high_m, d.sigma_high_m),
+                     in_sigma(d.right_m, d.sigma_right_m));
+}
+
+}  // namespace
+
+std::string path_to_csv(const std::vector<BoreStation>& stations, const BorePath& path) {
+  const PathUncertainty& u = path.survey;
+  const bool plan = !path.deviations.empty();
+  std::string out = "md,north_m,east_m,tvd_m,nn_m2,ee_m2,vv_m2,ne_m2,nv_m2,ev_m2,ellipse_major_m,ellipse_minor_m,"
+                    "ellipse_azimuth_deg,inclination_deg,azimuth_true_deg";
+  if (plan) out += ",plan_md_m,high_m,right_m,along_m,sigma_high_m,sigma_right_m,high_in_sigma,right_in_sigma";
+  out += "\n";
+  for (std::size_t k = 0; k < stations.size(); ++k) {
+    const auto& p = u.position_N[k];
+    const HorizontalEllipse e = horizontal_ellipse_95(u.covariance_N[k]);
+    out += fmt::format("{},{:.4f},{:.4f},{:.4f},{},{:.4f},{:.4f},{:.2f},{:.4f},{:.4f}", stations[k].md_text, p.x(), p.y(),
+                       u.tvd_m[k], six(u.covariance_N[k]), e.major_m, e.minor_m, e.azimuth_deg,
+                       rad2deg(stations[k].inclination_rad), rad2deg(stations[k].azimuth_rad));
+    if (plan) out += deviation_columns(path.deviations[k]);
+    out += "\n";
+  }
+  return out;
+}
+
+std::string path_sources_to_csv(const std::vector<BoreStation>& stations, const PathUncertainty& u) {
+  if (u.source_covariance.size() != u.sources.size())
+    throw ArgumentError("path_sources_to_csv: the path carries no per-source covariance");
+  std::string src = "md,source,nn,ee,vv,ne,nv,ev\n";
+  for (std::size_t k = 0; k < stations.size(); ++k) {
+    for (std::size_t i = 0; i < u.sources.size(); ++i)
+      src += fmt::format("{},{},{}\n", csv_field(stations[k].md_text), csv_field(u.sources[i]), six(u.source_covariance[i][k]));
+    src += fmt::format("{},TOTAL,{}\n", stations[k].md_text, six(u.covariance_N[k]));
+  }
+  return src;
+}
+
+ReportPath report_path_data(const std::vector<BoreStation>& stations, const BorePath& path, const std::string& title) {
+  ReportPath rp;
+  rp.title = title;
+  for (const auto& s : stations) rp.md_m.push_back(s.md_m);
+  rp.positions_N = path.survey.position_N;
+  rp.covariance_N = path.survey.covariance_N;
+  rp.plan_N = path.plan_N;
+  return rp;
+}
+
+}  // namespace hddcal
