@@ -17,6 +17,25 @@ std::string g_input;
 void set_current_input(const std::string& path) { g_input = path; }
 }  // namespace hddcal::cli
 
+namespace {
+
+/// For a first argument that is no subcommand: "unknown subcommand 'x'" with the nearest one
+/// (by edit distance ≤ 3); empty for a known one.
+std::string misspelt_subcommand(CLI::App& app, const std::string& word) {
+  const auto subcommands = app.get_subcommands({});
+  std::string nearest;
+  std::size_t best = std::string::npos;
+  for (const auto* sub : subcommands) {
+    if (sub->get_name() == word) return {};
+    const std::size_t d = hddcal::cli::edit_distance(word, sub->get_name());
+    if (d < best) best = d, nearest = sub->get_name();
+  }
+  return fmt::format("unknown subcommand '{}'{} (see --help)", hddcal::excerpt(word),
+                     best <= 3 ? fmt::format("; did you mean '{}'?", nearest) : std::string());
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace hddcal;
   CLI::App app{"hddcal: misalignment calibration and navigation of HDD sensor units"};
@@ -40,19 +59,8 @@ int main(int argc, char** argv) {
   add("demo", "the paper's experiment end to end on a simulated unit", cli::add_demo);
   // A misspelt subcommand is named with the nearest one (CLI11 would only say the argument
   // was not expected).
-  const auto subcommands = app.get_subcommands({});
-  const auto known = [&](const std::string& name) {
-    return std::any_of(subcommands.begin(), subcommands.end(), [&](const CLI::App* s) { return s->get_name() == name; });
-  };
-  if (argc > 1 && argv[1][0] != '-' && !known(argv[1])) {
-    std::string nearest;
-    std::size_t best = std::string::npos;
-    for (const auto* sub : subcommands) {
-      const std::size_t d = cli::edit_distance(argv[1], sub->get_name());
-      if (d < best) best = d, nearest = sub->get_name();
-    }
-    fmt::print(stderr, "hddcal: unknown subcommand '{}'{} (see --help)\n", excerpt(argv[1]),
-               best <= 3 ? fmt::format("; did you mean '{}'?", nearest) : std::string());
+  if (argc > 1 && argv[1][0] != '-' && !misspelt_subcommand(app, argv[1]).empty()) {
+    fmt::print(stderr, "hddcal: {}\n", misspelt_subcommand(app, argv[1]));
     return cli::kExitUsage;
   }
   try {

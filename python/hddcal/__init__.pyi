@@ -89,7 +89,7 @@ def write_procedure(recording: Recording, path: PathLike) -> None:
     """Writes a procedure recording (CSV) atomically."""
 
 def calibrate(
-    recording: Recording,
+    recording: Union[Recording, PathLike],
     method: Literal["ml", "paper"] = "ml",
     *,
     acc_sigma_mg: float = 0.0,

@@ -391,8 +391,29 @@ time_s: per step time (s, NaN = none).)doc")
 }
 
 /// calibrate, load_calibration, correct (estimation).
+/// calibrate's `nonlinear`: "auto", "off" or {triad: degree or "D+xy"}.
+void set_nonlinear(MlOptions& o, const py::object& nonlinear) {
+  if (py::isinstance<py::str>(nonlinear)) {
+    const auto text = nonlinear.cast<std::string>();
+    if (text == "off") o.nonlinear_auto = false;
+    else if (text != "auto") throw ArgumentError("nonlinear: '" + text + "' is not auto, off or a dict of degrees");
+  } else if (py::isinstance<py::dict>(nonlinear)) {
+    for (const auto& [name, terms] : nonlinear.cast<py::dict>())
+      o.nonlinear_shape.emplace_back(py::str(name).cast<std::string>(), parse_nonlinear_shape(py::str(terms).cast<std::string>()));
+  } else {
+    throw ArgumentError("nonlinear: expected \"auto\", \"off\" or a dict {triad: degree or \"4+xy\"}");
+  }
+}
+
+/// A procedure: a Recording, or the path of a procedure CSV (read and checked as the CLI does).
+Recording recording_of(const py::object& recording) {
+  if (py::isinstance<Recording>(recording)) return recording.cast<Recording>();
+  if (py::isinstance<py::str>(recording) || py::hasattr(recording, "__fspath__")) return read_procedure(path_of(recording));
+  throw ArgumentError("recording: expected a Recording or the path of a procedure CSV");
+}
+
 void bind_calibration(py::module_& m) {
-  m.def("calibrate", [](const Recording& r, const std::string& method, double acc_sigma_mg, double mag_sigma_nT,
+  m.def("calibrate", [](const py::object& recording, const std::string& method, double acc_sigma_mg, double mag_sigma_nT,
                         bool estimate_tilt, bool compute_covariance, const std::string& scalar, double huber_sigma,
                         double gravity_mg, const py::object& nonlinear) {
         CalibrationOptions o;
@@ -405,19 +426,10 @@ void bind_calibration(py::module_& m) {
         o.ml.estimate_tilt = estimate_tilt, o.ml.compute_covariance = compute_covariance;
         o.ml.scalar = *sm;
         o.ml.huber_sigma = huber_sigma, o.ml.gravity_mg = gravity_mg;
-        if (py::isinstance<py::str>(nonlinear)) {
-          const auto text = nonlinear.cast<std::string>();
-          if (text == "off") o.ml.nonlinear_auto = false;
-          else if (text != "auto") throw ArgumentError("nonlinear: '" + text + "' is not auto, off or a dict of degrees");
-        } else if (py::isinstance<py::dict>(nonlinear)) {
-          for (const auto& [name, terms] : nonlinear.cast<py::dict>())
-            o.ml.nonlinear_shape.emplace_back(py::str(name).cast<std::string>(),
-                                              parse_nonlinear_shape(py::str(terms).cast<std::string>()));
-        } else {
-          throw ArgumentError("nonlinear: expected \"auto\", \"off\" or a dict {triad: degree or \"4+xy\"}");
-        }
+        set_nonlinear(o.ml, nonlinear);
         o.paper.compute_covariance = compute_covariance;
         o.validate();
+        const Recording r = recording_of(recording);
         Calibration c;
         {
           py::gil_scoped_release nogil;
@@ -428,7 +440,7 @@ void bind_calibration(py::module_& m) {
         py::arg("mag_sigma_nT") = 0.0, py::arg("estimate_tilt") = true, py::arg("compute_covariance") = true,
         py::arg("scalar") = "auto", py::arg("huber_sigma") = MlOptions{}.huber_sigma,
         py::arg("gravity_mg") = MlOptions{}.gravity_mg, py::arg("nonlinear") = "auto",
-        R"doc(Calibrates the unit from a procedure recording.
+        R"doc(Calibrates the unit from a procedure recording (a Recording or a CSV path).
 
 method: "ml" (joint maximum likelihood, default) or "paper" (Zikmund & Včelák eqs. 3, 6).
 acc_sigma_mg, mag_sigma_nT: noise σ per component (mg, nT); 0 = estimate from the residuals.
@@ -443,7 +455,10 @@ y·x, z·y, core/nonlinearity.hpp).
 Returns the calibration as a dict: the JSON of formats.md ("hddcal.calibration.v1"), angles in
 degrees, offsets in the triad's unit, misalignment C_sensor_housing per triad.
 Raises ObservabilityError when the recording cannot determine the parameters.)doc");
+}
 
+/// load_calibration, correct (io, core).
+void bind_calibration_io(py::module_& m) {
   m.def("load_calibration", [](const py::object& path) {
         const Calibration c = read_calibration(path_of(path));
         return json_loads(calibration_to_json(c)); },
@@ -825,6 +840,7 @@ PYBIND11_MODULE(_hddcal, m) {
   register_errors(m);
   bind_recordings(m);
   bind_calibration(m);
+  bind_calibration_io(m);
   bind_simulation(m);
   bind_survey(m);
   bind_tracking(m);

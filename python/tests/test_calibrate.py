@@ -155,3 +155,16 @@ def test_sap6_cross_coupling_and_correct(data):
     assert fixed["sensors"]["acc"]["nonlinearity"]["degree"] == 2
     assert fixed["sensors"]["acc"]["nonlinearity"]["cross_coupling"]["partner"] == ["z", "x", "y"]
     assert "nonlinearity" not in fixed["sensors"]["mag1"]
+
+
+def test_calibrate_takes_a_path(data):
+    # A path is taken wherever the CLI takes a file (issue 23): the same calibration as from the
+    # Recording read from it (within 1e-6°: each solve ends at its tolerance).
+    p = data / "paper-unit.procedure.csv"
+    a, b = hddcal.calibrate(p), hddcal.calibrate(hddcal.read_procedure(p))
+    assert a["sensors"].keys() == b["sensors"].keys()
+    for name in a["sensors"]:
+        for angle in ANGLES:
+            assert abs(a["sensors"][name]["misalignment_deg"][angle] - b["sensors"][name]["misalignment_deg"][angle]) < 1e-6
+    with pytest.raises(hddcal.ArgumentError):
+        hddcal.calibrate(42)

@@ -73,81 +73,101 @@ void correct_rev5_errata(ErrorModel& m) {
 
 }  // namespace
 
+namespace {
+
+/// The OWSG table's columns (required: code, magnitude, units, propagation, the three
+/// weighting formulas).
+struct ModelColumns {
+  std::size_t code, mag, unit, prop;
+  std::array<std::optional<std::size_t>, 6> formulas;  ///< depth, inc, az, singularity N, E, V
+  std::optional<std::size_t> desc, wt, ref, type, comment;
+};
+
+ModelColumns model_columns(const csv::Header& h, const std::string& source) {
+  ModelColumns c{required(h, {"code"}, source), required(h, {"magnitude"}, source),
+                 required(h, {"units", "unit"}, source), required(h, {"prop.", "propagation", "prop"}, source),
+                 {}, {}, {}, {}, {}, {}};
+  c.formulas = {required(h, {"depth formula"}, source), required(h, {"inclination formula"}, source),
+                required(h, {"azimuth formula"}, source), csv::find_column(h, {"singularity north formula"}),
+                csv::find_column(h, {"singularity east formula"}),
+                csv::find_column(h, {"singularity vert. formula", "singularity vertical formula"})};
+  c.desc = csv::find_column(h, {"term description", "description"});
+  c.wt = csv::find_column(h, {"wt.fn.", "weighting function"});
+  c.ref = csv::find_column(h, {"wt.fn. source"});
+  c.type = csv::find_column(h, {"type"});
+  c.comment = csv::find_column(h, {"wt.fn. comment"});
+  return c;
+}
+
+/// A term's magnitude in its unit and in SI, refused at its cell when negative, of an
+/// unknown unit or beyond any survey tool's.
+void read_magnitude(ErrorTerm& e, const csv::Row& r, const ModelColumns& c, const std::string& source) {
+  e.magnitude_as_given = csv::parse_number(r.fields[c.mag], source, r.line, r.positions[c.mag], "magnitude");
+  if (e.magnitude_as_given < 0)
+    throw InputError(source, r.line, r.positions[c.mag], "a magnitude is a 1σ and cannot be negative");
+  e.unit = csv::unescape(r.fields[c.unit]);
+  const auto si = error_model_unit_to_si(e.unit);
+  if (!si)
+    throw InputError(source, r.line, r.positions[c.unit],
+                     fmt::format("unknown unit '{}' (m, ft, 1/m, 1/ft, deg, rad, deg.nT, nT, m/s2, mg or -)",
+                                 csv::excerpt(e.unit)));
+  e.magnitude = e.magnitude_as_given * *si;
+  if (const auto limit = error_model_unit_limit_si(e.unit); limit && e.magnitude > *limit)
+    throw InputError(source, r.line, r.positions[c.mag],
+                     fmt::format("a magnitude of {} {} is beyond any survey tool's ({:g} {})",
+                                 csv::excerpt(r.fields[c.mag]), csv::excerpt(e.unit), *limit / *si, csv::excerpt(e.unit)));
+}
+
+/// The six formula cells, each parsed (a syntax error refused at its cell).
+void read_formulas(ErrorTerm& e, const csv::Row& r, const ModelColumns& c, const std::string& source) {
+  const auto& vars = error_model_variables();
+  const std::array<std::string*, 6> out{&e.depth,          &e.inclination,   &e.azimuth,
+                                        &e.singular_north, &e.singular_east, &e.singular_vertical};
+  for (std::size_t ci = 0; ci < out.size(); ++ci) {
+    if (!c.formulas[ci]) continue;
+    const std::size_t col = *c.formulas[ci];
+    e.formula_columns[ci] = r.positions[col];
+    try {
+      *out[ci] = Formula(std::string(r.fields[col]), vars).text();
+    } catch (const ArgumentError& err) {
+      throw InputError(source, r.line, r.positions[col], err.what());
+    }
+  }
+}
+
+ErrorTerm read_term(const csv::Row& r, const ModelColumns& c, const ErrorModel& m, const std::string& source) {
+  ErrorTerm e;
+  e.line = r.line;
+  e.code = csv::unescape(r.fields[c.code]);
+  if (e.code.empty()) throw InputError(source, r.line, r.positions[c.code], "empty term code");
+  for (const auto& other : m.terms)
+    if (other.code == e.code)
+      throw InputError(source, r.line, r.positions[c.code],
+                       fmt::format("term '{}' appears twice (first on line {})", csv::excerpt(e.code), other.line));
+  if (c.desc) e.description = csv::unescape(r.fields[*c.desc]);
+  e.weighting = c.wt ? csv::unescape(r.fields[*c.wt]) : e.code;
+  if (c.ref) e.reference = csv::unescape(r.fields[*c.ref]);
+  if (c.type) e.type = csv::unescape(r.fields[*c.type]);
+  if (c.comment) e.comment = csv::unescape(r.fields[*c.comment]);
+  read_magnitude(e, r, c, source);
+  const auto prop = propagation_of(std::string(r.fields[c.prop]));
+  if (!prop)
+    throw InputError(source, r.line, r.positions[c.prop],
+                     fmt::format("unsupported propagation '{}' (R, S, W or G)", csv::excerpt(r.fields[c.prop])));
+  e.propagation = *prop;
+  read_formulas(e, r, c, source);
+  return e;
+}
+
+}  // namespace
+
 ErrorModel parse_error_model(std::string_view text, const std::string& source, bool errata) {
   const csv::Table t = csv::parse(text, source);
-  const auto& h = t.header;
-  const std::size_t c_code = required(h, {"code"}, source);
-  const std::size_t c_mag = required(h, {"magnitude"}, source);
-  const std::size_t c_unit = required(h, {"units", "unit"}, source);
-  const std::size_t c_prop = required(h, {"prop.", "propagation", "prop"}, source);
-  const std::size_t c_d = required(h, {"depth formula"}, source);
-  const std::size_t c_i = required(h, {"inclination formula"}, source);
-  const std::size_t c_a = required(h, {"azimuth formula"}, source);
-  const auto c_desc = csv::find_column(h, {"term description", "description"});
-  const auto c_wt = csv::find_column(h, {"wt.fn.", "weighting function"});
-  const auto c_sn = csv::find_column(h, {"singularity north formula"});
-  const auto c_se = csv::find_column(h, {"singularity east formula"});
-  const auto c_sv = csv::find_column(h, {"singularity vert. formula", "singularity vertical formula"});
-  const auto c_ref = csv::find_column(h, {"wt.fn. source"});
-  const auto c_type = csv::find_column(h, {"type"});
-  const auto c_comment = csv::find_column(h, {"wt.fn. comment"});
+  const ModelColumns c = model_columns(t.header, source);
   ErrorModel m;
   m.source = source;
-  const auto& vars = error_model_variables();
-  for (const auto& r : t.rows) {
-    ErrorTerm e;
-    e.line = r.line;
-    e.code = csv::unescape(r.fields[c_code]);
-    if (e.code.empty()) throw InputError(source, r.line, r.positions[c_code], "empty term code");
-    for (const auto& other : m.terms)
-      if (other.code == e.code)
-        throw InputError(source, r.line, r.positions[c_code],
-                         fmt::format("term '{}' appears twice (first on line {})", csv::excerpt(e.code), other.line));
-    if (c_desc) e.description = csv::unescape(r.fields[*c_desc]);
-    e.weighting = c_wt ? csv::unescape(r.fields[*c_wt]) : e.code;
-    if (c_ref) e.reference = csv::unescape(r.fields[*c_ref]);
-    if (c_type) e.type = csv::unescape(r.fields[*c_type]);
-    if (c_comment) e.comment = csv::unescape(r.fields[*c_comment]);
-    e.magnitude_as_given = csv::parse_number(r.fields[c_mag], source, r.line, r.positions[c_mag], "magnitude");
-    if (e.magnitude_as_given < 0)
-      throw InputError(source, r.line, r.positions[c_mag], "a magnitude is a 1σ and cannot be negative");
-    e.unit = csv::unescape(r.fields[c_unit]);
-    const auto si = error_model_unit_to_si(e.unit);
-    if (!si)
-      throw InputError(source, r.line, r.positions[c_unit],
-                       fmt::format("unknown unit '{}' (m, ft, 1/m, 1/ft, deg, rad, deg.nT, nT, m/s2, mg or -)",
-                                   csv::excerpt(e.unit)));
-    e.magnitude = e.magnitude_as_given * *si;
-    if (const auto limit = error_model_unit_limit_si(e.unit); limit && e.magnitude > *limit)
-      throw InputError(source, r.line, r.positions[c_mag],
-                       fmt::format("a magnitude of {} {} is beyond any survey tool's ({:g} {})",
-                                   csv::excerpt(r.fields[c_mag]), csv::excerpt(e.unit), *limit / *si, csv::excerpt(e.unit)));
-    const auto prop = propagation_of(std::string(r.fields[c_prop]));
-    if (!prop)
-      throw InputError(source, r.line, r.positions[c_prop],
-                       fmt::format("unsupported propagation '{}' (R, S, W or G)", csv::excerpt(r.fields[c_prop])));
-    e.propagation = *prop;
-    struct Cell {
-      std::optional<std::size_t> col;
-      std::string* out;
-    };
-    const std::array<Cell, 6> cells{Cell{c_d, &e.depth},          Cell{c_i, &e.inclination},
-                                    Cell{c_a, &e.azimuth},        Cell{c_sn, &e.singular_north},
-                                    Cell{c_se, &e.singular_east}, Cell{c_sv, &e.singular_vertical}};
-    for (std::size_t ci = 0; ci < cells.size(); ++ci) {
-      const Cell& cell = cells[ci];
-      if (!cell.col) continue;
-      e.formula_columns[ci] = r.positions[*cell.col];
-      const std::string_view f = r.fields[*cell.col];
-      try {
-        *cell.out = Formula(std::string(f), vars).text();
-      } catch (const ArgumentError& err) {
-        throw InputError(source, r.line, r.positions[*cell.col], err.what());
-      }
-    }
-    m.terms.push_back(std::move(e));
-  }
-  if (m.terms.empty()) throw InputError(source, h.line, 1, "the model has no terms");
+  for (const auto& r : t.rows) m.terms.push_back(read_term(r, c, m, source));
+  if (m.terms.empty()) throw InputError(source, t.header.line, 1, "the model has no terms");
   if (errata) correct_rev5_errata(m);
   return m;
 }

@@ -59,6 +59,26 @@ SensorSigma mean_of(const std::vector<SensorSigma>& v) {
 
 }  // namespace
 
+namespace {
+
+/// The random twin of a bias term (code + "-R"): the readings' noise at a station, the
+/// accelerometer's (m/s²) or the mean magnetometer's (nT); none for other terms.
+std::optional<ErrorTerm> noise_twin(const ErrorTerm& term, double acc_noise_si, double mag_noise_nT) {
+  const bool acc_bias = term.code == "ABZ" || term.code == "ABXY-TI1S" || term.code == "ABXY-TI2S";
+  const bool mag_bias = term.code == "MBZ" || term.code == "MBXY-TI1S" || term.code == "MBXY-TI2S";
+  if (!acc_bias && !mag_bias) return std::nullopt;
+  ErrorTerm n = term;
+  n.code += "-R";
+  n.propagation = Propagation::Random;
+  n.magnitude = acc_bias ? acc_noise_si : mag_noise_nT;
+  n.magnitude_as_given = n.magnitude / *error_model_unit_to_si(term.unit);
+  n.description = "Reading noise at a station (hddcal: the calibration's noise σ per reading)";
+  n.erratum.clear();
+  return n;
+}
+
+}  // namespace
+
 ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const ToolModelOptions& options) {
   const TriadCalibration* acc = cal.accelerometer();
   std::vector<SensorSigma> mags;
@@ -115,18 +135,8 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
       term.magnitude_as_given = r.si / factor;
       term.description += " (hddcal: " + r.from + ")";
     }
-    const bool acc_bias = term.code == "ABZ" || term.code == "ABXY-TI1S" || term.code == "ABXY-TI2S";
-    const bool mag_bias = term.code == "MBZ" || term.code == "MBXY-TI1S" || term.code == "MBXY-TI2S";
-    if (options.noise_terms && (acc_bias || mag_bias)) {
-      ErrorTerm n = term;
-      n.code += "-R";
-      n.propagation = Propagation::Random;
-      n.magnitude = acc_bias ? acc->noise_sigma * kMilliG : mag_noise;
-      n.magnitude_as_given = n.magnitude / *error_model_unit_to_si(term.unit);
-      n.description = "Reading noise at a station (hddcal: the calibration's noise σ per reading)";
-      n.erratum.clear();
-      noise.push_back(std::move(n));
-    }
+    if (options.noise_terms)
+      if (auto n = noise_twin(term, acc->noise_sigma * kMilliG, mag_noise)) noise.push_back(std::move(*n));
   }
   for (auto& n : noise) out.model.terms.push_back(std::move(n));
   return out;

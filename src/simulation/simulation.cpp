@@ -78,6 +78,25 @@ SimulationSpec simulation_preset(const std::string& preset, std::uint64_t seed) 
   return spec;
 }
 
+namespace {
+
+/// The truth of the unit and the procedure's fixed conditions (gravity, tilt, fields).
+void set_unit_truth(SimulationTruth& truth, const SimulationSpec& spec, double g, const Eigen::Vector2d& tilt,
+                    const Eigen::Vector3d& axis, const std::vector<Eigen::Vector3d>& field) {
+  truth.gravity_mg = g;
+  truth.tilt_deg = tilt / kDeg;
+  // The ml model's tilt angles Θ = Tx(τx) Ty(τy), with the axis Θᵀ e_z.
+  truth.parameters.tilt = Eigen::Vector2d(-std::asin(axis[1]), std::atan2(axis[0], axis[2]));
+  for (std::size_t k = 0; k < spec.triads.size(); ++k) {
+    truth.parameters.angles.push_back(spec.triads[k].misalignment_deg * kDeg);
+    truth.parameters.offsets.push_back(spec.triads[k].offset);
+    truth.parameters.fields.push_back(field[k]);
+    truth.scalar_K.push_back(Eigen::Matrix3d::Identity());
+  }
+}
+
+}  // namespace
+
 Simulation simulate_procedure(const SimulationSpec& spec) {
   if (spec.triads.empty()) throw ArgumentError("simulation: no triads");
   if (spec.roll_steps < 1 || spec.azimuth_steps < 1) throw ArgumentError("simulation: no steps");
@@ -112,16 +131,7 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
   }
 
   auto& truth = sim.truth;
-  truth.gravity_mg = g;
-  truth.tilt_deg = tilt / kDeg;
-  // The ml model's tilt angles Θ = Tx(τx) Ty(τy), with the axis Θᵀ e_z.
-  truth.parameters.tilt = Eigen::Vector2d(-std::asin(axis[1]), std::atan2(axis[0], axis[2]));
-  for (std::size_t k = 0; k < spec.triads.size(); ++k) {
-    truth.parameters.angles.push_back(spec.triads[k].misalignment_deg * kDeg);
-    truth.parameters.offsets.push_back(spec.triads[k].offset);
-    truth.parameters.fields.push_back(field[k]);
-    truth.scalar_K.push_back(Eigen::Matrix3d::Identity());
-  }
+  set_unit_truth(truth, spec, g, tilt, axis, field);
 
   for (StepKind r : {StepKind::Roll, StepKind::Azimuth}) {
     const int n = r == StepKind::Roll ? spec.roll_steps : spec.azimuth_steps;
@@ -152,6 +162,26 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
   return sim;
 }
 
+namespace {
+
+/// A triad's K drawn within the spec's limits. Sensor axes in the misaligned frame: x along
+/// it, y tilted toward x by the xy non-orthogonality, z tilted toward x and y; rows of K are
+/// sensitivity × axis.
+Eigen::Matrix3d draw_scale_matrix(std::mt19937_64& rng, std::uniform_real_distribution<double>& U, const ScatterSpec& ps) {
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+  const double nx = U(rng) * ps.non_orthogonality_deg * kDeg, ny = U(rng) * ps.non_orthogonality_deg * kDeg,
+               nz = U(rng) * ps.non_orthogonality_deg * kDeg;
+  const Eigen::Vector3d ax = X, ay = Eigen::AngleAxisd(-nx, Z) * Y,
+                        az = Eigen::AngleAxisd(nz, X) * (Eigen::AngleAxisd(-ny, Y) * Z);
+  Eigen::Matrix3d K;
+  K.row(0) = (1.0 + U(rng) * ps.scale_error) * ax.transpose();
+  K.row(1) = (1.0 + U(rng) * ps.scale_error) * ay.transpose();
+  K.row(2) = (1.0 + U(rng) * ps.scale_error) * az.transpose();
+  return K;
+}
+
+}  // namespace
+
 Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterSpec& ps) {
   if (spec.triads.empty()) throw ArgumentError("simulation: no triads");
   if (ps.groups < 1 || ps.group_steps < 1 || ps.static_shots < 0) throw ArgumentError("simulation: no roll groups");
@@ -175,16 +205,7 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
     field[k] = acc ? Eigen::Vector3d(0.0, 0.0, g)
                    : Eigen::Vector3d(spec.field_W_nT + Eigen::Vector3d(normal(spec.gradient_nT), normal(spec.gradient_nT),
                                                                          normal(spec.gradient_nT)));
-    // Sensor axes in the misaligned frame: x along it, y tilted toward x by the xy
-    // non-orthogonality, z tilted toward x and y; rows of K are sensitivity × axis.
-    const double nx = U(rng) * ps.non_orthogonality_deg * kDeg, ny = U(rng) * ps.non_orthogonality_deg * kDeg,
-                 nz = U(rng) * ps.non_orthogonality_deg * kDeg;
-    const Eigen::Vector3d ax = X, ay = Eigen::AngleAxisd(-nx, Z) * Y,
-                          az = Eigen::AngleAxisd(nz, X) * (Eigen::AngleAxisd(-ny, Y) * Z);
-    Eigen::Matrix3d K;
-    K.row(0) = (1.0 + U(rng) * ps.scale_error) * ax.transpose();
-    K.row(1) = (1.0 + U(rng) * ps.scale_error) * ay.transpose();
-    K.row(2) = (1.0 + U(rng) * ps.scale_error) * az.transpose();
+    const Eigen::Matrix3d K = draw_scale_matrix(rng, U, ps);
     A[k] = K * sensor_from_housing(spec.triads[k].misalignment_deg * kDeg);
     truth.scalar_K.push_back(K);
     truth.parameters.angles.push_back(spec.triads[k].misalignment_deg * kDeg);
@@ -205,11 +226,7 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
   };
   for (int s = 0; s < ps.static_shots; ++s) {
     const Eigen::Quaterniond q(Eigen::Vector4d(N01(rng), N01(rng), N01(rng), N01(rng)).normalized());
-    Step step;
-    step.rotation = StepKind::Static;
-    step.group = "scatter";
-    step.index = s;
-    shoot(step, q.toRotationMatrix());
+    shoot(Step{StepKind::Static, "scatter", s, std::nullopt, std::nullopt, {}, 0}, q.toRotationMatrix());
   }
   int roll_shot = 0;
   for (int gi = 0; gi < ps.groups; ++gi) {
