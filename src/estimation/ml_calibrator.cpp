@@ -88,8 +88,7 @@ void MlOptions::validate() const {
   require(noise_passes >= 0, "the noise passes must be ≥ 0");
   require(std::isfinite(huber_sigma) && huber_sigma >= 0, "the Huber threshold must be ≥ 0 σ (0: least squares)");
   check_reference_gravity(gravity_mg, "the gravity that sets the accelerometer's scale,");
-  require(coverage.min_steps >= 1 && coverage.min_group_steps >= 1, "the fewest steps must be at least 1");
-  require(coverage.max_gap_deg > 0 && coverage.max_gap_deg <= 360, "the largest gap must lie in (0°, 360°]");
+  coverage.validate();
   for (const auto& [name, sh] : nonlinear_shape) {
     require(sh.degree >= 1 && sh.degree <= kMaxNonlinearDegree,
             fmt::format("the non-linear degree of {} must lie in 1 … {}", name, kMaxNonlinearDegree));

@@ -116,4 +116,16 @@ void check_coil_moment(const Eigen::Vector3d& m, const std::string& what, const 
                                   o.max_coil_moment_Am2));
 }
 
+void ReadOptions::validate() const {
+  auto range = [](double lo, double hi, const char* what) {
+    if (!(lo > 0) || !(hi > lo) || !std::isfinite(hi))
+      throw ArgumentError(fmt::format("read options: the {} range must be finite, positive and increasing", what));
+  };
+  range(min_gravity_mg, max_gravity_mg, "median gravity");
+  range(min_field_nT, max_field_nT, "median field");
+  range(min_acc_reading_mg, max_acc_reading_mg, "accelerometer reading");
+  for (double v : {max_mag_reading_nT, max_coil_reading_nT, max_coil_moment_Am2})
+    if (!(v > 0) || !std::isfinite(v)) throw ArgumentError("read options: a reading limit must be finite and positive");
+}
+
 }  // namespace hddcal

@@ -84,6 +84,12 @@ double checked_weight(double w, std::size_t which, const ErrorModel& model, cons
                                unguarded_vertical ? " (near vertical; the term has no singularity formulas)" : ""));
 }
 
+void PathUncertaintyOptions::validate() const {
+  if (!(tortuosity_rad_per_m >= 0 && tortuosity_rad_per_m <= 1.0))
+    throw ArgumentError("the tortuosity must be a finite number of 0 to 1 rad/m");
+  if (!origin_N.allFinite()) throw ArgumentError("path_uncertainty: the origin must be finite");
+}
+
 PathUncertaintyOptions options_for(const ErrorModel& model) {
   PathUncertaintyOptions o;
   if (model.info.tortuosity_rad_per_m) o.tortuosity_rad_per_m = *model.info.tortuosity_rad_per_m;
@@ -252,9 +258,7 @@ std::vector<Mat3> term_covariance(const PathTermErrors& t) {
 /// The stations' positions from the origin, refusing what the propagation cannot take.
 std::vector<Vec3> positions_of(const std::vector<BoreStation>& st, const PathUncertaintyOptions& options) {
   if (st.size() < 2) throw ArgumentError("path_uncertainty: at least two stations");
-  if (!(options.tortuosity_rad_per_m >= 0 && options.tortuosity_rad_per_m <= 1.0))
-    throw ArgumentError("the tortuosity must be a finite number of 0 to 1 rad/m");
-  if (!options.origin_N.allFinite()) throw ArgumentError("path_uncertainty: the origin must be finite");
+  options.validate();
   std::vector<Vec3> p = minimum_curvature(st);
   for (auto& x : p) x += options.origin_N;
   return p;

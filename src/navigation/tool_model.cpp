@@ -79,7 +79,13 @@ std::optional<ErrorTerm> noise_twin(const ErrorTerm& term, double acc_noise_si, 
 
 }  // namespace
 
+void ToolModelOptions::validate() const {
+  if (axial_interference_nT && !(*axial_interference_nT >= 0 && *axial_interference_nT <= 1e5))
+    throw ArgumentError("tool model: the axial interference σ must lie in 0 … 100 000 nT");
+}
+
 ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const ToolModelOptions& options) {
+  options.validate();
   const TriadCalibration* acc = cal.accelerometer();
   std::vector<SensorSigma> mags;
   double mag_noise = 0;

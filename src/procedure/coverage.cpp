@@ -132,6 +132,7 @@ void check_readings(const Recording& rec) {
 }
 
 void check_coverage(const Recording& rec, const CoverageOptions& options) {
+  options.validate();
   check_readings(rec);
   const std::vector<std::string> groups = roll_groups(rec);
   if (groups.size() > 1)
@@ -163,6 +164,11 @@ void check_coverage(const Recording& rec, const CoverageOptions& options) {
           "most {:.0f}° allowed); record a full turn",
           name, 360.0 - rad2deg(gap), line_range(rec, idx), rad2deg(gap), options.max_gap_deg));
   }
+}
+
+void CoverageOptions::validate() const {
+  if (min_steps < 1 || min_group_steps < 1) throw ArgumentError("coverage: the fewest steps must be at least 1");
+  if (!(max_gap_deg > 0 && max_gap_deg <= 360)) throw ArgumentError("coverage: the largest gap must lie in (0°, 360°]");
 }
 
 }  // namespace hddcal

@@ -367,11 +367,20 @@ void label_by_marker(Segmentation& seg, const std::string& source) {
 
 }  // namespace
 
-Segmentation segment_log(const std::filesystem::path& path, const SegmentOptions& o) {
-  if (!(o.window_s > 0) || !(o.quiet_factor > 0) || !(o.jump_sigma > 0))
-    throw ArgumentError("segment: window, quiet factor and jump σ must be positive");
-  if (o.plan.empty() && o.marker_column.empty())
+void SegmentOptions::validate() const {
+  for (double v : {window_s, quiet_factor, jump_sigma})
+    if (!(v > 0) || !std::isfinite(v)) throw ArgumentError("segment: window, quiet factor and jump σ must be positive");
+  if (!(min_duration_s >= 0) || !std::isfinite(min_duration_s))
+    throw ArgumentError("segment: the shortest interval must be ≥ 0 s");
+  if (plan.empty() && marker_column.empty())
     throw ArgumentError("segment: give a plan or a marker column to label the intervals");
+  for (const auto& p : plan)
+    if (p.count < 1) throw ArgumentError("segment: every rotation of the plan needs at least one step");
+  read.validate();
+}
+
+Segmentation segment_log(const std::filesystem::path& path, const SegmentOptions& o) {
+  o.validate();
   const std::string source = path.string();
   LogScan scan;
   Segmentation seg;

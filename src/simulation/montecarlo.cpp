@@ -97,11 +97,18 @@ MethodStats method_stats(const std::vector<RunResult>& results, std::size_t m, M
 
 }  // namespace
 
+void MonteCarloOptions::validate() const {
+  if (runs < 1) throw ArgumentError("montecarlo: runs must be at least 1");
+  if (threads < 1) throw ArgumentError("montecarlo: at least one thread");
+  if (methods.empty()) throw ArgumentError("montecarlo: no method to evaluate");
+  if (preset != "paper" && preset != "random" && preset != "aligned")
+    throw ArgumentError("montecarlo: unknown preset '" + preset + "' (paper, random, aligned)");
+}
+
 MonteCarloResult run_montecarlo(const MonteCarloOptions& options,
                                 const std::function<void(int, int)>& progress,
                                 const std::atomic<bool>* stop) {
-  if (options.runs < 1) throw ArgumentError("montecarlo: runs must be at least 1");
-  if (options.methods.empty()) throw ArgumentError("montecarlo: no method to evaluate");
+  options.validate();
   {  // the conditions checked once, in the caller's thread (the simulator throws ArgumentError)
     SimulationSpec spec = options.conditions;
     spec.triads = simulation_preset(options.preset, options.seed).triads;

@@ -33,6 +33,8 @@ struct ReadOptions {
   /// Polled while a file is read (every megabyte, every few thousand rows): when it becomes
   /// true the reader throws Interrupted. The CLI points it at its SIGINT/SIGTERM flag.
   const std::atomic<bool>* stop = nullptr;
+  /// Throws ArgumentError for a range not finite, not positive or inverted.
+  void validate() const;
 };
 
 /// The unit a magnitude outside its sensor's range looks like, as "; it looks like g" (an

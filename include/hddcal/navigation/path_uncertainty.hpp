@@ -36,6 +36,8 @@ struct PathUncertaintyOptions {
   /// The first station's position in the site's frame: north, east, true vertical depth (m).
   /// Every position and TVD is this plus the minimum-curvature offset from the first station.
   Eigen::Vector3d origin_N = Eigen::Vector3d::Zero();
+  /// Throws ArgumentError for a tortuosity outside 0…1 rad/m or an origin not finite.
+  void validate() const;
 };
 
 /// The options a model implies: its header's tortuosity; WholeCourse for revision 5 and

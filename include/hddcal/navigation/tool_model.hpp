@@ -19,6 +19,8 @@ struct ToolModelOptions {
   /// magnetometer's axial field the estimate leaves (what the correction did not remove),
   /// instead of the base's generic value (Rev5: 220 nT). Unset: the base's.
   std::optional<double> axial_interference_nT;
+  /// Throws ArgumentError for an axial interference σ not finite and ≥ 0 (nT, at most 10⁵).
+  void validate() const;
 };
 
 /// What each replaced term was set from, for the report and the note.

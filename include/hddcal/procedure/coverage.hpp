@@ -18,6 +18,8 @@ struct CoverageOptions {
   int min_group_steps = 4;
   /// Largest gap (deg) allowed between neighbouring step angles of a full turn.
   double max_gap_deg = 90.0;
+  /// Throws ArgumentError for fewest steps below 1 or a gap outside (0, 360]°.
+  void validate() const;
 };
 
 /// Checks that the recording has an accelerometer, at least one magnetometer and finite

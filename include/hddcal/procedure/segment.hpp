@@ -50,6 +50,9 @@ struct SegmentOptions {
   std::function<bool(double)> progress;
   /// The readers' plausibility limits (each sample, each triad's median magnitude) and stop flag.
   ReadOptions read;
+  /// Throws ArgumentError for a window, factor, threshold or duration not > 0 (the duration
+  /// ≥ 0), a plan entry of no count, or read options out of range.
+  void validate() const;
 };
 
 /// One static interval: its span, its mean and the spread of its samples per triad.

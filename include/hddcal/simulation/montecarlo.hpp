@@ -23,6 +23,8 @@ struct MonteCarloOptions {
   std::uint64_t seed = 1;  ///< run i uses seed + i
   int threads = 2;
   std::vector<Method> methods{Method::Ml, Method::Paper};
+  /// Throws ArgumentError for runs < 1, threads < 1, an unknown preset or no method.
+  void validate() const;
 };
 
 /// Per method: for every triad (rows, in recording order) and angle (columns: azimuth,
