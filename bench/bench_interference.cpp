@@ -7,8 +7,8 @@
 
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/sensor_log.hpp"
-#include "hddcal/navigation/interference.hpp"
-#include "hddcal/navigation/survey_pipeline.hpp"
+#include "hddcal/navigation/survey/interference.hpp"
+#include "hddcal/navigation/survey/survey_pipeline.hpp"
 #include "hddcal/simulation/bore_simulation.hpp"
 
 namespace {

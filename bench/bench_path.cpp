@@ -5,7 +5,7 @@
 
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/io.hpp"
-#include "hddcal/navigation/path_uncertainty.hpp"
+#include "hddcal/navigation/borepath/path_uncertainty.hpp"
 
 namespace {
 

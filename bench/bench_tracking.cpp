@@ -5,7 +5,7 @@
 
 #include "hddcal/io/io.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
-#include "hddcal/navigation/tracking.hpp"
+#include "hddcal/navigation/tracking/tracking.hpp"
 
 namespace {
 

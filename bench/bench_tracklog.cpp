@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "hddcal/io/tracking_log.hpp"
-#include "hddcal/navigation/demodulation.hpp"
+#include "hddcal/navigation/tracking/demodulation.hpp"
 
 namespace {
 

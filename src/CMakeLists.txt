@@ -30,7 +30,7 @@ set(hddcal_procedure procedure/coverage.cpp procedure/segment.cpp)
 set(hddcal_estimation estimation/calibrate.cpp estimation/ellipsoid_fit.cpp estimation/general_calibrator.cpp estimation/general_model.cpp estimation/general_start.cpp
     estimation/ml_calibrator.cpp estimation/paper_calibrator.cpp estimation/robust_fit.cpp
     estimation/rotations_model.cpp estimation/solver.cpp estimation/step_prediction.cpp)
-set(hddcal_navigation navigation/bore_path.cpp navigation/tracking_pipeline.cpp navigation/survey_pipeline.cpp navigation/interference.cpp navigation/geomagnetic_model.cpp navigation/horizontal_ellipse.cpp navigation/path_uncertainty.cpp navigation/path_pipeline.cpp navigation/tool_model.cpp navigation/epoch_fix.cpp navigation/survey.cpp navigation/survey_uncertainty.cpp navigation/tracking.cpp navigation/fix_uncertainty.cpp navigation/demodulation.cpp)
+set(hddcal_navigation navigation/borepath/bore_path.cpp navigation/tracking/tracking_pipeline.cpp navigation/survey/survey_pipeline.cpp navigation/survey/interference.cpp navigation/survey/geomagnetic_model.cpp navigation/horizontal_ellipse.cpp navigation/borepath/path_uncertainty.cpp navigation/borepath/path_pipeline.cpp navigation/borepath/tool_model.cpp navigation/tracking/epoch_fix.cpp navigation/survey/survey.cpp navigation/survey/survey_uncertainty.cpp navigation/tracking/tracking.cpp navigation/tracking/fix_uncertainty.cpp navigation/tracking/demodulation.cpp)
 set(hddcal_simulation simulation/bore_simulation.cpp simulation/montecarlo.cpp simulation/simulation.cpp)
 set(hddcal_output output/export.cpp output/path_report.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp)
 

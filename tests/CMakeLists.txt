@@ -9,18 +9,18 @@ add_executable(hddcal_tests
   estimation/test_ml_calibrator.cpp
   estimation/test_paper_calibrator.cpp
   simulation/test_montecarlo.cpp
-  navigation/test_survey.cpp
-  navigation/test_tracking.cpp
-  navigation/test_survey_uncertainty.cpp
-  navigation/test_fix_uncertainty.cpp
-  navigation/test_demodulation.cpp
-  navigation/test_path_uncertainty.cpp
-  navigation/test_path_pipeline.cpp
+  navigation/survey/test_survey.cpp
+  navigation/tracking/test_tracking.cpp
+  navigation/survey/test_survey_uncertainty.cpp
+  navigation/tracking/test_fix_uncertainty.cpp
+  navigation/tracking/test_demodulation.cpp
+  navigation/borepath/test_path_uncertainty.cpp
+  navigation/borepath/test_path_pipeline.cpp
   navigation/test_horizontal_ellipse.cpp
-  navigation/test_interference.cpp
-  navigation/test_geomagnetic_model.cpp
-  navigation/test_tool_model.cpp
-  navigation/test_epoch_fix.cpp
+  navigation/survey/test_interference.cpp
+  navigation/survey/test_geomagnetic_model.cpp
+  navigation/borepath/test_tool_model.cpp
+  navigation/tracking/test_epoch_fix.cpp
   core/test_sensor_model.cpp
   output/test_report.cpp
   output/test_export.cpp

@@ -16,6 +16,20 @@ for base in (root / "include" / "hddcal", root / "src"):
                 m = include.match(line.strip())
                 if m and LAYERS.index(m.group(1)) > LAYERS.index(layer):
                     bad.append(f"{f.relative_to(root)}:{n}: layer {layer} includes {m.group(1)}: {line.strip()}")
+# The umbrella header reaches every public header.
+umbrella = (root / "include" / "hddcal" / "hddcal.hpp").read_text(encoding="utf-8")
+for h in sorted((root / "include" / "hddcal").rglob("*.hpp")):
+    name = str(h.relative_to(root / "include"))
+    if name != "hddcal/hddcal.hpp" and f'#include "{name}"' not in umbrella:
+        bad.append(f"include/hddcal/hddcal.hpp: does not include {name}")
+# A private header (src/LAYER/*.hpp) is used within its layer or by a layer above it, never below.
+private = re.compile(r'#include\s+"(' + "|".join(LAYERS) + r')/[^"]+\.hpp"')
+for layer in LAYERS:
+    for f in sorted((root / "src" / layer).rglob("*.[ch]pp")):
+        for n, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
+            m = private.match(line.strip())
+            if m and LAYERS.index(m.group(1)) > LAYERS.index(layer):
+                bad.append(f"{f.relative_to(root)}:{n}: layer {layer} uses a private header of {m.group(1)}: {line.strip()}")
 print("\n".join(bad))
 print(f"{checked} files checked")
 print(f"{checked - len(set(b.split(':')[0] for b in bad))} passed, {len(set(b.split(':')[0] for b in bad))} failed")

@@ -15,7 +15,7 @@
 #include "hddcal/output/report.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/simulation.hpp"
-#include "hddcal/navigation/tracking_pipeline.hpp"
+#include "hddcal/navigation/tracking/tracking_pipeline.hpp"
 
 namespace hddcal::cli {
 

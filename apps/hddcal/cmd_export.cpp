@@ -11,7 +11,7 @@
 #include "hddcal/output/export.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/io/interference_json.hpp"
-#include "hddcal/navigation/tool_model.hpp"
+#include "hddcal/navigation/borepath/tool_model.hpp"
 
 namespace hddcal::cli {
 

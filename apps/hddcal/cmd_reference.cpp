@@ -6,7 +6,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/error_model_reader.hpp"
-#include "hddcal/navigation/geomagnetic_model.hpp"
+#include "hddcal/navigation/survey/geomagnetic_model.hpp"
 #include "site_option.hpp"
 
 namespace hddcal::cli {

@@ -13,7 +13,7 @@
 #include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/io/plausibility.hpp"
-#include "hddcal/navigation/survey_pipeline.hpp"
+#include "hddcal/navigation/survey/survey_pipeline.hpp"
 #include "hddcal/output/report.hpp"
 #include "hddcal/output/survey_report.hpp"
 #include "site_option.hpp"

@@ -12,7 +12,7 @@
 #include "site_option.hpp"
 #include "hddcal/output/report.hpp"
 #include "hddcal/core/rotation.hpp"
-#include "hddcal/navigation/tracking_pipeline.hpp"
+#include "hddcal/navigation/tracking/tracking_pipeline.hpp"
 #include "hddcal/output/tracking_report.hpp"
 
 namespace hddcal::cli {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "hddcal/navigation/geomagnetic_model.hpp"
+#include "hddcal/navigation/survey/geomagnetic_model.hpp"
 
 namespace hddcal::cli {
 

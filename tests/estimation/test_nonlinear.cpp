@@ -15,7 +15,7 @@
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
 #include "hddcal/io/calibration_json.hpp"
-#include "hddcal/navigation/survey.hpp"
+#include "hddcal/navigation/survey/survey.hpp"
 #include "hddcal/simulation/simulation.hpp"
 
 namespace hddcal {

@@ -3,7 +3,7 @@
 #include "fuzz_reader.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/io.hpp"
-#include "hddcal/navigation/path_uncertainty.hpp"
+#include "hddcal/navigation/borepath/path_uncertainty.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::vector<hddcal::BoreStation> well{{0, 0, 0, "0"},

@@ -2,7 +2,7 @@
 // at a site and date (a degree up to 30, any coefficients within its bounds).
 #include "fuzz_reader.hpp"
 #include "hddcal/io/geomagnetic_coefficients.hpp"
-#include "hddcal/navigation/geomagnetic_model.hpp"
+#include "hddcal/navigation/survey/geomagnetic_model.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return fuzz_reader(data, size, [](std::string_view text) {

@@ -5,7 +5,7 @@
 
 #include "fuzz_reader.hpp"
 #include "hddcal/io/tracking_log.hpp"
-#include "hddcal/navigation/demodulation.hpp"
+#include "hddcal/navigation/tracking/demodulation.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return fuzz_file_reader(data, size, [](const std::string& path) {

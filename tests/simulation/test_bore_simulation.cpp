@@ -10,7 +10,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
-#include "hddcal/navigation/bore_path.hpp"
+#include "hddcal/navigation/borepath/bore_path.hpp"
 
 using namespace hddcal;
 

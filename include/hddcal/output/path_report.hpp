@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "hddcal/navigation/path_pipeline.hpp"
+#include "hddcal/navigation/borepath/path_pipeline.hpp"
 #include "hddcal/output/report.hpp"
 
 namespace hddcal {

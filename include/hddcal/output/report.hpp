@@ -17,7 +17,7 @@
 
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/core/recording.hpp"
-#include "hddcal/navigation/survey_pipeline.hpp"
+#include "hddcal/navigation/survey/survey_pipeline.hpp"
 
 namespace hddcal {
 

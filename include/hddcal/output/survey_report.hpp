@@ -5,7 +5,7 @@
 #include <string>
 
 #include "hddcal/io/sensor_log.hpp"
-#include "hddcal/navigation/survey_pipeline.hpp"
+#include "hddcal/navigation/survey/survey_pipeline.hpp"
 
 namespace hddcal {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "hddcal/navigation/tracking_pipeline.hpp"
+#include "hddcal/navigation/tracking/tracking_pipeline.hpp"
 #include "hddcal/output/report.hpp"
 
 namespace hddcal {

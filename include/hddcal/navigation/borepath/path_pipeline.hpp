@@ -1,0 +1,51 @@
+// The bore-path pipeline: survey stations from their tie-on to positions in the site's frame
+// with their covariance, and a designed path tied on in the same frame with every station's
+// deviation from it. One call for what `hddcal path` and Python's `path()` report.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "hddcal/core/error_model.hpp"
+#include "hddcal/navigation/borepath/bore_path.hpp"
+#include "hddcal/navigation/borepath/path_uncertainty.hpp"
+
+namespace hddcal {
+
+struct BorePathOptions {
+  /// The error model's propagation (first course, tortuosity, per-source covariances). Its
+  /// origin_N is set by the pipeline from the tie-on.
+  PathUncertaintyOptions uncertainty;
+  /// Where the survey starts: its station and position (north, east, TVD; m). Its md must not
+  /// exceed the first station's; the course from it to the first station is surveyed like any
+  /// other (the tie-on itself carries no error of this survey). Without it the first station
+  /// is the origin (0, 0, 0) at its own md: an HDD entry, not the foot of a vertical hole.
+  std::optional<TieOn> tie_on;
+  /// Where the plan starts. Without it the plan is tied to the survey: the plan's point at the
+  /// tie-on's md (without a tie-on, at the first station's md) lies where the survey starts.
+  std::optional<TieOn> plan_tie_on;
+  /// Throws ArgumentError for a tie-on that is not finite, an inclination outside 0…180°.
+  void validate() const;
+};
+
+struct BorePath {
+  /// The survey stations, positions (N, E, TVD: the site's frame), covariance per station.
+  PathUncertainty survey;
+  /// The plan's stations (with its tie-on first where one was prepended) and their positions
+  /// in the same frame; empty without a plan.
+  std::vector<BoreStation> plan_stations;
+  std::vector<Eigen::Vector3d> plan_N;
+  /// Per survey station its deviation from the plan (empty without a plan).
+  std::vector<PlanDeviation> deviations;
+};
+
+/// The bore path of `stations` under `model` at the site `reference`, from `options.tie_on`,
+/// and with a `plan` (two stations or more; may be empty) each station's deviation from it.
+/// Throws ArgumentError for a tie-on beyond the first station or turning the bore round on
+/// its way there; InputError (the model's file) for a term not finite along the well.
+BorePath compute_bore_path(const std::vector<BoreStation>& stations, const ErrorModel& model,
+                           const SiteReference& reference, const BorePathOptions& options,
+                           const std::vector<BoreStation>& plan = {});
+
+}  // namespace hddcal

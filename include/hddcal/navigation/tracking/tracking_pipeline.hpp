@@ -1,0 +1,80 @@
+// The tracking pipeline: every epoch of a tracking recording (half-sums and half-differences)
+// or of a raw tracking log (samples demodulated per epoch) located, with its covariance, its
+// Earth-field QC against a reference and its quality. One call for what `hddcal track`,
+// `demo` and Python's `track()` / `track_log()` report.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hddcal/core/calibration.hpp"
+#include "hddcal/io/plausibility.hpp"
+#include "hddcal/io/sensor_log.hpp"
+#include "hddcal/navigation/tracking/demodulation.hpp"
+#include "hddcal/navigation/tracking/fix_uncertainty.hpp"
+#include "hddcal/navigation/survey/survey.hpp"
+#include "hddcal/navigation/tracking/tracking.hpp"
+
+namespace hddcal {
+
+struct TrackRunOptions {
+  /// The dipole fit (magnetometer positions, coil noise, first guess): one position per
+  /// magnetometer of the input is needed.
+  TrackingOptions tracking;
+  /// The coil's moment (A·m², N) of every epoch; unset: each row's coil_m_n/e/d columns.
+  std::optional<Eigen::Vector3d> coil_moment_N;
+  /// The Earth-field QC of each epoch: its total field and dip against these references
+  /// (SurveyOptions' limits); an epoch without references passes.
+  SurveyOptions earth_reference;
+  /// The Earth-field noise per reading (mg, nT) for the fixes' σ; 0 = the calibration's
+  /// estimate. A recording without either has no σ; a log estimates its own per epoch.
+  double acc_sigma_mg = 0.0, mag_sigma_nT = 0.0;
+  double moment_rel_sigma = 0.0;      ///< relative σ of the coil moment (0.01 = 1 %)
+  double mag_position_sigma_m = 0.0;  ///< σ per component of the magnetometer positions (m)
+  /// Raw logs: the demodulation, and windows of this length (s) where the log has no epoch
+  /// column (0: the log's own epochs).
+  DemodulationOptions demodulation;
+  double window_s = 0.0;
+  /// Also locate every epoch without the calibration (the report's "raw").
+  bool raw_fixes = false;
+  /// Throws ArgumentError for an option out of range (the tracking's, a moment not within
+  /// (0, 10⁶] A·m², a σ < 0, a reference the checks refuse).
+  void validate() const;
+};
+
+struct TrackedEpoch {
+  std::string epoch;                         ///< its identifier (the epoch column, else its index)
+  std::size_t line = 0;                      ///< its (first) line in the input
+  CoilFix fix;
+  std::optional<FixUncertainty> uncertainty; ///< where the input σ are known
+  bool earth_qc = true;                      ///< the Earth-field QC passed (or no reference)
+  std::string quality;                       ///< "ok" or its reasons (fix_quality)
+  std::optional<CoilFix> raw;                ///< without the calibration (TrackRunOptions::raw_fixes)
+  std::size_t samples = 0;                   ///< logs: the samples the demodulation kept
+  double frequency_hz = 0.0;                 ///< logs: the coil frequency used
+};
+
+struct TrackRun {
+  std::string source;
+  std::vector<Triad> triads;
+  bool from_log = false;  ///< a raw tracking log (samples, frequency per epoch)
+  std::vector<TrackedEpoch> epochs;
+};
+
+/// Tracks every row of a tracking recording (acc, magK, coilK columns). Throws ArgumentError
+/// for options the recording cannot serve (fewer magnetometer positions than magnetometers, a
+/// calibration of other triads) and InputError (the row) for an epoch without a coil moment.
+TrackRun track_recording(const SensorLog& log, const Calibration* calibration, const TrackRunOptions& options);
+
+/// Tracks every epoch of a raw tracking log, one epoch's samples in memory at a time; `read`
+/// gives the reader's limits and stop flag.
+TrackRun track_log(const std::filesystem::path& path, const Calibration* calibration, const TrackRunOptions& options,
+                   const ReadOptions& read = {});
+
+/// Per epoch |position − truth| (m). Throws ArgumentError when the counts differ.
+std::vector<double> fix_errors(const TrackRun& run, const std::vector<Eigen::Vector3d>& truth_N);
+
+}  // namespace hddcal

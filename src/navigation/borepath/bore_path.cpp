@@ -1,0 +1,134 @@
+#include "hddcal/navigation/borepath/bore_path.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "hddcal/core/errors.hpp"
+
+namespace hddcal {
+
+namespace {
+
+/// Below this dogleg (rad) the arc's ratio factors take their series (relative error < 1e-16).
+constexpr double kSmallDogleg = 1e-4;
+
+/// The dogleg between two unit tangents (rad), stable near 0 and π.
+double dogleg(const Eigen::Vector3d& t1, const Eigen::Vector3d& t2) {
+  return 2.0 * std::atan2((t2 - t1).norm(), (t2 + t1).norm());
+}
+
+/// The displacement along the arc from t1 to t2 (course length `length`), after a fraction
+/// `f` of it: ∫ t ds with t the great-circle interpolation of the tangents.
+Eigen::Vector3d arc_displacement(const Eigen::Vector3d& t1, const Eigen::Vector3d& t2, double length, double f) {
+  const double beta = dogleg(t1, t2);
+  if (beta < kSmallDogleg) {
+    // t(s) ≈ t1 + (t2 − t1) s/L: the integral of the linear blend.
+    return length * (f * t1 + 0.5 * f * f * (t2 - t1));
+  }
+  const double phi = f * beta;
+  const double k = length / (beta * std::sin(beta));
+  return k * ((std::cos(beta - phi) - std::cos(beta)) * t1 + (1.0 - std::cos(phi)) * t2);
+}
+
+Eigen::Vector3d arc_tangent(const Eigen::Vector3d& t1, const Eigen::Vector3d& t2, double f) {
+  const double beta = dogleg(t1, t2);
+  if (beta < kSmallDogleg) return (t1 + f * (t2 - t1)).normalized();
+  return ((std::sin((1.0 - f) * beta) * t1 + std::sin(f * beta) * t2) / std::sin(beta)).normalized();
+}
+
+}  // namespace
+
+Eigen::Vector3d bore_tangent(double inc, double az) {
+  return {std::sin(inc) * std::cos(az), std::sin(inc) * std::sin(az), std::cos(inc)};
+}
+
+Eigen::Vector3d bore_high_side(double inc, double az) {
+  return {std::cos(inc) * std::cos(az), std::cos(inc) * std::sin(az), -std::sin(inc)};
+}
+
+Eigen::Vector3d bore_right(double az) { return {-std::sin(az), std::cos(az), 0.0}; }
+
+std::vector<Eigen::Vector3d> minimum_curvature(const std::vector<BoreStation>& s) {
+  std::vector<Eigen::Vector3d> p(s.size(), Eigen::Vector3d::Zero());
+  for (std::size_t k = 1; k < s.size(); ++k) {
+    const Eigen::Vector3d t1 = bore_tangent(s[k - 1].inclination_rad, s[k - 1].azimuth_rad);
+    const Eigen::Vector3d t2 = bore_tangent(s[k].inclination_rad, s[k].azimuth_rad);
+    p[k] = p[k - 1] + arc_displacement(t1, t2, s[k].md_m - s[k - 1].md_m, 1.0);
+  }
+  return p;
+}
+
+PathPoint point_at_md(const std::vector<BoreStation>& s, const std::vector<Eigen::Vector3d>& p, double md) {
+  if (s.empty() || s.size() != p.size()) throw ArgumentError("point_at_md: one position per station needed");
+  PathPoint out;
+  if (md <= s.front().md_m || s.size() == 1) {
+    out.md_m = s.front().md_m;
+    out.position_N = p.front();
+    out.tangent_N = bore_tangent(s.front().inclination_rad, s.front().azimuth_rad);
+    return out;
+  }
+  const auto it = std::lower_bound(s.begin(), s.end(), md, [](const BoreStation& a, double m) { return a.md_m < m; });
+  if (it == s.end()) {
+    out.md_m = s.back().md_m;
+    out.position_N = p.back();
+    out.tangent_N = bore_tangent(s.back().inclination_rad, s.back().azimuth_rad);
+    return out;
+  }
+  const std::size_t k = static_cast<std::size_t>(it - s.begin());
+  const Eigen::Vector3d t1 = bore_tangent(s[k - 1].inclination_rad, s[k - 1].azimuth_rad);
+  const Eigen::Vector3d t2 = bore_tangent(s[k].inclination_rad, s[k].azimuth_rad);
+  const double length = s[k].md_m - s[k - 1].md_m;
+  const double f = (md - s[k - 1].md_m) / length;
+  out.md_m = md;
+  out.position_N = p[k - 1] + arc_displacement(t1, t2, length, f);
+  out.tangent_N = arc_tangent(t1, t2, f);
+  return out;
+}
+
+PlanDeviation deviation_from_plan(const std::vector<BoreStation>& plan, const std::vector<Eigen::Vector3d>& pp,
+                                  const Eigen::Vector3d& x, const Eigen::Matrix3d& cov) {
+  if (plan.size() < 2 || plan.size() != pp.size()) throw ArgumentError("deviation_from_plan: a plan of two stations or more");
+  // The closest plan point: the best of a sampling of every course, then a golden-section
+  // search in the samples around it (the distance is unimodal within a course's arc).
+  constexpr int kSamples = 16;
+  double best_md = plan.front().md_m, best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 1; k < plan.size(); ++k)
+    for (int j = 0; j <= kSamples; ++j) {
+      const double md = plan[k - 1].md_m + (plan[k].md_m - plan[k - 1].md_m) * j / kSamples;
+      const double d = (point_at_md(plan, pp, md).position_N - x).squaredNorm();
+      if (d < best) best = d, best_md = md;
+    }
+  const double step = [&] {
+    double longest = 0;
+    for (std::size_t k = 1; k < plan.size(); ++k) longest = std::max(longest, plan[k].md_m - plan[k - 1].md_m);
+    return longest / kSamples;
+  }();
+  double a = std::max(plan.front().md_m, best_md - step), b = std::min(plan.back().md_m, best_md + step);
+  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+  auto dist = [&](double md) { return (point_at_md(plan, pp, md).position_N - x).squaredNorm(); };
+  double c = b - g * (b - a), d = a + g * (b - a), fc = dist(c), fd = dist(d);
+  for (int it = 0; it < 80 && b - a > 1e-9; ++it) {
+    if (fc < fd) b = d, d = c, fd = fc, c = b - g * (b - a), fc = dist(c);
+    else a = c, c = d, fc = fd, d = a + g * (b - a), fd = dist(d);
+  }
+  const double md = dist(0.5 * (a + b)) < best ? 0.5 * (a + b) : best_md;
+  const PathPoint q = point_at_md(plan, pp, md);
+  // The plan's frame at q: its tangent, and high side and right from the tangent's angles.
+  const double inc = std::acos(std::clamp(q.tangent_N.z(), -1.0, 1.0));
+  const double az = std::atan2(q.tangent_N.y(), q.tangent_N.x());
+  const Eigen::Vector3d h = bore_high_side(inc, az), r = bore_right(az);
+  const Eigen::Vector3d off = x - q.position_N;
+  PlanDeviation dev;
+  dev.plan_md_m = md;
+  dev.distance_m = off.norm();
+  dev.high_m = off.dot(h);
+  dev.right_m = off.dot(r);
+  dev.along_m = off.dot(q.tangent_N);
+  dev.sigma_high_m = std::sqrt(std::max(0.0, h.dot(cov * h)));
+  dev.sigma_right_m = std::sqrt(std::max(0.0, r.dot(cov * r)));
+  return dev;
+}
+
+}  // namespace hddcal

@@ -1,0 +1,104 @@
+#include "hddcal/navigation/borepath/path_pipeline.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+
+namespace hddcal {
+
+namespace {
+
+/// A tie-on's station within this (rad) of 180° from the first station's direction turns the
+/// bore round: the arc between them is undefined (the readers' limit for a course).
+constexpr double kMaxDoglegRad = kPi - 1e-6;
+/// A tie-on this close (m) to the first station's md is at the first station.
+constexpr double kSameMdM = 1e-9;
+
+void validate_tie_on(const TieOn& t, const char* what) {
+  const BoreStation& s = t.station;
+  if (!std::isfinite(s.md_m) || !t.position_N.allFinite())
+    throw ArgumentError(fmt::format("{}: its md and position must be finite numbers", what));
+  if (!(s.inclination_rad >= 0 && s.inclination_rad <= kPi))
+    throw ArgumentError(fmt::format("{}: an inclination lies in 0…180°", what));
+  if (!std::isfinite(s.azimuth_rad)) throw ArgumentError(fmt::format("{}: its azimuth must be a finite number", what));
+}
+
+/// `stations` from the tie-on: the tie-on's station first unless it is the first station's
+/// md (then the first station lies at the tie-on's position). `prepended` says which.
+std::vector<BoreStation> from_tie_on(const std::vector<BoreStation>& stations, const TieOn& t, const char* what,
+                                     bool& prepended) {
+  const BoreStation& first = stations.front();
+  if (t.station.md_m > first.md_m + kSameMdM)
+    throw ArgumentError(fmt::format("{}: its md {:g} m lies beyond the first station's ({:g} m)", what, t.station.md_m,
+                                    first.md_m));
+  prepended = t.station.md_m < first.md_m - kSameMdM;
+  if (!prepended) return stations;
+  const double c = bore_tangent(t.station.inclination_rad, t.station.azimuth_rad)
+                       .dot(bore_tangent(first.inclination_rad, first.azimuth_rad));
+  if (std::acos(std::clamp(c, -1.0, 1.0)) > kMaxDoglegRad)
+    throw ArgumentError(fmt::format("{}: the course to the first station turns the bore round (a 180° dogleg)", what));
+  std::vector<BoreStation> out;
+  out.reserve(stations.size() + 1);
+  out.push_back(t.station);
+  if (out.front().md_text.empty()) out.front().md_text = fmt::format("{:g}", t.station.md_m);
+  out.insert(out.end(), stations.begin(), stations.end());
+  return out;
+}
+
+/// Removes the tie-on's station from the results.
+void drop_first(PathUncertainty& u) {
+  u.position_N.erase(u.position_N.begin());
+  u.tvd_m.erase(u.tvd_m.begin());
+  u.covariance_N.erase(u.covariance_N.begin());
+  for (auto& c : u.source_covariance) c.erase(c.begin());
+}
+
+}  // namespace
+
+void BorePathOptions::validate() const {
+  if (tie_on) validate_tie_on(*tie_on, "the tie-on");
+  if (plan_tie_on) validate_tie_on(*plan_tie_on, "the plan's tie-on");
+}
+
+BorePath compute_bore_path(const std::vector<BoreStation>& stations, const ErrorModel& model,
+                           const SiteReference& reference, const BorePathOptions& options,
+                           const std::vector<BoreStation>& plan) {
+  options.validate();
+  if (stations.size() < 2) throw ArgumentError("bore path: at least two stations");
+  if (plan.size() == 1) throw ArgumentError("bore path: a plan needs at least two stations");
+  BorePath out;
+  PathUncertaintyOptions uo = options.uncertainty;
+  bool prepended = false;
+  const std::vector<BoreStation> st = options.tie_on ? from_tie_on(stations, *options.tie_on, "the tie-on", prepended)
+                                                     : stations;
+  uo.origin_N = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
+  out.survey = path_uncertainty(st, model, reference, uo);
+  if (prepended) drop_first(out.survey);
+  if (plan.empty()) return out;
+
+  bool plan_prepended = false;
+  out.plan_stations = options.plan_tie_on ? from_tie_on(plan, *options.plan_tie_on, "the plan's tie-on", plan_prepended)
+                                          : plan;
+  out.plan_N = minimum_curvature(out.plan_stations);
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  if (options.plan_tie_on) {
+    shift = options.plan_tie_on->position_N;
+  } else {
+    // The plan's point at the survey's start lies where the survey starts.
+    const double md = options.tie_on ? options.tie_on->station.md_m : stations.front().md_m;
+    const Eigen::Vector3d at = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
+    shift = at - point_at_md(out.plan_stations, out.plan_N, md).position_N;
+  }
+  for (auto& p : out.plan_N) p += shift;
+  out.deviations.reserve(stations.size());
+  for (std::size_t k = 0; k < stations.size(); ++k)
+    out.deviations.push_back(
+        deviation_from_plan(out.plan_stations, out.plan_N, out.survey.position_N[k], out.survey.covariance_N[k]));
+  return out;
+}
+
+}  // namespace hddcal

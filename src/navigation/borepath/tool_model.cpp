@@ -1,0 +1,151 @@
+#include "hddcal/navigation/borepath/tool_model.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+
+namespace hddcal {
+
+namespace {
+
+/// Standard gravity (m/s² per g): the accelerometer's mg in SI.
+constexpr double kMilliG = 9.80665e-3;
+
+double rms2(double a, double b) { return std::sqrt(0.5 * (a * a + b * b)); }
+
+/// The σ of one triad's quantities in the tool's axes (z = housing x).
+struct SensorSigma {
+  double bias_z = 0, bias_xy = 0;    // the triad's unit
+  double scale_z = 0, scale_xy = 0;  // relative; 0 when K was not estimated
+  bool has_scale = false;
+  double tilt = 0;                   // rad
+};
+
+SensorSigma sigma_of(const TriadCalibration& t) {
+  if (!t.covariance) throw ArgumentError(fmt::format("the calibration of {} has no covariance", t.triad.name));
+  const Eigen::Vector3d o = *t.offset_sigma(), a = *t.sigma_rad();
+  SensorSigma s;
+  s.bias_z = o.x();
+  s.bias_xy = rms2(o.y(), o.z());
+  s.tilt = rms2(a[0], a[1]);  // γ (about z) and δ (about y) tilt the housing-x axis
+  if (t.scalar_sigma) {
+    const auto& k = *t.scalar_sigma;  // K = [k0 0 0; k1 k2 0; k3 k4 k5]: k0, k2, k5 are the axes' scale
+    s.has_scale = true;
+    s.scale_z = k[0];
+    s.scale_xy = rms2(k[2], k[5]);
+  }
+  return s;
+}
+
+/// The σ of the mean of the magnetometers (independent calibrations).
+SensorSigma mean_of(const std::vector<SensorSigma>& v) {
+  SensorSigma m;
+  m.has_scale = true;
+  const double n = static_cast<double>(v.size());
+  for (const auto& s : v) {
+    m.bias_z += s.bias_z * s.bias_z, m.bias_xy += s.bias_xy * s.bias_xy;
+    m.scale_z += s.scale_z * s.scale_z, m.scale_xy += s.scale_xy * s.scale_xy;
+    m.tilt += s.tilt * s.tilt;
+    m.has_scale = m.has_scale && s.has_scale;
+  }
+  m.bias_z = std::sqrt(m.bias_z) / n, m.bias_xy = std::sqrt(m.bias_xy) / n;
+  m.scale_z = std::sqrt(m.scale_z) / n, m.scale_xy = std::sqrt(m.scale_xy) / n;
+  m.tilt = std::sqrt(m.tilt) / n;
+  return m;
+}
+
+}  // namespace
+
+namespace {
+
+/// The random twin of a bias term (code + "-R"): the readings' noise at a station, the
+/// accelerometer's (m/s²) or the mean magnetometer's (nT); none for other terms.
+std::optional<ErrorTerm> noise_twin(const ErrorTerm& term, double acc_noise_si, double mag_noise_nT) {
+  const bool acc_bias = term.code == "ABZ" || term.code == "ABXY-TI1S" || term.code == "ABXY-TI2S";
+  const bool mag_bias = term.code == "MBZ" || term.code == "MBXY-TI1S" || term.code == "MBXY-TI2S";
+  if (!acc_bias && !mag_bias) return std::nullopt;
+  ErrorTerm n = term;
+  n.code += "-R";
+  n.propagation = Propagation::Random;
+  n.magnitude = acc_bias ? acc_noise_si : mag_noise_nT;
+  n.magnitude_as_given = n.magnitude / *error_model_unit_to_si(term.unit);
+  n.description = "Reading noise at a station (hddcal: the calibration's noise σ per reading)";
+  n.erratum.clear();
+  return n;
+}
+
+}  // namespace
+
+void ToolModelOptions::validate() const {
+  if (axial_interference_nT && !(*axial_interference_nT >= 0 && *axial_interference_nT <= 1e5))
+    throw ArgumentError("tool model: the axial interference σ must lie in 0 … 100 000 nT");
+}
+
+ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const ToolModelOptions& options) {
+  options.validate();
+  const TriadCalibration* acc = cal.accelerometer();
+  std::vector<SensorSigma> mags;
+  double mag_noise = 0;
+  for (const auto& t : cal.triads)
+    if (t.triad.kind == TriadKind::Magnetometer) {
+      mags.push_back(sigma_of(t));
+      mag_noise += t.noise_sigma * t.noise_sigma;
+    }
+  if (!acc || mags.empty()) throw ArgumentError("a tool model needs the calibration of an accelerometer and a magnetometer");
+  const SensorSigma a = sigma_of(*acc), m = mean_of(mags);
+  mag_noise = std::sqrt(mag_noise) / static_cast<double>(mags.size());
+  const double tilt = rms2(a.tilt, m.tilt);
+  struct Rule {
+    const char* code;
+    bool applies;
+    double si;  // the own magnitude in SI
+    std::string from;
+  };
+  const std::vector<Rule> rules{
+      {"ABZ", true, a.bias_z * kMilliG, "acc offset x σ"},
+      {"ABXY-TI1S", true, a.bias_xy * kMilliG, "acc offset y,z RMS σ"},
+      {"ABXY-TI2S", true, a.bias_xy * kMilliG, "acc offset y,z RMS σ"},
+      {"MBZ", true, m.bias_z, "mean mag offset x σ"},
+      {"MBXY-TI1S", true, m.bias_xy, "mean mag offset y,z RMS σ"},
+      {"MBXY-TI2S", true, m.bias_xy, "mean mag offset y,z RMS σ"},
+      {"ASZ", a.has_scale, a.scale_z, "acc sensitivity x σ"},
+      {"ASXY-TI1S", a.has_scale, a.scale_xy, "acc sensitivity y,z RMS σ"},
+      {"ASXY-TI2S", a.has_scale, a.scale_xy, "acc sensitivity y,z RMS σ"},
+      {"ASXY-TI3S", a.has_scale, a.scale_xy, "acc sensitivity y,z RMS σ"},
+      {"MSZ", m.has_scale, m.scale_z, "mean mag sensitivity x σ"},
+      {"MSXY-TI1S", m.has_scale, m.scale_xy, "mean mag sensitivity y,z RMS σ"},
+      {"MSXY-TI2S", m.has_scale, m.scale_xy, "mean mag sensitivity y,z RMS σ"},
+      {"MSXY-TI3S", m.has_scale, m.scale_xy, "mean mag sensitivity y,z RMS σ"},
+      {"XYM1", true, tilt, "acc and mean mag axis tilt RMS σ"},
+      {"XYM2", true, tilt, "acc and mean mag axis tilt RMS σ"},
+      {"XYM3", true, tilt, "acc and mean mag axis tilt RMS σ"},
+      {"XYM4", true, tilt, "acc and mean mag axis tilt RMS σ"},
+      {"XYM3E", true, tilt, "acc and mean mag axis tilt RMS σ"},
+      {"XYM4E", true, tilt, "acc and mean mag axis tilt RMS σ"},
+      {"AMIL", options.axial_interference_nT.has_value(), options.axial_interference_nT.value_or(0.0),
+       "the run's interference estimate: σ of the mean mag's axial field"},
+  };
+  ToolModel out;
+  out.model = base;
+  out.model.info.name = (base.info.name.empty() ? std::string("base model") : base.info.name) + ", sensor terms from hddcal";
+  std::vector<ErrorTerm> noise;
+  for (auto& term : out.model.terms) {
+    for (const auto& r : rules) {
+      if (term.code != r.code || !r.applies) continue;
+      const double factor = *error_model_unit_to_si(term.unit);
+      out.replaced.push_back({term.code, term.magnitude_as_given, r.si / factor, term.unit, r.from});
+      term.magnitude = r.si;
+      term.magnitude_as_given = r.si / factor;
+      term.description += " (hddcal: " + r.from + ")";
+    }
+    if (options.noise_terms)
+      if (auto n = noise_twin(term, acc->noise_sigma * kMilliG, mag_noise)) noise.push_back(std::move(*n));
+  }
+  for (auto& n : noise) out.model.terms.push_back(std::move(n));
+  return out;
+}
+
+}  // namespace hddcal

@@ -1,0 +1,574 @@
+#include "hddcal/navigation/survey/interference.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/normal_prior.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+
+#include "estimation/robust_fit.hpp"
+#include "estimation/solver.hpp"
+#include "hddcal/core/calibration.hpp"
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/navigation/survey/survey.hpp"
+
+namespace hddcal {
+namespace {
+
+/// A magnetometer of the fit: one of the unit's, or (mode Msa) their mean.
+struct FitMagnetometer {
+  std::string name;
+  std::vector<Eigen::Vector3d> readings;  ///< per station, H (nT)
+  Eigen::VectorXd axial;                  ///< field per unit axial term, per term of its block
+  std::size_t axial_block = 0;            ///< its axial block
+};
+
+/// g = C_H_N(A, P, R) [0, 0, G]: r = (g − g_H) / σ (mg).
+struct GravityResidual {
+  Eigen::Vector3d g_H;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* o, const T* G, T* r) const {
+    const Matrix3<T> C = housing_from_nav(o[0], o[1], o[2]);
+    for (int i = 0; i < 3; ++i) r[i] = (C(i, 2) * G[0] - T(g_H[i])) * inv_sigma;
+    return true;
+  }
+};
+
+/// b = C_H_N(A, P, R) [F cos I, 0, F sin I] + [aᵀp, c_y, c_z]: r = (b − b_H) / σ (nT).
+template <int P>
+struct FieldResidual {
+  Eigen::Vector3d b_H;
+  Eigen::Matrix<double, P, 1> a;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* o, const T* FI, const T* p, const T* c, T* r) const {
+    const Matrix3<T> C = housing_from_nav(o[0], o[1], o[2]);
+    const T h = FI[0] * cos(FI[1]), v = FI[0] * sin(FI[1]);
+    T axial = T(0);
+    for (int j = 0; j < P; ++j) axial += T(a[j]) * p[j];
+    const T d[3] = {axial, c[0], c[1]};
+    for (int i = 0; i < 3; ++i) r[i] = (C(i, 0) * h + C(i, 2) * v + d[i] - T(b_H[i])) * inv_sigma;
+    return true;
+  }
+};
+
+/// The run as a FitProblem of the robust-fit driver: a "step" is a station, its "triads" the
+/// accelerometer and the fit's magnetometers.
+class InterferenceProblem : public detail::FitProblem {
+ public:
+  InterferenceProblem(std::vector<Eigen::Vector3d> gravity, std::vector<FitMagnetometer> mags,
+                      std::vector<int> block_sizes, const std::optional<ReferencePrior>& reference,
+                      std::vector<double> axial_prior, double cross_prior)
+      : g_(std::move(gravity)), mags_(std::move(mags)), reference_(reference), axial_prior_(std::move(axial_prior)),
+        cross_prior_(cross_prior) {
+    for (int s : block_sizes) axial_.emplace_back(static_cast<std::size_t>(s), 0.0);
+    cross_.assign(mags_.size(), {0.0, 0.0});
+    start();
+  }
+
+  void build(const std::vector<double>& sigma, const detail::LossSettings& loss) override {
+    problem_ = detail::new_problem(std::move(problem_));
+    sigma_ = sigma;
+    residuals_ = 0;
+    for (std::size_t i = 0; i < g_.size(); ++i) {
+      if (omit_rejected_ && rejected(loss, i)) continue;
+      add(new ceres::AutoDiffCostFunction<GravityResidual, 3, 3, 1>(new GravityResidual{g_[i], 1.0 / sigma[0]}),
+          detail::block_loss(loss, i, 0), {orientation_[i].data(), &gravity_});
+      for (std::size_t m = 0; m < mags_.size(); ++m) {
+        const FitMagnetometer& k = mags_[m];
+        double* p = axial_[k.axial_block].data();
+        ceres::CostFunction* cost = nullptr;
+        if (k.axial.size() == 1)
+          cost = new ceres::AutoDiffCostFunction<FieldResidual<1>, 3, 3, 2, 1, 2>(
+              new FieldResidual<1>{k.readings[i], k.axial, 1.0 / sigma[m + 1]});
+        else
+          cost = new ceres::AutoDiffCostFunction<FieldResidual<2>, 3, 3, 2, 2, 2>(
+              new FieldResidual<2>{k.readings[i], k.axial, 1.0 / sigma[m + 1]});
+        add(cost, detail::block_loss(loss, i, m + 1), {orientation_[i].data(), field_.data(), p, cross_[m].data()});
+      }
+    }
+    add_priors();
+  }
+
+  /// The driver's Final solve ends here as its Intermediate one does (an accepted step lowering
+  /// ½χ² by ≤ 10⁻²): the run's problem is nearly linear and its terms' σ are what matter; at
+  /// 10 000 stations the strict end took 29 iterations instead of 10, and over the Monte Carlo of
+  /// tests/navigation/test_interference the azimuths' RMS and coverage agree to 4 digits.
+  ceres::Solver::Summary solve(int max_iterations, detail::SolveStage stage) override {
+    std::vector<double*> eliminate;
+    for (auto& o : orientation_) eliminate.push_back(o.data());
+    return detail::solve_schur(*problem_, eliminate, max_iterations,
+                               stage == detail::SolveStage::Final ? detail::SolveStage::Intermediate : stage);
+  }
+
+  detail::StepNorms step_residual_norms() override {
+    detail::StepNorms out(g_.size(), std::vector<double>(mags_.size() + 1, 0.0));
+    for (std::size_t i = 0; i < g_.size(); ++i) {
+      double r[3];
+      GravityResidual{g_[i], 1.0}(orientation_[i].data(), &gravity_, r);
+      out[i][0] = Eigen::Map<Eigen::Vector3d>(r).norm() / sigma_[0];
+      for (std::size_t m = 0; m < mags_.size(); ++m) {
+        const FitMagnetometer& k = mags_[m];
+        const double* p = axial_[k.axial_block].data();
+        if (k.axial.size() == 1)
+          FieldResidual<1>{k.readings[i], k.axial, 1.0}(orientation_[i].data(), field_.data(), p, cross_[m].data(), r);
+        else
+          FieldResidual<2>{k.readings[i], k.axial, 1.0}(orientation_[i].data(), field_.data(), p, cross_[m].data(), r);
+        out[i][m + 1] = Eigen::Map<Eigen::Vector3d>(r).norm() / sigma_[m + 1];
+      }
+    }
+    return out;
+  }
+
+  std::size_t num_residuals() const override { return residuals_; }
+  std::size_t num_parameters() override { return 3 * g_.size() + num_global(); }
+  std::vector<detail::ParameterBlock> free_blocks() override {
+    std::vector<detail::ParameterBlock> out;
+    for (double* b : global_blocks()) out.push_back({b, {}});
+    for (auto& o : orientation_) out.push_back({o.data(), {}});
+    return out;
+  }
+  ceres::Problem& problem() override { return *problem_; }
+
+  void omit_rejected(bool on) { omit_rejected_ = on; }
+
+  /// The global blocks in θ's order first (axial, cross), then the field [F, I] and G.
+  std::vector<double*> global_blocks() {
+    std::vector<double*> out;
+    for (auto& a : axial_) out.push_back(a.data());
+    for (auto& c : cross_) out.push_back(c.data());
+    out.push_back(field_.data());
+    out.push_back(&gravity_);
+    return out;
+  }
+  std::size_t num_global() const {
+    std::size_t n = 2 * cross_.size() + 3;
+    for (const auto& a : axial_) n += a.size();
+    return n;
+  }
+  std::size_t num_theta() const { return num_global() - 3; }
+  /// θ: the axial blocks, then the cross-axial ones.
+  Eigen::VectorXd theta() const {
+    Eigen::VectorXd t(static_cast<Eigen::Index>(num_theta()));
+    Eigen::Index j = 0;
+    for (const auto& a : axial_)
+      for (double v : a) t[j++] = v;
+    for (const auto& c : cross_) t[j++] = c[0], t[j++] = c[1];
+    return t;
+  }
+  const std::array<double, 2>& field() const { return field_; }
+  double gravity() const { return gravity_; }
+  const std::vector<std::array<double, 3>>& orientations() const { return orientation_; }
+  const std::vector<FitMagnetometer>& mags() const { return mags_; }
+
+ private:
+  static bool rejected(const detail::LossSettings& loss, std::size_t i) {
+    if (loss.rejected.empty()) return false;
+    return std::any_of(loss.rejected[i].begin(), loss.rejected[i].end(), [](bool b) { return b; });
+  }
+
+  void add(ceres::CostFunction* cost, ceres::LossFunction* loss, const std::vector<double*>& blocks) {
+    problem_->AddResidualBlock(cost, loss, blocks);
+    residuals_ += static_cast<std::size_t>(cost->num_residuals());
+  }
+
+  /// Priors: N(F₀, σ_F), N(I₀, σ_I) on the field where a reference is used; N(0, σ) on every
+  /// interference term (ceres::NormalPrior: r = A (x − b)).
+  void add_priors() {
+    if (reference_) {
+      ceres::Matrix A = ceres::Matrix::Zero(2, 2);
+      A(0, 0) = 1.0 / reference_->field_sigma_nT;
+      A(1, 1) = 1.0 / reference_->dip_sigma_rad;
+      ceres::Vector b(2);
+      b << reference_->field_nT, reference_->dip_rad;
+      add(new ceres::NormalPrior(A, b), nullptr, {field_.data()});
+    }
+    std::size_t j = 0;
+    for (auto& a : axial_) {
+      ceres::Matrix A = ceres::Matrix::Zero(static_cast<int>(a.size()), static_cast<int>(a.size()));
+      for (std::size_t t = 0; t < a.size(); ++t) A(static_cast<int>(t), static_cast<int>(t)) = 1.0 / axial_prior_[j++];
+      add(new ceres::NormalPrior(A, ceres::Vector::Zero(static_cast<int>(a.size()))), nullptr, {a.data()});
+    }
+    for (auto& c : cross_) {
+      const ceres::Matrix A = ceres::Matrix::Identity(2, 2) / cross_prior_;
+      add(new ceres::NormalPrior(A, ceres::Vector::Zero(2)), nullptr, {c.data()});
+    }
+  }
+
+  /// The start: each station as survey_station turns it (the magnetometers' mean), the field
+  /// from the reference (or the stations' mean total and dip), the gravity their mean.
+  void start() {
+    double F = 0, dip = 0, G = 0;
+    for (std::size_t i = 0; i < g_.size(); ++i) {
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      for (const auto& m : mags_) b += m.readings[i];
+      b /= static_cast<double>(mags_.size());
+      const Orientation o = orientation_from(g_[i], b);
+      orientation_.push_back({o.azimuth, o.pitch, o.roll});
+      F += b.norm(), dip += dip_angle(g_[i], b), G += g_[i].norm();
+    }
+    const double n = static_cast<double>(g_.size());
+    field_ = reference_ ? std::array<double, 2>{reference_->field_nT, reference_->dip_rad}
+                        : std::array<double, 2>{F / n, dip / n};
+    gravity_ = G / n;
+  }
+
+  std::vector<Eigen::Vector3d> g_;
+  std::vector<FitMagnetometer> mags_;
+  std::optional<ReferencePrior> reference_;
+  std::vector<double> axial_prior_;
+  double cross_prior_;
+  std::vector<std::array<double, 3>> orientation_;
+  std::vector<std::vector<double>> axial_;
+  std::vector<std::array<double, 2>> cross_;
+  std::array<double, 2> field_{0.0, 0.0};
+  double gravity_ = 0.0;
+  std::vector<double> sigma_;
+  bool omit_rejected_ = false;
+  std::size_t residuals_ = 0;
+  std::unique_ptr<ceres::Problem> problem_;
+};
+
+/// What a mode uses, resolved against the unit and the reference.
+struct ModeUse {
+  InterferenceMode mode;
+  bool difference, reference;
+};
+
+ModeUse resolve_mode(InterferenceMode mode, std::size_t magnetometers, bool have_reference) {
+  switch (mode) {
+    case InterferenceMode::Dual:
+      if (magnetometers < 2) throw ArgumentError("interference dual: the unit has one magnetometer (use msa)");
+      return {mode, true, false};
+    case InterferenceMode::Msa:
+      if (!have_reference)
+        throw ArgumentError("interference msa: a reference field is needed (--reference or --site/--date)");
+      return {mode, false, true};
+    case InterferenceMode::Auto:
+      if (magnetometers < 2 && !have_reference)
+        throw ArgumentError(
+            "interference auto: one magnetometer and no reference field: nothing tells the interference "
+            "(give --reference or --site/--date for multi-station analysis)");
+      if (magnetometers < 2) return {InterferenceMode::Msa, false, true};
+      return {mode, true, have_reference};
+    case InterferenceMode::Off: break;
+  }
+  return {InterferenceMode::Off, false, false};
+}
+
+/// The fit's magnetometers, their axial blocks and the terms' names and priors.
+struct FitLayout {
+  std::vector<FitMagnetometer> mags;
+  std::vector<int> block_sizes;
+  std::vector<std::string> axial_names, axial_units;
+  std::vector<double> axial_prior;
+  std::vector<std::size_t> fit_of_triad;  ///< per triad the fit magnetometer (npos: the accelerometer)
+};
+
+constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+
+FitLayout fit_layout(const std::vector<Triad>& triads, const std::vector<std::vector<Eigen::Vector3d>>& r,
+                     const ModeUse& use, const InterferenceOptions& o) {
+  FitLayout l;
+  std::vector<std::size_t> mag;
+  for (std::size_t k = 0; k < triads.size(); ++k)
+    if (triads[k].kind == TriadKind::Magnetometer) mag.push_back(k);
+  l.fit_of_triad.assign(triads.size(), kNone);
+  auto coefficients = [&](std::size_t k) {
+    return o.bha ? o.bha->axial_coefficients(triads[k].name) : Eigen::VectorXd::Ones(1);
+  };
+  for (std::size_t j = 0; j < (use.difference ? mag.size() : 1); ++j) {
+    FitMagnetometer m;
+    m.name = use.difference ? triads[mag[j]].name : std::string("magnetometers' mean");
+    m.axial = Eigen::VectorXd::Zero(o.bha ? o.bha->num_poles() : 1);
+    const std::vector<std::size_t> members = use.difference ? std::vector<std::size_t>{mag[j]} : mag;
+    for (std::size_t k : members) m.axial += coefficients(k) / static_cast<double>(members.size());
+    for (std::size_t k : members) l.fit_of_triad[k] = j;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      for (std::size_t k : members) b += r[i][k];
+      m.readings.push_back(b / static_cast<double>(members.size()));
+    }
+    m.axial_block = o.bha ? 0 : j;
+    if (!o.bha) {
+      l.block_sizes.push_back(1);
+      l.axial_names.push_back(m.name + " axial");
+      l.axial_units.emplace_back("nT");
+      l.axial_prior.push_back(o.axial_prior_nT);
+    }
+    l.mags.push_back(std::move(m));
+  }
+  if (o.bha) {  // one block of the poles; each pole's prior by its field at the nearest magnetometer
+    l.block_sizes.push_back(o.bha->num_poles());
+    l.axial_names = o.bha->pole_names();
+    for (int p = 0; p < o.bha->num_poles(); ++p) {
+      double nearest = 0;
+      for (std::size_t k : mag) nearest = std::max(nearest, std::abs(coefficients(k)[p]));
+      l.axial_units.emplace_back("nT·m²");
+      l.axial_prior.push_back(o.axial_prior_nT / nearest);
+    }
+  }
+  return l;
+}
+
+}  // namespace
+
+const char* to_string(InterferenceMode m) {
+  switch (m) {
+    case InterferenceMode::Auto: return "auto";
+    case InterferenceMode::Dual: return "dual";
+    case InterferenceMode::Msa: return "msa";
+    case InterferenceMode::Off: break;
+  }
+  return "off";
+}
+
+std::optional<InterferenceMode> interference_mode_from_string(const std::string& text) {
+  for (auto m : {InterferenceMode::Auto, InterferenceMode::Dual, InterferenceMode::Msa, InterferenceMode::Off})
+    if (text == to_string(m)) return m;
+  return std::nullopt;
+}
+
+void ReferencePrior::validate() const {
+  if (!(field_nT >= 10000 && field_nT <= 100000))
+    throw ArgumentError("reference prior: the total field must lie in 10 000…100 000 nT");
+  if (!(std::abs(dip_rad) <= kPi / 2)) throw ArgumentError("reference prior: the dip must lie in ±90°");
+  if (!(field_sigma_nT > 0) || !(dip_sigma_rad > 0) || !std::isfinite(field_sigma_nT) || !std::isfinite(dip_sigma_rad))
+    throw ArgumentError("reference prior: the σ of the total field and of the dip must be > 0");
+}
+
+void InterferenceOptions::validate() const {
+  auto positive = [](double v, const char* what) {
+    if (!(v > 0) || !std::isfinite(v)) throw ArgumentError(fmt::format("interference: {} must be > 0", what));
+  };
+  positive(axial_prior_nT, "the axial prior σ");
+  positive(cross_prior_nT, "the cross-axial prior σ");
+  for (double s : {acc_sigma_mg, mag_sigma_nT, huber_sigma})
+    if (!(s >= 0) || !std::isfinite(s)) throw ArgumentError("interference: a noise σ or the Huber threshold must be ≥ 0");
+  if (!(determined_ratio > 0 && determined_ratio < 1))
+    throw ArgumentError("interference: the determined ratio must lie in (0, 1)");
+  if (max_iterations < 1) throw ArgumentError("interference: at least one iteration");
+  if (bha) bha->validate();
+}
+
+Eigen::Vector3d InterferenceEstimate::field_at(std::size_t k) const {
+  if (empty() || k >= field_map.size()) return Eigen::Vector3d::Zero();
+  return field_map[k] * theta;
+}
+
+std::vector<Eigen::Vector3d> InterferenceEstimate::correction() const {
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t k = 0; k < field_map.size(); ++k) out.push_back(field_at(k));
+  return out;
+}
+
+namespace {
+
+/// The covariance of the global blocks (θ, field, gravity), the stations marginalised and the
+/// rejected ones left out.
+Eigen::MatrixXd global_covariance_of(InterferenceProblem& problem, const detail::RobustFit& fit, double huber,
+                                     const FitLayout& l) {
+  problem.omit_rejected(true);
+  problem.build(fit.sigma, {huber, fit.rejected});
+  std::vector<std::string> names;
+  for (const auto& n : l.axial_names) names.push_back(n);
+  for (const auto& m : l.mags) names.push_back(m.name + " cross (y)"), names.push_back(m.name + " cross (z)");
+  names.insert(names.end(), {"Btotal", "dip", "gravity"});
+  std::vector<double*> shots;
+  std::vector<std::vector<std::string>> shot_names;
+  const auto& rej = fit.rejected;
+  for (std::size_t i = 0; i < problem.orientations().size(); ++i) {
+    if (!rej.empty() && std::any_of(rej[i].begin(), rej[i].end(), [](bool b) { return b; })) continue;
+    shots.push_back(const_cast<double*>(problem.orientations()[i].data()));
+    shot_names.push_back({fmt::format("station {} azimuth", i), fmt::format("station {} pitch", i),
+                          fmt::format("station {} roll", i)});
+  }
+  return detail::schur_covariance_or_throw(problem.problem(), problem.global_blocks(), names, shots, shot_names);
+}
+
+/// Why the run cannot tell an axial or a cross-axial term, from its geometry.
+struct RunGeometry {
+  double max_axial_cos = 0.0;  ///< max over stations |cos| of the axis against the field
+  double roll_resultant = 0.0;  ///< |mean of e^{i roll}|: 1 = one roll throughout
+};
+
+RunGeometry run_geometry(const InterferenceProblem& p) {
+  RunGeometry g;
+  const double I = p.field()[1];
+  double cs = 0, sn = 0;
+  for (const auto& o : p.orientations()) {
+    const Eigen::Matrix3d C = housing_from_nav(o[0], o[1], o[2]);
+    g.max_axial_cos = std::max(g.max_axial_cos, std::abs(C(0, 0) * std::cos(I) + C(0, 2) * std::sin(I)));
+    cs += std::cos(o[2]), sn += std::sin(o[2]);
+  }
+  g.roll_resultant = std::hypot(cs, sn) / static_cast<double>(p.orientations().size());
+  return g;
+}
+
+std::string why_axial(const ModeUse& use, const RunGeometry& g) {
+  std::string why;
+  if (use.difference)
+    why = "the magnetometers' difference fixes only the difference of their axial fields";
+  if (!use.reference)
+    return why + (why.empty() ? "" : "; ") + "their common part needs the reference field (mode auto or msa with " +
+           "--reference or --site/--date)";
+  if (!why.empty()) why += "; ";
+  const double within = 90.0 - rad2deg(std::acos(std::min(g.max_axial_cos, 1.0)));
+  return why + fmt::format("the axis stays within {:.0f}° of perpendicular to the field at every station, so |B| and "
+                           "the dip hardly see an axial field (a level bore heading magnetic East or West)",
+                           within);
+}
+
+std::string why_cross(const RunGeometry& g) {
+  return fmt::format("the roll varies too little over the stations (mean resultant {:.2f}) to tell a cross-axial "
+                     "field from the Earth's",
+                     g.roll_resultant);
+}
+
+/// The terms of θ and the field with their σ, priors and whether the run determines them.
+void add_terms(InterferenceEstimate& e, const Eigen::MatrixXd& cov, const FitLayout& l, const ModeUse& use,
+               const InterferenceOptions& o, const std::optional<ReferencePrior>& reference,
+               const InterferenceProblem& p) {
+  const RunGeometry g = run_geometry(p);
+  auto add = [&](std::string name, std::string unit, double value, Eigen::Index j, double scale, double prior,
+                 std::string why) {
+    InterferenceTerm t{std::move(name), std::move(unit), value * scale, std::sqrt(std::max(cov(j, j), 0.0)) * scale,
+                       prior * scale, true, {}};
+    t.determined = prior <= 0 || t.sigma <= o.determined_ratio * t.prior_sigma;
+    if (!t.determined) t.why = std::move(why);
+    e.terms.push_back(std::move(t));
+  };
+  Eigen::Index j = 0;
+  for (std::size_t a = 0; a < l.axial_names.size(); ++a, ++j)
+    add(l.axial_names[a], l.axial_units[a], e.theta[j], j, 1.0, l.axial_prior[a], why_axial(use, g));
+  for (const auto& m : l.mags)
+    for (const char* axis : {"y", "z"}) {
+      add(fmt::format("{} cross ({})", m.name, axis), "nT", e.theta[j], j, 1.0, o.cross_prior_nT, why_cross(g));
+      ++j;
+    }
+  // The axial field at each magnetometer, the terms' combination a correction uses: determined
+  // even where the poles one by one are not (the magnetometers' mean tells only their sum).
+  const Eigen::Index n_theta = e.theta.size();
+  Eigen::VectorXd prior_var = Eigen::VectorXd::Zero(n_theta);
+  for (Eigen::Index a = 0; a < n_theta; ++a) prior_var[a] = std::pow(e.terms[static_cast<std::size_t>(a)].prior_sigma, 2);
+  for (std::size_t k = 0; k < e.field_map.size(); ++k) {
+    const Eigen::RowVectorXd row = e.field_map[k].row(0);
+    if (row.isZero()) continue;
+    InterferenceTerm t{e.triads[k] + " axial field", "nT", row.dot(e.theta),
+                       std::sqrt(std::max((row * cov.topLeftCorner(n_theta, n_theta) * row.transpose()).value(), 0.0)),
+                       std::sqrt(row.cwiseAbs2().dot(prior_var)), true, {}};
+    t.determined = t.sigma <= o.determined_ratio * t.prior_sigma;
+    if (!t.determined) t.why = why_axial(use, g);
+    e.terms.push_back(std::move(t));
+  }
+  const bool ref = use.reference && reference;
+  add("Btotal", "nT", p.field()[0], j, 1.0, ref ? reference->field_sigma_nT : 0.0, "");
+  add("dip", "deg", p.field()[1], j + 1, rad2deg(1.0), ref ? reference->dip_sigma_rad : 0.0, "");
+  add("gravity", "mg", p.gravity(), j + 2, 1.0, 0.0, "");
+  for (const auto& t : e.terms)
+    if (!t.determined)
+      e.notes.push_back(fmt::format("{} is not determined by the run (σ {:.4g} {} of the prior's {:.4g}): {}", t.name,
+                                    t.sigma, t.unit, t.prior_sigma, t.why));
+}
+
+/// Per triad the 3 × θ map ΔB_H = map θ.
+std::vector<Eigen::MatrixXd> field_maps(const std::vector<Triad>& triads, const FitLayout& l,
+                                        const InterferenceOptions& o) {
+  const Eigen::Index n_axial = static_cast<Eigen::Index>(l.axial_names.size());
+  const Eigen::Index n = n_axial + 2 * static_cast<Eigen::Index>(l.mags.size());
+  std::vector<Eigen::MatrixXd> out;
+  for (std::size_t k = 0; k < triads.size(); ++k) {
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(3, n);
+    const std::size_t f = l.fit_of_triad[k];
+    if (f != kNone) {
+      if (o.bha) M.row(0).head(n_axial) = o.bha->axial_coefficients(triads[k].name).transpose();
+      else M(0, static_cast<Eigen::Index>(l.mags[f].axial_block)) = 1.0;
+      M(1, n_axial + 2 * static_cast<Eigen::Index>(f)) = 1.0;
+      M(2, n_axial + 2 * static_cast<Eigen::Index>(f) + 1) = 1.0;
+    }
+    out.push_back(std::move(M));
+  }
+  return out;
+}
+
+/// How each station fitted; a note for each outlier.
+void add_station_fits(InterferenceEstimate& e, const detail::StepNorms& norms, const detail::RobustFit& fit,
+                      double huber, const std::vector<std::string>& labels) {
+  for (std::size_t i = 0; i < norms.size(); ++i) {
+    InterferenceStationFit s;
+    s.label = i < labels.size() ? labels[i] : std::to_string(i);
+    s.residual_sigma = *std::max_element(norms[i].begin(), norms[i].end());
+    s.weight = huber > 0 && s.residual_sigma > huber ? huber / s.residual_sigma : 1.0;
+    s.rejected = !fit.rejected.empty() && std::any_of(fit.rejected[i].begin(), fit.rejected[i].end(), [](bool b) { return b; });
+    if (s.rejected) s.weight *= detail::kRejectedWeight;
+    s.outlier = s.residual_sigma > kOutlierSigma;
+    if (s.outlier)
+      e.notes.push_back(fmt::format("station {}: residual {:.1f}σ, weight {:.2g}{}", s.label, s.residual_sigma,
+                                    s.weight, s.rejected ? " (rejected)" : ""));
+    e.stations.push_back(std::move(s));
+  }
+}
+
+void check_readings(const std::vector<Triad>& triads, const std::vector<std::vector<Eigen::Vector3d>>& r) {
+  if (triads.empty() || triads.front().kind != TriadKind::Accelerometer)
+    throw ArgumentError("interference: the accelerometer must be the first triad");
+  if (r.size() < 3) throw ArgumentError("interference: a run of at least 3 stations is needed");
+  for (const auto& station : r) {
+    if (station.size() != triads.size()) throw ArgumentError("interference: one reading per triad at every station");
+    for (const auto& v : station)
+      if (!v.allFinite()) throw ArgumentError("interference: a reading is not finite");
+  }
+}
+
+}  // namespace
+
+InterferenceEstimate estimate_interference(const std::vector<Triad>& triads,
+                                           const std::vector<std::vector<Eigen::Vector3d>>& readings_H,
+                                           const std::optional<ReferencePrior>& reference,
+                                           const InterferenceOptions& options, const std::vector<std::string>& labels) {
+  options.validate();
+  if (reference) reference->validate();
+  InterferenceEstimate e;
+  if (options.mode == InterferenceMode::Off) return e;
+  check_readings(triads, readings_H);
+  std::size_t n_mag = 0;
+  for (const auto& t : triads) n_mag += t.kind == TriadKind::Magnetometer;
+  const ModeUse use = resolve_mode(options.mode, n_mag, reference.has_value());
+  const FitLayout layout = fit_layout(triads, readings_H, use, options);
+  std::vector<Eigen::Vector3d> gravity;
+  for (const auto& station : readings_H) gravity.push_back(station[0]);
+  InterferenceProblem problem(gravity, layout.mags, layout.block_sizes,
+                              use.reference ? reference : std::optional<ReferencePrior>{}, layout.axial_prior,
+                              options.cross_prior_nT);
+  Recording rec;  // the robust-fit driver's view: the accelerometer and the fit's magnetometers
+  rec.triads.push_back(triads.front());
+  for (const auto& m : layout.mags) rec.triads.push_back({m.name, TriadKind::Magnetometer});
+  MlOptions ml;
+  ml.acc_sigma_mg = options.acc_sigma_mg;
+  ml.mag_sigma_nT = options.mag_sigma_nT;
+  ml.huber_sigma = options.huber_sigma;
+  ml.max_iterations = options.max_iterations;
+  const detail::RobustFit fit = detail::fit_robustly(problem, rec, ml, "interference estimate");
+  const detail::StepNorms norms = problem.step_residual_norms();
+  e.mode = use.mode;
+  e.iterations = fit.iterations;
+  for (const auto& t : triads) e.triads.push_back(t.name);
+  e.theta = problem.theta();
+  e.field_nT = problem.field()[0], e.dip_rad = problem.field()[1], e.gravity_mg = problem.gravity();
+  e.acc_sigma_mg = fit.sigma[0];
+  e.mag_sigma_nT = fit.sigma[1] * (use.difference ? 1.0 : std::sqrt(static_cast<double>(n_mag)));
+  const Eigen::MatrixXd cov = global_covariance_of(problem, fit, options.huber_sigma, layout);
+  const Eigen::Index n_theta = e.theta.size();
+  e.covariance = cov.topLeftCorner(n_theta, n_theta);
+  e.field_map = field_maps(triads, layout, options);
+  add_terms(e, cov, layout, use, options, reference, problem);
+  add_station_fits(e, norms, fit, options.huber_sigma, labels);
+  return e;
+}
+
+}  // namespace hddcal

@@ -1,0 +1,118 @@
+#include "hddcal/navigation/survey/survey_pipeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/navigation/survey/geomagnetic_model.hpp"
+
+namespace hddcal {
+namespace {
+
+/// The interference estimate's prior on the local field: the reference given with its σ (or
+/// the WMM2025's error model's); none without an explicit reference.
+std::optional<ReferencePrior> reference_prior(const SurveyRunOptions& o) {
+  const SurveyOptions& s = o.survey;
+  if (!s.reference_field_nT || !s.reference_dip_deg) return std::nullopt;
+  const double dip = deg2rad(*s.reference_dip_deg);
+  const FieldElements model = wmm2025_uncertainty(*s.reference_field_nT * std::cos(dip));
+  return ReferencePrior{*s.reference_field_nT, dip, o.reference_field_sigma_nT.value_or(model.total_nT),
+                        deg2rad(o.reference_dip_sigma_deg.value_or(model.inclination_deg))};
+}
+
+/// Each row's readings in the housing frame (calibrated where a calibration is given).
+std::vector<std::vector<Eigen::Vector3d>> housing_readings(const SensorLog& log, const Calibration* cal) {
+  std::vector<std::vector<Eigen::Vector3d>> out;
+  out.reserve(log.rows.size());
+  for (const auto& row : log.rows) {
+    std::vector<Eigen::Vector3d> r;
+    for (std::size_t k = 0; k < log.triads.size(); ++k)
+      r.push_back(cal ? cal->triad(log.triads[k].name).to_housing(row.readings[k]) : row.readings[k]);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+/// Each row's name for messages: its station, else its md, else its line.
+std::vector<std::string> row_labels(const SensorLog& log) {
+  std::size_t col = log.id_names.size();
+  for (const char* name : {"md_m", "station"})
+    for (std::size_t i = 0; i < log.id_names.size(); ++i)
+      if (log.id_names[i] == name) col = i;
+  std::vector<std::string> out;
+  for (const auto& row : log.rows)
+    out.push_back(col < log.id_names.size() ? row.ids[col] : "line " + std::to_string(row.line));
+  return out;
+}
+
+/// The roll groups' pointing spread where the log has rotation and group columns.
+std::vector<GroupSpread> roll_group_spread(const SensorLog& log, const Calibration* cal) {
+  std::size_t rot = log.id_names.size(), grp = log.id_names.size();
+  for (std::size_t i = 0; i < log.id_names.size(); ++i) {
+    if (log.id_names[i] == "rotation") rot = i;
+    if (log.id_names[i] == "group") grp = i;
+  }
+  if (rot == log.id_names.size() || grp == log.id_names.size()) return {};
+  std::vector<std::vector<Eigen::Vector3d>> readings;
+  std::vector<std::string> group;
+  for (const auto& row : log.rows) {
+    readings.push_back(row.readings);
+    group.push_back(row.ids[rot] == "roll" ? row.ids[grp] : "");
+  }
+  return pointing_spread(log.triads, readings, group, cal);
+}
+
+}  // namespace
+
+void SurveyRunOptions::validate() const {
+  survey.validate();
+  for (const auto& s : {reference_field_sigma_nT, reference_dip_sigma_deg, declination_sigma_deg})
+    if (s && (!(*s > 0) || !std::isfinite(*s))) throw ArgumentError("survey: a reference's σ must be > 0");
+  for (double s : {acc_sigma_mg, mag_sigma_nT})
+    if (!(s >= 0) || !std::isfinite(s)) throw ArgumentError("survey: a noise σ must be ≥ 0");
+  interference.validate();
+}
+
+SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyRunOptions& options) {
+  options.validate();
+  SurveyRun run;
+  // The noise per triad: given, or the calibration's estimate; without either, no σ.
+  std::optional<std::vector<double>> noise;
+  try {
+    noise = survey_noise(log.triads, cal, options.acc_sigma_mg, options.mag_sigma_nT);
+  } catch (const ArgumentError&) {
+    if (options.acc_sigma_mg > 0 || options.mag_sigma_nT > 0) throw;
+  }
+  if (options.interference.mode != InterferenceMode::Off) {
+    InterferenceOptions io = options.interference;
+    // The noise the stations' σ use; the magnetometers' largest where they differ.
+    for (std::size_t k = 0; noise && k < log.triads.size(); ++k) {
+      if (log.triads[k].kind == TriadKind::Accelerometer && options.interference.acc_sigma_mg == 0)
+        io.acc_sigma_mg = (*noise)[k];
+      if (log.triads[k].kind == TriadKind::Magnetometer && options.interference.mag_sigma_nT == 0)
+        io.mag_sigma_nT = std::max(io.mag_sigma_nT, (*noise)[k]);
+    }
+    run.interference = estimate_interference(log.triads, housing_readings(log, cal), reference_prior(options), io,
+                                             row_labels(log));
+  }
+  run.options = cal ? with_calibration_references(options.survey, *cal) : options.survey;
+  SurveyOptions corrected = run.options;
+  corrected.interference_H = run.interference.correction();
+  const double dec_var = std::pow(deg2rad(options.declination_sigma_deg.value_or(0.0)), 2);
+  run.stations.reserve(log.rows.size());
+  for (const auto& row : log.rows) {
+    SurveyRunStation s;
+    s.station = survey_station(log.triads, row.readings, cal, corrected);
+    if (!run.interference.empty()) s.uncorrected = survey_station(log.triads, row.readings, cal, run.options);
+    if (noise) {
+      s.sigma = survey_sigma(log.triads, row.readings, cal, *noise, &run.interference);
+      if (options.declination_sigma_deg) s.sigma_azimuth_true = std::sqrt(s.sigma->covariance(0, 0) + dec_var);
+    }
+    run.stations.push_back(std::move(s));
+  }
+  run.spread = roll_group_spread(log, cal);
+  return run;
+}
+
+}  // namespace hddcal

@@ -1,0 +1,160 @@
+#include "hddcal/navigation/tracking/fix_uncertainty.hpp"
+#include "hddcal/navigation/horizontal_ellipse.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <functional>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+
+namespace hddcal {
+namespace {
+
+/// Step of the central differences, as a fraction of each input's σ.
+constexpr double kStepOfSigma = 1e-2;
+
+/// One scalar input: how to perturb it by ±h, and its σ.
+struct Perturbation {
+  double sigma;
+  // Applies +h (sign 1) or −h (sign −1) to copies of the inputs.
+  std::function<void(double, std::vector<Eigen::Vector3d>&, std::vector<Eigen::Vector3d>&, Eigen::Vector3d&,
+                     Calibration&, TrackingOptions&)>
+      apply;
+};
+
+/// The independent scalar inputs of a fix with their σ: the Earth-field readings, the coil
+/// fields (unless their covariance is given), the moment's magnitude, the magnetometer positions.
+std::vector<Perturbation> independent_inputs(std::size_t triads, std::size_t coils, const FixInputSigma& sigma) {
+  std::vector<Perturbation> inputs;
+  for (std::size_t k = 0; k < triads; ++k)
+    for (int a = 0; a < 3; ++a)
+      inputs.push_back({sigma.earth_noise[k], [k, a](double h, auto& e, auto&, auto&, auto&, auto&) { e[k][a] += h; }});
+  if (!sigma.coil_covariance)
+    for (std::size_t m = 0; m < coils; ++m)
+      for (int a = 0; a < 3; ++a)
+        inputs.push_back({sigma.coil_noise_nT, [m, a](double h, auto&, auto& c, auto&, auto&, auto&) { c[m][a] += h; }});
+  if (sigma.moment_rel_sigma > 0)
+    inputs.push_back({sigma.moment_rel_sigma, [](double h, auto&, auto&, auto& mo, auto&, auto&) { mo *= 1.0 + h; }});
+  if (sigma.mag_position_sigma_m > 0)
+    for (std::size_t m = 0; m < coils; ++m)
+      for (int a = 0; a < 3; ++a)
+        inputs.push_back({sigma.mag_position_sigma_m,
+                          [m, a](double h, auto&, auto&, auto&, auto&, auto& o) { o.mag_positions_H[m][a] += h; }});
+  return inputs;
+}
+
+/// The fix's position as a function of its inputs: central differences of locate_coil, the
+/// perturbed fits started at the fix (the same branch).
+struct FixDerivative {
+  const std::vector<Triad>& triads;
+  const std::vector<Eigen::Vector3d>& earth;
+  const std::vector<Eigen::Vector3d>& coil;
+  const Eigen::Vector3d& moment_N;
+  const Calibration* cal;
+  TrackingOptions start;
+
+  Eigen::Vector3d operator()(const Perturbation& p, double h) const {
+    std::vector<Eigen::Vector3d> e1 = earth, e2 = earth, c1 = coil, c2 = coil;
+    Eigen::Vector3d m1 = moment_N, m2 = moment_N;
+    Calibration k1 = cal ? *cal : Calibration{}, k2 = k1;
+    TrackingOptions o1 = start, o2 = start;
+    p.apply(h, e1, c1, m1, k1, o1);
+    p.apply(-h, e2, c2, m2, k2, o2);
+    const Eigen::Vector3d r1 = locate_coil(triads, e1, c1, m1, cal ? &k1 : nullptr, o1).position_N;
+    const Eigen::Vector3d r2 = locate_coil(triads, e2, c2, m2, cal ? &k2 : nullptr, o2).position_N;
+    return (r1 - r2) / (2 * h);
+  }
+  /// J S Jᵀ over inputs whose covariance S is given; `perturb(i, s)` the i-th of them.
+  template <typename Make>
+  Eigen::Matrix3d correlated(const Eigen::MatrixXd& S, const Make& perturb) const {
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, S.rows());
+    for (Eigen::Index i = 0; i < S.rows(); ++i) {
+      const double s = std::sqrt(std::max(S(i, i), 0.0));
+      if (s > 0) J.col(i) = (*this)(perturb(i, s), kStepOfSigma * s);
+    }
+    return J * S * J.transpose();
+  }
+};
+
+/// The correlated coil fields: J Σ Jᵀ over the stacked coil readings.
+Eigen::Matrix3d coil_covariance_share(const FixDerivative& d, const Eigen::MatrixXd& S, std::size_t coils) {
+  const auto nc = static_cast<Eigen::Index>(3 * coils);
+  if (S.rows() != nc || S.cols() != nc) throw ArgumentError("fix_uncertainty: the coil covariance must be 3M × 3M");
+  return d.correlated(S, [](Eigen::Index i, double s) {
+    const auto m = static_cast<std::size_t>(i / 3);
+    const int a = static_cast<int>(i % 3);
+    return Perturbation{s, [m, a](double h, auto&, auto& c, auto&, auto&, auto&) { c[m][a] += h; }};
+  });
+}
+
+/// The calibration: per triad J C Jᵀ over its [γ, δ, ε, o] (correlated within the triad).
+Eigen::Matrix3d calibration_share(const FixDerivative& d, const std::vector<Triad>& triads, const Calibration& cal) {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& triad : triads) {
+    const TriadCalibration* t = cal.find(triad.name);
+    if (!t || !t->covariance) continue;
+    const auto index = static_cast<std::size_t>(t - cal.triads.data());
+    cov += d.correlated(*t->covariance, [index](Eigen::Index q, double s) {
+      return Perturbation{s, [index, q](double h, auto&, auto&, auto&, Calibration& c, auto&) {
+                            auto& tc = c.triads[index];
+                            if (q < 3) tc.angles_rad[q] += h;
+                            else tc.offset[q - 3] += h;
+                          }};
+    });
+  }
+  return cov;
+}
+
+/// The result from the covariance: σ, the horizontal 95 % ellipse, the coil fields' SNR.
+FixUncertainty uncertainty_of(const Eigen::Matrix3d& cov, const std::vector<Eigen::Vector3d>& coil,
+                              const FixInputSigma& sigma) {
+  FixUncertainty u;
+  u.covariance_N = cov;
+  u.sigma_N = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+  const HorizontalEllipse ellipse = horizontal_ellipse_95(cov);
+  u.ellipse_major_m = ellipse.major_m;
+  u.ellipse_minor_m = ellipse.minor_m;
+  u.ellipse_azimuth_deg = ellipse.azimuth_deg;
+  double power = 0.0;
+  for (const auto& c : coil) power += c.squaredNorm();
+  const double noise = sigma.coil_covariance ? std::sqrt(sigma.coil_covariance->diagonal().mean()) : sigma.coil_noise_nT;
+  u.snr = coil.empty() ? 0.0 : std::sqrt(power / static_cast<double>(coil.size())) / (noise * std::sqrt(3.0));
+  return u;
+}
+
+}  // namespace
+
+FixUncertainty fix_uncertainty(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth,
+                               const std::vector<Eigen::Vector3d>& coil, const Eigen::Vector3d& moment_N,
+                               const Calibration* cal, const TrackingOptions& options, const FixInputSigma& sigma,
+                               const CoilFix& fix) {
+  if (sigma.earth_noise.size() != triads.size())
+    throw ArgumentError("fix_uncertainty: one Earth-field noise σ per triad is needed");
+  FixDerivative derivative{triads, earth, coil, moment_N, cal, options};
+  derivative.start.initial_N = fix.position_N;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : independent_inputs(triads.size(), coil.size(), sigma)) {
+    if (!(p.sigma > 0)) continue;
+    const Eigen::Vector3d d = derivative(p, kStepOfSigma * p.sigma);
+    cov += p.sigma * p.sigma * d * d.transpose();
+  }
+  if (sigma.coil_covariance) cov += coil_covariance_share(derivative, *sigma.coil_covariance, coil.size());
+  if (cal && sigma.calibration) cov += calibration_share(derivative, triads, *cal);
+  return uncertainty_of(cov, coil, sigma);
+}
+
+std::string fix_quality(const CoilFix& fix, const FixUncertainty& u, bool earth_qc_passed, double min_snr) {
+  std::string out;
+  auto add = [&](const char* reason) {
+    if (!out.empty()) out += ';';
+    out += reason;
+  };
+  if (u.snr < min_snr) add("low_snr");
+  if (!earth_qc_passed) add("earth_field_qc");
+  if (fix.quality == FixQuality::Ambiguous) add("ambiguous");
+  if (fix.quality == FixQuality::PoorFit) add("poor_fit");
+  return out.empty() ? "ok" : out;
+}
+
+}  // namespace hddcal

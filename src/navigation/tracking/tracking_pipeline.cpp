@@ -1,0 +1,136 @@
+#include "hddcal/navigation/tracking/tracking_pipeline.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/io/tracking_log.hpp"
+#include "hddcal/navigation/tracking/epoch_fix.hpp"
+#include "hddcal/navigation/survey/survey_uncertainty.hpp"
+
+namespace hddcal {
+namespace {
+
+/// The moment of an epoch: the options', else the input's (`source`, `line`).
+Eigen::Vector3d moment_of(const TrackRunOptions& o, const std::optional<Eigen::Vector3d>& from_input,
+                          const std::string& source, std::size_t line) {
+  if (o.coil_moment_N) return *o.coil_moment_N;
+  if (from_input) return *from_input;
+  throw InputError(source, line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
+}
+
+/// Throws ArgumentError when the options or the calibration cannot serve these triads.
+void check_triads(const std::vector<Triad>& triads, const Calibration* cal, const TrackRunOptions& o) {
+  const std::size_t mags = triads.empty() ? 0 : triads.size() - 1;
+  if (o.tracking.mag_positions_H.size() < mags)
+    throw ArgumentError(fmt::format("{} magnetometers: give their positions (--mag-positions)", mags));
+  if (cal)
+    for (const auto& t : triads)
+      if (!cal->find(t.name)) throw ArgumentError("the calibration has no triad " + t.name + " of the tracking input");
+}
+
+bool has_reference(const SurveyOptions& s) {
+  return s.reference_field_nT.has_value() || s.reference_dip_deg.has_value() || s.reference_gravity_mg.has_value();
+}
+
+/// The Earth-field QC of an epoch's half-sums against the references; passes without one.
+bool earth_qc(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth, const Calibration* cal,
+              const SurveyOptions& reference) {
+  return !has_reference(reference) || survey_station(triads, earth, cal, reference).pass;
+}
+
+/// The input σ of a recording's fixes; none when no Earth-field noise is known.
+std::optional<FixInputSigma> input_sigma(const std::vector<Triad>& triads, const Calibration* cal,
+                                         const TrackRunOptions& o) {
+  FixInputSigma s;
+  try {
+    s.earth_noise = survey_noise(triads, cal, o.acc_sigma_mg, o.mag_sigma_nT);
+  } catch (const ArgumentError&) {
+    if (o.acc_sigma_mg > 0 || o.mag_sigma_nT > 0) throw;
+    return std::nullopt;
+  }
+  s.coil_noise_nT = o.tracking.coil_noise_nT;
+  s.moment_rel_sigma = o.moment_rel_sigma;
+  s.mag_position_sigma_m = o.mag_position_sigma_m;
+  return s;
+}
+
+}  // namespace
+
+void TrackRunOptions::validate() const {
+  tracking.validate();
+  earth_reference.validate();
+  if (coil_moment_N) check_coil_moment(*coil_moment_N, "the coil moment:");
+  for (double s : {acc_sigma_mg, mag_sigma_nT, moment_rel_sigma, mag_position_sigma_m, window_s})
+    if (!(s >= 0) || !std::isfinite(s)) throw ArgumentError("tracking: a σ or the window must be a finite number ≥ 0");
+  demodulation.validate();
+}
+
+TrackRun track_recording(const SensorLog& log, const Calibration* cal, const TrackRunOptions& o) {
+  o.validate();
+  if (log.coils.empty() || log.coils.size() != log.triads.size() - 1)
+    throw InputError(log.source, 1, 1, "tracking needs acc, mag1…magN and as many coil1…coilN columns");
+  check_triads(log.triads, cal, o);
+  const std::optional<FixInputSigma> sigma = input_sigma(log.triads, cal, o);
+  TrackRun run{log.source, log.triads, false, {}};
+  const auto epoch_col = static_cast<std::size_t>(std::find(log.id_names.begin(), log.id_names.end(), "epoch") -
+                                                  log.id_names.begin());
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    const auto& row = log.rows[i];
+    TrackedEpoch e;
+    e.epoch = epoch_col < row.ids.size() ? row.ids[epoch_col] : std::to_string(i);
+    e.line = row.line;
+    const Eigen::Vector3d m = moment_of(o, row.coil_moment_N, log.source, row.line);
+    e.fix = locate_coil(log.triads, row.readings, row.coil, m, cal, o.tracking);
+    e.earth_qc = earth_qc(log.triads, row.readings, cal, o.earth_reference);
+    if (sigma) {
+      e.uncertainty = fix_uncertainty(log.triads, row.readings, row.coil, m, cal, o.tracking, *sigma, e.fix);
+      e.quality = fix_quality(e.fix, *e.uncertainty, e.earth_qc);
+    } else {
+      e.quality = e.earth_qc ? to_string(e.fix.quality) : "earth_field_qc";
+    }
+    if (o.raw_fixes && cal) e.raw = locate_coil(log.triads, row.readings, row.coil, m, nullptr, o.tracking);
+    run.epochs.push_back(std::move(e));
+  }
+  return run;
+}
+
+TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, const TrackRunOptions& o,
+                   const ReadOptions& read) {
+  o.validate();
+  TrackRun run{path.string(), {}, true, {}};
+  bool synchronous = false;
+  read_tracking_log(
+      path, o.window_s,
+      [&](const std::vector<Triad>& t, bool has_state) {
+        run.triads = t, synchronous = has_state;
+        check_triads(t, cal, o);
+      },
+      [&](const EpochSamples& s) {
+        const DemodulatedEpoch d = demodulate_epoch(run.triads, s, o.demodulation, run.source);
+        const Eigen::Vector3d m = moment_of(o, s.moment_N, run.source, s.first_line);
+        const EpochFix f = locate_epoch(run.triads, d, m, cal, o.tracking, synchronous, o.moment_rel_sigma,
+                                        o.mag_position_sigma_m);
+        TrackedEpoch e;
+        e.epoch = s.epoch, e.line = s.first_line, e.fix = f.fix, e.uncertainty = f.uncertainty;
+        e.earth_qc = earth_qc(run.triads, d.earth, cal, o.earth_reference);
+        e.quality = fix_quality(f.fix, f.uncertainty, e.earth_qc);
+        if (o.raw_fixes && cal) e.raw = fix_epoch(run.triads, d, m, nullptr, o.tracking, synchronous);
+        e.samples = d.samples_used, e.frequency_hz = d.frequency_hz;
+        run.epochs.push_back(std::move(e));
+      },
+      read);
+  return run;
+}
+
+std::vector<double> fix_errors(const TrackRun& run, const std::vector<Eigen::Vector3d>& truth_N) {
+  if (truth_N.size() != run.epochs.size())
+    throw ArgumentError(fmt::format("{} true positions for {} epochs", truth_N.size(), run.epochs.size()));
+  std::vector<double> out;
+  for (std::size_t i = 0; i < truth_N.size(); ++i) out.push_back((run.epochs[i].fix.position_N - truth_N[i]).norm());
+  return out;
+}
+
+}  // namespace hddcal

@@ -1,0 +1,134 @@
+// The dipole model and the tracker against the shared tracking example (independent simulator).
+#include "hddcal/navigation/tracking/tracking.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "hddcal/io/io.hpp"
+#include "hddcal/core/errors.hpp"
+#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/simulation/simulation.hpp"
+#include "../../test_helpers.hpp"
+
+using namespace hddcal;
+
+// B = 100 (3 (m·r̂) r̂ − m) / r³ nT: on the axis 2·100·m/r³, on the equator −100·m/r³.
+TEST(Dipole, AxisEquatorAndFallOff) {
+  const Eigen::Vector3d m(0, 0, 2000);
+  for (double r : {1.0, 5.0, 30.0}) {
+    EXPECT_NEAR((dipole_field(m, {0, 0, r}) - Eigen::Vector3d(0, 0, 2 * 100 * 2000 / (r * r * r))).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((dipole_field(m, {r, 0, 0}) - Eigen::Vector3d(0, 0, -100 * 2000 / (r * r * r))).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(dipole_field(m, {0, 0, 2 * r}).norm() * 8.0, dipole_field(m, {0, 0, r}).norm(), 1e-9);
+  }
+  // Symmetric in r ↔ −r.
+  EXPECT_NEAR((dipole_field(m, {3, -4, 5}) - dipole_field(m, {-3, 4, -5})).norm(), 0.0, 1e-12);
+}
+
+namespace {
+struct Errors {
+  std::vector<double> far, all_rel;  // errors at 25–40 m (m); error/range everywhere
+};
+Errors track_example(const Calibration* cal) {
+  const SensorLog log = read_sensor_log(test::data("paper-unit.tracking.csv"));
+  const auto truth = test::read_json("paper-unit.tracking.truth.json");
+  Errors e;
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    const auto& row = log.rows[i];
+    const CoilFix f = locate_coil(log.triads, row.readings, row.coil, *row.coil_moment_N, cal);
+    const auto& t = truth.at(i);
+    const Eigen::Vector3d r(t.at("north_m").get<double>(), t.at("east_m").get<double>(), t.at("down_m").get<double>());
+    const double err = (f.position_N - r).norm(), range = t.at("distance_m").get<double>();
+    if (range >= 25 && range <= 40) e.far.push_back(err);
+    e.all_rel.push_back(err / range);
+  }
+  return e;
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+}  // namespace
+
+// Issue 3: calibrate the shared procedure, track its 20 epochs: ≤ 0.1 m median and ≤ 0.25 m
+// max at 25–40 m, ≤ 1 % of the range everywhere; without correction ≥ 0.5 m median far out.
+TEST(Tracker, SharedExampleWithAndWithoutCalibration) {
+  const Calibration cal = calibrate_ml(read_procedure(test::data("paper-unit.procedure.csv")));
+  const Errors c = track_example(&cal);
+  ASSERT_GE(c.far.size(), 4u);
+  EXPECT_LE(median(c.far), 0.1);
+  EXPECT_LE(*std::max_element(c.far.begin(), c.far.end()), 0.25);
+  EXPECT_LE(*std::max_element(c.all_rel.begin(), c.all_rel.end()), 0.01);
+  const Errors raw = track_example(nullptr);
+  EXPECT_GE(median(raw.far), 0.5);
+}
+
+// Any number of magnetometers: an aligned unit (no misalignment, no offset) with a third
+// magnetometer off the axis, located without calibration from noise of 0.02 nT: every fix
+// within 0.5 % of its range at 5–40 m (the dipole field at 40 m is ~3 nT); the counts of coil
+// readings and positions must match the magnetometers.
+TEST(Tracker, ThreeMagnetometers) {
+  SimulationSpec unit = simulation_preset("aligned", 1);
+  SimTriad mag3 = unit.triads.back();
+  mag3.name = "mag3";
+  unit.triads.push_back(mag3);
+  TrackingSimSpec spec;
+  spec.epochs = 100;
+  spec.mag_positions_H = {{0.5, 0.0, 0.0}, {-0.5, 0.0, 0.0}, {0.0, 0.3, 0.0}};
+  const auto epochs = simulate_tracking(unit, spec);
+  std::vector<Triad> triads;
+  for (const auto& t : unit.triads) triads.push_back(Triad{t.name, t.kind});
+  TrackingOptions options;
+  options.mag_positions_H = spec.mag_positions_H;
+  for (const auto& e : epochs) {
+    const CoilFix f = locate_coil(triads, e.earth, e.coil, e.moment_N, nullptr, options);
+    EXPECT_LE((f.position_N - e.position_N).norm(), 0.005 * e.position_N.norm());
+  }
+  const auto& e = epochs.front();
+  const std::vector<Eigen::Vector3d> two_coils(e.coil.begin(), e.coil.begin() + 2);
+  EXPECT_THROW(locate_coil(triads, e.earth, two_coils, e.moment_N, nullptr, options), ArgumentError);
+}
+
+// Issue 13: the dipole fit weighted by the coil fields' full covariance. Interference common to
+// both magnetometers (σ 0.5 nT per component, the same at both) over independent noise
+// (0.02 nT): the weighted fit knows that the difference of the two readings, which carries the
+// range, is clean, and so locates the coil better than the fit that takes the noise as
+// independent. 300 seeded fixes at 20–30 m, a level unit heading north, no calibration.
+TEST(Tracker, FullCovarianceWeightingBeatsIndependentNoise) {
+  std::mt19937 rng(20261214);
+  std::normal_distribution<double> n01;
+  const std::vector<Triad> triads{{"acc", TriadKind::Accelerometer}, {"mag1", TriadKind::Magnetometer}, {"mag2", TriadKind::Magnetometer}};
+  // Level, heading north: H = N, gravity [0,0,1000] mg, the field [20000, 0, 44000] nT.
+  const std::vector<Eigen::Vector3d> earth{{0, 0, 1000}, {20000, 0, 44000}, {20000, 0, 44000}};
+  const double common = 0.5, own = 0.02;
+  Eigen::MatrixXd S = Eigen::MatrixXd::Identity(6, 6) * own * own;
+  for (int a = 0; a < 3; ++a) S(a, a + 3) = S(a + 3, a) = common * common, S(a, a) += common * common, S(a + 3, a + 3) += common * common;
+  double sum_w = 0, sum_i = 0;
+  const int trials = 300;
+  for (int t = 0; t < trials; ++t) {
+    const double range = 20 + 10 * (t % 11) / 10.0, az = 0.3 * n01(rng);
+    const Eigen::Vector3d r(range * std::cos(az), range * std::sin(az), 2.0 * n01(rng));
+    const Eigen::Vector3d m = -1000.0 * r.normalized();
+    const Eigen::Vector3d c(common * n01(rng), common * n01(rng), common * n01(rng));
+    std::vector<Eigen::Vector3d> coil;
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.5, 0, 0), Eigen::Vector3d(-0.5, 0, 0)})
+      coil.push_back(dipole_field(m, p - r) + c + own * Eigen::Vector3d(n01(rng), n01(rng), n01(rng)));
+    TrackingOptions independent;
+    independent.coil_noise_nT = std::sqrt(common * common + own * own);
+    independent.initial_N = r;
+    TrackingOptions weighted = independent;
+    weighted.coil_covariance = S;
+    sum_i += (locate_coil(triads, earth, coil, m, nullptr, independent).position_N - r).squaredNorm();
+    sum_w += (locate_coil(triads, earth, coil, m, nullptr, weighted).position_N - r).squaredNorm();
+  }
+  const double rms_w = std::sqrt(sum_w / trials), rms_i = std::sqrt(sum_i / trials);
+  std::printf("RMS error: weighted %.3f m, independent %.3f m\n", rms_w, rms_i);
+  EXPECT_LT(rms_w, 0.5 * rms_i);
+  // A covariance that is not positive definite is refused.
+  TrackingOptions bad;
+  bad.coil_covariance = Eigen::MatrixXd::Zero(6, 6);
+  EXPECT_THROW(locate_coil(triads, earth, {{1, 0, 0}, {1, 0, 0}}, {0, 0, 1000}, nullptr, bad), ArgumentError);
+}
