@@ -9,10 +9,7 @@
 # the old convention and references in µT or m/s² refused with one line.
 set -eu
 bin=$1; data=$2
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); }
-ko() { echo "FAIL: $*"; fail=$((fail + 1)); }
+source "$(dirname "$0")/lib.sh"
 model=$data/iscwsa/mwd-rev5.example-1.model.csv
 
 # Two crossings: the paper's unit heading East (declination 0) and a random unit heading
@@ -110,5 +107,5 @@ bad "track reference in µT" "--reference: the total field 48.332 nT is outside 
 bad "track reference not finite" "--reference: the total field nan nT is outside" 64 \
     track "$data/paper-unit.tracking.csv" -o "$tmp/never.csv" --reference nan,65
 [[ ! -e $tmp/never.csv ]] && ok || ko "an output was written by a refused run"
-echo "$pass passed, $fail failed"
+finish
 [[ $fail -eq 0 ]]

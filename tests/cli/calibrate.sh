@@ -2,11 +2,11 @@
 # calibrate → JSON with the keys of formats.md, for both methods, and simulate → calibrate.
 set -eu
 bin=$1; data=$2
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.sh"
 py=/usr/bin/python3
 for m in ml paper; do
   "$bin" calibrate "$data/unit-b.procedure.csv" -o "$tmp/$m.json" --method $m -q
-  $py - "$tmp/$m.json" "$data/unit-b.truth.json" "$m" <<'PY'
+  if $py - "$tmp/$m.json" "$data/unit-b.truth.json" "$m" <<'PY'
 import json, sys
 c = json.load(open(sys.argv[1])); t = json.load(open(sys.argv[2])); m = sys.argv[3]
 assert c["format"] == "hddcal.calibration.v1"
@@ -21,10 +21,11 @@ for k in ("acc", "mag1", "mag2"):
         assert s["sigma_deg"][a] > 0
 print(m, "ok")
 PY
+  then ok; else ko "calibrate.sh check 1"; fi
 done
 "$bin" simulate --preset random --seed 9 -o "$tmp/sim.csv" --truth "$tmp/sim.truth.json" --blank-angles
 "$bin" calibrate "$tmp/sim.csv" -o "$tmp/sim.json" -q
-$py - "$tmp/sim.json" "$tmp/sim.truth.json" <<'PY'
+if $py - "$tmp/sim.json" "$tmp/sim.truth.json" <<'PY'
 import json, sys
 c = json.load(open(sys.argv[1])); t = json.load(open(sys.argv[2]))
 for k in ("acc", "mag1", "mag2"):
@@ -33,4 +34,5 @@ for k in ("acc", "mag1", "mag2"):
         assert abs(d) < 5 * c["sensors"][k]["sigma_deg"][a], (k, a, d)   # 5σ
 print("simulate → calibrate ok")
 PY
-echo "3 passed, 0 failed"
+then ok; else ko "calibrate.sh check 2"; fi
+finish

@@ -4,11 +4,11 @@
 # reading the survey of the same calibration implies (|g| within 1e-9 relative).
 set -eu
 bin=$1; data=$2
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.sh"
 "$bin" calibrate "$data/paper-unit.procedure.csv" -o "$tmp/cal.json" -q
 "$bin" export "$tmp/cal.json" --format c-header -o "$tmp/hddcal_correction.h" --unit SN-TEST --date 2026-01-01
-grep -q "unit: SN-TEST" "$tmp/hddcal_correction.h"
-grep -q "method: ml" "$tmp/hddcal_correction.h"
+check "export.sh line $LINENO" grep -q "unit: SN-TEST" "$tmp/hddcal_correction.h"
+check "export.sh line $LINENO" grep -q "method: ml" "$tmp/hddcal_correction.h"
 cat >"$tmp/check.c" <<'C'
 #include <math.h>
 #include <stdio.h>
@@ -41,9 +41,9 @@ g_c=$("$tmp/check" "$ax" "$ay" "$az")
 tr -d '\r' <"$data/paper-unit.procedure.csv" | head -2 >"$tmp/one.csv"
 "$bin" survey "$tmp/one.csv" --calibration "$tmp/cal.json" -o "$tmp/survey.csv"
 g_s=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="gtotal_mg") c=i} NR==2{print $c}' "$tmp/survey.csv")
-awk -v a="$g_c" -v b="$g_s" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d < 1e-3)}'   # survey prints 3 decimals
+check "export.sh line $LINENO: the header's |g| against the survey's" awk -v a="$g_c" -v b="$g_s" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d < 1e-3)}'
 "$bin" export "$tmp/cal.json" --format json -o "$tmp/corr.json"
-grep -q '"hddcal.correction.v1"' "$tmp/corr.json"
+check "export.sh line $LINENO" grep -q '"hddcal.correction.v1"' "$tmp/corr.json"
 # Calibrations with a non-linearity: the real recording CF, whose accelerometer the general
 # model gives Legendre terms, and JG, whose accelerometer it gives Legendre terms and a
 # cross-coupling. The header's documented formula, written out here in C, gives the survey's
@@ -74,18 +74,18 @@ int main(int argc, char** argv) {
 C
 for rec in CF JG; do
   "$bin" calibrate "$data/sap6/$rec.procedure.csv" -o "$tmp/nl.json" -q
-  grep -q '"nonlinearity"' "$tmp/nl.json"
+  check "export.sh line $LINENO" grep -q '"nonlinearity"' "$tmp/nl.json"
   if [[ $rec == JG ]]; then grep -q '"cross_coupling"' "$tmp/nl.json" || { echo "FAIL: JG without a cross-coupling"; exit 1; }; fi
   "$bin" export "$tmp/nl.json" --format c-header -o "$tmp/hddcal_correction.h"
-  grep -q "HDDCAL_ACC_NL_DEGREE" "$tmp/hddcal_correction.h"
+  check "export.sh line $LINENO" grep -q "HDDCAL_ACC_NL_DEGREE" "$tmp/hddcal_correction.h"
   cc -std=c99 -Wall -Wextra -Werror -I"$tmp" "$tmp/check_nl.c" -lm -o "$tmp/check_nl"
   tr -d '\r' <"$data/sap6/$rec.procedure.csv" | grep -v '^#' | head -2 >"$tmp/one_nl.csv"
   read -r ax ay az < <(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="acc_x") c=i} NR==2{print $c, $(c+1), $(c+2)}' "$tmp/one_nl.csv")
   g_c=$("$tmp/check_nl" "$ax" "$ay" "$az")
   "$bin" survey "$tmp/one_nl.csv" --calibration "$tmp/nl.json" -o "$tmp/survey_nl.csv"
   g_s=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="gtotal_mg") c=i} NR==2{print $c}' "$tmp/survey_nl.csv")
-  awk -v a="$g_c" -v b="$g_s" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d < 1e-3)}' || { echo "FAIL: $rec header |g| $g_c, survey $g_s"; exit 1; }
+  check "export.sh line $LINENO: the header's |g| against the survey's" awk -v a="$g_c" -v b="$g_s" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d < 1e-3)}'
   "$bin" export "$tmp/nl.json" --format json -o "$tmp/corr_nl.json"
-  grep -q '"nonlinearity"' "$tmp/corr_nl.json"
+  check "export.sh line $LINENO" grep -q '"nonlinearity"' "$tmp/corr_nl.json"
 done
-echo "2 passed, 0 failed"
+finish

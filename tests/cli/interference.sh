@@ -10,10 +10,7 @@
 # BHA files and modes refused in one line with no output.
 set -eu
 bin=$1
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); }
-ko() { echo "FAIL: $*"; fail=$((fail + 1)); }
+source "$(dirname "$0")/lib.sh"
 cat > "$tmp/bha.json" <<'JSON'
 {"format": "hddcal.bha.v1",
  "mag_positions_m": {"mag1": 0.5, "mag2": -0.5},

@@ -5,10 +5,7 @@
 # amount is seen as that deviation; bad inputs get one line, exit 2 and no output.
 set -eu
 bin=$1; data=$2/iscwsa
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); }
-ko() { echo "FAIL: $*"; fail=$((fail + 1)); }
+source "$(dirname "$0")/lib.sh"
 for rev in rev4 rev5; do
   w=$data/mwd-$rev.example-1
   "$bin" path "$w.wellpath.csv" --model "$w.model.csv" --reference "$w.reference.json" \
@@ -121,5 +118,5 @@ bad "singular without formulas" "sing.model.csv:31:98: term XYM1: its inclinatio
 cp "$w.wellpath.csv" "$tmp/in.csv"; before=$(sha256sum < "$tmp/in.csv")
 set +e; "$bin" path "$tmp/in.csv" --model "$w.model.csv" --reference "$w.reference.json" -o "$tmp/in.csv" 2>/dev/null; rc=$?; set -e
 if [[ $rc -ne 0 && $(sha256sum < "$tmp/in.csv") == "$before" ]]; then ok; else ko "output over input"; fi
-echo "$pass passed, $fail failed"
+finish
 [[ $fail -eq 0 ]]

@@ -7,7 +7,7 @@
 # the generic magnitudes), and so is the total.
 set -eu
 bin=$1; data=$2
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.sh"
 "$bin" calibrate "$data/paper-unit.procedure.csv" -o "$tmp/cal.json" -q
 "$bin" export "$tmp/cal.json" --format owsg -o "$tmp/unit.model.csv" --unit paper-unit > "$tmp/export.txt"
 cat "$tmp/export.txt"
@@ -17,7 +17,7 @@ for m in generic own; do
   "$bin" path "$data/hdd/crossing.stations.csv" --model "$model" --reference "$data/hdd/reference.json" \
       -o "$tmp/$m.csv" --per-source "$tmp/$m.src.csv" > /dev/null
 done
-/usr/bin/python3 - "$tmp" <<'PY'
+if /usr/bin/python3 - "$tmp" <<'PY'
 import csv, math, sys
 tmp = sys.argv[1]
 def last_station(path):
@@ -47,5 +47,6 @@ assert all(abs(x - y) <= 1e-6 * max(1, abs(x)) for x, y in zip(g[2], o[2])), "th
 assert o[1][0] < g[1][0] and o[1][2] < g[1][2], "the own sensor terms must be smaller"
 assert o[0][0] <= g[0][0] and o[0][2] <= g[0][2], "the own total must not be larger"
 PY
-cmp <(tail -n +2 "$tmp/unit.model.csv") <(tail -n +2 "$tmp/rev5.model.csv") && echo "built-in base = the shared Rev5 table"
-echo "1 passed, 0 failed"
+then ok; else ko "path_hdd.sh check 1"; fi
+if cmp <(tail -n +2 "$tmp/unit.model.csv") <(tail -n +2 "$tmp/rev5.model.csv"); then ok "built-in base = the shared Rev5 table"; else ko "built-in base = the shared Rev5 table"; fi
+finish

@@ -6,10 +6,7 @@
 # unless --extrapolate, a site off the Earth exit 64, --site without --date exit 64.
 set -eu
 bin=$1; data=$2
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); }
-ko() { echo "FAIL: $*"; fail=$((fail + 1)); }
+source "$(dirname "$0")/lib.sh"
 n=0
 while IFS=, read -r year h lat lon x y z hh f inc dec; do
   [[ $year == 2025.0 ]] || continue
@@ -43,5 +40,5 @@ refused "a latitude of 95°" 64 "--site: a site's latitude lies in −90…90°"
 refused "--site without --date" 64 "--site requires --date" survey "$data/paper-unit.stations.csv" --site 50,14,0 -o "$tmp/x.json"
 refused "not a date" 64 "--date: must be a date YYYY-MM-DD" reference --site 50,14,0 --date 2026-02-30 -o "$tmp/x.json"
 "$bin" reference --site 50,14,0 --date 2031-01-01 --extrapolate -o "$tmp/late.json" > /dev/null && ok || ko "--extrapolate"
-echo "$pass passed, $fail failed"
+finish
 [[ $fail -eq 0 ]]

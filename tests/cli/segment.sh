@@ -3,10 +3,7 @@
 # one line, a non-zero exit and no output.
 set -u
 hddcal=$1
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok() { echo "ok: $1"; pass=$((pass + 1)); }
-bad() { echo "FAIL: $1"; fail=$((fail + 1)); }
+source "$(dirname "$0")/lib.sh"
 
 "$hddcal" simulate -o "$tmp/steps.csv" --log "$tmp/log.csv" && ok "simulate --log" || bad "simulate --log"
 out=$("$hddcal" segment "$tmp/log.csv" -o "$tmp/proc.csv" --plan roll:24,azimuth:24)
@@ -28,5 +25,5 @@ if [[ $rc -eq 2 && ! -e "$tmp/none.csv" ]] && grep -q "badnum.csv:10:" "$tmp/err
 "$hddcal" segment "$tmp/log.csv" -o "$tmp/none.csv" 2>"$tmp/err"
 rc=$?
 if [[ $rc -ne 0 && ! -e "$tmp/none.csv" && $(wc -l <"$tmp/err") -eq 1 ]]; then ok "no plan: $(cat "$tmp/err")"; else bad "no plan (exit $rc)"; fi
-echo "$pass passed, $fail failed"
+finish
 [[ $fail -eq 0 ]]

@@ -3,11 +3,11 @@
 # calibrated coil positions within 1 % of the range of the truth (issue 3).
 set -eu
 bin=$1; data=$2
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.sh"
 "$bin" calibrate "$data/paper-unit.procedure.csv" -o "$tmp/cal.json" -q
 "$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/pos.csv" --coil-noise 0.02
 "$bin" survey "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/survey.csv" --reference 48332,65.56
-/usr/bin/python3 - "$tmp/pos.csv" "$data/paper-unit.tracking.truth.json" "$tmp/survey.csv" <<'PY'
+if /usr/bin/python3 - "$tmp/pos.csv" "$data/paper-unit.tracking.truth.json" "$tmp/survey.csv" <<'PY'
 import csv, json, math, sys
 rows = list(csv.DictReader(open(sys.argv[1]))); truth = json.load(open(sys.argv[2]))
 for key in ("epoch", "north_m", "east_m", "down_m", "azimuth_deg", "pitch_deg", "roll_deg"):
@@ -33,4 +33,5 @@ for r, t in zip(s, truth):
     assert abs(float(r["pitch_deg"]) - t["pitch_deg"]) < 0.1
     assert abs(float(r["inclination_deg"]) - (90 + t["pitch_deg"])) < 0.1
 PY
-echo "2 passed, 0 failed"
+then ok; else ko "track.sh check 1"; fi
+finish

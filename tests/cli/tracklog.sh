@@ -5,12 +5,12 @@
 # 5× larger; every fix carries its σ columns.
 set -eu
 bin=$1; data=$2
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.sh"
 "$bin" calibrate "$data/paper-unit.procedure.csv" -o "$tmp/cal.json" -q
 "$bin" track "$data/paper-unit.tracklog.csv" --calibration "$tmp/cal.json" -o "$tmp/sync.csv"
 "$bin" track "$data/paper-unit.tracklog.csv" -o "$tmp/sync-raw.csv"
 "$bin" track "$data/paper-unit.tracklog-async.csv" --calibration "$tmp/cal.json" -o "$tmp/async.csv" --coil-frequency 2
-/usr/bin/python3 - "$tmp" "$data" <<'PY'
+if /usr/bin/python3 - "$tmp" "$data" <<'PY'
 import csv, json, math, sys
 tmp, data = sys.argv[1], sys.argv[2]
 def far_median(out, truth):
@@ -28,4 +28,5 @@ asyn = far_median(f"{tmp}/async.csv", f"{data}/paper-unit.tracklog-async.truth.j
 print(f"median error at 25-40 m: sync {sync:.3f} m, async {asyn:.3f} m, uncorrected {raw:.3f} m")
 assert sync <= 0.2 and asyn <= 0.3 and raw >= 5 * sync, (sync, asyn, raw)
 PY
-echo "1 passed, 0 failed"
+then ok; else ko "tracklog.sh check 1"; fi
+finish
