@@ -15,6 +15,9 @@ option(HDDCAL_BUILD_BENCHMARKS "Build the Google Benchmark program" ON)
 option(HDDCAL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(HDDCAL_FUZZ "Build the libFuzzer targets of the readers (clang), everything under ASan + UBSan" OFF)
 option(HDDCAL_BUILD_PYTHON "Build the Python package (pybind11; Debian's /usr/bin/python3 by default)" OFF)
+# The heavy third-party headers (Eigen, Ceres, fmt, nlohmann-json, CLI11, GoogleTest) parsed
+# once per target instead of once per file: the build's cost on a fresh clone.
+option(HDDCAL_PCH "Precompile the third-party headers per target" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

@@ -8,16 +8,21 @@ cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-15}
 targets=(procedure sensor_log calibration_json tracking_truth error_model bore_stations site_reference tracking_log
          segment_log geomagnetic_coefficients bha_json interference_json)
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHDDCAL_FUZZ=ON \
-  -DHDDCAL_BUILD_TESTS=OFF -DHDDCAL_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
+# FUZZ_BUILD: a build directory configured with -DHDDCAL_FUZZ=ON already (scripts/test.sh's
+# sanitizer build); without it build-fuzz is configured here.
+build=${FUZZ_BUILD:-build-fuzz}
+if [[ -z "${FUZZ_BUILD:-}" ]]; then
+  CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHDDCAL_FUZZ=ON \
+    -DHDDCAL_BUILD_TESTS=OFF -DHDDCAL_BUILD_BENCHMARKS=OFF >/dev/null
+fi
+cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 passed=0
 for t in "${targets[@]}"; do
   cp -r "tests/fuzz/corpus/$t" "$work/$t"
   log="$work/$t.log"
   if ! ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-       "build-fuzz/bin/fuzz_$t" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=4096 \
+       "$build/bin/fuzz_$t" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=4096 \
        -print_final_stats=1 -artifact_prefix="$work/$t-" "$work/$t" >"$log" 2>&1; then
     tail -40 "$log"
     echo "fuzz_$t: FAILED (artifacts above)"

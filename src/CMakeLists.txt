@@ -51,3 +51,7 @@ target_link_libraries(hddcal
   PRIVATE Ceres::ceres muparser::muparser ${GeographicLib_LIBRARIES} nlohmann_json::nlohmann_json fmt::fmt FastFloat::fast_float
           $<BUILD_INTERFACE:hddcal_warnings>)
 set_target_properties(hddcal PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(HDDCAL_PCH)
+  target_precompile_headers(hddcal PRIVATE <Eigen/Core> <Eigen/Dense> <ceres/ceres.h> <fmt/format.h> <nlohmann/json.hpp>
+                                           <functional> <map> <memory> <optional> <string> <vector>)
+endif()

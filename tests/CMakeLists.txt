@@ -35,6 +35,10 @@ target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gt
 target_include_directories(hddcal_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(hddcal_tests PRIVATE Ceres::ceres)
 target_compile_definitions(hddcal_tests PRIVATE HDDCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+if(HDDCAL_PCH)
+  target_precompile_headers(hddcal_tests PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Dense> <ceres/ceres.h>
+                                                 <fmt/format.h> <nlohmann/json.hpp> <string> <vector>)
+endif()
 gtest_discover_tests(hddcal_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
