@@ -3,6 +3,7 @@
 # line on stderr, the documented exit code, no output and no temporary file left, an existing
 # output and the input untouched.
 set -u
+here=$(cd "$(dirname "$0")" && pwd)
 bin=$1; data=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 cd "$tmp"
@@ -114,10 +115,12 @@ grep -q "runs failed" out.txt && ok "item8 the table says so" || bad "item8 the 
   && ok "item8 the JSON counts failures" || bad "item8 no failure count in the JSON"
 
 # --- item 9: SIGINT: no partial output, no temp file, the old output kept, exit 130 -------
-interrupt() {  # name, seconds, command...: SIGINT after the delay
+source "$here/signals.sh"
+interrupt() {  # name, seconds or the file it reads, command...: SIGINT after the delay, or once it reads the file
   local name=$1 delay=$2; shift 2
   "$@" >/dev/null 2>err.txt & local pid=$!
-  sleep "$delay"; kill -INT $pid; wait $pid; local rc=$?
+  if [[ -e $delay ]]; then signal_when_open "$delay" INT $pid; else sleep "$delay"; kill -INT $pid; fi
+  wait $pid; local rc=$?
   if [[ $rc -eq 130 ]] && no_temps; then ok "$name: exit 130, $(cat err.txt)"; else bad "$name: exit $rc, $(cat err.txt)"; fi
 }
 echo '{"old": 1}' >mc.json; cp mc.json mc.keep
@@ -125,7 +128,7 @@ interrupt "item9 montecarlo" 1 "$bin" montecarlo --runs 1000000 -o mc.json
 same mc.json mc.keep && ok "item9 montecarlo: the old output kept" || bad "item9 montecarlo: the old output replaced"
 "$bin" simulate -o s.csv --log big.log --log-rate 5000 >/dev/null  # ~110 MB: ~1 s to segment
 echo old >seg.csv; cp seg.csv seg.keep
-interrupt "item9 segment" 0.3 "$bin" segment big.log -o seg.csv --plan roll:24,azimuth:24
+interrupt "item9 segment" big.log "$bin" segment big.log -o seg.csv --plan roll:24,azimuth:24
 same seg.csv seg.keep && ok "item9 segment: the old output kept" || bad "item9 segment: the old output replaced"
 rm -f big.log
 interrupt "item9 simulate --log" 0.5 "$bin" simulate -o s2.csv --log big2.log --log-rate 10000

@@ -4,6 +4,7 @@
 # options), no output and no temporary file left, in under a second and 100 MB (timed and
 # measured by GNU time where it is installed, else by timeout alone).
 set -u
+here=$(cd "$(dirname "$0")" && pwd)
 bin=$1; data=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 cd "$tmp"
@@ -57,8 +58,9 @@ rm -f long.csv
 # SIGTERM during a long read: exit 130 at once, nothing written.
 for k in $(seq 1 60); do tail -n +2 log.csv; done | awk -F, -v OFS=, -v n="$(($(wc -l <log.csv) - 1))" \
   'BEGIN { getline h < "log.csv"; print h } { $1 = sprintf("%.5f", (NR - 1) * 0.005); $2 = int((NR - 1) / 1000); print }' >big.log.csv
+source "$here/signals.sh"
 "$bin" track big.log.csv -o x.csv >/dev/null 2>err.txt & pid=$!
-sleep 0.3; kill -TERM $pid; wait $pid; rc=$?
+signal_when_open big.log.csv TERM $pid; wait $pid; rc=$?
 [[ $rc -eq 130 && ! -e x.csv ]] && no_temps && ok "item1 SIGTERM stops a log read (exit 130)" || bad "item1 SIGTERM: exit $rc"
 rm -f big.log.csv
 
