@@ -64,16 +64,6 @@ Action add_survey(CLI::App& app) {
 
 namespace {
 
-/// TOTAL_nT,DIP_deg of --reference; unset when the text is not two numbers (a file's name).
-std::optional<std::pair<double, double>> two_numbers(const std::string& text) {
-  const auto comma = text.find(',');
-  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos) return std::nullopt;
-  double total = 0, dip = 0;
-  if (!CLI::detail::lexical_cast(text.substr(0, comma), total) || !CLI::detail::lexical_cast(text.substr(comma + 1), dip))
-    return std::nullopt;
-  return std::pair{total, dip};
-}
-
 /// The estimate's terms and notes, on the terminal.
 void print_interference(const InterferenceEstimate& e) {
   if (e.empty()) return;
@@ -98,24 +88,13 @@ std::string run_report(const SensorLog& log, const SurveyRun& run, const std::st
 }
 
 /// The reference of --reference (numbers or a file) or --site/--date into the options.
-void take_reference(const SurveyArgs& a, SurveyRunOptions& o) {
-  if (a.site.given() && !a.reference.empty()) throw ArgumentError("--reference and --site: give one reference");
-  std::optional<SiteReference> site;
-  if (a.site.given()) site = site_reference_of(a.site);
-  if (const auto v = two_numbers(a.reference)) {
-    check_reference_field(v->first, "--reference: the total field");
-    o.survey.reference_field_nT = v->first;
-    o.survey.reference_dip_deg = v->second;
-  } else if (!a.reference.empty()) {
-    site = read_site_reference(a.reference);
-  }
-  if (site) {
-    o.survey.reference_field_nT = site->field_nT;
-    o.survey.reference_dip_deg = rad2deg(site->dip_rad);
-    if (site->field_sigma_nT) o.reference_field_sigma_nT = *site->field_sigma_nT;
-    if (site->dip_sigma_rad) o.reference_dip_sigma_deg = rad2deg(*site->dip_sigma_rad);
-    if (site->declination_sigma_rad) o.declination_sigma_deg = rad2deg(*site->declination_sigma_rad);
-  }
+void apply_reference(const SurveyArgs& a, SurveyRunOptions& o) {
+  const TakenReference r = take_reference(a.reference, a.site);
+  o.survey.reference_field_nT = r.field_nT;
+  o.survey.reference_dip_deg = r.dip_deg;
+  o.reference_field_sigma_nT = r.field_sigma_nT;
+  o.reference_dip_sigma_deg = r.dip_sigma_deg;
+  o.declination_sigma_deg = r.declination_sigma_deg;
   if (a.gravity > 0) {
     check_reference_gravity(a.gravity, "--reference-gravity:");
     o.survey.reference_gravity_mg = a.gravity;
@@ -129,7 +108,7 @@ int run_survey(const SurveyArgs* a) {
                    {"--report", !a->report.empty()}},
                   "with --interference off");
   SurveyRunOptions o = a->o;
-  take_reference(*a, o);
+  apply_reference(*a, o);
   o.interference.mode = *interference_mode_from_string(a->interference);
   if (!a->bha.empty()) o.interference.bha = read_bha(a->bha);
   o.validate();

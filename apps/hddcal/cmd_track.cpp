@@ -20,7 +20,8 @@ namespace {
 
 struct TrackArgs {
   std::string input, calibration, output, report, truth;
-  std::vector<double> moment, positions, initial, reference;
+  std::vector<double> moment, positions, initial;
+  std::string reference;
   SiteArgs site;
   TrackRunOptions o;
 };
@@ -43,16 +44,9 @@ TrackRunOptions run_options(const TrackArgs& a) {
       o.tracking.mag_positions_H.emplace_back(a.positions[k], a.positions[k + 1], a.positions[k + 2]);
   }
   if (a.initial.size() == 3) o.tracking.initial_N = Eigen::Vector3d(a.initial[0], a.initial[1], a.initial[2]);
-  if (a.site.given()) {
-    if (a.reference.size() == 2) throw ArgumentError("--reference and --site: give one reference");
-    const SiteReference r = site_reference_of(a.site);
-    o.earth_reference.reference_field_nT = r.field_nT;
-    o.earth_reference.reference_dip_deg = rad2deg(r.dip_rad);
-  } else if (a.reference.size() == 2) {
-    check_reference_field(a.reference[0], "--reference: the total field");
-    o.earth_reference.reference_field_nT = a.reference[0];
-    o.earth_reference.reference_dip_deg = a.reference[1];
-  }
+  const TakenReference r = take_reference(a.reference, a.site);
+  o.earth_reference.reference_field_nT = r.field_nT;
+  o.earth_reference.reference_dip_deg = r.dip_deg;
   o.raw_fixes = !a.report.empty();
   o.validate();
   return o;
@@ -75,13 +69,13 @@ int run_track(const TrackArgs& a) {
   TrackRun run;
   if (is_tracking_log(a.input)) {
     run = track_log(a.input, c, o, cli_read_options());
+    check_positions(a, run.triads.empty() ? 0 : run.triads.size() - 1);
   } else {
     const SensorLog log = read_sensor_log(a.input, cli_read_options());
     if (cal) require_triads(*cal, a.calibration, log.triads, a.input);
     check_positions(a, log.triads.empty() ? 0 : log.triads.size() - 1);
     run = track_recording(log, c, o);
   }
-  check_positions(a, run.triads.empty() ? 0 : run.triads.size() - 1);
   std::vector<Eigen::Vector3d> truth;
   if (!a.truth.empty()) {
     truth = read_tracking_truth(a.truth);
@@ -123,7 +117,8 @@ Action add_track(CLI::App& app) {
   app.add_option("--coil-moment-sigma", a->o.moment_rel_sigma, "relative σ of the coil moment (0.01 = 1 %)")->check(non_negative());
   app.add_option("--mag-position-sigma", a->o.mag_position_sigma_m, "σ per component of the magnetometer positions, m")
       ->check(non_negative());
-  app.add_option("--reference", a->reference, "Earth-field QC of each epoch: TOTAL_nT,DIP_deg")->delimiter(',')->expected(2);
+  app.add_option("--reference", a->reference,
+                 "Earth-field QC of each epoch: TOTAL_nT,DIP_deg, or the site's REFERENCE.json");
   add_site_options(app, a->site, false);
   const char* g = "Tracking logs (time_s column)";
   app.add_option("--coil-frequency", a->o.demodulation.coil_frequency_hz, "the coil's square-wave frequency, Hz")

@@ -6,6 +6,9 @@
 
 #include "format.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/plausibility.hpp"
 
 namespace hddcal::cli {
 
@@ -49,6 +52,42 @@ SiteAt site_at(const SiteArgs& a) {
 SiteReference site_reference_of(const SiteArgs& a) {
   const SiteAt at = site_at(a);
   return site_reference(GeomagneticModel::wmm2025(), at.site, at.decimal_year, a.extrapolate);
+}
+
+namespace {
+
+/// TOTAL_nT,DIP_deg of --reference; unset when the text is not two numbers (a file's name).
+std::optional<std::pair<double, double>> two_numbers(const std::string& text) {
+  const auto comma = text.find(',');
+  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos) return std::nullopt;
+  double total = 0, dip = 0;
+  if (!CLI::detail::lexical_cast(text.substr(0, comma), total) || !CLI::detail::lexical_cast(text.substr(comma + 1), dip))
+    return std::nullopt;
+  return std::pair{total, dip};
+}
+
+}  // namespace
+
+TakenReference take_reference(const std::string& reference, const SiteArgs& site_args) {
+  if (site_args.given() && !reference.empty()) throw ArgumentError("--reference and --site: give one reference");
+  TakenReference t;
+  std::optional<SiteReference> site;
+  if (site_args.given()) site = site_reference_of(site_args);
+  if (const auto v = two_numbers(reference)) {
+    check_reference_field(v->first, "--reference: the total field");
+    t.field_nT = v->first;
+    t.dip_deg = v->second;
+  } else if (!reference.empty()) {
+    site = read_site_reference(reference);
+  }
+  if (site) {
+    t.field_nT = site->field_nT;
+    t.dip_deg = rad2deg(site->dip_rad);
+    if (site->field_sigma_nT) t.field_sigma_nT = *site->field_sigma_nT;
+    if (site->dip_sigma_rad) t.dip_sigma_deg = rad2deg(*site->dip_sigma_rad);
+    if (site->declination_sigma_rad) t.declination_sigma_deg = rad2deg(*site->declination_sigma_rad);
+  }
+  return t;
 }
 
 }  // namespace hddcal::cli

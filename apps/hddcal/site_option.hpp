@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,5 +32,15 @@ SiteAt site_at(const SiteArgs& args);
 
 /// The reference of the arguments (site_reference of the WMM2025).
 SiteReference site_reference_of(const SiteArgs& args);
+
+/// A reference field as a command took it: total field and dip, with the σ a REFERENCE.json
+/// or the model gives (unset for plain numbers).
+struct TakenReference {
+  std::optional<double> field_nT, dip_deg;
+  std::optional<double> field_sigma_nT, dip_sigma_deg, declination_sigma_deg;
+};
+/// `--reference` as TOTAL_nT,DIP_deg or a REFERENCE.json path, or --site/--date (one of them;
+/// ArgumentError for both); none when neither is given. A total field in µT is refused.
+TakenReference take_reference(const std::string& reference, const SiteArgs& site);
 
 }  // namespace hddcal::cli
