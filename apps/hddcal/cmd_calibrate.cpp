@@ -1,7 +1,9 @@
-// hddcal calibrate PROCEDURE.csv -o CALIBRATION.json [--method ml|paper] [--report REPORT.html]
+// hddcal calibrate PROCEDURE.csv -o CALIBRATION.json [--method ml|paper] [--thermal THERMAL.csv [--t-ref C]]
+//                  [--report REPORT.html]
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,16 +40,47 @@ std::vector<std::pair<std::string, NonlinearShape>> parse_nonlinear_shapes(const
   return out;
 }
 
+struct CalibrateArgs {
+  std::string input, output, report, method = "ml", scalar = "auto", nonlinear = "auto", thermal;
+  std::optional<double> t_ref;
+  double huber = MlOptions{}.huber_sigma, gravity = MlOptions{}.gravity_mg;
+  double acc_sigma = 0, mag_sigma = 0;
+  bool no_tilt = false, quiet = false;
+};
+
+/// The options of the arguments; ArgumentError for one the method does not take.
+CalibrationOptions calibration_options(const CalibrateArgs& args, const CLI::App& app) {
+  const CalibrateArgs* a = &args;  // as the action's shared arguments are read
+  if (a->method == "paper")
+    refuse_unused({{"--acc-sigma", app.count("--acc-sigma") > 0},
+                   {"--mag-sigma", app.count("--mag-sigma") > 0},
+                   {"--scalar", app.count("--scalar") > 0},
+                   {"--huber", app.count("--huber") > 0},
+                   {"--gravity", app.count("--gravity") > 0},
+                   {"--no-tilt", app.count("--no-tilt") > 0},
+                   {"--nonlinear", app.count("--nonlinear") > 0}},
+                  "with --method paper (it fits the paper's criteria, without noise weights, scalar terms, "
+                  "robust loss or tilt)");
+  CalibrationOptions o;
+  o.method = *method_from_string(a->method);
+  o.ml.acc_sigma_mg = a->acc_sigma;
+  o.ml.mag_sigma_nT = a->mag_sigma;
+  o.ml.estimate_tilt = !a->no_tilt;
+  o.ml.scalar = *scalar_mode_from_string(a->scalar);
+  o.ml.huber_sigma = a->huber;
+  o.ml.gravity_mg = a->gravity;
+  if (a->nonlinear == "off") o.ml.nonlinear_auto = false;
+  else if (a->nonlinear != "auto") o.ml.nonlinear_shape = parse_nonlinear_shapes(a->nonlinear);
+  if (a->thermal.empty()) refuse_unused({{"--t-ref", a->t_ref.has_value()}}, "without --thermal");
+  o.thermal.reference_c = a->t_ref;
+  o.validate();
+  return o;
+}
+
 }  // namespace
 
 Action add_calibrate(CLI::App& app) {
-  struct Args {
-    std::string input, output, report, method = "ml", scalar = "auto", nonlinear = "auto";
-    double huber = MlOptions{}.huber_sigma, gravity = MlOptions{}.gravity_mg;
-    double acc_sigma = 0, mag_sigma = 0;
-    bool no_tilt = false, quiet = false;
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<CalibrateArgs>();
   app.add_option("procedure", a->input, "procedure recording (CSV, formats.md)")->required();
   app.add_option("-o,--output", a->output, "calibration result (JSON)")->required();
   app.add_option("--method", a->method, "estimator: ml (joint maximum likelihood, default) or paper")
@@ -68,34 +101,25 @@ Action add_calibrate(CLI::App& app) {
                  "chooses), off, or terms as NAME=D,... (degree 1-4, +xy or +xz for a cross-coupling, e.g. "
                  "acc=4+xy; a study, e.g. out of sample)")
       ->capture_default_str();
+  app.add_option("--thermal", a->thermal,
+                 "a thermal chamber recording (CSV: static shots with temperature_c at several temperatures): fit each "
+                 "triad's offset and sensitivity drift");
+  app.add_option("--t-ref", a->t_ref, "--thermal: the procedure's temperature, °C (default: its temperature_c column)")
+      ->check(CLI::Range(kMinPlausibleTemperatureC, kMaxPlausibleTemperatureC));
   app.add_option("--report", a->report, "also write the calibration report (HTML, self-contained)");
   app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
   return [a, &app]() {
-    if (a->method == "paper")
-      refuse_unused({{"--acc-sigma", app.count("--acc-sigma") > 0},
-                     {"--mag-sigma", app.count("--mag-sigma") > 0},
-                     {"--scalar", app.count("--scalar") > 0},
-                     {"--huber", app.count("--huber") > 0},
-                     {"--gravity", app.count("--gravity") > 0},
-                     {"--no-tilt", app.count("--no-tilt") > 0},
-                     {"--nonlinear", app.count("--nonlinear") > 0}},
-                    "with --method paper (it fits the paper's criteria, without noise weights, scalar terms, "
-                    "robust loss or tilt)");
-    CalibrationOptions o;
-    o.method = *method_from_string(a->method);
-    o.ml.acc_sigma_mg = a->acc_sigma;
-    o.ml.mag_sigma_nT = a->mag_sigma;
-    o.ml.estimate_tilt = !a->no_tilt;
-    o.ml.scalar = *scalar_mode_from_string(a->scalar);
-    o.ml.huber_sigma = a->huber;
-    o.ml.gravity_mg = a->gravity;
-    if (a->nonlinear == "off") o.ml.nonlinear_auto = false;
-    else if (a->nonlinear != "auto") o.ml.nonlinear_shape = parse_nonlinear_shapes(a->nonlinear);
-    o.validate();
-    check_outputs({a->input}, {a->output, a->report});
+    const CalibrationOptions o = calibration_options(*a, app);
+    check_outputs({a->input, a->thermal}, {a->output, a->report});
     set_current_input(a->input);
     const Recording rec = read_procedure(a->input, cli_read_options());
-    const Calibration cal = calibrate(rec, o);
+    std::optional<Recording> chamber;
+    if (!a->thermal.empty()) {
+      set_current_input(a->thermal);
+      chamber = read_procedure(a->thermal, cli_read_options());
+      set_current_input(a->input);
+    }
+    const Calibration cal = chamber ? calibrate(rec, *chamber, o) : calibrate(rec, o);
     std::vector<std::pair<std::filesystem::path, std::string>> out{{a->output, calibration_to_json(cal, &rec)}};
     if (!a->report.empty()) {
       ReportInput in;
@@ -103,6 +127,7 @@ Action add_calibrate(CLI::App& app) {
       in.generated = generated_line("calibrate --method " + a->method);
       in.calibration = &cal;
       in.recording = &rec;
+      in.thermal_recording = chamber ? &*chamber : nullptr;
       out.emplace_back(a->report, report_html(in));
     }
     write_outputs(out);

@@ -1,5 +1,6 @@
 // hddcal simulate [--preset paper|random|aligned] -o PROCEDURE.csv [--truth TRUTH.json]
 // hddcal simulate --crossing PREFIX [--coil-every M] [--coil-offset RIGHT,TVD] [--bad-fix I,EAST] ...
+// hddcal simulate --thermal PREFIX [--drift-scale S] [--chamber-temperatures T,...] [--station-temperatures T,...]
 #include <fmt/format.h>
 
 #include "commands.hpp"
@@ -12,6 +13,7 @@
 #include "hddcal/simulation/bore_simulation.hpp"
 #include "hddcal/simulation/crossing_simulation.hpp"
 #include "hddcal/simulation/simulation.hpp"
+#include "hddcal/simulation/thermal_simulation.hpp"
 #include "site_option.hpp"
 
 namespace hddcal::cli {
@@ -83,10 +85,48 @@ void crossing_files(const CrossingArgs& c, const BoreSpec& design, std::uint64_t
     files.emplace_back(c.prefix + ext, *text);
 }
 
-/// `simulate --crossing PREFIX` alone (no procedure): the crossing's files.
-int run_crossing(const CrossingArgs& c, const BoreSpec& design, std::uint64_t seed) {
+struct ThermalArgs {
+  std::string prefix;
+  double drift_scale = 1.0;
+  ThermalSimSpec spec;
+};
+
+/// `simulate --thermal PREFIX`: PREFIX.procedure.csv (at T_ref, temperature_c on every row),
+/// .thermal.csv (the chamber's static shots), .stations.csv (stations at other temperatures) and
+/// .truth.json of a unit whose triads drift.
+void thermal_files(const ThermalArgs& t, const SimulationSpec& unit, std::uint64_t seed,
+                   std::vector<std::pair<std::filesystem::path, std::string>>& files) {
+  if (!(t.drift_scale >= 0)) throw ArgumentError("--drift-scale must be ≥ 0");
+  ThermalSimSpec spec = t.spec;
+  spec.unit = unit;
+  spec.seed = seed;
+  spec.drift = thermal_drift_preset(unit, t.drift_scale, seed + 7);
+  const SimulatedThermal x = simulate_thermal(spec);
+  files.emplace_back(t.prefix + ".procedure.csv", recording_to_csv(x.procedure.recording));
+  files.emplace_back(t.prefix + ".thermal.csv", recording_to_csv(x.chamber));
+  files.emplace_back(t.prefix + ".stations.csv", x.stations_csv);
+  files.emplace_back(t.prefix + ".truth.json", x.truth_json);
+}
+
+void add_thermal_options(CLI::App& app, ThermalArgs& t) {
+  const char* g = "Thermal (a unit whose offsets and sensitivities drift with temperature, for calibrate --thermal)";
+  ThermalSimSpec& s = t.spec;
+  app.add_option("--thermal", t.prefix, "write PREFIX.procedure.csv, .thermal.csv, .stations.csv, .truth.json")->group(g);
+  app.add_option("--drift-scale", t.drift_scale, "the drift as a fraction of the largest (3 nT/°C, 0.1 mg/°C, 100 ppm/°C, with curvature); 0: none")
+      ->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--t-ref", s.reference_c, "the procedure's temperature, °C")->group(g)->capture_default_str();
+  app.add_option("--chamber-temperatures", s.chamber_c, "the chamber's temperatures, °C")->group(g)->delimiter(',');
+  app.add_option("--shots-per-temperature", s.shots_per_temperature, "chamber shots per temperature")->group(g)->capture_default_str()->check(at_least(1));
+  app.add_option("--station-temperatures", s.station_c, "the stations' temperatures, °C")->group(g)->delimiter(',');
+  app.add_option("--stations-per-temperature", s.stations_per_temperature, "stations per temperature")->group(g)->capture_default_str()->check(at_least(1));
+}
+
+/// `simulate --crossing PREFIX` and/or `--thermal PREFIX` alone (no -o): their files.
+int run_prefixes(const CrossingArgs& c, const BoreSpec& design, const ThermalArgs& t, const SimulationSpec& unit,
+                 std::uint64_t seed) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
-  crossing_files(c, design, seed, files);
+  if (!c.prefix.empty()) crossing_files(c, design, seed, files);
+  if (!t.prefix.empty()) thermal_files(t, unit, seed + 4, files);
   std::vector<std::string> outs;
   for (const auto& f : files) outs.push_back(f.first.string());
   check_outputs({}, outs);
@@ -148,20 +188,41 @@ void add_tracking_log_options(CLI::App& app, std::string& log, std::string& trut
   app.add_option("--mains-nT", tl.mains_nT, "mains interference amplitude, nT")->group(g)->capture_default_str()->check(non_negative());
 }
 
+struct SimulateArgs {
+  std::string output, truth, log, preset = "paper", tracking_log, tracking_truth;
+  BoreArgs bore;
+  CrossingArgs crossing;
+  ThermalArgs thermal;
+  LogSpec log_spec;
+  TrackingLogSpec tl;
+  bool asynchronous = false;
+  std::uint64_t seed = 1;
+  SimulationSpec spec;
+};
+
+/// The unit of the arguments: the preset's triads under the conditions given.
+SimulationSpec unit_of(const SimulateArgs& a) {
+  SimulationSpec unit = a.spec;
+  unit.triads = simulation_preset(preset_from_string(a.preset), a.seed).triads;
+  unit.seed = a.seed;
+  return unit;
+}
+
+/// `simulate` without -o: --crossing and/or --thermal alone.
+int run_without_procedure(const SimulateArgs& args) {
+  const SimulateArgs* a = &args;
+  if (a->crossing.prefix.empty() && a->thermal.prefix.empty())
+    throw ArgumentError("give -o PROCEDURE.csv (or --crossing PREFIX, or --thermal PREFIX)");
+  refuse_unused({{"--truth", !a->truth.empty()}, {"--log", !a->log.empty()}, {"--tracking-log", !a->tracking_log.empty()},
+                 {"--bore", !a->bore.bore.empty()}},
+                "without -o");
+  return run_prefixes(a->crossing, a->bore.spec, a->thermal, unit_of(*a), a->seed);
+}
+
 }  // namespace
 
 Action add_simulate(CLI::App& app) {
-  struct Args {
-    std::string output, truth, log, preset = "paper", tracking_log, tracking_truth;
-    BoreArgs bore;
-    CrossingArgs crossing;
-    LogSpec log_spec;
-    TrackingLogSpec tl;
-    bool asynchronous = false;
-    std::uint64_t seed = 1;
-    SimulationSpec spec;
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<SimulateArgs>();
   app.add_option("-o,--output", a->output, "procedure recording to write (CSV); or --crossing alone");
   app.add_option("--truth", a->truth, "truth to write (JSON)");
   app.add_option("--preset", a->preset, "unit: paper (Table 1), random (±3°), aligned")
@@ -174,14 +235,9 @@ Action add_simulate(CLI::App& app) {
   add_tracking_log_options(app, a->tracking_log, a->tracking_truth, a->tl, a->asynchronous);
   add_bore_options(app, a->bore);
   add_crossing_options(app, a->crossing);
+  add_thermal_options(app, a->thermal);
   return [a]() {
-    if (a->output.empty()) {
-      if (a->crossing.prefix.empty()) throw ArgumentError("give -o PROCEDURE.csv (or --crossing PREFIX)");
-      refuse_unused({{"--truth", !a->truth.empty()}, {"--log", !a->log.empty()}, {"--tracking-log", !a->tracking_log.empty()},
-                     {"--bore", !a->bore.bore.empty()}},
-                    "without -o");
-      return run_crossing(a->crossing, a->bore.spec, a->seed);
-    }
+    if (a->output.empty()) return run_without_procedure(*a);
     check_outputs({a->bore.bha}, {a->output, a->truth, a->log, a->tracking_log, a->tracking_truth, a->bore.bore,
                                   a->bore.bore_truth, a->bore.reference_out});
     if (a->tracking_log.empty()) refuse_unused({{"--tracking-truth", !a->tracking_truth.empty()}}, "without --tracking-log");
@@ -191,9 +247,7 @@ Action add_simulate(CLI::App& app) {
                     "without --bore");
     if (a->tl.placement.min_range_m > a->tl.placement.max_range_m)
       throw ArgumentError("--min-range must not exceed --max-range");
-    SimulationSpec spec = a->spec;
-    spec.triads = simulation_preset(preset_from_string(a->preset), a->seed).triads;
-    spec.seed = a->seed;
+    const SimulationSpec spec = unit_of(*a);
     const Simulation sim = simulate_procedure(spec);
     const std::string csv = recording_to_csv(sim.recording);
     const std::string truth = truth_to_json(sim);
@@ -214,6 +268,7 @@ Action add_simulate(CLI::App& app) {
       if (!a->bore.bore_truth.empty()) files.emplace_back(a->bore.bore_truth, sb.truth_json);
     }
     if (!a->crossing.prefix.empty()) crossing_files(a->crossing, a->bore.spec, a->seed + 3, files);
+    if (!a->thermal.prefix.empty()) thermal_files(a->thermal, spec, a->seed + 4, files);
     write_outputs(files);
     return 0;
   };

@@ -20,6 +20,33 @@
 
 namespace hddcal::cli {
 
+namespace {
+
+/// The thermal terms: per triad the degrees and the linear drifts with their σ, then the notes.
+std::string format_thermal(const Calibration& cal) {
+  if (!cal.thermal) return "";
+  const ThermalCalibration& th = *cal.thermal;
+  std::string out = fmt::format("thermal: T_ref {:.1f} °C, {} temperatures over {:.1f} … {:.1f} °C\n", th.reference_c,
+                                th.temperatures, th.min_c, th.max_c);
+  for (const auto& t : cal.triads) {
+    if (!t.thermal) {
+      out += fmt::format("  {:<6} no drift (no term lowers the held-out residual)\n", t.triad.name);
+      continue;
+    }
+    out += fmt::format("  {:<6} offset degree {}, sensitivity degree {}; per °C:", t.triad.name, t.thermal->offset_degree,
+                       t.thermal->sensitivity_degree);
+    for (const auto& x : th.terms)
+      if (x.triad == t.triad.name && x.degree == 1)
+        out += x.quantity == "offset" ? fmt::format(" o{} {:+.4g}±{:.2g} {}", "xyz"[x.axis], x.value, x.sigma, t.triad.unit())
+                                      : fmt::format(" k{} {:+.1f}±{:.1f} ppm", "xyz"[x.axis], 1e6 * x.value, 1e6 * x.sigma);
+    out += "\n";
+  }
+  for (const auto& n : th.notes) out += fmt::format("  note: {}\n", n);
+  return out;
+}
+
+}  // namespace
+
 std::string format_calibration_table(const Calibration& cal) {
   std::string out = fmt::format("method {}: misalignment (deg, ±1σ), offset, residual RMS\n", to_string(cal.method));
   out += fmt::format("{:<6} {:>17} {:>17} {:>17}   {:>27}  {:>9}\n", "triad", "azimuth", "pitch",
@@ -61,6 +88,7 @@ std::string format_calibration_table(const Calibration& cal) {
     if (t.nonlinearity) nonlinear += fmt::format("{}{}={}", nonlinear.empty() ? "" : ", ", t.triad.name, to_string(t.nonlinearity->shape));
   out += nonlinear.empty() ? "non-linear terms: none (every triad linear)\n"
                            : fmt::format("non-linear terms: {} (they change the firmware header: export it again)\n", nonlinear);
+  out += format_thermal(cal);
   for (const auto& f : cal.flags) out += fmt::format("flag {}: {}\n", f.name(), f.message);
   return out;
 }

@@ -100,6 +100,8 @@ def calibrate(
     huber_sigma: float = 3.0,
     gravity_mg: float = 1000.0,
     nonlinear: Literal["auto", "off"] | dict[str, int | str] = "auto",
+    thermal: Union[Recording, PathLike, None] = None,
+    t_ref_c: Optional[float] = None,
 ) -> CalibrationDict:
     """Calibrates the unit; σ = 0 estimates the noise. Angles in the result are in degrees."""
 
@@ -130,7 +132,7 @@ def simulate(
     """Simulates the paper's procedure; returns (recording, truth in the *.truth.json layout)."""
 
 def survey(
-    readings: Union[Recording, ArrayLike],
+    readings: Union[Recording, PathLike, ArrayLike],
     calibration: Union[CalibrationDict, PathLike, None] = None,
     *,
     triads: Optional[Sequence[str]] = None,
@@ -143,6 +145,7 @@ def survey(
     bha: Union[dict[str, Any], PathLike, None] = None,
     reference_field_sigma_nT: Optional[float] = None,
     reference_dip_sigma_deg: Optional[float] = None,
+    temperature_c: Optional[Sequence[Optional[float]]] = None,
 ) -> dict[str, Any]:
     """Orientation (deg) and quality checks per station; keys azimuth_deg, pitch_deg, roll_deg,
     inclination_deg (drilling: from the downward vertical, 90° + pitch), gravity_mg, field_nT, dip_deg, azimuth_per_mag_deg, gravity_error_mg, field_error_nT,

@@ -235,8 +235,11 @@ py::dict interference_dict(const InterferenceEstimate& e) {
   return d;
 }
 
-py::dict survey_rows(const std::vector<Triad>& triads, const std::vector<std::vector<Eigen::Vector3d>>& rows,
-                     const Calibration* cal, const SurveyRunOptions& o) {
+/// The stations of survey(): rows of readings with each row's temperature (°C; unset: none).
+SensorLog station_log(const std::vector<Triad>& triads, const std::vector<std::vector<Eigen::Vector3d>>& rows,
+                      const std::vector<std::optional<double>>& temperature_c) {
+  if (!temperature_c.empty() && temperature_c.size() != rows.size())
+    throw ArgumentError("temperature_c: " + std::to_string(temperature_c.size()) + " values for " + std::to_string(rows.size()) + " stations");
   SensorLog log;
   log.source = "readings";
   log.triads = triads;
@@ -244,8 +247,14 @@ py::dict survey_rows(const std::vector<Triad>& triads, const std::vector<std::ve
     SensorLog::Row r;
     r.line = i + 1;
     r.readings = rows[i];
+    if (!temperature_c.empty()) r.temperature_c = temperature_c[i];
     log.rows.push_back(std::move(r));
   }
+  return log;
+}
+
+py::dict survey_rows(const SensorLog& log, const Calibration* cal, const SurveyRunOptions& o) {
+  const std::size_t n = log.rows.size();
   SurveyRun run;
   {
     py::gil_scoped_release nogil;
@@ -253,8 +262,9 @@ py::dict survey_rows(const std::vector<Triad>& triads, const std::vector<std::ve
   }
   std::vector<double> az, pitch, roll, inc, g, b, dip, dg, db, ddip, s_az, s_inc, s_tf, az_u;
   const std::size_t nm = run.stations.empty() ? 0 : run.stations.front().station.azimuth_per_mag.size();
-  Array am({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(nm)});
-  py::array_t<bool> pa(static_cast<py::ssize_t>(rows.size()));
+  Array am({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(nm)});
+  py::array_t<bool> pa(static_cast<py::ssize_t>(n));
+  std::vector<std::string> thermal;
   for (std::size_t i = 0; i < run.stations.size(); ++i) {
     const SurveyStation& s = run.stations[i].station;
     az.push_back(rad2deg(s.orientation.azimuth));
@@ -273,6 +283,7 @@ py::dict survey_rows(const std::vector<Triad>& triads, const std::vector<std::ve
     s_tf.push_back(sg ? rad2deg(sg->toolface) : kNaN);
     const auto& u = run.stations[i].uncorrected;
     az_u.push_back(rad2deg(u ? u->orientation.azimuth : s.orientation.azimuth));
+    thermal.push_back(to_string(run.stations[i].thermal));
   }
   py::dict d;
   d["azimuth_deg"] = to_array(az), d["pitch_deg"] = to_array(pitch), d["roll_deg"] = to_array(roll);
@@ -284,6 +295,7 @@ py::dict survey_rows(const std::vector<Triad>& triads, const std::vector<std::ve
   d["gravity_error_mg"] = to_array(dg), d["field_error_nT"] = to_array(db), d["dip_error_deg"] = to_array(ddip);
   d["pass"] = pa;
   d["azimuth_uncorrected_deg"] = to_array(az_u);
+  d["thermal"] = cal && cal->thermal ? py::object(py::cast(thermal)) : py::object(py::none());
   d["interference"] = run.interference.empty() ? py::object(py::none()) : py::object(interference_dict(run.interference));
   return d;
 }
@@ -417,8 +429,10 @@ Recording recording_of(const py::object& recording) {
 void bind_calibration(py::module_& m) {
   m.def("calibrate", [](const py::object& recording, const std::string& method, double acc_sigma_mg, double mag_sigma_nT,
                         bool estimate_tilt, bool compute_covariance, const std::string& scalar, double huber_sigma,
-                        double gravity_mg, const py::object& nonlinear) {
+                        double gravity_mg, const py::object& nonlinear, const py::object& thermal,
+                        std::optional<double> t_ref_c) {
         CalibrationOptions o;
+        o.thermal.reference_c = t_ref_c;
         const auto m = method_from_string(method);
         if (!m) throw ArgumentError("method: '" + method + "' is not ml or paper");
         const auto sm = scalar_mode_from_string(scalar);
@@ -432,16 +446,19 @@ void bind_calibration(py::module_& m) {
         o.paper.compute_covariance = compute_covariance;
         o.validate();
         const Recording r = recording_of(recording);
+        const std::optional<Recording> chamber = thermal.is_none() ? std::nullopt : std::optional<Recording>(recording_of(thermal));
+        if (!chamber && t_ref_c) throw ArgumentError("t_ref_c: only with a thermal recording");
         Calibration c;
         {
           py::gil_scoped_release nogil;
-          c = calibrate(r, o);
+          c = chamber ? calibrate(r, *chamber, o) : calibrate(r, o);
         }
         return json_loads(calibration_to_json(c, &r)); },
         py::arg("recording"), py::arg("method") = "ml", py::kw_only(), py::arg("acc_sigma_mg") = 0.0,
         py::arg("mag_sigma_nT") = 0.0, py::arg("estimate_tilt") = true, py::arg("compute_covariance") = true,
         py::arg("scalar") = "auto", py::arg("huber_sigma") = MlOptions{}.huber_sigma,
-        py::arg("gravity_mg") = MlOptions{}.gravity_mg, py::arg("nonlinear") = "auto",
+        py::arg("gravity_mg") = MlOptions{}.gravity_mg, py::arg("nonlinear") = "auto", py::arg("thermal") = py::none(),
+        py::arg("t_ref_c") = py::none(),
         R"doc(Calibrates the unit from a procedure recording (a Recording or a CSV path).
 
 method: "ml" (joint maximum likelihood, default) or "paper" (Zikmund & Včelák eqs. 3, 6).
@@ -454,6 +471,10 @@ nonlinear: the general model's non-linear terms: "auto" (cross-validation over t
 chooses each triad's Legendre degree and cross-coupling), "off", or {triad: terms} to fix them,
 terms a degree 1-4 or a string "D", "D+xy", "D+xz" (a cross-coupling x·y, y·z, z·x or x·z,
 y·x, z·y, core/nonlinearity.hpp).
+thermal: a thermal chamber recording (a Recording or a CSV path: static shots with
+temperature_c at several temperatures): each triad's offset and sensitivity drift as
+polynomials in T − T_ref, the degrees chosen by leaving one temperature out (the calibration's
+"thermal"). t_ref_c: the procedure's temperature (°C; default its temperature_c column).
 Returns the calibration as a dict: the JSON of formats.md ("hddcal.calibration.v1"), angles in
 degrees, offsets in the triad's unit, misalignment C_sensor_housing per triad.
 Raises ObservabilityError when the recording cannot determine the parameters.)doc");
@@ -517,7 +538,8 @@ void bind_survey(py::module_& m) {
                      const std::optional<std::vector<std::string>>& triads, std::optional<double> reference_field_nT,
                      std::optional<double> reference_dip_deg, std::optional<double> reference_gravity_mg,
                      double acc_sigma_mg, double mag_sigma_nT, const std::string& interference, const py::object& bha,
-                     std::optional<double> reference_field_sigma_nT, std::optional<double> reference_dip_sigma_deg) {
+                     std::optional<double> reference_field_sigma_nT, std::optional<double> reference_dip_sigma_deg,
+                     const std::optional<std::vector<std::optional<double>>>& temperature_c) {
         const std::optional<Calibration> cal = optional_calibration(calibration);
         SurveyRunOptions o;
         o.survey.reference_field_nT = reference_field_nT, o.survey.reference_dip_deg = reference_dip_deg;
@@ -529,25 +551,36 @@ void bind_survey(py::module_& m) {
         o.interference.mode = *mode;
         o.interference.bha = bha_of(bha);
         o.validate();
+        const std::vector<std::optional<double>> temps = temperature_c.value_or(std::vector<std::optional<double>>{});
+        if (py::isinstance<py::str>(readings) || py::hasattr(readings, "__fspath__")) {
+          if (temperature_c) throw ArgumentError("temperature_c: a recording file carries its own temperature_c column");
+          return survey_rows(read_sensor_log(path_of(readings)), cal ? &*cal : nullptr, o);
+        }
         if (py::isinstance<Recording>(readings)) {
           const Recording& r = readings.cast<const Recording&>();
           std::vector<std::vector<Eigen::Vector3d>> rows;
-          for (const auto& s : r.steps) rows.push_back(s.readings);
-          return survey_rows(r.triads, rows, cal ? &*cal : nullptr, o);
+          std::vector<std::optional<double>> own;
+          for (const auto& s : r.steps) rows.push_back(s.readings), own.push_back(s.temperature_c);
+          return survey_rows(station_log(r.triads, rows, temperature_c ? temps : own), cal ? &*cal : nullptr, o);
         }
         const Array a = readings.cast<Array>();
         const std::size_t k = triads_in(a);
-        return survey_rows(triads_of(triads, cal ? &*cal : nullptr, k), rows_of_vectors(a, "readings", k),
+        return survey_rows(station_log(triads_of(triads, cal ? &*cal : nullptr, k), rows_of_vectors(a, "readings", k), temps),
                            cal ? &*cal : nullptr, o); },
         py::arg("readings"), py::arg("calibration") = py::none(), py::kw_only(), py::arg("triads") = py::none(),
         py::arg("reference_field_nT") = py::none(), py::arg("reference_dip_deg") = py::none(),
         py::arg("reference_gravity_mg") = py::none(), py::arg("acc_sigma_mg") = 0.0, py::arg("mag_sigma_nT") = 0.0,
         py::arg("interference") = "off", py::arg("bha") = py::none(), py::arg("reference_field_sigma_nT") = py::none(),
-        py::arg("reference_dip_sigma_deg") = py::none(),
+        py::arg("reference_dip_sigma_deg") = py::none(), py::arg("temperature_c") = py::none(),
         R"doc(Surveys stations: orientation from corrected gravity and field, and the quality checks.
 
-readings: a Recording, or an array (n, triads, 3) of raw readings (mg, nT; sensor frame),
-accelerometer first. calibration: a dict or a path; None uses the raw readings.
+readings: a Recording, the path of a recording (CSV, its temperature_c column used), or an
+array (n, triads, 3) of raw readings (mg, nT; sensor frame), accelerometer first.
+calibration: a dict or a path; None uses the raw readings.
+temperature_c: each station's temperature (°C; None for one without), for a calibration with
+thermal terms (calibrate(thermal=...)): each reading is compensated at its temperature and
+"thermal" says how ("compensated", "no_temperature": read at T_ref, "outside_range"); a
+Recording's own temperature_c is used when not given.
 References not given come from the calibration's estimated field and gravity.
 Returns a dict of arrays: azimuth_deg (clockwise from magnetic North), pitch_deg (nose up),
 roll_deg, inclination_deg (drilling: from the downward vertical, 90° + pitch), gravity_mg,

@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <fmt/format.h>
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
@@ -95,6 +96,41 @@ const TriadCalibration* Calibration::accelerometer() const {
 const TriadCalibration& Calibration::triad(const std::string& name) const {
   if (const auto* t = find(name)) return *t;
   throw ArgumentError("the calibration has no triad '" + name + "'");
+}
+
+}  // namespace hddcal
+
+namespace hddcal {
+
+CompensatedReadings compensate_temperature(const Calibration* cal, const std::vector<Triad>& triads,
+                                           const std::vector<Eigen::Vector3d>& readings,
+                                           std::optional<double> temperature_c) {
+  if (readings.size() != triads.size()) throw ArgumentError("compensate_temperature: one reading per triad");
+  CompensatedReadings out;
+  out.readings = readings;
+  out.covariance.assign(triads.size(), Eigen::Matrix3d::Zero());
+  out.sensitivity.assign(triads.size(), Eigen::Vector3d::Ones());
+  if (!cal || !cal->thermal) return out;
+  const ThermalCalibration& range = *cal->thermal;
+  if (temperature_c && !(*temperature_c >= kMinPlausibleTemperatureC && *temperature_c <= kMaxPlausibleTemperatureC))
+    throw ArgumentError(fmt::format("a temperature of {:g} °C is outside {:g} … {:g} °C", *temperature_c,
+                                    kMinPlausibleTemperatureC, kMaxPlausibleTemperatureC));
+  out.status = !temperature_c ? ThermalStatus::NoTemperature
+               : (*temperature_c < range.min_c || *temperature_c > range.max_c) ? ThermalStatus::OutsideRange
+                                                                               : ThermalStatus::Compensated;
+  const double dT = temperature_c ? *temperature_c - range.reference_c : 0.0;
+  for (std::size_t k = 0; k < triads.size(); ++k) {
+    const TriadCalibration* t = cal->find(triads[k].name);
+    if (!t || !t->thermal || t->thermal->empty()) continue;
+    const TriadThermal& th = *t->thermal;
+    out.readings[k] = th.to_reference(readings[k], t->offset, dT);
+    out.sensitivity[k] = th.sensitivity_factor(dT);
+    if (th.covariance.rows() == th.parameter_count() && th.parameter_count() > 0) {
+      const Eigen::MatrixXd G = th.reading_jacobian(readings[k], t->offset, dT);
+      out.covariance[k] = G * th.covariance * G.transpose();
+    }
+  }
+  return out;
 }
 
 }  // namespace hddcal

@@ -106,6 +106,7 @@ void check_physical(const Calibration& cal, const Recording& rec) {
 void CalibrationOptions::validate() const {
   if (method == Method::Ml) ml.validate();
   else paper.validate();
+  thermal.validate();
 }
 
 Calibration calibrate(const Recording& recording, const CalibrationOptions& options) {
@@ -114,6 +115,10 @@ Calibration calibrate(const Recording& recording, const CalibrationOptions& opti
   check_physical(cal, recording);
   check_fit(cal, recording);
   return cal;
+}
+
+Calibration calibrate(const Recording& procedure, const Recording& thermal, const CalibrationOptions& options) {
+  return calibrate_thermal(calibrate(procedure, options), procedure, thermal, options.thermal);
 }
 
 }  // namespace hddcal

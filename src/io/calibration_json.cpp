@@ -79,6 +79,39 @@ ojson nonlinearity_json(const AxisNonlinearity& nl) {
   return j;
 }
 
+/// A triad's thermal polynomials: rows x, y, z, column n − 1 the coefficient of ΔTⁿ.
+ojson triad_thermal_json(const TriadThermal& t) {
+  ojson cov = ojson::array();
+  for (Eigen::Index r = 0; r < t.covariance.rows(); ++r) {
+    ojson row = ojson::array();
+    for (Eigen::Index c = 0; c < t.covariance.cols(); ++c) row.push_back(t.covariance(r, c));
+    cov.push_back(row);
+  }
+  return {{"model",
+           "dT = T - reference_c; w_i = sum_{n=1..offset_degree} offset_per_c[i][n-1] dT^n; k_i = 1 + "
+           "sum_{n=1..sensitivity_degree} sensitivity_per_c[i][n-1] dT^n; m_ref_i = o_i + (m_i - o_i - w_i) / k_i"},
+          {"offset_degree", t.offset_degree},
+          {"sensitivity_degree", t.sensitivity_degree},
+          {"offset_per_c", to_json_array(t.offset_coefficients)},
+          {"sensitivity_per_c", to_json_array(t.sensitivity_coefficients)},
+          {"covariance", cov}};
+}
+
+/// The thermal calibration's record: T_ref, the range, every term with its σ, the notes.
+ojson thermal_json(const ThermalCalibration& t) {
+  ojson terms = ojson::array();
+  for (const auto& x : t.terms)
+    terms.push_back({{"triad", x.triad},
+                     {"quantity", x.quantity},
+                     {"axis", std::string(1, "xyz"[x.axis])},
+                     {"degree", x.degree},
+                     {"value", x.value},
+                     {"sigma", x.sigma},
+                     {"determined", x.determined}});
+  return {{"reference_c", t.reference_c}, {"min_c", t.min_c},   {"max_c", t.max_c}, {"source", t.source},
+          {"temperatures", t.temperatures}, {"terms", terms}, {"notes", t.notes}};
+}
+
 ojson triad_json(const TriadCalibration& t) {
   ojson s;
   s["misalignment_deg"] = angles_json(t.angles_rad);
@@ -93,6 +126,7 @@ ojson triad_json(const TriadCalibration& t) {
   s["covariance"] = t.covariance ? covariance_json(*t.covariance) : ojson(nullptr);
   if (t.scalar_K) s["scalar"] = scalar_json(t);
   if (t.nonlinearity) s["nonlinearity"] = nonlinearity_json(*t.nonlinearity);
+  if (t.thermal) s["thermal"] = triad_thermal_json(*t.thermal);
   s["correction_matrix"] = to_json_array(t.correction_matrix());
   s["C_sensor_housing"] = to_json_array(t.C_sensor_housing());
   return s;
@@ -152,6 +186,7 @@ std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
   if (cal.tilt_deg) j["turntable_tilt_deg"] = {(*cal.tilt_deg)[0], (*cal.tilt_deg)[1]};
   if (rec && !cal.step_fits.empty()) j["steps"] = steps_json(cal, *rec);
   if (!cal.observability.empty()) j["observability"] = observability_json(cal);
+  if (cal.thermal) j["thermal"] = thermal_json(*cal.thermal);
   auto& flags = j["flags"];
   flags = ojson::array();
   for (const auto& f : cal.flags) flags.push_back({{"code", f.name()}, {"message", f.message}});
@@ -345,6 +380,83 @@ AxisNonlinearity nonlinearity_from_json(const nlohmann::json& j, const std::stri
   return nl;
 }
 
+/// A thermal polynomial's degree: an integer 0 … kMaxThermalDegree.
+int thermal_degree(const nlohmann::json& j, const std::string& path, const char* key, const JsonFields& in) {
+  const double d = in.number(j, path, key);
+  if (d != std::floor(d) || d < 0 || d > kMaxThermalDegree)
+    throw in.error(JsonFields::join(path, key), fmt::format("the degree must be an integer from 0 to {}", kMaxThermalDegree));
+  return static_cast<int>(d);
+}
+
+TriadThermal triad_thermal_from_json(const nlohmann::json& j, const std::string& path, const JsonFields& in) {
+  TriadThermal t;
+  t.offset_degree = thermal_degree(j, path, "offset_degree", in);
+  t.sensitivity_degree = thermal_degree(j, path, "sensitivity_degree", in);
+  t.offset_coefficients = in.matrix<3>(in.member(j, path, "offset_per_c"), path + ".offset_per_c");
+  t.sensitivity_coefficients = in.matrix<3>(in.member(j, path, "sensitivity_per_c"), path + ".sensitivity_per_c");
+  for (int n = 1; n <= kMaxThermalDegree; ++n)
+    for (int i = 0; i < 3; ++i) {
+      if (n > t.offset_degree && t.offset_coefficients(i, n - 1) != 0.0)
+        throw in.error(fmt::format("{}.offset_per_c[{}][{}]", path, i, n - 1), "a coefficient beyond the degree must be 0");
+      if (n > t.sensitivity_degree && t.sensitivity_coefficients(i, n - 1) != 0.0)
+        throw in.error(fmt::format("{}.sensitivity_per_c[{}][{}]", path, i, n - 1), "a coefficient beyond the degree must be 0");
+    }
+  const int n = t.parameter_count();
+  if (j.contains("covariance") && !(j["covariance"].is_array() && j["covariance"].empty())) {
+    const nlohmann::json& c = j["covariance"];
+    if (!c.is_array() || c.size() != static_cast<std::size_t>(n))
+      throw in.error(path + ".covariance", fmt::format("expected {} rows (the coefficients of the degrees)", n));
+    t.covariance.resize(n, n);
+    for (int r = 0; r < n; ++r) {
+      const auto& row = c[static_cast<std::size_t>(r)];
+      if (!row.is_array() || row.size() != static_cast<std::size_t>(n))
+        throw in.error(fmt::format("{}.covariance[{}]", path, r), fmt::format("expected {} numbers", n));
+      for (int q = 0; q < n; ++q) t.covariance(r, q) = in.number(row[static_cast<std::size_t>(q)], fmt::format("{}.covariance[{}][{}]", path, r, q));
+    }
+    for (int r = 0; r < n; ++r) {
+      if (t.covariance(r, r) < 0) throw in.error(fmt::format("{}.covariance[{}][{}]", path, r, r), "a variance must be ≥ 0");
+      for (int q = 0; q < r; ++q)
+        if (std::abs(t.covariance(r, q) - t.covariance(q, r)) > 1e-9 * std::sqrt(t.covariance(r, r) * t.covariance(q, q)) + 1e-300)
+          throw in.error(fmt::format("{}.covariance[{}][{}]", path, r, q), "the covariance is not symmetric");
+    }
+  }
+  return t;
+}
+
+/// The thermal record: T_ref and the range are required, the terms and notes kept where given.
+ThermalCalibration thermal_from_json(const nlohmann::json& j, const JsonFields& in) {
+  ThermalCalibration t;
+  t.reference_c = in.number(j, "thermal", "reference_c");
+  t.min_c = in.number(j, "thermal", "min_c");
+  t.max_c = in.number(j, "thermal", "max_c");
+  for (double v : {t.reference_c, t.min_c, t.max_c})
+    if (!(v >= kMinPlausibleTemperatureC && v <= kMaxPlausibleTemperatureC))
+      throw in.error("thermal", fmt::format("a temperature must lie within {:g} … {:g} °C", kMinPlausibleTemperatureC,
+                                            kMaxPlausibleTemperatureC));
+  if (t.min_c > t.max_c) throw in.error("thermal.min_c", "min_c must not exceed max_c");
+  if (j.contains("source") && j["source"].is_string()) t.source = j["source"].get<std::string>();
+  if (j.contains("temperatures") && j["temperatures"].is_number_unsigned()) t.temperatures = j["temperatures"].get<int>();
+  if (j.contains("notes") && j["notes"].is_array())
+    for (const auto& n : j["notes"])
+      if (n.is_string()) t.notes.push_back(n.get<std::string>());
+  if (j.contains("terms") && j["terms"].is_array())
+    for (const auto& x : j["terms"]) {
+      if (!x.is_object()) continue;
+      ThermalTerm term;
+      auto text = [&](const char* k) { return x.contains(k) && x[k].is_string() ? x[k].get<std::string>() : std::string(); };
+      auto number = [&](const char* k) { return x.contains(k) && x[k].is_number() ? x[k].get<double>() : 0.0; };
+      term.triad = text("triad");
+      term.quantity = text("quantity");
+      term.axis = text("axis") == "y" ? 1 : text("axis") == "z" ? 2 : 0;
+      term.degree = static_cast<int>(number("degree"));
+      term.value = number("value");
+      term.sigma = number("sigma");
+      term.determined = !(x.contains("determined") && x["determined"].is_boolean()) || x["determined"].get<bool>();
+      t.terms.push_back(term);
+    }
+  return t;
+}
+
 TriadCalibration triad_from_json(const std::string& name, const nlohmann::json& s, const JsonFields& in) {
   const std::string path = "sensors." + csv::excerpt(name);
   if (!is_identifier(name))
@@ -369,6 +481,7 @@ TriadCalibration triad_from_json(const std::string& name, const nlohmann::json& 
   }
   if (s.contains("field_W")) t.field_W = in.vector<3>(s["field_W"], path + ".field_W");
   if (s.contains("nonlinearity")) t.nonlinearity = nonlinearity_from_json(s["nonlinearity"], path + ".nonlinearity", in);
+  if (s.contains("thermal")) t.thermal = triad_thermal_from_json(s["thermal"], path + ".thermal", in);
   return t;
 }
 
@@ -443,6 +556,10 @@ Calibration calibration_from_json(std::string_view text, const std::string& sour
     if (sv.contains("converged") && sv["converged"].is_boolean()) cal.solver.converged = sv["converged"].get<bool>();
     if (sv.contains("termination") && sv["termination"].is_string()) cal.solver.termination = sv["termination"].get<std::string>();
   }
+  if (j.contains("thermal")) cal.thermal = thermal_from_json(j["thermal"], in);
+  for (const auto& t : cal.triads)
+    if (t.thermal && !cal.thermal)
+      throw in.error("sensors." + t.triad.name + ".thermal", "thermal terms need the top-level \"thermal\" (T_ref, range)");
   // The accelerometer first, as in a Recording.
   std::stable_partition(cal.triads.begin(), cal.triads.end(),
                         [](const TriadCalibration& t) { return t.triad.kind == TriadKind::Accelerometer; });

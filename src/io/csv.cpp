@@ -15,6 +15,7 @@
 #include <system_error>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/thermal.hpp"
 
 namespace hddcal::csv {
 namespace {
@@ -332,6 +333,15 @@ double parse_number(std::string_view field, const std::string& source, std::size
     throw InputError(source, line, column,
                      fmt::format("{}: '{}' is not a finite number", what, excerpt(field)));
   return v;
+}
+
+double parse_temperature(std::string_view field, const std::string& source, std::size_t line, std::size_t column) {
+  const double t = parse_number(field, source, line, column, "temperature_c");
+  if (!(t >= kMinPlausibleTemperatureC && t <= kMaxPlausibleTemperatureC))
+    throw InputError(source, line, column,
+                     fmt::format("temperature_c {:g} °C is outside {:g} … {:g} °C (°F or K given?)", t,
+                                 kMinPlausibleTemperatureC, kMaxPlausibleTemperatureC));
+  return t;
 }
 
 namespace {

@@ -101,6 +101,10 @@ Table parse(std::string_view text, const std::string& source);
 double parse_number(std::string_view field, const std::string& source, std::size_t line,
                     std::size_t column, const char* what);
 
+/// Parses a `temperature_c` field (°C): a number within kMin/kMaxPlausibleTemperatureC
+/// (core/thermal.hpp), else InputError naming the limits.
+double parse_temperature(std::string_view field, const std::string& source, std::size_t line, std::size_t column);
+
 /// Reads a whole regular file of at most `max_bytes`; throws InputError (line 0) when it is
 /// not one or cannot be read, Interrupted when `stop` is set (polled every MiB).
 std::string read_text(const std::filesystem::path& path, std::uintmax_t max_bytes,

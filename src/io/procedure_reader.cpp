@@ -26,7 +26,7 @@ namespace {
 /// The procedure's columns: rotation and step (required), angle_deg, group, time_s, the triads.
 struct ProcedureColumns {
   std::size_t rotation = 0, step = 0;
-  std::optional<std::size_t> angle, group, time;
+  std::optional<std::size_t> angle, group, time, temperature;
   std::vector<csv::UnitTriad> triads;
 };
 
@@ -42,6 +42,7 @@ ProcedureColumns procedure_columns(const csv::Header& header, const std::string&
   if (!step) throw InputError(source, header.line, 1, "missing column 'step'");
   c.rotation = *rotation, c.step = *step;
   c.angle = find("angle_deg"), c.group = find("group"), c.time = find("time_s");
+  c.temperature = find("temperature_c");
   c.triads = csv::find_unit_triads(header, source);
   return c;
 }
@@ -73,6 +74,8 @@ Step procedure_step(const csv::Row& row, const csv::Header& header, const Proced
   };
   if (c.angle && !field(*c.angle).empty()) step.nominal_deg = number(*c.angle, "angle_deg");
   if (c.time && !field(*c.time).empty()) step.time_s = number(*c.time, "time_s");
+  if (c.temperature && !field(*c.temperature).empty())
+    step.temperature_c = csv::parse_temperature(field(*c.temperature), source, row.line, row.positions[*c.temperature]);
   for (const auto& t : c.triads) {
     Eigen::Vector3d v;
     for (int a = 0; a < 3; ++a) {

@@ -9,9 +9,11 @@ namespace hddcal {
 std::string recording_to_csv(const Recording& rec) {
   std::string out = "rotation";
   bool groups = false;
-  for (const auto& s : rec.steps) groups |= !s.group.empty();
+  bool temperatures = false;
+  for (const auto& s : rec.steps) groups |= !s.group.empty(), temperatures |= s.temperature_c.has_value();
   if (groups) out += ",group";
   out += ",step,angle_deg";
+  if (temperatures) out += ",temperature_c";
   for (const auto& t : rec.triads) out += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
   out += '\n';
   for (const auto& s : rec.steps) {
@@ -22,6 +24,7 @@ std::string recording_to_csv(const Recording& rec) {
     }
     out += fmt::format(",{},", s.index);
     if (s.nominal_deg) out += fmt::format("{}", *s.nominal_deg);
+    if (temperatures) out += s.temperature_c ? fmt::format(",{:.2f}", *s.temperature_c) : std::string(",");
     for (const auto& m : s.readings) out += fmt::format(",{:.6f},{:.6f},{:.6f}", m[0], m[1], m[2]);
     out += '\n';
   }

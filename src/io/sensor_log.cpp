@@ -24,6 +24,9 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source, con
   for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
     for (std::size_t c = 0; c < h.names.size(); ++c)
       if (h.names[c] == m) moment_cols.push_back(c);
+  std::optional<std::size_t> temperature_col;
+  for (std::size_t c = 0; c < h.names.size(); ++c)
+    if (h.names[c] == "temperature_c") temperature_col = c;
   if (!moment_cols.empty() && moment_cols.size() != 3)
     throw InputError(source, h.line, 1, "the coil moment needs all of 'coil_m_n', 'coil_m_e', 'coil_m_d'");
   if (table.rows.empty()) throw InputError(source, h.line, 1, "header only: the file has no data rows");
@@ -43,6 +46,8 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source, con
       r.ids.emplace_back(row.fields[id_cols[i]]);
     }
     for (const auto& t : unit) r.readings.push_back(triad(row, t.columns));
+    if (temperature_col && !row.fields[*temperature_col].empty())
+      r.temperature_c = csv::parse_temperature(row.fields[*temperature_col], source, row.line, row.positions[*temperature_col]);
     for (const auto& t : coils) r.coil.push_back(triad(row, t));
     if (!moment_cols.empty()) {
       Eigen::Vector3d m;

@@ -20,7 +20,7 @@ constexpr std::size_t kHeaderSearchLines = 1000;
 
 struct LogColumns {
   std::size_t time = 0;
-  std::optional<std::size_t> epoch, coil_state;
+  std::optional<std::size_t> epoch, coil_state, temperature;
   std::vector<std::size_t> moment;
   std::vector<csv::UnitTriad> triads;
 };
@@ -85,6 +85,7 @@ class TrackingLogReader {
     cols_.time = *t;
     cols_.epoch = csv::find_column(h, {"epoch"});
     cols_.coil_state = csv::find_column(h, {"coil_state"});
+    cols_.temperature = csv::find_column(h, {"temperature_c"});
     for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
       if (const auto c = csv::find_column(h, {m})) cols_.moment.push_back(*c);
     if (!cols_.moment.empty() && cols_.moment.size() != 3)
@@ -107,6 +108,10 @@ class TrackingLogReader {
     current_.time_s.push_back(t);
     current_.readings.push_back(sample_of(r));
     if (cols_.coil_state) current_.coil_state.push_back(coil_state_of(r));
+    if (cols_.temperature && !r.fields[*cols_.temperature].empty()) {
+      temperature_sum_ += csv::parse_temperature(r.fields[*cols_.temperature], source_, r.line, r.positions[*cols_.temperature]);
+      ++temperature_count_;
+    }
     if (!cols_.moment.empty()) {
       // Every row's moment is checked; the epoch takes its first sample's.
       const Eigen::Vector3d m = moment_of(r);
@@ -117,6 +122,8 @@ class TrackingLogReader {
   void flush() {
     if (current_.time_s.empty()) return;
     check_epoch_units(current_, cols_.triads, source_, options_);
+    if (temperature_count_ > 0) current_.temperature_c = temperature_sum_ / static_cast<double>(temperature_count_);
+    temperature_sum_ = 0.0, temperature_count_ = 0;
     on_epoch_(current_);
     seen_.push_back(current_.epoch);
     current_ = EpochSamples{};
@@ -181,6 +188,8 @@ class TrackingLogReader {
   LogColumns cols_;
   EpochSamples current_;
   std::optional<double> prev_t_, window_start_;
+  double temperature_sum_ = 0.0;
+  std::size_t temperature_count_ = 0;
   std::size_t windows_ = 0;
   std::vector<std::string> seen_;
 };

@@ -50,6 +50,35 @@ void check_finite(const TriadCalibration& t) {
     throw ArgumentError(fmt::format("export: triad {} has a value that is not finite", t.triad.name));
 }
 
+/// The thermal compensation's comment, where the calibration has a thermal record.
+std::string thermal_comment(const Calibration& cal) {
+  if (!cal.thermal) return "";
+  return fmt::format(
+      "/* Temperature (calibrate --thermal): a triad with HDDCAL_<T>_TH_OFFSET first brings a reading m at\n"
+      " * temperature T (deg C) to HDDCAL_T_REF_C, with dT = T - HDDCAL_T_REF_C, per axis i:\n"
+      " *   w_i = sum_{{n=1..3}} TH_OFFSET[i][n-1] * dT^n,  k_i = 1 + sum_{{n=1..3}} TH_SENSITIVITY[i][n-1] * dT^n,\n"
+      " *   m_i <- OFFSET_i + (m_i - OFFSET_i - w_i) / k_i,\n"
+      " * then corrects it as above. Calibrated over HDDCAL_T_MIN_C ... HDDCAL_T_MAX_C: flag a reading\n"
+      " * outside that range (the polynomials extrapolate there). A coil's amplitude is divided by k_i. */\n"
+      "#define HDDCAL_T_REF_C {:.17g}\n#define HDDCAL_T_MIN_C {:.17g}\n#define HDDCAL_T_MAX_C {:.17g}\n\n",
+      cal.thermal->reference_c, cal.thermal->min_c, cal.thermal->max_c);
+}
+
+/// A triad's thermal coefficients as arrays (rows x, y, z; column n − 1 the coefficient of dTⁿ).
+std::string thermal_arrays(const TriadCalibration& t, const std::string& name) {
+  if (!t.thermal) return "";
+  std::string out = fmt::format("/* {} thermal drift: offset degree {} ({}/degC^n), sensitivity degree {} (1/degC^n) */\n",
+                                t.triad.name, t.thermal->offset_degree, t.triad.unit(), t.thermal->sensitivity_degree);
+  for (const auto& [what, m] : {std::pair<const char*, const Eigen::Matrix3d*>{"OFFSET", &t.thermal->offset_coefficients},
+                                {"SENSITIVITY", &t.thermal->sensitivity_coefficients}}) {
+    out += fmt::format("static const double HDDCAL_{}_TH_{}[3][3] = {{\n", name, what);
+    for (int r = 0; r < 3; ++r)
+      out += fmt::format("  {{ {:.17g}, {:.17g}, {:.17g} }}{}\n", (*m)(r, 0), (*m)(r, 1), (*m)(r, 2), r < 2 ? "," : "");
+    out += "};\n";
+  }
+  return out;
+}
+
 }  // namespace
 
 void ExportIdentity::validate() const {
@@ -85,6 +114,7 @@ std::string export_c_header(const Calibration& cal, const ExportIdentity& id) {
       "#ifndef HDDCAL_CORRECTION_H\n#define HDDCAL_CORRECTION_H\n\n",
       kVersion, comment_text(id.unit, "(unknown)"), comment_text(id.date, "(unknown)"), to_string(cal.method),
       comment_text(id.source, "(unknown)"));
+  out += thermal_comment(cal);
   for (const auto& t : cal.triads) {
     const std::string name = identifier(t.triad.name);
     const Eigen::Matrix3d M = t.correction_matrix();
@@ -123,6 +153,7 @@ std::string export_c_header(const Calibration& cal, const ExportIdentity& id) {
       out += fmt::format("static const int HDDCAL_{}_NL_PARTNER[3] = {{ {}, {}, {} }};\n", name, cross_partner(0, k),
                          cross_partner(1, k), cross_partner(2, k));
     }
+    out += thermal_arrays(t, name);
     out += "\n";
   }
   out += "#endif /* HDDCAL_CORRECTION_H */\n";

@@ -16,6 +16,7 @@
 #include "hddcal/core/sensor_model.hpp"
 #include "hddcal/estimation/step_prediction.hpp"
 #include "hddcal/navigation/horizontal_ellipse.hpp"
+#include "output/thermal_plot.hpp"
 
 namespace hddcal {
 namespace detail {
@@ -443,6 +444,7 @@ std::string report_html(const ReportInput& in) {
   if (in.calibration) {
     data["calibration"] = calibration_json(*in.calibration);
     if (const json nl = nonlinearity_json(*in.calibration, in.recording); !nl.empty()) data["nonlinearity"] = nl;
+    if (in.calibration->thermal) data["thermal"] = detail::thermal_plot_json(*in.calibration, in.thermal_recording);
     if (in.recording) {
       for (const auto& t : in.recording->triads)
         if (!in.calibration->find(t.name))

@@ -12,6 +12,11 @@ namespace {
 
 std::string optional_value(const std::optional<double>& v) { return v ? fmt::format("{:.4f}", *v) : std::string(); }
 
+/// The `thermal` column is written where the calibration has thermal terms.
+bool thermal_column(const SurveyRun& run) {
+  return !run.stations.empty() && run.stations.front().thermal != ThermalStatus::None;
+}
+
 std::string header(const SensorLog& log, const SurveyRun& run) {
   std::string out;
   for (const auto& n : log.id_names) out += n + ",";
@@ -21,7 +26,8 @@ std::string header(const SensorLog& log, const SurveyRun& run) {
   out += ",dg_mg,db_nT,ddip_deg,pass,sigma_azimuth_deg,sigma_inclination_deg,sigma_toolface_deg";
   if (!run.interference.empty()) out += ",azimuth_uncorrected_deg,btotal_uncorrected_nT,dip_uncorrected_deg";
   if (!run.stations.empty() && run.stations.front().sigma_azimuth_true) out += ",sigma_azimuth_true_deg";
-  return out + ",failed_checks\n";
+  out += ",failed_checks";
+  return out + (thermal_column(run) ? ",thermal\n" : "\n");
 }
 
 }  // namespace
@@ -50,6 +56,7 @@ std::string survey_to_csv(const SensorLog& log, const SurveyRun& run) {
     }
     out += ',';
     out += csv_field(failed_checks(s, run.options));
+    if (thermal_column(run)) out += fmt::format(",{}", to_string(run.stations[i].thermal));
     out += '\n';
   }
   return out;

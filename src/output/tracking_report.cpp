@@ -14,7 +14,9 @@ std::string tracking_to_csv(const TrackRun& run) {
       "epoch,north_m,east_m,down_m,range_m,azimuth_deg,pitch_deg,roll_deg,residual_nT,sigma_north_m,sigma_east_m,"
       "sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2,ellipse_major_m,ellipse_minor_m,ellipse_azimuth_deg,snr,quality,"
       "quality_detail";
-  out += run.from_log ? ",samples,coil_frequency_hz\n" : "\n";
+  const bool thermal = !run.epochs.empty() && run.epochs.front().thermal != ThermalStatus::None;
+  out += run.from_log ? ",samples,coil_frequency_hz" : "";
+  out += thermal ? ",thermal\n" : "\n";
   for (const auto& e : run.epochs) {
     const CoilFix& f = e.fix;
     out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}", e.epoch, f.position_N[0],
@@ -31,8 +33,8 @@ std::string tracking_to_csv(const TrackRun& run) {
     }
     out += ',';
     out += csv_field(e.quality.detail());
-    out += run.from_log ? fmt::format(",{},{}\n", e.samples, e.frequency_hz > 0 ? fmt::format("{:.5f}", e.frequency_hz) : "")
-                        : "\n";
+    if (run.from_log) out += fmt::format(",{},{}", e.samples, e.frequency_hz > 0 ? fmt::format("{:.5f}", e.frequency_hz) : "");
+    out += thermal ? fmt::format(",{}\n", to_string(e.thermal)) : "\n";
   }
   return out;
 }

@@ -12,6 +12,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/paper_table1.hpp"
 #include "hddcal/simulation/random.hpp"
+#include "simulation/sim_frames.hpp"
 
 namespace hddcal {
 namespace {
@@ -24,14 +25,7 @@ Eigen::Matrix3d passive(double angle, const Eigen::Vector3d& axis) {
   return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix().transpose();
 }
 
-// C_sensor_housing for azimuth γ, pitch δ, roll ε (rad): z, then y, then x, passive.
-Eigen::Matrix3d sensor_from_housing(const Eigen::Vector3d& gde) {
-  return (Eigen::AngleAxisd(gde[2], Eigen::Vector3d::UnitX()) *
-          Eigen::AngleAxisd(gde[1], Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(gde[0], Eigen::Vector3d::UnitZ()))
-      .toRotationMatrix()
-      .transpose();
-}
+using detail::sensor_from_housing;
 
 /// The spec's static shots: orientations uniform over all rotations, group "scatter".
 void add_static_shots(const SimulationSpec& spec, const std::vector<Eigen::Matrix3d>& C,
@@ -240,7 +234,7 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
   };
   for (int s = 0; s < ps.static_shots; ++s) {
     const Eigen::Quaterniond q(draw_vector<4>(N01, rng).normalized());
-    shoot(Step{StepKind::Static, "scatter", s, std::nullopt, std::nullopt, {}, 0}, q.toRotationMatrix());
+    shoot(Step{StepKind::Static, "scatter", s, std::nullopt, std::nullopt, std::nullopt, {}, 0}, q.toRotationMatrix());
   }
   int roll_shot = 0;
   for (int gi = 0; gi < ps.groups; ++gi) {
@@ -342,11 +336,7 @@ std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const T
   for (int e = 0; e < spec.epochs; ++e) {
     const double A = 2 * kPi * U(rng), P = (30 * U(rng) - 15) * kDeg, R = 2 * kPi * U(rng) - kPi;
     // f_H = Tx(R) Ty(P) Tz(A) f_N, from active rotations.
-    const Eigen::Matrix3d H_N = (Eigen::AngleAxisd(A, Eigen::Vector3d::UnitZ()) *
-                                 Eigen::AngleAxisd(P, Eigen::Vector3d::UnitY()) *
-                                 Eigen::AngleAxisd(R, Eigen::Vector3d::UnitX()))
-                                    .toRotationMatrix()
-                                    .transpose();
+    const Eigen::Matrix3d H_N = detail::housing_from_nav(A, P, R);
     const double range = spec.min_range_m + (spec.max_range_m - spec.min_range_m) * U(rng);
     const double off = 30 * kDeg * std::sqrt(U(rng)), dir = 2 * kPi * U(rng);
     const Eigen::Vector3d ahead_H(std::cos(off), std::sin(off) * std::cos(dir), std::sin(off) * std::sin(dir));

@@ -13,6 +13,7 @@
 #include "hddcal/core/nonlinearity.hpp"
 #include "hddcal/core/parameter_id.hpp"
 #include "hddcal/core/recording.hpp"
+#include "hddcal/core/thermal.hpp"
 
 namespace hddcal {
 
@@ -46,6 +47,9 @@ struct TriadCalibration {
   /// Per-axis non-linearity (core/nonlinearity.hpp), where the recording showed one: the
   /// general model chooses it by cross-validation (docs/model.md). Unset means linear.
   std::optional<AxisNonlinearity> nonlinearity;
+  /// Thermal drift of the offset and sensitivity (core/thermal.hpp), where a thermal recording
+  /// showed one (calibrate --thermal). Unset: the readings do not depend on temperature.
+  std::optional<TriadThermal> thermal;
 
   /// C_sensor_housing: maps housing coordinates to sensor coordinates.
   Eigen::Matrix3d C_sensor_housing() const;
@@ -174,11 +178,32 @@ struct Calibration {
   /// The recording it was made from, as its JSON names it ("source"; empty: not known).
   std::string source;
 
+  /// The thermal calibration's range and record (calibrate --thermal); unset without one.
+  std::optional<ThermalCalibration> thermal;
+
   /// The triad of this name; throws ArgumentError if absent.
   const TriadCalibration& triad(const std::string& name) const;
   const TriadCalibration* find(const std::string& name) const;
   /// The accelerometer's calibration (the triad of kind Accelerometer); null if none.
   const TriadCalibration* accelerometer() const;
 };
+
+/// A row's readings as they would read at the thermal calibration's T_ref.
+struct CompensatedReadings {
+  std::vector<Eigen::Vector3d> readings;     ///< per triad (mg or nT), the row's order
+  /// Per triad the covariance the thermal coefficients' uncertainty gives them (unit²), zero
+  /// where the triad does not drift.
+  std::vector<Eigen::Matrix3d> covariance;
+  /// Per triad the factor k(ΔT) a small change of the reading (a coil's amplitude) is divided by.
+  std::vector<Eigen::Vector3d> sensitivity;
+  ThermalStatus status = ThermalStatus::None;
+};
+/// The readings (per triad of `triads`, mg or nT) of a row at `temperature_c` (°C; unset: the
+/// row has none, read at T_ref) compensated with the calibration's thermal terms (`calibration`
+/// may be null: the readings unchanged, status None). Throws ArgumentError for a temperature
+/// outside kMin/kMaxPlausibleTemperatureC.
+CompensatedReadings compensate_temperature(const Calibration* calibration, const std::vector<Triad>& triads,
+                                           const std::vector<Eigen::Vector3d>& readings,
+                                           std::optional<double> temperature_c);
 
 }  // namespace hddcal

@@ -57,6 +57,7 @@ struct Step {
   int index = 0;                         ///< order within its rotation (and group), from 0
   std::optional<double> nominal_deg;     ///< nominal rotation angle (deg); approximate only
   std::optional<double> time_s;          ///< time of the step (s), where recorded
+  std::optional<double> temperature_c;   ///< the unit's temperature (°C), where recorded
   std::vector<Eigen::Vector3d> readings; ///< per triad, in Recording::triads order (mg or nT)
   std::size_t line = 0;                  ///< 1-based line in the source file; 0 if synthetic
 };

@@ -6,6 +6,7 @@
 #include "hddcal/core/recording.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
 #include "hddcal/estimation/paper_calibrator.hpp"
+#include "hddcal/estimation/thermal_calibrator.hpp"
 
 namespace hddcal {
 
@@ -13,6 +14,7 @@ struct CalibrationOptions {
   Method method = Method::Ml;  ///< ml (the most accurate, the default) or the paper's criteria
   MlOptions ml;                ///< used by Method::Ml
   PaperOptions paper;          ///< used by Method::Paper
+  ThermalOptions thermal;      ///< used with a thermal recording
 
   /// Throws ArgumentError naming the first option out of its range (of the chosen method).
   void validate() const;
@@ -21,5 +23,10 @@ struct CalibrationOptions {
 /// Calibrates `recording` with the chosen method. Throws ArgumentError (options),
 /// ObservabilityError (what the recording cannot determine), SolverError.
 Calibration calibrate(const Recording& recording, const CalibrationOptions& options = {});
+
+/// Calibrates `procedure` as above, then its thermal terms from the chamber recording `thermal`
+/// (calibrate_thermal, estimation/thermal_calibrator.hpp): the calibration at T_ref is the
+/// procedure's, with each triad's drift beside it. Throws as above and as calibrate_thermal.
+Calibration calibrate(const Recording& procedure, const Recording& thermal, const CalibrationOptions& options);
 
 }  // namespace hddcal

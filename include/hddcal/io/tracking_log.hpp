@@ -22,6 +22,8 @@ struct EpochSamples {
   std::vector<std::vector<Eigen::Vector3d>> readings;  ///< [sample][triad] (mg, nT)
   std::vector<int> coil_state;   ///< per sample −1, 0, +1, where the log has the column; else empty
   std::optional<Eigen::Vector3d> moment_N;  ///< coil_m_n/e/d of its first sample (A·m²), where present
+  /// The mean of its samples' temperature_c (°C), where the log has the column and a value.
+  std::optional<double> temperature_c;
 };
 
 /// Reads a tracking log: `on_header` once with the triads (acc first, then mag1…magN), then

@@ -82,6 +82,9 @@ struct ReportInput {
   const Calibration* calibration = nullptr;
   /// The procedure it came from: the turn plots and residuals need it; may be null.
   const Recording* recording = nullptr;
+  /// The thermal chamber recording the calibration's thermal terms came from: each shot's
+  /// magnitude before and after the compensation; may be null.
+  const Recording* thermal_recording = nullptr;
   std::optional<ReportTracking> tracking;
   std::optional<ReportPath> path;
   std::optional<ReportRun> run;

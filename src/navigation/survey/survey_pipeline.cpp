@@ -21,11 +21,26 @@ std::optional<ReferencePrior> reference_prior(const SurveyRunOptions& o) {
                         deg2rad(o.reference_dip_sigma_deg.value_or(model.inclination_deg))};
 }
 
-/// Each row's readings in the housing frame (calibrated where a calibration is given).
-std::vector<std::vector<Eigen::Vector3d>> housing_readings(const SensorLog& log, const Calibration* cal) {
-  std::vector<std::vector<Eigen::Vector3d>> out;
+/// Each row's readings compensated for its temperature (compensate_temperature).
+std::vector<CompensatedReadings> compensated_rows(const SensorLog& log, const Calibration* cal) {
+  std::vector<CompensatedReadings> out;
   out.reserve(log.rows.size());
   for (const auto& row : log.rows) {
+    try {
+      out.push_back(compensate_temperature(cal, log.triads, row.readings, row.temperature_c));
+    } catch (const ArgumentError& e) {
+      throw InputError(log.source, row.line, 1, e.what());
+    }
+  }
+  return out;
+}
+
+/// Each row's readings in the housing frame (calibrated where a calibration is given).
+std::vector<std::vector<Eigen::Vector3d>> housing_readings(const SensorLog& log, const std::vector<CompensatedReadings>& rows,
+                                                           const Calibration* cal) {
+  std::vector<std::vector<Eigen::Vector3d>> out;
+  out.reserve(rows.size());
+  for (const auto& row : rows) {
     std::vector<Eigen::Vector3d> r;
     for (std::size_t k = 0; k < log.triads.size(); ++k)
       r.push_back(cal ? cal->triad(log.triads[k].name).to_housing(row.readings[k]) : row.readings[k]);
@@ -77,6 +92,7 @@ void SurveyRunOptions::validate() const {
 SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyRunOptions& options) {
   options.validate();
   SurveyRun run;
+  const std::vector<CompensatedReadings> rows = compensated_rows(log, cal);
   // The noise per triad: given, or the calibration's estimate; without either, no σ.
   std::optional<std::vector<double>> noise;
   try {
@@ -93,7 +109,7 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
       if (log.triads[k].kind == TriadKind::Magnetometer && options.interference.mag_sigma_nT == 0)
         io.mag_sigma_nT = std::max(io.mag_sigma_nT, (*noise)[k]);
     }
-    run.interference = estimate_interference(log.triads, housing_readings(log, cal), reference_prior(options), io,
+    run.interference = estimate_interference(log.triads, housing_readings(log, rows, cal), reference_prior(options), io,
                                              row_labels(log));
   }
   run.options = cal ? with_calibration_references(options.survey, *cal) : options.survey;
@@ -101,12 +117,13 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
   corrected.interference_H = run.interference.correction();
   const double dec_var = std::pow(deg2rad(options.declination_sigma_deg.value_or(0.0)), 2);
   run.stations.reserve(log.rows.size());
-  for (const auto& row : log.rows) {
+  for (const auto& row : rows) {
     SurveyRunStation s;
+    s.thermal = row.status;
     s.station = survey_station(log.triads, row.readings, cal, corrected);
     if (!run.interference.empty()) s.uncorrected = survey_station(log.triads, row.readings, cal, run.options);
     if (noise) {
-      s.sigma = survey_sigma(log.triads, row.readings, cal, *noise, &run.interference);
+      s.sigma = survey_sigma(log.triads, row.readings, cal, *noise, &run.interference, &row.covariance);
       if (options.declination_sigma_deg) s.sigma_azimuth_true = std::sqrt(s.sigma->covariance(0, 0) + dec_var);
     }
     run.stations.push_back(std::move(s));

@@ -70,8 +70,10 @@ Eigen::Matrix3d interference_covariance(const std::vector<Triad>& triads, const 
 
 SurveySigma survey_sigma(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
                          const Calibration* cal, const std::vector<double>& noise,
-                         const InterferenceEstimate* interference) {
-  if (noise.size() != triads.size() || readings.size() != triads.size())
+                         const InterferenceEstimate* interference,
+                         const std::vector<Eigen::Matrix3d>* reading_covariance) {
+  if (noise.size() != triads.size() || readings.size() != triads.size() ||
+      (reading_covariance && reading_covariance->size() != triads.size()))
     throw ArgumentError("survey_sigma: one reading and one noise σ per triad are needed");
   const bool corrected = interference && !interference->empty();
   if (corrected && interference->field_map.size() != triads.size())
@@ -79,17 +81,21 @@ SurveySigma survey_sigma(const std::vector<Triad>& triads, const std::vector<Eig
   SurveyOptions options;
   if (corrected) options.interference_H = interference->correction();
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  // The readings' noise: Σ_k σ_k² J_k J_kᵀ, J_k the derivative by triad k's reading.
+  // The readings' noise and further covariance: Σ_k J_k (σ_k² I + Σ_k) J_kᵀ, J_k the derivative
+  // by triad k's reading.
   for (std::size_t k = 0; k < triads.size(); ++k) {
     const double h = kStepOfSigma * noise[k];
+    Eigen::Matrix3d J;
     for (int a = 0; a < 3; ++a) {
       std::vector<Eigen::Vector3d> plus = readings, minus = readings;
       plus[k][a] += h, minus[k][a] -= h;
-      const Eigen::Vector3d d =
+      J.col(a) =
           angle_difference(survey_angles(triads, plus, cal, options), survey_angles(triads, minus, cal, options)) /
           (2 * h);
-      cov += noise[k] * noise[k] * d * d.transpose();
     }
+    Eigen::Matrix3d S = noise[k] * noise[k] * Eigen::Matrix3d::Identity();
+    if (reading_covariance) S += (*reading_covariance)[k];
+    cov += J * S * J.transpose();
   }
   // The calibration's uncertainty: per triad J_c C_k J_cᵀ over [γ, δ, ε, o].
   if (cal)

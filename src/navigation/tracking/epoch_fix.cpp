@@ -42,6 +42,7 @@ EpochFix locate_epoch(const std::vector<Triad>& triads, const DemodulatedEpoch& 
   o = weighted(std::move(o), d);
   FixInputSigma sigma;
   sigma.earth_noise = d.earth_sigma;
+  sigma.earth_covariance = d.earth_covariance;
   sigma.coil_covariance = d.coil_covariance;
   sigma.moment_rel_sigma = moment_rel_sigma;
   sigma.mag_position_sigma_m = mag_position_sigma_m;

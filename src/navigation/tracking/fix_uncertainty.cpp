@@ -106,6 +106,18 @@ Eigen::Matrix3d calibration_share(const FixDerivative& d, const std::vector<Tria
   return cov;
 }
 
+/// A further covariance of each Earth-field reading: per triad J S_k Jᵀ over its components.
+Eigen::Matrix3d earth_covariance_share(const FixDerivative& d, const std::vector<Eigen::Matrix3d>& S) {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t k = 0; k < S.size(); ++k) {
+    if (S[k].isZero(0.0)) continue;
+    cov += d.correlated(S[k], [k](Eigen::Index a, double s) {
+      return Perturbation{s, [k, a](double h, auto& e, auto&, auto&, auto&, auto&) { e[k][a] += h; }};
+    });
+  }
+  return cov;
+}
+
 /// The result from the covariance: σ, the horizontal 95 % ellipse, the coil fields' SNR.
 FixUncertainty uncertainty_of(const Eigen::Matrix3d& cov, const std::vector<Eigen::Vector3d>& coil,
                               const FixInputSigma& sigma) {
@@ -129,7 +141,8 @@ FixUncertainty fix_uncertainty(const std::vector<Triad>& triads, const std::vect
                                const std::vector<Eigen::Vector3d>& coil, const Eigen::Vector3d& moment_N,
                                const Calibration* cal, const TrackingOptions& options, const FixInputSigma& sigma,
                                const CoilFix& fix) {
-  if (sigma.earth_noise.size() != triads.size())
+  if (sigma.earth_noise.size() != triads.size() ||
+      (!sigma.earth_covariance.empty() && sigma.earth_covariance.size() != triads.size()))
     throw ArgumentError("fix_uncertainty: one Earth-field noise σ per triad is needed");
   FixDerivative derivative{triads, earth, coil, moment_N, cal, options};
   derivative.start.initial_N = fix.position_N;
@@ -141,6 +154,7 @@ FixUncertainty fix_uncertainty(const std::vector<Triad>& triads, const std::vect
   }
   if (sigma.coil_covariance) cov += coil_covariance_share(derivative, *sigma.coil_covariance, coil.size());
   if (cal && sigma.calibration) cov += calibration_share(derivative, triads, *cal);
+  if (!sigma.earth_covariance.empty()) cov += earth_covariance_share(derivative, sigma.earth_covariance);
   return uncertainty_of(cov, coil, sigma);
 }
 

@@ -60,6 +60,34 @@ std::optional<FixInputSigma> input_sigma(const std::vector<Triad>& triads, const
   return s;
 }
 
+/// An epoch's Earth-field and coil readings at T_ref: the half-sums compensated, each coil
+/// field (a small change on the Earth's) divided by its magnetometer's k(ΔT) (and its
+/// covariance with it); the thermal coefficients' covariance of the half-sums in `earth_cov`.
+ThermalStatus compensate_epoch(const Calibration* cal, const std::vector<Triad>& triads, std::optional<double> temperature_c,
+                               std::vector<Eigen::Vector3d>& earth, std::vector<Eigen::Vector3d>& coil,
+                               Eigen::MatrixXd* coil_covariance, std::vector<Eigen::Matrix3d>& earth_cov,
+                               const std::string& source, std::size_t line) {
+  CompensatedReadings c;
+  try {
+    c = compensate_temperature(cal, triads, earth, temperature_c);
+  } catch (const ArgumentError& e) {
+    throw InputError(source, line, 1, e.what());
+  }
+  if (c.status == ThermalStatus::None) return c.status;
+  earth = c.readings;
+  earth_cov = c.covariance;
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(3 * static_cast<Eigen::Index>(coil.size()));
+  for (std::size_t k = 0, m = 0; k < triads.size(); ++k) {
+    if (triads[k].kind != TriadKind::Magnetometer || m >= coil.size()) continue;
+    coil[m] = coil[m].cwiseQuotient(c.sensitivity[k]);
+    scale.segment<3>(3 * static_cast<Eigen::Index>(m)) = c.sensitivity[k].cwiseInverse();
+    ++m;
+  }
+  if (coil_covariance && coil_covariance->rows() == scale.size())
+    *coil_covariance = scale.asDiagonal() * *coil_covariance * scale.asDiagonal();
+  return c.status;
+}
+
 }  // namespace
 
 void TrackRunOptions::validate() const {
@@ -86,9 +114,14 @@ TrackRun track_recording(const SensorLog& log, const Calibration* cal, const Tra
     e.epoch = epoch_col < row.ids.size() ? row.ids[epoch_col] : std::to_string(i);
     e.line = row.line;
     const Eigen::Vector3d m = moment_of(o, row.coil_moment_N, log.source, row.line);
-    e.fix = locate_coil(log.triads, row.readings, row.coil, m, cal, o.tracking);
-    if (sigma) e.uncertainty = fix_uncertainty(log.triads, row.readings, row.coil, m, cal, o.tracking, *sigma, e.fix);
-    e.quality = assess(log.triads, row.readings, cal, o, e.fix, e.uncertainty ? &*e.uncertainty : nullptr);
+    std::vector<Eigen::Vector3d> earth = row.readings, coil = row.coil;
+    std::optional<FixInputSigma> s = sigma;
+    std::vector<Eigen::Matrix3d> earth_cov;
+    e.thermal = compensate_epoch(cal, log.triads, row.temperature_c, earth, coil, nullptr, earth_cov, log.source, row.line);
+    if (s) s->earth_covariance = earth_cov;
+    e.fix = locate_coil(log.triads, earth, coil, m, cal, o.tracking);
+    if (s) e.uncertainty = fix_uncertainty(log.triads, earth, coil, m, cal, o.tracking, *s, e.fix);
+    e.quality = assess(log.triads, earth, cal, o, e.fix, e.uncertainty ? &*e.uncertainty : nullptr);
     if (o.raw_fixes && cal) e.raw = locate_coil(log.triads, row.readings, row.coil, m, nullptr, o.tracking);
     run.epochs.push_back(std::move(e));
   }
@@ -107,14 +140,17 @@ TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, co
         check_triads(t, cal, o);
       },
       [&](const EpochSamples& s) {
-        const DemodulatedEpoch d = demodulate_epoch(run.triads, s, o.demodulation, run.source);
+        DemodulatedEpoch d = demodulate_epoch(run.triads, s, o.demodulation, run.source);
+        const DemodulatedEpoch raw = d;
+        const ThermalStatus thermal = compensate_epoch(cal, run.triads, s.temperature_c, d.earth, d.coil,
+                                                       &d.coil_covariance, d.earth_covariance, run.source, s.first_line);
         const Eigen::Vector3d m = moment_of(o, s.moment_N, run.source, s.first_line);
         const EpochFix f = locate_epoch(run.triads, d, m, cal, o.tracking, synchronous, o.moment_rel_sigma,
                                         o.mag_position_sigma_m);
         TrackedEpoch e;
-        e.epoch = s.epoch, e.line = s.first_line, e.fix = f.fix, e.uncertainty = f.uncertainty;
+        e.epoch = s.epoch, e.line = s.first_line, e.fix = f.fix, e.uncertainty = f.uncertainty, e.thermal = thermal;
         e.quality = assess(run.triads, d.earth, cal, o, f.fix, &f.uncertainty);
-        if (o.raw_fixes && cal) e.raw = fix_epoch(run.triads, d, m, nullptr, o.tracking, synchronous);
+        if (o.raw_fixes && cal) e.raw = fix_epoch(run.triads, raw, m, nullptr, o.tracking, synchronous);
         e.samples = d.samples_used, e.frequency_hz = d.frequency_hz;
         run.epochs.push_back(std::move(e));
       },

@@ -196,6 +196,34 @@
       });
   }
 
+  function thermal(th) {
+    root.append(el("h2", {}, "Temperature"));
+    root.append(el("p", { class: "note" }, `Each triad's offset drift w(T) and sensitivity k(T) − 1 per axis, fitted to the thermal ` +
+      `recording (${fmt(th.min_c, 1)} … ${fmt(th.max_c, 1)} °C; the curves run a tenth beyond it, where they extrapolate) ` +
+      `relative to T_ref = ${fmt(th.reference_c, 1)} °C, with the 2σ band of the coefficients' covariance; and each chamber ` +
+      `shot's corrected magnitude, less its mean, before and after the compensation. ` + th.notes.join(" ")));
+    const grid = el("div", { class: "grid" });
+    root.append(grid);
+    const band = (label, T, q) => {
+      const sets = [];
+      q.forEach((ax, a) => {
+        sets.push({ label: `${AXES[a]}`, points: pts(T, ax.value), color: COLORS[a], line: true });
+        sets.push({ label: a === 0 ? "±2σ" : "", points: pts(T, ax.value.map((v, i) => v + ax.band[i])), color: COLORS[a], line: true, dash: [3, 3] });
+        sets.push({ label: "", points: pts(T, ax.value.map((v, i) => v - ax.band[i])), color: COLORS[a], line: true, dash: [3, 3] });
+      });
+      return sets;
+    };
+    const legend = { plugins: { legend: { labels: { filter: (item) => item.text !== "" } } } };
+    for (const tr of th.triads) {
+      if (tr.offset) chart(grid, `${tr.name}: offset drift (degree ${tr.offset_degree})`, "temperature (°C)", `w (${tr.unit})`, band("w", tr.temperature_c, tr.offset), "", legend);
+      if (tr.sensitivity_ppm) chart(grid, `${tr.name}: sensitivity (degree ${tr.sensitivity_degree})`, "temperature (°C)", "k − 1 (ppm)", band("k", tr.temperature_c, tr.sensitivity_ppm), "", legend);
+      if (tr.magnitude) chart(grid, `${tr.name}: chamber shots' |f| − mean`, "temperature (°C)", tr.unit, [
+        { label: "uncompensated", points: pts(tr.magnitude.temperature_c, tr.magnitude.raw), color: COLORS[3], radius: 2.5 },
+        { label: "compensated", points: pts(tr.magnitude.temperature_c, tr.magnitude.compensated), color: COLORS[2], radius: 2.5 },
+      ], tr.offset || tr.sensitivity_ppm ? "" : "No drift: no term lowered the held-out residual.");
+    }
+  }
+
   function residuals(res) {
     root.append(el("h2", {}, "Residuals per step"));
     if (!res.available) { root.append(el("p", { class: "note" }, "No residuals: " + res.note)); return; }
@@ -332,6 +360,7 @@
     if (data.calibration) calibrationTable(data.calibration);
     if (data.turns) turns(data.turns);
     if (data.nonlinearity) nonlinearity(data.nonlinearity);
+    if (data.thermal) thermal(data.thermal);
     if (data.residuals) residuals(data.residuals);
     if (data.tracking) tracking(data.tracking);
     if (data.path) borePath(data.path);

@@ -46,6 +46,8 @@ struct SurveyRunStation {
   std::optional<SurveySigma> sigma;      ///< noise, calibration and interference estimate
   std::optional<double> sigma_azimuth_true;  ///< rad: sigma's azimuth with the declination's σ
   std::optional<SurveyStation> uncorrected;  ///< without the interference correction (where made)
+  /// How the row's temperature was used (None: the calibration has no thermal terms).
+  ThermalStatus thermal = ThermalStatus::None;
 };
 
 struct SurveyRun {

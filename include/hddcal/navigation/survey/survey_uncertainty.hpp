@@ -30,10 +30,13 @@ struct SurveySigma {
 /// so the propagation follows exactly the orientation the survey reports. Without a
 /// calibration the raw readings are the housing frame and only the noise counts.
 ///   - where `interference` is a run's estimate (not empty), its covariance Σ_θ (J Σ_θ Jᵀ, J the
-///     derivative by θ); the angles are then those of the readings corrected by it.
+///     derivative by θ); the angles are then those of the readings corrected by it;
+///   - where `reading_covariance` is given (per triad, unit²), a further covariance of each
+///     reading, J_k Σ_k J_kᵀ: the thermal coefficients' (compensate_temperature).
 SurveySigma survey_sigma(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
                          const Calibration* calibration, const std::vector<double>& noise,
-                         const InterferenceEstimate* interference = nullptr);
+                         const InterferenceEstimate* interference = nullptr,
+                         const std::vector<Eigen::Matrix3d>* reading_covariance = nullptr);
 
 /// The noise σ per triad a calibration estimated (its noise_sigma), for survey_sigma;
 /// `acc_sigma_mg` / `mag_sigma_nT` > 0 override it. Throws ArgumentError when neither gives one.

@@ -48,6 +48,9 @@ struct DemodulatedEpoch {
   double time_s = 0.0;                  ///< the epoch's middle
   std::vector<Eigen::Vector3d> earth;   ///< per triad: acc mean (mg), magnetometer level a (nT)
   std::vector<double> earth_sigma;      ///< per triad: σ per component of those
+  /// Per triad a further covariance of `earth` (unit²), where one applies (the thermal
+  /// coefficients', compensate_temperature); empty: none.
+  std::vector<Eigen::Matrix3d> earth_covariance;
   std::vector<Eigen::Vector3d> coil;    ///< per magnetometer: the coil's field at positive current (nT)
   Eigen::MatrixXd coil_covariance;      ///< of the stacked coil fields (nT²), 3M × 3M
   /// The square wave: asynchronous, the frequency and phase estimated; synchronous, the

@@ -19,6 +19,9 @@ struct FixInputSigma {
   /// Per triad (the order of `triads`) the noise per component of the Earth-field (half-sum)
   /// reading: mg for the accelerometer, nT for magnetometers.
   std::vector<double> earth_noise;
+  /// Per triad a further covariance of the Earth-field reading (unit², correlated between its
+  /// components: the thermal coefficients', compensate_temperature); empty: none.
+  std::vector<Eigen::Matrix3d> earth_covariance;
   /// Noise per component of each coil-field (half-difference) reading (nT).
   double coil_noise_nT = 0.05;
   /// The full covariance of the stacked coil fields (3M × 3M, nT²), where known (a

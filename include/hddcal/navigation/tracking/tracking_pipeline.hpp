@@ -54,6 +54,8 @@ struct TrackedEpoch {
   std::optional<CoilFix> raw;                ///< without the calibration (TrackRunOptions::raw_fixes)
   std::size_t samples = 0;                   ///< logs: the samples the demodulation kept
   double frequency_hz = 0.0;                 ///< logs: the coil frequency used
+  /// How the epoch's temperature was used (None: the calibration has no thermal terms).
+  ThermalStatus thermal = ThermalStatus::None;
 };
 
 struct TrackRun {
