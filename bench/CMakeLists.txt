@@ -1,4 +1,4 @@
 find_package(benchmark REQUIRED)
-add_executable(hddcal_bench bench_calibrate.cpp bench_interference.cpp bench_tracking.cpp bench_segment.cpp bench_path.cpp bench_fusion.cpp bench_tracklog.cpp)
+add_executable(hddcal_bench bench_calibrate.cpp bench_interference.cpp bench_tracking.cpp bench_segment.cpp bench_path.cpp bench_fusion.cpp bench_tracklog.cpp bench_thermal.cpp)
 target_link_libraries(hddcal_bench PRIVATE hddcal::hddcal benchmark::benchmark hddcal_warnings)
 target_compile_definitions(hddcal_bench PRIVATE HDDCAL_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")

@@ -58,6 +58,7 @@ add_test(NAME cli_segment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/segment.s
 add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_hostile_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_tracklog COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tracklog.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME cli_thermal COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/thermal.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_path COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/path.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_path_hdd COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/path_hdd.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_fusion COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fusion.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)

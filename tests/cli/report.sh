@@ -30,6 +30,13 @@ run_check "$tmp/paper.html" 12
 "$hddcal" calibrate "$data/sap6/CF.procedure.csv" -o "$tmp/cf.json" --report "$tmp/cf.html" -q \
   && ok "calibrate --report (non-linear)" || bad "calibrate --report (non-linear)"
 run_check "$tmp/cf.html" 7 "$artifacts/report-nonlinear.png"
+# A thermal calibration (issue 27): 3 triads × 2 turns × 2 charts + 3 residual charts = 15, and
+# per drifting triad its offset and sensitivity against temperature with their 2σ bands and the
+# chamber shots' magnitude before and after (3 × 3 = 9): 24.
+(cd "$tmp" && "$hddcal" simulate --thermal th --preset random --seed 6 > /dev/null) && ok "simulate --thermal" || bad "simulate --thermal"
+"$hddcal" calibrate "$tmp/th.procedure.csv" --thermal "$tmp/th.thermal.csv" -o "$tmp/th.json" --report "$tmp/thermal.html" -q \
+  && ok "calibrate --thermal --report" || bad "calibrate --thermal --report"
+run_check "$tmp/thermal.html" 24 "$artifacts/report-thermal.png"
 # JG: the accelerometer also has a cross-coupling; its charts carry the whole correction at the
 # shots and the coefficients with their σ (7 charts again).
 "$hddcal" calibrate "$data/sap6/JG.procedure.csv" -o "$tmp/jg.json" --report "$tmp/jg.html" -q \

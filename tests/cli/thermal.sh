@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Issue 27: a unit whose offsets and sensitivities drift with temperature. simulate --thermal
+# (its own drift model) → calibrate --thermal → survey of stations at 10, 25, 45 and 75 °C.
+# Checks against the simulator's truth: the compensated azimuth at 75 °C as accurate as at
+# 25 °C, the uncompensated one tenths of a degree off; the thermal column; a unit that does not
+# drift gets no terms and the calibration without --thermal; the C header carries the arrays and
+# compiles; the report draws the temperature page; bad input refused in one line, nothing written.
+set -eu
+bin=$1
+source "$(dirname "$0")/lib.sh"
+cd "$tmp"
+"$bin" simulate --thermal u --preset random --seed 6 > /dev/null
+"$bin" calibrate u.procedure.csv --thermal u.thermal.csv -o cal.json --report rep.html > out.txt
+"$bin" calibrate u.procedure.csv -o cal0.json -q
+check "console: the thermal terms" grep -q "^thermal: T_ref 25.0 °C, 7 temperatures over -10.0 … 80.0 °C" out.txt
+"$bin" survey u.stations.csv --calibration cal.json -o s.csv > /dev/null
+"$bin" survey u.stations.csv --calibration cal0.json -o s0.csv > /dev/null
+verify() {
+  /usr/bin/python3 - "$@" <<'PY'
+import csv, json, math, sys
+truth = json.load(open("u.truth.json"))["stations"]
+def rms(path, T):
+    rows = list(csv.DictReader(open(path)))
+    assert len(rows) == len(truth)
+    d = [((float(r["azimuth_deg"]) - t["azimuth_deg"] + 180) % 360 - 180) for r, t in zip(rows, truth) if t["temperature_c"] == T]
+    return math.sqrt(sum(x * x for x in d) / len(d)), rows
+c25, rows = rms("s.csv", 25.0)
+c75, _ = rms("s.csv", 75.0)
+u75, rows0 = rms("s0.csv", 75.0)
+print(f"azimuth rms: compensated 25 °C {c25:.4f}°, 75 °C {c75:.4f}°; uncompensated 75 °C {u75:.4f}°")
+assert all(r["thermal"] == "compensated" for r in rows), "the thermal column"
+assert "thermal" not in rows0[0], "no thermal column without thermal terms"
+# One unit, 25 stations per temperature: the issue's 1.3 × + 0.01° with 0.02° for the sampling.
+assert c75 <= 1.3 * c25 + 0.03, "compensated at 75 °C"
+assert u75 > 0.15, "the drift is real"
+PY
+}
+check "survey against the truth" verify
+check "report: the temperature page" grep -q '"thermal":{"reference_c"' rep.html
+"$bin" export cal.json --format c-header -o c.h
+check "C header: the thermal arrays" grep -q "HDDCAL_MAG1_TH_SENSITIVITY\[3\]\[3\]" c.h
+check "C header: T_ref and the range" grep -q "#define HDDCAL_T_MAX_C 80" c.h
+if command -v cc > /dev/null; then check "C header compiles" cc -fsyntax-only -Wall -Werror -x c c.h; fi
+# A unit that does not drift: no terms, and every number of the calibration as without --thermal.
+"$bin" simulate --thermal n --preset random --seed 6 --drift-scale 0 > /dev/null
+"$bin" calibrate n.procedure.csv --thermal n.thermal.csv -o ncal.json -q
+"$bin" calibrate n.procedure.csv -o ncal0.json -q
+same() {
+  /usr/bin/python3 - <<'PY'
+import json
+a, b = json.load(open("ncal.json")), json.load(open("ncal0.json"))
+assert a["thermal"]["terms"] == [], a["thermal"]["terms"]
+for name, s in a["sensors"].items():
+    assert "thermal" not in s, name
+    assert s["misalignment_deg"] == b["sensors"][name]["misalignment_deg"] and s["offset"] == b["sensors"][name]["offset"], name
+PY
+}
+check "no drift: no terms, the same calibration" same
+# Bad input: one line naming the file, line and column (or the option); nothing written.
+refuse() {  # label, expected text, command...
+  local label=$1 text=$2; shift 2
+  rm -f bad.json
+  if "$@" > /dev/null 2> err.txt; then ko "$label: accepted"; return; fi
+  if [ -e bad.json ]; then ko "$label: output written"; return; fi
+  if [ "$(wc -l < err.txt)" != 1 ] || ! grep -q -e "$text" err.txt; then ko "$label: $(cat err.txt)"; return; fi
+  ok "$label: $(cat err.txt)"
+}
+awk -F, -v OFS=, 'NR == 3 {$5 = "298.15"} {print}' u.thermal.csv > k.csv
+refuse "a temperature in kelvin" "k.csv:3:.*temperature_c 298.15 °C is outside -60 … 200 °C" \
+  "$bin" calibrate u.procedure.csv --thermal k.csv -o bad.json
+awk -F, -v OFS=, '$5 == "-10.00" || $5 == "5.00" || NR == 1' u.thermal.csv > two.csv
+refuse "two temperatures" "two.csv has 2 temperature(s); at least 3 are needed" \
+  "$bin" calibrate u.procedure.csv --thermal two.csv -o bad.json
+cut -d, -f1-3,5- u.procedure.csv > nt.csv
+refuse "no T_ref" "the procedure has no temperature_c column" "$bin" calibrate nt.csv --thermal u.thermal.csv -o bad.json
+check "--t-ref gives it" "$bin" calibrate nt.csv --thermal u.thermal.csv --t-ref 25 -o tref.json -q
+refuse "--t-ref without --thermal" "--t-ref" "$bin" calibrate u.procedure.csv --t-ref 25 -o bad.json
+finish
