@@ -215,6 +215,7 @@ def track(
     mag_sigma_nT: float = 0.0,
     coil_moment_sigma: float = 0.0,
     mag_position_sigma_m: float = 0.0,
+    temperature_c: Optional[Sequence[Optional[float]]] = None,
 ) -> dict[str, Any]:
     """Coil position per epoch; keys epoch, position_N (n, 3; m, NED), range_m, residual_nT,
     azimuth_deg, pitch_deg, roll_deg, quality, and (NaN where the noise is unknown)

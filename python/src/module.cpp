@@ -622,6 +622,10 @@ py::dict tracking_dict(const TrackRun& run) {
   d["azimuth_deg"] = to_array(az), d["pitch_deg"] = to_array(pitch), d["roll_deg"] = to_array(roll);
   d["ellipse_major_m"] = to_array(major), d["ellipse_minor_m"] = to_array(minor), d["ellipse_azimuth_deg"] = to_array(ell);
   d["snr"] = to_array(snr), d["quality"] = quality;
+  std::vector<std::string> thermal;
+  for (const auto& e : run.epochs) thermal.push_back(to_string(e.thermal));
+  const bool any = !run.epochs.empty() && run.epochs.front().thermal != ThermalStatus::None;
+  d["thermal"] = any ? py::object(py::cast(thermal)) : py::object(py::none());
   if (run.from_log) d["coil_frequency_hz"] = to_array(freq), d["samples"] = to_array(samples);
   return d;
 }
@@ -631,7 +635,8 @@ void bind_track(py::module_& m) {
   m.def("track", [](const Array& earth, const Array& coil, const Array& moment_N, const py::object& calibration,
                     const std::optional<std::vector<std::string>>& triads, const std::optional<Array>& mag_positions_H,
                     const std::optional<Array>& initial_N, double coil_noise_nT, double acc_sigma_mg,
-                    double mag_sigma_nT, double coil_moment_sigma, double mag_position_sigma_m) {
+                    double mag_sigma_nT, double coil_moment_sigma, double mag_position_sigma_m,
+                    const std::optional<std::vector<std::optional<double>>>& temperature_c) {
         const std::optional<Calibration> cal = optional_calibration(calibration);
         const std::size_t k = triads_in(earth);
         SensorLog log;
@@ -642,9 +647,12 @@ void bind_track(py::module_& m) {
         const auto c = rows_of_vectors(coil, "coil", k - 1);
         if (c.size() != e.size()) throw ArgumentError("coil: one row per epoch of earth expected");
         const auto m = vectors_of(moment_N, "moment_N", e.size());
+        if (temperature_c && temperature_c->size() != e.size())
+          throw ArgumentError("temperature_c: one value (or None) per epoch of earth expected");
         for (std::size_t i = 0; i < e.size(); ++i) {
           SensorLog::Row r;
           r.line = i + 1, r.readings = e[i], r.coil = c[i], r.coil_moment_N = m[i];
+          if (temperature_c) r.temperature_c = (*temperature_c)[i];
           log.rows.push_back(std::move(r));
         }
         TrackRunOptions o;
@@ -663,6 +671,7 @@ void bind_track(py::module_& m) {
         py::arg("triads") = py::none(), py::arg("mag_positions_H") = py::none(), py::arg("initial_N") = py::none(),
         py::arg("coil_noise_nT") = TrackingOptions{}.coil_noise_nT, py::arg("acc_sigma_mg") = 0.0,
         py::arg("mag_sigma_nT") = 0.0, py::arg("coil_moment_sigma") = 0.0, py::arg("mag_position_sigma_m") = 0.0,
+        py::arg("temperature_c") = py::none(),
         R"doc(Locates the excitation coil for each epoch (the pipeline `track` runs).
 
 earth: array (n, triads, 3) of raw half-sum readings (mg, nT), accelerometer first.
@@ -671,6 +680,8 @@ moment_N: the coil's moment in N (A·m²): a 3-vector or an array (n, 3).
 mag_positions_H: magnetometer positions in H (m), default ±0.5 m on the axis.
 acc_sigma_mg, mag_sigma_nT: the Earth-field noise per reading (0 = the calibration's estimate);
 coil_moment_sigma (relative), mag_position_sigma_m: the other input σ.
+temperature_c: each epoch's temperature (°C; None for one without), for a calibration with
+thermal terms: the readings compensated at it ("thermal" says how, as survey()).
 Returns a dict: epoch, position_N (n, 3; m, north-east-down, coil relative to the reference
 point), range_m, residual_nT, the unit's azimuth_deg/pitch_deg/roll_deg, quality ("ok" or
 its reasons), and where the noise is known covariance_N (n, 3, 3; m²), sigma_N, the
