@@ -95,7 +95,7 @@ void BM_CalibrateNonlinearSearch(benchmark::State& state) {
   state.SetComplexityN(static_cast<std::int64_t>(rec.steps.size()));
 }
 BENCHMARK(BM_CalibrateNonlinearSearch)
-    ->ArgsProduct({{8, 24, 84}, {0, 1}})
+    ->ArgsProduct({{8, 24, 84, 500, 2000}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 // One run of the Monte Carlo (simulate, Cramér–Rao bound, ml and paper), single-threaded.

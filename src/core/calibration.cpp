@@ -16,7 +16,7 @@ constexpr detail::EnumNames<RollReference, 2> kRollReferences{
     {{RollReference::Housing, "housing"}, {RollReference::Accelerometer, "accelerometer"}}};
 constexpr detail::EnumNames<ParameterStatus, 2> kStatuses{
     {{ParameterStatus::Determined, "determined"}, {ParameterStatus::Fixed, "fixed"}}};
-constexpr detail::EnumNames<FlagCode, 9> kFlagCodes{{{FlagCode::NominalAngleMismatch, "nominal_angle_mismatch"},
+constexpr detail::EnumNames<FlagCode, 10> kFlagCodes{{{FlagCode::NominalAngleMismatch, "nominal_angle_mismatch"},
                                                     {FlagCode::LargeTilt, "large_tilt"},
                                                     {FlagCode::OutlierStep, "outlier_step"},
                                                     {FlagCode::NotConverged, "not_converged"},
@@ -24,6 +24,7 @@ constexpr detail::EnumNames<FlagCode, 9> kFlagCodes{{{FlagCode::NominalAngleMism
                                                     {FlagCode::LargeNonOrthogonality, "large_non_orthogonality"},
                                                     {FlagCode::ScalarStartSphere, "scalar_start_sphere"},
                                                     {FlagCode::RollRelativeToAccelerometer, "roll_relative_to_accelerometer"},
+                                                    {FlagCode::RobustLossOff, "robust_loss_off"},
                                                     {FlagCode::Other, "other"}}};
 }  // namespace
 

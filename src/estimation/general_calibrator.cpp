@@ -79,17 +79,6 @@ constexpr double kMinHeldOutGain = 0.10;
 Calibration general_result(detail::GeneralProblem& model, const detail::RobustFit& fit, const Recording& rec,
                            const MlOptions& options);
 
-/// Recordings of more shots than this are not cross-validated for non-linear terms: the search
-/// costs 2 folds × 3 degree changes per triad (2 more for a triad with P2, its cross-coupling)
-/// fits of the model per round of the search: about 20 for a 3-triad unit.
-constexpr std::size_t kMaxCrossValidationShots = 100;
-
-/// True when the recording could be cross-validated (two roll groups, auto) but is too large.
-bool cross_validation_skipped(const Recording& rec, const MlOptions& options) {
-  return options.nonlinear_auto && options.nonlinear_shape.empty() && roll_groups(rec).size() >= 2 &&
-         rec.steps.size() > kMaxCrossValidationShots;
-}
-
 /// A general model fitted to one recording, with what it refers to.
 struct GeneralFit {
   detail::GeneralStart start;
@@ -97,16 +86,23 @@ struct GeneralFit {
   detail::RobustFit fit;
 };
 
-/// The general model of `rec` with per-triad non-linear terms `shape`, fitted robustly.
-GeneralFit fit_general(const Recording& rec, const MlOptions& options, const std::vector<NonlinearShape>& shape) {
+/// The general model of `rec` with per-triad non-linear terms `shape`, fitted robustly: from
+/// its own start, or from `warm` (the parameters of an earlier fit of these steps) with that
+/// fit's noise `sigma` taken as known.
+GeneralFit fit_general(const Recording& rec, const MlOptions& options, const std::vector<NonlinearShape>& shape,
+                       const detail::GeneralParameters* warm = nullptr, const std::vector<double>* sigma = nullptr) {
   const bool scalar = scalar_on(rec, options);
   const auto groups = roll_groups(rec);
   const std::vector<int> group_of = group_of_steps(rec, groups, options.coverage);
   GeneralFit f;
-  f.start = detail::general_start(rec, group_of, groups.size(), scalar, options.gravity_mg);
+  f.start = warm ? detail::GeneralStart{*warm, {}}
+                 : detail::general_start(rec, group_of, groups.size(), scalar, options.gravity_mg);
   f.model = std::make_unique<detail::GeneralProblem>(rec, group_of, f.start.parameters, scalar, options.estimate_tilt,
                                                      shape);
-  f.fit = detail::fit_robustly(*f.model, rec, options, "ml fit (general model)");
+  // A warm fold only ranks candidates by their held-out spread: the intermediate solves' ends
+  // (robust_fit.hpp) place it within 1e-2 of ½χ² of its optimum.
+  f.fit = detail::fit_robustly(*f.model, rec, options, "ml fit (general model)", warm ? sigma : nullptr,
+                               warm ? detail::SolveStage::Intermediate : detail::SolveStage::Final);
   return f;
 }
 
@@ -121,22 +117,73 @@ Recording subset(const Recording& rec, Keep keep) {
   return out;
 }
 
-/// The pointing spread (deg) of roll group `group` under a calibration fitted, with the terms
-/// `shape`, to every other step: the shots of the group as a survey would see them (gravity
-/// from the accelerometer, the field the mean of the magnetometers, core/pointing.hpp).
-double held_out_spread(const Recording& rec, const MlOptions& options, const std::vector<NonlinearShape>& shape,
-                       const std::string& group) {
-  auto in_group = [&](const Step& s) { return s.rotation == StepKind::Roll && s.group == group; };
-  const Recording train = subset(rec, [&](const Step& s) { return !in_group(s); });
+/// Folds of at most this many shots are fitted from their own start, as the whole recording is;
+/// larger ones from the whole recording's solution (the cost of a fold is then a few solver
+/// steps). A fold's solution is a local optimum of a robust, non-linear fit: on the small real
+/// recordings (SAP6, 24 shots) the two starts can end apart by a tenth of the spread.
+constexpr std::size_t kFreshFoldShots = 100;
+
+/// A fold of the cross-validation: the recording without one roll group, and where the
+/// search's fits of it start (the solution of the last candidate taken; first the whole
+/// recording's fit restricted to these steps).
+struct Fold {
+  std::string group;
+  Recording train;
+  detail::GeneralParameters start;
+};
+
+/// What the search compares: the non-linear terms, and whether the robust loss weighs the shots
+/// (least squares otherwise: a systematic non-linearity is then not taken for outliers).
+struct Candidate {
+  std::vector<NonlinearShape> shape;
+  bool robust = true;
+};
+
+/// The parameters `p` of the whole recording (`group_of` its steps' roll groups) for the fold
+/// without roll group `dropped`: that group's steps and pointing removed.
+detail::GeneralParameters fold_parameters(const detail::GeneralParameters& p, const std::vector<int>& group_of,
+                                          int dropped) {
+  detail::GeneralParameters out = p;
+  out.phi.clear(), out.q.clear(), out.psi.clear();
+  for (std::size_t i = 0; i < group_of.size(); ++i) {
+    if (group_of[i] == dropped) continue;
+    out.phi.push_back(p.phi[i]), out.q.push_back(p.q[i]), out.psi.push_back(p.psi[i]);
+  }
+  out.pointing.erase(out.pointing.begin() + dropped);
+  return out;
+}
+
+/// The folds of `rec`, each started from `whole` (the recording's fit).
+std::vector<Fold> make_folds(const Recording& rec, const MlOptions& options, const detail::GeneralParameters& whole) {
+  const auto groups = roll_groups(rec);
+  const std::vector<int> group_of = group_of_steps(rec, groups, options.coverage);
+  std::vector<Fold> folds;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    auto in_group = [&](const Step& s) { return s.rotation == StepKind::Roll && s.group == groups[g]; };
+    folds.push_back({groups[g], subset(rec, [&](const Step& s) { return !in_group(s); }),
+                     fold_parameters(whole, group_of, static_cast<int>(g))});
+  }
+  return folds;
+}
+
+/// The pointing spread (deg) of a fold's held-out roll group under a calibration fitted to the
+/// fold with `candidate`, started from the fold's start with the noise `sigma`: the shots of the
+/// group as a survey would see them (gravity from the accelerometer, the field the mean of the
+/// magnetometers, core/pointing.hpp). `solution` gets the fit's parameters.
+double held_out_spread(const Recording& rec, const MlOptions& options, const Candidate& candidate, const Fold& fold,
+                       const std::vector<double>& sigma, detail::GeneralParameters& solution) {
   MlOptions fit_options = options;
   fit_options.compute_covariance = false;
-  GeneralFit trained = fit_general(train, fit_options, shape);
-  const Calibration cal = general_result(*trained.model, trained.fit, train, fit_options);
+  if (!candidate.robust) fit_options.huber_sigma = 0.0;
+  const bool warm = fold.train.steps.size() > kFreshFoldShots;
+  GeneralFit trained = fit_general(fold.train, fit_options, candidate.shape, warm ? &fold.start : nullptr, &sigma);
+  solution = trained.model->parameters();
+  const Calibration cal = general_result(*trained.model, trained.fit, fold.train, fit_options);
   const std::size_t acc = rec.accelerometer();
   const auto mags = rec.magnetometers();
   std::vector<Eigen::Vector3d> pointing;
   for (const auto& s : rec.steps) {
-    if (!in_group(s)) continue;
+    if (s.rotation != StepKind::Roll || s.group != fold.group) continue;
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
     for (auto k : mags) b += cal.triads[k].to_housing(s.readings[k]);
     pointing.push_back(pointing_in_nav(cal.triads[acc].to_housing(s.readings[acc]), b));
@@ -144,11 +191,14 @@ double held_out_spread(const Recording& rec, const MlOptions& options, const std
   return pointing_spread_deg(pointing);
 }
 
-/// The held-out pointing spread (deg) of every roll group left out in turn.
-std::vector<double> cross_validation_spreads(const Recording& rec, const MlOptions& options,
-                                             const std::vector<NonlinearShape>& shape) {
+/// The held-out pointing spread (deg) of every fold, and each fold's solution.
+std::vector<double> cross_validation_spreads(const Recording& rec, const MlOptions& options, const Candidate& candidate,
+                                             const std::vector<Fold>& folds, const std::vector<double>& sigma,
+                                             std::vector<detail::GeneralParameters>& solutions) {
   std::vector<double> out;
-  for (const auto& g : roll_groups(rec)) out.push_back(held_out_spread(rec, options, shape, g));
+  solutions.resize(folds.size());
+  for (std::size_t g = 0; g < folds.size(); ++g)
+    out.push_back(held_out_spread(rec, options, candidate, folds[g], sigma, solutions[g]));
   return out;
 }
 
@@ -166,63 +216,80 @@ bool clearly_better(const std::vector<double>& trial, const std::vector<double>&
   return mean(trial) < (1.0 - kMinHeldOutGain) * mean(base);
 }
 
-/// The shapes one change away from `shape`: one triad's Legendre degree (1 …
-/// kMaxNonlinearDegree) or its cross-coupling (none, +xy, +xz) changed. A cross-coupling is a
-/// second-order term like P2 and is only tried on a triad that already has P2 (and goes with
-/// it): a triad the data show linear is not offered one, so the search over a linear unit is
-/// the Legendre search alone.
-std::vector<std::vector<NonlinearShape>> neighbours(const std::vector<NonlinearShape>& shape) {
-  std::vector<std::vector<NonlinearShape>> out;
+/// The candidates one change away from `c`: one triad's Legendre degree (1 …
+/// kMaxNonlinearDegree) or its cross-coupling (none, +xy, +xz) changed, or the loss switched
+/// (robust or least squares). A cross-coupling is a second-order term like P2 and is only tried
+/// on a triad that already has P2 (and goes with it): a triad the data show linear is not
+/// offered one, so the search over a linear unit is the Legendre search and the loss alone.
+std::vector<Candidate> neighbours(const Candidate& c) {
+  std::vector<Candidate> out;
+  const std::vector<NonlinearShape>& shape = c.shape;
   for (std::size_t k = 0; k < shape.size(); ++k) {
     for (int d = 1; d <= kMaxNonlinearDegree; ++d)
       if (d != shape[k].degree) {
-        out.push_back(shape), out.back()[k].degree = d;
-        if (d < 2) out.back()[k].cross = 0;
+        out.push_back(c), out.back().shape[k].degree = d;
+        if (d < 2) out.back().shape[k].cross = 0;
       }
     if (shape[k].degree >= 2)
-      for (int c = 0; c <= 2; ++c)
-        if (c != shape[k].cross) out.push_back(shape), out.back()[k].cross = c;
+      for (int x = 0; x <= 2; ++x)
+        if (x != shape[k].cross) out.push_back(c), out.back().shape[k].cross = x;
   }
+  out.push_back(c), out.back().robust = !c.robust;
   return out;
 }
 
-/// Each triad's non-linear terms, chosen by leave-one-roll-group-out cross-validation of the
-/// pointing spread: from all linear, the single change of one triad's degree or cross-coupling
-/// (neighbours) that lowers the held-out spread most, by at least kMinHeldOutGain, is taken,
-/// and again until none does. Needs two roll groups and at most kMaxCrossValidationShots shots
-/// (else every triad stays linear); a fold that cannot be fitted (the other steps alone leave
-/// the calibration undetermined) ends the search where it stands.
-std::vector<NonlinearShape> choose_nonlinear_shapes(const Recording& rec, const MlOptions& options) {
+/// The terms given by the options, by triad name; empty when the search is to choose them.
+std::vector<NonlinearShape> given_shapes(const Recording& rec, const MlOptions& options) {
   std::vector<NonlinearShape> shape(rec.triads.size());
-  if (!options.nonlinear_shape.empty()) {
-    for (const auto& named : options.nonlinear_shape) {
-      const std::string& name = named.first;  // not a structured binding: a lambda captures it (clang 14)
-      const auto it = std::find_if(rec.triads.begin(), rec.triads.end(), [&](const Triad& t) { return t.name == name; });
-      if (it == rec.triads.end()) throw ArgumentError("non-linear terms for " + name + ": the recording has no such triad");
-      shape[static_cast<std::size_t>(it - rec.triads.begin())] = named.second;
-    }
-    return shape;
+  for (const auto& named : options.nonlinear_shape) {
+    const std::string& name = named.first;  // not a structured binding: a lambda captures it (clang 14)
+    const auto it = std::find_if(rec.triads.begin(), rec.triads.end(), [&](const Triad& t) { return t.name == name; });
+    if (it == rec.triads.end()) throw ArgumentError("non-linear terms for " + name + ": the recording has no such triad");
+    shape[static_cast<std::size_t>(it - rec.triads.begin())] = named.second;
   }
-  if (!options.nonlinear_auto || roll_groups(rec).size() < 2 || rec.steps.size() > kMaxCrossValidationShots)
-    return shape;
+  return shape;
+}
+
+/// Each triad's non-linear terms and the loss, chosen by leave-one-roll-group-out
+/// cross-validation of the pointing spread: from all linear and robust, the single change
+/// (neighbours) that lowers the held-out spread most, by at least kMinHeldOutGain, is taken,
+/// and again until none does. The whole recording is fitted once (linear, robust): every fold's
+/// fit starts from its solution with its noise, and then from the fold's solution of the last
+/// candidate taken, so that the cost per candidate is a few solver steps and grows linearly
+/// with the recording. Needs two roll groups (else linear and robust); a fold that cannot be
+/// fitted (the other steps alone leave the calibration undetermined) ends the search where it
+/// stands.
+Candidate choose_candidate(const Recording& rec, const MlOptions& options) {
+  Candidate c{std::vector<NonlinearShape>(rec.triads.size()), options.huber_sigma > 0};
+  if (!options.nonlinear_shape.empty()) return {given_shapes(rec, options), c.robust};
+  if (!options.nonlinear_auto || roll_groups(rec).size() < 2) return c;
   try {
-    std::vector<double> best = cross_validation_spreads(rec, options, shape);
+    MlOptions whole_options = options;
+    whole_options.compute_covariance = false;
+    const GeneralFit whole = fit_general(rec, whole_options, c.shape);
+    std::vector<Fold> folds = make_folds(rec, options, whole.model->parameters());
+    std::vector<detail::GeneralParameters> solutions;
+    std::vector<double> best = cross_validation_spreads(rec, options, c, folds, whole.fit.sigma, solutions);
+    for (std::size_t g = 0; g < folds.size(); ++g) folds[g].start = solutions[g];
     for (;;) {
-      std::vector<NonlinearShape> pick;
+      std::optional<Candidate> pick;
       std::vector<double> pick_spreads = best;
-      for (const auto& trial : neighbours(shape)) {
-        const std::vector<double> spreads = cross_validation_spreads(rec, options, trial);
-        if (clearly_better(spreads, best) && (pick.empty() || mean(spreads) < mean(pick_spreads)))
-          pick = trial, pick_spreads = spreads;
+      std::vector<detail::GeneralParameters> pick_solutions;
+      for (const auto& trial : neighbours(c)) {
+        if (!trial.robust && options.huber_sigma <= 0) continue;  // least squares is all there is
+        const std::vector<double> spreads = cross_validation_spreads(rec, options, trial, folds, whole.fit.sigma, solutions);
+        if (clearly_better(spreads, best) && (!pick || mean(spreads) < mean(pick_spreads)))
+          pick = trial, pick_spreads = spreads, pick_solutions = solutions;
       }
-      if (pick.empty()) break;
-      shape = pick;
+      if (!pick) break;
+      c = *pick;
       best = pick_spreads;
+      for (std::size_t g = 0; g < folds.size(); ++g) folds[g].start = pick_solutions[g];
     }
   } catch (const Error&) {
     // A fold the general model cannot fit: cross-validation says no more.
   }
-  return shape;
+  return c;
 }
 
 /// Copies each non-linear triad's coefficients and, from the covariance columns, their σ.
@@ -318,10 +385,12 @@ bool uses_general_model(const Recording& rec, const MlOptions& o) {
 Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   options.validate();
   check_readings(rec);
-  const std::vector<NonlinearShape> shape = choose_nonlinear_shapes(rec, options);
-  GeneralFit chosen = fit_general(rec, options, shape);
+  const Candidate candidate = choose_candidate(rec, options);
+  MlOptions final_options = options;
+  if (!candidate.robust) final_options.huber_sigma = 0.0;
+  GeneralFit chosen = fit_general(rec, final_options, candidate.shape);
   const detail::GeneralStart& start = chosen.start;
-  Calibration cal = general_result(*chosen.model, chosen.fit, rec, options);
+  Calibration cal = general_result(*chosen.model, chosen.fit, rec, final_options);
   const detail::RobustFit& fit = chosen.fit;
   // These two flags come first: they say how to read the rest.
   std::vector<QualityFlag> flags;
@@ -335,11 +404,11 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
                        "definition)");
   for (auto& f : cal.flags) flags.push_back(std::move(f));
   cal.flags = std::move(flags);
-  if (cross_validation_skipped(rec, options))
-    cal.flags.push_back({FlagCode::NonlinearNotChecked,
-                         fmt::format("{} shots: the cross-validation of non-linear terms runs up to {} shots (about 20 fits a round); "
-                                     "every triad was kept linear (--nonlinear NAME=D fixes the terms)",
-                                     rec.steps.size(), kMaxCrossValidationShots)});
+  if (candidate.robust != (options.huber_sigma > 0))
+    cal.flags.push_back({FlagCode::RobustLossOff,
+                         fmt::format("the robust loss (Huber at {:g}σ) was set aside: least squares predicts the held-out "
+                                     "roll groups better, so the largest residuals are systematic, not outliers",
+                                     options.huber_sigma)});
   detail::flag_convergence(cal, fit.summary);
   return cal;
 }

@@ -28,17 +28,18 @@ int solve_checked(FitProblem& problem, const MlOptions& options, const char* wha
 
 }  // namespace
 
-RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOptions& options, const char* what) {
+RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOptions& options, const char* what,
+                       const std::vector<double>* known_sigma, SolveStage stage) {
   RobustFit fit;
-  fit.sigma = initial_sigmas(rec, options);
-  const bool estimate_noise = options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0;
+  fit.sigma = known_sigma ? *known_sigma : initial_sigmas(rec, options);
+  const bool estimate_noise = !known_sigma && (options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0);
   // Pass 0 in plain least squares when the noise is to be estimated: its σ is only a default,
   // so a threshold in σ units would mean little; the robust loss starts once σ is estimated.
   // Every solve but the last of the noise passes only gives σ and starts the next one: looser
   // tolerances (SolveStage), the plain least-squares start the loosest.
   const int passes = estimate_noise ? std::max(1, options.noise_passes) : 0;
   problem.build(fit.sigma, {estimate_noise ? 0.0 : options.huber_sigma, {}});
-  fit.iterations = solve_checked(problem, options, what, fit, passes > 0 ? SolveStage::Start : SolveStage::Final);
+  fit.iterations = solve_checked(problem, options, what, fit, passes > 0 ? SolveStage::Start : stage);
   for (int pass = 0; pass < passes; ++pass) {
     reestimate_sigmas(fit.sigma, rec, options, problem.step_residual_norms(), problem.num_residuals(),
                       problem.num_parameters());
@@ -50,7 +51,7 @@ RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOption
   if (options.huber_sigma > 0) fit.rejected = gross_outliers(problem.step_residual_norms());
   if (!fit.rejected.empty()) {
     problem.build(fit.sigma, {options.huber_sigma, fit.rejected});
-    fit.iterations += solve_checked(problem, options, what, fit, SolveStage::Final);
+    fit.iterations += solve_checked(problem, options, what, fit, known_sigma ? stage : SolveStage::Final);
   }
   return fit;
 }

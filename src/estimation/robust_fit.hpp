@@ -121,8 +121,12 @@ inline SolverSummary solver_summary(const RobustFit& fit, std::size_t residuals,
 }
 
 /// Runs the robust-fit sequence (file comment) on `problem`. `what` names the fit in errors.
-/// Throws SolverError when a solve fails.
-RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOptions& options, const char* what);
+/// `known_sigma` (per triad, unit): the noise of an earlier fit of the same unit, taken as
+/// given: one robust solve (and the rejection's), no noise passes, ended at `stage`'s
+/// tolerances; for a cross-validation fold started from the whole recording's solution. Throws
+/// SolverError when a solve fails.
+RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOptions& options, const char* what,
+                       const std::vector<double>* known_sigma = nullptr, SolveStage stage = SolveStage::Final);
 
 /// The starting σ per triad (unit): the given σ, else the typical noise of its kind.
 std::vector<double> initial_sigmas(const Recording& rec, const MlOptions& o);

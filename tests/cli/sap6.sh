@@ -49,5 +49,14 @@ print(','.join(k + '=' + terms(v.get('nonlinearity', {})) for k, v in d['sensors
   if [[ -n "$ours" ]] && le "$ours" "$nonlinear"; then pass=$((pass + 1)); else echo "FAIL: $name pointing spread '$ours'° above the peer's non-linear $nonlinear°"; fail=$((fail + 1)); fi
 done < <(sed -n 's/^| \([A-Za-z_]*\) | \([0-9.]*\) | \([0-9.]*\) |$/\1 \2 \3/p' "$data/sap6/README.md")
 [[ $pass -eq 28 ]] || { echo "FAIL: expected 4 checks on each of 7 recordings, $pass passed"; fail=$((fail + 1)); }
+# The hard case (issue 26, shared/realdata/README.md): SAP5 bh, whose magnetometer leaves
+# ~140 nT after a linear fit. The cross-validation sets the robust loss aside (least squares
+# predicts the held-out roll groups better) and gives the accelerometer degree 4: 0.203°, below
+# the peer's linear 0.458° (its non-linear: 0.179°, the instrument's 0.167°).
+bh="$data/sap5/bh.procedure.csv"
+if "$hddcal" calibrate "$bh" -o "$tmp/bh.json" > "$tmp/bh.txt"; then
+  s=$(spread "$tmp/bh.json" "$bh"); echo "bh | $s | 0.458, 0.179"
+  if [[ -n "$s" ]] && lt "$s" 0.458 && grep -q "^flag robust_loss_off" "$tmp/bh.txt"; then pass=$((pass + 1)); else echo "FAIL: bh spread '$s'° (the peer's linear 0.458°) or no robust_loss_off"; fail=$((fail + 1)); fi
+else echo "FAIL: bh calibrate"; fail=$((fail + 1)); fi
 echo "$pass passed, $fail failed"
 [[ $fail -eq 0 ]]

@@ -240,17 +240,34 @@ TEST(Nonlinearity, LinearSensorsKeepNoTerms) {
   }
 }
 
-// Beyond 100 shots the search is not run (its cost, docs/model.md): no terms, and a flag says so.
-TEST(Nonlinearity, LargeRecordingsAreNotSearchedAndSaySo) {
+// The search runs at any size (issue 26): with 300 static shots (the folds start from the whole
+// recording's fit) a linear unit keeps no terms and the flag of older versions is not raised,
+// while an accelerometer with P2 and a cross-coupling (the simulator's d, ±0.003 and ±0.004 of
+// the field) gets them, with c ≈ −d to first order (core/nonlinearity.hpp) within 4σ + 10 %.
+TEST(Nonlinearity, LargeRecordingsAreSearchedToo) {
   ScatterSpec procedure;
-  procedure.static_shots = 100;
-  const Simulation sim = simulate_scatter_procedure(scatter_unit(1), procedure);
-  const Calibration cal = calibrate_ml(sim.recording);
-  for (const auto& t : cal.triads) EXPECT_FALSE(t.nonlinearity);
-  EXPECT_TRUE(std::any_of(cal.flags.begin(), cal.flags.end(), [](const QualityFlag& f) { return f.code == FlagCode::NonlinearNotChecked; }));
-  const Calibration small = calibrate_ml(simulate_scatter_procedure(scatter_unit(1), ScatterSpec{}).recording);
-  EXPECT_FALSE(std::any_of(small.flags.begin(), small.flags.end(),
+  procedure.static_shots = 300;
+  const Calibration linear = calibrate_ml(simulate_scatter_procedure(scatter_unit(1), procedure).recording);
+  for (const auto& t : linear.triads) EXPECT_FALSE(t.nonlinearity) << t.triad.name;
+  EXPECT_FALSE(std::any_of(linear.flags.begin(), linear.flags.end(),
                            [](const QualityFlag& f) { return f.code == FlagCode::NonlinearNotChecked; }));
+  SimulationSpec spec = scatter_unit(1);
+  auto& d = spec.triads[0].nonlinearity;
+  for (int axis = 0; axis < 3; ++axis) {
+    d[static_cast<std::size_t>(nonlinear_index(axis, 2))] = axis == 1 ? -0.003 : 0.003;
+    d[static_cast<std::size_t>(cross_index(axis))] = axis == 1 ? -0.004 : 0.004;
+  }
+  spec.triads[0].nonlinearity_cross = 1;
+  const Calibration cal = calibrate_ml(simulate_scatter_procedure(spec, procedure).recording);
+  ASSERT_TRUE(cal.triads[0].nonlinearity.has_value());
+  const AxisNonlinearity& nl = *cal.triads[0].nonlinearity;
+  EXPECT_GE(nl.shape.degree, 2);
+  EXPECT_EQ(nl.shape.cross, 1);
+  for (int axis = 0; axis < 3; ++axis)
+    for (int i : {nonlinear_index(axis, 2), cross_index(axis)}) {
+      const auto q = static_cast<std::size_t>(i);
+      EXPECT_NEAR(nl.coefficients[q], -d[q], 4 * nl.sigma[q] + 0.1 * std::abs(d[q])) << axis << " " << i;
+    }
 }
 
 /// A scatter unit of `seed` with 16 static shots whose accelerometer's readings carry the

@@ -80,10 +80,11 @@ enum class FlagCode {
   LargeTilt,             ///< "large_tilt": the turntable's axis tilted beyond the limit
   OutlierStep,           ///< "outlier_step": a step down-weighted or rejected by the robust loss
   NotConverged,          ///< "not_converged": the solver stopped before convergence
-  NonlinearNotChecked,   ///< "nonlinear_not_checked": the non-linear search was not run
+  NonlinearNotChecked,   ///< "nonlinear_not_checked": the non-linear search was not run (older versions, beyond 100 shots)
   LargeNonOrthogonality, ///< "large_non_orthogonality": a triad's axes beyond 3° from orthogonal
   ScalarStartSphere,     ///< "scalar_start_sphere": the scalar fit started from a sphere (shots span no ellipsoid)
   RollRelativeToAccelerometer,  ///< "roll_relative_to_accelerometer": no azimuth turn; roll in the accelerometer's frame
+  RobustLossOff,         ///< "robust_loss_off": cross-validation preferred least squares to the robust loss
   Other,                 ///< a code this version does not know (read from a file): QualityFlag::other_code
 };
 /// The code's name in the calibration JSON ("other" for Other).
