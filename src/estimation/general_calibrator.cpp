@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <memory>
 
@@ -258,15 +259,16 @@ std::vector<NonlinearShape> given_shapes(const Recording& rec, const MlOptions& 
 /// candidate taken, so that the cost per candidate is a few solver steps and grows linearly
 /// with the recording. Needs two roll groups (else linear and robust); a fold that cannot be
 /// fitted (the other steps alone leave the calibration undetermined) ends the search where it
-/// stands.
-Candidate choose_candidate(const Recording& rec, const MlOptions& options) {
+/// stands. `whole` gets the whole recording's fit where one was made (linear, robust).
+Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::optional<GeneralFit>& whole_fit) {
   Candidate c{std::vector<NonlinearShape>(rec.triads.size()), options.huber_sigma > 0};
   if (!options.nonlinear_shape.empty()) return {given_shapes(rec, options), c.robust};
   if (!options.nonlinear_auto || roll_groups(rec).size() < 2) return c;
   try {
     MlOptions whole_options = options;
     whole_options.compute_covariance = false;
-    const GeneralFit whole = fit_general(rec, whole_options, c.shape);
+    whole_fit = fit_general(rec, whole_options, c.shape);
+    const GeneralFit& whole = *whole_fit;
     std::vector<Fold> folds = make_folds(rec, options, whole.model->parameters());
     std::vector<detail::GeneralParameters> solutions;
     std::vector<double> best = cross_validation_spreads(rec, options, c, folds, whole.fit.sigma, solutions);
@@ -385,10 +387,14 @@ bool uses_general_model(const Recording& rec, const MlOptions& o) {
 Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   options.validate();
   check_readings(rec);
-  const Candidate candidate = choose_candidate(rec, options);
+  std::optional<GeneralFit> whole;
+  const Candidate candidate = choose_candidate(rec, options, whole);
   MlOptions final_options = options;
   if (!candidate.robust) final_options.huber_sigma = 0.0;
-  GeneralFit chosen = fit_general(rec, final_options, candidate.shape);
+  // The search's own first fit is the result when it changed nothing.
+  const bool unchanged = candidate.robust == (options.huber_sigma > 0) &&
+                         std::all_of(candidate.shape.begin(), candidate.shape.end(), [](const NonlinearShape& s) { return s.linear(); });
+  GeneralFit chosen = whole && unchanged ? std::move(*whole) : fit_general(rec, final_options, candidate.shape);
   const detail::GeneralStart& start = chosen.start;
   Calibration cal = general_result(*chosen.model, chosen.fit, rec, final_options);
   const detail::RobustFit& fit = chosen.fit;
