@@ -239,6 +239,23 @@ std::vector<Candidate> neighbours(const Candidate& c) {
   return out;
 }
 
+/// Sensitivities a sensor can have relative to its nominal: calibrate()'s own check
+/// (estimation/calibrate.cpp, kMinSensitivity … kMaxSensitivity), which refuses the result.
+constexpr double kPlausibleSensitivityLow = 0.5, kPlausibleSensitivityHigh = 2.0;
+
+/// False when a fit's scalar matrices put an axis' sensitivity where no sensor's is (an axis in
+/// µT among nT): such a recording is refused once calibrated, and searching it for terms only
+/// costs time (a fold per candidate).
+bool plausible_scalars(const detail::GeneralParameters& p, bool scalar) {
+  if (!scalar) return true;
+  for (const auto& k : p.K) {
+    const Eigen::Matrix3d K = scalar_matrix(k.data());
+    for (int a = 0; a < 3; ++a)
+      if (!(K(a, a) >= kPlausibleSensitivityLow && K(a, a) <= kPlausibleSensitivityHigh)) return false;
+  }
+  return true;
+}
+
 /// The terms given by the options, by triad name; empty when the search is to choose them.
 std::vector<NonlinearShape> given_shapes(const Recording& rec, const MlOptions& options) {
   std::vector<NonlinearShape> shape(rec.triads.size());
@@ -269,6 +286,7 @@ Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::
     whole_options.compute_covariance = false;
     whole_fit = fit_general(rec, whole_options, c.shape);
     const GeneralFit& whole = *whole_fit;
+    if (!plausible_scalars(whole.model->parameters(), whole.model->scalar())) return c;
     std::vector<Fold> folds = make_folds(rec, options, whole.model->parameters());
     std::vector<detail::GeneralParameters> solutions;
     std::vector<double> best = cross_validation_spreads(rec, options, c, folds, whole.fit.sigma, solutions);
