@@ -79,11 +79,18 @@ struct Fit {
   std::size_t shots = 0;
 };
 
-/// Least squares over the shots not at temperature `left_out` (−1: all), from `start`.
-Fit fit_triad(const std::vector<Shot>& shots, const TriadModel& model, int left_out, const Fit& start,
+/// The start of F: the shots' mean magnitude as the calibration at T_ref corrects them.
+double mean_magnitude(const std::vector<Shot>& shots, const TriadModel& model) {
+  double F = 0.0;
+  for (const auto& s : shots) F += (model.M * (s.m - model.offset)).norm() / static_cast<double>(shots.size());
+  return F;
+}
+
+/// Least squares over the shots not at temperature `left_out` (−1: all), F from `start_F`.
+Fit fit_triad(const std::vector<Shot>& shots, const TriadModel& model, int left_out, double start_F,
               ceres::Problem** keep = nullptr) {
   Fit f;
-  f.F = start.F;
+  f.F = start_F;
   f.c = Eigen::VectorXd::Zero(model.count());
   auto problem = std::make_unique<ceres::Problem>();
   for (const auto& s : shots) {
@@ -113,10 +120,10 @@ Fit fit_triad(const std::vector<Shot>& shots, const TriadModel& model, int left_
 }
 
 /// The held-out sum of squares over every temperature left out in turn, and the shots it covers.
-double held_out(const std::vector<Shot>& shots, const TriadModel& model, int temperatures, const Fit& start) {
+double held_out(const std::vector<Shot>& shots, const TriadModel& model, int temperatures, double start_F) {
   double sum = 0.0;
   for (int t = 0; t < temperatures; ++t) {
-    const Fit f = fit_triad(shots, model, t, start);
+    const Fit f = fit_triad(shots, model, t, start_F);
     for (const auto& s : shots)
       if (s.temperature == t) sum += std::pow(magnitude_residual<double>(s, model, f.c.data(), f.F), 2);
   }
@@ -146,9 +153,7 @@ std::vector<int> temperature_groups(const std::vector<double>& T, double gap, st
 TriadModel choose_degrees(const std::vector<Shot>& shots, TriadModel model, int temperatures, int max_degree,
                           const ThermalOptions& o, const std::string& name, const std::string& unit,
                           std::vector<std::string>& notes) {
-  Fit start;
-  start.F = 0.0;
-  for (const auto& s : shots) start.F += (model.M * (s.m - model.offset)).norm() / static_cast<double>(shots.size());
+  const double start = mean_magnitude(shots, model);
   double score = held_out(shots, model, temperatures, start);
   std::string path = fmt::format("{}: held-out rms {:.4g} {} with no terms", name, std::sqrt(score), unit);
   for (;;) {
@@ -174,10 +179,8 @@ TriadModel choose_degrees(const std::vector<Shot>& shots, TriadModel model, int 
 
 /// The chosen fit on every shot, its coefficients in °C and their covariance s² (JᵀJ)⁻¹.
 TriadThermal final_fit(const std::vector<Shot>& shots, const TriadModel& model, const std::string& name) {
-  Fit start;
-  for (const auto& s : shots) start.F += (model.M * (s.m - model.offset)).norm() / static_cast<double>(shots.size());
   ceres::Problem* raw = nullptr;
-  const Fit f = fit_triad(shots, model, -1, start, &raw);
+  const Fit f = fit_triad(shots, model, -1, mean_magnitude(shots, model), &raw);
   std::unique_ptr<ceres::Problem> problem(raw);
   TriadThermal th;
   th.offset_degree = model.offset_degree;
