@@ -82,6 +82,15 @@ void check_physical(const Calibration& cal, const Recording& rec) {
   for (const auto& t : cal.triads) {
     const bool acc = t.triad.kind == TriadKind::Accelerometer;
     const double max_offset = acc ? limits.max_acc_reading_mg : limits.max_mag_reading_nT;
+    if (t.nonlinearity)
+      for (std::size_t q = 0; q < t.nonlinearity->coefficients.size(); ++q)
+        if (!(std::abs(t.nonlinearity->coefficients[q]) <= kMaxNonlinearCoefficient))
+          throw InputError(rec.source, 0, 0,
+                           fmt::format("{}: the fitted non-linearity ({}) has a coefficient of {:.3g}, beyond {:g} of the "
+                                       "field no sensor has: the recording does not support these terms (fewer with "
+                                       "--nonlinear, or more shots)",
+                                       t.triad.name, to_string(t.nonlinearity->shape), t.nonlinearity->coefficients[q],
+                                       kMaxNonlinearCoefficient));
     for (int a = 0; a < 3; ++a) {
       const std::string axis = t.triad.name + "_" + kAxisNames[static_cast<std::size_t>(a)];
       if (t.scalar_K) {

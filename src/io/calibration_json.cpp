@@ -315,10 +315,6 @@ std::optional<Eigen::Matrix<double, 6, 6>> covariance_from_json(const nlohmann::
   return cov;
 }
 
-/// Largest |c| of a non-linearity that is read: 10 % of the field per term is far beyond any
-/// sensor this models (SAP6's MEMS: ~0.3 %); more is a broken file, not a sensor.
-constexpr double kMaxNonlinearCoefficient = 0.1;
-
 /// One coefficient and its σ, checked: |c| ≤ kMaxNonlinearCoefficient, 0 where the shape has no
 /// such term, σ ≥ 0.
 void check_nonlinear_term(double c, double sigma, bool used, const std::string& at, const std::string& sigma_at,

@@ -31,6 +31,10 @@ namespace hddcal {
 
 /// Highest Legendre degree of the correction (P2 … P4).
 constexpr int kMaxNonlinearDegree = 4;
+/// Largest |c| of a non-linearity (a fraction of the field per term): 10 % is far beyond any
+/// sensor this models (SAP6's MEMS: ~0.3 %); more is a fit the recording does not support or a
+/// broken file, not a sensor. The reader refuses it, and so does calibrate.
+constexpr double kMaxNonlinearCoefficient = 0.1;
 /// Legendre coefficients per axis (degrees 2 … kMaxNonlinearDegree).
 constexpr int kNonlinearTermsPerAxis = kMaxNonlinearDegree - 1;
 /// A triad's coefficients: 3 × kNonlinearTermsPerAxis Legendre, then one cross-coupling per axis.
