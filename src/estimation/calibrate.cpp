@@ -11,16 +11,13 @@
 #include "estimation/robust_fit.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "hddcal/core/sensor_model.hpp"
 #include "hddcal/estimation/step_prediction.hpp"
 #include "hddcal/io/plausibility.hpp"
 
 namespace hddcal {
 
 namespace {
-
-/// A sensor's sensitivity relative to its nominal lies within this range: real triads are
-/// within a few per cent; an axis in µT among nT (×0.001) or in G (×10⁵) is far outside.
-constexpr double kMinSensitivity = 0.5, kMaxSensitivity = 2.0;
 
 /// Throws InputError when most steps of one turn (a rotation, or a roll group) of at least
 /// three steps lie beyond the rejection threshold of the sensor model (they are not outliers

@@ -50,6 +50,11 @@ Matrix3<T> scalar_matrix(const T* k) {
   return m;
 }
 
+/// The range of an axis' sensitivity (a diagonal element of K, relative to the nominal) that a
+/// sensor can have: real triads lie within a few per cent of 1; an axis in µT among nT (×0.001)
+/// or in G (×10⁵) is far outside. calibrate() refuses a result outside it.
+constexpr double kMinSensitivity = 0.5, kMaxSensitivity = 2.0;
+
 /// The reading with scalar errors: m = K C(γ, δ, ε) f_H + o (the general model, issue 4).
 template <typename T>
 Vector3<T> sensor_reading(const T* K, const T* angles, const T* offset, const Vector3<T>& f_H) {
