@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <optional>
 #include <cmath>
+#include <future>
 #include <memory>
 
 #include "estimation/general_model.hpp"
@@ -107,14 +108,13 @@ GeneralFit fit_general(const Recording& rec, const MlOptions& options, const std
   return f;
 }
 
-/// `rec` with only the steps for which `keep` holds.
-template <typename Keep>
-Recording subset(const Recording& rec, Keep keep) {
+/// `rec` with only the steps `keep` holds.
+Recording subset(const Recording& rec, const std::vector<bool>& keep) {
   Recording out;
   out.source = rec.source;
   out.triads = rec.triads;
-  for (const auto& s : rec.steps)
-    if (keep(s)) out.steps.push_back(s);
+  for (std::size_t i = 0; i < rec.steps.size(); ++i)
+    if (keep[i]) out.steps.push_back(rec.steps[i]);
   return out;
 }
 
@@ -124,7 +124,8 @@ Recording subset(const Recording& rec, Keep keep) {
 /// recordings (SAP6, 24 shots) the two starts can end apart by a tenth of the spread.
 constexpr std::size_t kFreshFoldShots = 100;
 
-/// A fold of the cross-validation: the recording without one roll group, and where the
+/// A fold of the cross-validation: the recording without one roll group (and with at most
+/// kFoldStaticShots static shots), and where the
 /// search's fits of it start (the solution of the last candidate taken; first the whole
 /// recording's fit restricted to these steps).
 struct Fold {
@@ -140,14 +141,33 @@ struct Candidate {
   bool robust = true;
 };
 
-/// The parameters `p` of the whole recording (`group_of` its steps' roll groups) for the fold
-/// without roll group `dropped`: that group's steps and pointing removed.
-detail::GeneralParameters fold_parameters(const detail::GeneralParameters& p, const std::vector<int>& group_of,
+/// A fold trains on at most this many static shots, evenly spaced through the recording's: the
+/// held-out spread ranks candidates by the roll groups, and a few hundred shots fix the terms to a
+/// fraction of their effect, so the folds' cost stops growing with the recording (the whole
+/// recording is still fitted with every shot, once linear and once with the terms chosen).
+constexpr std::size_t kFoldStaticShots = 250;
+
+/// Per step of `rec` whether a fold trains on it: not in roll group `dropped`, and for a
+/// static shot, one of kFoldStaticShots evenly spaced.
+std::vector<bool> fold_steps(const Recording& rec, const std::vector<int>& group_of, int dropped) {
+  const auto statics = static_cast<std::size_t>(
+      std::count_if(rec.steps.begin(), rec.steps.end(), [](const Step& s) { return s.rotation == StepKind::Static; }));
+  const std::size_t stride = std::max<std::size_t>(1, (statics + kFoldStaticShots - 1) / kFoldStaticShots);
+  std::vector<bool> keep(rec.steps.size());
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < rec.steps.size(); ++i)
+    keep[i] = rec.steps[i].rotation == StepKind::Static ? j++ % stride == 0 : group_of[i] != dropped;
+  return keep;
+}
+
+/// The parameters `p` of the whole recording for a fold: the steps `keep` holds, and the
+/// pointings without that of roll group `dropped`.
+detail::GeneralParameters fold_parameters(const detail::GeneralParameters& p, const std::vector<bool>& keep,
                                           int dropped) {
   detail::GeneralParameters out = p;
   out.phi.clear(), out.q.clear(), out.psi.clear();
-  for (std::size_t i = 0; i < group_of.size(); ++i) {
-    if (group_of[i] == dropped) continue;
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    if (!keep[i]) continue;
     out.phi.push_back(p.phi[i]), out.q.push_back(p.q[i]), out.psi.push_back(p.psi[i]);
   }
   out.pointing.erase(out.pointing.begin() + dropped);
@@ -160,9 +180,9 @@ std::vector<Fold> make_folds(const Recording& rec, const MlOptions& options, con
   const std::vector<int> group_of = group_of_steps(rec, groups, options.coverage);
   std::vector<Fold> folds;
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    auto in_group = [&](const Step& s) { return s.rotation == StepKind::Roll && s.group == groups[g]; };
-    folds.push_back({groups[g], subset(rec, [&](const Step& s) { return !in_group(s); }),
-                     fold_parameters(whole, group_of, static_cast<int>(g))});
+    const std::vector<bool> keep = fold_steps(rec, group_of, static_cast<int>(g));
+    folds.push_back({groups[g], subset(rec, keep),
+                     fold_parameters(whole, keep, static_cast<int>(g))});
   }
   return folds;
 }
@@ -192,14 +212,21 @@ double held_out_spread(const Recording& rec, const MlOptions& options, const Can
   return pointing_spread_deg(pointing);
 }
 
-/// The held-out pointing spread (deg) of every fold, and each fold's solution.
+/// The held-out pointing spread (deg) of every fold, and each fold's solution. The folds are
+/// fitted at once, one thread each: each fold's fit is single-threaded below
+/// kParallelResidualBlocks (solver.cpp) and independent of the others, so the result is the
+/// same as one after the other, bit for bit. A fold's error is rethrown here.
 std::vector<double> cross_validation_spreads(const Recording& rec, const MlOptions& options, const Candidate& candidate,
                                              const std::vector<Fold>& folds, const std::vector<double>& sigma,
                                              std::vector<detail::GeneralParameters>& solutions) {
-  std::vector<double> out;
   solutions.resize(folds.size());
+  std::vector<std::future<double>> spreads;
   for (std::size_t g = 0; g < folds.size(); ++g)
-    out.push_back(held_out_spread(rec, options, candidate, folds[g], sigma, solutions[g]));
+    spreads.push_back(std::async(std::launch::async, [&, g] {
+      return held_out_spread(rec, options, candidate, folds[g], sigma, solutions[g]);
+    }));
+  std::vector<double> out;
+  for (auto& s : spreads) out.push_back(s.get());
   return out;
 }
 
@@ -239,20 +266,27 @@ std::vector<Candidate> neighbours(const Candidate& c) {
   return out;
 }
 
-/// Sensitivities a sensor can have relative to its nominal: calibrate()'s own check
-/// (estimation/calibrate.cpp, kMinSensitivity … kMaxSensitivity), which refuses the result.
-constexpr double kPlausibleSensitivityLow = 0.5, kPlausibleSensitivityHigh = 2.0;
-
-/// False when a fit's scalar matrices put an axis' sensitivity where no sensor's is (an axis in
-/// µT among nT): such a recording is refused once calibrated, and searching it for terms only
-/// costs time (a fold per candidate).
+/// False when a fit's scalar matrices put an axis' sensitivity where no sensor's is (outside
+/// kMinSensitivity … kMaxSensitivity, core/sensor_model.hpp: an axis in µT among nT): such a
+/// recording is refused once calibrated, and searching it for terms only costs time (a fold per candidate).
 bool plausible_scalars(const detail::GeneralParameters& p, bool scalar) {
   if (!scalar) return true;
   for (const auto& k : p.K) {
     const Eigen::Matrix3d K = scalar_matrix(k.data());
     for (int a = 0; a < 3; ++a)
-      if (!(K(a, a) >= kPlausibleSensitivityLow && K(a, a) <= kPlausibleSensitivityHigh)) return false;
+      if (!(K(a, a) >= kMinSensitivity && K(a, a) <= kMaxSensitivity)) return false;
   }
+  return true;
+}
+
+/// False when a fold's fit needs a non-linear coefficient no sensor has (beyond
+/// kMaxNonlinearCoefficient of the field, core/nonlinearity.hpp): the terms then fit something
+/// the recording does not determine (too few shots for the degree), and the candidate is not taken.
+bool plausible_terms(const std::vector<detail::GeneralParameters>& solutions) {
+  for (const auto& p : solutions)
+    for (const auto& coefficients : p.nl)
+      for (double c : coefficients)
+        if (!(std::abs(c) <= kMaxNonlinearCoefficient)) return false;
   return true;
 }
 
@@ -270,8 +304,8 @@ std::vector<NonlinearShape> given_shapes(const Recording& rec, const MlOptions& 
 
 /// Each triad's non-linear terms and the loss, chosen by leave-one-roll-group-out
 /// cross-validation of the pointing spread: from all linear and robust, the single change
-/// (neighbours) that lowers the held-out spread most, by at least kMinHeldOutGain, is taken,
-/// and again until none does. The whole recording is fitted once (linear, robust): every fold's
+/// (neighbours) that lowers the held-out spread most, by at least kMinHeldOutGain, with no
+/// fold needing a coefficient no sensor has (plausible_terms), is taken, and again until none does. The whole recording is fitted once (linear, robust): every fold's
 /// fit starts from its solution with its noise, and then from the fold's solution of the last
 /// candidate taken, so that the cost per candidate is a few solver steps and grows linearly
 /// with the recording. Needs two roll groups (else linear and robust); a fold that cannot be
@@ -298,7 +332,7 @@ Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::
       for (const auto& trial : neighbours(c)) {
         if (!trial.robust && options.huber_sigma <= 0) continue;  // least squares is all there is
         const std::vector<double> spreads = cross_validation_spreads(rec, options, trial, folds, whole.fit.sigma, solutions);
-        if (clearly_better(spreads, best) && (!pick || mean(spreads) < mean(pick_spreads)))
+        if (clearly_better(spreads, best) && plausible_terms(solutions) && (!pick || mean(spreads) < mean(pick_spreads)))
           pick = trial, pick_spreads = spreads, pick_solutions = solutions;
       }
       if (!pick) break;

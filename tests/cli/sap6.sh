@@ -58,5 +58,25 @@ if "$hddcal" calibrate "$bh" -o "$tmp/bh.json" > "$tmp/bh.txt"; then
   s=$(spread "$tmp/bh.json" "$bh"); echo "bh | $s | 0.458, 0.179"
   if [[ -n "$s" ]] && lt "$s" 0.458 && grep -q "^flag robust_loss_off" "$tmp/bh.txt"; then pass=$((pass + 1)); else echo "FAIL: bh spread '$s'° (the peer's linear 0.458°) or no robust_loss_off"; fail=$((fail + 1)); fi
 else echo "FAIL: bh calibrate"; fail=$((fail + 1)); fi
+# bh with five static shots (5–7 left out): too few for the magnetometer's degree-4 terms, whose
+# fold fits then need a coefficient beyond 0.1 of the field (which no sensor has, and the reader
+# refuses). The search must not take them: the calibration is written, read back by survey, and
+# no coefficient lies beyond 0.1.
+awk -F, '!($1=="static" && $3>=5)' "$bh" >"$tmp/bh5.csv"
+if "$hddcal" calibrate "$tmp/bh5.csv" -o "$tmp/bh5.json" -q && s=$(spread "$tmp/bh5.json" "$tmp/bh5.csv") && [[ -n "$s" ]] &&
+   /usr/bin/python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+def flat(x): return [abs(y) for z in x for y in flat(z)] if isinstance(x, list) else [abs(x)]
+nl = [v['nonlinearity'] for v in d['sensors'].values() if 'nonlinearity' in v]
+c = [y for n in nl for y in flat(n['coefficients']) + flat(n.get('cross_coupling', {}).get('coefficients', []))]
+sys.exit(0 if all(x <= 0.1 for x in c) else 1)" "$tmp/bh5.json"; then
+  pass=$((pass + 1)); echo "bh, static shots 0-4 only | $s"
+else echo "FAIL: bh without static shots 5-7: no calibration the reader accepts"; fail=$((fail + 1)); fi
+# The same terms given (--nonlinear mag1=4): refused with one line naming the triad, nothing written.
+if ! "$hddcal" calibrate "$tmp/bh5.csv" --nonlinear mag1=4 -o "$tmp/bh5.4.json" 2>"$tmp/err.txt" &&
+   grep -q "mag1: the fitted non-linearity (4) has a coefficient of" "$tmp/err.txt" && [[ ! -e "$tmp/bh5.4.json" ]]; then
+  pass=$((pass + 1))
+else echo "FAIL: bh5 --nonlinear mag1=4 not refused: $(cat "$tmp/err.txt")"; fail=$((fail + 1)); fi
 echo "$pass passed, $fail failed"
 [[ $fail -eq 0 ]]
