@@ -438,7 +438,7 @@ bool uses_general_model(const Recording& rec, const MlOptions& o) {
 
 Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   options.validate();
-  check_readings(rec);
+  check_readings(rec, options.coverage.limits);
   std::optional<GeneralFit> whole;
   const Candidate candidate = choose_candidate(rec, options, whole);
   MlOptions final_options = options;

@@ -11,22 +11,13 @@ namespace hddcal::detail {
 
 void check_reading(const Eigen::Vector3d& m, TriadKind kind, bool coil, const std::string& name, const csv::Row& row,
                    const csv::TriadColumns& columns, const std::string& source, const ReadOptions& o) {
-  const double norm = m.stableNorm();  // no overflow to inf for absurd values
-  double lo = 0.0, hi = 0.0;
-  const char* what = "";
-  if (coil) hi = o.max_coil_reading_nT, what = "a coil-field reading";
-  else if (kind == TriadKind::Accelerometer)
-    lo = o.min_acc_reading_mg, hi = o.max_acc_reading_mg, what = "an accelerometer at rest";
-  else hi = o.max_mag_reading_nT, what = "a magnetometer in the Earth's field";
-  if (norm >= lo && norm <= hi) return;
+  const std::string why = implausible_reading(m, kind, coil, o);
+  if (why.empty()) return;
   Eigen::Index axis = 0;
   m.cwiseAbs().maxCoeff(&axis);
   const std::size_t col = columns.col[axis];
   throw InputError(source, row.line, row.positions[col],
-                   fmt::format("{} reading |{}| = {:.4g} {} is outside the {} to {} {} of {} (value '{}')", name, name,
-                               norm, kind == TriadKind::Accelerometer && !coil ? "mg" : "nT", lo, hi,
-                               kind == TriadKind::Accelerometer && !coil ? "mg" : "nT", what,
-                               csv::excerpt(row.fields[col])));
+                   fmt::format("{} reading |{}| = {} (value '{}')", name, name, why, csv::excerpt(row.fields[col])));
 }
 
 void check_moment(const Eigen::Vector3d& m, const csv::Row& row, const std::size_t* cols, const std::string& source,
@@ -77,6 +68,19 @@ void check_units(const std::vector<csv::UnitTriad>& triads, const std::vector<st
 }  // namespace hddcal::detail
 
 namespace hddcal {
+
+std::string implausible_reading(const Eigen::Vector3d& m, TriadKind kind, bool coil, const ReadOptions& o) {
+  const double norm = m.stableNorm();  // no overflow to inf for absurd values
+  double lo = 0.0, hi = 0.0;
+  const char* what = "";
+  if (coil) hi = o.max_coil_reading_nT, what = "a coil-field reading";
+  else if (kind == TriadKind::Accelerometer)
+    lo = o.min_acc_reading_mg, hi = o.max_acc_reading_mg, what = "an accelerometer at rest";
+  else hi = o.max_mag_reading_nT, what = "a magnetometer in the Earth's field";
+  if (norm >= lo && norm <= hi) return {};
+  const char* unit = kind == TriadKind::Accelerometer && !coil ? "mg" : "nT";
+  return fmt::format("{:.4g} {} is outside the {} to {} {} of {}", norm, unit, lo, hi, unit, what);
+}
 
 std::string unit_hint(TriadKind kind, double v) {
   if (kind == TriadKind::Accelerometer) {

@@ -104,7 +104,7 @@ std::vector<double> initial_step_angles(const Recording& rec, StepKind rotation)
   return out;
 }
 
-void check_readings(const Recording& rec) {
+void check_readings(const Recording& rec, const ReadOptions& limits) {
   bool has_acc = false;
   for (const auto& t : rec.triads) has_acc |= t.kind == TriadKind::Accelerometer;
   if (!has_acc) throw ObservabilityError("the recording has no accelerometer (acc_x, acc_y, acc_z)");
@@ -120,20 +120,15 @@ void check_readings(const Recording& rec) {
                            s.line ? fmt::format(", line {}", s.line) : "", rec.triads[k].name);
       };
       if (!s.readings[k].allFinite()) throw ArgumentError(where() + " is not finite");
-      // The readers' per-reading limits (io/plausibility.hpp), for recordings built in memory.
-      const ReadOptions limits;
-      const double norm = s.readings[k].stableNorm();
-      const bool acc = rec.triads[k].kind == TriadKind::Accelerometer;
-      if (acc ? norm < limits.min_acc_reading_mg || norm > limits.max_acc_reading_mg : norm > limits.max_mag_reading_nT)
-        throw ArgumentError(fmt::format("{} has |m| = {:.4g} {}, outside what the sensor can read", where(), norm,
-                                        rec.triads[k].unit()));
+      const std::string why = implausible_reading(s.readings[k], rec.triads[k].kind, false, limits);
+      if (!why.empty()) throw ArgumentError(fmt::format("{} |m| = {}", where(), why));
     }
   }
 }
 
 void check_coverage(const Recording& rec, const CoverageOptions& options) {
   options.validate();
-  check_readings(rec);
+  check_readings(rec, options.limits);
   const std::vector<std::string> groups = roll_groups(rec);
   if (groups.size() > 1)
     throw ObservabilityError(fmt::format(
@@ -169,6 +164,7 @@ void check_coverage(const Recording& rec, const CoverageOptions& options) {
 void CoverageOptions::validate() const {
   if (min_steps < 1 || min_group_steps < 1) throw ArgumentError("coverage: the fewest steps must be at least 1");
   if (!(max_gap_deg > 0 && max_gap_deg <= 360)) throw ArgumentError("coverage: the largest gap must lie in (0°, 360°]");
+  limits.validate();
 }
 
 }  // namespace hddcal

@@ -55,6 +55,35 @@ TEST(Coverage, EachRequirementRefusedByItsCause) {
   EXPECT_THROW(check_coverage(r, bad), ArgumentError);
 }
 
+// One per-reading check for the readers and for recordings built in memory: the readers'
+// default limits (an accelerometer at rest reads 200–4000 mg, io/plausibility.hpp) refuse a
+// reading of 5 g, named by its step; the caller's own limits are applied as given (a wider range
+// takes it, a narrower one refuses the example's 1 g readings, whose |a| is ~1000 mg), and the
+// message is the readers' own (implausible_reading).
+TEST(Coverage, ReadingsCheckedWithTheCallersLimits) {
+  Recording r = example();
+  EXPECT_NO_THROW(check_readings(r));
+  Recording bumped = r;
+  bumped.steps[3].readings[0] = Eigen::Vector3d(0.0, 0.0, 5000.0);  // mg: 5 g
+  try {
+    check_readings(bumped);
+    ADD_FAILURE() << "a 5 g reading taken";
+  } catch (const ArgumentError& e) {
+    const std::string why = implausible_reading(Eigen::Vector3d(0.0, 0.0, 5000.0), TriadKind::Accelerometer, false);
+    EXPECT_EQ(why, "5000 mg is outside the 200 to 4000 mg of an accelerometer at rest");
+    EXPECT_NE(std::string(e.what()).find("step 3 (roll 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+  }
+  ReadOptions wide;
+  wide.max_acc_reading_mg = 6000.0;
+  EXPECT_NO_THROW(check_readings(bumped, wide));
+  CoverageOptions narrow;
+  narrow.limits.max_acc_reading_mg = 900.0;  // below 1 g: every accelerometer reading refused
+  EXPECT_THROW(check_coverage(r, narrow), ArgumentError);
+  narrow.limits.max_acc_reading_mg = -1.0;  // an inverted range is refused as an option
+  EXPECT_THROW(narrow.validate(), ArgumentError);
+}
+
 // roll_groups lists the groups' labels in order of first appearance, one empty label without
 // a group column.
 TEST(Coverage, RollGroupsInOrderOfAppearance) {

@@ -37,6 +37,13 @@ struct ReadOptions {
   void validate() const;
 };
 
+/// Why `reading` (of a triad of `kind`; `coil`: a coil-field half-difference, nT) is no value its
+/// sensor can give within `options`' limits, as "5000 mg is outside the 200 to 4000 mg of an
+/// accelerometer at rest" (|reading| first); empty when it is plausible. The one per-reading check:
+/// the readers add the file, line and column, procedure/coverage.hpp's check_readings the step.
+std::string implausible_reading(const Eigen::Vector3d& reading, TriadKind kind, bool coil,
+                                const ReadOptions& options = {});
+
 /// The unit a magnitude outside its sensor's range looks like, as "; it looks like g" (an
 /// accelerometer's 0.5–2, or m/s² for 5–20) or µT (a magnetometer's 10–100, or G for
 /// 0.1–1); empty when none fits.

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "hddcal/core/recording.hpp"
+#include "hddcal/io/plausibility.hpp"
 
 namespace hddcal {
 
@@ -18,13 +19,17 @@ struct CoverageOptions {
   int min_group_steps = 4;
   /// Largest gap (deg) allowed between neighbouring step angles of a full turn.
   double max_gap_deg = 90.0;
-  /// Throws ArgumentError for fewest steps below 1 or a gap outside (0, 360]°.
+  /// What a single reading may be: the readers' limits (io/plausibility.hpp), applied to every
+  /// reading of a recording however it was made (read from a file, or built in memory).
+  ReadOptions limits;
+  /// Throws ArgumentError for fewest steps below 1, a gap outside (0, 360]° or invalid limits.
   void validate() const;
 };
 
-/// Checks that the recording has an accelerometer, at least one magnetometer and finite
-/// readings for every triad at every step (ObservabilityError, ArgumentError).
-void check_readings(const Recording& recording);
+/// Checks that the recording has an accelerometer, at least one magnetometer and, for every
+/// triad at every step, a finite reading its sensor can give within `limits`
+/// (implausible_reading: the readers' own check). Throws ObservabilityError, ArgumentError.
+void check_readings(const Recording& recording, const ReadOptions& limits = {});
 
 /// Checks that the recording holds a full roll turn and a full azimuth turn, each with
 /// enough steps, and an accelerometer and at least one magnetometer. Throws
