@@ -6,6 +6,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"
+#include "navigation/thermal_input.hpp"
 
 namespace hddcal {
 namespace {
@@ -25,13 +26,8 @@ std::optional<ReferencePrior> reference_prior(const SurveyRunOptions& o) {
 std::vector<CompensatedReadings> compensated_rows(const SensorLog& log, const Calibration* cal) {
   std::vector<CompensatedReadings> out;
   out.reserve(log.rows.size());
-  for (const auto& row : log.rows) {
-    try {
-      out.push_back(compensate_temperature(cal, log.triads, row.readings, row.temperature_c));
-    } catch (const ArgumentError& e) {
-      throw InputError(log.source, row.line, 1, e.what());
-    }
-  }
+  for (const auto& row : log.rows)
+    out.push_back(detail::compensate_temperature_at(cal, log.triads, row.readings, row.temperature_c, log.source, row.line));
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include "hddcal/io/tracking_log.hpp"
 #include "hddcal/navigation/tracking/epoch_fix.hpp"
 #include "hddcal/navigation/survey/survey_uncertainty.hpp"
+#include "navigation/thermal_input.hpp"
 
 namespace hddcal {
 namespace {
@@ -67,12 +68,7 @@ ThermalStatus compensate_epoch(const Calibration* cal, const std::vector<Triad>&
                                std::vector<Eigen::Vector3d>& earth, std::vector<Eigen::Vector3d>& coil,
                                Eigen::MatrixXd* coil_covariance, std::vector<Eigen::Matrix3d>& earth_cov,
                                const std::string& source, std::size_t line) {
-  CompensatedReadings c;
-  try {
-    c = compensate_temperature(cal, triads, earth, temperature_c);
-  } catch (const ArgumentError& e) {
-    throw InputError(source, line, 1, e.what());
-  }
+  const CompensatedReadings c = detail::compensate_temperature_at(cal, triads, earth, temperature_c, source, line);
   if (c.status == ThermalStatus::None) return c.status;
   earth = c.readings;
   earth_cov = c.covariance;
