@@ -30,6 +30,7 @@
 #include "hddcal/io/plausibility.hpp"
 #include "hddcal/io/procedure_reader.hpp"
 #include "hddcal/io/sensor_log.hpp"
+#include "hddcal/io/sample_log.hpp"
 #include "hddcal/io/tracking_log.hpp"
 #include "hddcal/io/tracking_truth.hpp"
 #include "hddcal/procedure/coverage.hpp"

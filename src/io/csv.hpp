@@ -15,14 +15,12 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/recording.hpp"
+#include "hddcal/io/csv_field.hpp"
 
 namespace hddcal::csv {
 
-struct Row {
-  std::size_t line = 0;                  ///< 1-based line number in the file
-  std::vector<std::string_view> fields;  ///< trimmed fields (views into the text)
-  std::vector<std::size_t> positions;    ///< 1-based column of each field
-};
+/// A row as read (io/csv_field.hpp): line, trimmed fields, their 1-based columns.
+using Row = CsvRow;
 
 struct Header {
   std::size_t line = 0;

@@ -9,6 +9,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/statistics.hpp"
+#include "hddcal/io/sample_log.hpp"
 #include "io/csv.hpp"
 #include "io/plausibility.hpp"
 
@@ -19,10 +20,9 @@ namespace {
 constexpr std::size_t kHeaderSearchLines = 1000;
 
 struct LogColumns {
-  std::size_t time = 0;
   std::optional<std::size_t> epoch, coil_state, temperature;
   std::vector<std::size_t> moment;
-  std::vector<csv::UnitTriad> triads;
+  std::vector<Triad> triads;
 };
 
 }  // namespace
@@ -52,19 +52,19 @@ bool is_tracking_log(const std::filesystem::path& path) {
 }
 
 /// The median unit check of the readers, per epoch (a log in µT or m/s² is named as such).
-static void check_epoch_units(const EpochSamples& e, const std::vector<csv::UnitTriad>& triads, const std::string& source,
-                       const ReadOptions& o) {
+static void check_epoch_units(const EpochSamples& e, const std::vector<Triad>& triads, const std::string& source,
+                              const ReadOptions& o) {
   for (std::size_t k = 0; k < triads.size(); ++k) {
     std::vector<double> norms;
     for (const auto& s : e.readings) norms.push_back(s[k].norm());
     const double med = median(norms);
-    const bool acc = triads[k].triad.kind == TriadKind::Accelerometer;
+    const bool acc = triads[k].kind == TriadKind::Accelerometer;
     const double lo = acc ? o.min_gravity_mg : o.min_field_nT, hi = acc ? o.max_gravity_mg : o.max_field_nT;
     if (med < lo || med > hi)
       throw InputError(source, e.first_line, 0,
                        fmt::format("epoch {}: {} '{}' has a median magnitude of {:.4g}, expected {} to {} {}",
                                    csv::excerpt(e.epoch), acc ? "accelerometer" : "magnetometer",
-                                   triads[k].triad.name, med, lo, hi, triads[k].triad.unit()));
+                                   triads[k].name, med, lo, hi, triads[k].unit()));
   }
 }
 
@@ -79,34 +79,31 @@ class TrackingLogReader {
                     const EpochCallback& on_epoch)
       : source_(std::move(source)), window_s_(window_s), options_(options), on_header_(on_header), on_epoch_(on_epoch) {}
 
-  void header(const csv::Header& h) {
-    const auto t = csv::find_column(h, {"time_s"});
-    if (!t) throw InputError(source_, h.line, 1, "a tracking log needs a time_s column (seconds)");
-    cols_.time = *t;
-    cols_.epoch = csv::find_column(h, {"epoch"});
-    cols_.coil_state = csv::find_column(h, {"coil_state"});
-    cols_.temperature = csv::find_column(h, {"temperature_c"});
+  void header(const SampleLogHeader& h) {
+    cols_.epoch = h.column("epoch");
+    cols_.coil_state = h.column("coil_state");
+    cols_.temperature = h.column("temperature_c");
     for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
-      if (const auto c = csv::find_column(h, {m})) cols_.moment.push_back(*c);
+      if (const auto c = h.column(m)) cols_.moment.push_back(*c);
     if (!cols_.moment.empty() && cols_.moment.size() != 3)
       throw InputError(source_, h.line, 1, "the coil moment needs all of 'coil_m_n', 'coil_m_e', 'coil_m_d'");
     if (!cols_.epoch && !(window_s_ > 0))
       throw InputError(source_, h.line, 1, "no epoch column: give --window SECONDS to cut the log into epochs");
-    cols_.triads = csv::find_unit_triads(h, source_);
-    std::vector<Triad> triads;
-    for (const auto& u : cols_.triads) triads.push_back(u.triad);
-    on_header_(triads, cols_.coil_state.has_value());
+    cols_.triads = h.triads;
+    time_column_ = h.time;
+    on_header_(h.triads, cols_.coil_state.has_value());
   }
 
-  void row(const csv::Row& r) {
-    const double t = csv::parse_number(r.fields[cols_.time], source_, r.line, r.positions[cols_.time], "time_s");
+  void row(SampleLogRow& sample) {
+    const csv::Row& r = sample.row;
+    const double t = sample.time_s;
     const std::string epoch = epoch_of(r, t);
     if (epoch != current_.epoch || current_.time_s.empty()) start_epoch(epoch, r);
     if (prev_t_ && !(t > *prev_t_))
-      throw InputError(source_, r.line, r.positions[cols_.time], fmt::format("time_s {} does not increase", t));
+      throw InputError(source_, r.line, r.positions[time_column_], fmt::format("time_s {} does not increase", t));
     prev_t_ = t;
     current_.time_s.push_back(t);
-    current_.readings.push_back(sample_of(r));
+    current_.readings.push_back(std::move(sample.readings));
     if (cols_.coil_state) current_.coil_state.push_back(coil_state_of(r));
     if (cols_.temperature && !r.fields[*cols_.temperature].empty()) {
       temperature_sum_ += csv::parse_temperature(r.fields[*cols_.temperature], source_, r.line, r.positions[*cols_.temperature]);
@@ -151,19 +148,6 @@ class TrackingLogReader {
     prev_t_.reset();
   }
 
-  std::vector<Eigen::Vector3d> sample_of(const csv::Row& r) const {
-    std::vector<Eigen::Vector3d> sample;
-    for (const auto& u : cols_.triads) {
-      Eigen::Vector3d v;
-      for (int a = 0; a < 3; ++a)
-        v[a] = csv::parse_number(r.fields[u.columns.col[a]], source_, r.line, r.positions[u.columns.col[a]],
-                                 (u.triad.name + "_" + char('x' + a)).c_str());
-      detail::check_reading(v, u.triad.kind, false, u.triad.name, r, u.columns, source_, options_);
-      sample.push_back(v);
-    }
-    return sample;
-  }
-
   int coil_state_of(const csv::Row& r) const {
     const std::size_t c = *cols_.coil_state;
     const double s = csv::parse_number(r.fields[c], source_, r.line, r.positions[c], "coil_state");
@@ -186,6 +170,7 @@ class TrackingLogReader {
   const HeaderCallback& on_header_;
   const EpochCallback& on_epoch_;
   LogColumns cols_;
+  std::size_t time_column_ = 0;
   EpochSamples current_;
   std::optional<double> prev_t_, window_start_;
   double temperature_sum_ = 0.0;
@@ -200,9 +185,11 @@ void read_tracking_log(const std::filesystem::path& path, double window_s,
                        const std::function<void(const std::vector<Triad>&, bool)>& on_header,
                        const std::function<void(const EpochSamples&)>& on_epoch, const ReadOptions& options) {
   TrackingLogReader reader(path.string(), window_s, options, on_header, on_epoch);
-  csv::stream_rows(
-      path, [&](const csv::Header& h) { reader.header(h); }, [&](const csv::Row& r, std::uint64_t) { reader.row(r); },
-      csv::kMaxStreamedBytes, options.stop);
+  SampleLogOptions read;
+  read.kind = "a tracking log";
+  read.read = options;
+  stream_sample_log(
+      path, read, [&](const SampleLogHeader& h) { reader.header(h); }, [&](SampleLogRow& r) { reader.row(r); });
   reader.flush();
   if (reader.no_samples()) throw InputError(path.string(), 0, 0, "the log has no samples");
 }

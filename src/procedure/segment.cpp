@@ -10,6 +10,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/plausibility.hpp"
+#include "hddcal/io/sample_log.hpp"
 #include "io/csv.hpp"
 #include "io/plausibility.hpp"
 
@@ -71,13 +72,14 @@ struct Block {
 
 struct Columns {
   std::size_t time = 0;
-  std::vector<csv::UnitTriad> triads;
+  std::vector<Triad> triads;
+  std::vector<std::array<std::size_t, 3>> triad_columns;  ///< per triad its x, y, z columns
   std::optional<std::size_t> marker;
-  std::vector<std::string> names;  ///< reading columns, for errors
 };
 
-/// Streams the log once, calling on_sample for every sample (its row, raw readings and time)
-/// and on_block for every block of `window_s`.
+/// Streams the log once (io/sample_log.hpp; pass 1 checks every reading against its sensor's
+/// range, after pass 0 checked the units), calling on_sample for every sample (its row, raw
+/// readings and time) and on_block for every block of `window_s`.
 template <class OnSample, class OnBlock>
 void for_each_block(const std::filesystem::path& path, const SegmentOptions& o, int pass, Columns& cols,
                     std::vector<double>& ref, std::size_t& samples, double& t_first, double& t_last, OnSample on_sample,
@@ -89,33 +91,28 @@ void for_each_block(const std::filesystem::path& path, const SegmentOptions& o, 
   std::vector<double> x;
   std::optional<double> prev_t;
   std::size_t rows = 0;
-  csv::stream_rows(
-      path,
-      [&](const csv::Header& h) {
-        const auto t = std::find(h.names.begin(), h.names.end(), "time_s");
-        if (t == h.names.end()) throw InputError(source, h.line, 1, "a log needs a time_s column (seconds)");
-        cols.time = static_cast<std::size_t>(t - h.names.begin());
-        cols.triads = csv::find_unit_triads(h, source);
-        for (const auto& t : cols.triads)
-          for (const char* axis : {"_x", "_y", "_z"}) cols.names.push_back(t.triad.name + axis);
+  SampleLogOptions read;
+  read.check_readings = pass == 1;
+  read.read = o.read;
+  stream_sample_log(
+      path, read,
+      [&](const SampleLogHeader& h) {
+        cols.time = h.time;
+        cols.triads = h.triads;
+        cols.triad_columns = h.triad_columns;
         if (!o.marker_column.empty()) {
-          const auto m = std::find(h.names.begin(), h.names.end(), csv::lower(o.marker_column));
-          if (m == h.names.end())
-            throw InputError(source, h.line, 1, fmt::format("no marker column '{}'", o.marker_column));
-          cols.marker = static_cast<std::size_t>(m - h.names.begin());
+          cols.marker = h.column(csv::lower(o.marker_column));
+          if (!cols.marker) throw InputError(source, h.line, 1, fmt::format("no marker column '{}'", o.marker_column));
         }
       },
-      [&](const csv::Row& r, std::uint64_t bytes) {
-        const double t = csv::parse_number(r.fields[cols.time], source, r.line, r.positions[cols.time], "time_s");
+      [&](SampleLogRow& sample) {
+        const CsvRow& r = sample.row;
+        const double t = sample.time_s;
         if (prev_t && !(t > *prev_t))
           throw InputError(source, r.line, r.positions[cols.time], fmt::format("time_s {} does not increase", t));
         prev_t = t;
         x.clear();
-        for (std::size_t k = 0; k < cols.triads.size(); ++k)
-          for (int a = 0; a < 3; ++a) {
-            const std::size_t c = cols.triads[k].columns.col[a];
-            x.push_back(csv::parse_number(r.fields[c], source, r.line, r.positions[c], cols.names[3 * k + static_cast<std::size_t>(a)].c_str()));
-          }
+        for (const auto& v : sample.readings) x.insert(x.end(), v.data(), v.data() + 3);
         on_sample(r, x, t);
         if (ref.empty()) ref = x, t_first = t;
         for (std::size_t c = 0; c < x.size(); ++c) x[c] -= ref[c];
@@ -126,10 +123,10 @@ void for_each_block(const std::filesystem::path& path, const SegmentOptions& o, 
         if (!block) block.emplace(x.size());
         block->add(x, t, r.line, cols.marker ? r.fields[*cols.marker] : std::string_view());
         ++samples, t_last = t;
-        if (o.progress && ++rows % 65536 == 0 && !o.progress((pass + static_cast<double>(bytes) / size) / 2.0))
+        if (o.progress && ++rows % 65536 == 0 &&
+            !o.progress((pass + static_cast<double>(sample.bytes) / size) / 2.0))
           throw Interrupted();
-      },
-      csv::kMaxStreamedBytes, o.read.stop);
+      });
   if (block) on_block(*block);
   if (samples == 0) throw InputError(source, 0, 0, "the log has no samples");
 }
@@ -195,12 +192,12 @@ void estimate_noise(const std::filesystem::path& path, const SegmentOptions& o, 
   std::vector<std::size_t> first_cols;
   for_each_block(
       path, o, 0, scan.cols, scan.ref, scan.samples, scan.t_first, scan.t_last,
-      [&](const csv::Row& r, const std::vector<double>& x, double t) {
+      [&](const CsvRow& r, const std::vector<double>& x, double t) {
         if (magnitude.empty()) {
           magnitude.resize(scan.cols.triads.size());
           first_line = r.line;
           first_time_col = r.positions[scan.cols.time];
-          for (const auto& u : scan.cols.triads) first_cols.push_back(r.positions[u.columns.col[0]]);
+          for (const auto& c : scan.cols.triad_columns) first_cols.push_back(r.positions[c[0]]);
         }
         for (std::size_t k = 0; k < magnitude.size(); ++k)
           magnitude[k].add(Eigen::Vector3d(x[3 * k], x[3 * k + 1], x[3 * k + 2]).stableNorm());
@@ -216,7 +213,7 @@ void estimate_noise(const std::filesystem::path& path, const SegmentOptions& o, 
         for (std::size_t k = 0; k < scan.cols.triads.size(); ++k)
           hist[k].add(std::max({b.stddev(3 * k), b.stddev(3 * k + 1), b.stddev(3 * k + 2)}));
       });
-  for (const auto& t : scan.cols.triads) seg.triads.push_back(t.triad);
+  seg.triads = scan.cols.triads;
   for (std::size_t k = 0; k < magnitude.size(); ++k)
     detail::check_median(magnitude[k].median(), seg.triads[k], first_line, first_cols[k], "samples", source, o.read);
   if (steps.count() > 0 && gap > kMaxGapS && gap > kMaxGapSamples * steps.median())
@@ -395,13 +392,7 @@ Segmentation segment_log(const std::filesystem::path& path, const SegmentOptions
   // Pass 2 checks every sample as the readers do (after the units, whose error says more).
   for_each_block(
       path, o, 1, scan.cols, scan.ref, scan.samples, scan.t_first, scan.t_last,
-      [&](const csv::Row& r, const std::vector<double>& x, double) {
-        for (std::size_t k = 0; k < scan.cols.triads.size(); ++k) {
-          const auto& u = scan.cols.triads[k];
-          detail::check_reading(Eigen::Vector3d(x[3 * k], x[3 * k + 1], x[3 * k + 2]), u.triad.kind, false, u.triad.name, r,
-                                u.columns, source, o.read);
-        }
-      },
+      [](const CsvRow&, const std::vector<double>&, double) {},
       [&](const Block& b) { finder.add(b); });
   finder.close();
   if (scan.cols.marker) finder.check_marked(source);

@@ -6,6 +6,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/bha_json.hpp"
+#include "hddcal/io/sample_log.hpp"
 #include "hddcal/io/tracking_log.hpp"
 #include "hddcal/io/tracking_truth.hpp"
 #include "../test_helpers.hpp"
@@ -50,6 +51,65 @@ TEST(Readers, BhaFile) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("x.json"), std::string::npos) << e.what();
   }
+}
+
+// The one sample-log reader (io/sample_log.hpp) on a log written here: the header's triads and
+// columns, each row's time and readings as written; a reading no accelerometer at rest gives
+// (5000 mg, the readers' limit 4000 mg) refused at its cell with check_readings and taken without
+// (segment's first pass, which checks the units first); a file without time_s named by its kind.
+TEST(Readers, SampleLogStreamsWhatWasWritten) {
+  const auto path = std::filesystem::temp_directory_path() / "hddcal_test_sample_log.csv";
+  {
+    std::ofstream out(path);
+    out << "time_s,acc_x,acc_y,acc_z,mag1_x,mag1_y,mag1_z,label\n"
+           "0.00,1.5,-2.0,999.0,20000,-3000,45000,a\n"
+           "0.01,1.0,-2.5,5000.0,20001,-3001,45001,b\n";
+  }
+  SampleLogOptions o;
+  o.check_readings = false;
+  SampleLogHeader header;
+  std::vector<double> times;
+  std::vector<std::vector<Eigen::Vector3d>> readings;
+  std::vector<std::string> labels;
+  stream_sample_log(
+      path, o, [&](const SampleLogHeader& h) { header = h; },
+      [&](SampleLogRow& r) {
+        times.push_back(r.time_s);
+        readings.push_back(r.readings);
+        labels.emplace_back(r.row.fields[*header.column("label")]);
+      });
+  ASSERT_EQ(header.triads.size(), 2u);
+  EXPECT_EQ(header.triads[0].name, "acc");
+  EXPECT_EQ(header.triads[1].name, "mag1");
+  EXPECT_EQ(header.time, 0u);
+  EXPECT_EQ(header.triad_columns[1], (std::array<std::size_t, 3>{4, 5, 6}));
+  EXPECT_FALSE(header.column("epoch").has_value());
+  ASSERT_EQ(times.size(), 2u);
+  EXPECT_EQ(times[1], 0.01);
+  EXPECT_EQ(readings[0][0], Eigen::Vector3d(1.5, -2.0, 999.0));
+  EXPECT_EQ(readings[1][1], Eigen::Vector3d(20001, -3001, 45001));
+  EXPECT_EQ(labels, (std::vector<std::string>{"a", "b"}));
+  o.check_readings = true;
+  try {
+    stream_sample_log(path, o, [](const SampleLogHeader&) {}, [](SampleLogRow&) {});
+    ADD_FAILURE() << "a 5 g reading taken";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3u);
+    EXPECT_EQ(e.column(), 15u) << e.what();  // acc_z of line 3, after "0.01,1.0,-2.5," (14 characters)
+    EXPECT_NE(std::string(e.what()).find("5000 mg is outside the 200 to 4000 mg"), std::string::npos) << e.what();
+  }
+  {
+    std::ofstream out(path);
+    out << "t,acc_x,acc_y,acc_z,mag1_x,mag1_y,mag1_z\n0,1,2,999,20000,3000,45000\n";
+  }
+  o.kind = "a tracking log";
+  try {
+    stream_sample_log(path, o, [](const SampleLogHeader&) {}, [](SampleLogRow&) {});
+    ADD_FAILURE() << "a log without time_s taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("a tracking log needs a time_s column"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
 }
 
 }  // namespace hddcal
