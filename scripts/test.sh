@@ -15,9 +15,10 @@ stage "Release tests"
 ctest --test-dir build --output-on-failure -j "$jobs"
 
 # Sanitizers: the library, the CLI and the tests (benchmarks and the install test left out).
-# gcc, as the Release build: the seeded Monte Carlo tests are checked against gcc's samples.
-# (Under clang, with every random vector drawn in a fixed order (simulation/random.hpp), four of
-# them still landed just outside their bounds: another source of difference remains, not found.)
+# gcc, as the Release build. (The seeded simulations now give the same samples under clang:
+# the last unsequenced draws, Eigen::Vector3d(normal(σ), normal(σ), normal(σ)) in
+# simulation.cpp, are drawn in gcc's order; a clang -O1 build passes every test. One clang
+# build for the sanitizer tests and the fuzzers is the way to a shorter run: issue 23.)
 # -O1 with line tables only (-g1) is what ASan needs for its stacks: the build costs a third of
 # -O2 -g (general_model.cpp: 48 s against 140 s).
 stage "ASan + UBSan build"

@@ -27,6 +27,16 @@ Eigen::Matrix3d passive(double angle, const Eigen::Vector3d& axis) {
 
 using detail::sensor_from_housing;
 
+/// Three draws of `normal` (σ → one N(0, σ²) draw), the last component first: the order gcc gave
+/// `Eigen::Vector3d(normal(σ), normal(σ), normal(σ))`, whose order C++ leaves to the compiler
+/// (simulation/random.hpp), so that the seeds recorded with gcc keep their samples under clang.
+template <class Normal>
+Eigen::Vector3d normal_vector(Normal& normal, double sigma) {
+  Eigen::Vector3d v;
+  for (int i = 2; i >= 0; --i) v[i] = normal(sigma);
+  return v;
+}
+
 /// The spec's static shots: orientations uniform over all rotations, group "scatter".
 void add_static_shots(const SimulationSpec& spec, const std::vector<Eigen::Matrix3d>& C,
                       const std::vector<Eigen::Vector3d>& field, std::mt19937_64& rng, Recording& rec) {
@@ -42,7 +52,7 @@ void add_static_shots(const SimulationSpec& spec, const std::vector<Eigen::Matri
     for (std::size_t k = 0; k < spec.triads.size(); ++k) {
       const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
       const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
-      const Eigen::Vector3d noise(normal(sigma), normal(sigma), normal(sigma));
+      const Eigen::Vector3d noise = normal_vector(normal, sigma);
       step.readings.push_back(C[k] * (H_W * field[k]) + spec.triads[k].offset + noise);
     }
     rec.steps.push_back(std::move(step));
@@ -121,7 +131,8 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
 
   const double g = spec.gravity_mg * (1.0 + normal(spec.gravity_rel_sigma));
   // Turntable axis in W: its x and y components are the tilt (as in the shared examples).
-  const Eigen::Vector2d tilt(normal(spec.tilt_deg) * kDeg, normal(spec.tilt_deg) * kDeg);
+  const double tilt_y = normal(spec.tilt_deg) * kDeg;  // drawn first, as gcc drew it (normal_vector)
+  const Eigen::Vector2d tilt(normal(spec.tilt_deg) * kDeg, tilt_y);
   const Eigen::Vector3d axis = Eigen::Vector3d(tilt[0], tilt[1], 1.0).normalized();
   Eigen::Vector3d earth = spec.field_W_nT;
   earth[0] += normal(spec.pointing_nT);
@@ -133,8 +144,7 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
     if (spec.triads[k].kind == TriadKind::Accelerometer) {
       field[k] = Eigen::Vector3d(0.0, 0.0, g);
     } else {
-      field[k] = earth + Eigen::Vector3d(normal(spec.gradient_nT), normal(spec.gradient_nT),
-                                         normal(spec.gradient_nT));
+      field[k] = earth + normal_vector(normal, spec.gradient_nT);
     }
   }
 
@@ -144,7 +154,7 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
   for (StepKind r : {StepKind::Roll, StepKind::Azimuth}) {
     const int n = r == StepKind::Roll ? spec.roll_steps : spec.azimuth_steps;
     // Diurnal drift, common to the magnetometers: linear over the rotation.
-    const Eigen::Vector3d drift(normal(spec.drift_nT), normal(spec.drift_nT), normal(spec.drift_nT));
+    const Eigen::Vector3d drift = normal_vector(normal, spec.drift_nT);
     for (int s = 0; s < n; ++s) {
       const double nominal = 360.0 * s / n;
       const double actual = (nominal + normal(spec.step_error_deg)) * kDeg;
@@ -160,7 +170,7 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
         const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
         const Eigen::Vector3d f_W = acc ? field[k] : Eigen::Vector3d(field[k] + frac * drift);
         const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
-        const Eigen::Vector3d noise(normal(sigma), normal(sigma), normal(sigma));
+        const Eigen::Vector3d noise = normal_vector(normal, sigma);
         step.readings.push_back(C[k] * (H_W * f_W) + spec.triads[k].offset + noise);
       }
       rec.steps.push_back(std::move(step));
@@ -211,8 +221,7 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
   for (std::size_t k = 0; k < spec.triads.size(); ++k) {
     const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
     field[k] = acc ? Eigen::Vector3d(0.0, 0.0, g)
-                   : Eigen::Vector3d(spec.field_W_nT + Eigen::Vector3d(normal(spec.gradient_nT), normal(spec.gradient_nT),
-                                                                         normal(spec.gradient_nT)));
+                   : Eigen::Vector3d(spec.field_W_nT + normal_vector(normal, spec.gradient_nT));
     const Eigen::Matrix3d K = draw_scale_matrix(rng, U, ps);
     A[k] = K * sensor_from_housing(spec.triads[k].misalignment_deg * kDeg);
     truth.scalar_K.push_back(K);
@@ -228,7 +237,7 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
           linearised_reading<double>(u, spec.triads[k].nonlinearity.data(),
                                      NonlinearShape{kMaxNonlinearDegree, spec.triads[k].nonlinearity_cross}, field[k].norm());
       step.readings.push_back(distorted + spec.triads[k].offset +
-                              Eigen::Vector3d(normal(sigma), normal(sigma), normal(sigma)));
+                              normal_vector(normal, sigma));
     }
     rec.steps.push_back(std::move(step));
   };
