@@ -47,7 +47,10 @@ if(HDDCAL_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "HDDCAL_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  # Everything under ASan + UBSan (the library, the CLI, the tests: this build serves the
+  # sanitizer tests too); libFuzzer's coverage instrumentation only where the fuzzers search
+  # (src/CMakeLists.txt).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

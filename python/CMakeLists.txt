@@ -22,6 +22,6 @@ install(FILES ${package_dir}/__init__.py ${package_dir}/__init__.pyi ${package_d
 if(HDDCAL_BUILD_TESTS)
   add_test(NAME python_pytest
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  set_tests_properties(python_pytest PROPERTIES TIMEOUT 600 ENVIRONMENT
+  set_tests_properties(python_pytest PROPERTIES LABELS optimized TIMEOUT 600 ENVIRONMENT
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;HDDCAL_CLI=$<TARGET_FILE:hddcal_cli>;HDDCAL_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data;MPLBACKEND=Agg;HDDCAL_EXAMPLES=${PROJECT_SOURCE_DIR}/examples")
 endif()

@@ -3,7 +3,9 @@
 // random parameters, large misalignments and turntable tilts included.
 // GCC 12 sees Ceres' numeric differentiation (FixedArray) as maybe uninitialised when inlined
 // here; a false positive in a header this file does not own.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
