@@ -49,8 +49,10 @@ if(HDDCAL_FUZZ)
   endif()
   # Everything under ASan + UBSan (the library, the CLI, the tests: this build serves the
   # sanitizer tests too); libFuzzer's coverage instrumentation only where the fuzzers search
-  # (src/CMakeLists.txt).
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  # (tests/fuzz/coverage_allowlist.txt): everywhere, it made the tests twice as slow. One flag
+  # for every file, as the precompiled headers need.
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+                      -fsanitize-coverage-allowlist=${PROJECT_SOURCE_DIR}/tests/fuzz/coverage_allowlist.txt)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

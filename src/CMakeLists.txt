@@ -62,11 +62,3 @@ if(HDDCAL_SANITIZE OR HDDCAL_FUZZ)
   set_source_files_properties(estimation/general_model.cpp estimation/thermal_calibrator.cpp estimation/paper_calibrator.cpp
     navigation/survey/interference.cpp navigation/tracking/tracking.cpp PROPERTIES COMPILE_OPTIONS -O2)
 endif()
-# The fuzzers' coverage feedback where they search: the readers, what they parse with, and
-# the navigation the fuzz targets run on what was read (core, io, procedure, navigation). The
-# estimators, the simulators and the output are left out: instrumented, they made the tests
-# of the sanitizer build (this one) twice as slow.
-if(HDDCAL_FUZZ)
-  set_property(SOURCE ${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_navigation}
-               APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
-endif()

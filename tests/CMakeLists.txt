@@ -43,6 +43,12 @@ if(HDDCAL_PCH)
   target_precompile_headers(hddcal_tests PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Dense> <ceres/ceres.h>
                                                  <fmt/format.h> <nlohmann/json.hpp> <string> <vector>)
 endif()
+# GCC 12 sees Ceres' numeric differentiation (FixedArray) as maybe uninitialised when inlined
+# into this test: a false positive in a header the project does not own (a pragma in the file
+# does not reach it through the precompiled header).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(estimation/test_rotations_model.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
 gtest_discover_tests(hddcal_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)

@@ -1,11 +1,7 @@
 // The rotations model's analytic Jacobians (estimation/rotations_model.hpp, private) against
 // central differences of the sensor model's own functions (core/sensor_model.hpp), over seeded
 // random parameters, large misalignments and turntable tilts included.
-// GCC 12 sees Ceres' numeric differentiation (FixedArray) as maybe uninitialised when inlined
-// here; a false positive in a header this file does not own.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+// (GCC's false -Wmaybe-uninitialized in Ceres' numeric differentiation: tests/CMakeLists.txt.)
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
