@@ -1,4 +1,5 @@
-// Private: the names of an enum's values, for to_string and its inverse (one table per enum).
+// Internal, shared with the layers above (every layer's to_string): the names of an enum's
+// values, for to_string and its inverse (one table per enum).
 #pragma once
 
 #include <array>

@@ -1,4 +1,5 @@
-// Private: the one robust-fit driver of the ml models, and what it shares around their solves.
+// Internal, shared with the layers above (navigation's interference fit; Ceres types, so never
+// public): the one robust-fit driver of the ml models, and what it shares around their solves.
 //
 // A model of the procedure (the rotations model, the general model) is a FitProblem: it holds
 // its parameters and builds its Ceres problem from them for a given noise σ per triad and

@@ -1,4 +1,5 @@
-// Private: covariance from a whitened Jacobian, with a rank check that names what the data
+// Internal, shared with the layers above (navigation's interference fit; Ceres types, so never
+// public): covariance from a whitened Jacobian, with a rank check that names what the data
 // cannot determine.
 #pragma once
 

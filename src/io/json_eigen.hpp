@@ -1,4 +1,5 @@
-// Private: Eigen vectors and matrices as JSON arrays (rows of a matrix as arrays).
+// Internal, shared with the layers above (output's JSON; nlohmann types, so never public):
+// Eigen vectors and matrices as JSON arrays (rows of a matrix as arrays).
 #pragma once
 
 #include <Eigen/Core>

@@ -45,14 +45,8 @@ void check_identifier(std::string_view field, const csv::Row& row, std::size_t c
 
 void check_median(double med, const Triad& triad, std::size_t line, std::size_t column, const char* what,
                   const std::string& source, const ReadOptions& options) {
-  const bool acc = triad.kind == TriadKind::Accelerometer;
-  const double lo = acc ? options.min_gravity_mg : options.min_field_nT;
-  const double hi = acc ? options.max_gravity_mg : options.max_field_nT;
-  if (med >= lo && med <= hi) return;
-  throw InputError(source, line, column,
-                   fmt::format("{} '{}' {} have a median magnitude of {:.4g}, expected {} to {} {}{}",
-                               acc ? "accelerometer" : "magnetometer", triad.name, what, med, lo, hi, triad.unit(),
-                               unit_hint(triad.kind, med)));
+  if (const std::string why = implausible_median(med, triad, what, options); !why.empty())
+    throw InputError(source, line, column, why);
 }
 
 void check_units(const std::vector<csv::UnitTriad>& triads, const std::vector<std::vector<Eigen::Vector3d>>& readings,
@@ -80,6 +74,16 @@ std::string implausible_reading(const Eigen::Vector3d& m, TriadKind kind, bool c
   if (norm >= lo && norm <= hi) return {};
   const char* unit = kind == TriadKind::Accelerometer && !coil ? "mg" : "nT";
   return fmt::format("{:.4g} {} is outside the {} to {} {} of {}", norm, unit, lo, hi, unit, what);
+}
+
+std::string implausible_median(double med, const Triad& triad, const char* what, const ReadOptions& options) {
+  const bool acc = triad.kind == TriadKind::Accelerometer;
+  const double lo = acc ? options.min_gravity_mg : options.min_field_nT;
+  const double hi = acc ? options.max_gravity_mg : options.max_field_nT;
+  if (med >= lo && med <= hi) return {};
+  return fmt::format("{} '{}' {} have a median magnitude of {:.4g}, expected {} to {} {}{}",
+                     acc ? "accelerometer" : "magnetometer", triad.name, what, med, lo, hi, triad.unit(),
+                     unit_hint(triad.kind, med));
 }
 
 std::string unit_hint(TriadKind kind, double v) {

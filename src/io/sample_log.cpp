@@ -9,7 +9,7 @@
 namespace hddcal {
 
 std::optional<std::size_t> SampleLogHeader::column(std::string_view name) const {
-  const auto it = std::find(names.begin(), names.end(), name);
+  const auto it = std::find(names.begin(), names.end(), csv::lower(name));
   if (it == names.end()) return std::nullopt;
   return static_cast<std::size_t>(it - names.begin());
 }

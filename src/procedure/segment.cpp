@@ -11,8 +11,6 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/plausibility.hpp"
 #include "hddcal/io/sample_log.hpp"
-#include "io/csv.hpp"
-#include "io/plausibility.hpp"
 
 namespace hddcal {
 namespace {
@@ -101,7 +99,7 @@ void for_each_block(const std::filesystem::path& path, const SegmentOptions& o, 
         cols.triads = h.triads;
         cols.triad_columns = h.triad_columns;
         if (!o.marker_column.empty()) {
-          cols.marker = h.column(csv::lower(o.marker_column));
+          cols.marker = h.column(o.marker_column);
           if (!cols.marker) throw InputError(source, h.line, 1, fmt::format("no marker column '{}'", o.marker_column));
         }
       },
@@ -215,7 +213,8 @@ void estimate_noise(const std::filesystem::path& path, const SegmentOptions& o, 
       });
   seg.triads = scan.cols.triads;
   for (std::size_t k = 0; k < magnitude.size(); ++k)
-    detail::check_median(magnitude[k].median(), seg.triads[k], first_line, first_cols[k], "samples", source, o.read);
+    if (const std::string why = implausible_median(magnitude[k].median(), seg.triads[k], "samples", o.read); !why.empty())
+      throw InputError(source, first_line, first_cols[k], why);
   if (steps.count() > 0 && gap > kMaxGapS && gap > kMaxGapSamples * steps.median())
     throw InputError(source, gap_line, first_time_col,
                      fmt::format("time_s jumps by {:.4g} s here, where the samples come every {:.3g} s: a clock jump "
@@ -256,7 +255,7 @@ class IntervalFinder {
         throw InputError(source, m.line, 0,
                          fmt::format("the samples marked '{}' from this line give no static interval (not settled, or "
                                      "shorter than {} s plus two {} s guard windows)",
-                                     csv::excerpt(m.marker), o_.min_duration_s, o_.window_s));
+                                     excerpt(m.marker), o_.min_duration_s, o_.window_s));
   }
 
   /// Ends the current run, keeping its interval when long enough.

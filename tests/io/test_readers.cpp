@@ -2,10 +2,12 @@
 // is), the tracking truth (the shared examples' *.truth.json) and the BHA file (hddcal.bha.v1).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/bha_json.hpp"
+#include "hddcal/io/plausibility.hpp"
 #include "hddcal/io/sample_log.hpp"
 #include "hddcal/io/tracking_log.hpp"
 #include "hddcal/io/tracking_truth.hpp"
@@ -51,6 +53,24 @@ TEST(Readers, BhaFile) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("x.json"), std::string::npos) << e.what();
   }
+}
+
+// A triad's median magnitude against its unit's range (the default ReadOptions: 500–2000 mg,
+// 5000–200000 nT): 1 g = 1000 mg and the Earth's ~50 µT pass; the same in g, m/s² and µT are
+// named by the unit they look like (ReadOptions' documented hints), a NaN median is refused.
+TEST(Readers, MedianMagnitudeNamesTheUnitItLooksLike) {
+  const Triad acc{"acc", TriadKind::Accelerometer}, mag{"mag1", TriadKind::Magnetometer};
+  EXPECT_EQ(implausible_median(1000.0, acc, "samples"), "");
+  EXPECT_EQ(implausible_median(48000.0, mag, "readings"), "");
+  EXPECT_EQ(implausible_median(1.0, acc, "samples"),
+            "accelerometer 'acc' samples have a median magnitude of 1, expected 500 to 2000 mg; it looks like g");
+  EXPECT_NE(implausible_median(9.81, acc, "samples").find("it looks like m/s²"), std::string::npos);
+  EXPECT_NE(implausible_median(48.0, mag, "readings").find("magnetometer 'mag1' readings"), std::string::npos);
+  EXPECT_NE(implausible_median(48.0, mag, "readings").find("it looks like µT"), std::string::npos);
+  EXPECT_NE(implausible_median(std::nan(""), mag, "readings"), "");
+  ReadOptions wide;
+  wide.min_gravity_mg = 0.5;  // a caller's own limits are the ones applied
+  EXPECT_EQ(implausible_median(1.0, acc, "samples", wide), "");
 }
 
 // The one sample-log reader (io/sample_log.hpp) on a log written here: the header's triads and

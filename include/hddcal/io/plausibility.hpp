@@ -44,6 +44,12 @@ struct ReadOptions {
 std::string implausible_reading(const Eigen::Vector3d& reading, TriadKind kind, bool coil,
                                 const ReadOptions& options = {});
 
+/// Why `median`, the median magnitude of a triad's `what` ("readings", "samples"; mg or nT), is
+/// outside its unit's range in `options`, as "accelerometer 'acc' samples have a median magnitude
+/// of 1, expected 500 to 2000 mg; it looks like g"; empty when it is within. The readers add
+/// the file, line and column of the triad's first reading.
+std::string implausible_median(double median, const Triad& triad, const char* what, const ReadOptions& options = {});
+
 /// The unit a magnitude outside its sensor's range looks like, as "; it looks like g" (an
 /// accelerometer's 0.5–2, or m/s² for 5–20) or µT (a magnetometer's 10–100, or G for
 /// 0.1–1); empty when none fits.

@@ -26,7 +26,8 @@ struct SampleLogHeader {
   std::size_t time = 0;                   ///< the index of `time_s`
   std::vector<Triad> triads;              ///< acc, mag1…magN (the readers' unit triads)
   std::vector<std::array<std::size_t, 3>> triad_columns;  ///< per triad, its x, y, z columns' indices
-  /// The index of the column `name` (lower case), where the log has it.
+  /// The index of the column `name` (in any case: the names are compared in lower case), where
+  /// the log has it.
   std::optional<std::size_t> column(std::string_view name) const;
 };
 
