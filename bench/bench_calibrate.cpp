@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "hddcal/io/io.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/estimators.hpp"
 #include "hddcal/estimation/paper_calibrator.hpp"
 #include "hddcal/simulation/montecarlo.hpp"
 #include "hddcal/simulation/simulation.hpp"

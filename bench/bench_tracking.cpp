@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include "hddcal/io/io.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/navigation/tracking/tracking.hpp"
 
 namespace {
@@ -12,7 +12,7 @@ namespace {
 void BM_TrackEpoch(benchmark::State& state) {
   const std::filesystem::path dir(HDDCAL_TEST_DATA);
   const hddcal::SensorLog log = hddcal::read_sensor_log(dir / "paper-unit.tracking.csv");
-  const hddcal::Calibration cal = hddcal::calibrate_ml(hddcal::read_procedure(dir / "paper-unit.procedure.csv"));
+  const hddcal::Calibration cal = hddcal::calibrate(hddcal::read_procedure(dir / "paper-unit.procedure.csv"));
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& row = log.rows[i++ % log.rows.size()];

@@ -9,9 +9,8 @@
 #include "commands.hpp"
 #include "format.hpp"
 #include "hddcal/core/statistics.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/io/io.hpp"
-#include "hddcal/estimation/paper_calibrator.hpp"
 #include "hddcal/output/report.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/simulation.hpp"
@@ -110,8 +109,10 @@ Action add_demo(CLI::App& app) {
                "pointing σ {} nT, gradient σ {} nT.\n\n",
                spec.roll_steps, spec.azimuth_steps, spec.acc_noise_mg, spec.mag_noise_nT,
                spec.step_error_deg, spec.tilt_deg, spec.pointing_nT, spec.gradient_nT);
-    const Calibration ml = calibrate_ml(sim.recording);
-    const Calibration paper = calibrate_paper(sim.recording);
+    const Calibration ml = calibrate(sim.recording);
+    CalibrationOptions paper_method;
+    paper_method.method = Method::Paper;
+    const Calibration paper = calibrate(sim.recording, paper_method);
     print_calibrations(spec, ml, paper);
     TrackingSimSpec ts;
     ts.epochs = a->epochs;

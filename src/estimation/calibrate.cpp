@@ -8,6 +8,7 @@
 #include <map>
 #include <vector>
 
+#include "estimation/estimators.hpp"
 #include "estimation/robust_fit.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"

@@ -15,7 +15,7 @@
 #include "estimation/solver.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/pointing.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/estimators.hpp"
 
 namespace hddcal {
 namespace {
@@ -125,9 +125,8 @@ Recording subset(const Recording& rec, const std::vector<bool>& keep) {
 constexpr std::size_t kFreshFoldShots = 100;
 
 /// A fold of the cross-validation: the recording without one roll group (and with at most
-/// kFoldStaticShots static shots), and where the
-/// search's fits of it start (the solution of the last candidate taken; first the whole
-/// recording's fit restricted to these steps).
+/// kFoldStaticShots static shots), and where the search's fits of it start (the solution of
+/// the last candidate taken; first the whole recording's fit restricted to these steps).
 struct Fold {
   std::string group;
   Recording train;

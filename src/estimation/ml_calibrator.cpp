@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "core/enum_names.hpp"
+#include "estimation/estimators.hpp"
 #include "estimation/robust_fit.hpp"
 #include "estimation/rotations_model.hpp"
 #include "estimation/solver.hpp"

@@ -9,6 +9,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "estimation/estimators.hpp"
 #include "estimation/solver.hpp"
 #include "hddcal/core/parameter_id.hpp"
 

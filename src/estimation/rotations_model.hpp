@@ -18,7 +18,7 @@
 #include "estimation/robust_fit.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/core/sensor_model.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/estimators.hpp"
 
 namespace hddcal::detail {
 

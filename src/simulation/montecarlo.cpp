@@ -4,6 +4,7 @@
 #include <optional>
 #include <thread>
 
+#include "estimation/estimators.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/core/rotation.hpp"

@@ -6,7 +6,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/estimators.hpp"
 #include "hddcal/estimation/paper_calibrator.hpp"
 #include "hddcal/core/sensor_model.hpp"
 #include "hddcal/estimation/step_prediction.hpp"

@@ -13,7 +13,7 @@
 #include "hddcal/estimation/ellipsoid_fit.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/estimators.hpp"
 #include "hddcal/simulation/simulation.hpp"
 #include "hddcal/simulation/random.hpp"
 #include "../test_helpers.hpp"

@@ -1,6 +1,6 @@
 // The ml estimator against the shared examples' truth (an independent simulator), noise-free
 // simulations, and the recordings that cannot determine it.
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/estimators.hpp"
 
 #include <gtest/gtest.h>
 

@@ -13,7 +13,7 @@
 #include "hddcal/core/nonlinearity.hpp"
 #include "hddcal/core/pointing.hpp"
 #include "hddcal/core/rotation.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/estimators.hpp"
 #include "hddcal/io/calibration_json.hpp"
 #include "hddcal/navigation/survey/survey.hpp"
 #include "hddcal/simulation/simulation.hpp"

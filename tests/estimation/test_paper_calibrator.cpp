@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "hddcal/io/io.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/estimators.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/simulation.hpp"
 #include "../test_helpers.hpp"

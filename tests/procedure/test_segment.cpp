@@ -7,7 +7,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/estimators.hpp"
 #include "hddcal/procedure/segment.hpp"
 #include "hddcal/simulation/simulation.hpp"
 #include "../test_helpers.hpp"

@@ -1,4 +1,5 @@
-// The maximum-likelihood misalignment calibration (method "ml", the default).
+// The maximum-likelihood misalignment calibration (method "ml", the default): its options.
+// calibrate() (estimation/calibrate.hpp) is the one entry; the estimator itself is internal.
 //
 // One joint fit of every triad of the unit to the whole procedure, solved with Ceres'
 // Levenberg–Marquardt. The model (docs/model.md):
@@ -75,36 +76,5 @@ struct MlOptions {
   /// wants the message before reading any data.
   void validate() const;
 };
-
-/// Parameters of the rotations model, all angles in radians (the layout of the Cramér–Rao
-/// bound's truth).
-struct MlParameters {
-  std::vector<Eigen::Vector3d> angles;   ///< per triad [γ, δ, ε]
-  std::vector<Eigen::Vector3d> offsets;  ///< per triad, unit
-  std::vector<Eigen::Vector3d> fields;   ///< per triad, field in W ([0,0,g] for acc)
-  std::vector<double> roll, azimuth;     ///< step angles, parallel to steps_of()
-  Eigen::Vector2d tilt = Eigen::Vector2d::Zero();
-};
-
-/// True when `calibrate_ml` uses the general model for this recording and these options.
-bool uses_general_model(const Recording& recording, const MlOptions& options = {});
-
-/// The general model alone (what calibrate_ml calls when uses_general_model): every shot an
-/// orientation shared as the procedure shares it (a pointing per roll group, a free rotation
-/// per static shot, the turntable for an azimuth turn), scalar errors where asked. Without an
-/// azimuth turn the roll misalignments are relative to the accelerometer
-/// (Calibration::roll_reference).
-Calibration calibrate_general(const Recording& recording, const MlOptions& options = {});
-
-/// Fits the ml model. Throws ObservabilityError when the recording cannot determine the
-/// parameters, SolverError when the solver fails.
-Calibration calibrate_ml(const Recording& recording, const MlOptions& options = {});
-
-/// Cramér–Rao bound (rad²) of the angles [γ_k, δ_k, ε_k for every triad, in triad order] at
-/// `truth`, with noise σ per triad (`sigma`, unit): the angle block of the inverse Fisher
-/// information of the ml model, every other parameter marginalised. No unbiased estimator of
-/// the model has a smaller covariance. Throws ObservabilityError if the information is singular.
-Eigen::MatrixXd cramer_rao_angles(const Recording& recording, const MlParameters& truth,
-                                  const std::vector<double>& sigma, bool estimate_tilt = true);
 
 }  // namespace hddcal

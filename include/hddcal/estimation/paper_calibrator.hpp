@@ -1,4 +1,5 @@
-// The paper's misalignment calibration (method "paper"): Zikmund & Včelák, criteria of
+// The paper's misalignment calibration (method "paper"), its options (calibrate(),
+// estimation/calibrate.hpp, is the one entry): Zikmund & Včelák, criteria of
 // eqs. (3) and (6) with the errata of conventions.md fixed, solved per triad with Ceres'
 // Levenberg–Marquardt. See docs/model.md, "The paper's method", for each interpretation.
 //
@@ -25,9 +26,5 @@ struct PaperOptions {
   /// Throws ArgumentError naming the first option out of its range.
   void validate() const;
 };
-
-/// Fits each triad to the paper's criteria. Throws ObservabilityError when the recording lacks
-/// a full roll or azimuth turn, SolverError when a fit fails.
-Calibration calibrate_paper(const Recording& recording, const PaperOptions& options = {});
 
 }  // namespace hddcal

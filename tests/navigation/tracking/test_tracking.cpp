@@ -10,7 +10,7 @@
 
 #include "hddcal/io/io.hpp"
 #include "hddcal/core/errors.hpp"
-#include "hddcal/estimation/ml_calibrator.hpp"
+#include "estimation/estimators.hpp"
 #include "hddcal/simulation/simulation.hpp"
 #include "hddcal/simulation/random.hpp"
 #include "../../test_helpers.hpp"
