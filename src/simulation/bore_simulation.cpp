@@ -9,14 +9,13 @@
 #include <random>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/random.hpp"
 
 namespace hddcal {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 /// The most stations a simulated crossing may have.
 constexpr double kMaxStations = 1e6;
 /// Limits of a simulated BHA's poles (nT·m²: 10⁵ nT at 1 m) and cross-axial fields (nT).

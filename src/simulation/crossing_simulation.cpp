@@ -18,9 +18,6 @@ namespace hddcal {
 
 namespace {
 
-constexpr double kDeg = kPi / 180.0;  // rad per degree
-
-
 /// The survey's systematic errors of one crossing (rad, relative).
 struct SurveyErrors {
   double declination = 0.0, axial_nT = 0.0, inclination = 0.0, depth_scale = 0.0;

@@ -11,14 +11,12 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/paper_table1.hpp"
+#include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/random.hpp"
 #include "simulation/sim_frames.hpp"
 
 namespace hddcal {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 // Coordinates of a fixed vector in a frame turned (actively) by `angle` about `axis`.
 Eigen::Matrix3d passive(double angle, const Eigen::Vector3d& axis) {

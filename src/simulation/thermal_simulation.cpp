@@ -9,13 +9,12 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/thermal.hpp"
+#include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/random.hpp"
 #include "simulation/sim_frames.hpp"
 
 namespace hddcal {
 namespace {
-
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 /// Σ_n c(i, n−1) ΔTⁿ per axis.
 Eigen::Vector3d drift_polynomial(const Eigen::Matrix3d& c, double dT) {

@@ -86,6 +86,9 @@ Matrix3<T> housing_from_nav(const T& azimuth, const T& pitch, const T& roll) {
 inline constexpr std::array<const char*, 3> kAxisNames{"x", "y", "z"};
 
 constexpr double kPi = 3.14159265358979323846;
+/// One degree in rad (x_deg · kDeg is deg2rad(x_deg) to the last bit but one: the simulators'
+/// constant).
+constexpr double kDeg = kPi / 180.0;
 constexpr double deg2rad(double deg) { return deg * kPi / 180.0; }
 constexpr double rad2deg(double rad) { return rad * 180.0 / kPi; }
 
