@@ -7,7 +7,9 @@
 #     memory limits).
 #  2. ASan + UBSan (clang, the libFuzzer build: one build serves the sanitizer tests and the
 #     fuzz targets): every test (the install's and Python's aside), then each reader fuzzed.
-# Every test of the suite runs under the sanitizers; none is left out of both builds.
+# Every test of the suite runs under the sanitizers; none is left out of both builds. Both are
+# unity builds (CMake's CMAKE_UNITY_BUILD: files compiled in batches, the third-party headers
+# parsed once per batch; the Release build 355 → 190 s), which also keeps the code unity-safe.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --test
@@ -16,7 +18,7 @@ jobs=$(nproc)
 stage() { echo "== $1 (at $SECONDS s)"; }
 
 stage "Release build"
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DHDDCAL_BUILD_PYTHON=ON >/dev/null
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DHDDCAL_BUILD_PYTHON=ON -DCMAKE_UNITY_BUILD=ON >/dev/null
 cmake --build build -j "$jobs" --target hddcal_cli hddcal_python hddcal_bench
 stage "Release tests (label optimized)"
 ctest --test-dir build --output-on-failure -j "$jobs" -L optimized
@@ -26,7 +28,8 @@ ctest --test-dir build --output-on-failure -j "$jobs" -L optimized
 # clang as under gcc (simulation.cpp draws every vector's components in one order).
 stage "ASan + UBSan build (clang, with the fuzz targets)"
 CC=clang CXX=clang++ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DHDDCAL_FUZZ=ON -DHDDCAL_BUILD_BENCHMARKS=OFF >/dev/null
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DHDDCAL_FUZZ=ON -DHDDCAL_BUILD_BENCHMARKS=OFF \
+      -DCMAKE_UNITY_BUILD=ON >/dev/null
 cmake --build build-sanitize -j "$jobs"
 stage "ASan + UBSan tests"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

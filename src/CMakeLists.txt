@@ -62,3 +62,10 @@ if(HDDCAL_SANITIZE OR HDDCAL_FUZZ)
   set_source_files_properties(estimation/general_model.cpp estimation/thermal_calibrator.cpp estimation/paper_calibrator.cpp
     navigation/survey/interference.cpp navigation/tracking/tracking.cpp PROPERTIES COMPILE_OPTIONS -O2)
 endif()
+# A unity build (CMAKE_UNITY_BUILD, as scripts/test.sh builds) compiles batches of files as one;
+# the fuzz build's coverage allowlist (tests/fuzz/coverage_allowlist.txt) names the files the
+# fuzzers search by their own paths, so there they are compiled one by one.
+if(HDDCAL_FUZZ)
+  set_source_files_properties(${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_navigation}
+                              PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+endif()

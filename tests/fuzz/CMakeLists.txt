@@ -7,4 +7,6 @@ foreach(target procedure sensor_log calibration_json tracking_truth error_model 
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE hddcal::hddcal)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  # One file each, compiled as itself: the allowlist names it by its path.
+  set_target_properties(fuzz_${target} PROPERTIES UNITY_BUILD OFF)
 endforeach()
