@@ -16,7 +16,7 @@ constexpr detail::EnumNames<RollReference, 2> kRollReferences{
     {{RollReference::Housing, "housing"}, {RollReference::Accelerometer, "accelerometer"}}};
 constexpr detail::EnumNames<ParameterStatus, 2> kStatuses{
     {{ParameterStatus::Determined, "determined"}, {ParameterStatus::Fixed, "fixed"}}};
-constexpr detail::EnumNames<FlagCode, 10> kFlagCodes{{{FlagCode::NominalAngleMismatch, "nominal_angle_mismatch"},
+constexpr detail::EnumNames<FlagCode, 11> kFlagCodes{{{FlagCode::NominalAngleMismatch, "nominal_angle_mismatch"},
                                                     {FlagCode::LargeTilt, "large_tilt"},
                                                     {FlagCode::OutlierStep, "outlier_step"},
                                                     {FlagCode::NotConverged, "not_converged"},
@@ -25,6 +25,7 @@ constexpr detail::EnumNames<FlagCode, 10> kFlagCodes{{{FlagCode::NominalAngleMis
                                                     {FlagCode::ScalarStartSphere, "scalar_start_sphere"},
                                                     {FlagCode::RollRelativeToAccelerometer, "roll_relative_to_accelerometer"},
                                                     {FlagCode::RobustLossOff, "robust_loss_off"},
+                                                    {FlagCode::StaticOffsetApart, "static_offset_apart"},
                                                     {FlagCode::Other, "other"}}};
 }  // namespace
 

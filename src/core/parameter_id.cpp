@@ -9,7 +9,7 @@
 
 namespace hddcal {
 namespace {
-constexpr detail::EnumNames<Quantity, 10> kQuantities{{{Quantity::Misalignment, "misalignment"},
+constexpr detail::EnumNames<Quantity, 11> kQuantities{{{Quantity::Misalignment, "misalignment"},
                                                       {Quantity::Offset, "offset"},
                                                       {Quantity::Scalar, "scalar"},
                                                       {Quantity::Field, "field"},
@@ -18,7 +18,8 @@ constexpr detail::EnumNames<Quantity, 10> kQuantities{{{Quantity::Misalignment, 
                                                       {Quantity::TurntableTilt, "tilt"},
                                                       {Quantity::StepAngle, "angle"},
                                                       {Quantity::StepOrientation, "orientation"},
-                                                      {Quantity::Nonlinearity, "non-linearity"}}};
+                                                      {Quantity::Nonlinearity, "non-linearity"},
+                                                      {Quantity::StaticOffset, "static offset"}}};
 }  // namespace
 
 const char* to_string(Quantity q) { return detail::enum_name(kQuantities, q); }
@@ -31,6 +32,7 @@ std::string component_name(Quantity q, int c) {
   switch (q) {
     case Quantity::Misalignment: return angles.at(i);
     case Quantity::Offset:
+    case Quantity::StaticOffset:
     case Quantity::Field: return xyz.at(i);
     case Quantity::Scalar: return std::string("k").append(std::to_string(c));
     case Quantity::Pointing: return pointing.at(i);

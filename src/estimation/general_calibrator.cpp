@@ -81,6 +81,18 @@ constexpr double kMinHeldOutGain = 0.10;
 Calibration general_result(detail::GeneralProblem& model, const detail::RobustFit& fit, const Recording& rec,
                            const MlOptions& options);
 
+/// What the search compares: the non-linear terms, whether the robust loss weighs the shots
+/// (least squares otherwise: a systematic non-linearity is then not taken for outliers), and
+/// per triad whether the static shots have an offset of their own (GeneralProblem).
+struct Candidate {
+  std::vector<NonlinearShape> shape;
+  bool robust = true;
+  std::vector<bool> static_offset;  ///< per triad; empty: none
+  bool any_static_offset() const {
+    return std::find(static_offset.begin(), static_offset.end(), true) != static_offset.end();
+  }
+};
+
 /// A general model fitted to one recording, with what it refers to.
 struct GeneralFit {
   detail::GeneralStart start;
@@ -88,10 +100,10 @@ struct GeneralFit {
   detail::RobustFit fit;
 };
 
-/// The general model of `rec` with per-triad non-linear terms `shape`, fitted robustly: from
-/// its own start, or from `warm` (the parameters of an earlier fit of these steps) with that
-/// fit's noise `sigma` taken as known.
-GeneralFit fit_general(const Recording& rec, const MlOptions& options, const std::vector<NonlinearShape>& shape,
+/// The general model of `rec` as `candidate` has it (its terms, its loss, its static offsets),
+/// fitted: from its own start, or from `warm` (the parameters of an earlier fit of these steps)
+/// with that fit's noise `sigma` taken as known.
+GeneralFit fit_general(const Recording& rec, const MlOptions& options, const Candidate& candidate,
                        const detail::GeneralParameters* warm = nullptr, const std::vector<double>* sigma = nullptr) {
   const bool scalar = scalar_on(rec, options);
   const auto groups = roll_groups(rec);
@@ -100,10 +112,12 @@ GeneralFit fit_general(const Recording& rec, const MlOptions& options, const std
   f.start = warm ? detail::GeneralStart{*warm, {}}
                  : detail::general_start(rec, group_of, groups.size(), scalar, options.gravity_mg);
   f.model = std::make_unique<detail::GeneralProblem>(rec, group_of, f.start.parameters, scalar, options.estimate_tilt,
-                                                     shape);
+                                                     candidate.shape, candidate.static_offset);
+  MlOptions fit_options = options;
+  if (!candidate.robust) fit_options.huber_sigma = 0.0;
   // A warm fold only ranks candidates by their held-out spread: the intermediate solves' ends
   // (robust_fit.hpp) place it within 1e-2 of ½χ² of its optimum.
-  f.fit = detail::fit_robustly(*f.model, rec, options, "ml fit (general model)", warm ? sigma : nullptr,
+  f.fit = detail::fit_robustly(*f.model, rec, fit_options, "ml fit (general model)", warm ? sigma : nullptr,
                                warm ? detail::SolveStage::Intermediate : detail::SolveStage::Final);
   return f;
 }
@@ -131,13 +145,6 @@ struct Fold {
   std::string group;
   Recording train;
   detail::GeneralParameters start;
-};
-
-/// What the search compares: the non-linear terms, and whether the robust loss weighs the shots
-/// (least squares otherwise: a systematic non-linearity is then not taken for outliers).
-struct Candidate {
-  std::vector<NonlinearShape> shape;
-  bool robust = true;
 };
 
 /// A fold trains on at most this many static shots, evenly spaced through the recording's: the
@@ -196,7 +203,7 @@ double held_out_spread(const Recording& rec, const MlOptions& options, const Can
   fit_options.compute_covariance = false;
   if (!candidate.robust) fit_options.huber_sigma = 0.0;
   const bool warm = fold.train.steps.size() > kFreshFoldShots;
-  GeneralFit trained = fit_general(fold.train, fit_options, candidate.shape, warm ? &fold.start : nullptr, &sigma);
+  GeneralFit trained = fit_general(fold.train, fit_options, candidate, warm ? &fold.start : nullptr, &sigma);
   solution = trained.model->parameters();
   const Calibration cal = general_result(*trained.model, trained.fit, fold.train, fit_options);
   const std::size_t acc = rec.accelerometer();
@@ -248,7 +255,8 @@ bool clearly_better(const std::vector<double>& trial, const std::vector<double>&
 /// (robust or least squares). A cross-coupling is a second-order term like P2 and is only tried
 /// on a triad that already has P2 (and goes with it): a triad the data show linear is not
 /// offered one, so the search over a linear unit is the Legendre search and the loss alone.
-std::vector<Candidate> neighbours(const Candidate& c) {
+/// With `static_shots` (and turns), one triad's static shots' own offset given or taken away.
+std::vector<Candidate> neighbours(const Candidate& c, bool static_shots) {
   std::vector<Candidate> out;
   const std::vector<NonlinearShape>& shape = c.shape;
   for (std::size_t k = 0; k < shape.size(); ++k) {
@@ -262,6 +270,11 @@ std::vector<Candidate> neighbours(const Candidate& c) {
         if (x != shape[k].cross) out.push_back(c), out.back().shape[k].cross = x;
   }
   out.push_back(c), out.back().robust = !c.robust;
+  if (static_shots)
+    for (std::size_t k = 0; k < shape.size(); ++k) {
+      out.push_back(c), out.back().static_offset.resize(shape.size(), false);
+      out.back().static_offset[k] = !out.back().static_offset[k];
+    }
   return out;
 }
 
@@ -311,13 +324,13 @@ std::vector<NonlinearShape> given_shapes(const Recording& rec, const MlOptions& 
 /// fitted (the other steps alone leave the calibration undetermined) ends the search where it
 /// stands. `whole` gets the whole recording's fit where one was made (linear, robust).
 Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::optional<GeneralFit>& whole_fit) {
-  Candidate c{std::vector<NonlinearShape>(rec.triads.size()), options.huber_sigma > 0};
-  if (!options.nonlinear_shape.empty()) return {given_shapes(rec, options), c.robust};
+  Candidate c{std::vector<NonlinearShape>(rec.triads.size()), options.huber_sigma > 0, {}};
+  if (!options.nonlinear_shape.empty()) return {given_shapes(rec, options), c.robust, {}};
   if (!options.nonlinear_auto || roll_groups(rec).size() < 2) return c;
   try {
     MlOptions whole_options = options;
     whole_options.compute_covariance = false;
-    whole_fit = fit_general(rec, whole_options, c.shape);
+    whole_fit = fit_general(rec, whole_options, c);
     const GeneralFit& whole = *whole_fit;
     if (!plausible_scalars(whole.model->parameters(), whole.model->scalar())) return c;
     std::vector<Fold> folds = make_folds(rec, options, whole.model->parameters());
@@ -328,7 +341,7 @@ Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::
       std::optional<Candidate> pick;
       std::vector<double> pick_spreads = best;
       std::vector<detail::GeneralParameters> pick_solutions;
-      for (const auto& trial : neighbours(c)) {
+      for (const auto& trial : neighbours(c, has_static_shots(rec))) {
         if (!trial.robust && options.huber_sigma <= 0) continue;  // least squares is all there is
         const std::vector<double> spreads = cross_validation_spreads(rec, options, trial, folds, whole.fit.sigma, solutions);
         if (clearly_better(spreads, best) && plausible_terms(solutions) && (!pick || mean(spreads) < mean(pick_spreads)))
@@ -388,6 +401,23 @@ void flag_non_orthogonality(Calibration& cal) {
   }
 }
 
+/// The flag of each triad whose static shots have an offset of their own: how far it lies from
+/// the turns' (the calibration's).
+void flag_static_offsets(Calibration& cal, const detail::GeneralProblem& model) {
+  for (std::size_t k = 0; k < cal.triads.size(); ++k) {
+    if (!model.static_offset(k)) continue;
+    const auto& so = model.parameters().static_offsets[k];
+    const Eigen::Vector3d d = Eigen::Vector3d(so[0], so[1], so[2]) - cal.triads[k].offset;
+    cal.flags.push_back({FlagCode::StaticOffsetApart,
+                         fmt::format("{}: the static shots' offset lies [{:.0f}, {:.0f}, {:.0f}] {} ({:.0f} {}) from the turns': "
+                                     "the held-out roll groups are predicted better with one of their own (a field that "
+                                     "turns with the unit in one phase only: a magnetised fixture, or an offset that "
+                                     "moved); the calibration's offset is the turns'",
+                                     cal.triads[k].triad.name, d[0], d[1], d[2], cal.triads[k].triad.unit(), d.norm(),
+                                     cal.triads[k].triad.unit())});
+  }
+}
+
 Calibration general_result(detail::GeneralProblem& model, const detail::RobustFit& fit, const Recording& rec,
                            const MlOptions& options) {
   const detail::GeneralParameters& p = model.parameters();
@@ -443,9 +473,9 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   MlOptions final_options = options;
   if (!candidate.robust) final_options.huber_sigma = 0.0;
   // The search's own first fit is the result when it changed nothing.
-  const bool unchanged = candidate.robust == (options.huber_sigma > 0) &&
+  const bool unchanged = candidate.robust == (options.huber_sigma > 0) && !candidate.any_static_offset() &&
                          std::all_of(candidate.shape.begin(), candidate.shape.end(), [](const NonlinearShape& s) { return s.linear(); });
-  GeneralFit chosen = whole && unchanged ? std::move(*whole) : fit_general(rec, final_options, candidate.shape);
+  GeneralFit chosen = whole && unchanged ? std::move(*whole) : fit_general(rec, options, candidate);
   const detail::GeneralStart& start = chosen.start;
   Calibration cal = general_result(*chosen.model, chosen.fit, rec, final_options);
   const detail::RobustFit& fit = chosen.fit;
@@ -466,6 +496,7 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
                          fmt::format("the robust loss (Huber at {:g}σ) was set aside: least squares predicts the held-out "
                                      "roll groups better, so the largest residuals are systematic, not outliers",
                                      options.huber_sigma)});
+  flag_static_offsets(cal, *chosen.model);
   detail::flag_convergence(cal, fit.summary);
   return cal;
 }

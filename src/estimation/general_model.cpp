@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/procedure/coverage.hpp"
 #include "estimation/solver.hpp"
 #include "estimation/robust_fit.hpp"
 
@@ -109,19 +110,26 @@ struct TurnResidual {
 
 GeneralProblem::GeneralProblem(const Recording& rec, const std::vector<int>& group_of_step,
                                const GeneralParameters& start, bool scalar, bool estimate_tilt,
-                               std::vector<NonlinearShape> nonlinear_shape)
+                               std::vector<NonlinearShape> nonlinear_shape, std::vector<bool> static_offset)
     : rec_(rec),
       group_of_step_(group_of_step),
       p_(start),
       scalar_(scalar),
       estimate_tilt_(estimate_tilt),
-      shape_(std::move(nonlinear_shape)) {
+      shape_(std::move(nonlinear_shape)),
+      static_offset_(std::move(static_offset)) {
   const std::size_t nt = rec.triads.size(), ns = rec.steps.size();
   if (p_.K.size() != nt || p_.angles.size() != nt || p_.offsets.size() != nt || p_.fields.size() != nt ||
       p_.phi.size() != ns || p_.q.size() != ns || p_.psi.size() != ns || group_of_step.size() != ns)
     throw ArgumentError("general model: parameter sizes do not match the recording");
   p_.nl.resize(nt, {});
   p_.nl_scale.resize(nt, 1.0);
+  // An offset of the static shots' own needs static shots and turns.
+  if (!has_static_shots(rec) ||
+      std::all_of(rec.steps.begin(), rec.steps.end(), [](const Step& s) { return s.rotation == StepKind::Static; }))
+    static_offset_.clear();
+  p_.static_offsets.resize(nt);
+  follow_offsets();
   if (!shape_.empty() && shape_.size() != nt) throw ArgumentError("general model: one non-linearity per triad");
   for (const NonlinearShape& sh : shape_)
     if (sh.degree < 1 || sh.degree > kMaxNonlinearDegree || sh.cross < 0 || sh.cross > 2)
@@ -140,7 +148,8 @@ void GeneralProblem::build(const std::vector<double>& sigma, const LossSettings&
     const Step& s = rec_.steps[i];
     for (std::size_t k = 0; k < nt; ++k) {
       ceres::LossFunction* lf = block_loss(loss, i, k);
-      double* common[] = {p_.K[k].data(), p_.angles[k].data(), p_.offsets[k].data(), p_.fields[k].data()};
+      double* offset = s.rotation == StepKind::Static && static_offset(k) ? p_.static_offsets[k].data() : p_.offsets[k].data();
+      double* common[] = {p_.K[k].data(), p_.angles[k].data(), offset, p_.fields[k].data()};
       const double w = 1.0 / sigma[k];
       ceres::ResidualBlockId id = nullptr;
       const Linearity lin{nonlinear_shape(k), p_.nl_scale[k]};
@@ -217,7 +226,14 @@ ceres::Solver::Summary GeneralProblem::solve(int max_iterations, SolveStage stag
     const StepKind r = rec_.steps[i].rotation;
     shots.push_back(r == StepKind::Roll ? &p_.phi[i] : r == StepKind::Static ? p_.q[i].data() : &p_.psi[i]);
   }
-  return solve_schur(*problem_, shots, max_iterations, stage);
+  const ceres::Solver::Summary summary = solve_schur(*problem_, shots, max_iterations, stage);
+  follow_offsets();
+  return summary;
+}
+
+void GeneralProblem::follow_offsets() {
+  for (std::size_t k = 0; k < p_.offsets.size(); ++k)
+    if (!static_offset(k)) p_.static_offsets[k] = p_.offsets[k];
 }
 
 StepNorms GeneralProblem::step_residual_norms() {
@@ -245,6 +261,7 @@ std::vector<GeneralProblem::Block> GeneralProblem::blocks() {
     const int owner = static_cast<int>(k);
     add(p_.angles[k].data(), Quantity::Misalignment, owner, 3);
     add(p_.offsets[k].data(), Quantity::Offset, owner, 3);
+    if (static_offset(k)) add(p_.static_offsets[k].data(), Quantity::StaticOffset, owner, 3);
     add(p_.K[k].data(), Quantity::Scalar, owner, 6);
     add(p_.fields[k].data(), Quantity::Field, owner, 3);
     if (!nonlinear_shape(k).linear()) add(p_.nl[k].data(), Quantity::Nonlinearity, owner, kNonlinearTerms);

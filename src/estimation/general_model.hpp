@@ -11,6 +11,10 @@
 // are free. Gauges: K_mag(0,0) = 1 (a magnetometer's absolute scale needs a known field),
 // g fixed when K_acc is estimated, ψ_0 = 0 of the azimuth turn, and without an azimuth turn
 // ε_acc = 0 (no position of known roll).
+//
+// Where asked (static_offset), a triad's static shots have an offset of their own, apart from
+// the turns' o_k (which the calibration reports): a field that turns with the unit in one phase
+// only (a magnetised part of a fixture) or an offset that moved between the phases.
 #pragma once
 
 #include <ceres/ceres.h>
@@ -41,6 +45,9 @@ struct GeneralParameters {
   /// (unit); used only by non-linear triads.
   std::vector<std::array<double, kNonlinearTerms>> nl;
   std::vector<double> nl_scale;
+  /// Per triad the static shots' own offset (unit); used only by triads with static_offset.
+  /// Empty: the turns' offsets.
+  std::vector<std::array<double, 3>> static_offsets;
 };
 
 /// The general model over one recording, its parameters held between builds.
@@ -49,8 +56,11 @@ class GeneralProblem final : public FitProblem {
   /// `group_of_step`: per step, its roll group's index (roll steps) or −1. `scalar`: estimate
   /// each triad's K (else K = I, held). `estimate_tilt`: the turntable tilt, with an azimuth turn.
   /// `nonlinear_shape`: per triad the terms of its non-linearity (empty: all linear).
+  /// `static_offset`: per triad whether its static shots have an offset of their own (empty:
+  /// none; ignored without both static shots and turns).
   GeneralProblem(const Recording& rec, const std::vector<int>& group_of_step, const GeneralParameters& start,
-                 bool scalar, bool estimate_tilt, std::vector<NonlinearShape> nonlinear_shape = {});
+                 bool scalar, bool estimate_tilt, std::vector<NonlinearShape> nonlinear_shape = {},
+                 std::vector<bool> static_offset = {});
 
   void build(const std::vector<double>& sigma, const LossSettings& loss) override;
   ceres::Solver::Summary solve(int max_iterations, SolveStage stage) override;
@@ -65,6 +75,8 @@ class GeneralProblem final : public FitProblem {
   bool scalar() const { return scalar_; }
   /// Triad k's non-linear terms.
   NonlinearShape nonlinear_shape(std::size_t k) const { return k < shape_.size() ? shape_[k] : NonlinearShape{}; }
+  /// True when triad k's static shots have an offset of their own.
+  bool static_offset(std::size_t k) const { return k < static_offset_.size() && static_offset_[k]; }
 
  private:
   struct Block {
@@ -79,12 +91,16 @@ class GeneralProblem final : public FitProblem {
   void fix_gauge(double* block, int size, const std::vector<int>& components);
   /// The gauges of the model (file comment).
   void fix_gauges();
+  /// A triad without an offset of its static shots' own keeps them at the turns' offset, so
+  /// that a later fit that gives it one starts there.
+  void follow_offsets();
 
   const Recording& rec_;
   std::vector<int> group_of_step_;
   GeneralParameters p_;
   bool scalar_, estimate_tilt_;
   std::vector<NonlinearShape> shape_;
+  std::vector<bool> static_offset_;
   bool has_azimuth_ = false;
   std::unique_ptr<ceres::Problem> problem_;
   std::map<const double*, std::vector<int>> fixed_;

@@ -190,6 +190,7 @@ std::string parameter_label(const ParameterId& id, const Recording& rec) {
     case Quantity::Scalar:
     case Quantity::Field:
     case Quantity::Nonlinearity:
+    case Quantity::StaticOffset:
       return fmt::format("{} {} ({})", rec.triads.at(static_cast<std::size_t>(id.owner)).name, to_string(id.quantity),
                          component);
     case Quantity::Pointing:

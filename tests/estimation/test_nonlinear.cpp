@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "hddcal/core/errors.hpp"
@@ -231,12 +232,60 @@ SimulationSpec scatter_unit(std::uint64_t seed) {
   return s;
 }
 
-// Thirty linear units (0.3 mg, 10 nT): cross-validation gives no triad a term.
+bool has_flag(const Calibration& cal, FlagCode code) {
+  return std::any_of(cal.flags.begin(), cal.flags.end(), [&](const QualityFlag& f) { return f.code == code; });
+}
+
+// Thirty linear units (0.3 mg, 10 nT): cross-validation gives no triad a term, and no static
+// shots an offset of their own.
 TEST(Nonlinearity, LinearSensorsKeepNoTerms) {
   for (std::uint64_t seed = 1; seed <= 30; ++seed) {
     const Simulation sim = simulate_scatter_procedure(scatter_unit(seed), ScatterSpec{});
     const Calibration cal = calibrate_ml(sim.recording);
     for (const auto& t : cal.triads) EXPECT_FALSE(t.nonlinearity) << "seed " << seed << " " << t.triad.name;
+    EXPECT_FALSE(has_flag(cal, FlagCode::StaticOffsetApart)) << "seed " << seed;
+  }
+}
+
+// A field that turns with the unit in the static shots only (a magnetised fixture: 600 nT on
+// mag1's z axis, 60σ of its noise, added to the static shots' readings): cross-validation gives
+// mag1's static shots an offset of their own, found within 100 nT of the 600 nT put in, and
+// the roll groups' pointing spread falls below that of the fit without it (nonlinear_auto off).
+TEST(Nonlinearity, StaticShotsOffsetOfTheirOwnIsFound) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    ScatterSpec procedure;
+    procedure.static_shots = 16;
+    Simulation sim = simulate_scatter_procedure(scatter_unit(seed), procedure);
+    const std::size_t mag = sim.recording.magnetometers().front();
+    for (auto& s : sim.recording.steps)
+      if (s.rotation == StepKind::Static) s.readings[mag].z() += 600.0;
+    const Calibration cal = calibrate_ml(sim.recording);
+    ASSERT_TRUE(has_flag(cal, FlagCode::StaticOffsetApart)) << "seed " << seed;
+    const auto flag = std::find_if(cal.flags.begin(), cal.flags.end(),
+                                   [](const QualityFlag& f) { return f.code == FlagCode::StaticOffsetApart; });
+    EXPECT_EQ(flag->message.rfind(sim.recording.triads[mag].name + ":", 0), 0u) << flag->message;
+    MlOptions plain;
+    plain.nonlinear_auto = false;
+    const Calibration without = calibrate_ml(sim.recording, plain);
+    std::vector<std::vector<Eigen::Vector3d>> readings;
+    std::vector<std::string> group;
+    for (const auto& s : sim.recording.steps)
+      readings.push_back(s.readings), group.push_back(s.rotation == StepKind::Roll ? s.group : "");
+    auto mean_spread = [&](const Calibration& c) {
+      double sum = 0;
+      const auto spread = pointing_spread(sim.recording.triads, readings, group, &c);
+      for (const auto& g : spread) sum += g.spread_deg;
+      return sum / static_cast<double>(spread.size());
+    };
+    EXPECT_LT(mean_spread(cal), mean_spread(without)) << "seed " << seed;
+    // The offset's difference, as the flag states it: "[dx, dy, dz] nT".
+    const auto open = flag->message.find('['), close = flag->message.find(']');
+    ASSERT_NE(open, std::string::npos);
+    double d[3];
+    ASSERT_EQ(std::sscanf(flag->message.substr(open + 1, close - open - 1).c_str(), "%lf, %lf, %lf", &d[0], &d[1], &d[2]), 3);
+    EXPECT_NEAR(d[0], 0.0, 100.0) << seed;
+    EXPECT_NEAR(d[1], 0.0, 100.0) << seed;
+    EXPECT_NEAR(d[2], 600.0, 100.0) << seed;
   }
 }
 

@@ -69,13 +69,16 @@ std::string fmt_reading(const Eigen::Vector3d& m) {
   return o.str();
 }
 
-// Rotations model (K = I) and general model with K (a real sap6 recording): the header's CT and
-// OFFSET give to_housing's f_H = Cᵀ K⁻¹ (m − o) to 1e-9 relative (17 significant digits printed).
+// Rotations model (K = I) and general model with K (a real sap6 recording, calibrated linear:
+// CT and OFFSET are the linear part): the header's CT and OFFSET give to_housing's
+// f_H = Cᵀ K⁻¹ (m − o) to 1e-9 relative (17 significant digits printed).
 TEST(Export, HeaderCorrectsLikeToHousing) {
   for (const char* file : {"paper-unit.procedure.csv", "sap6/HC.procedure.csv"}) {
     SCOPED_TRACE(file);
     const Recording rec = read_procedure(test::data(file));
-    const Calibration cal = calibrate(rec);
+    CalibrationOptions linear;
+    linear.ml.nonlinear_auto = false;
+    const Calibration cal = calibrate(rec, linear);
     const std::string header = export_c_header(cal, {"SN-1", "2026-01-01", file});
     Scratch s;
     for (const auto& t : cal.triads) {

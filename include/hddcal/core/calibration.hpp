@@ -85,6 +85,7 @@ enum class FlagCode {
   ScalarStartSphere,     ///< "scalar_start_sphere": the scalar fit started from a sphere (shots span no ellipsoid)
   RollRelativeToAccelerometer,  ///< "roll_relative_to_accelerometer": no azimuth turn; roll in the accelerometer's frame
   RobustLossOff,         ///< "robust_loss_off": cross-validation preferred least squares to the robust loss
+  StaticOffsetApart,     ///< "static_offset_apart": cross-validation preferred an offset of the static shots' own
   Other,                 ///< a code this version does not know (read from a file): QualityFlag::other_code
 };
 /// The code's name in the calibration JSON ("other" for Other).

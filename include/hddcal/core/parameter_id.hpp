@@ -19,12 +19,13 @@ enum class Quantity {
   StepAngle,        ///< a step's roll or azimuth angle (rad), a per-shot nuisance parameter
   StepOrientation,  ///< a static shot's orientation (tangent of a quaternion), per shot
   Nonlinearity,     ///< a triad's non-linear coefficients: c_{i,n} at nonlinear_index(i, n), e_i at cross_index(i)
+  StaticOffset,     ///< a triad's offset in the static shots, where it is not the turns' [x, y, z] (mg or nT)
 };
 
 /// One scalar parameter.
 struct ParameterId {
   Quantity quantity = Quantity::Misalignment;
-  /// Whose: the triad (Misalignment, Offset, Scalar, Field, Nonlinearity), the roll group (Pointing), the
+  /// Whose: the triad (Misalignment, Offset, Scalar, Field, Nonlinearity, StaticOffset), the roll group (Pointing), the
   /// step (StepAngle, StepOrientation); −1 for the unit's own (TurnStart, TurntableTilt).
   int owner = -1;
   int component = 0;  ///< within the quantity, as listed above
