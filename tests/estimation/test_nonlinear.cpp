@@ -232,6 +232,18 @@ SimulationSpec scatter_unit(std::uint64_t seed) {
   return s;
 }
 
+/// The mean pointing spread (deg) of the roll groups of `rec` under `cal`, as the survey
+/// measures it (navigation/survey/survey.hpp's pointing_spread).
+double mean_group_spread(const Recording& rec, const Calibration& cal) {
+  std::vector<std::vector<Eigen::Vector3d>> readings;
+  std::vector<std::string> group;
+  for (const auto& s : rec.steps) readings.push_back(s.readings), group.push_back(s.rotation == StepKind::Roll ? s.group : "");
+  double sum = 0;
+  const auto spread = pointing_spread(rec.triads, readings, group, &cal);
+  for (const auto& g : spread) sum += g.spread_deg;
+  return sum / static_cast<double>(spread.size());
+}
+
 bool has_flag(const Calibration& cal, FlagCode code) {
   return std::any_of(cal.flags.begin(), cal.flags.end(), [&](const QualityFlag& f) { return f.code == code; });
 }
@@ -267,17 +279,7 @@ TEST(Nonlinearity, StaticShotsOffsetOfTheirOwnIsFound) {
     MlOptions plain;
     plain.nonlinear_auto = false;
     const Calibration without = calibrate_ml(sim.recording, plain);
-    std::vector<std::vector<Eigen::Vector3d>> readings;
-    std::vector<std::string> group;
-    for (const auto& s : sim.recording.steps)
-      readings.push_back(s.readings), group.push_back(s.rotation == StepKind::Roll ? s.group : "");
-    auto mean_spread = [&](const Calibration& c) {
-      double sum = 0;
-      const auto spread = pointing_spread(sim.recording.triads, readings, group, &c);
-      for (const auto& g : spread) sum += g.spread_deg;
-      return sum / static_cast<double>(spread.size());
-    };
-    EXPECT_LT(mean_spread(cal), mean_spread(without)) << "seed " << seed;
+    EXPECT_LT(mean_group_spread(sim.recording, cal), mean_group_spread(sim.recording, without)) << "seed " << seed;
     // The offset's difference, as the flag states it: "[dx, dy, dz] nT".
     const auto open = flag->message.find('['), close = flag->message.find(']');
     ASSERT_NE(open, std::string::npos);
@@ -355,16 +357,7 @@ TEST(Nonlinearity, NonlinearAccelerometerIsFoundAndInverted) {
     MlOptions linear;
     linear.nonlinear_auto = false;
     const Calibration lin = calibrate_ml(sim.recording, linear);
-    std::vector<std::vector<Eigen::Vector3d>> readings;
-    std::vector<std::string> group;
-    for (const auto& s : sim.recording.steps) readings.push_back(s.readings), group.push_back(s.rotation == StepKind::Roll ? s.group : "");
-    auto mean_spread = [&](const Calibration& c) {
-      double sum = 0;
-      const auto spread = pointing_spread(sim.recording.triads, readings, group, &c);
-      for (const auto& g : spread) sum += g.spread_deg;
-      return sum / static_cast<double>(spread.size());
-    };
-    EXPECT_LT(mean_spread(cal), mean_spread(lin)) << seed;
+    EXPECT_LT(mean_group_spread(sim.recording, cal), mean_group_spread(sim.recording, lin)) << seed;
   }
   EXPECT_EQ(found, 5);
 }
