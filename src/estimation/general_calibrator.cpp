@@ -244,10 +244,10 @@ double mean(const std::vector<double>& v) {
 
 /// True when `trial` beats `base` out of sample: the mean held-out spread lower by at least
 /// kMinHeldOutGain, and every group's lower.
-bool clearly_better(const std::vector<double>& trial, const std::vector<double>& base) {
+bool clearly_better(const std::vector<double>& trial, const std::vector<double>& base, int changes = 1) {
   for (std::size_t g = 0; g < trial.size(); ++g)
     if (!(trial[g] < base[g])) return false;
-  return mean(trial) < (1.0 - kMinHeldOutGain) * mean(base);
+  return mean(trial) < std::pow(1.0 - kMinHeldOutGain, changes) * mean(base);
 }
 
 /// The candidates one change away from `c`: one triad's Legendre degree (1 …
@@ -278,6 +278,26 @@ std::vector<Candidate> neighbours(const Candidate& c, bool static_shots) {
   return out;
 }
 
+/// The candidates one change away from `next` (itself one change from `c`) that are two changes
+/// from `c`: neither `c` nor one of its neighbours.
+std::vector<Candidate> two_changes(const Candidate& c, const Candidate& next, bool static_shots) {
+  auto same = [](const Candidate& a, const Candidate& b) {
+    auto offsets = [](const Candidate& x) {
+      std::vector<bool> o = x.static_offset;
+      o.resize(x.shape.size(), false);
+      return o;
+    };
+    return a.shape == b.shape && a.robust == b.robust && offsets(a) == offsets(b);
+  };
+  const std::vector<Candidate> one = neighbours(c, static_shots);
+  std::vector<Candidate> out;
+  for (const auto& t : neighbours(next, static_shots)) {
+    auto is_t = [&](const Candidate& x) { return same(x, t); };
+    if (!same(t, c) && std::none_of(one.begin(), one.end(), is_t)) out.push_back(t);
+  }
+  return out;
+}
+
 /// False when a fit's scalar matrices put an axis' sensitivity where no sensor's is (outside
 /// kMinSensitivity … kMaxSensitivity, core/sensor_model.hpp: an axis in µT among nT): such a
 /// recording is refused once calibrated, and searching it for terms only costs time (a fold per candidate).
@@ -302,6 +322,38 @@ bool plausible_terms(const std::vector<detail::GeneralParameters>& solutions) {
   return true;
 }
 
+/// The χ² (3 degrees of freedom) beyond which a static offset is taken as determined: its
+/// 99.9 % point, so that a unit whose static shots share the turns' offset is given one by
+/// chance in a thousand.
+constexpr double kStaticOffsetChi2 = 16.27;
+
+/// True when every static offset `trial` gives and `base` has not lies apart from the turns'
+/// offset beyond its noise, in a fit of the whole recording with `trial`: |Δo|² / σ_Δ² beyond
+/// kStaticOffsetChi2, with σ_Δ = σ √(1/n_static + 1/n_turns) per axis (σ the triad's fitted
+/// noise per step; the two offsets each the mean of their own shots). A fold alone (one roll
+/// group) leaves the offset along the roll axis barely determined, and two roll groups' held-out
+/// spreads can favour by chance an offset that is not there.
+bool static_offsets_determined(const Recording& rec, const MlOptions& options, const Candidate& trial,
+                               const Candidate& base) {
+  std::vector<std::size_t> given;
+  for (std::size_t k = 0; k < trial.static_offset.size(); ++k)
+    if (trial.static_offset[k] && !(k < base.static_offset.size() && base.static_offset[k])) given.push_back(k);
+  if (given.empty()) return true;
+  MlOptions fit_options = options;
+  fit_options.compute_covariance = false;
+  const GeneralFit f = fit_general(rec, fit_options, trial);
+  const auto statics = static_cast<double>(
+      std::count_if(rec.steps.begin(), rec.steps.end(), [](const Step& s) { return s.rotation == StepKind::Static; }));
+  const double turns = static_cast<double>(rec.steps.size()) - statics;
+  const detail::GeneralParameters& p = f.model->parameters();
+  for (std::size_t k : given) {
+    const Eigen::Vector3d d = Eigen::Vector3d(p.static_offsets[k].data()) - Eigen::Vector3d(p.offsets[k].data());
+    const double sigma_d = f.fit.sigma[k] * std::sqrt(1.0 / statics + 1.0 / turns);
+    if (!(d.squaredNorm() > kStaticOffsetChi2 * sigma_d * sigma_d)) return false;
+  }
+  return true;
+}
+
 /// The terms given by the options, by triad name; empty when the search is to choose them.
 std::vector<NonlinearShape> given_shapes(const Recording& rec, const MlOptions& options) {
   std::vector<NonlinearShape> shape(rec.triads.size());
@@ -314,15 +366,22 @@ std::vector<NonlinearShape> given_shapes(const Recording& rec, const MlOptions& 
   return shape;
 }
 
-/// Each triad's non-linear terms and the loss, chosen by leave-one-roll-group-out
-/// cross-validation of the pointing spread: from all linear and robust, the single change
-/// (neighbours) that lowers the held-out spread most, by at least kMinHeldOutGain, with no
-/// fold needing a coefficient no sensor has (plausible_terms), is taken, and again until none does. The whole recording is fitted once (linear, robust): every fold's
-/// fit starts from its solution with its noise, and then from the fold's solution of the last
-/// candidate taken, so that the cost per candidate is a few solver steps and grows linearly
-/// with the recording. Needs two roll groups (else linear and robust); a fold that cannot be
-/// fitted (the other steps alone leave the calibration undetermined) ends the search where it
-/// stands. `whole` gets the whole recording's fit where one was made (linear, robust).
+/// Each triad's non-linear terms, the loss and the static shots' own offsets, chosen by
+/// leave-one-roll-group-out cross-validation of the pointing spread: from all linear and
+/// robust, the single change (neighbours) that lowers the held-out spread most, by at least
+/// kMinHeldOutGain, with no fold needing a coefficient no sensor has (plausible_terms) and every
+/// static offset it gives determined (static_offsets_determined), is taken, and again until none
+/// does. Then, on a recording whose folds start fresh (at most kFreshFoldShots steps), one step
+/// further along the best single change of that round: a change two away from the current
+/// candidate is taken when it lowers the held-out spread by twice the gain ((1 − gain)²), and
+/// the search goes on from it; two changes that only help together (the static shots' offsets of
+/// both triads, a term that needs the other loss) are found so, at the cost of one more round.
+/// The whole recording is fitted once (linear, robust): every fold's fit starts from its
+/// solution with its noise, and then from the fold's solution of the last candidate taken, so
+/// that the cost per candidate is a few solver steps and grows linearly with the recording.
+/// Needs two roll groups (else linear and robust); a fold that cannot be fitted (the other steps
+/// alone leave the calibration undetermined) ends the search where it stands. `whole` gets the
+/// whole recording's fit where one was made (linear, robust).
 Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::optional<GeneralFit>& whole_fit) {
   Candidate c{std::vector<NonlinearShape>(rec.triads.size()), options.huber_sigma > 0, {}};
   if (!options.nonlinear_shape.empty()) return {given_shapes(rec, options), c.robust, {}};
@@ -337,17 +396,32 @@ Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::
     std::vector<detail::GeneralParameters> solutions;
     std::vector<double> best = cross_validation_spreads(rec, options, c, folds, whole.fit.sigma, solutions);
     for (std::size_t g = 0; g < folds.size(); ++g) folds[g].start = solutions[g];
+    const bool static_shots = has_static_shots(rec);
+    const bool small = rec.steps.size() <= kFreshFoldShots;
+    bool pairs = false;
+    std::optional<Candidate> nearest;  // the single change of the lowest held-out spread
+    double nearest_mean = 0.0;
     for (;;) {
       std::optional<Candidate> pick;
       std::vector<double> pick_spreads = best;
       std::vector<detail::GeneralParameters> pick_solutions;
-      for (const auto& trial : neighbours(c, has_static_shots(rec))) {
+      const std::vector<Candidate> trials = pairs ? two_changes(c, *nearest, static_shots) : neighbours(c, static_shots);
+      for (const auto& trial : trials) {
         if (!trial.robust && options.huber_sigma <= 0) continue;  // least squares is all there is
         const std::vector<double> spreads = cross_validation_spreads(rec, options, trial, folds, whole.fit.sigma, solutions);
-        if (clearly_better(spreads, best) && plausible_terms(solutions) && (!pick || mean(spreads) < mean(pick_spreads)))
+        if (!pairs && plausible_terms(solutions) && (!nearest || mean(spreads) < nearest_mean))
+          nearest = trial, nearest_mean = mean(spreads);
+        if (clearly_better(spreads, best, pairs ? 2 : 1) && plausible_terms(solutions) &&
+            (!pick || mean(spreads) < mean(pick_spreads)) && static_offsets_determined(rec, options, trial, c))
           pick = trial, pick_spreads = spreads, pick_solutions = solutions;
       }
+      if (!pick && !pairs && small && nearest) {
+        pairs = true;  // no single change: try two at once
+        continue;
+      }
       if (!pick) break;
+      pairs = false;
+      nearest.reset();
       c = *pick;
       best = pick_spreads;
       for (std::size_t g = 0; g < folds.size(); ++g) folds[g].start = pick_solutions[g];

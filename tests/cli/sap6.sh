@@ -51,12 +51,16 @@ done < <(sed -n 's/^| \([A-Za-z_]*\) | \([0-9.]*\) | \([0-9.]*\) |$/\1 \2 \3/p' 
 [[ $pass -eq 28 ]] || { echo "FAIL: expected 4 checks on each of 7 recordings, $pass passed"; fail=$((fail + 1)); }
 # The hard case (issue 26, shared/realdata/README.md): SAP5 bh, whose magnetometer leaves
 # ~140 nT after a linear fit. The cross-validation sets the robust loss aside (least squares
-# predicts the held-out roll groups better) and gives the accelerometer degree 4: 0.203°, below
-# the peer's linear 0.458° (its non-linear: 0.179°, the instrument's 0.167°).
+# predicts the held-out roll groups better), gives the accelerometer degree 4, and, looking two
+# changes ahead, both triads' static shots an offset of their own (acc ~14 mg, mag1 ~700 nT,
+# flagged): at or below the issue's 0.20° (the peer's linear 0.458°, non-linear 0.179°, the
+# instrument's 0.167°).
 bh="$data/sap5/bh.procedure.csv"
 if "$hddcal" calibrate "$bh" -o "$tmp/bh.json" > "$tmp/bh.txt"; then
   s=$(spread "$tmp/bh.json" "$bh"); echo "bh | $s | 0.458, 0.179"
-  if [[ -n "$s" ]] && lt "$s" 0.458 && grep -q "^flag robust_loss_off" "$tmp/bh.txt"; then pass=$((pass + 1)); else echo "FAIL: bh spread '$s'° (the peer's linear 0.458°) or no robust_loss_off"; fail=$((fail + 1)); fi
+  if [[ -n "$s" ]] && le "$s" 0.20 && grep -q "^flag robust_loss_off" "$tmp/bh.txt" &&
+     [[ $(grep -c "^flag static_offset_apart" "$tmp/bh.txt") -eq 2 ]]; then pass=$((pass + 1))
+  else echo "FAIL: bh spread '$s'° (the issue's aim 0.20°), or no robust_loss_off, or not both triads' static offsets"; fail=$((fail + 1)); fi
 else echo "FAIL: bh calibrate"; fail=$((fail + 1)); fi
 # bh with five static shots (5–7 left out): too few for the magnetometer's degree-4 terms, whose
 # fold fits then need a coefficient beyond 0.1 of the field (which no sensor has, and the reader
