@@ -475,13 +475,13 @@ void flag_non_orthogonality(Calibration& cal) {
   }
 }
 
-/// The flag of each triad whose static shots have an offset of their own: how far it lies from
-/// the turns' (the calibration's).
+/// Each triad whose static shots have an offset of their own: that offset, and the flag of how
+/// far it lies from the turns' (the calibration's).
 void flag_static_offsets(Calibration& cal, const detail::GeneralProblem& model) {
   for (std::size_t k = 0; k < cal.triads.size(); ++k) {
     if (!model.static_offset(k)) continue;
-    const auto& so = model.parameters().static_offsets[k];
-    const Eigen::Vector3d d = Eigen::Vector3d(so[0], so[1], so[2]) - cal.triads[k].offset;
+    cal.triads[k].static_offset = Eigen::Vector3d(model.parameters().static_offsets[k].data());
+    const Eigen::Vector3d d = *cal.triads[k].static_offset - cal.triads[k].offset;
     cal.flags.push_back({FlagCode::StaticOffsetApart,
                          fmt::format("{}: the static shots' offset lies [{:.0f}, {:.0f}, {:.0f}] {} ({:.0f} {}) from the turns': "
                                      "the held-out roll groups are predicted better with one of their own (a field that "

@@ -127,6 +127,7 @@ ojson triad_json(const TriadCalibration& t) {
   if (t.scalar_K) s["scalar"] = scalar_json(t);
   if (t.nonlinearity) s["nonlinearity"] = nonlinearity_json(*t.nonlinearity);
   if (t.thermal) s["thermal"] = triad_thermal_json(*t.thermal);
+  if (t.static_offset) s["static_offset"] = to_json_array(*t.static_offset);
   s["correction_matrix"] = to_json_array(t.correction_matrix());
   s["C_sensor_housing"] = to_json_array(t.C_sensor_housing());
   return s;
@@ -478,6 +479,7 @@ TriadCalibration triad_from_json(const std::string& name, const nlohmann::json& 
   if (s.contains("field_W")) t.field_W = in.vector<3>(s["field_W"], path + ".field_W");
   if (s.contains("nonlinearity")) t.nonlinearity = nonlinearity_from_json(s["nonlinearity"], path + ".nonlinearity", in);
   if (s.contains("thermal")) t.thermal = triad_thermal_from_json(s["thermal"], path + ".thermal", in);
+  if (s.contains("static_offset")) t.static_offset = in.vector<3>(s["static_offset"], path + ".static_offset");
   return t;
 }
 

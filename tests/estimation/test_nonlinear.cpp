@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <random>
 
 #include "hddcal/core/errors.hpp"
@@ -280,14 +279,17 @@ TEST(Nonlinearity, StaticShotsOffsetOfTheirOwnIsFound) {
     plain.nonlinear_auto = false;
     const Calibration without = calibrate_ml(sim.recording, plain);
     EXPECT_LT(mean_group_spread(sim.recording, cal), mean_group_spread(sim.recording, without)) << "seed " << seed;
-    // The offset's difference, as the flag states it: "[dx, dy, dz] nT".
-    const auto open = flag->message.find('['), close = flag->message.find(']');
-    ASSERT_NE(open, std::string::npos);
-    double d[3];
-    ASSERT_EQ(std::sscanf(flag->message.substr(open + 1, close - open - 1).c_str(), "%lf, %lf, %lf", &d[0], &d[1], &d[2]), 3);
+    // The static shots' offset apart from the turns', as the calibration reports it.
+    const TriadCalibration& t = cal.triads[mag];
+    ASSERT_TRUE(t.static_offset) << seed;
+    const Eigen::Vector3d d = *t.static_offset - t.offset;
     EXPECT_NEAR(d[0], 0.0, 100.0) << seed;
     EXPECT_NEAR(d[1], 0.0, 100.0) << seed;
     EXPECT_NEAR(d[2], 600.0, 100.0) << seed;
+    for (std::size_t k = 0; k < cal.triads.size(); ++k)
+      if (k != mag) {
+        EXPECT_FALSE(cal.triads[k].static_offset) << seed << " " << cal.triads[k].triad.name;
+      }
   }
 }
 

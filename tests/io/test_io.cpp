@@ -127,6 +127,7 @@ TEST(CalibrationJson, RoundTrip) {
   cal.triads.push_back(t);
   t.triad = {"mag1", TriadKind::Magnetometer};
   t.angles_rad = {0.01, 0.017, -0.05};
+  t.static_offset = Eigen::Vector3d(-312.5, 13.0, 625.25);  // the static shots' own (nT)
   cal.triads.push_back(t);
   const std::string json = calibration_to_json(cal);
   const auto j = nlohmann::json::parse(json);
@@ -141,6 +142,10 @@ TEST(CalibrationJson, RoundTrip) {
     EXPECT_NEAR((back.triads[k].offset - cal.triads[k].offset).norm(), 0.0, 1e-12);
     EXPECT_NEAR((*back.triads[k].covariance - *cal.triads[k].covariance).norm(), 0.0, 1e-20);
   }
+  EXPECT_FALSE(back.triads[0].static_offset);
+  ASSERT_TRUE(back.triads[1].static_offset);
+  EXPECT_NEAR((*back.triads[1].static_offset - *cal.triads[1].static_offset).norm(), 0.0, 1e-12);
+  EXPECT_EQ(j["sensors"]["mag1"]["static_offset"][2].get<double>(), 625.25);
 }
 
 TEST(AtomicWrite, FailureLeavesExistingFileUntouched) {

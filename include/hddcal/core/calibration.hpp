@@ -50,6 +50,11 @@ struct TriadCalibration {
   /// Thermal drift of the offset and sensitivity (core/thermal.hpp), where a thermal recording
   /// showed one (calibrate --thermal). Unset: the readings do not depend on temperature.
   std::optional<TriadThermal> thermal;
+  /// The offset of this triad's static shots (unit, sensor frame), where cross-validation gave
+  /// them one of their own apart from the turns' `offset` (a field that turns with the unit in
+  /// one phase only: a magnetised fixture, an offset that moved; flag static_offset_apart).
+  /// Reported only: the correction uses `offset`. Unset: the static shots share it.
+  std::optional<Eigen::Vector3d> static_offset;
 
   /// C_sensor_housing: maps housing coordinates to sensor coordinates.
   Eigen::Matrix3d C_sensor_housing() const;
