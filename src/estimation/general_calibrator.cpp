@@ -87,10 +87,11 @@ Calibration general_result(detail::GeneralProblem& model, const detail::RobustFi
 struct Candidate {
   std::vector<NonlinearShape> shape;
   bool robust = true;
-  std::vector<bool> static_offset;  ///< per triad; empty: none
+  std::vector<bool> static_offset;  ///< per triad (as many as `shape`)
   bool any_static_offset() const {
     return std::find(static_offset.begin(), static_offset.end(), true) != static_offset.end();
   }
+  friend bool operator==(const Candidate&, const Candidate&) = default;
 };
 
 /// A general model fitted to one recording, with what it refers to.
@@ -272,7 +273,7 @@ std::vector<Candidate> neighbours(const Candidate& c, bool static_shots) {
   out.push_back(c), out.back().robust = !c.robust;
   if (static_shots)
     for (std::size_t k = 0; k < shape.size(); ++k) {
-      out.push_back(c), out.back().static_offset.resize(shape.size(), false);
+      out.push_back(c);
       out.back().static_offset[k] = !out.back().static_offset[k];
     }
   return out;
@@ -281,20 +282,10 @@ std::vector<Candidate> neighbours(const Candidate& c, bool static_shots) {
 /// The candidates one change away from `next` (itself one change from `c`) that are two changes
 /// from `c`: neither `c` nor one of its neighbours.
 std::vector<Candidate> two_changes(const Candidate& c, const Candidate& next, bool static_shots) {
-  auto same = [](const Candidate& a, const Candidate& b) {
-    auto offsets = [](const Candidate& x) {
-      std::vector<bool> o = x.static_offset;
-      o.resize(x.shape.size(), false);
-      return o;
-    };
-    return a.shape == b.shape && a.robust == b.robust && offsets(a) == offsets(b);
-  };
   const std::vector<Candidate> one = neighbours(c, static_shots);
   std::vector<Candidate> out;
-  for (const auto& t : neighbours(next, static_shots)) {
-    auto is_t = [&](const Candidate& x) { return same(x, t); };
-    if (!same(t, c) && std::none_of(one.begin(), one.end(), is_t)) out.push_back(t);
-  }
+  for (const auto& t : neighbours(next, static_shots))
+    if (t != c && std::find(one.begin(), one.end(), t) == one.end()) out.push_back(t);
   return out;
 }
 
@@ -337,7 +328,7 @@ bool static_offsets_determined(const Recording& rec, const MlOptions& options, c
                                const Candidate& base) {
   std::vector<std::size_t> given;
   for (std::size_t k = 0; k < trial.static_offset.size(); ++k)
-    if (trial.static_offset[k] && !(k < base.static_offset.size() && base.static_offset[k])) given.push_back(k);
+    if (trial.static_offset[k] && !base.static_offset[k]) given.push_back(k);
   if (given.empty()) return true;
   MlOptions fit_options = options;
   fit_options.compute_covariance = false;
@@ -383,8 +374,9 @@ std::vector<NonlinearShape> given_shapes(const Recording& rec, const MlOptions& 
 /// alone leave the calibration undetermined) ends the search where it stands. `whole` gets the
 /// whole recording's fit where one was made (linear, robust).
 Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::optional<GeneralFit>& whole_fit) {
-  Candidate c{std::vector<NonlinearShape>(rec.triads.size()), options.huber_sigma > 0, {}};
-  if (!options.nonlinear_shape.empty()) return {given_shapes(rec, options), c.robust, {}};
+  const std::size_t nt = rec.triads.size();
+  Candidate c{std::vector<NonlinearShape>(nt), options.huber_sigma > 0, std::vector<bool>(nt, false)};
+  if (!options.nonlinear_shape.empty()) return {given_shapes(rec, options), c.robust, std::vector<bool>(nt, false)};
   if (!options.nonlinear_auto || roll_groups(rec).size() < 2) return c;
   try {
     MlOptions whole_options = options;
