@@ -110,7 +110,9 @@ TEST(GeneralCalibrator, NoiseFreeRecoversEverything) {
 
 // 200 noisy runs (0.3 mg, 10 nT): every determined parameter within 3σ of the truth in at
 // least 98 % of the runs (Gaussian: 99.7 %), and the RMS of error/σ within 0.8–1.25 for each
-// parameter: the reported σ are honest.
+// parameter: the reported σ are honest. The model is the linear one these units have (the
+// search for terms is left out: it gives linear units none, Nonlinearity.LinearSensorsKeepNoTerms,
+// and would be most of this test's cost, ~80 fits per run).
 TEST(GeneralCalibrator, MonteCarloWithinReportedSigma) {
   std::map<std::string, std::pair<double, int>> z2;
   std::map<std::string, int> beyond3;
@@ -120,6 +122,7 @@ TEST(GeneralCalibrator, MonteCarloWithinReportedSigma) {
     const Simulation sim = simulate_scatter_procedure(spec, ScatterSpec{});
     MlOptions o;
     o.acc_sigma_mg = spec.acc_noise_mg, o.mag_sigma_nT = spec.mag_noise_nT;
+    o.nonlinear_auto = false;
     const Calibration cal = calibrate_ml(sim.recording, o);
     for (const auto& c : compare(cal, sim, spec)) {
       const double z = c.error / c.sigma;
