@@ -88,11 +88,15 @@ struct Candidate {
   std::vector<NonlinearShape> shape;
   bool robust = true;
   std::vector<bool> static_offset;  ///< per triad (as many as `shape`)
-  bool any_static_offset() const {
-    return std::find(static_offset.begin(), static_offset.end(), true) != static_offset.end();
-  }
   friend bool operator==(const Candidate&, const Candidate&) = default;
 };
+
+/// Where the search starts, and what it keeps when nothing is clearly better: every triad
+/// linear, the loss the options ask for, no static offsets.
+Candidate linear_candidate(const Recording& rec, const MlOptions& options) {
+  const std::size_t nt = rec.triads.size();
+  return {std::vector<NonlinearShape>(nt), options.huber_sigma > 0, std::vector<bool>(nt, false)};
+}
 
 /// A general model fitted to one recording, with what it refers to.
 struct GeneralFit {
@@ -374,9 +378,11 @@ std::vector<NonlinearShape> given_shapes(const Recording& rec, const MlOptions& 
 /// alone leave the calibration undetermined) ends the search where it stands. `whole` gets the
 /// whole recording's fit where one was made (linear, robust).
 Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::optional<GeneralFit>& whole_fit) {
-  const std::size_t nt = rec.triads.size();
-  Candidate c{std::vector<NonlinearShape>(nt), options.huber_sigma > 0, std::vector<bool>(nt, false)};
-  if (!options.nonlinear_shape.empty()) return {given_shapes(rec, options), c.robust, std::vector<bool>(nt, false)};
+  Candidate c = linear_candidate(rec, options);
+  if (!options.nonlinear_shape.empty()) {
+    c.shape = given_shapes(rec, options);
+    return c;
+  }
   if (!options.nonlinear_auto || roll_groups(rec).size() < 2) return c;
   try {
     MlOptions whole_options = options;
@@ -401,9 +407,9 @@ Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::
       for (const auto& trial : trials) {
         if (!trial.robust && options.huber_sigma <= 0) continue;  // least squares is all there is
         const std::vector<double> spreads = cross_validation_spreads(rec, options, trial, folds, whole.fit.sigma, solutions);
-        if (!pairs && plausible_terms(solutions) && (!nearest || mean(spreads) < nearest_mean))
-          nearest = trial, nearest_mean = mean(spreads);
-        if (clearly_better(spreads, best, pairs ? 2 : 1) && plausible_terms(solutions) &&
+        const bool plausible = plausible_terms(solutions);
+        if (!pairs && plausible && (!nearest || mean(spreads) < nearest_mean)) nearest = trial, nearest_mean = mean(spreads);
+        if (clearly_better(spreads, best, pairs ? 2 : 1) && plausible &&
             (!pick || mean(spreads) < mean(pick_spreads)) && static_offsets_determined(rec, options, trial, c))
           pick = trial, pick_spreads = spreads, pick_solutions = solutions;
       }
@@ -539,8 +545,7 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   MlOptions final_options = options;
   if (!candidate.robust) final_options.huber_sigma = 0.0;
   // The search's own first fit is the result when it changed nothing.
-  const bool unchanged = candidate.robust == (options.huber_sigma > 0) && !candidate.any_static_offset() &&
-                         std::all_of(candidate.shape.begin(), candidate.shape.end(), [](const NonlinearShape& s) { return s.linear(); });
+  const bool unchanged = candidate == linear_candidate(rec, options);
   GeneralFit chosen = whole && unchanged ? std::move(*whole) : fit_general(rec, options, candidate);
   const detail::GeneralStart& start = chosen.start;
   Calibration cal = general_result(*chosen.model, chosen.fit, rec, final_options);
