@@ -49,6 +49,8 @@ BENCHMARK(BM_PathFusion)
     ->Args({10500, 10})
     ->Args({10000, 100})
     ->Args({10000, 300})
+    ->Args({2000, 1000})
+    ->Args({10000, 1000})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -79,6 +79,9 @@ int run_path(const PathArgs& a) {
   }
   if (!a.tie_on.empty()) o.tie_on = tie_on_from(a.tie_on, units, "--tie-on");
   if (!a.plan_tie_on.empty()) o.plan_tie_on = tie_on_from(a.plan_tie_on, plan_units, "--plan-tie-on");
+  o.fusion.stop = interrupt_flag();
+  // Fixes that contradict the survey are the fixes' file's to name.
+  if (!fixes.empty()) set_current_input(a.fixes);
   const BorePath bp = compute_bore_path(stations, model, ref, o, plan, fixes);
   const PathUncertainty& u = bp.survey;
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, path_to_csv(stations, bp)}};

@@ -97,7 +97,11 @@ bool stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
 
 namespace {
 std::atomic<bool> g_signal{false};  // lock-free: safe to set from a signal handler
-extern "C" void on_signal(int) { g_signal.store(true); }
+std::atomic<int> g_signal_number{0};
+extern "C" void on_signal(int number) {
+  g_signal_number.store(number);
+  g_signal.store(true);
+}
 }  // namespace
 
 void install_interrupt_handler() {
@@ -109,6 +113,7 @@ void install_interrupt_handler() {
 }
 
 bool interrupted() { return g_signal.load(); }
+int interrupt_exit_status() { return 128 + (g_signal_number.load() ? g_signal_number.load() : SIGINT); }
 const std::atomic<bool>* interrupt_flag() { return &g_signal; }
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {

@@ -25,16 +25,18 @@ enum ExitCode : int {
   kExitOk = 0,
   kExitError = 1,          ///< an unexpected failure
   kExitBadInput = 2,       ///< an input file is unreadable or does not follow formats.md
-  kExitNotDetermined = 3,  ///< the recording cannot determine what was asked
+  kExitNotDetermined = 3,  ///< the recording cannot determine what was asked, or the inputs contradict each other
   kExitSolver = 4,         ///< the numerical solver failed
   kExitUsage = 64,         ///< bad options or arguments (sysexits' EX_USAGE)
-  kExitInterrupted = 130,  ///< stopped by SIGINT (Ctrl-C) or SIGTERM; no output written
+  kExitInterrupted = 130,  ///< stopped by SIGINT (Ctrl-C; SIGTERM: 143, 128 + the signal); no output written
 };
 
 /// Catches SIGINT and SIGTERM: they set a flag that long work polls (interrupted()) instead of
 /// killing the process, so that no partial output or temporary file is left.
 void install_interrupt_handler();
 bool interrupted();
+/// The exit status of a command stopped by a signal: 128 + its number (SIGINT 130, SIGTERM 143).
+int interrupt_exit_status();
 /// The flag itself, for library calls that take a stop flag (run_montecarlo).
 const std::atomic<bool>* interrupt_flag();
 /// The readers' options with their stop flag on SIGINT/SIGTERM (every read stops on them).

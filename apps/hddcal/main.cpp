@@ -86,11 +86,14 @@ int main(int argc, char** argv) {
     for (auto* sub : app.get_subcommands()) return actions.at(sub)();
   } catch (const Interrupted&) {
     fmt::print(stderr, "hddcal: interrupted; no output written\n");
-    return cli::kExitInterrupted;
+    return cli::interrupt_exit_status();
   } catch (const InputError& e) {
     fmt::print(stderr, "hddcal: {}\n", e.what());
     return cli::kExitBadInput;
   } catch (const ObservabilityError& e) {
+    fmt::print(stderr, "hddcal: {}\n", where(e.what()));
+    return cli::kExitNotDetermined;
+  } catch (const InconsistentError& e) {
     fmt::print(stderr, "hddcal: {}\n", where(e.what()));
     return cli::kExitNotDetermined;
   } catch (const SolverError& e) {

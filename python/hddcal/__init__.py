@@ -12,6 +12,7 @@ command-line tool reads, and ``hddcal.load_calibration`` reads one it wrote.
 from ._hddcal import (
     ArgumentError,
     Error,
+    InconsistentError,
     InputError,
     ObservabilityError,
     Recording,
@@ -36,6 +37,7 @@ __version__ = "@PROJECT_VERSION@"
 __all__ = [
     "ArgumentError",
     "Error",
+    "InconsistentError",
     "InputError",
     "ObservabilityError",
     "Recording",

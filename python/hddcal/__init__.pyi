@@ -25,6 +25,9 @@ class SolverError(Error):
 class ObservabilityError(Error):
     """The recording cannot determine a parameter; the message names it."""
 
+class InconsistentError(Error):
+    """The inputs contradict each other or their model beyond their sigma; no answer is given."""
+
 class InputError(Error):
     """Bad input data, with its place in the file."""
     file: str

@@ -150,3 +150,10 @@ def test_survey_interference_correction():
     assert hddcal.survey(readings)["interference"] is None
     with pytest.raises(hddcal.ArgumentError):
         hddcal.survey(readings, interference="msa", bha=bha)  # msa needs a reference
+    # The same readings seen through a mag1 turned 3° about the housing's x axis (another
+    # unit's calibration): 2600 nT of misfit, 260σ of the noise given. An exception, not a
+    # dead interpreter.
+    askew = readings.copy()
+    askew[:, 1] = askew[:, 1] @ _rot(0, np.radians(3.0)).T
+    with pytest.raises(hddcal.InconsistentError, match="mag1 median residual"):
+        hddcal.survey(askew, interference="dual", bha=bha, acc_sigma_mg=0.3, mag_sigma_nT=10.0)

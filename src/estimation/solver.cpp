@@ -16,7 +16,22 @@
 
 namespace hddcal::detail {
 
+namespace {
+
+/// Ceres aborts the process (a CHECK) on a parameter block its problem does not hold: one whose
+/// every residual was left out. Refused here as a typed error instead.
+void check_blocks(const ceres::Problem& problem, const std::vector<double*>& blocks) {
+  for (std::size_t i = 0; i < blocks.size(); ++i)
+    if (!problem.HasParameterBlock(blocks[i]))
+      throw ObservabilityError(fmt::format(
+          "no data left to determine parameter block {} of {} (every reading that involves it was rejected)", i + 1,
+          blocks.size()));
+}
+
+}  // namespace
+
 Eigen::MatrixXd dense_jacobian(ceres::Problem& problem, const std::vector<double*>& blocks) {
+  check_blocks(problem, blocks);
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = blocks;
   eo.apply_loss_function = false;
@@ -133,6 +148,7 @@ Eigen::MatrixXd schur_covariance_or_throw(ceres::Problem& problem, const std::ve
                                           double rcond) {
   std::vector<double*> blocks = global;
   blocks.insert(blocks.end(), shots.begin(), shots.end());
+  check_blocks(problem, blocks);
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = blocks;
   eo.apply_loss_function = false;

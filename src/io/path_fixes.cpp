@@ -55,6 +55,11 @@ std::vector<PathFix> parse_path_fixes(std::string_view text, const std::string& 
         throw InputError(source, r.line, r.positions[c], fmt::format("a σ lies in (0, 1000) m, not {:g}", s));
       f.rel_covariance_N(a, a) = s * s;
     }
+    if (f.rel_N.norm() > kMaxTrackingRangeM)
+      throw InputError(source, r.line, r.positions[rel[0]],
+                       fmt::format("the coil {:.4g} m from the unit lies beyond a tracker's reach ({:g} m): "
+                                   "lengths in mm or ft instead of m?",
+                                   f.rel_N.norm(), kMaxTrackingRangeM));
     const std::array<std::pair<int, int>, 3> off{{{0, 1}, {0, 2}, {1, 2}}};
     for (std::size_t i = 0; i < 3; ++i) {
       const auto [x, y] = off[i];

@@ -73,6 +73,27 @@ refuse "a negative σ" "f2.csv:2:.*a σ lies in (0, 1000) m" f2.csv
 refuse "a fix beyond the path" "f3.csv:2:1: the fix's md 5000 lies outside the stations" f3.csv
 { head -1 c.fixes.csv; sed -n 2p c.fixes.csv | awk -F, -v OFS=, '{$12="0.01"; print}'; } > f4.csv
 refuse "a covariance that is none" "f4.csv:2:.*not positive definite" f4.csv
+# A relative position of 15 km (mm written for m) is beyond the tracker's reach.
+{ head -1 c.fixes.csv; sed -n 2p c.fixes.csv | awk -F, -v OFS=, '{$6=$6*1000; $7=$7*1000; $8=$8*1000; print}'; } > f5.csv
+refuse "a relative position in mm" "f5.csv:2:[0-9]*: the coil .* m from the unit lies beyond a tracker's reach" f5.csv
+# Fixes that contradict the survey: no path, exit 3, one line naming the fixes' file.
+contradict() {  # label, expected text, path options...
+  local label=$1 text=$2; shift 2
+  rm -f bad.csv; local rc=0
+  "$bin" path c.stations.csv --model c.model.csv --reference c.reference.json -o bad.csv "$@" > /dev/null 2> err.txt || rc=$?
+  if [ "$rc" = 3 ] && [ ! -e bad.csv ] && [ "$(wc -l < err.txt)" = 1 ] && grep -q "$text" err.txt; then ok "$label: $(cat err.txt)"
+  else ko "$label: exit $rc, $(cat err.txt)"; fi
+}
+# Without --tie-on the path starts at its first station while the fixes are from the entry.
+contradict "fixes of the entry's frame, no tie-on" "c.fixes.csv: 6 of 6 coil fixes disagree with the survey" --fixes c.fixes.csv
+awk -F, -v OFS=, 'NR > 1 {$2 += 30; $3 += 40} {print}' c.fixes.csv > f6.csv
+contradict "every coil 50 m off" "f6.csv: 6 of 6 coil fixes disagree" "${tie[@]}" --fixes f6.csv
+awk -F, -v OFS=, 'NR == 1 || NR == 3 {if (NR == 3) $2 += 100; print}' c.fixes.csv > f7.csv
+contradict "a lone fix 100 m off" "f7.csv: 1 of 1 coil fixes disagree" "${tie[@]}" --fixes f7.csv
+# Two fixes, the second 3.5 m off: the survey tells which one is bad.
+awk -F, -v OFS=, 'NR <= 3 {if (NR == 3) $3 += 3.5; print}' c.fixes.csv > f8.csv
+"$bin" path c.stations.csv --model c.model.csv --reference c.reference.json "${tie[@]}" --fixes f8.csv -o p8.csv   --fixes-out v8.csv > /dev/null
+check "of two fixes the bad one left out" test "$(cut -d, -f5 v8.csv | tr '\n' ' ')" = "used 1 0 "
 if "$bin" path c.stations.csv --model c.model.csv --reference c.reference.json -o x.csv --fixes-out y.csv 2> err.txt; then
   ko "--fixes-out without --fixes accepted"
 else ok "--fixes-out without --fixes: $(cat err.txt)"; fi

@@ -55,13 +55,13 @@ head -c 300000000 /dev/zero | tr '\0' 'a' >long.csv
 refused "item1 track 300 MB without a newline" 2 "long.csv:1: a line longer than 65536 bytes" -- "$bin" track long.csv -o x.csv
 refused "item1 survey 300 MB without a newline" 2 "long.csv:1: a line longer than 65536 bytes" -- "$bin" survey long.csv -o x.csv
 rm -f long.csv
-# SIGTERM during a long read: exit 130 at once, nothing written.
+# SIGTERM during a long read: exit 143 (128 + SIGTERM) at once, nothing written.
 for k in $(seq 1 60); do tail -n +2 log.csv; done | awk -F, -v OFS=, -v n="$(($(wc -l <log.csv) - 1))" \
   'BEGIN { getline h < "log.csv"; print h } { $1 = sprintf("%.5f", (NR - 1) * 0.005); $2 = int((NR - 1) / 1000); print }' >big.log.csv
 source "$here/signals.sh"
 "$bin" track big.log.csv -o x.csv >/dev/null 2>err.txt & pid=$!
 signal_when_open big.log.csv TERM $pid; wait $pid; rc=$?
-[[ $rc -eq 130 && ! -e x.csv ]] && no_temps && ok "item1 SIGTERM stops a log read (exit 130)" || bad "item1 SIGTERM: exit $rc"
+[[ $rc -eq 143 && ! -e x.csv ]] && no_temps && ok "item1 SIGTERM stops a log read (exit 143)" || bad "item1 SIGTERM: exit $rc"
 rm -f big.log.csv
 
 # --- item 2: segment checks every reading, and names the line ------------------------------

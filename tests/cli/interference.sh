@@ -118,5 +118,24 @@ refuse 64 "msa: a reference field is needed" "$st" --calibration "$cal" --interf
 refuse 64 "interference off" "$st" --calibration "$cal" --bha "$tmp/bha.json"
 refuse 64 "interference" "$st" --calibration "$cal" --interference always
 
+# Readings the calibration does not fit: exit 3 with the misfit's size and likely cause, never
+# an abort. No calibration at all; another unit's (the random preset, up to 3° askew); the
+# unit's own with its accelerometer's y offset moved by 10 mg and by 5 mg (15–30σ of its noise).
+"$bin" simulate -o "$tmp/other.csv" --preset random --seed 77 > /dev/null
+"$bin" calibrate "$tmp/other.csv" -o "$tmp/other.json" -q
+for mode in auto dual msa; do
+  refuse 3 "do not fit the run's model: acc median residual" "$st" --bha "$tmp/bha.json" --interference $mode --reference "$tmp/ref.json"
+  refuse 3 "another unit" "$st" --calibration "$tmp/other.json" --bha "$tmp/bha.json" --interference $mode --reference "$tmp/ref.json"
+done
+for moved in 10 5; do
+  /usr/bin/python3 - "$cal" "$tmp/moved$moved.json" "$moved" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+c["sensors"]["acc"]["offset"][1] += float(sys.argv[3])
+json.dump(c, open(sys.argv[2], "w"))
+PY
+  refuse 3 "acc median residual [0-9.]* mg" "$st" --calibration "$tmp/moved$moved.json" --bha "$tmp/bha.json" --interference auto --reference "$tmp/ref.json"
+done
+
 echo "interference: $pass passed, $fail failed"
 [ "$fail" = 0 ]

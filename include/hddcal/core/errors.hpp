@@ -52,6 +52,15 @@ class ArgumentError : public Error {
   using Error::Error;
 };
 
+/// Inputs each well-formed that contradict each other or their model far beyond their σ:
+/// another unit's calibration, coil fixes in another frame or units than the path, a tracking
+/// log that is not of its station. An answer would be confidently wrong, so there is none; the
+/// message names the size of the disagreement and its likely cause.
+class InconsistentError : public Error {
+ public:
+  using Error::Error;
+};
+
 /// Work stopped on request (the caller's stop flag, an interrupt) before any output was made.
 class Interrupted : public Error {
  public:

@@ -7,6 +7,11 @@
 
 namespace hddcal {
 
+/// The farthest a tracker locates a coil (m): the dipole field falls as 1/r³, and at 40 m it is
+/// near the fluxgates' noise; a relative position beyond 100 m is a unit mix-up (mm for m), not
+/// a fix.
+inline constexpr double kMaxTrackingRangeM = 100.0;
+
 /// One located coil (a FIXES.csv row).
 struct PathFix {
   double md_m = 0.0;          ///< the unit's measured depth when the coil was located (m)

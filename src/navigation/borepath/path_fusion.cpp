@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <numeric>
+#include <string>
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
@@ -161,6 +162,9 @@ void check_fix(const PathFix& f) {
   if (!f.coil_N.allFinite() || !f.rel_N.allFinite() || !f.rel_covariance_N.allFinite() || !std::isfinite(f.md_m))
     throw ArgumentError(fmt::format("{}: its positions and covariance must be finite", where));
   if (!(f.coil_sigma_m >= 0)) throw ArgumentError(fmt::format("{}: the coil's σ must be ≥ 0", where));
+  if (f.rel_N.norm() > kMaxTrackingRangeM)
+    throw ArgumentError(fmt::format("{}: the coil {:.4g} m from the unit lies beyond a tracker's reach ({:g} m)", where,
+                                    f.rel_N.norm(), kMaxTrackingRangeM));
   const Mat3 R = f.rel_covariance_N + f.coil_sigma_m * f.coil_sigma_m * Mat3::Identity();
   Eigen::LLT<Mat3> llt(0.5 * (R + R.transpose()));
   if (llt.info() != Eigen::Success || !(R.diagonal().minCoeff() > 0))
@@ -190,44 +194,143 @@ std::vector<Eigen::Index> rows_of(const std::vector<std::size_t>& fixes) {
   return r;
 }
 
-/// Leaves out, one at a time, the fix whose leave-one-out residual is least probable while it
-/// is below the threshold; fills every fix's verdict. Returns the fixes kept.
-std::vector<std::size_t> test_fixes(const MatX& S_all, const VecX& z_all, double p_min, std::vector<FixResult>& out) {
-  std::vector<std::size_t> used(out.size());
-  std::iota(used.begin(), used.end(), 0);
-  for (;;) {
-    const auto r = rows_of(used);
-    const MatX Q = S_all(r, r).inverse();
-    const VecX a = Q * z_all(r);
-    std::size_t worst = used.size();
-    double worst_p = 1.0;
-    for (std::size_t u = 0; u < used.size(); ++u) {
+/// The fixes kept, with S⁻¹ of their rows. S⁻¹ is computed afresh (Cholesky) at every change:
+/// the rank-3 updates of the inverse lose every digit over a few changes where S spans the
+/// survey's metres and the fixes' millimetres (S's condition ~1e8), and leave-one-out norms of
+/// hundreds of metres result. A change is a verdict, so the cost is O(m³) per fix left out.
+class FixSet {
+ public:
+  FixSet(const MatX& S_all, const VecX& z_all, std::vector<std::size_t> used) : S_(S_all), z_(z_all), used_(std::move(used)) {
+    refresh();
+  }
+  /// Q = S_UU⁻¹.
+  void refresh() {
+    const auto r = rows_of(used_);
+    Q_ = MatX::Identity(static_cast<Eigen::Index>(r.size()), static_cast<Eigen::Index>(r.size()));
+    if (!r.empty()) Eigen::LLT<MatX>(S_(r, r)).solveInPlace(Q_);
+  }
+  const std::vector<std::size_t>& used() const { return used_; }
+  bool contains(std::size_t f) const { return std::find(used_.begin(), used_.end(), f) != used_.end(); }
+
+  /// Every kept fix's leave-one-out residual against the others: r = (Q_ff)⁻¹ (Q z)_f. Returns
+  /// the position in used() of the least probable one.
+  std::size_t leave_one_out(std::vector<FixResult>& out) const {
+    const VecX a = Q_ * z_(rows_of(used_));
+    std::size_t worst = 0;
+    for (std::size_t u = 0; u < used_.size(); ++u) {
       const auto q = static_cast<Eigen::Index>(3 * u);
-      const Mat3 C = Q.block<3, 3>(q, q).inverse();
-      FixResult& res = out[used[u]];
+      const Mat3 C = Q_.block<3, 3>(q, q).inverse();
+      FixResult& res = out[used_[u]];
       res.residual_N = C * a.segment<3>(q);
       res.residual_covariance_N = C;
-      res.normalised = std::sqrt(std::max(0.0, a.segment<3>(q).dot(res.residual_N)));
-      res.chi2_probability = chi2_3_tail(res.normalised * res.normalised);
-      if (res.chi2_probability < worst_p) worst_p = res.chi2_probability, worst = u;
+      set_norm(res, a.segment<3>(q).dot(res.residual_N));
+      if (res.chi2_probability < out[used_[worst]].chi2_probability) worst = u;
     }
-    if (used.size() < 2 || worst_p >= p_min) return used;
-    out[used[worst]].used = false;
-    used.erase(used.begin() + static_cast<std::ptrdiff_t>(worst));
+    return worst;
   }
+
+  /// A fix not kept: its residual against the kept ones, z_f − S_fU S_UU⁻¹ z_U (against the
+  /// survey alone when none is kept).
+  void residual_of(std::size_t f, FixResult& res) const {
+    const auto r = rows_of(used_);
+    const auto rf = rows_of({f});
+    const MatX SfU = S_(rf, r);
+    res.residual_N = z_(rf) - SfU * (Q_ * z_(r));
+    res.residual_covariance_N = S_(rf, rf) - SfU * Q_ * SfU.transpose();
+    set_norm(res, res.residual_N.dot(res.residual_covariance_N.ldlt().solve(res.residual_N)));
+  }
+
+  /// Leaves out the kept fix at position u.
+  void remove(std::size_t u) {
+    used_.erase(used_.begin() + static_cast<std::ptrdiff_t>(u));
+    refresh();
+  }
+  /// Takes fix f back.
+  void add(std::size_t f) {
+    used_.push_back(f);
+    refresh();
+  }
+
+  static void set_norm(FixResult& res, double chi2) {
+    res.normalised = std::sqrt(std::max(0.0, chi2));
+    res.chi2_probability = chi2_3_tail(res.normalised * res.normalised);
+  }
+
+ private:
+  const MatX& S_;
+  const VecX& z_;
+  std::vector<std::size_t> used_;
+  MatX Q_;
+};
+
+void poll(const std::atomic<bool>* stop) {
+  if (stop && stop->load(std::memory_order_relaxed)) throw Interrupted();
 }
 
-/// A left-out fix's residual against the fixes kept.
-void residual_against(const MatX& S_all, const VecX& z_all, const std::vector<std::size_t>& used, std::size_t f,
-                      FixResult& res) {
-  const auto r = rows_of(used);
-  const auto rf = rows_of({f});
-  const Eigen::LDLT<MatX> ldlt(S_all(r, r));
-  const MatX Sfu = S_all(rf, r);
-  res.residual_N = z_all(rf) - Sfu * ldlt.solve(z_all(r));
-  res.residual_covariance_N = S_all(rf, rf) - Sfu * ldlt.solve(Sfu.transpose());
-  res.normalised = std::sqrt(std::max(0.0, res.residual_N.dot(res.residual_covariance_N.ldlt().solve(res.residual_N))));
-  res.chi2_probability = chi2_3_tail(res.normalised * res.normalised);
+/// Which fixes the path is conditioned on, by a rule that is consistent with itself: every fix
+/// kept passes its leave-one-out test against the other kept ones and the survey, every fix left
+/// out fails its test against the kept ones.
+///  1. Each fix against the survey alone (z_f ~ N(0, S_ff)): one the survey's error model cannot
+///     reach starts out, so that it cannot mask the good ones (with two fixes, one 3.5 m off, the
+///     leave-one-out test alone cannot tell which is which).
+///  2. The others: the least probable beyond the threshold left out, one at a time.
+///  3. A fix left out that the kept ones now accept is taken back (the most probable first),
+///     and 2–3 repeat; a fix taken back and left out again stays out.
+std::vector<std::size_t> test_fixes(const MatX& S_all, const VecX& z_all, const FusionOptions& o,
+                                    std::vector<FixResult>& out) {
+  const std::size_t m = out.size();
+  std::vector<std::size_t> start;
+  for (std::size_t f = 0; f < m; ++f) {
+    const auto rf = rows_of({f});
+    const Mat3 C = S_all(rf, rf);
+    const Vec3 z = z_all(rf);
+    FixSet::set_norm(out[f], z.dot(C.ldlt().solve(z)));
+    out[f].residual_N = z;
+    out[f].residual_covariance_N = C;
+    if (out[f].chi2_probability >= o.outlier_probability) start.push_back(f);
+  }
+  FixSet set(S_all, z_all, start);
+  std::vector<int> returns(m, 0);
+  for (std::size_t round = 0; round <= 2 * m; ++round) {
+    poll(o.stop);
+    // 2. leave out while the worst kept fails
+    while (set.used().size() > 1) {
+      const std::size_t worst = set.leave_one_out(out);
+      if (out[set.used()[worst]].chi2_probability >= o.outlier_probability) break;
+      set.remove(worst);
+      poll(o.stop);
+    }
+    if (set.used().size() == 1) set.leave_one_out(out);  // against the survey alone
+    // 3. the most probable fix left out, if the kept ones accept it
+    std::size_t best = m;
+    FixResult best_result;
+    for (std::size_t f = 0; f < m; ++f) {
+      if (set.contains(f)) continue;
+      FixResult r;
+      set.residual_of(f, r);
+      out[f] = r;
+      if (returns[f] < 2 && r.chi2_probability >= o.outlier_probability &&
+          (best == m || r.chi2_probability > best_result.chi2_probability))
+        best = f, best_result = r;
+    }
+    if (best == m) break;
+    ++returns[best];
+    set.add(best);
+  }
+  for (std::size_t f = 0; f < m; ++f) out[f].used = set.contains(f);
+  return set.used();
+}
+
+/// The likely cause when most fixes disagree with the survey and with each other.
+std::string disagreement_cause(const std::vector<PathFix>& fixes, const std::vector<FixResult>& results) {
+  std::vector<double> off, rel;
+  for (std::size_t f = 0; f < fixes.size(); ++f) off.push_back(results[f].residual_N.norm()), rel.push_back(fixes[f].rel_N.norm());
+  std::sort(off.begin(), off.end());
+  const double median = off[off.size() / 2];
+  return fmt::format("they lie a median {:.3g} m from where the survey puts them: are the fixes and the path in one "
+                     "frame (the path from its tie-on, the coils' positions from the same origin), the lengths in one "
+                     "unit (m), and the survey's error model not too narrow?",
+                     median);
 }
 
 }  // namespace
@@ -259,10 +362,13 @@ FusedPath fuse_fixes(const std::vector<BoreStation>& st, const PathUncertainty& 
   VecX z_all(3 * static_cast<Eigen::Index>(all.size()));
   for (std::size_t f = 0; f < all.size(); ++f) z_all.segment<3>(3 * static_cast<Eigen::Index>(f)) = all[f].z;
 
-  std::vector<std::size_t> used = test_fixes(S_all, z_all, options.outlier_probability, out.fixes);
-  for (std::size_t f = 0; f < fixes.size(); ++f)
-    if (!out.fixes[f].used) residual_against(S_all, z_all, used, f, out.fixes[f]);
+  std::vector<std::size_t> used = test_fixes(S_all, z_all, options, out.fixes);
   out.used = static_cast<int>(used.size());
+  if (2 * used.size() < fixes.size() || used.empty())
+    throw InconsistentError(fmt::format("{} of {} coil fixes disagree with the survey and with each other beyond "
+                                        "their σ (χ²(3) probability below {:g}); {}",
+                                        fixes.size() - used.size(), fixes.size(), options.outlier_probability,
+                                        disagreement_cause(fixes, out.fixes)));
   // Order the fixes kept along the path: the stations before a fix see it through a prefix
   // sum, those after through a suffix sum.
   std::sort(used.begin(), used.end(), [&](std::size_t x, std::size_t y) {
@@ -289,6 +395,7 @@ FusedPath fuse_fixes(const std::vector<BoreStation>& st, const PathUncertainty& 
 
   std::size_t p = 0, q = 0;  // fixes [0, p) lie wholly before station k, [q, m) wholly after
   for (std::size_t k = 0; k < n; ++k) {
+    if (k % 256 == 0) poll(options.stop);
     while (p < used.size() && all[used[p]].place.last() < k) ++p;
     while (q < used.size() && all[used[q]].place.a <= k) ++q;
     const RandomFunctional sk = station_functional(s, k);

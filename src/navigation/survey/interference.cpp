@@ -514,6 +514,44 @@ void add_station_fits(InterferenceEstimate& e, const detail::StepNorms& norms, c
   }
 }
 
+/// A model that fits leaves whitened residual norms of 3 components whose median is
+/// √(χ²₃ median) = 1.54; beyond this the readings are not of the model (a calibration of
+/// another unit or none, an offset moved) whatever a few bad stations do.
+constexpr double kMismatchMedianSigma = 4.0;
+/// More stations than this fraction beyond kRejectSigma: the run, not a station, is wrong.
+constexpr double kMaxRejectedFraction = 0.25;
+/// A noise σ estimated beyond this multiple of the sensor kind's typical noise (20 mg, 200 nT)
+/// is a misfit the σ has absorbed, not noise.
+constexpr double kMaxNoiseOfTypical = 20.0;
+
+/// Refuses a fit whose readings do not fit the model: InconsistentError naming the triad, its
+/// median residual in its unit and in σ, and the likely cause.
+void check_fit(const detail::StepNorms& norms, const detail::RobustFit& fit, const std::vector<Triad>& fit_triads,
+               const InterferenceOptions& o) {
+  const std::size_t n = norms.size();
+  for (std::size_t k = 0; k < fit_triads.size(); ++k) {
+    std::vector<double> v;
+    std::size_t beyond = 0;
+    for (const auto& station : norms) v.push_back(station[k]), beyond += station[k] > detail::kRejectSigma;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n / 2), v.end());
+    const double median = v[n / 2];
+    const Triad& t = fit_triads[k];
+    const double sigma = fit.sigma[k];
+    const bool given = t.kind == TriadKind::Accelerometer ? o.acc_sigma_mg > 0 : o.mag_sigma_nT > 0;
+    const char* cause = "the calibration of another unit, or none, or one whose offsets have moved?";
+    if (median > kMismatchMedianSigma || static_cast<double>(beyond) > kMaxRejectedFraction * static_cast<double>(n))
+      throw InconsistentError(fmt::format(
+          "interference: the readings do not fit the run's model: {} median residual {:.3g} {} ({:.0f}σ of its noise "
+          "{:.3g} {}), {} of {} stations beyond {:g}σ: {}",
+          t.name, median * sigma, t.unit(), median, sigma, t.unit(), beyond, n, detail::kRejectSigma, cause));
+    if (!given && sigma > kMaxNoiseOfTypical * typical_noise(t.kind))
+      throw InconsistentError(fmt::format(
+          "interference: the readings do not fit the run's model: {} scatters {:.3g} {} about it, {:.0f}× a typical "
+          "sensor's noise: {}",
+          t.name, sigma, t.unit(), sigma / typical_noise(t.kind), cause));
+  }
+}
+
 void check_readings(const std::vector<Triad>& triads, const std::vector<std::vector<Eigen::Vector3d>>& r) {
   if (triads.empty() || triads.front().kind != TriadKind::Accelerometer)
     throw ArgumentError("interference: the accelerometer must be the first triad");
@@ -555,6 +593,7 @@ InterferenceEstimate estimate_interference(const std::vector<Triad>& triads,
   ml.max_iterations = options.max_iterations;
   const detail::RobustFit fit = detail::fit_robustly(problem, rec, ml, "interference estimate");
   const detail::StepNorms norms = problem.step_residual_norms();
+  check_fit(norms, fit, rec.triads, options);
   e.mode = use.mode;
   e.iterations = fit.iterations;
   for (const auto& t : triads) e.triads.push_back(t.name);

@@ -12,6 +12,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cstdio>
+#include <random>
+#include <string>
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
@@ -267,4 +269,148 @@ TEST(PathFusion, ErrorAgainstTheCoilSpacing) {
     EXPECT_GE(cover, 85.0);
     EXPECT_LE(cover, 99.5);
   }
+}
+
+namespace {
+
+/// Every fix kept passes its leave-one-out test and every fix left out fails against the kept
+/// ones: the rule the verdicts must follow whatever the order they were found in.
+void expect_consistent(const FusedPath& f, double p_min, const std::string& what) {
+  for (std::size_t i = 0; i < f.fixes.size(); ++i) {
+    if (f.fixes[i].used) EXPECT_GE(f.fixes[i].chi2_probability, p_min) << what << " fix " << i;
+    else EXPECT_LT(f.fixes[i].chi2_probability, p_min) << what << " fix " << i;
+  }
+}
+
+}  // namespace
+
+// Two fixes, one of them 3.5 m off: the leave-one-out test alone cannot tell which is which
+// (each is the other's only company), the survey's own prediction can: the bad one is left
+// out, the good one kept.
+TEST(PathFusion, OfTwoFixesTheOneTheSurveyCannotReachIsLeftOut) {
+  for (std::uint64_t run = 0; run < 5; ++run) {
+    CrossingSpec spec;
+    spec.bore.seed = 800 + run;
+    spec.bore.heading_deg = 70.0 * static_cast<double>(run);
+    spec.bore.length_m = 400;
+    spec.coil_spacing_m = 150;
+    const SimulatedCrossing sim = simulate_crossing(spec);
+    ASSERT_GE(sim.fixes.size(), 2u);
+    std::vector<PathFix> two{sim.fixes[0], sim.fixes[1]};
+    const std::size_t bad = run % 2;
+    two[bad].coil_N += Eigen::Vector3d(0.0, 3.5, 0.0);
+    const FusedPath f = *fused_crossing(spec, &two).path.fused;
+    EXPECT_FALSE(f.fixes[bad].used) << "run " << run;
+    EXPECT_TRUE(f.fixes[1 - bad].used) << "run " << run;
+    expect_consistent(f, 1e-3, "run " + std::to_string(run));
+  }
+}
+
+// A typo in one coil's east coordinate (10 m) leaves that fix out and no other: no good fix
+// whose leave-one-out probability is above the threshold stays out.
+TEST(PathFusion, OneTypoLeavesOnlyItsFixOut) {
+  for (std::uint64_t run = 0; run < 8; ++run) {
+    CrossingSpec spec;
+    spec.bore.seed = 900 + run;
+    spec.bore.heading_deg = 45.0 * static_cast<double>(run);
+    const SimulatedCrossing sim = simulate_crossing(spec);
+    std::vector<PathFix> fixes = sim.fixes;
+    const std::size_t which = run % fixes.size();
+    fixes[which].coil_N.y() += 10.0;
+    const FusedPath f = *fused_crossing(spec, &fixes).path.fused;
+    for (std::size_t i = 0; i < fixes.size(); ++i) EXPECT_EQ(f.fixes[i].used, i != which) << "run " << run << " fix " << i;
+    expect_consistent(f, 1e-3, "run " + std::to_string(run));
+  }
+}
+
+// When most fixes disagree with the survey and with each other, there is no path: fixes in
+// another frame (every coil 50 m off, as from another origin), a lone fix 100 m off, fixes of
+// the entry's frame on a path that starts at its first station (no tie-on). A relative vector
+// beyond the tracker's reach (15 km: mm for m) is refused outright.
+TEST(PathFusion, FixesThatMostlyDisagreeAreRefused) {
+  CrossingSpec spec;
+  spec.bore.seed = 31;
+  const SimulatedCrossing sim = simulate_crossing(spec);
+  std::vector<PathFix> off = sim.fixes;
+  for (auto& f : off) f.coil_N += Eigen::Vector3d(30.0, 40.0, 0.0);
+  EXPECT_THROW(fused_crossing(spec, &off), InconsistentError);
+  std::vector<PathFix> lone{sim.fixes[2]};
+  lone[0].coil_N.x() += 100.0;
+  EXPECT_THROW(fused_crossing(spec, &lone), InconsistentError);
+  const ErrorModel model = parse_error_model(sim.model_csv, "<crossing model>");
+  BorePathOptions o;
+  o.uncertainty = options_for(model);  // no tie-on: the path starts at the first station
+  EXPECT_THROW(compute_bore_path(sim.stations, model, sim.reference, o, {}, sim.fixes), InconsistentError);
+  std::vector<PathFix> far = sim.fixes;
+  far[1].rel_N *= 1000.0;
+  EXPECT_THROW(fused_crossing(spec, &far), ArgumentError);
+}
+
+// A fix moved to the first station's md (its coil 150 m or more from where the path puts the
+// unit plus the tracker's vector): left out, the path as without it.
+TEST(PathFusion, AFixAtTheWrongMdIsLeftOut) {
+  CrossingSpec spec;
+  spec.bore.seed = 41;
+  const SimulatedCrossing sim = simulate_crossing(spec);
+  std::vector<PathFix> fixes = sim.fixes;
+  fixes[3].md_m = sim.stations.front().md_m;
+  const Fused moved = fused_crossing(spec, &fixes);
+  std::vector<PathFix> without = sim.fixes;
+  without.erase(without.begin() + 3);
+  const Fused clean = fused_crossing(spec, &without);
+  EXPECT_FALSE(moved.path.fused->fixes[3].used);
+  for (std::size_t k = 0; k < sim.stations.size(); ++k)
+    EXPECT_LE((moved.path.fused->position_N[k] - clean.path.fused->position_N[k]).norm(), 1e-6) << k;
+}
+
+// Monte Carlo of the outlier logic: crossings of 6–12 coils with 0–3 of them gross (the coil
+// 1–5 m off horizontally, in any direction). In at least 95 % of the runs no gross fix is kept
+// and no good one left out; in every run every station's fused horizontal error lies within 4×
+// its stated σ (the σ of the ellipse's major axis). The Mahalanobis norm of the same errors is
+// printed: it reaches 4.2 on these crossings with no gross fix at all (the fused ellipse holds
+// 91 % where 95 % is claimed: MonteCarloOnCrossings), so the outlier logic adds nothing to it.
+TEST(PathFusion, MonteCarloWithGrossFixes) {
+  int clean_runs = 0, runs = 0, gross_kept = 0, good_dropped = 0;
+  double worst = 0, worst_mahalanobis = 0;
+  for (std::uint64_t run = 0; run < 60; ++run) {
+    std::mt19937_64 rng(run * 104729 + 7);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    CrossingSpec spec;
+    spec.bore.seed = 3000 + run;
+    spec.bore.heading_deg = 360.0 * U(rng);
+    const int coils = 6 + static_cast<int>(run % 7);
+    spec.bore.length_m = 1000 + 500 * U(rng);
+    spec.coil_spacing_m = spec.bore.length_m / (coils + 0.5);
+    const SimulatedCrossing sim = simulate_crossing(spec);
+    std::vector<PathFix> fixes = sim.fixes;
+    const int n_gross = static_cast<int>(run % 4);
+    std::vector<bool> gross(fixes.size(), false);
+    for (int g = 0; g < n_gross; ++g) {
+      std::size_t i = static_cast<std::size_t>(U(rng) * static_cast<double>(fixes.size())) % fixes.size();
+      while (gross[i]) i = (i + 1) % fixes.size();
+      gross[i] = true;
+      const double a = 2 * kPi * U(rng), d = 1.0 + 4.0 * U(rng);
+      fixes[i].coil_N += Eigen::Vector3d(d * std::cos(a), d * std::sin(a), 0.0);
+    }
+    const Fused f = fused_crossing(spec, &fixes);
+    bool clean = true;
+    for (std::size_t i = 0; i < fixes.size(); ++i) {
+      gross_kept += gross[i] && f.path.fused->fixes[i].used;
+      good_dropped += !gross[i] && !f.path.fused->fixes[i].used;
+      clean &= f.path.fused->fixes[i].used != gross[i];
+    }
+    clean_runs += clean;
+    ++runs;
+    for (std::size_t k = 0; k < sim.stations.size(); ++k) {
+      const Eigen::Vector2d d = (f.path.fused->position_N[k] - sim.truth_N[k]).head<2>();
+      const Eigen::Matrix2d C = f.path.fused->covariance_N[k].topLeftCorner<2, 2>();
+      worst_mahalanobis = std::max(worst_mahalanobis, std::sqrt(d.dot(C.inverse() * d)));
+      worst = std::max(worst, d.norm() / std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(C).eigenvalues()[1]));
+    }
+  }
+  std::printf("%d of %d runs with every verdict right (%d gross fixes kept, %d good ones left out); worst station "
+              "%.2f σ_max off (Mahalanobis %.2f)\n",
+              clean_runs, runs, gross_kept, good_dropped, worst, worst_mahalanobis);
+  EXPECT_GE(clean_runs, 0.95 * runs);
+  EXPECT_LE(worst, 4.0);
 }

@@ -309,3 +309,52 @@ TEST(Interference, ModesTheUnitOrTheReferenceCannotServeAreRefused) {
   bad.positions_m[0] = 2.5;  // ahead of the steel ahead
   EXPECT_THROW(bad.validate(), ArgumentError);
 }
+
+// Readings that are not of the model (a unit read without its calibration, or with another
+// unit's, or with an offset that moved) are refused as inconsistent, in every mode, instead of
+// a solver abort or a run whose stations are all rejected: the "random" preset's raw readings
+// (triads up to 3° askew, offsets of tens of mg and hundreds of nT) taken for the housing frame;
+// the aligned unit with its accelerometer's y reading off by 10 mg and by 5 mg (the given noise
+// 0.3 mg: 15–30σ). An offset within the calibration's σ (0.02 mg) is taken.
+TEST(Interference, ReadingsThatDoNotFitTheModelAreRefused) {
+  BoreSpec s;
+  s.heading_deg = 30.0;
+  s.bha = spec_bha(true);
+  s.poles_nT_m2 = {-400.0 * 4.0, 300.0 * 2.25};
+  const ReferencePrior ref{kModelField_nT, deg2rad(kModelDip_deg), kFieldSigma_nT, deg2rad(kDipSigma_deg)};
+  auto readings_of = [](const SimulatedBore& sim, SensorLog& log) {
+    log = parse_sensor_log(sim.stations_csv, "bore");
+    std::vector<std::vector<Eigen::Vector3d>> r;
+    for (const auto& row : log.rows) r.push_back(row.readings);
+    return r;
+  };
+  SensorLog log;
+  const auto raw = readings_of(simulate_bore(simulation_preset(Preset::Random, 5), s), log);
+  for (auto mode : {InterferenceMode::Auto, InterferenceMode::Dual, InterferenceMode::Msa}) {
+    InterferenceOptions o;
+    o.mode = mode;
+    o.bha = s.bha;
+    EXPECT_THROW(estimate_interference(log.triads, raw, ref, o), InconsistentError) << to_string(mode);
+    o.acc_sigma_mg = 0.3, o.mag_sigma_nT = 3.0;  // a calibration's noise: given
+    EXPECT_THROW(estimate_interference(log.triads, raw, ref, o), InconsistentError) << to_string(mode);
+  }
+  const SimulationSpec unit = simulation_preset(Preset::Aligned, 5);
+  const auto aligned = readings_of(simulate_bore(unit, s), log);
+  InterferenceOptions o;
+  o.bha = s.bha;
+  o.acc_sigma_mg = unit.acc_noise_mg, o.mag_sigma_nT = unit.mag_noise_nT;
+  for (double moved_mg : {10.0, 5.0, 0.02}) {
+    auto r = aligned;
+    for (auto& station : r) station[0].y() += moved_mg;
+    if (moved_mg > 1.0) {
+      try {
+        estimate_interference(log.triads, r, ref, o);
+        ADD_FAILURE() << moved_mg << " mg: not refused";
+      } catch (const InconsistentError& e) {
+        EXPECT_NE(std::string(e.what()).find("acc median residual"), std::string::npos) << e.what();
+      }
+    } else {
+      EXPECT_NO_THROW(estimate_interference(log.triads, r, ref, o));
+    }
+  }
+}

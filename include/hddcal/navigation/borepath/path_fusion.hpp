@@ -14,12 +14,17 @@
 // evaluated in closed form: the random terms' prefix sums make Σ_kz O(1) per fix and station).
 //
 // Between stations the error is interpolated linearly in md (the survey's position at md on its
-// minimum-curvature arc). A fix is tested against the path and all the other fixes by its
-// leave-one-out residual z_f − E[z_f | z_others] (its Mahalanobis norm, χ² with 3 degrees of
-// freedom); the worst beyond the threshold is left out and the test repeated.
+// minimum-curvature arc). A fix is tested first against the survey alone (z_f against its prior
+// covariance S_ff), then against the path and all the other fixes kept by its leave-one-out
+// residual z_f − E[z_f | z_others] (its Mahalanobis norm, χ² with 3 degrees of freedom): the
+// worst beyond the threshold is left out and the test repeated, and a fix left out that the
+// fixes kept accept is taken back, so that at the end every fix kept passes and every fix left
+// out fails. When fewer than half the fixes remain, the fixes and the survey contradict each
+// other (another frame, no tie-on, other units, an error model far too narrow): no path.
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -33,6 +38,9 @@ struct FusionOptions {
   /// A fix whose leave-one-out residual has a χ²(3) tail probability below this is left out
   /// (1e-3: a Mahalanobis norm beyond 4.03).
   double outlier_probability = 1e-3;
+  /// Polled between the tests and along the stations (not owned; nullptr: none): when it turns
+  /// true fuse_fixes throws Interrupted.
+  const std::atomic<bool>* stop = nullptr;
   /// Throws ArgumentError for a probability outside (0, 0.5).
   void validate() const;
 };
@@ -57,8 +65,11 @@ struct FusedPath {
 
 /// `survey` (path_uncertainty of `stations`) conditioned on `fixes`, with `terms` the same
 /// path's term errors (path_term_errors). Throws ArgumentError for a fix outside the stations'
-/// md range (InputError at its md's cell for a fix read from a file) or with a covariance not
-/// positive definite.
+/// md range (InputError at its md's cell for a fix read from a file), with a covariance not
+/// positive definite or a relative position beyond kMaxTrackingRangeM; InconsistentError when
+/// fewer than half the fixes pass (the message names the likely cause); Interrupted on stop.
+/// Cost: O(m³) in the fixes (one inverse, each verdict an O(m²) update), O(n m S) in the
+/// stations.
 FusedPath fuse_fixes(const std::vector<BoreStation>& stations, const PathUncertainty& survey,
                      const std::vector<PathTermErrors>& terms, const std::vector<PathFix>& fixes,
                      const FusionOptions& options = {});
