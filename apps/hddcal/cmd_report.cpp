@@ -17,6 +17,10 @@ namespace {
 
 /// Whether a file's first non-blank byte opens a JSON value (the kind of file, not its validity).
 bool looks_like_json(const std::string& path) {
+  // Only a regular file is opened here: opening a FIFO would block until a writer came (the
+  // readers refuse anything else with its own line).
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
   std::ifstream in(path, std::ios::binary);
   char c = 0;
   while (in.get(c))

@@ -208,6 +208,39 @@ SimulationSpec unit_of(const SimulateArgs& a) {
   return unit;
 }
 
+/// Refuses every option given that none of the modes asked for uses ("--site does nothing with
+/// --crossing alone: it uses the bore's design, ..."), as the rest of the CLI does: an option
+/// taken and ignored would make a simulation that is not the one asked for.
+void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
+  const bool procedure = !a.output.empty(), bore = !a.bore.bore.empty(), crossing = !a.crossing.prefix.empty(),
+             thermal = !a.thermal.prefix.empty(), tracking = !a.tracking_log.empty();
+  // Which modes use an option, by its group (and, in the bore's group, the design's options
+  // that the crossing uses too).
+  static const std::vector<std::string> design{"--heading", "--declination", "--length", "--depth",
+                                               "--entry-angle", "--exit-angle", "--radius", "--spacing"};
+  const std::string active = fmt::format("{}{}{}{}{}", procedure ? " -o" : "", bore ? " --bore" : "",
+                                         crossing ? " --crossing" : "", thermal ? " --thermal" : "",
+                                         tracking ? " --tracking-log" : "");
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->count() == 0) continue;
+    const std::string group = o->get_group(), name = o->get_name();
+    bool used = true;
+    if (group.starts_with("Crossing")) used = crossing;
+    else if (group.starts_with("Thermal")) used = thermal;
+    else if (group.starts_with("Tracking")) used = tracking;
+    else if (group.starts_with("Procedure conditions") || name == "--preset") used = procedure || bore || thermal || tracking;
+    else if (group.starts_with("Bore"))
+      used = bore || (crossing && std::find(design.begin(), design.end(), name) != design.end());
+    else if (group.starts_with("Reference")) used = bore;
+    if (name == "--log-rate") used = !a.log.empty();
+    if (!used)
+      throw ArgumentError(fmt::format("{} does nothing with{}: no mode asked for uses it", name, active));
+  }
+  // With a site the declination is the model's, drawn within its σ.
+  if (bore && a.bore.site.given() && app.get_option("--declination")->count() > 0)
+    throw ArgumentError("--declination does nothing with --site: the site's declination is the model's, drawn within its σ");
+}
+
 /// `simulate` without -o: --crossing and/or --thermal alone.
 int run_without_procedure(const SimulateArgs& args) {
   const SimulateArgs* a = &args;
@@ -236,7 +269,8 @@ Action add_simulate(CLI::App& app) {
   add_bore_options(app, a->bore);
   add_crossing_options(app, a->crossing);
   add_thermal_options(app, a->thermal);
-  return [a]() {
+  return [a, &app]() {
+    refuse_unused_by_modes(app, *a);
     if (a->output.empty()) return run_without_procedure(*a);
     check_outputs({a->bore.bha}, {a->output, a->truth, a->log, a->tracking_log, a->tracking_truth, a->bore.bore,
                                   a->bore.bore_truth, a->bore.reference_out});

@@ -74,6 +74,32 @@ void print_interference(const InterferenceEstimate& e) {
   for (const auto& n : e.notes) fmt::print("  note: {}\n", n);
 }
 
+/// One line on the checks: how many stations pass, and of those that fail, which check and how
+/// often, with the limits applied.
+void print_checks(const SurveyRun& run) {
+  const SurveyOptions& o = run.options;
+  if (!o.reference_field_nT && !o.reference_dip_deg && !o.reference_gravity_mg) return;
+  std::size_t pass = 0, g = 0, b = 0, d = 0;
+  for (const auto& s : run.stations) {
+    const SurveyStation& st = s.station;
+    pass += st.pass;
+    g += st.gravity_error_mg && std::abs(*st.gravity_error_mg) > o.gravity_limit_mg();
+    b += st.field_error_nT && std::abs(*st.field_error_nT) > o.field_limit_nT();
+    d += st.dip_error_deg && std::abs(*st.dip_error_deg) > o.dip_limit_deg();
+  }
+  std::string limits;
+  if (o.reference_gravity_mg) limits += fmt::format("|g| ±{:.3g} mg", o.gravity_limit_mg());
+  if (o.reference_field_nT) limits += fmt::format("{}|B| ±{:.3g} nT", limits.empty() ? "" : ", ", o.field_limit_nT());
+  if (o.reference_dip_deg) limits += fmt::format("{}dip ±{:.3g}°", limits.empty() ? "" : ", ", o.dip_limit_deg());
+  const std::size_t n = run.stations.size();
+  if (pass == n) {
+    fmt::print("checks: all {} stations pass ({})\n", n, limits);
+    return;
+  }
+  fmt::print("checks: {} of {} stations fail (|g| {}, |B| {}, dip {}; limits {}): see the failed_checks column\n", n - pass,
+             n, g, b, d, limits);
+}
+
 /// The run's page: per station against its md where the log has one.
 std::string run_report(const SensorLog& log, const SurveyRun& run, const std::string& input) {
   ReportInput in;
@@ -123,6 +149,7 @@ int run_survey(const SurveyArgs* a) {
   if (!a->report.empty()) files.emplace_back(a->report, run_report(log, run, a->input));
   write_outputs(files);
   print_interference(run.interference);
+  print_checks(run);
   double sum = 0;
   for (const auto& g : run.spread) {
     fmt::print("roll group {}: {} shots, pointing spread {:.3f}°\n", g.group, g.shots, g.spread_deg);

@@ -74,7 +74,11 @@ TakenReference take_reference(const std::string& reference, const SiteArgs& site
   std::optional<SiteReference> site;
   if (site_args.given()) site = site_reference_of(site_args);
   if (const auto v = two_numbers(reference)) {
+    if (std::abs(v->first) <= 90 && v->second >= 5000)
+      throw ArgumentError(fmt::format("--reference {:g},{:g}: the total field and the dip look swapped (TOTAL_nT,DIP_deg)",
+                                      v->first, v->second));
     check_reference_field(v->first, "--reference: the total field");
+    check_reference_dip(v->second, v->first, "--reference: the dip");
     t.field_nT = v->first;
     t.dip_deg = v->second;
   } else if (!reference.empty()) {

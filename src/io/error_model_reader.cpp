@@ -25,6 +25,30 @@ namespace {
 constexpr std::uintmax_t kMaxModelBytes = std::uintmax_t{16} << 20;
 /// The largest measured depth taken (m): ten times the longest well drilled.
 constexpr double kMaxDepthM = 100e3;
+/// A TVD beyond 20 km above or below the reference is no bore's (m).
+constexpr double kMaxTvdM = 20e3;
+/// The sharpest bend a drill string takes: 30° per 30 m (short-radius drilling; HDD rods bend
+/// a tenth of that). Below 3 m of course the limit stays at 3°, so that the noise of stations
+/// close together is not taken for a bend.
+constexpr double kMaxDoglegPer30mRad = 30.0 * kPi / 180.0;
+constexpr double kMinCourseForDoglegM = 3.0;
+
+/// Stations whose every inclination is at most π and every azimuth at most 2π, some inclination
+/// beyond 0.5 (28° in radians, a bore that leaves the vertical) and some course of 30 m: in
+/// degrees that is a hole within 3° of the vertical heading only north (0–6.3°), in radians any
+/// bore. Refused with the likely cause.
+void check_not_radians(const std::vector<BoreStation>& st, const std::string& source, std::size_t line,
+                       std::size_t column) {
+  double max_inc = 0, max_az = 0;
+  for (const auto& s : st) max_inc = std::max(max_inc, s.inclination_rad), max_az = std::max(max_az, s.azimuth_rad);
+  // the values as written (deg) are 180/π times the radians read
+  const double inc_written = rad2deg(max_inc), az_written = rad2deg(max_az);
+  if (inc_written <= kPi && az_written <= 2 * kPi && inc_written > 0.5 && st.back().md_m - st.front().md_m >= 30.0)
+    throw InputError(source, line, column,
+                     fmt::format("every inclination is at most π ({:.3g}) and every azimuth at most 2π ({:.3g}): the "
+                                 "angles look like radians; degrees expected",
+                                 inc_written, az_written));
+}
 /// A course may not turn by more than this (rad): at 180° its arc is undefined.
 constexpr double kMaxDoglegRad = kPi - 1e-6;
 /// A survey result's inclination_deg and 90° + pitch_deg agree to its printed digits (deg).
@@ -328,12 +352,21 @@ std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::s
       const auto& p = out.back();
       const double c = std::sin(p.inclination_rad) * std::sin(s.inclination_rad) * std::cos(s.azimuth_rad - p.azimuth_rad) +
                        std::cos(p.inclination_rad) * std::cos(s.inclination_rad);
-      if (std::acos(std::clamp(c, -1.0, 1.0)) > kMaxDoglegRad)
+      const double dogleg = std::acos(std::clamp(c, -1.0, 1.0));
+      if (dogleg > kMaxDoglegRad)
         throw InputError(source, r.line, r.positions[inc], "the course turns the bore round (a 180° dogleg): its arc is undefined");
+      const double course_m = s.md_m - p.md_m;
+      if (dogleg > kMaxDoglegPer30mRad * std::max(course_m, kMinCourseForDoglegM) / 30.0)
+        throw InputError(source, r.line, r.positions[inc],
+                         fmt::format("the course from md {} bends {:.1f}° in {:.3g} m ({:.0f}°/30 m): no drill string "
+                                     "bends beyond {:.0f}°/30 m; a mistyped angle, or md in other units?",
+                                     csv::excerpt(p.md_text), rad2deg(dogleg), course_m, rad2deg(dogleg) * 30.0 / course_m,
+                                     rad2deg(kMaxDoglegPer30mRad)));
     }
     out.push_back(std::move(s));
   }
   if (out.size() < 2) throw InputError(source, h.line, 1, "a bore path needs at least two stations");
+  check_not_radians(out, source, h.line, h.positions[inc]);
   return out;
 }
 
@@ -346,9 +379,17 @@ TieOn tie_on_from(const std::vector<double>& v, const StationUnits& units, const
   if (v.size() != 6) throw ArgumentError(what + ": six numbers MD,INC,AZ,NORTH,EAST,TVD expected");
   for (double x : v)
     if (!std::isfinite(x)) throw ArgumentError(what + ": every number must be finite");
-  if (v[1] < 0 || v[1] > 180) throw ArgumentError(what + ": an inclination lies in 0…180°");
+  // A tie-on straight up (180°) is no bore's; 0° is the top of a vertical hole.
+  if (v[1] < 0 || v[1] >= 180)
+    throw ArgumentError(fmt::format("{}: the inclination {:g}° lies outside 0…180° (0 straight down, 90 level)", what, v[1]));
+  if (v[2] < 0 || v[2] > 360)
+    throw ArgumentError(fmt::format("{}: the azimuth {:g}° lies outside 0…360° (clockwise from north)", what, v[2]));
+  if (v[0] < 0) throw ArgumentError(fmt::format("{}: the md {:g} is negative (md counts from the rig's reference)", what, v[0]));
   if (std::abs(v[0] * units.depth_to_m) > kMaxDepthM || Eigen::Vector3d(v[3], v[4], v[5]).cwiseAbs().maxCoeff() > kMaxDepthM)
     throw ArgumentError(fmt::format("{}: a depth or position beyond {} km", what, kMaxDepthM / 1000));
+  if (std::abs(v[5]) > kMaxTvdM)
+    throw ArgumentError(fmt::format("{}: the TVD {:g} m lies beyond {:g} km of the surface (the deepest wells reach 12 km)",
+                                    what, v[5], kMaxTvdM / 1000));
   TieOn t;
   t.station.md_m = v[0] * units.depth_to_m;
   t.station.md_text = fmt::format("{:g}", v[0]);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
 #include "hddcal/core/statistics.hpp"
 
 namespace hddcal::detail {
@@ -111,6 +112,17 @@ void check_reference(double v, TriadKind kind, double lo, double hi, const std::
 
 void check_reference_field(double field_nT, const std::string& what, const ReadOptions& o) {
   check_reference(field_nT, TriadKind::Magnetometer, o.min_field_nT, o.max_field_nT, what);
+}
+
+void check_reference_dip(double dip_deg, double field_nT, const std::string& what) {
+  if (!(std::abs(dip_deg) <= 90))
+    throw ArgumentError(fmt::format("{} {} ° lies outside −90…90° (positive down)", what, csv::excerpt(fmt::format("{:g}", dip_deg))));
+  // Where the Earth's field exceeds 45 000 nT its dip is tens of degrees (the field is weakest,
+  // 25 000–42 000 nT, along the magnetic equator where the dip is near 0).
+  if (dip_deg != 0 && std::abs(dip_deg) <= kPi / 2 && field_nT > kMinFieldOfSteepDip_nT)
+    throw ArgumentError(fmt::format("{} {:g}° with a total field of {:g} nT: it looks like radians ({:.2f}°); degrees "
+                                    "expected",
+                                    what, dip_deg, field_nT, rad2deg(dip_deg)));
 }
 
 void check_reference_gravity(double gravity_mg, const std::string& what, const ReadOptions& o) {

@@ -182,6 +182,9 @@ void CrossingSpec::validate() const {
                    inclination_noise_deg, coil_sigma_m, coil_noise_nT})
     if (!(v >= 0 && std::isfinite(v))) throw ArgumentError("crossing: every σ must be a finite number ≥ 0");
   if (!(coil_spacing_m >= 0 && std::isfinite(coil_spacing_m))) throw ArgumentError("crossing: the coil spacing must be ≥ 0");
+  if (coil_spacing_m > 0)
+    check_simulated_count(bore_design_length(bore) / coil_spacing_m + static_cast<double>(coil_md_m.size()),
+                          kMaxSimulatedCoils, "crossing: the coils");
   if (!(coil_noise_nT > 0)) throw ArgumentError("crossing: the coil-field noise must be > 0");
   if (!(moment_Am2 > 0 && moment_Am2 <= 1e6)) throw ArgumentError("crossing: the coil's moment lies in (0, 1e6] A·m²");
   if (!std::isfinite(coil_right_m) || !std::isfinite(coil_tvd_m)) throw ArgumentError("crossing: the coil offset must be finite");

@@ -117,6 +117,7 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
   if (spec.triads.empty()) throw ArgumentError("simulation: no triads");
   if (spec.roll_steps < 1 || spec.azimuth_steps < 1) throw ArgumentError("simulation: no steps");
   if (spec.static_shots < 0) throw ArgumentError("simulation: a negative number of static shots");
+  check_simulated_count(spec.static_shots, kMaxSimulatedItems, "simulation: the static shots");
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> N01(0.0, 1.0);
   auto normal = [&](double sigma) { return sigma * N01(rng); };
@@ -201,6 +202,8 @@ Eigen::Matrix3d draw_scale_matrix(std::mt19937_64& rng, std::uniform_real_distri
 Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterSpec& ps) {
   if (spec.triads.empty()) throw ArgumentError("simulation: no triads");
   if (ps.groups < 1 || ps.group_steps < 1 || ps.static_shots < 0) throw ArgumentError("simulation: no roll groups");
+  check_simulated_count(ps.static_shots, kMaxSimulatedItems, "simulation: the static shots");
+  check_simulated_count(static_cast<double>(ps.groups) * ps.group_steps, kMaxSimulatedItems, "simulation: the roll steps");
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> N01(0.0, 1.0);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -333,10 +336,16 @@ SimulatedLog simulate_log(const SimulationSpec& spec, const LogSpec& log) {
   return out;
 }
 
+void check_simulated_count(double count, double limit, const char* what) {
+  if (!(count <= limit))
+    throw ArgumentError(fmt::format("{}: {:g} is beyond the simulator's limit of {:g}", what, count, limit));
+}
+
 std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const TrackingSimSpec& spec) {
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> N01(0.0, 1.0);
   std::uniform_real_distribution<double> U(0.0, 1.0);
+  check_simulated_count(spec.epochs, kMaxSimulatedItems, "simulation: the tracking epochs");
   std::vector<TrackingEpoch> out;
   std::vector<Eigen::Matrix3d> C;
   for (const auto& t : unit.triads) C.push_back(sensor_from_housing(t.misalignment_deg * kDeg));
@@ -444,6 +453,8 @@ struct TrackingLogWriter {
 
 SimulatedTrackingLog simulate_tracking_log(const SimulationSpec& unit, const TrackingLogSpec& spec) {
   // The placements (pose, coil position and moment) of simulate_tracking, its readings unused.
+  check_simulated_count(static_cast<double>(spec.placement.epochs) * spec.window_s * spec.rate_hz, kMaxSimulatedSamples,
+                        "simulation: the tracking log's samples (epochs × window × rate)");
   TrackingSimSpec placement = spec.placement;
   placement.coil_noise_nT = 0.0;
   SimulatedTrackingLog out;

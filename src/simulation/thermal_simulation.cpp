@@ -59,6 +59,10 @@ void check_spec(const ThermalSimSpec& s) {
                                         kMinPlausibleTemperatureC, kMaxPlausibleTemperatureC));
   if (s.shots_per_temperature < 1 || s.stations_per_temperature < 0 || s.chamber_c.empty())
     throw ArgumentError("simulate --thermal: at least one chamber temperature and one shot per temperature");
+  check_simulated_count(static_cast<double>(s.shots_per_temperature) * static_cast<double>(s.chamber_c.size()),
+                        kMaxSimulatedItems, "simulate --thermal: the chamber's shots");
+  check_simulated_count(static_cast<double>(s.stations_per_temperature) * static_cast<double>(s.station_c.size()),
+                        kMaxSimulatedItems, "simulate --thermal: the stations");
 }
 
 nlohmann::ordered_json matrix_json(const Eigen::Matrix3d& m) {

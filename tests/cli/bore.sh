@@ -95,7 +95,7 @@ bad "old convention" "old.sv.csv:2:[0-9]+: inclination_deg .* is not 90° \+ pit
     path "$tmp/old.sv.csv" --model "$model" --reference "$tmp/east.ref.json" -o "$tmp/never.csv"
 bad "tie-on beyond the first station" "tie-on: its md 50 m lies beyond" 64 \
     path "$tmp/east.sv.csv" --model "$model" --reference "$tmp/east.ref.json" -o "$tmp/never.csv" --tie-on 50,78,90,0,0,0
-bad "tie-on inclination" "--tie-on: an inclination lies in 0…180°" 64 \
+bad "tie-on inclination" "--tie-on: the inclination 278° lies outside 0…180°" 64 \
     path "$tmp/east.sv.csv" --model "$model" --reference "$tmp/east.ref.json" -o "$tmp/never.csv" --tie-on 0,278,90,0,0,0
 # References checked like readings (the examples' site: 48,332 nT, dip 65.556°).
 st=$data/paper-unit.stations.csv

@@ -171,5 +171,24 @@ refused "item10 epoch infinity" 2 "ep.csv:3:[0-9]+: epoch 'infinity' is not a fi
 refused "item10 track --reference nan,65" 64 "--reference: the total field nan nT is outside" -- "$bin" track t.csv -o x.csv --reference nan,65
 refused "item10 calibrate --gravity 1e-300" 64 "1e-300 mg is outside 500 to 2000 mg" -- "$bin" calibrate p.csv -o x.json --scalar on --gravity 1e-300
 
+# --- imperfect inputs at the joints: sizes, unused options, FIFOs --------------------------
+# Sizes no simulation needs: refused at once, within a second and 100 MB.
+refused "simulate --static-shots 1e8" 64 "static shots: 1e\+08 is beyond the simulator's limit of 1e\+06" -- "$bin" simulate -o x.csv --static-shots 100000000
+refused "simulate --epochs 1e8" 64 "the tracking log.s samples .epochs × window × rate.: 1e\+11 is beyond" -- "$bin" simulate -o x.csv --tracking-log x.log.csv --epochs 100000000
+refused "simulate --stations-per-temperature 1e7" 64 "the stations: 4e\+07 is beyond" -- "$bin" simulate --thermal x --stations-per-temperature 10000000
+refused "simulate --coil-every 1e-6" 64 "the coils: [0-9.e+]+ is beyond the simulator's limit of 10000" -- "$bin" simulate --crossing x --coil-every 1e-6
+# Options the mode asked for does not use: refused, as the rest of the CLI does.
+refused "simulate --crossing --site" 64 "--site does nothing with --crossing" -- "$bin" simulate --crossing x --site 50,14,0 --date 2027-01-01
+refused "simulate --crossing --bha" 64 "--bha does nothing with --crossing" -- "$bin" simulate --crossing x --bha x.json
+refused "simulate --crossing --poles" 64 "--poles does nothing with --crossing" -- "$bin" simulate --crossing x --poles 100
+refused "simulate --crossing --preset" 64 "--preset does nothing with --crossing" -- "$bin" simulate --crossing x --preset random
+refused "simulate --bore --site --declination" 64 "--declination does nothing with --site" -- "$bin" simulate -o x.csv --bore x.st.csv --site 50,14,0 --date 2027-01-01 --declination 3
+refused "simulate --log-rate without --log" 64 "--log-rate does nothing" -- "$bin" simulate -o x.csv --log-rate 50
+refused "simulate --epochs without --tracking-log" 64 "--epochs does nothing with -o" -- "$bin" simulate -o x.csv --epochs 10
+# report on a FIFO: refused as every reader does, not blocked in open().
+mkfifo fifo.json
+refused "report a FIFO calibration" 2 "fifo.json: cannot read: not a regular file" -- "$bin" report fifo.json p.csv -o x.html
+refused "report a FIFO procedure" 2 "fifo.csv: cannot read: not a regular file" -- "$bin" report cal.json fifo.csv -o x.html
+
 echo "$pass passed, $fail failed"
 [[ $fail -eq 0 ]]

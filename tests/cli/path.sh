@@ -65,17 +65,16 @@ for r in csv.DictReader(open(sys.argv[1])):
 PY
 then ok; else ko "plan"; fi
 
-# A survey result with md_m (the shared stations given depths): its magnetic azimuth turned
-# by the reference's declination (5°), its md in metres whatever the reference's units.
-awk -F, 'NR == 1 { print "station,md_m," substr($0, index($0, ",") + 1); next }
-         { print $1 "," $1 * 9.6 "," substr($0, index($0, ",") + 1) }' "$2/paper-unit.stations.csv" > "$tmp/st.csv"
-"$bin" calibrate "$2/paper-unit.procedure.csv" -o "$tmp/cal.json" -q
+# A survey result with md_m (a simulated crossing's stations, surveyed): its magnetic azimuth
+# turned by the reference's declination (5°), its md in metres whatever the reference's units.
+"$bin" simulate -o "$tmp/proc.csv" --bore "$tmp/st.csv" --heading 60 --length 300 > /dev/null
+"$bin" calibrate "$tmp/proc.csv" -o "$tmp/cal.json" -q
 "$bin" survey "$tmp/st.csv" --calibration "$tmp/cal.json" -o "$tmp/survey.csv" > /dev/null
 "$bin" path "$tmp/survey.csv" --model "$w.model.csv" --reference "$2/hdd/reference.json" -o "$tmp/sp.csv" > /dev/null
 if /usr/bin/python3 - "$tmp/survey.csv" "$tmp/sp.csv" <<'PY'
 import csv, sys
 s = list(csv.DictReader(open(sys.argv[1]))); p = list(csv.DictReader(open(sys.argv[2])))
-assert len(s) == len(p) == 20
+assert len(s) == len(p) > 20
 for a, b in zip(s, p):
     assert abs(float(a["md_m"]) - float(b["md"])) < 1e-9
     assert abs((float(a["azimuth_deg"]) + 5 - float(b["azimuth_true_deg"]) + 180) % 360 - 180) < 1e-3, (a["azimuth_deg"], b["azimuth_true_deg"])
@@ -100,6 +99,20 @@ bad_stations "md not increasing" "dup.csv:4:1: the measured depth must increase"
 bad_stations "inclination out of range" "inc.csv:3:4: an inclination lies" inc.csv 0,0,0 30,200,10
 bad_stations "180° dogleg" "round.csv:3:4: the course turns the bore round" round.csv 0,0,0 30,180,0
 bad_stations "absurd depth" "deep.csv:3:1: a measured depth beyond 100 km" deep.csv 0,0,0 1e300,10,0
+# An HDD crossing written in radians (a vertical well 993 m deep if taken for degrees), a course
+# that bends 92° in 9.6 m (no drill string bends beyond 30°/30 m).
+bad_stations "angles in radians" "rad.csv:1:[0-9]*: .*the angles look like radians" rad.csv 0,1.36,1.57 9.6,1.37,1.57 19.2,1.40,1.58 \
+  28.8,1.45,1.58 38.4,1.50,1.58
+bad_stations "a dogleg beyond any bend" "bend.csv:4:[0-9]*: the course from md 9.6 bends 92.0° in 9.6 m" bend.csv 0,78,90 9.6,78,90 19.2,170,90
+# Tie-ons no bore has: exit 64, one line.
+for t in "0,78,720,0,0,0:the azimuth 720° lies outside" "0,78,-90,0,0,0:the azimuth -90° lies outside" \
+         "0,180,90,0,0,0:the inclination 180° lies outside" "-100,78,90,0,0,0:the md -100 is negative" \
+         "0,78,90,0,0,-1e5:the TVD -100000 m lies beyond 20 km"; do
+  set +e; "$bin" path "$w.wellpath.csv" --model "$w.model.csv" --reference "$w.reference.json" --tie-on "${t%%:*}" \
+    -o "$tmp/out.csv" > /dev/null 2> "$tmp/err"; rc=$?; set -e
+  if [[ $rc -eq 64 && ! -e "$tmp/out.csv" && $(wc -l < "$tmp/err") -eq 1 ]] && grep -qF -- "${t#*:}" "$tmp/err"; then ok
+  else ko "tie-on ${t%%:*} (rc $rc): $(cat "$tmp/err")"; fi
+done
 sed 's/^6,ABZ,\(.*\),0.004,m\/s2,/6,ABZ,\1,0.004,furlong,/' "$w.model.csv" > "$tmp/unit.model.csv"
 bad "unknown unit" "unit.model.csv:7:.*unknown unit 'furlong'" "$w.wellpath.csv" --model "$tmp/unit.model.csv" --reference "$w.reference.json"
 sed 's/-Sin(Inc) \/ Gfield/-Sin(Incl) \/ Gfield/' "$w.model.csv" > "$tmp/name.model.csv"

@@ -40,5 +40,11 @@ refused "a latitude of 95°" 64 "--site: a site's latitude lies in −90…90°"
 refused "--site without --date" 64 "--site requires --date" survey "$data/paper-unit.stations.csv" --site 50,14,0 -o "$tmp/x.json"
 refused "not a date" 64 "--date: must be a date YYYY-MM-DD" reference --site 50,14,0 --date 2026-02-30 -o "$tmp/x.json"
 "$bin" reference --site 50,14,0 --date 2031-01-01 --extrapolate -o "$tmp/late.json" > /dev/null && ok || ko "--extrapolate"
+refused "extrapolated to 9999" 64 "beyond the 5 years a model's secular variation can be extrapolated" reference --site 50,14,0 --date 9999-12-31 --extrapolate -o "$tmp/x.json"
+# A reference given as TOTAL_nT,DIP_deg: swapped, or the dip in radians, or beyond ±90°.
+st="$data/paper-unit.stations.csv"
+refused "total and dip swapped" 64 "the total field and the dip look swapped" survey "$st" --reference 66.255,49528 -o "$tmp/x.json"
+refused "dip in radians" 64 "it looks like radians (66.23°)" survey "$st" --reference 49528,1.156 -o "$tmp/x.json"
+refused "dip beyond 90°" 64 "lies outside −90…90°" survey "$st" --reference 49528,96 -o "$tmp/x.json"
 finish
 [[ $fail -eq 0 ]]

@@ -76,7 +76,8 @@ std::vector<BoreStation> read_bore_stations(const std::filesystem::path& path, c
 /// A tie-on from `MD,INC,AZ,NORTH,EAST,TVD` (six numbers): md, inclination and azimuth read
 /// as a row of the stations file reads (`units`: its md units, its azimuth reference; deg),
 /// north, east and TVD in metres. Throws ArgumentError (naming `what`) for another count, a
-/// number that is not finite, an inclination outside 0…180° or an md beyond ±100 km.
+/// number that is not finite, an inclination outside [0, 180)°, an azimuth outside 0…360°, a
+/// negative md or one beyond 100 km, a position beyond 100 km, a TVD beyond ±20 km.
 TieOn tie_on_from(const std::vector<double>& values, const StationUnits& units, const std::string& what);
 
 }  // namespace hddcal

@@ -60,6 +60,12 @@ std::string unit_hint(TriadKind kind, double magnitude);
 /// ArgumentError: "`what` 48.332 nT is outside 5000 to 200000 nT; it looks like µT".
 void check_reference_field(double field_nT, const std::string& what, const ReadOptions& options = {});
 void check_reference_gravity(double gravity_mg, const std::string& what, const ReadOptions& options = {});
+/// A field's total above which its dip is never within ±π/2 degrees (nT): the weakest fields,
+/// 25 000–42 000 nT, lie along the magnetic equator, where the dip is near 0.
+inline constexpr double kMinFieldOfSteepDip_nT = 45000.0;
+/// A dip (deg, positive down) given by a user: within ±90°, and not a value of ±π/2 or less
+/// with a total field beyond kMinFieldOfSteepDip_nT (radians); else ArgumentError naming `what`.
+void check_reference_dip(double dip_deg, double field_nT, const std::string& what);
 /// A coil moment given by a user (A·m², N): finite, its magnitude within (0, max]; else
 /// ArgumentError naming `what`.
 void check_coil_moment(const Eigen::Vector3d& moment_Am2, const std::string& what, const ReadOptions& options = {});

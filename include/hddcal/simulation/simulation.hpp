@@ -16,6 +16,16 @@
 
 namespace hddcal {
 
+/// The most items one simulation makes of a kind (static shots, tracking epochs, stations per
+/// temperature): beyond it a count is a typo (1e8 for 1e3), refused at once rather than
+/// filling the memory. A tracking log's samples (epochs × window × rate) are held to
+/// kMaxSimulatedSamples, a crossing's coils to kMaxSimulatedCoils.
+inline constexpr double kMaxSimulatedItems = 1e6;
+inline constexpr double kMaxSimulatedSamples = 1e7;
+inline constexpr double kMaxSimulatedCoils = 1e4;
+/// Throws ArgumentError "`what`: N is beyond the simulator's limit of …" when `count` exceeds `limit`.
+void check_simulated_count(double count, double limit, const char* what);
+
 /// One triad of a simulated unit.
 struct SimTriad {
   std::string name;                 ///< column prefix: "acc", "mag1", ...

@@ -57,6 +57,9 @@ const GeomagneticModel& GeomagneticModel::wmm2025() {
 const std::string& GeomagneticModel::name() const { return impl_->c.name; }
 double GeomagneticModel::valid_from() const { return impl_->c.epoch_year; }
 double GeomagneticModel::valid_to() const { return impl_->c.epoch_year + kValidityYears; }
+double GeomagneticModel::years_outside(double year) const {
+  return std::max({valid_from() - year, year - valid_to(), 0.0});
+}
 
 FieldElements GeomagneticModel::field(const GeodeticSite& site, double year, bool extrapolate) const {
   site.validate();
@@ -64,6 +67,10 @@ FieldElements GeomagneticModel::field(const GeodeticSite& site, double year, boo
   if (!extrapolate && (year < valid_from() || year > valid_to()))
     throw ArgumentError(fmt::format("{:.3f} lies outside {}'s validity ({:g}–{:g}); ask to extrapolate to use it anyway",
                                     year, name(), valid_from(), valid_to()));
+  if (years_outside(year) > kMaxExtrapolationYears)
+    throw ArgumentError(fmt::format("{:.3f} lies {:.1f} years outside {}'s validity ({:g}–{:g}): beyond the {:g} years a "
+                                    "model's secular variation can be extrapolated",
+                                    year, years_outside(year), name(), valid_from(), valid_to(), kMaxExtrapolationYears));
   // Geodetic → geocentric X, Y, Z, and M, the rotation from local east, north, up to them.
   double X = 0, Y = 0, Z = 0;
   std::vector<double> M(9);
@@ -110,7 +117,14 @@ double decimal_year(int year, int month, int day) {
 
 SiteReference site_reference(const GeomagneticModel& model, const GeodeticSite& site, double year, bool extrapolate) {
   const FieldElements f = model.field(site, year, extrapolate);
-  const FieldElements s = wmm2025_uncertainty(f.horizontal_nT);
+  FieldElements s = wmm2025_uncertainty(f.horizontal_nT);
+  if (const double dt = model.years_outside(year); dt > 0) {
+    // Extrapolated: the secular variation's error grows with the years outside the validity.
+    const double grown_nT = kExtrapolationSigmaPerYear_nT * dt;
+    s.total_nT = std::hypot(s.total_nT, grown_nT);
+    s.inclination_deg = std::hypot(s.inclination_deg, rad2deg(grown_nT / std::max(f.total_nT, 1.0)));
+    s.declination_deg = std::min(180.0, std::hypot(s.declination_deg, rad2deg(grown_nT / std::max(f.horizontal_nT, 1.0))));
+  }
   SiteReference r;
   r.latitude_rad = deg2rad(site.latitude_deg);
   double gy = 0, gz = 0;

@@ -40,6 +40,25 @@ void SurveyOptions::validate() const {
     throw ArgumentError("the reference dip must be a number in −90…90°");
   for (double limit : {max_field_error_nT, max_dip_error_deg, max_gravity_error_mg})
     if (!(limit >= 0) || !std::isfinite(limit)) throw ArgumentError("a survey limit must be a finite number ≥ 0");
+  for (double sigma : {reference_field_sigma_nT, reference_dip_sigma_deg, reference_gravity_sigma_mg,
+                       station_field_sigma_nT, station_dip_sigma_deg, station_gravity_sigma_mg, qc_sigmas})
+    if (!(sigma >= 0) || !std::isfinite(sigma)) throw ArgumentError("a survey check's σ must be a finite number ≥ 0");
+}
+
+namespace {
+double k_sigma_limit(double max, double k, double reference_sigma, double station_sigma) {
+  return std::sqrt(max * max + k * k * (reference_sigma * reference_sigma + station_sigma * station_sigma));
+}
+}  // namespace
+
+double SurveyOptions::field_limit_nT() const {
+  return k_sigma_limit(max_field_error_nT, qc_sigmas, reference_field_sigma_nT, station_field_sigma_nT);
+}
+double SurveyOptions::dip_limit_deg() const {
+  return k_sigma_limit(max_dip_error_deg, qc_sigmas, reference_dip_sigma_deg, station_dip_sigma_deg);
+}
+double SurveyOptions::gravity_limit_mg() const {
+  return k_sigma_limit(max_gravity_error_mg, qc_sigmas, reference_gravity_sigma_mg, station_gravity_sigma_mg);
 }
 
 SurveyStation survey_station(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
@@ -71,15 +90,15 @@ SurveyStation survey_station(const std::vector<Triad>& triads, const std::vector
   s.dip = dip_angle(g, b);
   if (options.reference_gravity_mg) {
     s.gravity_error_mg = s.gravity_mg - *options.reference_gravity_mg;
-    s.pass &= std::abs(*s.gravity_error_mg) <= options.max_gravity_error_mg;
+    s.pass &= std::abs(*s.gravity_error_mg) <= options.gravity_limit_mg();
   }
   if (options.reference_field_nT) {
     s.field_error_nT = s.field_nT - *options.reference_field_nT;
-    s.pass &= std::abs(*s.field_error_nT) <= options.max_field_error_nT;
+    s.pass &= std::abs(*s.field_error_nT) <= options.field_limit_nT();
   }
   if (options.reference_dip_deg) {
     s.dip_error_deg = rad2deg(s.dip) - *options.reference_dip_deg;
-    s.pass &= std::abs(*s.dip_error_deg) <= options.max_dip_error_deg;
+    s.pass &= std::abs(*s.dip_error_deg) <= options.dip_limit_deg();
   }
   return s;
 }
@@ -127,11 +146,11 @@ std::string failed_checks(const SurveyStation& st, const SurveyOptions& o) {
                        const char* unit) {
     if (!err || std::abs(*err) <= limit) return;
     if (!out.empty()) out += "; ";
-    out += fmt::format("{} {:.4g} {} from the reference {:.6g} {} (limit {:g} {})", what, *err, unit, *ref, unit, limit, unit);
+    out += fmt::format("{} {:.4g} {} from the reference {:.6g} {} (limit {:.3g} {})", what, *err, unit, *ref, unit, limit, unit);
   };
-  add(st.gravity_error_mg, o.max_gravity_error_mg, o.reference_gravity_mg, "|g|", "mg");
-  add(st.field_error_nT, o.max_field_error_nT, o.reference_field_nT, "|B|", "nT");
-  add(st.dip_error_deg, o.max_dip_error_deg, o.reference_dip_deg, "dip", "°");
+  add(st.gravity_error_mg, o.gravity_limit_mg(), o.reference_gravity_mg, "|g|", "mg");
+  add(st.field_error_nT, o.field_limit_nT(), o.reference_field_nT, "|B|", "nT");
+  add(st.dip_error_deg, o.dip_limit_deg(), o.reference_dip_deg, "dip", "°");
   return out;
 }
 

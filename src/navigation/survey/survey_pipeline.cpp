@@ -74,6 +74,40 @@ std::vector<GroupSpread> roll_group_spread(const SensorLog& log, const Calibrati
   return pointing_spread(log.triads, readings, group, cal);
 }
 
+/// The checks' σ: the references' (the ones given with the run; with an interference estimate
+/// the local field it estimated, with its σ) and each station's own from the sensors' noise.
+SurveyOptions with_check_sigmas(SurveyOptions s, const SurveyRunOptions& o, const InterferenceEstimate& e,
+                                const std::vector<Triad>& triads, const std::optional<std::vector<double>>& noise) {
+  if (!e.empty()) {
+    s.reference_field_nT = e.field_nT;
+    s.reference_dip_deg = rad2deg(e.dip_rad);
+    for (const auto& t : e.terms) {
+      if (t.name == "Btotal") s.reference_field_sigma_nT = t.sigma;
+      if (t.name == "dip") s.reference_dip_sigma_deg = t.sigma;
+    }
+  } else {
+    if (o.reference_field_sigma_nT && o.survey.reference_field_nT) s.reference_field_sigma_nT = *o.reference_field_sigma_nT;
+    if (o.reference_dip_sigma_deg && o.survey.reference_dip_deg) s.reference_dip_sigma_deg = *o.reference_dip_sigma_deg;
+  }
+  if (noise) {
+    double acc = 0, mag_var = 0;
+    int mags = 0;
+    for (std::size_t k = 0; k < triads.size(); ++k) {
+      if (triads[k].kind == TriadKind::Accelerometer) acc = (*noise)[k];
+      else mag_var += (*noise)[k] * (*noise)[k], ++mags;
+    }
+    // |g| and |B| of the mean vector: one component's noise, the magnetometers averaged; the
+    // dip from both, at the references' magnitudes.
+    const double mag = mags ? std::sqrt(mag_var) / mags : 0.0;
+    s.station_gravity_sigma_mg = acc;
+    s.station_field_sigma_nT = mag;
+    const double G = s.reference_gravity_mg.value_or(kTypicalGravity_mg);
+    const double F = s.reference_field_nT.value_or(kTypicalEarthField_nT);
+    s.station_dip_sigma_deg = rad2deg(std::hypot(acc / G, mag / F));
+  }
+  return s;
+}
+
 }  // namespace
 
 void SurveyRunOptions::validate() const {
@@ -108,7 +142,8 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
     run.interference = estimate_interference(log.triads, housing_readings(log, rows, cal), reference_prior(options), io,
                                              row_labels(log));
   }
-  run.options = cal ? with_calibration_references(options.survey, *cal) : options.survey;
+  run.options = with_check_sigmas(cal ? with_calibration_references(options.survey, *cal) : options.survey, options,
+                                  run.interference, log.triads, noise);
   SurveyOptions corrected = run.options;
   corrected.interference_H = run.interference.correction();
   const double dec_var = std::pow(deg2rad(options.declination_sigma_deg.value_or(0.0)), 2);

@@ -50,6 +50,17 @@ TEST(GeomagneticModel, ValidityAndSites) {
   EXPECT_THROW(m.field(prague, 2024.9), ArgumentError);
   EXPECT_THROW(m.field(prague, 2030.1), ArgumentError);
   EXPECT_NO_THROW(m.field(prague, 2030.1, true));
+  // Extrapolated at most kMaxExtrapolationYears (5) outside 2025–2030, even when asked.
+  EXPECT_NO_THROW(m.field(prague, 2034.9, true));
+  EXPECT_THROW(m.field(prague, 2035.1, true), ArgumentError);
+  EXPECT_THROW(m.field(prague, 2019.9, true), ArgumentError);
+  EXPECT_THROW(m.field(prague, 9999.9, true), ArgumentError);
+  // The σ grows with the years outside: 4 years at 50 nT a year, √(138² + 200²) = 243 nT.
+  const SiteReference within = site_reference(m, prague, 2029.0), late = site_reference(m, prague, 2034.0, true);
+  EXPECT_DOUBLE_EQ(*within.field_sigma_nT, 138.0);
+  EXPECT_NEAR(*late.field_sigma_nT, std::hypot(138.0, 4 * kExtrapolationSigmaPerYear_nT), 1e-9);
+  EXPECT_GT(*late.dip_sigma_rad, *within.dip_sigma_rad);
+  EXPECT_GT(*late.declination_sigma_rad, *within.declination_sigma_rad);
   EXPECT_THROW(m.field({91.0, 0.0, 0.0}, 2026.0), ArgumentError);
   EXPECT_THROW(m.field({0.0, 0.0, 2e6}, 2026.0), ArgumentError);
   // Central Europe: the paper's field (≈ 48,000–49,000 nT, dip ≈ 66°), declination a few ° east.

@@ -44,17 +44,29 @@ class GeomagneticModel {
   static const GeomagneticModel& wmm2025();
 
   /// The main field at `site` at `decimal_year` (e.g. 2026.5). Outside the model's validity
-  /// (epoch … epoch + 5 years) ArgumentError, unless `extrapolate`.
+  /// (epoch … epoch + 5 years) ArgumentError, unless `extrapolate`; beyond
+  /// kMaxExtrapolationYears outside it ArgumentError even then.
   FieldElements field(const GeodeticSite& site, double decimal_year, bool extrapolate = false) const;
 
   const std::string& name() const;
   double valid_from() const;  ///< decimal year, the epoch
   double valid_to() const;    ///< decimal year, epoch + 5
+  /// How far `decimal_year` lies outside the validity (years; 0 within).
+  double years_outside(double decimal_year) const;
 
  private:
   struct Impl;
   std::shared_ptr<const Impl> impl_;
 };
+
+/// The farthest a model is extrapolated outside its validity (years): its secular variation is
+/// a linear fit of five years, and beyond another five its error is that of no model at all
+/// (a date of 9999 gave 572 752 nT).
+inline constexpr double kMaxExtrapolationYears = 5.0;
+/// The growth of the field's 1σ per year of extrapolation (nT/year, added in quadrature to the
+/// error model's; dip and declination by that field over F and H): the order of the yearly
+/// secular-variation change that a linear model misses, an assumption, not the model's own.
+inline constexpr double kExtrapolationSigmaPerYear_nT = 50.0;
 
 /// The WMM2025 error model, 1σ (Chulliat et al. 2024, the error model of section 3; the
 /// values of NOAA's WMM2025 software): X 137, Y 89, Z 141, H 133, F 138 nT, I 0.20°, and the
@@ -67,7 +79,8 @@ double decimal_year(int year, int month, int day);
 
 /// The site's reference (path's REFERENCE.json, formats.md) from the model at `site` and
 /// `year`: total field, dip, declination with the model's 1σ, the latitude, the normal
-/// gravity of WGS84 at the site (m/s²), true azimuths, depths in m.
+/// gravity of WGS84 at the site (m/s²), true azimuths, depths in m. Extrapolated, every σ
+/// grows by kExtrapolationSigmaPerYear_nT per year outside the validity.
 SiteReference site_reference(const GeomagneticModel& model, const GeodeticSite& site, double year,
                              bool extrapolate = false);
 

@@ -38,6 +38,16 @@ struct SurveyOptions {
   double max_field_error_nT = 300.0;
   double max_dip_error_deg = 0.25;
   double max_gravity_error_mg = 2.5;
+  /// 1σ of the references (nT, deg, mg; 0: exact) and of a station's own totals from its
+  /// sensors' noise. A check allows √(max² + (k σ)²), σ² = σ_reference² + σ_station², k =
+  /// `qc_sigmas`: a dip known to the WMM's 0.20° does not fail good stations against 0.25°.
+  double reference_field_sigma_nT = 0.0, reference_dip_sigma_deg = 0.0, reference_gravity_sigma_mg = 0.0;
+  double station_field_sigma_nT = 0.0, station_dip_sigma_deg = 0.0, station_gravity_sigma_mg = 0.0;
+  double qc_sigmas = 3.0;
+  /// The limits the checks apply (nT, deg, mg).
+  double field_limit_nT() const;
+  double dip_limit_deg() const;
+  double gravity_limit_mg() const;
   /// The drill string's interference per triad (nT, housing frame, in the order of the triads;
   /// empty = none), subtracted from each reading after the calibration: a run's estimate
   /// (InterferenceEstimate::correction, navigation/interference.hpp).
