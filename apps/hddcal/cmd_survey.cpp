@@ -3,6 +3,7 @@
 //               -o SURVEY.csv
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "commands.hpp"
@@ -143,6 +144,12 @@ int run_survey(const SurveyArgs* a) {
   std::optional<Calibration> cal;
   if (!a->calibration.empty()) cal = read_calibration(a->calibration);
   if (cal) require_triads(*cal, a->calibration, log.triads, a->input);
+  if (o.interference.bha)
+    for (const auto& t : log.triads)
+      if (t.kind == TriadKind::Magnetometer &&
+          std::find(o.interference.bha->magnetometers.begin(), o.interference.bha->magnetometers.end(), t.name) ==
+              o.interference.bha->magnetometers.end())
+        throw InputError(a->bha, 0, 0, fmt::format("no position for magnetometer '{}', which {} has", t.name, a->input));
   const SurveyRun run = survey_run(log, cal ? &*cal : nullptr, o);
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a->output, survey_to_csv(log, run)}};
   if (!a->interference_out.empty()) files.emplace_back(a->interference_out, interference_to_json(run.interference));

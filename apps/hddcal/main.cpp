@@ -6,6 +6,7 @@
 #include <glog/logging.h>
 
 #include <map>
+#include <new>
 
 #include "commands.hpp"
 #include "format.hpp"
@@ -102,6 +103,9 @@ int main(int argc, char** argv) {
   } catch (const ArgumentError& e) {
     fmt::print(stderr, "hddcal: {}\n", e.what());
     return cli::kExitUsage;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "hddcal: {}\n", where("out of memory: the input or the sizes asked for need more than this machine has"));
+    return cli::kExitError;
   } catch (const std::exception& e) {
     fmt::print(stderr, "hddcal: {}\n", where(e.what()));
     return cli::kExitError;

@@ -40,7 +40,11 @@ SiteAt site_at(const SiteArgs& a) {
   }
   unsigned y = 0, m = 0, d = 0;
   std::sscanf(a.date.c_str(), "%4u-%2u-%2u", &y, &m, &d);
-  at.decimal_year = decimal_year(static_cast<int>(y), static_cast<int>(m), static_cast<int>(d));
+  try {
+    at.decimal_year = decimal_year(static_cast<int>(y), static_cast<int>(m), static_cast<int>(d));
+  } catch (const ArgumentError& e) {
+    throw ArgumentError(fmt::format("--date: {}", e.what()));
+  }
   const GeomagneticModel& model = GeomagneticModel::wmm2025();
   if (!a.extrapolate && (at.decimal_year < model.valid_from() || at.decimal_year > model.valid_to()))
     throw InputError("--date", 0, 0,

@@ -55,6 +55,25 @@ InterferenceSummary parse_interference_summary(std::string_view text, const std:
   }
   InterferenceSummary s;
   s.mode = j["mode"].is_string() ? j["mode"].get<std::string>() : "";
+  if (s.mode != "auto" && s.mode != "dual" && s.mode != "msa")
+    throw InputError(source, 0, 0,
+                     fmt::format("'mode' must be \"auto\", \"dual\" or \"msa\" (the mode an estimate was made in), not {}",
+                                 csv::excerpt(j["mode"].dump())));
+  for (Eigen::Index i = 0; i < cov.rows(); ++i) {
+    if (!(cov(i, i) >= 0)) throw InputError(source, 0, 0, fmt::format("'theta.covariance': a negative variance on row {}", i + 1));
+    for (Eigen::Index k = 0; k < i; ++k)
+      if (std::abs(cov(i, k) - cov(k, i)) > 1e-9 * std::sqrt(cov(i, i) * cov(k, k)) + 1e-300)
+        throw InputError(source, 0, 0, fmt::format("'theta.covariance' is not symmetric (row {}, column {})", i + 1, k + 1));
+  }
+  if (!j["terms"].is_array()) throw InputError(source, 0, 0, "'terms' must be an array");
+  for (std::size_t i = 0; i < j["terms"].size(); ++i) {
+    const auto& t = j["terms"][i];
+    if (!t.is_object() || !t.contains("value") || !t["value"].is_number() || !t.contains("sigma") ||
+        !t["sigma"].is_number())
+      throw InputError(source, 0, 0, fmt::format("'terms[{}]' needs a number 'value' and 'sigma'", i));
+    if (!(t["sigma"].get<double>() >= 0))
+      throw InputError(source, 0, 0, fmt::format("'terms[{}].sigma' must be ≥ 0, not {}", i, t["sigma"].get<double>()));
+  }
   const double var = (r * cov * r.transpose()).value();
   if (!std::isfinite(var) || var < 0) throw InputError(source, 0, 0, "'theta.covariance' gives no finite σ");
   s.mean_axial_sigma_nT = std::sqrt(var);

@@ -8,6 +8,23 @@
 
 namespace hddcal {
 
+namespace {
+
+/// A bore's md beyond 100 km is no bore's (m).
+constexpr double kMaxMdM = 100e3;
+
+/// A station's md_m: a number (empty where a row has none), 0…100 km; what survey passes on to
+/// path as the stations' depths.
+void check_md(const csv::Row& row, std::size_t col, const std::string& source) {
+  if (row.fields[col].empty()) return;
+  const double md = csv::parse_number(row.fields[col], source, row.line, row.positions[col], "md_m");
+  if (!(md >= 0 && md <= kMaxMdM))
+    throw InputError(source, row.line, row.positions[col],
+                     fmt::format("md_m {} lies outside 0 to 100 km", csv::excerpt(row.fields[col])));
+}
+
+}  // namespace
+
 SensorLog parse_sensor_log(std::string_view text, const std::string& source, const ReadOptions& options) {
   const csv::Table table = csv::parse(text, source);
   const auto& h = table.header;
@@ -43,6 +60,7 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source, con
     r.line = row.line;
     for (std::size_t i = 0; i < id_cols.size(); ++i) {
       detail::check_identifier(row.fields[id_cols[i]], row, id_cols[i], log.id_names[i], source);
+      if (log.id_names[i] == "md_m") check_md(row, id_cols[i], source);
       r.ids.emplace_back(row.fields[id_cols[i]]);
     }
     for (const auto& t : unit) r.readings.push_back(triad(row, t.columns));

@@ -185,6 +185,12 @@ refused "simulate --crossing --preset" 64 "--preset does nothing with --crossing
 refused "simulate --bore --site --declination" 64 "--declination does nothing with --site" -- "$bin" simulate -o x.csv --bore x.st.csv --site 50,14,0 --date 2027-01-01 --declination 3
 refused "simulate --log-rate without --log" 64 "--log-rate does nothing" -- "$bin" simulate -o x.csv --log-rate 50
 refused "simulate --epochs without --tracking-log" 64 "--epochs does nothing with -o" -- "$bin" simulate -o x.csv --epochs 10
+# A station's md_m that is no depth; a date that is no date, named with its option.
+awk -F, -v OFS=, 'NR == 1 { print "md_m," $0; next } { print (NR == 3 ? "abc" : NR * 9.6) "," $0 }' "$data/paper-unit.stations.csv" >md1.csv
+refused "survey md_m abc" 2 "md1.csv:3:1: .*md_m" -- "$bin" survey md1.csv -o x.csv
+awk -F, -v OFS=, 'NR == 1 { print "md_m," $0; next } { print (NR == 3 ? "1e308" : NR * 9.6) "," $0 }' "$data/paper-unit.stations.csv" >md2.csv
+refused "survey md_m 1e308" 2 "md2.csv:3:1: md_m 1e308 lies outside 0 to 100 km" -- "$bin" survey md2.csv -o x.csv
+refused "reference --date 0000-01-01" 64 "^hddcal: --date: 0000-01-01 is not a date" -- "$bin" reference --site 50,14,0 --date 0000-01-01 --extrapolate -o x.json
 # report on a FIFO: refused as every reader does, not blocked in open().
 mkfifo fifo.json
 refused "report a FIFO calibration" 2 "fifo.json: cannot read: not a regular file" -- "$bin" report fifo.json p.csv -o x.html

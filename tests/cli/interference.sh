@@ -111,7 +111,7 @@ st=$tmp/h90.st.csv; cal=$tmp/h90.cal.json
 echo '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": 2.5, "mag2": -0.5}, "steel_ahead_m": 2.0}' > "$tmp/bad1.json"
 refuse 2 "not behind the steel ahead" "$st" --calibration "$cal" --bha "$tmp/bad1.json" --interference auto --reference "$tmp/ref.json"
 echo '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": 0.5}, "steel_ahead_m": 2.0}' > "$tmp/bad2.json"
-refuse 64 "no position for magnetometer 'mag2'" "$st" --calibration "$cal" --bha "$tmp/bad2.json" --interference auto --reference "$tmp/ref.json"
+refuse 2 "bad2.json: no position for magnetometer 'mag2', which .*h90.st.csv has" "$st" --calibration "$cal" --bha "$tmp/bad2.json" --interference auto --reference "$tmp/ref.json"
 echo '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": "near"}, "steel_ahead_m": 2.0}' > "$tmp/bad3.json"
 refuse 2 "must be a number" "$st" --calibration "$cal" --bha "$tmp/bad3.json" --interference auto
 refuse 64 "msa: a reference field is needed" "$st" --calibration "$cal" --interference msa
@@ -135,6 +135,22 @@ c["sensors"]["acc"]["offset"][1] += float(sys.argv[3])
 json.dump(c, open(sys.argv[2], "w"))
 PY
   refuse 3 "acc median residual [0-9.]* mg" "$st" --calibration "$tmp/moved$moved.json" --bha "$tmp/bha.json" --interference auto --reference "$tmp/ref.json"
+done
+
+# An estimate's file for export --interference: a negative σ, a value null, a mode no estimate
+# has: refused in one line naming the file (exit 2), nothing written.
+for bad in 'e["terms"][0]["sigma"] = -1:must be ≥ 0' 'e["terms"][1]["value"] = None:needs a number' \
+           'e["mode"] = "bogus":must be "auto", "dual" or "msa"' 'e["theta"]["covariance"][0][0] = -5:a negative variance'; do
+  /usr/bin/python3 - "$tmp/h90.auto.json" "$tmp/badest.json" "${bad%%:*}" <<'PY'
+import json, sys
+e = json.load(open(sys.argv[1]))
+exec(sys.argv[3])
+json.dump(e, open(sys.argv[2], "w"))
+PY
+  rm -f "$tmp/x.model.csv"; set +e
+  "$bin" export "$cal" --format owsg --interference "$tmp/badest.json" -o "$tmp/x.model.csv" > /dev/null 2> "$tmp/e"; rc=$?; set -e
+  if [ "$rc" = 2 ] && grep -qF "badest.json: " "$tmp/e" && grep -qF "${bad#*:}" "$tmp/e" && [ ! -e "$tmp/x.model.csv" ]; then ok
+  else ko "export --interference ${bad%%:*}: rc $rc $(cat "$tmp/e")"; fi
 done
 
 echo "interference: $pass passed, $fail failed"
