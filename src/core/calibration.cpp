@@ -83,6 +83,22 @@ std::optional<Eigen::Vector3d> TriadCalibration::offset_sigma() const {
   return Eigen::Vector3d(covariance->diagonal().tail<3>().cwiseMax(0.0).cwiseSqrt());
 }
 
+Calibration uncalibrated_unit(const std::vector<Triad>& triads) {
+  Calibration c;
+  for (const auto& t : triads) {
+    TriadCalibration tc;
+    tc.triad = t;
+    const double offset =
+        t.kind == TriadKind::Accelerometer ? kUncalibratedAccOffsetSigma_mg : kUncalibratedMagOffsetSigma_nT;
+    Eigen::Matrix<double, 6, 1> var;
+    var << Eigen::Vector3d::Constant(kUncalibratedMisalignmentSigmaRad * kUncalibratedMisalignmentSigmaRad),
+        Eigen::Vector3d::Constant(offset * offset);
+    tc.covariance = var.asDiagonal();
+    c.triads.push_back(std::move(tc));
+  }
+  return c;
+}
+
 const TriadCalibration* Calibration::find(const std::string& name) const {
   for (const auto& t : triads)
     if (t.triad.name == name) return &t;

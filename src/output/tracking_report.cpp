@@ -19,13 +19,15 @@ std::string tracking_to_csv(const TrackRun& run) {
   out += thermal ? ",thermal\n" : "\n";
   for (const auto& e : run.epochs) {
     const CoilFix& f = e.fix;
-    out += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}", e.epoch, f.position_N[0],
+    // Positions to the µm, σ and covariances to ten significant digits: a covariance read back
+    // stays positive definite however small (the closest fixes, the best, have the smallest).
+    out += fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6g}", e.epoch, f.position_N[0],
                        f.position_N[1], f.position_N[2], f.range_m, rad2deg(f.unit.azimuth), rad2deg(f.unit.pitch),
                        rad2deg(f.unit.roll), f.residual_nT);
     if (e.uncertainty) {
       const FixUncertainty& u = *e.uncertainty;
       const Eigen::Matrix3d& c = u.covariance_N;
-      out += fmt::format(",{:.4f},{:.4f},{:.4f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.2f},{:.1f},{}", u.sigma_N[0],
+      out += fmt::format(",{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.6g},{:.6g},{:.4f},{:.4g},{}", u.sigma_N[0],
                          u.sigma_N[1], u.sigma_N[2], c(0, 1), c(0, 2), c(1, 2), u.ellipse_major_m, u.ellipse_minor_m,
                          u.ellipse_azimuth_deg, u.snr, e.quality.reasons());
     } else {

@@ -34,4 +34,22 @@ for r, t in zip(s, truth):
     assert abs(float(r["inclination_deg"]) - (90 + t["pitch_deg"])) < 0.1
 PY
 then ok; else ko "track.sh check 1"; fi
+
+# Without a calibration, or with another unit's (the unit-b example's), no fix of the paper
+# unit is "ok": each is flagged uncalibrated or magnetometers_disagree (the paper unit's
+# magnetometers sit 1.3–2.9° askew: their Earth-field readings differ by ~1 000 nT across the
+# axis), the uncalibrated σ that of ±3° misalignments (σ_north ≥ 1 cm, not the calibrated mm).
+"$bin" calibrate "$data/unit-b.procedure.csv" -o "$tmp/calb.json" -q
+"$bin" track "$data/paper-unit.tracking.csv" -o "$tmp/none.csv" --coil-noise 0.02 --acc-sigma 0.3 --mag-sigma 10
+"$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/calb.json" -o "$tmp/other.csv" --coil-noise 0.02
+if /usr/bin/python3 - "$tmp/none.csv" "$tmp/other.csv" "$tmp/pos.csv" <<'PY'
+import csv, sys
+none, other, own = (list(csv.DictReader(open(f))) for f in sys.argv[1:4])
+assert all("uncalibrated" in r["quality"] for r in none), [r["quality"] for r in none]
+assert all("magnetometers_disagree" in r["quality"] for r in other), [r["quality"] for r in other]
+assert all("magnetometers differ by" in r["quality_detail"] for r in other)
+for a, b in zip(none, own):
+    assert float(a["sigma_north_m"]) > 5 * float(b["sigma_north_m"]), (a["sigma_north_m"], b["sigma_north_m"])
+PY
+then ok; else ko "track without its calibration"; fi
 finish

@@ -195,6 +195,17 @@ struct Calibration {
   const TriadCalibration* accelerometer() const;
 };
 
+/// What the triads of a unit that was never calibrated may be off by, 1σ: misalignments up to
+/// ±3° (HDD units as built; uniform, so 3°/√3), offsets of MEMS accelerometers and fluxgates as
+/// shipped (assumed: 20 mg, 300 nT). A navigation without a calibration carries these.
+inline constexpr double kUncalibratedMisalignmentSigmaRad = 3.0 / 1.7320508075688772 * 3.14159265358979323846 / 180.0;
+inline constexpr double kUncalibratedAccOffsetSigma_mg = 20.0;
+inline constexpr double kUncalibratedMagOffsetSigma_nT = 300.0;
+/// A unit never calibrated, as a calibration: every triad aligned with no offset (its readings
+/// taken as they are) and the covariance of the σ above, so that what navigates with it
+/// reports the uncertainty of not knowing the unit, not that of a calibrated one.
+Calibration uncalibrated_unit(const std::vector<Triad>& triads);
+
 /// A row's readings as they would read at the thermal calibration's T_ref.
 struct CompensatedReadings {
   std::vector<Eigen::Vector3d> readings;     ///< per triad (mg or nT), the row's order

@@ -164,12 +164,15 @@ const char* to_string(FixFlag f) {
     case FixFlag::EarthFieldQc: return "earth_field_qc";
     case FixFlag::Ambiguous: return "ambiguous";
     case FixFlag::PoorFit: return "poor_fit";
+    case FixFlag::Uncalibrated: return "uncalibrated";
+    case FixFlag::MagnetometersDisagree: return "magnetometers_disagree";
   }
   return "?";
 }
 
 namespace {
-constexpr FixFlag kFlags[] = {FixFlag::LowSnr, FixFlag::EarthFieldQc, FixFlag::Ambiguous, FixFlag::PoorFit};
+constexpr FixFlag kFlags[] = {FixFlag::LowSnr,  FixFlag::EarthFieldQc, FixFlag::Ambiguous,
+                              FixFlag::PoorFit, FixFlag::Uncalibrated, FixFlag::MagnetometersDisagree};
 }  // namespace
 
 std::string FixAssessment::reasons() const {
@@ -192,6 +195,10 @@ std::string FixAssessment::detail() const {
   if (has(FixFlag::EarthFieldQc)) add(earth_field);
   if (has(FixFlag::Ambiguous)) add("r and -r fit alike");
   if (has(FixFlag::PoorFit)) add("residuals beyond the noise");
+  if (has(FixFlag::Uncalibrated)) add("no calibration: the σ of an uncalibrated unit (misalignments to 3°)");
+  if (has(FixFlag::MagnetometersDisagree))
+    add(fmt::format("the magnetometers differ by {:.4g} nT across the axis (limit {:.3g} nT): another unit's calibration?",
+                    magnetometer_difference_nT, magnetometer_limit_nT));
   return out;
 }
 
@@ -211,6 +218,29 @@ FixAssessment assess_fix(const CoilFix& fix, const FixUncertainty* u, const Surv
   if (fix.quality == FixQuality::Ambiguous) set(FixFlag::Ambiguous);
   if (fix.quality == FixQuality::PoorFit) set(FixFlag::PoorFit);
   return a;
+}
+
+}  // namespace hddcal
+
+namespace hddcal {
+
+double magnetometer_difference_limit_nT(double mag_noise_nT) {
+  // The difference of two readings' two cross-axial components: noise σ√2 per component.
+  return std::hypot(kMaxCrossAxialDifference_nT, 5.0 * std::sqrt(2.0) * mag_noise_nT);
+}
+
+void check_magnetometers_agree(FixAssessment& a, const std::vector<Triad>& triads,
+                               const std::vector<Eigen::Vector3d>& earth_H, double mag_noise_nT) {
+  std::vector<const Eigen::Vector3d*> mags;
+  for (std::size_t k = 0; k < triads.size() && k < earth_H.size(); ++k)
+    if (triads[k].kind == TriadKind::Magnetometer) mags.push_back(&earth_H[k]);
+  if (mags.size() < 2) return;
+  const double d = (*mags[0] - *mags[1]).tail<2>().norm();
+  const double limit = magnetometer_difference_limit_nT(mag_noise_nT);
+  if (d <= limit) return;
+  a.flags |= static_cast<unsigned>(FixFlag::MagnetometersDisagree);
+  a.magnetometer_difference_nT = d;
+  a.magnetometer_limit_nT = limit;
 }
 
 }  // namespace hddcal

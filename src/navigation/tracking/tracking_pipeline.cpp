@@ -38,11 +38,27 @@ bool has_reference(const SurveyOptions& s) {
 
 /// The fix's assessment with the Earth-field QC of its epoch's half-sums against the
 /// references (none without one).
+/// `cal` is the unit's calibration, null when it has none (then `used` is the uncalibrated
+/// unit's): such a fix is Uncalibrated; magnetometers that disagree are flagged either way.
 FixAssessment assess(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& earth, const Calibration* cal,
-                     const TrackRunOptions& o, const CoilFix& fix, const FixUncertainty* u) {
-  if (!has_reference(o.earth_reference)) return assess_fix(fix, u, nullptr, o.earth_reference);
-  const SurveyStation st = survey_station(triads, earth, cal, o.earth_reference);
-  return assess_fix(fix, u, &st, o.earth_reference);
+                     const Calibration& used, const TrackRunOptions& o, const CoilFix& fix, const FixUncertainty* u,
+                     const std::optional<FixInputSigma>& sigma) {
+  FixAssessment a;
+  if (!has_reference(o.earth_reference)) {
+    a = assess_fix(fix, u, nullptr, o.earth_reference);
+  } else {
+    const SurveyStation st = survey_station(triads, earth, cal, o.earth_reference);
+    a = assess_fix(fix, u, &st, o.earth_reference);
+  }
+  if (!cal) a.flags |= static_cast<unsigned>(FixFlag::Uncalibrated);
+  std::vector<Eigen::Vector3d> earth_H;
+  double mag_noise = 0.0;
+  for (std::size_t k = 0; k < triads.size(); ++k) {
+    earth_H.push_back(used.triad(triads[k].name).to_housing(earth[k]));
+    if (sigma && triads[k].kind == TriadKind::Magnetometer) mag_noise = std::max(mag_noise, sigma->earth_noise[k]);
+  }
+  check_magnetometers_agree(a, triads, earth_H, mag_noise);
+  return a;
 }
 
 /// The input σ of a recording's fixes; none when no Earth-field noise is known.
@@ -100,6 +116,9 @@ TrackRun track_recording(const SensorLog& log, const Calibration* cal, const Tra
   if (log.coils.empty() || log.coils.size() != log.triads.size() - 1)
     throw InputError(log.source, 1, 1, "tracking needs acc, mag1…magN and as many coil1…coilN columns");
   check_triads(log.triads, cal, o);
+  // Without a calibration the unit is located as it reads, with the σ of not knowing it.
+  const Calibration uncalibrated = cal ? Calibration{} : uncalibrated_unit(log.triads);
+  const Calibration& used = cal ? *cal : uncalibrated;
   const std::optional<FixInputSigma> sigma = input_sigma(log.triads, cal, o);
   TrackRun run{log.source, log.triads, false, {}};
   const auto epoch_col = static_cast<std::size_t>(std::find(log.id_names.begin(), log.id_names.end(), "epoch") -
@@ -115,9 +134,9 @@ TrackRun track_recording(const SensorLog& log, const Calibration* cal, const Tra
     std::vector<Eigen::Matrix3d> earth_cov;
     e.thermal = compensate_epoch(cal, log.triads, row.temperature_c, earth, coil, nullptr, earth_cov, log.source, row.line);
     if (s) s->earth_covariance = earth_cov;
-    e.fix = locate_coil(log.triads, earth, coil, m, cal, o.tracking);
-    if (s) e.uncertainty = fix_uncertainty(log.triads, earth, coil, m, cal, o.tracking, *s, e.fix);
-    e.quality = assess(log.triads, earth, cal, o, e.fix, e.uncertainty ? &*e.uncertainty : nullptr);
+    e.fix = locate_coil(log.triads, earth, coil, m, &used, o.tracking);
+    if (s) e.uncertainty = fix_uncertainty(log.triads, earth, coil, m, &used, o.tracking, *s, e.fix);
+    e.quality = assess(log.triads, earth, cal, used, o, e.fix, e.uncertainty ? &*e.uncertainty : nullptr, s);
     if (o.raw_fixes && cal) e.raw = locate_coil(log.triads, row.readings, row.coil, m, nullptr, o.tracking);
     run.epochs.push_back(std::move(e));
   }
@@ -129,11 +148,13 @@ TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, co
   o.validate();
   TrackRun run{path.string(), {}, true, {}};
   bool synchronous = false;
+  Calibration uncalibrated;  // without a calibration: the uncalibrated unit's (track_recording)
   read_tracking_log(
       path, o.window_s,
       [&](const std::vector<Triad>& t, bool has_state) {
         run.triads = t, synchronous = has_state;
         check_triads(t, cal, o);
+        if (!cal) uncalibrated = uncalibrated_unit(t);
       },
       [&](const EpochSamples& s) {
         DemodulatedEpoch d = demodulate_epoch(run.triads, s, o.demodulation, run.source);
@@ -141,11 +162,14 @@ TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, co
         const ThermalStatus thermal = compensate_epoch(cal, run.triads, s.temperature_c, d.earth, d.coil,
                                                        &d.coil_covariance, d.earth_covariance, run.source, s.first_line);
         const Eigen::Vector3d m = moment_of(o, s.moment_N, run.source, s.first_line);
-        const EpochFix f = locate_epoch(run.triads, d, m, cal, o.tracking, synchronous, o.moment_rel_sigma,
+        const Calibration& used = cal ? *cal : uncalibrated;
+        const EpochFix f = locate_epoch(run.triads, d, m, &used, o.tracking, synchronous, o.moment_rel_sigma,
                                         o.mag_position_sigma_m);
         TrackedEpoch e;
         e.epoch = s.epoch, e.line = s.first_line, e.fix = f.fix, e.uncertainty = f.uncertainty, e.thermal = thermal;
-        e.quality = assess(run.triads, d.earth, cal, o, f.fix, &f.uncertainty);
+        FixInputSigma noise;
+        noise.earth_noise = d.earth_sigma;
+        e.quality = assess(run.triads, d.earth, cal, used, o, f.fix, &f.uncertainty, noise);
         if (o.raw_fixes && cal) e.raw = fix_epoch(run.triads, raw, m, nullptr, o.tracking, synchronous);
         e.samples = d.samples_used, e.frequency_hz = d.frequency_hz;
         run.epochs.push_back(std::move(e));

@@ -61,8 +61,12 @@ enum class FixFlag : unsigned {
   EarthFieldQc = 1u << 1,  ///< the epoch's Earth-field readings failed the survey checks
   Ambiguous = 1u << 2,     ///< r and −r fit equally well (FixQuality::Ambiguous)
   PoorFit = 1u << 3,       ///< residuals beyond TrackingOptions::poor_fit_sigma × the noise
+  Uncalibrated = 1u << 4,  ///< located without a calibration (its σ that of an uncalibrated unit)
+  /// the magnetometers' corrected Earth-field readings differ across the axis beyond what
+  /// noise and a drill string's cross-axial field explain: the calibration is not this unit's
+  MagnetometersDisagree = 1u << 5,
 };
-/// "low_snr", "earth_field_qc", "ambiguous", "poor_fit".
+/// "low_snr", "earth_field_qc", "ambiguous", "poor_fit", "uncalibrated", "magnetometers_disagree".
 const char* to_string(FixFlag f);
 
 /// How far a fix can be trusted, and the values behind it.
@@ -74,6 +78,8 @@ struct FixAssessment {
   double min_snr = 10.0;
   /// The Earth-field checks that failed (failed_checks), with their values and limits.
   std::string earth_field;
+  /// Where the magnetometers disagree: their cross-axial difference and its limit (nT).
+  double magnetometer_difference_nT = 0.0, magnetometer_limit_nT = 0.0;
   bool ok() const { return flags == 0; }
   bool has(FixFlag f) const { return (flags & static_cast<unsigned>(f)) != 0; }
   /// "ok", or every reason joined by ';' in the order of FixFlag (the `quality` column).
@@ -87,5 +93,16 @@ struct FixAssessment {
 /// (null: no reference, passes).
 FixAssessment assess_fix(const CoilFix& fix, const FixUncertainty* u, const SurveyStation* earth,
                          const SurveyOptions& reference, double min_snr = 10.0);
+
+/// The cross-axial (y, z) difference between two magnetometers' corrected Earth-field readings
+/// (H, nT) beyond which they cannot be one unit's: 5σ of the difference's noise, and the
+/// cross-axial fields a drill string leaves (kMaxCrossAxialDifference_nT). A calibration of
+/// another unit leaves thousands of nT (3° of 50 000 nT is 2 600 nT).
+inline constexpr double kMaxCrossAxialDifference_nT = 150.0;
+double magnetometer_difference_limit_nT(double mag_noise_nT);
+/// Adds MagnetometersDisagree to `a` when the first two magnetometers' readings (`earth_H`,
+/// housing frame, the triads' order) differ across the axis beyond the limit.
+void check_magnetometers_agree(FixAssessment& a, const std::vector<Triad>& triads,
+                               const std::vector<Eigen::Vector3d>& earth_H, double mag_noise_nT);
 
 }  // namespace hddcal
