@@ -128,11 +128,23 @@ CompensatedReadings compensate_temperature(const Calibration* cal, const std::ve
   out.readings = readings;
   out.covariance.assign(triads.size(), Eigen::Matrix3d::Zero());
   out.sensitivity.assign(triads.size(), Eigen::Vector3d::Ones());
-  if (!cal || !cal->thermal) return out;
-  const ThermalCalibration& range = *cal->thermal;
+  if (!cal) return out;
   if (temperature_c && !(*temperature_c >= kMinPlausibleTemperatureC && *temperature_c <= kMaxPlausibleTemperatureC))
     throw ArgumentError(fmt::format("a temperature of {:g} °C is outside {:g} … {:g} °C", *temperature_c,
                                     kMinPlausibleTemperatureC, kMaxPlausibleTemperatureC));
+  if (!cal->thermal) {
+    if (!cal->procedure_temperature_c || !temperature_c) return out;
+    const double dT = std::abs(*temperature_c - *cal->procedure_temperature_c);
+    out.status = ThermalStatus::Uncompensated;
+    for (std::size_t k = 0; k < triads.size(); ++k) {
+      const double offset = dT * (triads[k].kind == TriadKind::Accelerometer ? kUncompensatedAccDrift_mg_per_C
+                                                                             : kUncompensatedMagDrift_nT_per_C);
+      const Eigen::Vector3d scale = dT * kUncompensatedSensitivityDrift_per_C * readings[k];
+      out.covariance[k] = (Eigen::Vector3d::Constant(offset * offset) + scale.cwiseAbs2()).asDiagonal();
+    }
+    return out;
+  }
+  const ThermalCalibration& range = *cal->thermal;
   out.status = !temperature_c ? ThermalStatus::NoTemperature
                : (*temperature_c < range.min_c || *temperature_c > range.max_c) ? ThermalStatus::OutsideRange
                                                                                : ThermalStatus::Compensated;

@@ -32,6 +32,7 @@ const char* to_string(ThermalStatus s) {
     case ThermalStatus::Compensated: return "compensated";
     case ThermalStatus::NoTemperature: return "no_temperature";
     case ThermalStatus::OutsideRange: return "outside_range";
+    case ThermalStatus::Uncompensated: return "uncompensated";
   }
   return "";
 }

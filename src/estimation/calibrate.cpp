@@ -118,9 +118,20 @@ void CalibrationOptions::validate() const {
 
 Calibration calibrate(const Recording& recording, const CalibrationOptions& options) {
   options.validate();
-  Calibration cal = options.method == Method::Ml ? calibrate_ml(recording, options.ml) : calibrate_paper(recording, options.paper);
+  Calibration cal;
+  switch (options.method) {
+    case Method::Ml: cal = calibrate_ml(recording, options.ml); break;
+    case Method::Paper: cal = calibrate_paper(recording, options.paper); break;
+    default: throw ArgumentError("calibrate: unknown method");
+  }
   check_physical(cal, recording);
   check_fit(cal, recording);
+  // The temperature the procedure was recorded at: where a calibration without thermal terms holds.
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& step : recording.steps)
+    if (step.temperature_c) sum += *step.temperature_c, ++n;
+  if (n > 0) cal.procedure_temperature_c = sum / n;
   return cal;
 }
 

@@ -188,6 +188,7 @@ std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
   if (rec && !cal.step_fits.empty()) j["steps"] = steps_json(cal, *rec);
   if (!cal.observability.empty()) j["observability"] = observability_json(cal);
   if (cal.thermal) j["thermal"] = thermal_json(*cal.thermal);
+  if (cal.procedure_temperature_c) j["procedure_temperature_c"] = *cal.procedure_temperature_c;
   auto& flags = j["flags"];
   flags = ojson::array();
   for (const auto& f : cal.flags) flags.push_back({{"code", f.name()}, {"message", f.message}});
@@ -555,6 +556,13 @@ Calibration calibration_from_json(std::string_view text, const std::string& sour
     if (sv.contains("termination") && sv["termination"].is_string()) cal.solver.termination = sv["termination"].get<std::string>();
   }
   if (j.contains("thermal")) cal.thermal = thermal_from_json(j["thermal"], in);
+  if (j.contains("procedure_temperature_c")) {
+    const double t = in.number(j, "", "procedure_temperature_c");
+    if (!(t >= kMinPlausibleTemperatureC && t <= kMaxPlausibleTemperatureC))
+      throw in.error("procedure_temperature_c", fmt::format("a temperature must lie within {:g} … {:g} °C",
+                                                            kMinPlausibleTemperatureC, kMaxPlausibleTemperatureC));
+    cal.procedure_temperature_c = t;
+  }
   for (const auto& t : cal.triads)
     if (t.thermal && !cal.thermal)
       throw in.error("sensors." + t.triad.name + ".thermal", "thermal terms need the top-level \"thermal\" (T_ref, range)");

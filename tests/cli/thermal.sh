@@ -29,7 +29,17 @@ c75, _ = rms("s.csv", 75.0)
 u75, rows0 = rms("s0.csv", 75.0)
 print(f"azimuth rms: compensated 25 °C {c25:.4f}°, 75 °C {c75:.4f}°; uncompensated 75 °C {u75:.4f}°")
 assert all(r["thermal"] == "compensated" for r in rows), "the thermal column"
-assert "thermal" not in rows0[0], "no thermal column without thermal terms"
+# Without thermal terms the calibration keeps the procedure's temperature (25 °C): a station away
+# from it is "uncompensated", its σ grown by the assumed drift (0.1 mg, 3 nT, 100 ppm per °C over √3)
+# × |ΔT|, so that its error in σ units stays about one (without: 8–11 at 75 °C).
+assert json.load(open("cal0.json"))["procedure_temperature_c"] == 25.0
+assert all(r["thermal"] == "uncompensated" for r in rows0), "the thermal column without thermal terms"
+for T in (10.0, 45.0, 75.0):
+    for k, sk in (("azimuth_deg", "sigma_azimuth_deg"), ("inclination_deg", "sigma_inclination_deg")):
+        z = [((float(r[k]) - t[k] + 180) % 360 - 180) / float(r[sk]) for r, t in zip(rows0, truth) if t["temperature_c"] == T]
+        zr = math.sqrt(sum(x * x for x in z) / len(z))
+        print(f"uncompensated {T:.0f} °C {k}: error/σ RMS {zr:.2f}")
+        assert 0.3 <= zr <= 1.5, (T, k, zr)
 # One unit, 25 stations per temperature: the 1.3 × + 0.01° with 0.02° for the sampling.
 assert c75 <= 1.3 * c25 + 0.03, "compensated at 75 °C"
 assert u75 > 0.15, "the drift is real"

@@ -187,6 +187,9 @@ struct Calibration {
 
   /// The thermal calibration's range and record (calibrate --thermal); unset without one.
   std::optional<ThermalCalibration> thermal;
+  /// The procedure's temperature (°C: the mean of its rows' temperature_c), where it recorded
+  /// one: what a calibration without thermal terms is valid at.
+  std::optional<double> procedure_temperature_c;
 
   /// The triad of this name; throws ArgumentError if absent.
   const TriadCalibration& triad(const std::string& name) const;
@@ -218,7 +221,10 @@ struct CompensatedReadings {
 };
 /// The readings (per triad of `triads`, mg or nT) of a row at `temperature_c` (°C; unset: the
 /// row has none, read at T_ref) compensated with the calibration's thermal terms (`calibration`
-/// may be null: the readings unchanged, status None). Throws ArgumentError for a temperature
+/// may be null: the readings unchanged, status None). A calibration without thermal terms that
+/// knows its procedure's temperature leaves the readings as they are but grows their covariance
+/// by the assumed drift (kUncompensated*, core/thermal.hpp) times |T − T_procedure|: status
+/// Uncompensated. Throws ArgumentError for a temperature
 /// outside kMin/kMaxPlausibleTemperatureC.
 CompensatedReadings compensate_temperature(const Calibration* calibration, const std::vector<Triad>& triads,
                                            const std::vector<Eigen::Vector3d>& readings,

@@ -74,14 +74,27 @@ struct ThermalCalibration {
   std::vector<std::string> notes;
 };
 
+/// The drift a triad without thermal terms is taken to have, 1σ per °C away from the
+/// procedure's temperature: anywhere within the largest drifts of such sensors' data sheets
+/// (offsets 0.1 mg/°C for MEMS accelerometers and 3 nT/°C for fluxgates, sensitivities
+/// 100 ppm/°C; the thermal simulation's scale 1), uniformly: the bound over √3. Assumed, not
+/// measured on the unit: a thermal calibration replaces it.
+inline constexpr double kUniformToSigma = 0.57735026918962576;  // 1/√3
+inline constexpr double kUncompensatedAccDrift_mg_per_C = 0.1 * kUniformToSigma;
+inline constexpr double kUncompensatedMagDrift_nT_per_C = 3.0 * kUniformToSigma;
+inline constexpr double kUncompensatedSensitivityDrift_per_C = 100e-6 * kUniformToSigma;
+
 /// How a row's temperature was used.
 enum class ThermalStatus {
   None,           ///< the calibration has no thermal terms
   Compensated,    ///< read at its temperature, within the calibrated range
   NoTemperature,  ///< the row has none: read at T_ref
   OutsideRange,   ///< compensated, but outside the range the thermal recording covered
+  /// no thermal terms, the row read away from the procedure's temperature: not compensated,
+  /// its covariance grown by kUncompensatedDrift* × |ΔT|
+  Uncompensated,
 };
-/// "", "compensated", "no_temperature", "outside_range" (the `thermal` column).
+/// "", "compensated", "no_temperature", "outside_range", "uncompensated" (the `thermal` column).
 const char* to_string(ThermalStatus s);
 
 }  // namespace hddcal
