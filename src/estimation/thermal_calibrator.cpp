@@ -130,7 +130,9 @@ double held_out(const std::vector<Shot>& shots, const TriadModel& model, int tem
   return sum / static_cast<double>(shots.size());
 }
 
-/// The shots' temperatures grouped: shots within `gap` of the previous (sorted) are one.
+/// The shots' temperatures grouped: shots within `gap` of their group's first (sorted) are one,
+/// so that a ramp (a chamber warming steadily, shots 0.5 °C apart) makes groups `gap` wide
+/// instead of chaining into one.
 std::vector<int> temperature_groups(const std::vector<double>& T, double gap, std::vector<double>& centres) {
   std::vector<std::size_t> order(T.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -138,8 +140,9 @@ std::vector<int> temperature_groups(const std::vector<double>& T, double gap, st
   std::vector<int> group(T.size(), 0);
   std::vector<double> sum;
   std::vector<int> count;
+  double first = 0.0;
   for (std::size_t r = 0; r < order.size(); ++r) {
-    if (r == 0 || T[order[r]] - T[order[r - 1]] > gap) sum.push_back(0.0), count.push_back(0);
+    if (r == 0 || T[order[r]] - first > gap) sum.push_back(0.0), count.push_back(0), first = T[order[r]];
     group[order[r]] = static_cast<int>(sum.size()) - 1;
     sum.back() += T[order[r]];
     ++count.back();

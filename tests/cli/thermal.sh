@@ -46,6 +46,12 @@ assert u75 > 0.15, "the drift is real"
 PY
 }
 check "survey against the truth" verify
+# A chamber that ramps (140 temperatures 0.5 °C apart, one shot each) is a valid thermal
+# recording: its shots group into temperatures 1 °C wide (about 47), not chained into one.
+ramp=$(/usr/bin/python3 -c "print(','.join(str(-10 + 0.5 * i) for i in range(140)))")
+"$bin" simulate --thermal r --preset random --seed 6 --chamber-temperatures "$ramp" --shots-per-temperature 1 > /dev/null
+"$bin" calibrate r.procedure.csv --thermal r.thermal.csv -o rcal.json > rout.txt
+check "a ramp: 40–50 temperatures" grep -qE "^thermal: T_ref 25.0 °C, 4[0-9] temperatures over -10.0 … 59.5 °C" rout.txt
 check "report: the temperature page" grep -q '"thermal":{"reference_c"' rep.html
 "$bin" export cal.json --format c-header -o c.h
 check "C header: the thermal arrays" grep -q "HDDCAL_MAG1_TH_SENSITIVITY\[3\]\[3\]" c.h

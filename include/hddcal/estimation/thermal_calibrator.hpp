@@ -34,7 +34,8 @@ struct ThermalOptions {
   /// its 3 parameters over the shots, with a scatter of the same size: on 40 simulated units
   /// that do not drift (120 triads, 7 × 20 shots) 5 % let 3 spurious terms in, 10 % none.
   double min_gain = 0.10;
-  /// Shots within this of each other are one temperature (°C).
+  /// Shots within this of their group's first (sorted) are one temperature (°C): a ramp makes
+  /// groups this wide.
   double same_temperature_c = 1.0;
   /// The prior σ of the linear coefficients, against which a term counts as determined (its σ
   /// ≤ ½ of it): offsets 0.1 mg/°C (accelerometer) and 5 nT/°C (magnetometer), sensitivities
