@@ -69,7 +69,8 @@ std::string interference_to_json(const InterferenceEstimate& e) {
   nlohmann::ordered_json terms = nlohmann::ordered_json::array();
   for (const auto& t : e.terms) {
     nlohmann::ordered_json x = {{"name", t.name},   {"unit", t.unit},           {"value", t.value},
-                                {"sigma", t.sigma}, {"prior_sigma", t.prior_sigma}, {"determined", t.determined}};
+                                {"sigma", t.sigma}, {"sigma_calibration", t.sigma_calibration}, {"prior_sigma", t.prior_sigma},
+                                {"determined", t.determined}};
     if (!t.why.empty()) x["why"] = t.why;
     terms.push_back(x);
   }

@@ -353,6 +353,9 @@ void InterferenceOptions::validate() const {
   if (!(determined_ratio > 0 && determined_ratio < 1))
     throw ArgumentError("interference: the determined ratio must lie in (0, 1)");
   if (max_iterations < 1) throw ArgumentError("interference: at least one iteration");
+  for (const auto& D : constant_field_covariance_H)
+    if (!D.allFinite() || D.diagonal().minCoeff() < 0)
+      throw ArgumentError("interference: a constant field's covariance must be finite with no negative variance");
   if (bha) bha->validate();
 }
 
@@ -430,16 +433,41 @@ std::string why_cross(const RunGeometry& g) {
                      g.roll_resultant);
 }
 
+/// The share of the constant fields the readings carry besides the interference (the
+/// calibration's offset errors d_k, covariance D_k per triad) in θ: the fit takes them for
+/// interference, δθ = (Σ_k M_kᵀ M_k)⁻¹ Σ_k M_kᵀ d_k with M_k each triad's field map, so
+/// Cov = Σ_k G_k D_k G_kᵀ, G_k = (Σ_j M_jᵀ M_j)⁻¹ M_kᵀ. Zero where none are given.
+Eigen::MatrixXd calibration_share(const std::vector<Eigen::MatrixXd>& maps, const std::vector<Eigen::Matrix3d>& D,
+                                  Eigen::Index n_theta) {
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(n_theta, n_theta);
+  if (D.empty()) return out;
+  Eigen::MatrixXd MtM = Eigen::MatrixXd::Zero(n_theta, n_theta);
+  for (const auto& M : maps) MtM += M.transpose() * M;
+  const Eigen::MatrixXd inv = MtM.completeOrthogonalDecomposition().pseudoInverse();
+  for (std::size_t k = 0; k < maps.size() && k < D.size(); ++k) {
+    const Eigen::MatrixXd G = inv * maps[k].transpose();
+    out += G * D[k] * G.transpose();
+  }
+  return out;
+}
+
 /// The terms of θ and the field with their σ, priors and whether the run determines them.
 void add_terms(InterferenceEstimate& e, const Eigen::MatrixXd& cov, const FitLayout& l, const ModeUse& use,
                const InterferenceOptions& o, const std::optional<ReferencePrior>& reference,
                const InterferenceProblem& p) {
   const RunGeometry g = run_geometry(p);
+  const Eigen::Index n_theta = e.theta.size();
+  const Eigen::MatrixXd cal = calibration_share(e.field_map, o.constant_field_covariance_H, n_theta);
+  // The run's σ decides whether a term is determined; the calibration's share is added after.
   auto add = [&](std::string name, std::string unit, double value, Eigen::Index j, double scale, double prior,
                  std::string why) {
     InterferenceTerm t{std::move(name), std::move(unit), value * scale, std::sqrt(std::max(cov(j, j), 0.0)) * scale,
-                       prior * scale, true, {}};
+                       0.0, prior * scale, true, {}};
     t.determined = prior <= 0 || t.sigma <= o.determined_ratio * t.prior_sigma;
+    if (j < n_theta) {
+      t.sigma_calibration = std::sqrt(std::max(cal(j, j), 0.0)) * scale;
+      t.sigma = std::hypot(t.sigma, t.sigma_calibration);
+    }
     if (!t.determined) t.why = std::move(why);
     e.terms.push_back(std::move(t));
   };
@@ -453,7 +481,6 @@ void add_terms(InterferenceEstimate& e, const Eigen::MatrixXd& cov, const FitLay
     }
   // The axial field at each magnetometer, the terms' combination a correction uses: determined
   // even where the poles one by one are not (the magnetometers' mean tells only their sum).
-  const Eigen::Index n_theta = e.theta.size();
   Eigen::VectorXd prior_var = Eigen::VectorXd::Zero(n_theta);
   for (Eigen::Index a = 0; a < n_theta; ++a) prior_var[a] = std::pow(e.terms[static_cast<std::size_t>(a)].prior_sigma, 2);
   for (std::size_t k = 0; k < e.field_map.size(); ++k) {
@@ -461,8 +488,10 @@ void add_terms(InterferenceEstimate& e, const Eigen::MatrixXd& cov, const FitLay
     if (row.isZero()) continue;
     InterferenceTerm t{e.triads[k] + " axial field", "nT", row.dot(e.theta),
                        std::sqrt(std::max((row * cov.topLeftCorner(n_theta, n_theta) * row.transpose()).value(), 0.0)),
-                       std::sqrt(row.cwiseAbs2().dot(prior_var)), true, {}};
+                       0.0, std::sqrt(row.cwiseAbs2().dot(prior_var)), true, {}};
     t.determined = t.sigma <= o.determined_ratio * t.prior_sigma;
+    t.sigma_calibration = std::sqrt(std::max((row * cal * row.transpose()).value(), 0.0));
+    t.sigma = std::hypot(t.sigma, t.sigma_calibration);
     if (!t.determined) t.why = why_axial(use, g);
     e.terms.push_back(std::move(t));
   }
@@ -552,6 +581,23 @@ void check_fit(const detail::StepNorms& norms, const detail::RobustFit& fit, con
   }
 }
 
+/// Per triad the RMS per component of its fit's whitened residuals over the stations not
+/// rejected (inliers within kOutlierSigma), for the degrees of freedom the fit took (n/(n − p):
+/// each station's orientation takes 3 of its residuals), at least 1.
+std::vector<double> noise_scales(const detail::StepNorms& norms, const FitLayout& l, std::size_t n_triads,
+                                 double dof_scale) {
+  const auto ssr = detail::inlier_ssr(norms, kOutlierSigma);
+  std::vector<double> per_fit;
+  for (const auto& [sum, count] : ssr)
+    per_fit.push_back(count > 0 ? std::max(1.0, std::sqrt(sum / (3.0 * count) * dof_scale)) : 1.0);
+  std::vector<double> out(n_triads, 1.0);
+  for (std::size_t k = 0; k < n_triads; ++k) {
+    const std::size_t f = l.fit_of_triad[k];
+    out[k] = f == kNone ? per_fit[0] : per_fit[f + 1];
+  }
+  return out;
+}
+
 void check_readings(const std::vector<Triad>& triads, const std::vector<std::vector<Eigen::Vector3d>>& r) {
   if (triads.empty() || triads.front().kind != TriadKind::Accelerometer)
     throw ArgumentError("interference: the accelerometer must be the first triad");
@@ -594,6 +640,9 @@ InterferenceEstimate estimate_interference(const std::vector<Triad>& triads,
   const detail::RobustFit fit = detail::fit_robustly(problem, rec, ml, "interference estimate");
   const detail::StepNorms norms = problem.step_residual_norms();
   check_fit(norms, fit, rec.triads, options);
+  const double n_res = static_cast<double>(problem.num_residuals());
+  e.noise_scale = noise_scales(norms, layout, triads.size(),
+                               n_res / std::max(n_res - static_cast<double>(problem.num_parameters()), 1.0));
   e.mode = use.mode;
   e.iterations = fit.iterations;
   for (const auto& t : triads) e.triads.push_back(t.name);

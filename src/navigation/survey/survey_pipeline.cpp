@@ -139,8 +139,19 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
       if (log.triads[k].kind == TriadKind::Magnetometer && options.interference.mag_sigma_nT == 0)
         io.mag_sigma_nT = std::max(io.mag_sigma_nT, (*noise)[k]);
     }
+    if (cal && io.constant_field_covariance_H.empty())
+      for (const auto& t : log.triads) {
+        // The calibration's offset errors: a field constant over the run, C Σ_o Cᵀ in H.
+        const TriadCalibration& c = cal->triad(t.name);
+        Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+        if (c.covariance) D = c.correction_matrix() * c.covariance->bottomRightCorner<3, 3>() * c.correction_matrix().transpose();
+        io.constant_field_covariance_H.push_back(t.kind == TriadKind::Magnetometer ? D : Eigen::Matrix3d::Zero());
+      }
     run.interference = estimate_interference(log.triads, housing_readings(log, rows, cal), reference_prior(options), io,
                                              row_labels(log));
+    // A misfit beyond the noise (a calibration a little off) grows the stations' noise by it.
+    if (noise)
+      for (std::size_t k = 0; k < noise->size(); ++k) (*noise)[k] *= run.interference.noise_scale[k];
   }
   run.options = with_check_sigmas(cal ? with_calibration_references(options.survey, *cal) : options.survey, options,
                                   run.interference, log.triads, noise);

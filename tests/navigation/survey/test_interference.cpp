@@ -44,12 +44,14 @@ struct RunErrors {
   std::vector<double> corrected, clean, uncorrected, sigma;  ///< azimuth errors and σ (deg) per station
   bool determined = true;  ///< every axial term determined
   InterferenceEstimate estimate;
+  std::vector<double> poles_nT_m2;  ///< the truth: behind, then ahead
+  std::vector<Eigen::Vector2d> cross_axial_nT;
 };
 
 /// One crossing at `heading_deg`: its stations surveyed with the estimate's correction, without
 /// interference at all (the same noise), and uncorrected.
 RunErrors run(double heading_deg, bool two_poles, std::uint64_t seed, InterferenceMode mode, bool interference = true,
-              bool one_magnetometer = false) {
+              bool one_magnetometer = false, double offset_error_nT = 0.0, bool offset_error_known = true) {
   std::mt19937_64 rng(seed * 7919 + 1);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   std::normal_distribution<double> N01(0.0, 1.0);
@@ -79,10 +81,25 @@ RunErrors run(double heading_deg, bool two_poles, std::uint64_t seed, Interferen
   InterferenceOptions o;
   o.mode = mode;
   o.bha = bha;
+  // A calibration's offset errors: a field constant over the run at each magnetometer.
+  if (offset_error_nT > 0) {
+    std::vector<Eigen::Vector3d> d;
+    for (const auto& t : log.triads)
+      d.push_back(t.kind == TriadKind::Magnetometer ? Eigen::Vector3d(offset_error_nT * draw_vector<3>(N01, rng))
+                                                    : Eigen::Vector3d::Zero());
+    for (auto& station : readings)
+      for (std::size_t k = 0; k < station.size(); ++k) station[k] += d[k];
+    if (offset_error_known)
+      for (const auto& t : log.triads)
+        o.constant_field_covariance_H.push_back(
+            (t.kind == TriadKind::Magnetometer ? offset_error_nT * offset_error_nT : 0.0) * Eigen::Matrix3d::Identity());
+  }
   if (one_magnetometer) o.bha->magnetometers.pop_back(), o.bha->positions_m.pop_back();
   o.acc_sigma_mg = unit.acc_noise_mg, o.mag_sigma_nT = unit.mag_noise_nT;
   const ReferencePrior ref{kModelField_nT, deg2rad(kModelDip_deg), kFieldSigma_nT, deg2rad(kDipSigma_deg)};
   RunErrors e;
+  e.poles_nT_m2 = s.poles_nT_m2;
+  e.cross_axial_nT = s.cross_axial_nT;
   e.estimate = estimate_interference(log.triads, readings, ref, o);
   SurveyOptions corrected;
   corrected.interference_H = e.estimate.correction();
@@ -358,3 +375,132 @@ TEST(Interference, ReadingsThatDoNotFitTheModelAreRefused) {
     }
   }
 }
+
+// The poles' σ against their errors over 20 seeds at each of three headings (two poles, mode
+// auto), the magnetometers' readings carrying a calibration's offset errors of 20 nT per
+// component (a constant field the run takes for interference): with those errors' covariance
+// given, every determined pole's error/σ pooled has an RMS within 0.8–1.2 and 88–99.5 % within
+// 2σ; without it the σ are the run's alone and too small (RMS beyond 1.3). The corrected
+// azimuths do not depend on it: the correction removes the offset error with the interference.
+TEST(Interference, PoleSigmaCoverage) {
+  for (bool known : {true, false}) {
+    std::vector<double> z;
+    for (double heading : {45.0, 90.0, 315.0})
+      for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+        const RunErrors e = run(heading, true, seed, InterferenceMode::Auto, true, false, 20.0, known);
+        for (std::size_t p = 0; p < 2; ++p) {
+          const InterferenceTerm& t = e.estimate.terms[p];
+          if (t.determined) z.push_back((t.value - e.poles_nT_m2[p]) / t.sigma);
+        }
+      }
+    int within = 0;
+    for (double v : z) within += std::abs(v) <= 2;
+    const double share = static_cast<double>(within) / static_cast<double>(z.size());
+    std::printf("poles, offset errors %s: %zu terms, error/σ RMS %.3f, within 2σ %.1f %%\n", known ? "given" : "not given",
+                z.size(), rms(z), 100.0 * share);
+    if (known) {
+      EXPECT_GE(share, 0.88);
+      EXPECT_LE(share, 0.995);
+      EXPECT_GE(rms(z), 0.8);
+      EXPECT_LE(rms(z), 1.2);
+    } else {
+      EXPECT_GT(rms(z), 1.3);
+    }
+  }
+}
+
+namespace {
+
+/// One crossing surveyed through a calibration that is off by `k` times its own σ: each
+/// triad's readings turned by a misalignment error and shifted by an offset error drawn with
+/// the calibration's σ × k (misalignments 0.02°, offsets 0.1 mg and 5 nT: a procedure's
+/// calibration), the calibration's covariance given to the estimate and to the stations' σ.
+/// Returns the corrected azimuths' errors and σ (deg); throws what the estimate throws.
+std::pair<std::vector<double>, std::vector<double>> run_with_calibration_error(double heading_deg, std::uint64_t seed,
+                                                                              double k) {
+  std::mt19937_64 rng(seed * 104729 + 11);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  BoreSpec s;
+  s.heading_deg = heading_deg;
+  s.seed = seed;
+  s.bha = spec_bha(true);
+  s.poles_nT_m2 = {(seed % 2 ? 1 : -1) * 500.0 * 4.0, 300.0 * 2.25};
+  s.cross_axial_nT = {Eigen::Vector2d(20.0, -30.0), Eigen::Vector2d(15.0, 10.0)};
+  s.field_N_nT = draw_local_field(kModelField_nT, kModelDip_deg, 0.0, kFieldSigma_nT, kDipSigma_deg, 0.0, seed + 101,
+                                  nullptr);
+  const SimulationSpec unit = simulation_preset(Preset::Aligned, seed);
+  const SimulatedBore sim = simulate_bore(unit, s);
+  const SensorLog log = parse_sensor_log(sim.stations_csv, "bore");
+  constexpr double kMisalignmentSigmaRad = 0.02 * kPi / 180.0;
+  Calibration cal;
+  std::vector<Eigen::Matrix3d> turn;
+  std::vector<Eigen::Vector3d> shift;
+  for (const auto& t : log.triads) {
+    TriadCalibration tc;
+    tc.triad = t;
+    const double offset = t.kind == TriadKind::Accelerometer ? 0.1 : 5.0;
+    tc.noise_sigma = t.kind == TriadKind::Accelerometer ? unit.acc_noise_mg : unit.mag_noise_nT;
+    Eigen::Matrix<double, 6, 1> var;
+    var << Eigen::Vector3d::Constant(kMisalignmentSigmaRad * kMisalignmentSigmaRad), Eigen::Vector3d::Constant(offset * offset);
+    tc.covariance = var.asDiagonal();
+    cal.triads.push_back(tc);
+    const Eigen::Vector3d a = k * kMisalignmentSigmaRad * draw_vector<3>(N01, rng);
+    turn.push_back((Eigen::AngleAxisd(a.norm(), a.norm() > 0 ? Eigen::Vector3d(a.normalized()) : Eigen::Vector3d::UnitX()))
+                       .toRotationMatrix());
+    shift.push_back(k * offset * draw_vector<3>(N01, rng));
+  }
+  std::vector<std::vector<Eigen::Vector3d>> readings;
+  for (const auto& r : log.rows) {
+    std::vector<Eigen::Vector3d> v;
+    for (std::size_t j = 0; j < r.readings.size(); ++j) v.push_back(turn[j] * r.readings[j] + shift[j]);
+    readings.push_back(v);
+  }
+  InterferenceOptions o;
+  o.bha = s.bha;
+  o.acc_sigma_mg = unit.acc_noise_mg, o.mag_sigma_nT = unit.mag_noise_nT;
+  for (const auto& tc : cal.triads)
+    o.constant_field_covariance_H.push_back(tc.triad.kind == TriadKind::Magnetometer
+                                                ? Eigen::Matrix3d(tc.covariance->bottomRightCorner<3, 3>())
+                                                : Eigen::Matrix3d::Zero());
+  const ReferencePrior ref{kModelField_nT, deg2rad(kModelDip_deg), kFieldSigma_nT, deg2rad(kDipSigma_deg)};
+  const InterferenceEstimate e = estimate_interference(log.triads, readings, ref, o);
+  SurveyOptions corrected;
+  corrected.interference_H = e.correction();
+  std::vector<double> noise;  // grown by the run's misfit beyond the noise, as survey_run does
+  for (std::size_t j = 0; j < cal.triads.size(); ++j) noise.push_back(cal.triads[j].noise_sigma * e.noise_scale[j]);
+  std::pair<std::vector<double>, std::vector<double>> out;
+  for (std::size_t i = 0; i < readings.size(); ++i) {
+    const SurveyStation st = survey_station(log.triads, readings[i], &cal, corrected);
+    out.first.push_back(rad2deg(wrap_pi(st.orientation.azimuth - deg2rad(sim.stations[i].azimuth_deg))));
+    out.second.push_back(rad2deg(survey_sigma(log.triads, readings[i], &cal, noise, &e).azimuth));
+  }
+  return out;
+}
+
+}  // namespace
+
+// The estimate with a calibration a little off: within its σ (k = 1) the corrected azimuths'
+// 2σ coverage pooled over 3 headings × 8 seeds lies in 88–99.5 %; far beyond it (k = 40: the
+// magnetometers turned ~1°, offsets moved 200 nT) every run is refused as inconsistent, none
+// answers.
+TEST(Interference, MonteCarloWithACalibrationOffItsSigma) {
+  int covered = 0, n = 0, refused = 0, runs = 0;
+  for (double heading : {30.0, 90.0, 300.0})
+    for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+      const auto [err, sigma] = run_with_calibration_error(heading, seed, 1.0);
+      for (std::size_t i = 0; i < err.size(); ++i) covered += std::abs(err[i]) <= 2 * sigma[i], ++n;
+      ++runs;
+      try {
+        run_with_calibration_error(heading, seed, 40.0);
+      } catch (const InconsistentError&) {
+        ++refused;
+      }
+    }
+  const double coverage = static_cast<double>(covered) / n;
+  std::printf("calibration within its σ: 2σ coverage %.3f over %d stations; 40σ off: %d of %d runs refused\n", coverage,
+              n, refused, runs);
+  EXPECT_GE(coverage, 0.88);
+  EXPECT_LE(coverage, 0.995);
+  EXPECT_EQ(refused, runs);
+}
+

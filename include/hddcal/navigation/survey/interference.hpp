@@ -75,6 +75,12 @@ struct InterferenceOptions {
   /// A term is determined when the run leaves it at most this fraction of its prior's σ.
   double determined_ratio = 0.5;
   int max_iterations = 100;
+  /// Per triad (the readings' order; empty: none) the covariance of a field constant over the
+  /// run that its readings carry besides the interference (nT², H): the calibration's offset
+  /// errors, C Σ_o Cᵀ. The run cannot tell such a field from the interference, so the terms
+  /// absorb it: their σ include it (InterferenceTerm::sigma_calibration), while the correction
+  /// of each magnetometer, which removes both, does not depend on it.
+  std::vector<Eigen::Matrix3d> constant_field_covariance_H;
   /// Throws ArgumentError naming the first option out of range (priors > 0, σ ≥ 0, ratio in
   /// (0, 1), iterations ≥ 1) or a BHA its own validate() refuses.
   void validate() const;
@@ -85,7 +91,8 @@ struct InterferenceTerm {
   std::string name;          ///< "pole behind", "mag1 axial", "mag2 cross (y)", "mag1 axial field", "Btotal", ...
   std::string unit;          ///< "nT·m²", "nT", "deg", "mg"
   double value = 0.0;        ///< in `unit`
-  double sigma = 0.0;        ///< 1σ, in `unit`
+  double sigma = 0.0;        ///< 1σ, in `unit`: the run's noise and the calibration's share
+  double sigma_calibration = 0.0;  ///< the calibration's offsets' share of sigma (in quadrature)
   double prior_sigma = 0.0;  ///< the prior's 1σ; 0 = no prior
   bool determined = true;    ///< σ ≤ determined_ratio × prior σ (always, without a prior)
   std::string why;           ///< for a term not determined: why the run cannot tell it
@@ -116,6 +123,10 @@ struct InterferenceEstimate {
   std::vector<InterferenceTerm> terms;
   double field_nT = 0.0, dip_rad = 0.0, gravity_mg = 0.0;  ///< the local field estimated
   double acc_sigma_mg = 0.0, mag_sigma_nT = 0.0;           ///< the noise used (given or estimated)
+  /// Per triad (the readings' order) the RMS per component of its fit's whitened residuals
+  /// over the stations kept: 1 where the noise used explains them; beyond, a misfit the noise
+  /// does not (a calibration a little off), by which a station's noise σ is to be grown.
+  std::vector<double> noise_scale;
   std::vector<InterferenceStationFit> stations;
   int iterations = 0;              ///< Levenberg–Marquardt iterations over all solves
   std::vector<std::string> notes;  ///< what is not determined and why; stations rejected
