@@ -16,7 +16,7 @@ constexpr detail::EnumNames<RollReference, 2> kRollReferences{
     {{RollReference::Housing, "housing"}, {RollReference::Accelerometer, "accelerometer"}}};
 constexpr detail::EnumNames<ParameterStatus, 2> kStatuses{
     {{ParameterStatus::Determined, "determined"}, {ParameterStatus::Fixed, "fixed"}}};
-constexpr detail::EnumNames<FlagCode, 11> kFlagCodes{{{FlagCode::NominalAngleMismatch, "nominal_angle_mismatch"},
+constexpr detail::EnumNames<FlagCode, 13> kFlagCodes{{{FlagCode::NominalAngleMismatch, "nominal_angle_mismatch"},
                                                     {FlagCode::LargeTilt, "large_tilt"},
                                                     {FlagCode::OutlierStep, "outlier_step"},
                                                     {FlagCode::NotConverged, "not_converged"},
@@ -26,6 +26,8 @@ constexpr detail::EnumNames<FlagCode, 11> kFlagCodes{{{FlagCode::NominalAngleMis
                                                     {FlagCode::RollRelativeToAccelerometer, "roll_relative_to_accelerometer"},
                                                     {FlagCode::RobustLossOff, "robust_loss_off"},
                                                     {FlagCode::StaticOffsetApart, "static_offset_apart"},
+                                                    {FlagCode::GroupDirectionMoved, "group_direction_moved"},
+                                                    {FlagCode::TermsNotSupported, "terms_not_supported"},
                                                     {FlagCode::Other, "other"}}};
 }  // namespace
 

@@ -531,11 +531,102 @@ Calibration general_result(detail::GeneralProblem& model, const detail::RobustFi
   return cal;
 }
 
+/// A roll group's pointing moved beyond this many of its σ by the terms chosen is a move the
+/// held-out spread cannot see: it scores the shots' scatter within each group, not where the
+/// group as a whole points.
+constexpr double kGroupMoveSigma = 3.0;
+
+/// How far each roll group's pointing moved from the linear fit `lin` to the chosen `ch` (rad)
+/// and that move's σ (the chosen fit's pointing σ from `cal`'s observability).
+struct GroupMove {
+  std::string group;
+  double move_rad = 0.0, sigma_rad = 0.0;
+};
+std::vector<GroupMove> group_moves(const Recording& rec, const detail::GeneralParameters& lin,
+                                   const detail::GeneralParameters& ch, const Calibration& cal) {
+  std::vector<GroupMove> out;
+  const auto groups = roll_groups(rec);
+  for (std::size_t g = 0; g < groups.size() && g < lin.pointing.size() && g < ch.pointing.size(); ++g) {
+    double s_theta = 0, s_psi = 0;
+    for (const auto& o : cal.observability)
+      if (o.parameter.quantity == Quantity::Pointing && o.parameter.owner == static_cast<int>(g))
+        (o.parameter.component == 0 ? s_theta : s_psi) = o.sigma;
+    const double c = std::cos(ch.pointing[g][0]);
+    GroupMove m;
+    m.group = groups[g];
+    m.move_rad = std::hypot(wrap_pi(ch.pointing[g][0] - lin.pointing[g][0]), c * wrap_pi(ch.pointing[g][1] - lin.pointing[g][1]));
+    m.sigma_rad = std::hypot(s_theta, c * s_psi);
+    out.push_back(m);
+  }
+  return out;
+}
+
+/// Σ over steps and triads of the whitened squared residuals of `model`, in the noise `unit`
+/// (per triad): two fits compared on one scale.
+double chi2_in(detail::GeneralProblem& model, const std::vector<double>& sigma, const std::vector<double>& unit) {
+  double sum = 0.0;
+  for (const auto& step : model.step_residual_norms())
+    for (std::size_t k = 0; k < step.size(); ++k) sum += std::pow(step[k] * sigma[k] / unit[k], 2);
+  return sum;
+}
+
+/// Whether the whole recording supports the chosen terms over the linear fit: the drop of χ²
+/// (both in the chosen fit's noise) beyond χ²'s 99.9 % quantile for the parameters added
+/// (Wilson–Hilferty).
+bool whole_recording_supports(GeneralFit& linear, GeneralFit& chosen) {
+  const double added = static_cast<double>(chosen.model->num_parameters()) -
+                       static_cast<double>(linear.model->num_parameters());
+  if (added <= 0) return true;
+  const double drop = chi2_in(*linear.model, linear.fit.sigma, chosen.fit.sigma) -
+                      chi2_in(*chosen.model, chosen.fit.sigma, chosen.fit.sigma);
+  const double h = 2.0 / (9.0 * added);
+  const double quantile = added * std::pow(1.0 - h + 3.0902 * std::sqrt(h), 3);
+  return drop > quantile;
+}
+
 }  // namespace
 
 bool uses_general_model(const Recording& rec, const MlOptions& o) {
   return scalar_on(rec, o) || has_static_shots(rec) || roll_groups(rec).size() > 1;
 }
+
+namespace {
+
+/// The terms chosen against the linear fit: a roll group's pointing moved beyond kGroupMoveSigma
+/// is flagged with its size; where the whole recording does not support the terms either
+/// (whole_recording_supports), the linear calibration is the result, flagged.
+void check_group_moves(const Recording& rec, const MlOptions& options, GeneralFit& linear, GeneralFit& chosen,
+                       Calibration& cal) {
+  std::vector<std::string> moved;
+  for (const auto& m : group_moves(rec, linear.model->parameters(), chosen.model->parameters(), cal))
+    if (m.sigma_rad > 0 && m.move_rad > kGroupMoveSigma * m.sigma_rad)
+      moved.push_back(fmt::format("{} {:.3f}° ({:.0f}σ)", m.group, rad2deg(m.move_rad), m.move_rad / m.sigma_rad));
+  if (moved.empty()) return;
+  if (whole_recording_supports(linear, chosen)) {
+    cal.flags.push_back({FlagCode::GroupDirectionMoved,
+                         fmt::format("the terms chosen move roll group {} from the linear fit's pointing: a bias common "
+                                     "to a group, which the held-out spread cannot see; the whole recording supports "
+                                     "the terms",
+                                     fmt::join(moved, ", "))});
+    return;
+  }
+  const Candidate lin = linear_candidate(rec, options);
+  GeneralFit refit = fit_general(rec, options, lin);
+  MlOptions o = options;
+  if (!lin.robust) o.huber_sigma = 0.0;
+  std::vector<QualityFlag> kept;
+  for (auto& f : cal.flags)
+    if (f.code == FlagCode::ScalarStartSphere || f.code == FlagCode::RollRelativeToAccelerometer) kept.push_back(f);
+  cal = general_result(*refit.model, refit.fit, rec, o);
+  cal.flags.insert(cal.flags.begin(), kept.begin(), kept.end());
+  cal.flags.push_back({FlagCode::TermsNotSupported,
+                       fmt::format("the terms the held-out spread chose moved roll group {} and the whole recording "
+                                   "does not support them: the linear calibration is kept",
+                                   fmt::join(moved, ", "))});
+  detail::flag_convergence(cal, refit.fit.summary);
+}
+
+}  // namespace
 
 Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
   options.validate();
@@ -569,6 +660,7 @@ Calibration calibrate_general(const Recording& rec, const MlOptions& options) {
                                      options.huber_sigma)});
   flag_static_offsets(cal, *chosen.model);
   detail::flag_convergence(cal, fit.summary);
+  if (!unchanged && whole && options.compute_covariance) check_group_moves(rec, options, *whole, chosen, cal);
   return cal;
 }
 

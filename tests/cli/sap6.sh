@@ -62,6 +62,33 @@ if "$hddcal" calibrate "$bh" -o "$tmp/bh.json" > "$tmp/bh.txt"; then
      [[ $(grep -c "^flag static_offset_apart" "$tmp/bh.txt") -eq 2 ]]; then pass=$((pass + 1))
   else echo "FAIL: bh spread '$s'° (the issue's aim 0.20°), or no robust_loss_off, or not both triads' static offsets"; fail=$((fail + 1)); fi
 else echo "FAIL: bh calibrate"; fail=$((fail + 1)); fi
+# bh's terms move both roll groups' pointing ~1.1–1.2° from the linear fit's (beyond 3σ): the
+# held-out spread within groups cannot see such a move, so it is flagged with its size. The
+# sizes the flag gives (the model's group pointing) against the groups' mean pointing surveyed
+# with either calibration (an independent computation from the shots): within 0.15°.
+"$hddcal" calibrate "$bh" -o "$tmp/bhlin.json" -q --nonlinear off
+"$hddcal" survey "$bh" --calibration "$tmp/bhlin.json" -o "$tmp/bhlin.csv" >/dev/null
+"$hddcal" survey "$bh" --calibration "$tmp/bh.json" -o "$tmp/bhch.csv" >/dev/null
+if /usr/bin/python3 - "$tmp/bh.json" "$tmp/bhlin.csv" "$tmp/bhch.csv" <<'PY'
+import csv, json, math, re, sys
+flag = [f["message"] for f in json.load(open(sys.argv[1]))["flags"] if f["code"] == "group_direction_moved"]
+assert len(flag) == 1, flag
+moved = {g: float(d) for g, d in re.findall(r"\b([AB]) ([0-9.]+)°", flag[0])}
+def means(path):
+    out = {}
+    for r in csv.DictReader(open(path)):
+        if r["rotation"] != "roll": continue
+        A, P = math.radians(float(r["azimuth_deg"])), math.radians(float(r["pitch_deg"]))
+        v = out.setdefault(r["group"], [0.0, 0.0, 0.0])
+        for i, x in enumerate((math.cos(P) * math.cos(A), math.cos(P) * math.sin(A), -math.sin(P))): v[i] += x
+    return {g: [x / math.hypot(*v) for x in v] for g, v in out.items()}
+a, b = means(sys.argv[2]), means(sys.argv[3])
+for g in ("A", "B"):
+    surveyed = math.degrees(math.acos(min(1.0, sum(x * y for x, y in zip(a[g], b[g])))))
+    print(f"bh group {g}: moved {moved[g]:.3f}° (flag), {surveyed:.3f}° (surveyed means)")
+    assert abs(moved[g] - surveyed) <= 0.15 and moved[g] > 0.5
+PY
+then pass=$((pass + 1)); else echo "FAIL: bh's group move flag"; fail=$((fail + 1)); fi
 # bh with five static shots (5–7 left out): too few for the magnetometer's degree-4 terms, whose
 # fold fits then need a coefficient beyond 0.1 of the field (which no sensor has, and the reader
 # refuses). The search must not take them: the calibration is written, read back by survey, and

@@ -91,6 +91,11 @@ enum class FlagCode {
   RollRelativeToAccelerometer,  ///< "roll_relative_to_accelerometer": no azimuth turn; roll in the accelerometer's frame
   RobustLossOff,         ///< "robust_loss_off": cross-validation preferred least squares to the robust loss
   StaticOffsetApart,     ///< "static_offset_apart": cross-validation preferred an offset of the static shots' own
+  /// "group_direction_moved": the terms chosen move a roll group's pointing beyond 3σ against
+  /// the linear fit (a bias common to a group, which the held-out spread cannot see)
+  GroupDirectionMoved,
+  /// "terms_not_supported": such terms set aside, the whole recording not supporting them
+  TermsNotSupported,
   Other,                 ///< a code this version does not know (read from a file): QualityFlag::other_code
 };
 /// The code's name in the calibration JSON ("other" for Other).
