@@ -69,6 +69,7 @@ CalibrationOptions calibration_options(const CalibrateArgs& args, const CLI::App
   o.ml.scalar = *scalar_mode_from_string(a->scalar);
   o.ml.huber_sigma = a->huber;
   o.ml.gravity_mg = a->gravity;
+  o.ml.stop = interrupt_flag();
   if (a->nonlinear == "off") o.ml.nonlinear_auto = false;
   else if (a->nonlinear != "auto") o.ml.nonlinear_shape = parse_nonlinear_shapes(a->nonlinear);
   if (a->thermal.empty()) refuse_unused({{"--t-ref", a->t_ref.has_value()}}, "without --thermal");

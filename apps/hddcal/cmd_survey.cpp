@@ -138,6 +138,7 @@ int run_survey(const SurveyArgs* a) {
   apply_reference(*a, o);
   o.interference.mode = *interference_mode_from_string(a->interference);
   if (!a->bha.empty()) o.interference.bha = read_bha(a->bha);
+  o.interference.stop = interrupt_flag();
   o.validate();
   set_current_input(a->input);
   const SensorLog log = read_sensor_log(a->input, cli_read_options());

@@ -424,6 +424,8 @@ Candidate choose_candidate(const Recording& rec, const MlOptions& options, std::
       best = pick_spreads;
       for (std::size_t g = 0; g < folds.size(); ++g) folds[g].start = pick_solutions[g];
     }
+  } catch (const Interrupted&) {
+    throw;
   } catch (const Error&) {
     // A fold the general model cannot fit: cross-validation says no more.
   }

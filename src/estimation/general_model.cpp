@@ -226,7 +226,7 @@ ceres::Solver::Summary GeneralProblem::solve(int max_iterations, SolveStage stag
     const StepKind r = rec_.steps[i].rotation;
     shots.push_back(r == StepKind::Roll ? &p_.phi[i] : r == StepKind::Static ? p_.q[i].data() : &p_.psi[i]);
   }
-  const ceres::Solver::Summary summary = solve_schur(*problem_, shots, max_iterations, stage);
+  const ceres::Solver::Summary summary = solve_schur(*problem_, shots, max_iterations, stage, stop);
   follow_offsets();
   return summary;
 }

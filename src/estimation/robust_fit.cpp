@@ -31,6 +31,7 @@ int solve_checked(FitProblem& problem, const MlOptions& options, const char* wha
 RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOptions& options, const char* what,
                        const std::vector<double>* known_sigma, SolveStage stage) {
   RobustFit fit;
+  problem.stop = options.stop;
   fit.sigma = known_sigma ? *known_sigma : initial_sigmas(rec, options);
   const bool estimate_noise = !known_sigma && (options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0);
   // Pass 0 in plain least squares when the noise is to be estimated: its σ is only a default,

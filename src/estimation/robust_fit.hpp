@@ -69,6 +69,8 @@ struct ParameterBlock {
 class FitProblem {
  public:
   virtual ~FitProblem() = default;
+  /// The caller's stop flag (MlOptions::stop), which every solve polls; set by fit_robustly.
+  const std::atomic<bool>* stop = nullptr;
   /// (Re)builds the Ceres problem at the current parameter values, residuals whitened by
   /// `sigma` (per triad, unit), with `loss`.
   virtual void build(const std::vector<double>& sigma, const LossSettings& loss) = 0;

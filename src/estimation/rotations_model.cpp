@@ -206,7 +206,7 @@ ceres::Solver::Summary RotationsProblem::solve(int max_iterations, SolveStage st
   for (auto& a : roll_) steps.push_back(&a);
   for (auto& a : azimuth_) steps.push_back(&a);
   norms_.reset();
-  return solve_schur(*problem_, steps, max_iterations, stage);
+  return solve_schur(*problem_, steps, max_iterations, stage, stop);
 }
 
 MlParameters RotationsProblem::parameters() const {

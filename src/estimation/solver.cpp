@@ -208,8 +208,23 @@ Eigen::MatrixXd schur_covariance_or_throw(ceres::Problem& problem, const std::ve
   return inverse_or_throw(S, scale, global_names, rcond);
 }
 
+namespace {
+/// Ends a solve when the caller's stop flag turns true.
+class StopFlag final : public ceres::IterationCallback {
+ public:
+  explicit StopFlag(const std::atomic<bool>* stop) : stop_(stop) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return stop_->load(std::memory_order_relaxed) ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::atomic<bool>* stop_;
+};
+}  // namespace
+
 ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations,
-                                   SolveStage stage) {
+                                   SolveStage stage, const std::atomic<bool>* stop) {
+  if (stop && stop->load(std::memory_order_relaxed)) throw Interrupted();
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -237,10 +252,13 @@ ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<do
                       : 1;
   SmallStepStop small_step(ends.cost_change);
   if (ends.cost_change > 0) o.callbacks.push_back(&small_step);
+  StopFlag stop_flag(stop);
+  if (stop) o.callbacks.push_back(&stop_flag);
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   ceres::Solver::Summary summary;
   ceres::Solve(o, &problem, &summary);
+  if (stop && stop->load(std::memory_order_relaxed)) throw Interrupted();
   if (summary.termination_type == ceres::USER_SUCCESS) {  // only SmallStepStop ends a solve so
     summary.termination_type = ceres::CONVERGENCE;
     summary.message = fmt::format("Cost change of the last step {:e} <= {:e}", summary.iterations.back().cost_change,

@@ -5,6 +5,8 @@
 
 #include <ceres/ceres.h>
 
+#include <atomic>
+
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -29,8 +31,9 @@ enum class SolveStage {
 
 /// Solves `problem` by Levenberg–Marquardt with DENSE_SCHUR, eliminating the blocks of
 /// `eliminate` first (per-step nuisance parameters), silent, to the tolerances of `stage`.
+/// `stop` (may be null) is polled every iteration: Interrupted when it turns true.
 ceres::Solver::Summary solve_schur(ceres::Problem& problem, const std::vector<double*>& eliminate, int max_iterations,
-                                   SolveStage stage = SolveStage::Final);
+                                   SolveStage stage = SolveStage::Final, const std::atomic<bool>* stop = nullptr);
 
 /// The Jacobian of `problem`'s residuals (loss functions off) with respect to `blocks`, in
 /// their tangent spaces and in that order, as a dense matrix.

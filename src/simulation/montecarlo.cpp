@@ -48,6 +48,8 @@ RunResult run_once(const MonteCarloOptions& options, int i) {
     for (std::size_t k = 0; k < nt; ++k)
       for (int a = 0; a < 3; ++a) var(k, a) = crb(3 * k + a, 3 * k + a);
     r.crb_var = var;
+  } catch (const Interrupted&) {
+    throw;
   } catch (const Error&) {
   }
   for (const Method m : options.methods) {

@@ -13,6 +13,8 @@
 // by a noise σ per triad, estimated from the data unless given.
 #pragma once
 
+#include <atomic>
+
 #include <functional>
 #include <optional>
 #include <utility>
@@ -47,6 +49,9 @@ struct MlOptions {
   bool estimate_tilt = true;
   /// Levenberg–Marquardt iterations at most, per pass.
   int max_iterations = 100;
+  /// Polled by every solve (not owned; nullptr: none): when it turns true the calibration
+  /// throws Interrupted within one solver iteration (a Ctrl-C on a long recording).
+  const std::atomic<bool>* stop = nullptr;
   /// Reweighting passes when the noise is estimated (each re-solves from the last fit).
   int noise_passes = 2;
   /// Compute the covariance (sigma_deg) and check the rank of the Fisher information.

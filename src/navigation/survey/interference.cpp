@@ -103,7 +103,7 @@ class InterferenceProblem : public detail::FitProblem {
     std::vector<double*> eliminate;
     for (auto& o : orientation_) eliminate.push_back(o.data());
     return detail::solve_schur(*problem_, eliminate, max_iterations,
-                               stage == detail::SolveStage::Final ? detail::SolveStage::Intermediate : stage);
+                               stage == detail::SolveStage::Final ? detail::SolveStage::Intermediate : stage, stop);
   }
 
   detail::StepNorms step_residual_norms() override {
@@ -637,6 +637,7 @@ InterferenceEstimate estimate_interference(const std::vector<Triad>& triads,
   ml.mag_sigma_nT = options.mag_sigma_nT;
   ml.huber_sigma = options.huber_sigma;
   ml.max_iterations = options.max_iterations;
+  ml.stop = options.stop;
   const detail::RobustFit fit = detail::fit_robustly(problem, rec, ml, "interference estimate");
   const detail::StepNorms norms = problem.step_residual_norms();
   check_fit(norms, fit, rec.triads, options);

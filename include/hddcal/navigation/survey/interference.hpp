@@ -25,6 +25,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -81,6 +82,8 @@ struct InterferenceOptions {
   /// absorb it: their σ include it (InterferenceTerm::sigma_calibration), while the correction
   /// of each magnetometer, which removes both, does not depend on it.
   std::vector<Eigen::Matrix3d> constant_field_covariance_H;
+  /// Polled by every solve (not owned; nullptr: none): Interrupted when it turns true.
+  const std::atomic<bool>* stop = nullptr;
   /// Throws ArgumentError naming the first option out of range (priors > 0, σ ≥ 0, ratio in
   /// (0, 1), iterations ≥ 1) or a BHA its own validate() refuses.
   void validate() const;
