@@ -62,6 +62,8 @@ set_tests_properties(cli_report PROPERTIES TIMEOUT 900)
 add_test(NAME cli_sap6_real_recordings COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sap6.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_segment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/segment.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
+# The repository stands alone: no path outside it, no issue numbers, no reference to a file it lacks.
+add_test(NAME docs_stand_alone COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_hostile_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_tracklog COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tracklog.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_thermal COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/thermal.sh $<TARGET_FILE:hddcal_cli>)

@@ -126,7 +126,7 @@ Action add_path(CLI::App& app) {
   app.add_option("-o,--output", a->output, "positions and covariances per station (CSV)")->required();
   app.add_option("--per-source", a->per_source, "every source's covariance per station (CSV)");
   app.add_option("--fixes", a->fixes,
-                 "coil fixes (CSV, fusion.md): every station conditioned on them; PATH.csv gets the fused path and "
+                 "coil fixes (CSV, docs/formats.md): every station conditioned on them; PATH.csv gets the fused path and "
                  "the survey-only one beside it");
   app.add_option("--fixes-out", a->fixes_out, "each fix's verdict: used or left out, its normalised residual (CSV)");
   app.add_option("--plan", a->plan, "the designed path, stations as the survey's (CSV): deviations in metres and σ");

@@ -1,4 +1,4 @@
-"""Shared fixtures: the test data (copies of shared/examples, see tests/data/README.md) and the CLI."""
+"""Shared fixtures: the test data (copies of the independent simulator's examples, see tests/data/README.md) and the CLI."""
 import json
 import os
 import pathlib

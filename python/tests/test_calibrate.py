@@ -19,7 +19,7 @@ def angle_errors(cal, true):
 
 @pytest.mark.parametrize("example", ["paper-unit", "unit-b"])
 def test_ml_matches_shared_truth(data, example):
-    # Tolerance 0.02°: ten times the paper's 0.2° (issue 2); the same bound as the C++ suite.
+    # Tolerance 0.02°: ten times the paper's 0.2°; the same bound as the C++ suite.
     rec = hddcal.read_procedure(data / f"{example}.procedure.csv")
     cal = hddcal.calibrate(rec)
     assert cal["format"] == "hddcal.calibration.v1" and cal["method"] == "ml"
@@ -96,7 +96,7 @@ def test_correct_levels_the_roll_turn(data):
 
 
 def test_real_sap6_recording_general_model(data):
-    # shared/realdata (sap6): scatter + two roll groups, no azimuth turn. The general model
+    # tests/data/sap6/README.md (sap6): scatter + two roll groups, no azimuth turn. The general model
     # with scalar calibration; the peer's linear calibration reaches a pointing spread of
     # 0.724° on HC (sap6/README.md): within a roll group the corrected pointing must agree
     # better than that. Computed here from hddcal.survey as the README defines it.
@@ -114,7 +114,7 @@ def test_real_sap6_recording_general_model(data):
 
 
 def test_sap6_nonlinear_terms_and_correct(data):
-    # Issue 14: on the real recording CF the cross-validation gives the accelerometer Legendre
+    # On the real recording CF the cross-validation gives the accelerometer Legendre
     # terms (sap6.sh); the dict carries them, correct() applies them (against the formula of
     # docs/model.md, to 1e-9 mg), and "off" gives the linear fit without them.
     rec = hddcal.read_procedure(data / "sap6" / "CF.procedure.csv")
@@ -135,7 +135,7 @@ def test_sap6_nonlinear_terms_and_correct(data):
 
 
 def test_sap6_cross_coupling_and_correct(data):
-    # Issue 14: on JG the cross-validation gives the accelerometer Legendre terms and a
+    # On JG the cross-validation gives the accelerometer Legendre terms and a
     # cross-coupling with partners y, z, x (sap6.sh); correct() applies both, against the
     # formula of docs/model.md written out here (to 1e-9 mg); terms fixed as "2+xz" come back
     # with those partners.
@@ -158,7 +158,7 @@ def test_sap6_cross_coupling_and_correct(data):
 
 
 def test_calibrate_takes_a_path(data):
-    # A path is taken wherever the CLI takes a file (issue 23): the same calibration as from the
+    # A path is taken wherever the CLI takes a file: the same calibration as from the
     # Recording read from it (within 1e-6°: each solve ends at its tolerance).
     p = data / "paper-unit.procedure.csv"
     a, b = hddcal.calibrate(p), hddcal.calibrate(hddcal.read_procedure(p))

@@ -13,7 +13,7 @@ def cal():
 
 
 def test_track_shared_example(data, cal):
-    # Issue 3's bounds: ≤ 0.1 m median and ≤ 0.25 m max at 25–40 m, ≤ 1 % of range everywhere.
+    # The bounds the C++ suite holds too: ≤ 0.1 m median and ≤ 0.25 m max at 25–40 m, ≤ 1 % of range everywhere.
     log = hddcal.read_log(data / "paper-unit.tracking.csv")
     assert log["triads"] == ["acc", "mag1", "mag2"] and log["coils"] == ["coil1", "coil2"]
     fix = hddcal.track(log["readings"], log["coil"], log["coil_moment_N"], cal)
@@ -94,7 +94,7 @@ def test_survey_sigma_on_the_shared_stations(data, cal):
 
 
 def test_track_log_shared_examples(data, cal):
-    # Issue 13: every epoch of the shared raw logs located; at 25–40 m the median error ≤ 0.2 m
+    # Every epoch of the shared raw logs located; at 25–40 m the median error ≤ 0.2 m
     # (sync) and ≤ 0.3 m (async); each fix with a symmetric positive-definite covariance whose
     # diagonal is sigma_N².
     for name, kw in (("paper-unit.tracklog", {}), ("paper-unit.tracklog-async", {"coil_frequency_hz": 2.0})):

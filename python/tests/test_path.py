@@ -26,7 +26,7 @@ def test_path_matches_iscwsa_rev5_diagnostics(data):
         c = p["covariance_N"][k] if code == "TOTAL" else p["sources"][code][k]
         for key, (i, j) in zip(("nn", "ee", "vv", "ne", "nv", "ev"), ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))):
             ref = float(r[key])
-            assert abs(c[i, j] - ref) <= 0.01 * abs(ref) + 0.002, (r["md"], code, key)   # issue 15's tolerance
+            assert abs(c[i, j] - ref) <= 0.01 * abs(ref) + 0.002, (r["md"], code, key)   # 1 % + 0.002 m²
             checked += 1
     assert checked == 36 * 4 * 6
 
@@ -64,7 +64,7 @@ def test_bad_stations_raise_input_error(data, tmp_path):
 
 
 def test_path_tie_on_and_plan():
-    # Issue 22: a hold going down at 12° (inclination 78°) heading east from md 19.2. Without a
+    # A hold going down at 12° (inclination 78°) heading east from md 19.2. Without a
     # tie-on the first station is the origin; tied on at the entry (md 0 at (1, 2, 0.5) m) every
     # station is the entry plus md × tangent, TVD growing downwards. The same stations as the
     # plan, tied to the survey, deviate by nothing; the plan tied on 2 m deeper reads 2 m high.

@@ -1,4 +1,4 @@
-"""Temperature compensation through Python (issue 27): calibrate(thermal=) and survey() at each
+"""Temperature compensation through Python: calibrate(thermal=) and survey() at each
 station's temperature give what the CLI gives, and the compensated stations' azimuth is as
 accurate at 75 °C as at 25 °C (the truth of `hddcal simulate --thermal`)."""
 import csv

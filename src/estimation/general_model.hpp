@@ -1,4 +1,4 @@
-// Private: the general model of issue 4 as a Ceres problem. Every shot of the recording is an
+// Private: the general model (docs/model.md) as a Ceres problem. Every shot of the recording is an
 // orientation R_i of the housing in W (f_H = R_i f_W), parametrised by what the procedure
 // shares between shots:
 //

@@ -1,5 +1,5 @@
 // The bottom-hole assembly's geometry and its pole model of the drill string's axial
-// interference (shared/spec/interference.md).
+// interference (docs/model.md, "The drill string's interference").
 #pragma once
 
 #include <Eigen/Core>

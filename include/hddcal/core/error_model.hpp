@@ -4,7 +4,7 @@
 // Source: Williamson, "Accuracy prediction for directional measurement while drilling",
 // SPE 67616 (2000): the error terms, their weighting functions and propagation modes;
 // SPE 90408 for the misalignment terms; the ISCWSA error-model e-book and example workbooks
-// (../shared/iscwsa/) for Rev4 and Rev5.
+// (tests/data/iscwsa/) for Rev4 and Rev5.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,4 @@
-// The non-linearity of a triad's readings (issue 14, docs/model.md "Non-linear terms"): real
+// The non-linearity of a triad's readings (docs/model.md "Non-linear terms"): real
 // MEMS sensors are not linear at the 0.1 % level, and no rotation of the housing can hide that.
 // hddcal models it as a correction of the offset-free reading v = m − o, before the linear model
 // (K, C) applies, with x = v / s:

@@ -1,5 +1,5 @@
 // Reference values: the misalignments Zikmund & Včelák measured on their unit (the paper in
-// shared/paper/, Table 1), for the simulator's "paper" preset and the report's comparison.
+// Zikmund & Včelák, Table 1), for the simulator's "paper" preset and the report's comparison.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 // A coil located by the tracker at a surveyed position: one row of FIXES.csv
-// (../shared/spec/fusion.md), the measurement that path fusion conditions a bore path on.
+// (docs/model.md, "One trajectory from surveys and coil fixes"), the measurement that path fusion conditions a bore path on.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 // Where the housing points, from the two fields it measures, and how much that scatters over
-// a roll group: the accuracy metric of the CircuitPython_mag_cal project (shared/realdata),
+// a roll group: the accuracy metric of the CircuitPython_mag_cal project (tests/data/sap6/README.md),
 // used by the survey's report and by the general model's cross-validation.
 #pragma once
 

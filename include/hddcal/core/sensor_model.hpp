@@ -55,7 +55,7 @@ Matrix3<T> scalar_matrix(const T* k) {
 /// or in G (×10⁵) is far outside. calibrate() refuses a result outside it.
 constexpr double kMinSensitivity = 0.5, kMaxSensitivity = 2.0;
 
-/// The reading with scalar errors: m = K C(γ, δ, ε) f_H + o (the general model, issue 4).
+/// The reading with scalar errors: m = K C(γ, δ, ε) f_H + o (the general model).
 template <typename T>
 Vector3<T> sensor_reading(const T* K, const T* angles, const T* offset, const Vector3<T>& f_H) {
   return scalar_matrix(K) * (misalignment_matrix(angles[0], angles[1], angles[2]) * f_H) +

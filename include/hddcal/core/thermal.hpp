@@ -1,4 +1,4 @@
-// Temperature compensation (issue 27, shared/spec/thermal.md, docs/model.md "Temperature"): a
+// Temperature compensation (docs/model.md "Temperature"): a
 // triad's offset and sensitivity drift with its temperature T. Per axis i, ΔT = T − T_ref:
 //
 //   m_i = k_i(ΔT) u_i + o_i + w_i(ΔT),   k_i(ΔT) = 1 + Σ_{n=1}^{N_k} κ_{i,n} ΔTⁿ,

@@ -1,4 +1,4 @@
-// The thermal calibration (issue 27, shared/spec/thermal.md, docs/model.md "Temperature"): a
+// The thermal calibration (docs/model.md "Temperature"): a
 // chamber's static shots at several temperatures, at unknown orientations in a constant but
 // unknown field, fitted with the calibration of the procedure at T_ref.
 //

@@ -1,4 +1,4 @@
-// The BHA geometry file (`hddcal.bha.v1`, shared/spec/interference.md).
+// The BHA geometry file (`hddcal.bha.v1`, docs/model.md, "The drill string's interference").
 #pragma once
 
 #include <filesystem>

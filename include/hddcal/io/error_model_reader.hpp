@@ -11,7 +11,7 @@
 
 namespace hddcal {
 
-/// An OWSG-style model table (`../shared/iscwsa/*.model.csv`): columns `Code`, `Magnitude`,
+/// An OWSG-style model table (`tests/data/iscwsa/*.model.csv`): columns `Code`, `Magnitude`,
 /// `Units`, `Prop.`, `Depth Formula`, `Inclination Formula`, `Azimuth Formula` (required),
 /// `Term Description`, `Wt.Fn.` and the three `Singularity … Formula` columns (optional).
 /// Every magnitude is converted to SI by its unit (m, ft, 1/m, 1/ft, deg, rad, deg.nT, nT,
@@ -25,7 +25,7 @@ namespace hddcal {
 ErrorModel parse_error_model(std::string_view text, const std::string& source, bool errata = true);
 ErrorModel read_error_model(const std::filesystem::path& path, bool errata = true);
 
-/// The ISCWSA MWD Rev5 model (the OWSG table of ../shared/iscwsa, compiled in), with its
+/// The ISCWSA MWD Rev5 model (the OWSG table of tests/data/iscwsa, compiled in), with its
 /// header and its errata corrected: the default base of a unit's own tool model.
 ErrorModel builtin_rev5_model();
 

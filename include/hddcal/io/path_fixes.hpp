@@ -1,4 +1,4 @@
-// FIXES.csv (../shared/spec/fusion.md): the coils located along a bore, one row per fix.
+// FIXES.csv (docs/model.md, "One trajectory from surveys and coil fixes"): the coils located along a bore, one row per fix.
 #pragma once
 
 #include <filesystem>

@@ -27,7 +27,7 @@ struct BoreSpec {
   /// The Earth's field in N at the site (nT): [horizontal, 0, vertical] for magnetic North.
   Eigen::Vector3d field_N_nT{20000.0, 0.0, 44000.0};
   std::uint64_t seed = 3;
-  /// The drill string's interference (shared/spec/interference.md): the BHA's geometry with
+  /// The drill string's interference (docs/model.md, "The drill string's interference"): the BHA's geometry with
   /// its pole strengths (nT·m², in the order of BhaGeometry::pole_names) and a constant
   /// cross-axial field per magnetometer (nT, housing y and z, in the unit's magnetometer
   /// order; missing ones are zero). Without a BHA the readings carry no interference.

@@ -1,5 +1,5 @@
 // A simulated crossing surveyed with the errors a run has and pinned by surface coils
-// (../shared/spec/fusion.md): the true bore of simulate_bore's design, its survey stations
+// (docs/model.md, "One trajectory from surveys and coil fixes"): the true bore of simulate_bore's design, its survey stations
 // (md, inclination, true azimuth) off by a declination error, an uncorrected axial interference,
 // an inclination bias, per-station noise and a depth scale error; coils on the ground beside the
 // bore located by the tracker (locate_coil on the dipole field at the unit's two magnetometers,
@@ -61,7 +61,7 @@ struct SimulatedCrossing {
   std::string stations_csv;            ///< md,inclination_deg,azimuth_true_deg
   std::string fixes_csv;               ///< FIXES.csv (fusion.md)
   std::string model_csv;               ///< the errors' model, OWSG layout
-  std::string reference_json;          ///< the reference, as ../shared/iscwsa/*.reference.json
+  std::string reference_json;          ///< the reference, as tests/data/iscwsa/*.reference.json
   std::string truth_json;              ///< {"format": "hddcal.crossing-truth.v1", ...}
 };
 

@@ -112,7 +112,7 @@ struct Simulation {
 Simulation simulate_procedure(const SimulationSpec& spec);
 
 /// A procedure for units that cannot go on a turntable (the sap6 recordings' procedure,
-/// shared/realdata/README.md): static shots over the sphere, then roll groups, each rolled
+/// tests/data/sap6/README.md): static shots over the sphere, then roll groups, each rolled
 /// about the housing axis through a full turn at one fixed, nearly level pointing, the
 /// pointings spread in azimuth. With scalar errors per triad: every sensor axis' sensitivity
 /// and non-orthogonality. Units: deg.

@@ -1,4 +1,4 @@
-// A unit whose triads drift with temperature (issue 27, shared/spec/thermal.md): its procedure
+// A unit whose triads drift with temperature (docs/model.md "Temperature"): its procedure
 // at T_ref, a chamber recording at chosen temperatures (static shots at unknown orientations in
 // a constant field) and survey stations at other temperatures, with the truth. Like the other
 // simulators it shares only the conventions with the estimators: per axis
@@ -20,7 +20,7 @@ struct TriadDrift {
   Eigen::Matrix3d sensitivity_per_c = Eigen::Matrix3d::Zero();  ///< κ (per °Cⁿ)
 };
 
-/// Drifts drawn uniformly within ±`scale` × the spec's largest (issue 27): offsets 3 nT/°C and
+/// Drifts drawn uniformly within ±`scale` × the spec's largest: offsets 3 nT/°C and
 /// 0.1 mg/°C, curvature 0.02 nT/°C² and 5e-4 mg/°C², cubic 1e-4 nT/°C³ and 2e-6 mg/°C³;
 /// sensitivities 100 ppm/°C, 0.5 ppm/°C², 0.005 ppm/°C³. scale 0: a unit that does not drift.
 std::vector<TriadDrift> thermal_drift_preset(const SimulationSpec& unit, double scale, std::uint64_t seed);

@@ -98,7 +98,7 @@ class InterferenceProblem : public detail::FitProblem {
   /// The driver's Final solve ends here as its Intermediate one does (an accepted step lowering
   /// ½χ² by ≤ 10⁻²): the run's problem is nearly linear and its terms' σ are what matter; at
   /// 10 000 stations the strict end took 29 iterations instead of 10, and over the Monte Carlo of
-  /// tests/navigation/test_interference the azimuths' RMS and coverage agree to 4 digits.
+  /// tests/navigation/survey/test_interference.cpp the azimuths' RMS and coverage agree to 4 digits.
   ceres::Solver::Summary solve(int max_iterations, detail::SolveStage stage) override {
     std::vector<double*> eliminate;
     for (auto& o : orientation_) eliminate.push_back(o.data());

@@ -1,4 +1,4 @@
-// One trajectory from surveys and coil fixes (../shared/spec/fusion.md): every station's
+// One trajectory from surveys and coil fixes (docs/model.md, "One trajectory from surveys and coil fixes"): every station's
 // position conditioned on every located coil, before and after it (a smoother).
 //
 // The survey path's error is linear in the error model's amplitudes (path_term_errors): a

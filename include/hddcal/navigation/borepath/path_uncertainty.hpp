@@ -6,7 +6,7 @@
 // ∂Δr_{k+1}/∂p_k) σ_i ∂p_k/∂ε_i (eq. A-4..A-6, with the balanced-tangential derivatives of
 // minimum curvature), e*_K = ∂Δr_K/∂p_K σ_i ∂p_K/∂ε_i at the station of interest, and their
 // sums: random Σ e_k e_kᵀ + e*e*ᵀ, systematic (Σ e_k + e*)(Σ e_k + e*)ᵀ (eq. A-28). Checked
-// against the ISCWSA example workbooks (../shared/iscwsa/, tests/navigation/test_path_uncertainty).
+// against the ISCWSA example workbooks (tests/data/iscwsa/, tests/navigation/borepath/test_path_uncertainty.cpp).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 // The drill string's magnetic interference of a run, estimated from all its survey stations at
-// once (shared/spec/interference.md): maximum likelihood with the covariance, each station's
+// once (docs/model.md, "The drill string's interference"): maximum likelihood with the covariance, each station's
 // orientation its own parameter block, the run's interference and the local field global.
 //
 // The model of a station i (housing frame H, readings corrected with the calibration):

@@ -83,7 +83,7 @@ SurveyStation survey_station(const std::vector<Triad>& triads, const std::vector
                              const Calibration* calibration, const SurveyOptions& options = {});
 
 /// The spread of the pointing within one roll group: the metric of the CircuitPython_mag_cal
-/// project (shared/realdata/README.md). Per shot the unit pointing vector in N from the
+/// project (tests/data/sap6/README.md). Per shot the unit pointing vector in N from the
 /// surveyed azimuth A and pitch P, [cos P cos A, cos P sin A, −sin P]; its sample standard
 /// deviation per component over the group (n − 1); the norm of those, as an angle (deg).
 /// A perfect calibration gives 0 (the shots of a group share their pointing).
