@@ -86,7 +86,7 @@ int run_path(const PathArgs& a) {
   const PathUncertainty& u = bp.survey;
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, path_to_csv(stations, bp)}};
   if (!a.per_source.empty()) files.emplace_back(a.per_source, path_sources_to_csv(stations, u));
-  if (!a.fixes_out.empty()) files.emplace_back(a.fixes_out, path_fixes_to_csv(fixes, *bp.fused));
+  if (!a.fixes_out.empty()) files.emplace_back(a.fixes_out, fix_verdicts_to_csv(fixes, *bp.fused));
   if (!a.report.empty()) {
     ReportInput r;
     r.title = "hddcal bore path report";

@@ -8,6 +8,7 @@
 #include "hddcal/core/errors.hpp"
 #include "format.hpp"
 #include "hddcal/io/io.hpp"
+#include "hddcal/io/path_fixes.hpp"
 #include "hddcal/io/plausibility.hpp"
 #include "site_option.hpp"
 #include "hddcal/output/report.hpp"
@@ -19,8 +20,9 @@ namespace hddcal::cli {
 namespace {
 
 struct TrackArgs {
-  std::string input, calibration, output, report, truth;
-  std::vector<double> moment, positions, initial;
+  std::string input, calibration, output, report, truth, fixes_out;
+  std::vector<double> moment, positions, initial, coil_position;
+  std::optional<double> md, coil_sigma, declination;
   std::string reference;
   SiteArgs site;
   TrackRunOptions o;
@@ -28,6 +30,36 @@ struct TrackArgs {
 
 /// The pipeline's options from the arguments: the moment, the magnetometer positions (three
 /// numbers each), the first guess, the Earth-field reference.
+/// The fix for a bore path of --fixes-out: --md, --coil-position, --coil-sigma and the
+/// declination (--declination, or the REFERENCE.json's or the site's).
+std::optional<StationFixOptions> station_fix_options(const TrackArgs& a) {
+  if (a.fixes_out.empty()) {
+    refuse_unused({{"--md", a.md.has_value()}, {"--coil-position", !a.coil_position.empty()},
+                   {"--coil-sigma", a.coil_sigma.has_value()}, {"--declination", a.declination.has_value()}},
+                  "without --fixes-out");
+    return std::nullopt;
+  }
+  if (!a.md || a.coil_position.size() != 3)
+    throw ArgumentError("--fixes-out: give the unit's --md and the coil's surveyed --coil-position N,E,TVD (m)");
+  const TakenReference r = take_reference(a.reference, a.site);
+  if (a.declination && r.declination_deg)
+    throw ArgumentError("--declination: the reference gives the declination already");
+  if (!a.declination && !r.declination_deg)
+    throw ArgumentError("--fixes-out: the fix is in true north: give --declination DEG, or --reference REFERENCE.json "
+                        "or --site/--date");
+  StationFixOptions f;
+  f.md_m = *a.md;
+  f.coil_N = Eigen::Vector3d(a.coil_position[0], a.coil_position[1], a.coil_position[2]);
+  f.coil_sigma_m = a.coil_sigma.value_or(0.0);
+  f.declination_rad = deg2rad(a.declination ? *a.declination : *r.declination_deg);
+  try {
+    f.validate();
+  } catch (const ArgumentError& e) {
+    throw ArgumentError(fmt::format("--fixes-out: {}", e.what()));
+  }
+  return f;
+}
+
 TrackRunOptions run_options(const TrackArgs& a) {
   TrackRunOptions o = a.o;
   if (a.moment.size() == 3) {
@@ -60,8 +92,9 @@ void check_positions(const TrackArgs& a, std::size_t mags) {
 }
 
 int run_track(const TrackArgs& a) {
-  check_outputs({a.input, a.calibration, a.truth}, {a.output, a.report});
+  check_outputs({a.input, a.calibration, a.truth}, {a.output, a.report, a.fixes_out});
   const TrackRunOptions o = run_options(a);  // options refused before any reading
+  const std::optional<StationFixOptions> fix = station_fix_options(a);
   set_current_input(a.input);
   std::optional<Calibration> cal;
   if (!a.calibration.empty()) cal = read_calibration(a.calibration);
@@ -84,6 +117,7 @@ int run_track(const TrackArgs& a) {
                                                   run.from_log ? "log" : "recording", run.epochs.size()));
   }
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, tracking_to_csv(run)}};
+  if (fix) files.emplace_back(a.fixes_out, path_fixes_to_csv({station_fix(run, *fix)}));
   if (!a.report.empty()) {
     ReportInput in;
     in.title = "hddcal tracking report: " + run.source;
@@ -131,6 +165,16 @@ Action add_track(CLI::App& app) {
   app.add_option("-o,--output", a->output, "positions (CSV)")->required();
   app.add_option("--report", a->report, "also write a report (HTML): positions, and error or correction against range");
   app.add_option("--truth", a->truth, "true coil positions (JSON array of north_m, east_m, down_m) for the report's errors");
+  const char* f = "A fix for path --fixes (the unit at one station, a surveyed coil)";
+  app.add_option("--fixes-out", a->fixes_out,
+                 "also write the run as one coil fix (FIXES.csv, docs/formats.md): the ok epochs' mean, in true north")
+      ->group(f);
+  app.add_option("--md", a->md, "the unit's md while the coil was located (the stations' units: m)")->group(f);
+  app.add_option("--coil-position", a->coil_position, "the coil's surveyed position N,E,TVD in the path's frame (m)")
+      ->group(f)->delimiter(',')->expected(3);
+  app.add_option("--coil-sigma", a->coil_sigma, "the coil position's 1σ per axis (m; default 0)")->group(f)->check(non_negative());
+  app.add_option("--declination", a->declination, "the site's declination (deg, east +), where no REFERENCE.json or site gives it")
+      ->group(f);
   return [a]() { return run_track(*a); };
 }
 

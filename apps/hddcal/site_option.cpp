@@ -94,6 +94,7 @@ TakenReference take_reference(const std::string& reference, const SiteArgs& site
     if (site->field_sigma_nT) t.field_sigma_nT = *site->field_sigma_nT;
     if (site->dip_sigma_rad) t.dip_sigma_deg = rad2deg(*site->dip_sigma_rad);
     if (site->declination_sigma_rad) t.declination_sigma_deg = rad2deg(*site->declination_sigma_rad);
+    t.declination_deg = rad2deg(site->declination_rad);
   }
   return t;
 }

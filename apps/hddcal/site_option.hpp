@@ -38,6 +38,7 @@ SiteReference site_reference_of(const SiteArgs& args);
 struct TakenReference {
   std::optional<double> field_nT, dip_deg;
   std::optional<double> field_sigma_nT, dip_sigma_deg, declination_sigma_deg;
+  std::optional<double> declination_deg;  ///< a site's or a REFERENCE.json's (not TOTAL,DIP)
 };
 /// `--reference` as TOTAL_nT,DIP_deg or a REFERENCE.json path, or --site/--date (one of them;
 /// ArgumentError for both); none when neither is given. A total field in µT is refused.

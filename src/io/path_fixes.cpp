@@ -80,6 +80,21 @@ std::vector<PathFix> parse_path_fixes(std::string_view text, const std::string& 
   return out;
 }
 
+std::string path_fixes_to_csv(const std::vector<PathFix>& fixes) {
+  std::string csv =
+      "md,coil_north_m,coil_east_m,coil_tvd_m,coil_sigma_m,rel_north_m,rel_east_m,rel_down_m,sigma_north_m,"
+      "sigma_east_m,sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2\n";
+  for (const auto& f : fixes) {
+    const Eigen::Matrix3d& C = f.rel_covariance_N;
+    // {} is the shortest text that reads back as the same double.
+    csv += fmt::format("{},{:.6f},{:.6f},{:.6f},{},{:.6f},{:.6f},{:.6f},{},{},{},{},{},{}\n",
+                       f.md_text.empty() ? fmt::format("{}", f.md_m) : f.md_text, f.coil_N[0], f.coil_N[1],
+                       f.coil_N[2], f.coil_sigma_m, f.rel_N[0], f.rel_N[1], f.rel_N[2], std::sqrt(C(0, 0)),
+                       std::sqrt(C(1, 1)), std::sqrt(C(2, 2)), C(0, 1), C(0, 2), C(1, 2));
+  }
+  return csv;
+}
+
 std::vector<PathFix> read_path_fixes(const std::filesystem::path& path, const StationUnits& units) {
   return parse_path_fixes(csv::read_csv_text(path, kMaxFixesBytes), path.string(), units);
 }

@@ -53,8 +53,8 @@ std::string path_to_csv(const std::vector<BoreStation>& stations, const BorePath
   return out;
 }
 
-std::string path_fixes_to_csv(const std::vector<PathFix>& fixes, const FusedPath& fused) {
-  if (fused.fixes.size() != fixes.size()) throw ArgumentError("path_fixes_to_csv: one verdict per fix is needed");
+std::string fix_verdicts_to_csv(const std::vector<PathFix>& fixes, const FusedPath& fused) {
+  if (fused.fixes.size() != fixes.size()) throw ArgumentError("fix_verdicts_to_csv: one verdict per fix is needed");
   std::string out = "md,coil_north_m,coil_east_m,coil_tvd_m,used,normalised_residual,chi2_probability,residual_north_m,"
                     "residual_east_m,residual_down_m,residual_sigma_north_m,residual_sigma_east_m,residual_sigma_down_m\n";
   for (std::size_t f = 0; f < fixes.size(); ++f) {

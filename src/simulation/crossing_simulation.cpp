@@ -9,6 +9,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "hddcal/io/path_fixes.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
 #include "hddcal/navigation/tracking/fix_uncertainty.hpp"
 #include "hddcal/navigation/tracking/tracking.hpp"
@@ -111,18 +112,6 @@ std::vector<std::size_t> coil_stations(const CrossingSpec& s, const std::vector<
   return out;
 }
 
-std::string fixes_csv_of(const std::vector<PathFix>& fixes) {
-  std::string csv =
-      "md,coil_north_m,coil_east_m,coil_tvd_m,coil_sigma_m,rel_north_m,rel_east_m,rel_down_m,sigma_north_m,"
-      "sigma_east_m,sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2\n";
-  for (const auto& f : fixes) {
-    const Eigen::Matrix3d& C = f.rel_covariance_N;
-    csv += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n",
-                       f.md_text, f.coil_N[0], f.coil_N[1], f.coil_N[2], f.coil_sigma_m, f.rel_N[0], f.rel_N[1],
-                       f.rel_N[2], std::sqrt(C(0, 0)), std::sqrt(C(1, 1)), std::sqrt(C(2, 2)), C(0, 1), C(0, 2), C(1, 2));
-  }
-  return csv;
-}
 
 /// The coils beside stations `at`: each located by the tracker in magnetic N from the true
 /// pose, then turned to true north and by the station's surveyed orientation error (δI about
@@ -239,7 +228,7 @@ SimulatedCrossing simulate_crossing(const CrossingSpec& s) {
       throw ArgumentError(fmt::format("crossing: there is no fix {} to misplace ({} fixes)", s.bad_fix, out.fixes.size()));
     out.fixes[static_cast<std::size_t>(s.bad_fix)].coil_N.y() += s.bad_fix_east_m;
   }
-  out.fixes_csv = fixes_csv_of(out.fixes);
+  out.fixes_csv = path_fixes_to_csv(out.fixes);
   out.model_csv = crossing_model_csv(s);
   out.reference_json = reference_json_of(out.reference);
   out.truth_json = crossing_truth_json(s, e, entry, out, truth);

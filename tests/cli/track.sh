@@ -52,4 +52,42 @@ for a, b in zip(none, own):
     assert float(a["sigma_north_m"]) > 5 * float(b["sigma_north_m"]), (a["sigma_north_m"], b["sigma_north_m"])
 PY
 then ok; else ko "track without its calibration"; fi
+
+# The run as one fix for path --fixes (--fixes-out): the ok epochs' mean turned from magnetic to
+# true north by the declination (5°), their mean covariance turned likewise, at full precision;
+# path reads it back.
+"$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/pos5.csv" --coil-noise 0.02 \
+  --fixes-out "$tmp/fix.csv" --md 153.6 --coil-position 12.31,150.02,0 --coil-sigma 0.02 --declination 5
+if /usr/bin/python3 - "$tmp/pos5.csv" "$tmp/fix.csv" <<'PY'
+import csv, math, sys
+import numpy as np
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["quality"] == "ok"]
+f = list(csv.DictReader(open(sys.argv[2])))
+assert len(f) == 1 and float(f[0]["md"]) == 153.6 and float(f[0]["coil_sigma_m"]) == 0.02
+d = math.radians(5.0)
+T = np.array([[math.cos(d), -math.sin(d), 0], [math.sin(d), math.cos(d), 0], [0, 0, 1]])
+mean = np.mean([[float(r["north_m"]), float(r["east_m"]), float(r["down_m"])] for r in rows], axis=0)
+def cov(r, p=""):
+    n, e, dn = (float(r[p + k]) for k in ("sigma_north_m", "sigma_east_m", "sigma_down_m"))
+    ne, nd, ed = (float(r[k]) for k in ("cov_ne_m2", "cov_nd_m2", "cov_ed_m2"))
+    return np.array([[n * n, ne, nd], [ne, e * e, ed], [nd, ed, dn * dn]])
+rel = np.array([float(f[0][k]) for k in ("rel_north_m", "rel_east_m", "rel_down_m")])
+assert np.max(np.abs(rel - T @ mean)) < 2e-6, (rel, T @ mean)
+C = T @ np.mean([cov(r) for r in rows], axis=0) @ T.T
+assert np.max(np.abs(cov(f[0]) - C)) < 1e-9 * np.max(np.abs(C)), (cov(f[0]), C)
+PY
+then ok; else ko "track --fixes-out"; fi
+printf 'md,inclination_deg,azimuth_true_deg\n0,90,90\n100,90,90\n200,90,90\n' > "$tmp/line.csv"
+set +e; "$bin" path "$tmp/line.csv" --reference "$data/hdd/reference.json" --model "$data/iscwsa/mwd-rev5.example-1.model.csv" \
+  -o "$tmp/p.csv" --fixes "$tmp/fix.csv" > /dev/null 2> "$tmp/err.txt"; rc=$?; set -e
+# The example's coil is not beside this made-up line: a verdict (exit 0) or the refusal of a fix
+# that disagrees (exit 3), never a file path cannot read (exit 2).
+if [ "$rc" = 0 ] || { [ "$rc" = 3 ] && grep -q "coil fixes disagree" "$tmp/err.txt"; }; then ok
+else ko "path reading track's fix: rc $rc $(cat "$tmp/err.txt")"; fi
+# Without an ok epoch there is no fix: one line, exit 3 (the unit-b calibration: every epoch
+# magnetometers_disagree).
+set +e; "$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/calb.json" -o "$tmp/nf.csv" --fixes-out "$tmp/nf.fix.csv" \
+  --md 10 --coil-position 0,0,0 --declination 0 2> "$tmp/err.txt"; rc=$?; set -e
+if [ "$rc" = 3 ] && grep -q "no epoch of 20 is ok" "$tmp/err.txt" && [ ! -e "$tmp/nf.csv" ] && [ ! -e "$tmp/nf.fix.csv" ]; then ok
+else ko "no ok epoch: rc $rc $(cat "$tmp/err.txt")"; fi
 finish

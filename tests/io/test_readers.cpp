@@ -7,6 +7,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/bha_json.hpp"
+#include "hddcal/io/path_fixes.hpp"
 #include "hddcal/io/plausibility.hpp"
 #include "hddcal/io/sample_log.hpp"
 #include "hddcal/io/tracking_log.hpp"
@@ -133,3 +134,32 @@ TEST(Readers, SampleLogStreamsWhatWasWritten) {
 }
 
 }  // namespace hddcal
+
+// FIXES.csv written and read back (a round trip): every fix the same, its covariance to the
+// last bits of its σ (written as √C_ii and read back squared: 1e-15 relative), so that a
+// covariance of millimetres, the closest and best fixes', stays positive definite; md as
+// written, coil σ kept.
+TEST(Readers, PathFixesRoundTrip) {
+  std::vector<hddcal::PathFix> fixes(3);
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    auto& f = fixes[i];
+    f.md_m = 153.6 * static_cast<double>(i + 1);
+    f.coil_N = Eigen::Vector3d(12.31, 150.02 + i, -0.5);
+    f.coil_sigma_m = 0.02;
+    f.rel_N = Eigen::Vector3d(-2.382164, 3.000123 * i, -15.000456);
+    const double s = 1e-4 * std::pow(10.0, static_cast<double>(i));  // 0.1 mm to 1 cm
+    Eigen::Matrix3d A;
+    A << 1.0, 0.3, -0.2, 0.0, 0.9, 0.1, 0.0, 0.0, 0.5;
+    f.rel_covariance_N = s * s * A * A.transpose();
+  }
+  const auto back = hddcal::parse_path_fixes(hddcal::path_fixes_to_csv(fixes), "roundtrip", {});
+  ASSERT_EQ(back.size(), fixes.size());
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    EXPECT_EQ(back[i].md_m, fixes[i].md_m);
+    EXPECT_EQ(back[i].coil_sigma_m, fixes[i].coil_sigma_m);
+    EXPECT_LE((back[i].coil_N - fixes[i].coil_N).cwiseAbs().maxCoeff(), 5e-7);  // µm
+    EXPECT_LE((back[i].rel_N - fixes[i].rel_N).cwiseAbs().maxCoeff(), 5e-7);
+    const Eigen::Matrix3d& C = fixes[i].rel_covariance_N;
+    EXPECT_LE((back[i].rel_covariance_N - C).cwiseAbs().maxCoeff(), 1e-14 * C.cwiseAbs().maxCoeff()) << i;
+  }
+}

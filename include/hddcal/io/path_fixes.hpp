@@ -20,4 +20,10 @@ namespace hddcal {
 std::vector<PathFix> parse_path_fixes(std::string_view text, const std::string& source, const StationUnits& units);
 std::vector<PathFix> read_path_fixes(const std::filesystem::path& path, const StationUnits& units);
 
+/// FIXES.csv of `fixes`, the columns parse_path_fixes reads (md as written where a fix has its
+/// text, else in m; coil_sigma_m always): positions to the µm, σ and covariances as the
+/// shortest text that reads back as the same double, so that what is read back is the same
+/// fix and its covariance stays positive definite however small.
+std::string path_fixes_to_csv(const std::vector<PathFix>& fixes);
+
 }  // namespace hddcal

@@ -19,7 +19,7 @@ std::string path_to_csv(const std::vector<BoreStation>& stations, const BorePath
 /// The fixes' verdicts (formats.md, `path --fixes-out`): per fix md, the coil's position,
 /// used (1) or left out (0), the normalised residual √(rᵀC⁻¹r) with its χ²(3) tail probability,
 /// the residual (N, E, down; m) and its σ.
-std::string path_fixes_to_csv(const std::vector<PathFix>& fixes, const FusedPath& fused);
+std::string fix_verdicts_to_csv(const std::vector<PathFix>& fixes, const FusedPath& fused);
 
 /// SOURCES.csv: per station and error source the covariance (md,source,nn,ee,vv,ne,nv,ev;
 /// m²), a TOTAL row per station. The path must carry the sources' covariances.

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
@@ -176,6 +177,47 @@ TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, co
       },
       read);
   return run;
+}
+
+void StationFixOptions::validate() const {
+  if (!std::isfinite(md_m) || md_m < 0) throw ArgumentError("station fix: the md must be a finite number ≥ 0");
+  if (!coil_N.allFinite()) throw ArgumentError("station fix: the coil's position must be finite");
+  if (!(coil_sigma_m >= 0) || !std::isfinite(coil_sigma_m)) throw ArgumentError("station fix: the coil's σ must be ≥ 0");
+  if (!std::isfinite(declination_rad)) throw ArgumentError("station fix: the declination must be finite");
+}
+
+PathFix station_fix(const TrackRun& run, const StationFixOptions& o) {
+  o.validate();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  int n = 0;
+  std::string why;
+  for (const auto& e : run.epochs) {
+    if (!e.uncertainty)
+      throw InconsistentError(fmt::format("{}: the fixes have no σ (give the noise, or a calibration that estimated it)",
+                                          run.source));
+    if (!e.quality.ok()) {
+      if (why.empty()) why = fmt::format("epoch {}: {}", e.epoch, e.quality.detail());
+      continue;
+    }
+    sum += e.fix.position_N;
+    cov += e.uncertainty->covariance_N;
+    ++n;
+  }
+  if (n == 0)
+    throw InconsistentError(fmt::format("{}: no epoch of {} is ok, so the coil gives no fix ({})", run.source,
+                                        run.epochs.size(), excerpt(why, 200)));
+  // Magnetic to true north: a vector at magnetic azimuth A lies at true azimuth A + D.
+  const Eigen::Matrix3d T = Eigen::AngleAxisd(o.declination_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  PathFix f;
+  f.md_m = o.md_m;
+  f.md_text = fmt::format("{}", o.md_m);
+  f.source = run.source;
+  f.coil_N = o.coil_N;
+  f.coil_sigma_m = o.coil_sigma_m;
+  f.rel_N = T * (sum / n);
+  f.rel_covariance_N = T * (cov / n) * T.transpose();
+  return f;
 }
 
 std::vector<double> fix_errors(const TrackRun& run, const std::vector<Eigen::Vector3d>& truth_N) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hddcal/core/calibration.hpp"
+#include "hddcal/core/path_fix.hpp"
 #include "hddcal/io/plausibility.hpp"
 #include "hddcal/io/sensor_log.hpp"
 #include "hddcal/navigation/tracking/demodulation.hpp"
@@ -64,6 +65,25 @@ struct TrackRun {
   bool from_log = false;  ///< a raw tracking log (samples, frequency per epoch)
   std::vector<TrackedEpoch> epochs;
 };
+
+/// What turns a run at one station into a fix for a bore path (FIXES.csv, path fusion).
+struct StationFixOptions {
+  double md_m = 0.0;                                 ///< the unit's md while the coil was located (m)
+  Eigen::Vector3d coil_N = Eigen::Vector3d::Zero();  ///< the coil's surveyed position: true N, E, TVD (m)
+  double coil_sigma_m = 0.0;                         ///< its 1σ per axis (m; 0: exact)
+  double declination_rad = 0.0;                      ///< true = magnetic + declination (rad)
+  /// Throws ArgumentError for a value not finite, an md or σ below 0.
+  void validate() const;
+};
+
+/// The run's fix for a bore path: the epochs whose quality is ok (FixAssessment::ok), their
+/// mean position relative to the unit turned from magnetic to true north by the declination,
+/// with the mean of their covariances, turned likewise. The epochs of one station share its
+/// orientation and the calibration, whose errors dominate a fix at 10–40 m and do not average
+/// out: the mean covariance, not the mean's, is the fix's (a conservative σ where the noise
+/// would average). Throws InconsistentError naming the reasons when no epoch is ok, or when
+/// the run has no σ.
+PathFix station_fix(const TrackRun& run, const StationFixOptions& options);
 
 /// Tracks every row of a tracking recording (acc, magK, coilK columns). Throws ArgumentError
 /// for options the recording cannot serve (fewer magnetometer positions than magnetometers, a
