@@ -59,9 +59,12 @@ int run_path(const PathArgs& a) {
   if (a.reference.empty() == !a.site.given())
     throw ArgumentError("give the site's reference: --reference REFERENCE.json, or --site and --date");
   const SiteReference ref = a.site.given() ? site_reference_of(a.site) : read_site_reference(a.reference);
-  ErrorModel model = read_error_model(a.model, !a.as_printed);
-  const std::string info = a.model_info.empty() ? existing_model_info_beside(a.model) : a.model_info;
+  if (a.model.empty()) refuse_unused({{"--model-info", !a.model_info.empty()}, {"--as-printed", a.as_printed}}, "without --model");
+  // Without --model the ISCWSA MWD Rev5 model compiled in.
+  ErrorModel model = a.model.empty() ? builtin_rev5_model() : read_error_model(a.model, !a.as_printed);
+  const std::string info = a.model_info.empty() && !a.model.empty() ? existing_model_info_beside(a.model) : a.model_info;
   if (!info.empty()) model.info = read_error_model_info(info);
+  const std::string model_name = a.model.empty() ? std::string("built-in") : a.model;
   StationUnits units, plan_units;
   const std::vector<BoreStation> stations = read_bore_stations(a.stations, ref, &units);
   std::vector<BoreStation> plan;
@@ -93,7 +96,7 @@ int run_path(const PathArgs& a) {
     r.generated = generated_line("path");
     r.path = report_path_data(stations, bp,
                               fmt::format("{} with {}", std::filesystem::path(a.stations).filename().string(),
-                                          model.info.name.empty() ? std::filesystem::path(a.model).filename().string()
+                                          model.info.name.empty() ? std::filesystem::path(model_name).filename().string()
                                                                   : model.info.name),
                               fixes);
     files.emplace_back(a.report, report_html(r));
@@ -101,8 +104,8 @@ int run_path(const PathArgs& a) {
   write_outputs(files);
 
   for (const auto& t : model.terms)
-    if (!t.erratum.empty()) fmt::print("note: {} line {}: {}\n", a.model, t.line, t.erratum);
-  fmt::print("model {}{}: {} terms; first course {}, tortuosity {:.6g} rad/m\n", a.model,
+    if (!t.erratum.empty()) fmt::print("note: {} line {}: {}\n", model_name, t.line, t.erratum);
+  fmt::print("model {}{}: {} terms; first course {}, tortuosity {:.6g} rad/m\n", model_name,
              model.info.name.empty() ? "" : " (" + model.info.name + ")", model.terms.size(),
              o.uncertainty.first_course == FirstCourse::WholeCourse ? "whole (Rev5)" : "half (Rev4)",
              o.uncertainty.tortuosity_rad_per_m);
@@ -120,7 +123,7 @@ Action add_path(CLI::App& app) {
   auto a = std::make_shared<PathArgs>();
   app.add_option("stations", a->stations, "survey stations: md,inclination_deg,azimuth_true_deg, or a survey result with md_m")
       ->required();
-  app.add_option("--model", a->model, "error model, OWSG table layout (CSV)")->required();
+  app.add_option("--model", a->model, "error model, OWSG table layout (CSV); default: the ISCWSA MWD Rev5 model built in");
   app.add_option("--reference", a->reference, "site reference data (JSON); or --site and --date");
   add_site_options(app, a->site, false);
   app.add_option("-o,--output", a->output, "positions and covariances per station (CSV)")->required();

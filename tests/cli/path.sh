@@ -82,6 +82,20 @@ for a, b in zip(s, p):
 PY
 then ok; else ko "survey result as stations"; fi
 
+# Without --model the ISCWSA MWD Rev5 model built in: the same path as the Rev5 example's table.
+"$bin" path "$data/mwd-rev5.example-1.wellpath.csv" --reference "$data/mwd-rev5.example-1.reference.json" -o "$tmp/nomodel.csv" > "$tmp/nomodel.out"
+"$bin" path "$data/mwd-rev5.example-1.wellpath.csv" --reference "$data/mwd-rev5.example-1.reference.json" \
+  --model "$data/mwd-rev5.example-1.model.csv" -o "$tmp/withmodel.csv" > /dev/null
+if grep -q "^model built-in (ISCWSA MWD Rev5): 35 terms" "$tmp/nomodel.out" && /usr/bin/python3 - "$tmp/nomodel.csv" "$tmp/withmodel.csv" <<'PY'
+import csv, sys
+a, b = (list(csv.DictReader(open(f))) for f in sys.argv[1:3])
+assert len(a) == len(b)
+for x, y in zip(a, b):
+    for k in ("north_m", "east_m", "tvd_m", "nn_m2", "ee_m2", "vv_m2"):
+        assert abs(float(x[k]) - float(y[k])) <= 1e-6 * max(1.0, abs(float(y[k]))), (k, x[k], y[k])
+PY
+then ok; else ko "path without --model"; fi
+
 # Bad inputs: one line naming the file (line, column), exit 2, no output.
 bad() {  # name, expected text, args...
   local name=$1 text=$2; shift 2
