@@ -210,8 +210,9 @@ Array step_column(const Recording& r, F f) {
 
 // ---- survey and track results ---------------------------------------------------------------
 
-/// The interference estimate as a dict: mode, terms (name, unit, value, sigma, prior_sigma,
-/// determined, why), field_H_nT per magnetometer, stations_rejected, notes.
+/// The interference estimate as a dict: mode, terms (name, unit, value, sigma,
+/// sigma_calibration, prior_sigma, determined, why), field_H_nT per magnetometer,
+/// stations_rejected, notes.
 py::dict interference_dict(const InterferenceEstimate& e) {
   py::dict d;
   d["mode"] = to_string(e.mode);
@@ -219,6 +220,7 @@ py::dict interference_dict(const InterferenceEstimate& e) {
   for (const auto& t : e.terms) {
     py::dict x;
     x["name"] = t.name, x["unit"] = t.unit, x["value"] = t.value, x["sigma"] = t.sigma;
+    x["sigma_calibration"] = t.sigma_calibration;
     x["prior_sigma"] = t.prior_sigma, x["determined"] = t.determined, x["why"] = t.why;
     terms.append(x);
   }
