@@ -130,6 +130,7 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
   } catch (const ArgumentError&) {
     if (options.acc_sigma_mg > 0 || options.mag_sigma_nT > 0) throw;
   }
+  std::optional<Calibration> grown;  // the calibration with its covariance grown by the run's misfit
   if (options.interference.mode != InterferenceMode::Off) {
     InterferenceOptions io = options.interference;
     // The noise the stations' σ use; the magnetometers' largest where they differ.
@@ -149,9 +150,18 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
       }
     run.interference = estimate_interference(log.triads, housing_readings(log, rows, cal), reference_prior(options), io,
                                              row_labels(log));
-    // A misfit beyond the noise (a calibration a little off) grows the stations' noise by it.
+    // A misfit beyond the noise (a calibration a little off) grows the stations' whole error
+    // budget by it (a Birge ratio): the noise, and the calibration's covariance (k = 2σ off:
+    // the corrected azimuths' 2σ coverage 83.5 → 91 %; docs/results.md).
     if (noise)
       for (std::size_t k = 0; k < noise->size(); ++k) (*noise)[k] *= run.interference.noise_scale[k];
+    if (cal) {
+      grown = *cal;
+      for (std::size_t k = 0; k < log.triads.size(); ++k)
+        for (auto& t : grown->triads)
+          if (t.triad.name == log.triads[k].name && t.covariance)
+            *t.covariance *= std::pow(run.interference.noise_scale[k], 2);
+    }
   }
   run.options = with_check_sigmas(cal ? with_calibration_references(options.survey, *cal) : options.survey, options,
                                   run.interference, log.triads, noise);
@@ -165,7 +175,7 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
     s.station = survey_station(log.triads, row.readings, cal, corrected);
     if (!run.interference.empty()) s.uncorrected = survey_station(log.triads, row.readings, cal, run.options);
     if (noise) {
-      s.sigma = survey_sigma(log.triads, row.readings, cal, *noise, &run.interference, &row.covariance);
+      s.sigma = survey_sigma(log.triads, row.readings, grown ? &*grown : cal, *noise, &run.interference, &row.covariance);
       if (options.declination_sigma_deg) s.sigma_azimuth_true = std::sqrt(s.sigma->covariance(0, 0) + dec_var);
     }
     run.stations.push_back(std::move(s));

@@ -469,38 +469,49 @@ std::pair<std::vector<double>, std::vector<double>> run_with_calibration_error(d
   std::vector<double> noise;  // grown by the run's misfit beyond the noise, as survey_run does
   for (std::size_t j = 0; j < cal.triads.size(); ++j) noise.push_back(cal.triads[j].noise_sigma * e.noise_scale[j]);
   std::pair<std::vector<double>, std::vector<double>> out;
+  Calibration scaled = cal;  // its covariance grown by the run's misfit, as survey_run does
+  for (std::size_t j = 0; j < scaled.triads.size(); ++j) *scaled.triads[j].covariance *= e.noise_scale[j] * e.noise_scale[j];
   for (std::size_t i = 0; i < readings.size(); ++i) {
     const SurveyStation st = survey_station(log.triads, readings[i], &cal, corrected);
     out.first.push_back(rad2deg(wrap_pi(st.orientation.azimuth - deg2rad(sim.stations[i].azimuth_deg))));
-    out.second.push_back(rad2deg(survey_sigma(log.triads, readings[i], &cal, noise, &e).azimuth));
+    out.second.push_back(rad2deg(survey_sigma(log.triads, readings[i], &scaled, noise, &e).azimuth));
   }
   return out;
 }
 
 }  // namespace
 
-// The estimate with a calibration a little off: within its σ (k = 1) the corrected azimuths'
-// 2σ coverage pooled over 3 headings × 8 seeds lies in 88–99.5 %; far beyond it (k = 40: the
-// magnetometers turned ~1°, offsets moved 200 nT) every run is refused as inconsistent, none
-// answers.
+// The estimate with a calibration a little off: within its σ (k = 1) and twice it (k = 2) the
+// corrected azimuths' 2σ coverage pooled over 3 headings × 8 seeds lies in 88–99.5 % (the
+// runs answered); far beyond it (k = 40: the magnetometers turned ~1°, offsets moved 200 nT)
+// every run is refused as inconsistent, none answers.
 TEST(Interference, MonteCarloWithACalibrationOffItsSigma) {
-  int covered = 0, n = 0, refused = 0, runs = 0;
+  int covered = 0, n = 0, covered2 = 0, n2 = 0, refused = 0, runs = 0;
   for (double heading : {30.0, 90.0, 300.0})
     for (std::uint64_t seed = 1; seed <= 8; ++seed) {
       const auto [err, sigma] = run_with_calibration_error(heading, seed, 1.0);
       for (std::size_t i = 0; i < err.size(); ++i) covered += std::abs(err[i]) <= 2 * sigma[i], ++n;
       ++runs;
       try {
+        const auto [err2, sigma2] = run_with_calibration_error(heading, seed, 2.0);
+        for (std::size_t i = 0; i < err2.size(); ++i) covered2 += std::abs(err2[i]) <= 2 * sigma2[i], ++n2;
+      } catch (const InconsistentError&) {
+      }
+      try {
         run_with_calibration_error(heading, seed, 40.0);
       } catch (const InconsistentError&) {
         ++refused;
       }
     }
-  const double coverage = static_cast<double>(covered) / n;
-  std::printf("calibration within its σ: 2σ coverage %.3f over %d stations; 40σ off: %d of %d runs refused\n", coverage,
-              n, refused, runs);
+  const double coverage = static_cast<double>(covered) / n, coverage2 = static_cast<double>(covered2) / n2;
+  std::printf("calibration within its σ: 2σ coverage %.3f over %d stations; 2σ off: %.3f over %d; 40σ off: %d of %d "
+              "runs refused\n",
+              coverage, n, coverage2, n2, refused, runs);
   EXPECT_GE(coverage, 0.88);
   EXPECT_LE(coverage, 0.995);
+  EXPECT_GE(coverage2, 0.88);
+  EXPECT_LE(coverage2, 0.995);
   EXPECT_EQ(refused, runs);
 }
+
 
