@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "hddcal/core/errors.hpp"
 #include "format.hpp"
+#include "hddcal/io/interference_json.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/io/path_fixes.hpp"
 #include "hddcal/io/plausibility.hpp"
@@ -20,7 +21,7 @@ namespace hddcal::cli {
 namespace {
 
 struct TrackArgs {
-  std::string input, calibration, output, report, truth, fixes_out;
+  std::string input, calibration, output, report, truth, fixes_out, interference;
   std::vector<double> moment, positions, initial, coil_position;
   std::optional<double> md, coil_sigma, declination;
   std::string reference;
@@ -92,14 +93,19 @@ void check_positions(const TrackArgs& a, std::size_t mags) {
 }
 
 int run_track(const TrackArgs& a) {
-  check_outputs({a.input, a.calibration, a.truth}, {a.output, a.report, a.fixes_out});
-  const TrackRunOptions o = run_options(a);  // options refused before any reading
+  check_outputs({a.input, a.calibration, a.truth, a.interference}, {a.output, a.report, a.fixes_out});
+  TrackRunOptions o = run_options(a);  // options refused before any reading
   const std::optional<StationFixOptions> fix = station_fix_options(a);
   set_current_input(a.input);
   std::optional<Calibration> cal;
   if (!a.calibration.empty()) cal = read_calibration(a.calibration);
   const Calibration* c = cal ? &*cal : nullptr;
   TrackRun run;
+  if (!a.interference.empty()) {
+    set_current_input(a.interference);
+    o.interference_H = read_interference_summary(a.interference).field_H_nT;
+    set_current_input(a.input);
+  }
   if (is_tracking_log(a.input)) {
     run = track_log(a.input, c, o, cli_read_options());
     check_positions(a, run.triads.empty() ? 0 : run.triads.size() - 1);
@@ -153,6 +159,9 @@ Action add_track(CLI::App& app) {
       ->check(non_negative());
   app.add_option("--reference", a->reference,
                  "Earth-field QC of each epoch: TOTAL_nT,DIP_deg, or the site's REFERENCE.json");
+  app.add_option("--interference", a->interference,
+                 "the run's interference estimate (survey --interference-out EST.json): its correction of each "
+                 "magnetometer subtracted before the orientation, as the survey did");
   add_site_options(app, a->site, false);
   const char* g = "Tracking logs (time_s column)";
   app.add_option("--coil-frequency", a->o.demodulation.coil_frequency_hz, "the coil's square-wave frequency, Hz")

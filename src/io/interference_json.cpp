@@ -77,6 +77,17 @@ InterferenceSummary parse_interference_summary(std::string_view text, const std:
   const double var = (r * cov * r.transpose()).value();
   if (!std::isfinite(var) || var < 0) throw InputError(source, 0, 0, "'theta.covariance' gives no finite σ");
   s.mean_axial_sigma_nT = std::sqrt(var);
+  if (j.contains("field_H_nT")) {
+    if (!j["field_H_nT"].is_object()) throw InputError(source, 0, 0, "'field_H_nT' must name each magnetometer's correction");
+    for (const auto& [name, v] : j["field_H_nT"].items()) {
+      if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+        throw InputError(source, 0, 0, fmt::format("'field_H_nT.{}' must be three numbers (nT)", csv::excerpt(name)));
+      const Eigen::Vector3d d(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+      if (!d.allFinite() || d.norm() > 1e5)
+        throw InputError(source, 0, 0, fmt::format("'field_H_nT.{}' beyond 100 000 nT", csv::excerpt(name)));
+      s.field_H_nT.emplace_back(name, d);
+    }
+  }
   for (const auto& t : j["terms"])
     if (t.is_object() && t.contains("name") && t["name"].is_string() &&
         t["name"].get<std::string>().ends_with("axial field") && t.contains("determined"))

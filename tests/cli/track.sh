@@ -84,6 +84,39 @@ set +e; "$bin" path "$tmp/line.csv" --reference "$data/hdd/reference.json" --mod
 # that disagrees (exit 3), never a file path cannot read (exit 2).
 if [ "$rc" = 0 ] || { [ "$rc" = 3 ] && grep -q "coil fixes disagree" "$tmp/err.txt"; }; then ok
 else ko "path reading track's fix: rc $rc $(cat "$tmp/err.txt")"; fi
+# The run's interference (track --interference EST.json): the tracking recording's Earth-field
+# readings carry a drill string's field (400/300 nT axial, tens of nT across, in H, put into
+# each magnetometer's sensor frame with the calibration's C_sensor_housing); tracked with the
+# estimate's correction the fixes are the clean ones (within 2 mm), without it metres off.
+/usr/bin/python3 - "$data/paper-unit.tracking.csv" "$tmp/cal.json" "$tmp/interf.csv" "$tmp/est.json" <<'PY'
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1]))); cal = json.load(open(sys.argv[2]))
+dB = {"mag1": [400.0, 30.0, -20.0], "mag2": [300.0, 10.0, 15.0]}
+for m, d in dB.items():
+    C = cal["sensors"][m]["C_sensor_housing"]
+    s = [sum(C[i][j] * d[j] for j in range(3)) for i in range(3)]
+    for r in rows:
+        for i, a in enumerate("xyz"): r[f"{m}_{a}"] = f"{float(r[f'{m}_{a}']) + s[i]:.4f}"
+w = csv.DictWriter(open(sys.argv[3], "w", newline=""), fieldnames=list(rows[0].keys())); w.writeheader(); w.writerows(rows)
+json.dump({"format": "hddcal.interference.v1", "mode": "dual", "theta": {"names": ["a"], "covariance": [[1.0]]},
+           "field_map": {"mag1": [[0], [0], [0]], "mag2": [[0], [0], [0]]}, "field_H_nT": dB,
+           "terms": [{"name": "mag1 axial field", "value": 400.0, "sigma": 1.0, "determined": True}]}, open(sys.argv[4], "w"))
+PY
+"$bin" track "$tmp/interf.csv" --calibration "$tmp/cal.json" -o "$tmp/pos_i.csv" --coil-noise 0.02 --interference "$tmp/est.json"
+"$bin" track "$tmp/interf.csv" --calibration "$tmp/cal.json" -o "$tmp/pos_u.csv" --coil-noise 0.02
+if /usr/bin/python3 - "$tmp/pos.csv" "$tmp/pos_i.csv" "$tmp/pos_u.csv" <<'PY'
+import csv, math, sys
+clean, corr, unc = (list(csv.DictReader(open(f))) for f in sys.argv[1:4])
+d = lambda a, b: math.dist([float(a[k]) for k in ("north_m", "east_m", "down_m")], [float(b[k]) for k in ("north_m", "east_m", "down_m")])
+worst_c = max(d(a, b) for a, b in zip(clean, corr)); worst_u = max(d(a, b) for a, b in zip(clean, unc))
+print(f"interference: corrected fixes within {worst_c:.4f} m of the clean ones, uncorrected {worst_u:.3f} m")
+assert worst_c <= 0.002 and worst_u > 0.05
+PY
+then ok; else ko "track --interference"; fi
+echo '{"format": "hddcal.interference.v1", "mode": "dual", "theta": {"covariance": [[1.0]]}, "field_map": {"mag1": [[0], [0], [0]]}, "field_H_nT": {"mag1": [1, 2, 3]}, "terms": []}' > "$tmp/est1.json"
+set +e; "$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/x.csv" --interference "$tmp/est1.json" 2> "$tmp/err.txt"; rc=$?; set -e
+if [ "$rc" = 64 ] && grep -q "no correction for magnetometer 'mag2'" "$tmp/err.txt" && [ ! -e "$tmp/x.csv" ]; then ok
+else ko "--interference without mag2: rc $rc $(cat "$tmp/err.txt")"; fi
 # Without an ok epoch there is no fix: one line, exit 3 (the unit-b calibration: every epoch
 # magnetometers_disagree).
 set +e; "$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/calb.json" -o "$tmp/nf.csv" --fixes-out "$tmp/nf.fix.csv" \

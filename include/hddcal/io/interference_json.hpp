@@ -2,9 +2,12 @@
 // --interference-out`): what a tool model takes from it.
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace hddcal {
 
@@ -13,6 +16,9 @@ struct InterferenceSummary {
   std::string mode;             ///< auto, dual, msa
   double mean_axial_sigma_nT;   ///< 1σ of the magnetometers' mean axial field (nT)
   bool determined = true;       ///< every magnetometer's axial field determined by the run
+  /// Per magnetometer its correction ΔB_H (nT, housing frame: `field_H_nT`), what the survey
+  /// subtracted from its calibrated readings; empty where the file has none.
+  std::vector<std::pair<std::string, Eigen::Vector3d>> field_H_nT;
 };
 
 /// Reads the summary: σ² = r Σ_θ rᵀ with r the mean over the magnetometers of their field

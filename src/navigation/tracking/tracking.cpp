@@ -172,7 +172,9 @@ CoilFix locate_coil(const std::vector<Triad>& triads, const std::vector<Eigen::V
     throw ArgumentError(fmt::format("tracking: {} magnetometers, {} coil readings and {} positions: one of each per "
                                     "magnetometer is needed",
                                     mags.size(), coil.size(), options.mag_positions_H.size()));
-  const SurveyStation st = survey_station(triads, earth, cal);
+  SurveyOptions corrected;
+  corrected.interference_H = options.interference_H;
+  const SurveyStation st = survey_station(triads, earth, cal, corrected);
   const Eigen::Matrix3d N_H = C_housing_nav(st.orientation).transpose();
   DipoleFit fit;
   fit.m = moment_N;

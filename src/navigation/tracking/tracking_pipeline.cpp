@@ -23,6 +23,25 @@ Eigen::Vector3d moment_of(const TrackRunOptions& o, const std::optional<Eigen::V
   throw InputError(source, line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
 }
 
+/// The interference correction of `o` in the order of `triads` (zero for the accelerometer);
+/// empty without one.
+std::vector<Eigen::Vector3d> interference_in_order(const std::vector<Triad>& triads, const TrackRunOptions& o) {
+  if (o.interference_H.empty()) return {};
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& t : triads) {
+    if (t.kind != TriadKind::Magnetometer) {
+      out.push_back(Eigen::Vector3d::Zero());
+      continue;
+    }
+    const auto it = std::find_if(o.interference_H.begin(), o.interference_H.end(),
+                                 [&](const auto& f) { return f.first == t.name; });
+    if (it == o.interference_H.end())
+      throw ArgumentError(fmt::format("the interference estimate has no correction for magnetometer '{}'", t.name));
+    out.push_back(it->second);
+  }
+  return out;
+}
+
 /// Throws ArgumentError when the options or the calibration cannot serve these triads.
 void check_triads(const std::vector<Triad>& triads, const Calibration* cal, const TrackRunOptions& o) {
   const std::size_t mags = triads.empty() ? 0 : triads.size() - 1;
@@ -45,17 +64,20 @@ FixAssessment assess(const std::vector<Triad>& triads, const std::vector<Eigen::
                      const Calibration& used, const TrackRunOptions& o, const CoilFix& fix, const FixUncertainty* u,
                      const std::optional<FixInputSigma>& sigma) {
   FixAssessment a;
-  if (!has_reference(o.earth_reference)) {
-    a = assess_fix(fix, u, nullptr, o.earth_reference);
+  SurveyOptions reference = o.earth_reference;  // checked after the run's interference correction
+  reference.interference_H = o.tracking.interference_H;
+  if (!has_reference(reference)) {
+    a = assess_fix(fix, u, nullptr, reference);
   } else {
-    const SurveyStation st = survey_station(triads, earth, cal, o.earth_reference);
-    a = assess_fix(fix, u, &st, o.earth_reference);
+    const SurveyStation st = survey_station(triads, earth, cal, reference);
+    a = assess_fix(fix, u, &st, reference);
   }
   if (!cal) a.flags |= static_cast<unsigned>(FixFlag::Uncalibrated);
   std::vector<Eigen::Vector3d> earth_H;
   double mag_noise = 0.0;
   for (std::size_t k = 0; k < triads.size(); ++k) {
-    earth_H.push_back(used.triad(triads[k].name).to_housing(earth[k]));
+    earth_H.push_back(used.triad(triads[k].name).to_housing(earth[k]) -
+                      (o.tracking.interference_H.empty() ? Eigen::Vector3d::Zero() : o.tracking.interference_H[k]));
     if (sigma && triads[k].kind == TriadKind::Magnetometer) mag_noise = std::max(mag_noise, sigma->earth_noise[k]);
   }
   check_magnetometers_agree(a, triads, earth_H, mag_noise);
@@ -112,8 +134,10 @@ void TrackRunOptions::validate() const {
   demodulation.validate();
 }
 
-TrackRun track_recording(const SensorLog& log, const Calibration* cal, const TrackRunOptions& o) {
-  o.validate();
+TrackRun track_recording(const SensorLog& log, const Calibration* cal, const TrackRunOptions& options) {
+  options.validate();
+  TrackRunOptions o = options;
+  o.tracking.interference_H = interference_in_order(log.triads, options);
   if (log.coils.empty() || log.coils.size() != log.triads.size() - 1)
     throw InputError(log.source, 1, 1, "tracking needs acc, mag1…magN and as many coil1…coilN columns");
   check_triads(log.triads, cal, o);
@@ -144,9 +168,10 @@ TrackRun track_recording(const SensorLog& log, const Calibration* cal, const Tra
   return run;
 }
 
-TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, const TrackRunOptions& o,
+TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, const TrackRunOptions& options,
                    const ReadOptions& read) {
-  o.validate();
+  options.validate();
+  TrackRunOptions o = options;
   TrackRun run{path.string(), {}, true, {}};
   bool synchronous = false;
   Calibration uncalibrated;  // without a calibration: the uncalibrated unit's (track_recording)
@@ -155,6 +180,7 @@ TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, co
       [&](const std::vector<Triad>& t, bool has_state) {
         run.triads = t, synchronous = has_state;
         check_triads(t, cal, o);
+        o.tracking.interference_H = interference_in_order(t, options);
         if (!cal) uncalibrated = uncalibrated_unit(t);
       },
       [&](const EpochSamples& s) {

@@ -39,6 +39,11 @@ struct TrackingOptions {
   double ambiguity_chi2 = 9.0;
   /// A fit whose RMS residual exceeds this many coil_noise_nT is a poor fit.
   double poor_fit_sigma = 5.0;
+  /// The drill string's interference per triad (nT, housing frame, the triads' order; empty:
+  /// none), subtracted from the calibrated Earth-field readings before the orientation is
+  /// found, as the survey of the same run subtracted it (a run's estimate,
+  /// InterferenceEstimate::correction); the coil field, a half-difference, carries none.
+  std::vector<Eigen::Vector3d> interference_H;
   /// Throws ArgumentError for magnetometer positions or a first guess that are not finite or
   /// lie beyond 100 m (positions) or 1 km (the guess), a noise that is not > 0, fewer than
   /// one iteration, thresholds that are not finite and > 0.

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hddcal/core/calibration.hpp"
@@ -41,6 +42,10 @@ struct TrackRunOptions {
   double window_s = 0.0;
   /// Also locate every epoch without the calibration (the report's "raw").
   bool raw_fixes = false;
+  /// The run's interference correction by magnetometer name (nT, H; a survey's estimate,
+  /// InterferenceSummary::field_H_nT), set as tracking.interference_H in the input's triads'
+  /// order once they are known; empty: none. A magnetometer it lacks: ArgumentError.
+  std::vector<std::pair<std::string, Eigen::Vector3d>> interference_H;
   /// Throws ArgumentError for an option out of range (the tracking's, a moment not within
   /// (0, 10⁶] A·m², a σ < 0, a reference the checks refuse).
   void validate() const;
