@@ -37,6 +37,29 @@ std::string misspelt_subcommand(CLI::App& app, const std::string& word) {
                      best <= 3 ? fmt::format("; did you mean '{}'?", nearest) : std::string());
 }
 
+/// The library names its own parameters in its messages; the terminal gets the flag beside
+/// each: "give the coil moment" → "give the coil moment (--coil-moment)".
+std::string with_flags(std::string message) {
+  static const std::pair<const char*, const char*> kFlags[] = {
+      {"the coil moment", "--coil-moment"},
+      {"the magnetometer positions", "--mag-positions"},
+      {"a window length", "--window SECONDS"},
+      {"a longer window length", "--window"},
+      {"the site's reference", "--reference, or --site and --date"},
+      {"the non-linear terms", "--nonlinear"},
+  };
+  for (const auto& [phrase, flag] : kFlags) {
+    const std::size_t at = message.find(phrase);
+    if (at == std::string::npos) continue;
+    const std::size_t end = at + std::string_view(phrase).size();
+    if (message.compare(end, 2, " (") == 0 && message.compare(end + 2, 2, "--") == 0) continue;
+    // Within parentheses already: "(the site's reference: --reference, ...)".
+    message.insert(end, end < message.size() && message[end] == ')' ? fmt::format(": {}", flag) : fmt::format(" ({})", flag));
+    break;
+  }
+  return message;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -80,7 +103,7 @@ int main(int argc, char** argv) {
     return cli::kExitUsage;
   }
   auto where = [](const std::string& msg) {
-    return cli::g_input.empty() ? msg : fmt::format("{}: {}", cli::g_input, msg);
+    return with_flags(cli::g_input.empty() ? msg : fmt::format("{}: {}", cli::g_input, msg));
   };
   cli::install_interrupt_handler();
   try {
@@ -89,7 +112,7 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "hddcal: interrupted; no output written\n");
     return cli::interrupt_exit_status();
   } catch (const InputError& e) {
-    fmt::print(stderr, "hddcal: {}\n", e.what());
+    fmt::print(stderr, "hddcal: {}\n", with_flags(e.what()));
     return cli::kExitBadInput;
   } catch (const ObservabilityError& e) {
     fmt::print(stderr, "hddcal: {}\n", where(e.what()));
@@ -101,7 +124,7 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "hddcal: {}\n", where(e.what()));
     return cli::kExitSolver;
   } catch (const ArgumentError& e) {
-    fmt::print(stderr, "hddcal: {}\n", e.what());
+    fmt::print(stderr, "hddcal: {}\n", with_flags(e.what()));
     return cli::kExitUsage;
   } catch (const std::bad_alloc&) {
     fmt::print(stderr, "hddcal: {}\n", where("out of memory: the input or the sizes asked for need more than this machine has"));

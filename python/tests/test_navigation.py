@@ -148,8 +148,9 @@ def test_survey_interference_correction():
     unc = (s["azimuth_uncorrected_deg"] - 90.0 + 180) % 360 - 180
     assert np.sqrt(np.mean(unc**2)) > 0.5 and np.sqrt(np.mean(err**2)) < 0.1
     assert hddcal.survey(readings)["interference"] is None
-    with pytest.raises(hddcal.ArgumentError):
+    with pytest.raises(hddcal.ArgumentError, match="the site's reference") as e:
         hddcal.survey(readings, interference="msa", bha=bha)  # msa needs a reference
+    assert "--" not in str(e.value)  # the library names its parameter, not the CLI's flag
     # The same readings seen through a mag1 turned 3° about the housing's x axis (another
     # unit's calibration): 2600 nT of misfit, 260σ of the noise given. An exception, not a
     # dead interpreter.

@@ -85,8 +85,8 @@ void check_physical(const Calibration& cal, const Recording& rec) {
         if (!(std::abs(t.nonlinearity->coefficients[q]) <= kMaxNonlinearCoefficient))
           throw InputError(rec.source, 0, 0,
                            fmt::format("{}: the fitted non-linearity ({}) has a coefficient of {:.3g}, beyond {:g} of the "
-                                       "field no sensor has: the recording does not support these terms (fewer with "
-                                       "--nonlinear, or more shots)",
+                                       "field no sensor has: the recording does not support these terms (fewer of "
+                                       "the non-linear terms, or more shots)",
                                        t.triad.name, to_string(t.nonlinearity->shape), t.nonlinearity->coefficients[q],
                                        kMaxNonlinearCoefficient));
     for (int a = 0; a < 3; ++a) {

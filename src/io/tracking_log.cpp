@@ -88,7 +88,7 @@ class TrackingLogReader {
     if (!cols_.moment.empty() && cols_.moment.size() != 3)
       throw InputError(source_, h.line, 1, "the coil moment needs all of 'coil_m_n', 'coil_m_e', 'coil_m_d'");
     if (!cols_.epoch && !(window_s_ > 0))
-      throw InputError(source_, h.line, 1, "no epoch column: give --window SECONDS to cut the log into epochs");
+      throw InputError(source_, h.line, 1, "no epoch column: give a window length to cut the log into epochs");
     cols_.triads = h.triads;
     time_column_ = h.time;
     on_header_(h.triads, cols_.coil_state.has_value());

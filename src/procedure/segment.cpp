@@ -384,7 +384,7 @@ Segmentation segment_log(const std::filesystem::path& path, const SegmentOptions
   if (seg.rate_hz * o.window_s < kMinWindowSamples)
     throw InputError(source, 0, 0,
                      fmt::format("the log is sampled at {:.3g} Hz: a {} s window holds fewer than {} samples (segment "
-                                 "needs {:.3g} Hz or more, or a longer --window)",
+                                 "needs {:.3g} Hz or more, or a longer window length)",
                                  seg.rate_hz, o.window_s, kMinWindowSamples, kMinWindowSamples / o.window_s));
   scan.samples = 0;
   IntervalFinder finder(o, scan, seg);

@@ -51,18 +51,18 @@ struct DriftingUnit {
 
 void check_spec(const ThermalSimSpec& s) {
   if (!s.drift.empty() && s.drift.size() != s.unit.triads.size())
-    throw ArgumentError("simulate --thermal: one drift per triad of the unit");
+    throw ArgumentError("thermal simulation: one drift per triad of the unit");
   for (const auto& v : {std::vector<double>{s.reference_c}, s.chamber_c, s.station_c})
     for (double T : v)
       if (!(T >= kMinPlausibleTemperatureC && T <= kMaxPlausibleTemperatureC))
-        throw ArgumentError(fmt::format("simulate --thermal: {:g} °C is outside {:g} … {:g} °C", T,
+        throw ArgumentError(fmt::format("thermal simulation: {:g} °C is outside {:g} … {:g} °C", T,
                                         kMinPlausibleTemperatureC, kMaxPlausibleTemperatureC));
   if (s.shots_per_temperature < 1 || s.stations_per_temperature < 0 || s.chamber_c.empty())
-    throw ArgumentError("simulate --thermal: at least one chamber temperature and one shot per temperature");
+    throw ArgumentError("thermal simulation: at least one chamber temperature and one shot per temperature");
   check_simulated_count(static_cast<double>(s.shots_per_temperature) * static_cast<double>(s.chamber_c.size()),
-                        kMaxSimulatedItems, "simulate --thermal: the chamber's shots");
+                        kMaxSimulatedItems, "thermal simulation: the chamber's shots");
   check_simulated_count(static_cast<double>(s.stations_per_temperature) * static_cast<double>(s.station_c.size()),
-                        kMaxSimulatedItems, "simulate --thermal: the stations");
+                        kMaxSimulatedItems, "thermal simulation: the stations");
 }
 
 nlohmann::ordered_json matrix_json(const Eigen::Matrix3d& m) {

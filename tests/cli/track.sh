@@ -117,6 +117,11 @@ echo '{"format": "hddcal.interference.v1", "mode": "dual", "theta": {"covariance
 set +e; "$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/x.csv" --interference "$tmp/est1.json" 2> "$tmp/err.txt"; rc=$?; set -e
 if [ "$rc" = 64 ] && grep -q "no correction for magnetometer 'mag2'" "$tmp/err.txt" && [ ! -e "$tmp/x.csv" ]; then ok
 else ko "--interference without mag2: rc $rc $(cat "$tmp/err.txt")"; fi
+# The library names its parameters, the CLI adds its flag: a recording without the coil's moment.
+head -3 "$data/paper-unit.tracking.csv" | cut -d, -f1-16 > "$tmp/nomom.csv"
+set +e; "$bin" track "$tmp/nomom.csv" -o "$tmp/x.csv" 2> "$tmp/err.txt"; rc=$?; set -e
+if [ "$rc" = 2 ] && grep -q "nomom.csv:2:1: no coil moment: give the coil moment (--coil-moment) or coil_m_n/e/d columns" "$tmp/err.txt"; then ok
+else ko "no coil moment: rc $rc $(cat "$tmp/err.txt")"; fi
 # Without an ok epoch there is no fix: one line, exit 3 (the unit-b calibration: every epoch
 # magnetometers_disagree).
 set +e; "$bin" track "$data/paper-unit.tracking.csv" --calibration "$tmp/calb.json" -o "$tmp/nf.csv" --fixes-out "$tmp/nf.fix.csv" \

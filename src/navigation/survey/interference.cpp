@@ -247,13 +247,13 @@ ModeUse resolve_mode(InterferenceMode mode, std::size_t magnetometers, bool have
       return {mode, true, false};
     case InterferenceMode::Msa:
       if (!have_reference)
-        throw ArgumentError("interference msa: a reference field is needed (--reference or --site/--date)");
+        throw ArgumentError("interference msa: a reference field is needed (the site's reference)");
       return {mode, false, true};
     case InterferenceMode::Auto:
       if (magnetometers < 2 && !have_reference)
         throw ArgumentError(
             "interference auto: one magnetometer and no reference field: nothing tells the interference "
-            "(give --reference or --site/--date for multi-station analysis)");
+            "(give the site's reference for multi-station analysis)");
       if (magnetometers < 2) return {InterferenceMode::Msa, false, true};
       return {mode, true, have_reference};
     case InterferenceMode::Off: break;
@@ -418,8 +418,8 @@ std::string why_axial(const ModeUse& use, const RunGeometry& g) {
   if (use.difference)
     why = "the magnetometers' difference fixes only the difference of their axial fields";
   if (!use.reference)
-    return why + (why.empty() ? "" : "; ") + "their common part needs the reference field (mode auto or msa with " +
-           "--reference or --site/--date)";
+    return why + (why.empty() ? "" : "; ") + "their common part needs the reference field (mode auto or msa with the site's " +
+           "reference)";
   if (!why.empty()) why += "; ";
   const double within = 90.0 - rad2deg(std::acos(std::min(g.max_axial_cos, 1.0)));
   return why + fmt::format("the axis stays within {:.0f}° of perpendicular to the field at every station, so |B| and "

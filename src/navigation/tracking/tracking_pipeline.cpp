@@ -20,7 +20,7 @@ Eigen::Vector3d moment_of(const TrackRunOptions& o, const std::optional<Eigen::V
                           const std::string& source, std::size_t line) {
   if (o.coil_moment_N) return *o.coil_moment_N;
   if (from_input) return *from_input;
-  throw InputError(source, line, 1, "no coil moment: give --coil-moment or coil_m_n/e/d columns");
+  throw InputError(source, line, 1, "no coil moment: give the coil moment or coil_m_n/e/d columns");
 }
 
 /// The interference correction of `o` in the order of `triads` (zero for the accelerometer);
@@ -46,7 +46,7 @@ std::vector<Eigen::Vector3d> interference_in_order(const std::vector<Triad>& tri
 void check_triads(const std::vector<Triad>& triads, const Calibration* cal, const TrackRunOptions& o) {
   const std::size_t mags = triads.empty() ? 0 : triads.size() - 1;
   if (o.tracking.mag_positions_H.size() < mags)
-    throw ArgumentError(fmt::format("{} magnetometers: give their positions (--mag-positions)", mags));
+    throw ArgumentError(fmt::format("{} magnetometers: give the magnetometer positions", mags));
   if (cal)
     for (const auto& t : triads)
       if (!cal->find(t.name)) throw ArgumentError("the calibration has no triad " + t.name + " of the tracking input");
