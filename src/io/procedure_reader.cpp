@@ -92,6 +92,7 @@ Step procedure_step(const csv::Row& row, const csv::Header& header, const Proced
 }  // namespace
 
 Recording parse_procedure(std::string_view text, const std::string& source, const ReadOptions& options) {
+  options.validate();
   const csv::Table table = csv::parse(text, source);  // header, rows, positions; throws InputError
   const ProcedureColumns c = procedure_columns(table.header, source);
   Recording rec;

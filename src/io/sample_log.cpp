@@ -14,9 +14,15 @@ std::optional<std::size_t> SampleLogHeader::column(std::string_view name) const 
   return static_cast<std::size_t>(it - names.begin());
 }
 
+void SampleLogOptions::validate() const {
+  read.validate();
+  if (kind.empty()) throw ArgumentError("sample log: its kind names it in errors, and must not be empty");
+}
+
 void stream_sample_log(const std::filesystem::path& path, const SampleLogOptions& options,
                        const std::function<void(const SampleLogHeader&)>& on_header,
                        const std::function<void(SampleLogRow&)>& on_sample) {
+  options.validate();
   const std::string source = path.string();
   SampleLogHeader header;
   std::vector<csv::UnitTriad> triads;

@@ -26,6 +26,7 @@ void check_md(const csv::Row& row, std::size_t col, const std::string& source) {
 }  // namespace
 
 SensorLog parse_sensor_log(std::string_view text, const std::string& source, const ReadOptions& options) {
+  options.validate();
   const csv::Table table = csv::parse(text, source);
   const auto& h = table.header;
   SensorLog log;

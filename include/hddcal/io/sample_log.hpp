@@ -48,6 +48,8 @@ struct SampleLogOptions {
   bool check_readings = true;
   /// The limits and the stop flag (ReadOptions::stop: Interrupted).
   ReadOptions read;
+  /// Throws ArgumentError for limits out of range (ReadOptions::validate) or no kind.
+  void validate() const;
 };
 
 /// Streams the sample log at `path`: `on_header` once, then `on_sample` for each row in file

@@ -63,6 +63,7 @@ double SurveyOptions::gravity_limit_mg() const {
 
 SurveyStation survey_station(const std::vector<Triad>& triads, const std::vector<Eigen::Vector3d>& readings,
                              const Calibration* cal, const SurveyOptions& options) {
+  options.validate();
   if (readings.size() != triads.size()) throw ArgumentError("survey: one reading per triad is needed");
   if (!options.interference_H.empty() && options.interference_H.size() != triads.size())
     throw ArgumentError("survey: one interference correction per triad is needed");

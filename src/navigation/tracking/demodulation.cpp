@@ -163,6 +163,7 @@ std::pair<double, double> estimate_square_wave(const EpochSamples& e, const std:
 
 DemodulatedEpoch demodulate_epoch(const std::vector<Triad>& triads, const EpochSamples& e,
                                   const DemodulationOptions& o, const std::string& source) {
+  o.validate();
   std::vector<std::size_t> mags;
   std::size_t acc = triads.size();
   for (std::size_t k = 0; k < triads.size(); ++k) {

@@ -141,6 +141,7 @@ FixUncertainty fix_uncertainty(const std::vector<Triad>& triads, const std::vect
                                const std::vector<Eigen::Vector3d>& coil, const Eigen::Vector3d& moment_N,
                                const Calibration* cal, const TrackingOptions& options, const FixInputSigma& sigma,
                                const CoilFix& fix) {
+  options.validate();
   if (sigma.earth_noise.size() != triads.size() ||
       (!sigma.earth_covariance.empty() && sigma.earth_covariance.size() != triads.size()))
     throw ArgumentError("fix_uncertainty: one Earth-field noise σ per triad is needed");
