@@ -18,7 +18,7 @@ root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
 scanned = ("src", "include", "apps", "python", "docs", "README.md", "tests/data/README.md")
 files = subprocess.check_output(["git", "-C", str(root), "ls-files", *scanned], text=True).split()
 files = [f for f in files if f.endswith((".hpp", ".cpp", ".h", ".py", ".pyi", ".md", ".txt", ".cmake", ".js", ".css"))]
-outside = re.compile(r"\.\./shared|shared/spec|\bshared/(?:examples|geomag|iscwsa|paper|realdata|hooks)\b")
+outside = re.compile(r"\.\./(?:shared|iscwsa|geomag|examples|realdata|paper|spec)\b|shared/spec|\bshared/(?:examples|geomag|iscwsa|paper|realdata|hooks)\b")
 issue = re.compile(r"\b[Ii]ssues? #?\d+")
 folders = ("src", "include", "tests", "docs", "apps", "python", "scripts", "bench", "cmake", "examples")
 path = re.compile(r"(?<![\w./-])((?:%s)/[\w./*-]*[\w*])" % "|".join(folders))

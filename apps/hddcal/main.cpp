@@ -60,20 +60,9 @@ std::string with_flags(std::string message) {
   return message;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+/// Every subcommand with its action.
+void add_subcommands(CLI::App& app, std::map<CLI::App*, hddcal::cli::Action>& actions) {
   using namespace hddcal;
-  // Ceres reports through glog, to stderr by default. The library sets no process-wide log
-  // state (every solve is already SILENT); the CLI keeps what glog would still print (a
-  // solver's warnings) off the terminal: only fatal messages (a failed check, then abort).
-  FLAGS_minloglevel = google::GLOG_FATAL;
-  FLAGS_stderrthreshold = google::GLOG_FATAL;
-  FLAGS_logtostderr = false;
-  CLI::App app{"hddcal: misalignment calibration and navigation of HDD sensor units"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("hddcal ") + hddcal::kVersion);
-  std::map<CLI::App*, cli::Action> actions;
   auto add = [&](const char* name, const char* help, cli::Action (*fn)(CLI::App&)) {
     auto* sub = app.add_subcommand(name, help);
     actions[sub] = fn(*sub);
@@ -89,6 +78,23 @@ int main(int argc, char** argv) {
   add("segment", "find, average and label the static intervals of a continuous log", cli::add_segment);
   add("report", "write the HTML report of a calibration and its procedure", cli::add_report);
   add("demo", "the paper's experiment end to end on a simulated unit", cli::add_demo);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace hddcal;
+  // Ceres reports through glog, to stderr by default. The library sets no process-wide log
+  // state (every solve is already SILENT); the CLI keeps what glog would still print (a
+  // solver's warnings) off the terminal: only fatal messages (a failed check, then abort).
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  FLAGS_stderrthreshold = google::GLOG_FATAL;
+  FLAGS_logtostderr = false;
+  CLI::App app{"hddcal: misalignment calibration and navigation of HDD sensor units"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("hddcal ") + hddcal::kVersion);
+  std::map<CLI::App*, cli::Action> actions;
+  add_subcommands(app, actions);
   // A misspelt subcommand is named with the nearest one (CLI11 would only say the argument
   // was not expected).
   if (argc > 1 && argv[1][0] != '-' && !misspelt_subcommand(app, argv[1]).empty()) {

@@ -50,7 +50,7 @@ struct ReferenceProvenance {
   double decimal_year = 0.0;
   double longitude_deg = 0.0, height_m = 0.0;
 };
-/// The reference as REFERENCE.json (the layout parse_site_reference reads, ../iscwsa's keys),
+/// The reference as REFERENCE.json (the layout parse_site_reference reads, the ISCWSA example's keys),
 /// with its 1σ and the provenance.
 std::string site_reference_to_json(const SiteReference& reference, const ReferenceProvenance& provenance);
 
