@@ -1,8 +1,9 @@
 // Path fusion's cost against the path and the fixes: the ISCWSA MWD Rev5 model (35 terms) along
-// an HDD-like path of n stations 9.6 m apart, a coil fix every n/m stations (m fixes). Issue 25
-// asks ≤ 1 s for 10,000 stations with 100 fixes (the survey's own propagation included). The
-// conditioning costs O(n · m · S) for S systematic terms (the random ones through prefix sums)
-// plus O(m³) for the fixes' covariance, so time grows linearly in n at a fixed m.
+// an HDD-like path of n stations 9.6 m apart, a coil fix every n/m stations (m fixes); the
+// survey's own propagation included. Asked: ≤ 1 s for 10,000 stations with 100 fixes, and for
+// 1,000 fixes. The fusion is a smoother over the stations (a state of d = S + 3 + 2R amplitudes):
+// each pass costs O((n + m) d²), and a clean set of fixes takes three passes (the survey-alone
+// test, the leave-one-out test, the stations), so time grows linearly in n and in m.
 #include <benchmark/benchmark.h>
 
 #include "hdd_path.hpp"

@@ -3,9 +3,8 @@
 #include <fmt/format.h>
 
 #include <Eigen/Cholesky>
-#include <Eigen/LU>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -22,90 +21,96 @@ using Mat3 = Eigen::Matrix3d;
 using Vec3 = Eigen::Vector3d;
 using MatX = Eigen::MatrixXd;
 using VecX = Eigen::VectorXd;
+using Index = Eigen::Index;
 
-/// The path's error model split by propagation: the systematic terms' accumulated errors per
-/// station, the random terms' errors and their prefix sums.
+/// The smoother's state at station k, in the error model's unit-normal amplitudes:
+///   x_k = [α (S: the systematic terms), W_k (3: Σ_i Σ_{j<k} ε_ij e_ij, the random terms' walk, m),
+///          ε_k (R: station k's random amplitudes), ε_{k−1} (R)]
+/// so that station k's position error is δr_k = G_k α + W_k + E*_k ε_k, and from k to k + 1
+///   α' = α,   W' = W + E_k ε_k,   ε' ~ N(0, I) (new),   ε_prev' = ε_k.
+/// ε_{k−1} is kept for a fix between stations k − 1 and k, which sees both stations' amplitudes.
+struct Layout {
+  Index S = 0, R = 0;
+  Index d() const { return S + 3 + 2 * R; }
+  Index walk() const { return S; }
+  Index eps() const { return S + 3; }
+  Index prev() const { return S + 3 + R; }
+};
+
+/// The path's error model per station in that state's terms.
 struct ErrorStructure {
-  std::vector<const PathTermErrors*> sys, rnd;
-  std::vector<MatX> G;      ///< per station k: 3 × S, column i = e*_ik + Σ_{j<k} e_ij (systematic)
-  std::vector<Mat3> P;      ///< P[k] = Σ_i Σ_{j<k} e_ij e_ijᵀ over the random terms (P[n]: all)
+  Layout x;
   std::size_t n = 0;
+  std::vector<MatX> G;        ///< 3 × S: column i = e*_ik + Σ_{j<k} e_ij of systematic term i (m)
+  std::vector<MatX> G_omega;  ///< 3 × S: the systematic terms' ω_ik (rad)
+  std::vector<MatX> E, E_star, E_omega;  ///< 3 × R: the random terms' e_ik, e*_ik (m), ω_ik (rad)
+  std::vector<Mat3> walk_prior;          ///< Cov(W_k) = Σ_{j<k} E_j E_jᵀ (m²)
 };
 
 ErrorStructure structure_of(const std::vector<PathTermErrors>& terms, std::size_t n) {
-  ErrorStructure s;
-  s.n = n;
+  std::vector<const PathTermErrors*> sys, rnd;
   for (const auto& t : terms) {
     if (t.e.size() != n || t.e_star.size() != n || t.omega.size() != n)
       throw ArgumentError("fuse_fixes: the term errors are not of these stations");
-    (t.propagation == Propagation::Random ? s.rnd : s.sys).push_back(&t);
+    (t.propagation == Propagation::Random ? rnd : sys).push_back(&t);
   }
-  const auto S = static_cast<Eigen::Index>(s.sys.size());
-  s.G.assign(n, MatX::Zero(3, S));
-  for (Eigen::Index i = 0; i < S; ++i) {
+  ErrorStructure s;
+  s.n = n;
+  s.x.S = static_cast<Index>(sys.size());
+  s.x.R = static_cast<Index>(rnd.size());
+  s.G.assign(n, MatX(3, s.x.S));
+  s.G_omega.assign(n, MatX(3, s.x.S));
+  for (Index i = 0; i < s.x.S; ++i) {
+    const PathTermErrors& t = *sys[static_cast<std::size_t>(i)];
     Vec3 sum = Vec3::Zero();
     for (std::size_t k = 0; k < n; ++k) {
-      s.G[k].col(i) = sum + s.sys[static_cast<std::size_t>(i)]->e_star[k];
-      sum += s.sys[static_cast<std::size_t>(i)]->e[k];
+      s.G[k].col(i) = sum + t.e_star[k];
+      s.G_omega[k].col(i) = t.omega[k];
+      sum += t.e[k];
     }
   }
-  s.P.assign(n + 1, Mat3::Zero());
-  for (std::size_t k = 0; k < n; ++k) {
-    s.P[k + 1] = s.P[k];
-    for (const auto* t : s.rnd) s.P[k + 1] += t->e[k] * t->e[k].transpose();
-  }
+  s.E.assign(n, MatX(3, s.x.R));
+  s.E_star.assign(n, MatX(3, s.x.R));
+  s.E_omega.assign(n, MatX(3, s.x.R));
+  for (Index i = 0; i < s.x.R; ++i)
+    for (std::size_t k = 0; k < n; ++k) {
+      const PathTermErrors& t = *rnd[static_cast<std::size_t>(i)];
+      s.E[k].col(i) = t.e[k];
+      s.E_star[k].col(i) = t.e_star[k];
+      s.E_omega[k].col(i) = t.omega[k];
+    }
+  s.walk_prior.assign(n, Mat3::Zero());
+  for (std::size_t k = 1; k < n; ++k) s.walk_prior[k] = s.walk_prior[k - 1] + s.E[k - 1] * s.E[k - 1].transpose();
   return s;
 }
 
-/// A linear functional of the random amplitudes ε_ij (3 rows): coefficient e_ij for j < cut,
-/// the explicit vectors x[e][i] at the stations idx[e], zero elsewhere.
-struct RandomFunctional {
-  std::size_t cut = 0;
-  int explicit_count = 0;
-  std::array<std::size_t, 2> idx{};
-  std::array<std::vector<Vec3>, 2> x;
-};
-
-Vec3 coefficient(const RandomFunctional& f, const ErrorStructure& s, std::size_t i, std::size_t j) {
-  if (j < f.cut) return s.rnd[i]->e[j];
-  for (int e = 0; e < f.explicit_count; ++e)
-    if (f.idx[static_cast<std::size_t>(e)] == j) return f.x[static_cast<std::size_t>(e)][i];
-  return Vec3::Zero();
+/// F M: the rows of M (state × anything) carried from station k to k + 1 (E = E_k); the new
+/// station's amplitudes get zero rows (their prior is added by the caller).
+template <class M>
+void carry_rows(M& m, const Layout& x, const MatX& E) {
+  m.middleRows(x.walk(), 3) += E * m.middleRows(x.eps(), x.R);
+  m.middleRows(x.prev(), x.R) = m.middleRows(x.eps(), x.R);
+  m.middleRows(x.eps(), x.R).setZero();
 }
 
-/// E[(Σ f ε)(Σ g ε)ᵀ] for unit-normal independent ε: the shared prefix from P, the rest term by
-/// term at the few stations where either has an explicit coefficient.
-Mat3 random_covariance(const RandomFunctional& f, const RandomFunctional& g, const ErrorStructure& s) {
-  const std::size_t m = std::min({f.cut, g.cut, s.n});
-  Mat3 c = s.P[m];
-  std::array<std::size_t, 4> js{};
-  int nj = 0;
-  for (const RandomFunctional* h : {&f, &g})
-    for (int e = 0; e < h->explicit_count; ++e) {
-      const std::size_t j = h->idx[static_cast<std::size_t>(e)];
-      if (j >= m && std::find(js.begin(), js.begin() + nj, j) == js.begin() + nj) js[static_cast<std::size_t>(nj++)] = j;
-    }
-  for (int q = 0; q < nj; ++q)
-    for (std::size_t i = 0; i < s.rnd.size(); ++i)
-      c += coefficient(f, s, i, js[static_cast<std::size_t>(q)]) * coefficient(g, s, i, js[static_cast<std::size_t>(q)]).transpose();
-  return c;
+/// Fᵀ M: the adjoint's rows carried back from station k + 1 to k (E = E_k).
+template <class M>
+void carry_back_rows(M& m, const Layout& x, const MatX& E) {
+  m.middleRows(x.eps(), x.R) = E.transpose() * m.middleRows(x.walk(), 3) + m.middleRows(x.prev(), x.R);
+  m.middleRows(x.prev(), x.R).setZero();
 }
 
-/// Station k's position error: e_ij for j < k, e*_ik at k.
-RandomFunctional station_functional(const ErrorStructure& s, std::size_t k) {
-  RandomFunctional f;
-  f.cut = k;
-  f.explicit_count = 1;
-  f.idx[0] = k;
-  for (const auto* t : s.rnd) f.x[0].push_back(t->e_star[k]);
-  return f;
+/// Each column of A (3 × c) crossed with v: the move ω × v of v turned by each ω.
+MatX cross_columns(const MatX& A, const Vec3& v) {
+  MatX out(3, A.cols());
+  for (Index c = 0; c < A.cols(); ++c) out.col(c) = Vec3(A.col(c)).cross(v);
+  return out;
 }
 
 /// Where a fix lies on the path: between stations a and a + 1, a fraction w of the course on.
 struct FixPlace {
   std::size_t a = 0;
   double w = 0.0;
-  std::size_t last() const { return w > 0 ? a + 1 : a; }
 };
 
 FixPlace place_of(const std::vector<BoreStation>& st, const PathFix& f) {
@@ -124,12 +129,15 @@ FixPlace place_of(const std::vector<BoreStation>& st, const PathFix& f) {
   return p;
 }
 
-/// A fix's measurement as functionals of the amplitudes: its systematic rows H (3 × S) and its
-/// random functional; δr(md) + ω(md) × rel with both interpolated over the course.
+/// A fix as a measurement of the state at the station where it is taken in (its step: a for a
+/// fix at station a, a + 1 for one between a and a + 1):
+///   z = p_survey(md) + rel − c = H x_step + n,   n ~ N(0, R)
+/// with δr(md) + ω(md) × rel interpolated over the course, (1 − w) at a and w at a + 1:
+///   H = [(1−w) G_a + w G_b + ω_sys × rel,  I,  step-station columns,  previous-station columns].
 struct FixFunctional {
   FixPlace place;
-  MatX H;
-  RandomFunctional r;
+  std::size_t step = 0;
+  MatX H;      ///< 3 × d
   Mat3 noise;  ///< R: the tracker's covariance and the coil's own
   Vec3 z;      ///< p_survey(md) + rel − c
 };
@@ -141,15 +149,19 @@ FixFunctional fix_functional(const ErrorStructure& s, const std::vector<BoreStat
   const std::size_t a = out.place.a, b = a + 1;
   const double w = out.place.w;
   const Vec3& rel = f.rel_N;
-  out.H = (1 - w) * s.G[a] + w * s.G[b];
-  for (std::size_t i = 0; i < s.sys.size(); ++i)
-    out.H.col(static_cast<Eigen::Index>(i)) += ((1 - w) * s.sys[i]->omega[a] + w * s.sys[i]->omega[b]).cross(rel);
-  out.r.cut = a;
-  out.r.explicit_count = w > 0 ? 2 : 1;
-  out.r.idx = {a, b};
-  for (const auto* t : s.rnd) {
-    out.r.x[0].push_back((1 - w) * (t->e_star[a] + t->omega[a].cross(rel)) + w * t->e[a]);
-    out.r.x[1].push_back(w * (t->e_star[b] + t->omega[b].cross(rel)));
+  const Layout& x = s.x;
+  out.H = MatX::Zero(3, x.d());
+  out.H.leftCols(x.S) = (1 - w) * s.G[a] + w * s.G[b] + cross_columns((1 - w) * s.G_omega[a] + w * s.G_omega[b], rel);
+  out.H.middleCols(x.walk(), 3).setIdentity();
+  // station a's amplitudes: (1 − w)(e*_a + ω_a × rel) + w e_a; station b's: w (e*_b + ω_b × rel)
+  const MatX at_a = (1 - w) * (s.E_star[a] + cross_columns(s.E_omega[a], rel)) + w * s.E[a];
+  if (w > 0) {
+    out.step = b;
+    out.H.middleCols(x.eps(), x.R) = w * (s.E_star[b] + cross_columns(s.E_omega[b], rel));
+    out.H.middleCols(x.prev(), x.R) = at_a - s.E[a];  // W_a = W_b − E_a ε_a
+  } else {
+    out.step = a;
+    out.H.middleCols(x.eps(), x.R) = at_a;
   }
   out.noise = f.rel_covariance_N + f.coil_sigma_m * f.coil_sigma_m * Mat3::Identity();
   const PathPoint p = point_at_md(st, position_N, f.md_m);
@@ -171,100 +183,149 @@ void check_fix(const PathFix& f) {
     throw ArgumentError(fmt::format("{}: its covariance is not positive definite", where));
 }
 
-/// The fixes' joint covariance S = Σ_zz + R (3m × 3m).
-MatX fix_covariance(const std::vector<FixFunctional>& fx, const ErrorStructure& s) {
-  const auto m = static_cast<Eigen::Index>(fx.size());
-  MatX S(3 * m, 3 * m);
-  for (Eigen::Index f = 0; f < m; ++f)
-    for (Eigen::Index g = 0; g <= f; ++g) {
-      const auto& F = fx[static_cast<std::size_t>(f)];
-      const auto& Gf = fx[static_cast<std::size_t>(g)];
-      Mat3 c = F.H * Gf.H.transpose() + random_covariance(F.r, Gf.r, s);
-      if (f == g) c += F.noise;
-      S.block<3, 3>(3 * f, 3 * g) = c;
-      S.block<3, 3>(3 * g, 3 * f) = c.transpose();
-    }
-  return S;
-}
-
-std::vector<Eigen::Index> rows_of(const std::vector<std::size_t>& fixes) {
-  std::vector<Eigen::Index> r;
-  for (std::size_t f : fixes)
-    for (Eigen::Index c = 0; c < 3; ++c) r.push_back(3 * static_cast<Eigen::Index>(f) + c);
-  return r;
-}
-
-/// The fixes kept, with S⁻¹ of their rows. S⁻¹ is computed afresh (Cholesky) at every change:
-/// the rank-3 updates of the inverse lose every digit over a few changes where S spans the
-/// survey's metres and the fixes' millimetres (S's condition ~1e8), and leave-one-out norms of
-/// hundreds of metres result. A change is a verdict, so the cost is O(m³) per fix left out.
-class FixSet {
- public:
-  FixSet(const MatX& S_all, const VecX& z_all, std::vector<std::size_t> used) : S_(S_all), z_(z_all), used_(std::move(used)) {
-    refresh();
-  }
-  /// Q = S_UU⁻¹.
-  void refresh() {
-    const auto r = rows_of(used_);
-    Q_ = MatX::Identity(static_cast<Eigen::Index>(r.size()), static_cast<Eigen::Index>(r.size()));
-    if (!r.empty()) Eigen::LLT<MatX>(S_(r, r)).solveInPlace(Q_);
-  }
-  const std::vector<std::size_t>& used() const { return used_; }
-  bool contains(std::size_t f) const { return std::find(used_.begin(), used_.end(), f) != used_.end(); }
-
-  /// Every kept fix's leave-one-out residual against the others: r = (Q_ff)⁻¹ (Q z)_f. Returns
-  /// the position in used() of the least probable one.
-  std::size_t leave_one_out(std::vector<FixResult>& out) const {
-    const VecX a = Q_ * z_(rows_of(used_));
-    std::size_t worst = 0;
-    for (std::size_t u = 0; u < used_.size(); ++u) {
-      const auto q = static_cast<Eigen::Index>(3 * u);
-      const Mat3 C = Q_.block<3, 3>(q, q).inverse();
-      FixResult& res = out[used_[u]];
-      res.residual_N = C * a.segment<3>(q);
-      res.residual_covariance_N = C;
-      set_norm(res, a.segment<3>(q).dot(res.residual_N));
-      if (res.chi2_probability < out[used_[worst]].chi2_probability) worst = u;
-    }
-    return worst;
-  }
-
-  /// A fix not kept: its residual against the kept ones, z_f − S_fU S_UU⁻¹ z_U (against the
-  /// survey alone when none is kept).
-  void residual_of(std::size_t f, FixResult& res) const {
-    const auto r = rows_of(used_);
-    const auto rf = rows_of({f});
-    const MatX SfU = S_(rf, r);
-    res.residual_N = z_(rf) - SfU * (Q_ * z_(r));
-    res.residual_covariance_N = S_(rf, rf) - SfU * Q_ * SfU.transpose();
-    set_norm(res, res.residual_N.dot(res.residual_covariance_N.ldlt().solve(res.residual_N)));
-  }
-
-  /// Leaves out the kept fix at position u.
-  void remove(std::size_t u) {
-    used_.erase(used_.begin() + static_cast<std::ptrdiff_t>(u));
-    refresh();
-  }
-  /// Takes fix f back.
-  void add(std::size_t f) {
-    used_.push_back(f);
-    refresh();
-  }
-
-  static void set_norm(FixResult& res, double chi2) {
-    res.normalised = std::sqrt(std::max(0.0, chi2));
-    res.chi2_probability = chi2_3_tail(res.normalised * res.normalised);
-  }
-
- private:
-  const MatX& S_;
-  const VecX& z_;
-  std::vector<std::size_t> used_;
-  MatX Q_;
-};
-
 void poll(const std::atomic<bool>* stop) {
   if (stop && stop->load(std::memory_order_relaxed)) throw Interrupted();
+}
+
+void set_norm(FixResult& res, double chi2) {
+  res.normalised = std::sqrt(std::max(0.0, chi2));
+  res.chi2_probability = chi2_3_tail(res.normalised * res.normalised);
+}
+
+/// One smoothing pass over the stations with a given set of fixes kept.
+struct Pass {
+  std::vector<FixResult> fixes;    ///< kept: leave-one-out against the others; left out: against the kept
+  std::vector<Vec3> shift_N;       ///< per station (when asked): E[δr_k | fixes kept] (m)
+  std::vector<Mat3> reduction_N;   ///< Cov(δr_k) − Cov(δr_k | fixes kept) (m²)
+};
+
+/// What the forward pass leaves for the backward one at each fix.
+struct Substep {
+  MatX HP;     ///< H P⁻ (3 × d), P⁻ the state's covariance before this fix
+  Vec3 Hx;     ///< H x⁻
+  Mat3 prior;  ///< H P⁻ Hᵀ
+  Mat3 S_inv;  ///< kept: (H P⁻ Hᵀ + R)⁻¹
+  MatX K;      ///< kept: the gain P⁻ Hᵀ S⁻¹ (d × 3)
+  Vec3 nu;     ///< kept: the innovation z − H x⁻
+};
+
+/// A fix's verdict from the smoothed state at its step (λ, Λ: the Bryson–Frazier adjoint there,
+/// the fix itself included when kept). The smoothed H x has covariance Σ = H P⁻ Hᵀ − HP Λ PHᵀ.
+/// Kept: its leave-one-out residual Q_ff⁻¹ (S⁻¹ z)_f with (S⁻¹ z)_f = R⁻¹ r, r = z − H x̂,
+/// Q_ff = R⁻¹ (R − Σ) R⁻¹: the residual R D⁻¹ r, its covariance R D⁻¹ R, χ² = rᵀ D⁻¹ r with
+/// D = R − Σ = R (V + R)⁻¹ R for V the fix's variance given the others. Left out: r with
+/// covariance Σ + R.
+FixResult verdict(const FixFunctional& f, const Substep& u, bool kept, const VecX& lambda, const MatX& Lambda) {
+  const Vec3 r = f.z - (u.Hx - u.HP * lambda);
+  Mat3 sigma = u.prior - u.HP * Lambda * u.HP.transpose();
+  sigma = 0.5 * (sigma + sigma.transpose());
+  FixResult res;
+  res.used = kept;
+  if (!kept) {
+    res.residual_N = r;
+    res.residual_covariance_N = sigma + f.noise;
+    set_norm(res, r.dot(res.residual_covariance_N.ldlt().solve(r)));
+    return res;
+  }
+  // D's eigenvalues kept above rounding (it is positive definite by construction)
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(f.noise - sigma);
+  const Vec3 l = eig.eigenvalues().cwiseMax(1e-12 * f.noise.trace());
+  const Mat3 D_inv = eig.eigenvectors() * l.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  res.residual_N = f.noise * (D_inv * r);
+  res.residual_covariance_N = f.noise * D_inv * f.noise;
+  set_norm(res, r.dot(D_inv * r));
+  return res;
+}
+
+/// The fixes conditioned on, in the order they are taken in along the stations.
+struct Schedule {
+  const ErrorStructure& s;
+  const std::vector<FixFunctional>& fx;
+  std::vector<std::size_t> order;  ///< fixes by step
+};
+
+/// Kalman filter forward over the stations, the modified Bryson–Frazier smoother back (no
+/// inverse of a state covariance: the state holds amplitudes of zero variance). O(n d² + m d²)
+/// for n stations, m fixes and a state of d = S + 3 + 2R.
+Pass smooth(const Schedule& plan, const std::vector<bool>& kept, bool stations, const std::atomic<bool>* stop) {
+  const ErrorStructure& s = plan.s;
+  const Layout& x = s.x;
+  const Index d = x.d();
+  VecX xs = VecX::Zero(d);
+  MatX P = MatX::Zero(d, d);
+  P.topLeftCorner(x.S, x.S).setIdentity();
+  P.block(x.eps(), x.eps(), x.R, x.R).setIdentity();
+  std::vector<Substep> sub(plan.order.size());
+  std::vector<MatX> CP(stations ? s.n : 0);
+  std::vector<Vec3> Cx(stations ? s.n : 0);
+  std::vector<Mat3> CPC(stations ? s.n : 0);
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < s.n; ++k) {
+    if (k % 256 == 0) poll(stop);
+    if (stations) {  // C_k = [G_k, I, E*_k, 0]
+      CP[k] = s.G[k] * P.topRows(x.S) + P.middleRows(x.walk(), 3) + s.E_star[k] * P.middleRows(x.eps(), x.R);
+      Cx[k] = s.G[k] * xs.head(x.S) + xs.segment<3>(x.walk()) + s.E_star[k] * xs.segment(x.eps(), x.R);
+      CPC[k] = CP[k].leftCols(x.S) * s.G[k].transpose() + CP[k].middleCols<3>(x.walk()) +
+               CP[k].middleCols(x.eps(), x.R) * s.E_star[k].transpose();
+    }
+    for (; j < plan.order.size() && plan.fx[plan.order[j]].step == k; ++j) {
+      const std::size_t f = plan.order[j];
+      const FixFunctional& F = plan.fx[f];
+      Substep& u = sub[j];
+      u.HP = F.H * P;
+      u.Hx = F.H * xs;
+      u.prior = u.HP * F.H.transpose();
+      if (!kept[f]) continue;
+      const Mat3 S = 0.5 * (u.prior + u.prior.transpose()) + F.noise;
+      u.S_inv = S.llt().solve(Mat3::Identity());
+      u.K = u.HP.transpose() * u.S_inv;
+      u.nu = F.z - u.Hx;
+      xs += u.K * u.nu;
+      P -= u.K * u.HP;
+      P = 0.5 * (P + P.transpose()).eval();
+    }
+    if (k + 1 == s.n) break;
+    carry_rows(xs, x, s.E[k]);
+    carry_rows(P, x, s.E[k]);
+    P.transposeInPlace();
+    carry_rows(P, x, s.E[k]);
+    P.block(x.eps(), x.eps(), x.R, x.R).setIdentity();
+  }
+  Pass out;
+  out.fixes.resize(plan.fx.size());
+  if (stations) out.shift_N.resize(s.n), out.reduction_N.resize(s.n);
+  VecX lambda = VecX::Zero(d);
+  MatX Lambda = MatX::Zero(d, d);
+  for (std::size_t k = s.n; k-- > 0;) {
+    if (k % 256 == 0) poll(stop);
+    if (k + 1 < s.n) {
+      carry_back_rows(lambda, x, s.E[k]);
+      carry_back_rows(Lambda, x, s.E[k]);
+      Lambda.transposeInPlace();
+      carry_back_rows(Lambda, x, s.E[k]);
+    }
+    for (; j > 0 && plan.fx[plan.order[j - 1]].step == k; --j) {
+      const std::size_t f = plan.order[j - 1];
+      const FixFunctional& F = plan.fx[f];
+      const Substep& u = sub[j - 1];
+      if (kept[f]) {
+        // λ = −Hᵀ S⁻¹ ν + Ĉᵀ λ,  Λ = Hᵀ S⁻¹ H + Ĉᵀ Λ Ĉ,  Ĉ = I − K H
+        lambda -= F.H.transpose() * (u.S_inv * u.nu + u.K.transpose() * lambda);
+        const MatX LK = Lambda * u.K;
+        const MatX HtLK = F.H.transpose() * LK.transpose();
+        Lambda += F.H.transpose() * ((u.K.transpose() * LK + u.S_inv) * F.H) - HtLK - HtLK.transpose();
+        Lambda = 0.5 * (Lambda + Lambda.transpose()).eval();
+      }
+      out.fixes[f] = verdict(F, u, kept[f], lambda, Lambda);
+    }
+    if (stations) {
+      out.shift_N[k] = Cx[k] - CP[k] * lambda;
+      // the prior C P₀ Cᵀ less the smoothed C (P⁻ − P⁻ Λ P⁻) Cᵀ
+      const Mat3 prior = s.G[k] * s.G[k].transpose() + s.walk_prior[k] + s.E_star[k] * s.E_star[k].transpose();
+      out.reduction_N[k] = prior - CPC[k] + CP[k] * Lambda * CP[k].transpose();
+    }
+  }
+  return out;
 }
 
 /// Which fixes the path is conditioned on, by a rule that is consistent with itself: every fix
@@ -276,49 +337,35 @@ void poll(const std::atomic<bool>* stop) {
 ///  2. The others: the least probable beyond the threshold left out, one at a time.
 ///  3. A fix left out that the kept ones now accept is taken back (the most probable first),
 ///     and 2–3 repeat; a fix taken back and left out again stays out.
-std::vector<std::size_t> test_fixes(const MatX& S_all, const VecX& z_all, const FusionOptions& o,
-                                    std::vector<FixResult>& out) {
-  const std::size_t m = out.size();
-  std::vector<std::size_t> start;
-  for (std::size_t f = 0; f < m; ++f) {
-    const auto rf = rows_of({f});
-    const Mat3 C = S_all(rf, rf);
-    const Vec3 z = z_all(rf);
-    FixSet::set_norm(out[f], z.dot(C.ldlt().solve(z)));
-    out[f].residual_N = z;
-    out[f].residual_covariance_N = C;
-    if (out[f].chi2_probability >= o.outlier_probability) start.push_back(f);
-  }
-  FixSet set(S_all, z_all, start);
+/// Each change is one smoothing pass. Returns the last pass, with the stations.
+Pass test_fixes(const Schedule& plan, const FusionOptions& o) {
+  const std::size_t m = plan.fx.size();
+  std::vector<bool> kept(m, false);
+  const Pass alone = smooth(plan, kept, false, o.stop);
+  for (std::size_t f = 0; f < m; ++f) kept[f] = alone.fixes[f].chi2_probability >= o.outlier_probability;
   std::vector<int> returns(m, 0);
-  for (std::size_t round = 0; round <= 2 * m; ++round) {
-    poll(o.stop);
-    // 2. leave out while the worst kept fails
-    while (set.used().size() > 1) {
-      const std::size_t worst = set.leave_one_out(out);
-      if (out[set.used()[worst]].chi2_probability >= o.outlier_probability) break;
-      set.remove(worst);
-      poll(o.stop);
-    }
-    if (set.used().size() == 1) set.leave_one_out(out);  // against the survey alone
-    // 3. the most probable fix left out, if the kept ones accept it
-    std::size_t best = m;
-    FixResult best_result;
+  for (std::size_t change = 0; change <= 4 * m + 2; ++change) {
+    const Pass pass = smooth(plan, kept, false, o.stop);
+    std::size_t worst = m, best = m, count = 0;
     for (std::size_t f = 0; f < m; ++f) {
-      if (set.contains(f)) continue;
-      FixResult r;
-      set.residual_of(f, r);
-      out[f] = r;
-      if (returns[f] < 2 && r.chi2_probability >= o.outlier_probability &&
-          (best == m || r.chi2_probability > best_result.chi2_probability))
-        best = f, best_result = r;
+      const double p = pass.fixes[f].chi2_probability;
+      if (kept[f]) {
+        ++count;
+        if (worst == m || p < pass.fixes[worst].chi2_probability) worst = f;
+      } else if (returns[f] < 2 && p >= o.outlier_probability && (best == m || p > pass.fixes[best].chi2_probability)) {
+        best = f;
+      }
     }
-    if (best == m) break;
-    ++returns[best];
-    set.add(best);
+    if (count > 1 && pass.fixes[worst].chi2_probability < o.outlier_probability) {
+      kept[worst] = false;  // 2.
+    } else if (best < m) {
+      kept[best] = true;  // 3.
+      ++returns[best];
+    } else {
+      break;
+    }
   }
-  for (std::size_t f = 0; f < m; ++f) out[f].used = set.contains(f);
-  return set.used();
+  return smooth(plan, kept, true, o.stop);
 }
 
 /// The likely cause when most fixes disagree with the survey and with each other.
@@ -358,54 +405,21 @@ FusedPath fuse_fixes(const std::vector<BoreStation>& st, const PathUncertainty& 
   const ErrorStructure s = structure_of(terms, n);
   std::vector<FixFunctional> all;
   for (const auto& f : fixes) all.push_back(fix_functional(s, st, survey.position_N, f));
-  const MatX S_all = fix_covariance(all, s);
-  VecX z_all(3 * static_cast<Eigen::Index>(all.size()));
-  for (std::size_t f = 0; f < all.size(); ++f) z_all.segment<3>(3 * static_cast<Eigen::Index>(f)) = all[f].z;
+  Schedule plan{s, all, std::vector<std::size_t>(all.size())};
+  std::iota(plan.order.begin(), plan.order.end(), std::size_t{0});
+  std::stable_sort(plan.order.begin(), plan.order.end(), [&](std::size_t a, std::size_t b) { return all[a].step < all[b].step; });
 
-  std::vector<std::size_t> used = test_fixes(S_all, z_all, options, out.fixes);
-  out.used = static_cast<int>(used.size());
-  if (2 * used.size() < fixes.size() || used.empty())
+  Pass pass = test_fixes(plan, options);
+  out.fixes = std::move(pass.fixes);
+  for (const auto& r : out.fixes) out.used += r.used ? 1 : 0;
+  if (2 * static_cast<std::size_t>(out.used) < fixes.size() || out.used == 0)
     throw InconsistentError(fmt::format("{} of {} coil fixes disagree with the survey and with each other beyond "
                                         "their σ (χ²(3) probability below {:g}); {}",
-                                        fixes.size() - used.size(), fixes.size(), options.outlier_probability,
-                                        disagreement_cause(fixes, out.fixes)));
-  // Order the fixes kept along the path: the stations before a fix see it through a prefix
-  // sum, those after through a suffix sum.
-  std::sort(used.begin(), used.end(), [&](std::size_t x, std::size_t y) {
-    return all[x].place.a != all[y].place.a ? all[x].place.a < all[y].place.a : all[x].place.w < all[y].place.w;
-  });
-  const auto rows = rows_of(used);
-  const auto m = static_cast<Eigen::Index>(used.size());
-  const Eigen::LLT<MatX> llt(S_all(rows, rows));
-  if (llt.info() != Eigen::Success) throw ArgumentError("fuse_fixes: the fixes' covariance is not positive definite");
-  const MatX U = llt.matrixL().solve(MatX::Identity(3 * m, 3 * m));  // L⁻¹
-  const VecX Uz = U * z_all(rows);
-  MatX Hs(3 * m, static_cast<Eigen::Index>(s.sys.size()));
-  for (Eigen::Index f = 0; f < m; ++f) Hs.middleRows<3>(3 * f) = all[used[static_cast<std::size_t>(f)]].H;
-  const MatX M = U * Hs;
-  // T[p] = Σ_{f<p} U_f F_f with F_f = Cov(z_f, δr_k) for any station k past the fix; V[q] = Σ_{f≥q} U_f.
-  RandomFunctional past;
-  past.cut = n;
-  std::vector<MatX> T(static_cast<std::size_t>(m) + 1, MatX::Zero(3 * m, 3)), V(static_cast<std::size_t>(m) + 1, MatX::Zero(3 * m, 3));
-  for (Eigen::Index f = 0; f < m; ++f)
-    T[static_cast<std::size_t>(f) + 1] =
-        T[static_cast<std::size_t>(f)] + U.middleCols<3>(3 * f) * random_covariance(all[used[static_cast<std::size_t>(f)]].r, past, s);
-  for (Eigen::Index f = m - 1; f >= 0; --f)
-    V[static_cast<std::size_t>(f)] = V[static_cast<std::size_t>(f) + 1] + U.middleCols<3>(3 * f);
-
-  std::size_t p = 0, q = 0;  // fixes [0, p) lie wholly before station k, [q, m) wholly after
+                                        fixes.size() - static_cast<std::size_t>(out.used), fixes.size(),
+                                        options.outlier_probability, disagreement_cause(fixes, out.fixes)));
   for (std::size_t k = 0; k < n; ++k) {
-    if (k % 256 == 0) poll(options.stop);
-    while (p < used.size() && all[used[p]].place.last() < k) ++p;
-    while (q < used.size() && all[used[q]].place.a <= k) ++q;
-    const RandomFunctional sk = station_functional(s, k);
-    Mat3 Qk = s.P[k];  // Cov(z_f, δr_k) of a fix wholly after k: e_ij up to k, e_ik against e*_ik
-    for (const auto* t : s.rnd) Qk += t->e[k] * t->e_star[k].transpose();
-    MatX D = M * s.G[k].transpose() + T[p] + V[q] * Qk;
-    for (std::size_t f = p; f < q; ++f)
-      D += U.middleCols<3>(3 * static_cast<Eigen::Index>(f)) * random_covariance(all[used[f]].r, sk, s);
-    out.position_N[k] -= D.transpose() * Uz;
-    out.covariance_N[k] -= D.transpose() * D;
+    out.position_N[k] -= pass.shift_N[k];
+    out.covariance_N[k] -= pass.reduction_N[k];
   }
   return out;
 }

@@ -154,6 +154,21 @@ TEST(PathFusion, EqualsTheDenseGaussianConditioning) {
     EXPECT_NEAR((u.position_N[k] - mean - fused.position_N[k]).norm(), 0.0, 1e-9 * std::sqrt(scale)) << "k " << k;
     EXPECT_NEAR((post - fused.covariance_N[k]).norm(), 0.0, 1e-9 * scale) << "k " << k;
   }
+  // Each fix's leave-one-out residual z_f − S_fo S_oo⁻¹ z_o and its covariance
+  // S_ff − S_fo S_oo⁻¹ S_of, the Schur complement of the other two fixes' rows.
+  for (Eigen::Index f = 0; f < 3; ++f) {
+    std::vector<Eigen::Index> o;
+    for (Eigen::Index g = 0; g < 9; ++g)
+      if (g / 3 != f) o.push_back(g);
+    const std::vector<Eigen::Index> r{3 * f, 3 * f + 1, 3 * f + 2};
+    const Eigen::LDLT<Eigen::MatrixXd> others(S(o, o));
+    const Eigen::Vector3d res = z(r) - S(r, o) * others.solve(z(o));
+    const Eigen::Matrix3d C = S(r, r) - S(r, o) * others.solve(S(o, r));
+    const FixResult& got = fused.fixes[static_cast<std::size_t>(f)];
+    EXPECT_NEAR((got.residual_N - res).norm(), 0.0, 1e-7) << "fix " << f;
+    EXPECT_NEAR((got.residual_covariance_N - C).norm(), 0.0, 1e-7 * C.norm()) << "fix " << f;
+    EXPECT_NEAR(got.normalised, std::sqrt(res.dot(C.ldlt().solve(res))), 1e-6) << "fix " << f;
+  }
 }
 
 // Issue 25's criteria over 40 simulated 1 km crossings (seeded; heading, declination and the

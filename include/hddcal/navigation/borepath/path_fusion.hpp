@@ -10,8 +10,11 @@
 // at that depth), c the coil's surveyed position, δr the survey's position error. Every δr and
 // z are jointly Gaussian under the model's prior, so the smoothed error of station k is
 //   δr̂_k = Σ_kz S⁻¹ z,   P_k|z = P_k − Σ_kz S⁻¹ Σ_zk,   S = Σ_zz + R
-// and the fused position p_k − δr̂_k (the Gaussian conditioning of Rauch–Tung–Striebel smoothing,
-// evaluated in closed form: the random terms' prefix sums make Σ_kz O(1) per fix and station).
+// and the fused position p_k − δr̂_k. It is evaluated as a smoother over the stations: a state
+// of the systematic amplitudes, the random terms' accumulated walk and the random amplitudes of
+// the station and the one before (every δr_k and every fix a linear function of it), a Kalman
+// filter forward and the modified Bryson–Frazier smoother back, which needs no inverse of the
+// state's covariance (it holds amplitudes of zero variance).
 //
 // Between stations the error is interpolated linearly in md (the survey's position at md on its
 // minimum-curvature arc). A fix is tested first against the survey alone (z_f against its prior
@@ -68,8 +71,8 @@ struct FusedPath {
 /// md range (InputError at its md's cell for a fix read from a file), with a covariance not
 /// positive definite or a relative position beyond kMaxTrackingRangeM; InconsistentError when
 /// fewer than half the fixes pass (the message names the likely cause); Interrupted on stop.
-/// Cost: O(m³) in the fixes (one inverse, each verdict an O(m²) update), O(n m S) in the
-/// stations.
+/// Cost: one smoothing pass, O((n + m) d²) for a state of d = S + 3 + 2R (S systematic, R random
+/// terms), per verdict: linear in the stations and in the fixes.
 FusedPath fuse_fixes(const std::vector<BoreStation>& stations, const PathUncertainty& survey,
                      const std::vector<PathTermErrors>& terms, const std::vector<PathFix>& fixes,
                      const FusionOptions& options = {});
