@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
@@ -57,6 +58,35 @@ void drop_first(PathUncertainty& u) {
   for (auto& c : u.source_covariance) c.erase(c.begin());
 }
 
+/// The median distance (m) between the coils and where the path from `origin_N` puts them, with
+/// every md (the stations' and the fixes') stretched from the first station's by `scale`.
+double median_fix_offset(const std::vector<BoreStation>& stations, const Eigen::Vector3d& origin_N,
+                         const std::vector<PathFix>& fixes, double scale) {
+  const double md0 = stations.front().md_m;
+  std::vector<BoreStation> st = stations;
+  for (auto& s : st) s.md_m = md0 + (s.md_m - md0) * scale;
+  std::vector<Eigen::Vector3d> p = minimum_curvature(st);
+  for (auto& q : p) q += origin_N;
+  std::vector<double> off;
+  for (const auto& f : fixes)
+    off.push_back((point_at_md(st, p, md0 + (f.md_m - md0) * scale).position_N + f.rel_N - f.coil_N).norm());
+  std::nth_element(off.begin(), off.begin() + static_cast<std::ptrdiff_t>(off.size() / 2), off.end());
+  return off[off.size() / 2];
+}
+
+/// When fixes that disagree with the path fit it with its md read in the other unit (ft for m,
+/// m for ft), says so: the stations' depth units and the reference's differ.
+std::string length_unit_hint(const std::vector<BoreStation>& stations, const Eigen::Vector3d& origin_N,
+                             const std::vector<PathFix>& fixes, const SiteReference& reference) {
+  const double as_given = median_fix_offset(stations, origin_N, fixes, 1.0);
+  const double to_m = reference.feet ? 1.0 / reference.feet_to_m : reference.feet_to_m;
+  const double other = median_fix_offset(stations, origin_N, fixes, to_m);
+  if (!(other < as_given / 5 && other < kMaxTrackingRangeM / 20)) return {};
+  return fmt::format(" The fixes fit the path if its md were in {} (a median {:.3g} m off instead of {:.3g} m): are "
+                     "the stations' and the fixes' md in the reference's depth units ({})?",
+                     reference.feet ? "m" : "ft", other, as_given, reference.feet ? "ft" : "m");
+}
+
 }  // namespace
 
 void BorePathOptions::validate() const {
@@ -79,7 +109,13 @@ BorePath compute_bore_path(const std::vector<BoreStation>& stations, const Error
   uo.origin_N = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
   out.survey = path_uncertainty(st, model, reference, uo);
   if (!fixes.empty()) {
-    out.fused = fuse_fixes(st, out.survey, path_term_errors(st, model, reference, uo), fixes, options.fusion);
+    try {
+      out.fused = fuse_fixes(st, out.survey, path_term_errors(st, model, reference, uo), fixes, options.fusion);
+    } catch (const InconsistentError& e) {
+      const std::string hint = length_unit_hint(st, uo.origin_N, fixes, reference);
+      if (hint.empty()) throw;
+      throw InconsistentError(e.what() + hint);
+    }
     if (prepended) {
       out.fused->position_N.erase(out.fused->position_N.begin());
       out.fused->covariance_N.erase(out.fused->covariance_N.begin());

@@ -361,6 +361,30 @@ TEST(PathFusion, FixesThatMostlyDisagreeAreRefused) {
   EXPECT_THROW(fused_crossing(spec, &far), ArgumentError);
 }
 
+// Stations and fixes whose md are in feet read with a reference in metres (the path 3.28 times
+// too long): refused, and the message says that the fixes fit the path with its md in ft.
+TEST(PathFusion, MdInFeetWithAReferenceInMetresIsNamed) {
+  CrossingSpec spec;
+  spec.bore.seed = 51;
+  const SimulatedCrossing sim = simulate_crossing(spec);
+  const double md0 = sim.tie_on.station.md_m;
+  SimulatedCrossing ft = sim;
+  for (auto& s : ft.stations) s.md_m = md0 + (s.md_m - md0) / 0.3048;
+  for (auto& f : ft.fixes) f.md_m = md0 + (f.md_m - md0) / 0.3048;
+  const ErrorModel model = parse_error_model(sim.model_csv, "<crossing model>");
+  BorePathOptions o;
+  o.uncertainty = options_for(model);
+  o.tie_on = sim.tie_on;
+  try {
+    compute_bore_path(ft.stations, model, sim.reference, o, {}, ft.fixes);
+    ADD_FAILURE() << "fused";
+  } catch (const InconsistentError& e) {
+    EXPECT_NE(std::string(e.what()).find("if its md were in ft"), std::string::npos) << e.what();
+  }
+  // in metres, as simulated: no refusal
+  EXPECT_NO_THROW(compute_bore_path(sim.stations, model, sim.reference, o, {}, sim.fixes));
+}
+
 // A fix moved to the first station's md (its coil 150 m or more from where the path puts the
 // unit plus the tracker's vector): left out, the path as without it.
 TEST(PathFusion, AFixAtTheWrongMdIsLeftOut) {
