@@ -50,7 +50,7 @@ int export_owsg(const std::string& input, const std::string& output, const std::
   }
   id.source = input;
   if (id.date.empty()) id.date = today_utc();
-  std::vector<std::pair<std::filesystem::path, std::string>> files{{output, export_owsg_model(tm.model)}};
+  std::vector<std::pair<std::filesystem::path, std::string>> files{{output, error_model_to_csv(tm.model)}};
   if (!info_out.empty()) files.emplace_back(info_out, export_owsg_model_info(tm.model, id));
   write_outputs(files);
   fmt::print("{:<12} {:>12} {:>12}  {}\n", "term", "base", "this unit", "from");

@@ -12,6 +12,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/formula.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "hddcal/io/csv_field.hpp"
 #include "io/csv.hpp"
 #include "io/json_input.hpp"
 
@@ -286,6 +287,26 @@ SiteReference parse_site_reference(std::string_view text, const std::string& sou
   if (j.contains("Declination sigma (deg)"))
     r.declination_sigma_rad = deg2rad(number("Declination sigma (deg)", 0, 180, std::nullopt));
   return r;
+}
+
+std::string error_model_to_csv(const ErrorModel& model) {
+  std::string out =
+      "No,Code,Term Description,Wt.Fn.,Wt.Fn. Source,Type,Magnitude,Units,Prop.,P1,P2,P3,Wt.Fn. Comment,Depth Formula,"
+      "Inclination Formula,Azimuth Formula,Singularity North Formula,Singularity East Formula,Singularity Vert. Formula\n";
+  std::size_t no = 0;
+  for (const auto& t : model.terms) {
+    if (!std::isfinite(t.magnitude_as_given)) throw ArgumentError(fmt::format("term {}: magnitude not finite", t.code));
+    const Propagation p = t.propagation;
+    const char* flags = p == Propagation::Random ? "0,0,0" : p == Propagation::Systematic ? "1,0,0"
+                        : p == Propagation::PerWell                          ? "1,1,0"
+                                                                             : "1,1,1";
+    out += fmt::format("{},{},{},{},{},{},{:.9g},{},{},{},{},{},{},{},{},{},{}\n", ++no, csv_field(t.code),
+                       csv_field(t.description), csv_field(t.weighting), csv_field(t.reference), csv_field(t.type),
+                       t.magnitude_as_given, csv_field(t.unit), to_string(p), flags, csv_field(t.comment),
+                       csv_field(t.depth), csv_field(t.inclination), csv_field(t.azimuth), csv_field(t.singular_north),
+                       csv_field(t.singular_east), csv_field(t.singular_vertical));
+  }
+  return out;
 }
 
 std::string site_reference_to_json(const SiteReference& r, const ReferenceProvenance& p) {

@@ -9,6 +9,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
+#include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/path_fixes.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
 #include "hddcal/navigation/tracking/fix_uncertainty.hpp"
@@ -24,41 +25,36 @@ struct SurveyErrors {
   double declination = 0.0, axial_nT = 0.0, inclination = 0.0, depth_scale = 0.0;
 };
 
-/// The error model the simulated errors follow (OWSG table): the systematic draws as S terms,
-/// the station noise as R terms, the weighting functions of the ISCWSA codes they stand for.
-std::string crossing_model_csv(const CrossingSpec& s) {
-  std::string csv =
-      "No,Code,Term Description,Wt.Fn.,Wt.Fn. Source,Type,Magnitude,Units,Prop.,P1,P2,P3,Wt.Fn. Comment,Depth Formula,"
-      "Inclination Formula,Azimuth Formula,Singularity North Formula,Singularity East Formula,Singularity Vert. Formula\n";
-  const auto row = [&](int no, const char* code, const char* what, double mag, const char* unit, const char* prop,
-                       const char* depth, const char* inc, const char* az) {
-    csv += fmt::format("{},{},{},{},hddcal simulate --crossing,Sim,{:.9g},{},{},1,0,0,,{},{},{},,,\n", no, code, what,
-                       code, mag, unit, prop, depth, inc, az);
+/// The error model the simulated errors follow: the systematic draws as S terms, the station
+/// noise as R terms, the weighting functions of the ISCWSA codes they stand for.
+ErrorModel crossing_model(const CrossingSpec& s) {
+  ErrorModel m;
+  m.source = "hddcal simulate --crossing";
+  m.info.name = "hddcal simulated crossing";
+  const auto term = [&](const char* code, const char* what, double magnitude, const char* unit, Propagation p,
+                        const char* depth, const char* inc, const char* az) {
+    ErrorTerm t;
+    t.code = t.weighting = code;
+    t.description = what;
+    t.reference = m.source;
+    t.type = "Sim";
+    t.magnitude_as_given = magnitude;
+    t.unit = unit;
+    t.propagation = p;
+    t.depth = depth;
+    t.inclination = inc;
+    t.azimuth = az;
+    m.terms.push_back(t);
   };
-  row(1, "DSFS", "Depth scale factor", s.depth_scale, "-", "S", "MD", "0", "0");
-  row(2, "DEC", "Declination error of the reference", s.declination_error_deg, "deg", "S", "0", "0", "1");
-  row(3, "AMIL", "Axial interference left uncorrected", s.axial_interference_nT, "nT", "S", "0", "0",
-      "Sin(Inc) * Sin(AzM) / (BField * Cos(Dip))");
-  row(4, "IBS", "Inclination bias", s.inclination_bias_deg, "deg", "S", "0", "1", "0");
-  row(5, "AZR", "Azimuth noise per station", s.azimuth_noise_deg, "deg", "R", "0", "0", "1");
-  row(6, "INR", "Inclination noise per station", s.inclination_noise_deg, "deg", "R", "0", "1", "0");
-  return csv;
-}
-
-std::string reference_json_of(const SiteReference& r) {
-  const nlohmann::ordered_json j = {
-      {"well", "hddcal simulated crossing"},
-      {"reference",
-       {{"Latitude (deg)", r.latitude_rad / kDeg},
-        {"G (m/s2)", r.gravity_m_s2},
-        {"Btotal (nT)", r.field_nT},
-        {"Dip (deg)", r.dip_rad / kDeg},
-        {"Declination (deg)", r.declination_rad / kDeg},
-        {"Convergence (deg)", 0.0},
-        {"Azimuth Ref", "TRUE"},
-        {"Depth Units", "m"}}},
-      {"source", "hddcal simulate --crossing"}};
-  return j.dump(1) + "\n";
+  term("DSFS", "Depth scale factor", s.depth_scale, "-", Propagation::Systematic, "MD", "0", "0");
+  term("DEC", "Declination error of the reference", s.declination_error_deg, "deg", Propagation::Systematic, "0", "0",
+       "1");
+  term("AMIL", "Axial interference left uncorrected", s.axial_interference_nT, "nT", Propagation::Systematic, "0", "0",
+       "Sin(Inc) * Sin(AzM) / (BField * Cos(Dip))");
+  term("IBS", "Inclination bias", s.inclination_bias_deg, "deg", Propagation::Systematic, "0", "1", "0");
+  term("AZR", "Azimuth noise per station", s.azimuth_noise_deg, "deg", Propagation::Random, "0", "0", "1");
+  term("INR", "Inclination noise per station", s.inclination_noise_deg, "deg", Propagation::Random, "0", "1", "0");
+  return m;
 }
 
 /// The tracker's fix of a coil at `coil_N` (true N) from a unit at `unit_N` with magnetic
@@ -229,8 +225,10 @@ SimulatedCrossing simulate_crossing(const CrossingSpec& s) {
     out.fixes[static_cast<std::size_t>(s.bad_fix)].coil_N.y() += s.bad_fix_east_m;
   }
   out.fixes_csv = path_fixes_to_csv(out.fixes);
-  out.model_csv = crossing_model_csv(s);
-  out.reference_json = reference_json_of(out.reference);
+  out.model_csv = error_model_to_csv(crossing_model(s));
+  ReferenceProvenance provenance;
+  provenance.model = "hddcal simulate --crossing";
+  out.reference_json = site_reference_to_json(out.reference, provenance);
   out.truth_json = crossing_truth_json(s, e, entry, out, truth);
   return out;
 }

@@ -7,11 +7,13 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/bha_json.hpp"
+#include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/path_fixes.hpp"
 #include "hddcal/io/plausibility.hpp"
 #include "hddcal/io/sample_log.hpp"
 #include "hddcal/io/tracking_log.hpp"
 #include "hddcal/io/tracking_truth.hpp"
+#include "hddcal/simulation/crossing_simulation.hpp"
 #include "../test_helpers.hpp"
 
 namespace hddcal {
@@ -162,4 +164,30 @@ TEST(Readers, PathFixesRoundTrip) {
     const Eigen::Matrix3d& C = fixes[i].rel_covariance_N;
     EXPECT_LE((back[i].rel_covariance_N - C).cwiseAbs().maxCoeff(), 1e-14 * C.cwiseAbs().maxCoeff()) << i;
   }
+}
+
+// The simulated crossing's tool model and reference, both written through their types' writers:
+// read back and written again they are the same text (a round trip), and the random terms carry
+// the P1–P3 flags of random propagation (0,0,0), the systematic ones 1,0,0.
+TEST(Readers, CrossingModelAndReferenceRoundTrip) {
+  const hddcal::SimulatedCrossing sim = hddcal::simulate_crossing(hddcal::CrossingSpec{});
+  const hddcal::ErrorModel model = hddcal::parse_error_model(sim.model_csv, "model");
+  EXPECT_EQ(hddcal::error_model_to_csv(model), sim.model_csv);
+  for (const auto& t : model.terms) {
+    const std::string flags = t.propagation == hddcal::Propagation::Random ? ",R,0,0,0," : ",S,1,0,0,";
+    const auto line = sim.model_csv.substr(sim.model_csv.find("," + t.code + ","));
+    EXPECT_NE(line.substr(0, line.find('\n')).find(flags), std::string::npos) << t.code;
+  }
+  const hddcal::SiteReference ref = hddcal::parse_site_reference(sim.reference_json, "reference");
+  hddcal::ReferenceProvenance p;
+  p.model = "hddcal simulate --crossing";
+  // degrees ↔ radians costs the last bit: the values compared to 1e-15 relative
+  const hddcal::SiteReference back = hddcal::parse_site_reference(hddcal::site_reference_to_json(ref, p), "again");
+  EXPECT_NEAR(back.field_nT, ref.field_nT, 1e-15 * ref.field_nT);
+  EXPECT_NEAR(back.dip_rad, ref.dip_rad, 1e-15);
+  EXPECT_NEAR(back.declination_rad, ref.declination_rad, 1e-15);
+  EXPECT_NEAR(back.latitude_rad, ref.latitude_rad, 1e-15);
+  EXPECT_EQ(back.gravity_m_s2, ref.gravity_m_s2);
+  EXPECT_EQ(back.feet, ref.feet);
+  EXPECT_EQ(back.grid_azimuth, ref.grid_azimuth);
 }

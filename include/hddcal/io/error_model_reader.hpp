@@ -25,6 +25,12 @@ namespace hddcal {
 ErrorModel parse_error_model(std::string_view text, const std::string& source, bool errata = true);
 ErrorModel read_error_model(const std::filesystem::path& path, bool errata = true);
 
+/// The model as an OWSG table (the layout parse_error_model reads): every term's code, text,
+/// magnitude as given with its unit, propagation with its P1–P3 flags (R 0,0,0; S 1,0,0;
+/// W 1,1,0; G 1,1,1) and formulas, each cell quoted where it needs it. Throws ArgumentError for
+/// a magnitude that is not finite.
+std::string error_model_to_csv(const ErrorModel& model);
+
 /// The ISCWSA MWD Rev5 model (the OWSG table of tests/data/iscwsa, compiled in), with its
 /// header and its errata corrected: the default base of a unit's own tool model.
 ErrorModel builtin_rev5_model();

@@ -28,10 +28,6 @@ std::string export_c_header(const Calibration& cal, const ExportIdentity& id);
 /// The same matrices and offsets as plain JSON ("hddcal.correction.v1"): `CT` is M = Cᵀ K⁻¹.
 std::string export_json_matrices(const Calibration& cal, const ExportIdentity& id);
 
-/// An error model as an OWSG table (the layout of tests/data/iscwsa/*.model.csv, which
-/// read_error_model reads back): magnitudes in each term's unit, P1–P3 from the propagation,
-/// fields with commas or quotes quoted. Throws ArgumentError for a non-finite magnitude.
-std::string export_owsg_model(const ErrorModel& model);
 /// Its header (`*.model-info.json`): the name, revision, tortuosity, and the identity.
 std::string export_owsg_model_info(const ErrorModel& model, const ExportIdentity& id);
 

@@ -81,7 +81,7 @@ TEST(ToolModel, WithoutCovarianceIsRefused) {
 
 TEST(ToolModel, OwsgTableRoundTrip) {
   const ToolModel tm = tool_error_model(unit_calibration(), builtin_rev5_model());
-  const ErrorModel back = parse_error_model(export_owsg_model(tm.model), "unit.model.csv");
+  const ErrorModel back = parse_error_model(error_model_to_csv(tm.model), "unit.model.csv");
   ASSERT_EQ(back.terms.size(), tm.model.terms.size());
   for (std::size_t i = 0; i < back.terms.size(); ++i) {
     const auto &a = tm.model.terms[i], &b = back.terms[i];
