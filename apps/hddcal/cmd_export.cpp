@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "format.hpp"
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/output/export.hpp"
 #include "hddcal/io/io.hpp"
@@ -20,8 +21,9 @@ namespace {
 std::string today_utc() {
   const auto today = std::chrono::floor<std::chrono::days>(std::chrono::system_clock::now());
   const std::chrono::year_month_day ymd{today};
-  return fmt::format("{:04}-{:02}-{:02}", static_cast<int>(ymd.year()), static_cast<unsigned>(ymd.month()),
-                     static_cast<unsigned>(ymd.day()));
+  return calendar_date(static_cast<int>(ymd.year()), static_cast<int>(static_cast<unsigned>(ymd.month())),
+                       static_cast<int>(static_cast<unsigned>(ymd.day())))
+      .to_string();
 }
 
 /// The tool model: MODEL.csv, and its header beside it when the name ends in .model.csv.

@@ -13,6 +13,7 @@
 #include <optional>
 #include <unistd.h>
 
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/atomic_output.hpp"
@@ -203,14 +204,12 @@ CLI::Validator at_least(int n) {
 CLI::Validator iso_date() {
   return CLI::Validator(
       [](std::string& t) {
-        unsigned y = 0, m = 0, d = 0;
-        char extra = 0;
-        if (std::sscanf(t.c_str(), "%4u-%2u-%2u%c", &y, &m, &d, &extra) == 3 && t.size() == 10) {
-          const std::chrono::year_month_day ymd{std::chrono::year(static_cast<int>(y)), std::chrono::month(m),
-                                                std::chrono::day(d)};
-          if (ymd.ok()) return std::string();
+        try {
+          parse_iso_date(t);
+          return std::string();
+        } catch (const ArgumentError&) {
+          return "must be a date YYYY-MM-DD, found '" + shown(t) + "'";
         }
-        return "must be a date YYYY-MM-DD, found '" + shown(t) + "'";
       },
       "YYYY-MM-DD");
 }

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "format.hpp"
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/error_model_reader.hpp"
@@ -38,10 +39,8 @@ SiteAt site_at(const SiteArgs& a) {
   } catch (const ArgumentError& e) {
     throw ArgumentError(fmt::format("--site: {}", e.what()));
   }
-  unsigned y = 0, m = 0, d = 0;
-  std::sscanf(a.date.c_str(), "%4u-%2u-%2u", &y, &m, &d);
   try {
-    at.decimal_year = decimal_year(static_cast<int>(y), static_cast<int>(m), static_cast<int>(d));
+    at.decimal_year = parse_iso_date(a.date).decimal_year();
   } catch (const ArgumentError& e) {
     throw ArgumentError(fmt::format("--date: {}", e.what()));
   }

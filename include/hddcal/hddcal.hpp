@@ -3,6 +3,7 @@
 #pragma once
 
 #include "hddcal/core/bha.hpp"
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/core/path_fix.hpp"
 #include "hddcal/core/error_model.hpp"

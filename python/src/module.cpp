@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/io/path_fixes.hpp"
@@ -883,11 +884,12 @@ fixes (md_m, normalised_residual, used).)doc");
 void bind_reference(py::module_& m) {
   m.def("reference", [](double latitude_deg, double longitude_deg, double height_m, const std::string& date,
                         bool extrapolate) {
-        int y = 0, mo = 0, d = 0;
-        char extra = 0;
-        if (std::sscanf(date.c_str(), "%4d-%2d-%2d%c", &y, &mo, &d, &extra) != 3 || date.size() != 10)
-          throw ArgumentError("date: expected YYYY-MM-DD, found '" + excerpt(date) + "'");
-        const double year = decimal_year(y, mo, d);
+        double year = 0;
+        try {
+          year = parse_iso_date(date).decimal_year();
+        } catch (const ArgumentError& e) {
+          throw ArgumentError(std::string("date: ") + e.what());
+        }
         const GeomagneticModel& model = GeomagneticModel::wmm2025();
         const GeodeticSite site{latitude_deg, longitude_deg, height_m};
         const SiteReference r = site_reference(model, site, year, extrapolate);

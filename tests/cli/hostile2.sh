@@ -200,7 +200,7 @@ awk -F, -v OFS=, 'NR == 1 { print "md_m," $0; next } { print (NR == 3 ? "abc" : 
 refused "survey md_m abc" 2 "md1.csv:3:1: .*md_m" -- "$bin" survey md1.csv -o x.csv
 awk -F, -v OFS=, 'NR == 1 { print "md_m," $0; next } { print (NR == 3 ? "1e308" : NR * 9.6) "," $0 }' "$data/paper-unit.stations.csv" >md2.csv
 refused "survey md_m 1e308" 2 "md2.csv:3:1: md_m 1e308 lies outside 0 to 100 km" -- "$bin" survey md2.csv -o x.csv
-refused "reference --date 0000-01-01" 64 "^hddcal: --date: 0000-01-01 is not a date" -- "$bin" reference --site 50,14,0 --date 0000-01-01 --extrapolate -o x.json
+refused "reference --date 0000-01-01" 64 "^hddcal: --date: must be a date YYYY-MM-DD, found .0000-01-01." -- "$bin" reference --site 50,14,0 --date 0000-01-01 --extrapolate -o x.json
 # report on a FIFO: refused as every reader does, not blocked in open().
 mkfifo fifo.json
 refused "report a FIFO calibration" 2 "fifo.json: cannot read: not a regular file" -- "$bin" report fifo.json p.csv -o x.html

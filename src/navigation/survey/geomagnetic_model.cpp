@@ -104,17 +104,6 @@ FieldElements wmm2025_uncertainty(double horizontal_nT) {
   return u;
 }
 
-double decimal_year(int year, int month, int day) {
-  const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
-  static constexpr int kDays[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
-  if (year < 1 || year > 9999 || month < 1 || month > 12 || day < 1 ||
-      day > kDays[month - 1] + (month == 2 && leap ? 1 : 0))
-    throw ArgumentError(fmt::format("{:04d}-{:02d}-{:02d} is not a date", year, month, day));
-  int day_of_year = day;
-  for (int m = 1; m < month; ++m) day_of_year += kDays[m - 1] + (m == 2 && leap ? 1 : 0);
-  return year + (day_of_year - 1) / (leap ? 366.0 : 365.0);
-}
-
 SiteReference site_reference(const GeomagneticModel& model, const GeodeticSite& site, double year, bool extrapolate) {
   const FieldElements f = model.field(site, year, extrapolate);
   FieldElements s = wmm2025_uncertainty(f.horizontal_nT);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "../../test_helpers.hpp"
@@ -81,11 +82,16 @@ TEST(GeomagneticModel, ErrorModelAndDecimalYear) {
   EXPECT_NEAR(u.declination_deg, std::hypot(0.26, 5417.0 / 20000.0), 1e-12);
   EXPECT_DOUBLE_EQ(wmm2025_uncertainty(0.0).declination_deg, 180.0);
   // The WMM software's decimal year: day of year − 1 over the year's days.
-  EXPECT_DOUBLE_EQ(decimal_year(2025, 1, 1), 2025.0);
-  EXPECT_DOUBLE_EQ(decimal_year(2028, 12, 31), 2028.0 + 365.0 / 366.0);
-  EXPECT_DOUBLE_EQ(decimal_year(2026, 7, 2), 2026.0 + 182.0 / 365.0);
-  EXPECT_THROW(decimal_year(2026, 2, 29), ArgumentError);
-  EXPECT_THROW(decimal_year(2026, 13, 1), ArgumentError);
+  EXPECT_DOUBLE_EQ(calendar_date(2025, 1, 1).decimal_year(), 2025.0);
+  EXPECT_DOUBLE_EQ(calendar_date(2028, 12, 31).decimal_year(), 2028.0 + 365.0 / 366.0);
+  EXPECT_DOUBLE_EQ(calendar_date(2026, 7, 2).decimal_year(), 2026.0 + 182.0 / 365.0);
+  EXPECT_THROW(calendar_date(2026, 2, 29).decimal_year(), ArgumentError);
+  EXPECT_THROW(calendar_date(2026, 13, 1).decimal_year(), ArgumentError);
+  // ISO 8601 dates: the Gregorian leap rule (2000 leap, 1900 not), exactly YYYY-MM-DD
+  EXPECT_DOUBLE_EQ(parse_iso_date("2000-02-29").decimal_year(), 2000.0 + 59.0 / 366.0);
+  EXPECT_EQ(parse_iso_date("2026-12-19").to_string(), "2026-12-19");
+  for (const char* bad : {"1900-02-29", "2025-1-01", "2025-01-011", "2025/01/01", "20a5-01-01", "", "2025-00-10"})
+    EXPECT_THROW(parse_iso_date(bad), ArgumentError) << bad;
 }
 
 TEST(GeomagneticModel, SiteReferenceCarriesTheModelsSigma) {

@@ -73,9 +73,6 @@ inline constexpr double kExtrapolationSigmaPerYear_nT = 50.0;
 /// declination √(0.26² + (5417 nT / H)²)° (capped at 180°), H the horizontal field (nT).
 FieldElements wmm2025_uncertainty(double horizontal_nT);
 
-/// The decimal year of a calendar date as the WMM software counts it: year + (day of year −
-/// 1) / days in that year. Throws ArgumentError for a date that does not exist.
-double decimal_year(int year, int month, int day);
 
 /// The site's reference (path's REFERENCE.json, formats.md) from the model at `site` and
 /// `year`: total field, dip, declination with the model's 1σ, the latitude, the normal
