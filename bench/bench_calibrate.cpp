@@ -71,7 +71,7 @@ void BM_CalibrateStatic(benchmark::State& state) {
 BENCHMARK(BM_CalibrateStatic)->Arg(10)->Arg(250)->Arg(2000)->Arg(10000)->Unit(benchmark::kMillisecond)
     ->Complexity(benchmark::oN);
 
-// The cross-validated search for non-linear terms (issue 14) on the scatter + two roll groups
+// The cross-validated search for non-linear terms on the scatter + two roll groups
 // procedure (2 × 8 roll shots) with N static shots, for a linear unit (range(1) = 0: the
 // Legendre search alone) and for one whose accelerometer has P2 and a cross-coupling
 // (range(1) = 1: the cross-coupling candidates too). SAP6's recordings have 8 static shots;

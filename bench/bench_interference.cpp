@@ -1,7 +1,7 @@
 // The interference estimate's cost against the run's length: a 1 km crossing of n stations
 // (the usual ~105 at 9.6 m; 10× and 100× that) with two poles and cross-axial fields, two
 // magnetometers, mode auto. Each station's orientation is its own block, eliminated by Schur:
-// time and memory linear in n. Issue 24 asks ≤ 1 s at 10 000 stations. BM_SurveyRun adds the
+// time and memory linear in n. The goal is ≤ 1 s at 10 000 stations. BM_SurveyRun adds the
 // per-station survey and its σ (noise and the estimate's covariance propagated).
 #include <benchmark/benchmark.h>
 

@@ -1,4 +1,4 @@
-// Speed of the thermal calibration (issue 27: 7 temperatures × 20 shots in ≤ 1 s), and how it
+// Speed of the thermal calibration (goal: 7 temperatures × 20 shots in ≤ 1 s), and how it
 // grows with the shots per temperature (×10, ×100: 200 and 2000) and with the temperatures.
 // The cost is the degree search: each step tries two degree pairs, each with one fit per
 // temperature left out; every fit is linear in the shots.

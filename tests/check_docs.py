@@ -2,7 +2,8 @@
 """The repository stands alone: no path outside it, no tracker's issue numbers, no reference to
 a file of the repository that does not exist.
 
-Over src/, include/, apps/, python/, docs/, README.md and tests/data/README.md: fails on
+Over src/, include/, apps/, python/, docs/, tests/, bench/, scripts/, .ci/ and the top-level
+README.md and CMakeLists.txt: fails on
 `../shared`, `shared/spec` or `shared/<folder>/` (the specs' folder beside a checkout, which a
 user of the repository does not have), on "issue N" (a tracker that is not in the repository:
 say what and why instead), and on a path written in backticks or after "see" that names a
@@ -15,13 +16,14 @@ import subprocess
 import sys
 
 root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
-scanned = ("src", "include", "apps", "python", "docs", "README.md", "tests/data/README.md")
+scanned = ("src", "include", "apps", "python", "docs", "README.md", "tests", "bench", "scripts", ".ci", "CMakeLists.txt")
 files = subprocess.check_output(["git", "-C", str(root), "ls-files", *scanned], text=True).split()
-files = [f for f in files if f.endswith((".hpp", ".cpp", ".h", ".py", ".pyi", ".md", ".txt", ".cmake", ".js", ".css"))]
+files = [f for f in files if f.endswith((".hpp", ".cpp", ".h", ".py", ".pyi", ".md", ".txt", ".cmake", ".js", ".css", ".sh", "run"))
+         and f != "tests/check_docs.py"]  # this file names what it looks for
 outside = re.compile(r"\.\./(?:shared|iscwsa|geomag|examples|realdata|paper|spec)\b|shared/spec|\bshared/(?:examples|geomag|iscwsa|paper|realdata|hooks)\b")
 issue = re.compile(r"\b[Ii]ssues? #?\d+")
 folders = ("src", "include", "tests", "docs", "apps", "python", "scripts", "bench", "cmake", "examples")
-path = re.compile(r"(?<![\w./-])((?:%s)/[\w./*-]*[\w*])" % "|".join(folders))
+path = re.compile(r"(?<![\w./$-])((?:%s)/[\w./*-]*[\w*])" % "|".join(folders))
 findings = []
 for f in files:
     for n, line in enumerate((root / f).read_text(errors="replace").splitlines(), 1):

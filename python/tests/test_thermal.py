@@ -49,7 +49,7 @@ def test_compensated_azimuth_against_the_truth(cli, tmp_path):
         out = hddcal.survey(f"{prefix}.stations.csv", cal)
         d = (out["azimuth_deg"] - az_true + 180) % 360 - 180
         err[name] = {t: float(np.sqrt(np.mean(d[T == t] ** 2))) for t in (25.0, 75.0)}
-    # Compensated, 75 °C is within the 1.3 × (25 °C) + 0.01° (plus 0.02°: one unit of 25 stations
+    # Compensated, 75 °C is within the goal of 1.3 × (25 °C) + 0.01° (plus 0.02°: one unit of 25 stations
     # per temperature, whose RMS scatters by ~15 %; the Monte Carlo in C++ holds the bound); uncompensated it is far
     # beyond (tenths of a degree: 3 nT/°C over 50 °C on a 20 µT horizontal field is 0.4°).
     assert err["compensated"][75.0] <= 1.3 * err["compensated"][25.0] + 0.01 + 0.02, err

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 22: a crossing surveyed by the unit comes out the right way up. simulate --bore
+# A crossing surveyed by the unit comes out the right way up. simulate --bore
 # (hddcal's own crossing: entry 12° down, bends of 300 m radius, level at 27 m, exit 10° up to
 # the surface) → calibrate the unit's procedure → survey the stations → path with the Rev5
 # model. Checks against the simulator's truth: TVD within 0.5 m at every station (the tie-on

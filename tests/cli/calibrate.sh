@@ -10,7 +10,7 @@ for m in ml paper; do
 import json, sys
 c = json.load(open(sys.argv[1])); t = json.load(open(sys.argv[2])); m = sys.argv[3]
 assert c["format"] == "hddcal.calibration.v1"
-tol = 0.02 if m == "ml" else 0.2   # issue 2's goals on the shared examples
+tol = 0.02 if m == "ml" else 0.2   # the goals on the shared examples: ml 0.02°, paper 0.2°
 for k in ("acc", "mag1", "mag2"):
     s = c["sensors"][k]
     for key in ("misalignment_deg", "sigma_deg", "offset", "unit"):

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 25: a crossing pinned by surface coils. simulate --crossing (surveys with a declination
+# A crossing pinned by surface coils. simulate --crossing (surveys with a declination
 # error, an axial interference, an inclination bias, station noise and a depth scale; a coil 3 m
 # beside the bore every 150 m located by the tracker) → path --fixes. Checks against the
 # simulator's truth: the fused horizontal error at every station within its 95 % ellipse for

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 12, one check per item: every command refuses what it cannot trust. A refusal is one
+# One check per item: every command refuses what it cannot trust. A refusal is one
 # line on stderr, the documented exit code, no output and no temporary file left, an existing
 # output and the input untouched.
 set -u

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 28, one check per item: what mutation fuzzing of the commands got through. A refusal
+# One check per item of what mutation fuzzing of the commands got through. A refusal
 # is one line on stderr naming the file and where, the documented exit code (2 bad input, 64
 # options), no output and no temporary file left, in under a second and 100 MB (timed and
 # measured by GNU time where it is installed, else by timeout alone).

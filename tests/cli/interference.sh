@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Issue 24: a crossing through the drill string's interference. simulate --bore with a BHA of
+# A crossing through the drill string's interference. simulate --bore with a BHA of
 # interference.md's geometry (two poles, cross-axial fields) at a site whose local field is
 # drawn within the WMM2025's σ of the model → calibrate the unit's procedure → survey with the
 # model's reference (reference --site) and --interference auto|dual|msa. Checks against the
 # simulator's truth: the corrected azimuths' RMS error within 1.5× that of the same crossing
 # without interference + 0.03°, their 2σ coverage 80–99.5 % in one run (88–99.5 % pooled over runs in
-# tests/navigation/test_interference), the uncorrected ones far off; the
+# tests/navigation/survey/test_interference.cpp), the uncorrected ones far off; the
 # estimate's axial fields at the magnetometers within 4σ of the truth; EST.json's layout; bad
 # BHA files and modes refused in one line with no output.
 set -eu
@@ -34,7 +34,7 @@ cov = sum(abs(x) <= 2 * float(r["sigma_azimuth_deg"]) for x, r in zip(e, rows)) 
 print(f"{sys.argv[5]}: RMS corrected {rms(e):.4f}°, without interference {rms(e0):.4f}°, uncorrected {rms(u):.4f}°, 2σ coverage {cov:.3f}")
 assert rms(e) <= 1.5 * rms(e0) + 0.03, "RMS"
 # One run's coverage moves with the error of its common estimate (all its stations share it):
-# the 88–99.5 % of the issue is checked pooled over runs (tests/navigation/test_interference);
+# the 88–99.5 % coverage goal is checked pooled over runs (tests/navigation/survey/test_interference.cpp);
 # a single run must still not be confidently wrong.
 assert 0.80 <= cov <= 0.995, "coverage"
 assert rms(u) > 5 * rms(e), "uncorrected"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# hddcal path (issue 15) on the ISCWSA example wells (tests/data/iscwsa): SOURCES.csv against
+# hddcal path on the ISCWSA example wells (tests/data/iscwsa): SOURCES.csv against
 # the workbooks' diagnostic covariances (every source, six elements, 1 % + 0.002 m²); the same
 # well in feet gives the same positions (m) and covariances (m²); a plan offset by a known
 # amount is seen as that deviation; bad inputs get one line, exit 2 and no output.

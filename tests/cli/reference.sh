@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 24 (the reference field): `hddcal reference` against NOAA's WMM2025 test values
+# The reference field: `hddcal reference` against NOAA's WMM2025 test values
 # (tests/data/geomag: total field within 0.06 nT, dip and declination within 0.006°, at the
 # table's 2025.0 rows, 1 January 2025), the written file read back by path (the same path with
 # --reference FILE as with --site/--date), and the refusals: a date outside 2025–2030 exit 2

@@ -30,7 +30,7 @@ run_check "$tmp/paper.html" 12
 "$hddcal" calibrate "$data/sap6/CF.procedure.csv" -o "$tmp/cf.json" --report "$tmp/cf.html" -q \
   && ok "calibrate --report (non-linear)" || bad "calibrate --report (non-linear)"
 run_check "$tmp/cf.html" 7 "$artifacts/report-nonlinear.png"
-# A thermal calibration (issue 27): 3 triads × 2 turns × 2 charts + 3 residual charts = 15, and
+# A thermal calibration: 3 triads × 2 turns × 2 charts + 3 residual charts = 15, and
 # per drifting triad its offset and sensitivity against temperature with their 2σ bands and the
 # chamber shots' magnitude before and after (3 × 3 = 9): 24.
 (cd "$tmp" && "$hddcal" simulate --thermal th --preset random --seed 6 > /dev/null) && ok "simulate --thermal" || bad "simulate --thermal"
@@ -51,17 +51,17 @@ run_check "$tmp/track.html" 2 "$artifacts/report-track.png"
 "$hddcal" demo --epochs 120 --report "$tmp/demo.html" >/dev/null && ok "demo --report" || bad "demo --report"
 run_check "$tmp/demo.html" 17 "$artifacts/report-demo.png"
 
-# A raw tracking log with its truth (issue 13): errors with the 2σ band, fixes with ellipses.
+# A raw tracking log with its truth: errors with the 2σ band, fixes with ellipses.
 "$hddcal" track "$data/paper-unit.tracklog.csv" --calibration "$tmp/cal.json" -o "$tmp/log.csv" \
   --truth "$data/paper-unit.tracklog.truth.json" --report "$tmp/tracklog.html" && ok "track LOG --report" || bad "track LOG --report"
 run_check "$tmp/tracklog.html" 2 "$artifacts/report-tracklog.png"
 if grep -q '"sigma_m":\[[0-9]' "$tmp/tracklog.html" && grep -q '"ellipses":\[\[\[' "$tmp/tracklog.html"; then ok "tracklog report carries σ and ellipses"; else bad "tracklog report without σ or ellipses"; fi
-# A bore path (issue 15): plan view and vertical section with the ellipses (2 charts).
+# A bore path: plan view and vertical section with the ellipses (2 charts).
 "$hddcal" path "$data/hdd/crossing.stations.csv" --model "$data/iscwsa/mwd-rev5.example-1.model.csv" \
   --reference "$data/hdd/reference.json" --plan "$data/hdd/crossing.stations.csv" -o "$tmp/path.csv" \
   --report "$tmp/path.html" >/dev/null && ok "path --report" || bad "path --report"
 run_check "$tmp/path.html" 2 "$artifacts/report-path.png"
-# A path fused with coil fixes (issue 25): the same 2 charts, with the fused path, its ellipses
+# A path fused with coil fixes: the same 2 charts, with the fused path, its ellipses
 # and the coils (one left out) drawn beside the survey's.
 "$hddcal" simulate --crossing "$tmp/x" --seed 3 --bad-fix 2,3.5 >/dev/null
 "$hddcal" path "$tmp/x.stations.csv" --model "$tmp/x.model.csv" --reference "$tmp/x.reference.json" \
@@ -71,7 +71,7 @@ run_check "$tmp/fused.html" 2 "$artifacts/report-path-fused.png"
 if grep -q '"fused_plan_ellipses":\[{' "$tmp/fused.html" && grep -q '"used":false' "$tmp/fused.html"; then
   ok "the fused path and the coil left out in the report"; else bad "report without the fused path or the coil left out"; fi
 
-# A survey run with the drill string's interference (issue 24): |B| and dip before and after
+# A survey run with the drill string's interference: |B| and dip before and after
 # (2 charts) and the estimate's table. The aligned unit needs no calibration.
 printf '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": 0.5, "mag2": -0.5}, "steel_behind_m": -2.5}\n' > "$tmp/bha.json"
 "$hddcal" simulate --preset aligned -o "$tmp/al.csv" --bore "$tmp/run.csv" --bha "$tmp/bha.json" --poles 2000 \

@@ -2,7 +2,7 @@
 # The real SAP6 recordings (tests/data/sap6, README there): calibrate, then survey; the mean
 # pointing spread within the roll groups must beat the peer's linear calibration (ellipsoid
 # fit then axis fit) on every recording. Its published values are the README's table.
-# Non-linear terms (issue 14, chosen by cross-validation): in sample never worse than hddcal's
+# Non-linear terms (chosen by cross-validation): in sample never worse than hddcal's
 # own linear fit (--nonlinear off); out of sample (calibrated on the static shots and one roll
 # group, the other group surveyed, both ways) better than the linear fit wherever they were
 # chosen; and at or below the peer's non-linear calibration (per-axis radial basis terms after
@@ -49,18 +49,18 @@ print(','.join(k + '=' + terms(v.get('nonlinearity', {})) for k, v in d['sensors
   if [[ -n "$ours" ]] && le "$ours" "$nonlinear"; then pass=$((pass + 1)); else echo "FAIL: $name pointing spread '$ours'° above the peer's non-linear $nonlinear°"; fail=$((fail + 1)); fi
 done < <(sed -n 's/^| \([A-Za-z_]*\) | \([0-9.]*\) | \([0-9.]*\) |$/\1 \2 \3/p' "$data/sap6/README.md")
 [[ $pass -eq 28 ]] || { echo "FAIL: expected 4 checks on each of 7 recordings, $pass passed"; fail=$((fail + 1)); }
-# The hard case (issue 26, shared/realdata/README.md): SAP5 bh, whose magnetometer leaves
+# The hard case (the real SAP5 recordings, tests/data/sap6/README.md): SAP5 bh, whose magnetometer leaves
 # ~140 nT after a linear fit. The cross-validation sets the robust loss aside (least squares
 # predicts the held-out roll groups better), gives the accelerometer degree 4, and, looking two
 # changes ahead, both triads' static shots an offset of their own (acc ~14 mg, mag1 ~700 nT,
-# flagged): at or below the issue's 0.20° (the peer's linear 0.458°, non-linear 0.179°, the
+# flagged): at or below the goal of 0.20° (the peer's linear 0.458°, non-linear 0.179°, the
 # instrument's 0.167°).
 bh="$data/sap5/bh.procedure.csv"
 if "$hddcal" calibrate "$bh" -o "$tmp/bh.json" > "$tmp/bh.txt"; then
   s=$(spread "$tmp/bh.json" "$bh"); echo "bh | $s | 0.458, 0.179"
   if [[ -n "$s" ]] && le "$s" 0.20 && grep -q "^flag robust_loss_off" "$tmp/bh.txt" &&
      [[ $(grep -c "^flag static_offset_apart" "$tmp/bh.txt") -eq 2 ]]; then pass=$((pass + 1))
-  else echo "FAIL: bh spread '$s'° (the issue's aim 0.20°), or no robust_loss_off, or not both triads' static offsets"; fail=$((fail + 1)); fi
+  else echo "FAIL: bh spread '$s'° (the aim 0.20°), or no robust_loss_off, or not both triads' static offsets"; fail=$((fail + 1)); fi
 else echo "FAIL: bh calibrate"; fail=$((fail + 1)); fi
 # bh's terms move both roll groups' pointing ~1.1–1.2° from the linear fit's (beyond 3σ): the
 # held-out spread within groups cannot see such a move, so it is flagged with its size. The

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 27: a unit whose offsets and sensitivities drift with temperature. simulate --thermal
+# A unit whose offsets and sensitivities drift with temperature. simulate --thermal
 # (its own drift model) → calibrate --thermal → survey of stations at 10, 25, 45 and 75 °C.
 # Checks against the simulator's truth: the compensated azimuth at 75 °C as accurate as at
 # 25 °C, the uncompensated one tenths of a degree off; the thermal column; a unit that does not
@@ -40,7 +40,7 @@ for T in (10.0, 45.0, 75.0):
         zr = math.sqrt(sum(x * x for x in z) / len(z))
         print(f"uncompensated {T:.0f} °C {k}: error/σ RMS {zr:.2f}")
         assert 0.3 <= zr <= 1.5, (T, k, zr)
-# One unit, 25 stations per temperature: the issue's 1.3 × + 0.01° with 0.02° for the sampling.
+# One unit, 25 stations per temperature: the goal of 1.3 × + 0.01° with 0.02° for the sampling.
 assert c75 <= 1.3 * c25 + 0.03, "compensated at 75 °C"
 assert u75 > 0.15, "the drift is real"
 PY

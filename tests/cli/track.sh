@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # track and survey through the CLI on the shared example: the columns of formats.md, and the
-# calibrated coil positions within 1 % of the range of the truth (issue 3).
+# calibrated coil positions within 1 % of the range of the truth.
 set -eu
 bin=$1; data=$2
 source "$(dirname "$0")/lib.sh"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# track on the shared raw tracking logs (issue 13): synchronous (coil_state) and asynchronous
+# track on the shared raw tracking logs: synchronous (coil_state) and asynchronous
 # (--coil-frequency 2). Every epoch is located; at 25–40 m the median error is at most 0.2 m
 # (sync) and 0.3 m (async; measured 0.11 and 0.22 m); without the calibration it is at least
 # 5× larger; every fix carries its σ columns.

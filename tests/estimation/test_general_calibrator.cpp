@@ -1,4 +1,4 @@
-// The general model (issue 4) against the independent simulator's scatter + roll-group
+// The general model against the independent simulator's scatter + roll-group
 // procedure: exact recovery without noise, a 200-run Monte Carlo against the reported σ, a
 // displaced step, and the ellipsoid fit that starts it.
 #include <gtest/gtest.h>

@@ -12,7 +12,7 @@
 
 using namespace hddcal;
 
-// Goal of issue 2: ml within 0.02° of the truth for every angle of both shared examples.
+// Goal: ml within 0.02° of the truth for every angle of both shared examples.
 class SharedExample : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SharedExample, MlWithinTwoHundredthsOfADegree) {
@@ -123,7 +123,7 @@ TEST(MlCalibrator, SingularInformationNamesTheParameters) {
 }
 
 namespace hddcal {
-// Issue 4: one roll step of the paper's procedure displaced by 2° (the housing pitched, as when
+// One roll step of the paper's procedure displaced by 2° (the housing pitched, as when
 // bumped or not settled): the same angles as without it within 2σ, and that step named with
 // its weight. The step's own angle is free, so only the pitch shows: 35 mg of gravity, ≈ 100σ.
 TEST(MlCalibrator, DisplacedStepIsNamedAndDoesNotPullTheFit) {

@@ -1,4 +1,4 @@
-// Non-linear terms (issue 14, core/nonlinearity.hpp): the Legendre basis against its closed
+// Non-linear terms (core/nonlinearity.hpp): the Legendre basis against its closed
 // forms, the correction and its Jacobian against closed forms and differences, the JSON round
 // trip and its refusals, the pointing vector against the survey's, and the general model's
 // choice by cross-validation: linear sensors keep no terms; a simulated non-linear
@@ -293,7 +293,7 @@ TEST(Nonlinearity, StaticShotsOffsetOfTheirOwnIsFound) {
   }
 }
 
-// The search runs at any size (issue 26): with 300 static shots (the folds start from the whole
+// The search runs at any size: with 300 static shots (the folds start from the whole
 // recording's fit) a linear unit keeps no terms and the flag of older versions is not raised,
 // while an accelerometer with P2 and a cross-coupling (the simulator's d, ±0.003 and ±0.004 of
 // the field) gets them, with c ≈ −d to first order (core/nonlinearity.hpp) within 4σ + 10 %.

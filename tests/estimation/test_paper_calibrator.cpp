@@ -11,7 +11,7 @@
 
 using namespace hddcal;
 
-// Goal of issue 2: the paper's criteria within 0.2° on both shared examples (its own claim is
+// Goal: the paper's criteria within 0.2° on both shared examples (its own claim is
 // 0.2°, Zikmund & Včelák, section 2).
 TEST(PaperCalibrator, SharedExamplesWithinTwoTenthsOfADegree) {
   for (const std::string name : {"paper-unit", "unit-b"}) {

@@ -1,7 +1,7 @@
 // Where the robust fit's solves end (estimation/solver.hpp, SolveStage; private): the default
 // sequence's result against its final solve continued to machine precision
 // (SolveStage::Converged), in units of the parameters' own σ. The ends are there for speed
-// (issue 11); what they may cost is numerical noise, far below the statistical σ.
+//; what they may cost is numerical noise, far below the statistical σ.
 #include <gtest/gtest.h>
 
 #include <cmath>

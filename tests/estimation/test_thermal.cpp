@@ -1,4 +1,4 @@
-// Temperature compensation (issue 27, core/thermal.hpp, estimation/thermal_calibrator.hpp):
+// Temperature compensation (core/thermal.hpp, estimation/thermal_calibrator.hpp):
 // the compensation inverts the drift model exactly and its Jacobian matches differences; a
 // simulated drifting unit (its own simulator: thermal_simulation.hpp) gets its coefficients back
 // within their σ; a unit that does not drift gets no terms and the procedure's calibration; and
@@ -159,7 +159,7 @@ void add_errors(const ThermalCase& c, const Calibration& cal, AngleErrors& out) 
   }
 }
 
-// Issue 27's test: 20 drifting units (offsets to 3 nT/°C and 0.1 mg/°C, sensitivities to
+// The thermal acceptance test: 20 drifting units (offsets to 3 nT/°C and 0.1 mg/°C, sensitivities to
 // 100 ppm/°C, curvature and cubic terms), 25 stations at each of 10, 25, 45 and 75 °C. With the
 // compensation each temperature's RMS azimuth and inclination error is ≤ 1.3 × the 25 °C one +
 // 0.01° and the 2σ holds 88–99.5 %; without it 75 °C is off by tenths of a degree.

@@ -32,7 +32,7 @@ SimulationSpec paper(std::uint64_t seed) {
 
 }  // namespace
 
-// Issue 4: segment + calibrate gives the calibration of the per-step recording (each step the
+// Segment + calibrate gives the calibration of the per-step recording (each step the
 // exact mean of its dwell) within 1σ, every angle; 48 intervals found, labelled in order.
 // Dwells of 10 s and blocks of 0.25 s: the guards and the blocks cut by the motion leave out
 // about 0.75 s per dwell, so the two calibrations differ by about 0.3σ (their samples are

@@ -7,7 +7,7 @@ Checks: the page loads from file:// with every network request refused; the brow
 console message (errors, warnings or logs from the page); the report script finished
 (body data-status="rendered", data-errors="0"); at least N charts, each with data points
 (data-points > 0) placed inside the plot area (data-drawn > 0) and drawn pixels (data-ink); no resource is fetched from outside the page
-(no src/href to http). With --screenshot, a full-page PNG is kept as an artifact.
+(no src or href attribute to http). With --screenshot, a full-page PNG is kept as an artifact.
 Prints one line per report and exits non-zero on the first failure. Standard library only.
 """
 import argparse

@@ -1,4 +1,4 @@
-// The crossing simulator (issue 22) against its design in closed form: the level run at the
+// The crossing simulator against its design in closed form: the level run at the
 // depth, the exit at the surface after the horizontal length, the tangents' lengths, the
 // drilling inclination 90° + pitch; minimum curvature through noise-free stations on the arcs
 // reproduces the design; impossible designs are refused.

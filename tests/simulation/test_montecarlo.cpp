@@ -1,4 +1,4 @@
-// A small Monte Carlo at the paper's conditions (issue 2; the 500-run table is in docs/):
+// A small Monte Carlo at the paper's conditions (the 500-run table is in docs/):
 // ml near the Cramér–Rao bound with honest 2σ intervals, and far better than the paper.
 #include "hddcal/simulation/montecarlo.hpp"
 
@@ -10,7 +10,7 @@ TEST(MonteCarlo, MlIsEfficientAndHonestAndBeatsThePaper) {
   MonteCarloOptions o;
   o.runs = 120;
   o.seed = 1000;
-  o.conditions.mag_noise_nT = 10.0;  // the issue's conditions: 0.3 mg, 10 nT, steps σ 0.5°, ...
+  o.conditions.mag_noise_nT = 10.0;  // the paper's conditions: 0.3 mg, 10 nT, steps σ 0.5°, ...
   const MonteCarloResult r = run_montecarlo(o);
   ASSERT_EQ(r.runs_completed, 120);
   const auto& ml = r.methods[0];

@@ -1,4 +1,4 @@
-// Path fusion (issue 25, fusion.md): a bore path conditioned on coil fixes.
+// Path fusion (fusion.md): a bore path conditioned on coil fixes.
 // - The closed form with its prefix sums against the textbook Gaussian conditioning written out
 //   over every amplitude of the error model (a dense matrix; independent of the fast path).
 // - Monte Carlo over simulated 1 km crossings surveyed with a declination error, an axial
@@ -171,7 +171,7 @@ TEST(PathFusion, EqualsTheDenseGaussianConditioning) {
   }
 }
 
-// Issue 25's criteria over 40 simulated 1 km crossings (seeded; heading, declination and the
+// The fusion's criteria over 40 simulated 1 km crossings (seeded; heading, declination and the
 // errors drawn per crossing), a surface coil 3 m beside the bore every 150 m: over every
 // station the fused horizontal error has median ≤ 0.10 m and 95th percentile ≤ 0.30 m, and the
 // 95 % ellipse holds 85–99.5 % of the stations (binomial spread of ~4000 correlated stations:
@@ -257,7 +257,7 @@ TEST(PathFusion, ChiSquareTail) {
   EXPECT_EQ(chi2_3_tail(0.0), 1.0);
 }
 
-// The fused error against the spacing of the coils (issue 25's note): 20 crossings per spacing;
+// The fused error against the spacing of the coils (the fusion's design note): 20 crossings per spacing;
 // at every spacing the fused path is better than the survey's by the median and its 95 %
 // ellipse holds 85–99.5 % of the stations.
 TEST(PathFusion, ErrorAgainstTheCoilSpacing) {

@@ -1,4 +1,4 @@
-// The bore-path pipeline (issue 22): where the path starts. Checked against closed forms: a
+// The bore-path pipeline: where the path starts. Checked against closed forms: a
 // straight hold from a tie-on is the tie-on plus md × tangent; without a tie-on the first
 // station is the origin; the tie-on itself carries no error (an error-free course before
 // the first station adds nothing); a plan equal to the survey deviates by nothing, one tied on

@@ -1,5 +1,5 @@
 // The bore path's positions and covariances against the ISCWSA example workbooks
-// (tests/data/iscwsa, copied from ../shared/iscwsa: ISCWSA test well #1 with the MWD Rev4
+// (tests/data/iscwsa, copied from the ISCWSA example workbooks: ISCWSA test well #1 with the MWD Rev4
 // and Rev5 models, diagnostic covariances by Copsegrove Developments), and minimum curvature
 // against closed forms.
 #include <gtest/gtest.h>
@@ -54,7 +54,7 @@ std::vector<Diagnostic> read_validation(const std::filesystem::path& p) {
   return out;
 }
 
-/// Every source's six elements at every validation depth within 1 % + 0.002 m² (issue 15's
+/// Every source's six elements at every validation depth within 1 % + 0.002 m² (the validation
 /// tolerance; the diagnostic tables are printed to 4 decimals), and the totals.
 /// With `header`, the model's header is read too; without, the options are inferred from
 /// the table alone (the command line's case when no model-info file sits beside the table).

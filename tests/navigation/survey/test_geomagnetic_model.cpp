@@ -1,5 +1,5 @@
 // The WMM2025 evaluated with GeographicLib against NOAA's twelve official test values
-// (tests/data/geomag/WMM2025_TEST_VALUES.csv, copied from shared/geomag/: published to 0.1 nT
+// (tests/data/geomag/WMM2025_TEST_VALUES.csv, from NOAA's WMM2025 release: published to 0.1 nT
 // and 0.01°, so a correct evaluation is within 0.06 nT and 0.006° of every element); the
 // model's validity; the error model of the WMM2025 report; the calendar's decimal year.
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"

@@ -1,4 +1,4 @@
-// The interference estimate of a run (issue 24) on simulated 1 km crossings (simulation/
+// The interference estimate of a run on simulated 1 km crossings (simulation/
 // bore_simulation: stations every 9.6 m, entry −12°, exit +10°), a BHA of the spec's geometry
 // (interference.md: magnetometers at ±0.5 m, steel ahead at 2 m and behind at −2.5 m) with one
 // or two poles giving 100–800 nT at the magnetometers and cross-axial fields of tens of nT, the
@@ -154,7 +154,7 @@ double rms(const std::vector<double>& v) {
 
 }  // namespace
 
-// The issue's criteria (issue 24, "Done when"): wherever the run determines the interference
+// The estimate's acceptance criteria: wherever the run determines the interference
 // the corrected azimuths' RMS error is at most 1.5× that of the same run without interference
 // + 0.03°, and the 2σ coverage of the corrected azimuths lies in 88–99.5 % everywhere. 8 runs
 // of ~110 stations per heading and BHA.
@@ -210,7 +210,7 @@ TEST(Interference, WithoutInterferenceTheEstimateFindsNone) {
   for (bool one_mag : {false, true})
     for (double heading : {0.0, 90.0, 225.0}) {
       const Pooled p = pooled(heading, true, InterferenceMode::Auto, false, one_mag, 8);
-      // No worse than the uncorrected survey, within the issue's margin; covered as everywhere.
+      // No worse than the uncorrected survey, within the acceptance margin; covered as everywhere.
       expect_criteria(p, fmt::format("no interference, heading {}", heading));
       EXPECT_LE(p.corrected, 1.5 * p.uncorrected + 0.03);
       // And the axial fields found are zero within 3σ in every run.

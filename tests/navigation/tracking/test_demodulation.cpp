@@ -75,7 +75,7 @@ TEST(Demodulation, SynchronousAmplitudesAndTheirCovariance) {
 
 // Asynchronous: the frequency off by 0.3 % and an unknown phase. In 50 epochs the coil field is
 // recovered up to its sign within 5σ, the frequency within 0.05 %, and every switch of the
-// epoch to within a quarter of a sample (the "well under a sample"; measured 0.70 ms
+// epoch to within a quarter of a sample ("well under a sample"; measured 0.70 ms
 // of the 5 ms sample, ±0.03 % in frequency): the search models the current's settling, so its
 // residual is continuous in the switch times.
 TEST(Demodulation, AsynchronousFrequencyPhaseAndPolarity) {

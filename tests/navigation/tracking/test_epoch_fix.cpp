@@ -1,4 +1,4 @@
-// Issue 13: the covariance of fixes from raw tracking logs, by Monte Carlo over logs from
+// The covariance of fixes from raw tracking logs, by Monte Carlo over logs from
 // hddcal's own log simulator (simulate_tracking_log: the shared logs' conditions — white
 // noise 2 mg and 1 nT per sample, 3 nT mains common to the magnetometers, an Earth-field drift
 // of 2 nT/min, a current settling with 5 ms): 25 units at random misalignments, each

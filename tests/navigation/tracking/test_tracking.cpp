@@ -54,7 +54,7 @@ double median(std::vector<double> v) {
 }
 }  // namespace
 
-// Issue 3: calibrate the shared procedure, track its 20 epochs: ≤ 0.1 m median and ≤ 0.25 m
+// The paper's tracking check: calibrate the shared procedure, track its 20 epochs: ≤ 0.1 m median and ≤ 0.25 m
 // max at 25–40 m, ≤ 1 % of the range everywhere; without correction ≥ 0.5 m median far out.
 TEST(Tracker, SharedExampleWithAndWithoutCalibration) {
   const Calibration cal = calibrate_ml(read_procedure(test::data("paper-unit.procedure.csv")));
@@ -93,7 +93,7 @@ TEST(Tracker, ThreeMagnetometers) {
   EXPECT_THROW(locate_coil(triads, e.earth, two_coils, e.moment_N, nullptr, options), ArgumentError);
 }
 
-// Issue 13: the dipole fit weighted by the coil fields' full covariance. Interference common to
+// The dipole fit weighted by the coil fields' full covariance. Interference common to
 // both magnetometers (σ 0.5 nT per component, the same at both) over independent noise
 // (0.02 nT): the weighted fit knows that the difference of the two readings, which carries the
 // range, is clean, and so locates the coil better than the fit that takes the noise as
