@@ -8,6 +8,8 @@
 #include "commands.hpp"
 #include "format.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/io/site_reference_json.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/csv_field.hpp"
 #include "hddcal/io/io.hpp"

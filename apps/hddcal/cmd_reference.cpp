@@ -5,7 +5,7 @@
 #include "format.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
-#include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"
 #include "site_option.hpp"
 

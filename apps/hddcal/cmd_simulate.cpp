@@ -8,7 +8,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/bha_json.hpp"
-#include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/simulation/bore_simulation.hpp"
 #include "hddcal/simulation/crossing_simulation.hpp"

@@ -11,7 +11,6 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/bha_json.hpp"
-#include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/io/plausibility.hpp"
 #include "hddcal/navigation/survey/survey_pipeline.hpp"

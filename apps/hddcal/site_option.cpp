@@ -8,7 +8,7 @@
 #include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
-#include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/io/plausibility.hpp"
 
 namespace hddcal::cli {

@@ -25,6 +25,8 @@
 #include "hddcal/io/procedure_writer.hpp"
 #include "hddcal/io/csv_field.hpp"
 #include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/site_reference_json.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
 #include "hddcal/io/geomagnetic_coefficients.hpp"
 #include "hddcal/io/interference_json.hpp"
 #include "hddcal/io/io.hpp"

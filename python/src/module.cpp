@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "hddcal/core/calendar_date.hpp"
+#include "hddcal/io/site_reference_json.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/io/path_fixes.hpp"

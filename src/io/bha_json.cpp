@@ -7,6 +7,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "io/csv.hpp"
+#include "io/json_fields.hpp"
 #include "io/json_input.hpp"
 
 namespace hddcal {
@@ -23,11 +24,9 @@ BhaGeometry parse_bha(std::string_view text, const std::string& source) {
   if (!j.is_object()) throw InputError(source, 1, 1, "expected a JSON object (hddcal.bha.v1)");
   if (!j.contains("format") || j["format"] != kFormat)
     throw InputError(source, 0, 0, fmt::format("'format' must be \"{}\"", kFormat));
-  auto number = [&](const nlohmann::json& v, const std::string& key) {
-    if (!v.is_number() || !std::isfinite(v.get<double>()))
-      throw InputError(source, 0, 0, fmt::format("'{}' must be a number (m)", key));
-    return v.get<double>();
-  };
+  const detail::JsonFields in(source);
+  // positions along the housing (m); their range is the geometry's own check (validate)
+  const auto number = [&](const nlohmann::json& v, const std::string& key) { return in.number(v, key); };
   BhaGeometry g;
   if (!j.contains("mag_positions_m") || !j["mag_positions_m"].is_object() || j["mag_positions_m"].empty())
     throw InputError(source, 0, 0, "'mag_positions_m' must be an object of magnetometer name → position (m)");

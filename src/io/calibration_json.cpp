@@ -15,6 +15,7 @@
 #include "hddcal/core/rotation.hpp"
 #include "io/csv.hpp"
 #include "io/json_eigen.hpp"
+#include "io/json_fields.hpp"
 #include "io/json_input.hpp"
 
 namespace hddcal {
@@ -204,59 +205,12 @@ std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
 
 namespace {
 
-/// Reads the values of a calibration JSON with their key path in every error
-/// ("sensors.mag2.offset: expected three finite numbers").
-class JsonFields {
- public:
-  explicit JsonFields(std::string source) : source_(std::move(source)) {}
+using detail::JsonFields;
 
-  [[nodiscard]] InputError error(const std::string& path, const std::string& what) const {
-    return InputError(source_, 0, 0, path.empty() ? what : path + ": " + what);
-  }
-  const nlohmann::json& member(const nlohmann::json& object, const std::string& path, const char* key) const {
-    if (!object.is_object()) throw error(path, "expected an object");
-    const auto it = object.find(key);
-    if (it == object.end()) throw error(join(path, key), "missing");
-    return *it;
-  }
-  double number(const nlohmann::json& v, const std::string& path) const {
-    if (!v.is_number()) throw error(path, "expected a number");
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) throw error(path, "expected a finite number");
-    return x;
-  }
-  double number(const nlohmann::json& object, const std::string& path, const char* key) const {
-    return number(member(object, path, key), join(path, key));
-  }
-  std::string text(const nlohmann::json& v, const std::string& path) const {
-    if (!v.is_string()) throw error(path, "expected a string");
-    return v.get<std::string>();
-  }
-  template <int N>
-  Eigen::Matrix<double, N, 1> vector(const nlohmann::json& v, const std::string& path) const {
-    if (!v.is_array() || v.size() != static_cast<std::size_t>(N))
-      throw error(path, fmt::format("expected {} finite numbers", N));
-    Eigen::Matrix<double, N, 1> out;
-    for (int i = 0; i < N; ++i) out[i] = number(v[static_cast<std::size_t>(i)], fmt::format("{}[{}]", path, i));
-    return out;
-  }
-  /// An R × C matrix as R rows of C finite numbers (C = R unless given).
-  template <int R, int C = R>
-  Eigen::Matrix<double, R, C> matrix(const nlohmann::json& v, const std::string& path) const {
-    if (!v.is_array() || v.size() != static_cast<std::size_t>(R)) throw error(path, fmt::format("expected {} rows", R));
-    Eigen::Matrix<double, R, C> out;
-    for (int r = 0; r < R; ++r)
-      out.row(r) = vector<C>(v[static_cast<std::size_t>(r)], fmt::format("{}[{}]", path, r)).transpose();
-    return out;
-  }
-  Eigen::Vector3d angles_rad(const nlohmann::json& v, const std::string& path) const {
-    return {deg2rad(number(v, path, "azimuth")), deg2rad(number(v, path, "pitch")), deg2rad(number(v, path, "roll"))};
-  }
-  static std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
-
- private:
-  std::string source_;
-};
+/// A calibration's angles: an object of azimuth, pitch and roll in degrees.
+Eigen::Vector3d angles_rad(const JsonFields& in, const nlohmann::json& v, const std::string& path) {
+  return {deg2rad(in.number(v, path, "azimuth")), deg2rad(in.number(v, path, "pitch")), deg2rad(in.number(v, path, "roll"))};
+}
 
 /// A triad name becomes a C identifier in the export: letters, digits and '_', not starting
 /// with a digit, at most 32 characters.
@@ -288,7 +242,7 @@ std::optional<Eigen::Matrix<double, 6, 6>> covariance_from_json(const nlohmann::
   const double d = deg2rad(1.0);
   std::optional<Eigen::Vector3d> sigma;  // rad
   if (s.contains("sigma_deg") && !s["sigma_deg"].is_null()) {
-    sigma = in.angles_rad(s["sigma_deg"], path + ".sigma_deg");
+    sigma = angles_rad(in, s["sigma_deg"], path + ".sigma_deg");
     if ((sigma->array() < 0).any()) throw in.error(path + ".sigma_deg", "a standard deviation must be ≥ 0");
     if ((sigma->array() > deg2rad(kMaxSigmaDeg)).any())
       throw in.error(path + ".sigma_deg", fmt::format("a standard deviation beyond {:g}°", kMaxSigmaDeg));
@@ -464,7 +418,7 @@ TriadCalibration triad_from_json(const std::string& name, const nlohmann::json& 
   const std::string unit = in.text(in.member(s, path, "unit"), path + ".unit");
   if (unit != "mg" && unit != "nT") throw in.error(path + ".unit", fmt::format("unit '{}' is not mg or nT", csv::excerpt(unit)));
   t.triad.kind = unit == "mg" ? TriadKind::Accelerometer : TriadKind::Magnetometer;
-  t.angles_rad = in.angles_rad(in.member(s, path, "misalignment_deg"), path + ".misalignment_deg");
+  t.angles_rad = angles_rad(in, in.member(s, path, "misalignment_deg"), path + ".misalignment_deg");
   if ((t.angles_rad.array().abs() > kPi).any())
     throw in.error(path + ".misalignment_deg", "an angle must lie within ±180°");
   t.offset = in.vector<3>(in.member(s, path, "offset"), path + ".offset");
@@ -502,6 +456,31 @@ E enum_from_json(const nlohmann::json& j, const char* key, E fallback, std::opti
   const std::string text = in.text(j[key], key);
   if (const auto e = parse(text)) return *e;
   throw in.error(key, fmt::format("'{}' is not a known value", csv::excerpt(text)));
+}
+
+/// The solver's summary (each field optional, as a calibration by another tool may not record
+/// it; a field that is there must be of its type: a count a non-negative integer).
+SolverSummary solver_from_json(const nlohmann::json& sv, const JsonFields& in) {
+  if (!sv.is_object()) throw in.error("solver", "expected an object");
+  SolverSummary out;
+  const auto count = [&](const char* key) -> std::size_t {
+    const nlohmann::json* v = JsonFields::find(sv, key);
+    if (!v) return 0;
+    if (!v->is_number_unsigned() || v->get<std::uintmax_t>() > std::uintmax_t{1} << 40)
+      throw in.error(JsonFields::join("solver", key), "expected a count (an integer ≥ 0)");
+    return v->get<std::size_t>();
+  };
+  out.iterations = static_cast<int>(std::min<std::size_t>(count("iterations"), 1u << 30));
+  out.residuals = count("residuals");
+  out.parameters = count("parameters");
+  if (JsonFields::find(sv, "initial_cost")) out.initial_cost = in.number(sv, "solver", "initial_cost");
+  if (JsonFields::find(sv, "final_cost")) out.final_cost = in.number(sv, "solver", "final_cost");
+  if (const nlohmann::json* c = JsonFields::find(sv, "converged")) {
+    if (!c->is_boolean()) throw in.error("solver.converged", "expected true or false");
+    out.converged = c->get<bool>();
+  }
+  if (const nlohmann::json* t = JsonFields::find(sv, "termination")) out.termination = in.text(*t, "solver.termination");
+  return out;
 }
 
 }  // namespace
@@ -544,17 +523,7 @@ Calibration calibration_from_json(std::string_view text, const std::string& sour
                              other ? code : std::string()});
       }
   if (j.contains("source") && j["source"].is_string()) cal.source = j["source"].get<std::string>();
-  if (j.contains("solver") && j["solver"].is_object()) {
-    const auto& sv = j["solver"];
-    auto count = [&](const char* key) { return sv.contains(key) && sv[key].is_number_unsigned() ? sv[key].get<std::size_t>() : 0; };
-    cal.solver.iterations = static_cast<int>(count("iterations"));
-    cal.solver.final_cost = sv.contains("final_cost") && sv["final_cost"].is_number() ? sv["final_cost"].get<double>() : 0.0;
-    cal.solver.residuals = count("residuals");
-    cal.solver.parameters = count("parameters");
-    if (sv.contains("initial_cost") && sv["initial_cost"].is_number()) cal.solver.initial_cost = sv["initial_cost"].get<double>();
-    if (sv.contains("converged") && sv["converged"].is_boolean()) cal.solver.converged = sv["converged"].get<bool>();
-    if (sv.contains("termination") && sv["termination"].is_string()) cal.solver.termination = sv["termination"].get<std::string>();
-  }
+  if (const nlohmann::json* sv = JsonFields::find(j, "solver")) cal.solver = solver_from_json(*sv, in);
   if (j.contains("thermal")) cal.thermal = thermal_from_json(j["thermal"], in);
   if (j.contains("procedure_temperature_c")) {
     const double t = in.number(j, "", "procedure_temperature_c");

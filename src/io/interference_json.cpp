@@ -8,6 +8,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "io/csv.hpp"
+#include "io/json_fields.hpp"
 #include "io/json_input.hpp"
 
 namespace hddcal {
@@ -17,38 +18,21 @@ namespace {
 /// list grows with the run (10⁶ stations ≈ 100 MB at most).
 constexpr std::uintmax_t kMaxEstimateBytes = std::uintmax_t{256} << 20;
 
-Eigen::MatrixXd matrix(const nlohmann::json& j, const std::string& key, const std::string& source) {
-  if (!j.is_array() || j.empty() || !j[0].is_array())
-    throw InputError(source, 0, 0, fmt::format("'{}' must be an array of rows", key));
-  Eigen::MatrixXd m(static_cast<Eigen::Index>(j.size()), static_cast<Eigen::Index>(j[0].size()));
-  for (std::size_t r = 0; r < j.size(); ++r) {
-    if (!j[r].is_array() || j[r].size() != j[0].size())
-      throw InputError(source, 0, 0, fmt::format("'{}': rows of unequal length", key));
-    for (std::size_t c = 0; c < j[r].size(); ++c) {
-      if (!j[r][c].is_number()) throw InputError(source, 0, 0, fmt::format("'{}': a value is not a number", key));
-      m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = j[r][c].get<double>();
-    }
-  }
-  return m;
-}
-
 }  // namespace
 
 InterferenceSummary parse_interference_summary(std::string_view text, const std::string& source) {
   const nlohmann::json j = detail::parse_json(text, source);
   if (!j.is_object() || !j.contains("format") || j["format"] != "hddcal.interference.v1")
     throw InputError(source, 0, 0, "'format' must be \"hddcal.interference.v1\" (survey --interference-out)");
-  for (const char* key : {"mode", "theta", "field_map", "terms"})
-    if (!j.contains(key)) throw InputError(source, 0, 0, fmt::format("missing '{}'", key));
-  if (!j["theta"].is_object() || !j["theta"].contains("covariance"))
-    throw InputError(source, 0, 0, "missing 'theta.covariance'");
-  const Eigen::MatrixXd cov = matrix(j["theta"]["covariance"], "theta.covariance", source);
+  const detail::JsonFields in(source);
+  for (const char* key : {"mode", "theta", "field_map", "terms"}) in.member(j, "", key);
+  const Eigen::MatrixXd cov = in.matrix(in.member(j["theta"], "theta", "covariance"), "theta.covariance");
   if (cov.rows() != cov.cols()) throw InputError(source, 0, 0, "'theta.covariance' must be square");
   if (!j["field_map"].is_object() || j["field_map"].empty())
     throw InputError(source, 0, 0, "'field_map' must name the magnetometers' maps");
   Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(cov.cols());
   for (const auto& [name, map] : j["field_map"].items()) {
-    const Eigen::MatrixXd m = matrix(map, "field_map." + name, source);
+    const Eigen::MatrixXd m = in.matrix(map, "field_map." + name);
     if (m.rows() != 3 || m.cols() != cov.cols())
       throw InputError(source, 0, 0, fmt::format("'field_map.{}' must be 3 × {}", csv::excerpt(name), cov.cols()));
     r += m.row(0) / static_cast<double>(j["field_map"].size());
@@ -68,11 +52,10 @@ InterferenceSummary parse_interference_summary(std::string_view text, const std:
   if (!j["terms"].is_array()) throw InputError(source, 0, 0, "'terms' must be an array");
   for (std::size_t i = 0; i < j["terms"].size(); ++i) {
     const auto& t = j["terms"][i];
-    if (!t.is_object() || !t.contains("value") || !t["value"].is_number() || !t.contains("sigma") ||
-        !t["sigma"].is_number())
-      throw InputError(source, 0, 0, fmt::format("'terms[{}]' needs a number 'value' and 'sigma'", i));
-    if (!(t["sigma"].get<double>() >= 0))
-      throw InputError(source, 0, 0, fmt::format("'terms[{}].sigma' must be ≥ 0, not {}", i, t["sigma"].get<double>()));
+    const std::string at = fmt::format("terms[{}]", i);
+    in.number(t, at, "value");
+    if (const double sigma = in.number(t, at, "sigma"); sigma < 0)
+      throw in.error(at + ".sigma", fmt::format("a standard deviation must be ≥ 0, not {:g}", sigma));
   }
   const double var = (r * cov * r.transpose()).value();
   if (!std::isfinite(var) || var < 0) throw InputError(source, 0, 0, "'theta.covariance' gives no finite σ");
@@ -80,10 +63,8 @@ InterferenceSummary parse_interference_summary(std::string_view text, const std:
   if (j.contains("field_H_nT")) {
     if (!j["field_H_nT"].is_object()) throw InputError(source, 0, 0, "'field_H_nT' must name each magnetometer's correction");
     for (const auto& [name, v] : j["field_H_nT"].items()) {
-      if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
-        throw InputError(source, 0, 0, fmt::format("'field_H_nT.{}' must be three numbers (nT)", csv::excerpt(name)));
-      const Eigen::Vector3d d(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
-      if (!d.allFinite() || d.norm() > 1e5)
+      const Eigen::Vector3d d = in.vector<3>(v, "field_H_nT." + csv::excerpt(name));
+      if (d.norm() > 1e5)
         throw InputError(source, 0, 0, fmt::format("'field_H_nT.{}' beyond 100 000 nT", csv::excerpt(name)));
       s.field_H_nT.emplace_back(name, d);
     }

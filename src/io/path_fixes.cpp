@@ -1,4 +1,5 @@
 #include "hddcal/io/path_fixes.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
 
 #include <fmt/format.h>
 

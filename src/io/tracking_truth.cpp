@@ -5,6 +5,7 @@
 
 #include "io/csv.hpp"
 #include "hddcal/core/errors.hpp"
+#include "io/json_fields.hpp"
 #include "io/json_input.hpp"
 #include "hddcal/io/io.hpp"
 
@@ -15,17 +16,12 @@ std::vector<Eigen::Vector3d> parse_tracking_truth(std::string_view text, const s
   // An array of epochs, or an object with one under "epochs" (the tracking logs' truth).
   const nlohmann::json& j = root.is_object() && root.contains("epochs") ? root["epochs"] : root;
   if (!j.is_array()) throw InputError(source, 1, 1, "expected an array of epochs with north_m, east_m, down_m");
+  const detail::JsonFields in(source);
   std::vector<Eigen::Vector3d> out;
+  out.reserve(j.size());
   for (std::size_t i = 0; i < j.size(); ++i) {
-    const auto& e = j[i];
-    Eigen::Vector3d p;
-    int a = 0;
-    for (const char* key : {"north_m", "east_m", "down_m"}) {
-      if (!e.is_object() || !e.contains(key) || !e[key].is_number())
-        throw InputError(source, 0, 0, fmt::format("epoch {} (array element {}): missing number '{}'", i, i, key));
-      p[a++] = e[key].get<double>();
-    }
-    out.push_back(p);
+    const std::string at = fmt::format("epochs[{}]", i);
+    out.emplace_back(in.number(j[i], at, "north_m"), in.number(j[i], at, "east_m"), in.number(j[i], at, "down_m"));
   }
   return out;
 }

@@ -10,6 +10,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/io/path_fixes.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
 #include "hddcal/navigation/tracking/fix_uncertainty.hpp"

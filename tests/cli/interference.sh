@@ -113,7 +113,7 @@ refuse 2 "not behind the steel ahead" "$st" --calibration "$cal" --bha "$tmp/bad
 echo '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": 0.5}, "steel_ahead_m": 2.0}' > "$tmp/bad2.json"
 refuse 2 "bad2.json: no position for magnetometer 'mag2', which .*h90.st.csv has" "$st" --calibration "$cal" --bha "$tmp/bad2.json" --interference auto --reference "$tmp/ref.json"
 echo '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": "near"}, "steel_ahead_m": 2.0}' > "$tmp/bad3.json"
-refuse 2 "must be a number" "$st" --calibration "$cal" --bha "$tmp/bad3.json" --interference auto
+refuse 2 "expected a number" "$st" --calibration "$cal" --bha "$tmp/bad3.json" --interference auto
 refuse 64 "msa: a reference field is needed" "$st" --calibration "$cal" --interference msa
 refuse 64 "interference off" "$st" --calibration "$cal" --bha "$tmp/bha.json"
 refuse 64 "interference" "$st" --calibration "$cal" --interference always
@@ -139,7 +139,7 @@ done
 
 # An estimate's file for export --interference: a negative σ, a value null, a mode no estimate
 # has: refused in one line naming the file (exit 2), nothing written.
-for bad in 'e["terms"][0]["sigma"] = -1:must be ≥ 0' 'e["terms"][1]["value"] = None:needs a number' \
+for bad in 'e["terms"][0]["sigma"] = -1:must be ≥ 0' 'e["terms"][1]["value"] = None:terms[1].value: expected a number' \
            'e["mode"] = "bogus":must be "auto", "dual" or "msa"' 'e["theta"]["covariance"][0][0] = -5:a negative variance'; do
   /usr/bin/python3 - "$tmp/h90.auto.json" "$tmp/badest.json" "${bad%%:*}" <<'PY'
 import json, sys

@@ -2,6 +2,7 @@
 // and the minimum-curvature path of every set it accepts.
 #include "fuzz_reader.hpp"
 #include "hddcal/io/io.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -2,6 +2,7 @@
 // fusion of every set it accepts with a straight 100 m path under one systematic azimuth term.
 #include "fuzz_reader.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/io/path_fixes.hpp"
 #include "hddcal/navigation/borepath/path_fusion.hpp"

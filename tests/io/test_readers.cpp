@@ -8,6 +8,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/io/path_fixes.hpp"
 #include "hddcal/io/plausibility.hpp"
 #include "hddcal/io/sample_log.hpp"

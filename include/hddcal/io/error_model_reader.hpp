@@ -1,5 +1,6 @@
-// Readers of the bore-path inputs (formats.md, "Bore path"): an error model in the OWSG table
-// layout, its header, the site's reference data, and the survey stations.
+// The ISCWSA error model's format: the OWSG model table (its reader and its writer) and the
+// model's header. The site's reference is in site_reference_json.hpp, the stations in
+// bore_stations_csv.hpp.
 #pragma once
 
 #include <filesystem>
@@ -39,51 +40,5 @@ ErrorModel builtin_rev5_model();
 /// (the workbooks' spelling; "Tortuosity" is accepted too).
 ErrorModelInfo parse_error_model_info(std::string_view text, const std::string& source);
 ErrorModelInfo read_error_model_info(const std::filesystem::path& path);
-
-/// The site's reference data (`*.reference.json`: an object, or one under "reference"):
-/// "G (m/s2)", "Btotal (nT)", "Dip (deg)", "Declination (deg)" required; "Latitude (deg)",
-/// "Convergence (deg)", "Azimuth Ref" (TRUE or GRID), "Depth Units" (m or ft),
-/// "Vertical Inc Limit (deg)", "Feet to metres conversion" optional.
-/// Also the model's 1σ where given ("Btotal sigma (nT)", "Dip sigma (deg)", "Declination sigma
-/// (deg)": `hddcal reference` writes them).
-SiteReference parse_site_reference(std::string_view text, const std::string& source);
-SiteReference read_site_reference(const std::filesystem::path& path);
-
-/// Where a reference came from: the model, the site and the date (`hddcal reference`).
-struct ReferenceProvenance {
-  std::string model;        ///< "WMM-2025"
-  std::string date;         ///< YYYY-MM-DD
-  double decimal_year = 0.0;
-  double longitude_deg = 0.0, height_m = 0.0;
-};
-/// The reference as REFERENCE.json (the layout parse_site_reference reads, the ISCWSA example's keys),
-/// with its 1σ and the provenance.
-std::string site_reference_to_json(const SiteReference& reference, const ReferenceProvenance& provenance);
-
-/// Survey stations: `md`, `inclination_deg`, `azimuth_true_deg` (md in the reference's depth
-/// units; the azimuth grid when the reference says GRID), or a survey result of `survey`
-/// with `md_m`, `inclination_deg` and the magnetic `azimuth_deg` (turned to true with the
-/// reference's declination). The depth must increase strictly and stay within ±100 km, no
-/// course may turn the bore round (180°), at least two stations; files up to 16 MiB.
-/// A survey result with a `pitch_deg` column must have inclination_deg = 90° + pitch_deg (the
-/// drilling inclination, formats.md): one written as 90° − pitch by an earlier version turns
-/// the bore upside down and is refused at its cell.
-///
-/// How the file's md and azimuth read, for a tie-on given in the same terms (tie_on_from).
-struct StationUnits {
-  double depth_to_m = 1.0;        ///< md × this = metres
-  double azimuth_turn_rad = 0.0;  ///< azimuth + this = true azimuth
-};
-std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::string& source,
-                                             const SiteReference& reference, StationUnits* units = nullptr);
-std::vector<BoreStation> read_bore_stations(const std::filesystem::path& path, const SiteReference& reference,
-                                            StationUnits* units = nullptr);
-
-/// A tie-on from `MD,INC,AZ,NORTH,EAST,TVD` (six numbers): md, inclination and azimuth read
-/// as a row of the stations file reads (`units`: its md units, its azimuth reference; deg),
-/// north, east and TVD in metres. Throws ArgumentError (naming `what`) for another count, a
-/// number that is not finite, an inclination outside [0, 180)°, an azimuth outside 0…360°, a
-/// negative md or one beyond 100 km, a position beyond 100 km, a TVD beyond ±20 km.
-TieOn tie_on_from(const std::vector<double>& values, const StationUnits& units, const std::string& what);
 
 }  // namespace hddcal

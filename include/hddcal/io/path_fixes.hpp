@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "hddcal/core/path_fix.hpp"
-#include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
 
 namespace hddcal {
 

@@ -1,4 +1,5 @@
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"
+#include "hddcal/io/site_reference_json.hpp"
 
 #include <GeographicLib/Geocentric.hpp>
 #include <GeographicLib/NormalGravity.hpp>

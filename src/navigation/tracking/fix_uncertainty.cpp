@@ -12,7 +12,7 @@ namespace hddcal {
 namespace {
 
 /// Step of the central differences, as a fraction of each input's σ.
-constexpr double kStepOfSigma = 1e-2;
+constexpr double kDerivativeStepOfSigma = 1e-2;
 
 /// One scalar input: how to perturb it by ±h, and its σ.
 struct Perturbation {
@@ -71,7 +71,7 @@ struct FixDerivative {
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, S.rows());
     for (Eigen::Index i = 0; i < S.rows(); ++i) {
       const double s = std::sqrt(std::max(S(i, i), 0.0));
-      if (s > 0) J.col(i) = (*this)(perturb(i, s), kStepOfSigma * s);
+      if (s > 0) J.col(i) = (*this)(perturb(i, s), kDerivativeStepOfSigma * s);
     }
     return J * S * J.transpose();
   }
@@ -150,7 +150,7 @@ FixUncertainty fix_uncertainty(const std::vector<Triad>& triads, const std::vect
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const auto& p : independent_inputs(triads.size(), coil.size(), sigma)) {
     if (!(p.sigma > 0)) continue;
-    const Eigen::Vector3d d = derivative(p, kStepOfSigma * p.sigma);
+    const Eigen::Vector3d d = derivative(p, kDerivativeStepOfSigma * p.sigma);
     cov += p.sigma * p.sigma * d * d.transpose();
   }
   if (sigma.coil_covariance) cov += coil_covariance_share(derivative, *sigma.coil_covariance, coil.size());

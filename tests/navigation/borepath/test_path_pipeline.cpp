@@ -10,6 +10,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
 
 using namespace hddcal;
 

@@ -13,6 +13,8 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/site_reference_json.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
 #include "hddcal/navigation/borepath/path_uncertainty.hpp"
 

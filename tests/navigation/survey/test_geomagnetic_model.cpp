@@ -3,6 +3,7 @@
 // and 0.01°, so a correct evaluation is within 0.06 nT and 0.006° of every element); the
 // model's validity; the error model of the WMM2025 report; the calendar's decimal year.
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"
+#include "hddcal/io/site_reference_json.hpp"
 
 #include <gtest/gtest.h>
 
