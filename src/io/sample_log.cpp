@@ -1,5 +1,7 @@
 #include "hddcal/io/sample_log.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 
 #include "hddcal/core/errors.hpp"
@@ -62,6 +64,43 @@ void stream_sample_log(const std::filesystem::path& path, const SampleLogOptions
         on_sample(sample);
       },
       csv::kMaxStreamedBytes, options.read.stop);
+}
+
+SampleLogWriter::SampleLogWriter(Columns columns) : c_(std::move(columns)) {
+  if (c_.triads.empty()) throw ArgumentError("sample log writer: no triads");
+  for (const auto& t : c_.triads)
+    if (t.empty() || t.find_first_of(",\"\r\n ") != std::string::npos)
+      throw ArgumentError(fmt::format("sample log writer: '{}' is not a triad name", t));
+  if (!c_.id.empty() && c_.id != "label" && c_.id != "epoch")
+    throw ArgumentError(fmt::format("sample log writer: the text column is label or epoch, not '{}'", c_.id));
+  for (int d : {c_.time_decimals, c_.reading_decimals, c_.moment_decimals})
+    if (d < 0 || d > 17) throw ArgumentError(fmt::format("sample log writer: {} decimals, not within 0…17", d));
+}
+
+void SampleLogWriter::header(std::string& out) const {
+  out += "time_s";
+  if (!c_.id.empty()) out += "," + c_.id;
+  for (const auto& t : c_.triads) out += fmt::format(",{0}_x,{0}_y,{0}_z", t);
+  if (c_.coil_state) out += ",coil_state";
+  if (c_.coil_moment) out += ",coil_m_n,coil_m_e,coil_m_d";
+  out += "\n";
+}
+
+void SampleLogWriter::row(std::string& out, double time_s, std::string_view id,
+                          const std::vector<Eigen::Vector3d>& readings, int coil_state,
+                          const Eigen::Vector3d& moment_N) const {
+  if (readings.size() != c_.triads.size())
+    throw ArgumentError(fmt::format("sample log writer: {} readings for {} triads", readings.size(), c_.triads.size()));
+  out += fmt::format("{:.{}f}", time_s, c_.time_decimals);
+  if (!c_.id.empty()) out += "," + csv_field(id);
+  for (const auto& m : readings)
+    out += fmt::format(",{:.{}f},{:.{}f},{:.{}f}", m[0], c_.reading_decimals, m[1], c_.reading_decimals, m[2],
+                       c_.reading_decimals);
+  if (c_.coil_state) out += fmt::format(",{}", coil_state);
+  if (c_.coil_moment)
+    out += fmt::format(",{:.{}f},{:.{}f},{:.{}f}", moment_N[0], c_.moment_decimals, moment_N[1], c_.moment_decimals,
+                       moment_N[2], c_.moment_decimals);
+  out += "\n";
 }
 
 }  // namespace hddcal

@@ -10,6 +10,8 @@
 #include <random>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/io/sample_log.hpp"
+#include "hddcal/io/tracking_truth.hpp"
 #include "hddcal/core/paper_table1.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/random.hpp"
@@ -289,27 +291,25 @@ SimulatedLog simulate_log(const SimulationSpec& spec, const LogSpec& log) {
   std::mt19937_64 rng(spec.seed ^ 0x5DEECE66DULL);
   std::normal_distribution<double> N01(0.0, 1.0);
   const double per_dwell = std::floor(log.dwell_s * log.rate_hz);
+  SampleLogWriter::Columns columns;
+  for (const auto& t : spec.triads) columns.triads.push_back(t.name);
+  if (log.marker) columns.id = "label";
+  const SampleLogWriter writer(columns);
   std::string& csv = out.csv;
-  csv = "time_s";
-  if (log.marker) csv += ",label";
-  for (const auto& t : spec.triads) csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
-  csv += "\n";
+  writer.header(csv);
   out.dwell_means.source = "simulated log (dwell means)";
   for (const auto& t : spec.triads) out.dwell_means.triads.push_back(Triad{t.name, t.kind});
   const double dt = 1.0 / log.rate_hz;
   double t = 0.0;
+  std::vector<Eigen::Vector3d> m(spec.triads.size());
   auto sample = [&](const Eigen::Matrix3d& H_W, const char* label, std::vector<Eigen::Vector3d>* sum) {
-    csv += fmt::format("{:.4f}", t);
-    if (log.marker) csv += std::string(",") + label;
     for (std::size_t k = 0; k < spec.triads.size(); ++k) {
       const double sigma = (spec.triads[k].kind == TriadKind::Accelerometer ? spec.acc_noise_mg : spec.mag_noise_nT) *
                            std::sqrt(per_dwell);
-      const Eigen::Vector3d m = C[k] * (H_W * tp.fields[k]) + spec.triads[k].offset +
-                                sigma * draw_vector<3>(N01, rng);
-      if (sum) (*sum)[k] += m;
-      csv += fmt::format(",{:.4f},{:.4f},{:.4f}", m[0], m[1], m[2]);
+      m[k] = C[k] * (H_W * tp.fields[k]) + spec.triads[k].offset + sigma * draw_vector<3>(N01, rng);
+      if (sum) (*sum)[k] += m[k];
     }
-    csv += "\n";
+    writer.row(csv, t, label, m);
     t += dt;
   };
   const std::size_t n_roll = tp.roll.size();
@@ -389,6 +389,7 @@ struct TrackingLogWriter {
   const SimulationSpec& unit;
   const TrackingLogSpec& spec;
   const TrackingSimSpec& placement;
+  SampleLogWriter log;
   std::vector<Eigen::Matrix3d> C;
   std::mt19937_64 rng;
   Eigen::Vector3d mains_dir = Eigen::Vector3d::UnitX();
@@ -419,6 +420,8 @@ struct TrackingLogWriter {
     const Eigen::Vector3d drift = spec.drift_nT_per_min / 60.0 * draw_vector<3>(N01, rng).normalized();
     const double mains_phase = 2 * kPi * U(rng);
     const int samples = static_cast<int>(std::lround(spec.rate_hz * spec.window_s));
+    const std::string epoch = std::to_string(e);
+    std::vector<Eigen::Vector3d> readings(unit.triads.size());
     for (int i = 0; i < samples; ++i) {
       const double t = static_cast<double>(i) / spec.rate_hz;
       // The square wave: its state and the time since its last switch.
@@ -429,7 +432,6 @@ struct TrackingLogWriter {
       // The current settles from the previous state: s(t) = state (1 − 2 e^{−since/τ}).
       const double current = polarity * state * (1.0 - 2.0 * std::exp(-since / spec.settle_tau_s));
       const double mains = spec.mains_nT * std::sin(2 * kPi * spec.mains_hz * (t0 + t) + mains_phase);
-      csv += fmt::format("{:.5f},{}", t0 + t, e);
       for (std::size_t k = 0; k < unit.triads.size(); ++k) {
         const bool acc = unit.triads[k].kind == TriadKind::Accelerometer;
         const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
@@ -441,10 +443,9 @@ struct TrackingLogWriter {
           m = C[k] * (H_N * field) + current * coil_S[k] + mains * mains_dir;
         }
         m += unit.triads[k].offset + sigma * draw_vector<3>(N01, rng);
-        csv += fmt::format(",{:.3f},{:.3f},{:.3f}", m[0], m[1], m[2]);
+        readings[k] = m;
       }
-      if (spec.synchronous) csv += fmt::format(",{}", state);
-      csv += fmt::format(",{:.3f},{:.3f},{:.3f}\n", ep.moment_N[0], ep.moment_N[1], ep.moment_N[2]);
+      log.row(csv, t0 + t, epoch, readings, state, ep.moment_N);
     }
   }
 };
@@ -459,17 +460,21 @@ SimulatedTrackingLog simulate_tracking_log(const SimulationSpec& unit, const Tra
   placement.coil_noise_nT = 0.0;
   SimulatedTrackingLog out;
   out.epochs = simulate_tracking(unit, placement);
-  TrackingLogWriter writer{unit, spec, placement, {}, std::mt19937_64(spec.placement.seed + 7919)};
+  SampleLogWriter::Columns columns;
+  for (const auto& t : unit.triads) columns.triads.push_back(t.name);
+  columns.id = "epoch";
+  columns.coil_state = spec.synchronous;
+  columns.coil_moment = true;
+  columns.time_decimals = 5;
+  columns.reading_decimals = 3;
+  TrackingLogWriter writer{unit, spec, placement, SampleLogWriter(columns), {}, std::mt19937_64(spec.placement.seed + 7919)};
   for (const auto& t : unit.triads) writer.C.push_back(sensor_from_housing(t.misalignment_deg * kDeg));
   std::string& csv = out.csv;
-  csv = "time_s,epoch";
-  for (const auto& t : unit.triads) csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
-  if (spec.synchronous) csv += ",coil_state";
-  csv += ",coil_m_n,coil_m_e,coil_m_d\n";
+  writer.log.header(csv);
   auto& N01 = writer.N01;
   auto& rng = writer.rng;
   writer.mains_dir = draw_vector<3>(N01, rng).normalized();
-  nlohmann::json epochs = nlohmann::json::array();
+  std::vector<TrackingTruthEpoch> truth;
   double t0 = 0.0;
   for (std::size_t e = 0; e < out.epochs.size(); ++e) {
     TrackingEpoch& ep = out.epochs[e];
@@ -482,19 +487,15 @@ SimulatedTrackingLog simulate_tracking_log(const SimulationSpec& unit, const Tra
     writer.write_epoch(csv, e, ep, H_N, t0);
     // The moment is that of positive current (the log's coil_m_*); without coil_state the
     // polarity is the fit's to find.
-    epochs.push_back({{"epoch", e}, {"north_m", ep.position_N[0]}, {"east_m", ep.position_N[1]},
-                      {"down_m", ep.position_N[2]}, {"distance_m", ep.position_N.norm()},
-                      {"azimuth_deg", A[0] / kDeg}, {"pitch_deg", A[1] / kDeg}, {"roll_deg", A[2] / kDeg},
-                      {"moment_n", ep.moment_N[0]}, {"moment_e", ep.moment_N[1]}, {"moment_d", ep.moment_N[2]}});
+    truth.push_back({ep.position_N, A, ep.moment_N});
     ep.earth.clear(), ep.coil.clear();
     t0 += spec.window_s + 1.0;  // a second between epochs
   }
-  nlohmann::json cfg = {{"moment", spec.placement.moment_Am2}, {"fs", spec.rate_hz}, {"window_s", spec.window_s},
-                        {"f_coil", spec.coil_frequency_hz}, {"sync", spec.synchronous},
-                        {"f_err", spec.synchronous ? 0.0 : spec.frequency_error}, {"mag_noise", spec.mag_noise_nT},
-                        {"acc_noise", spec.acc_noise_mg}, {"mains_nT", spec.mains_nT},
-                        {"drift_nT_min", spec.drift_nT_per_min}, {"tau_s", spec.settle_tau_s}};
-  out.truth_json = nlohmann::json{{"epochs", epochs}, {"cfg", cfg}}.dump(1) + "\n";
+  const TrackingTruthConditions conditions{spec.placement.moment_Am2, spec.rate_hz,     spec.window_s,
+                                           spec.coil_frequency_hz,     spec.synchronous, spec.frequency_error,
+                                           spec.mag_noise_nT,          spec.acc_noise_mg, spec.mains_nT,
+                                           spec.drift_nT_per_min,      spec.settle_tau_s};
+  out.truth_json = tracking_truth_to_json(truth, conditions);
   return out;
 }
 

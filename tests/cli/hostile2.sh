@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # One check per item of what mutation fuzzing of the commands got through. A refusal
 # is one line on stderr naming the file and where, the documented exit code (2 bad input, 64
-# options), no output and no temporary file left, in under a second and 100 MB (timed and
-# measured by GNU time where it is installed, else by timeout alone).
+# options), no output and no temporary file left, within a few seconds and 100 MB (measured by
+# GNU time where it is installed, else bounded by timeout alone). The time bound catches a
+# refusal that reads on or hangs, with room for a loaded CI machine (a refusal takes 0.2–0.7 s
+# alone, up to 1.4 s with the suite running beside it); it is not a speed claim.
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
 bin=$1; data=$2
@@ -25,7 +27,7 @@ if [[ ${#timer[@]} -gt 0 ]]; then "${timer[@]}" "$bin" --version >/dev/null; rea
 sanitized=0; [[ $base_kb -gt $((50 * 1024)) ]] && sanitized=1
 
 # refused NAME CODE WORDS(grep -E) -- COMMAND...: exit CODE within 10 s (120 sanitized), one stderr line matching
-# WORDS, no x.* output, no temp file; with GNU time also under LIMIT_S (default 1) s and 100 MB
+# WORDS, no x.* output, no temp file; with GNU time also under LIMIT_S (default 3) s and 100 MB
 # beyond what the binary takes to start.
 refused() {
   local name=$1 code=$2 words=$3; shift 4
@@ -36,7 +38,7 @@ refused() {
   if [[ -s res.txt ]]; then
     read -r secs kb < <(tail -1 res.txt)
     cost=" [${secs} s, $(((kb - base_kb) / 1024)) MB beyond the start]"
-    /usr/bin/python3 -c "import sys; sys.exit(0 if ($sanitized or float('$secs') < ${LIMIT_S:-1}) and $kb - $base_kb < 100 * 1024 else 1)" || within=0
+    /usr/bin/python3 -c "import sys; sys.exit(0 if ($sanitized or float('$secs') < ${LIMIT_S:-3}) and $kb - $base_kb < 100 * 1024 else 1)" || within=0
   fi
   if [[ $rc -eq $code && $lines -eq 1 && $within -eq 1 ]] && grep -qE -e "$words" err.txt && no_temps && ! compgen -G 'x.*' >/dev/null; then
     ok "$name: $(cat err.txt)$cost"

@@ -2,6 +2,8 @@
 // is), the tracking truth (the shared examples' *.truth.json) and the BHA file (hddcal.bha.v1).
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <cmath>
 #include <fstream>
 
@@ -134,6 +136,63 @@ TEST(Readers, SampleLogStreamsWhatWasWritten) {
     EXPECT_NE(std::string(e.what()).find("a tracking log needs a time_s column"), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
+}
+
+// The sample log's writer read back by its reader (a round trip): the columns it writes, each
+// reading to its written decimals (half a unit of the last: 5e-4 mg or nT at 3), the epoch and
+// the coil's state and moment as written.
+TEST(Readers, SampleLogWriterRoundTrip) {
+  SampleLogWriter::Columns c;
+  c.triads = {"acc", "mag1", "mag2"};
+  c.id = "epoch";
+  c.coil_state = true;
+  c.coil_moment = true;
+  c.reading_decimals = 3;
+  const SampleLogWriter w(c);
+  std::string csv;
+  w.header(csv);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<std::vector<Eigen::Vector3d>> written;
+  for (int i = 0; i < 20; ++i) {
+    std::vector<Eigen::Vector3d> r = {Eigen::Vector3d(N(rng), N(rng), 1000 + N(rng)),
+                                      Eigen::Vector3d(2e4, -3e3, 4.5e4) + 100 * Eigen::Vector3d(N(rng), N(rng), N(rng)),
+                                      Eigen::Vector3d(2e4, -3e3, 4.5e4) + 100 * Eigen::Vector3d(N(rng), N(rng), N(rng))};
+    w.row(csv, 0.005 * i, std::to_string(i / 10), r, i % 2 ? -1 : 1, Eigen::Vector3d(0, 0, -1500.0));
+    written.push_back(r);
+  }
+  const auto path = std::filesystem::temp_directory_path() / "hddcal_test_sample_log_writer.csv";
+  std::ofstream(path) << csv;
+  SampleLogHeader header;
+  std::size_t n = 0;
+  stream_sample_log(
+      path, SampleLogOptions{}, [&](const SampleLogHeader& h) { header = h; },
+      [&](SampleLogRow& r) {
+        EXPECT_NEAR(r.time_s, 0.005 * static_cast<double>(n), 5e-5);
+        for (std::size_t k = 0; k < 3; ++k) EXPECT_LT((r.readings[k] - written[n][k]).cwiseAbs().maxCoeff(), 5.0001e-4);
+        EXPECT_EQ(r.row.fields[*header.column("epoch")], std::to_string(n / 10));
+        EXPECT_EQ(r.row.fields[*header.column("coil_state")], n % 2 ? "-1" : "1");
+        EXPECT_EQ(r.row.fields[*header.column("coil_m_d")], "-1500.000");
+        ++n;
+      });
+  EXPECT_EQ(n, 20u);
+  ASSERT_EQ(header.triads.size(), 3u);
+  EXPECT_EQ(header.triads[2].name, "mag2");
+  EXPECT_THROW(SampleLogWriter(SampleLogWriter::Columns{}), ArgumentError);  // no triads
+  EXPECT_THROW(w.row(csv, 0, "0", {Eigen::Vector3d::Zero()}), ArgumentError);  // one reading for three triads
+  std::filesystem::remove(path);
+}
+
+// The tracking truth's writer read back by its reader: every position to the last bit (JSON
+// numbers at full precision).
+TEST(Readers, TrackingTruthRoundTrip) {
+  std::vector<TrackingTruthEpoch> epochs;
+  for (int i = 0; i < 5; ++i)
+    epochs.push_back({Eigen::Vector3d(1.0 / 3 + i, -7.123456789012345 * i, 0.1 * i), Eigen::Vector3d(0.1, 0.2, 0.3),
+                      Eigen::Vector3d(0, 0, -1000)});
+  const auto back = parse_tracking_truth(tracking_truth_to_json(epochs, {}), "t.json");
+  ASSERT_EQ(back.size(), epochs.size());
+  for (std::size_t i = 0; i < back.size(); ++i) EXPECT_EQ(back[i], epochs[i].position_N);
 }
 
 }  // namespace hddcal

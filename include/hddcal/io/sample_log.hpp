@@ -1,6 +1,7 @@
-// Sample logs (formats.md: "Sensor log" and "Tracking log"): rows of a time (`time_s`) and the
-// triads' readings, streamed in constant memory. The one reader of their samples: `segment`
-// (procedure/segment.hpp) and the tracking log reader (io/tracking_log.hpp) both read through it.
+// Sample logs (docs/formats.md: "Sensor log" and "Tracking log"): rows of a time (`time_s`) and
+// the triads' readings, streamed in constant memory. The one reader of their samples: `segment`
+// (procedure/segment.hpp) and the tracking log reader (io/tracking_log.hpp) both read through it;
+// and the one writer (SampleLogWriter), which the simulators write through.
 #pragma once
 
 #include <Eigen/Core>
@@ -60,5 +61,35 @@ struct SampleLogOptions {
 void stream_sample_log(const std::filesystem::path& path, const SampleLogOptions& options,
                        const std::function<void(const SampleLogHeader&)>& on_header,
                        const std::function<void(SampleLogRow&)>& on_sample);
+
+/// The writer of sample logs, in the layout stream_sample_log reads: `time_s`, then an optional
+/// text column (`label` of a procedure log, `epoch` of a tracking log), the triads' x, y, z, and
+/// for a tracking log an optional `coil_state` and the coil's moment `coil_m_n,coil_m_e,coil_m_d`
+/// (A·m², north-east-down). Appends to a string the caller writes out (atomically).
+class SampleLogWriter {
+ public:
+  struct Columns {
+    std::vector<std::string> triads;  ///< triad names (acc, mag1, …), in column order
+    std::string id;                   ///< "label", "epoch" or empty: the text column after time_s
+    bool coil_state = false;          ///< a `coil_state` column (±1)
+    bool coil_moment = false;         ///< the coil's moment columns
+    int time_decimals = 4;            ///< s
+    int reading_decimals = 4;         ///< mg, nT: the readings' resolution as written
+    int moment_decimals = 3;          ///< A·m²
+  };
+  /// Throws ArgumentError for no triads, a name that is not a column name, an id other than
+  /// label/epoch, or decimals outside 0…17.
+  explicit SampleLogWriter(Columns columns);
+  /// Appends the header line.
+  void header(std::string& out) const;
+  /// Appends one row: `id` the text column's value (ignored without one), one reading per triad,
+  /// `coil_state` and `moment_N` where the columns are there. Throws ArgumentError for another
+  /// count of readings.
+  void row(std::string& out, double time_s, std::string_view id, const std::vector<Eigen::Vector3d>& readings,
+           int coil_state = 0, const Eigen::Vector3d& moment_N = Eigen::Vector3d::Zero()) const;
+
+ private:
+  Columns c_;
+};
 
 }  // namespace hddcal
