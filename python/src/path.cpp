@@ -1,0 +1,128 @@
+// Python bindings: the bore path with its ellipses, conditioned on coil fixes.
+#include "convert.hpp"
+
+namespace hddcal::python {
+
+namespace {
+
+/// Survey stations from a path or an array (n, 3): md, inclination_deg, azimuth_true_deg.
+
+std::vector<BoreStation> bore_stations_of(const py::object& stations, const SiteReference& ref, StationUnits& units,
+                                          const char* what) {
+  if (py::isinstance<py::str>(stations) || py::hasattr(stations, "__fspath__"))
+    return read_bore_stations(path_of(stations), ref, &units);
+  const Array a = stations.cast<Array>();
+  py::buffer_info b = a.request();
+  if (b.ndim != 2 || b.shape[1] != 3)
+    throw ArgumentError(std::string(what) + ": expected a path or an array (n, 3): md, inclination_deg, azimuth_true_deg");
+  const double* p = static_cast<const double*>(b.ptr);
+  std::string csv = "md,inclination_deg,azimuth_true_deg\n";
+  for (py::ssize_t i = 0; i < b.shape[0]; ++i, p += 3) csv += fmt_g(p[0]) + "," + fmt_g(p[1]) + "," + fmt_g(p[2]) + "\n";
+  return parse_bore_stations(csv, std::string("<") + what + " array>", ref, &units);  // the same checks as a file's
+}
+
+/// A tie-on from None or six numbers MD, INC, AZ, NORTH, EAST, TVD.
+
+std::optional<TieOn> tie_on_of(const py::object& t, const StationUnits& units, const char* what) {
+  if (t.is_none()) return std::nullopt;
+  return tie_on_from(t.cast<std::vector<double>>(), units, what);
+}
+
+/// path (bore path and its uncertainty).
+
+/// path()'s result: per station md, position, covariance, ellipse (the fused ones with fixes,
+
+/// the survey's beside them), the sources, the plan's deviations, the fixes' verdicts.
+
+py::dict path_dict(const std::vector<BoreStation>& st, const BorePath& bp, const std::vector<PathFix>& fixes) {
+  const PathUncertainty& u = bp.survey;
+  std::vector<double> md, major, minor, az, tvd;
+  for (std::size_t k = 0; k < st.size(); ++k) {
+    const HorizontalEllipse e = horizontal_ellipse_95(bp.covariance_N()[k]);
+    md.push_back(st[k].md_m), tvd.push_back(bp.position_N()[k].z());
+    major.push_back(e.major_m), minor.push_back(e.minor_m), az.push_back(e.azimuth_deg);
+  }
+  py::dict sources;
+  for (std::size_t i = 0; i < u.sources.size(); ++i) sources[py::str(u.sources[i])] = to_array(u.source_covariance[i]);
+  py::dict d;
+  d["md_m"] = to_array(md), d["position_N"] = to_array(bp.position_N()), d["tvd_m"] = to_array(tvd);
+  d["covariance_N"] = to_array(bp.covariance_N()), d["sources"] = sources;
+  d["ellipse_major_m"] = to_array(major), d["ellipse_minor_m"] = to_array(minor), d["ellipse_azimuth_deg"] = to_array(az);
+  if (!bp.deviations.empty()) {
+    std::vector<double> high, right, along, s_high, s_right, plan_md;
+    for (const auto& dv : bp.deviations) {
+      high.push_back(dv.high_m), right.push_back(dv.right_m), along.push_back(dv.along_m);
+      s_high.push_back(dv.sigma_high_m), s_right.push_back(dv.sigma_right_m), plan_md.push_back(dv.plan_md_m);
+    }
+    d["plan_position_N"] = to_array(bp.plan_N);
+    d["plan_md_m"] = to_array(plan_md), d["high_m"] = to_array(high), d["right_m"] = to_array(right);
+    d["along_m"] = to_array(along), d["sigma_high_m"] = to_array(s_high), d["sigma_right_m"] = to_array(s_right);
+  }
+  if (bp.fused) {
+    d["survey_position_N"] = to_array(u.position_N), d["survey_covariance_N"] = to_array(u.covariance_N);
+    std::vector<double> fmd, normalised;
+    py::list used;
+    for (std::size_t f = 0; f < fixes.size(); ++f) {
+      fmd.push_back(fixes[f].md_m), normalised.push_back(bp.fused->fixes[f].normalised);
+      used.append(py::bool_(bp.fused->fixes[f].used));
+    }
+    py::dict fx;
+    fx["md_m"] = to_array(fmd), fx["normalised_residual"] = to_array(normalised), fx["used"] = used;
+    d["fixes"] = fx;
+  }
+  return d;
+}
+
+}  // namespace
+
+void bind_path(py::module_& m) {
+  m.def("path", [](const py::object& stations, const py::object& model, const py::object& reference,
+                   const py::object& calibration, const py::object& plan, const py::object& tie_on,
+                   const py::object& plan_tie_on, const py::object& fixes) {
+        // The site: a dict of the reference JSON's keys, or a path to one.
+        const SiteReference ref = py::isinstance<py::dict>(reference)
+            ? parse_site_reference(py::module_::import("json").attr("dumps")(reference).cast<std::string>(), "<reference dict>")
+            : read_site_reference(path_of(reference));
+        StationUnits units, plan_units;
+        const std::vector<BoreStation> st = bore_stations_of(stations, ref, units, "stations");
+        std::vector<BoreStation> pl;
+        if (!plan.is_none()) pl = bore_stations_of(plan, ref, plan_units, "plan");
+        ErrorModel em = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
+        if (!calibration.is_none()) em = tool_error_model(calibration_of(calibration), em).model;
+        BorePathOptions o;
+        o.uncertainty = options_for(em);
+        o.tie_on = tie_on_of(tie_on, units, "tie_on");
+        o.plan_tie_on = tie_on_of(plan_tie_on, plan_units, "plan_tie_on");
+        std::vector<PathFix> fx;
+        if (!fixes.is_none()) fx = read_path_fixes(path_of(fixes), units);
+        BorePath bp;
+        {
+          py::gil_scoped_release nogil;
+          bp = compute_bore_path(st, em, ref, o, pl, fx);
+        }
+        return path_dict(st, bp, fx); },
+        py::arg("stations"), py::arg("model") = py::none(), py::arg("reference") = py::none(), py::kw_only(),
+        py::arg("calibration") = py::none(), py::arg("plan") = py::none(), py::arg("tie_on") = py::none(),
+        py::arg("plan_tie_on") = py::none(), py::arg("fixes") = py::none(),
+        R"doc(The bore path by minimum curvature and its covariance from an ISCWSA-style error model.
+
+stations: a path (md,inclination_deg,azimuth_true_deg, or a survey result with md_m) or an
+array (n, 3) of md (the reference's depth units), inclination and true azimuth (deg).
+model: a path to an OWSG model table; None = the ISCWSA MWD Rev5 model built in.
+reference: the site's reference data, a dict of the reference JSON's keys or a path.
+calibration: a calibration (dict or path): the model's sensor terms become the unit's own.
+plan: the designed path, as stations; each station's deviation from it.
+tie_on: where the path starts, (MD, INC, AZ, NORTH, EAST, TVD): md, inclination and azimuth
+as a row of the stations reads, the position in m; None = the first station at (0, 0, 0).
+plan_tie_on: where the plan starts, likewise; None = the plan tied to the survey's start.
+Returns a dict: md_m, position_N (n, 3; m: north, east, TVD in the tie-on's frame), tvd_m,
+covariance_N (n, 3, 3; m²), sources (code -> (n, 3, 3)), and the horizontal 95 % ellipse per
+station (ellipse_major_m, ellipse_minor_m, ellipse_azimuth_deg); with a plan also
+plan_position_N, plan_md_m, high_m, right_m, along_m, sigma_high_m, sigma_right_m.
+fixes: a path to coil fixes (FIXES.csv, fusion.md): position_N, covariance_N, tvd_m, the
+ellipses and the plan's deviations are then those of the path conditioned on them; the
+survey-only path is in survey_position_N, survey_covariance_N, and the fixes' verdicts in
+fixes (md_m, normalised_residual, used).)doc");
+}
+
+}  // namespace hddcal::python
