@@ -221,7 +221,7 @@ def track(
     temperature_c: Optional[Sequence[Optional[float]]] = None,
 ) -> dict[str, Any]:
     """Coil position per epoch; keys epoch, position_N (n, 3; m, NED), range_m, residual_nT,
-    azimuth_deg, pitch_deg, roll_deg, quality, and (NaN where the noise is unknown)
+    azimuth_deg, pitch_deg, roll_deg, quality, reasons (a list of reason codes per epoch), and (NaN where the noise is unknown)
     covariance_N (n, 3, 3; m²), sigma_N, ellipse_major_m, ellipse_minor_m, ellipse_azimuth_deg,
     snr."""
 

@@ -8,7 +8,6 @@ namespace {
 /// calibrate, load_calibration, correct (estimation).
 
 /// calibrate's `nonlinear`: "auto", "off" or {triad: degree or "D+xy"}.
-
 void set_nonlinear(MlOptions& o, const py::object& nonlinear) {
   if (py::isinstance<py::str>(nonlinear)) {
     const auto text = nonlinear.cast<std::string>();
@@ -23,7 +22,6 @@ void set_nonlinear(MlOptions& o, const py::object& nonlinear) {
 }
 
 /// A procedure: a Recording, or the path of a procedure CSV (read and checked as the CLI does).
-
 Recording recording_of(const py::object& recording) {
   if (py::isinstance<Recording>(recording)) return recording.cast<Recording>();
   if (py::isinstance<py::str>(recording) || py::hasattr(recording, "__fspath__")) return read_procedure(path_of(recording));

@@ -6,7 +6,6 @@ namespace hddcal::python {
 namespace {
 
 /// Survey stations from a path or an array (n, 3): md, inclination_deg, azimuth_true_deg.
-
 std::vector<BoreStation> bore_stations_of(const py::object& stations, const SiteReference& ref, StationUnits& units,
                                           const char* what) {
   if (py::isinstance<py::str>(stations) || py::hasattr(stations, "__fspath__"))
@@ -22,7 +21,6 @@ std::vector<BoreStation> bore_stations_of(const py::object& stations, const Site
 }
 
 /// A tie-on from None or six numbers MD, INC, AZ, NORTH, EAST, TVD.
-
 std::optional<TieOn> tie_on_of(const py::object& t, const StationUnits& units, const char* what) {
   if (t.is_none()) return std::nullopt;
   return tie_on_from(t.cast<std::vector<double>>(), units, what);
@@ -33,7 +31,6 @@ std::optional<TieOn> tie_on_of(const py::object& t, const StationUnits& units, c
 /// path()'s result: per station md, position, covariance, ellipse (the fused ones with fixes,
 
 /// the survey's beside them), the sources, the plan's deviations, the fixes' verdicts.
-
 py::dict path_dict(const std::vector<BoreStation>& st, const BorePath& bp, const std::vector<PathFix>& fixes) {
   const PathUncertainty& u = bp.survey;
   std::vector<double> md, major, minor, az, tvd;

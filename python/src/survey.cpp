@@ -12,7 +12,6 @@ namespace {
 /// sigma_calibration, prior_sigma, determined, why), field_H_nT per magnetometer,
 
 /// stations_rejected, notes.
-
 py::dict interference_dict(const InterferenceEstimate& e) {
   py::dict d;
   d["mode"] = to_string(e.mode);
@@ -103,7 +102,6 @@ py::dict survey_rows(const SensorLog& log, const Calibration* cal, const SurveyR
 }
 
 /// A BHA from a dict of the hddcal.bha.v1 layout or a path to one.
-
 std::optional<BhaGeometry> bha_of(const py::object& bha) {
   if (bha.is_none()) return std::nullopt;
   if (py::isinstance<py::str>(bha) || py::hasattr(bha, "__fspath__")) return read_bha(py::str(bha).cast<std::string>());

@@ -6,9 +6,9 @@ namespace hddcal::python {
 namespace {
 
 /// A tracking run as the dict of track() and track_log().
-
 py::dict tracking_dict(const TrackRun& run) {
   std::vector<std::string> epochs, quality;
+  std::vector<std::vector<std::string>> reasons;
   std::vector<Eigen::Vector3d> pos, sig;
   std::vector<Eigen::Matrix3d> cov;
   std::vector<double> range, residual, az, pitch, roll, major, minor, ell, snr, freq, samples;
@@ -16,6 +16,8 @@ py::dict tracking_dict(const TrackRun& run) {
   for (const auto& e : run.epochs) {
     const CoilFix& f = e.fix;
     epochs.push_back(e.epoch), quality.push_back(e.quality.reasons());
+    reasons.emplace_back();
+    for (FixFlag f : e.quality.flags.list()) reasons.back().emplace_back(to_string(f));
     pos.push_back(f.position_N), range.push_back(f.range_m), residual.push_back(f.residual_nT);
     az.push_back(rad2deg(f.unit.azimuth)), pitch.push_back(rad2deg(f.unit.pitch)), roll.push_back(rad2deg(f.unit.roll));
     const auto& u = e.uncertainty;
@@ -30,7 +32,7 @@ py::dict tracking_dict(const TrackRun& run) {
   d["range_m"] = to_array(range), d["residual_nT"] = to_array(residual);
   d["azimuth_deg"] = to_array(az), d["pitch_deg"] = to_array(pitch), d["roll_deg"] = to_array(roll);
   d["ellipse_major_m"] = to_array(major), d["ellipse_minor_m"] = to_array(minor), d["ellipse_azimuth_deg"] = to_array(ell);
-  d["snr"] = to_array(snr), d["quality"] = quality;
+  d["snr"] = to_array(snr), d["quality"] = quality, d["reasons"] = reasons;
   std::vector<std::string> thermal;
   for (const auto& e : run.epochs) thermal.push_back(to_string(e.thermal));
   const bool any = !run.epochs.empty() && run.epochs.front().thermal != ThermalStatus::None;
@@ -40,7 +42,6 @@ py::dict tracking_dict(const TrackRun& run) {
 }
 
 /// track, read_log, dipole_field (navigation).
-
 void bind_track(py::module_& m) {
   m.def("track", [](const Array& earth, const Array& coil, const Array& moment_N, const py::object& calibration,
                     const std::optional<std::vector<std::string>>& triads, const std::optional<Array>& mag_positions_H,
@@ -94,14 +95,14 @@ temperature_c: each epoch's temperature (°C; None for one without), for a calib
 thermal terms: the readings compensated at it ("thermal" says how, as survey()).
 Returns a dict: epoch, position_N (n, 3; m, north-east-down, coil relative to the reference
 point), range_m, residual_nT, the unit's azimuth_deg/pitch_deg/roll_deg, quality ("ok" or
-its reasons), and where the noise is known covariance_N (n, 3, 3; m²), sigma_N, the
+its reasons joined by ';'), reasons (per epoch the list of its reason codes: low_snr,
+earth_field_qc, ambiguous, poor_fit, uncalibrated, magnetometers_disagree), and where the noise is known covariance_N (n, 3, 3; m²), sigma_N, the
 horizontal 95 % ellipse (ellipse_major_m, ellipse_minor_m, ellipse_azimuth_deg) and snr (NaN
 where unknown).)doc");
 
 }
 
 /// track_log (navigation).
-
 void bind_track_log(py::module_& m) {
   m.def("track_log", [](const py::object& path, const py::object& calibration, double coil_frequency_hz, double mains_hz,
                         double window_s, const std::optional<Array>& coil_moment_N,

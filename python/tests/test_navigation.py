@@ -29,6 +29,12 @@ def test_track_shared_example(data, cal):
     # Without calibration the 1–3° misalignments cost about half a metre at 30 m.
     raw = hddcal.track(log["readings"], log["coil"], log["coil_moment_N"])
     assert np.median(np.linalg.norm(raw["position_N"] - r, axis=1)[far]) >= 0.5
+    # Each epoch's reasons as a list of codes, the quality their ';'-joined text: a fix located
+    # without a calibration is marked uncalibrated, whatever else it has.
+    for q, reasons in zip(raw["quality"], raw["reasons"]):
+        assert "uncalibrated" in reasons and q == ";".join(reasons)
+    for q, reasons in zip(fix["quality"], fix["reasons"]):
+        assert "uncalibrated" not in reasons and q == (";".join(reasons) or "ok")
 
 
 def test_survey_orientation_of_tracking_epochs(data, cal):

@@ -176,13 +176,19 @@ constexpr FixFlag kFlags[] = {FixFlag::LowSnr,  FixFlag::EarthFieldQc, FixFlag::
                               FixFlag::PoorFit, FixFlag::Uncalibrated, FixFlag::MagnetometersDisagree};
 }  // namespace
 
+std::vector<FixFlag> FixFlags::list() const {
+  std::vector<FixFlag> out;
+  for (FixFlag f : kFlags)
+    if (has(f)) out.push_back(f);
+  return out;
+}
+
 std::string FixAssessment::reasons() const {
   std::string out;
-  for (FixFlag f : kFlags)
-    if (has(f)) {
-      if (!out.empty()) out += ';';
-      out += to_string(f);
-    }
+  for (FixFlag f : flags.list()) {
+    if (!out.empty()) out += ';';
+    out += to_string(f);
+  }
   return out.empty() ? "ok" : out;
 }
 
@@ -207,7 +213,7 @@ FixAssessment assess_fix(const CoilFix& fix, const FixUncertainty* u, const Surv
                          const SurveyOptions& reference, double min_snr) {
   FixAssessment a;
   a.min_snr = min_snr;
-  const auto set = [&](FixFlag f) { a.flags |= static_cast<unsigned>(f); };
+  const auto set = [&](FixFlag f) { a.flags.set(f); };
   if (u) {
     a.snr = u->snr;
     if (u->snr < min_snr) set(FixFlag::LowSnr);
@@ -239,7 +245,7 @@ void check_magnetometers_agree(FixAssessment& a, const std::vector<Triad>& triad
   const double d = (*mags[0] - *mags[1]).tail<2>().norm();
   const double limit = magnetometer_difference_limit_nT(mag_noise_nT);
   if (d <= limit) return;
-  a.flags |= static_cast<unsigned>(FixFlag::MagnetometersDisagree);
+  a.flags.set(FixFlag::MagnetometersDisagree);
   a.magnetometer_difference_nT = d;
   a.magnetometer_limit_nT = limit;
 }

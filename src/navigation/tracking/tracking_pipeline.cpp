@@ -72,7 +72,7 @@ FixAssessment assess(const std::vector<Triad>& triads, const std::vector<Eigen::
     const SurveyStation st = survey_station(triads, earth, cal, reference);
     a = assess_fix(fix, u, &st, reference);
   }
-  if (!cal) a.flags |= static_cast<unsigned>(FixFlag::Uncalibrated);
+  if (!cal) a.flags.set(FixFlag::Uncalibrated);
   std::vector<Eigen::Vector3d> earth_H;
   double mag_noise = 0.0;
   for (std::size_t k = 0; k < triads.size(); ++k) {

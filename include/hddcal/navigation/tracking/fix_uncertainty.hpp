@@ -69,9 +69,22 @@ enum class FixFlag : unsigned {
 /// "low_snr", "earth_field_qc", "ambiguous", "poor_fit", "uncalibrated", "magnetometers_disagree".
 const char* to_string(FixFlag f);
 
+/// A set of FixFlag: the reasons not to trust one fix.
+class FixFlags {
+ public:
+  void set(FixFlag f) { bits_ |= static_cast<unsigned>(f); }
+  bool has(FixFlag f) const { return (bits_ & static_cast<unsigned>(f)) != 0; }
+  bool empty() const { return bits_ == 0; }
+  /// The flags set, in the order of FixFlag's values.
+  std::vector<FixFlag> list() const;
+
+ private:
+  unsigned bits_ = 0;
+};
+
 /// How far a fix can be trusted, and the values behind it.
 struct FixAssessment {
-  unsigned flags = 0;  ///< FixFlag bits
+  FixFlags flags;  ///< the reasons, each a FixFlag
   /// The coil field's SNR (RMS over the magnetometers of |B_coil| / (σ √3)); NaN where the
   /// fix has no σ. Below min_snr (default 10: the field 10× its noise) the fix is LowSnr.
   double snr = std::numeric_limits<double>::quiet_NaN();
@@ -80,8 +93,8 @@ struct FixAssessment {
   std::string earth_field;
   /// Where the magnetometers disagree: their cross-axial difference and its limit (nT).
   double magnetometer_difference_nT = 0.0, magnetometer_limit_nT = 0.0;
-  bool ok() const { return flags == 0; }
-  bool has(FixFlag f) const { return (flags & static_cast<unsigned>(f)) != 0; }
+  bool ok() const { return flags.empty(); }
+  bool has(FixFlag f) const { return flags.has(f); }
   /// "ok", or every reason joined by ';' in the order of FixFlag (the `quality` column).
   std::string reasons() const;
   /// The values behind the reasons ("" when ok): "snr 4.2 < 10; |B| 812 nT from …".
