@@ -21,6 +21,10 @@ py::dict interference_dict(const InterferenceEstimate& e) {
     x["name"] = t.name, x["unit"] = t.unit, x["value"] = t.value, x["sigma"] = t.sigma;
     x["sigma_calibration"] = t.sigma_calibration;
     x["prior_sigma"] = t.prior_sigma, x["determined"] = t.determined, x["why"] = t.why;
+    x["kind"] = to_string(t.kind), x["triad"] = t.triad;
+    std::vector<std::string> reasons;
+    for (UndeterminedReason r : t.reasons) reasons.emplace_back(to_string(r));
+    x["reasons"] = reasons;
     terms.append(x);
   }
   d["terms"] = terms;

@@ -68,9 +68,15 @@ std::string interference_to_json(const InterferenceEstimate& e) {
   j["mode"] = to_string(e.mode);
   nlohmann::ordered_json terms = nlohmann::ordered_json::array();
   for (const auto& t : e.terms) {
-    nlohmann::ordered_json x = {{"name", t.name},   {"unit", t.unit},           {"value", t.value},
+    nlohmann::ordered_json x = {{"name", t.name},   {"kind", to_string(t.kind)}, {"unit", t.unit}, {"value", t.value},
                                 {"sigma", t.sigma}, {"sigma_calibration", t.sigma_calibration}, {"prior_sigma", t.prior_sigma},
                                 {"determined", t.determined}};
+    if (!t.triad.empty()) x["triad"] = t.triad;
+    if (!t.reasons.empty()) {
+      nlohmann::ordered_json codes = nlohmann::ordered_json::array();
+      for (UndeterminedReason r : t.reasons) codes.push_back(to_string(r));
+      x["reasons"] = codes;
+    }
     if (!t.why.empty()) x["why"] = t.why;
     terms.push_back(x);
   }

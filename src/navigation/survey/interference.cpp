@@ -413,24 +413,38 @@ RunGeometry run_geometry(const InterferenceProblem& p) {
   return g;
 }
 
-std::string why_axial(const ModeUse& use, const RunGeometry& g) {
-  std::string why;
+/// Why the run cannot tell an axial term: the codes and the same for people.
+struct Why {
+  std::vector<UndeterminedReason> reasons;
+  std::string text;
+};
+
+Why why_axial(const ModeUse& use, const RunGeometry& g) {
+  Why w;
+  const auto add = [&](UndeterminedReason r, const std::string& text) {
+    w.reasons.push_back(r);
+    w.text += (w.text.empty() ? "" : "; ") + text;
+  };
   if (use.difference)
-    why = "the magnetometers' difference fixes only the difference of their axial fields";
-  if (!use.reference)
-    return why + (why.empty() ? "" : "; ") + "their common part needs the reference field (mode auto or msa with the site's " +
-           "reference)";
-  if (!why.empty()) why += "; ";
+    add(UndeterminedReason::DifferenceOnly, "the magnetometers' difference fixes only the difference of their axial fields");
+  if (!use.reference) {
+    add(UndeterminedReason::NeedsReference,
+        "their common part needs the reference field (mode auto or msa with the site's reference)");
+    return w;
+  }
   const double within = 90.0 - rad2deg(std::acos(std::min(g.max_axial_cos, 1.0)));
-  return why + fmt::format("the axis stays within {:.0f}° of perpendicular to the field at every station, so |B| and "
-                           "the dip hardly see an axial field (a level bore heading magnetic East or West)",
-                           within);
+  add(UndeterminedReason::AxisAcrossTheField,
+      fmt::format("the axis stays within {:.0f}° of perpendicular to the field at every station, so |B| and the dip "
+                  "hardly see an axial field (a level bore heading magnetic East or West)",
+                  within));
+  return w;
 }
 
-std::string why_cross(const RunGeometry& g) {
-  return fmt::format("the roll varies too little over the stations (mean resultant {:.2f}) to tell a cross-axial "
-                     "field from the Earth's",
-                     g.roll_resultant);
+Why why_cross(const RunGeometry& g) {
+  return {{UndeterminedReason::RollTooUniform},
+          fmt::format("the roll varies too little over the stations (mean resultant {:.2f}) to tell a cross-axial "
+                      "field from the Earth's",
+                      g.roll_resultant)};
 }
 
 /// The share of the constant fields the readings carry besides the interference (the
@@ -459,24 +473,27 @@ void add_terms(InterferenceEstimate& e, const Eigen::MatrixXd& cov, const FitLay
   const Eigen::Index n_theta = e.theta.size();
   const Eigen::MatrixXd cal = calibration_share(e.field_map, o.constant_field_covariance_H, n_theta);
   // The run's σ decides whether a term is determined; the calibration's share is added after.
-  auto add = [&](std::string name, std::string unit, double value, Eigen::Index j, double scale, double prior,
-                 std::string why) {
-    InterferenceTerm t{std::move(name), std::move(unit), value * scale, std::sqrt(std::max(cov(j, j), 0.0)) * scale,
-                       0.0, prior * scale, true, {}};
+  auto add = [&](InterferenceTermKind kind, std::string triad, std::string name, std::string unit, double value,
+                 Eigen::Index j, double scale, double prior, Why why) {
+    InterferenceTerm t{kind, std::move(triad), std::move(name), std::move(unit), value * scale,
+                       std::sqrt(std::max(cov(j, j), 0.0)) * scale, 0.0, prior * scale, true, {}, {}};
     t.determined = prior <= 0 || t.sigma <= o.determined_ratio * t.prior_sigma;
     if (j < n_theta) {
       t.sigma_calibration = std::sqrt(std::max(cal(j, j), 0.0)) * scale;
       t.sigma = std::hypot(t.sigma, t.sigma_calibration);
     }
-    if (!t.determined) t.why = std::move(why);
+    if (!t.determined) t.reasons = std::move(why.reasons), t.why = std::move(why.text);
     e.terms.push_back(std::move(t));
   };
   Eigen::Index j = 0;
   for (std::size_t a = 0; a < l.axial_names.size(); ++a, ++j)
-    add(l.axial_names[a], l.axial_units[a], e.theta[j], j, 1.0, l.axial_prior[a], why_axial(use, g));
+    add(o.bha ? InterferenceTermKind::Pole : InterferenceTermKind::MagnetometerAxial,
+        o.bha ? std::string() : l.mags[a].name, l.axial_names[a], l.axial_units[a], e.theta[j], j, 1.0,
+        l.axial_prior[a], why_axial(use, g));
   for (const auto& m : l.mags)
     for (const char* axis : {"y", "z"}) {
-      add(fmt::format("{} cross ({})", m.name, axis), "nT", e.theta[j], j, 1.0, o.cross_prior_nT, why_cross(g));
+      add(InterferenceTermKind::CrossAxial, m.name, fmt::format("{} cross ({})", m.name, axis), "nT", e.theta[j], j,
+          1.0, o.cross_prior_nT, why_cross(g));
       ++j;
     }
   // The axial field at each magnetometer, the terms' combination a correction uses: determined
@@ -486,19 +503,23 @@ void add_terms(InterferenceEstimate& e, const Eigen::MatrixXd& cov, const FitLay
   for (std::size_t k = 0; k < e.field_map.size(); ++k) {
     const Eigen::RowVectorXd row = e.field_map[k].row(0);
     if (row.isZero()) continue;
-    InterferenceTerm t{e.triads[k] + " axial field", "nT", row.dot(e.theta),
+    InterferenceTerm t{InterferenceTermKind::AxialField, e.triads[k], e.triads[k] + " axial field", "nT",
+                       row.dot(e.theta),
                        std::sqrt(std::max((row * cov.topLeftCorner(n_theta, n_theta) * row.transpose()).value(), 0.0)),
-                       0.0, std::sqrt(row.cwiseAbs2().dot(prior_var)), true, {}};
+                       0.0, std::sqrt(row.cwiseAbs2().dot(prior_var)), true, {}, {}};
     t.determined = t.sigma <= o.determined_ratio * t.prior_sigma;
     t.sigma_calibration = std::sqrt(std::max((row * cal * row.transpose()).value(), 0.0));
     t.sigma = std::hypot(t.sigma, t.sigma_calibration);
-    if (!t.determined) t.why = why_axial(use, g);
+    if (!t.determined) {
+      Why w = why_axial(use, g);
+      t.reasons = std::move(w.reasons), t.why = std::move(w.text);
+    }
     e.terms.push_back(std::move(t));
   }
   const bool ref = use.reference && reference;
-  add("Btotal", "nT", p.field()[0], j, 1.0, ref ? reference->field_sigma_nT : 0.0, "");
-  add("dip", "deg", p.field()[1], j + 1, rad2deg(1.0), ref ? reference->dip_sigma_rad : 0.0, "");
-  add("gravity", "mg", p.gravity(), j + 2, 1.0, 0.0, "");
+  add(InterferenceTermKind::FieldTotal, "", "Btotal", "nT", p.field()[0], j, 1.0, ref ? reference->field_sigma_nT : 0.0, {});
+  add(InterferenceTermKind::Dip, "", "dip", "deg", p.field()[1], j + 1, rad2deg(1.0), ref ? reference->dip_sigma_rad : 0.0, {});
+  add(InterferenceTermKind::Gravity, "", "gravity", "mg", p.gravity(), j + 2, 1.0, 0.0, {});
   for (const auto& t : e.terms)
     if (!t.determined)
       e.notes.push_back(fmt::format("{} is not determined by the run (σ {:.4g} {} of the prior's {:.4g}): {}", t.name,
@@ -658,6 +679,29 @@ InterferenceEstimate estimate_interference(const std::vector<Triad>& triads,
   add_terms(e, cov, layout, use, options, reference, problem);
   add_station_fits(e, norms, fit, options.huber_sigma, labels);
   return e;
+}
+
+const char* to_string(InterferenceTermKind k) {
+  switch (k) {
+    case InterferenceTermKind::Pole: return "pole";
+    case InterferenceTermKind::MagnetometerAxial: return "axial";
+    case InterferenceTermKind::CrossAxial: return "cross_axial";
+    case InterferenceTermKind::AxialField: return "axial_field";
+    case InterferenceTermKind::FieldTotal: return "btotal";
+    case InterferenceTermKind::Dip: return "dip";
+    case InterferenceTermKind::Gravity: return "gravity";
+  }
+  return "?";
+}
+
+const char* to_string(UndeterminedReason r) {
+  switch (r) {
+    case UndeterminedReason::DifferenceOnly: return "difference_only";
+    case UndeterminedReason::NeedsReference: return "needs_reference";
+    case UndeterminedReason::AxisAcrossTheField: return "axis_across_the_field";
+    case UndeterminedReason::RollTooUniform: return "roll_too_uniform";
+  }
+  return "?";
 }
 
 }  // namespace hddcal

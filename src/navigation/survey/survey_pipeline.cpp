@@ -82,8 +82,8 @@ SurveyOptions with_check_sigmas(SurveyOptions s, const SurveyRunOptions& o, cons
     s.reference_field_nT = e.field_nT;
     s.reference_dip_deg = rad2deg(e.dip_rad);
     for (const auto& t : e.terms) {
-      if (t.name == "Btotal") s.reference_field_sigma_nT = t.sigma;
-      if (t.name == "dip") s.reference_dip_sigma_deg = t.sigma;
+      if (t.kind == InterferenceTermKind::FieldTotal) s.reference_field_sigma_nT = t.sigma;
+      if (t.kind == InterferenceTermKind::Dip) s.reference_dip_sigma_deg = t.sigma;
     }
   } else {
     if (o.reference_field_sigma_nT && o.survey.reference_field_nT) s.reference_field_sigma_nT = *o.reference_field_sigma_nT;

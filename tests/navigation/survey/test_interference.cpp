@@ -249,11 +249,14 @@ TEST(Interference, ALevelBoreHeadingEastCannotTellTheAxialField) {
   const ReferencePrior ref{kModelField_nT, deg2rad(kModelDip_deg), kFieldSigma_nT, deg2rad(kDipSigma_deg)};
   const InterferenceEstimate e = estimate_interference(log.triads, readings, ref, o);
   EXPECT_EQ(e.mode, InterferenceMode::Msa);
-  const auto field = std::find_if(e.terms.begin(), e.terms.end(), [](const auto& t) { return t.name == "mag1 axial field"; });
+  const auto field = std::find_if(e.terms.begin(), e.terms.end(), [](const auto& t) {
+    return t.kind == InterferenceTermKind::AxialField && t.triad == "mag1";
+  });
   ASSERT_NE(field, e.terms.end());
   EXPECT_FALSE(field->determined);
   EXPECT_GT(field->sigma, 0.5 * 1000.0);  // the prior's 1000 nT, hardly narrowed
-  EXPECT_NE(field->why.find("perpendicular to the field"), std::string::npos) << field->why;
+  // one magnetometer, a reference: the only reason is the geometry (a level run heading E or W)
+  EXPECT_EQ(field->reasons, std::vector<UndeterminedReason>{UndeterminedReason::AxisAcrossTheField}) << field->why;
   bool noted = false;
   for (const auto& n : e.notes) noted |= n.find("mag1 axial field is not determined") != std::string::npos;
   EXPECT_TRUE(noted);

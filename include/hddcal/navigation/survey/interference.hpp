@@ -89,8 +89,33 @@ struct InterferenceOptions {
   void validate() const;
 };
 
+/// What an estimated term is.
+enum class InterferenceTermKind {
+  Pole,               ///< a pole of the BHA's steel ("pole behind", "pole ahead"; nT·m²)
+  MagnetometerAxial,  ///< a magnetometer's own axial field, without a BHA ("mag1 axial"; nT)
+  CrossAxial,         ///< a magnetometer's cross-axial field along y or z ("mag1 cross (y)"; nT)
+  AxialField,         ///< the axial field at a magnetometer, the poles' sum there ("mag1 axial field"; nT)
+  FieldTotal,         ///< the local field's magnitude ("Btotal"; nT)
+  Dip,                ///< the local field's dip ("dip"; deg)
+  Gravity,            ///< the local gravity ("gravity"; mg)
+};
+/// "pole", "axial", "cross_axial", "axial_field", "btotal", "dip", "gravity".
+const char* to_string(InterferenceTermKind k);
+
+/// Why a run cannot determine a term (its σ stays near its prior's).
+enum class UndeterminedReason {
+  DifferenceOnly,       ///< mode dual: the magnetometers' difference fixes only the difference of their axial fields
+  NeedsReference,       ///< the common axial part needs the reference field (mode auto or msa with a reference)
+  AxisAcrossTheField,   ///< the axis stays near perpendicular to the field (a level bore heading magnetic E or W)
+  RollTooUniform,       ///< the roll varies too little to tell a cross-axial field from the Earth's
+};
+/// "difference_only", "needs_reference", "axis_across_the_field", "roll_too_uniform".
+const char* to_string(UndeterminedReason r);
+
 /// One estimated term, for people and files.
 struct InterferenceTerm {
+  InterferenceTermKind kind = InterferenceTermKind::Pole;
+  std::string triad;         ///< the magnetometer of a per-magnetometer term (empty otherwise)
   std::string name;          ///< "pole behind", "mag1 axial", "mag2 cross (y)", "mag1 axial field", "Btotal", ...
   std::string unit;          ///< "nT·m²", "nT", "deg", "mg"
   double value = 0.0;        ///< in `unit`
@@ -98,7 +123,8 @@ struct InterferenceTerm {
   double sigma_calibration = 0.0;  ///< the calibration's offsets' share of sigma (in quadrature)
   double prior_sigma = 0.0;  ///< the prior's 1σ; 0 = no prior
   bool determined = true;    ///< σ ≤ determined_ratio × prior σ (always, without a prior)
-  std::string why;           ///< for a term not determined: why the run cannot tell it
+  std::vector<UndeterminedReason> reasons;  ///< for a term not determined: why, as codes
+  std::string why;           ///< the same for people, with the run's values (the angle, the roll's spread)
 };
 
 /// How one station fitted.
