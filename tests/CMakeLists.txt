@@ -30,6 +30,7 @@ add_executable(hddcal_tests
   estimation/test_rotations_model.cpp
   estimation/test_nonlinear.cpp
   estimation/test_solver_ends.cpp
+  estimation/test_robust_fit.cpp
   estimation/test_thermal.cpp
   procedure/test_segment.cpp
   procedure/test_coverage.cpp

@@ -211,7 +211,7 @@ Array step_column(const Recording& r, F f) {
   return to_array(v);
 }
 
-// The bindings of each domain, one file each (python/src/DOMAIN.cpp).
+// The bindings of each domain, one file each (one .cpp per domain beside this header).
 void register_errors(py::module_& m);
 void bind_recordings(py::module_& m);
 void bind_calibration(py::module_& m);

@@ -13,14 +13,9 @@
 namespace hddcal::detail {
 namespace {
 
-/// σ never drops below this fraction of the typical field (noise-free data would give 0).
-constexpr double kSigmaFloorRelative = 1e-9;
 
-double given_sigma(const Triad& t, const MlOptions& o) {
-  return t.kind == TriadKind::Accelerometer ? o.acc_sigma_mg : o.mag_sigma_nT;
-}
-
-int solve_checked(FitProblem& problem, const MlOptions& options, const char* what, RobustFit& fit, SolveStage stage) {
+int solve_checked(FitProblem& problem, const RobustFitOptions& options, const char* what, RobustFit& fit,
+                  SolveStage stage) {
   fit.summary = problem.solve(options.max_iterations, stage);
   check_summary(fit.summary, what);
   return static_cast<int>(fit.summary.iterations.size());
@@ -28,12 +23,53 @@ int solve_checked(FitProblem& problem, const MlOptions& options, const char* wha
 
 }  // namespace
 
-RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOptions& options, const char* what,
+void RobustFitOptions::validate() const {
+  if (groups.empty()) throw ArgumentError("robust fit: no noise groups");
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const NoiseGroup& g = groups[k];
+    if (!std::isfinite(g.given_sigma) || g.given_sigma < 0)
+      throw ArgumentError(fmt::format("robust fit: group {}'s σ {} must be finite and ≥ 0 (0: estimated)", k, g.given_sigma));
+    if (!std::isfinite(g.typical_sigma) || !(g.typical_sigma > 0))
+      throw ArgumentError(fmt::format("robust fit: group {}'s typical σ {} must be > 0", k, g.typical_sigma));
+    if (!std::isfinite(g.floor_sigma) || g.floor_sigma < 0)
+      throw ArgumentError(fmt::format("robust fit: group {}'s σ floor {} must be ≥ 0", k, g.floor_sigma));
+  }
+  if (!std::isfinite(huber_sigma) || huber_sigma < 0)
+    throw ArgumentError(fmt::format("robust fit: the Huber threshold {} must be ≥ 0 (0: least squares)", huber_sigma));
+  if (noise_passes < 0) throw ArgumentError(fmt::format("robust fit: {} noise passes, at least 0", noise_passes));
+  if (max_iterations < 1) throw ArgumentError(fmt::format("robust fit: {} iterations, at least 1", max_iterations));
+}
+
+RobustFitOptions robust_fit_options(const Recording& rec, const MlOptions& o) {
+  RobustFitOptions r;
+  for (const auto& t : rec.triads) {
+    const bool acc = t.kind == TriadKind::Accelerometer;
+    r.groups.push_back({std::max(acc ? o.acc_sigma_mg : o.mag_sigma_nT, 0.0), typical_noise(t.kind),
+                        kSigmaFloorRelative * typical_field(t.kind)});
+  }
+  r.huber_sigma = o.huber_sigma;
+  r.noise_passes = o.noise_passes;
+  r.max_iterations = o.max_iterations;
+  r.stop = o.stop;
+  return r;
+}
+
+RobustFit fit_robustly(FitProblem& problem, const RobustFitOptions& options, const char* what,
                        const std::vector<double>* known_sigma, SolveStage stage) {
+  options.validate();
+  if (known_sigma && known_sigma->size() != options.groups.size())
+    throw ArgumentError(fmt::format("robust fit: {} known σ for {} groups", known_sigma->size(), options.groups.size()));
   RobustFit fit;
   problem.stop = options.stop;
-  fit.sigma = known_sigma ? *known_sigma : initial_sigmas(rec, options);
-  const bool estimate_noise = !known_sigma && (options.acc_sigma_mg <= 0 || options.mag_sigma_nT <= 0);
+  if (known_sigma) {
+    fit.sigma = *known_sigma;
+  } else {
+    for (const auto& g : options.groups) fit.sigma.push_back(g.given_sigma > 0 ? g.given_sigma : g.typical_sigma);
+  }
+  const bool estimate_noise =
+      !known_sigma && std::any_of(options.groups.begin(), options.groups.end(), [](const NoiseGroup& g) {
+        return g.given_sigma <= 0;
+      });
   // Pass 0 in plain least squares when the noise is to be estimated: its σ is only a default,
   // so a threshold in σ units would mean little; the robust loss starts once σ is estimated.
   // Every solve but the last of the noise passes only gives σ and starts the next one: looser
@@ -42,7 +78,7 @@ RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOption
   problem.build(fit.sigma, {estimate_noise ? 0.0 : options.huber_sigma, {}});
   fit.iterations = solve_checked(problem, options, what, fit, passes > 0 ? SolveStage::Start : stage);
   for (int pass = 0; pass < passes; ++pass) {
-    reestimate_sigmas(fit.sigma, rec, options, problem.step_residual_norms(), problem.num_residuals(),
+    reestimate_sigmas(fit.sigma, options, problem.step_residual_norms(), problem.num_residuals(),
                       problem.num_parameters());
     problem.build(fit.sigma, {options.huber_sigma, {}});
     fit.iterations +=
@@ -65,24 +101,15 @@ std::unique_ptr<ceres::Problem> new_problem(std::unique_ptr<ceres::Problem> old,
   return std::make_unique<ceres::Problem>(options);
 }
 
-std::vector<double> initial_sigmas(const Recording& rec, const MlOptions& o) {
-  std::vector<double> s;
-  for (const auto& t : rec.triads) {
-    const double given = given_sigma(t, o);
-    s.push_back(given > 0 ? given : typical_noise(t.kind));
-  }
-  return s;
-}
-
-void reestimate_sigmas(std::vector<double>& sigma, const Recording& rec, const MlOptions& o, const StepNorms& norms,
+void reestimate_sigmas(std::vector<double>& sigma, const RobustFitOptions& o, const StepNorms& norms,
                        std::size_t n_residuals, std::size_t n_parameters) {
   const auto ssr = inlier_ssr(norms, kOutlierSigma);
   const double n = static_cast<double>(n_residuals);
   const double dof_scale = n / std::max(n - static_cast<double>(n_parameters), 1.0);
-  for (std::size_t k = 0; k < sigma.size(); ++k) {
-    if (given_sigma(rec.triads[k], o) > 0 || ssr[k].second == 0) continue;
+  for (std::size_t k = 0; k < sigma.size() && k < o.groups.size() && k < ssr.size(); ++k) {
+    if (o.groups[k].given_sigma > 0 || ssr[k].second == 0) continue;
     const double est = sigma[k] * std::sqrt(ssr[k].first / (3.0 * ssr[k].second) * dof_scale);
-    sigma[k] = std::max(est, kSigmaFloorRelative * typical_field(rec.triads[k].kind));
+    sigma[k] = std::max(est, o.groups[k].floor_sigma);
   }
 }
 

@@ -108,7 +108,40 @@ GlobalCovariance global_covariance(FitProblem& problem);
 std::unique_ptr<ceres::Problem> new_problem(std::unique_ptr<ceres::Problem> old,
                                             ceres::EvaluationCallback* callback = nullptr);
 
-/// What fit_robustly leaves besides the solved problem.
+/// An estimated σ never drops below this fraction of the typical field (noise-free data would
+/// give 0): NoiseGroup::floor_sigma of a triad.
+inline constexpr double kSigmaFloorRelative = 1e-9;
+
+/// One group of residuals that share a noise σ (a triad of a procedure, of a survey run).
+struct NoiseGroup {
+  double given_sigma = 0.0;    ///< > 0: the σ, known and kept; 0: estimated from the residuals
+  double typical_sigma = 1.0;  ///< where not given, the first solve's σ (> 0; the group's unit)
+  double floor_sigma = 0.0;    ///< an estimate never drops below this (noise-free data would give 0)
+};
+
+/// How fit_robustly fits.
+struct RobustFitOptions {
+  /// One per residual group of the problem, in the order of step_residual_norms' columns.
+  std::vector<NoiseGroup> groups;
+  /// Huber threshold on |r|/σ per block (default 3: the Gaussian's 99.7 %); 0 = least squares,
+  /// and then no rejection of gross outliers either.
+  double huber_sigma = 3.0;
+  /// Noise re-estimation passes where a σ is to be estimated (default 2; 0 keeps the start).
+  int noise_passes = 2;
+  /// Levenberg–Marquardt iterations per solve (default 100).
+  int max_iterations = 100;
+  /// Polled by every solve (not owned; nullptr: none): Interrupted when it turns true.
+  const std::atomic<bool>* stop = nullptr;
+  /// Throws ArgumentError naming the first option out of range: no groups, a σ not finite or
+  /// negative, a typical σ not positive, a threshold negative, passes < 0, iterations < 1.
+  void validate() const;
+};
+
+/// A calibration's options for the driver: one group per triad of `rec`, σ given by the
+/// options' acc_sigma_mg / mag_sigma_nT, started at the kind's typical noise.
+RobustFitOptions robust_fit_options(const Recording& rec, const MlOptions& options);
+
+/// What fit_robustly leaves besides the solved problem (its summary).
 struct RobustFit {
   std::vector<double> sigma;  ///< noise σ per triad (unit): given, or estimated
   Rejected rejected;          ///< the blocks rejected in the last solve
@@ -123,21 +156,23 @@ inline SolverSummary solver_summary(const RobustFit& fit, std::size_t residuals,
           fit.summary.message};
 }
 
-/// Runs the robust-fit sequence (file comment) on `problem`. `what` names the fit in errors.
-/// `known_sigma` (per triad, unit): the noise of an earlier fit of the same unit, taken as
-/// given: one robust solve (and the rejection's), no noise passes, ended at `stage`'s
-/// tolerances; for a cross-validation fold started from the whole recording's solution. Throws
-/// SolverError when a solve fails.
-RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOptions& options, const char* what,
+/// Runs the robust-fit sequence (file comment) on `problem` (options validated first). `what`
+/// names the fit in errors. `known_sigma` (per group, unit): the noise of an earlier fit of the
+/// same unit, taken as given: one robust solve (and the rejection's), no noise passes, ended at
+/// `stage`'s tolerances; for a cross-validation fold started from the whole recording's
+/// solution. Throws SolverError when a solve fails.
+RobustFit fit_robustly(FitProblem& problem, const RobustFitOptions& options, const char* what,
                        const std::vector<double>* known_sigma = nullptr, SolveStage stage = SolveStage::Final);
+/// The same for a calibration of `rec` (robust_fit_options).
+inline RobustFit fit_robustly(FitProblem& problem, const Recording& rec, const MlOptions& options, const char* what,
+                              const std::vector<double>* known_sigma = nullptr, SolveStage stage = SolveStage::Final) {
+  return fit_robustly(problem, robust_fit_options(rec, options), what, known_sigma, stage);
+}
 
-/// The starting σ per triad (unit): the given σ, else the typical noise of its kind.
-std::vector<double> initial_sigmas(const Recording& rec, const MlOptions& o);
-
-/// Re-estimates the σ of every triad whose σ was not given from the whitened residual norms
+/// Re-estimates the σ of every group whose σ was not given from the whitened residual norms
 /// of a fit with `sigma`: σ_k² = SSR_k / (3 n_k) · n / (n − p) over the steps within
 /// kOutlierSigma, n residuals and p free parameters in all.
-void reestimate_sigmas(std::vector<double>& sigma, const Recording& rec, const MlOptions& o, const StepNorms& norms,
+void reestimate_sigmas(std::vector<double>& sigma, const RobustFitOptions& options, const StepNorms& norms,
                        std::size_t n_residuals, std::size_t n_parameters);
 
 /// Throws SolverError ("the <what> failed: ...") when a solve failed.

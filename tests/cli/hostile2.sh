@@ -173,13 +173,15 @@ refused "item10 epoch infinity" 2 "ep.csv:3:[0-9]+: epoch 'infinity' is not a fi
 refused "item10 track --reference nan,65" 64 "--reference: the total field nan nT is outside" -- "$bin" track t.csv -o x.csv --reference nan,65
 refused "item10 calibrate --gravity 1e-300" 64 "1e-300 mg is outside 500 to 2000 mg" -- "$bin" calibrate p.csv -o x.json --scalar on --gravity 1e-300
 
-# SIGTERM during a long calibration (20 000 static shots, ~6 s): every solve polls the flag, so
-# it stops within a second (a sanitizer build's iteration is slower: within 10 s), exit 143,
-# nothing written.
+# SIGTERM during a long calibration (20 000 static shots, ~6 s): every solve polls the flag
+# between iterations, so it stops within an iteration (0.2–0.7 s measured with the suite running
+# beside it); the bound is 3 s, room for a machine loaded further (2.5 s seen with a build
+# beside the suite), 10 s for a sanitizer build, whose iterations are slower. Exit 143, nothing
+# written.
 "$bin" simulate -o bigcal.csv --preset random --static-shots 20000 --seed 3 >/dev/null
 "$bin" calibrate bigcal.csv -o x.json -q 2>err.txt & pid=$!
 sleep 1.5; start=$(date +%s%N); kill -TERM $pid; wait $pid; rc=$?; ms=$((($(date +%s%N) - start) / 1000000))
-[[ $rc -eq 143 && ! -e x.json && $ms -lt $((sanitized ? 10000 : 1000)) ]] && no_temps && ok "SIGTERM stops a long calibration (exit 143 after $ms ms)" ||
+[[ $rc -eq 143 && ! -e x.json && $ms -lt $((sanitized ? 10000 : 3000)) ]] && no_temps && ok "SIGTERM stops a long calibration (exit 143 after $ms ms)" ||
   bad "SIGTERM during calibrate: exit $rc after $ms ms"
 rm -f bigcal.csv
 

@@ -650,18 +650,21 @@ InterferenceEstimate estimate_interference(const std::vector<Triad>& triads,
   InterferenceProblem problem(gravity, layout.mags, layout.block_sizes,
                               use.reference ? reference : std::optional<ReferencePrior>{}, layout.axial_prior,
                               options.cross_prior_nT);
-  Recording rec;  // the robust-fit driver's view: the accelerometer and the fit's magnetometers
-  rec.triads.push_back(triads.front());
-  for (const auto& m : layout.mags) rec.triads.push_back({m.name, TriadKind::Magnetometer});
-  MlOptions ml;
-  ml.acc_sigma_mg = options.acc_sigma_mg;
-  ml.mag_sigma_nT = options.mag_sigma_nT;
-  ml.huber_sigma = options.huber_sigma;
-  ml.max_iterations = options.max_iterations;
-  ml.stop = options.stop;
-  const detail::RobustFit fit = detail::fit_robustly(problem, rec, ml, "interference estimate");
+  // The driver's noise groups: the accelerometer, then the fit's magnetometers.
+  std::vector<Triad> fit_triads{triads.front()};
+  for (const auto& m : layout.mags) fit_triads.push_back({m.name, TriadKind::Magnetometer});
+  detail::RobustFitOptions fit_options;
+  for (const auto& t : fit_triads) {
+    const bool acc = t.kind == TriadKind::Accelerometer;
+    fit_options.groups.push_back({std::max(acc ? options.acc_sigma_mg : options.mag_sigma_nT, 0.0),
+                                  typical_noise(t.kind), detail::kSigmaFloorRelative * typical_field(t.kind)});
+  }
+  fit_options.huber_sigma = options.huber_sigma;
+  fit_options.max_iterations = options.max_iterations;
+  fit_options.stop = options.stop;
+  const detail::RobustFit fit = detail::fit_robustly(problem, fit_options, "interference estimate");
   const detail::StepNorms norms = problem.step_residual_norms();
-  check_fit(norms, fit, rec.triads, options);
+  check_fit(norms, fit, fit_triads, options);
   const double n_res = static_cast<double>(problem.num_residuals());
   e.noise_scale = noise_scales(norms, layout, triads.size(),
                                n_res / std::max(n_res - static_cast<double>(problem.num_parameters()), 1.0));
