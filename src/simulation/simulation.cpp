@@ -336,6 +336,19 @@ SimulatedLog simulate_log(const SimulationSpec& spec, const LogSpec& log) {
   return out;
 }
 
+namespace {
+
+/// The coil's dipole field (nT, N) at a magnetometer at `position_H` (m, housing): the simulator's
+/// own, B = 100 (3 (m·û) û − m) / r³ with r from the coil to the sensor (µ₀/4π = 100 nT·m/A).
+Eigen::Vector3d coil_field_at(const TrackingEpoch& ep, const Eigen::Matrix3d& H_N, const Eigen::Vector3d& position_H) {
+  const Eigen::Vector3d d = H_N.transpose() * position_H - ep.position_N;
+  const double r = d.norm();
+  const Eigen::Vector3d u = d / r;
+  return 100.0 * (3.0 * ep.moment_N.dot(u) * u - ep.moment_N) / (r * r * r);
+}
+
+}  // namespace
+
 void check_simulated_count(double count, double limit, const char* what) {
   if (!(count <= limit))
     throw ArgumentError(fmt::format("{}: {:g} is beyond the simulator's limit of {:g}", what, count, limit));
@@ -368,11 +381,7 @@ std::vector<TrackingEpoch> simulate_tracking(const SimulationSpec& unit, const T
       const Eigen::Vector3d n = sigma * draw_vector<3>(N01, rng);
       ep.earth.push_back(C[k] * (H_N * (acc ? g_N : spec.field_N_nT)) + unit.triads[k].offset + n);
       if (acc) continue;
-      // Coil field at the magnetometer: offset from the coil to the sensor, in N.
-      const Eigen::Vector3d d = H_N.transpose() * spec.mag_positions_H.at(mag++) - ep.position_N;
-      const double r = d.norm();
-      const Eigen::Vector3d u = d / r;
-      const Eigen::Vector3d B = 100.0 * (3.0 * ep.moment_N.dot(u) * u - ep.moment_N) / (r * r * r);
+      const Eigen::Vector3d B = coil_field_at(ep, H_N, spec.mag_positions_H.at(mag++));
       const Eigen::Vector3d nc = spec.coil_noise_nT * draw_vector<3>(N01, rng);
       ep.coil.push_back(C[k] * (H_N * B) + nc);
     }
@@ -402,10 +411,7 @@ struct TrackingLogWriter {
     std::size_t mag = 0;
     for (std::size_t k = 0; k < unit.triads.size(); ++k) {
       if (unit.triads[k].kind == TriadKind::Accelerometer) continue;
-      const Eigen::Vector3d d = H_N.transpose() * placement.mag_positions_H.at(mag++) - ep.position_N;
-      const double r = d.norm();
-      const Eigen::Vector3d u = d / r;
-      coil_S[k] = C[k] * (H_N * (100.0 * (3.0 * ep.moment_N.dot(u) * u - ep.moment_N) / (r * r * r)));
+      coil_S[k] = C[k] * (H_N * coil_field_at(ep, H_N, placement.mag_positions_H.at(mag++)));
     }
     return coil_S;
   }
