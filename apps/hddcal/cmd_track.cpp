@@ -40,8 +40,9 @@ std::optional<StationFixOptions> station_fix_options(const TrackArgs& a) {
                   "without --fixes-out");
     return std::nullopt;
   }
-  if (!a.md || a.coil_position.size() != 3)
-    throw ArgumentError("--fixes-out: give the unit's --md and the coil's surveyed --coil-position N,E,TVD (m)");
+  if (a.coil_position.size() != 3)
+    throw ArgumentError("--fixes-out: give the coil's surveyed --coil-position N,E,TVD (m), and --md where the log has "
+                        "no md_m column");
   const TakenReference r = take_reference(a.reference, a.site);
   if (a.declination && r.declination_deg)
     throw ArgumentError("--declination: the reference gives the declination already");
@@ -49,7 +50,7 @@ std::optional<StationFixOptions> station_fix_options(const TrackArgs& a) {
     throw ArgumentError("--fixes-out: the fix is in true north: give --declination DEG, or --reference REFERENCE.json "
                         "or --site/--date");
   StationFixOptions f;
-  f.md_m = *a.md;
+  f.md_m = a.md;
   f.coil_N = Eigen::Vector3d(a.coil_position[0], a.coil_position[1], a.coil_position[2]);
   f.coil_sigma_m = a.coil_sigma.value_or(0.0);
   f.declination_rad = deg2rad(a.declination ? *a.declination : *r.declination_deg);
@@ -123,7 +124,17 @@ int run_track(const TrackArgs& a) {
                                                   run.from_log ? "log" : "recording", run.epochs.size()));
   }
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, tracking_to_csv(run)}};
-  if (fix) files.emplace_back(a.fixes_out, path_fixes_to_csv({station_fix(run, *fix)}));
+  if (fix) {
+    StationFixes fixes;
+    try {
+      fixes = station_fixes(run, *fix);
+    } catch (const ArgumentError& e) {
+      const bool no_md = std::string_view(e.what()).find("no md") != std::string_view::npos;
+      throw ArgumentError(fmt::format("--fixes-out: {}{}", e.what(), no_md ? ": give --md" : ""));
+    }
+    for (const auto& why : fixes.left_out) fmt::print(stderr, "hddcal: warning: --fixes-out: left out {}\n", why);
+    files.emplace_back(a.fixes_out, path_fixes_to_csv(fixes.fixes));
+  }
   if (!a.report.empty()) {
     ReportInput in;
     in.title = "hddcal tracking report: " + run.source;
@@ -176,9 +187,12 @@ Action add_track(CLI::App& app) {
   app.add_option("--truth", a->truth, "true coil positions (JSON array of north_m, east_m, down_m) for the report's errors");
   const char* f = "A fix for path --fixes (the unit at one station, a surveyed coil)";
   app.add_option("--fixes-out", a->fixes_out,
-                 "also write the run as one coil fix (FIXES.csv, docs/formats.md): the ok epochs' mean, in true north")
+                 "also write the run as coil fixes (FIXES.csv, docs/formats.md): per station (md) the ok epochs' mean, "
+                 "in true north")
       ->group(f);
-  app.add_option("--md", a->md, "the unit's md while the coil was located (the stations' units: m)")->group(f);
+  app.add_option("--md", a->md,
+                 "the unit's md while the coil was located (m); without it, each epoch's md_m column of the log")
+      ->group(f);
   app.add_option("--coil-position", a->coil_position, "the coil's surveyed position N,E,TVD in the path's frame (m)")
       ->group(f)->delimiter(',')->expected(3);
   app.add_option("--coil-sigma", a->coil_sigma, "the coil position's 1σ per axis (m; default 0)")->group(f)->check(non_negative());

@@ -20,7 +20,7 @@ namespace {
 constexpr std::size_t kHeaderSearchLines = 1000;
 
 struct LogColumns {
-  std::optional<std::size_t> epoch, coil_state, temperature;
+  std::optional<std::size_t> epoch, coil_state, temperature, md;
   std::vector<std::size_t> moment;
   std::vector<Triad> triads;
 };
@@ -50,6 +50,9 @@ bool is_tracking_log(const std::filesystem::path& path) {
   });
   return std::find(names.begin(), names.end(), "time_s") != names.end() && !coils;
 }
+
+/// The deepest md taken (m): ten times the longest well drilled, as the stations' reader.
+constexpr double kMaxMd_m = 100e3;
 
 /// The median unit check of the readers, per epoch (a log in µT or m/s² is named as such).
 static void check_epoch_units(const EpochSamples& e, const std::vector<Triad>& triads, const std::string& source,
@@ -83,6 +86,7 @@ class TrackingLogReader {
     cols_.epoch = h.column("epoch");
     cols_.coil_state = h.column("coil_state");
     cols_.temperature = h.column("temperature_c");
+    cols_.md = h.column("md_m");
     for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
       if (const auto c = h.column(m)) cols_.moment.push_back(*c);
     if (!cols_.moment.empty() && cols_.moment.size() != 3)
@@ -108,6 +112,18 @@ class TrackingLogReader {
     if (cols_.temperature && !r.fields[*cols_.temperature].empty()) {
       temperature_sum_ += csv::parse_temperature(r.fields[*cols_.temperature], source_, r.line, r.positions[*cols_.temperature]);
       ++temperature_count_;
+    }
+    if (cols_.md) {
+      const std::size_t c = *cols_.md;
+      const double md = csv::parse_number(r.fields[c], source_, r.line, r.positions[c], "md_m");
+      if (md < 0 || md > kMaxMd_m)
+        throw InputError(source_, r.line, r.positions[c], fmt::format("md_m {:g} lies outside 0 to {:g} km", md, kMaxMd_m / 1000));
+      if (current_.md_m && *current_.md_m != md)
+        throw InputError(source_, r.line, r.positions[c],
+                         fmt::format("md_m {} within epoch '{}', which began at md {:g} m: the unit stands still "
+                                     "while it records an epoch",
+                                     csv::excerpt(r.fields[c]), csv::excerpt(current_.epoch), *current_.md_m));
+      current_.md_m = md;
     }
     if (!cols_.moment.empty()) {
       // Every row's moment is checked; the epoch takes its first sample's.

@@ -77,6 +77,27 @@ C = T @ np.mean([cov(r) for r in rows], axis=0) @ T.T
 assert np.max(np.abs(cov(f[0]) - C)) < 1e-9 * np.max(np.abs(C)), (cov(f[0]), C)
 PY
 then ok; else ko "track --fixes-out"; fi
+# A recording with an md_m column (the unit at two stations: epochs 0–9 at 150 m, the rest at
+# 180 m): without --md, one fix per md, each the mean of its own ok epochs.
+awk -F, -v OFS=, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "epoch") c = i; print $0, "md_m"; next }
+                  { print $0, ($c < 10 ? 150 : 180) }' "$data/paper-unit.tracking.csv" > "$tmp/md.tracking.csv"
+"$bin" track "$tmp/md.tracking.csv" --calibration "$tmp/cal.json" -o "$tmp/posmd.csv" --coil-noise 0.02 \
+  --fixes-out "$tmp/fixmd.csv" --coil-position 12.31,150.02,0 --declination 5
+if /usr/bin/python3 - "$tmp/posmd.csv" "$tmp/fixmd.csv" <<'PY'
+import csv, math, sys
+import numpy as np
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["quality"] == "ok"]
+f = list(csv.DictReader(open(sys.argv[2])))
+assert [float(x["md"]) for x in f] == [150.0, 180.0], [x["md"] for x in f]
+d = math.radians(5.0)
+T = np.array([[math.cos(d), -math.sin(d), 0], [math.sin(d), math.cos(d), 0], [0, 0, 1]])
+for fix, group in zip(f, (lambda e: e < 10, lambda e: e >= 10)):
+    mine = [r for r in rows if group(int(r["epoch"]))]
+    mean = np.mean([[float(r["north_m"]), float(r["east_m"]), float(r["down_m"])] for r in mine], axis=0)
+    rel = np.array([float(fix[k]) for k in ("rel_north_m", "rel_east_m", "rel_down_m")])
+    assert np.max(np.abs(rel - T @ mean)) < 2e-6, (rel, T @ mean)
+PY
+then ok; else ko "track --fixes-out per md_m"; fi
 printf 'md,inclination_deg,azimuth_true_deg\n0,90,90\n100,90,90\n200,90,90\n' > "$tmp/line.csv"
 set +e; "$bin" path "$tmp/line.csv" --reference "$data/hdd/reference.json" --model "$data/iscwsa/mwd-rev5.example-1.model.csv" \
   -o "$tmp/p.csv" --fixes "$tmp/fix.csv" > /dev/null 2> "$tmp/err.txt"; rc=$?; set -e

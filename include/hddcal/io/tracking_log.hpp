@@ -24,13 +24,18 @@ struct EpochSamples {
   std::optional<Eigen::Vector3d> moment_N;  ///< coil_m_n/e/d of its first sample (A·m²), where present
   /// The mean of its samples' temperature_c (°C), where the log has the column and a value.
   std::optional<double> temperature_c;
+  /// The unit's measured depth (m) while it recorded the epoch: the `md_m` column, where the log
+  /// has it (the same on every sample of the epoch: the unit stands still).
+  std::optional<double> md_m;
 };
 
 /// Reads a tracking log: `on_header` once with the triads (acc first, then mag1…magN), then
 /// `on_epoch` for every epoch in file order. Epochs come from the `epoch` column, or, with
 /// `window_s` > 0 and no such column, from consecutive windows of that length. Every reading
 /// is checked as the other readers check them (per sample against the sensor's range; the
-/// median unit check per epoch). Throws InputError (file:line:column).
+/// median unit check per epoch). An `md_m` column, where present, gives each epoch's md: a
+/// number within 0–100 km, the same on every sample of an epoch. Throws InputError
+/// (file:line:column).
 void read_tracking_log(const std::filesystem::path& path, double window_s,
                        const std::function<void(const std::vector<Triad>&, bool has_coil_state)>& on_header,
                        const std::function<void(const EpochSamples&)>& on_epoch, const ReadOptions& options = {});

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 
 #include "hddcal/core/errors.hpp"
@@ -148,11 +149,15 @@ TrackRun track_recording(const SensorLog& log, const Calibration* cal, const Tra
   TrackRun run{log.source, log.triads, false, {}};
   const auto epoch_col = static_cast<std::size_t>(std::find(log.id_names.begin(), log.id_names.end(), "epoch") -
                                                   log.id_names.begin());
+  // md_m as the reader checked it: a number within 0–100 km
+  const auto md_col = static_cast<std::size_t>(std::find(log.id_names.begin(), log.id_names.end(), "md_m") -
+                                               log.id_names.begin());
   for (std::size_t i = 0; i < log.rows.size(); ++i) {
     const auto& row = log.rows[i];
     TrackedEpoch e;
     e.epoch = epoch_col < row.ids.size() ? row.ids[epoch_col] : std::to_string(i);
     e.line = row.line;
+    if (md_col < row.ids.size() && !row.ids[md_col].empty()) e.md_m = std::strtod(row.ids[md_col].c_str(), nullptr);
     const Eigen::Vector3d m = moment_of(o, row.coil_moment_N, log.source, row.line);
     std::vector<Eigen::Vector3d> earth = row.readings, coil = row.coil;
     std::optional<FixInputSigma> s = sigma;
@@ -194,6 +199,7 @@ TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, co
                                         o.mag_position_sigma_m);
         TrackedEpoch e;
         e.epoch = s.epoch, e.line = s.first_line, e.fix = f.fix, e.uncertainty = f.uncertainty, e.thermal = thermal;
+        e.md_m = s.md_m;
         FixInputSigma noise;
         noise.earth_noise = d.earth_sigma;
         e.quality = assess(run.triads, d.earth, cal, used, o, f.fix, &f.uncertainty, noise);
@@ -206,44 +212,83 @@ TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, co
 }
 
 void StationFixOptions::validate() const {
-  if (!std::isfinite(md_m) || md_m < 0) throw ArgumentError("station fix: the md must be a finite number ≥ 0");
+  if (md_m && (!std::isfinite(*md_m) || *md_m < 0)) throw ArgumentError("station fix: the md must be a finite number ≥ 0");
   if (!coil_N.allFinite()) throw ArgumentError("station fix: the coil's position must be finite");
   if (!(coil_sigma_m >= 0) || !std::isfinite(coil_sigma_m)) throw ArgumentError("station fix: the coil's σ must be ≥ 0");
   if (!std::isfinite(declination_rad)) throw ArgumentError("station fix: the declination must be finite");
 }
 
-PathFix station_fix(const TrackRun& run, const StationFixOptions& o) {
-  o.validate();
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  int n = 0;
-  std::string why;
+namespace {
+
+/// The md of every epoch of `run`: the options' where given (and then the epochs' must agree),
+/// else each epoch's own.
+std::vector<double> epoch_mds(const TrackRun& run, const StationFixOptions& o) {
+  std::vector<double> md;
   for (const auto& e : run.epochs) {
-    if (!e.uncertainty)
-      throw InconsistentError(fmt::format("{}: the fixes have no σ (give the noise, or a calibration that estimated it)",
-                                          run.source));
-    if (!e.quality.ok()) {
-      if (why.empty()) why = fmt::format("epoch {}: {}", e.epoch, e.quality.detail());
-      continue;
+    if (e.md_m && o.md_m && std::abs(*e.md_m - *o.md_m) > 1e-6)
+      throw InconsistentError(fmt::format("{}: epoch {} was recorded at md {:g} m, not at the md given ({:g} m)",
+                                          run.source, e.epoch, *e.md_m, *o.md_m));
+    if (!e.md_m && !o.md_m) {
+      const bool some = std::any_of(run.epochs.begin(), run.epochs.end(), [](const TrackedEpoch& x) { return x.md_m; });
+      if (some) throw InconsistentError(fmt::format("{}: epoch {} has no md_m where others have one", run.source, e.epoch));
+      throw ArgumentError("station fix: no md: the input has no md_m column and no md is given");
     }
-    sum += e.fix.position_N;
-    cov += e.uncertainty->covariance_N;
-    ++n;
+    md.push_back(o.md_m ? *o.md_m : *e.md_m);
   }
-  if (n == 0)
-    throw InconsistentError(fmt::format("{}: no epoch of {} is ok, so the coil gives no fix ({})", run.source,
-                                        run.epochs.size(), excerpt(why, 200)));
+  return md;
+}
+
+}  // namespace
+
+StationFixes station_fixes(const TrackRun& run, const StationFixOptions& o) {
+  o.validate();
+  const std::vector<double> md = epoch_mds(run, o);
+  std::vector<double> stations;  // distinct mds, in the order of their first epochs
+  for (double m : md)
+    if (std::find(stations.begin(), stations.end(), m) == stations.end()) stations.push_back(m);
   // Magnetic to true north: a vector at magnetic azimuth A lies at true azimuth A + D.
   const Eigen::Matrix3d T = Eigen::AngleAxisd(o.declination_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  PathFix f;
-  f.md_m = o.md_m;
-  f.md_text = fmt::format("{}", o.md_m);
-  f.source = run.source;
-  f.coil_N = o.coil_N;
-  f.coil_sigma_m = o.coil_sigma_m;
-  f.rel_N = T * (sum / n);
-  f.rel_covariance_N = T * (cov / n) * T.transpose();
-  return f;
+  StationFixes out;
+  std::string why;
+  for (double station : stations) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    int n = 0, of = 0;
+    std::string first;
+    for (std::size_t i = 0; i < run.epochs.size(); ++i) {
+      if (md[i] != station) continue;
+      const TrackedEpoch& e = run.epochs[i];
+      ++of;
+      if (!e.uncertainty)
+        throw InconsistentError(fmt::format("{}: the fixes have no σ (give the noise, or a calibration that estimated it)",
+                                            run.source));
+      if (!e.quality.ok()) {
+        if (first.empty()) first = fmt::format("epoch {}: {}", e.epoch, e.quality.detail());
+        continue;
+      }
+      sum += e.fix.position_N;
+      cov += e.uncertainty->covariance_N;
+      ++n;
+    }
+    if (n == 0) {
+      out.left_out.push_back(fmt::format("md {:g} m: no epoch of {} is ok ({})", station, of, excerpt(first, 200)));
+      if (why.empty()) why = first;
+      continue;
+    }
+    PathFix f;
+    f.md_m = station;
+    f.md_text = fmt::format("{}", station);
+    f.source = run.source;
+    f.coil_N = o.coil_N;
+    f.coil_sigma_m = o.coil_sigma_m;
+    f.rel_N = T * (sum / n);
+    f.rel_covariance_N = T * (cov / n) * T.transpose();
+    out.fixes.push_back(std::move(f));
+  }
+  if (out.fixes.empty())
+    throw InconsistentError(fmt::format("{}: no epoch of {} is ok, so the coil gives no fix ({})", run.source,
+                                        run.epochs.size(), excerpt(why, 200)));
+  return out;
 }
 
 std::vector<double> fix_errors(const TrackRun& run, const std::vector<Eigen::Vector3d>& truth_N) {

@@ -6,9 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "hddcal/io/io.hpp"
+#include "hddcal/navigation/tracking/tracking_pipeline.hpp"
 #include "hddcal/core/errors.hpp"
 #include "estimation/estimators.hpp"
 #include "hddcal/simulation/simulation.hpp"
@@ -132,4 +136,68 @@ TEST(Tracker, FullCovarianceWeightingBeatsIndependentNoise) {
   TrackingOptions bad;
   bad.coil_covariance = Eigen::MatrixXd::Zero(6, 6);
   EXPECT_THROW(locate_coil(triads, earth, {{1, 0, 0}, {1, 0, 0}}, {0, 0, 1000}, nullptr, bad), ArgumentError);
+}
+
+// A tracking log with an md_m column: one fix per station (md), each the mean of its ok epochs,
+// turned to true north; against the truth of those epochs within 4σ of the fix's own
+// covariance (which is the epochs' mean covariance: no narrower than one epoch's). The md of
+// the options and the log's must agree; an md that changes within an epoch is refused at its
+// cell.
+TEST(StationFixes, OneFixPerMdOfTheLog) {
+  const test::CalibratedUnit unit = test::calibrated_random_unit(11);
+  TrackingLogSpec ls;
+  ls.placement.epochs = 12;
+  ls.placement.moment_Am2 = 2000.0;
+  ls.placement.seed = 5;
+  const SimulatedTrackingLog sl = simulate_tracking_log(unit.spec, ls);
+  // the md of each epoch: 0–5 at 100 m, 6–11 at 130.5 m (the epoch is the second column)
+  const auto md_of = [](int epoch) { return epoch < 6 ? "100" : "130.5"; };
+  std::string csv;
+  std::istringstream in(sl.csv);
+  std::string line;
+  std::getline(in, line);
+  csv += line + ",md_m\n";
+  while (std::getline(in, line)) {
+    const std::size_t a = line.find(','), b = line.find(',', a + 1);
+    csv += line + "," + md_of(std::stoi(line.substr(a + 1, b - a - 1))) + "\n";
+  }
+  const auto path = std::filesystem::temp_directory_path() / "hddcal_test_station_fixes.csv";
+  std::ofstream(path, std::ios::binary) << csv;
+  const TrackRun run = track_log(path, &unit.calibration, TrackRunOptions{});
+  ASSERT_EQ(run.epochs.size(), 12u);
+  EXPECT_EQ(*run.epochs[5].md_m, 100.0);
+  EXPECT_EQ(*run.epochs[6].md_m, 130.5);
+  StationFixOptions o;
+  o.coil_N = Eigen::Vector3d(10, 150, 2);
+  o.coil_sigma_m = 0.02;
+  o.declination_rad = deg2rad(7.5);
+  const StationFixes f = station_fixes(run, o);
+  ASSERT_EQ(f.fixes.size() + f.left_out.size(), 2u);
+  const Eigen::Matrix3d T = Eigen::AngleAxisd(o.declination_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (const PathFix& fix : f.fixes) {
+    Eigen::Vector3d truth = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (std::size_t e = 0; e < run.epochs.size(); ++e)
+      if (*run.epochs[e].md_m == fix.md_m && run.epochs[e].quality.ok()) truth += sl.epochs[e].position_N, ++n;
+    ASSERT_GT(n, 0);
+    const Eigen::Vector3d err = fix.rel_N - T * (truth / n);
+    EXPECT_LT(err.norm(), 4.0 * std::sqrt(fix.rel_covariance_N.trace())) << "md " << fix.md_m;
+    EXPECT_EQ(fix.coil_N, o.coil_N);
+  }
+  o.md_m = 100.0;  // the log says 130.5 for half of its epochs
+  EXPECT_THROW(station_fixes(run, o), InconsistentError);
+  // md_m changing within epoch 3
+  std::string bad = csv;
+  const std::size_t at = bad.find(",3,");
+  const std::size_t end = bad.find('\n', at);
+  const std::size_t comma = bad.rfind(',', end);
+  bad.replace(comma + 1, end - comma - 1, "101");
+  std::ofstream(path, std::ios::binary) << bad;
+  try {
+    track_log(path, &unit.calibration, TrackRunOptions{});
+    ADD_FAILURE() << "an md that changes within an epoch was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("within epoch '3'"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
 }

@@ -62,6 +62,8 @@ struct TrackedEpoch {
   double frequency_hz = 0.0;                 ///< logs: the coil frequency used
   /// How the epoch's temperature was used (None: the calibration has no thermal terms).
   ThermalStatus thermal = ThermalStatus::None;
+  /// The unit's md while it recorded the epoch (m), where the input gives it (an `md_m` column).
+  std::optional<double> md_m;
 };
 
 struct TrackRun {
@@ -73,7 +75,8 @@ struct TrackRun {
 
 /// What turns a run at one station into a fix for a bore path (FIXES.csv, path fusion).
 struct StationFixOptions {
-  double md_m = 0.0;                                 ///< the unit's md while the coil was located (m)
+  /// The unit's md while the coil was located (m); nullopt: each epoch's own (TrackedEpoch::md_m).
+  std::optional<double> md_m;
   Eigen::Vector3d coil_N = Eigen::Vector3d::Zero();  ///< the coil's surveyed position: true N, E, TVD (m)
   double coil_sigma_m = 0.0;                         ///< its 1σ per axis (m; 0: exact)
   double declination_rad = 0.0;                      ///< true = magnetic + declination (rad)
@@ -81,14 +84,23 @@ struct StationFixOptions {
   void validate() const;
 };
 
-/// The run's fix for a bore path: the epochs whose quality is ok (FixAssessment::ok), their
+/// The run's fixes for a bore path, one per station (md) the unit located the coil from.
+struct StationFixes {
+  std::vector<PathFix> fixes;          ///< in the order of the stations' first epochs
+  std::vector<std::string> left_out;   ///< a station none of whose epochs is ok, with the first reason
+};
+
+/// The run's fixes for a bore path: its epochs grouped by md (the options' md for every epoch,
+/// else each epoch's own), and per md the epochs whose quality is ok (FixAssessment::ok), their
 /// mean position relative to the unit turned from magnetic to true north by the declination,
 /// with the mean of their covariances, turned likewise. The epochs of one station share its
 /// orientation and the calibration, whose errors dominate a fix at 10–40 m and do not average
 /// out: the mean covariance, not the mean's, is the fix's (a conservative σ where the noise
-/// would average). Throws InconsistentError naming the reasons when no epoch is ok, or when
-/// the run has no σ.
-PathFix station_fix(const TrackRun& run, const StationFixOptions& options);
+/// would average). A station with no ok epoch is left out (StationFixes::left_out). Throws
+/// InconsistentError when no station is ok, when the run has no σ, when some epochs carry an md
+/// and others none, or when the options' md and the epochs' differ; ArgumentError when neither
+/// gives an md.
+StationFixes station_fixes(const TrackRun& run, const StationFixOptions& options);
 
 /// Tracks every row of a tracking recording (acc, magK, coilK columns). Throws ArgumentError
 /// for options the recording cannot serve (fewer magnetometer positions than magnetometers, a
