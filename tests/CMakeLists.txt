@@ -65,6 +65,8 @@ add_test(NAME cli_segment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/segment.s
 add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
 # The repository stands alone: no path outside it, no issue numbers, no reference to a file it lacks.
 add_test(NAME docs_stand_alone COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR})
+# No function over 70 lines.
+add_test(NAME function_length COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_hostile_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_tracklog COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tracklog.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_thermal COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/thermal.sh $<TARGET_FILE:hddcal_cli>)

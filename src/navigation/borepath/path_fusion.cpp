@@ -244,6 +244,32 @@ struct Schedule {
   std::vector<std::size_t> order;  ///< fixes by step
 };
 
+/// The forward pass's update by one fix: its prediction from the state (x, P), and where the fix
+/// is kept the Kalman update x += K ν, P −= K H P with K = P Hᵀ S⁻¹, S = H P Hᵀ + R, ν = z − H x.
+void condition_forward(const FixFunctional& F, bool kept, Substep& u, VecX& xs, MatX& P) {
+  u.HP = F.H * P;
+  u.Hx = F.H * xs;
+  u.prior = u.HP * F.H.transpose();
+  if (!kept) return;
+  const Mat3 S = 0.5 * (u.prior + u.prior.transpose()) + F.noise;
+  u.S_inv = S.llt().solve(Mat3::Identity());
+  u.K = u.HP.transpose() * u.S_inv;
+  u.nu = F.z - u.Hx;
+  xs += u.K * u.nu;
+  P -= u.K * u.HP;
+  P = 0.5 * (P + P.transpose()).eval();
+}
+
+/// The backward pass's step over a kept fix (modified Bryson–Frazier):
+/// λ = −Hᵀ S⁻¹ ν + Ĉᵀ λ,  Λ = Hᵀ S⁻¹ H + Ĉᵀ Λ Ĉ,  Ĉ = I − K H.
+void condition_back(const FixFunctional& F, const Substep& u, VecX& lambda, MatX& Lambda) {
+  lambda -= F.H.transpose() * (u.S_inv * u.nu + u.K.transpose() * lambda);
+  const MatX LK = Lambda * u.K;
+  const MatX HtLK = F.H.transpose() * LK.transpose();
+  Lambda += F.H.transpose() * ((u.K.transpose() * LK + u.S_inv) * F.H) - HtLK - HtLK.transpose();
+  Lambda = 0.5 * (Lambda + Lambda.transpose()).eval();
+}
+
 /// Kalman filter forward over the stations, the modified Bryson–Frazier smoother back (no
 /// inverse of a state covariance: the state holds amplitudes of zero variance). O(n d² + m d²)
 /// for n stations, m fixes and a state of d = S + 3 + 2R.
@@ -270,19 +296,7 @@ Pass smooth(const Schedule& plan, const std::vector<bool>& kept, bool stations, 
     }
     for (; j < plan.order.size() && plan.fx[plan.order[j]].step == k; ++j) {
       const std::size_t f = plan.order[j];
-      const FixFunctional& F = plan.fx[f];
-      Substep& u = sub[j];
-      u.HP = F.H * P;
-      u.Hx = F.H * xs;
-      u.prior = u.HP * F.H.transpose();
-      if (!kept[f]) continue;
-      const Mat3 S = 0.5 * (u.prior + u.prior.transpose()) + F.noise;
-      u.S_inv = S.llt().solve(Mat3::Identity());
-      u.K = u.HP.transpose() * u.S_inv;
-      u.nu = F.z - u.Hx;
-      xs += u.K * u.nu;
-      P -= u.K * u.HP;
-      P = 0.5 * (P + P.transpose()).eval();
+      condition_forward(plan.fx[f], kept[f], sub[j], xs, P);
     }
     if (k + 1 == s.n) break;
     carry_rows(xs, x, s.E[k]);
@@ -306,17 +320,8 @@ Pass smooth(const Schedule& plan, const std::vector<bool>& kept, bool stations, 
     }
     for (; j > 0 && plan.fx[plan.order[j - 1]].step == k; --j) {
       const std::size_t f = plan.order[j - 1];
-      const FixFunctional& F = plan.fx[f];
-      const Substep& u = sub[j - 1];
-      if (kept[f]) {
-        // λ = −Hᵀ S⁻¹ ν + Ĉᵀ λ,  Λ = Hᵀ S⁻¹ H + Ĉᵀ Λ Ĉ,  Ĉ = I − K H
-        lambda -= F.H.transpose() * (u.S_inv * u.nu + u.K.transpose() * lambda);
-        const MatX LK = Lambda * u.K;
-        const MatX HtLK = F.H.transpose() * LK.transpose();
-        Lambda += F.H.transpose() * ((u.K.transpose() * LK + u.S_inv) * F.H) - HtLK - HtLK.transpose();
-        Lambda = 0.5 * (Lambda + Lambda.transpose()).eval();
-      }
-      out.fixes[f] = verdict(F, u, kept[f], lambda, Lambda);
+      if (kept[f]) condition_back(plan.fx[f], sub[j - 1], lambda, Lambda);
+      out.fixes[f] = verdict(plan.fx[f], sub[j - 1], kept[f], lambda, Lambda);
     }
     if (stations) {
       out.shift_N[k] = Cx[k] - CP[k] * lambda;
