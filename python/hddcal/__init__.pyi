@@ -151,8 +151,8 @@ def survey(
     temperature_c: Optional[Sequence[Optional[float]]] = None,
 ) -> dict[str, Any]:
     """Orientation (deg) and quality checks per station; keys azimuth_deg, pitch_deg, roll_deg,
-    inclination_deg (drilling: from the downward vertical, 90° + pitch), gravity_mg, field_nT, dip_deg, azimuth_per_mag_deg, gravity_error_mg, field_error_nT,
-    dip_error_deg, pass, and the 1σ sigma_azimuth_deg, sigma_inclination_deg,
+    inclination_deg (drilling: from the downward vertical, 90° + pitch), gtotal_mg, btotal_nT, dip_deg, azimuth_per_mag_deg, dg_mg, db_nT,
+    ddip_deg (the survey CSV's column names), pass, and the 1σ sigma_azimuth_deg, sigma_inclination_deg,
     sigma_toolface_deg (NaN when no noise is known); azimuth_uncorrected_deg and interference (a
     dict: mode, terms, field_H_nT, stations_rejected, notes; None when off) for the drill
     string's interference estimated from the whole run (interference auto/dual/msa, bha)."""

@@ -90,17 +90,19 @@ py::dict survey_rows(const SensorLog& log, const Calibration* cal, const SurveyR
     az_u.push_back(rad2deg(u ? u->orientation.azimuth : s.orientation.azimuth));
     thermal.push_back(to_string(run.stations[i].thermal));
   }
+  // the columns of the survey CSV, by the same names (output/survey_report.hpp)
+  using namespace survey_column;
   py::dict d;
-  d["azimuth_deg"] = to_array(az), d["pitch_deg"] = to_array(pitch), d["roll_deg"] = to_array(roll);
-  d["inclination_deg"] = to_array(inc);
-  d["gravity_mg"] = to_array(g), d["field_nT"] = to_array(b), d["dip_deg"] = to_array(dip);
-  d["sigma_azimuth_deg"] = to_array(s_az), d["sigma_inclination_deg"] = to_array(s_inc);
-  d["sigma_toolface_deg"] = to_array(s_tf);
-  d["azimuth_per_mag_deg"] = am;
-  d["gravity_error_mg"] = to_array(dg), d["field_error_nT"] = to_array(db), d["dip_error_deg"] = to_array(ddip);
-  d["pass"] = pa;
-  d["azimuth_uncorrected_deg"] = to_array(az_u);
-  d["thermal"] = cal && cal->thermal ? py::object(py::cast(thermal)) : py::object(py::none());
+  d[kAzimuth] = to_array(az), d[kPitch] = to_array(pitch), d[kRoll] = to_array(roll);
+  d[kInclination] = to_array(inc);
+  d[kGravity] = to_array(g), d[kField] = to_array(b), d[kDip] = to_array(dip);
+  d[kSigmaAzimuth] = to_array(s_az), d[kSigmaInclination] = to_array(s_inc);
+  d[kSigmaToolface] = to_array(s_tf);
+  d["azimuth_per_mag_deg"] = am;  // the CSV's azimuth_<mag>_deg columns as one (n, magnetometers) array
+  d[kGravityError] = to_array(dg), d[kFieldError] = to_array(db), d[kDipError] = to_array(ddip);
+  d[kPass] = pa;
+  d[kAzimuthUncorrected] = to_array(az_u);
+  d[kThermal] = cal && cal->thermal ? py::object(py::cast(thermal)) : py::object(py::none());
   d["interference"] = run.interference.empty() ? py::object(py::none()) : py::object(interference_dict(run.interference));
   return d;
 }
@@ -169,9 +171,9 @@ thermal terms (calibrate(thermal=...)): each reading is compensated at its tempe
 Recording's own temperature_c is used when not given.
 References not given come from the calibration's estimated field and gravity.
 Returns a dict of arrays: azimuth_deg (clockwise from magnetic North), pitch_deg (nose up),
-roll_deg, inclination_deg (drilling: from the downward vertical, 90° + pitch), gravity_mg,
-field_nT, dip_deg, azimuth_per_mag_deg (n, magnetometers), the errors
-against the references (NaN without one), pass, and the 1σ sigma_azimuth_deg,
+roll_deg, inclination_deg (drilling: from the downward vertical, 90° + pitch), gtotal_mg,
+btotal_nT, dip_deg, azimuth_per_mag_deg (n, magnetometers), the errors dg_mg, db_nT, ddip_deg
+against the references (NaN without one), pass (the survey CSV's column names), and the 1σ sigma_azimuth_deg,
 sigma_inclination_deg, sigma_toolface_deg: the readings' noise (acc_sigma_mg, mag_sigma_nT in
 mg, nT; 0 = the calibration's estimate) and the calibration's covariance propagated (NaN
 when no noise is known).

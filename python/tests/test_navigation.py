@@ -66,10 +66,10 @@ def test_survey_recording_quality_checks(data, cal):
     rec = hddcal.read_procedure(data / "paper-unit.procedure.csv")
     s = hddcal.survey(rec, cal)
     assert s["pass"].dtype == bool and s["pass"].all()
-    assert np.max(np.abs(s["gravity_error_mg"])) < 1.0
+    assert np.max(np.abs(s["dg_mg"])) < 1.0
     # Without a calibration or references there is nothing to check against: NaN, and pass.
     raw = hddcal.survey(rec)
-    assert np.isnan(raw["field_error_nT"]).all() and raw["pass"].all()
+    assert np.isnan(raw["db_nT"]).all() and raw["pass"].all()
 
 
 def test_dipole_field_axis_and_equator():

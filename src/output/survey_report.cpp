@@ -20,14 +20,16 @@ bool thermal_column(const SurveyRun& run) {
 std::string header(const SensorLog& log, const SurveyRun& run) {
   std::string out;
   for (const auto& n : log.id_names) out += n + ",";
-  out += "azimuth_deg,pitch_deg,roll_deg,inclination_deg,gtotal_mg,btotal_nT,dip_deg";
+  using namespace survey_column;
+  out += fmt::format("{},{},{},{},{},{},{}", kAzimuth, kPitch, kRoll, kInclination, kGravity, kField, kDip);
   for (const auto& t : log.triads)
     if (t.kind == TriadKind::Magnetometer) out += fmt::format(",azimuth_{}_deg", t.name);
-  out += ",dg_mg,db_nT,ddip_deg,pass,sigma_azimuth_deg,sigma_inclination_deg,sigma_toolface_deg";
-  if (!run.interference.empty()) out += ",azimuth_uncorrected_deg,btotal_uncorrected_nT,dip_uncorrected_deg";
+  out += fmt::format(",{},{},{},{},{},{},{}", kGravityError, kFieldError, kDipError, kPass, kSigmaAzimuth,
+                     kSigmaInclination, kSigmaToolface);
+  if (!run.interference.empty()) out += fmt::format(",{},btotal_uncorrected_nT,dip_uncorrected_deg", kAzimuthUncorrected);
   if (!run.stations.empty() && run.stations.front().sigma_azimuth_true) out += ",sigma_azimuth_true_deg";
   out += ",failed_checks";
-  return out + (thermal_column(run) ? ",thermal\n" : "\n");
+  return out + (thermal_column(run) ? fmt::format(",{}\n", kThermal) : "\n");
 }
 
 }  // namespace
