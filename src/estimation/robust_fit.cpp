@@ -40,13 +40,14 @@ void RobustFitOptions::validate() const {
   if (max_iterations < 1) throw ArgumentError(fmt::format("robust fit: {} iterations, at least 1", max_iterations));
 }
 
+NoiseGroup triad_noise_group(TriadKind kind, double given_sigma) {
+  return {std::max(given_sigma, 0.0), typical_noise(kind), kSigmaFloorRelative * typical_field(kind)};
+}
+
 RobustFitOptions robust_fit_options(const Recording& rec, const MlOptions& o) {
   RobustFitOptions r;
-  for (const auto& t : rec.triads) {
-    const bool acc = t.kind == TriadKind::Accelerometer;
-    r.groups.push_back({std::max(acc ? o.acc_sigma_mg : o.mag_sigma_nT, 0.0), typical_noise(t.kind),
-                        kSigmaFloorRelative * typical_field(t.kind)});
-  }
+  for (const auto& t : rec.triads)
+    r.groups.push_back(triad_noise_group(t.kind, t.kind == TriadKind::Accelerometer ? o.acc_sigma_mg : o.mag_sigma_nT));
   r.huber_sigma = o.huber_sigma;
   r.noise_passes = o.noise_passes;
   r.max_iterations = o.max_iterations;

@@ -137,6 +137,10 @@ struct RobustFitOptions {
   void validate() const;
 };
 
+/// The noise group of a triad of `kind`: `given_sigma` where > 0 (else estimated), started at the
+/// kind's typical noise, floored at kSigmaFloorRelative of its typical field.
+NoiseGroup triad_noise_group(TriadKind kind, double given_sigma);
+
 /// A calibration's options for the driver: one group per triad of `rec`, σ given by the
 /// options' acc_sigma_mg / mag_sigma_nT, started at the kind's typical noise.
 RobustFitOptions robust_fit_options(const Recording& rec, const MlOptions& options);

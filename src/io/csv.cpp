@@ -344,6 +344,13 @@ double parse_temperature(std::string_view field, const std::string& source, std:
   return t;
 }
 
+double parse_md(std::string_view field, const std::string& source, std::size_t line, std::size_t column) {
+  const double md = parse_number(field, source, line, column, "md_m");
+  if (!(md >= 0 && md <= kMaxMd_m))
+    throw InputError(source, line, column, fmt::format("md_m {} lies outside 0 to 100 km", excerpt(field)));
+  return md;
+}
+
 namespace {
 
 /// Reads a whole file in chunks; `on_chunk(text, from)` sees each new chunk (from: its start).

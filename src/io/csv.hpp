@@ -103,6 +103,11 @@ double parse_number(std::string_view field, const std::string& source, std::size
 /// (core/thermal.hpp), else InputError naming the limits.
 double parse_temperature(std::string_view field, const std::string& source, std::size_t line, std::size_t column);
 
+/// A measured depth beyond this is no bore's (m): ten times the longest well drilled.
+inline constexpr double kMaxMd_m = 100e3;
+/// An `md_m` cell: a number within 0 … kMaxMd_m (m); InputError at the cell otherwise.
+double parse_md(std::string_view field, const std::string& source, std::size_t line, std::size_t column);
+
 /// Reads a whole regular file of at most `max_bytes`; throws InputError (line 0) when it is
 /// not one or cannot be read, Interrupted when `stop` is set (polled every MiB).
 std::string read_text(const std::filesystem::path& path, std::uintmax_t max_bytes,

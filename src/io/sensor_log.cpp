@@ -10,17 +10,10 @@ namespace hddcal {
 
 namespace {
 
-/// A bore's md beyond 100 km is no bore's (m).
-constexpr double kMaxMdM = 100e3;
-
 /// A station's md_m: a number (empty where a row has none), 0…100 km; what survey passes on to
 /// path as the stations' depths.
 void check_md(const csv::Row& row, std::size_t col, const std::string& source) {
-  if (row.fields[col].empty()) return;
-  const double md = csv::parse_number(row.fields[col], source, row.line, row.positions[col], "md_m");
-  if (!(md >= 0 && md <= kMaxMdM))
-    throw InputError(source, row.line, row.positions[col],
-                     fmt::format("md_m {} lies outside 0 to 100 km", csv::excerpt(row.fields[col])));
+  if (!row.fields[col].empty()) csv::parse_md(row.fields[col], source, row.line, row.positions[col]);
 }
 
 }  // namespace

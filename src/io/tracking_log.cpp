@@ -51,9 +51,6 @@ bool is_tracking_log(const std::filesystem::path& path) {
   return std::find(names.begin(), names.end(), "time_s") != names.end() && !coils;
 }
 
-/// The deepest md taken (m): ten times the longest well drilled, as the stations' reader.
-constexpr double kMaxMd_m = 100e3;
-
 /// The median unit check of the readers, per epoch (a log in µT or m/s² is named as such).
 static void check_epoch_units(const EpochSamples& e, const std::vector<Triad>& triads, const std::string& source,
                               const ReadOptions& o) {
@@ -115,9 +112,7 @@ class TrackingLogReader {
     }
     if (cols_.md) {
       const std::size_t c = *cols_.md;
-      const double md = csv::parse_number(r.fields[c], source_, r.line, r.positions[c], "md_m");
-      if (md < 0 || md > kMaxMd_m)
-        throw InputError(source_, r.line, r.positions[c], fmt::format("md_m {:g} lies outside 0 to {:g} km", md, kMaxMd_m / 1000));
+      const double md = csv::parse_md(r.fields[c], source_, r.line, r.positions[c]);
       if (current_.md_m && *current_.md_m != md)
         throw InputError(source_, r.line, r.positions[c],
                          fmt::format("md_m {} within epoch '{}', which began at md {:g} m: the unit stands still "

@@ -441,11 +441,9 @@ InterferenceEstimate estimate_interference(const std::vector<Triad>& triads,
   std::vector<Triad> fit_triads{triads.front()};
   for (const auto& m : layout.mags) fit_triads.push_back({m.name, TriadKind::Magnetometer});
   detail::RobustFitOptions fit_options;
-  for (const auto& t : fit_triads) {
-    const bool acc = t.kind == TriadKind::Accelerometer;
-    fit_options.groups.push_back({std::max(acc ? options.acc_sigma_mg : options.mag_sigma_nT, 0.0),
-                                  typical_noise(t.kind), detail::kSigmaFloorRelative * typical_field(t.kind)});
-  }
+  for (const auto& t : fit_triads)
+    fit_options.groups.push_back(detail::triad_noise_group(
+        t.kind, t.kind == TriadKind::Accelerometer ? options.acc_sigma_mg : options.mag_sigma_nT));
   fit_options.huber_sigma = options.huber_sigma;
   fit_options.max_iterations = options.max_iterations;
   fit_options.stop = options.stop;
