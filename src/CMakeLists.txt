@@ -25,17 +25,18 @@ configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/
 
 # Layers, each using only those above it in this list (docs/architecture.md).
 set(hddcal_core core/bha.cpp core/calendar_date.cpp core/calibration.cpp core/error_model.cpp core/errors.cpp core/formula.cpp core/nonlinearity.cpp core/paper_table1.cpp core/pointing.cpp core/parameter_id.cpp core/recording.cpp core/sensor_model.cpp core/thermal.cpp)
-set(hddcal_io io/atomic_output.cpp io/bha_json.cpp io/path_fixes.cpp io/interference_json.cpp io/calibration_json.cpp io/csv.cpp io/csv_field.cpp io/error_model_reader.cpp io/site_reference_json.cpp io/bore_stations_csv.cpp io/geomagnetic_coefficients.cpp io/plausibility.cpp io/procedure_reader.cpp io/procedure_writer.cpp io/sample_log.cpp io/sensor_log.cpp io/tracking_truth.cpp io/tracking_log.cpp)
+set(hddcal_io io/atomic_output.cpp io/bha_json.cpp io/path_fixes.cpp io/interference_json.cpp io/calibration_json.cpp io/csv.cpp io/csv_field.cpp io/error_model_reader.cpp io/site_reference_json.cpp io/bore_stations_csv.cpp io/geomagnetic_coefficients.cpp io/plausibility.cpp io/procedure_reader.cpp io/procedure_writer.cpp io/sample_log.cpp io/sensor_log.cpp io/tracking_truth.cpp io/tracking_log.cpp io/job_spec.cpp)
 set(hddcal_procedure procedure/coverage.cpp procedure/segment.cpp)
 set(hddcal_estimation estimation/calibrate.cpp estimation/ellipsoid_fit.cpp estimation/general_calibrator.cpp estimation/term_search.cpp estimation/general_model.cpp estimation/general_start.cpp
     estimation/ml_calibrator.cpp estimation/paper_calibrator.cpp estimation/robust_fit.cpp
     estimation/rotations_model.cpp estimation/solver.cpp estimation/step_prediction.cpp estimation/thermal_calibrator.cpp)
 set(hddcal_navigation navigation/borepath/bore_path.cpp navigation/tracking/tracking_pipeline.cpp navigation/survey/survey_pipeline.cpp navigation/survey/interference.cpp navigation/survey/geomagnetic_model.cpp navigation/horizontal_ellipse.cpp navigation/borepath/path_uncertainty.cpp navigation/borepath/path_pipeline.cpp navigation/borepath/path_fusion.cpp navigation/borepath/tool_model.cpp navigation/tracking/epoch_fix.cpp navigation/survey/survey.cpp navigation/survey/survey_uncertainty.cpp navigation/tracking/tracking.cpp navigation/tracking/fix_uncertainty.cpp navigation/tracking/demodulation.cpp)
-set(hddcal_simulation simulation/bore_simulation.cpp simulation/crossing_simulation.cpp simulation/montecarlo.cpp simulation/simulation.cpp simulation/thermal_simulation.cpp)
-set(hddcal_output output/export.cpp output/segment_report.cpp output/path_report.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp output/thermal_plot.cpp)
+set(hddcal_job job/job.cpp)
+set(hddcal_simulation simulation/bore_simulation.cpp simulation/job_simulation.cpp simulation/crossing_simulation.cpp simulation/montecarlo.cpp simulation/simulation.cpp simulation/thermal_simulation.cpp)
+set(hddcal_output output/export.cpp output/job_report.cpp output/segment_report.cpp output/path_report.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp output/thermal_plot.cpp)
 
 add_library(hddcal
-  ${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_estimation} ${hddcal_navigation}
+  ${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_estimation} ${hddcal_navigation} ${hddcal_job}
   ${hddcal_simulation} ${hddcal_output}
   ${embedded}
 )

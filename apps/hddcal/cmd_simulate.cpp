@@ -1,5 +1,6 @@
 // hddcal simulate [--preset paper|random|aligned] -o PROCEDURE.csv [--truth TRUTH.json]
 // hddcal simulate --crossing PREFIX [--coil-every M] [--coil-offset RIGHT,TVD] [--bad-fix I,EAST] ...
+// hddcal simulate --job DIR [--job-poles N] [--job-heading DEG] [--seed N]
 // hddcal simulate --thermal PREFIX [--drift-scale S] [--chamber-temperatures T,...] [--station-temperatures T,...]
 #include <fmt/format.h>
 
@@ -12,6 +13,7 @@
 #include "hddcal/io/io.hpp"
 #include "hddcal/simulation/bore_simulation.hpp"
 #include "hddcal/simulation/crossing_simulation.hpp"
+#include "hddcal/simulation/job_simulation.hpp"
 #include "hddcal/simulation/simulation.hpp"
 #include "hddcal/simulation/thermal_simulation.hpp"
 #include "site_option.hpp"
@@ -188,8 +190,41 @@ void add_tracking_log_options(CLI::App& app, std::string& log, std::string& trut
   app.add_option("--mains-nT", tl.mains_nT, "mains interference amplitude, nT")->group(g)->capture_default_str()->check(non_negative());
 }
 
+struct JobArgs {
+  std::string dir;
+  std::optional<double> heading;
+  JobSimSpec spec;
+};
+
+void add_job_options(CLI::App& app, JobArgs& j) {
+  const char* g = "Job (a whole crossing of raw recordings for hddcal job: a random unit, site, heading and BHA)";
+  app.add_option("--job", j.dir, "write DIR/job.json, the unit's procedure, the stations, the BHA, the coils' tracking logs "
+                                 "and truth.json")->group(g);
+  app.add_option("--job-poles", j.spec.poles, "the BHA's poles: 0, 1 (behind), 2 (behind and ahead); default drawn")
+      ->group(g)->check(CLI::Range(0, 2));
+  app.add_option("--job-heading", j.heading, "the crossing's true heading, deg; default drawn")->group(g);
+  app.add_option("--job-length", j.spec.length_m, "horizontal length entry → exit, m")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--job-coil-every", j.spec.coil_spacing_m, "a surface coil every this many m of md (0: none)")
+      ->group(g)->capture_default_str()->check(non_negative());
+}
+
+/// `simulate --job DIR`: the job's files in DIR (created), all or none.
+int run_job_simulation(const JobArgs& j, std::uint64_t seed) {
+  JobSimSpec spec = j.spec;
+  spec.seed = seed;
+  spec.heading_true_deg = j.heading;
+  const SimulatedJob job = simulate_job(spec);
+  throw_if_interrupted();
+  write_simulated_job(job, j.dir);
+  fmt::print("job: {} stations, {} coils, declination {:.3f}°, {} poles -> {}\n", job.truth.stations.size(),
+             job.job.coils.size(), job.truth.declination_deg, job.truth.poles_nT_m2.size(),
+             j.dir);
+  return 0;
+}
+
 struct SimulateArgs {
   std::string output, truth, log, preset = "paper", tracking_log, tracking_truth;
+  JobArgs job;
   BoreArgs bore;
   CrossingArgs crossing;
   ThermalArgs thermal;
@@ -213,20 +248,21 @@ SimulationSpec unit_of(const SimulateArgs& a) {
 /// taken and ignored would make a simulation that is not the one asked for.
 void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
   const bool procedure = !a.output.empty(), bore = !a.bore.bore.empty(), crossing = !a.crossing.prefix.empty(),
-             thermal = !a.thermal.prefix.empty(), tracking = !a.tracking_log.empty();
+             thermal = !a.thermal.prefix.empty(), tracking = !a.tracking_log.empty(), job = !a.job.dir.empty();
   // Which modes use an option, by its group (and, in the bore's group, the design's options
   // that the crossing uses too).
   static const std::vector<std::string> design{"--heading", "--declination", "--length", "--depth",
                                                "--entry-angle", "--exit-angle", "--radius", "--spacing"};
-  const std::string active = fmt::format("{}{}{}{}{}", procedure ? " -o" : "", bore ? " --bore" : "",
+  const std::string active = fmt::format("{}{}{}{}{}{}", procedure ? " -o" : "", bore ? " --bore" : "",
                                          crossing ? " --crossing" : "", thermal ? " --thermal" : "",
-                                         tracking ? " --tracking-log" : "");
+                                         tracking ? " --tracking-log" : "", job ? " --job" : "");
   for (const CLI::Option* o : app.get_options()) {
     if (o->count() == 0) continue;
     const std::string group = o->get_group(), name = o->get_name();
     bool used = true;
     if (group.starts_with("Crossing")) used = crossing;
     else if (group.starts_with("Thermal")) used = thermal;
+    else if (group.starts_with("Job")) used = job;
     else if (group.starts_with("Tracking")) used = tracking;
     else if (group.starts_with("Procedure conditions") || name == "--preset") used = procedure || bore || thermal || tracking;
     else if (group.starts_with("Bore"))
@@ -244,8 +280,16 @@ void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
 /// `simulate` without -o: --crossing and/or --thermal alone.
 int run_without_procedure(const SimulateArgs& args) {
   const SimulateArgs* a = &args;
+  if (!a->job.dir.empty()) {
+    if (!a->crossing.prefix.empty() || !a->thermal.prefix.empty())
+      throw ArgumentError("--job: a job of its own (not with --crossing or --thermal)");
+    refuse_unused({{"--truth", !a->truth.empty()}, {"--log", !a->log.empty()}, {"--tracking-log", !a->tracking_log.empty()},
+                   {"--bore", !a->bore.bore.empty()}},
+                  "with --job");
+    return run_job_simulation(a->job, a->seed);
+  }
   if (a->crossing.prefix.empty() && a->thermal.prefix.empty())
-    throw ArgumentError("give -o PROCEDURE.csv (or --crossing PREFIX, or --thermal PREFIX)");
+    throw ArgumentError("give -o PROCEDURE.csv (or --crossing PREFIX, --thermal PREFIX or --job DIR)");
   refuse_unused({{"--truth", !a->truth.empty()}, {"--log", !a->log.empty()}, {"--tracking-log", !a->tracking_log.empty()},
                  {"--bore", !a->bore.bore.empty()}},
                 "without -o");
@@ -269,9 +313,11 @@ Action add_simulate(CLI::App& app) {
   add_bore_options(app, a->bore);
   add_crossing_options(app, a->crossing);
   add_thermal_options(app, a->thermal);
+  add_job_options(app, a->job);
   return [a, &app]() {
     refuse_unused_by_modes(app, *a);
     if (a->output.empty()) return run_without_procedure(*a);
+    if (!a->job.dir.empty()) throw ArgumentError("--job: a job of its own (not with -o)");
     check_outputs({a->bore.bha}, {a->output, a->truth, a->log, a->tracking_log, a->tracking_truth, a->bore.bore,
                                   a->bore.bore_truth, a->bore.reference_out});
     if (a->tracking_log.empty()) refuse_unused({{"--tracking-truth", !a->tracking_truth.empty()}}, "without --tracking-log");

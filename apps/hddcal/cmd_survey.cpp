@@ -121,6 +121,7 @@ void apply_reference(const SurveyArgs& a, SurveyRunOptions& o) {
   o.reference_field_sigma_nT = r.field_sigma_nT;
   o.reference_dip_sigma_deg = r.dip_sigma_deg;
   o.declination_sigma_deg = r.declination_sigma_deg;
+  o.declination_deg = r.declination_deg;
   if (a.gravity > 0) {
     check_reference_gravity(a.gravity, "--reference-gravity:");
     o.survey.reference_gravity_mg = a.gravity;

@@ -51,4 +51,16 @@ BhaGeometry read_bha(const std::filesystem::path& path) {
   return parse_bha(csv::read_text(path, kMaxBhaBytes), path.string());
 }
 
+std::string bha_to_json(const BhaGeometry& g) {
+  g.validate();
+  nlohmann::ordered_json j;
+  j["format"] = kFormat;
+  nlohmann::ordered_json mags = nlohmann::ordered_json::object();
+  for (std::size_t k = 0; k < g.magnetometers.size(); ++k) mags[g.magnetometers[k]] = g.positions_m[k];
+  j["mag_positions_m"] = mags;
+  if (g.steel_ahead_m) j["steel_ahead_m"] = *g.steel_ahead_m;
+  if (g.steel_behind_m) j["steel_behind_m"] = *g.steel_behind_m;
+  return j.dump(2) + "\n";
+}
+
 }  // namespace hddcal

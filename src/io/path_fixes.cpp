@@ -5,9 +5,11 @@
 
 #include <Eigen/Cholesky>
 #include <array>
+#include <functional>
 #include <cmath>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/io/csv_field.hpp"
 #include "io/csv.hpp"
 
 namespace hddcal {
@@ -81,19 +83,40 @@ std::vector<PathFix> parse_path_fixes(std::string_view text, const std::string& 
   return out;
 }
 
-std::string path_fixes_to_csv(const std::vector<PathFix>& fixes) {
-  std::string csv =
+namespace {
+
+/// FIXES.csv's rows, each followed by `extra(i)` (its further cells, with their commas).
+std::string fixes_csv(const std::vector<PathFix>& fixes, std::string_view extra_header,
+                      const std::function<std::string(std::size_t)>& extra) {
+  std::string csv = fmt::format(
       "md,coil_north_m,coil_east_m,coil_tvd_m,coil_sigma_m,rel_north_m,rel_east_m,rel_down_m,sigma_north_m,"
-      "sigma_east_m,sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2\n";
-  for (const auto& f : fixes) {
+      "sigma_east_m,sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2{}\n",
+      extra_header);
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    const PathFix& f = fixes[i];
     const Eigen::Matrix3d& C = f.rel_covariance_N;
     // {} is the shortest text that reads back as the same double.
-    csv += fmt::format("{},{:.6f},{:.6f},{:.6f},{},{:.6f},{:.6f},{:.6f},{},{},{},{},{},{}\n",
+    csv += fmt::format("{},{:.6f},{:.6f},{:.6f},{},{:.6f},{:.6f},{:.6f},{},{},{},{},{},{}{}\n",
                        f.md_text.empty() ? fmt::format("{}", f.md_m) : f.md_text, f.coil_N[0], f.coil_N[1],
                        f.coil_N[2], f.coil_sigma_m, f.rel_N[0], f.rel_N[1], f.rel_N[2], std::sqrt(C(0, 0)),
-                       std::sqrt(C(1, 1)), std::sqrt(C(2, 2)), C(0, 1), C(0, 2), C(1, 2));
+                       std::sqrt(C(1, 1)), std::sqrt(C(2, 2)), C(0, 1), C(0, 2), C(1, 2), extra ? extra(i) : "");
   }
   return csv;
+}
+
+}  // namespace
+
+std::string path_fixes_to_csv(const std::vector<PathFix>& fixes) { return fixes_csv(fixes, "", {}); }
+
+std::string path_fixes_to_csv(const std::vector<PathFix>& fixes, const std::vector<FixVerdict>& verdicts) {
+  if (verdicts.size() != fixes.size())
+    throw ArgumentError(fmt::format("path_fixes_to_csv: {} verdicts for {} fixes", verdicts.size(), fixes.size()));
+  return fixes_csv(fixes, ",used,normalised_residual,reason", [&](std::size_t i) {
+    const FixVerdict& v = verdicts[i];
+    return fmt::format(",{},{},{}", v.used ? 1 : 0,
+                       std::isfinite(v.normalised_residual) ? fmt::format("{:.4g}", v.normalised_residual) : "",
+                       csv_field(v.reason));
+  });
 }
 
 std::vector<PathFix> read_path_fixes(const std::filesystem::path& path, const StationUnits& units) {

@@ -83,12 +83,13 @@ void SampleLogWriter::header(std::string& out) const {
   for (const auto& t : c_.triads) out += fmt::format(",{0}_x,{0}_y,{0}_z", t);
   if (c_.coil_state) out += ",coil_state";
   if (c_.coil_moment) out += ",coil_m_n,coil_m_e,coil_m_d";
+  if (c_.md) out += ",md_m";
   out += "\n";
 }
 
 void SampleLogWriter::row(std::string& out, double time_s, std::string_view id,
                           const std::vector<Eigen::Vector3d>& readings, int coil_state,
-                          const Eigen::Vector3d& moment_N) const {
+                          const Eigen::Vector3d& moment_N, double md_m) const {
   if (readings.size() != c_.triads.size())
     throw ArgumentError(fmt::format("sample log writer: {} readings for {} triads", readings.size(), c_.triads.size()));
   out += fmt::format("{:.{}f}", time_s, c_.time_decimals);
@@ -100,6 +101,7 @@ void SampleLogWriter::row(std::string& out, double time_s, std::string_view id,
   if (c_.coil_moment)
     out += fmt::format(",{:.{}f},{:.{}f},{:.{}f}", moment_N[0], c_.moment_decimals, moment_N[1], c_.moment_decimals,
                        moment_N[2], c_.moment_decimals);
+  if (c_.md) out += fmt::format(",{:.3f}", md_m);
   out += "\n";
 }
 

@@ -27,6 +27,7 @@ std::string header(const SensorLog& log, const SurveyRun& run) {
   out += fmt::format(",{},{},{},{},{},{},{}", kGravityError, kFieldError, kDipError, kPass, kSigmaAzimuth,
                      kSigmaInclination, kSigmaToolface);
   if (!run.interference.empty()) out += fmt::format(",{},btotal_uncorrected_nT,dip_uncorrected_deg", kAzimuthUncorrected);
+  if (!run.stations.empty() && run.stations.front().azimuth_true) out += fmt::format(",{}", kAzimuthTrue);
   if (!run.stations.empty() && run.stations.front().sigma_azimuth_true) out += ",sigma_azimuth_true_deg";
   out += ",failed_checks";
   return out + (thermal_column(run) ? fmt::format(",{}\n", kThermal) : "\n");
@@ -37,6 +38,7 @@ std::string header(const SensorLog& log, const SurveyRun& run) {
 std::string survey_to_csv(const SensorLog& log, const SurveyRun& run) {
   std::string out = header(log, run);
   const bool true_sigma = !run.stations.empty() && run.stations.front().sigma_azimuth_true;
+  const bool true_azimuth = !run.stations.empty() && run.stations.front().azimuth_true;
   for (std::size_t i = 0; i < run.stations.size(); ++i) {
     const SurveyStation& s = run.stations[i].station;
     for (const auto& id : log.rows[i].ids) out += id + ",";
@@ -52,6 +54,7 @@ std::string survey_to_csv(const SensorLog& log, const SurveyRun& run) {
       out += ",,,";
     if (const auto& u = run.stations[i].uncorrected)
       out += fmt::format(",{:.4f},{:.1f},{:.4f}", rad2deg(u->orientation.azimuth), u->field_nT, rad2deg(u->dip));
+    if (true_azimuth) out += fmt::format(",{:.4f}", rad2deg(run.stations[i].azimuth_true.value_or(0.0)));
     if (true_sigma) {
       const auto& t = run.stations[i].sigma_azimuth_true;
       out += t ? fmt::format(",{:.5f}", rad2deg(*t)) : std::string(",");

@@ -149,7 +149,7 @@ void check_coverage(const Recording& rec, const CoverageOptions& options) {
                                            "needed over a full turn",
                                            name, idx.size(), line_range(rec, idx), options.min_steps));
     auto angles = initial_step_angles(rec, r);
-    for (auto& a : angles) a = std::fmod(std::fmod(a, 2 * kPi) + 2 * kPi, 2 * kPi);
+    for (auto& a : angles) a = wrap_2pi(a);
     std::sort(angles.begin(), angles.end());
     double gap = angles.front() + 2 * kPi - angles.back();
     for (std::size_t s = 1; s < angles.size(); ++s) gap = std::max(gap, angles[s] - angles[s - 1]);

@@ -210,7 +210,7 @@ SimulatedCrossing simulate_crossing(const CrossingSpec& s) {
     const double dI = e.inclination + s.inclination_noise_deg * kDeg * N01(rng);
     const double dA = e.declination + e.axial_nT * std::sin(inc) * std::sin(az_m) / (B * std::cos(dip)) +
                       s.azimuth_noise_deg * kDeg * N01(rng);
-    const double az = std::fmod(t.azimuth_true_deg * kDeg + dA + 4 * kPi, 2 * kPi);
+    const double az = wrap_2pi(t.azimuth_true_deg * kDeg + dA);
     BoreStation st{md * (1 + e.depth_scale), inc + dI, az, ""};
     st.md_text = fmt::format("{:.4f}", st.md_m);
     out.stations_csv += fmt::format("{},{:.6f},{:.6f}\n", st.md_text, st.inclination_rad / kDeg, st.azimuth_rad / kDeg);

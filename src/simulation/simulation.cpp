@@ -438,7 +438,7 @@ struct TrackingLogWriter {
       // The current settles from the previous state: s(t) = state (1 − 2 e^{−since/τ}).
       const double current = polarity * state * (1.0 - 2.0 * std::exp(-since / spec.settle_tau_s));
       const double mains = spec.mains_nT * std::sin(2 * kPi * spec.mains_hz * (t0 + t) + mains_phase);
-      for (std::size_t k = 0; k < unit.triads.size(); ++k) {
+      for (std::size_t k = 0, mag = 0; k < unit.triads.size(); ++k) {
         const bool acc = unit.triads[k].kind == TriadKind::Accelerometer;
         const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
         Eigen::Vector3d m;
@@ -446,12 +446,14 @@ struct TrackingLogWriter {
           m = C[k] * (H_N * Eigen::Vector3d(0, 0, unit.gravity_mg));
         } else {
           const Eigen::Vector3d field = placement.field_N_nT + drift * (t0 + t);
-          m = C[k] * (H_N * field) + current * coil_S[k] + mains * mains_dir;
+          const Eigen::Vector3d bha = mag < spec.interference_H.size() ? spec.interference_H[mag] : Eigen::Vector3d::Zero();
+          ++mag;
+          m = C[k] * (H_N * field + bha) + current * coil_S[k] + mains * mains_dir;
         }
         m += unit.triads[k].offset + sigma * draw_vector<3>(N01, rng);
         readings[k] = m;
       }
-      log.row(csv, t0 + t, epoch, readings, state, ep.moment_N);
+      log.row(csv, t0 + t, epoch, readings, state, ep.moment_N, spec.md_m.value_or(0.0));
     }
   }
 };
@@ -460,17 +462,19 @@ struct TrackingLogWriter {
 
 SimulatedTrackingLog simulate_tracking_log(const SimulationSpec& unit, const TrackingLogSpec& spec) {
   // The placements (pose, coil position and moment) of simulate_tracking, its readings unused.
-  check_simulated_count(static_cast<double>(spec.placement.epochs) * spec.window_s * spec.rate_hz, kMaxSimulatedSamples,
+  const double epochs = spec.placements.empty() ? spec.placement.epochs : static_cast<double>(spec.placements.size());
+  check_simulated_count(epochs * spec.window_s * spec.rate_hz, kMaxSimulatedSamples,
                         "simulation: the tracking log's samples (epochs × window × rate)");
   TrackingSimSpec placement = spec.placement;
   placement.coil_noise_nT = 0.0;
   SimulatedTrackingLog out;
-  out.epochs = simulate_tracking(unit, placement);
+  out.epochs = spec.placements.empty() ? simulate_tracking(unit, placement) : spec.placements;
   SampleLogWriter::Columns columns;
   for (const auto& t : unit.triads) columns.triads.push_back(t.name);
   columns.id = "epoch";
   columns.coil_state = spec.synchronous;
   columns.coil_moment = true;
+  columns.md = spec.md_m.has_value();
   columns.time_decimals = 5;
   columns.reading_decimals = 3;
   TrackingLogWriter writer{unit, spec, placement, SampleLogWriter(columns), {}, std::mt19937_64(spec.placement.seed + 7919)};

@@ -98,4 +98,10 @@ inline double wrap_pi(double a) {
   return a <= -kPi ? a + 2.0 * kPi : a;
 }
 
+/// Wraps an angle (rad) into [0, 2π): an azimuth.
+inline double wrap_2pi(double a) {
+  a = std::remainder(a, 2.0 * kPi);
+  return a < 0 ? a + 2.0 * kPi : a;
+}
+
 }  // namespace hddcal

@@ -15,5 +15,7 @@ namespace hddcal {
 /// geometry BhaGeometry::validate refuses).
 BhaGeometry parse_bha(std::string_view text, const std::string& source);
 BhaGeometry read_bha(const std::filesystem::path& path);
+/// The geometry as parse_bha reads it (every number at full precision).
+std::string bha_to_json(const BhaGeometry& geometry);
 
 }  // namespace hddcal

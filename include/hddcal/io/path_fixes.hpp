@@ -26,4 +26,16 @@ std::vector<PathFix> read_path_fixes(const std::filesystem::path& path, const St
 /// fix and its covariance stays positive definite however small.
 std::string path_fixes_to_csv(const std::vector<PathFix>& fixes);
 
+/// What became of a fix (a job's fixes.csv): whether the path used it, its normalised residual
+/// (the fusion's leave-one-out Mahalanobis norm; NaN where it was not fused) and why it was
+/// left out ("" where it was used).
+struct FixVerdict {
+  bool used = false;
+  double normalised_residual = 0.0;
+  std::string reason;
+};
+/// FIXES.csv as above with three more columns, `used` (1 or 0), `normalised_residual` and
+/// `reason`, one verdict per fix (the reader ignores them). Throws ArgumentError for another count.
+std::string path_fixes_to_csv(const std::vector<PathFix>& fixes, const std::vector<FixVerdict>& verdicts);
+
 }  // namespace hddcal

@@ -65,7 +65,7 @@ void stream_sample_log(const std::filesystem::path& path, const SampleLogOptions
 /// The writer of sample logs, in the layout stream_sample_log reads: `time_s`, then an optional
 /// text column (`label` of a procedure log, `epoch` of a tracking log), the triads' x, y, z, and
 /// for a tracking log an optional `coil_state` and the coil's moment `coil_m_n,coil_m_e,coil_m_d`
-/// (A·m², north-east-down). Appends to a string the caller writes out (atomically).
+/// (A·m², north-east-down) and `md_m`. Appends to a string the caller writes out (atomically).
 class SampleLogWriter {
  public:
   struct Columns {
@@ -73,6 +73,7 @@ class SampleLogWriter {
     std::string id;                   ///< "label", "epoch" or empty: the text column after time_s
     bool coil_state = false;          ///< a `coil_state` column (±1)
     bool coil_moment = false;         ///< the coil's moment columns
+    bool md = false;                  ///< an `md_m` column: the unit's md (m) while it recorded
     int time_decimals = 4;            ///< s
     int reading_decimals = 4;         ///< mg, nT: the readings' resolution as written
     int moment_decimals = 3;          ///< A·m²
@@ -83,10 +84,10 @@ class SampleLogWriter {
   /// Appends the header line.
   void header(std::string& out) const;
   /// Appends one row: `id` the text column's value (ignored without one), one reading per triad,
-  /// `coil_state` and `moment_N` where the columns are there. Throws ArgumentError for another
-  /// count of readings.
+  /// `coil_state`, `moment_N` and `md_m` where the columns are there. Throws ArgumentError for
+  /// another count of readings.
   void row(std::string& out, double time_s, std::string_view id, const std::vector<Eigen::Vector3d>& readings,
-           int coil_state = 0, const Eigen::Vector3d& moment_N = Eigen::Vector3d::Zero()) const;
+           int coil_state = 0, const Eigen::Vector3d& moment_N = Eigen::Vector3d::Zero(), double md_m = 0.0) const;
 
  private:
   Columns c_;

@@ -27,6 +27,7 @@ inline constexpr const char* kSigmaAzimuth = "sigma_azimuth_deg";
 inline constexpr const char* kSigmaInclination = "sigma_inclination_deg";
 inline constexpr const char* kSigmaToolface = "sigma_toolface_deg";
 inline constexpr const char* kAzimuthUncorrected = "azimuth_uncorrected_deg";
+inline constexpr const char* kAzimuthTrue = "azimuth_true_deg";  ///< corrected, turned by the declination
 inline constexpr const char* kThermal = "thermal";
 }  // namespace survey_column
 
@@ -35,7 +36,7 @@ inline constexpr const char* kThermal = "thermal";
 /// gtotal_mg, btotal_nT, dip_deg, azimuth_<mag>_deg per magnetometer, dg_mg, db_nT, ddip_deg,
 /// pass, sigma_azimuth_deg, sigma_inclination_deg, sigma_toolface_deg (empty without a noise
 /// σ); with an interference estimate also azimuth_uncorrected_deg, btotal_uncorrected_nT and
-/// dip_uncorrected_deg; with a declination σ also sigma_azimuth_true_deg.
+/// dip_uncorrected_deg; with a declination also azimuth_true_deg, with its σ sigma_azimuth_true_deg.
 std::string survey_to_csv(const SensorLog& log, const SurveyRun& run);
 
 /// The interference estimate as JSON: {"format": "hddcal.interference.v1", "mode", "terms"

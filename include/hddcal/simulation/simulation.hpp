@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -190,6 +191,15 @@ struct TrackingLogSpec {
   double mains_hz = 50.0, mains_nT = 3.0;
   double drift_nT_per_min = 2.0;
   double settle_tau_s = 0.005;
+  /// Given placements instead of random ones (a job's coil: the unit still at its station's
+  /// pose): per epoch pose_rad, position_N and moment_N (magnetic N); their readings unused.
+  /// Empty: placement.epochs random ones.
+  std::vector<TrackingEpoch> placements;
+  /// Per magnetometer (the unit's order) a field constant over the log (nT, housing frame): the
+  /// drill string's interference; empty: none.
+  std::vector<Eigen::Vector3d> interference_H;
+  /// An `md_m` column of this value (m) on every sample, where set.
+  std::optional<double> md_m;
 };
 struct SimulatedTrackingLog {
   std::string csv;                      ///< the log (time_s, epoch, acc_*, magK_*, [coil_state], coil_m_*)

@@ -82,6 +82,8 @@ std::optional<ErrorTerm> noise_twin(const ErrorTerm& term, double acc_noise_si, 
 void ToolModelOptions::validate() const {
   if (axial_interference_nT && !(*axial_interference_nT >= 0 && *axial_interference_nT <= 1e5))
     throw ArgumentError("tool model: the axial interference σ must lie in 0 … 100 000 nT");
+  if (declination_sigma_rad && !(*declination_sigma_rad >= 0 && *declination_sigma_rad <= kPi / 2))
+    throw ArgumentError("tool model: the declination σ must lie in 0 … 90°");
 }
 
 ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const ToolModelOptions& options) {
@@ -98,6 +100,7 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
   const SensorSigma a = sigma_of(*acc), m = mean_of(mags);
   mag_noise = std::sqrt(mag_noise) / static_cast<double>(mags.size());
   const double tilt = rms2(a.tilt, m.tilt);
+  const bool declination = options.declination_sigma_rad.has_value();
   struct Rule {
     const char* code;
     bool applies;
@@ -127,6 +130,14 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
       {"XYM4E", true, tilt, "acc and mean mag axis tilt RMS σ"},
       {"AMIL", options.axial_interference_nT.has_value(), options.axial_interference_nT.value_or(0.0),
        "the run's interference estimate: σ of the mean mag's axial field"},
+      {"DEC-U", declination, options.declination_sigma_rad.value_or(0.0), "the reference's declination σ"},
+      {"DEC-OS", declination, 0.0, "in the reference's declination σ"},
+      {"DEC-OH", declination, 0.0, "in the reference's declination σ"},
+      {"DEC-OI", declination, 0.0, "in the reference's declination σ"},
+      {"DBH-U", declination, 0.0, "in the reference's declination σ"},
+      {"DBH-OS", declination, 0.0, "in the reference's declination σ"},
+      {"DBH-OH", declination, 0.0, "in the reference's declination σ"},
+      {"DBH-OI", declination, 0.0, "in the reference's declination σ"},
   };
   ToolModel out;
   out.model = base;

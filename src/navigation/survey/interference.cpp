@@ -157,6 +157,17 @@ std::vector<Eigen::Vector3d> InterferenceEstimate::correction() const {
   return out;
 }
 
+double InterferenceEstimate::mean_axial_sigma_nT() const {
+  if (empty()) return 0.0;
+  Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(theta.size());
+  int mags = 0;
+  for (const auto& m : field_map)
+    if (!m.isZero()) r += m.row(0), ++mags;
+  if (mags == 0) return 0.0;
+  r /= mags;
+  return std::sqrt(std::max(0.0, (r * covariance * r.transpose()).value()));
+}
+
 namespace {
 
 /// The covariance of the global blocks (θ, field, gravity), the stations marginalised and the

@@ -116,6 +116,8 @@ void SurveyRunOptions::validate() const {
     if (s && (!(*s > 0) || !std::isfinite(*s))) throw ArgumentError("survey: a reference's σ must be > 0");
   for (double s : {acc_sigma_mg, mag_sigma_nT})
     if (!(s >= 0) || !std::isfinite(s)) throw ArgumentError("survey: a noise σ must be ≥ 0");
+  if (declination_deg && !(std::abs(*declination_deg) <= 180))
+    throw ArgumentError("survey: the declination must lie within ±180°");
   interference.validate();
 }
 
@@ -173,6 +175,8 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
     SurveyRunStation s;
     s.thermal = row.status;
     s.station = survey_station(log.triads, row.readings, cal, corrected);
+    if (options.declination_deg)
+      s.azimuth_true = wrap_2pi(s.station.orientation.azimuth + deg2rad(*options.declination_deg));
     if (!run.interference.empty()) s.uncorrected = survey_station(log.triads, row.readings, cal, run.options);
     if (noise) {
       s.sigma = survey_sigma(log.triads, row.readings, grown ? &*grown : cal, *noise, &run.interference, &row.covariance);

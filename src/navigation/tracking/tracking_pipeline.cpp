@@ -253,6 +253,8 @@ StationFixes station_fixes(const TrackRun& run, const StationFixOptions& o) {
   for (double station : stations) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d poor_sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d poor_cov = Eigen::Matrix3d::Zero();
     int n = 0, of = 0;
     std::string first;
     for (std::size_t i = 0; i < run.epochs.size(); ++i) {
@@ -264,16 +266,20 @@ StationFixes station_fixes(const TrackRun& run, const StationFixOptions& o) {
                                             run.source));
       if (!e.quality.ok()) {
         if (first.empty()) first = fmt::format("epoch {}: {}", e.epoch, e.quality.detail());
+        poor_sum += e.fix.position_N;
+        poor_cov += e.uncertainty->covariance_N;
         continue;
       }
       sum += e.fix.position_N;
       cov += e.uncertainty->covariance_N;
       ++n;
     }
+    std::string reason;
     if (n == 0) {
       out.left_out.push_back(fmt::format("md {:g} m: no epoch of {} is ok ({})", station, of, excerpt(first, 200)));
       if (why.empty()) why = first;
-      continue;
+      if (!o.keep_poor) continue;
+      sum = poor_sum, cov = poor_cov, n = of, reason = first;
     }
     PathFix f;
     f.md_m = station;
@@ -284,8 +290,9 @@ StationFixes station_fixes(const TrackRun& run, const StationFixOptions& o) {
     f.rel_N = T * (sum / n);
     f.rel_covariance_N = T * (cov / n) * T.transpose();
     out.fixes.push_back(std::move(f));
+    out.reasons.push_back(std::move(reason));
   }
-  if (out.fixes.empty())
+  if (out.left_out.size() == stations.size())
     throw InconsistentError(fmt::format("{}: no epoch of {} is ok, so the coil gives no fix ({})", run.source,
                                         run.epochs.size(), excerpt(why, 200)));
   return out;

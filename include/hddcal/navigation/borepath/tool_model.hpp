@@ -19,7 +19,12 @@ struct ToolModelOptions {
   /// magnetometer's axial field the estimate leaves (what the correction did not remove),
   /// instead of the base's generic value (Rev5: 220 nT). Unset: the base's.
   std::optional<double> axial_interference_nT;
-  /// Throws ArgumentError for an axial interference σ not finite and ≥ 0 (nT, at most 10⁵).
+  /// The declination's 1σ (rad) where the site's reference gives it (a model's error model):
+  /// DEC-U takes it, and the base's other global declination terms (DEC-OS/OH/OI, DBH-*), which
+  /// the reference's σ already holds, are set to 0. Unset: the base's.
+  std::optional<double> declination_sigma_rad;
+  /// Throws ArgumentError for an axial interference σ not finite and ≥ 0 (nT, at most 10⁵), a
+  /// declination σ not within 0…π/2.
   void validate() const;
 };
 

@@ -165,6 +165,10 @@ struct InterferenceEstimate {
   Eigen::Vector3d field_at(std::size_t k) const;
   /// field_at for every triad: the correction SurveyOptions::interference_H takes.
   std::vector<Eigen::Vector3d> correction() const;
+  /// 1σ of the magnetometers' mean axial field that the estimate leaves (nT): √(r Σ_θ rᵀ), r the
+  /// mean of the magnetometers' field maps' axial rows (what a tool model's AMIL takes; the
+  /// estimate file's reader computes the same from its field_map and covariance). 0 when empty.
+  double mean_axial_sigma_nT() const;
 };
 
 /// Estimates the interference of a run. `readings_H[i][k]`: station i's reading of triad k in

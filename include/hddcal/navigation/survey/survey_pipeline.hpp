@@ -28,6 +28,9 @@ struct SurveyRunOptions {
   std::optional<double> reference_field_sigma_nT, reference_dip_sigma_deg;
   /// 1σ of the declination (deg), where known: sigma_azimuth_true adds it.
   std::optional<double> declination_sigma_deg;
+  /// The site's declination (deg, east +; true = magnetic + declination), where known: each
+  /// station's azimuth_true is its corrected magnetic azimuth turned by it.
+  std::optional<double> declination_deg;
   /// The interference estimate (mode Off: none). Its noise σ, where 0, is the one below.
   InterferenceOptions interference = [] {
     InterferenceOptions o;
@@ -45,6 +48,7 @@ struct SurveyRunStation {
   SurveyStation station;                 ///< corrected (calibration and interference)
   std::optional<SurveySigma> sigma;      ///< noise, calibration and interference estimate
   std::optional<double> sigma_azimuth_true;  ///< rad: sigma's azimuth with the declination's σ
+  std::optional<double> azimuth_true;        ///< rad, in [0, 2π): the corrected azimuth + the declination
   std::optional<SurveyStation> uncorrected;  ///< without the interference correction (where made)
   /// How the row's temperature was used (None: the calibration has no thermal terms).
   ThermalStatus thermal = ThermalStatus::None;

@@ -80,6 +80,9 @@ struct StationFixOptions {
   Eigen::Vector3d coil_N = Eigen::Vector3d::Zero();  ///< the coil's surveyed position: true N, E, TVD (m)
   double coil_sigma_m = 0.0;                         ///< its 1σ per axis (m; 0: exact)
   double declination_rad = 0.0;                      ///< true = magnetic + declination (rad)
+  /// Keep a station none of whose epochs is ok, as the mean of all its epochs with its reason
+  /// (StationFixes::reasons): a fix written for the record and left out of a path.
+  bool keep_poor = false;
   /// Throws ArgumentError for a value not finite, an md or σ below 0.
   void validate() const;
 };
@@ -88,6 +91,9 @@ struct StationFixOptions {
 struct StationFixes {
   std::vector<PathFix> fixes;          ///< in the order of the stations' first epochs
   std::vector<std::string> left_out;   ///< a station none of whose epochs is ok, with the first reason
+  /// Per fix "" where it is the mean of ok epochs; with keep_poor, for a station without one, the
+  /// first epoch's reasons.
+  std::vector<std::string> reasons;
 };
 
 /// The run's fixes for a bore path: its epochs grouped by md (the options' md for every epoch,
@@ -96,7 +102,8 @@ struct StationFixes {
 /// with the mean of their covariances, turned likewise. The epochs of one station share its
 /// orientation and the calibration, whose errors dominate a fix at 10–40 m and do not average
 /// out: the mean covariance, not the mean's, is the fix's (a conservative σ where the noise
-/// would average). A station with no ok epoch is left out (StationFixes::left_out). Throws
+/// would average). A station with no ok epoch is left out (StationFixes::left_out; with
+/// keep_poor it is kept, the mean of all its epochs, with its reasons). Throws
 /// InconsistentError when no station is ok, when the run has no σ, when some epochs carry an md
 /// and others none, or when the options' md and the epochs' differ; ArgumentError when neither
 /// gives an md.

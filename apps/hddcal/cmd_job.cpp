@@ -1,0 +1,80 @@
+// hddcal job JOB.json -o OUT_DIR [--report] [--method ml|paper]
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <system_error>
+
+#include "commands.hpp"
+#include "format.hpp"
+#include "hddcal/core/errors.hpp"
+#include "hddcal/io/job_spec.hpp"
+#include "hddcal/job/job.hpp"
+#include "hddcal/output/job_report.hpp"
+
+namespace hddcal::cli {
+namespace {
+
+struct JobArgs {
+  std::string job, out_dir, method = "ml";
+  bool report = false, quiet = false;
+};
+
+/// Writes OUT_DIR's files all or none; a folder the job created is removed again when the
+/// writing fails, so that a failed job leaves no partial OUT_DIR.
+void write_out_dir(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& named) {
+  const bool existed = std::filesystem::exists(dir);
+  if (existed && !std::filesystem::is_directory(dir))
+    throw InputError(dir.string(), 0, 0, "OUT_DIR exists and is not a folder");
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
+  for (const auto& [name, text] : named) files.emplace_back(dir / name, text);
+  std::filesystem::create_directories(dir);
+  try {
+    write_outputs(files);
+  } catch (...) {
+    std::error_code ec;
+    if (!existed) std::filesystem::remove(dir, ec);
+    throw;
+  }
+}
+
+int run_job_command(const JobArgs& a) {
+  set_current_input(a.job);
+  const JobSpec spec = read_job_spec(a.job);
+  JobOptions o;
+  o.calibration.method = a.method == "paper" ? Method::Paper : Method::Ml;
+  o.read = cli_read_options();
+  o.fusion.stop = interrupt_flag();
+  // Inputs are never outputs: OUT_DIR's files must not be any of the job's.
+  std::vector<std::string> inputs{a.job, spec.procedure.string(), spec.calibration.string(), spec.thermal.string(),
+                                  spec.reference.string(), spec.bha.string(), spec.stations.string(),
+                                  spec.model.string(), spec.plan.string()};
+  for (const auto& c : spec.coils) inputs.push_back(c.log.string());
+  std::vector<std::string> outputs;
+  for (const char* name : {"calibration.json", "reference.json", "survey.csv", "interference.json", "fixes.csv",
+                           "model.csv", "path.csv", "report.html", "job.log"})
+    outputs.push_back((std::filesystem::path(a.out_dir) / name).string());
+  check_outputs(inputs, outputs);
+  const JobResult r = run_job(spec, o);
+  write_out_dir(a.out_dir, job_files(r, a.report, generated_line("job")));
+  if (!a.quiet)
+    for (const auto& line : r.log) fmt::print("{}\n", line);
+  return 0;
+}
+
+}  // namespace
+
+Action add_job(CLI::App& app) {
+  auto a = std::make_shared<JobArgs>();
+  app.add_option("job", a->job, "the job (JSON, hddcal.job.v1, docs/job.md): the unit's recordings and the site")->required();
+  app.add_option("-o,--output", a->out_dir,
+                 "the folder of the results: calibration, reference, survey, interference, fixes, model, path, job.log")
+      ->required();
+  app.add_flag("--report", a->report, "also write report.html: the calibration, the run's interference, the coils, the path");
+  app.add_option("--method", a->method, "calibration method of the procedure: ml (the default) or paper")
+      ->check(CLI::IsMember({"ml", "paper"}))
+      ->capture_default_str();
+  app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
+  return [a]() { return run_job_command(*a); };
+}
+
+}  // namespace hddcal::cli

@@ -1,0 +1,361 @@
+#include "hddcal/job/job.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "hddcal/core/calendar_date.hpp"
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/core/statistics.hpp"
+#include "hddcal/io/bha_json.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
+#include "hddcal/io/calibration_json.hpp"
+#include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/procedure_reader.hpp"
+#include "hddcal/navigation/borepath/path_uncertainty.hpp"
+#include "hddcal/navigation/survey/geomagnetic_model.hpp"
+
+namespace hddcal {
+namespace {
+
+/// The file the calibration came from: the procedure it was made from, or the one read.
+const std::filesystem::path& calibration_source(const JobSpec& job) {
+  return job.calibration.empty() ? job.procedure : job.calibration;
+}
+
+void check_stop(const JobOptions& o) {
+  if (o.read.stop && o.read.stop->load()) throw Interrupted();
+}
+
+/// Step 1: the unit's calibration, made from its procedure (with its thermal recording) or read.
+void calibrate_unit(const JobSpec& job, const JobOptions& o, JobResult& r) {
+  if (job.calibration.empty()) {
+    r.procedure = read_procedure(job.procedure, o.read);
+    if (job.thermal.empty()) {
+      r.calibration = calibrate(*r.procedure, o.calibration);
+    } else {
+      const Recording chamber = read_procedure(job.thermal, o.read);
+      r.calibration = calibrate(*r.procedure, chamber, o.calibration);
+    }
+    r.log.push_back(fmt::format("calibration: {} from {} ({} shots), noise {}", to_string(r.calibration.method),
+                                job.procedure.filename().string(), r.procedure->steps.size(),
+                                fmt::join([&] {
+                                  std::vector<std::string> n;
+                                  for (const auto& t : r.calibration.triads)
+                                    n.push_back(fmt::format("{} {:.3g} {}", t.triad.name, t.noise_sigma, t.triad.unit()));
+                                  return n;
+                                }(), ", ")));
+  } else {
+    r.calibration = read_calibration(job.calibration);
+    r.log.push_back(fmt::format("calibration: read from {}", job.calibration.filename().string()));
+  }
+}
+
+/// Step 2: the site's reference field.
+void site_reference_of(const JobSpec& job, JobResult& r) {
+  if (!job.site) {
+    r.reference = read_site_reference(job.reference);
+    r.log.push_back(fmt::format("reference: read from {}", job.reference.filename().string()));
+  } else {
+    const GeomagneticModel& model = GeomagneticModel::wmm2025();
+    const CalendarDate date = parse_iso_date(job.site->date);
+    const double year = date.decimal_year();
+    if (year < model.valid_from() || year > model.valid_to())
+      throw InputError(job.source.empty() ? "job" : job.source, 0, 0,
+                       fmt::format("site.date {} lies outside {}'s validity ({:g}–{:g})", job.site->date, model.name(),
+                                   model.valid_from(), model.valid_to()));
+    r.reference = site_reference(model, {job.site->latitude_deg, job.site->longitude_deg, job.site->height_m}, year);
+    r.provenance = {model.name(), job.site->date, year, job.site->longitude_deg, job.site->height_m};
+  }
+  const SiteReference& f = r.reference;
+  r.log.push_back(fmt::format("reference: |B| {:.1f} nT, dip {:.3f}°, declination {:.3f}° ± {:.3f}°", f.field_nT,
+                              rad2deg(f.dip_rad), rad2deg(f.declination_rad),
+                              rad2deg(f.declination_sigma_rad.value_or(0.0))));
+}
+
+/// The calibration is the unit's: it has every triad of `triads`, each of its kind.
+void require_unit(const Calibration& cal, const std::filesystem::path& cal_file, const std::vector<Triad>& triads,
+                  const std::filesystem::path& log_file) {
+  for (const auto& t : triads) {
+    const TriadCalibration* c = cal.find(t.name);
+    if (!c || c->triad.kind != t.kind)
+      throw InputError(cal_file.string(), 0, 0,
+                       fmt::format("the calibration has no {} '{}', which {} has", t.unit(), t.name, log_file.string()));
+  }
+}
+
+/// Step 3: every station surveyed, with the run's interference; the stations for the path.
+void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
+  r.stations_log = read_sensor_log(job.stations, o.read);
+  const SensorLog& log = r.stations_log;
+  require_unit(r.calibration, calibration_source(job), log.triads, job.stations);
+  const auto md_col = std::find(log.id_names.begin(), log.id_names.end(), "md_m");
+  if (md_col == log.id_names.end())
+    throw InputError(job.stations.string(), 1, 0, "the stations need an md_m column (m)");
+  SurveyRunOptions so;
+  so.survey.reference_field_nT = r.reference.field_nT;
+  so.survey.reference_dip_deg = rad2deg(r.reference.dip_rad);
+  if (r.reference.field_sigma_nT) so.reference_field_sigma_nT = *r.reference.field_sigma_nT;
+  if (r.reference.dip_sigma_rad) so.reference_dip_sigma_deg = rad2deg(*r.reference.dip_sigma_rad);
+  if (r.reference.declination_sigma_rad) so.declination_sigma_deg = rad2deg(*r.reference.declination_sigma_rad);
+  so.declination_deg = rad2deg(r.reference.declination_rad);
+  so.interference.mode = *interference_mode_from_string(job.interference);
+  if (!job.bha.empty()) so.interference.bha = read_bha(job.bha);
+  so.interference.stop = o.read.stop;
+  try {
+    r.survey = survey_run(log, &r.calibration, so);
+  } catch (const InconsistentError& e) {
+    // The run does not fit the calibration: most likely another unit's, named with the stations.
+    throw InputError(calibration_source(job).string(), 0, 0,
+                     fmt::format("the stations of {} do not fit this unit's calibration: {}", job.stations.string(), e.what()));
+  }
+  const std::size_t c = static_cast<std::size_t>(md_col - log.id_names.begin());
+  std::size_t pass = 0;
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    const SurveyRunStation& s = r.survey.stations[i];
+    BoreStation b;
+    b.md_text = log.rows[i].ids[c];
+    b.md_m = std::strtod(b.md_text.c_str(), nullptr);
+    b.inclination_rad = s.station.orientation.inclination();
+    b.azimuth_rad = *s.azimuth_true;
+    r.stations.push_back(b);
+    pass += s.station.pass;
+  }
+  for (std::size_t i = 1; i < r.stations.size(); ++i)
+    if (!(r.stations[i].md_m > r.stations[i - 1].md_m))
+      throw InputError(job.stations.string(), log.rows[i].line, 0,
+                       fmt::format("md {} does not increase (the row before has {})", r.stations[i].md_text,
+                                   r.stations[i - 1].md_text));
+  r.log.push_back(fmt::format("survey: {} stations, md {}–{} m, {} pass the checks", r.stations.size(),
+                              r.stations.front().md_text, r.stations.back().md_text, pass));
+  if (!r.survey.interference.empty()) {
+    std::vector<std::string> terms;
+    for (const auto& t : r.survey.interference.terms)
+      if (t.kind == InterferenceTermKind::AxialField)
+        terms.push_back(fmt::format("{} {:.1f} ± {:.1f} nT", t.name, t.value, t.sigma));
+    r.log.push_back(fmt::format("interference ({}): {}", to_string(r.survey.interference.mode), fmt::join(terms, ", ")));
+  }
+}
+
+/// The station nearest `md_m` (the survey's index).
+std::size_t station_at(const std::vector<BoreStation>& stations, double md_m) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < stations.size(); ++i)
+    if (std::abs(stations[i].md_m - md_m) < std::abs(stations[best].md_m - md_m)) best = i;
+  return best;
+}
+
+/// The coil's log agrees with its station: the unit stood there while it logged, so the ok
+/// epochs' median inclination and azimuth are the station's within the options' bound.
+void check_coil_station(const JobCoil& coil, const TrackRun& run, const JobResult& r, const JobOptions& o) {
+  const std::size_t i = station_at(r.stations, coil.md_m);
+  const SurveyRunStation& s = r.survey.stations[i];
+  std::vector<double> daz, dinc;
+  for (const auto& e : run.epochs) {
+    daz.push_back(rad2deg(wrap_pi(e.fix.unit.azimuth - s.station.orientation.azimuth)));
+    dinc.push_back(rad2deg(e.fix.unit.inclination() - s.station.orientation.inclination()));
+  }
+  if (daz.empty()) throw InputError(coil.log.string(), 0, 0, "no epoch");
+  const double az = median(daz), inc = median(dinc);
+  const double sa = s.sigma ? rad2deg(s.sigma->azimuth) : 0.0, si = s.sigma ? rad2deg(s.sigma->inclination) : 0.0;
+  const double lim_az = std::max(o.station_match_deg, 5 * sa), lim_inc = std::max(o.station_match_deg, 5 * si);
+  if (std::abs(az) > lim_az || std::abs(inc) > lim_inc)
+    throw InputError(coil.log.string(), 0, 0,
+                     fmt::format("the unit's orientation in this log is not that of the station at md {} (azimuth off by "
+                                 "{:.2f}°, inclination by {:.2f}°; limits {:.2f}°, {:.2f}°): the log of another "
+                                 "station, or the md is wrong",
+                                 r.stations[i].md_text, az, inc, lim_az, lim_inc));
+}
+
+/// Step 4: one coil located from its log, turned to true north, as a fix.
+JobCoilOutcome locate_job_coil(const JobCoil& coil, const JobOptions& o, const JobResult& r) {
+  const double dec = r.reference.declination_rad;
+  TrackRunOptions to;
+  // The tracker works in magnetic north: the moment turned from true by −declination.
+  to.coil_moment_N = Eigen::AngleAxisd(-dec, Eigen::Vector3d::UnitZ()).toRotationMatrix() * coil.moment_N;
+  to.earth_reference = r.survey.options;
+  to.earth_reference.interference_H.clear();
+  const std::vector<Eigen::Vector3d> correction = r.survey.interference.correction();
+  for (std::size_t k = 0; k < r.stations_log.triads.size(); ++k)
+    if (r.stations_log.triads[k].kind == TriadKind::Magnetometer && k < correction.size())
+      to.interference_H.emplace_back(r.stations_log.triads[k].name, correction[k]);
+  JobCoilOutcome out;
+  out.run = track_log(coil.log, &r.calibration, to, o.read);
+  require_unit(r.calibration, calibration_source(r.job), out.run.triads, coil.log);
+  check_coil_station(coil, out.run, r, o);
+  StationFixOptions fo;
+  fo.md_m = coil.md_m;
+  fo.coil_N = coil.position_N;
+  fo.coil_sigma_m = coil.position_sigma_m;
+  fo.declination_rad = dec;
+  fo.keep_poor = true;
+  StationFixes f = station_fixes(out.run, fo);
+  out.fix = f.fixes.front();
+  out.fix->source = coil.log.string();
+  out.left_out = f.reasons.front();
+  return out;
+}
+
+/// Step 5's model: the job's own (the unit's calibration, the run's interference, the
+/// reference's declination σ in Rev5's terms), or the one given.
+void tool_model_of(const JobSpec& job, JobResult& r) {
+  if (!job.model.empty()) {
+    r.model = read_error_model(job.model);
+    r.log.push_back(fmt::format("model: {} ({} terms)", job.model.filename().string(), r.model.terms.size()));
+    return;
+  }
+  ToolModelOptions to;
+  if (!r.survey.interference.empty()) to.axial_interference_nT = r.survey.interference.mean_axial_sigma_nT();
+  to.declination_sigma_rad = r.reference.declination_sigma_rad;
+  ToolModel tm = tool_error_model(r.calibration, builtin_rev5_model(), to);
+  r.model = std::move(tm.model);
+  r.model_terms = std::move(tm.replaced);
+  r.log.push_back(fmt::format("model: the unit's own ({} terms, {} set from this job)", r.model.terms.size(),
+                              r.model_terms.size()));
+}
+
+void locate_coils(const JobSpec& job, const JobOptions& o, JobResult& r) {
+  for (const auto& coil : job.coils) {
+    check_stop(o);
+    JobCoilOutcome c = locate_job_coil(coil, o, r);
+    if (c.left_out.empty()) {
+      c.fusion_index = r.fixes.size();
+      r.fixes.push_back(*c.fix);
+      const PathFix& f = *c.fix;
+      r.log.push_back(fmt::format("coil {}: at md {:.2f} m, range {:.2f} m, σ {:.3f} m", coil.log.filename().string(),
+                                  coil.md_m, f.rel_N.norm(), std::sqrt(f.rel_covariance_N.trace() / 3)));
+    } else {
+      r.log.push_back(fmt::format("coil {}: left out: {}", coil.log.filename().string(), c.left_out));
+    }
+    r.coils.push_back(std::move(c));
+  }
+}
+
+/// Every fix lies where the survey puts the unit, give or take its error: the coil's position
+/// implied unit position (coil − relative vector) within kMaxFixOffset_m + 6σ (the survey's
+/// largest axis at the nearest station) of the survey-only path; beyond, the coil's position is
+/// in another frame or mistyped (kilometres off), and the job stops naming the coil.
+constexpr double kMaxFixOffset_m = 20.0;
+void check_fixes_near_path(const JobResult& r, const BorePath& survey_only) {
+  for (std::size_t c = 0; c < r.coils.size(); ++c) {
+    if (!r.coils[c].fix) continue;
+    const PathFix& f = *r.coils[c].fix;
+    const std::size_t i = station_at(r.stations, f.md_m);
+    const Eigen::Vector3d unit = f.coil_N - f.rel_N;
+    const double off = (unit - survey_only.survey.position_N[i]).norm();
+    const double sigma = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
+                                                     survey_only.survey.covariance_N[i]).eigenvalues().maxCoeff()));
+    if (off > kMaxFixOffset_m + 6 * sigma)
+      throw InputError(r.job.source.empty() ? "job" : r.job.source, 0, 0,
+                       fmt::format("coils[{}].position_m: the coil at ({:.2f}, {:.2f}, {:.2f}) m puts the unit {:.1f} m from where the "
+                                   "survey has it at md {:.2f} m (its σ {:.2f} m): is position_m in the path frame "
+                                   "(true north, east, TVD from the tie-on, m)?",
+                                   c, f.coil_N.x(), f.coil_N.y(), f.coil_N.z(), off, f.md_m, sigma));
+  }
+}
+
+/// The fixes' leave-one-out predictive deviance Σ rᵀC⁻¹r + ln det C over the fixes `kept` (a
+/// cross-validated −2 log-likelihood up to a constant); +∞ where the fusion refuses.
+double fix_deviance(const BorePath& path, const std::vector<bool>& kept) {
+  double d = 0.0;
+  for (std::size_t f = 0; f < kept.size(); ++f) {
+    if (!kept[f]) continue;
+    const FixResult& x = path.fused->fixes[f];
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(x.residual_covariance_N);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0)) return std::numeric_limits<double>::infinity();
+    d += x.residual_N.dot(ldlt.solve(x.residual_N)) + ldlt.vectorD().array().log().sum();
+  }
+  return d;
+}
+
+/// The model with the long-course-length terms (weighting XCL) scaled by `s`.
+ErrorModel with_course_scale(ErrorModel model, double s) {
+  for (auto& t : model.terms)
+    if (t.weighting == "XCL") t.magnitude *= s, t.magnitude_as_given *= s;
+  return model;
+}
+
+/// Step 5 with the job's own model: the path, its long-course-length terms sized by the fixes.
+/// Those terms (ISCWSA's XCL, Rev5's 0.167) stand for the path between stations departing from
+/// minimum curvature's arcs, sized for any bore; the coil fixes measure the path between them.
+/// Their scale s ∈ [kMinCourseScale, 1] is the one whose path predicts each fix best from the
+/// others (the least leave-one-out deviance over a grid of factors of √2), never wider than
+/// Rev5's; with fewer than kMinFixesForCourseScale fixes used, Rev5's.
+constexpr int kMinFixesForCourseScale = 3;
+constexpr double kMinCourseScale = 1.0 / 64;
+void fused_path_with_course_scale(JobResult& r, const BorePathOptions& po) {
+  r.path = compute_bore_path(r.stations, r.model, r.reference, po, r.plan, r.fixes);
+  if (!r.path.fused || r.path.fused->used < kMinFixesForCourseScale || !r.job.model.empty()) return;
+  std::vector<bool> kept;
+  for (const auto& f : r.path.fused->fixes) kept.push_back(f.used);
+  const double rev5 = fix_deviance(r.path, kept);
+  double best_s = 1.0, best = rev5;
+  for (double s = std::sqrt(0.5); s >= kMinCourseScale * (1 - 1e-9); s *= std::sqrt(0.5)) {
+    if (po.fusion.stop && po.fusion.stop->load()) throw Interrupted();
+    double d = std::numeric_limits<double>::infinity();
+    try {
+      d = fix_deviance(compute_bore_path(r.stations, with_course_scale(r.model, s), r.reference, po, r.plan, r.fixes), kept);
+    } catch (const InconsistentError&) {
+    }
+    if (d < best) best = d, best_s = s;
+  }
+  if (best_s == 1.0) return;
+  for (const auto& t : r.model.terms)
+    if (t.weighting == "XCL")
+      r.model_terms.push_back({t.code, t.magnitude_as_given, t.magnitude_as_given * best_s, t.unit,
+                               fmt::format("scaled ×{:.3g} to what the coil fixes show between them", best_s)});
+  r.model = with_course_scale(r.model, best_s);
+  r.model.info.name += fmt::format(", course terms ×{:.3g} by the fixes", best_s);
+  r.path = compute_bore_path(r.stations, r.model, r.reference, po, r.plan, r.fixes);
+  r.log.push_back(fmt::format("model: the long-course-length terms scaled ×{:.3g} (the fixes' leave-one-out deviance "
+                              "{:.1f}, Rev5's {:.1f})",
+                              best_s, best, rev5));
+}
+
+}  // namespace
+
+void JobOptions::validate() const {
+  calibration.validate();
+  fusion.validate();
+  read.validate();
+  if (!(station_match_deg > 0 && station_match_deg <= 90))
+    throw ArgumentError("job: the station match must lie in (0, 90]°");
+}
+
+JobResult run_job(const JobSpec& job, const JobOptions& options) {
+  options.validate();
+  job.validate();
+  JobResult r;
+  r.job = job;
+  calibrate_unit(job, options, r);
+  check_stop(options);
+  site_reference_of(job, r);
+  survey_stations(job, options, r);
+  check_stop(options);
+  locate_coils(job, options, r);
+  tool_model_of(job, r);
+  if (!job.plan.empty()) r.plan = read_bore_stations(job.plan, r.reference);
+  BorePathOptions po;
+  po.uncertainty = options_for(r.model);
+  po.tie_on = job.tie_on;
+  po.fusion = options.fusion;
+  po.fusion.stop = options.read.stop;
+  check_fixes_near_path(r, compute_bore_path(r.stations, r.model, r.reference, po, r.plan));
+  fused_path_with_course_scale(r, po);
+  const auto& p = r.path.position_N().back();
+  const auto& s = r.path.survey.position_N.back();
+  r.log.push_back(fmt::format("path: {} stations to md {}: north {:.2f} m, east {:.2f} m, tvd {:.2f} m{}",
+                              r.stations.size(), r.stations.back().md_text, p.x(), p.y(), p.z(),
+                              r.path.fused ? fmt::format(" (survey only {:.2f}, {:.2f}, {:.2f}); {} of {} fixes used",
+                                                         s.x(), s.y(), s.z(), r.path.fused->used, r.fixes.size())
+                                           : std::string()));
+  return r;
+}
+
+}  // namespace hddcal

@@ -1,0 +1,70 @@
+#include "hddcal/output/job_report.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+#include "hddcal/io/calibration_json.hpp"
+#include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/path_fixes.hpp"
+#include "hddcal/io/site_reference_json.hpp"
+#include "hddcal/output/path_report.hpp"
+#include "hddcal/output/report.hpp"
+#include "hddcal/output/survey_report.hpp"
+
+namespace hddcal {
+
+std::vector<FixVerdict> job_fix_verdicts(const JobResult& r) {
+  std::vector<FixVerdict> out;
+  for (const auto& c : r.coils) {
+    if (!c.fix) continue;
+    FixVerdict v;
+    v.normalised_residual = std::numeric_limits<double>::quiet_NaN();
+    if (!c.fusion_index) {
+      v.reason = c.left_out;
+    } else if (r.path.fused) {
+      const FixResult& f = r.path.fused->fixes.at(*c.fusion_index);
+      v.used = f.used;
+      v.normalised_residual = f.normalised;
+      if (!f.used)
+        v.reason = fmt::format("disagrees with the path and the other fixes: {:.2f} m off, normalised residual {:.1f}",
+                               f.residual_N.norm(), f.normalised);
+    }
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, std::string>> job_files(const JobResult& r, bool report, const std::string& generated) {
+  std::vector<PathFix> all;
+  for (const auto& c : r.coils)
+    if (c.fix) all.push_back(*c.fix);
+  std::vector<std::pair<std::string, std::string>> files{
+      {"calibration.json", calibration_to_json(r.calibration, r.procedure ? &*r.procedure : nullptr)},
+      {"reference.json", site_reference_to_json(r.reference, r.provenance)},
+      {"survey.csv", survey_to_csv(r.stations_log, r.survey)},
+  };
+  if (!r.survey.interference.empty()) files.emplace_back("interference.json", interference_to_json(r.survey.interference));
+  files.emplace_back("fixes.csv", path_fixes_to_csv(all, job_fix_verdicts(r)));
+  files.emplace_back("model.csv", error_model_to_csv(r.model));
+  files.emplace_back("path.csv", path_to_csv(r.stations, r.path));
+  if (report) {
+    ReportInput in;
+    in.title = "hddcal job: " + (r.job.name.empty() ? r.job.stations.filename().string() : r.job.name);
+    in.generated = generated;
+    in.calibration = &r.calibration;
+    in.recording = r.procedure ? &*r.procedure : nullptr;
+    ReportRun run{r.job.stations.filename().string(), &r.survey, {}};
+    for (const auto& s : r.stations) run.md_m.push_back(s.md_m);
+    in.run = run;
+    in.path = report_path_data(r.stations, r.path, r.model.info.name.empty() ? "the job's path" : r.model.info.name, r.fixes);
+    files.emplace_back("report.html", report_html(in));
+  }
+  std::string log;
+  for (const auto& line : r.log) log += line + "\n";
+  files.emplace_back("job.log", log);
+  return files;
+}
+
+}  // namespace hddcal
