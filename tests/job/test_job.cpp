@@ -1,0 +1,230 @@
+// The crossing as one job (job/job.hpp) on simulated jobs of raw recordings (simulate_job):
+// the fused path against the simulator's truth, and the refusals of inputs that disagree.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
+#include "hddcal/io/bha_json.hpp"
+#include "hddcal/io/job_spec.hpp"
+#include "hddcal/io/path_fixes.hpp"
+#include "hddcal/job/job.hpp"
+#include "hddcal/output/job_report.hpp"
+#include "hddcal/simulation/job_simulation.hpp"
+
+namespace hddcal {
+namespace {
+
+/// A simulated job written to a folder of its own, removed at the end.
+struct JobFolder {
+  std::filesystem::path dir;
+  SimulatedJob sim;
+  explicit JobFolder(const JobSimSpec& spec, const std::string& tag = "")
+      : dir(std::filesystem::temp_directory_path() /
+            ("hddcal_job_" + std::to_string(::getpid()) + "_" + std::to_string(spec.seed) + tag)),
+        sim(simulate_job(spec)) {
+    std::filesystem::remove_all(dir);
+    write_simulated_job(sim, dir);
+  }
+  ~JobFolder() { std::filesystem::remove_all(dir); }
+  JobSpec spec() const { return read_job_spec(dir / "job.json"); }
+  void write(const std::string& name, const std::string& text) const { std::ofstream(dir / name) << text; }
+  std::string read(const std::string& name) const {
+    std::ifstream in(dir / name);
+    return {std::istreambuf_iterator<char>(in), {}};
+  }
+};
+
+JobSimSpec seeded(std::uint64_t seed, int poles = -1) {
+  JobSimSpec s;
+  s.seed = seed;
+  s.poles = poles;
+  return s;
+}
+
+/// Per station of a job's path against the truth: horizontal error (m), |TVD error| (m), the
+/// squared Mahalanobis norm of the error in the bore's cross-section (2 dof), and the survey
+/// alone's horizontal error.
+struct StationErrors {
+  std::vector<double> horizontal, tvd, cross_m2, survey_horizontal;
+};
+
+void add_errors(const JobResult& r, const JobTruth& truth, StationErrors& e) {
+  ASSERT_EQ(r.stations.size(), truth.stations.size());
+  for (std::size_t i = 0; i < r.stations.size(); ++i) {
+    const Eigen::Vector3d d = r.path.position_N()[i] - truth.stations[i].position_N;
+    const Eigen::Vector3d ds = r.path.survey.position_N[i] - truth.stations[i].position_N;
+    const double inc = r.stations[i].inclination_rad, az = r.stations[i].azimuth_rad;
+    const Eigen::Vector3d t(std::sin(inc) * std::cos(az), std::sin(inc) * std::sin(az), std::cos(inc));
+    const Eigen::Vector3d u = t.cross(Eigen::Vector3d::UnitZ()).normalized(), v = t.cross(u);
+    Eigen::Matrix<double, 2, 3> P;
+    P << u.transpose(), v.transpose();
+    const Eigen::Vector2d e2 = P * d;
+    const Eigen::Matrix2d C2 = P * r.path.covariance_N()[i] * P.transpose();
+    e.horizontal.push_back(d.head<2>().norm());
+    e.survey_horizontal.push_back(ds.head<2>().norm());
+    e.tvd.push_back(std::abs(d.z()));
+    e.cross_m2.push_back(e2.dot(C2.ldlt().solve(e2)));
+  }
+}
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1)))];
+}
+
+TEST(JobSpec, RoundTripsThroughItsWriter) {
+  const JobFolder f(seeded(5, 2));
+  const JobSpec a = f.spec();
+  // The writer's text read back is the same job, and written again the same text.
+  const std::string text = job_spec_to_json(a, f.dir);
+  EXPECT_EQ(text, f.read("job.json"));
+  const JobSpec b = parse_job_spec(text, "again", f.dir);
+  ASSERT_EQ(b.coils.size(), a.coils.size());
+  for (std::size_t c = 0; c < a.coils.size(); ++c) {
+    EXPECT_EQ(b.coils[c].log, a.coils[c].log);
+    EXPECT_EQ(b.coils[c].position_N, a.coils[c].position_N);  // full precision: exactly
+    EXPECT_EQ(b.coils[c].md_m, a.coils[c].md_m);
+  }
+  EXPECT_EQ(b.tie_on.station.azimuth_rad, a.tie_on.station.azimuth_rad);
+  EXPECT_EQ(b.stations, f.dir / "stations.csv");
+  // The BHA's file round-trips too.
+  const BhaGeometry g = read_bha(a.bha);
+  EXPECT_EQ(bha_to_json(g), f.read("bha.json"));
+}
+
+TEST(JobSpec, RefusesWhatAJobCannotBe) {
+  const std::string base = R"({"format": "hddcal.job.v1", "procedure": "p.csv", "site": {"latitude_deg": 51,
+    "longitude_deg": 4, "date": "2026-05-10"}, "stations": "s.csv", "tie_on": {"md_m": 0, "inclination_deg": 78,
+    "azimuth_deg": 90, "north_m": 0, "east_m": 0, "tvd_m": 0})";
+  EXPECT_NO_THROW(parse_job_spec(base + "}", "j", "/x"));
+  const auto refused = [&](const std::string& extra, const std::string& words) {
+    try {
+      parse_job_spec(base + extra + "}", "j", "/x");
+      ADD_FAILURE() << "taken: " << extra;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  refused(R"(, "calibration": "c.json")", "one of the two");
+  refused(R"(, "reference": "r.json")", "one of the two");
+  refused(R"(, "interference": "strong")", "none of auto");
+  refused(R"(, "coils": [{"log": "c.csv", "md_m": -3, "position_m": [0,0,0], "moment_Am2": [0,0,-1]}])", "coils[0].md_m");
+  refused(R"(, "coils": [{"log": "c.csv", "md_m": 3, "position_m": [0,0], "moment_Am2": [0,0,-1]}])", "coils[0].position_m");
+  refused(R"(, "coils": [{"log": "c.csv", "md_m": 3, "position_m": [0,0,0], "moment_Am2": [0,0,0]}])", "moment_Am2");
+}
+
+// The acceptance of the job: over simulated jobs (random sites, headings, units with up to 3°
+// misalignment, BHAs of 0–2 poles at 100–800 nT, coils every 150 m) the fused path's horizontal
+// error has a median ≤ 0.05 m and a 95th percentile ≤ 0.15 m, TVD within 0.5 m everywhere; its
+// 95 % region in the bore's cross-section holds 85–99.5 % of the stations; the survey alone is
+// metres off. Measured over 40 seeds: median 0.024 m, 95th 0.057 m, 96.5 % held (docs/results.md).
+TEST(Job, FusedPathOfSimulatedJobsIsRightWithAnHonestRegion) {
+  StationErrors e;
+  for (std::uint64_t seed = 1; seed <= 16; ++seed) {
+    const JobFolder f(seeded(seed));
+    const JobResult r = run_job(f.spec());
+    ASSERT_TRUE(r.path.fused);
+    EXPECT_EQ(r.path.fused->used, static_cast<int>(r.fixes.size())) << "seed " << seed;  // no good fix left out
+    add_errors(r, f.sim.truth, e);
+  }
+  const double inside = static_cast<double>(std::count_if(e.cross_m2.begin(), e.cross_m2.end(),
+                                                          [](double m2) { return m2 <= 5.991; })) /
+                        static_cast<double>(e.cross_m2.size());
+  EXPECT_LE(percentile(e.horizontal, 0.5), 0.05);
+  EXPECT_LE(percentile(e.horizontal, 0.95), 0.15);
+  EXPECT_LE(*std::max_element(e.tvd.begin(), e.tvd.end()), 0.5);
+  EXPECT_GE(inside, 0.85);
+  EXPECT_LE(inside, 0.995);
+  EXPECT_GE(percentile(e.survey_horizontal, 0.5), 10 * percentile(e.horizontal, 0.5));
+}
+
+TEST(Job, AFixThatDisagreesIsLeftOutAndTheRestUsed) {
+  const JobFolder f(seeded(7, 1));
+  JobSpec job = f.spec();
+  job.coils[2].position_N.y() += 3.0;  // a misread stake: 3 m east
+  const JobResult r = run_job(job);
+  ASSERT_TRUE(r.path.fused);
+  const std::vector<FixVerdict> v = job_fix_verdicts(r);
+  ASSERT_EQ(v.size(), job.coils.size());
+  for (std::size_t c = 0; c < v.size(); ++c) EXPECT_EQ(v[c].used, c != 2) << "coil " << c << ": " << v[c].reason;
+  EXPECT_NE(v[2].reason.find("disagrees"), std::string::npos);
+  // The rest still pin the path: the fused exit within 0.15 m of the truth.
+  EXPECT_LT((r.path.position_N().back() - f.sim.truth.stations.back().position_N).head<2>().norm(), 0.15);
+}
+
+TEST(Job, AnotherUnitsCalibrationStopsNamingIt) {
+  const JobFolder f(seeded(3, 1)), other(seeded(4, 1));
+  const JobResult theirs = run_job(other.spec());
+  const std::filesystem::path cal = f.dir / "other.calibration.json";
+  f.write("other.calibration.json", job_files(theirs, false).front().second);
+  JobSpec job = f.spec();
+  job.procedure.clear();
+  job.calibration = cal;
+  try {
+    run_job(job);
+    FAIL() << "another unit's calibration taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(cal.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("do not fit"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Job, ACoilLogOfAnotherPoseStopsNamingTheLog) {
+  // The first coil's log claimed for a station on the entry tangent (12° below the level run
+  // where the unit truly stood): its md column and the job both say md 28.8.
+  const JobFolder f(seeded(9, 0));
+  JobSpec job = f.spec();
+  const std::string name = job.coils[0].log.filename().string();
+  std::string log = f.read(name);
+  const std::string md = fmt::format(",{:.3f}\n", job.coils[0].md_m);
+  for (std::size_t at = log.find(md); at != std::string::npos; at = log.find(md, at)) log.replace(at, md.size(), ",28.800\n");
+  f.write(name, log);
+  job.coils[0].md_m = 28.8;
+  try {
+    run_job(job);
+    FAIL() << "a log of another pose taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("inclination"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Job, ACoilKilometresFromThePathStopsNamingTheJob) {
+  const JobFolder f(seeded(11, 0));
+  JobSpec job = f.spec();
+  job.coils[1].position_N = Eigen::Vector3d(5000.0, 0.0, 0.0);
+  try {
+    run_job(job);
+    FAIL() << "a coil 5 km off taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("coils[1].position_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find((f.dir / "job.json").string()), std::string::npos) << e.what();
+  }
+}
+
+TEST(Job, FixesFileReadsBackAsThePathsInputWithItsVerdicts) {
+  const JobFolder f(seeded(13));
+  const JobResult r = run_job(f.spec());
+  std::string fixes;
+  for (const auto& [name, text] : job_files(r, false))
+    if (name == "fixes.csv") fixes = text;
+  const std::vector<PathFix> back = parse_path_fixes(fixes, "fixes.csv", {});
+  ASSERT_EQ(back.size(), r.fixes.size());
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    EXPECT_NEAR((back[i].rel_N - r.fixes[i].rel_N).norm(), 0.0, 1e-6);  // to the µm
+    // σ written as their shortest round-trip text and squared back: to a few ulps.
+    EXPECT_TRUE(back[i].rel_covariance_N.isApprox(r.fixes[i].rel_covariance_N, 1e-14));
+  }
+  EXPECT_NE(fixes.find(",used,normalised_residual,reason\n"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hddcal
