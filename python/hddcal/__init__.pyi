@@ -231,3 +231,27 @@ def read_log(path: PathLike) -> dict[str, Any]:
 
 def dipole_field(moment: ArrayLike, r: ArrayLike) -> npt.NDArray[np.float64]:
     """Field (nT) of a dipole of moment (A·m²) at offset r (m)."""
+
+
+def job(
+    job: PathLike,
+    out_dir: Optional[PathLike] = None,
+    *,
+    report: bool = False,
+    method: str = "ml",
+) -> dict[str, Any]:
+    """The crossing as one job (JOB.json, hddcal.job.v1) from the unit's raw recordings to the
+    fused path: path()'s keys with coils (log, md_m, rel_N, rel_covariance_N, used,
+    normalised_residual, reason), log and declination_deg; out_dir: OUT_DIR's files written."""
+    ...
+
+def simulate_job(
+    folder: PathLike,
+    *,
+    seed: int = 1,
+    poles: int = -1,
+    heading_deg: Optional[float] = None,
+) -> dict[str, Any]:
+    """Writes a simulated job of raw recordings into folder: job (job.json's path),
+    truth_position_N (n, 3; m), declination_deg."""
+    ...

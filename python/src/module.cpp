@@ -3,7 +3,7 @@
 // library's; the bindings only convert arrays and dicts at the edge (convert.hpp; calibrations
 // travel as the JSON of docs/formats.md, parsed into plain dicts) and turn the library's typed
 // errors into Python exceptions (errors.cpp). One file per domain: recordings, calibration,
-// simulation, survey, tracking, path, reference.
+// simulation, survey, tracking, path, reference, job.
 #include <glog/logging.h>
 
 #include "convert.hpp"
@@ -24,4 +24,5 @@ PYBIND11_MODULE(_hddcal, m) {
   bind_tracking(m);
   bind_path(m);
   bind_reference(m);
+  bind_job(m);
 }

@@ -26,10 +26,9 @@ std::optional<TieOn> tie_on_of(const py::object& t, const StationUnits& units, c
   return tie_on_from(t.cast<std::vector<double>>(), units, what);
 }
 
-/// path (bore path and its uncertainty).
+}  // namespace
 
 /// path()'s result: per station md, position, covariance, ellipse (the fused ones with fixes,
-
 /// the survey's beside them), the sources, the plan's deviations, the fixes' verdicts.
 py::dict path_dict(const std::vector<BoreStation>& st, const BorePath& bp, const std::vector<PathFix>& fixes) {
   const PathUncertainty& u = bp.survey;
@@ -69,8 +68,6 @@ py::dict path_dict(const std::vector<BoreStation>& st, const BorePath& bp, const
   }
   return d;
 }
-
-}  // namespace
 
 void bind_path(py::module_& m) {
   m.def("path", [](const py::object& stations, const py::object& model, const py::object& reference,
