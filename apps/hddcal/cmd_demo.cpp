@@ -1,14 +1,20 @@
 // hddcal demo: the paper's experiment end to end. Simulate the paper's unit, run the
 // calibration procedure, calibrate, then locate a coil at 5–40 m over random poses with and
-// without the correction (the paper's Fig. 3 against Fig. 8).
+// without the correction (the paper's Fig. 3 against Fig. 8); then a whole simulated crossing
+// run as one job, from the raw recordings to the fused path, against its truth.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
+#include <filesystem>
+#include <unistd.h>
 
 #include "commands.hpp"
 #include "format.hpp"
 #include "hddcal/core/statistics.hpp"
+#include "hddcal/io/job_spec.hpp"
+#include "hddcal/job/job.hpp"
+#include "hddcal/simulation/job_simulation.hpp"
 #include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/output/report.hpp"
@@ -88,18 +94,44 @@ void print_errors(const std::vector<std::vector<std::vector<double>>>& err, std:
   }
 }
 
+/// A simulated crossing run as one job (simulate_job into `dir`, then run_job): the horizontal
+/// error of the survey alone and of the fused path against the truth along the bore.
+void print_job(std::uint64_t seed, const std::filesystem::path& dir) {
+  JobSimSpec spec;
+  spec.seed = seed;
+  const SimulatedJob sim = simulate_job(spec);
+  write_simulated_job(sim, dir);
+  JobOptions o;
+  o.read = cli_read_options();
+  const JobResult r = run_job(read_job_spec(dir / "job.json"), o);
+  fmt::print("\nA crossing as one job ({} in {}): a unit misaligned up to 3°, {} stations, {} coils, {} BHA "
+             "poles\n",
+             sim.job.name, dir.string(), r.stations.size(), r.coils.size(), sim.truth.poles_nT_m2.size());
+  for (const auto& line : r.log) fmt::print("  {}\n", line);
+  std::vector<double> survey, fused;
+  for (std::size_t i = 0; i < r.stations.size(); ++i) {
+    survey.push_back((r.path.survey.position_N[i] - sim.truth.stations[i].position_N).head<2>().norm());
+    fused.push_back((r.path.position_N()[i] - sim.truth.stations[i].position_N).head<2>().norm());
+  }
+  fmt::print("Horizontal error against the truth (m): survey alone median {:.2f}, max {:.2f}; fused with the coils "
+             "median {:.3f}, max {:.3f}\n",
+             median(survey), *std::max_element(survey.begin(), survey.end()), median(fused),
+             *std::max_element(fused.begin(), fused.end()));
+}
+
 }  // namespace
 
 Action add_demo(CLI::App& app) {
   struct Args {
     std::uint64_t seed = 1;
     int epochs = 300;
-    std::string report;
+    std::string report, job_dir;
   };
   auto a = std::make_shared<Args>();
   app.add_option("--seed", a->seed, "random seed of the simulated procedure")->capture_default_str();
   app.add_option("--epochs", a->epochs, "tracking epochs")->capture_default_str()->check(at_least(1));
   app.add_option("--report", a->report, "also write the report (HTML): the ml calibration and the tracking errors");
+  app.add_option("--job-dir", a->job_dir, "keep the simulated job's recordings in this folder (default: a temporary one, removed)");
   return [a]() {
     SimulationSpec spec = simulation_preset(Preset::Paper, a->seed);
     spec.seed = a->seed;
@@ -131,6 +163,16 @@ Action add_demo(CLI::App& app) {
       write_outputs({{a->report, report_html(in)}});
       fmt::print("\nReport: {}\n", a->report);
     }
+    const std::filesystem::path dir = a->job_dir.empty() ? std::filesystem::temp_directory_path() /
+                                                               fmt::format("hddcal-demo-job-{}", ::getpid())
+                                                         : std::filesystem::path(a->job_dir);
+    try {
+      print_job(a->seed, dir);
+    } catch (...) {
+      if (a->job_dir.empty()) std::filesystem::remove_all(dir);
+      throw;
+    }
+    if (a->job_dir.empty()) std::filesystem::remove_all(dir);
     return 0;
   };
 }
