@@ -292,7 +292,7 @@ StationFixes station_fixes(const TrackRun& run, const StationFixOptions& o) {
     out.fixes.push_back(std::move(f));
     out.reasons.push_back(std::move(reason));
   }
-  if (out.left_out.size() == stations.size())
+  if (out.left_out.size() == stations.size() && !o.keep_poor)
     throw InconsistentError(fmt::format("{}: no epoch of {} is ok, so the coil gives no fix ({})", run.source,
                                         run.epochs.size(), excerpt(why, 200)));
   return out;

@@ -104,7 +104,7 @@ struct StationFixes {
 /// out: the mean covariance, not the mean's, is the fix's (a conservative σ where the noise
 /// would average). A station with no ok epoch is left out (StationFixes::left_out; with
 /// keep_poor it is kept, the mean of all its epochs, with its reasons). Throws
-/// InconsistentError when no station is ok, when the run has no σ, when some epochs carry an md
+/// InconsistentError when no station is ok (without keep_poor), when the run has no σ, when some epochs carry an md
 /// and others none, or when the options' md and the epochs' differ; ArgumentError when neither
 /// gives an md.
 StationFixes station_fixes(const TrackRun& run, const StationFixOptions& options);
