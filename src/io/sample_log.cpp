@@ -101,7 +101,7 @@ void SampleLogWriter::row(std::string& out, double time_s, std::string_view id,
   if (c_.coil_moment)
     out += fmt::format(",{:.{}f},{:.{}f},{:.{}f}", moment_N[0], c_.moment_decimals, moment_N[1], c_.moment_decimals,
                        moment_N[2], c_.moment_decimals);
-  if (c_.md) out += fmt::format(",{:.3f}", md_m);
+  if (c_.md) out += fmt::format(",{}", md_m);  // the shortest text that reads back as the same md
   out += "\n";
 }
 

@@ -285,7 +285,7 @@ ErrorModel with_course_scale(ErrorModel model, double s) {
 /// Those terms (ISCWSA's XCL, Rev5's 0.167) stand for the path between stations departing from
 /// minimum curvature's arcs, sized for any bore; the coil fixes measure the path between them.
 /// Their scale s ∈ [kMinCourseScale, 1] is the one whose path predicts each fix best from the
-/// others (the least leave-one-out deviance over a grid of factors of √2), never wider than
+/// others (the least leave-one-out deviance over a grid of factors of 2), never wider than
 /// Rev5's; with fewer than kMinFixesForCourseScale fixes used, Rev5's.
 constexpr int kMinFixesForCourseScale = 3;
 constexpr double kMinCourseScale = 1.0 / 64;
@@ -296,23 +296,25 @@ void fused_path_with_course_scale(JobResult& r, const BorePathOptions& po) {
   for (const auto& f : r.path.fused->fixes) kept.push_back(f.used);
   const double rev5 = fix_deviance(r.path, kept);
   double best_s = 1.0, best = rev5;
-  for (double s = std::sqrt(0.5); s >= kMinCourseScale * (1 - 1e-9); s *= std::sqrt(0.5)) {
+  std::optional<BorePath> best_path;
+  for (double s = 0.5; s >= kMinCourseScale * (1 - 1e-9); s *= 0.5) {
     if (po.fusion.stop && po.fusion.stop->load()) throw Interrupted();
-    double d = std::numeric_limits<double>::infinity();
     try {
-      d = fix_deviance(compute_bore_path(r.stations, with_course_scale(r.model, s), r.reference, po, r.plan, r.fixes), kept);
+      BorePath p = compute_bore_path(r.stations, with_course_scale(r.model, s), r.reference, po, r.plan, r.fixes);
+      const double d = fix_deviance(p, kept);
+      if (d < best) best = d, best_s = s, best_path = std::move(p);
     } catch (const InconsistentError&) {
+      // narrower than the fixes allow: most of them disagree; not a candidate
     }
-    if (d < best) best = d, best_s = s;
   }
-  if (best_s == 1.0) return;
+  if (!best_path) return;
   for (const auto& t : r.model.terms)
     if (t.weighting == "XCL")
       r.model_terms.push_back({t.code, t.magnitude_as_given, t.magnitude_as_given * best_s, t.unit,
                                fmt::format("scaled ×{:.3g} to what the coil fixes show between them", best_s)});
   r.model = with_course_scale(r.model, best_s);
   r.model.info.name += fmt::format(", course terms ×{:.3g} by the fixes", best_s);
-  r.path = compute_bore_path(r.stations, r.model, r.reference, po, r.plan, r.fixes);
+  r.path = std::move(*best_path);
   r.log.push_back(fmt::format("model: the long-course-length terms scaled ×{:.3g} (the fixes' leave-one-out deviance "
                               "{:.1f}, Rev5's {:.1f})",
                               best_s, best, rev5));
@@ -343,6 +345,7 @@ JobResult run_job(const JobSpec& job, const JobOptions& options) {
   if (!job.plan.empty()) r.plan = read_bore_stations(job.plan, r.reference);
   BorePathOptions po;
   po.uncertainty = options_for(r.model);
+  po.uncertainty.per_source = false;  // OUT_DIR has no per-source table: 41 covariances per station saved
   po.tie_on = job.tie_on;
   po.fusion = options.fusion;
   po.fusion.stop = options.read.stop;

@@ -222,11 +222,14 @@ namespace {
 
 /// The md of every epoch of `run`: the options' where given (and then the epochs' must agree),
 /// else each epoch's own.
+/// How far a log's md and the md given may differ (m): the centimetre a crew writes md to.
+constexpr double kMdAgreement_m = 0.01;
+
 std::vector<double> epoch_mds(const TrackRun& run, const StationFixOptions& o) {
   std::vector<double> md;
   for (const auto& e : run.epochs) {
-    if (e.md_m && o.md_m && std::abs(*e.md_m - *o.md_m) > 1e-6)
-      throw InconsistentError(fmt::format("{}: epoch {} was recorded at md {:g} m, not at the md given ({:g} m)",
+    if (e.md_m && o.md_m && std::abs(*e.md_m - *o.md_m) > kMdAgreement_m)
+      throw InconsistentError(fmt::format("{}: epoch {} was recorded at md {:g} m, not at the md given ({:g} m; they must agree within 1 cm)",
                                           run.source, e.epoch, *e.md_m, *o.md_m));
     if (!e.md_m && !o.md_m) {
       const bool some = std::any_of(run.epochs.begin(), run.epochs.end(), [](const TrackedEpoch& x) { return x.md_m; });
