@@ -58,6 +58,7 @@ std::vector<std::pair<std::string, std::string>> job_files(const JobResult& r, b
     ReportRun run{r.job.stations.filename().string(), &r.survey, {}};
     for (const auto& s : r.stations) run.md_m.push_back(s.md_m);
     in.run = run;
+    in.lead_with_path = true;
     in.path = report_path_data(r.stations, r.path, r.model.info.name.empty() ? "the job's path" : r.model.info.name, r.fixes);
     files.emplace_back("report.html", report_html(in));
   }

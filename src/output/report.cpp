@@ -326,15 +326,37 @@ json ellipse_polygon(const Eigen::Vector2d& centre, const Eigen::Matrix2d& cov, 
   return poly;
 }
 
+/// The straight line entry–exit a driller reads the path against: from `from` to `to`, with
+/// the horizontal direction to its right and the direction up square to it (N, E, down).
+struct ChordFrame {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero(), right = Eigen::Vector3d::UnitY(), up = -Eigen::Vector3d::UnitZ();
+  ChordFrame(const Eigen::Vector3d& from, const Eigen::Vector3d& to) : origin(from) {
+    const Eigen::Vector3d a = to - from;
+    if (std::hypot(a.x(), a.y()) < 1e-9 || a.norm() < 1e-9) return;
+    const Eigen::Vector3d along = a.normalized();
+    right = Eigen::Vector3d(-along.y(), along.x(), 0.0).normalized();
+    up = right.cross(along);  // N, E, D right-handed: right × along points up
+  }
+};
+
 /// A path's stations and its 95 % ellipses at `every`-th station and the last: plan view
-/// (east, north) and the vertical section (along `u`, down).
+/// (east, north) and the vertical section (along `u`, down); per station its offset to the right
+/// of and above the chord, with the 95 % half-width of each (1.96σ along it).
 void path_series(json& j, const std::string& prefix, const std::vector<double>& md, const std::vector<Eigen::Vector3d>& x,
-                 const std::vector<Eigen::Matrix3d>& c, const Eigen::Vector3d& u, std::size_t ellipses) {
+                 const std::vector<Eigen::Matrix3d>& c, const Eigen::Vector3d& u, std::size_t ellipses,
+                 const ChordFrame& chord) {
   const std::size_t n = x.size();
   auto section = [&](const Eigen::Vector3d& v) { return Eigen::Vector2d(u.dot(v), v.z()); };
   json st = json::array(), plan_view = json::array(), vertical = json::array();
-  for (std::size_t k = 0; k < n; ++k)
-    st.push_back({{"md", md[k]}, {"n", x[k].x()}, {"e", x[k].y()}, {"s", section(x[k])[0]}, {"v", x[k].z()}});
+  constexpr double kNormal95 = 1.959963984540054;  // two-sided 95 % of a normal
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d d = x[k] - chord.origin;
+    const double sr = std::sqrt(std::max(0.0, chord.right.dot(c[k] * chord.right)));
+    const double su = std::sqrt(std::max(0.0, chord.up.dot(c[k] * chord.up)));
+    st.push_back({{"md", md[k]}, {"n", x[k].x()}, {"e", x[k].y()}, {"s", section(x[k])[0]}, {"v", x[k].z()},
+                  {"right", chord.right.dot(d)}, {"right95", kNormal95 * sr}, {"up", chord.up.dot(d)},
+                  {"up95", kNormal95 * su}});
+  }
   const std::size_t every = std::max<std::size_t>(1, (n - 1) / std::max<std::size_t>(1, ellipses));
   Eigen::Matrix<double, 2, 3> J;
   J << u.transpose(), 0, 0, 1;
@@ -362,8 +384,10 @@ json path_json(const ReportPath& p) {
   json j;
   j["title"] = p.title;
   j["section_azimuth_deg"] = std::fmod(rad2deg(az) + 360.0, 360.0);
-  path_series(j, "", p.md_m, p.positions_N, p.covariance_N, u, p.ellipses);
-  if (!p.fused_N.empty()) path_series(j, "fused_", p.md_m, p.fused_N, p.fused_covariance_N, u, p.ellipses);
+  const std::vector<Eigen::Vector3d>& best = p.fused_N.empty() ? p.positions_N : p.fused_N;
+  const ChordFrame chord(best.front(), best.back());
+  path_series(j, "", p.md_m, p.positions_N, p.covariance_N, u, p.ellipses, chord);
+  if (!p.fused_N.empty()) path_series(j, "fused_", p.md_m, p.fused_N, p.fused_covariance_N, u, p.ellipses, chord);
   json plan = json::array(), coils = json::array();
   for (const auto& x : p.plan_N) plan.push_back({{"n", x.x()}, {"e", x.y()}, {"s", u.dot(x)}, {"v", x.z()}});
   for (const auto& c : p.coils)
@@ -387,7 +411,8 @@ json run_json(const ReportRun& r) {
     const SurveyStation& b = run.stations[i].uncorrected ? *run.stations[i].uncorrected : a;
     auto point = [&](const SurveyStation& s) {
       return json{{"x", x}, {"db", s.field_error_nT ? json(*s.field_error_nT) : json()},
-                  {"ddip", s.dip_error_deg ? json(*s.dip_error_deg) : json()}};
+                  {"ddip", s.dip_error_deg ? json(*s.dip_error_deg) : json()},
+                  {"daz", rad2deg(wrap_pi(s.orientation.azimuth - b.orientation.azimuth))}};
     };
     before.push_back(point(b));
     after.push_back(point(a));
@@ -456,6 +481,7 @@ std::string report_html(const ReportInput& in) {
   }
   if (in.tracking) data["tracking"] = tracking_json(*in.tracking);
   if (in.path) data["path"] = path_json(*in.path);
+  if (in.path && in.lead_with_path) data["lead"] = "path";
   if (in.run) data["run"] = run_json(*in.run);
 
   std::string page;

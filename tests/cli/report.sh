@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The HTML reports of calibrate, report, track, path, survey and demo, opened in headless Chromium
+# The HTML reports of calibrate, report, track, path, survey, job and demo, opened in headless Chromium
 # (tests/report/check_report.py); screenshots kept in ARTIFACTS. Also: a report that cannot
 # be written leaves no output at all.
 set -u
@@ -79,6 +79,16 @@ printf '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": 0.5, "mag2": -0.
        --acc-sigma 0.3 -o "$tmp/run.sv.csv" --report "$tmp/run.html" >/dev/null && ok "survey --report" || bad "survey --report"
 run_check "$tmp/run.html" 2 "$artifacts/report-survey-run.png"
 if grep -q '"name":"pole behind"' "$tmp/run.html"; then ok "the run's page carries the estimate"; else bad "the run's page without the estimate"; fi
+
+# A job's page (job --report): it leads with the path — left/right and up/down of the line
+# entry–exit with their 95 % bands, survey alone and fused (2), the plan view and the section
+# (2) — then the calibration (3 triads × 2 turns × 2 + 3 residual charts = 15) and the run's
+# interference (|B|, dip and the azimuth correction along md: 3): 22.
+"$hddcal" simulate --job "$tmp/job" --seed 3 >/dev/null && "$hddcal" job "$tmp/job/job.json" -o "$tmp/job-out" --report -q \
+  && ok "job --report" || bad "job --report"
+run_check "$tmp/job-out/report.html" 22 "$artifacts/report-job.png"
+if grep -q '"lead":"path"' "$tmp/job-out/report.html" && grep -q '"right95":' "$tmp/job-out/report.html" && grep -q '"daz":' "$tmp/job-out/report.html"; then
+  ok "the job's page leads with the path's bands and carries the azimuth correction"; else bad "the job's page without its driller's view"; fi
 
 # All or none: an unwritable report leaves no calibration either.
 "$hddcal" calibrate "$proc" -o "$tmp/none.json" --report "$tmp/no/such/dir/r.html" -q 2>"$tmp/err"

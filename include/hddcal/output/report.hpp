@@ -88,6 +88,8 @@ struct ReportInput {
   std::optional<ReportTracking> tracking;
   std::optional<ReportPath> path;
   std::optional<ReportRun> run;
+  /// The path first, before the calibration (a job's page: what the driller reads first).
+  bool lead_with_path = false;
   /// A step is marked as an outlier when its whitened residual norm exceeds this (σ units).
   double outlier_sigma = kOutlierSigma;
 };

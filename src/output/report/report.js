@@ -279,11 +279,41 @@
     }
   }
 
+  // What a driller reads first: the path's offset right of and above the straight line from the
+  // first station to the last, against md, with its 95 % band; survey alone and fused.
+  function drillerView(p, fused) {
+    const grid = el("div", { class: "grid wide" });
+    root.append(grid);
+    for (const [key, band, title, y] of [["right", "right95", "Left / right of the line entry–exit", "right of the line (m)"],
+                                         ["up", "up95", "Up / down from the line entry–exit", "above the line (m)"]]) {
+      const sets = [];
+      const add = (list, label, color) => {
+        sets.push({ label: label, points: list.map((s) => ({ x: s.md, y: s[key] })), line: true, color: color });
+        sets.push({ label: label + ", 95 % band", points: list.map((s) => ({ x: s.md, y: s[key] + s[band] })), line: true, color: color, dash: [4, 3] });
+        sets.push({ label: "", points: list.map((s) => ({ x: s.md, y: s[key] - s[band] })), line: true, color: color, dash: [4, 3] });
+      };
+      add(p.stations, fused ? "survey alone" : "surveyed", COLORS[2]);
+      const options = { plugins: { legend: { labels: { filter: (item) => item.text !== "" } } } };
+      let caption = "The 95 % band is ±1.96σ of the position along that direction at each station.";
+      if (fused) {
+        add(p.fused_stations, "fused with the coil fixes", COLORS[0]);
+        // Scaled to the fused path and its band (what the driller steers by); the survey alone,
+        // metres off, runs off the chart where it is wider.
+        const lo = Math.min(...p.fused_stations.map((s) => s[key] - s[band])), hi = Math.max(...p.fused_stations.map((s) => s[key] + s[band]));
+        const pad = Math.max(0.1, 0.5 * (hi - lo));
+        options.scales = { y: { min: lo - pad, max: hi + pad } };
+        caption += " Scaled to the fused path: the survey alone's band runs off the chart where it is wider.";
+      }
+      chart(grid, title, "measured depth (m)", y, sets, caption, options);
+    }
+  }
+
   function borePath(p) {
     root.append(el("h2", {}, "Bore path: " + p.title));
+    const fused = p.fused_stations !== undefined;
+    drillerView(p, fused);
     const grid = el("div", { class: "grid" });
     root.append(grid);
-    const fused = p.fused_stations !== undefined;
     const drilled = fused ? "survey only (minimum curvature)" : "drilled (minimum curvature)";
     const plan = [{ label: drilled, points: p.stations.map((s) => ({ x: s.e, y: s.n })), line: true, color: COLORS[2] }];
     const section = [{ label: drilled, points: p.stations.map((s) => ({ x: s.s, y: s.v })), line: true, color: COLORS[2] }];
@@ -324,6 +354,9 @@
     chart(grid, "Dip against the reference", r.x_label, "dip − reference (deg)",
       [{ label: "uncorrected", points: series(r.before, "ddip"), color: COLORS[3], radius: 2.5 },
        { label: "corrected", points: series(r.after, "ddip"), color: COLORS[2], radius: 2.5 }], "");
+    chart(grid, "Azimuth correction along the bore", r.x_label, "corrected − uncorrected azimuth (deg)",
+      [{ label: "the interference's correction", points: series(r.after, "daz"), color: COLORS[0], radius: 2.5 }],
+      "What removing the run's interference estimate turned each station's magnetic azimuth by (the declination is added on top, one value for the site).");
     const tab = el("table", {}, el("tr", {}, el("th", { class: "name" }, "term"), el("th", {}, "value"), el("th", {}, "1σ"),
       el("th", {}, "prior 1σ"), el("th", {}, "unit"), el("th", { class: "name" }, "determined by the run")));
     for (const t of r.terms)
@@ -357,13 +390,15 @@
 
   try {
     header();
+    // A job's page leads with its path: what the driller reads first.
+    if (data.path && data.lead === "path") borePath(data.path);
     if (data.calibration) calibrationTable(data.calibration);
     if (data.turns) turns(data.turns);
     if (data.nonlinearity) nonlinearity(data.nonlinearity);
     if (data.thermal) thermal(data.thermal);
     if (data.residuals) residuals(data.residuals);
     if (data.tracking) tracking(data.tracking);
-    if (data.path) borePath(data.path);
+    if (data.path && data.lead !== "path") borePath(data.path);
     if (data.run) surveyRun(data.run);
     for (const c of charts) {
       c.chart.update("none");
