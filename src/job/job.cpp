@@ -106,7 +106,8 @@ void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
   if (r.reference.declination_sigma_rad) so.declination_sigma_deg = rad2deg(*r.reference.declination_sigma_rad);
   so.declination_deg = rad2deg(r.reference.declination_rad);
   so.interference.mode = *interference_mode_from_string(job.interference);
-  if (!job.bha.empty()) so.interference.bha = read_bha(job.bha);
+  if (!job.bha.empty()) r.bha = read_bha(job.bha);
+  so.interference.bha = r.bha;
   so.interference.stop = o.read.stop;
   try {
     r.survey = survey_run(log, &r.calibration, so);
@@ -185,6 +186,15 @@ JobCoilOutcome locate_job_coil(const JobCoil& coil, const JobOptions& o, const J
   for (std::size_t k = 0; k < r.stations_log.triads.size(); ++k)
     if (r.stations_log.triads[k].kind == TriadKind::Magnetometer && k < correction.size())
       to.interference_H.emplace_back(r.stations_log.triads[k].name, correction[k]);
+  // The magnetometers' places on the axis: the BHA's where the job has one (the same unit).
+  if (r.bha) {
+    const BhaGeometry& bha = *r.bha;
+    to.tracking.mag_positions_H.clear();
+    for (const auto& t : r.stations_log.triads)
+      if (t.kind == TriadKind::Magnetometer)
+        for (std::size_t k = 0; k < bha.magnetometers.size(); ++k)
+          if (bha.magnetometers[k] == t.name) to.tracking.mag_positions_H.emplace_back(bha.positions_m[k], 0.0, 0.0);
+  }
   JobCoilOutcome out;
   out.run = track_log(coil.log, &r.calibration, to, o.read);
   require_unit(r.calibration, calibration_source(r.job), out.run.triads, coil.log);

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "hddcal/core/bha.hpp"
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/core/error_model.hpp"
 #include "hddcal/core/path_fix.hpp"
@@ -66,7 +67,8 @@ struct JobResult {
   Calibration calibration;
   std::optional<Recording> procedure;  ///< where the job calibrated the unit
   SiteReference reference;
-  ReferenceProvenance provenance;      ///< its model, date and site (empty for a given reference)
+  ReferenceProvenance provenance;
+  std::optional<BhaGeometry> bha;      ///< the BHA's geometry, where the job gives one      ///< its model, date and site (empty for a given reference)
   SensorLog stations_log;
   SurveyRun survey;
   std::vector<BoreStation> stations;   ///< md, drilling inclination, true azimuth of every station
