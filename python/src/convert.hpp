@@ -29,6 +29,7 @@
 #include "hddcal/navigation/survey/survey_uncertainty.hpp"
 #include "hddcal/navigation/survey/survey_pipeline.hpp"
 #include "hddcal/output/survey_report.hpp"
+#include "hddcal/output/tracking_report.hpp"
 #include "hddcal/navigation/tracking/tracking_pipeline.hpp"
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/navigation/tracking/tracking.hpp"

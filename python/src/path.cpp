@@ -39,7 +39,9 @@ py::dict path_dict(const std::vector<BoreStation>& st, const BorePath& bp, const
     major.push_back(e.major_m), minor.push_back(e.minor_m), az.push_back(e.azimuth_deg);
   }
   py::dict sources;
-  for (std::size_t i = 0; i < u.sources.size(); ++i) sources[py::str(u.sources[i])] = to_array(u.source_covariance[i]);
+  // Per source where the path kept them (a job keeps none: PathUncertaintyOptions::per_source).
+  for (std::size_t i = 0; i < u.sources.size() && i < u.source_covariance.size(); ++i)
+    sources[py::str(u.sources[i])] = to_array(u.source_covariance[i]);
   py::dict d;
   d["md_m"] = to_array(md), d["position_N"] = to_array(bp.position_N()), d["tvd_m"] = to_array(tvd);
   d["covariance_N"] = to_array(bp.covariance_N()), d["sources"] = sources;

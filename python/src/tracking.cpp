@@ -27,17 +27,18 @@ py::dict tracking_dict(const TrackRun& run) {
     ell.push_back(u ? u->ellipse_azimuth_deg : kNaN), snr.push_back(u ? u->snr : kNaN);
     freq.push_back(e.frequency_hz), samples.push_back(static_cast<double>(e.samples));
   }
+  using namespace tracking_column;  // the CSV's column names (output/tracking_report.hpp)
   py::dict d;
-  d["epoch"] = epochs, d["position_N"] = to_array(pos), d["covariance_N"] = to_array(cov), d["sigma_N"] = to_array(sig);
-  d["range_m"] = to_array(range), d["residual_nT"] = to_array(residual);
-  d["azimuth_deg"] = to_array(az), d["pitch_deg"] = to_array(pitch), d["roll_deg"] = to_array(roll);
-  d["ellipse_major_m"] = to_array(major), d["ellipse_minor_m"] = to_array(minor), d["ellipse_azimuth_deg"] = to_array(ell);
-  d["snr"] = to_array(snr), d["quality"] = quality, d["reasons"] = reasons;
+  d[kEpoch] = epochs, d["position_N"] = to_array(pos), d["covariance_N"] = to_array(cov), d["sigma_N"] = to_array(sig);
+  d[kRange] = to_array(range), d[kResidual] = to_array(residual);
+  d[kAzimuth] = to_array(az), d[kPitch] = to_array(pitch), d[kRoll] = to_array(roll);
+  d[kEllipseMajor] = to_array(major), d[kEllipseMinor] = to_array(minor), d[kEllipseAzimuth] = to_array(ell);
+  d[kSnr] = to_array(snr), d[kQuality] = quality, d["reasons"] = reasons;
   std::vector<std::string> thermal;
   for (const auto& e : run.epochs) thermal.push_back(to_string(e.thermal));
   const bool any = !run.epochs.empty() && run.epochs.front().thermal != ThermalStatus::None;
-  d["thermal"] = any ? py::object(py::cast(thermal)) : py::object(py::none());
-  if (run.from_log) d["coil_frequency_hz"] = to_array(freq), d["samples"] = to_array(samples);
+  d[kThermal] = any ? py::object(py::cast(thermal)) : py::object(py::none());
+  if (run.from_log) d[kFrequency] = to_array(freq), d[kSamples] = to_array(samples);
   return d;
 }
 

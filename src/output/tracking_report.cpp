@@ -10,13 +10,14 @@
 namespace hddcal {
 
 std::string tracking_to_csv(const TrackRun& run) {
-  std::string out =
-      "epoch,north_m,east_m,down_m,range_m,azimuth_deg,pitch_deg,roll_deg,residual_nT,sigma_north_m,sigma_east_m,"
-      "sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2,ellipse_major_m,ellipse_minor_m,ellipse_azimuth_deg,snr,quality,"
-      "quality_detail";
+  using namespace tracking_column;
+  std::string out = fmt::format(
+      "{},north_m,east_m,down_m,{},{},{},{},{},sigma_north_m,sigma_east_m,sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2,"
+      "{},{},{},{},{},quality_detail",
+      kEpoch, kRange, kAzimuth, kPitch, kRoll, kResidual, kEllipseMajor, kEllipseMinor, kEllipseAzimuth, kSnr, kQuality);
   const bool thermal = !run.epochs.empty() && run.epochs.front().thermal != ThermalStatus::None;
-  out += run.from_log ? ",samples,coil_frequency_hz" : "";
-  out += thermal ? ",thermal\n" : "\n";
+  out += run.from_log ? fmt::format(",{},{}", kSamples, kFrequency) : "";
+  out += thermal ? fmt::format(",{}\n", kThermal) : "\n";
   for (const auto& e : run.epochs) {
     const CoilFix& f = e.fix;
     // Positions to the µm, σ and covariances to ten significant digits: a covariance read back

@@ -11,6 +11,26 @@
 
 namespace hddcal {
 
+/// The tracking table's column names: the CSV's header and the keys of Python's track dict
+/// take them from here. Python stacks the vector columns (north_m, east_m, down_m as
+/// position_N; sigma_* as sigma_N; the covariance as covariance_N) and gives `reasons` as a list.
+namespace tracking_column {
+inline constexpr const char* kEpoch = "epoch";
+inline constexpr const char* kRange = "range_m";
+inline constexpr const char* kAzimuth = "azimuth_deg";  ///< the unit's, magnetic
+inline constexpr const char* kPitch = "pitch_deg";
+inline constexpr const char* kRoll = "roll_deg";
+inline constexpr const char* kResidual = "residual_nT";
+inline constexpr const char* kEllipseMajor = "ellipse_major_m";
+inline constexpr const char* kEllipseMinor = "ellipse_minor_m";
+inline constexpr const char* kEllipseAzimuth = "ellipse_azimuth_deg";
+inline constexpr const char* kSnr = "snr";
+inline constexpr const char* kQuality = "quality";
+inline constexpr const char* kSamples = "samples";
+inline constexpr const char* kFrequency = "coil_frequency_hz";
+inline constexpr const char* kThermal = "thermal";
+}  // namespace tracking_column
+
 /// The tracking result: epoch, north_m, east_m, down_m, range_m, the unit's azimuth_deg,
 /// pitch_deg, roll_deg, residual_nT, then sigma_north_m … ellipse_azimuth_deg, snr (empty
 /// without input σ) and quality; a log's rows also samples and coil_frequency_hz.
