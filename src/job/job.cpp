@@ -198,7 +198,10 @@ JobCoilOutcome locate_job_coil(const JobCoil& coil, const JobOptions& o, const J
   JobCoilOutcome out;
   out.run = track_log(coil.log, &r.calibration, to, o.read);
   require_unit(r.calibration, calibration_source(r.job), out.run.triads, coil.log);
-  check_coil_station(coil, out.run, r, o);
+  // A coil logged beyond the survey (before the tie-on, after the last station) has no station
+  // to be checked against or fused at: kept for the record, left out.
+  const bool outside = coil.md_m < r.job.tie_on.station.md_m || coil.md_m > r.stations.back().md_m;
+  if (!outside) check_coil_station(coil, out.run, r, o);
   StationFixOptions fo;
   fo.md_m = coil.md_m;
   fo.coil_N = coil.position_N;
@@ -209,6 +212,10 @@ JobCoilOutcome locate_job_coil(const JobCoil& coil, const JobOptions& o, const J
   out.fix = f.fixes.front();
   out.fix->source = coil.log.string();
   out.left_out = f.reasons.front();
+  if (outside)
+    out.left_out = fmt::format("md {:g} m lies outside the survey (the tie-on at {:g} m, the last station at {} m): no "
+                               "station to fuse it at",
+                               coil.md_m, r.job.tie_on.station.md_m, r.stations.back().md_text);
   return out;
 }
 
@@ -254,7 +261,7 @@ void locate_coils(const JobSpec& job, const JobOptions& o, JobResult& r) {
 constexpr double kMaxFixOffset_m = 20.0;
 void check_fixes_near_path(const JobResult& r, const BorePath& survey_only) {
   for (std::size_t c = 0; c < r.coils.size(); ++c) {
-    if (!r.coils[c].fix) continue;
+    if (!r.coils[c].fusion_index) continue;  // left out already: not fused, not checked
     const PathFix& f = *r.coils[c].fix;
     const std::size_t i = station_at(r.stations, f.md_m);
     const Eigen::Vector3d unit = f.coil_N - f.rel_N;

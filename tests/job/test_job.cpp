@@ -160,6 +160,26 @@ TEST(Job, AFixThatDisagreesIsLeftOutAndTheRestUsed) {
   EXPECT_LT((r.path.position_N().back() - f.sim.truth.stations.back().position_N).head<2>().norm(), 0.15);
 }
 
+TEST(Job, ACoilBeyondTheSurveyIsKeptAndLeftOut) {
+  // The last coil's log claimed once more at md 2 km, beyond the last station (1002.5 m).
+  const JobFolder f(seeded(15, 0));
+  JobSpec job = f.spec();
+  job.coils.push_back(job.coils.back());
+  job.coils.back().md_m = 2000.0;
+  std::string log = f.read(job.coils.back().log.filename().string());
+  const std::string md = fmt::format(",{}\n", job.coils[job.coils.size() - 2].md_m);
+  for (std::size_t at = log.find(md); at != std::string::npos; at = log.find(md, at)) log.replace(at, md.size(), ",2000\n");
+  f.write("far.tracklog.csv", log);
+  job.coils.back().log = f.dir / "far.tracklog.csv";
+  const JobResult r = run_job(job);
+  const std::vector<FixVerdict> v = job_fix_verdicts(r);
+  ASSERT_EQ(v.size(), job.coils.size());
+  EXPECT_FALSE(v.back().used);
+  EXPECT_NE(v.back().reason.find("outside the survey"), std::string::npos) << v.back().reason;
+  ASSERT_TRUE(r.path.fused);
+  EXPECT_EQ(r.path.fused->used, static_cast<int>(job.coils.size()) - 1);  // the others all used
+}
+
 TEST(Job, AnotherUnitsCalibrationStopsNamingIt) {
   const JobFolder f(seeded(3, 1)), other(seeded(4, 1));
   const JobResult theirs = run_job(other.spec());
