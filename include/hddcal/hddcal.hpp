@@ -46,6 +46,7 @@
 #include "hddcal/estimation/paper_calibrator.hpp"
 #include "hddcal/estimation/step_prediction.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
+#include "hddcal/navigation/borepath/intersect.hpp"
 #include "hddcal/navigation/borepath/path_pipeline.hpp"
 #include "hddcal/navigation/borepath/path_fusion.hpp"
 #include "hddcal/navigation/borepath/path_uncertainty.hpp"

@@ -16,82 +16,11 @@
 #include "hddcal/navigation/tracking/fix_uncertainty.hpp"
 #include "hddcal/navigation/tracking/tracking.hpp"
 #include "hddcal/simulation/random.hpp"
+#include "simulation/sim_crossing.hpp"
 
 namespace hddcal {
 
 namespace {
-
-/// The survey's systematic errors of one crossing (rad, relative).
-struct SurveyErrors {
-  double declination = 0.0, axial_nT = 0.0, inclination = 0.0, depth_scale = 0.0;
-};
-
-/// The error model the simulated errors follow: the systematic draws as S terms, the station
-/// noise as R terms, the weighting functions of the ISCWSA codes they stand for.
-ErrorModel crossing_model(const CrossingSpec& s) {
-  ErrorModel m;
-  m.source = "hddcal simulate --crossing";
-  m.info.name = "hddcal simulated crossing";
-  const auto term = [&](const char* code, const char* what, double magnitude, const char* unit, Propagation p,
-                        const char* depth, const char* inc, const char* az) {
-    ErrorTerm t;
-    t.code = t.weighting = code;
-    t.description = what;
-    t.reference = m.source;
-    t.type = "Sim";
-    t.magnitude_as_given = magnitude;
-    t.unit = unit;
-    t.propagation = p;
-    t.depth = depth;
-    t.inclination = inc;
-    t.azimuth = az;
-    m.terms.push_back(t);
-  };
-  term("DSFS", "Depth scale factor", s.depth_scale, "-", Propagation::Systematic, "MD", "0", "0");
-  term("DEC", "Declination error of the reference", s.declination_error_deg, "deg", Propagation::Systematic, "0", "0",
-       "1");
-  term("AMIL", "Axial interference left uncorrected", s.axial_interference_nT, "nT", Propagation::Systematic, "0", "0",
-       "Sin(Inc) * Sin(AzM) / (BField * Cos(Dip))");
-  term("IBS", "Inclination bias", s.inclination_bias_deg, "deg", Propagation::Systematic, "0", "1", "0");
-  term("AZR", "Azimuth noise per station", s.azimuth_noise_deg, "deg", Propagation::Random, "0", "0", "1");
-  term("INR", "Inclination noise per station", s.inclination_noise_deg, "deg", Propagation::Random, "0", "1", "0");
-  return m;
-}
-
-/// The tracker's fix of a coil at `coil_N` (true N) from a unit at `unit_N` with magnetic
-/// azimuth, pitch, roll `pose` (rad): the readings of an aligned unit without Earth-field
-/// noise (the orientation's error is the survey's), the coil's field with noise.
-struct TrackerFix {
-  Eigen::Vector3d rel_M;    ///< coil − unit, magnetic N (m)
-  Eigen::Matrix3d cov_M;    ///< its covariance (m²)
-};
-
-TrackerFix track_coil(const CrossingSpec& s, const Eigen::Vector3d& rel_M_true, const Eigen::Vector3d& pose,
-                      std::mt19937_64& rng) {
-  std::normal_distribution<double> N01(0.0, 1.0);
-  const Eigen::Matrix3d H_N = (Eigen::AngleAxisd(pose[0], Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(pose[1], Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(pose[2], Eigen::Vector3d::UnitX()))
-                                  .toRotationMatrix()
-                                  .transpose();
-  const std::vector<Triad> triads{{"acc", TriadKind::Accelerometer}, {"mag1", TriadKind::Magnetometer},
-                                  {"mag2", TriadKind::Magnetometer}};
-  TrackingOptions o;
-  o.coil_noise_nT = s.coil_noise_nT;
-  const Eigen::Vector3d moment_N(0, 0, -s.moment_Am2);  // a coil lying flat on the ground, its axis vertical
-  std::vector<Eigen::Vector3d> earth{H_N * Eigen::Vector3d(0, 0, 1000.0), H_N * s.bore.field_N_nT,
-                                     H_N * s.bore.field_N_nT};
-  std::vector<Eigen::Vector3d> coil;
-  for (const auto& p_H : o.mag_positions_H)
-    coil.push_back(H_N * dipole_field(moment_N, H_N.transpose() * p_H - rel_M_true) +
-                   s.coil_noise_nT * draw_vector<3>(N01, rng));
-  const CoilFix fix = locate_coil(triads, earth, coil, moment_N, nullptr, o);
-  FixInputSigma sigma;
-  sigma.earth_noise = {0.0, 0.0, 0.0};
-  sigma.coil_noise_nT = s.coil_noise_nT;
-  const FixUncertainty u = fix_uncertainty(triads, earth, coil, moment_N, nullptr, o, sigma, fix);
-  return {fix.position_N, u.covariance_N};
-}
 
 /// The md of the stations where coils are located (true md).
 std::vector<std::size_t> coil_stations(const CrossingSpec& s, const std::vector<double>& md_true) {
@@ -125,7 +54,7 @@ void locate_coils(const CrossingSpec& s, const std::vector<BoreTruthStation>& tr
     Eigen::Vector3d coil_N = t.position_N + s.coil_right_m * bore_right(az_t);
     coil_N[2] = s.coil_tvd_m;
     const Eigen::Vector3d pose(t.azimuth_deg * kDeg, t.pitch_deg * kDeg, U(rng));
-    const TrackerFix tf = track_coil(s, T_M.transpose() * (coil_N - t.position_N), pose, rng);
+    const TrackerFix tf = track_coil({s.moment_Am2, s.coil_noise_nT, s.bore.field_N_nT}, T_M.transpose() * (coil_N - t.position_N), pose, rng);
     const Eigen::Matrix3d R_err = (Eigen::AngleAxisd(angle_error[k][1], Eigen::Vector3d::UnitZ()) *
                                    Eigen::AngleAxisd(angle_error[k][0], bore_right(az_t)))
                                       .toRotationMatrix();
@@ -182,11 +111,7 @@ SimulatedCrossing simulate_crossing(const CrossingSpec& s) {
   s.validate();
   std::mt19937_64 rng(s.bore.seed);
   std::normal_distribution<double> N01(0.0, 1.0);
-  SurveyErrors e;
-  e.declination = s.declination_error_deg * kDeg * N01(rng);
-  e.axial_nT = s.axial_interference_nT * N01(rng);
-  e.inclination = s.inclination_bias_deg * kDeg * N01(rng);
-  e.depth_scale = s.depth_scale * N01(rng);
+  const SurveyErrors e = draw_survey_errors(s, s.declination_error_deg * kDeg * N01(rng), N01, rng);
   const Eigen::Vector3d& F = s.bore.field_N_nT;
   const double B = F.norm(), dip = std::atan2(F[2], F[0]), dec = s.bore.declination_deg * kDeg;
 
@@ -206,17 +131,12 @@ SimulatedCrossing simulate_crossing(const CrossingSpec& s) {
   std::vector<BoreTruthStation> truth;
   for (double md : md_true) {
     const BoreTruthStation t = bore_design_at(s.bore, md);
-    const double inc = t.inclination_deg * kDeg, az_m = t.azimuth_deg * kDeg;
-    const double dI = e.inclination + s.inclination_noise_deg * kDeg * N01(rng);
-    const double dA = e.declination + e.axial_nT * std::sin(inc) * std::sin(az_m) / (B * std::cos(dip)) +
-                      s.azimuth_noise_deg * kDeg * N01(rng);
-    const double az = wrap_2pi(t.azimuth_true_deg * kDeg + dA);
-    BoreStation st{md * (1 + e.depth_scale), inc + dI, az, ""};
-    st.md_text = fmt::format("{:.4f}", st.md_m);
+    Eigen::Vector2d dI_dA;
+    const BoreStation st = surveyed_station(s, e, t, N01, rng, dI_dA);
     out.stations_csv += fmt::format("{},{:.6f},{:.6f}\n", st.md_text, st.inclination_rad / kDeg, st.azimuth_rad / kDeg);
     out.stations.push_back(st);
     out.truth_N.push_back(t.position_N);
-    angle_error.emplace_back(dI, dA);
+    angle_error.push_back(dI_dA);
     truth.push_back(t);
   }
   locate_coils(s, truth, angle_error, coil_stations(s, md_true), out, rng);

@@ -25,4 +25,16 @@ struct PathFix {
   Eigen::Matrix3d rel_covariance_N = Eigen::Matrix3d::Zero();  ///< its covariance (m²)
 };
 
+/// A ranging fix between two bores (RANGING.csv, docs/intersect.md): bore A's unit located the
+/// coil in bore B's BHA.
+struct RangingFix {
+  double md_a = 0.0, md_b = 0.0;  ///< A's md at the fix, the coil's md in B (m)
+  std::string md_a_text;          ///< as written, for output
+  std::string source;             ///< the file it was read from (empty: none)
+  int line = 0;                   ///< its line there (0: none)
+  /// The coil relative to A's unit, turned to true north with A's own orientation: N, E, down (m).
+  Eigen::Vector3d rel_N = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rel_covariance_N = Eigen::Matrix3d::Zero();  ///< its covariance (m²)
+};
+
 }  // namespace hddcal

@@ -1,4 +1,5 @@
-// FIXES.csv (docs/model.md, "One trajectory from surveys and coil fixes"): the coils located along a bore, one row per fix.
+// FIXES.csv (docs/model.md, "One trajectory from surveys and coil fixes"): the coils located along a bore, one row per fix;
+// and RANGING.csv (docs/intersect.md): one bore's unit locating the other bore's coil. Their readers and writers.
 #pragma once
 
 #include <filesystem>
@@ -37,5 +38,15 @@ struct FixVerdict {
 /// FIXES.csv as above with three more columns, `used` (1 or 0), `normalised_residual` and
 /// `reason`, one verdict per fix (the reader ignores them). Throws ArgumentError for another count.
 std::string path_fixes_to_csv(const std::vector<PathFix>& fixes, const std::vector<FixVerdict>& verdicts);
+
+/// RANGING.csv (docs/intersect.md): `md_a` (A's stations' depth units: `units_a`), `md_b` (B's:
+/// `units_b`), then the relative vector and its covariance as FIXES.csv has them, with the
+/// same checks. Throws InputError at the cell.
+std::vector<RangingFix> parse_ranging_fixes(std::string_view text, const std::string& source, const StationUnits& units_a,
+                                            const StationUnits& units_b);
+std::vector<RangingFix> read_ranging_fixes(const std::filesystem::path& path, const StationUnits& units_a,
+                                           const StationUnits& units_b);
+/// RANGING.csv of `fixes` (md in m where a fix has no text; numbers as FIXES.csv's).
+std::string ranging_fixes_to_csv(const std::vector<RangingFix>& fixes);
 
 }  // namespace hddcal

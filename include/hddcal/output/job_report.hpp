@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "hddcal/io/path_fixes.hpp"
 #include "hddcal/job/job.hpp"
 
 namespace hddcal {

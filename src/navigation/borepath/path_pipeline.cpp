@@ -28,28 +28,6 @@ void validate_tie_on(const TieOn& t, const char* what) {
   if (!std::isfinite(s.azimuth_rad)) throw ArgumentError(fmt::format("{}: its azimuth must be a finite number", what));
 }
 
-/// `stations` from the tie-on: the tie-on's station first unless it is the first station's
-/// md (then the first station lies at the tie-on's position). `prepended` says which.
-std::vector<BoreStation> from_tie_on(const std::vector<BoreStation>& stations, const TieOn& t, const char* what,
-                                     bool& prepended) {
-  const BoreStation& first = stations.front();
-  if (t.station.md_m > first.md_m + kSameMdM)
-    throw ArgumentError(fmt::format("{}: its md {:g} m lies beyond the first station's ({:g} m)", what, t.station.md_m,
-                                    first.md_m));
-  prepended = t.station.md_m < first.md_m - kSameMdM;
-  if (!prepended) return stations;
-  const double c = bore_tangent(t.station.inclination_rad, t.station.azimuth_rad)
-                       .dot(bore_tangent(first.inclination_rad, first.azimuth_rad));
-  if (std::acos(std::clamp(c, -1.0, 1.0)) > kMaxDoglegRad)
-    throw ArgumentError(fmt::format("{}: the course to the first station turns the bore round (a 180° dogleg)", what));
-  std::vector<BoreStation> out;
-  out.reserve(stations.size() + 1);
-  out.push_back(t.station);
-  if (out.front().md_text.empty()) out.front().md_text = fmt::format("{:g}", t.station.md_m);
-  out.insert(out.end(), stations.begin(), stations.end());
-  return out;
-}
-
 /// Removes the tie-on's station from the results.
 void drop_first(PathUncertainty& u) {
   u.position_N.erase(u.position_N.begin());
@@ -89,6 +67,26 @@ std::string length_unit_hint(const std::vector<BoreStation>& stations, const Eig
 
 }  // namespace
 
+std::vector<BoreStation> stations_from_tie_on(const std::vector<BoreStation>& stations, const TieOn& t, const char* what,
+                                              bool& prepended) {
+  const BoreStation& first = stations.front();
+  if (t.station.md_m > first.md_m + kSameMdM)
+    throw ArgumentError(fmt::format("{}: its md {:g} m lies beyond the first station's ({:g} m)", what, t.station.md_m,
+                                    first.md_m));
+  prepended = t.station.md_m < first.md_m - kSameMdM;
+  if (!prepended) return stations;
+  const double c = bore_tangent(t.station.inclination_rad, t.station.azimuth_rad)
+                       .dot(bore_tangent(first.inclination_rad, first.azimuth_rad));
+  if (std::acos(std::clamp(c, -1.0, 1.0)) > kMaxDoglegRad)
+    throw ArgumentError(fmt::format("{}: the course to the first station turns the bore round (a 180° dogleg)", what));
+  std::vector<BoreStation> out;
+  out.reserve(stations.size() + 1);
+  out.push_back(t.station);
+  if (out.front().md_text.empty()) out.front().md_text = fmt::format("{:g}", t.station.md_m);
+  out.insert(out.end(), stations.begin(), stations.end());
+  return out;
+}
+
 void BorePathOptions::validate() const {
   if (tie_on) validate_tie_on(*tie_on, "the tie-on");
   if (plan_tie_on) validate_tie_on(*plan_tie_on, "the plan's tie-on");
@@ -104,7 +102,7 @@ BorePath compute_bore_path(const std::vector<BoreStation>& stations, const Error
   BorePath out;
   PathUncertaintyOptions uo = options.uncertainty;
   bool prepended = false;
-  const std::vector<BoreStation> st = options.tie_on ? from_tie_on(stations, *options.tie_on, "the tie-on", prepended)
+  const std::vector<BoreStation> st = options.tie_on ? stations_from_tie_on(stations, *options.tie_on, "the tie-on", prepended)
                                                      : stations;
   uo.origin_N = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
   out.survey = path_uncertainty(st, model, reference, uo);
@@ -125,7 +123,7 @@ BorePath compute_bore_path(const std::vector<BoreStation>& stations, const Error
   if (plan.empty()) return out;
 
   bool plan_prepended = false;
-  out.plan_stations = options.plan_tie_on ? from_tie_on(plan, *options.plan_tie_on, "the plan's tie-on", plan_prepended)
+  out.plan_stations = options.plan_tie_on ? stations_from_tie_on(plan, *options.plan_tie_on, "the plan's tie-on", plan_prepended)
                                           : plan;
   out.plan_N = minimum_curvature(out.plan_stations);
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();

@@ -50,6 +50,12 @@ struct BorePath {
   const std::vector<Eigen::Matrix3d>& covariance_N() const { return fused ? fused->covariance_N : survey.covariance_N; }
 };
 
+/// `stations` from the tie-on: the tie-on's station first unless it is at the first station's
+/// md (then the first station lies at the tie-on's position); `prepended` says which. Throws
+/// ArgumentError (naming `what`) for a tie-on beyond the first station or turning the bore round.
+std::vector<BoreStation> stations_from_tie_on(const std::vector<BoreStation>& stations, const TieOn& tie_on,
+                                              const char* what, bool& prepended);
+
 /// The bore path of `stations` under `model` at the site `reference`, from `options.tie_on`,
 /// and with a `plan` (two stations or more; may be empty) each station's deviation from it;
 /// with `fixes` (coil fixes, may be empty) every station conditioned on them (fuse_fixes).
