@@ -64,6 +64,7 @@
 #include "hddcal/navigation/tracking/tracking_pipeline.hpp"
 #include "hddcal/job/job.hpp"
 #include "hddcal/simulation/bore_simulation.hpp"
+#include "hddcal/simulation/intersect_simulation.hpp"
 #include "hddcal/simulation/job_simulation.hpp"
 #include "hddcal/simulation/crossing_simulation.hpp"
 #include "hddcal/simulation/montecarlo.hpp"

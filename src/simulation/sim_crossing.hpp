@@ -90,9 +90,12 @@ inline SurveyErrors draw_survey_errors(const CrossingSpec& s, double declination
 
 /// The coil and the field the tracker works in.
 struct TrackerConditions {
-  double moment_Am2 = 2000.0;  ///< the coil's moment, vertical (A·m²)
+  double moment_Am2 = 2000.0;  ///< the coil's moment (A·m²)
   double coil_noise_nT = 0.02;  ///< the coil field's noise per component (nT)
   Eigen::Vector3d field_N_nT{20000.0, 0.0, 44000.0};  ///< the Earth's field, magnetic N (nT)
+  /// The moment's direction, magnetic N: up for a coil lying flat on the ground; along its
+  /// bore for a coil in a BHA.
+  Eigen::Vector3d moment_direction_N{0.0, 0.0, -1.0};
 };
 
 /// The tracker's fix of a coil at `coil_N` (true N) from a unit at `unit_N` with magnetic
@@ -115,7 +118,7 @@ inline TrackerFix track_coil(const TrackerConditions& s, const Eigen::Vector3d& 
                                   {"mag2", TriadKind::Magnetometer}};
   TrackingOptions o;
   o.coil_noise_nT = s.coil_noise_nT;
-  const Eigen::Vector3d moment_N(0, 0, -s.moment_Am2);  // a coil lying flat on the ground, its axis vertical
+  const Eigen::Vector3d moment_N = s.moment_Am2 * s.moment_direction_N.normalized();
   std::vector<Eigen::Vector3d> earth{H_N * Eigen::Vector3d(0, 0, 1000.0), H_N * s.field_N_nT,
                                      H_N * s.field_N_nT};
   std::vector<Eigen::Vector3d> coil;

@@ -185,6 +185,19 @@ struct Problem {
     const std::size_t a = pa[f].nearest();
     return (1 - p.w) * A.random_cov_turn(p.k0, a, fixes[f].rel_N) + p.w * A.random_cov_turn(p.k1, a, fixes[f].rel_N);
   }
+  /// Fix f's noise: the tracker's covariance, and the turn's second-order term the linear model
+  /// leaves out. A's orientation error ω turns z by ω × z + ½ ω × (ω × z): the second part
+  /// shortens z by |z| |ω⊥|²/2, whose mean and spread (|z| σ², √2 |z| σ² for ω⊥ normal with σ²
+  /// per axis: the prior's, half the trace of Cov(ω)) enter along z as noise.
+  Mat3 fix_noise(std::size_t f) const {
+    const std::size_t a = pa[f].nearest();
+    double var = A.W[a].trace();
+    for (std::size_t g = 0; g < groups.size(); ++g) var += omega_a(g, a).squaredNorm();
+    const Vec3& z = fixes[f].rel_N;
+    const double shortening = z.norm() * var / 2;  // |z| σ², σ² = var / 2
+    const Vec3 u = z.normalized();
+    return fixes[f].rel_covariance_N + 3 * shortening * shortening * u * u.transpose();
+  }
   /// The random terms' part of Cov(y_f, y_g).
   Mat3 random_fix_cov(std::size_t f, std::size_t g) const {
     Mat3 c = between(pa[f], pa[g], [&](std::size_t i, std::size_t j) { return A.random_cov(i, j); }) +
@@ -229,7 +242,7 @@ FixSystem fix_system(const Problem& pr, const std::vector<std::size_t>& used, co
   for (std::size_t u = 0; u < used.size(); ++u)
     for (std::size_t v = 0; v < used.size(); ++v) {
       Mat3 c = pr.random_fix_cov(used[u], used[v]);
-      if (u == v) c += pr.fixes[used[u]].rel_covariance_N;
+      if (u == v) c += pr.fix_noise(used[u]);
       s.S.block<3, 3>(static_cast<Eigen::Index>(3 * u), static_cast<Eigen::Index>(3 * v)) += c;
     }
   return s;
@@ -261,7 +274,7 @@ void verdicts(const Problem& pr, const std::vector<std::size_t>& used, const Fix
     for (std::size_t u = 0; u < used.size(); ++u) c.block<3, 3>(0, static_cast<Eigen::Index>(3 * u)) += pr.random_fix_cov(f, used[u]);
     const Mat3 Sff = H_all.middleRows<3>(static_cast<Eigen::Index>(3 * f)) *
                          H_all.middleRows<3>(static_cast<Eigen::Index>(3 * f)).transpose() +
-                     pr.random_fix_cov(f, f) + pr.fixes[f].rel_covariance_N;
+                     pr.random_fix_cov(f, f) + pr.fix_noise(f);
     FixResult& r = out[f];
     r.used = false;
     r.residual_N = y_all.segment<3>(static_cast<Eigen::Index>(3 * f)) - c * v;
