@@ -33,7 +33,7 @@ set(hddcal_estimation estimation/calibrate.cpp estimation/ellipsoid_fit.cpp esti
 set(hddcal_navigation navigation/borepath/bore_path.cpp navigation/borepath/intersect.cpp navigation/tracking/tracking_pipeline.cpp navigation/survey/survey_pipeline.cpp navigation/survey/interference.cpp navigation/survey/geomagnetic_model.cpp navigation/horizontal_ellipse.cpp navigation/borepath/path_uncertainty.cpp navigation/borepath/path_pipeline.cpp navigation/borepath/path_fusion.cpp navigation/borepath/tool_model.cpp navigation/tracking/epoch_fix.cpp navigation/survey/survey.cpp navigation/survey/survey_uncertainty.cpp navigation/tracking/tracking.cpp navigation/tracking/fix_uncertainty.cpp navigation/tracking/demodulation.cpp)
 set(hddcal_job job/job.cpp)
 set(hddcal_simulation simulation/bore_simulation.cpp simulation/job_simulation.cpp simulation/intersect_simulation.cpp simulation/crossing_simulation.cpp simulation/montecarlo.cpp simulation/simulation.cpp simulation/thermal_simulation.cpp)
-set(hddcal_output output/export.cpp output/job_report.cpp output/segment_report.cpp output/path_report.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp output/thermal_plot.cpp)
+set(hddcal_output output/export.cpp output/job_report.cpp output/intersect_report.cpp output/segment_report.cpp output/path_report.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp output/thermal_plot.cpp)
 
 add_library(hddcal
   ${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_estimation} ${hddcal_navigation} ${hddcal_job}

@@ -78,6 +78,7 @@ add_test(NAME cli_fusion COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fusion.sh 
 add_test(NAME cli_bore COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bore.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_interference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/interference.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_hostile_input_2 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile2.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME cli_intersect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/intersect.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_job COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/job.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_reference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reference.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # What needs the optimized, unsanitized build (scripts/test.sh runs these in Release, every test

@@ -1,5 +1,6 @@
 // hddcal simulate [--preset paper|random|aligned] -o PROCEDURE.csv [--truth TRUTH.json]
 // hddcal simulate --crossing PREFIX [--coil-every M] [--coil-offset RIGHT,TVD] [--bad-fix I,EAST] ...
+// hddcal simulate --intersect PREFIX [--gap M] [--meet F] [the crossing's options]
 // hddcal simulate --job DIR [--job-poles N] [--job-heading DEG] [--seed N]
 // hddcal simulate --thermal PREFIX [--drift-scale S] [--chamber-temperatures T,...] [--station-temperatures T,...]
 #include <fmt/format.h>
@@ -13,6 +14,7 @@
 #include "hddcal/io/io.hpp"
 #include "hddcal/simulation/bore_simulation.hpp"
 #include "hddcal/simulation/crossing_simulation.hpp"
+#include "hddcal/simulation/intersect_simulation.hpp"
 #include "hddcal/simulation/job_simulation.hpp"
 #include "hddcal/simulation/simulation.hpp"
 #include "hddcal/simulation/thermal_simulation.hpp"
@@ -62,7 +64,8 @@ BoreSpec bore_spec_of(const BoreArgs& b, std::uint64_t seed, std::vector<std::pa
 }
 
 struct CrossingArgs {
-  std::string prefix;
+  std::string prefix, intersect;
+  double gap_m = 10.0, meet_fraction = 0.5;
   CrossingSpec spec;
   std::vector<double> offset, bad_fix;
 };
@@ -79,6 +82,25 @@ void crossing_files(const CrossingArgs& c, const BoreSpec& design, std::uint64_t
     if (c.bad_fix[0] < 0 || c.bad_fix[0] != std::floor(c.bad_fix[0])) throw ArgumentError("--bad-fix: INDEX is a fix's 0-based number");
     spec.bad_fix = static_cast<int>(c.bad_fix[0]);
     spec.bad_fix_east_m = c.bad_fix[1];
+  }
+  if (!c.intersect.empty()) {
+    IntersectSimSpec is;
+    is.crossing = spec;
+    is.gap_m = c.gap_m;
+    is.meet_fraction = c.meet_fraction;
+    if (spec.bad_fix >= 0) is.bad_fix = spec.bad_fix, is.bad_fix_m = spec.bad_fix_east_m;
+    const SimulatedIntersect x = simulate_intersect(is);
+    for (const auto& [ext, text] : std::vector<std::pair<const char*, const std::string*>>{
+             {".a.stations.csv", &x.a_csv}, {".b.stations.csv", &x.b_csv}, {".ranging.csv", &x.ranging_csv},
+             {".model.csv", &x.model_csv}, {".reference.json", &x.reference_json}, {".truth.json", &x.truth_json}})
+      files.emplace_back(c.intersect + ext, *text);
+    const auto tie = [](const TieOn& t) {
+      return fmt::format("{:g},{:.6f},{:.6f},{:.4f},{:.4f},{:.4f}", t.station.md_m, rad2deg(t.station.inclination_rad),
+                         rad2deg(t.station.azimuth_rad), t.position_N.x(), t.position_N.y(), t.position_N.z());
+    };
+    fmt::print("intersect: --tie-on-a {} --tie-on-b {}; {} ranging fixes\n", tie(x.tie_on_a), tie(x.tie_on_b),
+               x.fixes.size());
+    if (c.prefix.empty()) return;
   }
   const SimulatedCrossing x = simulate_crossing(spec);
   for (const auto& [ext, text] : std::vector<std::pair<const char*, const std::string*>>{
@@ -127,7 +149,7 @@ void add_thermal_options(CLI::App& app, ThermalArgs& t) {
 int run_prefixes(const CrossingArgs& c, const BoreSpec& design, const ThermalArgs& t, const SimulationSpec& unit,
                  std::uint64_t seed) {
   std::vector<std::pair<std::filesystem::path, std::string>> files;
-  if (!c.prefix.empty()) crossing_files(c, design, seed, files);
+  if (!c.prefix.empty() || !c.intersect.empty()) crossing_files(c, design, seed, files);
   if (!t.prefix.empty()) thermal_files(t, unit, seed + 4, files);
   std::vector<std::string> outs;
   for (const auto& f : files) outs.push_back(f.first.string());
@@ -140,6 +162,11 @@ void add_crossing_options(CLI::App& app, CrossingArgs& c) {
   const char* g = "Crossing (surveys with errors and coil fixes, for path --fixes; the bore's design options apply)";
   CrossingSpec& s = c.spec;
   app.add_option("--crossing", c.prefix, "write PREFIX.stations.csv, .fixes.csv, .model.csv, .reference.json, .truth.json")->group(g);
+  app.add_option("--intersect", c.intersect,
+                 "write two bores that meet: PREFIX.a.stations.csv, .b.stations.csv, .ranging.csv, .model.csv, "
+                 ".reference.json, .truth.json (the survey errors' and the design's options apply)")->group(g);
+  app.add_option("--gap", c.gap_m, "--intersect: the ends' distance along the design, m")->group(g)->capture_default_str()->check(positive());
+  app.add_option("--meet", c.meet_fraction, "--intersect: where along the design they meet (0…1)")->group(g)->capture_default_str();
   app.add_option("--coil-every", s.coil_spacing_m, "a surface coil every this many m of md (0: none)")->group(g)->capture_default_str()->check(non_negative());
   app.add_option("--coil-md", s.coil_md_m, "coils also at these md (m)")->group(g)->delimiter(',');
   app.add_option("--coil-offset", c.offset, "each coil RIGHT,TVD: m to the bore's right, its TVD (m; 0 the ground at the entry)")
@@ -249,6 +276,7 @@ SimulationSpec unit_of(const SimulateArgs& a) {
 void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
   const bool procedure = !a.output.empty(), bore = !a.bore.bore.empty(), crossing = !a.crossing.prefix.empty(),
              thermal = !a.thermal.prefix.empty(), tracking = !a.tracking_log.empty(), job = !a.job.dir.empty();
+  const bool intersect = !a.crossing.intersect.empty();
   // Which modes use an option, by its group (and, in the bore's group, the design's options
   // that the crossing uses too).
   static const std::vector<std::string> design{"--heading", "--declination", "--length", "--depth",
@@ -260,13 +288,13 @@ void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
     if (o->count() == 0) continue;
     const std::string group = o->get_group(), name = o->get_name();
     bool used = true;
-    if (group.starts_with("Crossing")) used = crossing;
+    if (group.starts_with("Crossing")) used = crossing || intersect;
     else if (group.starts_with("Thermal")) used = thermal;
     else if (group.starts_with("Job")) used = job;
     else if (group.starts_with("Tracking")) used = tracking;
     else if (group.starts_with("Procedure conditions") || name == "--preset") used = procedure || bore || thermal || tracking;
     else if (group.starts_with("Bore"))
-      used = bore || (crossing && std::find(design.begin(), design.end(), name) != design.end());
+      used = bore || ((crossing || intersect) && std::find(design.begin(), design.end(), name) != design.end());
     else if (group.starts_with("Reference")) used = bore;
     if (name == "--log-rate") used = !a.log.empty();
     if (!used)
@@ -281,15 +309,15 @@ void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
 int run_without_procedure(const SimulateArgs& args) {
   const SimulateArgs* a = &args;
   if (!a->job.dir.empty()) {
-    if (!a->crossing.prefix.empty() || !a->thermal.prefix.empty())
-      throw ArgumentError("--job: a job of its own (not with --crossing or --thermal)");
+    if (!a->crossing.prefix.empty() || !a->crossing.intersect.empty() || !a->thermal.prefix.empty())
+      throw ArgumentError("--job: a job of its own (not with --crossing, --intersect or --thermal)");
     refuse_unused({{"--truth", !a->truth.empty()}, {"--log", !a->log.empty()}, {"--tracking-log", !a->tracking_log.empty()},
                    {"--bore", !a->bore.bore.empty()}},
                   "with --job");
     return run_job_simulation(a->job, a->seed);
   }
-  if (a->crossing.prefix.empty() && a->thermal.prefix.empty())
-    throw ArgumentError("give -o PROCEDURE.csv (or --crossing PREFIX, --thermal PREFIX or --job DIR)");
+  if (a->crossing.prefix.empty() && a->crossing.intersect.empty() && a->thermal.prefix.empty())
+    throw ArgumentError("give -o PROCEDURE.csv (or --crossing PREFIX, --intersect PREFIX, --thermal PREFIX or --job DIR)");
   refuse_unused({{"--truth", !a->truth.empty()}, {"--log", !a->log.empty()}, {"--tracking-log", !a->tracking_log.empty()},
                  {"--bore", !a->bore.bore.empty()}},
                 "without -o");
@@ -347,7 +375,7 @@ Action add_simulate(CLI::App& app) {
       files.emplace_back(a->bore.bore, sb.stations_csv);
       if (!a->bore.bore_truth.empty()) files.emplace_back(a->bore.bore_truth, sb.truth_json);
     }
-    if (!a->crossing.prefix.empty()) crossing_files(a->crossing, a->bore.spec, a->seed + 3, files);
+    if (!a->crossing.prefix.empty() || !a->crossing.intersect.empty()) crossing_files(a->crossing, a->bore.spec, a->seed + 3, files);
     if (!a->thermal.prefix.empty()) thermal_files(a->thermal, spec, a->seed + 4, files);
     write_outputs(files);
     return 0;

@@ -72,6 +72,7 @@
 #include "hddcal/simulation/simulation.hpp"
 #include "hddcal/simulation/thermal_simulation.hpp"
 #include "hddcal/output/export.hpp"
+#include "hddcal/output/intersect_report.hpp"
 #include "hddcal/output/job_report.hpp"
 #include "hddcal/output/path_report.hpp"
 #include "hddcal/output/report.hpp"

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Two drill heads meeting: simulate --intersect → intersect. Checks: MEETING.json's B − A within
+# 0.3 m of the simulator's truth where the surveys alone are metres off, and inside its own 99 %
+# region; both paths written in path's layout; a ranging fix misplaced by 2 m left out and named;
+# a RANGING.csv without a column refused in one line naming it, with no output.
+set -eu
+bin=$1
+source "$(dirname "$0")/lib.sh"
+cd "$tmp"
+"$bin" simulate --intersect x --seed 7 --length 1100 --gap 9 > sim.txt
+check "simulate --intersect prints the tie-ons" grep -q "^intersect: --tie-on-a .* --tie-on-b .*; [0-9]* ranging fixes" sim.txt
+n=$(grep -o "; [0-9]* ranging" sim.txt | grep -o "[0-9]*")
+read -r -a tie <<< "$(grep -o -- '--tie-on-a [^ ]* --tie-on-b [^;]*' sim.txt)"
+"$bin" intersect x.a.stations.csv x.b.stations.csv --model x.model.csv --reference x.reference.json "${tie[@]}" \
+  --ranging x.ranging.csv -o a.csv --path-b b.csv --meeting m.json --ranging-out v.csv > out.txt
+check "console: B − A in A's frame" grep -q "^B − A: .* ahead, .* right, .* up of A's bit" out.txt
+check "console: every fix used" grep -q "^ranging fixes: $n of $n used" out.txt
+check "both paths in path's layout" grep -q "^md,north_m,east_m,tvd_m,nn_m2" b.csv
+/usr/bin/python3 - m.json x.truth.json "$n" <<'PY' && ok "B − A within 0.3 m and its 99 % region, the surveys alone metres off" || ko "meeting"
+import json, sys
+import numpy as np
+m, t = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert m["format"] == "hddcal.meeting.v1"
+d = np.array([m["b_minus_a"][k] for k in ("north_m", "east_m", "tvd_m")])
+s = np.array([m["b_minus_a_survey_only"][k] for k in ("north_m", "east_m", "tvd_m")])
+e, es = d - np.array(t["b_minus_a"]), s - np.array(t["b_minus_a"])
+C = np.array(m["b_minus_a"]["covariance_m2"])
+m2 = e @ np.linalg.solve(C, e)
+print(f"B - A error {np.linalg.norm(e):.3f} m (m2 {m2:.2f}), surveys alone {np.linalg.norm(es):.2f} m")
+assert np.linalg.norm(e) < 0.3 and m2 < 11.34 and np.linalg.norm(es) > 1.0
+assert m["fixes_used"] == int(sys.argv[3]) and m["fixes_left_out"] == []
+for k in ("ahead_m", "right_m", "up_m"): assert k in m["in_a_frame"]
+for k in ("inclination_deg", "azimuth_deg", "dogleg_deg_per_30m"): assert k in m["steer"]
+PY
+"$bin" simulate --intersect y --seed 7 --length 1100 --gap 9 --bad-fix 2,2.0 > /dev/null
+"$bin" intersect y.a.stations.csv y.b.stations.csv --model y.model.csv --reference y.reference.json "${tie[@]}" \
+  --ranging y.ranging.csv -o a2.csv --path-b b2.csv --meeting m2.json > out2.txt
+check "the misplaced fix left out" grep -q "^ranging fixes: $((n - 1)) of $n used" out2.txt
+check "and named" grep -q "^left out: the fix at md_a .* (line 4)" out2.txt
+cut -d, -f1-10 x.ranging.csv > broken.csv
+set +e; "$bin" intersect x.a.stations.csv x.b.stations.csv --model x.model.csv --reference x.reference.json "${tie[@]}" \
+  --ranging broken.csv -o a3.csv --path-b b3.csv --meeting m3.json > /dev/null 2> err.txt; rc=$?; set -e
+check "a RANGING.csv without a column: exit ≠ 0" test "$rc" -ne 0
+check "one line naming it" grep -q "broken.csv" err.txt
+check "no output" test ! -e a3.csv -a ! -e m3.json
+finish
