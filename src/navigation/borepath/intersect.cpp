@@ -288,8 +288,30 @@ void verdicts(const Problem& pr, const std::vector<std::size_t>& used, const Fix
 void condition_bore(const Problem& pr, int bore, const std::vector<std::size_t>& used, const FixSystem& s,
                     const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::VectorXd& v, BorePath& out) {
   const BoreModel& X = bore == 0 ? pr.A : pr.B;
+  // Before the bore's first fix point, a station's covariance with every fix is the same random
+  // part R_k = P_k + Q_k (the fixes lie beyond it): C_Δy = [J_k, ±R_k] [H, U]ᵀ with U the stacked
+  // identities, so the conditioning is [J_k, ±R_k] (MᵀS⁻¹M) [J_k, ±R_k]ᵀ with M = [H, U], one
+  // small product per station instead of a solve of the fixes' size.
+  std::size_t first = X.st.size();
+  for (std::size_t f : used) first = std::min(first, (bore == 0 ? pr.pa[f] : pr.pb[f]).k0);
+  const Eigen::Index G = s.H.cols(), n3 = s.H.rows();
+  Eigen::MatrixXd M(n3, G + 3);
+  M.leftCols(G) = s.H;
+  for (Eigen::Index r = 0; r < n3; r += 3) M.block<3, 3>(r, G) = Mat3::Identity();
+  const Eigen::MatrixXd LM = llt.matrixL().solve(M);
+  const Eigen::MatrixXd T = LM.transpose() * LM;
+  const Eigen::VectorXd t = M.transpose() * v;
+  const double sign = bore == 0 ? 1.0 : -1.0;
   FusedPath fp;
   for (std::size_t k = X.prepended ? 1 : 0; k < X.st.size(); ++k) {
+    if (k < first) {
+      Eigen::MatrixXd L(3, G + 3);
+      L.leftCols(G) = pr.J_row(bore, k);
+      L.rightCols(3) = sign * (X.P[k] + X.Q[k]);
+      fp.position_N.push_back(X.survey.position_N[k] - L * t);
+      fp.covariance_N.push_back(X.survey.covariance_N[k] - L * T * L.transpose());
+      continue;
+    }
     const Eigen::MatrixXd c = pr.station_fix_cov(bore, k, used, s.H);
     const Eigen::MatrixXd L = llt.matrixL().solve(c.transpose());
     fp.position_N.push_back(X.survey.position_N[k] - c * v);
