@@ -255,3 +255,22 @@ def simulate_job(
     """Writes a simulated job of raw recordings into folder: job (job.json's path),
     truth_position_N (n, 3; m), declination_deg."""
     ...
+
+def intersect(
+    stations_a: Union[PathLike, ArrayLike],
+    stations_b: Union[PathLike, ArrayLike],
+    model: Optional[PathLike] = None,
+    reference: Union[PathLike, dict[str, Any], None] = None,
+    *,
+    model_b: Optional[PathLike] = None,
+    tie_on_a: Sequence[float],
+    tie_on_b: Sequence[float],
+    ranging: PathLike,
+) -> dict[str, Any]:
+    """Two drill heads meeting: a and b (path()'s dicts, fused), meeting (b_minus_a with its
+    covariance, the survey alone's, ahead_m, right_m, up_m, the steer) and the fixes' verdicts."""
+    ...
+
+def simulate_intersect(prefix: str, *, seed: int = 1, length_m: float = 1000.0, gap_m: float = 10.0) -> dict[str, Any]:
+    """Writes a simulated intersect (PREFIX.a.stations.csv, ...): tie_on_a, tie_on_b, b_minus_a_true."""
+    ...

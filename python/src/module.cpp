@@ -25,4 +25,5 @@ PYBIND11_MODULE(_hddcal, m) {
   bind_path(m);
   bind_reference(m);
   bind_job(m);
+  bind_intersect(m);
 }

@@ -1,5 +1,8 @@
-// Python bindings: the bore path with its ellipses, conditioned on coil fixes.
+// Python bindings: the bore path with its ellipses, conditioned on coil fixes; two bores meeting.
 #include "convert.hpp"
+#include "hddcal/io/atomic_output.hpp"
+#include "hddcal/navigation/borepath/intersect.hpp"
+#include "hddcal/simulation/intersect_simulation.hpp"
 
 namespace hddcal::python {
 
@@ -71,14 +74,112 @@ py::dict path_dict(const std::vector<BoreStation>& st, const BorePath& bp, const
   return d;
 }
 
+namespace {
+
+/// The site's reference: a dict of the reference JSON's keys, or a path to one.
+SiteReference reference_of(const py::object& reference) {
+  return py::isinstance<py::dict>(reference)
+             ? parse_site_reference(py::module_::import("json").attr("dumps")(reference).cast<std::string>(),
+                                    "<reference dict>")
+             : read_site_reference(path_of(reference));
+}
+
+/// intersect()'s meeting: MEETING.json's quantities as arrays.
+py::dict meeting_dict(const Meeting& m) {
+  py::dict d;
+  d["a_end_N"] = to_array(std::vector<Eigen::Vector3d>{m.a_end_N}).attr("reshape")(3);
+  d["b_end_N"] = to_array(std::vector<Eigen::Vector3d>{m.b_end_N}).attr("reshape")(3);
+  d["b_minus_a"] = to_array(std::vector<Eigen::Vector3d>{m.b_minus_a}).attr("reshape")(3);
+  d["covariance"] = to_array(std::vector<Eigen::Matrix3d>{m.covariance}).attr("reshape")(3, 3);
+  d["b_minus_a_survey_only"] = to_array(std::vector<Eigen::Vector3d>{m.b_minus_a_survey}).attr("reshape")(3);
+  d["covariance_survey_only"] = to_array(std::vector<Eigen::Matrix3d>{m.covariance_survey}).attr("reshape")(3, 3);
+  d["ahead_m"] = m.ahead_m, d["right_m"] = m.right_m, d["up_m"] = m.up_m;
+  d["steer_inclination_deg"] = m.steer_inclination_deg, d["steer_azimuth_deg"] = m.steer_azimuth_deg;
+  d["dogleg_deg_per_30m"] = m.dogleg_deg_per_30m;
+  return d;
+}
+
+}  // namespace
+
+void bind_intersect(py::module_& m) {
+  m.def("intersect", [](const py::object& stations_a, const py::object& stations_b, const py::object& model,
+                        const py::object& reference, const py::object& model_b, const std::vector<double>& tie_on_a,
+                        const std::vector<double>& tie_on_b, const py::object& ranging) {
+        const SiteReference ref = reference_of(reference);
+        StationUnits ua, ub;
+        const std::vector<BoreStation> a = bore_stations_of(stations_a, ref, ua, "stations_a");
+        const std::vector<BoreStation> b = bore_stations_of(stations_b, ref, ub, "stations_b");
+        const ErrorModel ma = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
+        const ErrorModel mb = model_b.is_none() ? ma : read_error_model(path_of(model_b));
+        IntersectOptions o;
+        o.uncertainty_a = options_for(ma), o.uncertainty_b = options_for(mb);
+        o.tie_on_a = tie_on_from(tie_on_a, ua, "tie_on_a");
+        o.tie_on_b = tie_on_from(tie_on_b, ub, "tie_on_b");
+        const std::vector<RangingFix> fixes = read_ranging_fixes(path_of(ranging), ua, ub);
+        Intersection r;
+        {
+          py::gil_scoped_release nogil;
+          r = intersect_bores(a, ma, b, mb, ref, o, fixes);
+        }
+        py::dict d;
+        d["a"] = path_dict(a, r.a, {}), d["b"] = path_dict(b, r.b, {});
+        d["meeting"] = meeting_dict(r.meeting);
+        std::vector<double> md_a, normalised;
+        py::list used;
+        for (std::size_t f = 0; f < fixes.size(); ++f) {
+          md_a.push_back(fixes[f].md_a), normalised.push_back(r.fixes[f].normalised);
+          used.append(py::bool_(r.fixes[f].used));
+        }
+        py::dict fx;
+        fx["md_a"] = to_array(md_a), fx["normalised_residual"] = to_array(normalised), fx["used"] = used;
+        d["fixes"] = fx;
+        return d; },
+        py::arg("stations_a"), py::arg("stations_b"), py::arg("model") = py::none(), py::arg("reference") = py::none(),
+        py::kw_only(), py::arg("model_b") = py::none(), py::arg("tie_on_a"), py::arg("tie_on_b"), py::arg("ranging"),
+        R"doc(Two drill heads meeting (docs/intersect.md), the same call as `hddcal intersect`: both
+bores conditioned on A's ranging fixes of B's coil at once, over both bores' error terms (global
+terms shared, the others per bore).
+
+stations_a, stations_b: each bore's stations, as path() takes them; model (model_b): the OWSG
+error model(s), None = ISCWSA MWD Rev5; reference: the site's reference (dict or path);
+tie_on_a, tie_on_b: (MD, INC, AZ, NORTH, EAST, TVD) of each bore's entry in one frame;
+ranging: the path of RANGING.csv.
+Returns a dict: a and b (path()'s dicts of each bore, fused, with survey_position_N), meeting
+(a_end_N, b_end_N, b_minus_a with covariance, b_minus_a_survey_only with covariance_survey_only,
+ahead_m, right_m, up_m, steer_inclination_deg, steer_azimuth_deg, dogleg_deg_per_30m) and fixes
+(md_a, normalised_residual, used).)doc");
+
+  m.def("simulate_intersect", [](const std::string& prefix, std::uint64_t seed, double length_m, double gap_m) {
+        IntersectSimSpec s;
+        s.crossing.bore.seed = seed;
+        s.crossing.bore.length_m = length_m;
+        s.gap_m = gap_m;
+        const SimulatedIntersect x = simulate_intersect(s);
+        std::vector<std::pair<std::filesystem::path, std::string>> files;
+        for (const auto& [ext, text] : std::vector<std::pair<const char*, const std::string*>>{
+                 {".a.stations.csv", &x.a_csv}, {".b.stations.csv", &x.b_csv}, {".ranging.csv", &x.ranging_csv},
+                 {".model.csv", &x.model_csv}, {".reference.json", &x.reference_json}, {".truth.json", &x.truth_json}})
+          files.emplace_back(prefix + ext, *text);
+        write_files_atomic(files);
+        const auto tie = [](const TieOn& t) {
+          return std::vector<double>{t.station.md_m, rad2deg(t.station.inclination_rad), rad2deg(t.station.azimuth_rad),
+                                     t.position_N.x(), t.position_N.y(), t.position_N.z()};
+        };
+        py::dict d;
+        d["tie_on_a"] = tie(x.tie_on_a), d["tie_on_b"] = tie(x.tie_on_b);
+        d["b_minus_a_true"] = to_array(std::vector<Eigen::Vector3d>{x.b_minus_a_true}).attr("reshape")(3);
+        return d; },
+        py::arg("prefix"), py::kw_only(), py::arg("seed") = 1, py::arg("length_m") = 1000.0, py::arg("gap_m") = 10.0,
+        R"doc(Writes a simulated intersect (`hddcal simulate --intersect PREFIX`): PREFIX.a.stations.csv,
+.b.stations.csv, .ranging.csv, .model.csv, .reference.json, .truth.json. Returns tie_on_a,
+tie_on_b (as intersect() takes them) and b_minus_a_true (m).)doc");
+}
+
 void bind_path(py::module_& m) {
   m.def("path", [](const py::object& stations, const py::object& model, const py::object& reference,
                    const py::object& calibration, const py::object& plan, const py::object& tie_on,
                    const py::object& plan_tie_on, const py::object& fixes) {
-        // The site: a dict of the reference JSON's keys, or a path to one.
-        const SiteReference ref = py::isinstance<py::dict>(reference)
-            ? parse_site_reference(py::module_::import("json").attr("dumps")(reference).cast<std::string>(), "<reference dict>")
-            : read_site_reference(path_of(reference));
+        const SiteReference ref = reference_of(reference);
         StationUnits units, plan_units;
         const std::vector<BoreStation> st = bore_stations_of(stations, ref, units, "stations");
         std::vector<BoreStation> pl;

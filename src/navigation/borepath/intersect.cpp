@@ -154,6 +154,7 @@ struct Problem {
   std::vector<Group> groups;
   const std::vector<RangingFix>& fixes;
   std::vector<Point> pa, pb;  ///< per fix its point on A and on B
+  double floor_m = 0.0;       ///< IntersectOptions::fix_floor_m
 
   /// J of group g at bore X's station k (X: 0 = A, 1 = B).
   Vec3 J(int bore, std::size_t g, std::size_t k) const {
@@ -196,7 +197,8 @@ struct Problem {
     const Vec3& z = fixes[f].rel_N;
     const double shortening = z.norm() * var / 2;  // |z| σ², σ² = var / 2
     const Vec3 u = z.normalized();
-    return fixes[f].rel_covariance_N + 3 * shortening * shortening * u * u.transpose();
+    return fixes[f].rel_covariance_N + 3 * shortening * shortening * u * u.transpose() +
+           floor_m * floor_m * Mat3::Identity();
   }
   /// The random terms' part of Cov(y_f, y_g).
   Mat3 random_fix_cov(std::size_t f, std::size_t g) const {
@@ -370,6 +372,7 @@ void IntersectOptions::validate() const {
     if (!t->position_N.allFinite() || !std::isfinite(t->station.md_m) || !std::isfinite(t->station.azimuth_rad) ||
         !(t->station.inclination_rad >= 0 && t->station.inclination_rad <= kPi))
       throw ArgumentError("intersect: a tie-on must be finite, its inclination within 0…180°");
+  if (!(fix_floor_m >= 0 && fix_floor_m < 1)) throw ArgumentError("intersect: the fixes' floor lies in [0, 1) m");
   if (!(outlier_probability > 0 && outlier_probability < 0.5))
     throw ArgumentError("intersect: the outlier probability lies in (0, 0.5)");
 }
@@ -387,7 +390,7 @@ Intersection intersect_bores(const std::vector<BoreStation>& stations_a, const E
   if (fixes.empty()) throw ArgumentError("intersect: no ranging fix");
   const BoreModel A = bore_model(stations_a, model_a, reference, options.uncertainty_a, options.tie_on_a, "bore A's tie-on");
   const BoreModel B = bore_model(stations_b, model_b, reference, options.uncertainty_b, options.tie_on_b, "bore B's tie-on");
-  Problem pr{A, B, amplitude_groups(A, B), fixes, {}, {}};
+  Problem pr{A, B, amplitude_groups(A, B), fixes, {}, {}, options.fix_floor_m};
   const auto m = static_cast<Eigen::Index>(fixes.size());
   Eigen::VectorXd y(3 * m);
   Eigen::MatrixXd H(3 * m, static_cast<Eigen::Index>(pr.groups.size()));

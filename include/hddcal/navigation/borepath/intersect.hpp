@@ -36,6 +36,10 @@ struct IntersectOptions {
   TieOn tie_on_a, tie_on_b;  ///< each bore's entry, in one frame (true N, E, TVD; m)
   /// A fix whose leave-one-out residual has a χ²(3) tail probability below this is left out.
   double outlier_probability = 1e-3;
+  /// A floor on every fix's σ, isotropic (m): what a fix's own covariance, from the coil field's
+  /// noise alone, leaves out (the coil's moment, the magnetometers' places, the housing's steel)
+  /// and at a few metres is larger than it: the tracker's σ there is tenths of a millimetre.
+  double fix_floor_m = 0.005;
   /// Throws ArgumentError for a tie-on not finite or a probability outside (0, 0.5).
   void validate() const;
 };
