@@ -1,7 +1,7 @@
 // hddcal intersect A.stations.csv B.stations.csv [--model MODEL.csv] [--model-b MODEL.csv]
 //                  (--reference REFERENCE.json | --site --date) --tie-on-a ... --tie-on-b ...
 //                  --ranging RANGING.csv -o A.PATH.csv --path-b B.PATH.csv --meeting MEETING.json
-//                  [--ranging-out VERDICTS.csv]
+//                  [--ranging-out VERDICTS.csv] [--report R.html]
 #include <fmt/format.h>
 
 #include "commands.hpp"
@@ -13,22 +13,49 @@
 #include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/navigation/borepath/intersect.hpp"
 #include "hddcal/output/intersect_report.hpp"
+#include "hddcal/navigation/borepath/bore_path.hpp"
 #include "hddcal/output/path_report.hpp"
+#include "hddcal/output/report.hpp"
 #include "site_option.hpp"
 
 namespace hddcal::cli {
 namespace {
 
 struct IntersectArgs {
-  std::string a, b, model, model_b, reference, ranging, out_a, out_b, meeting, ranging_out;
+  std::string a, b, model, model_b, reference, ranging, out_a, out_b, meeting, ranging_out, report;
   std::vector<double> tie_a, tie_b;
   SiteArgs site;
 };
 
+/// The page: each bore with its ellipses, then the meeting (both ends, the fixes, B − A's ellipse).
+std::string intersect_page(const std::vector<BoreStation>& a, const std::vector<BoreStation>& b, const Intersection& r,
+                           const std::vector<RangingFix>& fixes) {
+  ReportInput in;
+  in.title = "hddcal intersect: two bores meeting";
+  in.generated = generated_line("intersect");
+  in.path = report_path_data(a, r.a, "bore A (the unit's)");
+  in.path_b = report_path_data(b, r.b, "bore B (the coil's)");
+  ReportMeeting m;
+  constexpr double kLast_m = 60.0;  // each bore's stretch shown at the meeting
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (a[k].md_m >= a.back().md_m - kLast_m) m.a_N.push_back(r.a.position_N()[k]);
+  for (std::size_t k = 0; k < b.size(); ++k)
+    if (b[k].md_m >= b.back().md_m - kLast_m) m.b_N.push_back(r.b.position_N()[k]);
+  m.a_end_N = r.meeting.a_end_N, m.b_minus_a = r.meeting.b_minus_a, m.covariance = r.meeting.covariance;
+  m.a_azimuth_rad = a.back().azimuth_rad;
+  for (std::size_t f = 0; f < fixes.size(); ++f) {
+    m.coil_N.push_back(point_at_md(a, r.a.position_N(), fixes[f].md_a).position_N + fixes[f].rel_N);
+    m.used.push_back(r.fixes[f].used);
+  }
+  in.meeting = m;
+  return report_html(in);
+}
+
 ErrorModel model_of(const std::string& path) { return path.empty() ? builtin_rev5_model() : read_error_model(path); }
 
 int run_intersect(const IntersectArgs& x) {
-  check_outputs({x.a, x.b, x.model, x.model_b, x.reference, x.ranging}, {x.out_a, x.out_b, x.meeting, x.ranging_out});
+  check_outputs({x.a, x.b, x.model, x.model_b, x.reference, x.ranging},
+                {x.out_a, x.out_b, x.meeting, x.ranging_out, x.report});
   if (x.reference.empty() == !x.site.given())
     throw ArgumentError("give the site's reference: --reference REFERENCE.json, or --site and --date");
   set_current_input(x.a);
@@ -49,6 +76,7 @@ int run_intersect(const IntersectArgs& x) {
   std::vector<std::pair<std::filesystem::path, std::string>> files{
       {x.out_a, path_to_csv(a, r.a)}, {x.out_b, path_to_csv(b, r.b)}, {x.meeting, meeting_to_json(r, fixes)}};
   if (!x.ranging_out.empty()) files.emplace_back(x.ranging_out, ranging_verdicts_to_csv(fixes, r));
+  if (!x.report.empty()) files.emplace_back(x.report, intersect_page(a, b, r, fixes));
   write_outputs(files);
   const Meeting& m = r.meeting;
   const auto sd = [](const Eigen::Matrix3d& c) { return std::sqrt(std::max(0.0, c.trace())); };
@@ -86,6 +114,7 @@ Action add_intersect(CLI::App& app) {
   app.add_option("--path-b", a->out_b, "bore B's path (CSV)")->required();
   app.add_option("--meeting", a->meeting, "B − A with its covariance, in A's frame, and the steer (JSON)")->required();
   app.add_option("--ranging-out", a->ranging_out, "each ranging fix's verdict (CSV)");
+  app.add_option("--report", a->report, "the page (HTML): both bores with their ellipses, the meeting with B − A's ellipse");
   return [a]() { return run_intersect(*a); };
 }
 

@@ -460,6 +460,27 @@ std::string html_escape(std::string_view s) {
   return out;
 }
 
+json meeting_json(const ReportMeeting& m) {
+  const Eigen::Vector3d u(std::cos(m.a_azimuth_rad), std::sin(m.a_azimuth_rad), 0.0);
+  const auto point = [&](const Eigen::Vector3d& x) { return json{{"n", x.x()}, {"e", x.y()}, {"s", u.dot(x)}, {"v", x.z()}}; };
+  json j, a = json::array(), b = json::array(), coils = json::array();
+  for (const auto& x : m.a_N) a.push_back(point(x));
+  for (const auto& x : m.b_N) b.push_back(point(x));
+  for (std::size_t f = 0; f < m.coil_N.size(); ++f) {
+    json c = point(m.coil_N[f]);
+    c["used"] = f < m.used.size() ? static_cast<bool>(m.used[f]) : true;
+    coils.push_back(c);
+  }
+  const Eigen::Vector3d b_end = m.a_end_N + m.b_minus_a;
+  Eigen::Matrix<double, 2, 3> J;
+  J << u.transpose(), 0, 0, 1;
+  j["a"] = a, j["b"] = b, j["coils"] = coils, j["b_end"] = point(b_end);
+  j["plan_ellipse"] = plan_ellipse(b_end, m.covariance);
+  j["section_ellipse"] = ellipse_polygon(Eigen::Vector2d(u.dot(b_end), b_end.z()), J * m.covariance * J.transpose(), 48);
+  j["section_azimuth_deg"] = std::fmod(rad2deg(m.a_azimuth_rad) + 360.0, 360.0);
+  return j;
+}
+
 }  // namespace
 
 std::string report_html(const ReportInput& in) {
@@ -482,6 +503,8 @@ std::string report_html(const ReportInput& in) {
   if (in.tracking) data["tracking"] = tracking_json(*in.tracking);
   if (in.path) data["path"] = path_json(*in.path);
   if (in.path && in.lead_with_path) data["lead"] = "path";
+  if (in.path_b) data["path_b"] = path_json(*in.path_b);
+  if (in.meeting) data["meeting"] = meeting_json(*in.meeting);
   if (in.run) data["run"] = run_json(*in.run);
 
   std::string page;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The HTML reports of calibrate, report, track, path, survey, job and demo, opened in headless Chromium
+# The HTML reports of calibrate, report, track, path, survey, job, intersect and demo, opened in headless Chromium
 # (tests/report/check_report.py); screenshots kept in ARTIFACTS. Also: a report that cannot
 # be written leaves no output at all.
 set -u
@@ -89,6 +89,17 @@ if grep -q '"name":"pole behind"' "$tmp/run.html"; then ok "the run's page carri
 run_check "$tmp/job-out/report.html" 22 "$artifacts/report-job.png"
 if grep -q '"lead":"path"' "$tmp/job-out/report.html" && grep -q '"right95":' "$tmp/job-out/report.html" && grep -q '"daz":' "$tmp/job-out/report.html"; then
   ok "the job's page leads with the path's bands and carries the azimuth correction"; else bad "the job's page without its driller's view"; fi
+
+# Two bores meeting (intersect --report): each bore's left/right and up/down bands, plan view and
+# section (2 × 4), then the meeting in plan and section (2): 10; a fix left out drawn apart.
+tie=$("$hddcal" simulate --intersect "$tmp/ix" --seed 7 --length 1100 --gap 9 --bad-fix 1,1.5 | grep -o -- '--tie-on-a [^ ]* --tie-on-b [^;]*')
+# shellcheck disable=SC2086
+"$hddcal" intersect "$tmp/ix.a.stations.csv" "$tmp/ix.b.stations.csv" --model "$tmp/ix.model.csv" \
+  --reference "$tmp/ix.reference.json" $tie --ranging "$tmp/ix.ranging.csv" -o "$tmp/ix.a.csv" --path-b "$tmp/ix.b.csv" \
+  --meeting "$tmp/ix.json" --report "$tmp/intersect.html" >/dev/null && ok "intersect --report" || bad "intersect --report"
+run_check "$tmp/intersect.html" 10 "$artifacts/report-intersect.png"
+if grep -q '"meeting":{' "$tmp/intersect.html" && grep -q '"used":false' "$tmp/intersect.html"; then
+  ok "the meeting and the fix left out in the report"; else bad "report without the meeting or the fix left out"; fi
 
 # All or none: an unwritable report leaves no calibration either.
 "$hddcal" calibrate "$proc" -o "$tmp/none.json" --report "$tmp/no/such/dir/r.html" -q 2>"$tmp/err"

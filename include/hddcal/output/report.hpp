@@ -75,6 +75,18 @@ struct ReportRun {
   std::vector<double> md_m;        ///< per station; empty: their index
 };
 
+/// Two bores meeting: both bores' last stations (fused) near the meeting, where the fixes put
+/// B's coil from A, and B − A's 95 % ellipse about A's end.
+struct ReportMeeting {
+  std::vector<Eigen::Vector3d> a_N, b_N;           ///< each bore's stations over its last 60 m (m, N)
+  Eigen::Vector3d a_end_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b_minus_a = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  std::vector<Eigen::Vector3d> coil_N;             ///< per fix: A's point + the fix's vector
+  std::vector<bool> used;
+  double a_azimuth_rad = 0.0;                      ///< A's last azimuth: the section's
+};
+
 struct ReportInput {
   std::string title = "hddcal calibration report";
   std::string generated;  ///< a line on how the page was made (command, date)
@@ -88,6 +100,9 @@ struct ReportInput {
   std::optional<ReportTracking> tracking;
   std::optional<ReportPath> path;
   std::optional<ReportRun> run;
+  /// A second bore (two bores meeting) and the meeting itself.
+  std::optional<ReportPath> path_b;
+  std::optional<ReportMeeting> meeting;
   /// The path first, before the calibration (a job's page: what the driller reads first).
   bool lead_with_path = false;
   /// A step is marked as an outlier when its whitened residual norm exceeds this (σ units).

@@ -342,6 +342,28 @@
       "95 % ellipses of the position in the section's plane.", merge(legend, { scales: { y: { reverse: true } } }));
   }
 
+  // Two bores meeting: both ends in plan and section, where the fixes put B's coil from A, and
+  // B's end as the fused B − A puts it with its 95 % ellipse.
+  function meeting(m) {
+    root.append(el("h2", {}, "The meeting"));
+    const grid = el("div", { class: "grid" });
+    root.append(grid);
+    for (const [title, x, y, xt, yt, ring, extra] of [
+      ["Plan view at the meeting", "e", "n", "east (m)", "north (m)", m.plan_ellipse, {}],
+      [`Section at the meeting (azimuth ${fmt(m.section_azimuth_deg, 1)}°)`, "s", "v", "along A's last azimuth (m)", "true vertical depth (m, down)", m.section_ellipse, { scales: { y: { reverse: true } } }]]) {
+      const sets = [
+        { label: "bore A (fused)", points: m.a.map((p) => ({ x: p[x], y: p[y] })), line: true, color: COLORS[0], markers: true, radius: 2 },
+        { label: "bore B (fused)", points: m.b.map((p) => ({ x: p[x], y: p[y] })), line: true, color: COLORS[1], markers: true, radius: 2 },
+        { label: "B's coil by the fixes used", points: m.coils.filter((c) => c.used).map((c) => ({ x: c[x], y: c[y] })), color: COLORS[2], radius: 3 },
+        { label: "B's end from A, 95 % ellipse", points: ring.map((q) => ({ x: q[0], y: q[1] })), line: true, color: COLORS[3] },
+        { label: "B's end from A", points: [{ x: m.b_end[x], y: m.b_end[y] }], color: COLORS[3], radius: 4, style: "crossRot" },
+      ];
+      const out = m.coils.filter((c) => !c.used);
+      if (out.length) sets.push({ label: "fixes left out", points: out.map((c) => ({ x: c[x], y: c[y] })), color: "#c00", radius: 4 });
+      chart(grid, title, xt, yt, sets, "Each bore's last 60 m; the ellipse of B − A placed at A's end.", extra);
+    }
+  }
+
   function surveyRun(r) {
     root.append(el("h2", {}, "Survey run: " + r.title + " (interference " + r.mode + ")"));
     const grid = el("div", { class: "grid" });
@@ -399,6 +421,8 @@
     if (data.residuals) residuals(data.residuals);
     if (data.tracking) tracking(data.tracking);
     if (data.path && data.lead !== "path") borePath(data.path);
+    if (data.path_b) borePath(data.path_b);
+    if (data.meeting) meeting(data.meeting);
     if (data.run) surveyRun(data.run);
     for (const c of charts) {
       c.chart.update("none");
