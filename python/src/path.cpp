@@ -99,41 +99,45 @@ py::dict meeting_dict(const Meeting& m) {
   return d;
 }
 
+/// intersect(): the bores read, conditioned on the ranging fixes, as dicts.
+py::dict intersect_dict(const py::object& stations_a, const py::object& stations_b, const py::object& model,
+                        const py::object& reference, const py::object& model_b, const std::vector<double>& tie_on_a,
+                        const std::vector<double>& tie_on_b, const py::object& ranging) {
+  const SiteReference ref = reference_of(reference);
+  StationUnits ua, ub;
+  const std::vector<BoreStation> a = bore_stations_of(stations_a, ref, ua, "stations_a");
+  const std::vector<BoreStation> b = bore_stations_of(stations_b, ref, ub, "stations_b");
+  const ErrorModel ma = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
+  const ErrorModel mb = model_b.is_none() ? ma : read_error_model(path_of(model_b));
+  IntersectOptions o;
+  o.uncertainty_a = options_for(ma), o.uncertainty_b = options_for(mb);
+  o.tie_on_a = tie_on_from(tie_on_a, ua, "tie_on_a");
+  o.tie_on_b = tie_on_from(tie_on_b, ub, "tie_on_b");
+  const std::vector<RangingFix> fixes = read_ranging_fixes(path_of(ranging), ua, ub);
+  Intersection r;
+  {
+    py::gil_scoped_release nogil;
+    r = intersect_bores(a, ma, b, mb, ref, o, fixes);
+  }
+  py::dict d;
+  d["a"] = path_dict(a, r.a, {}), d["b"] = path_dict(b, r.b, {});
+  d["meeting"] = meeting_dict(r.meeting);
+  std::vector<double> md_a, normalised;
+  py::list used;
+  for (std::size_t f = 0; f < fixes.size(); ++f) {
+    md_a.push_back(fixes[f].md_a), normalised.push_back(r.fixes[f].normalised);
+    used.append(py::bool_(r.fixes[f].used));
+  }
+  py::dict fx;
+  fx["md_a"] = to_array(md_a), fx["normalised_residual"] = to_array(normalised), fx["used"] = used;
+  d["fixes"] = fx;
+  return d;
+}
+
 }  // namespace
 
 void bind_intersect(py::module_& m) {
-  m.def("intersect", [](const py::object& stations_a, const py::object& stations_b, const py::object& model,
-                        const py::object& reference, const py::object& model_b, const std::vector<double>& tie_on_a,
-                        const std::vector<double>& tie_on_b, const py::object& ranging) {
-        const SiteReference ref = reference_of(reference);
-        StationUnits ua, ub;
-        const std::vector<BoreStation> a = bore_stations_of(stations_a, ref, ua, "stations_a");
-        const std::vector<BoreStation> b = bore_stations_of(stations_b, ref, ub, "stations_b");
-        const ErrorModel ma = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
-        const ErrorModel mb = model_b.is_none() ? ma : read_error_model(path_of(model_b));
-        IntersectOptions o;
-        o.uncertainty_a = options_for(ma), o.uncertainty_b = options_for(mb);
-        o.tie_on_a = tie_on_from(tie_on_a, ua, "tie_on_a");
-        o.tie_on_b = tie_on_from(tie_on_b, ub, "tie_on_b");
-        const std::vector<RangingFix> fixes = read_ranging_fixes(path_of(ranging), ua, ub);
-        Intersection r;
-        {
-          py::gil_scoped_release nogil;
-          r = intersect_bores(a, ma, b, mb, ref, o, fixes);
-        }
-        py::dict d;
-        d["a"] = path_dict(a, r.a, {}), d["b"] = path_dict(b, r.b, {});
-        d["meeting"] = meeting_dict(r.meeting);
-        std::vector<double> md_a, normalised;
-        py::list used;
-        for (std::size_t f = 0; f < fixes.size(); ++f) {
-          md_a.push_back(fixes[f].md_a), normalised.push_back(r.fixes[f].normalised);
-          used.append(py::bool_(r.fixes[f].used));
-        }
-        py::dict fx;
-        fx["md_a"] = to_array(md_a), fx["normalised_residual"] = to_array(normalised), fx["used"] = used;
-        d["fixes"] = fx;
-        return d; },
+  m.def("intersect", &intersect_dict,
         py::arg("stations_a"), py::arg("stations_b"), py::arg("model") = py::none(), py::arg("reference") = py::none(),
         py::kw_only(), py::arg("model_b") = py::none(), py::arg("tie_on_a"), py::arg("tie_on_b"), py::arg("ranging"),
         R"doc(Two drill heads meeting (docs/intersect.md), the same call as `hddcal intersect`: both
