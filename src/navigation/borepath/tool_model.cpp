@@ -77,6 +77,24 @@ std::optional<ErrorTerm> noise_twin(const ErrorTerm& term, double acc_noise_si, 
   return n;
 }
 
+/// A term the unit's own model sets: its code, whether it applies, its magnitude (SI) and whence.
+struct Rule {
+  const char* code;
+  bool applies;
+  double si;
+  std::string from;
+};
+
+/// The declination's terms where the reference gives its σ: DEC-U takes it, the other global
+/// declination terms (which it holds) 0.
+std::vector<Rule> declination_rules(const ToolModelOptions& options) {
+  const bool given = options.declination_sigma_rad.has_value();
+  std::vector<Rule> out{{"DEC-U", given, options.declination_sigma_rad.value_or(0.0), "the reference's declination σ"}};
+  for (const char* code : {"DEC-OS", "DEC-OH", "DEC-OI", "DBH-U", "DBH-OS", "DBH-OH", "DBH-OI"})
+    out.push_back({code, given, 0.0, "in the reference's declination σ"});
+  return out;
+}
+
 }  // namespace
 
 void ToolModelOptions::validate() const {
@@ -100,14 +118,8 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
   const SensorSigma a = sigma_of(*acc), m = mean_of(mags);
   mag_noise = std::sqrt(mag_noise) / static_cast<double>(mags.size());
   const double tilt = rms2(a.tilt, m.tilt);
-  const bool declination = options.declination_sigma_rad.has_value();
-  struct Rule {
-    const char* code;
-    bool applies;
-    double si;  // the own magnitude in SI
-    std::string from;
-  };
-  const std::vector<Rule> rules{
+  std::vector<Rule> rules = declination_rules(options);
+  rules.insert(rules.end(), {
       {"ABZ", true, a.bias_z * kMilliG, "acc offset x σ"},
       {"ABXY-TI1S", true, a.bias_xy * kMilliG, "acc offset y,z RMS σ"},
       {"ABXY-TI2S", true, a.bias_xy * kMilliG, "acc offset y,z RMS σ"},
@@ -130,15 +142,7 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
       {"XYM4E", true, tilt, "acc and mean mag axis tilt RMS σ"},
       {"AMIL", options.axial_interference_nT.has_value(), options.axial_interference_nT.value_or(0.0),
        "the run's interference estimate: σ of the mean mag's axial field"},
-      {"DEC-U", declination, options.declination_sigma_rad.value_or(0.0), "the reference's declination σ"},
-      {"DEC-OS", declination, 0.0, "in the reference's declination σ"},
-      {"DEC-OH", declination, 0.0, "in the reference's declination σ"},
-      {"DEC-OI", declination, 0.0, "in the reference's declination σ"},
-      {"DBH-U", declination, 0.0, "in the reference's declination σ"},
-      {"DBH-OS", declination, 0.0, "in the reference's declination σ"},
-      {"DBH-OH", declination, 0.0, "in the reference's declination σ"},
-      {"DBH-OI", declination, 0.0, "in the reference's declination σ"},
-  };
+  });
   ToolModel out;
   out.model = base;
   out.model.info.name = (base.info.name.empty() ? std::string("base model") : base.info.name) + ", sensor terms from hddcal";
