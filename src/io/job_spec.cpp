@@ -80,6 +80,7 @@ struct JobReader {
     if (!(out.position_N.cwiseAbs().maxCoeff() <= kMaxPosition_m))
       throw in.error(at + ".position_m", fmt::format("beyond {:g} km of the tie-on", kMaxPosition_m / 1e3));
     out.position_sigma_m = in.optional_number_in(c, at, "position_sigma_m", 0, 1e3, "m", 0.0).value();
+    out.frequency_hz = in.optional_number_in(c, at, "coil_frequency_hz", 0.01, 1000, "Hz");
     out.moment_N = in.vector<3>(in.member(c, at, "moment_Am2"), at + ".moment_Am2");
     const double m = out.moment_N.norm();
     if (!(m > 0 && m <= kMaxMoment_Am2))
@@ -181,9 +182,12 @@ std::string job_spec_to_json(const JobSpec& job, const std::filesystem::path& fo
   j["model"] = file(job.model);
   j["plan"] = file(job.plan);
   nlohmann::ordered_json coils = nlohmann::ordered_json::array();
-  for (const auto& c : job.coils)
-    coils.push_back({{"log", file(c.log)}, {"md_m", c.md_m}, {"position_m", vec(c.position_N)},
-                     {"position_sigma_m", c.position_sigma_m}, {"moment_Am2", vec(c.moment_N)}});
+  for (const auto& c : job.coils) {
+    nlohmann::ordered_json x = {{"log", file(c.log)}, {"md_m", c.md_m}, {"position_m", vec(c.position_N)},
+                                {"position_sigma_m", c.position_sigma_m}, {"moment_Am2", vec(c.moment_N)}};
+    if (c.frequency_hz) x["coil_frequency_hz"] = *c.frequency_hz;
+    coils.push_back(x);
+  }
   j["coils"] = coils;
   return j.dump(2) + "\n";
 }

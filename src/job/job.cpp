@@ -174,6 +174,9 @@ void check_coil_station(const JobCoil& coil, const TrackRun& run, const JobResul
                                  r.stations[i].md_text, az, inc, lim_az, lim_inc));
 }
 
+/// A window longer than any log (s): a log without an epoch column is one epoch.
+constexpr double kWholeLog_s = 1e9;
+
 /// Step 4: one coil located from its log, turned to true north, as a fix.
 JobCoilOutcome locate_job_coil(const JobCoil& coil, const JobOptions& o, const JobResult& r) {
   const double dec = r.reference.declination_rad;
@@ -195,6 +198,10 @@ JobCoilOutcome locate_job_coil(const JobCoil& coil, const JobOptions& o, const J
         for (std::size_t k = 0; k < bha.magnetometers.size(); ++k)
           if (bha.magnetometers[k] == t.name) to.tracking.mag_positions_H.emplace_back(bha.positions_m[k], 0.0, 0.0);
   }
+  if (coil.frequency_hz) to.demodulation.coil_frequency_hz = *coil.frequency_hz;
+  // The unit stands still at its station for the whole log: without an epoch column the log is
+  // one epoch.
+  to.window_s = kWholeLog_s;
   JobCoilOutcome out;
   out.run = track_log(coil.log, &r.calibration, to, o.read);
   require_unit(r.calibration, calibration_source(r.job), out.run.triads, coil.log);

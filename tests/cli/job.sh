@@ -40,6 +40,17 @@ survey = math.hypot(float(r["survey_north_m"]) - t["north_m"], float(r["survey_e
 print(f"exit: fused {fused:.3f} m, survey alone {survey:.2f} m")
 assert fused < 0.15 and survey > 5 * fused, (fused, survey)
 PY
+# Coil logs without their epoch column: each log one epoch (the unit still at its station).
+cp -r j jne
+for f in jne/coil-*.tracklog.csv; do /usr/bin/python3 - "$f" <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+i = rows[0].index("epoch")
+csv.writer(open(sys.argv[1], "w", newline="")).writerows([r[:i] + r[i + 1:] for r in rows])
+PY
+done
+"$bin" job jne/job.json -o outne -q
+check "logs without an epoch column: every fix used" grep -q "; 6 of 6 fixes used" outne/job.log
 # Inputs that disagree: one line naming the file, no OUT_DIR.
 "$bin" simulate --job k --seed 22 --job-poles 1 > /dev/null
 /usr/bin/python3 - j/job.json out/calibration.json <<'PY'

@@ -22,6 +22,8 @@ struct JobCoil {
   double position_sigma_m = 0.0;  ///< its 1σ per axis (m)
   /// Its moment while the current is positive, in true north, east, down (A·m²).
   Eigen::Vector3d moment_N = Eigen::Vector3d::Zero();
+  /// Its square wave's frequency (Hz, key `coil_frequency_hz`); unset: the tracker's default.
+  std::optional<double> frequency_hz;
 };
 
 /// The site of a job, for the reference field of the WMM2025 (instead of a REFERENCE.json).
