@@ -19,6 +19,7 @@ add_executable(hddcal_tests
   navigation/borepath/test_path_pipeline.cpp
   navigation/borepath/test_path_fusion.cpp
   navigation/borepath/test_intersect.cpp
+  navigation/borepath/test_separation.cpp
   navigation/test_horizontal_ellipse.cpp
   navigation/survey/test_interference.cpp
   navigation/survey/test_geomagnetic_model.cpp

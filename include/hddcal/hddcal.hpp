@@ -48,6 +48,7 @@
 #include "hddcal/navigation/borepath/bore_path.hpp"
 #include "hddcal/navigation/borepath/intersect.hpp"
 #include "hddcal/navigation/borepath/path_pipeline.hpp"
+#include "hddcal/navigation/borepath/separation.hpp"
 #include "hddcal/navigation/borepath/path_fusion.hpp"
 #include "hddcal/navigation/borepath/path_uncertainty.hpp"
 #include "hddcal/navigation/borepath/tool_model.hpp"

@@ -87,11 +87,11 @@ PathPoint point_at_md(const std::vector<BoreStation>& s, const std::vector<Eigen
   return out;
 }
 
-PlanDeviation deviation_from_plan(const std::vector<BoreStation>& plan, const std::vector<Eigen::Vector3d>& pp,
-                                  const Eigen::Vector3d& x, const Eigen::Matrix3d& cov) {
-  if (plan.size() < 2 || plan.size() != pp.size()) throw ArgumentError("deviation_from_plan: a plan of two stations or more");
-  // The closest plan point: the best of a sampling of every course, then a golden-section
-  // search in the samples around it (the distance is unimodal within a course's arc).
+PathPoint closest_point(const std::vector<BoreStation>& plan, const std::vector<Eigen::Vector3d>& pp,
+                        const Eigen::Vector3d& x) {
+  if (plan.size() < 2 || plan.size() != pp.size()) throw ArgumentError("closest_point: a path of two stations or more");
+  // The best of a sampling of every course, then a golden-section search in the samples around
+  // it (the distance is unimodal within a course's arc).
   constexpr int kSamples = 16;
   double best_md = plan.front().md_m, best = std::numeric_limits<double>::infinity();
   for (std::size_t k = 1; k < plan.size(); ++k)
@@ -113,8 +113,14 @@ PlanDeviation deviation_from_plan(const std::vector<BoreStation>& plan, const st
     if (fc < fd) b = d, d = c, fd = fc, c = b - g * (b - a), fc = dist(c);
     else a = c, c = d, fc = fd, d = a + g * (b - a), fd = dist(d);
   }
-  const double md = dist(0.5 * (a + b)) < best ? 0.5 * (a + b) : best_md;
-  const PathPoint q = point_at_md(plan, pp, md);
+  return point_at_md(plan, pp, dist(0.5 * (a + b)) < best ? 0.5 * (a + b) : best_md);
+}
+
+PlanDeviation deviation_from_plan(const std::vector<BoreStation>& plan, const std::vector<Eigen::Vector3d>& pp,
+                                  const Eigen::Vector3d& x, const Eigen::Matrix3d& cov) {
+  if (plan.size() < 2 || plan.size() != pp.size()) throw ArgumentError("deviation_from_plan: a plan of two stations or more");
+  const PathPoint q = closest_point(plan, pp, x);
+  const double md = q.md_m;
   // The plan's frame at q: its tangent, and high side and right from the tangent's angles.
   const double inc = std::acos(std::clamp(q.tangent_N.z(), -1.0, 1.0));
   const double az = std::atan2(q.tangent_N.y(), q.tangent_N.x());

@@ -35,6 +35,11 @@ struct PathPoint {
 PathPoint point_at_md(const std::vector<BoreStation>& stations, const std::vector<Eigen::Vector3d>& positions_N,
                       double md_m);
 
+/// The point of the path through `stations` (positions from minimum_curvature) closest to `x`
+/// (m, N): the best of 16 samples of every course's arc, refined by a golden-section search.
+PathPoint closest_point(const std::vector<BoreStation>& stations, const std::vector<Eigen::Vector3d>& positions_N,
+                        const Eigen::Vector3d& x_N);
+
 /// A station's offset from a designed path, in the plan's frame at the closest plan point.
 struct PlanDeviation {
   double plan_md_m = 0.0;  ///< measured depth of the closest point of the plan

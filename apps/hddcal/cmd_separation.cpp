@@ -1,0 +1,85 @@
+// hddcal separation REFERENCE.stations.csv OFFSET.stations.csv [--model MODEL.csv] [--model-offset MODEL.csv]
+//                   (--reference REFERENCE.json | --site --date) --tie-on ... --tie-on-offset ...
+//                   [--radius M] [--radius-offset M] [--k 3.5] [--surface-margin 0.3] [--sigma-pa 0.5] -o SEPARATION.csv
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "commands.hpp"
+#include "format.hpp"
+#include "hddcal/core/errors.hpp"
+#include "hddcal/io/bore_stations_csv.hpp"
+#include "hddcal/io/error_model_reader.hpp"
+#include "hddcal/io/site_reference_json.hpp"
+#include "hddcal/navigation/borepath/separation.hpp"
+#include "site_option.hpp"
+
+namespace hddcal::cli {
+namespace {
+
+struct SeparationArgs {
+  std::string ref, off, model, model_offset, reference, output;
+  std::vector<double> tie, tie_offset;
+  SiteArgs site;
+  SeparationOptions o;
+};
+
+/// One well's path from its tie-on under its model.
+BorePath well_path(const std::vector<BoreStation>& st, const ErrorModel& model, const SiteReference& ref,
+                   const std::vector<double>& tie, const StationUnits& units, const char* what) {
+  BorePathOptions o;
+  o.uncertainty = options_for(model);
+  o.uncertainty.per_source = false;
+  o.tie_on = tie_on_from(tie, units, what);
+  return compute_bore_path(st, model, ref, o);
+}
+
+int run_separation(const SeparationArgs& x) {
+  check_outputs({x.ref, x.off, x.model, x.model_offset, x.reference}, {x.output});
+  if (x.reference.empty() == !x.site.given())
+    throw ArgumentError("give the site's reference: --reference REFERENCE.json, or --site and --date");
+  const SiteReference ref = x.site.given() ? site_reference_of(x.site) : read_site_reference(x.reference);
+  StationUnits ur, uo;
+  set_current_input(x.ref);
+  const std::vector<BoreStation> rs = read_bore_stations(x.ref, ref, &ur);
+  set_current_input(x.off);
+  const std::vector<BoreStation> os = read_bore_stations(x.off, ref, &uo);
+  const ErrorModel mr = x.model.empty() ? builtin_rev5_model() : read_error_model(x.model);
+  const ErrorModel mo = x.model_offset.empty() ? mr : read_error_model(x.model_offset);
+  const BorePath pr = well_path(rs, mr, ref, x.tie, ur, "--tie-on"), po = well_path(os, mo, ref, x.tie_offset, uo, "--tie-on-offset");
+  const std::vector<SeparationRow> rows = separation(rs, pr, os, po, x.o);
+  std::string csv = "md,offset_md,distance_m,sigma_s_m,separation_factor\n";
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    csv += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f}\n", rs[k].md_text, rows[k].offset_md_m, rows[k].distance_m,
+                       rows[k].sigma_s_m, rows[k].separation_factor);
+  write_outputs({{x.output, csv}});
+  const auto worst = std::min_element(rows.begin(), rows.end(), [](const SeparationRow& a, const SeparationRow& b) {
+    return a.separation_factor < b.separation_factor;
+  });
+  fmt::print("least separation factor {:.3f} at md {:g} m (the offset's md {:.2f} m, {:.2f} m apart, σ_S {:.3f} m)\n",
+             worst->separation_factor, worst->md_m, worst->offset_md_m, worst->distance_m, worst->sigma_s_m);
+  return kExitOk;
+}
+
+}  // namespace
+
+Action add_separation(CLI::App& app) {
+  auto a = std::make_shared<SeparationArgs>();
+  app.add_option("reference-stations", a->ref, "the reference well's stations (the bore drilled), as path takes them")->required();
+  app.add_option("offset-stations", a->off, "the offset well's stations (the existing line)")->required();
+  app.add_option("--model", a->model, "error model (OWSG CSV); default: the ISCWSA MWD Rev5 model built in");
+  app.add_option("--model-offset", a->model_offset, "the offset well's error model (default: --model)");
+  app.add_option("--reference", a->reference, "site reference data (JSON); or --site and --date");
+  add_site_options(app, a->site, false);
+  app.add_option("--tie-on", a->tie, "the reference well's tie-on: MD,INC,AZ,NORTH,EAST,TVD")->delimiter(',')->expected(6)->required();
+  app.add_option("--tie-on-offset", a->tie_offset, "the offset well's tie-on in the same frame")->delimiter(',')->expected(6)->required();
+  app.add_option("--radius", a->o.radius_reference_m, "the reference hole's radius, m")->capture_default_str()->check(non_negative());
+  app.add_option("--radius-offset", a->o.radius_offset_m, "the offset's radius, m")->capture_default_str()->check(non_negative());
+  app.add_option("--k", a->o.k, "the rule's σ multiple")->capture_default_str()->check(positive());
+  app.add_option("--surface-margin", a->o.surface_margin_m, "S_m, m")->capture_default_str()->check(non_negative());
+  app.add_option("--sigma-pa", a->o.sigma_pa_m, "project-ahead σ, m")->capture_default_str()->check(non_negative());
+  app.add_option("-o,--output", a->output, "per reference station: md, offset_md, distance_m, sigma_s_m, separation_factor (CSV)")->required();
+  return [a]() { return run_separation(*a); };
+}
+
+}  // namespace hddcal::cli

@@ -1,0 +1,45 @@
+// The separation of two wells (docs/intersect.md, "Separation of two wells"): how far a bore
+// stays from an existing line (a pipeline, a cable duct, an earlier bore) given both positions'
+// uncertainty, by ISCWSA's separation factor (the ISCWSA Collision Avoidance rule):
+//
+//   SF = (D − R_r − R_o − S_m) / (k √(σ_S² + σ_pa²)),   σ_S = √(uᵀ C_r u + uᵀ C_o u)
+//
+// with D the centre-to-centre distance from a reference station to the offset well's closest
+// point, u its unit vector, C_r and C_o the two positions' covariances (the offset's
+// interpolated at its closest point), R the hole radii, S_m the surface margin, σ_pa the
+// project-ahead uncertainty and k the rule's multiple.
+#pragma once
+
+#include <vector>
+
+#include "hddcal/core/error_model.hpp"
+#include "hddcal/navigation/borepath/path_pipeline.hpp"
+
+namespace hddcal {
+
+struct SeparationOptions {
+  double k = 3.5;            ///< the σ multiple
+  double surface_margin_m = 0.3;
+  double sigma_pa_m = 0.5;   ///< project-ahead uncertainty (m)
+  double radius_reference_m = 0.0, radius_offset_m = 0.0;  ///< hole radii (m)
+  /// Throws ArgumentError for a k not > 0 or a length not finite and ≥ 0.
+  void validate() const;
+};
+
+/// One reference station against the offset well.
+struct SeparationRow {
+  double md_m = 0.0;         ///< the reference station's md (m)
+  double offset_md_m = 0.0;  ///< the offset's closest point (m)
+  double distance_m = 0.0;   ///< centre to centre
+  double sigma_s_m = 0.0;    ///< both positions' σ along the centre-to-centre line
+  double separation_factor = 0.0;
+};
+
+/// Every reference station against the offset's closest point (on its minimum-curvature arc;
+/// its covariance interpolated linearly in md between its stations). Both paths as
+/// compute_bore_path made them (`stations` the ones they were made from).
+std::vector<SeparationRow> separation(const std::vector<BoreStation>& reference_stations, const BorePath& reference,
+                                      const std::vector<BoreStation>& offset_stations, const BorePath& offset,
+                                      const SeparationOptions& options);
+
+}  // namespace hddcal

@@ -1,0 +1,48 @@
+#include "hddcal/navigation/borepath/separation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hddcal/core/errors.hpp"
+#include "hddcal/navigation/borepath/bore_path.hpp"
+
+namespace hddcal {
+
+void SeparationOptions::validate() const {
+  if (!(k > 0 && std::isfinite(k))) throw ArgumentError("separation: k must be > 0");
+  for (double v : {surface_margin_m, sigma_pa_m, radius_reference_m, radius_offset_m})
+    if (!(v >= 0 && std::isfinite(v))) throw ArgumentError("separation: a margin, σ or radius must be finite and ≥ 0");
+}
+
+std::vector<SeparationRow> separation(const std::vector<BoreStation>& rs, const BorePath& r,
+                                      const std::vector<BoreStation>& os, const BorePath& o,
+                                      const SeparationOptions& options) {
+  options.validate();
+  const auto& rp = r.survey.position_N;
+  const auto& op = o.survey.position_N;
+  if (rs.size() != rp.size() || os.size() != op.size() || os.size() < 2)
+    throw ArgumentError("separation: each path with one position per station, the offset of two stations or more");
+  std::vector<SeparationRow> out;
+  for (std::size_t k = 0; k < rs.size(); ++k) {
+    const PathPoint q = closest_point(os, op, rp[k]);
+    // The offset's covariance at q: linear in md between its neighbouring stations.
+    const auto it = std::lower_bound(os.begin(), os.end(), q.md_m, [](const BoreStation& s, double m) { return s.md_m < m; });
+    const std::size_t j1 = std::min<std::size_t>(static_cast<std::size_t>(it - os.begin()), os.size() - 1);
+    const std::size_t j0 = j1 > 0 ? j1 - 1 : 0;
+    const double span = os[j1].md_m - os[j0].md_m, w = span > 0 ? std::clamp((q.md_m - os[j0].md_m) / span, 0.0, 1.0) : 1.0;
+    const Eigen::Matrix3d Co = (1 - w) * o.survey.covariance_N[j0] + w * o.survey.covariance_N[j1];
+    const Eigen::Vector3d d = q.position_N - rp[k];
+    SeparationRow row;
+    row.md_m = rs[k].md_m;
+    row.offset_md_m = q.md_m;
+    row.distance_m = d.norm();
+    const Eigen::Vector3d u = row.distance_m > 0 ? Eigen::Vector3d(d / row.distance_m) : Eigen::Vector3d::UnitZ();
+    row.sigma_s_m = std::sqrt(std::max(0.0, u.dot(r.survey.covariance_N[k] * u) + u.dot(Co * u)));
+    row.separation_factor = (row.distance_m - options.radius_reference_m - options.radius_offset_m - options.surface_margin_m) /
+                            (options.k * std::hypot(row.sigma_s_m, options.sigma_pa_m));
+    out.push_back(row);
+  }
+  return out;
+}
+
+}  // namespace hddcal
