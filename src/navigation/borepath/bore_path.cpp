@@ -87,6 +87,17 @@ PathPoint point_at_md(const std::vector<BoreStation>& s, const std::vector<Eigen
   return out;
 }
 
+MdBracket md_bracket(const std::vector<BoreStation>& st, double md) {
+  if (st.empty()) throw ArgumentError("md_bracket: no stations");
+  MdBracket b;
+  const auto it = std::lower_bound(st.begin(), st.end(), md, [](const BoreStation& s, double m) { return s.md_m < m; });
+  b.k1 = std::min<std::size_t>(static_cast<std::size_t>(it - st.begin()), st.size() - 1);
+  b.k0 = b.k1 > 0 ? b.k1 - 1 : 0;
+  const double span = st[b.k1].md_m - st[b.k0].md_m;
+  b.w = span > 0 ? std::clamp((md - st[b.k0].md_m) / span, 0.0, 1.0) : 1.0;
+  return b;
+}
+
 PathPoint closest_point(const std::vector<BoreStation>& plan, const std::vector<Eigen::Vector3d>& pp,
                         const Eigen::Vector3d& x) {
   if (plan.size() < 2 || plan.size() != pp.size()) throw ArgumentError("closest_point: a path of two stations or more");

@@ -102,11 +102,8 @@ Point point_on(const BoreModel& b, double md, const char* what, const RangingFix
     throw ArgumentError(fmt::format("{} line {}: {} {:g} m lies outside the bore ({:g}–{:g} m)", f.source, f.line, what,
                                     md, st.front().md_m, st.back().md_m));
   Point p;
-  const auto it = std::lower_bound(st.begin(), st.end(), md, [](const BoreStation& s, double m) { return s.md_m < m; });
-  p.k1 = std::min<std::size_t>(static_cast<std::size_t>(it - st.begin()), st.size() - 1);
-  p.k0 = p.k1 > 0 ? p.k1 - 1 : 0;
-  const double span = st[p.k1].md_m - st[p.k0].md_m;
-  p.w = span > 0 ? std::clamp((md - st[p.k0].md_m) / span, 0.0, 1.0) : 1.0;
+  const MdBracket m = md_bracket(st, md);
+  p.k0 = m.k0, p.k1 = m.k1, p.w = m.w;
   p.position_N = point_at_md(st, b.survey.position_N, md).position_N;
   return p;
 }

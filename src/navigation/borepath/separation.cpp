@@ -26,11 +26,8 @@ std::vector<SeparationRow> separation(const std::vector<BoreStation>& rs, const 
   for (std::size_t k = 0; k < rs.size(); ++k) {
     const PathPoint q = closest_point(os, op, rp[k]);
     // The offset's covariance at q: linear in md between its neighbouring stations.
-    const auto it = std::lower_bound(os.begin(), os.end(), q.md_m, [](const BoreStation& s, double m) { return s.md_m < m; });
-    const std::size_t j1 = std::min<std::size_t>(static_cast<std::size_t>(it - os.begin()), os.size() - 1);
-    const std::size_t j0 = j1 > 0 ? j1 - 1 : 0;
-    const double span = os[j1].md_m - os[j0].md_m, w = span > 0 ? std::clamp((q.md_m - os[j0].md_m) / span, 0.0, 1.0) : 1.0;
-    const Eigen::Matrix3d Co = (1 - w) * o.survey.covariance_N[j0] + w * o.survey.covariance_N[j1];
+    const MdBracket j = md_bracket(os, q.md_m);
+    const Eigen::Matrix3d Co = (1 - j.w) * o.survey.covariance_N[j.k0] + j.w * o.survey.covariance_N[j.k1];
     const Eigen::Vector3d d = q.position_N - rp[k];
     SeparationRow row;
     row.md_m = rs[k].md_m;

@@ -35,6 +35,14 @@ struct PathPoint {
 PathPoint point_at_md(const std::vector<BoreStation>& stations, const std::vector<Eigen::Vector3d>& positions_N,
                       double md_m);
 
+/// Where `md_m` falls among `stations` (md increasing): the stations before and after it and the
+/// weight of the second (0…1; linear in md), clamped to the first and last station.
+struct MdBracket {
+  std::size_t k0 = 0, k1 = 0;
+  double w = 0.0;
+};
+MdBracket md_bracket(const std::vector<BoreStation>& stations, double md_m);
+
 /// The point of the path through `stations` (positions from minimum_curvature) closest to `x`
 /// (m, N): the best of 16 samples of every course's arc, refined by a golden-section search.
 PathPoint closest_point(const std::vector<BoreStation>& stations, const std::vector<Eigen::Vector3d>& positions_N,
