@@ -344,7 +344,7 @@ struct ChordFrame {
 /// of and above the chord, with the 95 % half-width of each (1.96σ along it).
 void path_series(json& j, const std::string& prefix, const std::vector<double>& md, const std::vector<Eigen::Vector3d>& x,
                  const std::vector<Eigen::Matrix3d>& c, const Eigen::Vector3d& u, std::size_t ellipses,
-                 const ChordFrame& chord) {
+                 const ChordFrame& chord, const std::vector<PlanDeviation>& plan) {
   const std::size_t n = x.size();
   auto section = [&](const Eigen::Vector3d& v) { return Eigen::Vector2d(u.dot(v), v.z()); };
   json st = json::array(), plan_view = json::array(), vertical = json::array();
@@ -353,9 +353,14 @@ void path_series(json& j, const std::string& prefix, const std::vector<double>& 
     const Eigen::Vector3d d = x[k] - chord.origin;
     const double sr = std::sqrt(std::max(0.0, chord.right.dot(c[k] * chord.right)));
     const double su = std::sqrt(std::max(0.0, chord.up.dot(c[k] * chord.up)));
-    st.push_back({{"md", md[k]}, {"n", x[k].x()}, {"e", x[k].y()}, {"s", section(x[k])[0]}, {"v", x[k].z()},
-                  {"right", chord.right.dot(d)}, {"right95", kNormal95 * sr}, {"up", chord.up.dot(d)},
-                  {"up95", kNormal95 * su}});
+    json row = {{"md", md[k]}, {"n", x[k].x()}, {"e", x[k].y()}, {"s", section(x[k])[0]}, {"v", x[k].z()},
+                {"right", chord.right.dot(d)}, {"right95", kNormal95 * sr}, {"up", chord.up.dot(d)},
+                {"up95", kNormal95 * su}};
+    if (k < plan.size()) {  // against the plan: right of it and above it (its high side)
+      row["right"] = plan[k].right_m, row["right95"] = kNormal95 * plan[k].sigma_right_m;
+      row["up"] = plan[k].high_m, row["up95"] = kNormal95 * plan[k].sigma_high_m;
+    }
+    st.push_back(row);
   }
   const std::size_t every = std::max<std::size_t>(1, (n - 1) / std::max<std::size_t>(1, ellipses));
   Eigen::Matrix<double, 2, 3> J;
@@ -386,8 +391,10 @@ json path_json(const ReportPath& p) {
   j["section_azimuth_deg"] = std::fmod(rad2deg(az) + 360.0, 360.0);
   const std::vector<Eigen::Vector3d>& best = p.fused_N.empty() ? p.positions_N : p.fused_N;
   const ChordFrame chord(best.front(), best.back());
-  path_series(j, "", p.md_m, p.positions_N, p.covariance_N, u, p.ellipses, chord);
-  if (!p.fused_N.empty()) path_series(j, "fused_", p.md_m, p.fused_N, p.fused_covariance_N, u, p.ellipses, chord);
+  path_series(j, "", p.md_m, p.positions_N, p.covariance_N, u, p.ellipses, chord, p.plan_deviation);
+  if (!p.fused_N.empty())
+    path_series(j, "fused_", p.md_m, p.fused_N, p.fused_covariance_N, u, p.ellipses, chord, p.fused_plan_deviation);
+  j["against"] = p.plan_deviation.empty() ? "the line entry–exit" : "the plan";
   json plan = json::array(), coils = json::array();
   for (const auto& x : p.plan_N) plan.push_back({{"n", x.x()}, {"e", x.y()}, {"s", u.dot(x)}, {"v", x.z()}});
   for (const auto& c : p.coils)

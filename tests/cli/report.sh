@@ -61,6 +61,10 @@ if grep -q '"sigma_m":\[[0-9]' "$tmp/tracklog.html" && grep -q '"ellipses":\[\[\
   --reference "$data/hdd/reference.json" --plan "$data/hdd/crossing.stations.csv" -o "$tmp/path.csv" \
   --report "$tmp/path.html" >/dev/null && ok "path --report" || bad "path --report"
 run_check "$tmp/path.html" 2 "$artifacts/report-path.png"
+# With a plan the driller's left/right and up/down are read against it (the plan is the survey
+# itself here: every offset 0).
+if grep -q '"against":"the plan"' "$tmp/path.html" && grep -q '"right":0.0,' "$tmp/path.html"; then
+  ok "the path's bands against the plan"; else bad "the path's bands not against the plan"; fi
 # A path fused with coil fixes: the same 2 charts, with the fused path, its ellipses
 # and the coils (one left out) drawn beside the survey's.
 "$hddcal" simulate --crossing "$tmp/x" --seed 3 --bad-fix 2,3.5 >/dev/null

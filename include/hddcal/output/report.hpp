@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "hddcal/core/calibration.hpp"
+#include "hddcal/navigation/borepath/bore_path.hpp"
 #include "hddcal/core/recording.hpp"
 #include "hddcal/navigation/survey/survey_pipeline.hpp"
 
@@ -51,6 +52,10 @@ struct ReportPath {
   std::vector<Eigen::Vector3d> positions_N;   ///< minimum curvature (m, N: north, east, down)
   std::vector<Eigen::Matrix3d> covariance_N;  ///< per station (m²)
   std::vector<Eigen::Vector3d> plan_N;        ///< the designed path (m, N), where given
+  /// Per station its deviation from the plan (where there is one), the survey's and the fused
+  /// path's: the driller's left/right and up/down are read against the plan, else against the
+  /// straight line entry–exit.
+  std::vector<PlanDeviation> plan_deviation, fused_plan_deviation;
   /// With coil fixes: the path conditioned on them (m, N; m²) and the coils (their surveyed
   /// positions, used or left out).
   std::vector<Eigen::Vector3d> fused_N;

@@ -284,8 +284,9 @@
   function drillerView(p, fused) {
     const grid = el("div", { class: "grid wide" });
     root.append(grid);
-    for (const [key, band, title, y] of [["right", "right95", "Left / right of the line entry–exit", "right of the line (m)"],
-                                         ["up", "up95", "Up / down from the line entry–exit", "above the line (m)"]]) {
+    const against = p.against || "the line entry–exit";
+    for (const [key, band, title, y] of [["right", "right95", "Left / right of " + against, "right of it (m)"],
+                                         ["up", "up95", "Up / down from " + against, "above it (m)"]]) {
       const sets = [];
       const add = (list, label, color) => {
         sets.push({ label: label, points: list.map((s) => ({ x: s.md, y: s[key] })), line: true, color: color });
