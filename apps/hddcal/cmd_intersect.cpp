@@ -56,10 +56,8 @@ ErrorModel model_of(const std::string& path) { return path.empty() ? builtin_rev
 int run_intersect(const IntersectArgs& x) {
   check_outputs({x.a, x.b, x.model, x.model_b, x.reference, x.ranging},
                 {x.out_a, x.out_b, x.meeting, x.ranging_out, x.report});
-  if (x.reference.empty() == !x.site.given())
-    throw ArgumentError("give the site's reference: --reference REFERENCE.json, or --site and --date");
   set_current_input(x.a);
-  const SiteReference ref = x.site.given() ? site_reference_of(x.site) : read_site_reference(x.reference);
+  const SiteReference ref = required_site_reference(x.reference, x.site);
   StationUnits ua, ub;
   const std::vector<BoreStation> a = read_bore_stations(x.a, ref, &ua);
   set_current_input(x.b);

@@ -58,9 +58,7 @@ int run_path(const PathArgs& a) {
   check_outputs({a.stations, a.model, a.model_info, a.reference, a.plan, a.fixes}, {a.output, a.per_source, a.report, a.fixes_out});
   if (!a.fixes_out.empty() && a.fixes.empty()) throw ArgumentError("--fixes-out: without --fixes there are no fixes");
   set_current_input(a.stations);
-  if (a.reference.empty() == !a.site.given())
-    throw ArgumentError("give the site's reference: --reference REFERENCE.json, or --site and --date");
-  const SiteReference ref = a.site.given() ? site_reference_of(a.site) : read_site_reference(a.reference);
+  const SiteReference ref = required_site_reference(a.reference, a.site);
   if (a.model.empty()) refuse_unused({{"--model-info", !a.model_info.empty()}, {"--as-printed", a.as_printed}}, "without --model");
   // Without --model the ISCWSA MWD Rev5 model compiled in.
   ErrorModel model = a.model.empty() ? builtin_rev5_model() : read_error_model(a.model, !a.as_printed);

@@ -36,9 +36,7 @@ BorePath well_path(const std::vector<BoreStation>& st, const ErrorModel& model, 
 
 int run_separation(const SeparationArgs& x) {
   check_outputs({x.ref, x.off, x.model, x.model_offset, x.reference}, {x.output});
-  if (x.reference.empty() == !x.site.given())
-    throw ArgumentError("give the site's reference: --reference REFERENCE.json, or --site and --date");
-  const SiteReference ref = x.site.given() ? site_reference_of(x.site) : read_site_reference(x.reference);
+  const SiteReference ref = required_site_reference(x.reference, x.site);
   StationUnits ur, uo;
   set_current_input(x.ref);
   const std::vector<BoreStation> rs = read_bore_stations(x.ref, ref, &ur);

@@ -90,10 +90,7 @@ void crossing_files(const CrossingArgs& c, const BoreSpec& design, std::uint64_t
     is.meet_fraction = c.meet_fraction;
     if (spec.bad_fix >= 0) is.bad_fix = spec.bad_fix, is.bad_fix_m = spec.bad_fix_east_m;
     const SimulatedIntersect x = simulate_intersect(is);
-    for (const auto& [ext, text] : std::vector<std::pair<const char*, const std::string*>>{
-             {".a.stations.csv", &x.a_csv}, {".b.stations.csv", &x.b_csv}, {".ranging.csv", &x.ranging_csv},
-             {".model.csv", &x.model_csv}, {".reference.json", &x.reference_json}, {".truth.json", &x.truth_json}})
-      files.emplace_back(c.intersect + ext, *text);
+    for (auto& [name, text] : intersect_files(x, c.intersect)) files.emplace_back(name, std::move(text));
     const auto tie = [](const TieOn& t) {
       return fmt::format("{:g},{:.6f},{:.6f},{:.4f},{:.4f},{:.4f}", t.station.md_m, rad2deg(t.station.inclination_rad),
                          rad2deg(t.station.azimuth_rad), t.position_N.x(), t.position_N.y(), t.position_N.z());

@@ -57,6 +57,12 @@ SiteReference site_reference_of(const SiteArgs& a) {
   return site_reference(GeomagneticModel::wmm2025(), at.site, at.decimal_year, a.extrapolate);
 }
 
+SiteReference required_site_reference(const std::string& reference, const SiteArgs& a) {
+  if (reference.empty() == !a.given())
+    throw ArgumentError("give the site's reference: --reference REFERENCE.json, or --site and --date");
+  return a.given() ? site_reference_of(a) : read_site_reference(reference);
+}
+
 namespace {
 
 /// TOTAL_nT,DIP_deg of --reference; unset when the text is not two numbers (a file's name).

@@ -32,6 +32,9 @@ SiteAt site_at(const SiteArgs& args);
 
 /// The reference of the arguments (site_reference of the WMM2025).
 SiteReference site_reference_of(const SiteArgs& args);
+/// The site's reference of a command that needs one: `--reference REFERENCE.json` (`reference`)
+/// or `--site`/`--date`, exactly one (ArgumentError otherwise).
+SiteReference required_site_reference(const std::string& reference, const SiteArgs& args);
 
 /// A reference field as a command took it: total field and dip, with the σ a REFERENCE.json
 /// or the model gives (unset for plain numbers).

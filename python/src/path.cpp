@@ -160,10 +160,7 @@ ahead_m, right_m, up_m, steer_inclination_deg, steer_azimuth_deg, dogleg_deg_per
         s.gap_m = gap_m;
         const SimulatedIntersect x = simulate_intersect(s);
         std::vector<std::pair<std::filesystem::path, std::string>> files;
-        for (const auto& [ext, text] : std::vector<std::pair<const char*, const std::string*>>{
-                 {".a.stations.csv", &x.a_csv}, {".b.stations.csv", &x.b_csv}, {".ranging.csv", &x.ranging_csv},
-                 {".model.csv", &x.model_csv}, {".reference.json", &x.reference_json}, {".truth.json", &x.truth_json}})
-          files.emplace_back(prefix + ext, *text);
+        for (auto& [name, text] : intersect_files(x, prefix)) files.emplace_back(name, std::move(text));
         write_files_atomic(files);
         const auto tie = [](const TieOn& t) {
           return std::vector<double>{t.station.md_m, rad2deg(t.station.inclination_rad), rad2deg(t.station.azimuth_rad),

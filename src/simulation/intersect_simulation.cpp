@@ -161,4 +161,10 @@ SimulatedIntersect simulate_intersect(const IntersectSimSpec& spec) {
   return out;
 }
 
+std::vector<std::pair<std::string, std::string>> intersect_files(const SimulatedIntersect& x, const std::string& prefix) {
+  return {{prefix + ".a.stations.csv", x.a_csv},   {prefix + ".b.stations.csv", x.b_csv},
+          {prefix + ".ranging.csv", x.ranging_csv}, {prefix + ".model.csv", x.model_csv},
+          {prefix + ".reference.json", x.reference_json}, {prefix + ".truth.json", x.truth_json}};
+}
+
 }  // namespace hddcal

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hddcal/core/error_model.hpp"
@@ -44,5 +45,9 @@ struct SimulatedIntersect {
 };
 
 SimulatedIntersect simulate_intersect(const IntersectSimSpec& spec);
+
+/// Its files by name: PREFIX.a.stations.csv, .b.stations.csv, .ranging.csv, .model.csv,
+/// .reference.json, .truth.json.
+std::vector<std::pair<std::string, std::string>> intersect_files(const SimulatedIntersect& x, const std::string& prefix);
 
 }  // namespace hddcal
