@@ -20,6 +20,7 @@ add_executable(hddcal_tests
   navigation/borepath/test_path_fusion.cpp
   navigation/borepath/test_intersect.cpp
   navigation/borepath/test_separation.cpp
+  navigation/borepath/test_separation_iscwsa.cpp
   navigation/test_horizontal_ellipse.cpp
   navigation/survey/test_interference.cpp
   navigation/survey/test_geomagnetic_model.cpp
@@ -80,6 +81,7 @@ add_test(NAME cli_bore COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bore.sh $<TA
 add_test(NAME cli_interference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/interference.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_hostile_input_2 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile2.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_intersect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/intersect.sh $<TARGET_FILE:hddcal_cli>)
+add_test(NAME cli_separation COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/separation.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_job COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/job.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_reference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reference.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # What needs the optimized, unsanitized build (scripts/test.sh runs these in Release, every test

@@ -1,6 +1,7 @@
 // hddcal separation REFERENCE.stations.csv OFFSET.stations.csv [--model MODEL.csv] [--model-offset MODEL.csv]
 //                   (--reference REFERENCE.json | --site --date) --tie-on ... --tie-on-offset ...
-//                   [--radius M] [--radius-offset M] [--k 3.5] [--surface-margin 0.3] [--sigma-pa 0.5] -o SEPARATION.csv
+//                   [--kick-off MD] [--radius M] [--radius-offset M] [--k 3.5] [--surface-margin 0.3] [--sigma-pa 0.5]
+//                   -o SEPARATION.csv
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -20,17 +21,17 @@ namespace {
 struct SeparationArgs {
   std::string ref, off, model, model_offset, reference, output;
   std::vector<double> tie, tie_offset;
+  std::optional<double> kick_off;  ///< the offset is a sidetrack of the reference from this md
   SiteArgs site;
   SeparationOptions o;
 };
 
 /// One well's path from its tie-on under its model.
-BorePath well_path(const std::vector<BoreStation>& st, const ErrorModel& model, const SiteReference& ref,
-                   const std::vector<double>& tie, const StationUnits& units, const char* what) {
+BorePath well_path(const std::vector<BoreStation>& st, const ErrorModel& model, const SiteReference& ref, const TieOn& tie) {
   BorePathOptions o;
   o.uncertainty = options_for(model);
   o.uncertainty.per_source = false;
-  o.tie_on = tie_on_from(tie, units, what);
+  o.tie_on = tie;
   return compute_bore_path(st, model, ref, o);
 }
 
@@ -39,12 +40,20 @@ int run_separation(const SeparationArgs& x) {
   const SiteReference ref = required_site_reference(x.reference, x.site);
   StationUnits ur, uo;
   set_current_input(x.ref);
-  const std::vector<BoreStation> rs = read_bore_stations(x.ref, ref, &ur);
+  std::vector<BoreStation> rs = read_bore_stations(x.ref, ref, &ur);
   set_current_input(x.off);
   const std::vector<BoreStation> os = read_bore_stations(x.off, ref, &uo);
   const ErrorModel mr = x.model.empty() ? builtin_rev5_model() : read_error_model(x.model);
   const ErrorModel mo = x.model_offset.empty() ? mr : read_error_model(x.model_offset);
-  const BorePath pr = well_path(rs, mr, ref, x.tie, ur, "--tie-on"), po = well_path(os, mo, ref, x.tie_offset, uo, "--tie-on-offset");
+  BorePath pr = well_path(rs, mr, ref, tie_on_from(x.tie, ur, "--tie-on"));
+  const BorePath po = well_path(os, mo, ref, tie_on_from(x.tie_offset, uo, "--tie-on-offset"));
+  if (x.kick_off) {
+    // A sidetrack: both wells' uncertainty zero at the kick-off, the reference's path again from there.
+    KickOff k = kick_off(rs, pr.survey.position_N, *x.kick_off * ur.depth_to_m);
+    if (k.stations.size() > rs.size() - k.first) k.stations.front().md_text = fmt::format("{}", *x.kick_off);
+    pr = well_path(k.stations, mr, ref, k.tie_on);
+    rs = std::move(k.stations);
+  }
   const std::vector<SeparationRow> rows = separation(rs, pr, os, po, x.o);
   std::string csv = "md,offset_md,distance_m,sigma_s_m,separation_factor\n";
   for (std::size_t k = 0; k < rows.size(); ++k)
@@ -71,6 +80,9 @@ Action add_separation(CLI::App& app) {
   add_site_options(app, a->site, false);
   app.add_option("--tie-on", a->tie, "the reference well's tie-on: MD,INC,AZ,NORTH,EAST,TVD")->delimiter(',')->expected(6)->required();
   app.add_option("--tie-on-offset", a->tie_offset, "the offset well's tie-on in the same frame")->delimiter(',')->expected(6)->required();
+  app.add_option("--kick-off", a->kick_off,
+                 "the offset is a sidetrack of the reference from this md (its depth units): both wells' uncertainty "
+                 "zero there, rows from there on");
   app.add_option("--radius", a->o.radius_reference_m, "the reference hole's radius, m")->capture_default_str()->check(non_negative());
   app.add_option("--radius-offset", a->o.radius_offset_m, "the offset's radius, m")->capture_default_str()->check(non_negative());
   app.add_option("--k", a->o.k, "the rule's σ multiple")->capture_default_str()->check(positive());

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
 
 namespace hddcal {
@@ -39,6 +42,29 @@ std::vector<SeparationRow> separation(const std::vector<BoreStation>& rs, const 
                             (options.k * std::hypot(row.sigma_s_m, options.sigma_pa_m));
     out.push_back(row);
   }
+  return out;
+}
+
+KickOff kick_off(const std::vector<BoreStation>& st, const std::vector<Eigen::Vector3d>& p, double md) {
+  constexpr double kSameMdM = 1e-6;  // a station at the kick-off itself
+  if (st.size() != p.size() || st.size() < 2) throw ArgumentError("kick-off: the parent with one position per station, two or more");
+  if (!(md >= st.front().md_m - kSameMdM && md < st.back().md_m - kSameMdM))
+    throw ArgumentError(fmt::format("kick-off md {} m lies outside the parent's stations ({} to {} m)", md,
+                                    st.front().md_m, st.back().md_m));
+  KickOff out;
+  std::size_t k = 0;
+  while (st[k].md_m < md - kSameMdM) ++k;
+  if (std::abs(st[k].md_m - md) <= kSameMdM) {
+    out.tie_on = TieOn{st[k], p[k]};
+  } else {
+    const PathPoint q = point_at_md(st, p, md);
+    const Eigen::Vector3d& t = q.tangent_N;
+    BoreStation s{md, std::acos(std::clamp(t.z(), -1.0, 1.0)), wrap_2pi(std::atan2(t.y(), t.x())), fmt::format("{}", md)};
+    out.tie_on = TieOn{s, q.position_N};
+    out.stations.push_back(s);
+  }
+  out.first = k;
+  out.stations.insert(out.stations.end(), st.begin() + static_cast<std::ptrdiff_t>(k), st.end());
   return out;
 }
 

@@ -42,4 +42,21 @@ std::vector<SeparationRow> separation(const std::vector<BoreStation>& reference_
                                       const std::vector<BoreStation>& offset_stations, const BorePath& offset,
                                       const SeparationOptions& options);
 
+/// A sidetrack's parent well from its kick-off point on, as the reference for the sidetrack.
+/// The clearance between a well and its sidetrack zeroes both wells' uncertainty at the
+/// kick-off (common practice, which the ISCWSA standard set of clearance scenarios follows):
+/// the parent's path is recomputed from there, tied on at the kick-off.
+struct KickOff {
+  /// The parent's stations from the kick-off on: the point at the kick-off's md first (a
+  /// station of its own where the parent has one there; else on its course's arc).
+  std::vector<BoreStation> stations;
+  TieOn tie_on;  ///< the kick-off point: its md, direction and position (N, m)
+  std::size_t first = 0;  ///< the index in the parent's stations of the first one kept
+};
+/// The parent `stations` (positions `positions_N` from minimum_curvature and its tie-on) from
+/// `kick_off_md_m` (m) on. Throws ArgumentError for a kick-off outside the parent's first to
+/// last station.
+KickOff kick_off(const std::vector<BoreStation>& stations, const std::vector<Eigen::Vector3d>& positions_N,
+                 double kick_off_md_m);
+
 }  // namespace hddcal

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# hddcal separation on ISCWSA's standard set of clearance scenarios (tests/data/iscwsa/clearance:
+# the set's wells, its MWD Rev4 σ and SF listings): an offset crossing close below the reference
+# (well 04) and the sidetrack from md 900 m (well 10, --kick-off). Checks: every row's SF within
+# 2 % + 0.01 of the set's, the least SF printed; a kick-off beyond the reference refused in one
+# line with no output.
+set -eu
+bin=$1 data=$2
+source "$(dirname "$0")/lib.sh"
+cd "$tmp"
+set_dir=$data/iscwsa/clearance
+# One stations file per well (md, inclination, azimuth; the set's azimuths are grid, convergence 0).
+for w in "Reference well" "04 - well" "10 - well"; do
+  f=$(echo "$w" | tr -d ' -').csv
+  { echo "md,inclination_deg,azimuth_true_deg"; grep "^$w," "$set_dir/wells.csv" | cut -d, -f2-4; } > "$f"
+done
+tie() { grep "^$1," "$set_dir/wells.csv" | head -1 | awk -F, '{print $2","$3","$4","$5","$6","$7}'; }
+common=(--model "$data/iscwsa/mwd-rev4.example-1.model.csv" --reference "$set_dir/reference.json"
+        --radius 0.4572 --radius-offset 0.3048 --k 3.5 --surface-margin 0.3 --sigma-pa 0.5)
+"$bin" separation Referencewell.csv 04well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \
+  --tie-on-offset "$(tie '04 - well')" -o sep4.csv > out4.txt
+check "the least SF printed" grep -q "^least separation factor 0.39[67] at md" out4.txt
+"$bin" separation Referencewell.csv 10well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \
+  --tie-on-offset "$(tie '10 - well')" --kick-off 900 -o sep10.csv > out10.txt
+/usr/bin/python3 - "$set_dir/sf.csv" sep4.csv sep10.csv <<'PY' && ok "every row's SF within 2 % + 0.01 of the set's" || ko "SF"
+import csv, sys
+expect = {}
+for r in csv.DictReader(open(sys.argv[1])):
+    expect.setdefault(r["offset_well"], {})[float(r["reference_md"])] = float(r["separation_factor"])
+for well, path in (("04 - well", sys.argv[2]), ("10 - well", sys.argv[3])):
+    rows = list(csv.DictReader(open(path)))
+    assert len(rows) == len(expect[well]), (well, len(rows))
+    for r in rows:
+        want, got = expect[well][float(r["md"])], float(r["separation_factor"])
+        assert abs(got - want) <= 0.02 * abs(want) + 0.01, (well, r["md"], got, want)
+print("wells 04 and 10 (sidetrack):", sum(len(expect[w]) for w in ("04 - well", "10 - well")), "rows")
+PY
+if "$bin" separation Referencewell.csv 10well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \
+  --tie-on-offset "$(tie '10 - well')" --kick-off 5000 -o none.csv 2> err.txt; then ko "a kick-off beyond the well taken"; else ok; fi
+check "one line naming the kick-off" test "$(wc -l < err.txt)" = 1
+check "it says why" grep -q "kick-off md 5000 m lies outside" err.txt
+check "no output" test ! -e none.csv
+finish
