@@ -45,6 +45,6 @@ void BM_Intersect(benchmark::State& state) {
   state.counters["stations"] = static_cast<double>(2 * n);
   state.counters["fixes"] = static_cast<double>(m);
 }
-BENCHMARK(BM_Intersect)->Args({1000, 20})->Args({10000, 20})->Args({10000, 200})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Intersect)->Args({1000, 20})->Args({10000, 20})->Args({10000, 200})->Args({10000, 400})->Args({10000, 800})->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -66,6 +66,7 @@ BoreSpec bore_spec_of(const BoreArgs& b, std::uint64_t seed, std::vector<std::pa
 struct CrossingArgs {
   std::string prefix, intersect;
   double gap_m = 10.0, meet_fraction = 0.5;
+  bool raw = false;
   CrossingSpec spec;
   std::vector<double> offset, bad_fix;
 };
@@ -88,6 +89,7 @@ void crossing_files(const CrossingArgs& c, const BoreSpec& design, std::uint64_t
     is.crossing = spec;
     is.gap_m = c.gap_m;
     is.meet_fraction = c.meet_fraction;
+    is.raw = c.raw;
     if (spec.bad_fix >= 0) is.bad_fix = spec.bad_fix, is.bad_fix_m = spec.bad_fix_east_m;
     const SimulatedIntersect x = simulate_intersect(is);
     for (auto& [name, text] : intersect_files(x, c.intersect)) files.emplace_back(name, std::move(text));
@@ -164,6 +166,9 @@ void add_crossing_options(CLI::App& app, CrossingArgs& c) {
                  ".reference.json, .truth.json (the survey errors' and the design's options apply)")->group(g);
   app.add_option("--gap", c.gap_m, "--intersect: the ends' distance along the design, m")->group(g)->capture_default_str()->check(positive());
   app.add_option("--meet", c.meet_fraction, "--intersect: where along the design they meet (0…1)")->group(g)->capture_default_str();
+  app.add_flag("--raw", c.raw,
+               "--intersect: also the recordings the fixes come from: PREFIX.unit.procedure.csv and per ranging station "
+               "PREFIX.ranging-NN.tracklog.csv (calibrate, then track --ranging-out)")->group(g);
   app.add_option("--coil-every", s.coil_spacing_m, "a surface coil every this many m of md (0: none)")->group(g)->capture_default_str()->check(non_negative());
   app.add_option("--coil-md", s.coil_md_m, "coils also at these md (m)")->group(g)->delimiter(',');
   app.add_option("--coil-offset", c.offset, "each coil RIGHT,TVD: m to the bore's right, its TVD (m; 0 the ground at the entry)")

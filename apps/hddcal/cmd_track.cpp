@@ -21,9 +21,9 @@ namespace hddcal::cli {
 namespace {
 
 struct TrackArgs {
-  std::string input, calibration, output, report, truth, fixes_out, interference;
+  std::string input, calibration, output, report, truth, fixes_out, ranging_out, interference;
   std::vector<double> moment, positions, initial, coil_position;
-  std::optional<double> md, coil_sigma, declination;
+  std::optional<double> md, md_b, coil_sigma, declination;
   std::string reference;
   SiteArgs site;
   TrackRunOptions o;
@@ -31,35 +31,54 @@ struct TrackArgs {
 
 /// The pipeline's options from the arguments: the moment, the magnetometer positions (three
 /// numbers each), the first guess, the Earth-field reference.
-/// The fix for a bore path of --fixes-out: --md, --coil-position, --coil-sigma and the
-/// declination (--declination, or the REFERENCE.json's or the site's).
+/// The fix for a bore path of --fixes-out (or a ranging fix of --ranging-out): --md,
+/// --coil-position (--fixes-out), --coil-sigma and the declination (--declination, or the
+/// REFERENCE.json's or the site's).
 std::optional<StationFixOptions> station_fix_options(const TrackArgs& a) {
-  if (a.fixes_out.empty()) {
-    refuse_unused({{"--md", a.md.has_value()}, {"--coil-position", !a.coil_position.empty()},
-                   {"--coil-sigma", a.coil_sigma.has_value()}, {"--declination", a.declination.has_value()}},
-                  "without --fixes-out");
+  const bool fixes = !a.fixes_out.empty(), ranging = !a.ranging_out.empty();
+  refuse_unused({{"--coil-position", !a.coil_position.empty() && !fixes}, {"--coil-sigma", a.coil_sigma && !fixes}},
+                "without --fixes-out");
+  refuse_unused({{"--md-b", a.md_b.has_value() && !ranging}}, "without --ranging-out");
+  if (!fixes && !ranging) {
+    refuse_unused({{"--md", a.md.has_value()}, {"--declination", a.declination.has_value()}},
+                  "without --fixes-out or --ranging-out");
     return std::nullopt;
   }
-  if (a.coil_position.size() != 3)
+  if (fixes && a.coil_position.size() != 3)
     throw ArgumentError("--fixes-out: give the coil's surveyed --coil-position N,E,TVD (m), and --md where the log has "
                         "no md_m column");
+  if (ranging && !a.md_b) throw ArgumentError("--ranging-out: give --md-b, the coil's md in the other bore (m)");
+  const char* what = fixes ? "--fixes-out" : "--ranging-out";
   const TakenReference r = take_reference(a.reference, a.site);
   if (a.declination && r.declination_deg)
     throw ArgumentError("--declination: the reference gives the declination already");
   if (!a.declination && !r.declination_deg)
-    throw ArgumentError("--fixes-out: the fix is in true north: give --declination DEG, or --reference REFERENCE.json "
-                        "or --site/--date");
+    throw ArgumentError(fmt::format("{}: the fix is in true north: give --declination DEG, or --reference REFERENCE.json "
+                                    "or --site/--date", what));
   StationFixOptions f;
   f.md_m = a.md;
-  f.coil_N = Eigen::Vector3d(a.coil_position[0], a.coil_position[1], a.coil_position[2]);
+  if (fixes) f.coil_N = Eigen::Vector3d(a.coil_position[0], a.coil_position[1], a.coil_position[2]);
   f.coil_sigma_m = a.coil_sigma.value_or(0.0);
   f.declination_rad = deg2rad(a.declination ? *a.declination : *r.declination_deg);
   try {
     f.validate();
   } catch (const ArgumentError& e) {
-    throw ArgumentError(fmt::format("--fixes-out: {}", e.what()));
+    throw ArgumentError(fmt::format("{}: {}", what, e.what()));
   }
   return f;
+}
+
+/// The station fixes of --fixes-out / --ranging-out, stations without an ok epoch warned of.
+StationFixes fixes_of(const TrackRun& run, const StationFixOptions& fix, const char* what) {
+  StationFixes fixes;
+  try {
+    fixes = station_fixes(run, fix);
+  } catch (const ArgumentError& e) {
+    const bool no_md = std::string_view(e.what()).find("no md") != std::string_view::npos;
+    throw ArgumentError(fmt::format("{}: {}{}", what, e.what(), no_md ? ": give --md" : ""));
+  }
+  for (const auto& why : fixes.left_out) fmt::print(stderr, "hddcal: warning: {}: left out {}\n", what, why);
+  return fixes;
 }
 
 TrackRunOptions run_options(const TrackArgs& a) {
@@ -94,7 +113,7 @@ void check_positions(const TrackArgs& a, std::size_t mags) {
 }
 
 int run_track(const TrackArgs& a) {
-  check_outputs({a.input, a.calibration, a.truth, a.interference}, {a.output, a.report, a.fixes_out});
+  check_outputs({a.input, a.calibration, a.truth, a.interference}, {a.output, a.report, a.fixes_out, a.ranging_out});
   TrackRunOptions o = run_options(a);  // options refused before any reading
   const std::optional<StationFixOptions> fix = station_fix_options(a);
   set_current_input(a.input);
@@ -124,16 +143,13 @@ int run_track(const TrackArgs& a) {
                                                   run.from_log ? "log" : "recording", run.epochs.size()));
   }
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, tracking_to_csv(run)}};
-  if (fix) {
-    StationFixes fixes;
-    try {
-      fixes = station_fixes(run, *fix);
-    } catch (const ArgumentError& e) {
-      const bool no_md = std::string_view(e.what()).find("no md") != std::string_view::npos;
-      throw ArgumentError(fmt::format("--fixes-out: {}{}", e.what(), no_md ? ": give --md" : ""));
-    }
-    for (const auto& why : fixes.left_out) fmt::print(stderr, "hddcal: warning: --fixes-out: left out {}\n", why);
-    files.emplace_back(a.fixes_out, path_fixes_to_csv(fixes.fixes));
+  if (fix && !a.fixes_out.empty()) files.emplace_back(a.fixes_out, path_fixes_to_csv(fixes_of(run, *fix, "--fixes-out").fixes));
+  if (fix && !a.ranging_out.empty()) {
+    // The coil in the other bore, relative to this unit turned to true north: a ranging fix.
+    std::vector<RangingFix> ranging;
+    for (const PathFix& f : fixes_of(run, *fix, "--ranging-out").fixes)
+      ranging.push_back({f.md_m, *a.md_b, f.md_text, "", 0, f.rel_N, f.rel_covariance_N});
+    files.emplace_back(a.ranging_out, ranging_fixes_to_csv(ranging));
   }
   if (!a.report.empty()) {
     ReportInput in;
@@ -193,6 +209,11 @@ Action add_track(CLI::App& app) {
   app.add_option("--md", a->md,
                  "the unit's md while the coil was located (m); without it, each epoch's md_m column of the log")
       ->group(f);
+  app.add_option("--ranging-out", a->ranging_out,
+                 "also write the run as ranging fixes (RANGING.csv, docs/intersect.md): the coil in another bore's BHA, "
+                 "per station (md) the ok epochs' mean relative to this unit, in true north")
+      ->group(f);
+  app.add_option("--md-b", a->md_b, "with --ranging-out: the coil's md in the other bore (m)")->group(f)->check(non_negative());
   app.add_option("--coil-position", a->coil_position, "the coil's surveyed position N,E,TVD in the path's frame (m)")
       ->group(f)->delimiter(',')->expected(3);
   app.add_option("--coil-sigma", a->coil_sigma, "the coil position's 1σ per axis (m; default 0)")->group(f)->check(non_negative());

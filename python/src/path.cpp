@@ -153,11 +153,12 @@ Returns a dict: a and b (path()'s dicts of each bore, fused, with survey_positio
 ahead_m, right_m, up_m, steer_inclination_deg, steer_azimuth_deg, dogleg_deg_per_30m) and fixes
 (md_a, normalised_residual, used).)doc");
 
-  m.def("simulate_intersect", [](const std::string& prefix, std::uint64_t seed, double length_m, double gap_m) {
+  m.def("simulate_intersect", [](const std::string& prefix, std::uint64_t seed, double length_m, double gap_m, bool raw) {
         IntersectSimSpec s;
         s.crossing.bore.seed = seed;
         s.crossing.bore.length_m = length_m;
         s.gap_m = gap_m;
+        s.raw = raw;
         const SimulatedIntersect x = simulate_intersect(s);
         std::vector<std::pair<std::filesystem::path, std::string>> files;
         for (auto& [name, text] : intersect_files(x, prefix)) files.emplace_back(name, std::move(text));
@@ -171,8 +172,10 @@ ahead_m, right_m, up_m, steer_inclination_deg, steer_azimuth_deg, dogleg_deg_per
         d["b_minus_a_true"] = to_array(std::vector<Eigen::Vector3d>{x.b_minus_a_true}).attr("reshape")(3);
         return d; },
         py::arg("prefix"), py::kw_only(), py::arg("seed") = 1, py::arg("length_m") = 1000.0, py::arg("gap_m") = 10.0,
+        py::arg("raw") = false,
         R"doc(Writes a simulated intersect (`hddcal simulate --intersect PREFIX`): PREFIX.a.stations.csv,
-.b.stations.csv, .ranging.csv, .model.csv, .reference.json, .truth.json. Returns tie_on_a,
+.b.stations.csv, .ranging.csv, .model.csv, .reference.json, .truth.json; with raw also
+.unit.procedure.csv and per ranging station .ranging-NN.tracklog.csv. Returns tie_on_a,
 tie_on_b (as intersect() takes them) and b_minus_a_true (m).)doc");
 }
 

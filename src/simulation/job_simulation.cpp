@@ -14,6 +14,7 @@
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/procedure_writer.hpp"
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"
+#include "simulation/sim_crossing.hpp"
 
 namespace hddcal {
 namespace {
@@ -71,11 +72,6 @@ BoreSpec job_bore(const JobSimSpec& spec, std::mt19937_64& rng, const SiteRefere
   for (int k = 0; k < 2; ++k)
     b.cross_axial_nT.emplace_back(spec.cross_axial_nT * (2 * U(rng) - 1), spec.cross_axial_nT * (2 * U(rng) - 1));
   return b;
-}
-
-/// A turn from the true frame to the magnetic one: azimuth_magnetic = azimuth_true − declination.
-Eigen::Matrix3d magnetic_from_true(double declination_deg) {
-  return Eigen::AngleAxisd(-declination_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
 nlohmann::ordered_json vec(const Eigen::Vector3d& v) { return nlohmann::ordered_json{v[0], v[1], v[2]}; }

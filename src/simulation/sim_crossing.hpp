@@ -27,6 +27,11 @@ struct SurveyErrors {
   double declination = 0.0, axial_nT = 0.0, inclination = 0.0, depth_scale = 0.0;
 };
 
+/// A turn from the true frame to the magnetic one: azimuth_magnetic = azimuth_true − declination.
+inline Eigen::Matrix3d magnetic_from_true(double declination_deg) {
+  return Eigen::AngleAxisd(-declination_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
 /// The error model the simulated errors follow: the systematic draws as S terms, the station
 /// noise as R terms, the weighting functions of the ISCWSA codes they stand for.
 /// `declination`: the declination term's propagation (S for one crossing, G for two bores

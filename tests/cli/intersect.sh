@@ -2,7 +2,9 @@
 # Two drill heads meeting: simulate --intersect → intersect. Checks: MEETING.json's B − A within
 # 0.3 m of the simulator's truth where the surveys alone are metres off, and inside its own 99 %
 # region; both paths written in path's layout; a ranging fix misplaced by 2 m left out and named;
-# a RANGING.csv without a column refused in one line naming it, with no output.
+# a RANGING.csv without a column refused in one line naming it, with no output. From the raw
+# recordings (--raw): calibrate the unit, track each log with --ranging-out, intersect on those
+# fixes: B − A within 0.3 m and its 99 % region.
 set -eu
 bin=$1
 source "$(dirname "$0")/lib.sh"
@@ -43,4 +45,29 @@ set +e; "$bin" intersect x.a.stations.csv x.b.stations.csv --model x.model.csv -
 check "a RANGING.csv without a column: exit ≠ 0" test "$rc" -ne 0
 check "one line naming it" grep -q "broken.csv" err.txt
 check "no output" test ! -e a3.csv -a ! -e m3.json
+"$bin" simulate --intersect r --seed 7 --length 1100 --gap 9 --raw > /dev/null
+check "one tracking log per ranging fix" test "$(ls r.ranging-*.tracklog.csv | wc -l)" = "$n"
+"$bin" calibrate r.unit.procedure.csv -o cal.json > /dev/null
+md_b=$(sed -n 2p r.ranging.csv | cut -d, -f2)
+for f in r.ranging-*.tracklog.csv; do
+  "$bin" track "$f" --calibration cal.json --reference r.reference.json --ranging-out "fix.$f" --md-b "$md_b" -o "t.$f" > /dev/null
+done
+{ head -1 r.ranging.csv; for f in fix.r.ranging-*.tracklog.csv; do tail -n +2 "$f"; done; } > raw.ranging.csv
+check "track --ranging-out writes RANGING.csv's header" cmp -s <(head -1 "fix.r.ranging-01.tracklog.csv") <(head -1 r.ranging.csv)
+"$bin" intersect r.a.stations.csv r.b.stations.csv --model r.model.csv --reference r.reference.json "${tie[@]}" \
+  --ranging raw.ranging.csv -o a4.csv --path-b b4.csv --meeting m4.json > out4.txt
+check "every raw fix used" grep -q "^ranging fixes: $n of $n used" out4.txt
+/usr/bin/python3 - m4.json r.truth.json <<'PY' && ok "from the raw logs: B − A within 0.3 m and its 99 % region" || ko "raw meeting"
+import json, sys
+import numpy as np
+m, t = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+e = np.array([m["b_minus_a"][k] for k in ("north_m", "east_m", "tvd_m")]) - np.array(t["b_minus_a"])
+m2 = e @ np.linalg.solve(np.array(m["b_minus_a"]["covariance_m2"]), e)
+print(f"raw: B - A error {np.linalg.norm(e):.3f} m (m2 {m2:.2f})")
+assert np.linalg.norm(e) < 0.3 and m2 < 11.34
+PY
+if "$bin" track r.ranging-01.tracklog.csv --calibration cal.json --reference r.reference.json --ranging-out none.csv \
+  -o none2.csv 2> err2.txt; then ko "--ranging-out without --md-b taken"; else ok; fi
+check "it asks for --md-b" grep -q "give --md-b" err2.txt
+check "and writes nothing" test ! -e none.csv -a ! -e none2.csv
 finish

@@ -29,6 +29,12 @@ struct IntersectSimSpec {
   /// A fix that disagrees: fix `bad_fix` (0-based; −1: none) off by `bad_fix_m` east.
   int bad_fix = -1;
   double bad_fix_m = 0.0;
+  /// Also the raw recordings the fixes come from: a random unit (misaligned up to 3°), its
+  /// calibration procedure, and per ranging station a tracking log of B's coil (`raw_epochs`
+  /// epochs, the unit at A's true pose, its md column A's surveyed md), from which `calibrate`
+  /// and `track --ranging-out` make the ranging fixes. The fixes above are drawn as without.
+  bool raw = false;
+  int raw_epochs = 2;
   /// Throws ArgumentError for a meeting outside the design, a gap or ranging span not > 0.
   void validate() const;
 };
@@ -42,12 +48,16 @@ struct SimulatedIntersect {
   SiteReference reference;             ///< what the surveys used (its declination off by the error)
   std::string a_csv, b_csv;            ///< md,inclination_deg,azimuth_true_deg
   std::string ranging_csv, model_csv, reference_json, truth_json;
+  /// With raw: the unit's procedure recording, and per ranging station its tracking log.
+  std::string procedure_csv;
+  std::vector<std::string> ranging_logs;
 };
 
 SimulatedIntersect simulate_intersect(const IntersectSimSpec& spec);
 
 /// Its files by name: PREFIX.a.stations.csv, .b.stations.csv, .ranging.csv, .model.csv,
-/// .reference.json, .truth.json.
+/// .reference.json, .truth.json; with raw also .unit.procedure.csv and .ranging-NN.tracklog.csv
+/// (NN from 01, in the fixes' order).
 std::vector<std::pair<std::string, std::string>> intersect_files(const SimulatedIntersect& x, const std::string& prefix);
 
 }  // namespace hddcal
