@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Write the ISCWSA standard set of well paths for clearance scenarios as plain tables.
 
-Reads the set as the welleng repository's tests carry it (tests/test_data/
+Reads the set as the welleng repository's tests carry it (its test data file
 clearance_iscwsa_well_data.json, taken from the ISCWSA's "Standard set of wellpaths for
 evaluating clearance scenarios", revision 4, 17 May 2017) and writes, beside this script:
 
