@@ -34,6 +34,9 @@ find_package(CLI11 2.0 REQUIRED)
 # whose FindGeographicLib module sits in /usr/share/cmake/geographiclib).
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
+# The calibration records: SQLite (Debian's libsqlite3), the procedures' SHA-256 by OpenSSL's libcrypto.
+find_package(SQLite3 REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(Threads REQUIRED)
 
 add_library(hddcal_warnings INTERFACE)

@@ -5,7 +5,7 @@ find_package(pybind11 2.6 CONFIG REQUIRED)
 
 set(package_dir ${PROJECT_BINARY_DIR}/python/hddcal)
 pybind11_add_module(hddcal_python NO_EXTRAS src/module.cpp src/errors.cpp src/recordings.cpp src/calibration.cpp
-  src/simulation.cpp src/survey.cpp src/tracking.cpp src/path.cpp src/reference.cpp src/job.cpp)
+  src/simulation.cpp src/survey.cpp src/tracking.cpp src/path.cpp src/reference.cpp src/job.cpp src/records.cpp)
 set_target_properties(hddcal_python PROPERTIES OUTPUT_NAME _hddcal
   LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 target_link_libraries(hddcal_python PRIVATE hddcal::hddcal hddcal_warnings)

@@ -21,6 +21,7 @@ add_executable(hddcal_tests
   navigation/borepath/test_intersect.cpp
   navigation/borepath/test_separation.cpp
   navigation/borepath/test_separation_iscwsa.cpp
+  records/test_calibration_records.cpp
   navigation/test_horizontal_ellipse.cpp
   navigation/survey/test_interference.cpp
   navigation/survey/test_geomagnetic_model.cpp
@@ -42,7 +43,7 @@ add_executable(hddcal_tests
 target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json hddcal_warnings)
 # The private estimation headers (src/) and Ceres for the tests of the models' residuals.
 target_include_directories(hddcal_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(hddcal_tests PRIVATE Ceres::ceres)
+target_link_libraries(hddcal_tests PRIVATE Ceres::ceres SQLite::SQLite3)
 target_compile_definitions(hddcal_tests PRIVATE HDDCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 if(HDDCAL_PCH)
   target_precompile_headers(hddcal_tests PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Dense> <ceres/ceres.h>
@@ -82,6 +83,7 @@ add_test(NAME cli_interference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/inte
 add_test(NAME cli_hostile_input_2 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile2.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_intersect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/intersect.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_separation COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/separation.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME cli_records COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/records.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_job COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/job.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_reference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reference.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # What needs the optimized, unsanitized build (scripts/test.sh runs these in Release, every test

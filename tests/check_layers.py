@@ -6,7 +6,7 @@ import pathlib
 import re
 import sys
 
-LAYERS = ["core", "io", "procedure", "estimation", "navigation", "job", "simulation", "output"]
+LAYERS = ["core", "io", "procedure", "estimation", "records", "navigation", "job", "simulation", "output"]
 root = pathlib.Path(sys.argv[1])
 include = re.compile(r'#include\s+[<"](?:hddcal/)?(' + "|".join(LAYERS) + r')/')
 bad, checked = [], 0

@@ -1,5 +1,5 @@
 // hddcal calibrate PROCEDURE.csv -o CALIBRATION.json [--method ml|paper] [--thermal THERMAL.csv [--t-ref C]]
-//                  [--report REPORT.html]
+//                  [--report REPORT.html] [--unit SN --records DB [--date YYYY-MM-DD]]
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,6 +14,8 @@
 #include "hddcal/io/io.hpp"
 #include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/output/report.hpp"
+#include "hddcal/records/calibration_records.hpp"
+#include "records_options.hpp"
 
 namespace hddcal::cli {
 namespace {
@@ -42,6 +44,7 @@ std::vector<std::pair<std::string, NonlinearShape>> parse_nonlinear_shapes(const
 
 struct CalibrateArgs {
   std::string input, output, report, method = "ml", scalar = "auto", nonlinear = "auto", thermal;
+  std::string unit, records, date;
   std::optional<double> t_ref;
   double huber = MlOptions{}.huber_sigma, gravity = MlOptions{}.gravity_mg;
   double acc_sigma = 0, mag_sigma = 0;
@@ -109,9 +112,21 @@ Action add_calibrate(CLI::App& app) {
       ->check(CLI::Range(kMinPlausibleTemperatureC, kMaxPlausibleTemperatureC));
   app.add_option("--report", a->report, "also write the calibration report (HTML, self-contained)");
   app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
+  const char* g = "Calibration records (docs/records.md)";
+  app.add_option("--unit", a->unit, "the unit's serial number, to store the calibration under (with --records)")->group(g);
+  app.add_option("--records", a->records, "store the calibration in these records (SQLite; created where absent), e.g. hddcal.sqlite")
+      ->group(g);
+  app.add_option("--date", a->date, "the calibration's date, YYYY-MM-DD (default: today, UTC)")->group(g);
   return [a, &app]() {
     const CalibrationOptions o = calibration_options(*a, app);
-    check_outputs({a->input, a->thermal}, {a->output, a->report});
+    check_outputs({a->input, a->thermal, a->records}, {a->output, a->report});
+    // The records opened (a foreign or damaged file refused) before any work.
+    std::optional<StoreRequest> store;
+    std::unique_ptr<CalibrationRecords> records;
+    if (!a->records.empty() || !a->unit.empty() || !a->date.empty()) {
+      store = store_request(a->unit, a->records, a->date, a->input);
+      records = std::make_unique<CalibrationRecords>(a->records);
+    }
     set_current_input(a->input);
     const Recording rec = read_procedure(a->input, cli_read_options());
     std::optional<Recording> chamber;
@@ -133,6 +148,10 @@ Action add_calibrate(CLI::App& app) {
     }
     write_outputs(out);
     if (!a->quiet) fmt::print("{}", format_calibration_table(cal));
+    if (records) {
+      const std::int64_t id = records->store(cal, *store);
+      if (!a->quiet) fmt::print("stored as record {} of unit {} in {}\n", id, store->unit, a->records);
+    }
     return 0;
   };
 }

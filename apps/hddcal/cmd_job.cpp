@@ -19,24 +19,6 @@ struct JobArgs {
   bool report = false, quiet = false;
 };
 
-/// Writes OUT_DIR's files all or none; a folder the job created is removed again when the
-/// writing fails, so that a failed job leaves no partial OUT_DIR.
-void write_out_dir(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& named) {
-  const bool existed = std::filesystem::exists(dir);
-  if (existed && !std::filesystem::is_directory(dir))
-    throw InputError(dir.string(), 0, 0, "OUT_DIR exists and is not a folder");
-  std::vector<std::pair<std::filesystem::path, std::string>> files;
-  for (const auto& [name, text] : named) files.emplace_back(dir / name, text);
-  std::filesystem::create_directories(dir);
-  try {
-    write_outputs(files);
-  } catch (...) {
-    std::error_code ec;
-    if (!existed) std::filesystem::remove(dir, ec);
-    throw;
-  }
-}
-
 int run_job_command(const JobArgs& a) {
   set_current_input(a.job);
   const JobSpec spec = read_job_spec(a.job);

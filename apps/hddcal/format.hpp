@@ -49,6 +49,9 @@ void throw_if_interrupted();
 void check_outputs(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs);
 /// Writes the command's outputs all or none (write_files_atomic), unless interrupted.
 void write_outputs(const std::vector<std::pair<std::filesystem::path, std::string>>& files);
+/// Writes an output folder's files all or none; a folder this created is removed again when the
+/// writing fails, so that a failed command leaves no partial folder.
+void write_out_dir(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& named);
 
 /// The Levenshtein distance of two words (insertions, deletions, substitutions), for naming the
 /// nearest of a list to a misspelt one.

@@ -271,6 +271,25 @@ def intersect(
     covariance, the survey alone's, ahead_m, right_m, up_m, the steer) and the fixes' verdicts."""
     ...
 
-def simulate_intersect(prefix: str, *, seed: int = 1, length_m: float = 1000.0, gap_m: float = 10.0) -> dict[str, Any]:
-    """Writes a simulated intersect (PREFIX.a.stations.csv, ...): tie_on_a, tie_on_b, b_minus_a_true."""
+def simulate_intersect(
+    prefix: str, *, seed: int = 1, length_m: float = 1000.0, gap_m: float = 10.0, raw: bool = False
+) -> dict[str, Any]:
+    """Writes a simulated intersect (PREFIX.a.stations.csv, ...; with raw also the unit's procedure
+    and the ranging stations' tracking logs): tie_on_a, tie_on_b, b_minus_a_true."""
+    ...
+
+class Records:
+    """A unit's calibration records (SQLite; docs/records.md)."""
+    def __init__(self, path: PathLike, *, create: bool = True) -> None: ...
+    def store(
+        self, calibration: CalibrationDict | PathLike, *, unit: str, procedure: PathLike, date: str | None = None
+    ) -> int: ...
+    def list(self, unit: str = "") -> list[dict[str, Any]]: ...
+    def diff(
+        self, unit: str, *, from_date: str | None = None, to_date: str | None = None, false_alarm: float = 0.01
+    ) -> dict[str, Any]: ...
+    def parameters(self, id: int) -> list[dict[str, Any]]: ...
+
+def records(path: PathLike, *, create: bool = True) -> Records:
+    """Opens (creates, unless create=False) a unit's calibration records."""
     ...

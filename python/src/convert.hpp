@@ -225,6 +225,7 @@ void bind_path(py::module_& m);
 void bind_reference(py::module_& m);
 void bind_job(py::module_& m);
 void bind_intersect(py::module_& m);
+void bind_records(py::module_& m);
 
 /// path()'s result dict of a bore path (path.cpp), shared with job().
 py::dict path_dict(const std::vector<BoreStation>& stations, const BorePath& path, const std::vector<PathFix>& fixes);

@@ -26,4 +26,5 @@ PYBIND11_MODULE(_hddcal, m) {
   bind_reference(m);
   bind_job(m);
   bind_intersect(m);
+  bind_records(m);
 }

@@ -490,6 +490,16 @@ json meeting_json(const ReportMeeting& m) {
 
 }  // namespace
 
+json certificate_json(const ReportCertificate& c) {
+  json j{{"unit", c.unit},       {"record", c.record_id}, {"date", c.date}, {"procedure_sha256", c.procedure_sha256},
+         {"method", c.method}, {"flags", c.flags},      {"history", json::array()}};
+  j["temperature_c"] = c.temperature_c ? json(*c.temperature_c) : json(nullptr);
+  for (const auto& h : c.history)
+    j["history"].push_back({{"name", h.name}, {"unit", h.unit}, {"record", h.record_id}, {"date", h.date}, {"value", h.value},
+                            {"sigma", h.sigma}});
+  return j;
+}
+
 std::string report_html(const ReportInput& in) {
   json data;
   data["title"] = in.title;
@@ -507,6 +517,7 @@ std::string report_html(const ReportInput& in) {
       data["residuals"] = residuals_json(*in.calibration, *in.recording, in.outlier_sigma);
     }
   }
+  if (in.certificate) data["certificate"] = certificate_json(*in.certificate);
   if (in.tracking) data["tracking"] = tracking_json(*in.tracking);
   if (in.path) data["path"] = path_json(*in.path);
   if (in.path && in.lead_with_path) data["lead"] = "path";

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -92,6 +93,22 @@ struct ReportMeeting {
   double a_azimuth_rad = 0.0;                      ///< A's last azimuth: the section's
 };
 
+/// A calibration certificate (records export): the record's identity, and each misalignment
+/// angle over the unit's calibrations with its 2σ band, this one marked.
+struct ReportCertificate {
+  std::string unit, date, procedure_sha256, method;
+  std::int64_t record_id = 0;
+  std::optional<double> temperature_c;
+  std::vector<std::string> flags;
+  struct History {
+    std::string name, unit;                 ///< e.g. "mag1 pitch", "deg"
+    std::vector<std::int64_t> record_id;    ///< per calibration of the unit, in the order stored
+    std::vector<std::string> date;
+    std::vector<double> value, sigma;       ///< parallel (sigma 0: not known)
+  };
+  std::vector<History> history;
+};
+
 struct ReportInput {
   std::string title = "hddcal calibration report";
   std::string generated;  ///< a line on how the page was made (command, date)
@@ -108,6 +125,8 @@ struct ReportInput {
   /// A second bore (two bores meeting) and the meeting itself.
   std::optional<ReportPath> path_b;
   std::optional<ReportMeeting> meeting;
+  /// A certificate's identity and history (then the calibration's table follows).
+  std::optional<ReportCertificate> certificate;
   /// The path first, before the calibration (a job's page: what the driller reads first).
   bool lead_with_path = false;
   /// A step is marked as an outlier when its whitened residual norm exceeds this (σ units).

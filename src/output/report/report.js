@@ -224,6 +224,34 @@
     }
   }
 
+  function certificate(c) {
+    root.append(el("h2", {}, "Calibration certificate"));
+    const rows = [["unit", c.unit], ["record", String(c.record)], ["date", c.date], ["method", c.method],
+      ["procedure (SHA-256)", c.procedure_sha256],
+      ["temperature", c.temperature_c === null ? "not recorded" : fmt(c.temperature_c, 1) + " °C"],
+      ["flags", c.flags.length ? c.flags.join(", ") : "none"]];
+    root.append(el("table", {}, ...rows.map((r) => el("tr", {}, el("th", {}, r[0]), el("td", {}, r[1])))));
+  }
+
+  function history(c) {
+    root.append(el("h2", {}, "History of the unit's angles"));
+    root.append(el("p", { class: "note" }, `Each misalignment angle over the unit's ${c.history.length ? c.history[0].value.length : 0} ` +
+      `calibrations in the order stored, with its ±2σ band; record ${c.record} (this certificate) is marked.`));
+    const grid = el("div", { class: "grid" });
+    root.append(grid);
+    const legend = { plugins: { legend: { labels: { filter: (item) => item.text !== "" } } } };
+    for (const h of c.history) {
+      const x = h.record;
+      const at = x.indexOf(c.record);
+      chart(grid, h.name, "record", `${h.name} (${h.unit})`, [
+        { label: "value", points: pts(x, h.value), line: true, markers: true, color: COLORS[0] },
+        { label: "±2σ", points: pts(x, h.value.map((v, i) => v + 2 * h.sigma[i])), line: true, dash: [3, 3], color: COLORS[0] },
+        { label: "", points: pts(x, h.value.map((v, i) => v - 2 * h.sigma[i])), line: true, dash: [3, 3], color: COLORS[0] },
+        { label: "this record", points: at >= 0 ? [{ x: x[at], y: h.value[at] }] : [], color: COLORS[3], radius: 6, style: "rectRot" },
+      ], "", merge(legend, { scales: { x: { ticks: { precision: 0 } } } }));
+    }
+  }
+
   function residuals(res) {
     root.append(el("h2", {}, "Residuals per step"));
     if (!res.available) { root.append(el("p", { class: "note" }, "No residuals: " + res.note)); return; }
@@ -415,7 +443,9 @@
     header();
     // A job's page leads with its path: what the driller reads first.
     if (data.path && data.lead === "path") borePath(data.path);
+    if (data.certificate) certificate(data.certificate);
     if (data.calibration) calibrationTable(data.calibration);
+    if (data.certificate) history(data.certificate);
     if (data.turns) turns(data.turns);
     if (data.nonlinearity) nonlinearity(data.nonlinearity);
     if (data.thermal) thermal(data.thermal);

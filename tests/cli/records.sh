@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Calibration records: calibrate --unit --records stores, records list / diff / diff --json /
+# export. Checks: the list in the order stored; the same procedure calibrated twice is no change;
+# another unit's procedure under the same serial number is named changed (diff and its JSON);
+# export writes records.csv and one certificate per calibration that renders in headless
+# Chromium with a history chart per angle; a foreign file is refused in one line and left as it
+# was, with no calibration written.
+set -eu
+bin=$1
+source "$(dirname "$0")/lib.sh"
+check_report="$(cd "$(dirname "$0")/../report" && pwd)/check_report.py"
+cd "$tmp"
+"$bin" simulate -o a.csv --preset random --seed 5 > /dev/null
+"$bin" simulate -o b.csv --preset random --seed 6 > /dev/null
+"$bin" calibrate a.csv -o c1.json --unit SN7 --records db.sqlite --date 2026-01-10 > out1.txt
+check "calibrate says where it stored" grep -q "^stored as record 1 of unit SN7 in db.sqlite" out1.txt
+"$bin" calibrate a.csv -o c2.json --unit SN7 --records db.sqlite --date 2026-02-10 -q
+"$bin" calibrate b.csv -o c3.json --unit SN7 --records db.sqlite --date 2026-03-10 -q
+"$bin" calibrate b.csv -o c4.json --unit SN8 --records db.sqlite --date 2026-03-11 -q
+"$bin" records db.sqlite list > list.txt
+check "list: four records in the order stored" test "$(grep -c '^ *[0-9]  SN' list.txt)" = 4
+check "list: the procedure's hash" grep -q "$(sha256sum a.csv | cut -c1-12)" list.txt
+"$bin" records db.sqlite list SN8 > list8.txt
+check "list SN: that unit's only" test "$(grep -c '^ *[0-9]  SN' list8.txt)" = 1
+"$bin" records db.sqlite diff SN7 > diff.txt
+check "the same procedure twice: no change" grep -q "^2026-01-10 → 2026-02-10 (records 1 → 2): no change" diff.txt
+check "another unit's: the unit changed" grep -q "^2026-02-10 → 2026-03-10 (records 2 → 3): .* significant .*the unit changed" diff.txt
+check "each change in σ units" grep -qE "^  mag[12] (azimuth|pitch|roll) [+-][0-9.]+° ±[0-9.e-]+ \([0-9]+σ\)" diff.txt
+"$bin" records db.sqlite diff SN7 --from 2026-02-01 --json > diff.json
+/usr/bin/python3 - diff.json <<'PY' && ok "diff --json: the consecutive pairs from --from, the significant with σ and unit" || ko "diff --json"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["unit"] == "SN7" and [(p["from"], p["to"]) for p in d["pairs"]] == [(2, 3)]
+s = d["pairs"][0]["significant"]
+assert s and all(set(("parameter", "change", "sigma", "unit")) <= set(x) for x in s)
+assert all(abs(x["change"]) / x["sigma"] > d["pairs"][0]["z_bound"] for x in s)
+PY
+"$bin" records db.sqlite export certs SN7 > exp.txt
+check "export: three certificates" test "$(ls certs/certificate-*.html | wc -l)" = 3
+check "export: every parameter of every record" test "$(tail -n +2 certs/records.csv | cut -d, -f1 | sort -u | wc -l)" = 3
+if command -v chromium > /dev/null; then
+  check "the certificate renders: 9 angle histories" /usr/bin/python3 "$check_report" certs/certificate-2.html --min-charts 9
+fi
+printf 'not a database\n' > foreign.sqlite
+if "$bin" records foreign.sqlite list 2> err.txt; then ko "a foreign file listed"; else ok; fi
+check "one line naming it" test "$(wc -l < err.txt)" = 1
+check "it says why" grep -q "foreign.sqlite.*not an SQLite database" err.txt
+check "left as it was" test "$(cat foreign.sqlite)" = "not a database"
+if "$bin" calibrate a.csv -o c5.json --unit SN7 --records foreign.sqlite 2> err2.txt; then ko "calibrate stored in a foreign file"; else ok; fi
+check "no calibration written" test ! -e c5.json
+if "$bin" calibrate a.csv -o c6.json --unit SN7 2> err3.txt; then ko "--unit without --records taken"; else ok; fi
+check "it says they go together" grep -q "go together" err3.txt
+finish
