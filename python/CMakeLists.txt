@@ -25,4 +25,9 @@ if(HDDCAL_BUILD_TESTS)
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python_pytest PROPERTIES LABELS optimized TIMEOUT 600 ENVIRONMENT
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;HDDCAL_CLI=$<TARGET_FILE:hddcal_cli>;HDDCAL_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data;MPLBACKEND=Agg;HDDCAL_EXAMPLES=${PROJECT_SOURCE_DIR}/examples")
+  # The package installed the Python way (pyproject.toml, setup.py) into a fresh venv, through
+  # this CMake tree, and imported from outside the source tree.
+  add_test(NAME python_pip_install
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/python/pip_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(python_pip_install PROPERTIES LABELS optimized TIMEOUT 600)
 endif()

@@ -50,9 +50,10 @@ std::string records_diff_text(const std::string& unit, const std::vector<Calibra
       continue;
     }
     ++changed;
-    s += fmt::format("{} significant (|z| > {:.2f}): the unit changed\n", p.significant.size(), p.z_bound);
+    s += fmt::format("{} significant (|z| > {:.2f})\n", p.significant.size(), p.z_bound);
     for (const auto& c : p.significant)
-      s += fmt::format("  {} {:+.4g}{} ±{:.2g} ({:.0f}σ)\n", c.parameter, c.change, unit_suffix(c.unit), c.sigma, std::abs(c.z));
+      s += fmt::format("  {} {:+.4g}{} ±{:.2g} ({:.0f}σ): the unit changed\n", c.parameter, c.change, unit_suffix(c.unit), c.sigma,
+                       std::abs(c.z));
   }
   s += fmt::format("unit {}: {} of {} pairs changed\n", unit, changed, pairs.size());
   return s;

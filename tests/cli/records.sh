@@ -24,8 +24,8 @@ check "list: the procedure's hash" grep -q "$(sha256sum a.csv | cut -c1-12)" lis
 check "list SN: that unit's only" test "$(grep -c '^ *[0-9]  SN' list8.txt)" = 1
 "$bin" records db.sqlite diff SN7 > diff.txt
 check "the same procedure twice: no change" grep -q "^2026-01-10 → 2026-02-10 (records 1 → 2): no change" diff.txt
-check "another unit's: the unit changed" grep -q "^2026-02-10 → 2026-03-10 (records 2 → 3): .* significant .*the unit changed" diff.txt
-check "each change in σ units" grep -qE "^  mag[12] (azimuth|pitch|roll) [+-][0-9.]+° ±[0-9.e-]+ \([0-9]+σ\)" diff.txt
+check "another unit's: significant changes" grep -q "^2026-02-10 → 2026-03-10 (records 2 → 3): [0-9]* significant" diff.txt
+check "each named in σ units: the unit changed" grep -qE "^  mag[12] (azimuth|pitch|roll) [+-][0-9.]+° ±[0-9.e-]+ \([0-9]+σ\): the unit changed$" diff.txt
 "$bin" records db.sqlite diff SN7 --from 2026-02-01 --json > diff.json
 /usr/bin/python3 - diff.json <<'PY' && ok "diff --json: the consecutive pairs from --from, the significant with σ and unit" || ko "diff --json"
 import json, sys
