@@ -207,7 +207,8 @@ JobCoilOutcome locate_job_coil(const JobCoil& coil, const JobOptions& o, const J
   require_unit(r.calibration, calibration_source(r.job), out.run.triads, coil.log);
   // A coil logged beyond the survey (before the tie-on, after the last station) has no station
   // to be checked against or fused at: kept for the record, left out.
-  const bool outside = coil.md_m < r.job.tie_on.station.md_m || coil.md_m > r.stations.back().md_m;
+  const bool outside =
+      coil.md_m < r.job.tie_on.station.md_m - kMdRoundingM || coil.md_m > r.stations.back().md_m + kMdRoundingM;
   if (!outside) check_coil_station(coil, out.run, r, o);
   StationFixOptions fo;
   fo.md_m = coil.md_m;

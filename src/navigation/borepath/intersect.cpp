@@ -97,9 +97,7 @@ struct Point {
 };
 
 Point point_on(const BoreModel& b, double md, const char* what, const RangingFix& f) {
-  // Two files' md written to different decimals (the survey's to 0.1 mm, a log's to 1 mm)
-  // differ by their rounding: within it, an md at an end is that end.
-  constexpr double kMdRoundingM = 1e-3;
+  // Within the two files' rounding an md at an end is that end (kMdRoundingM).
   const std::vector<BoreStation>& st = b.st;
   if (md < st.front().md_m - kMdRoundingM || md > st.back().md_m + kMdRoundingM)
     throw ArgumentError(fmt::format("{} line {}: {} {:g} m lies outside the bore ({:g}–{:g} m)", f.source, f.line, what,

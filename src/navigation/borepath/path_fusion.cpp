@@ -115,7 +115,7 @@ struct FixPlace {
 
 FixPlace place_of(const std::vector<BoreStation>& st, const PathFix& f) {
   const double md0 = st.front().md_m, md1 = st.back().md_m;
-  if (!(f.md_m >= md0 - 1e-9 && f.md_m <= md1 + 1e-9)) {
+  if (!(f.md_m >= md0 - kMdRoundingM && f.md_m <= md1 + kMdRoundingM)) {  // within the rounding: that end
     const std::string what = fmt::format("the fix's md {} lies outside the stations' ({:g} to {:g} m)",
                                          f.md_text.empty() ? fmt::format("{:g}", f.md_m) : f.md_text, md0, md1);
     if (!f.source.empty()) throw InputError(f.source, static_cast<std::size_t>(f.line), static_cast<std::size_t>(f.md_column), what);

@@ -35,6 +35,11 @@ struct PathPoint {
 PathPoint point_at_md(const std::vector<BoreStation>& stations, const std::vector<Eigen::Vector3d>& positions_N,
                       double md_m);
 
+/// How far an md may lie beyond a path's first or last station and be taken as that end (m):
+/// two files' md written to different decimals (a survey's to 0.1 mm, a log's or a fix's to
+/// 1 mm) differ by their rounding.
+inline constexpr double kMdRoundingM = 1e-3;
+
 /// Where `md_m` falls among `stations` (md increasing): the stations before and after it and the
 /// weight of the second (0…1; linear in md), clamped to the first and last station.
 struct MdBracket {
