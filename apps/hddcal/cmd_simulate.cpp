@@ -261,14 +261,33 @@ struct SimulateArgs {
   TrackingLogSpec tl;
   bool asynchronous = false;
   std::uint64_t seed = 1;
+  std::optional<std::uint64_t> unit_seed;
+  std::vector<std::string> turns;  ///< NAME,AZ,PITCH,ROLL (deg): the unit moved
   SimulationSpec spec;
 };
 
 /// The unit of the arguments: the preset's triads under the conditions given.
 SimulationSpec unit_of(const SimulateArgs& a) {
   SimulationSpec unit = a.spec;
-  unit.triads = simulation_preset(preset_from_string(a.preset), a.seed).triads;
+  unit.triads = simulation_preset(preset_from_string(a.preset), a.unit_seed.value_or(a.seed)).triads;
   unit.seed = a.seed;
+  for (const std::string& t : a.turns) {
+    // NAME,AZ,PITCH,ROLL
+    std::vector<std::string> f;
+    for (std::size_t at = 0; at <= t.size();) {
+      const std::size_t end = std::min(t.find(',', at), t.size());
+      f.push_back(t.substr(at, end - at));
+      at = end + 1;
+    }
+    Eigen::Vector3d d;
+    try {
+      if (f.size() != 4) throw std::invalid_argument("count");
+      for (int i = 0; i < 3; ++i) d[i] = std::stod(f[static_cast<std::size_t>(i + 1)]);
+    } catch (const std::exception&) {
+      throw ArgumentError(fmt::format("--turn: '{}' is not NAME,AZ,PITCH,ROLL (deg, e.g. mag1,0,0.2,0)", excerpt(t)));
+    }
+    turn_triad(unit, f[0], d);
+  }
   return unit;
 }
 
@@ -336,6 +355,10 @@ Action add_simulate(CLI::App& app) {
       ->check(CLI::IsMember({"paper", "random", "aligned"}))
       ->capture_default_str();
   app.add_option("--seed", a->seed, "random seed")->capture_default_str();
+  app.add_option("--unit-seed", a->unit_seed,
+                 "draw the unit (its misalignments and offsets) from this seed, the procedure from --seed: the same unit "
+                 "calibrated again (default: --seed)");
+  app.add_option("--turn", a->turns, "the unit moved: NAME,AZ,PITCH,ROLL degrees added to a triad's misalignment (repeatable)");
   add_condition_options(app, a->spec);
   app.add_option("--log", a->log, "also write the procedure as a continuous log (CSV, time_s, label, triads)");
   app.add_option("--log-rate", a->log_spec.rate_hz, "log sampling rate, Hz")->capture_default_str()->check(CLI::Range(1.0, 10000.0));

@@ -131,6 +131,8 @@ def simulate(
     drift_nT: float = 0.0,
     gravity_mg: float = 1000.0,
     blank_angles: bool = False,
+    unit_seed: int | None = None,
+    turn: dict[str, tuple[float, float, float]] = {},
 ) -> tuple[Recording, dict[str, Any]]:
     """Simulates the paper's procedure; returns (recording, truth in the *.truth.json layout)."""
 

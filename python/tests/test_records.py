@@ -5,24 +5,24 @@ import hddcal
 
 
 def test_records_store_list_and_diff(tmp_path):
-    # Two procedures of one simulated unit (the same recording twice: no change) and one of
-    # another unit stored under the same serial number (every offset differs: a change).
-    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
-    hddcal.write_procedure(hddcal.simulate(preset="random", seed=5)[0], a)
-    hddcal.write_procedure(hddcal.simulate(preset="random", seed=6)[0], b)
-    ca, cb = hddcal.calibrate(str(a)), hddcal.calibrate(str(b))
+    # One simulated unit (unit_seed) calibrated twice, each procedure its own draws, then with
+    # mag1 pitched 0.2° (turn): no change, then that change alone, within 5σ of 0.2°.
+    procs = [tmp_path / f"p{i}.csv" for i in range(3)]
+    for i, p in enumerate(procs):
+        rec, _ = hddcal.simulate("random", seed=i + 1, unit_seed=5, turn={"mag1": (0.0, 0.2, 0.0)} if i == 2 else {})
+        hddcal.write_procedure(rec, p)
     r = hddcal.records(tmp_path / "db.sqlite")
-    ids = [r.store(ca, unit="SN1", procedure=a, date="2026-01-01"),
-           r.store(ca, unit="SN1", procedure=a, date="2026-02-01"),
-           r.store(cb, unit="SN1", procedure=b, date="2026-03-01")]
+    ids = [r.store(hddcal.calibrate(str(p)), unit="SN1", procedure=p, date=f"2026-0{i + 1}-01") for i, p in enumerate(procs)]
     assert ids == [1, 2, 3]
     listed = r.list("SN1")
     assert [x["id"] for x in listed] == ids and listed[1]["date"] == "2026-02-01"
-    assert listed[0]["procedure_sha256"] == listed[1]["procedure_sha256"] != listed[2]["procedure_sha256"]
+    assert len({x["procedure_sha256"] for x in listed}) == 3
     d = r.diff("SN1")
     assert d["unit"] == "SN1" and [(p["from"], p["to"]) for p in d["pairs"]] == [(1, 2), (2, 3)]
     assert d["pairs"][0]["significant"] == []
-    assert any(s["parameter"].startswith("mag1 offset") for s in d["pairs"][1]["significant"])
+    s = d["pairs"][1]["significant"]
+    assert [x["parameter"] for x in s] == ["mag1 pitch"]
+    assert abs(s[0]["change"] - 0.2) < 5 * s[0]["sigma"]
     # From a date on: only the second pair.
     assert len(r.diff("SN1", from_date="2026-02-01")["pairs"]) == 1
     # Opened again without create: the same records.

@@ -76,6 +76,18 @@ Preset preset_from_string(std::string_view name) {
   throw ArgumentError(fmt::format("unknown simulation preset '{}' (paper, random, aligned)", name));
 }
 
+void turn_triad(SimulationSpec& spec, const std::string& name, const Eigen::Vector3d& delta_deg) {
+  if (!delta_deg.allFinite()) throw ArgumentError("a triad's turn must be finite (deg)");
+  for (auto& t : spec.triads)
+    if (t.name == name) {
+      t.misalignment_deg += delta_deg;
+      return;
+    }
+  std::string names;
+  for (const auto& t : spec.triads) names += (names.empty() ? "" : ", ") + t.name;
+  throw ArgumentError(fmt::format("no triad '{}' to turn (the unit has {})", excerpt(name), names));
+}
+
 SimulationSpec simulation_preset(Preset preset, std::uint64_t seed) {
   SimulationSpec spec;
   spec.seed = seed;

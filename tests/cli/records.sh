@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Calibration records: calibrate --unit --records stores, records list / diff / diff --json /
-# export. Checks: the list in the order stored; the same procedure calibrated twice is no change;
-# another unit's procedure under the same serial number is named changed (diff and its JSON);
+# export. Checks: the list in the order stored; one unit calibrated again (simulate --unit-seed)
+# is no change; the unit with mag1 turned 0.2° (simulate --turn) is named changed, mag1 pitch
+# alone, within 5σ of 0.2° (diff and its JSON);
 # export writes records.csv and one certificate per calibration that renders in headless
 # Chromium with a history chart per angle; a foreign file is refused in one line and left as it
 # was, with no calibration written.
@@ -10,11 +11,14 @@ bin=$1
 source "$(dirname "$0")/lib.sh"
 check_report="$(cd "$(dirname "$0")/../report" && pwd)/check_report.py"
 cd "$tmp"
-"$bin" simulate -o a.csv --preset random --seed 5 > /dev/null
-"$bin" simulate -o b.csv --preset random --seed 6 > /dev/null
+# One unit (drawn from --unit-seed 5) calibrated twice, each procedure with its own draws; then
+# the same unit with mag1 pitched 0.2°.
+"$bin" simulate -o a.csv --preset random --unit-seed 5 --seed 1 > /dev/null
+"$bin" simulate -o a2.csv --preset random --unit-seed 5 --seed 2 > /dev/null
+"$bin" simulate -o b.csv --preset random --unit-seed 5 --seed 3 --turn mag1,0,0.2,0 > /dev/null
 "$bin" calibrate a.csv -o c1.json --unit SN7 --records db.sqlite --date 2026-01-10 > out1.txt
 check "calibrate says where it stored" grep -q "^stored as record 1 of unit SN7 in db.sqlite" out1.txt
-"$bin" calibrate a.csv -o c2.json --unit SN7 --records db.sqlite --date 2026-02-10 -q
+"$bin" calibrate a2.csv -o c2.json --unit SN7 --records db.sqlite --date 2026-02-10 -q
 "$bin" calibrate b.csv -o c3.json --unit SN7 --records db.sqlite --date 2026-03-10 -q
 "$bin" calibrate b.csv -o c4.json --unit SN8 --records db.sqlite --date 2026-03-11 -q
 "$bin" records db.sqlite list > list.txt
@@ -23,16 +27,17 @@ check "list: the procedure's hash" grep -q "$(sha256sum a.csv | cut -c1-12)" lis
 "$bin" records db.sqlite list SN8 > list8.txt
 check "list SN: that unit's only" test "$(grep -c '^ *[0-9]  SN' list8.txt)" = 1
 "$bin" records db.sqlite diff SN7 > diff.txt
-check "the same procedure twice: no change" grep -q "^2026-01-10 → 2026-02-10 (records 1 → 2): no change" diff.txt
-check "another unit's: significant changes" grep -q "^2026-02-10 → 2026-03-10 (records 2 → 3): [0-9]* significant" diff.txt
-check "each named in σ units: the unit changed" grep -qE "^  mag[12] (azimuth|pitch|roll) [+-][0-9.]+° ±[0-9.e-]+ \([0-9]+σ\): the unit changed$" diff.txt
+check "the same unit again: no change" grep -q "^2026-01-10 → 2026-02-10 (records 1 → 2): no change" diff.txt
+check "turned: one significant change" grep -q "^2026-02-10 → 2026-03-10 (records 2 → 3): 1 significant" diff.txt
+check "named in σ units: the unit changed" grep -qE "^  mag1 pitch \+0\.[12][0-9]*° ±[0-9.e-]+ \([0-9]+σ\): the unit changed$" diff.txt
 "$bin" records db.sqlite diff SN7 --from 2026-02-01 --json > diff.json
 /usr/bin/python3 - diff.json <<'PY' && ok "diff --json: the consecutive pairs from --from, the significant with σ and unit" || ko "diff --json"
 import json, sys
 d = json.load(open(sys.argv[1]))
 assert d["unit"] == "SN7" and [(p["from"], p["to"]) for p in d["pairs"]] == [(2, 3)]
 s = d["pairs"][0]["significant"]
-assert s and all(set(("parameter", "change", "sigma", "unit")) <= set(x) for x in s)
+assert [x["parameter"] for x in s] == ["mag1 pitch"] and s[0]["unit"] == "deg"
+assert abs(s[0]["change"] - 0.2) < 5 * s[0]["sigma"]
 assert all(abs(x["change"]) / x["sigma"] > d["pairs"][0]["z_bound"] for x in s)
 PY
 "$bin" records db.sqlite export certs SN7 > exp.txt

@@ -50,9 +50,7 @@ std::vector<Calibration> calibrations(std::uint64_t unit_seed, int n, int turn_a
   for (int i = 0; i < n; ++i) {
     SimulationSpec s = unit;
     s.seed = unit_seed * 1000 + static_cast<std::uint64_t>(i) + 1;
-    if (turn_at >= 0 && i >= turn_at)
-      for (auto& t : s.triads)
-        if (t.name == "mag1") t.misalignment_deg[1] += turn_deg;
+    if (turn_at >= 0 && i >= turn_at) turn_triad(s, "mag1", Eigen::Vector3d(0.0, turn_deg, 0.0));
     out.push_back(calibrate(simulate_procedure(s).recording));
   }
   return out;

@@ -83,6 +83,9 @@ const char* to_string(Preset p);
 /// The preset of that name; ArgumentError naming the three for another.
 Preset preset_from_string(std::string_view name);
 SimulationSpec simulation_preset(Preset preset, std::uint64_t seed);
+/// A unit that moved: `delta_deg` [azimuth, pitch, roll] (deg) added to the misalignment of
+/// the triad `name`. Throws ArgumentError for a triad the unit does not have or a non-finite turn.
+void turn_triad(SimulationSpec& spec, const std::string& name, const Eigen::Vector3d& delta_deg);
 
 /// The true parameters of a simulated procedure (the simulator's own type: it shares the
 /// conventions with the estimators, not their code). Angles in radians.
