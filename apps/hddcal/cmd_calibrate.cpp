@@ -83,6 +83,52 @@ CalibrationOptions calibration_options(const CalibrateArgs& args, const CLI::App
 
 }  // namespace
 
+/// The calibration of the arguments: read, calibrate, write (and store, with --records).
+int run_calibrate(const CalibrateArgs& a, const CLI::App& app) {
+  const CalibrationOptions o = calibration_options(a, app);
+  check_outputs({a.input, a.thermal, a.records}, {a.output, a.report});
+  // The records opened (a foreign or damaged file refused) before any work.
+  std::optional<StoreRequest> store;
+  std::unique_ptr<CalibrationRecords> records;
+  if (!a.records.empty() || !a.unit.empty() || !a.date.empty()) {
+    store = store_request(a.unit, a.records, a.date, a.input);
+    records = std::make_unique<CalibrationRecords>(a.records);
+  }
+  set_current_input(a.input);
+  const Recording rec = read_procedure(a.input, cli_read_options());
+  std::optional<Recording> chamber;
+  if (!a.thermal.empty()) {
+    set_current_input(a.thermal);
+    chamber = read_procedure(a.thermal, cli_read_options());
+    set_current_input(a.input);
+  }
+  const Calibration cal = chamber ? calibrate(rec, *chamber, o) : calibrate(rec, o);
+  std::vector<std::pair<std::filesystem::path, std::string>> out{{a.output, calibration_to_json(cal, &rec)}};
+  if (!a.report.empty()) {
+    ReportInput in;
+    in.title = "hddcal calibration report: " + rec.source;
+    in.generated = generated_line("calibrate --method " + a.method);
+    in.calibration = &cal;
+    in.recording = &rec;
+    in.thermal_recording = chamber ? &*chamber : nullptr;
+    out.emplace_back(a.report, report_html(in));
+  }
+  write_outputs(out);
+  std::int64_t id = 0;
+  if (records) {
+    try {
+      id = records->store(cal, *store);
+    } catch (...) {  // all or none: the calibration not stored, its files taken back
+      std::error_code ec;
+      for (const auto& [path, text] : out) std::filesystem::remove(path, ec);
+      throw;
+    }
+  }
+  if (!a.quiet) fmt::print("{}", format_calibration_table(cal));
+  if (records && !a.quiet) fmt::print("stored as record {} of unit {} in {}\n", id, store->unit, a.records);
+  return 0;
+}
+
 Action add_calibrate(CLI::App& app) {
   auto a = std::make_shared<CalibrateArgs>();
   app.add_option("procedure", a->input, "procedure recording (CSV, formats.md)")->required();
@@ -117,43 +163,7 @@ Action add_calibrate(CLI::App& app) {
   app.add_option("--records", a->records, "store the calibration in these records (SQLite; created where absent), e.g. hddcal.sqlite")
       ->group(g);
   app.add_option("--date", a->date, "the calibration's date, YYYY-MM-DD (default: today, UTC)")->group(g);
-  return [a, &app]() {
-    const CalibrationOptions o = calibration_options(*a, app);
-    check_outputs({a->input, a->thermal, a->records}, {a->output, a->report});
-    // The records opened (a foreign or damaged file refused) before any work.
-    std::optional<StoreRequest> store;
-    std::unique_ptr<CalibrationRecords> records;
-    if (!a->records.empty() || !a->unit.empty() || !a->date.empty()) {
-      store = store_request(a->unit, a->records, a->date, a->input);
-      records = std::make_unique<CalibrationRecords>(a->records);
-    }
-    set_current_input(a->input);
-    const Recording rec = read_procedure(a->input, cli_read_options());
-    std::optional<Recording> chamber;
-    if (!a->thermal.empty()) {
-      set_current_input(a->thermal);
-      chamber = read_procedure(a->thermal, cli_read_options());
-      set_current_input(a->input);
-    }
-    const Calibration cal = chamber ? calibrate(rec, *chamber, o) : calibrate(rec, o);
-    std::vector<std::pair<std::filesystem::path, std::string>> out{{a->output, calibration_to_json(cal, &rec)}};
-    if (!a->report.empty()) {
-      ReportInput in;
-      in.title = "hddcal calibration report: " + rec.source;
-      in.generated = generated_line("calibrate --method " + a->method);
-      in.calibration = &cal;
-      in.recording = &rec;
-      in.thermal_recording = chamber ? &*chamber : nullptr;
-      out.emplace_back(a->report, report_html(in));
-    }
-    write_outputs(out);
-    if (!a->quiet) fmt::print("{}", format_calibration_table(cal));
-    if (records) {
-      const std::int64_t id = records->store(cal, *store);
-      if (!a->quiet) fmt::print("stored as record {} of unit {} in {}\n", id, store->unit, a->records);
-    }
-    return 0;
-  };
+  return [a, &app]() { return run_calibrate(*a, app); };
 }
 
 }  // namespace hddcal::cli
