@@ -1,5 +1,5 @@
 // hddcal calibrate PROCEDURE.csv -o CALIBRATION.json [--method ml|paper] [--thermal THERMAL.csv [--t-ref C]]
-//                  [--report REPORT.html] [--unit SN --records DB [--date YYYY-MM-DD]]
+//                  [--report REPORT.html] [--unit SN [--records hddcal.sqlite] [--date YYYY-MM-DD]]
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -86,13 +86,14 @@ CalibrationOptions calibration_options(const CalibrateArgs& args, const CLI::App
 /// The calibration of the arguments: read, calibrate, write (and store, with --records).
 int run_calibrate(const CalibrateArgs& a, const CLI::App& app) {
   const CalibrationOptions o = calibration_options(a, app);
-  check_outputs({a.input, a.thermal, a.records}, {a.output, a.report});
+  check_outputs({a.input, a.thermal, a.records.empty() && !a.unit.empty() ? kDefaultRecords : a.records}, {a.output, a.report});
   // The records opened (a foreign or damaged file refused) before any work.
   std::optional<StoreRequest> store;
   std::unique_ptr<CalibrationRecords> records;
-  if (!a.records.empty() || !a.unit.empty() || !a.date.empty()) {
-    store = store_request(a.unit, a.records, a.date, a.input);
-    records = std::make_unique<CalibrationRecords>(a.records);
+  const std::string db = a.records.empty() && !a.unit.empty() ? std::string(kDefaultRecords) : a.records;
+  if (!db.empty() || !a.unit.empty() || !a.date.empty()) {
+    store = store_request(a.unit, db, a.date, a.input);
+    records = std::make_unique<CalibrationRecords>(db);
   }
   set_current_input(a.input);
   const Recording rec = read_procedure(a.input, cli_read_options());
@@ -125,7 +126,7 @@ int run_calibrate(const CalibrateArgs& a, const CLI::App& app) {
     }
   }
   if (!a.quiet) fmt::print("{}", format_calibration_table(cal));
-  if (records && !a.quiet) fmt::print("stored as record {} of unit {} in {}\n", id, store->unit, a.records);
+  if (records && !a.quiet) fmt::print("stored as record {} of unit {} in {}\n", id, store->unit, db);
   return 0;
 }
 
@@ -159,8 +160,8 @@ Action add_calibrate(CLI::App& app) {
   app.add_option("--report", a->report, "also write the calibration report (HTML, self-contained)");
   app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
   const char* g = "Calibration records (docs/records.md)";
-  app.add_option("--unit", a->unit, "the unit's serial number, to store the calibration under (with --records)")->group(g);
-  app.add_option("--records", a->records, "store the calibration in these records (SQLite; created where absent), e.g. hddcal.sqlite")
+  app.add_option("--unit", a->unit, "store the calibration under this serial number in the records (docs/records.md)")->group(g);
+  app.add_option("--records", a->records, "the records to store it in (SQLite; created where absent; default with --unit: hddcal.sqlite)")
       ->group(g);
   app.add_option("--date", a->date, "the calibration's date, YYYY-MM-DD (default: today, UTC)")->group(g);
   return [a, &app]() { return run_calibrate(*a, app); };

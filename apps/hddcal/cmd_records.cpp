@@ -16,7 +16,9 @@ namespace hddcal::cli {
 
 StoreRequest store_request(const std::string& unit, const std::string& records, const std::string& date,
                            const std::string& procedure) {
-  if (records.empty() || unit.empty()) throw ArgumentError("--unit and --records go together: the unit's serial number and the records to store it in");
+  if (unit.empty())
+    throw ArgumentError(records.empty() ? "--date: only with --unit, the serial number to store the calibration under"
+                                        : "--records: give --unit, the serial number to store the calibration under");
   StoreRequest r;
   r.unit = unit;
   r.date = date.empty() ? today_utc() : date;

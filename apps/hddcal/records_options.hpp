@@ -8,8 +8,11 @@
 
 namespace hddcal::cli {
 
-/// The request of --unit, --records, --date for `procedure`. Throws ArgumentError for one
-/// given without the other or a request StoreRequest::validate refuses.
+/// Where `calibrate --unit` stores without --records: this file in the working directory.
+inline constexpr const char* kDefaultRecords = "hddcal.sqlite";
+
+/// The request of --unit, the records' file, --date for `procedure`. Throws ArgumentError for
+/// records or a date without a unit, or a request StoreRequest::validate refuses.
 StoreRequest store_request(const std::string& unit, const std::string& records, const std::string& date,
                            const std::string& procedure);
 

@@ -320,9 +320,10 @@ CalibrationRecords::CalibrationRecords(const std::filesystem::path& path, bool c
   sqlite3_busy_timeout(db_->db, kBusyTimeoutMs);
   // Read before anything is written: a file that is not ours is left untouched. The whole file
   // is checked where it is to be written (a read of damaged pages fails where it meets them).
-  if (check_identity(identify(*db_, create), db_->file) && !create) throw InputError(db_->file, 0, 0, "empty: no calibration records");
+  const Identity found = identify(*db_, create);
+  if (check_identity(found, db_->file) && !create) throw InputError(db_->file, 0, 0, "empty: no calibration records");
   db_->exec("PRAGMA foreign_keys = ON");
-  if (identify(*db_, false).version == kSchemaVersion) return;  // already this schema: nothing to write
+  if (found.version == kSchemaVersion) return;  // already this schema: nothing to write
   db_->exec("PRAGMA journal_mode = WAL");
   // Migrate under the write lock: another process may be creating or migrating the same file.
   db_->exec("BEGIN IMMEDIATE");

@@ -53,6 +53,10 @@ check "it says why" grep -q "foreign.sqlite.*not an SQLite database" err.txt
 check "left as it was" test "$(cat foreign.sqlite)" = "not a database"
 if "$bin" calibrate a.csv -o c5.json --unit SN7 --records foreign.sqlite 2> err2.txt; then ko "calibrate stored in a foreign file"; else ok; fi
 check "no calibration written" test ! -e c5.json
-if "$bin" calibrate a.csv -o c6.json --unit SN7 2> err3.txt; then ko "--unit without --records taken"; else ok; fi
-check "it says they go together" grep -q "go together" err3.txt
+if "$bin" calibrate a.csv -o c6.json --records db.sqlite 2> err3.txt; then ko "--records without --unit taken"; else ok; fi
+check "it asks for --unit" grep -q "give --unit" err3.txt
+check "and writes no calibration" test ! -e c6.json
+mkdir here && (cd here && "$bin" calibrate ../a.csv -o c7.json --unit SN9 > out7.txt)
+check "--unit alone: hddcal.sqlite where it runs" grep -q "^stored as record 1 of unit SN9 in hddcal.sqlite" here/out7.txt
+check "which records list reads" grep -q "SN9" <("$bin" records here/hddcal.sqlite list)
 finish
