@@ -416,7 +416,11 @@ CalibrationRecords::History CalibrationRecords::history(const std::string& unit)
               "SELECT p.record, p.name, p.value, p.sigma, p.unit FROM parameters p JOIN calibrations c ON c.id = p.record"
               " WHERE c.unit = ? ORDER BY p.record, p.position");
   s.bind(1, unit);
-  while (s.step()) h.parameters[at.at(s.integer(0))].push_back({s.text(1), s.real(2), s.real(3), s.text(4)});
+  while (s.step()) {
+    const auto it = at.find(s.integer(0));
+    if (it == at.end()) throw InputError(db_->file, 0, 0, "damaged: a parameter of a record the unit's list does not have");
+    h.parameters[it->second].push_back({s.text(1), s.real(2), s.real(3), s.text(4)});
+  }
   return h;
 }
 
