@@ -26,38 +26,27 @@ struct SeparationArgs {
   SeparationOptions o;
 };
 
-/// One well's path from its tie-on under its model.
-BorePath well_path(const std::vector<BoreStation>& st, const ErrorModel& model, const SiteReference& ref, const TieOn& tie) {
-  BorePathOptions o;
-  o.uncertainty = options_for(model);
-  o.uncertainty.per_source = false;
-  o.tie_on = tie;
-  return compute_bore_path(st, model, ref, o);
-}
-
 int run_separation(const SeparationArgs& x) {
   check_outputs({x.ref, x.off, x.model, x.model_offset, x.reference}, {x.output});
   const SiteReference ref = required_site_reference(x.reference, x.site);
   StationUnits ur, uo;
   set_current_input(x.ref);
-  std::vector<BoreStation> rs = read_bore_stations(x.ref, ref, &ur);
+  const std::vector<BoreStation> rs = read_bore_stations(x.ref, ref, &ur);
   set_current_input(x.off);
   const std::vector<BoreStation> os = read_bore_stations(x.off, ref, &uo);
   const ErrorModel mr = x.model.empty() ? builtin_rev5_model() : read_error_model(x.model);
   const ErrorModel mo = x.model_offset.empty() ? mr : read_error_model(x.model_offset);
-  BorePath pr = well_path(rs, mr, ref, tie_on_from(x.tie, ur, "--tie-on"));
-  const BorePath po = well_path(os, mo, ref, tie_on_from(x.tie_offset, uo, "--tie-on-offset"));
-  if (x.kick_off) {
-    // A sidetrack: both wells' uncertainty zero at the kick-off, the reference's path again from there.
-    KickOff k = kick_off(rs, pr.survey.position_N, *x.kick_off * ur.depth_to_m);
-    if (k.stations.size() > rs.size() - k.first) k.stations.front().md_text = fmt::format("{}", *x.kick_off);
-    pr = well_path(k.stations, mr, ref, k.tie_on);
-    rs = std::move(k.stations);
-  }
-  const std::vector<SeparationRow> rows = separation(rs, pr, os, po, x.o);
+  std::optional<double> kick;
+  if (x.kick_off) kick = *x.kick_off * ur.depth_to_m;
+  WellSeparation w = separate_wells(rs, mr, tie_on_from(x.tie, ur, "--tie-on"), os, mo, tie_on_from(x.tie_offset, uo, "--tie-on-offset"),
+                                    ref, kick, x.o);
+  // A kick-off between stations: its row's md as the user wrote it (the stations' units).
+  if (w.reference_stations.front().md_text.empty()) w.reference_stations.front().md_text = fmt::format("{}", *x.kick_off);
+  const std::vector<BoreStation>& st = w.reference_stations;
+  const std::vector<SeparationRow>& rows = w.rows;
   std::string csv = "md,offset_md,distance_m,sigma_s_m,separation_factor\n";
   for (std::size_t k = 0; k < rows.size(); ++k)
-    csv += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f}\n", rs[k].md_text, rows[k].offset_md_m, rows[k].distance_m,
+    csv += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f}\n", st[k].md_text, rows[k].offset_md_m, rows[k].distance_m,
                        rows[k].sigma_s_m, rows[k].separation_factor);
   write_outputs({{x.output, csv}});
   const auto worst = std::min_element(rows.begin(), rows.end(), [](const SeparationRow& a, const SeparationRow& b) {

@@ -273,6 +273,25 @@ def intersect(
     covariance, the survey alone's, ahead_m, right_m, up_m, the steer) and the fixes' verdicts."""
     ...
 
+def separation(
+    reference_stations: Union[PathLike, ArrayLike],
+    offset_stations: Union[PathLike, ArrayLike],
+    model: Optional[PathLike] = None,
+    reference: Union[PathLike, dict[str, Any], None] = None,
+    *,
+    model_offset: Optional[PathLike] = None,
+    tie_on: Sequence[float],
+    tie_on_offset: Sequence[float],
+    kick_off: Optional[float] = None,
+    radius_m: float = 0.0,
+    radius_offset_m: float = 0.0,
+    k: float = 3.5,
+    surface_margin_m: float = 0.3,
+    sigma_pa_m: float = 0.5,
+) -> dict[str, npt.NDArray[np.float64]]:
+    """ISCWSA's separation factor at every reference station (docs/intersect.md)."""
+    ...
+
 def simulate_intersect(
     prefix: str, *, seed: int = 1, length_m: float = 1000.0, gap_m: float = 10.0, raw: bool = False
 ) -> dict[str, Any]:

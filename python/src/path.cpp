@@ -1,5 +1,6 @@
 // Python bindings: the bore path with its ellipses, conditioned on coil fixes; two bores meeting.
 #include "convert.hpp"
+#include "hddcal/navigation/borepath/separation.hpp"
 #include "hddcal/io/atomic_output.hpp"
 #include "hddcal/navigation/borepath/intersect.hpp"
 #include "hddcal/simulation/intersect_simulation.hpp"
@@ -134,9 +135,51 @@ py::dict intersect_dict(const py::object& stations_a, const py::object& stations
   return d;
 }
 
+py::dict separation_dict(const py::object& reference_stations, const py::object& offset_stations, const py::object& model,
+                         const py::object& reference, const py::object& model_offset, const std::vector<double>& tie_on,
+                         const std::vector<double>& tie_on_offset, const std::optional<double>& kick_off, double radius_m,
+                         double radius_offset_m, double k, double surface_margin_m, double sigma_pa_m) {
+  const SiteReference ref = reference_of(reference);
+  StationUnits ur, uo;
+  const std::vector<BoreStation> r = bore_stations_of(reference_stations, ref, ur, "reference_stations");
+  const std::vector<BoreStation> o = bore_stations_of(offset_stations, ref, uo, "offset_stations");
+  const ErrorModel mr = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
+  const ErrorModel mo = model_offset.is_none() ? mr : read_error_model(path_of(model_offset));
+  SeparationOptions so;
+  so.radius_reference_m = radius_m, so.radius_offset_m = radius_offset_m, so.k = k;
+  so.surface_margin_m = surface_margin_m, so.sigma_pa_m = sigma_pa_m;
+  std::optional<double> kick;
+  if (kick_off) kick = *kick_off * ur.depth_to_m;
+  WellSeparation w;
+  {
+    py::gil_scoped_release nogil;
+    w = separate_wells(r, mr, tie_on_from(tie_on, ur, "tie_on"), o, mo, tie_on_from(tie_on_offset, uo, "tie_on_offset"), ref,
+                       kick, so);
+  }
+  std::vector<double> md, off, dist, sig, sf;
+  for (const SeparationRow& x : w.rows)
+    md.push_back(x.md_m), off.push_back(x.offset_md_m), dist.push_back(x.distance_m), sig.push_back(x.sigma_s_m),
+        sf.push_back(x.separation_factor);
+  py::dict d;
+  d["md_m"] = to_array(md), d["offset_md_m"] = to_array(off), d["distance_m"] = to_array(dist);
+  d["sigma_s_m"] = to_array(sig), d["separation_factor"] = to_array(sf);
+  return d;
+}
+
 }  // namespace
 
 void bind_intersect(py::module_& m) {
+  m.def("separation", &separation_dict, py::arg("reference_stations"), py::arg("offset_stations"), py::arg("model") = py::none(),
+        py::arg("reference") = py::none(), py::kw_only(), py::arg("model_offset") = py::none(), py::arg("tie_on"),
+        py::arg("tie_on_offset"), py::arg("kick_off") = py::none(), py::arg("radius_m") = 0.0,
+        py::arg("radius_offset_m") = 0.0, py::arg("k") = SeparationOptions{}.k,
+        py::arg("surface_margin_m") = SeparationOptions{}.surface_margin_m, py::arg("sigma_pa_m") = SeparationOptions{}.sigma_pa_m,
+        R"doc(ISCWSA's separation factor of a well against another at every reference station, the same
+call as `hddcal separation` (docs/intersect.md): stations as path() takes them, each well's
+tie-on (MD, INC, AZ, NORTH, EAST, TVD) in one frame, model (model_offset) the OWSG error models
+(None: ISCWSA MWD Rev5), kick_off the reference's md (its units) where the offset is a sidetrack
+of it. Returns md_m, offset_md_m, distance_m, sigma_s_m, separation_factor (arrays).)doc");
+
   m.def("intersect", &intersect_dict,
         py::arg("stations_a"), py::arg("stations_b"), py::arg("model") = py::none(), py::arg("reference") = py::none(),
         py::kw_only(), py::arg("model_b") = py::none(), py::arg("tie_on_a"), py::arg("tie_on_b"), py::arg("ranging"),

@@ -19,3 +19,33 @@ def test_intersect_meets_the_truth_with_an_honest_region(tmp_path):
     assert r["a"]["position_N"].shape[1] == 3 and "survey_position_N" in r["b"]
     # A's frame: |(ahead, right, up)| is |B − A|.
     assert abs(np.hypot(np.hypot(m["ahead_m"], m["right_m"]), m["up_m"]) - np.linalg.norm(m["b_minus_a"])) < 1e-9
+
+
+def test_separation_against_the_iscwsa_clearance_set(tmp_path, data):
+    # ISCWSA's standard set of clearance scenarios (tests/data/iscwsa/clearance): the reference
+    # well against well 04, and against its sidetrack from 900 m (kick_off), every SF within
+    # 2 % + 0.01 of the set's.
+    import csv
+    wells, sf = {}, {}
+    for r in csv.DictReader(open(data / "iscwsa" / "clearance" / "wells.csv")):
+        wells.setdefault(r["well"], []).append(r)
+    for r in csv.DictReader(open(data / "iscwsa" / "clearance" / "sf.csv")):
+        sf.setdefault(r["offset_well"], []).append(float(r["separation_factor"]))
+
+    def stations(name):
+        p = tmp_path / (name.replace(" ", "") + ".csv")
+        p.write_text("md,inclination_deg,azimuth_true_deg\n"
+                     + "".join(f"{r['md']},{r['inclination_deg']},{r['azimuth_deg']}\n" for r in wells[name]))
+        first = wells[name][0]
+        tie = [float(first[k]) for k in ("md", "inclination_deg", "azimuth_deg", "north_m", "east_m", "tvd_m")]
+        return p, tie
+
+    ref_st, ref_tie = stations("Reference well")
+    for name, kick in (("04 - well", None), ("10 - well", 900.0)):
+        off_st, off_tie = stations(name)
+        r = hddcal.separation(ref_st, off_st, data / "iscwsa" / "mwd-rev4.example-1.model.csv",
+                              data / "iscwsa" / "clearance" / "reference.json", tie_on=ref_tie, tie_on_offset=off_tie,
+                              kick_off=kick, radius_m=0.4572, radius_offset_m=0.3048)
+        want = np.array(sf[name])
+        assert r["separation_factor"].shape == want.shape
+        assert np.all(np.abs(r["separation_factor"] - want) <= 0.02 * np.abs(want) + 0.01), name

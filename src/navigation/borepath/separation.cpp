@@ -8,6 +8,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
+#include "hddcal/navigation/borepath/path_pipeline.hpp"
 
 namespace hddcal {
 
@@ -59,12 +60,42 @@ KickOff kick_off(const std::vector<BoreStation>& st, const std::vector<Eigen::Ve
   } else {
     const PathPoint q = point_at_md(st, p, md);
     const Eigen::Vector3d& t = q.tangent_N;
-    BoreStation s{md, std::acos(std::clamp(t.z(), -1.0, 1.0)), wrap_2pi(std::atan2(t.y(), t.x())), fmt::format("{}", md)};
+    BoreStation s{md, std::acos(std::clamp(t.z(), -1.0, 1.0)), wrap_2pi(std::atan2(t.y(), t.x())), ""};
     out.tie_on = TieOn{s, q.position_N};
     out.stations.push_back(s);
   }
   out.first = k;
   out.stations.insert(out.stations.end(), st.begin() + static_cast<std::ptrdiff_t>(k), st.end());
+  return out;
+}
+
+namespace {
+
+BorePath well_path(const std::vector<BoreStation>& st, const ErrorModel& model, const SiteReference& site, const TieOn& tie) {
+  BorePathOptions o;
+  o.uncertainty = options_for(model);
+  o.uncertainty.per_source = false;
+  o.tie_on = tie;
+  return compute_bore_path(st, model, site, o);
+}
+
+}  // namespace
+
+WellSeparation separate_wells(const std::vector<BoreStation>& reference, const ErrorModel& reference_model,
+                              const TieOn& reference_tie_on, const std::vector<BoreStation>& offset,
+                              const ErrorModel& offset_model, const TieOn& offset_tie_on, const SiteReference& site,
+                              std::optional<double> kick_off_md_m, const SeparationOptions& options) {
+  options.validate();
+  WellSeparation out{reference, {}};
+  BorePath r = well_path(reference, reference_model, site, reference_tie_on);
+  const BorePath o = well_path(offset, offset_model, site, offset_tie_on);
+  if (kick_off_md_m) {
+    // A sidetrack: both wells' uncertainty zero at the kick-off, the reference's path again from there.
+    KickOff k = kick_off(reference, r.survey.position_N, *kick_off_md_m);
+    r = well_path(k.stations, reference_model, site, k.tie_on);
+    out.reference_stations = std::move(k.stations);
+  }
+  out.rows = separation(out.reference_stations, r, offset, o, options);
   return out;
 }
 

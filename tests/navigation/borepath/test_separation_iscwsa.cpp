@@ -127,23 +127,20 @@ TEST(SeparationIscwsa, SeparationFactorMatchesTheSet) {
   const auto sfs = read_sf();
   ASSERT_EQ(sfs.size(), 11u);
   const SetWell& r = wells.at("Reference well");
-  const BorePath pr = path_of(r, model, ref);
   SeparationOptions o;  // the set's rule (rule.json): k 3.5, S_m 0.3 m, σ_pa 0.5 m
   o.k = 3.5, o.surface_margin_m = 0.3, o.sigma_pa_m = 0.5;
   o.radius_reference_m = 0.4572, o.radius_offset_m = 0.3048;  // 36 in and 24 in hole and casing
   int n = 0, bad = 0;
   for (const auto& [name, expect] : sfs) {
     const SetWell& w = wells.at(name);
-    const BorePath po = path_of(w, model, ref);
     // The sidetrack (well 10, from the reference's md 900 m): both wells' uncertainty zero at
     // the kick-off, as the set's document has it; the SF from there on.
     const bool sidetrack = w.stations.front().md_m > 0;
-    const KickOff kop = kick_off(r.stations, pr.survey.position_N, sidetrack ? w.stations.front().md_m : 0.0);
-    ASSERT_EQ(kop.stations.size(), expect.size());
-    BorePathOptions ok;
-    ok.uncertainty = options_for(model);
-    ok.tie_on = kop.tie_on;
-    const auto rows = separation(kop.stations, compute_bore_path(kop.stations, model, ref, ok), w.stations, po, o);
+    const WellSeparation sep = separate_wells(r.stations, model, TieOn{r.stations.front(), r.position_N.front()}, w.stations,
+                                              model, TieOn{w.stations.front(), w.position_N.front()}, ref,
+                                              sidetrack ? std::optional<double>(w.stations.front().md_m) : std::nullopt, o);
+    const auto& rows = sep.rows;
+    ASSERT_EQ(rows.size(), expect.size());
     double worst = 0;
     for (std::size_t k = 0; k < expect.size(); ++k) {
       const SeparationRow& row = rows[k];

@@ -10,6 +10,7 @@
 // project-ahead uncertainty and k the rule's multiple.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "hddcal/core/error_model.hpp"
@@ -48,7 +49,8 @@ std::vector<SeparationRow> separation(const std::vector<BoreStation>& reference_
 /// the parent's path is recomputed from there, tied on at the kick-off.
 struct KickOff {
   /// The parent's stations from the kick-off on: the point at the kick-off's md first (a
-  /// station of its own where the parent has one there; else on its course's arc).
+  /// station of its own where the parent has one there; else on its course's arc, its md_text
+  /// empty for the caller to write in its own units).
   std::vector<BoreStation> stations;
   TieOn tie_on;  ///< the kick-off point: its md, direction and position (N, m)
   std::size_t first = 0;  ///< the index in the parent's stations of the first one kept
@@ -58,5 +60,17 @@ struct KickOff {
 /// last station.
 KickOff kick_off(const std::vector<BoreStation>& stations, const std::vector<Eigen::Vector3d>& positions_N,
                  double kick_off_md_m);
+
+/// One well against another, from their stations: each well's path from its tie-on under its
+/// model at the site, and with `kick_off_md_m` (m; the offset a sidetrack of the reference from
+/// there) the reference's path again from its kick-off, the rows from there on.
+struct WellSeparation {
+  std::vector<BoreStation> reference_stations;  ///< the rows' stations (from the kick-off, with one)
+  std::vector<SeparationRow> rows;
+};
+WellSeparation separate_wells(const std::vector<BoreStation>& reference, const ErrorModel& reference_model,
+                              const TieOn& reference_tie_on, const std::vector<BoreStation>& offset,
+                              const ErrorModel& offset_model, const TieOn& offset_tie_on, const SiteReference& site,
+                              std::optional<double> kick_off_md_m, const SeparationOptions& options);
 
 }  // namespace hddcal
