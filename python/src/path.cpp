@@ -101,15 +101,32 @@ py::dict meeting_dict(const Meeting& m) {
 }
 
 /// intersect(): the bores read, conditioned on the ranging fixes, as dicts.
+/// Two wells' stations and models at one site (the second's model the first's where None).
+struct TwoWells {
+  SiteReference ref;
+  StationUnits ua, ub;
+  std::vector<BoreStation> a, b;
+  ErrorModel ma, mb;
+};
+TwoWells two_wells_of(const py::object& stations_a, const py::object& stations_b, const py::object& model,
+                      const py::object& reference, const py::object& model_b, const char* name_a, const char* name_b) {
+  TwoWells t;
+  t.ref = reference_of(reference);
+  t.a = bore_stations_of(stations_a, t.ref, t.ua, name_a);
+  t.b = bore_stations_of(stations_b, t.ref, t.ub, name_b);
+  t.ma = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
+  t.mb = model_b.is_none() ? t.ma : read_error_model(path_of(model_b));
+  return t;
+}
+
 py::dict intersect_dict(const py::object& stations_a, const py::object& stations_b, const py::object& model,
                         const py::object& reference, const py::object& model_b, const std::vector<double>& tie_on_a,
                         const std::vector<double>& tie_on_b, const py::object& ranging) {
-  const SiteReference ref = reference_of(reference);
-  StationUnits ua, ub;
-  const std::vector<BoreStation> a = bore_stations_of(stations_a, ref, ua, "stations_a");
-  const std::vector<BoreStation> b = bore_stations_of(stations_b, ref, ub, "stations_b");
-  const ErrorModel ma = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
-  const ErrorModel mb = model_b.is_none() ? ma : read_error_model(path_of(model_b));
+  const TwoWells t = two_wells_of(stations_a, stations_b, model, reference, model_b, "stations_a", "stations_b");
+  const SiteReference& ref = t.ref;
+  const StationUnits &ua = t.ua, &ub = t.ub;
+  const std::vector<BoreStation> &a = t.a, &b = t.b;
+  const ErrorModel &ma = t.ma, &mb = t.mb;
   IntersectOptions o;
   o.uncertainty_a = options_for(ma), o.uncertainty_b = options_for(mb);
   o.tie_on_a = tie_on_from(tie_on_a, ua, "tie_on_a");
@@ -139,12 +156,12 @@ py::dict separation_dict(const py::object& reference_stations, const py::object&
                          const py::object& reference, const py::object& model_offset, const std::vector<double>& tie_on,
                          const std::vector<double>& tie_on_offset, const std::optional<double>& kick_off, double radius_m,
                          double radius_offset_m, double k, double surface_margin_m, double sigma_pa_m) {
-  const SiteReference ref = reference_of(reference);
-  StationUnits ur, uo;
-  const std::vector<BoreStation> r = bore_stations_of(reference_stations, ref, ur, "reference_stations");
-  const std::vector<BoreStation> o = bore_stations_of(offset_stations, ref, uo, "offset_stations");
-  const ErrorModel mr = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
-  const ErrorModel mo = model_offset.is_none() ? mr : read_error_model(path_of(model_offset));
+  const TwoWells t = two_wells_of(reference_stations, offset_stations, model, reference, model_offset, "reference_stations",
+                                  "offset_stations");
+  const SiteReference& ref = t.ref;
+  const StationUnits &ur = t.ua, &uo = t.ub;
+  const std::vector<BoreStation> &r = t.a, &o = t.b;
+  const ErrorModel &mr = t.ma, &mo = t.mb;
   SeparationOptions so;
   so.radius_reference_m = radius_m, so.radius_offset_m = radius_offset_m, so.k = k;
   so.surface_margin_m = surface_margin_m, so.sigma_pa_m = sigma_pa_m;
