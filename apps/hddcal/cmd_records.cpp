@@ -83,7 +83,7 @@ int run_export(const RecordsArgs& a) {
 
 Action add_records(CLI::App& app) {
   auto a = std::make_shared<RecordsArgs>();
-  app.add_option("records", a->db, "the calibration records (SQLite), as calibrate --records wrote them")->required();
+  app.add_option("DB", a->db, "the calibration records (SQLite), as calibrate --unit [--records] wrote them")->required();
   app.require_subcommand(1);
   auto* list = app.add_subcommand("list", "every record, or a unit's: id, unit, date, method, temperature, procedure hash, flags");
   list->add_option("unit", a->unit, "the unit's serial number");
