@@ -93,7 +93,7 @@ CalibrationPair compare_calibrations(const CalibrationRecord& from, const std::v
     p.changes.push_back(c);
   }
   std::size_t tested = 0;
-  for (const auto& c : p.changes) tested += c.z != 0.0 || c.sigma > 0 ? 1 : 0;
+  for (const auto& c : p.changes) tested += c.sigma > 0 ? 1 : 0;  // the bound's n: the parameters with a σ
   if (tested == 0) return p;
   // One bound per (α, n): a unit's pairs share it.
   thread_local std::map<std::pair<double, std::size_t>, double> bounds;
