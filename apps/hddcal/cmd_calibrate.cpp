@@ -87,16 +87,19 @@ CalibrationOptions calibration_options(const CalibrateArgs& args, const CLI::App
 int run_calibrate(const CalibrateArgs& a, const CLI::App& app) {
   const CalibrationOptions o = calibration_options(a, app);
   check_outputs({a.input, a.thermal, a.records.empty() && !a.unit.empty() ? kDefaultRecords : a.records}, {a.output, a.report});
-  // The records opened (a foreign or damaged file refused) before any work.
+  // The records checked (a foreign or damaged file refused) before any work, but created or
+  // written only once the calibration is made: a procedure that fails leaves no records behind.
   std::optional<StoreRequest> store;
-  std::unique_ptr<CalibrationRecords> records;
   const std::string db = a.records.empty() && !a.unit.empty() ? std::string(kDefaultRecords) : a.records;
   if (!db.empty() || !a.unit.empty() || !a.date.empty()) {
-    store = store_request(a.unit, db, a.date, a.input);
-    records = std::make_unique<CalibrationRecords>(db);
+    store = store_request(a.unit, db, a.date, a.input, std::string(64, '0'));
+    if (std::filesystem::exists(db)) (void)CalibrationRecords(db, false);
   }
   set_current_input(a.input);
-  const Recording rec = read_procedure(a.input, cli_read_options());
+  // One read of the procedure: what is calibrated is what is fingerprinted.
+  const std::string text = read_procedure_text(a.input, cli_read_options());
+  const Recording rec = parse_procedure(text, a.input, cli_read_options());
+  if (store) store->procedure_sha256 = sha256_hex(text);
   std::optional<Recording> chamber;
   if (!a.thermal.empty()) {
     set_current_input(a.thermal);
@@ -114,17 +117,15 @@ int run_calibrate(const CalibrateArgs& a, const CLI::App& app) {
     in.thermal_recording = chamber ? &*chamber : nullptr;
     out.emplace_back(a.report, report_html(in));
   }
-  write_outputs(out);
+  // All or none: the files staged beside their targets, the calibration stored (committed),
+  // then the files renamed into place. A store that fails (a busy or full disk, the procedure
+  // stored already) leaves the files that were there as they were.
+  std::unique_ptr<CalibrationRecords> records;
+  if (store) records = std::make_unique<CalibrationRecords>(db);
   std::int64_t id = 0;
-  if (records) {
-    try {
-      id = records->store(cal, *store);
-    } catch (...) {  // all or none: the calibration not stored, its files taken back
-      std::error_code ec;
-      for (const auto& [path, text] : out) std::filesystem::remove(path, ec);
-      throw;
-    }
-  }
+  write_outputs(out, [&] {
+    if (records) id = records->store(cal, *store);
+  });
   if (!a.quiet) fmt::print("{}", format_calibration_table(cal));
   if (records && !a.quiet) fmt::print("stored as record {} of unit {} in {}\n", id, store->unit, db);
   return 0;

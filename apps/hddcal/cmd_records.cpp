@@ -15,7 +15,7 @@
 namespace hddcal::cli {
 
 StoreRequest store_request(const std::string& unit, const std::string& records, const std::string& date,
-                           const std::string& procedure) {
+                           const std::string& procedure, const std::string& sha256) {
   if (unit.empty())
     throw ArgumentError(records.empty() ? "--date: only with --unit, the serial number to store the calibration under"
                                         : "--records: give --unit, the serial number to store the calibration under");
@@ -23,7 +23,7 @@ StoreRequest store_request(const std::string& unit, const std::string& records, 
   r.unit = unit;
   r.date = date.empty() ? today_utc() : date;
   r.source = std::filesystem::path(procedure).filename().string();
-  r.procedure_sha256 = file_sha256(procedure);
+  r.procedure_sha256 = sha256;
   r.validate();
   return r;
 }

@@ -151,9 +151,14 @@ void check_outputs(const std::vector<std::string>& inputs, const std::vector<std
   check_distinct_paths(in, out);
 }
 
-void write_outputs(const std::vector<std::pair<std::filesystem::path, std::string>>& files) {
+void write_outputs(const std::vector<std::pair<std::filesystem::path, std::string>>& files,
+                   const std::function<void()>& before_rename) {
   throw_if_interrupted();
-  write_files_atomic(files, [] { return !interrupted(); });
+  write_files_atomic(files, [&] {
+    if (interrupted()) return false;
+    if (before_rename) before_rename();
+    return true;
+  });
 }
 
 }  // namespace hddcal::cli

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -47,8 +48,11 @@ void throw_if_interrupted();
 /// Refuses, before any work, outputs that are one of the inputs or named twice (empty names
 /// skipped).
 void check_outputs(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs);
-/// Writes the command's outputs all or none (write_files_atomic), unless interrupted.
-void write_outputs(const std::vector<std::pair<std::filesystem::path, std::string>>& files);
+/// Writes the command's outputs all or none (write_files_atomic), unless interrupted;
+/// `before_rename` (a store that must commit with them) runs once every file is staged, and a
+/// throw from it leaves every target as it was.
+void write_outputs(const std::vector<std::pair<std::filesystem::path, std::string>>& files,
+                   const std::function<void()>& before_rename = {});
 /// Writes an output folder's files all or none; a folder this created is removed again when the
 /// writing fails, so that a failed command leaves no partial folder.
 void write_out_dir(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& named);

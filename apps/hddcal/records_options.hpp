@@ -11,9 +11,10 @@ namespace hddcal::cli {
 /// Where `calibrate --unit` stores without --records: this file in the working directory.
 inline constexpr const char* kDefaultRecords = "hddcal.sqlite";
 
-/// The request of --unit, the records' file, --date for `procedure`. Throws ArgumentError for
-/// records or a date without a unit, or a request StoreRequest::validate refuses.
+/// The request of --unit, the records' file, --date for `procedure` of SHA-256 `sha256`.
+/// Throws ArgumentError for records or a date without a unit, or a request
+/// StoreRequest::validate refuses.
 StoreRequest store_request(const std::string& unit, const std::string& records, const std::string& date,
-                           const std::string& procedure);
+                           const std::string& procedure, const std::string& sha256);
 
 }  // namespace hddcal::cli

@@ -13,6 +13,7 @@ py::dict record_dict(const CalibrationRecord& r) {
   d["id"] = r.id, d["unit"] = r.unit, d["date"] = r.date, d["procedure_sha256"] = r.procedure_sha256;
   d["temperature_c"] = r.temperature_c ? py::object(py::float_(*r.temperature_c)) : py::object(py::none());
   d["method"] = r.method, d["flags"] = r.flags, d["source"] = r.source;
+  d["model"] = r.model, d["roll_reference"] = r.roll_reference;
   return d;
 }
 

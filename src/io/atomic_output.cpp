@@ -41,6 +41,11 @@ void check_target(const fs::path& shown, const fs::path& path) {
 
 }  // namespace
 
+detail::AtomicWriteFaults& detail::atomic_write_faults() {
+  static AtomicWriteFaults faults;
+  return faults;
+}
+
 void check_distinct_paths(const std::vector<fs::path>& inputs, const std::vector<fs::path>& outputs) {
   auto same = [](const fs::path& a, const fs::path& b) {
     std::error_code ec;
@@ -92,24 +97,38 @@ void write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& fil
       throw InputError(files[i].first.string(), 0, 0, "cannot write: I/O error");
     }
   }
-  if (proceed && !proceed()) {
+  try {
+    if (proceed && !proceed()) throw Interrupted();
+  } catch (...) {
     discard();
-    throw Interrupted();
+    throw;
   }
-  // Old files kept as hard links until every rename has succeeded, then dropped.
+  const detail::AtomicWriteFaults& faults = detail::atomic_write_faults();
+  // Old files kept as hard links until every rename has succeeded, then dropped; where the file
+  // system has none, as copies. A file whose old content cannot be kept is not replaced.
   std::vector<bool> had_old(files.size(), false);
   for (std::size_t i = 0; i < files.size(); ++i) {
     std::error_code ec;
     fs::path backup = temps[i];
     backup += ".old";
-    if (fs::exists(targets[i], ec)) {
-      fs::create_hard_link(targets[i], backup, ec);
-      if (!ec) backups.push_back(backup), had_old[i] = true;
+    if (!fs::exists(targets[i], ec)) continue;
+    if (faults.no_hard_links) ec = std::make_error_code(std::errc::operation_not_permitted);
+    else fs::create_hard_link(targets[i], backup, ec);
+    if (ec) {
+      ec.clear();
+      fs::copy_file(targets[i], backup, fs::copy_options::overwrite_existing, ec);
     }
+    if (ec) {
+      const std::string why = ec.message();
+      discard();
+      throw InputError(files[i].first.string(), 0, 0, "cannot keep the old file while writing: " + why);
+    }
+    backups.push_back(backup), had_old[i] = true;
   }
   for (std::size_t i = 0; i < files.size(); ++i) {
     std::error_code ec;
-    fs::rename(temps[i], targets[i], ec);
+    if (faults.fail_rename_at == i) ec = std::make_error_code(std::errc::no_space_on_device);
+    else fs::rename(temps[i], targets[i], ec);
     if (!ec) continue;
     // Put back what was replaced so far, then report.
     std::size_t b = 0;

@@ -114,8 +114,12 @@ Recording parse_procedure(std::string_view text, const std::string& source, cons
   return rec;
 }
 
+std::string read_procedure_text(const std::filesystem::path& path, const ReadOptions& options) {
+  return csv::read_csv_text(path, csv::kMaxProcedureBytes, options.stop);
+}
+
 Recording read_procedure(const std::filesystem::path& path, const ReadOptions& options) {
-  return parse_procedure(csv::read_csv_text(path, csv::kMaxProcedureBytes, options.stop), path.string(), options);
+  return parse_procedure(read_procedure_text(path, options), path.string(), options);
 }
 
 }  // namespace hddcal

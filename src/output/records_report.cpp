@@ -41,21 +41,28 @@ std::string records_list_text(const std::vector<CalibrationRecord>& records) {
 std::string records_diff_text(const std::string& unit, const std::vector<CalibrationPair>& pairs) {
   std::string s;
   if (pairs.empty()) return fmt::format("unit {}: fewer than two calibrations to compare\n", unit);
-  std::size_t changed = 0;
+  std::size_t changed = 0, untested = 0;
   for (const auto& p : pairs) {
     s += fmt::format("{} → {} (records {} → {}): ", p.from.date, p.to.date, p.from.id, p.to.id);
+    const std::string notes = p.notes.empty() ? "" : fmt::format(" [made differently: {}]", joined(p.notes));
+    if (p.tested == 0) {
+      ++untested;
+      s += fmt::format("cannot compare: no parameter has a σ in both calibrations{}\n", notes);
+      continue;
+    }
     if (p.significant.empty()) {
-      s += fmt::format("no change beyond what the calibrations tell apart (|z| ≤ {:.2f} for all {})\n", p.z_bound,
-                       p.changes.size());
+      s += fmt::format("no change beyond what the calibrations tell apart (|z| ≤ {:.2f} for the {} with a σ){}\n",
+                       p.z_bound, p.tested, notes);
       continue;
     }
     ++changed;
-    s += fmt::format("{} significant (|z| > {:.2f})\n", p.significant.size(), p.z_bound);
+    s += fmt::format("{} significant (|z| > {:.2f}){}\n", p.significant.size(), p.z_bound, notes);
     for (const auto& c : p.significant)
       s += fmt::format("  {} {:+.4g}{} ±{:.2g} ({:.0f}σ): the unit changed\n", c.parameter, c.change, unit_suffix(c.unit), c.sigma,
                        std::abs(c.z));
   }
-  s += fmt::format("unit {}: {} of {} pairs changed\n", unit, changed, pairs.size());
+  s += fmt::format("unit {}: {} of {} pairs changed{}\n", unit, changed, pairs.size(),
+                   untested ? fmt::format(", {} could not be compared", untested) : "");
   return s;
 }
 
@@ -66,7 +73,8 @@ std::string records_diff_json(const std::string& unit, const std::vector<Calibra
     for (const auto& c : p.significant)
       sig.push_back({{"parameter", c.parameter}, {"change", c.change}, {"sigma", c.sigma}, {"unit", c.unit}, {"z", c.z}});
     j["pairs"].push_back({{"from", p.from.id}, {"to", p.to.id}, {"from_date", p.from.date}, {"to_date", p.to.date},
-                          {"significant", sig}, {"z_bound", p.z_bound}});
+                          {"significant", sig}, {"z_bound", p.z_bound}, {"tested", p.tested},
+                          {"comparable", p.tested > 0}, {"notes", p.notes}});
   }
   return j.dump(1) + "\n";
 }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <sstream>
 
 #include "hddcal/core/calendar_date.hpp"
@@ -74,7 +75,16 @@ double significance_bound(double alpha, std::size_t n) {
 
 CalibrationPair compare_calibrations(const CalibrationRecord& from, const std::vector<RecordParameter>& a,
                                      const CalibrationRecord& to, const std::vector<RecordParameter>& b, double alpha) {
-  CalibrationPair p{from, to, {}, {}, 0.0};
+  CalibrationPair p{from, to, {}, {}, 0.0, {}, 0};
+  // Made another way: the σ of the difference holds for calibrations made alike.
+  const auto differ = [&](const char* what, const std::string& x, const std::string& y) {
+    if (!x.empty() && !y.empty() && x != y) p.notes.push_back(fmt::format("{} {} → {}", what, x, y));
+  };
+  differ("method", from.method, to.method);
+  differ("model", from.model, to.model);
+  differ("roll reference", from.roll_reference, to.roll_reference);
+  if (!from.procedure_sha256.empty() && from.procedure_sha256 == to.procedure_sha256)
+    p.notes.push_back("the same procedure (SHA-256) stored twice");
   // Matched by name: in place where both list the same parameters (one unit's calibrations).
   const bool same = a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](const auto& x, const auto& y) {
                       return x.name == y.name;
@@ -90,10 +100,12 @@ CalibrationPair compare_calibrations(const CalibrationRecord& from, const std::v
     const RecordParameter& x = same ? a[i] : *it->second;
     ParameterChange c{y.name, y.unit, y.value - x.value, std::hypot(x.sigma, y.sigma), 0.0, false};
     if (x.sigma > 0 && y.sigma > 0) c.z = c.change / c.sigma;
+    else c.sigma = 0;  // one of the two has no σ: the change cannot be tested
     p.changes.push_back(c);
   }
   std::size_t tested = 0;
   for (const auto& c : p.changes) tested += c.sigma > 0 ? 1 : 0;  // the bound's n: the parameters with a σ
+  p.tested = tested;
   if (tested == 0) return p;
   // One bound per (α, n): a unit's pairs share it.
   thread_local std::map<std::pair<double, std::size_t>, double> bounds;
@@ -116,7 +128,7 @@ void DiffOptions::validate() const {
 }
 
 void StoreRequest::validate() const {
-  if (unit.empty() || unit.size() > 200 ||
+  if (normalize_serial(unit).empty() || unit.size() > 200 ||
       std::any_of(unit.begin(), unit.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20; }))
     throw ArgumentError("--unit: a serial number of 1–200 printable characters");
   if (!is_date(date)) throw ArgumentError(fmt::format("--date: YYYY-MM-DD, not '{}'", excerpt(date)));
@@ -126,29 +138,56 @@ void StoreRequest::validate() const {
     throw ArgumentError("the procedure's SHA-256: 64 lower-case hex digits");
 }
 
+std::string normalize_serial(std::string_view serial) {
+  const auto space = [](char ch) { return ch == ' ' || ch == '\t'; };
+  while (!serial.empty() && space(serial.front())) serial.remove_prefix(1);
+  while (!serial.empty() && space(serial.back())) serial.remove_suffix(1);
+  std::string out(serial);
+  for (char& ch : out)
+    if (ch >= 'a' && ch <= 'z') ch = static_cast<char>(ch - 'a' + 'A');
+  return out;
+}
+
 std::string today_utc() {
   const std::chrono::year_month_day d{std::chrono::floor<std::chrono::days>(std::chrono::system_clock::now())};
   return fmt::format("{:04d}-{:02d}-{:02d}", static_cast<int>(d.year()), static_cast<unsigned>(d.month()),
                      static_cast<unsigned>(d.day()));
 }
 
+namespace {
+using DigestContext = std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)>;
+DigestContext sha256_context() {
+  DigestContext ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
+  if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1) throw Error("SHA-256: OpenSSL refused to start");
+  return ctx;
+}
+std::string digest_hex(EVP_MD_CTX* ctx) {
+  std::array<unsigned char, EVP_MAX_MD_SIZE> md{};
+  unsigned int n = 0;
+  EVP_DigestFinal_ex(ctx, md.data(), &n);
+  std::string hex;
+  for (unsigned int i = 0; i < n; ++i) hex += fmt::format("{:02x}", md[i]);
+  return hex;
+}
+}  // namespace
+
+std::string sha256_hex(std::string_view bytes) {
+  const DigestContext ctx = sha256_context();
+  EVP_DigestUpdate(ctx.get(), bytes.data(), bytes.size());
+  return digest_hex(ctx.get());
+}
+
 std::string file_sha256(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, 0, "cannot be read");
-  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
-  if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1) throw Error("SHA-256: OpenSSL refused to start");
+  const DigestContext ctx = sha256_context();
   std::array<char, 1 << 16> buf{};
   while (in) {
     in.read(buf.data(), buf.size());
     if (in.gcount() > 0) EVP_DigestUpdate(ctx.get(), buf.data(), static_cast<std::size_t>(in.gcount()));
   }
   if (in.bad()) throw InputError(path.string(), 0, 0, "cannot be read to its end");
-  std::array<unsigned char, EVP_MAX_MD_SIZE> md{};
-  unsigned int n = 0;
-  EVP_DigestFinal_ex(ctx.get(), md.data(), &n);
-  std::string hex;
-  for (unsigned int i = 0; i < n; ++i) hex += fmt::format("{:02x}", md[i]);
-  return hex;
+  return digest_hex(ctx.get());
 }
 
 // ---- the store ----
@@ -157,6 +196,10 @@ std::string file_sha256(const std::filesystem::path& path) {
 struct CalibrationRecords::Db {
   sqlite3* db = nullptr;
   std::string file;
+  int version = 0;  ///< the schema the file has (a reader may open an older one: it never migrates)
+  /// One caller at a time: a connection's transactions span several calls (Python releases
+  /// the GIL around them; SQLite's own mutex, FULLMUTEX, guards single calls only).
+  mutable std::recursive_mutex lock;
   ~Db() {
     if (db) sqlite3_close_v2(db);
   }
@@ -229,7 +272,16 @@ const std::array<const char*, CalibrationRecords::kSchemaVersion> kMigrations{
     "CREATE TABLE calibration_json (record INTEGER PRIMARY KEY REFERENCES calibrations (id), json TEXT NOT NULL);"
     "CREATE TABLE parameters ("
     " record INTEGER NOT NULL REFERENCES calibrations (id), position INTEGER NOT NULL, name TEXT NOT NULL,"
-    " value REAL NOT NULL, sigma REAL NOT NULL, unit TEXT NOT NULL, PRIMARY KEY (record, position)) WITHOUT ROWID;"};
+    " value REAL NOT NULL, sigma REAL NOT NULL, unit TEXT NOT NULL, PRIMARY KEY (record, position)) WITHOUT ROWID;",
+    // 1 → 2: the procedure model and the roll reference beside the method (a pair made with
+    // another is flagged), filled from each record's JSON; the procedures by unit (one stored
+    // twice is refused).
+    "ALTER TABLE calibrations ADD COLUMN model TEXT NOT NULL DEFAULT '';"
+    "ALTER TABLE calibrations ADD COLUMN roll_reference TEXT NOT NULL DEFAULT '';"
+    "UPDATE calibrations SET"
+    " model = coalesce((SELECT json_extract(json, '$.model') FROM calibration_json WHERE record = id), ''),"
+    " roll_reference = coalesce((SELECT json_extract(json, '$.roll_reference') FROM calibration_json WHERE record = id), '');"
+    "CREATE INDEX calibrations_by_procedure ON calibrations (unit, procedure_sha256);"};
 
 /// What the file holds before it is written to.
 struct Identity {
@@ -257,6 +309,10 @@ bool check_identity(const Identity& id, const std::string& file) {
   if (id.application_id == 0 && id.version == 0 && id.objects == 0) return true;
   if (id.application_id != kApplicationId)
     throw InputError(file, 0, 0, "an SQLite database, but not hddcal's calibration records; left as it is");
+  // hddcal writes its application id and the schema version in the transaction that creates
+  // the tables: ours with a version below 1 (or tables under version 0) is a damaged header.
+  if (id.version < 1)
+    throw InputError(file, 0, 0, fmt::format("damaged: hddcal's records with schema version {}; left as it is", id.version));
   if (id.version > CalibrationRecords::kSchemaVersion)
     throw InputError(file, 0, 0, fmt::format("calibration records of schema {}, newer than this hddcal's ({}); left as it is",
                                              id.version, CalibrationRecords::kSchemaVersion));
@@ -298,15 +354,40 @@ std::vector<std::string> split_flags(const std::string& s) {
 }
 
 CalibrationRecord record_of(const Statement& s) {
-  // Columns: id, unit, date, procedure_sha256, temperature_c, method, flags, source.
+  // Columns: record_columns().
   CalibrationRecord r;
   r.id = s.integer(0), r.unit = s.text(1), r.date = s.text(2), r.procedure_sha256 = s.text(3);
   if (!s.null(4)) r.temperature_c = s.real(4);
   r.method = s.text(5), r.flags = split_flags(s.text(6)), r.source = s.text(7);
+  r.model = s.text(8), r.roll_reference = s.text(9);
   return r;
 }
 
-constexpr const char* kRecordColumns = "id, unit, date, procedure_sha256, temperature_c, method, flags, source";
+/// The record's columns (the model and roll reference '' in a schema-1 file, read as it is).
+std::string record_columns(int version) {
+  return fmt::format("id, unit, date, procedure_sha256, temperature_c, method, flags, source, {}",
+                     version >= 2 ? "model, roll_reference" : "'', ''");
+}
+
+/// Opens `path` with `flags`; a reader (read-only) of a file on read-only media, where
+/// SQLite cannot make the write-ahead log's index beside it, opens it as immutable instead.
+void open_db(CalibrationRecords::Db& d, bool create) {
+  const int mutex = SQLITE_OPEN_FULLMUTEX;
+  if (create) {
+    if (sqlite3_open_v2(d.file.c_str(), &d.db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | mutex, nullptr) != SQLITE_OK)
+      d.fail("cannot be opened");
+    return;
+  }
+  if (sqlite3_open_v2(d.file.c_str(), &d.db, SQLITE_OPEN_READONLY | mutex, nullptr) != SQLITE_OK) d.fail("cannot be opened");
+  // A first read tells whether the log's index can be had (a read-only folder or medium).
+  if (sqlite3_exec(d.db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr) == SQLITE_OK) return;
+  sqlite3_close_v2(d.db);
+  d.db = nullptr;
+  char* uri = sqlite3_mprintf("file:%q?immutable=1", std::filesystem::absolute(d.file).string().c_str());
+  const int rc = sqlite3_open_v2(uri, &d.db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | mutex, nullptr);
+  sqlite3_free(uri);
+  if (rc != SQLITE_OK) d.fail("cannot be opened");
+}
 
 }  // namespace
 
@@ -315,13 +396,14 @@ CalibrationRecords::CalibrationRecords(const std::filesystem::path& path, bool c
   std::error_code ec;
   if (!create && !std::filesystem::exists(path, ec)) throw InputError(db_->file, 0, 0, "no such calibration records");
   check_header(path);
-  const int flags = SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0) | SQLITE_OPEN_NOMUTEX;
-  if (sqlite3_open_v2(db_->file.c_str(), &db_->db, flags, nullptr) != SQLITE_OK) db_->fail("cannot be opened");
+  open_db(*db_, create);
   sqlite3_busy_timeout(db_->db, kBusyTimeoutMs);
   // Read before anything is written: a file that is not ours is left untouched. The whole file
   // is checked where it is to be written (a read of damaged pages fails where it meets them).
   const Identity found = identify(*db_, create);
   if (check_identity(found, db_->file) && !create) throw InputError(db_->file, 0, 0, "empty: no calibration records");
+  db_->version = found.version;
+  if (!create) return;  // a reader never writes: an older schema is read as it is
   db_->exec("PRAGMA foreign_keys = ON");
   if (found.version == kSchemaVersion) return;  // already this schema: nothing to write
   db_->exec("PRAGMA journal_mode = WAL");
@@ -329,13 +411,14 @@ CalibrationRecords::CalibrationRecords(const std::filesystem::path& path, bool c
   db_->exec("BEGIN IMMEDIATE");
   try {
     const Identity id = identify(*db_, false);
-    check_identity(id, db_->file);
-    for (int v = id.version; v < kSchemaVersion; ++v) db_->exec(kMigrations[static_cast<std::size_t>(v)]);
-    if (id.version < kSchemaVersion) {
+    const bool fresh = check_identity(id, db_->file);
+    for (int v = fresh ? 0 : id.version; v < kSchemaVersion; ++v) db_->exec(kMigrations[static_cast<std::size_t>(v)]);
+    if (fresh || id.version < kSchemaVersion) {
       db_->exec(fmt::format("PRAGMA application_id = {}", kApplicationId).c_str());
       db_->exec(fmt::format("PRAGMA user_version = {}", kSchemaVersion).c_str());
     }
     db_->exec("COMMIT");
+    db_->version = kSchemaVersion;
   } catch (...) {
     sqlite3_exec(db_->db, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
@@ -346,18 +429,30 @@ CalibrationRecords::~CalibrationRecords() = default;
 
 std::int64_t CalibrationRecords::store(const Calibration& c, const StoreRequest& request) {
   request.validate();
+  if (db_->version < kSchemaVersion) throw ArgumentError(fmt::format("{}: opened for reading only", db_->file));
+  const std::string unit = normalize_serial(request.unit);
   std::string flags;
   for (const auto& f : c.flags) flags += (flags.empty() ? "" : ",") + f.name();
   const std::vector<RecordParameter> params = record_parameters(c);
   const std::string json = calibration_to_json(c);
+  const std::lock_guard<std::recursive_mutex> guard(db_->lock);
   db_->exec("BEGIN IMMEDIATE");
   try {
+    // One procedure is one calibration: the same recording (byte for byte) stored again would be
+    // compared with itself and counted twice in the unit's history.
+    Statement dup(db_->db, db_->file, "SELECT id, date FROM calibrations WHERE unit = ? AND procedure_sha256 = ?");
+    dup.bind(1, unit).bind(2, request.procedure_sha256);
+    if (dup.step())
+      throw InconsistentError(fmt::format("{}: this procedure (SHA-256 {}…) is stored already, as record {} of unit {} "
+                                          "dated {}; a calibration is stored once",
+                                          db_->file, request.procedure_sha256.substr(0, 12), dup.integer(0), unit, dup.text(1)));
     Statement ins(db_->db, db_->file,
-                  "INSERT INTO calibrations (unit, date, procedure_sha256, temperature_c, method, flags, source)"
-                  " VALUES (?, ?, ?, ?, ?, ?, ?)");
-    ins.bind(1, request.unit).bind(2, request.date).bind(3, request.procedure_sha256);
+                  "INSERT INTO calibrations (unit, date, procedure_sha256, temperature_c, method, flags, source, model,"
+                  " roll_reference) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    ins.bind(1, unit).bind(2, request.date).bind(3, request.procedure_sha256);
     if (c.procedure_temperature_c) ins.bind(4, *c.procedure_temperature_c); else ins.bind_null(4);
     ins.bind(5, std::string(to_string(c.method))).bind(6, flags).bind(7, request.source);
+    ins.bind(8, std::string(to_string(c.model))).bind(9, std::string(to_string(c.roll_reference)));
     ins.step();
     const std::int64_t id = sqlite3_last_insert_rowid(db_->db);
     Statement js(db_->db, db_->file, "INSERT INTO calibration_json (record, json) VALUES (?, ?)");
@@ -378,16 +473,36 @@ std::int64_t CalibrationRecords::store(const Calibration& c, const StoreRequest&
   }
 }
 
+namespace {
+/// Runs `f` in one read transaction (one snapshot of the file, whatever a writer commits meanwhile).
+template <class F>
+auto in_read_transaction(const CalibrationRecords::Db& d, F&& f) {
+  const std::lock_guard<std::recursive_mutex> guard(d.lock);
+  d.exec("BEGIN");
+  try {
+    auto out = f();
+    d.exec("COMMIT");
+    return out;
+  } catch (...) {
+    sqlite3_exec(d.db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+}  // namespace
+
 std::vector<CalibrationRecord> CalibrationRecords::list(const std::string& unit) const {
-  const std::string sql = fmt::format("SELECT {} FROM calibrations{} ORDER BY id", kRecordColumns, unit.empty() ? "" : " WHERE unit = ?");
+  const std::lock_guard<std::recursive_mutex> guard(db_->lock);
+  const std::string sql = fmt::format("SELECT {} FROM calibrations{} ORDER BY id", record_columns(db_->version),
+                                      unit.empty() ? "" : " WHERE unit = ?");
   Statement s(db_->db, db_->file, sql.c_str());
-  if (!unit.empty()) s.bind(1, unit);
+  if (!unit.empty()) s.bind(1, normalize_serial(unit));
   std::vector<CalibrationRecord> out;
   while (s.step()) out.push_back(record_of(s));
   return out;
 }
 
 std::vector<RecordParameter> CalibrationRecords::parameters(std::int64_t id) const {
+  const std::lock_guard<std::recursive_mutex> guard(db_->lock);
   Statement s(db_->db, db_->file, "SELECT name, value, sigma, unit FROM parameters WHERE record = ? ORDER BY position");
   s.bind(1, id);
   std::vector<RecordParameter> out;
@@ -396,32 +511,36 @@ std::vector<RecordParameter> CalibrationRecords::parameters(std::int64_t id) con
 }
 
 std::string CalibrationRecords::calibration_json(std::int64_t id) const {
+  const std::lock_guard<std::recursive_mutex> guard(db_->lock);
   Statement s(db_->db, db_->file, "SELECT json FROM calibration_json WHERE record = ?");
   s.bind(1, id);
   if (!s.step()) throw ArgumentError(fmt::format("no record {}", id));
   return s.text(0);
 }
 
-CalibrationRecords::History CalibrationRecords::history(const std::string& unit) const {
-  History h;
-  h.records = list(unit);
-  std::map<std::int64_t, std::size_t> at;
-  for (std::size_t i = 0; i < h.records.size(); ++i) at[h.records[i].id] = i;
-  h.parameters.resize(h.records.size());
-  if (!h.records.empty()) {  // one unit's records list the same parameters: as many as its first
-    const std::size_t n = parameters(h.records.front().id).size();
-    for (auto& p : h.parameters) p.reserve(n);
-  }
-  Statement s(db_->db, db_->file,
-              "SELECT p.record, p.name, p.value, p.sigma, p.unit FROM parameters p JOIN calibrations c ON c.id = p.record"
-              " WHERE c.unit = ? ORDER BY p.record, p.position");
-  s.bind(1, unit);
-  while (s.step()) {
-    const auto it = at.find(s.integer(0));
-    if (it == at.end()) throw InputError(db_->file, 0, 0, "damaged: a parameter of a record the unit's list does not have");
-    h.parameters[it->second].push_back({s.text(1), s.real(2), s.real(3), s.text(4)});
-  }
-  return h;
+CalibrationRecords::History CalibrationRecords::history(const std::string& unit_given) const {
+  const std::string unit = normalize_serial(unit_given);
+  return in_read_transaction(*db_, [&] {
+    History h;
+    const std::string sql =
+        fmt::format("SELECT {} FROM calibrations WHERE unit = ? ORDER BY date, id", record_columns(db_->version));
+    Statement r(db_->db, db_->file, sql.c_str());
+    r.bind(1, unit);
+    while (r.step()) h.records.push_back(record_of(r));
+    std::map<std::int64_t, std::size_t> at;
+    for (std::size_t i = 0; i < h.records.size(); ++i) at[h.records[i].id] = i;
+    h.parameters.resize(h.records.size());
+    Statement s(db_->db, db_->file,
+                "SELECT p.record, p.name, p.value, p.sigma, p.unit FROM parameters p JOIN calibrations c ON c.id = p.record"
+                " WHERE c.unit = ? ORDER BY p.record, p.position");
+    s.bind(1, unit);
+    while (s.step()) {
+      const auto it = at.find(s.integer(0));
+      if (it == at.end()) throw InputError(db_->file, 0, 0, "damaged: a parameter of a record the unit's list does not have");
+      h.parameters[it->second].push_back({s.text(1), s.real(2), s.real(3), s.text(4)});
+    }
+    return h;
+  });
 }
 
 std::vector<CalibrationPair> CalibrationRecords::diff(const std::string& unit, const DiffOptions& options) const {

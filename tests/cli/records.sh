@@ -59,4 +59,34 @@ check "and writes no calibration" test ! -e c6.json
 mkdir here && (cd here && "$bin" calibrate ../a.csv -o c7.json --unit SN9 > out7.txt)
 check "--unit alone: hddcal.sqlite where it runs" grep -q "^stored as record 1 of unit SN9 in hddcal.sqlite" here/out7.txt
 check "which records list reads" grep -q "SN9" <("$bin" records here/hddcal.sqlite list)
+# Nothing lost: a store that fails (here: the same procedure stored again) leaves the files that
+# were there as they were; a procedure that fails leaves no records file behind.
+cp c1.json c1.before
+if "$bin" calibrate a.csv -o c1.json --unit sn7 --records db.sqlite 2> err8.txt; then ko "a procedure stored twice"; else ok; fi
+check "stored twice: one line" test "$(wc -l < err8.txt)" = 1
+check "stored twice: it names the record" grep -q "stored already, as record 1 of unit SN7" err8.txt
+check "the calibration that was there kept" cmp -s c1.json c1.before
+check "and the records as they were" test "$("$bin" records db.sqlite list | tail -n 1)" = "4 records"
+printf 'step,kind\n1,roll\n' > broken.csv
+mkdir there && (cd there && if "$bin" calibrate ../broken.csv -o c.json --unit SN1 2> err.txt; then exit 1; fi)
+check "a broken procedure: no records file made" test ! -e there/hddcal.sqlite
+# Serials in any case are one unit; a backfilled record is compared with its date's neighbours.
+"$bin" simulate -o a3.csv --preset random --unit-seed 5 --seed 4 > /dev/null
+"$bin" calibrate a3.csv -o c9.json --unit ' sn7' --records db.sqlite --date 2026-01-20 -q
+"$bin" records db.sqlite diff SN7 > diff2.txt
+check "backfilled: paired by date" grep -q "^2026-01-10 → 2026-01-20 (records 1 → 5): no change" diff2.txt
+check "and its later neighbour" grep -q "^2026-01-20 → 2026-02-10 (records 5 → 2): no change" diff2.txt
+"$bin" simulate -o a4.csv --preset random --unit-seed 5 --seed 6 > /dev/null
+"$bin" calibrate a4.csv -o c10.json --method paper --unit SN7 --records db.sqlite --date 2026-04-01 -q
+"$bin" records db.sqlite diff SN7 > diff3.txt
+check "another method: flagged" grep -q "^2026-03-10 → 2026-04-01 (records 3 → 6): .*\[made differently: method ml → paper\]" diff3.txt
+# Records on read-only media are listed (a read-only bind mount, where this machine allows one).
+mkdir -p media ro && cp db.sqlite media/
+if mount --bind media ro 2> /dev/null && mount -o remount,ro,bind ro 2> /dev/null; then
+  check "read-only media: listed" test "$("$bin" records ro/db.sqlite list | tail -n 1)" = "6 records"
+  umount ro
+else
+  check "read-only records (a read-only file) listed" test "$("$bin" records media/db.sqlite list | tail -n 1)" = "6 records"
+  umount ro 2> /dev/null || true
+fi
 finish

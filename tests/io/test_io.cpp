@@ -5,6 +5,7 @@
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
+#include "hddcal/io/atomic_output.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "../test_helpers.hpp"
 
@@ -158,5 +159,54 @@ TEST(AtomicWrite, FailureLeavesExistingFileUntouched) {
   std::ifstream in(path);
   std::string s((std::istreambuf_iterator<char>(in)), {});
   EXPECT_EQ(s, "second");
+  std::filesystem::remove_all(dir);
+}
+
+namespace {
+std::string text_of(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+}  // namespace
+
+TEST(AtomicWrite, ARenameThatFailsPutsBackEveryOldFileWithOrWithoutHardLinks) {
+  // Three outputs, two of them there before; the third rename fails (a full disk). With hard
+  // links (the old files kept as links) and without (as on a file system that has none: kept
+  // as copies), every target ends as it was and no temporary stays behind.
+  for (const bool no_links : {false, true}) {
+    const auto dir = std::filesystem::temp_directory_path() / ("hddcal_atomic_faults_" + std::to_string(no_links));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    write_file_atomic(dir / "a.csv", "old a");
+    write_file_atomic(dir / "b.csv", "old b");
+    detail::atomic_write_faults() = {no_links, 2};
+    EXPECT_THROW(write_files_atomic({{dir / "a.csv", "new a"}, {dir / "b.csv", "new b"}, {dir / "c.csv", "new c"}}),
+                 InputError);
+    detail::atomic_write_faults() = {};
+    EXPECT_EQ(text_of(dir / "a.csv"), "old a") << no_links;
+    EXPECT_EQ(text_of(dir / "b.csv"), "old b") << no_links;
+    EXPECT_FALSE(std::filesystem::exists(dir / "c.csv")) << no_links;
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 2) << "a temporary left behind";
+    // Without the fault, the same call replaces them all (through the copies' path too).
+    detail::atomic_write_faults() = {no_links, std::nullopt};
+    write_files_atomic({{dir / "a.csv", "new a"}, {dir / "b.csv", "new b"}, {dir / "c.csv", "new c"}});
+    detail::atomic_write_faults() = {};
+    EXPECT_EQ(text_of(dir / "a.csv") + text_of(dir / "b.csv") + text_of(dir / "c.csv"), "new anew bnew c");
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 3);
+    std::filesystem::remove_all(dir);
+  }
+}
+
+TEST(AtomicWrite, WhatTheLastStepThrowsLeavesTheTargetsAndNoTemporary) {
+  // A store that must commit with the files (calibrate --unit) throws: nothing is replaced.
+  const auto dir = std::filesystem::temp_directory_path() / "hddcal_atomic_proceed";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  write_file_atomic(dir / "cal.json", "old");
+  EXPECT_THROW(write_files_atomic({{dir / "cal.json", "new"}, {dir / "r.html", "new"}},
+                                  []() -> bool { throw InconsistentError("the store failed"); }),
+               InconsistentError);
+  EXPECT_EQ(text_of(dir / "cal.json"), "old");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1);
   std::filesystem::remove_all(dir);
 }

@@ -11,7 +11,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <atomic>
 #include <fstream>
+#include <functional>
+#include <thread>
 
 #include "hddcal/core/errors.hpp"
 #include "hddcal/estimation/calibrate.hpp"
@@ -34,11 +37,24 @@ std::string bytes_of(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-/// The i-th date of 2026 (28 days a month), and a request for it.
+/// The i-th date of 2026 (28 days a month), and a request for it: each (unit, i) its own
+/// procedure (SHA-256), since one procedure is stored once.
 StoreRequest request(const std::string& unit, int i) {
   char d[16];
   std::snprintf(d, sizeof d, "2026-%02d-%02d", 1 + (i / 28) % 12, 1 + i % 28);
-  return StoreRequest{unit, d, std::string(64, 'a'), "procedure.csv"};
+  char sha[65];
+  std::snprintf(sha, sizeof sha, "%016zx%016x%032x", std::hash<std::string>{}(unit), static_cast<unsigned>(i), 0u);
+  return StoreRequest{unit, d, sha, "procedure.csv"};
+}
+
+/// Runs SQL on a file as another program would.
+void sql(const fs::path& db, const char* text) {
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+  char* err = nullptr;
+  EXPECT_EQ(sqlite3_exec(h, text, nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+  sqlite3_free(err);
+  sqlite3_close(h);
 }
 
 /// A unit's calibrations: the same unit (its misalignments and offsets drawn from `unit_seed`),
@@ -70,7 +86,9 @@ TEST(CalibrationRecords, StoresAndListsWhatItWasGiven) {
   ASSERT_EQ(one.size(), 1u);
   EXPECT_EQ(one[0].id, 2);
   EXPECT_EQ(one[0].date, "2026-01-02");
-  EXPECT_EQ(one[0].procedure_sha256, std::string(64, 'a'));
+  EXPECT_EQ(one[0].procedure_sha256, request("SN2", 1).procedure_sha256);
+  EXPECT_EQ(one[0].model, "rotations");
+  EXPECT_EQ(one[0].roll_reference, "housing");
   EXPECT_EQ(one[0].method, "ml");
   // The parameters as record_parameters made them: a round trip, to the stored precision.
   const auto want = record_parameters(cals[1]), got = r.parameters(2);
@@ -125,7 +143,7 @@ TEST(CalibrationRecords, AMagnetometerTurnedIsNamedAtTheCalibrationAfterTheTurn)
       for (const auto& c : pairs[k].significant)
         if (c.parameter == "mag1 pitch") {
           named = true;
-          if (k == 9) EXPECT_NEAR(c.change, 0.2, 5 * c.sigma) << sn;
+          if (k == 9) { EXPECT_NEAR(c.change, 0.2, 5 * c.sigma) << sn; }
         }
       // Pair 9 is calibration 10 → 11, the first after the turn.
       EXPECT_EQ(named, k == 9) << sn << " pair " << k;
@@ -193,6 +211,23 @@ TEST(CalibrationRecords, ATruncatedForeignOrNewerFileIsRefusedAndLeftAsItWas) {
   std::ofstream(text) << "unit,date\nSN1,2026-01-01\n";
   EXPECT_THROW(CalibrationRecords{text}, InputError);
   EXPECT_EQ(bytes_of(text), "unit,date\nSN1,2026-01-01\n");
+  // A damaged header: hddcal's id with a negative schema version, or version 0 with tables
+  // (writing opens and reading opens alike; nothing migrated, nothing written).
+  for (const char* version : {"-3", "0"}) {
+    const fs::path bad = fresh(std::string("version") + version + ".sqlite");
+    { CalibrationRecords r(bad); }
+    sql(bad, (std::string("PRAGMA user_version = ") + version).c_str());
+    const std::string was = bytes_of(bad);
+    for (bool create : {true, false}) {
+      try {
+        CalibrationRecords r(bad, create);
+        ADD_FAILURE() << "schema version " << version << " taken";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("damaged"), std::string::npos) << e.what();
+      }
+      EXPECT_EQ(bytes_of(bad), was) << version;
+    }
+  }
   // Newer: records of a schema this library does not know.
   const fs::path newer = fresh("newer.sqlite");
   { CalibrationRecords r(newer); }
@@ -208,6 +243,101 @@ TEST(CalibrationRecords, SignificanceBoundIsTheNormalQuantile) {
   EXPECT_NEAR(significance_bound(0.05, 1), 1.959964, 1e-5);
   EXPECT_NEAR(significance_bound(0.01, 1), 2.575829, 1e-5);
   EXPECT_NEAR(significance_bound(0.01, 10), 3.290527, 1e-5);
+}
+
+TEST(CalibrationRecords, ReadersNeverWriteAndAWriterMigratesSchemaOne) {
+  // A schema-1 file (as the first release wrote it): the same tables without the model and
+  // roll-reference columns and the procedures' index.
+  const fs::path db = fresh("schema1.sqlite");
+  const auto cals = calibrations(7, 1);
+  {
+    CalibrationRecords r(db);
+    r.store(cals[0], request("SN7", 0));
+  }
+  sql(db, "DROP INDEX calibrations_by_procedure; ALTER TABLE calibrations DROP COLUMN model;"
+          " ALTER TABLE calibrations DROP COLUMN roll_reference; PRAGMA user_version = 1;");
+  const std::string was = bytes_of(db);
+  {
+    const CalibrationRecords reader(db, false);
+    const auto list = reader.list("SN7");
+    ASSERT_EQ(list.size(), 1u);
+    EXPECT_EQ(list[0].model, "");  // schema 1 has no such column: read as it is
+    EXPECT_EQ(reader.history("SN7").parameters[0].size(), record_parameters(cals[0]).size());
+  }
+  EXPECT_EQ(bytes_of(db), was) << "a reader wrote";
+  CalibrationRecords writer(db);  // migrated to schema 2: the columns filled from each record's JSON
+  EXPECT_EQ(writer.list("SN7")[0].model, "rotations");
+  EXPECT_EQ(writer.list("SN7")[0].roll_reference, "housing");
+}
+
+TEST(CalibrationRecords, SerialsAreOneUnitWhateverTheirCaseAndAProcedureIsStoredOnce) {
+  const fs::path db = fresh("serials.sqlite");
+  const auto cals = calibrations(8, 2);
+  CalibrationRecords r(db);
+  r.store(cals[0], request("sn-0042 ", 0));
+  r.store(cals[1], request("SN-0042", 1));
+  EXPECT_EQ(r.list("Sn-0042").size(), 2u);
+  EXPECT_EQ(r.list()[0].unit, "SN-0042");
+  EXPECT_EQ(r.diff("sn-0042", {}).size(), 1u);
+  // The same procedure again (its SHA-256), even under another date: refused, nothing stored.
+  StoreRequest again = request("SN-0042", 1);
+  again.date = "2026-06-01";
+  EXPECT_THROW(r.store(cals[1], again), InconsistentError);
+  EXPECT_EQ(r.list().size(), 2u);
+  StoreRequest blank = request("  ", 2);
+  EXPECT_THROW(r.store(cals[1], blank), ArgumentError);
+}
+
+TEST(CalibrationRecords, PairsFollowTheDatesAndSayWhatCannotBeCompared) {
+  const fs::path db = fresh("dates.sqlite");
+  auto cals = calibrations(9, 3);
+  CalibrationRecords r(db);
+  // Stored out of date order: a record backfilled after a later one.
+  r.store(cals[0], request("SN9", 10));  // 2026-01-11
+  r.store(cals[1], request("SN9", 20));  // 2026-01-21
+  r.store(cals[2], request("SN9", 0));   // 2026-01-01, backfilled
+  auto pairs = r.diff("SN9", {});
+  ASSERT_EQ(pairs.size(), 2u);
+  EXPECT_EQ(pairs[0].from.id, 3);
+  EXPECT_EQ(pairs[0].to.id, 1);
+  EXPECT_EQ(pairs[1].from.id, 1);
+  EXPECT_EQ(pairs[1].to.id, 2);
+  EXPECT_TRUE(pairs[0].notes.empty());
+  EXPECT_GT(pairs[0].tested, 0u);
+  // No σ in one of the two: nothing can be tested, and the pair says so (never "no change").
+  Calibration bare = cals[2];
+  for (auto& t : bare.triads) t.covariance.reset(), t.scalar_sigma.reset();
+  bare.method = Method::Paper;
+  r.store(bare, request("SN9", 30));
+  pairs = r.diff("SN9", {});
+  ASSERT_EQ(pairs.size(), 3u);
+  EXPECT_EQ(pairs[2].tested, 0u);
+  EXPECT_TRUE(pairs[2].significant.empty());
+  ASSERT_EQ(pairs[2].notes.size(), 1u);
+  EXPECT_EQ(pairs[2].notes[0], "method ml → paper");
+}
+
+TEST(CalibrationRecords, OneConnectionServesThreadsAtOnce) {
+  const fs::path db = fresh("threads.sqlite");
+  const Calibration cal = calibrations(10, 1)[0];
+  CalibrationRecords r(db);
+  std::atomic<int> failures{0};
+  std::vector<std::thread> threads;
+  for (int w = 0; w < 4; ++w)
+    threads.emplace_back([&, w] {
+      try {
+        for (int i = 0; i < 25; ++i) {
+          r.store(cal, request("SN" + std::to_string(w), i));
+          const auto h = r.history("SN" + std::to_string(w));  // read while the others store
+          if (h.records.size() != static_cast<std::size_t>(i + 1) || h.parameters.back().empty()) ++failures;
+        }
+      } catch (...) {
+        ++failures;
+      }
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(failures.load(), 0);
+  EXPECT_EQ(r.list().size(), 100u);
 }
 
 }  // namespace

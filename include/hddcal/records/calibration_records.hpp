@@ -20,6 +20,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hddcal/core/calibration.hpp"
@@ -36,6 +37,8 @@ struct CalibrationRecord {
   std::string method;               ///< ml or paper
   std::vector<std::string> flags;   ///< the calibration's quality flags (codes)
   std::string source;               ///< the procedure's file name, as given
+  std::string model;                ///< the procedure model (rotations, general); "" in a schema-1 file
+  std::string roll_reference;       ///< housing or table; "" in a schema-1 file
 };
 
 /// One parameter of a calibration, as the comparison reads it.
@@ -66,6 +69,11 @@ struct CalibrationPair {
   std::vector<ParameterChange> changes;      ///< every parameter both have
   std::vector<ParameterChange> significant;  ///< those beyond the bound, largest |z| first
   double z_bound = 0;                        ///< the bound |z| was held against
+  /// What differs in how the two were made (method, model, roll reference) or that they are
+  /// the same procedure: the σ of the difference holds for calibrations made alike.
+  std::vector<std::string> notes;
+  /// How many parameters had a σ in both: 0 means the pair cannot be compared.
+  std::size_t tested = 0;
 };
 
 struct DiffOptions {
@@ -85,7 +93,7 @@ CalibrationPair compare_calibrations(const CalibrationRecord& from, const std::v
 
 /// What to store with a calibration.
 struct StoreRequest {
-  std::string unit;                ///< serial number; not empty, no control characters
+  std::string unit;                ///< serial number; not empty, no control characters (normalize_serial'd when stored)
   std::string date;                ///< YYYY-MM-DD
   std::string procedure_sha256;    ///< 64 hex digits
   std::string source;              ///< the procedure's name, for people
@@ -93,17 +101,25 @@ struct StoreRequest {
   void validate() const;
 };
 
+/// A serial number as the records keep it: surrounding blanks dropped, ASCII letters in upper
+/// case ("sn-0042 " and "SN-0042" are one unit).
+std::string normalize_serial(std::string_view serial);
+
 /// Today's date in UTC, YYYY-MM-DD: a calibration's date where none is given.
 std::string today_utc();
 
+/// The SHA-256 of bytes (hex, lower case): of a procedure as it was read and calibrated.
+std::string sha256_hex(std::string_view bytes);
 /// The SHA-256 of a file's bytes (hex). Throws InputError for a file that cannot be read.
 std::string file_sha256(const std::filesystem::path& path);
 
 class CalibrationRecords {
  public:
   /// The schema this library writes (the database's user_version).
-  static constexpr int kSchemaVersion = 1;
-  /// Opens (creates, with `create`) the records at `path`, migrating an older schema. Throws
+  static constexpr int kSchemaVersion = 2;
+  /// Opens the records at `path`: with `create` for writing (created where absent, an older
+  /// schema migrated); without, for reading only (read-only media too; an older schema read as
+  /// it is, never written). Thread-safe: one connection, its calls one at a time. Throws
   /// InputError naming the file for one that is not SQLite, damaged, not hddcal's records, or
   /// of a newer schema; IoError where it cannot be opened or created. Never writes to a file it
   /// refuses.
@@ -114,16 +130,20 @@ class CalibrationRecords {
 
   /// Stores a calibration (its JSON, its parameters); returns the new record's id. Safe with
   /// other writers on the same file (each store one transaction, waiting up to the busy timeout).
+  /// Throws InconsistentError for a procedure (its SHA-256) the unit has stored already,
+  /// ArgumentError on records opened for reading.
   std::int64_t store(const Calibration& calibration, const StoreRequest& request);
   /// The records, of one unit or all (empty `unit`), in the order stored.
   std::vector<CalibrationRecord> list(const std::string& unit = {}) const;
   /// A record's parameters (in record_parameters' order) and its calibration JSON.
   std::vector<RecordParameter> parameters(std::int64_t id) const;
   std::string calibration_json(std::int64_t id) const;
-  /// A unit's consecutive calibrations within the dates compared. Throws ArgumentError for a
+  /// A unit's consecutive calibrations (in date order, one date's by id) within the dates
+  /// compared. Throws ArgumentError for a
   /// unit with no record.
   std::vector<CalibrationPair> diff(const std::string& unit, const DiffOptions& options) const;
-  /// Every parameter of a unit's records (record id, parameter) in the order stored.
+  /// Every parameter of a unit's records in date order (one date's in the order stored), read
+  /// in one transaction.
   struct History {
     std::vector<CalibrationRecord> records;
     std::vector<std::vector<RecordParameter>> parameters;  ///< parallel to records
