@@ -26,18 +26,11 @@ int run_job_command(const JobArgs& a) {
   o.calibration.method = a.method == "paper" ? Method::Paper : Method::Ml;
   o.read = cli_read_options();
   o.fusion.stop = interrupt_flag();
-  // Inputs are never outputs: OUT_DIR's files must not be any of the job's.
-  std::vector<std::string> inputs{a.job, spec.procedure.string(), spec.calibration.string(), spec.thermal.string(),
-                                  spec.reference.string(), spec.bha.string(), spec.stations.string(),
-                                  spec.model.string(), spec.plan.string()};
-  for (const auto& c : spec.coils) inputs.push_back(c.log.string());
-  std::vector<std::string> outputs;
-  for (const char* name : {"calibration.json", "reference.json", "survey.csv", "interference.json", "fixes.csv",
-                           "model.csv", "path.csv", "report.html", "job.log"})
-    outputs.push_back((std::filesystem::path(a.out_dir) / name).string());
-  check_outputs(inputs, outputs);
+  // Inputs are never outputs: OUT_DIR's files must not be any of the job's (refused before work).
+  check_job_out_dir(spec, a.out_dir);
   const JobResult r = run_job(spec, o);
-  write_out_dir(a.out_dir, job_files(r, a.report, generated_line("job")));
+  throw_if_interrupted();
+  write_job_out_dir(r, a.out_dir, a.report, generated_line("job"), [] { return !interrupted(); });
   if (!a.quiet)
     for (const auto& line : r.log) fmt::print("{}\n", line);
   return 0;

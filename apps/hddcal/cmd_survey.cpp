@@ -87,10 +87,7 @@ void print_checks(const SurveyRun& run) {
     b += st.field_error_nT && std::abs(*st.field_error_nT) > o.field_limit_nT();
     d += st.dip_error_deg && std::abs(*st.dip_error_deg) > o.dip_limit_deg();
   }
-  std::string limits;
-  if (o.reference_gravity_mg) limits += fmt::format("|g| ±{:.3g} mg", o.gravity_limit_mg());
-  if (o.reference_field_nT) limits += fmt::format("{}|B| ±{:.3g} nT", limits.empty() ? "" : ", ", o.field_limit_nT());
-  if (o.reference_dip_deg) limits += fmt::format("{}dip ±{:.3g}°", limits.empty() ? "" : ", ", o.dip_limit_deg());
+  const std::string limits = check_limits_text(o);
   const std::size_t n = run.stations.size();
   if (pass == n) {
     fmt::print("checks: all {} stations pass ({})\n", n, limits);

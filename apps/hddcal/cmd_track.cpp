@@ -207,13 +207,16 @@ Action add_track(CLI::App& app) {
                  "in true north")
       ->group(f);
   app.add_option("--md", a->md,
-                 "the unit's md while the coil was located (m); without it, each epoch's md_m column of the log")
-      ->group(f);
+                 "the unit's md while the coil was located (m, 0–100 km); without it, each epoch's md_m column of the log")
+      ->group(f)
+      ->check(CLI::Range(0.0, 100e3));
   app.add_option("--ranging-out", a->ranging_out,
                  "also write the run as ranging fixes (RANGING.csv, docs/intersect.md): the coil in another bore's BHA, "
                  "per station (md) the ok epochs' mean relative to this unit, in true north")
       ->group(f);
-  app.add_option("--md-b", a->md_b, "with --ranging-out: the coil's md in the other bore (m)")->group(f)->check(non_negative());
+  app.add_option("--md-b", a->md_b, "with --ranging-out: the coil's md in the other bore (m, 0–100 km)")
+      ->group(f)
+      ->check(CLI::Range(0.0, 100e3));
   app.add_option("--coil-position", a->coil_position, "the coil's surveyed position N,E,TVD in the path's frame (m)")
       ->group(f)->delimiter(',')->expected(3);
   app.add_option("--coil-sigma", a->coil_sigma, "the coil position's 1σ per axis (m; default 0)")->group(f)->check(non_negative());

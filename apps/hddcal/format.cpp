@@ -268,20 +268,10 @@ std::string generated_line(const std::string& command) {
   return fmt::format("Made by hddcal {} ({}) on {:%Y-%m-%d %H:%M} UTC.", kVersion, command, fmt::gmtime(std::time(nullptr)));
 }
 
-void write_out_dir(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& named) {
-  const bool existed = std::filesystem::exists(dir);
-  if (existed && !std::filesystem::is_directory(dir))
-    throw InputError(dir.string(), 0, 0, "OUT_DIR exists and is not a folder");
-  std::vector<std::pair<std::filesystem::path, std::string>> files;
-  for (const auto& [name, text] : named) files.emplace_back(dir / name, text);
-  std::filesystem::create_directories(dir);
-  try {
-    write_outputs(files);
-  } catch (...) {
-    std::error_code ec;
-    if (!existed) std::filesystem::remove(dir, ec);
-    throw;
-  }
+void write_out_dir(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& named,
+                   const std::vector<std::string>& stale) {
+  throw_if_interrupted();
+  hddcal::write_out_dir(dir, named, stale, [] { return !interrupted(); });
 }
 
 

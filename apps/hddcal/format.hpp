@@ -55,7 +55,8 @@ void write_outputs(const std::vector<std::pair<std::filesystem::path, std::strin
                    const std::function<void()>& before_rename = {});
 /// Writes an output folder's files all or none; a folder this created is removed again when the
 /// writing fails, so that a failed command leaves no partial folder.
-void write_out_dir(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& named);
+void write_out_dir(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& named,
+                   const std::vector<std::string>& stale = {});
 
 /// The Levenshtein distance of two words (insertions, deletions, substitutions), for naming the
 /// nearest of a list to a misspelt one.

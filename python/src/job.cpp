@@ -44,6 +44,7 @@ void bind_job(py::module_& m) {
   m.def("job", [](const py::object& job, const py::object& out_dir, bool report, const std::string& method) {
         if (method != "ml" && method != "paper") throw ArgumentError("method: ml or paper, not '" + method + "'");
         const JobSpec spec = read_job_spec(path_of(job));
+        if (!out_dir.is_none()) check_job_out_dir(spec, path_of(out_dir));
         JobOptions o;
         o.calibration.method = method == "paper" ? Method::Paper : Method::Ml;
         JobResult r;
@@ -52,11 +53,7 @@ void bind_job(py::module_& m) {
           r = run_job(spec, o);
         }
         if (!out_dir.is_none()) {
-          const std::filesystem::path dir = path_of(out_dir);
-          std::vector<std::pair<std::filesystem::path, std::string>> files;
-          for (auto& [name, text] : job_files(r, report, "Python hddcal.job()")) files.emplace_back(dir / name, std::move(text));
-          std::filesystem::create_directories(dir);
-          write_files_atomic(files);
+          write_job_out_dir(r, path_of(out_dir), report, "Python hddcal.job()");
         }
         return job_dict(r); },
         py::arg("job"), py::arg("out_dir") = py::none(), py::kw_only(), py::arg("report") = false,

@@ -1,6 +1,9 @@
 #include "hddcal/core/error_model.hpp"
 
+#include "hddcal/core/rotation.hpp"
+
 #include <algorithm>
+#include <cmath>
 #include <cctype>
 #include <numbers>
 
@@ -47,6 +50,17 @@ const std::vector<std::string>& error_model_variables() {
   static const std::vector<std::string> names{"inc", "azt", "azm", "az", "dip", "bfield", "gfield",
                                               "md", "tvd", "incprev", "azprev", "mdprev", "lat", "tortuosity"};
   return names;
+}
+
+double course_dogleg_rad(const BoreStation& p, const BoreStation& s) {
+  const double c = std::sin(p.inclination_rad) * std::sin(s.inclination_rad) * std::cos(s.azimuth_rad - p.azimuth_rad) +
+                   std::cos(p.inclination_rad) * std::cos(s.inclination_rad);
+  return std::acos(std::clamp(c, -1.0, 1.0));
+}
+
+bool course_beyond_dogleg_limit(const BoreStation& p, const BoreStation& s) {
+  const double course_m = s.md_m - p.md_m;
+  return course_dogleg_rad(p, s) > kMaxDoglegPer30mDeg * kPi / 180.0 * std::max(course_m, kMinCourseForDoglegM) / 30.0;
 }
 
 }  // namespace hddcal

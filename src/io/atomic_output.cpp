@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <algorithm>
 #include <random>
 
 #include "hddcal/core/errors.hpp"
@@ -144,6 +145,28 @@ void write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& fil
   }
   temps.clear();
   discard();
+}
+
+void write_out_dir(const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& named,
+                   const std::vector<std::string>& stale, const std::function<bool()>& proceed) {
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(dir, ec);
+  const bool existed = fs::exists(st);
+  if (existed && !fs::is_directory(fs::status(dir, ec)))
+    throw InputError(dir.string(), 0, 0,
+                     fs::is_symlink(st) ? "OUT_DIR is a link to no folder" : "OUT_DIR exists and is not a folder");
+  std::vector<std::pair<fs::path, std::string>> files;
+  for (const auto& [name, text] : named) files.emplace_back(dir / name, text);
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir.string(), 0, 0, "cannot create the folder: " + ec.message());
+  try {
+    write_files_atomic(files, proceed);
+  } catch (...) {
+    if (!existed) fs::remove_all(dir, ec);
+    throw;
+  }
+  for (const auto& name : stale)
+    if (std::none_of(named.begin(), named.end(), [&](const auto& f) { return f.first == name; })) fs::remove(dir / name, ec);
 }
 
 void write_file_atomic(const std::filesystem::path& path, std::string_view text) {

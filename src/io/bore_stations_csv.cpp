@@ -24,28 +24,21 @@ constexpr double kMaxDepthM = 100e3;
 constexpr double kMaxTvdM = 20e3;
 /// A course may not turn by more than this (rad): at 180° its arc is undefined.
 constexpr double kMaxDoglegRad = kPi - 1e-6;
-/// The sharpest bend a drill string takes: 30° per 30 m (short-radius drilling; HDD rods bend
-/// a tenth of that). Below 3 m of course the limit stays at 3°, so that the noise of stations
-/// close together is not taken for a bend.
-constexpr double kMaxDoglegPer30mRad = 30.0 * kPi / 180.0;
-constexpr double kMinCourseForDoglegM = 3.0;
 
 /// The course from `p` to `s`: refused (at the inclination's cell) when it turns the bore round
 /// (its arc undefined) or bends beyond kMaxDoglegPer30mRad.
 void check_course(const BoreStation& p, const BoreStation& s, const std::string& source, std::size_t line,
                   std::size_t column) {
-  const double c = std::sin(p.inclination_rad) * std::sin(s.inclination_rad) * std::cos(s.azimuth_rad - p.azimuth_rad) +
-                   std::cos(p.inclination_rad) * std::cos(s.inclination_rad);
-  const double dogleg = std::acos(std::clamp(c, -1.0, 1.0));
+  const double dogleg = course_dogleg_rad(p, s);
   if (dogleg > kMaxDoglegRad)
     throw InputError(source, line, column, "the course turns the bore round (a 180° dogleg): its arc is undefined");
   const double course_m = s.md_m - p.md_m;
-  if (dogleg > kMaxDoglegPer30mRad * std::max(course_m, kMinCourseForDoglegM) / 30.0)
+  if (course_beyond_dogleg_limit(p, s))
     throw InputError(source, line, column,
                      fmt::format("the course from md {} bends {:.1f}° in {:.3g} m ({:.0f}°/30 m): no drill string "
                                  "bends beyond {:.0f}°/30 m; a mistyped angle, or md in other units?",
                                  csv::excerpt(p.md_text), rad2deg(dogleg), course_m, rad2deg(dogleg) * 30.0 / course_m,
-                                 rad2deg(kMaxDoglegPer30mRad)));
+                                 kMaxDoglegPer30mDeg));
 }
 
 /// Stations whose every inclination is at most π and every azimuth at most 2π, some inclination

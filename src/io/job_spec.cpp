@@ -36,12 +36,14 @@ struct JobReader {
       if (required) throw in.error(key, "missing (a file relative to the job's folder)");
       return {};
     }
-    const std::string text = in.text(*v, key);
+    const std::string text = in.file_name(*v, key);
     if (text.empty()) throw in.error(key, "an empty file name (null for none)");
     const std::filesystem::path p(text);
     return p.is_absolute() ? p : folder / p;
   }
   JobSite site(const nlohmann::json& s) const {
+    if (!s.is_object()) throw in.error("site", "expected an object");
+    in.only_keys(s, "site", {"latitude_deg", "longitude_deg", "height_m", "date"});
     JobSite out;
     out.latitude_deg = in.number_in(in.member(s, "site", "latitude_deg"), "site.latitude_deg", -90, 90, "°");
     out.longitude_deg = in.number_in(in.member(s, "site", "longitude_deg"), "site.longitude_deg", -360, 360, "°");
@@ -55,6 +57,8 @@ struct JobReader {
     return out;
   }
   TieOn tie_on(const nlohmann::json& t) const {
+    if (!t.is_object()) throw in.error("tie_on", "expected an object");
+    in.only_keys(t, "tie_on", {"md_m", "inclination_deg", "azimuth_deg", "north_m", "east_m", "tvd_m"});
     TieOn out;
     const auto number = [&](const char* key, double lo, double hi, const char* unit) {
       return in.number_in(in.member(t, "tie_on", key), std::string("tie_on.") + key, lo, hi, unit);
@@ -70,11 +74,12 @@ struct JobReader {
   }
   JobCoil coil(const nlohmann::json& c, const std::string& at) const {
     if (!c.is_object()) throw in.error(at, "expected an object");
+    in.only_keys(c, at, {"log", "md_m", "position_m", "position_sigma_m", "coil_frequency_hz", "moment_Am2"});
     JobCoil out;
     const nlohmann::json* log = detail::JsonFields::find(c, "log");
     if (!log || !log->is_string() || log->get<std::string>().empty())
       throw in.error(at + ".log", "expected the coil's tracking log (a file relative to the job's folder)");
-    out.log = folder / std::filesystem::path(log->get<std::string>());
+    out.log = folder / std::filesystem::path(in.file_name(*log, at + ".log"));
     out.md_m = in.number_in(in.member(c, at, "md_m"), at + ".md_m", 0, csv::kMaxMd_m, "m");
     out.position_N = in.vector<3>(in.member(c, at, "position_m"), at + ".position_m");
     if (!(out.position_N.cwiseAbs().maxCoeff() <= kMaxPosition_m))
@@ -118,6 +123,10 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   if (!j.contains("format") || j["format"] != kFormat)
     throw InputError(source, 0, 0, fmt::format("'format' must be \"{}\"", kFormat));
   const JobReader r{detail::JsonFields(source), folder};
+  // Every key known: a misspelt one ("coil", "position_sigma", "BHA") would silently be a job
+  // without it.
+  r.in.only_keys(j, "", {"format", "name", "procedure", "calibration", "thermal", "site", "reference", "bha",
+                         "interference", "stations", "tie_on", "model", "plan", "coils"});
   JobSpec job;
   job.source = source;
   if (const auto* n = detail::JsonFields::find(j, "name"); n && !n->is_null()) job.name = r.in.text(*n, "name");

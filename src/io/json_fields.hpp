@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <initializer_list>
 
 #include "hddcal/core/errors.hpp"
 
@@ -100,6 +101,12 @@ class JsonFields {
     return out;
   }
   static std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+  /// Refuses a key of `object` (at `path`) that is none of `known`, naming the nearest known
+  /// key where one is near ("did you mean `coils`?"): a misspelt key is never ignored.
+  void only_keys(const nlohmann::json& object, const std::string& path, std::initializer_list<std::string_view> known) const;
+  /// A file name: a string without control characters (a NUL would cut the path where it
+  /// stands, and another file would be read).
+  std::string file_name(const nlohmann::json& v, const std::string& path) const;
 
  private:
   std::string source_;

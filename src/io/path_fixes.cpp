@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <array>
+#include <map>
 #include <functional>
 #include <cmath>
 
@@ -82,6 +83,22 @@ std::string relative_cells(const Eigen::Vector3d& v, const Eigen::Matrix3d& C) {
 
 }  // namespace
 
+/// Refuses a row that repeats an earlier one (the same md and the same measured vector, to
+/// the written precision): one measurement listed twice would be trusted twice (its σ halved
+/// as √2 independent fixes). `key(i)` is row i's md and vector.
+template <class Key>
+void refuse_repeats(const csv::Table& t, const std::string& source, const std::vector<Key>& keys) {
+  std::map<Key, std::size_t> first;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const auto [it, fresh] = first.emplace(keys[i], i);
+    if (!fresh)
+      throw InputError(source, t.rows[i].line, 1,
+                       fmt::format("the same fix as line {} (the same md and relative position): one measurement counted "
+                                   "twice would be trusted twice",
+                                   t.rows[it->second].line));
+  }
+}
+
 std::vector<PathFix> parse_path_fixes(std::string_view text, const std::string& source, const StationUnits& units) {
   const csv::Table t = csv::parse(text, source);
   const auto& h = t.header;
@@ -109,6 +126,9 @@ std::vector<PathFix> parse_path_fixes(std::string_view text, const std::string& 
     out.push_back(std::move(f));
   }
   if (out.empty()) throw InputError(source, h.line, 1, "no fix: at least one row");
+  std::vector<std::array<double, 4>> keys;
+  for (const auto& f : out) keys.push_back({f.md_m, f.rel_N.x(), f.rel_N.y(), f.rel_N.z()});
+  refuse_repeats(t, source, keys);
   return out;
 }
 
@@ -116,7 +136,15 @@ std::vector<RangingFix> parse_ranging_fixes(std::string_view text, const std::st
                                             const StationUnits& units_b) {
   const csv::Table t = csv::parse(text, source);
   const auto& h = t.header;
-  const std::size_t md_a = csv::required_column(h, {"md_a"}, source), md_b = csv::required_column(h, {"md_b"}, source);
+  // Each md names its unit (md_a_m, md_a_ft) or is in its bore's stations' units (md_a).
+  const auto md_column = [&](const std::string& name, double stations_to_m) {
+    for (const auto& [suffix, to_m] : {std::pair<const char*, double>{"_m", 1.0}, {"_ft", 0.3048}, {"", stations_to_m}})
+      if (const auto c = csv::find_column(h, {(name + suffix).c_str()})) return std::make_pair(*c, to_m);
+    throw InputError(source, h.line, 1,
+                     fmt::format("missing column '{0}_m' (or '{0}_ft', or '{0}' in the stations' units)", name));
+  };
+  const auto [md_a, a_to_m] = md_column("md_a", units_a.depth_to_m);
+  const auto [md_b, b_to_m] = md_column("md_b", units_b.depth_to_m);
   const RelativeColumns relative(h, source);
   std::vector<RangingFix> out;
   for (const auto& r : t.rows) {
@@ -124,13 +152,16 @@ std::vector<RangingFix> parse_ranging_fixes(std::string_view text, const std::st
     f.source = source;
     f.line = static_cast<int>(r.line);
     f.md_a_text = std::string(r.fields[md_a]);
-    f.md_a = position_cell(r, md_a, source, "A's measured depth") * units_a.depth_to_m;
-    f.md_b = position_cell(r, md_b, source, "B's measured depth") * units_b.depth_to_m;
+    f.md_a = position_cell(r, md_a, source, "A's measured depth") * a_to_m;
+    f.md_b = position_cell(r, md_b, source, "B's measured depth") * b_to_m;
     if (f.md_a < 0 || f.md_b < 0) throw InputError(source, r.line, r.positions[f.md_a < 0 ? md_a : md_b], "an md below 0");
     read_relative(r, relative, source, f.rel_N, f.rel_covariance_N);
     out.push_back(std::move(f));
   }
   if (out.empty()) throw InputError(source, h.line, 1, "no ranging fix: at least one row");
+  std::vector<std::array<double, 5>> keys;
+  for (const auto& f : out) keys.push_back({f.md_a, f.md_b, f.rel_N.x(), f.rel_N.y(), f.rel_N.z()});
+  refuse_repeats(t, source, keys);
   return out;
 }
 
@@ -140,11 +171,11 @@ std::vector<RangingFix> read_ranging_fixes(const std::filesystem::path& path, co
 }
 
 std::string ranging_fixes_to_csv(const std::vector<RangingFix>& fixes) {
-  std::string csv = "md_a,md_b,rel_north_m,rel_east_m,rel_down_m,sigma_north_m,sigma_east_m,sigma_down_m,cov_ne_m2,"
+  // Both md in metres, named so: the file reads the same beside stations in m or in ft.
+  std::string csv = "md_a_m,md_b_m,rel_north_m,rel_east_m,rel_down_m,sigma_north_m,sigma_east_m,sigma_down_m,cov_ne_m2,"
                     "cov_nd_m2,cov_ed_m2\n";
   for (const auto& f : fixes)
-    csv += fmt::format("{},{},{}\n", f.md_a_text.empty() ? fmt::format("{}", f.md_a) : f.md_a_text, f.md_b,
-                       relative_cells(f.rel_N, f.rel_covariance_N));
+    csv += fmt::format("{},{},{}\n", f.md_a, f.md_b, relative_cells(f.rel_N, f.rel_covariance_N));
   return csv;
 }
 

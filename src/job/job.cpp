@@ -24,6 +24,9 @@
 namespace hddcal {
 namespace {
 
+/// The job's own file, for messages about its keys.
+std::string job_file(const JobSpec& job) { return job.source.empty() ? "job" : job.source; }
+
 /// The file the calibration came from: the procedure it was made from, or the one read.
 const std::filesystem::path& calibration_source(const JobSpec& job) {
   return job.calibration.empty() ? job.procedure : job.calibration;
@@ -37,11 +40,14 @@ void check_stop(const JobOptions& o) {
 void calibrate_unit(const JobSpec& job, const JobOptions& o, JobResult& r) {
   if (job.calibration.empty()) {
     r.procedure = read_procedure(job.procedure, o.read);
+    // The calibration's solves poll the job's stop flag too (unless the caller gave its own).
+    CalibrationOptions co = o.calibration;
+    if (!co.ml.stop) co.ml.stop = o.read.stop;
     if (job.thermal.empty()) {
-      r.calibration = calibrate(*r.procedure, o.calibration);
+      r.calibration = calibrate(*r.procedure, co);
     } else {
       const Recording chamber = read_procedure(job.thermal, o.read);
-      r.calibration = calibrate(*r.procedure, chamber, o.calibration);
+      r.calibration = calibrate(*r.procedure, chamber, co);
     }
     r.log.push_back(fmt::format("calibration: {} from {} ({} shots), noise {}", to_string(r.calibration.method),
                                 job.procedure.filename().string(), r.procedure->steps.size(),
@@ -90,6 +96,47 @@ void require_unit(const Calibration& cal, const std::filesystem::path& cal_file,
   }
 }
 
+/// Step 3's stations for the path: each row's md (its `md_m` column `c`), drilling inclination and
+/// true azimuth, those that pass their checks; the job refused where fewer than half do.
+void path_stations(const JobSpec& job, std::size_t c, JobResult& r) {
+  const SensorLog& log = r.stations_log;
+  std::vector<std::string> failed;
+  double previous_md = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    const SurveyRunStation& s = r.survey.stations[i];
+    BoreStation b;
+    b.md_text = log.rows[i].ids[c];
+    b.md_m = std::strtod(b.md_text.c_str(), nullptr);
+    b.inclination_rad = s.station.orientation.inclination();
+    b.azimuth_rad = *s.azimuth_true;
+    if (!(b.md_m > previous_md))
+      throw InputError(job.stations.string(), log.rows[i].line, 0,
+                       fmt::format("md {} does not increase (the row before has {})", b.md_text, log.rows[i - 1].ids[c]));
+    previous_md = b.md_m;
+    // A station that fails its checks (|g|, |B|, dip against the references) is not used: its
+    // angles are not to be trusted, and the path runs on between its neighbours.
+    if (!s.station.pass) {
+      failed.push_back(fmt::format("md {} ({})", b.md_text, failed_checks(s.station, r.survey.options)));
+      continue;
+    }
+    r.stations.push_back(b);
+    r.station_rows.push_back(i);
+  }
+  const std::size_t n = log.rows.size(), pass = r.stations.size();
+  // Most stations failing is not a few bad stations: the references or the readings are wrong.
+  if (2 * pass < n)
+    throw InputError(job_file(job), 0, 0,
+                     fmt::format("{}: only {} of the {} stations of {} pass their checks against the references ({}; "
+                                 "first: {}): a wrong site or date, readings in other units, or interference beyond "
+                                 "what the run can estimate (interference \"{}\"; the BHA?)",
+                                 job.site ? "site" : "reference", pass, n, job.stations.filename().string(),
+                                 check_limits_text(r.survey.options), failed.front(), job.interference));
+  for (const auto& row : log.rows) r.row_md_m.push_back(std::strtod(row.ids[c].c_str(), nullptr));
+  r.log.push_back(fmt::format("survey: {} stations, md {}–{} m, {} pass the checks{}", n, log.rows.front().ids[c],
+                              log.rows.back().ids[c], pass,
+                              failed.empty() ? "" : fmt::format("; left out of the path: {}", fmt::join(failed, ", "))));
+}
+
 /// Step 3: every station surveyed, with the run's interference; the stations for the path.
 void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
   r.stations_log = read_sensor_log(job.stations, o.read);
@@ -111,36 +158,36 @@ void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
   so.interference.stop = o.read.stop;
   try {
     r.survey = survey_run(log, &r.calibration, so);
+  } catch (const ReferenceMismatchError& e) {
+    // The field the run measured is not the site's: the site, its date or the reference given.
+    throw InputError(job_file(job), 0, 0,
+                     fmt::format("{}: the stations of {} do not fit this site's field: {}",
+                                 job.site ? "site" : "reference", job.stations.filename().string(), e.what()));
   } catch (const InconsistentError& e) {
     // The run does not fit the calibration: most likely another unit's, named with the stations.
     throw InputError(calibration_source(job).string(), 0, 0,
                      fmt::format("the stations of {} do not fit this unit's calibration: {}", job.stations.string(), e.what()));
   }
-  const std::size_t c = static_cast<std::size_t>(md_col - log.id_names.begin());
-  std::size_t pass = 0;
-  for (std::size_t i = 0; i < log.rows.size(); ++i) {
-    const SurveyRunStation& s = r.survey.stations[i];
-    BoreStation b;
-    b.md_text = log.rows[i].ids[c];
-    b.md_m = std::strtod(b.md_text.c_str(), nullptr);
-    b.inclination_rad = s.station.orientation.inclination();
-    b.azimuth_rad = *s.azimuth_true;
-    r.stations.push_back(b);
-    pass += s.station.pass;
-  }
-  for (std::size_t i = 1; i < r.stations.size(); ++i)
-    if (!(r.stations[i].md_m > r.stations[i - 1].md_m))
-      throw InputError(job.stations.string(), log.rows[i].line, 0,
-                       fmt::format("md {} does not increase (the row before has {})", r.stations[i].md_text,
-                                   r.stations[i - 1].md_text));
-  r.log.push_back(fmt::format("survey: {} stations, md {}–{} m, {} pass the checks", r.stations.size(),
-                              r.stations.front().md_text, r.stations.back().md_text, pass));
+  path_stations(job, static_cast<std::size_t>(md_col - log.id_names.begin()), r);
   if (!r.survey.interference.empty()) {
     std::vector<std::string> terms;
     for (const auto& t : r.survey.interference.terms)
       if (t.kind == InterferenceTermKind::AxialField)
         terms.push_back(fmt::format("{} {:.1f} ± {:.1f} nT", t.name, t.value, t.sigma));
     r.log.push_back(fmt::format("interference ({}): {}", to_string(r.survey.interference.mode), fmt::join(terms, ", ")));
+  }
+}
+
+/// The tie-on leads to the first station as a drill string can: its md not beyond it (an md in
+/// feet said so), its course bending no more than kMaxDoglegPer30mDeg (a magnetic azimuth given
+/// as true named as such). Refused naming JOB.json's tie_on.
+void check_tie_on(const JobSpec& job, const JobResult& r) {
+  bool prepended = false;
+  try {
+    (void)stations_from_tie_on(r.stations, job.tie_on, "tie_on", prepended, r.reference.declination_rad);
+  } catch (const ArgumentError& e) {
+    throw InputError(job_file(job), 0, 0,
+                     fmt::format("{} (the first station of {} passing its checks)", e.what(), job.stations.filename().string()));
   }
 }
 
@@ -156,7 +203,7 @@ std::size_t station_at(const std::vector<BoreStation>& stations, double md_m) {
 /// epochs' median inclination and azimuth are the station's within the options' bound.
 void check_coil_station(const JobCoil& coil, const TrackRun& run, const JobResult& r, const JobOptions& o) {
   const std::size_t i = station_at(r.stations, coil.md_m);
-  const SurveyRunStation& s = r.survey.stations[i];
+  const SurveyRunStation& s = r.survey.stations[r.station_rows[i]];
   std::vector<double> daz, dinc;
   for (const auto& e : run.epochs) {
     daz.push_back(rad2deg(wrap_pi(e.fix.unit.azimuth - s.station.orientation.azimuth)));
@@ -190,14 +237,10 @@ JobCoilOutcome locate_job_coil(const JobCoil& coil, const JobOptions& o, const J
     if (r.stations_log.triads[k].kind == TriadKind::Magnetometer && k < correction.size())
       to.interference_H.emplace_back(r.stations_log.triads[k].name, correction[k]);
   // The magnetometers' places on the axis: the BHA's where the job has one (the same unit).
-  if (r.bha) {
-    const BhaGeometry& bha = *r.bha;
-    to.tracking.mag_positions_H.clear();
-    for (const auto& t : r.stations_log.triads)
-      if (t.kind == TriadKind::Magnetometer)
-        for (std::size_t k = 0; k < bha.magnetometers.size(); ++k)
-          if (bha.magnetometers[k] == t.name) to.tracking.mag_positions_H.emplace_back(bha.positions_m[k], 0.0, 0.0);
-  }
+  // By name: the coil log may list its magnetometers in another order than the stations.
+  if (r.bha)
+    for (std::size_t k = 0; k < r.bha->magnetometers.size(); ++k)
+      to.mag_positions_by_name.emplace_back(r.bha->magnetometers[k], Eigen::Vector3d(r.bha->positions_m[k], 0.0, 0.0));
   if (coil.frequency_hz) to.demodulation.coil_frequency_hz = *coil.frequency_hz;
   // The unit stands still at its station for the whole log: without an epoch column the log is
   // one epoch.
@@ -246,6 +289,20 @@ void tool_model_of(const JobSpec& job, JobResult& r) {
 }
 
 void locate_coils(const JobSpec& job, const JobOptions& o, JobResult& r) {
+  if (job.coils.empty()) {
+    r.log.push_back("coils: none (the path is the survey's alone)");
+    return;
+  }
+  // Counted once: the same log (the same file, through any path) is one measurement.
+  for (std::size_t a = 0; a < job.coils.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b) {
+      std::error_code ec;
+      if (job.coils[a].log == job.coils[b].log || std::filesystem::equivalent(job.coils[a].log, job.coils[b].log, ec))
+        throw InputError(job_file(job), 0, 0,
+                         fmt::format("coils[{}].log: {} is coils[{}]'s log again: one measurement counted twice would "
+                                     "be trusted twice",
+                                     a, job.coils[a].log.filename().string(), b));
+    }
   for (const auto& coil : job.coils) {
     check_stop(o);
     JobCoilOutcome c = locate_job_coil(coil, o, r);
@@ -260,6 +317,21 @@ void locate_coils(const JobSpec& job, const JobOptions& o, JobResult& r) {
     }
     r.coils.push_back(std::move(c));
   }
+  if (!r.fixes.empty()) return;
+  // Every coil left out: a systematic slip, not bad luck. Say which the numbers point to.
+  std::string cause = "the coils' logs of other stations, or moments or positions mistyped";
+  std::size_t fit = 0, epochs = 0;
+  for (const auto& c : r.coils)
+    for (const auto& e : c.run.epochs) {
+      ++epochs;
+      fit += e.quality.flags.has(FixFlag::PoorFit) ? 1 : 0;
+    }
+  if (epochs > 0 && 2 * fit >= epochs)
+    cause = "the coils' moment_Am2 of the wrong sign (the moment while the current is positive, N, E, D) or the "
+            "coils' md_m in other units: the dipole fits none of the epochs";
+  throw InputError(job_file(job), 0, 0,
+                   fmt::format("coils: every one of the {} coils is left out ({}): most likely {}", r.coils.size(),
+                               r.coils.front().left_out, cause));
 }
 
 /// Every fix lies where the survey puts the unit, give or take its error: the coil's position
@@ -364,6 +436,7 @@ JobResult run_job(const JobSpec& job, const JobOptions& options) {
   check_stop(options);
   site_reference_of(job, r);
   survey_stations(job, options, r);
+  check_tie_on(job, r);
   check_stop(options);
   locate_coils(job, options, r);
   tool_model_of(job, r);
@@ -373,7 +446,7 @@ JobResult run_job(const JobSpec& job, const JobOptions& options) {
   po.uncertainty.per_source = false;  // OUT_DIR has no per-source table: 41 covariances per station saved
   po.tie_on = job.tie_on;
   po.fusion = options.fusion;
-  po.fusion.stop = options.read.stop;
+  if (!po.fusion.stop) po.fusion.stop = options.read.stop;  // a caller's own flag kept
   check_fixes_near_path(r, compute_bore_path(r.stations, r.model, r.reference, po, r.plan));
   fused_path_with_course_scale(r, po);
   const auto& p = r.path.position_N().back();

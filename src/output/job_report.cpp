@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "hddcal/io/atomic_output.hpp"
 #include "hddcal/io/calibration_json.hpp"
 #include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/path_fixes.hpp"
@@ -37,16 +38,23 @@ std::vector<FixVerdict> job_fix_verdicts(const JobResult& r) {
 }
 
 std::vector<std::pair<std::string, std::string>> job_files(const JobResult& r, bool report, const std::string& generated) {
-  std::vector<PathFix> all;
-  for (const auto& c : r.coils)
-    if (c.fix) all.push_back(*c.fix);
+  // fixes.csv holds the fusion's input, so that `path --fixes` on it reproduces the fusion; a
+  // coil left out before it (no ok epoch, logged outside the survey) is in job.log.
+  std::vector<PathFix> fused;
+  std::vector<FixVerdict> verdicts;
+  const std::vector<FixVerdict> all = job_fix_verdicts(r);
+  for (std::size_t c = 0, k = 0; c < r.coils.size(); ++c) {
+    if (!r.coils[c].fix) continue;
+    if (r.coils[c].fusion_index) fused.push_back(*r.coils[c].fix), verdicts.push_back(all[k]);
+    ++k;
+  }
   std::vector<std::pair<std::string, std::string>> files{
       {"calibration.json", calibration_to_json(r.calibration, r.procedure ? &*r.procedure : nullptr)},
       {"reference.json", site_reference_to_json(r.reference, r.provenance)},
       {"survey.csv", survey_to_csv(r.stations_log, r.survey)},
   };
   if (!r.survey.interference.empty()) files.emplace_back("interference.json", interference_to_json(r.survey.interference));
-  files.emplace_back("fixes.csv", path_fixes_to_csv(all, job_fix_verdicts(r)));
+  files.emplace_back("fixes.csv", path_fixes_to_csv(fused, verdicts));
   files.emplace_back("model.csv", error_model_to_csv(r.model));
   files.emplace_back("path.csv", path_to_csv(r.stations, r.path));
   if (report) {
@@ -56,7 +64,7 @@ std::vector<std::pair<std::string, std::string>> job_files(const JobResult& r, b
     in.calibration = &r.calibration;
     in.recording = r.procedure ? &*r.procedure : nullptr;
     ReportRun run{r.job.stations.filename().string(), &r.survey, {}};
-    for (const auto& s : r.stations) run.md_m.push_back(s.md_m);
+    run.md_m = r.row_md_m;
     in.run = run;
     in.lead_with_path = true;
     in.path = report_path_data(r.stations, r.path, r.model.info.name.empty() ? "the job's path" : r.model.info.name, r.fixes);
@@ -66,6 +74,27 @@ std::vector<std::pair<std::string, std::string>> job_files(const JobResult& r, b
   for (const auto& line : r.log) log += line + "\n";
   files.emplace_back("job.log", log);
   return files;
+}
+
+const std::vector<std::string>& job_file_names() {
+  static const std::vector<std::string> names{"calibration.json", "reference.json", "survey.csv", "interference.json",
+                                              "fixes.csv", "model.csv", "path.csv", "report.html", "job.log"};
+  return names;
+}
+
+void check_job_out_dir(const JobSpec& job, const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> inputs{job.source, job.procedure, job.calibration, job.thermal, job.reference,
+                                            job.bha, job.stations, job.model, job.plan};
+  for (const auto& c : job.coils) inputs.push_back(c.log);
+  std::vector<std::filesystem::path> outputs;
+  for (const auto& name : job_file_names()) outputs.push_back(dir / name);
+  check_distinct_paths(inputs, outputs);
+}
+
+void write_job_out_dir(const JobResult& r, const std::filesystem::path& dir, bool report, const std::string& generated,
+                       const std::function<bool()>& proceed) {
+  check_job_out_dir(r.job, dir);
+  write_out_dir(dir, job_files(r, report, generated), job_file_names(), proceed);
 }
 
 }  // namespace hddcal

@@ -79,7 +79,7 @@ if grep -q '"fused_plan_ellipses":\[{' "$tmp/fused.html" && grep -q '"used":fals
 # (2 charts) and the estimate's table. The aligned unit needs no calibration.
 printf '{"format": "hddcal.bha.v1", "mag_positions_m": {"mag1": 0.5, "mag2": -0.5}, "steel_behind_m": -2.5}\n' > "$tmp/bha.json"
 "$hddcal" simulate --preset aligned -o "$tmp/al.csv" --bore "$tmp/run.csv" --bha "$tmp/bha.json" --poles 2000 \
-  && "$hddcal" survey "$tmp/run.csv" --reference 50000,65 --bha "$tmp/bha.json" --interference auto --mag-sigma 10 \
+  && "$hddcal" survey "$tmp/run.csv" --reference 48332,65.556 --bha "$tmp/bha.json" --interference auto --mag-sigma 10 \
        --acc-sigma 0.3 -o "$tmp/run.sv.csv" --report "$tmp/run.html" >/dev/null && ok "survey --report" || bad "survey --report"
 run_check "$tmp/run.html" 2 "$artifacts/report-survey-run.png"
 if grep -q '"name":"pole behind"' "$tmp/run.html"; then ok "the run's page carries the estimate"; else bad "the run's page without the estimate"; fi

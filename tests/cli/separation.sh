@@ -31,8 +31,8 @@ for well, path in (("04 - well", sys.argv[2]), ("10 - well", sys.argv[3])):
     rows = list(csv.DictReader(open(path)))
     assert len(rows) == len(expect[well]), (well, len(rows))
     for r in rows:
-        want, got = expect[well][float(r["md"])], float(r["separation_factor"])
-        assert abs(got - want) <= 0.02 * abs(want) + 0.01, (well, r["md"], got, want)
+        want, got = expect[well][float(r["md_m"])], float(r["separation_factor"])
+        assert abs(got - want) <= 0.02 * abs(want) + 0.01, (well, r["md_m"], got, want)
 print("wells 04 and 10 (sidetrack):", sum(len(expect[w]) for w in ("04 - well", "10 - well")), "rows")
 PY
 if "$bin" separation Referencewell.csv 10well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \

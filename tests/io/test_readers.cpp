@@ -226,6 +226,52 @@ TEST(Readers, PathFixesRoundTrip) {
   }
 }
 
+// Counted once: a FIXES.csv or RANGING.csv row that repeats another (the same md and measured
+// vector: one coil log listed twice) is refused at its line, naming the first.
+TEST(Readers, AFixListedTwiceIsRefusedAtItsLine) {
+  const std::string header =
+      "md,coil_north_m,coil_east_m,coil_tvd_m,rel_north_m,rel_east_m,rel_down_m,sigma_north_m,sigma_east_m,"
+      "sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2\n";
+  const std::string a = "153.6,150,3,0,-1.5,3,15,0.01,0.01,0.01,0,0,0\n", b = "297.6,295,3,0,-1.2,3,15,0.01,0.01,0.01,0,0,0\n";
+  EXPECT_EQ(hddcal::parse_path_fixes(header + a + b, "f.csv", {}).size(), 2u);
+  try {
+    hddcal::parse_path_fixes(header + a + b + a, "f.csv", {});
+    ADD_FAILURE() << "a repeated fix taken";
+  } catch (const hddcal::InputError& e) {
+    EXPECT_EQ(e.line(), 4u);
+    EXPECT_NE(e.message().find("the same fix as line 2"), std::string::npos) << e.what();
+  }
+  const std::string rh =
+      "md_a_m,md_b_m,rel_north_m,rel_east_m,rel_down_m,sigma_north_m,sigma_east_m,sigma_down_m,cov_ne_m2,cov_nd_m2,"
+      "cov_ed_m2\n";
+  const std::string r = "980,20,1.5,3,0.2,0.01,0.01,0.01,0,0,0\n";
+  EXPECT_THROW(hddcal::parse_ranging_fixes(rh + r + r, "r.csv", {}, {}), hddcal::InputError);
+}
+
+// One units policy: each md of RANGING.csv names its unit (md_a_m, md_a_ft) or is in its bore's
+// stations' units (md_a); all three read the same metres; the writer writes md_a_m, md_b_m
+// whatever the stations' units, and reads back beside stations in feet unchanged.
+TEST(Readers, RangingMdNamesItsUnit) {
+  const std::string rest = ",1.5,3,0.2,0.01,0.01,0.01,0,0,0\n";
+  const std::string cells = "sigma_north_m,sigma_east_m,sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2\n";
+  const hddcal::StationUnits feet{0.3048, 0.0};
+  const auto m = hddcal::parse_ranging_fixes("md_a_m,md_b_m,rel_north_m,rel_east_m,rel_down_m," + cells + "304.8,30.48" + rest,
+                                             "r.csv", feet, feet);
+  const auto ft = hddcal::parse_ranging_fixes("md_a_ft,md_b_ft,rel_north_m,rel_east_m,rel_down_m," + cells + "1000,100" + rest,
+                                              "r.csv", {}, {});
+  const auto stations = hddcal::parse_ranging_fixes("md_a,md_b,rel_north_m,rel_east_m,rel_down_m," + cells + "1000,100" + rest,
+                                                    "r.csv", feet, feet);
+  for (const auto* f : {&m, &ft, &stations}) {
+    EXPECT_NEAR((*f)[0].md_a, 304.8, 1e-9);  // 1000 ft is 304.8 m exactly
+    EXPECT_NEAR((*f)[0].md_b, 30.48, 1e-9);
+  }
+  const std::string written = hddcal::ranging_fixes_to_csv(stations);
+  EXPECT_EQ(written.substr(0, written.find(',', written.find(',') + 1)), "md_a_m,md_b_m");
+  const auto back = hddcal::parse_ranging_fixes(written, "r.csv", feet, feet);
+  EXPECT_NEAR(back[0].md_a, 304.8, 1e-9);
+  EXPECT_NEAR(back[0].md_b, 30.48, 1e-9);
+}
+
 // The simulated crossing's tool model and reference, both written through their types' writers:
 // read back and written again they are the same text (a round trip), and the random terms carry
 // the P1–P3 flags of random propagation (0,0,0), the systematic ones 1,0,0.

@@ -57,10 +57,14 @@ struct StationErrors {
 };
 
 void add_errors(const JobResult& r, const JobTruth& truth, StationErrors& e) {
-  ASSERT_EQ(r.stations.size(), truth.stations.size());
+  // The path's stations: those that pass their checks (a station failing is left out), each
+  // with its row of the survey.
+  ASSERT_EQ(r.station_rows.size(), r.stations.size());
+  ASSERT_GE(r.stations.size(), truth.stations.size() - 2);
   for (std::size_t i = 0; i < r.stations.size(); ++i) {
-    const Eigen::Vector3d d = r.path.position_N()[i] - truth.stations[i].position_N;
-    const Eigen::Vector3d ds = r.path.survey.position_N[i] - truth.stations[i].position_N;
+    const BoreTruthStation& truth_i = truth.stations[r.station_rows[i]];
+    const Eigen::Vector3d d = r.path.position_N()[i] - truth_i.position_N;
+    const Eigen::Vector3d ds = r.path.survey.position_N[i] - truth_i.position_N;
     const double inc = r.stations[i].inclination_rad, az = r.stations[i].azimuth_rad;
     const Eigen::Vector3d t(std::sin(inc) * std::cos(az), std::sin(inc) * std::sin(az), std::cos(inc));
     const Eigen::Vector3d u = t.cross(Eigen::Vector3d::UnitZ()).normalized(), v = t.cross(u);
@@ -178,6 +182,10 @@ TEST(Job, ACoilBeyondTheSurveyIsKeptAndLeftOut) {
   EXPECT_NE(v.back().reason.find("outside the survey"), std::string::npos) << v.back().reason;
   ASSERT_TRUE(r.path.fused);
   EXPECT_EQ(r.path.fused->used, static_cast<int>(job.coils.size()) - 1);  // the others all used
+  // fixes.csv is the fusion's input (what `path --fixes` reproduces the fusion from): the coil
+  // left out before the fusion is not in it.
+  for (const auto& [name, text] : job_files(r, false))
+    if (name == "fixes.csv") EXPECT_EQ(parse_path_fixes(text, "fixes.csv", {}).size(), job.coils.size() - 1);
 }
 
 TEST(Job, AnotherUnitsCalibrationStopsNamingIt) {

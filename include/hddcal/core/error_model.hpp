@@ -109,6 +109,16 @@ struct BoreStation {
   std::string md_text;       ///< the md as written in the input (its own units), for output
 };
 
+/// The sharpest bend a drill string takes: 30° per 30 m (short-radius drilling; HDD rods bend
+/// a tenth of that). Below kMinCourseForDoglegM of course the limit stays at 3°, so that the
+/// noise of stations close together is not taken for a bend.
+inline constexpr double kMaxDoglegPer30mDeg = 30.0;
+inline constexpr double kMinCourseForDoglegM = 3.0;
+/// The dogleg (rad) of the course from `p` to `s`: the angle between their directions.
+double course_dogleg_rad(const BoreStation& p, const BoreStation& s);
+/// Whether the course from `p` to `s` bends beyond kMaxDoglegPer30mDeg (no drill string does).
+bool course_beyond_dogleg_limit(const BoreStation& p, const BoreStation& s);
+
 /// The point a path starts from (its tie-on): a station (measured depth, inclination, true
 /// azimuth) and its position in the site's frame: north, east and true vertical depth (m).
 /// For an HDD bore the entry point: md 0 at the surface, inclination 90° − the entry angle.

@@ -61,6 +61,14 @@ class InconsistentError : public Error {
   using Error::Error;
 };
 
+/// The site's reference field and what the run measured disagree far beyond the reference's
+/// σ (a wrong site or date, readings in other units, interference beyond what the run can
+/// estimate): every true azimuth would be off by the difference.
+class ReferenceMismatchError : public InconsistentError {
+ public:
+  using InconsistentError::InconsistentError;
+};
+
 /// Work stopped on request (the caller's stop flag, an interrupt) before any output was made.
 class Interrupted : public Error {
  public:

@@ -25,6 +25,14 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view text)
 void write_files_atomic(const std::vector<std::pair<std::filesystem::path, std::string>>& files,
                         const std::function<bool()>& proceed = {});
 
+/// Writes the files `named` (name → text) into the folder `dir`, all or none
+/// (write_files_atomic), creating it where absent; `stale` names files a command writes into
+/// such a folder that this run did not: removed once the rest is in place, so that the folder
+/// holds only this run's files. A folder this call created is removed again on failure. Throws
+/// InputError where `dir` exists and is not a folder.
+void write_out_dir(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& named,
+                   const std::vector<std::string>& stale = {}, const std::function<bool()>& proceed = {});
+
 namespace detail {
 /// Faults forced on write_files_atomic, for tests of its failure paths: hard links refused
 /// (as on file systems without them), and the rename of the file at `fail_rename_at` failing.

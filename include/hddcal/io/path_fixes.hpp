@@ -39,14 +39,16 @@ struct FixVerdict {
 /// `reason`, one verdict per fix (the reader ignores them). Throws ArgumentError for another count.
 std::string path_fixes_to_csv(const std::vector<PathFix>& fixes, const std::vector<FixVerdict>& verdicts);
 
-/// RANGING.csv (docs/intersect.md): `md_a` (A's stations' depth units: `units_a`), `md_b` (B's:
-/// `units_b`), then the relative vector and its covariance as FIXES.csv has them, with the
-/// same checks. Throws InputError at the cell.
+/// RANGING.csv (docs/intersect.md): A's md as `md_a_m` (m), `md_a_ft` (ft) or `md_a` (A's
+/// stations' depth units: `units_a`), B's likewise (`md_b_m`, `md_b_ft`, `md_b` in `units_b`),
+/// then the relative vector and its covariance as FIXES.csv has them, with the same checks. A
+/// row repeating another (the same md and vector) is refused. Throws InputError at the cell.
 std::vector<RangingFix> parse_ranging_fixes(std::string_view text, const std::string& source, const StationUnits& units_a,
                                             const StationUnits& units_b);
 std::vector<RangingFix> read_ranging_fixes(const std::filesystem::path& path, const StationUnits& units_a,
                                            const StationUnits& units_b);
-/// RANGING.csv of `fixes` (md in m where a fix has no text; numbers as FIXES.csv's).
+/// RANGING.csv of `fixes`: `md_a_m`, `md_b_m` (m, whatever the stations' units), the rest as
+/// FIXES.csv's numbers.
 std::string ranging_fixes_to_csv(const std::vector<RangingFix>& fixes);
 
 }  // namespace hddcal

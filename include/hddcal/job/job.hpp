@@ -71,7 +71,11 @@ struct JobResult {
   std::optional<BhaGeometry> bha;      ///< the BHA's geometry, where the job gives one      ///< its model, date and site (empty for a given reference)
   SensorLog stations_log;
   SurveyRun survey;
-  std::vector<BoreStation> stations;   ///< md, drilling inclination, true azimuth of every station
+  /// md, drilling inclination, true azimuth of every station that passes its checks (the
+  /// path's); those that fail are left out, with a line in `log`.
+  std::vector<BoreStation> stations;
+  std::vector<std::size_t> station_rows;  ///< per station its row of the survey (survey.stations)
+  std::vector<double> row_md_m;           ///< every row's md (m), parallel to survey.stations
   std::vector<JobCoilOutcome> coils;   ///< in the job's order
   std::vector<PathFix> fixes;          ///< the fusion's fixes: the coils' not left out, in the job's order
   ErrorModel model;                    ///< the tool model used

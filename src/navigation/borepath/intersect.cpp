@@ -55,7 +55,7 @@ struct BoreModel {
 BoreModel bore_model(const std::vector<BoreStation>& stations, const ErrorModel& model, const SiteReference& ref,
                      PathUncertaintyOptions uo, const TieOn& tie_on, const char* what) {
   BoreModel b;
-  b.st = stations_from_tie_on(stations, tie_on, what, b.prepended);
+  b.st = stations_from_tie_on(stations, tie_on, what, b.prepended, ref.declination_rad);
   uo.origin_N = tie_on.position_N;
   uo.per_source = false;
   b.survey = path_uncertainty(b.st, model, ref, uo);

@@ -68,17 +68,37 @@ std::string length_unit_hint(const std::vector<BoreStation>& stations, const Eig
 }  // namespace
 
 std::vector<BoreStation> stations_from_tie_on(const std::vector<BoreStation>& stations, const TieOn& t, const char* what,
-                                              bool& prepended) {
+                                              bool& prepended, std::optional<double> declination_rad) {
   const BoreStation& first = stations.front();
   if (t.station.md_m > first.md_m + kSameMdM)
-    throw ArgumentError(fmt::format("{}: its md {:g} m lies beyond the first station's ({:g} m)", what, t.station.md_m,
-                                    first.md_m));
+    throw ArgumentError(fmt::format("{}: its md {:g} m lies beyond the first station's ({:g} m){}", what, t.station.md_m,
+                                    first.md_m,
+                                    t.station.md_m * 0.3048 <= first.md_m + kSameMdM
+                                        ? fmt::format("; in ft? {:g} ft is {:g} m", t.station.md_m, t.station.md_m * 0.3048)
+                                        : ""));
   prepended = t.station.md_m < first.md_m - kSameMdM;
   if (!prepended) return stations;
-  const double c = bore_tangent(t.station.inclination_rad, t.station.azimuth_rad)
-                       .dot(bore_tangent(first.inclination_rad, first.azimuth_rad));
-  if (std::acos(std::clamp(c, -1.0, 1.0)) > kMaxDoglegRad)
+  const double dogleg = course_dogleg_rad(t.station, first);
+  if (dogleg > kMaxDoglegRad)
     throw ArgumentError(fmt::format("{}: the course to the first station turns the bore round (a 180° dogleg)", what));
+  // The first course bends as no drill string does: the tie-on's direction is not the bore's.
+  // Where its azimuth is the first station's less the declination, it was given magnetic.
+  if (course_beyond_dogleg_limit(t.station, first)) {
+    const double course_m = first.md_m - t.station.md_m;
+    std::string hint = "a mistyped angle, or the tie-on of another bore?";
+    if (declination_rad && std::abs(*declination_rad) > deg2rad(0.5)) {
+      BoreStation turned = t.station;
+      turned.azimuth_rad = wrap_2pi(t.station.azimuth_rad + *declination_rad);
+      if (!course_beyond_dogleg_limit(turned, first))
+        hint = fmt::format("a magnetic azimuth given as true? the declination here is {:.1f}° ({:.1f}° true)",
+                           rad2deg(*declination_rad), rad2deg(turned.azimuth_rad));
+    }
+    throw ArgumentError(fmt::format("{}: the course to the first station (md {:g} m) bends {:.1f}° in {:.3g} m "
+                                    "({:.0f}°/30 m, beyond the {:.0f}°/30 m a drill string takes): {}",
+                                    what, first.md_m, rad2deg(dogleg), course_m,
+                                    rad2deg(dogleg) * 30.0 / std::max(course_m, kMinCourseForDoglegM), kMaxDoglegPer30mDeg,
+                                    hint));
+  }
   std::vector<BoreStation> out;
   out.reserve(stations.size() + 1);
   out.push_back(t.station);
@@ -102,7 +122,8 @@ BorePath compute_bore_path(const std::vector<BoreStation>& stations, const Error
   BorePath out;
   PathUncertaintyOptions uo = options.uncertainty;
   bool prepended = false;
-  const std::vector<BoreStation> st = options.tie_on ? stations_from_tie_on(stations, *options.tie_on, "the tie-on", prepended)
+  const std::vector<BoreStation> st = options.tie_on ? stations_from_tie_on(stations, *options.tie_on, "the tie-on", prepended,
+                                                                           reference.declination_rad)
                                                      : stations;
   uo.origin_N = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
   out.survey = path_uncertainty(st, model, reference, uo);

@@ -155,4 +155,12 @@ std::string failed_checks(const SurveyStation& st, const SurveyOptions& o) {
   return out;
 }
 
+std::string check_limits_text(const SurveyOptions& o) {
+  std::string limits;
+  if (o.reference_gravity_mg) limits += fmt::format("|g| ±{:.3g} mg", o.gravity_limit_mg());
+  if (o.reference_field_nT) limits += fmt::format("{}|B| ±{:.3g} nT", limits.empty() ? "" : ", ", o.field_limit_nT());
+  if (o.reference_dip_deg) limits += fmt::format("{}dip ±{:.3g}°", limits.empty() ? "" : ", ", o.dip_limit_deg());
+  return limits;
+}
+
 }  // namespace hddcal

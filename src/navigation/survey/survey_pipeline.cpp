@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"
@@ -108,6 +110,44 @@ SurveyOptions with_check_sigmas(SurveyOptions s, const SurveyRunOptions& o, cons
   return s;
 }
 
+/// The likely causes of a field that is not the reference's, for the refusals' messages.
+constexpr const char* kFieldCauses =
+    "a wrong site (a longitude or latitude sign?) or date, readings in other units, or a drill string's "
+    "interference beyond what the run can estimate (the BHA?)";
+
+/// The run's estimated local field against the reference (its departure kept in `run`); refused
+/// beyond k σ.
+/// The departure is held against the reference's σ alone: the estimate's own is the smaller part
+/// of the difference's (a posterior against its prior), so this never refuses early.
+void check_field(SurveyRun& run, const std::optional<ReferencePrior>& prior, const SurveyRunOptions& o) {
+  if (!prior) return;
+  run.field_departure = FieldDeparture{run.interference.field_nT - prior->field_nT,
+                                       rad2deg(run.interference.dip_rad - prior->dip_rad), prior->field_sigma_nT,
+                                       rad2deg(prior->dip_sigma_rad)};
+  if (o.field_check_sigmas <= 0) return;
+  const FieldDeparture& d = *run.field_departure;
+  if (!(d.z() > o.field_check_sigmas)) return;
+  throw ReferenceMismatchError(fmt::format(
+      "the run's own field ({:.0f} nT, dip {:.2f}°) is not the reference's ({:.0f} ± {:.0f} nT, dip {:.2f} ± {:.2f}°): "
+      "{:.0f}σ off, beyond {:g}σ; {}",
+      prior->field_nT + d.field_nT, rad2deg(prior->dip_rad) + d.dip_deg, prior->field_nT, d.field_sigma_nT,
+      rad2deg(prior->dip_rad), d.dip_sigma_deg, d.z(), o.field_check_sigmas, kFieldCauses));
+}
+
+/// Refuses a run of which no station passes its checks against a reference given.
+void check_some_pass(const SurveyRun& run, const SurveyRunOptions& o) {
+  if (!o.survey.reference_field_nT || run.stations.size() < 3) return;
+  if (std::any_of(run.stations.begin(), run.stations.end(), [](const SurveyRunStation& s) { return s.station.pass; }))
+    return;
+  std::vector<double> f;
+  for (const auto& s : run.stations) f.push_back(s.station.field_nT);
+  std::nth_element(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(f.size() / 2), f.end());
+  throw ReferenceMismatchError(fmt::format("none of the {} stations passes its checks against the reference (median |B| "
+                                           "{:.0f} nT against {:.0f} nT, limit {:.0f} nT): {}",
+                                           run.stations.size(), f[f.size() / 2], *run.options.reference_field_nT,
+                                           run.options.field_limit_nT(), kFieldCauses));
+}
+
 }  // namespace
 
 void SurveyRunOptions::validate() const {
@@ -118,6 +158,8 @@ void SurveyRunOptions::validate() const {
     if (!(s >= 0) || !std::isfinite(s)) throw ArgumentError("survey: a noise σ must be ≥ 0");
   if (declination_deg && !(std::abs(*declination_deg) <= 180))
     throw ArgumentError("survey: the declination must lie within ±180°");
+  if (!(field_check_sigmas >= 0) || !std::isfinite(field_check_sigmas))
+    throw ArgumentError("survey: the field check's k σ must be ≥ 0 (0: off)");
   interference.validate();
 }
 
@@ -150,8 +192,9 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
         if (c.covariance) D = c.correction_matrix() * c.covariance->bottomRightCorner<3, 3>() * c.correction_matrix().transpose();
         io.constant_field_covariance_H.push_back(t.kind == TriadKind::Magnetometer ? D : Eigen::Matrix3d::Zero());
       }
-    run.interference = estimate_interference(log.triads, housing_readings(log, rows, cal), reference_prior(options), io,
-                                             row_labels(log));
+    const std::optional<ReferencePrior> prior = reference_prior(options);
+    run.interference = estimate_interference(log.triads, housing_readings(log, rows, cal), prior, io, row_labels(log));
+    check_field(run, prior, options);
     // A misfit beyond the noise (a calibration a little off) grows the stations' whole error
     // budget by it (a Birge ratio): the noise, and the calibration's covariance (k = 2σ off:
     // the corrected azimuths' 2σ coverage 83.5 → 91 %; docs/results.md).
@@ -185,6 +228,7 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
     run.stations.push_back(std::move(s));
   }
   run.spread = roll_group_spread(log, cal);
+  check_some_pass(run, options);
   return run;
 }
 

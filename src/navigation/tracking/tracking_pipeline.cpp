@@ -43,6 +43,22 @@ std::vector<Eigen::Vector3d> interference_in_order(const std::vector<Triad>& tri
   return out;
 }
 
+/// `o`'s magnetometer positions by name in the order of `triads`' magnetometers (as given
+/// without names).
+std::vector<Eigen::Vector3d> positions_in_order(const std::vector<Triad>& triads, const TrackRunOptions& o) {
+  if (o.mag_positions_by_name.empty()) return o.tracking.mag_positions_H;
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& t : triads) {
+    if (t.kind != TriadKind::Magnetometer) continue;
+    const auto it = std::find_if(o.mag_positions_by_name.begin(), o.mag_positions_by_name.end(),
+                                 [&](const auto& p) { return p.first == t.name; });
+    if (it == o.mag_positions_by_name.end())
+      throw ArgumentError(fmt::format("no position for magnetometer '{}' (the BHA places its magnetometers by name)", t.name));
+    out.push_back(it->second);
+  }
+  return out;
+}
+
 /// Throws ArgumentError when the options or the calibration cannot serve these triads.
 void check_triads(const std::vector<Triad>& triads, const Calibration* cal, const TrackRunOptions& o) {
   const std::size_t mags = triads.empty() ? 0 : triads.size() - 1;
@@ -133,12 +149,15 @@ void TrackRunOptions::validate() const {
   for (double s : {acc_sigma_mg, mag_sigma_nT, moment_rel_sigma, mag_position_sigma_m, window_s})
     if (!(s >= 0) || !std::isfinite(s)) throw ArgumentError("tracking: a σ or the window must be a finite number ≥ 0");
   demodulation.validate();
+  for (const auto& [name, p] : mag_positions_by_name)
+    if (!p.allFinite()) throw ArgumentError(fmt::format("tracking: magnetometer '{}''s position is not finite", name));
 }
 
 TrackRun track_recording(const SensorLog& log, const Calibration* cal, const TrackRunOptions& options) {
   options.validate();
   TrackRunOptions o = options;
   o.tracking.interference_H = interference_in_order(log.triads, options);
+  o.tracking.mag_positions_H = positions_in_order(log.triads, options);
   if (log.coils.empty() || log.coils.size() != log.triads.size() - 1)
     throw InputError(log.source, 1, 1, "tracking needs acc, mag1…magN and as many coil1…coilN columns");
   check_triads(log.triads, cal, o);
@@ -184,6 +203,7 @@ TrackRun track_log(const std::filesystem::path& path, const Calibration* cal, co
       path, o.window_s,
       [&](const std::vector<Triad>& t, bool has_state) {
         run.triads = t, synchronous = has_state;
+        o.tracking.mag_positions_H = positions_in_order(t, options);
         check_triads(t, cal, o);
         o.tracking.interference_H = interference_in_order(t, options);
         if (!cal) uncalibrated = uncalibrated_unit(t);

@@ -52,9 +52,13 @@ struct BorePath {
 
 /// `stations` from the tie-on: the tie-on's station first unless it is at the first station's
 /// md (then the first station lies at the tie-on's position); `prepended` says which. Throws
-/// ArgumentError (naming `what`) for a tie-on beyond the first station or turning the bore round.
+/// ArgumentError (naming `what`) for a tie-on beyond the first station (an md that looks like
+/// feet said so), turning the bore round, or whose course to the first station bends beyond
+/// what a drill string takes (kMaxDoglegPer30mDeg); with the site's `declination_rad`, a tie-on
+/// azimuth that is magnetic where true was asked is named as such.
 std::vector<BoreStation> stations_from_tie_on(const std::vector<BoreStation>& stations, const TieOn& tie_on,
-                                              const char* what, bool& prepended);
+                                              const char* what, bool& prepended,
+                                              std::optional<double> declination_rad = std::nullopt);
 
 /// The bore path of `stations` under `model` at the site `reference`, from `options.tie_on`,
 /// and with a `plan` (two stations or more; may be empty) each station's deviation from it;

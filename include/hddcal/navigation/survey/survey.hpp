@@ -75,6 +75,9 @@ struct SurveyStation {
 /// passed, else each failed check with its value and limit joined by "; ", e.g.
 /// "|B| 812 nT from the reference 48000 nT (limit 300 nT)".
 std::string failed_checks(const SurveyStation& station, const SurveyOptions& options);
+/// The limits the checks of `options` apply, for people: "|g| ±4.1 mg, |B| ±420 nT, dip ±0.6°"
+/// (those with a reference).
+std::string check_limits_text(const SurveyOptions& options);
 
 /// Surveys one station: `readings` are the raw triad readings in the order of `triads`
 /// (accelerometer first), corrected with `calibration` where given and then for the

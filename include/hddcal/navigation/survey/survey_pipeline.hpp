@@ -4,6 +4,8 @@
 // `survey()` report.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,6 +42,11 @@ struct SurveyRunOptions {
   /// Noise σ per reading (mg, nT) for the stations' σ; 0 = the calibration's estimate; without
   /// either the stations carry no σ (and the interference estimate estimates its own).
   double acc_sigma_mg = 0.0, mag_sigma_nT = 0.0;
+  /// The run's own field against the reference (docs/model.md, "The run's field against the
+  /// reference"): the interference estimate's local total field and dip may depart from the
+  /// reference given by at most this many of the reference's σ; beyond, ReferenceMismatchError.
+  /// 0: not checked (the field measured on site vouches for itself).
+  double field_check_sigmas = 5.0;
   /// Throws ArgumentError for a reference, a limit, a σ or an interference option out of range.
   void validate() const;
 };
@@ -54,8 +61,16 @@ struct SurveyRunStation {
   ThermalStatus thermal = ThermalStatus::None;
 };
 
+/// The interference estimate's local field against the reference's (where both are).
+struct FieldDeparture {
+  double field_nT = 0.0, dip_deg = 0.0;        ///< estimate − reference
+  double field_sigma_nT = 0.0, dip_sigma_deg = 0.0;  ///< the reference's σ the departure is held against
+  double z() const { return std::max(std::abs(field_nT) / field_sigma_nT, std::abs(dip_deg) / dip_sigma_deg); }
+};
+
 struct SurveyRun {
   std::vector<SurveyRunStation> stations;  ///< one per row of the log
+  std::optional<FieldDeparture> field_departure;  ///< with an interference estimate and a reference
   InterferenceEstimate interference;       ///< empty when none was made
   std::vector<GroupSpread> spread;         ///< roll groups' pointing spread (rotation/group columns)
   SurveyOptions options;                   ///< the references and limits used
@@ -63,7 +78,10 @@ struct SurveyRun {
 
 /// Surveys every row of `log` with `calibration` (may be null: the raw readings are the housing
 /// frame). Throws ArgumentError for options out of range or an interference mode the unit or
-/// the reference cannot serve; ObservabilityError/SolverError from the interference estimate.
+/// the reference cannot serve; ObservabilityError/SolverError from the interference estimate;
+/// ReferenceMismatchError where the run's estimated field departs from the reference given
+/// beyond `field_check_sigmas`, or where a reference is given and no station of three or more
+/// passes its checks (the likely causes named).
 SurveyRun survey_run(const SensorLog& log, const Calibration* calibration, const SurveyRunOptions& options);
 
 }  // namespace hddcal

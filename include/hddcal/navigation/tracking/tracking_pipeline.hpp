@@ -46,6 +46,11 @@ struct TrackRunOptions {
   /// InterferenceSummary::field_H_nT), set as tracking.interference_H in the input's triads'
   /// order once they are known; empty: none. A magnetometer it lacks: ArgumentError.
   std::vector<std::pair<std::string, Eigen::Vector3d>> interference_H;
+  /// The magnetometers' positions by name (m, H; a BHA's), set as tracking.mag_positions_H in
+  /// the input's magnetometers' order once they are known, so that a log listing mag2 before
+  /// mag1 gets each its own; empty: tracking.mag_positions_H as given. A magnetometer it lacks:
+  /// ArgumentError.
+  std::vector<std::pair<std::string, Eigen::Vector3d>> mag_positions_by_name;
   /// Throws ArgumentError for an option out of range (the tracking's, a moment not within
   /// (0, 10⁶] A·m², a σ < 0, a reference the checks refuse).
   void validate() const;
