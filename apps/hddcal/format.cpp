@@ -117,20 +117,6 @@ bool interrupted() { return g_signal.load(); }
 int interrupt_exit_status() { return 128 + (g_signal_number.load() ? g_signal_number.load() : SIGINT); }
 const std::atomic<bool>* interrupt_flag() { return &g_signal; }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
 
 ReadOptions cli_read_options() {
   ReadOptions o;

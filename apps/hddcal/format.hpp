@@ -58,10 +58,6 @@ void write_outputs(const std::vector<std::pair<std::filesystem::path, std::strin
 void write_out_dir(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& named,
                    const std::vector<std::string>& stale = {});
 
-/// The Levenshtein distance of two words (insertions, deletions, substitutions), for naming the
-/// nearest of a list to a misspelt one.
-std::size_t edit_distance(const std::string& a, const std::string& b);
-
 /// True when stderr is a terminal (progress lines are shown only there).
 bool stderr_is_terminal();
 

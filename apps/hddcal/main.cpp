@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "format.hpp"
+#include "hddcal/core/edit_distance.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/version.hpp"
 
@@ -30,7 +31,7 @@ std::string misspelt_subcommand(CLI::App& app, const std::string& word) {
   std::size_t best = std::string::npos;
   for (const auto* sub : subcommands) {
     if (sub->get_name() == word) return {};
-    const std::size_t d = hddcal::cli::edit_distance(word, sub->get_name());
+    const std::size_t d = hddcal::edit_distance(word, sub->get_name());
     if (d < best) best = d, nearest = sub->get_name();
   }
   return fmt::format("unknown subcommand '{}'{} (see --help)", hddcal::excerpt(word),

@@ -4,29 +4,10 @@
 #include <algorithm>
 #include <vector>
 
+#include "hddcal/core/edit_distance.hpp"
 #include "io/csv.hpp"
 
 namespace hddcal::detail {
-namespace {
-
-/// The edit distance (insertions, deletions, substitutions; case ignored) between two keys.
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  const auto low = [](char c) { return static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c); };
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (low(a[i - 1]) == low(b[j - 1]) ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-}  // namespace
 
 void JsonFields::only_keys(const nlohmann::json& object, const std::string& path,
                            std::initializer_list<std::string_view> known) const {
