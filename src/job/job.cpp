@@ -191,6 +191,16 @@ void check_tie_on(const JobSpec& job, const JobResult& r) {
   }
 }
 
+/// " (in ft? …)" where `md_m` read as feet lies within the survey and as given does not, or
+/// where asked to say it regardless (`always`); "" otherwise.
+std::string feet_hint(double md_m, const JobResult& r, bool always = false) {
+  const double lo = r.job.tie_on.station.md_m - kMdRoundingM, hi = r.stations.back().md_m + kMdRoundingM;
+  const double as_m = md_m * 0.3048;
+  const bool inside = md_m >= lo && md_m <= hi, inside_ft = as_m >= lo && as_m <= hi;
+  if (!inside_ft || (inside && !always)) return {};
+  return fmt::format("; in ft? {:g} ft is {:.2f} m", md_m, as_m);
+}
+
 /// The station nearest `md_m` (the survey's index).
 std::size_t station_at(const std::vector<BoreStation>& stations, double md_m) {
   std::size_t best = 0;
@@ -217,8 +227,8 @@ void check_coil_station(const JobCoil& coil, const TrackRun& run, const JobResul
     throw InputError(coil.log.string(), 0, 0,
                      fmt::format("the unit's orientation in this log is not that of the station at md {} (azimuth off by "
                                  "{:.2f}°, inclination by {:.2f}°; limits {:.2f}°, {:.2f}°): the log of another "
-                                 "station, or the md is wrong",
-                                 r.stations[i].md_text, az, inc, lim_az, lim_inc));
+                                 "station, or the md is wrong{}",
+                                 r.stations[i].md_text, az, inc, lim_az, lim_inc, feet_hint(coil.md_m, r, true)));
 }
 
 /// A window longer than any log (s): a log without an epoch column is one epoch.
@@ -303,8 +313,15 @@ void locate_coils(const JobSpec& job, const JobOptions& o, JobResult& r) {
                                      "be trusted twice",
                                      a, job.coils[a].log.filename().string(), b));
     }
-  for (const auto& coil : job.coils) {
+  for (std::size_t i = 0; i < job.coils.size(); ++i) {
+    const JobCoil& coil = job.coils[i];
     check_stop(o);
+    // An md beyond the survey that feet would put within it: the md's unit, not the coil's place.
+    if (const std::string ft = feet_hint(coil.md_m, r); !ft.empty())
+      throw InputError(job_file(job), 0, 0,
+                       fmt::format("coils[{}].md_m: {:g} m lies beyond the survey (the last station at {} m){}: md_m is "
+                                   "in metres",
+                                   i, coil.md_m, r.stations.back().md_text, ft));
     JobCoilOutcome c = locate_job_coil(coil, o, r);
     if (c.left_out.empty()) {
       c.fusion_index = r.fixes.size();

@@ -167,6 +167,17 @@ void JobSimSpec::validate() const {
     throw ArgumentError("job simulation: 1–100 epochs per coil, a window in (0, 600] s, a rate within 10…10 000 Hz");
   if (site) GeodeticSite{site->latitude_deg, site->longitude_deg, site->height_m}.validate();
   if (heading_true_deg && !std::isfinite(*heading_true_deg)) throw ArgumentError("job simulation: the heading must be finite");
+  // Every size bounded before anything is drawn: the coils (one per spacing along a bore at
+  // most twice its length long) and their logs' samples.
+  if (!(length_m > 0) || !std::isfinite(length_m)) throw ArgumentError("job simulation: the length must be > 0 m");
+  const double coils = coil_spacing_m > 0 ? std::floor(2 * length_m / coil_spacing_m) : 0.0;
+  if (coils > kMaxJobCoils)
+    throw ArgumentError(fmt::format("job simulation: a coil every {:g} m makes up to {:g} coils, beyond {:g}", coil_spacing_m,
+                                    coils, kMaxJobCoils));
+  const double samples = coils * coil_epochs * coil_window_s * rate_hz;
+  if (samples > kMaxJobLogSamples)
+    throw ArgumentError(fmt::format("job simulation: the coils' logs would hold up to {:.3g} samples, beyond {:g}", samples,
+                                    kMaxJobLogSamples));
 }
 
 SimulatedJob simulate_job(const JobSimSpec& spec) {

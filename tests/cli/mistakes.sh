@@ -50,6 +50,8 @@ edit magnetic "j['tie_on']['azimuth_deg'] = (j['tie_on']['azimuth_deg'] - $dec) 
 refused magnetic "tie_on: the course to the first station" "a magnetic azimuth given as true? the declination here is"
 edit feet 'j["tie_on"]["md_m"] = 9.6 / 0.3048'
 refused feet "j/feet.json: tie_on: its md 31.4961 m lies beyond the first station's (9.6 m); in ft?"
+edit coilfeet 'j["coils"][5]["md_m"] = j["coils"][5]["md_m"] / 0.3048'
+refused coilfeet "coils[5].md_m:" "lies beyond the survey" "in ft?"
 edit sign 'for c in j["coils"]: c["moment_Am2"] = [-x for x in c["moment_Am2"]]'
 refused sign "coils: every one of the 6 coils is left out" "moment_Am2 of the wrong sign"
 edit twice 'j["coils"][4]["log"] = j["coils"][1]["log"]'
@@ -107,4 +109,14 @@ edit off 'j["interference"] = "off"'
 check "the earlier run's report.html gone" test ! -e again/report.html
 check "and its interference.json" test ! -e again/interference.json
 check "this run's job.log: no interference estimated" test -z "$(grep "^interference" again/job.log)"
+# Sizes bounded before any work: a simulated job of 10⁶ coils, a ranging md beyond 100 km.
+set +e; timeout 10 "$bin" simulate --job huge --job-coil-every 1e-3 > /dev/null 2> err.txt; rc=$?; set -e
+check "10⁶ coils: refused at once" test "$rc" -ne 0 -a "$rc" -ne 124
+check "and says why" grep -q "makes up to 2e+06 coils, beyond 10000" err.txt
+check "nothing written" test ! -e huge
+set +e; "$bin" track j/coil-01.tracklog.csv --calibration base/calibration.json -o t.csv --ranging-out r.csv --md-b 1e308 \
+  --declination 1 > /dev/null 2> err.txt; rc=$?; set -e
+check "--md-b 1e308: refused" test "$rc" -ne 0
+check "--md-b: one line naming it" grep -q -- "--md-b" err.txt
+check "--md-b: nothing written" test ! -e r.csv -a ! -e t.csv
 finish

@@ -18,6 +18,10 @@
 
 namespace hddcal {
 
+/// The most coils a simulated job has, and the most samples its coils' logs hold together.
+inline constexpr double kMaxJobCoils = 1e4;
+inline constexpr double kMaxJobLogSamples = 1e7;
+
 /// The job's draws and conditions. Lengths in m, angles in deg, fields in nT.
 struct JobSimSpec {
   std::uint64_t seed = 1;
@@ -40,7 +44,8 @@ struct JobSimSpec {
   double coil_spacing_m = 150.0, coil_right_m = 3.0, coil_sigma_m = 0.02, moment_Am2 = 1500.0;
   int coil_epochs = 3;
   double coil_window_s = 4.0, rate_hz = 100.0;
-  /// Throws ArgumentError for a value out of range (the crossing's own checks, BoreSpec::validate).
+  /// Throws ArgumentError for a value out of range (the crossing's own checks, BoreSpec::validate),
+  /// more than kMaxJobCoils coils or kMaxJobLogSamples samples in the coils' logs.
   void validate() const;
 };
 
