@@ -191,14 +191,19 @@ void check_tie_on(const JobSpec& job, const JobResult& r) {
   }
 }
 
-/// " (in ft? …)" where `md_m` read as feet lies within the survey and as given does not, or
-/// where asked to say it regardless (`always`); "" otherwise.
+/// How near (m) an md read as feet must fall to a station to say so: a coil is logged at one.
+constexpr double kFeetStationMatchM = 0.5;
+
+/// "; in ft? …" where `md_m` read as feet falls on a station (within kFeetStationMatchM) and as
+/// given lies beyond the survey, or where asked to say it regardless (`always`); "" otherwise.
 std::string feet_hint(double md_m, const JobResult& r, bool always = false) {
   const double lo = r.job.tie_on.station.md_m - kMdRoundingM, hi = r.stations.back().md_m + kMdRoundingM;
   const double as_m = md_m * 0.3048;
-  const bool inside = md_m >= lo && md_m <= hi, inside_ft = as_m >= lo && as_m <= hi;
-  if (!inside_ft || (inside && !always)) return {};
-  return fmt::format("; in ft? {:g} ft is {:.2f} m", md_m, as_m);
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const auto& s : r.stations) nearest = std::min(nearest, std::abs(s.md_m - as_m));
+  const bool inside = md_m >= lo && md_m <= hi;
+  if (nearest > kFeetStationMatchM || (inside && !always)) return {};
+  return fmt::format("; in ft? {:g} ft is {:.2f} m, a station's md", md_m, as_m);
 }
 
 /// The station nearest `md_m` (the survey's index).
