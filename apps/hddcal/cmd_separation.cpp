@@ -40,24 +40,25 @@ int run_separation(const SeparationArgs& x) {
   if (x.kick_off) kick = *x.kick_off * ur.depth_to_m;
   WellSeparation w = separate_wells(rs, mr, tie_on_from(x.tie, ur, "--tie-on"), os, mo, tie_on_from(x.tie_offset, uo, "--tie-on-offset"),
                                     ref, kick, x.o);
-  // A kick-off between stations: its row's md as the user wrote it (the stations' units).
-  if (w.reference_stations.front().md_text.empty()) w.reference_stations.front().md_text = fmt::format("{}", *x.kick_off);
-  const std::vector<BoreStation>& st = w.reference_stations;
-  const std::vector<SeparationRow>& rows = w.rows;
-  // Both md in the wells' depth unit (the reference's), named in the header: md as written.
+  // md in the wells' depth unit (the reference's), named in md_unit (docs/anticollision.md).
   const char* unit = ref.feet ? "ft" : "m";
   const double to_unit = 1.0 / ref.depth_to_m();
-  std::string csv = fmt::format("md_{0},offset_md_{0},distance_m,sigma_s_m,separation_factor\n", unit);
-  for (std::size_t k = 0; k < rows.size(); ++k)
-    csv += fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f}\n", st[k].md_text, rows[k].offset_md_m * to_unit, rows[k].distance_m,
-                       rows[k].sigma_s_m, rows[k].separation_factor);
+  const std::vector<SeparationRow>& rows = w.rows;
+  std::string csv = "kind,md,md_unit,offset_md,distance_m,clearance_m,sigma_s_m,separation_factor,level,highside_deg,"
+                    "offset_direction\n";
+  for (const SeparationRow& r : rows)
+    csv += fmt::format("{},{:.4f},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{:.1f},{}\n",
+                       r.kind == SeparationRow::Kind::Station ? "station" : "minimum", r.md_m * to_unit, unit,
+                       r.offset_md_m * to_unit, r.distance_m, r.clearance_m, r.sigma_s_m, r.separation_factor,
+                       to_string(r.level), r.highside_deg, r.direction);
   write_outputs({{x.output, csv}});
   const auto worst = std::min_element(rows.begin(), rows.end(), [](const SeparationRow& a, const SeparationRow& b) {
     return a.separation_factor < b.separation_factor;
   });
-  fmt::print("least separation factor {:.3f} at md {:g} {} (the offset's md {:.2f} {}, {:.2f} m apart, σ_S {:.3f} m)\n",
-             worst->separation_factor, worst->md_m * to_unit, unit, worst->offset_md_m * to_unit, unit, worst->distance_m,
-             worst->sigma_s_m);
+  fmt::print("least separation factor {:.3f} ({}) at md {:.2f} {} (the offset's md {:.2f} {}, {:.2f} m apart, clearance "
+             "{:.2f} m, {}, σ_S {:.3f} m)\n",
+             worst->separation_factor, to_string(worst->level), worst->md_m * to_unit, unit, worst->offset_md_m * to_unit,
+             unit, worst->distance_m, worst->clearance_m, worst->direction, worst->sigma_s_m);
   return kExitOk;
 }
 
@@ -81,7 +82,8 @@ Action add_separation(CLI::App& app) {
   app.add_option("--k", a->o.k, "the rule's σ multiple")->capture_default_str()->check(positive());
   app.add_option("--surface-margin", a->o.surface_margin_m, "S_m, m")->capture_default_str()->check(non_negative());
   app.add_option("--sigma-pa", a->o.sigma_pa_m, "project-ahead σ, m")->capture_default_str()->check(non_negative());
-  app.add_option("-o,--output", a->output, "per reference station: md_m (or md_ft: the reference's depth units), offset_md_m, distance_m, sigma_s_m, separation_factor (CSV)")->required();
+  app.add_option("-o,--output", a->output, "per reference station and local minimum between them: kind, md, md_unit, offset_md, distance_m, clearance_m, "
+                 "sigma_s_m, separation_factor, level, highside_deg, offset_direction (CSV)")->required();
   return [a]() { return run_separation(*a); };
 }
 

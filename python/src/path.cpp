@@ -173,13 +173,18 @@ py::dict separation_dict(const py::object& reference_stations, const py::object&
     w = separate_wells(r, mr, tie_on_from(tie_on, ur, "tie_on"), o, mo, tie_on_from(tie_on_offset, uo, "tie_on_offset"), ref,
                        kick, so);
   }
-  std::vector<double> md, off, dist, sig, sf;
-  for (const SeparationRow& x : w.rows)
-    md.push_back(x.md_m), off.push_back(x.offset_md_m), dist.push_back(x.distance_m), sig.push_back(x.sigma_s_m),
-        sf.push_back(x.separation_factor);
+  std::vector<double> md, off, dist, clear, sig, sf, clock;
+  std::vector<std::string> kind, level, direction;
+  for (const SeparationRow& x : w.rows) {
+    md.push_back(x.md_m), off.push_back(x.offset_md_m), dist.push_back(x.distance_m), clear.push_back(x.clearance_m);
+    sig.push_back(x.sigma_s_m), sf.push_back(x.separation_factor), clock.push_back(x.highside_deg);
+    kind.push_back(x.kind == SeparationRow::Kind::Station ? "station" : "minimum");
+    level.push_back(to_string(x.level)), direction.push_back(x.direction);
+  }
   py::dict d;
-  d["md_m"] = to_array(md), d["offset_md_m"] = to_array(off), d["distance_m"] = to_array(dist);
-  d["sigma_s_m"] = to_array(sig), d["separation_factor"] = to_array(sf);
+  d["kind"] = kind, d["md_m"] = to_array(md), d["offset_md_m"] = to_array(off), d["distance_m"] = to_array(dist);
+  d["clearance_m"] = to_array(clear), d["sigma_s_m"] = to_array(sig), d["separation_factor"] = to_array(sf);
+  d["level"] = level, d["highside_deg"] = to_array(clock), d["offset_direction"] = direction;
   return d;
 }
 
@@ -195,7 +200,9 @@ void bind_intersect(py::module_& m) {
 call as `hddcal separation` (docs/intersect.md): stations as path() takes them, each well's
 tie-on (MD, INC, AZ, NORTH, EAST, TVD) in one frame, model (model_offset) the OWSG error models
 (None: ISCWSA MWD Rev5), kick_off the reference's md (its units) where the offset is a sidetrack
-of it. Returns md_m, offset_md_m, distance_m, sigma_s_m, separation_factor (arrays).)doc");
+of it. Returns, per reference station and per local minimum of the SF between them (kind
+"station" or "minimum"), md_m, offset_md_m, distance_m, clearance_m, sigma_s_m,
+separation_factor, level ("stop", "caution", "clear"), highside_deg and offset_direction.)doc");
 
   m.def("intersect", &intersect_dict,
         py::arg("stations_a"), py::arg("stations_b"), py::arg("model") = py::none(), py::arg("reference") = py::none(),

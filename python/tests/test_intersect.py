@@ -47,5 +47,9 @@ def test_separation_against_the_iscwsa_clearance_set(tmp_path, data):
                               data / "iscwsa" / "clearance" / "reference.json", tie_on=ref_tie, tie_on_offset=off_tie,
                               kick_off=kick, radius_m=0.4572, radius_offset_m=0.3048)
         want = np.array(sf[name])
-        assert r["separation_factor"].shape == want.shape
-        assert np.all(np.abs(r["separation_factor"] - want) <= 0.02 * np.abs(want) + 0.01), name
+        at_stations = np.array([k == "station" for k in r["kind"]])
+        got = r["separation_factor"][at_stations]
+        assert got.shape == want.shape
+        assert np.all(np.abs(got - want) <= 0.02 * np.abs(want) + 0.01), name
+        # The minima between stations lie below the stations' least: the least reported is never above it.
+        assert r["separation_factor"].min() <= got.min() + 1e-12

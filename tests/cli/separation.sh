@@ -19,7 +19,11 @@ common=(--model "$data/iscwsa/mwd-rev4.example-1.model.csv" --reference "$set_di
         --radius 0.4572 --radius-offset 0.3048 --k 3.5 --surface-margin 0.3 --sigma-pa 0.5)
 "$bin" separation Referencewell.csv 04well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \
   --tie-on-offset "$(tie '04 - well')" -o sep4.csv > out4.txt
-check "the least SF printed" grep -q "^least separation factor 0.39[67] at md" out4.txt
+# The least SF printed with its level: at most the set's least at a station (0.396), the
+# minimum between stations below it.
+least=$(sed -n 's/^least separation factor \([0-9.]*\) (stop) at md .*/\1/p' out4.txt)
+check "the least SF printed with its level ($(cat out4.txt))" test -n "$least"
+check "never above the stations' least" /usr/bin/python3 -c "import sys; sys.exit(0 if 0 < $least <= 0.397 else 1)"
 "$bin" separation Referencewell.csv 10well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \
   --tie-on-offset "$(tie '10 - well')" --kick-off 900 -o sep10.csv > out10.txt
 /usr/bin/python3 - "$set_dir/sf.csv" sep4.csv sep10.csv <<'PY' && ok "every row's SF within 2 % + 0.01 of the set's" || ko "SF"
@@ -28,11 +32,12 @@ expect = {}
 for r in csv.DictReader(open(sys.argv[1])):
     expect.setdefault(r["offset_well"], {})[float(r["reference_md"])] = float(r["separation_factor"])
 for well, path in (("04 - well", sys.argv[2]), ("10 - well", sys.argv[3])):
-    rows = list(csv.DictReader(open(path)))
+    rows = [r for r in csv.DictReader(open(path)) if r["kind"] == "station"]
     assert len(rows) == len(expect[well]), (well, len(rows))
     for r in rows:
-        want, got = expect[well][float(r["md_m"])], float(r["separation_factor"])
-        assert abs(got - want) <= 0.02 * abs(want) + 0.01, (well, r["md_m"], got, want)
+        assert r["md_unit"] == "m"
+        want, got = expect[well][float(r["md"])], float(r["separation_factor"])
+        assert abs(got - want) <= 0.02 * abs(want) + 0.01, (well, r["md"], got, want)
 print("wells 04 and 10 (sidetrack):", sum(len(expect[w]) for w in ("04 - well", "10 - well")), "rows")
 PY
 if "$bin" separation Referencewell.csv 10well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \

@@ -34,7 +34,7 @@ TEST(Separation, ParallelVerticalWellsAreTheirOffsetApartAtEveryDepth) {
   const BorePath pa = path_of(st, a), pb = path_of(st, b);
   SeparationOptions o;
   o.radius_reference_m = 0.4572, o.radius_offset_m = 0.3048;
-  const auto rows = separation(st, pa, st, pb, o);
+  const auto rows = separation(well_arcs(st, pa, a), well_arcs(st, pb, b), o);
   ASSERT_EQ(rows.size(), st.size());
   for (std::size_t k = 0; k < rows.size(); ++k) {
     EXPECT_NEAR(rows[k].offset_md_m, st[k].md_m, 1e-4);  // the closest point at the same depth
@@ -56,7 +56,11 @@ TEST(Separation, AHorizontalBorePassingAVerticalWellIsClosestAtItsDepth) {
   ref.station = {0.0, deg2rad(90.0), 0.0, "0"};
   ref.position_N = Eigen::Vector3d(-300.0, 0.0, 500.0);
   const auto os = straight(0, 0, 900, 30), rs = straight(90, 0, 600, 30);
-  const auto rows = separation(rs, path_of(rs, ref), os, path_of(os, off), SeparationOptions{});
+  auto all = separation(well_arcs(rs, path_of(rs, ref), ref), well_arcs(os, path_of(os, off), off), SeparationOptions{});
+  std::vector<SeparationRow> rows;  // the stations' rows (the closest approach falls on a station here)
+  for (const auto& x : all)
+    if (x.kind == SeparationRow::Kind::Station) rows.push_back(x);
+  ASSERT_EQ(rows.size(), rs.size());
   const std::size_t at = 9;  // md 300: north 0
   ASSERT_NEAR(rs[at].md_m, 300.0, 1e-9);
   EXPECT_NEAR(rows[at].offset_md_m, 500.0, 1e-3);

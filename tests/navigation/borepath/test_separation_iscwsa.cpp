@@ -139,7 +139,11 @@ TEST(SeparationIscwsa, SeparationFactorMatchesTheSet) {
     const WellSeparation sep = separate_wells(r.stations, model, TieOn{r.stations.front(), r.position_N.front()}, w.stations,
                                               model, TieOn{w.stations.front(), w.position_N.front()}, ref,
                                               sidetrack ? std::optional<double>(w.stations.front().md_m) : std::nullopt, o);
-    const auto& rows = sep.rows;
+    // The set lists the stations' SF: the rows of kind station (the minima between them apart,
+    // each below its neighbouring stations' least).
+    std::vector<SeparationRow> rows;
+    for (const auto& x : sep.rows)
+      if (x.kind == SeparationRow::Kind::Station) rows.push_back(x);
     ASSERT_EQ(rows.size(), expect.size());
     double worst = 0;
     for (std::size_t k = 0; k < expect.size(); ++k) {

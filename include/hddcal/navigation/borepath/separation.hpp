@@ -11,10 +11,12 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "hddcal/core/error_model.hpp"
 #include "hddcal/navigation/borepath/path_pipeline.hpp"
+#include "hddcal/navigation/borepath/well_arcs.hpp"
 
 namespace hddcal {
 
@@ -23,25 +25,46 @@ struct SeparationOptions {
   double surface_margin_m = 0.3;
   double sigma_pa_m = 0.5;   ///< project-ahead uncertainty (m)
   double radius_reference_m = 0.0, radius_offset_m = 0.0;  ///< hole radii (m)
-  /// Throws ArgumentError for a k not > 0 or a length not finite and ≥ 0.
+  /// The action levels: SF below `stop_below` is stop, below `caution_below` caution, else clear.
+  double stop_below = 1.0, caution_below = 1.5;
+  /// The reference is sampled along each course at most this far apart (m) before each local
+  /// minimum of the SF is refined: a minimum narrower than this between two samples that both
+  /// lie above it is the one a dense search could miss (docs/anticollision.md).
+  double sample_m = 0.5;
+  /// Throws ArgumentError for a k not > 0, a length not finite and ≥ 0, levels not
+  /// 0 < stop ≤ caution, a sampling not in (0, 100] m.
   void validate() const;
 };
 
-/// One reference station against the offset well.
+/// What the crew does at a separation factor: stop drilling, drill on with care, or go on.
+enum class SeparationLevel { Stop, Caution, Clear };
+/// "stop", "caution", "clear".
+const char* to_string(SeparationLevel level);
+
+/// One point of the reference against the offset well.
 struct SeparationRow {
-  double md_m = 0.0;         ///< the reference station's md (m)
+  /// A reference station's row, or a local minimum of the SF between stations.
+  enum class Kind { Station, Minimum } kind = Kind::Station;
+  double md_m = 0.0;         ///< the reference's md (m)
   double offset_md_m = 0.0;  ///< the offset's closest point (m)
   double distance_m = 0.0;   ///< centre to centre
+  double clearance_m = 0.0;  ///< edge to edge: the distance less both radii
   double sigma_s_m = 0.0;    ///< both positions' σ along the centre-to-centre line
   double separation_factor = 0.0;
+  SeparationLevel level = SeparationLevel::Clear;
+  /// The direction to the offset around the reference's axis, from its high side, clockwise
+  /// looking down-hole (deg, [0, 360)): the travelling cylinder's clock.
+  double highside_deg = 0.0;
+  /// The offset above or below, left or right of the reference, for the crew ("below right").
+  std::string direction;
 };
 
-/// Every reference station against the offset's closest point (on its minimum-curvature arc;
-/// its covariance interpolated linearly in md between its stations). Both paths as
-/// compute_bore_path made them (`stations` the ones they were made from).
-std::vector<SeparationRow> separation(const std::vector<BoreStation>& reference_stations, const BorePath& reference,
-                                      const std::vector<BoreStation>& offset_stations, const BorePath& offset,
-                                      const SeparationOptions& options);
+/// The reference against the offset, both searched continuously along their arcs from their
+/// tie-ons (docs/anticollision.md): at every reference station the offset's closest point on
+/// all its arcs (its first course included), and between the stations each local minimum of
+/// the SF (sampled every `sample_m`, then a golden-section search), as its own row; rows in md
+/// order. Covariances linear in md between the points (zero at a tie-on).
+std::vector<SeparationRow> separation(const WellArcs& reference, const WellArcs& offset, const SeparationOptions& options);
 
 /// A sidetrack's parent well from its kick-off point on, as the reference for the sidetrack.
 /// The clearance between a well and its sidetrack zeroes both wells' uncertainty at the
