@@ -1,0 +1,131 @@
+#!/usr/bin/env python3
+"""Mutation run over `hddcal job`: JOB.json mutated as a crew's slips and their neighbours go,
+each mutation run once. Every outcome must be a refusal (exit 2, 3 or 64 with one line on
+stderr and no OUT_DIR) or an answer whose fused exit lies within 5σ (+5 cm) of the simulator's
+truth (truth.json beside the job). Anything else (an unexpected exit, a signal, a confident wrong
+answer, a partial OUT_DIR) is reported and the run fails.
+
+    scripts/mutations.py --bin build/bin/hddcal --job DIR [--runs 200] [--seed 1]
+
+The test suite runs a seeded sample of 16 (tests/cli/mutations.sh).
+"""
+import argparse
+import copy
+import csv
+import json
+import math
+import os
+import random
+import shutil
+import subprocess
+import sys
+
+
+def mutations(job, rng):
+    """One mutated copy of `job` (a dict) and what was done, chosen by `rng`."""
+    j = copy.deepcopy(job)
+
+    def paths(d, at=()):
+        if isinstance(d, dict):
+            for k, v in d.items():
+                yield from paths(v, at + (k,))
+        elif isinstance(d, list):
+            for i, v in enumerate(d):
+                yield from paths(v, at + (i,))
+        else:
+            yield at
+
+    leaves = [p for p in paths(j) if p and p[0] != "format"]
+    at = rng.choice(leaves)
+    parent = j
+    for k in at[:-1]:
+        parent = parent[k]
+    key, value = at[-1], parent[at[-1]]
+    kind = rng.choice(["drop", "misspell", "sign", "feet", "metres", "power", "swap", "duplicate", "control", "zero"])
+    name = "/".join(str(a) for a in at)
+    if kind == "drop" and isinstance(parent, dict):
+        del parent[key]
+    elif kind == "misspell" and isinstance(parent, dict):
+        parent[key[:-1] + key[-1].upper() if len(key) > 1 else key + "x"] = parent.pop(key)
+    elif kind == "sign" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        parent[key] = -value
+    elif kind == "feet" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        parent[key] = value / 0.3048
+    elif kind == "metres" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        parent[key] = value * 0.3048
+    elif kind == "power" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        parent[key] = value * rng.choice([1e-3, 1e3])
+    elif kind == "swap" and isinstance(value, str) and value.endswith(".csv"):
+        others = [p for p in ("stations.csv", "unit.procedure.csv") + tuple(c["log"] for c in job["coils"]) if p != value]
+        parent[key] = rng.choice(others)
+    elif kind == "duplicate" and j.get("coils"):
+        j["coils"].append(copy.deepcopy(rng.choice(j["coils"])))
+    elif kind == "control" and isinstance(value, str):
+        parent[key] = value + rng.choice(["\u0000x", "\n", "\t"])
+    elif kind == "zero" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        parent[key] = 0
+    else:
+        return None, None
+    return j, f"{kind} {name}"
+
+
+def fused_exit_ok(out_dir, truth):
+    """Whether the fused exit lies within 5σ (+5 cm) of the truth, and the numbers."""
+    rows = list(csv.DictReader(open(os.path.join(out_dir, "path.csv"))))
+    t = {round(s["md_m"], 3): s for s in truth["stations"]}
+    r = rows[-1]
+    s = t.get(round(float(r["md"]), 3))
+    if s is None:
+        return False, f"the last row's md {r['md']} is no true station's"
+    dn, de = float(r["north_m"]) - s["north_m"], float(r["east_m"]) - s["east_m"]
+    sigma = math.sqrt(float(r["nn_m2"]) + float(r["ee_m2"]))
+    err = math.hypot(dn, de)
+    return err <= 5 * sigma + 0.05, f"exit {err:.3f} m off, σ {sigma:.3f} m"
+
+
+def main():
+    a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    a.add_argument("--bin", required=True)
+    a.add_argument("--job", required=True, help="a simulated job's folder (simulate --job)")
+    a.add_argument("--runs", type=int, default=200)
+    a.add_argument("--seed", type=int, default=1)
+    args = a.parse_args()
+    job = json.load(open(os.path.join(args.job, "job.json")))
+    truth = json.load(open(os.path.join(args.job, "truth.json")))
+    rng = random.Random(args.seed)
+    counts = {"refused": 0, "answered": 0}
+    bad = []
+    done = 0
+    while done < args.runs:
+        j, what = mutations(job, rng)
+        if j is None:
+            continue
+        done += 1
+        name = os.path.join(args.job, f"m{done:04d}.json")
+        with open(name, "w") as f:
+            json.dump(j, f)
+        out = os.path.join(args.job, f"out{done:04d}")
+        p = subprocess.run([args.bin, "job", name, "-o", out, "-q"], capture_output=True, text=True)
+        if p.returncode in (2, 3, 64):
+            lines = p.stderr.strip().splitlines()
+            if len(lines) != 1 or os.path.exists(out):
+                bad.append(f"{what}: refused (exit {p.returncode}) but {len(lines)} lines, OUT_DIR {os.path.exists(out)}")
+            counts["refused"] += 1
+        elif p.returncode == 0:
+            good, numbers = fused_exit_ok(out, truth)
+            if not good:
+                bad.append(f"{what}: answered, {numbers}")
+            counts["answered"] += 1
+            shutil.rmtree(out, ignore_errors=True)
+        else:
+            bad.append(f"{what}: exit {p.returncode}: {p.stderr.strip()[:200]}")
+        os.remove(name)
+        print(f"{what}: exit {p.returncode} {p.stderr.strip()[:160]}")
+    for b in bad:
+        print("BAD:", b)
+    print(f"{done} mutations: {counts['refused']} refused, {counts['answered']} answered within 5σ, {len(bad)} bad")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
