@@ -109,6 +109,9 @@ int run_path(const PathArgs& a) {
              model.info.name.empty() ? "" : " (" + model.info.name + ")", model.terms.size(),
              o.uncertainty.first_course == FirstCourse::WholeCourse ? "whole (Rev5)" : "half (Rev4)",
              o.uncertainty.tortuosity_rad_per_m);
+  if (!units.left_out.empty())
+    fmt::print("left out: {} station{} that fail their checks: {}\n", units.left_out.size(),
+               units.left_out.size() == 1 ? "" : "s", fmt::join(units.left_out, ", "));
   print_last_station(stations, u.position_N, u.covariance_N, bp.fused ? "survey only: " : "");
   if (bp.fused) {
     print_last_station(stations, bp.fused->position_N, bp.fused->covariance_N, "fused:       ");

@@ -86,9 +86,17 @@ std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::s
   // A survey result's inclination is 90° + pitch (formats.md); an old one's 90° − pitch.
   constexpr std::size_t kNone = static_cast<std::size_t>(-1);
   const std::size_t c_pitch = survey ? csv::find_column(h, {"pitch_deg"}).value_or(kNone) : kNone;
+  // A survey result's station that failed its checks (|g|, |B|, dip against the references) is
+  // not to be trusted: left out, and said (formats.md: the stations a path is made from pass).
+  const std::size_t c_failed = survey ? csv::find_column(h, {"failed_checks"}).value_or(kNone) : kNone;
+  std::vector<std::string> left_out;
   std::vector<BoreStation> out;
   out.reserve(t.rows.size());
   for (const auto& r : t.rows) {
+    if (c_failed != kNone && !csv::unescape(r.fields[c_failed]).empty()) {
+      left_out.push_back(fmt::format("md {} ({})", csv::excerpt(r.fields[md]), csv::excerpt(csv::unescape(r.fields[c_failed]))));
+      continue;
+    }
     BoreStation s;
     s.md_text = std::string(r.fields[md]);
     s.md_m = csv::parse_number(r.fields[md], source, r.line, r.positions[md], "measured depth") * to_m;
@@ -118,8 +126,14 @@ std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::s
     if (!out.empty()) check_course(out.back(), s, source, r.line, r.positions[inc]);
     out.push_back(std::move(s));
   }
-  if (out.size() < 2) throw InputError(source, h.line, 1, "a bore path needs at least two stations");
+  if (out.size() < 2)
+    throw InputError(source, h.line, 1,
+                     left_out.empty() ? "a bore path needs at least two stations"
+                                      : fmt::format("a bore path needs at least two stations that pass their checks ({} "
+                                                    "fail: a wrong reference?)",
+                                                    left_out.size()));
   check_not_radians(out, source, h.line, h.positions[inc]);
+  if (units) units->left_out = std::move(left_out);
   return out;
 }
 

@@ -96,6 +96,11 @@ md40=$(sed -n 41p badstation/stations.csv | cut -d, -f2)
 "$bin" job badstation/job.json -o out-bad -q
 check "a station failing its checks: named as left out" grep -q "104 pass the checks; left out of the path: md $md40 (|g|" out-bad/job.log
 check "and the path has one station fewer" test "$(tail -n +2 out-bad/path.csv | wc -l)" = 104
+# path on that survey.csv leaves the station out too, and says so.
+tie=$(/usr/bin/python3 -c 'import json; j = json.load(open("badstation/job.json"))["tie_on"]; d = json.load(open("out-bad/reference.json"))["Declination (deg)"]; print(",".join(str(v) for v in (j["md_m"], j["inclination_deg"], (j["azimuth_deg"] - d) % 360, 0, 0, 0)))')
+"$bin" path out-bad/survey.csv --model out-bad/model.csv --reference out-bad/reference.json --tie-on "$tie" -o p-bad.csv > p-bad.txt
+check "path: the failing station left out and said" grep -q "^left out: 1 station that fail their checks: md $md40 (|g|" p-bad.txt
+check "path: 104 stations" test "$(tail -n +2 p-bad.csv | wc -l)" = 104
 # No coils: said, in the log and on the terminal.
 edit nocoils 'j["coils"] = []'
 "$bin" job j/nocoils.json -o out-none > term.txt
