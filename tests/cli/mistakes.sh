@@ -129,9 +129,11 @@ check "--md-b: nothing written" test ! -e r.csv -a ! -e t.csv
 "$bin" simulate -o j/big.procedure.csv --preset random --roll-steps 20000 --azimuth-steps 20000 --seed 3 > /dev/null
 edit bigcal 'j["procedure"] = "big.procedure.csv"'
 "$bin" job j/bigcal.json -o out-bigcal > /dev/null 2> err.txt & pid=$!
-# Once the procedure has been read (opened, then closed again), the job is calibrating.
-opened=0
-for i in $(seq 1 1000); do
+# Once the procedure has been read (opened, then closed again), the job is calibrating; where the
+# open is missed under load, 2 s after the start it is calibrating all the same (the solve takes
+# seconds).
+opened=0 start=$SECONDS
+while [ $((SECONDS - start)) -lt 2 ] || [ $opened = 1 ]; do
   if ls -l "/proc/$pid/fd" 2> /dev/null | grep -q big.procedure.csv; then opened=1; elif [ $opened = 1 ]; then break; fi
   sleep 0.01
 done
