@@ -86,6 +86,7 @@ add_test(NAME cli_intersect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/interse
 add_test(NAME cli_separation COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/separation.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_records COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/records.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_mistakes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mistakes.sh $<TARGET_FILE:hddcal_cli>)
+add_test(NAME cli_units COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/units.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_mutations COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mutations.sh $<TARGET_FILE:hddcal_cli> 16)
 add_test(NAME cli_job COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/job.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_reference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reference.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
