@@ -34,3 +34,26 @@ def test_job_refuses_a_bad_job_with_a_typed_error(tmp_path):
     assert not (tmp_path / "out").exists()
     with pytest.raises(hddcal.ArgumentError, match="ml or paper"):
         hddcal.job(sim["job"], method="fast")
+
+
+def test_job_out_dir_holds_only_this_runs_files_and_never_an_input(tmp_path):
+    # The one OUT_DIR writer of the CLI and Python: an earlier run's report.html and
+    # interference.json that this run does not write are gone; an OUT_DIR whose files would be
+    # one of the job's inputs is refused before any work, the input left as it was.
+    sim = hddcal.simulate_job(tmp_path / "job", seed=33, poles=0)
+    out = tmp_path / "out"
+    hddcal.job(sim["job"], out, report=True)
+    assert (out / "report.html").exists() and (out / "interference.json").exists()
+    j = json.load(open(sim["job"]))
+    j["interference"] = "off"
+    (tmp_path / "job" / "off.json").write_text(json.dumps(j))
+    hddcal.job(tmp_path / "job" / "off.json", out)
+    assert not (out / "report.html").exists() and not (out / "interference.json").exists()
+    assert (out / "path.csv").stat().st_size > 0
+    j = json.load(open(sim["job"]))
+    j["procedure"], j["calibration"] = None, "../out/calibration.json"
+    (tmp_path / "job" / "own.json").write_text(json.dumps(j))
+    before = (out / "calibration.json").read_bytes()
+    with pytest.raises(hddcal.InputError, match="would overwrite the input"):
+        hddcal.job(tmp_path / "job" / "own.json", out)
+    assert (out / "calibration.json").read_bytes() == before

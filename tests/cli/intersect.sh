@@ -39,6 +39,14 @@ PY
   --ranging y.ranging.csv -o a2.csv --path-b b2.csv --meeting m2.json > out2.txt
 check "the misplaced fix left out" grep -q "^ranging fixes: $((n - 1)) of $n used" out2.txt
 check "and named" grep -q "^left out: the fix at md_a .* (line 4)" out2.txt
+# B's tie-on 180° from its first station (a slip of its azimuth): the first course would bend as
+# no drill string does; refused in one line naming B's tie-on, no output.
+read -r -a flipped <<< "$(echo "${tie[@]}" | /usr/bin/python3 -c "import sys; t = sys.stdin.read().split(); v = t[3].split(','); v[2] = str((float(v[2]) + 180) % 360); t[3] = ','.join(v); print(' '.join(t))")"
+set +e; "$bin" intersect x.a.stations.csv x.b.stations.csv --model x.model.csv --reference x.reference.json "${flipped[@]}" \
+  --ranging x.ranging.csv -o a5.csv --path-b b5.csv --meeting m5.json > /dev/null 2> err.txt; rc=$?; set -e
+check "B's tie-on turned 180°: refused" test "$rc" -ne 0 -a "$(wc -l < err.txt)" = 1
+check "naming B's tie-on ($(cat err.txt))" grep -q "bore B's tie-on: the course to the first station" err.txt
+check "no output" test ! -e a5.csv -a ! -e m5.json
 cut -d, -f1-10 x.ranging.csv > broken.csv
 set +e; "$bin" intersect x.a.stations.csv x.b.stations.csv --model x.model.csv --reference x.reference.json "${tie[@]}" \
   --ranging broken.csv -o a3.csv --path-b b3.csv --meeting m3.json > /dev/null 2> err.txt; rc=$?; set -e
