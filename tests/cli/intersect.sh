@@ -47,6 +47,20 @@ set +e; "$bin" intersect x.a.stations.csv x.b.stations.csv --model x.model.csv -
 check "B's tie-on turned 180°: refused" test "$rc" -ne 0 -a "$(wc -l < err.txt)" = 1
 check "naming B's tie-on ($(cat err.txt))" grep -q "bore B's tie-on: the course to the first station" err.txt
 check "no output" test ! -e a5.csv -a ! -e m5.json
+# md_b mis-entered 3 m short (the coil's offset behind B's bit taken twice): every fix agrees with
+# the others but none with the surveys; refused by the pre-test, naming md_b, not a confident
+# B − A 3 m off.
+/usr/bin/python3 - x.ranging.csv <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+for r in rows[1:]: r[1] = f"{float(r[1]) - 3:.4f}"
+csv.writer(open("mdb.csv", "w", newline="")).writerows(rows)
+PY
+set +e; "$bin" intersect x.a.stations.csv x.b.stations.csv --model x.model.csv --reference x.reference.json "${tie[@]}" \
+  --ranging mdb.csv -o a6.csv --path-b b6.csv --meeting m6.json > /dev/null 2> err.txt; rc=$?; set -e
+check "md_b 3 m off: refused (exit 3)" test "$rc" -eq 3 -a "$(wc -l < err.txt)" = 1
+check "naming md_b ($(cat err.txt))" grep -q "md_b [0-9.]* m too small (the coil's offset behind B's bit)?" err.txt
+check "no output" test ! -e a6.csv -a ! -e m6.json
 cut -d, -f1-10 x.ranging.csv > broken.csv
 set +e; "$bin" intersect x.a.stations.csv x.b.stations.csv --model x.model.csv --reference x.reference.json "${tie[@]}" \
   --ranging broken.csv -o a3.csv --path-b b3.csv --meeting m3.json > /dev/null 2> err.txt; rc=$?; set -e

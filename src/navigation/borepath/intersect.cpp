@@ -364,6 +364,42 @@ Meeting meeting_of(const Problem& pr, const std::vector<std::size_t>& used, cons
   return m;
 }
 
+/// The pre-test (as the path fusion's): each fix against the two surveys alone, its innovation
+/// y_f of covariance S_ff = H_f H_fᵀ + its random terms' + its noise. Beyond the χ²(3) bound of
+/// the outlier probability over all the fixes (Bonferroni: a family-wise false alarm) a fix is
+/// gross and not used. Most fixes gross at once is one slip, not bad fixes: refused, with the
+/// shift along B's hole they agree on (an md_b mis-entered: the coil's offset behind B's bit).
+std::vector<std::size_t> pre_tested(const Problem& pr, const Eigen::VectorXd& y, const Eigen::MatrixXd& H,
+                                    const IntersectOptions& o, std::vector<FixResult>& out) {
+  const std::size_t m = pr.fixes.size();
+  std::vector<std::size_t> used;
+  std::vector<double> along_b;
+  for (std::size_t f = 0; f < m; ++f) {
+    const auto r = static_cast<Eigen::Index>(3 * f);
+    const Mat3 S = H.middleRows<3>(r) * H.middleRows<3>(r).transpose() + pr.random_fix_cov(f, f) + pr.fix_noise(f);
+    FixResult& x = out[f];
+    x.residual_N = y.segment<3>(r);
+    x.residual_covariance_N = S;
+    x.normalised = std::sqrt(std::max(0.0, x.residual_N.dot(S.ldlt().solve(x.residual_N))));
+    x.chi2_probability = chi2_3_tail(x.normalised * x.normalised);
+    x.used = !(x.chi2_probability < o.outlier_probability / static_cast<double>(m));
+    if (x.used) used.push_back(f);
+    const Vec3 t = point_at_md(pr.B.st, pr.B.survey.position_N, pr.fixes[f].md_b).tangent_N;
+    along_b.push_back(x.residual_N.dot(t));
+  }
+  if (2 * used.size() >= m) return used;
+  std::nth_element(along_b.begin(), along_b.begin() + static_cast<std::ptrdiff_t>(m / 2), along_b.end());
+  const double s = along_b[m / 2];
+  throw InconsistentError(fmt::format(
+      "{}: {} of {} ranging fixes lie beyond the two surveys' σ (the worst {:.1f}σ), a median {:.2f} m along B's hole "
+      "from where the surveys put B's coil: md_b {:.2f} m too {} (the coil's offset behind B's bit)? both tie-ons in "
+      "one frame?",
+      pr.fixes.front().source, m - used.size(), m,
+      std::max_element(out.begin(), out.end(), [](const FixResult& a, const FixResult& b) { return a.normalised < b.normalised; })
+          ->normalised,
+      s, std::abs(s), s < 0 ? "large" : "small"));
+}
+
 }  // namespace
 
 void IntersectOptions::validate() const {
@@ -405,11 +441,11 @@ Intersection intersect_bores(const std::vector<BoreStation>& stations_a, const E
     y.segment<3>(r) = fixes[f].rel_N - (pr.pb[f].position_N - pr.pa[f].position_N);
     H.middleRows<3>(r) = pr.h(f);
   }
-  // Leave out the worst fix while it fails against the others, one at a time.
-  std::vector<std::size_t> used(fixes.size());
-  for (std::size_t f = 0; f < used.size(); ++f) used[f] = f;
   Intersection out;
   out.fixes.assign(fixes.size(), FixResult{});
+  // Leave out the worst fix while it fails against the others, one at a time, from the fixes
+  // that pass the pre-test against the surveys.
+  std::vector<std::size_t> used = pre_tested(pr, y, H, options, out.fixes);
   for (;;) {
     const FixSystem s = fix_system(pr, used, y, H);
     const Eigen::LLT<Eigen::MatrixXd> llt(s.S);
