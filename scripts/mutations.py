@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
-"""Mutation run over `hddcal job`: JOB.json mutated as a crew's slips and their neighbours go,
-each mutation run once. Every outcome must be a refusal (exit 2, 3 or 64 with one line on
-stderr and no OUT_DIR) or an answer whose fused exit lies within 5σ (+5 cm) of the simulator's
-truth (truth.json beside the job). Anything else (an unexpected exit, a signal, a confident wrong
-answer, a partial OUT_DIR) is reported and the run fails.
+"""Mutation run over `hddcal job` and `hddcal intersect`: their inputs mutated as a crew's slips
+and their neighbours go, each mutation run once. Every outcome must be a refusal (exit 2, 3 or
+64 with one line on stderr and no output) or an answer within 5σ (+5 cm) of the simulator's
+truth: the job's fused exit (truth.json beside the job), the intersect's B − A (PREFIX.truth.json).
+Anything else (an unexpected exit, a signal, a confident wrong answer, a partial output) is
+reported and the run fails.
 
     scripts/mutations.py --bin build/bin/hddcal --job DIR [--runs 200] [--seed 1]
+    scripts/mutations.py --bin build/bin/hddcal --intersect PREFIX [--runs 200] [--seed 1]
 
-The test suite runs a seeded sample of 16 (tests/cli/mutations.sh).
+The test suite runs a seeded sample of each (tests/cli/mutations.sh).
 """
 import argparse
 import copy
@@ -83,13 +85,97 @@ def fused_exit_ok(out_dir, truth):
     return err <= 5 * sigma + 0.05, f"exit {err:.3f} m off, σ {sigma:.3f} m"
 
 
+def ranging_mutation(rows, rng):
+    """One mutated copy of RANGING.csv's rows (header first) and what was done."""
+    r = [list(x) for x in rows]
+    h = r[0]
+    i = rng.randrange(1, len(r))
+    c = rng.randrange(len(h))
+    kind = rng.choice(["sign", "feet", "metres", "power", "shift", "duplicate", "drop", "swap"])
+    if kind == "duplicate":
+        r.append(list(r[i]))
+        return r, f"duplicate row {i}"
+    if kind == "drop":
+        return [x[:c] + x[c + 1:] for x in r], f"drop column {h[c]}"
+    if kind == "swap":
+        a, b = h.index("md_a_m"), h.index("md_b_m")
+        for x in r[1:]:
+            x[a], x[b] = x[b], x[a]
+        return r, "swap md_a and md_b"
+    v = float(r[i][c])
+    r[i][c] = repr({"sign": -v, "feet": v / 0.3048, "metres": v * 0.3048, "power": v * rng.choice([1e-3, 1e3]),
+                    "shift": v + rng.choice([-3.0, 3.0, -0.5, 0.5])}[kind])
+    return r, f"{kind} row {i} {h[c]}"
+
+
+def run_intersect(args, rng):
+    """The intersect's mutations: RANGING.csv's cells and rows, and the tie-ons' numbers."""
+    pre = args.intersect
+    truth = json.load(open(pre + ".truth.json"))
+    sim = subprocess.run([args.bin, "simulate", "--help"], capture_output=True, text=True)  # the binary answers
+    assert sim.returncode == 0
+    tie = [truth["tie_on_a"], truth["tie_on_b"]]
+    keys = ("md", "inclination_deg", "azimuth_true_deg", "north_m", "east_m", "tvd_m")
+    rows = list(csv.reader(open(pre + ".ranging.csv")))
+    bad, counts, done = [], {"refused": 0, "answered": 0}, 0
+    while done < args.runs:
+        done += 1
+        ties = [[t[k] for k in keys] for t in tie]
+        r = rows
+        if rng.random() < 0.7:
+            r, what = ranging_mutation(rows, rng)
+        else:
+            w, k = rng.randrange(2), rng.randrange(6)
+            f = rng.choice([-1, 1 / 0.3048, 0.3048, 1e3])
+            ties[w][k] = ties[w][k] * f if ties[w][k] else f
+            what = f"tie-on {'ab'[w]} {keys[k]} ×{f:g}"
+        name = f"{pre}.m{done:04d}.csv"
+        csv.writer(open(name, "w", newline="")).writerows(r)
+        out = f"{pre}.out{done:04d}"
+        cmd = [args.bin, "intersect", pre + ".a.stations.csv", pre + ".b.stations.csv", "--model", pre + ".model.csv",
+               "--reference", pre + ".reference.json", "--tie-on-a", ",".join(repr(x) for x in ties[0]),
+               "--tie-on-b", ",".join(repr(x) for x in ties[1]), "--ranging", name, "-o", out + ".a.csv",
+               "--path-b", out + ".b.csv", "--meeting", out + ".json"]
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        outputs = [os.path.exists(out + s) for s in (".a.csv", ".b.csv", ".json")]
+        if p.returncode in (2, 3, 64):
+            if len(p.stderr.strip().splitlines()) != 1 or any(outputs):
+                bad.append(f"{what}: refused (exit {p.returncode}) but not in one line or with output")
+            counts["refused"] += 1
+        elif p.returncode == 0:
+            m = json.load(open(out + ".json"))
+            d = [m["b_minus_a"][k] - t for k, t in zip(("north_m", "east_m", "tvd_m"), truth["b_minus_a"])]
+            C = m["b_minus_a"]["covariance_m2"]
+            err, sigma = math.sqrt(sum(x * x for x in d)), math.sqrt(C[0][0] + C[1][1] + C[2][2])
+            if err > 5 * sigma + 0.05:
+                bad.append(f"{what}: answered, B − A {err:.3f} m off, σ {sigma:.3f} m")
+            counts["answered"] += 1
+        else:
+            bad.append(f"{what}: exit {p.returncode}: {p.stderr.strip()[:200]}")
+        for s in (".a.csv", ".b.csv", ".json"):
+            if os.path.exists(out + s):
+                os.remove(out + s)
+        os.remove(name)
+        print(f"{what}: exit {p.returncode} {p.stderr.strip()[:160]}")
+    return counts, bad, done
+
+
 def main():
     a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     a.add_argument("--bin", required=True)
-    a.add_argument("--job", required=True, help="a simulated job's folder (simulate --job)")
+    g = a.add_mutually_exclusive_group(required=True)
+    g.add_argument("--job", help="a simulated job's folder (simulate --job)")
+    g.add_argument("--intersect", help="a simulated intersect's prefix (simulate --intersect PREFIX)")
     a.add_argument("--runs", type=int, default=200)
     a.add_argument("--seed", type=int, default=1)
     args = a.parse_args()
+    if args.intersect:
+        counts, bad, done = run_intersect(args, random.Random(args.seed))
+        for b in bad:
+            print("BAD:", b)
+        print(f"{done} intersect mutations: {counts['refused']} refused, {counts['answered']} answered within 5σ, "
+              f"{len(bad)} bad")
+        return 1 if bad else 0
     job = json.load(open(os.path.join(args.job, "job.json")))
     truth = json.load(open(os.path.join(args.job, "truth.json")))
     rng = random.Random(args.seed)

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# A seeded sample of the mutation run over the job (docs/job.md; the whole run is
-# scripts/mutations.py): JOB.json mutated as a crew's slips and their neighbours go (a key
+# A seeded sample of the mutation run over the job and the intersect (the whole run is
+# scripts/mutations.py). The job: JOB.json mutated as a crew's slips and their neighbours go (a key
 # dropped or misspelt, a number's sign flipped, scaled as feet for metres or back, a unit's
 # power of ten, a file swapped for another of the job's, a coil duplicated, a control
-# character), each run through `hddcal job`. Every outcome is one of two: a refusal (exit 2, 3
-# or 64, one line, no OUT_DIR) or an answer whose fused exit lies within 5σ (+5 cm) of the
-# truth; never a crash (exit 1, a signal), never a confident wrong answer, never a partial
-# OUT_DIR.
+# character), each run through `hddcal job`. The intersect: RANGING.csv's cells (a sign, feet
+# for metres, a power of ten, md shifted 0.5 or 3 m), a row repeated, a column dropped, md_a and
+# md_b swapped, a tie-on's number. Every outcome is one of two: a refusal (exit 2, 3 or 64, one
+# line, no output) or an answer within 5σ (+5 cm) of the truth (the fused exit; B − A); never a
+# crash (exit 1, a signal), never a confident wrong answer, never a partial output.
 set -eu
 bin=$1
 count=${2:-16}
@@ -19,5 +20,12 @@ if /usr/bin/python3 "$here/../../scripts/mutations.py" --bin "$bin" --job j --ru
 else
   cat report.txt
   ko "a mutation crashed, answered wrong or left a partial OUT_DIR"
+fi
+"$bin" simulate --intersect x --seed 7 --length 1100 --gap 9 > /dev/null
+if /usr/bin/python3 "$here/../../scripts/mutations.py" --bin "$bin" --intersect x --runs "$count" --seed 46 > report2.txt; then
+  ok "$(tail -n 1 report2.txt)"
+else
+  cat report2.txt
+  ko "an intersect mutation crashed, answered wrong or left a partial output"
 fi
 finish
