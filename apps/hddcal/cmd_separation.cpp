@@ -24,9 +24,12 @@ struct SeparationArgs {
   std::optional<double> kick_off;  ///< the offset is a sidetrack of the reference from this md
   SiteArgs site;
   SeparationOptions o;
+  std::vector<double> levels;
 };
 
-int run_separation(const SeparationArgs& x) {
+int run_separation(SeparationArgs x) {
+  if (!x.levels.empty()) x.o.stop_below = x.levels[0], x.o.caution_below = x.levels[1];
+  x.o.validate();
   check_outputs({x.ref, x.off, x.model, x.model_offset, x.reference}, {x.output});
   const SiteReference ref = required_site_reference(x.reference, x.site);
   StationUnits ur, uo;
@@ -82,6 +85,11 @@ Action add_separation(CLI::App& app) {
   app.add_option("--k", a->o.k, "the rule's σ multiple")->capture_default_str()->check(positive());
   app.add_option("--surface-margin", a->o.surface_margin_m, "S_m, m")->capture_default_str()->check(non_negative());
   app.add_option("--sigma-pa", a->o.sigma_pa_m, "project-ahead σ, m")->capture_default_str()->check(non_negative());
+  app.add_option("--levels", a->levels,
+                 "the action levels STOP,CAUTION: an SF below STOP is stop, below CAUTION caution, else clear "
+                 "(default 1.0,1.5)")
+      ->delimiter(',')
+      ->expected(2);
   app.add_option("-o,--output", a->output, "per reference station and local minimum between them: kind, md, md_unit, offset_md, distance_m, clearance_m, "
                  "sigma_s_m, separation_factor, level, highside_deg, offset_direction (CSV)")->required();
   return [a]() { return run_separation(*a); };

@@ -288,8 +288,11 @@ def separation(
     k: float = 3.5,
     surface_margin_m: float = 0.3,
     sigma_pa_m: float = 0.5,
-) -> dict[str, npt.NDArray[np.float64]]:
-    """ISCWSA's separation factor at every reference station (docs/intersect.md)."""
+    levels: Optional[Sequence[float]] = None,
+) -> dict[str, Any]:
+    """ISCWSA's separation factor at every reference station and each local minimum between
+    them (docs/anticollision.md): kind, md_m, offset_md_m, distance_m, clearance_m, sigma_s_m,
+    separation_factor, level, highside_deg, offset_direction."""
     ...
 
 def simulate_intersect(

@@ -155,7 +155,8 @@ py::dict intersect_dict(const py::object& stations_a, const py::object& stations
 py::dict separation_dict(const py::object& reference_stations, const py::object& offset_stations, const py::object& model,
                          const py::object& reference, const py::object& model_offset, const std::vector<double>& tie_on,
                          const std::vector<double>& tie_on_offset, const std::optional<double>& kick_off, double radius_m,
-                         double radius_offset_m, double k, double surface_margin_m, double sigma_pa_m) {
+                         double radius_offset_m, double k, double surface_margin_m, double sigma_pa_m,
+                         const std::optional<std::vector<double>>& levels) {
   const TwoWells t = two_wells_of(reference_stations, offset_stations, model, reference, model_offset, "reference_stations",
                                   "offset_stations");
   const SiteReference& ref = t.ref;
@@ -165,6 +166,10 @@ py::dict separation_dict(const py::object& reference_stations, const py::object&
   SeparationOptions so;
   so.radius_reference_m = radius_m, so.radius_offset_m = radius_offset_m, so.k = k;
   so.surface_margin_m = surface_margin_m, so.sigma_pa_m = sigma_pa_m;
+  if (levels) {
+    if (levels->size() != 2) throw ArgumentError("separation: levels as (stop, caution)");
+    so.stop_below = (*levels)[0], so.caution_below = (*levels)[1];
+  }
   std::optional<double> kick;
   if (kick_off) kick = *kick_off * ur.depth_to_m;
   WellSeparation w;
@@ -196,13 +201,15 @@ void bind_intersect(py::module_& m) {
         py::arg("tie_on_offset"), py::arg("kick_off") = py::none(), py::arg("radius_m") = 0.0,
         py::arg("radius_offset_m") = 0.0, py::arg("k") = SeparationOptions{}.k,
         py::arg("surface_margin_m") = SeparationOptions{}.surface_margin_m, py::arg("sigma_pa_m") = SeparationOptions{}.sigma_pa_m,
+        py::arg("levels") = py::none(),
         R"doc(ISCWSA's separation factor of a well against another at every reference station, the same
 call as `hddcal separation` (docs/intersect.md): stations as path() takes them, each well's
 tie-on (MD, INC, AZ, NORTH, EAST, TVD) in one frame, model (model_offset) the OWSG error models
 (None: ISCWSA MWD Rev5), kick_off the reference's md (its units) where the offset is a sidetrack
 of it. Returns, per reference station and per local minimum of the SF between them (kind
 "station" or "minimum"), md_m, offset_md_m, distance_m, clearance_m, sigma_s_m,
-separation_factor, level ("stop", "caution", "clear"), highside_deg and offset_direction.)doc");
+separation_factor, level ("stop", "caution", "clear": levels=(stop, caution) the SF below which each
+applies, default (1.0, 1.5)), highside_deg and offset_direction.)doc");
 
   m.def("intersect", &intersect_dict,
         py::arg("stations_a"), py::arg("stations_b"), py::arg("model") = py::none(), py::arg("reference") = py::none(),

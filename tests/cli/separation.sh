@@ -26,6 +26,17 @@ check "the least SF printed with its level ($(cat out4.txt))" test -n "$least"
 check "never above the stations' least" /usr/bin/python3 -c "import sys; sys.exit(0 if 0 < $least <= 0.397 else 1)"
 "$bin" separation Referencewell.csv 10well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \
   --tie-on-offset "$(tie '10 - well')" --kick-off 900 -o sep10.csv > out10.txt
+# The levels as configured: every row's level is its SF against them.
+"$bin" separation Referencewell.csv 04well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \
+  --tie-on-offset "$(tie '04 - well')" --levels 0.5,2 -o sep4l.csv > /dev/null
+/usr/bin/python3 - sep4l.csv <<'PY' && ok "--levels 0.5,2: every row's level by its SF" || ko "levels"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for r in rows:
+    sf = float(r["separation_factor"])
+    assert r["level"] == ("stop" if sf < 0.5 else "caution" if sf < 2 else "clear"), r
+assert {r["level"] for r in rows} == {"stop", "caution", "clear"}
+PY
 /usr/bin/python3 - "$set_dir/sf.csv" sep4.csv sep10.csv <<'PY' && ok "every row's SF within 2 % + 0.01 of the set's" || ko "SF"
 import csv, sys
 expect = {}
