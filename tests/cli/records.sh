@@ -80,6 +80,18 @@ check "and its later neighbour" grep -q "^2026-01-20 → 2026-02-10 (records 5 �
 "$bin" calibrate a4.csv -o c10.json --method paper --unit SN7 --records db.sqlite --date 2026-04-01 -q
 "$bin" records db.sqlite diff SN7 > diff3.txt
 check "another method: flagged" grep -q "^2026-03-10 → 2026-04-01 (records 3 → 6): .*\[made differently: method ml → paper\]" diff3.txt
+# A damaged file (pages overwritten): every reader refuses in one line naming it, the file
+# untouched.
+cp db.sqlite damaged.sqlite
+/usr/bin/python3 -c "f = open('damaged.sqlite', 'r+b'); f.seek(4096); f.write(b'\x13' * 3000); f.close()"
+cp damaged.sqlite damaged.before
+for c in list "diff SN7" "export dmg"; do
+  set +e; "$bin" records damaged.sqlite $c > /dev/null 2> err.txt; rc=$?; set -e
+  check "damaged, $c: exit 2 in one line ($(cat err.txt))" test "$rc" = 2 -a "$(wc -l < err.txt)" = 1
+  check "damaged, $c: named" grep -q "damaged.sqlite" err.txt
+done
+check "damaged: left as it was" cmp -s damaged.sqlite damaged.before
+check "damaged: no export" test ! -e dmg
 # Records on read-only media are listed (a read-only bind mount, where this machine allows one).
 mkdir -p media ro && cp db.sqlite media/
 if mount --bind media ro 2> /dev/null && mount -o remount,ro,bind ro 2> /dev/null; then

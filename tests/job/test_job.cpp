@@ -2,6 +2,8 @@
 // the fused path against the simulator's truth, and the refusals of inputs that disagree.
 #include <gtest/gtest.h>
 
+#include <atomic>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -252,6 +254,24 @@ TEST(Job, FixesFileReadsBackAsThePathsInputWithItsVerdicts) {
     EXPECT_TRUE(back[i].rel_covariance_N.isApprox(r.fixes[i].rel_covariance_N, 1e-14));
   }
   EXPECT_NE(fixes.find(",used,normalised_residual,reason\n"), std::string::npos);
+}
+
+TEST(Job, StopsOnTheCallersOwnFlagsInEveryStep) {
+  // A caller's fusion.stop is kept (not overwritten by read.stop), and the calibration polls the
+  // job's read.stop: either set, the job throws Interrupted and makes nothing.
+  const JobFolder f(seeded(17, 0));
+  std::atomic<bool> fusion_stop{true}, read_stop{false};
+  JobOptions o;
+  o.fusion.stop = &fusion_stop;
+  EXPECT_THROW(run_job(f.spec(), o), Interrupted);
+  o.fusion.stop = nullptr;
+  o.read.stop = &read_stop;
+  read_stop = true;
+  EXPECT_THROW(run_job(f.spec(), o), Interrupted);
+  CalibrationOptions c;
+  c.ml.stop = &read_stop;
+  const Recording rec = read_procedure(f.dir / "unit.procedure.csv");
+  EXPECT_THROW(calibrate(rec, c), Interrupted);  // the calibration's own solves poll it
 }
 
 }  // namespace
