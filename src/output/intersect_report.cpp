@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <cstdlib>
+
 #include <nlohmann/json.hpp>
 
 #include "hddcal/core/errors.hpp"
@@ -28,7 +31,14 @@ std::string meeting_to_json(const Intersection& x, const std::vector<RangingFix>
   nlohmann::ordered_json j;
   j["format"] = "hddcal.meeting.v1";
   nlohmann::ordered_json a = vector_json(m.a_end_N, nullptr), b = vector_json(m.b_end_N, nullptr);
-  a["md"] = m.a_md_m, b["md"] = m.b_md_m;
+  // "md" as each bore's stations write it (their depth units), "md_m" in metres.
+  const auto written = [](const std::string& text, double md_m) {
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    return !text.empty() && end && *end == '\0' && std::isfinite(v) ? v : md_m;
+  };
+  a["md"] = written(m.a_md_text, m.a_md_m), b["md"] = written(m.b_md_text, m.b_md_m);
+  a["md_m"] = m.a_md_m, b["md_m"] = m.b_md_m;
   j["a_end"] = a;
   j["b_end"] = b;
   j["b_minus_a"] = vector_json(m.b_minus_a, &m.covariance);
@@ -39,19 +49,21 @@ std::string meeting_to_json(const Intersection& x, const std::vector<RangingFix>
   j["fixes_used"] = x.used;
   nlohmann::ordered_json out = nlohmann::ordered_json::array();
   for (std::size_t f = 0; f < fixes.size(); ++f)
-    if (!x.fixes[f].used) out.push_back({{"md_a", fixes[f].md_a}, {"normalised_residual", x.fixes[f].normalised}});
+    if (!x.fixes[f].used)
+      out.push_back({{"md_a", written(fixes[f].md_a_text, fixes[f].md_a)}, {"md_a_m", fixes[f].md_a},
+                     {"normalised_residual", x.fixes[f].normalised}});
   j["fixes_left_out"] = out;
   return j.dump(2) + "\n";
 }
 
 std::string ranging_verdicts_to_csv(const std::vector<RangingFix>& fixes, const Intersection& x) {
   if (fixes.size() != x.fixes.size()) throw ArgumentError("ranging_verdicts_to_csv: one verdict per ranging fix is needed");
-  std::string out = "md_a,md_b,used,normalised_residual,chi2_probability,residual_north_m,residual_east_m,residual_down_m\n";
+  // Both md in metres, named so (as RANGING.csv's writer).
+  std::string out =
+      "md_a_m,md_b_m,used,normalised_residual,chi2_probability,residual_north_m,residual_east_m,residual_down_m\n";
   for (std::size_t f = 0; f < fixes.size(); ++f) {
     const FixResult& r = x.fixes[f];
-    out += fmt::format("{},{},{},{:.4g},{:.4g},{:.4f},{:.4f},{:.4f}\n",
-                       csv_field(fixes[f].md_a_text.empty() ? fmt::format("{}", fixes[f].md_a) : fixes[f].md_a_text),
-                       fixes[f].md_b, r.used ? 1 : 0, r.normalised, r.chi2_probability, r.residual_N.x(), r.residual_N.y(),
+    out += fmt::format("{},{},{},{:.4g},{:.4g},{:.4f},{:.4f},{:.4f}\n", fixes[f].md_a, fixes[f].md_b, r.used ? 1 : 0, r.normalised, r.chi2_probability, r.residual_N.x(), r.residual_N.y(),
                        r.residual_N.z());
   }
   return out;

@@ -42,6 +42,9 @@ import csv, json
 m, f = json.load(open("m.json")), json.load(open("f.json"))
 for k in ("north_m", "east_m", "tvd_m"):
     assert abs(m["b_minus_a"][k] - f["b_minus_a"][k]) < 1e-3, (k, m["b_minus_a"][k], f["b_minus_a"][k])
+for e in ("a_end", "b_end"):  # md as each run's stations write it, md_m in metres in both
+    assert abs(m[e]["md"] - m[e]["md_m"]) < 1e-9 and abs(f[e]["md"] * 0.3048 - f[e]["md_m"]) < 1e-3, (e, m[e], f[e])
+    assert abs(m[e]["md_m"] - f[e]["md_m"]) < 1e-3
 for w in ("a", "b"):
     a, b = list(csv.DictReader(open(f"m.{w}.csv"))), list(csv.DictReader(open(f"f.{w}.csv")))
     assert len(a) == len(b)
