@@ -8,6 +8,11 @@ reported and the run fails.
 
     scripts/mutations.py --bin build/bin/hddcal --job DIR [--runs 200] [--seed 1]
     scripts/mutations.py --bin build/bin/hddcal --intersect PREFIX [--runs 200] [--seed 1]
+    scripts/mutations.py --bin build/bin/hddcal --records DB --procedure P.csv [--runs 200] [--seed 1]
+
+The records: bytes of the SQLite file overwritten at random places, then `records DB list`,
+`diff`, `export` and a `calibrate --unit` storing into it: each ends with exit 0 or a one-line
+refusal (exit 2), a refusal leaves the file byte for byte as it was, and no reader ever writes.
 
 The test suite runs a seeded sample of each (tests/cli/mutations.sh).
 """
@@ -160,15 +165,64 @@ def run_intersect(args, rng):
     return counts, bad, done
 
 
+def run_records(args, rng):
+    """The records' mutations: the file's bytes overwritten, every command run on a copy."""
+    original = open(args.records, "rb").read()
+    bad, counts, done = [], {"refused": 0, "answered": 0}, 0
+    work = args.records + ".mutated"
+    while done < args.runs:
+        done += 1
+        b = bytearray(original)
+        for _ in range(rng.choice([1, 4, 64])):
+            at = rng.randrange(len(b))
+            n = rng.choice([1, 8, 512])
+            b[at:at + n] = bytes(rng.randrange(256) for _ in range(min(n, len(b) - at)))
+        what = f"mutation {done}"
+        for cmd in (["records", work, "list"], ["records", work, "diff", "SN1"], ["records", work, "export", work + ".out"],
+                    ["calibrate", args.procedure, "-o", work + ".cal.json", "--unit", "SN1", "--records", work,
+                     "--date", "2026-12-01"]):
+            open(work, "wb").write(b)
+            p = subprocess.run([args.bin] + cmd, capture_output=True, text=True, errors="replace")
+            after = open(work, "rb").read()
+            name = f"{what} {cmd[0]} {cmd[2] if cmd[0] == 'records' else 'store'}"
+            if p.returncode == 2:
+                counts["refused"] += 1
+                if len(p.stderr.strip().splitlines()) != 1:
+                    bad.append(f"{name}: refused in {len(p.stderr.strip().splitlines())} lines")
+                if after != bytes(b):
+                    bad.append(f"{name}: refused, and the file was changed")
+            elif p.returncode == 0:
+                counts["answered"] += 1
+                if cmd[0] == "records" and after != bytes(b):
+                    bad.append(f"{name}: a reader wrote to the file")
+            else:
+                bad.append(f"{name}: exit {p.returncode}: {p.stderr.strip()[:200]}")
+            shutil.rmtree(work + ".out", ignore_errors=True)
+            for suffix in ("-wal", "-shm", ".cal.json"):
+                if os.path.exists(work + suffix):
+                    os.remove(work + suffix)
+    os.remove(work)
+    return counts, bad, done
+
+
 def main():
     a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     a.add_argument("--bin", required=True)
     g = a.add_mutually_exclusive_group(required=True)
     g.add_argument("--job", help="a simulated job's folder (simulate --job)")
     g.add_argument("--intersect", help="a simulated intersect's prefix (simulate --intersect PREFIX)")
+    g.add_argument("--records", help="calibration records (SQLite) to mutate copies of")
+    a.add_argument("--procedure", help="--records: a procedure to store into the mutated records")
     a.add_argument("--runs", type=int, default=200)
     a.add_argument("--seed", type=int, default=1)
     args = a.parse_args()
+    if args.records:
+        counts, bad, done = run_records(args, random.Random(args.seed))
+        for b in bad:
+            print("BAD:", b)
+        print(f"{done} records mutations: {counts['refused']} commands refused, {counts['answered']} answered, "
+              f"{len(bad)} bad")
+        return 1 if bad else 0
     if args.intersect:
         counts, bad, done = run_intersect(args, random.Random(args.seed))
         for b in bad:

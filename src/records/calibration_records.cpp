@@ -204,14 +204,14 @@ struct CalibrationRecords::Db {
     if (db) sqlite3_close_v2(db);
   }
   [[noreturn]] void fail(const std::string& what) const {
-    throw InputError(file, 0, 0, fmt::format("{}: {}", what, db ? sqlite3_errmsg(db) : "no connection"));
+    throw InputError(file, 0, 0, fmt::format("{}: {}", what, db ? excerpt(sqlite3_errmsg(db), 120) : "no connection"));
   }
   void exec(const char* sql) const {
     char* err = nullptr;
     if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
       const std::string msg = err ? err : "";
       sqlite3_free(err);
-      throw InputError(file, 0, 0, fmt::format("the records cannot be read or written: {}", msg));
+      throw InputError(file, 0, 0, fmt::format("the records cannot be read or written: {}", excerpt(msg, 120)));
     }
   }
 };
@@ -223,7 +223,7 @@ class Statement {
  public:
   Statement(sqlite3* db, const std::string& file, const char* sql) : file_(file) {
     if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
-      throw InputError(file, 0, 0, fmt::format("the records cannot be read: {}", sqlite3_errmsg(db)));
+      throw InputError(file, 0, 0, fmt::format("the records cannot be read: {}", excerpt(sqlite3_errmsg(db), 120)));
   }
   ~Statement() { sqlite3_finalize(s_); }
   Statement(const Statement&) = delete;
@@ -237,11 +237,16 @@ class Statement {
     const int rc = sqlite3_step(s_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    throw InputError(file_, 0, 0, fmt::format("the records cannot be read or written: {}", sqlite3_errmsg(sqlite3_db_handle(s_))));
+    throw InputError(file_, 0, 0, fmt::format("the records cannot be read or written: {}",
+                                              excerpt(sqlite3_errmsg(sqlite3_db_handle(s_)), 120)));
   }
+  /// A text column: valid UTF-8 (hddcal writes nothing else), or the file is damaged.
   std::string text(int c) const {
     const auto* p = sqlite3_column_text(s_, c);
-    return p ? std::string(reinterpret_cast<const char*>(p)) : std::string();
+    std::string t = p ? std::string(reinterpret_cast<const char*>(p), static_cast<std::size_t>(sqlite3_column_bytes(s_, c)))
+                      : std::string();
+    if (!is_valid_utf8(t)) throw InputError(file_, 0, 0, "damaged: a text that is not UTF-8; left as it is");
+    return t;
   }
   double real(int c) const { return sqlite3_column_double(s_, c); }
   std::int64_t integer(int c) const { return sqlite3_column_int64(s_, c); }
@@ -514,7 +519,8 @@ std::string CalibrationRecords::calibration_json(std::int64_t id) const {
   const std::lock_guard<std::recursive_mutex> guard(db_->lock);
   Statement s(db_->db, db_->file, "SELECT json FROM calibration_json WHERE record = ?");
   s.bind(1, id);
-  if (!s.step()) throw ArgumentError(fmt::format("no record {}", id));
+  if (!s.step())
+    throw InputError(db_->file, 0, 0, fmt::format("no calibration of record {} (a record it does not hold, or a damaged file)", id));
   return s.text(0);
 }
 

@@ -7,7 +7,8 @@
 # for metres, a power of ten, md shifted 0.5 or 3 m), a row repeated, a column dropped, md_a and
 # md_b swapped, a tie-on's number. Every outcome is one of two: a refusal (exit 2, 3 or 64, one
 # line, no output) or an answer within 5σ (+5 cm) of the truth (the fused exit; B − A); never a
-# crash (exit 1, a signal), never a confident wrong answer, never a partial output.
+# crash (exit 1, a signal), never a confident wrong answer, never a partial output. The records:
+# the file's bytes overwritten (below).
 set -eu
 bin=$1
 count=${2:-16}
@@ -27,5 +28,19 @@ if /usr/bin/python3 "$here/../../scripts/mutations.py" --bin "$bin" --intersect 
 else
   cat report2.txt
   ko "an intersect mutation crashed, answered wrong or left a partial output"
+fi
+# The records: bytes of the file overwritten; list, diff, export and a store each exit 0 or
+# refuse in one line, a refusal leaves the file as it was, a reader never writes.
+for i in 1 2 3; do
+  "$bin" simulate -o q$i.csv --preset random --unit-seed 2 --seed $i > /dev/null
+  "$bin" calibrate q$i.csv -o c$i.json --unit SN1 --records rm.sqlite --date 2026-01-0$i -q
+done
+/usr/bin/python3 -c "import sqlite3; c = sqlite3.connect('rm.sqlite'); c.execute('PRAGMA wal_checkpoint(TRUNCATE)'); c.close()"
+"$bin" simulate -o q9.csv --preset random --unit-seed 2 --seed 9 > /dev/null
+if /usr/bin/python3 "$here/../../scripts/mutations.py" --bin "$bin" --records rm.sqlite --procedure q9.csv --runs "$count" --seed 46 > report3.txt; then
+  ok "$(tail -n 1 report3.txt)"
+else
+  cat report3.txt
+  ko "a records mutation crashed, refused in more than a line, or a file was changed"
 fi
 finish

@@ -78,7 +78,10 @@ class Interrupted : public Error {
 /// Longest piece of a value echoed in an error message (characters): a message fits a line.
 inline constexpr std::size_t kMaxEchoedChars = 40;
 /// `text` cut to `max` characters (whole UTF-8 characters) for an error message, with its
-/// length where cut: "1/Cos(pi/2)*… (200000 characters)".
+/// length where cut: "1/Cos(pi/2)*… (200000 characters)"; one line of text whatever it holds
+/// (control characters as spaces, bytes that are no UTF-8 as '?').
 std::string excerpt(std::string_view text, std::size_t max = kMaxEchoedChars);
+/// Whether `text` is valid UTF-8 (a text read from a file that may be damaged).
+bool is_valid_utf8(std::string_view text);
 
 }  // namespace hddcal
