@@ -9,6 +9,12 @@ reported and the run fails.
     scripts/mutations.py --bin build/bin/hddcal --job DIR [--runs 200] [--seed 1]
     scripts/mutations.py --bin build/bin/hddcal --intersect PREFIX [--runs 200] [--seed 1]
     scripts/mutations.py --bin build/bin/hddcal --records DB --procedure P.csv [--runs 200] [--seed 1]
+    scripts/mutations.py --bin build/bin/hddcal --separation PREFIX [--runs 200] [--seed 1]
+
+The separation and `track --ranging-out` (on a simulated intersect's raw logs, PREFIX from
+`simulate --intersect PREFIX --raw`): a stations file's cell or a tie-on's number mutated for the
+separation, a tracking log's cell or --md-b for the track; each ends with exit 0 or a one-line
+refusal with no output, and every RANGING.csv written reads back through `intersect`.
 
 The records: bytes of the SQLite file overwritten at random places, then `records DB list`,
 `diff`, `export` and a `calibrate --unit` storing into it: each ends with exit 0 or a one-line
@@ -205,6 +211,89 @@ def run_records(args, rng):
     return counts, bad, done
 
 
+def mutate_cell(rows, rng):
+    """rows (header first) with one cell mutated, and what was done."""
+    r = [list(x) for x in rows]
+    i, c = rng.randrange(1, len(r)), rng.randrange(len(r[0]))
+    try:
+        v = float(r[i][c])
+    except ValueError:
+        return r, "none"
+    kind = rng.choice(["sign", "feet", "metres", "power", "rad", "nan", "text"])
+    r[i][c] = {"sign": repr(-v), "feet": repr(v / 0.3048), "metres": repr(v * 0.3048), "power": repr(v * 1e3),
+               "rad": repr(v * 3.141592653589793 / 180), "nan": "nan", "text": "x"}[kind]
+    return r, f"{kind} line {i + 1} {r[0][c]}"
+
+
+def run_separation(args, rng):
+    """The separation's and track --ranging-out's mutations on a simulated intersect's files."""
+    pre = args.separation
+    truth = json.load(open(pre + ".truth.json"))
+    keys = ("md", "inclination_deg", "azimuth_true_deg", "north_m", "east_m", "tvd_m")
+    ties = [",".join(repr(truth[t][k]) for k in keys) for t in ("tie_on_a", "tie_on_b")]
+    logs = sorted(f for f in os.listdir(os.path.dirname(pre) or ".") if f.startswith(os.path.basename(pre) + ".ranging-"))
+    cal = pre + ".m.cal.json"
+    subprocess.run([args.bin, "calibrate", pre + ".unit.procedure.csv", "-o", cal, "-q"], check=True)
+    bad, counts, done = [], {"refused": 0, "answered": 0}, 0
+    while done < args.runs:
+        done += 1
+        out = f"{pre}.mout{done:04d}.csv"
+        if rng.random() < 0.5:
+            w = rng.choice("ab")
+            rows, what = mutate_cell(list(csv.reader(open(f"{pre}.{w}.stations.csv"))), rng)
+            st = f"{pre}.m{done:04d}.csv"
+            csv.writer(open(st, "w", newline="")).writerows(rows)
+            files = [st if w == "a" else pre + ".a.stations.csv", st if w == "b" else pre + ".b.stations.csv"]
+            t = list(ties)
+            if rng.random() < 0.3:
+                k = rng.randrange(2)
+                v = t[k].split(",")
+                j = rng.randrange(6)
+                v[j] = repr(float(v[j]) * rng.choice([-1, 1 / 0.3048, 1e3]))
+                t[k] = ",".join(v)
+                what += f", tie-on {'ab'[k]} {keys[j]}"
+            cmd = [args.bin, "separation", files[0], files[1], "--model", pre + ".model.csv", "--reference",
+                   pre + ".reference.json", "--tie-on", t[0], "--tie-on-offset", t[1], "-o", out]
+            what = "separation: " + what
+            made = [st]
+        else:
+            log = os.path.join(os.path.dirname(pre) or ".", rng.choice(logs))
+            rows, what = mutate_cell(list(csv.reader(open(log))), rng)
+            lg = f"{pre}.m{done:04d}.tracklog.csv"
+            csv.writer(open(lg, "w", newline="")).writerows(rows)
+            md_b = rng.choice(["546.6", "-1", "1e308", "100001", "nan"])
+            cmd = [args.bin, "track", lg, "--calibration", cal, "--reference", pre + ".reference.json", "--ranging-out", out,
+                   "--md-b", md_b, "-o", out + ".track.csv"]
+            what = f"track: {what}, --md-b {md_b}"
+            made = [lg]
+        p = subprocess.run(cmd, capture_output=True, text=True, errors="replace")
+        if p.returncode in (2, 3, 64):
+            counts["refused"] += 1
+            if len(p.stderr.strip().splitlines()) != 1 or os.path.exists(out):
+                bad.append(f"{what}: refused (exit {p.returncode}) but not in one line or with output")
+        elif p.returncode == 0:
+            counts["answered"] += 1
+            if cmd[1] == "track":
+                # What the writer wrote, its reader takes: intersect reads the rows.
+                q = subprocess.run([args.bin, "intersect", pre + ".a.stations.csv", pre + ".b.stations.csv", "--model",
+                                    pre + ".model.csv", "--reference", pre + ".reference.json", "--tie-on-a", ties[0],
+                                    "--tie-on-b", ties[1], "--ranging", out, "-o", out + ".a", "--path-b", out + ".b",
+                                    "--meeting", out + ".json"], capture_output=True, text=True, errors="replace")
+                if "lies beyond" in q.stderr or q.returncode not in (0, 2, 3):
+                    bad.append(f"{what}: its RANGING.csv read back: exit {q.returncode} {q.stderr.strip()[:160]}")
+                for x in (".a", ".b", ".json"):
+                    if os.path.exists(out + x):
+                        os.remove(out + x)
+        else:
+            bad.append(f"{what}: exit {p.returncode}: {p.stderr.strip()[:200]}")
+        for f in made + [out, out + ".track.csv"]:
+            if os.path.exists(f):
+                os.remove(f)
+        print(f"{what}: exit {p.returncode} {p.stderr.strip()[:160]}")
+    os.remove(cal)
+    return counts, bad, done
+
+
 def main():
     a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     a.add_argument("--bin", required=True)
@@ -212,10 +301,18 @@ def main():
     g.add_argument("--job", help="a simulated job's folder (simulate --job)")
     g.add_argument("--intersect", help="a simulated intersect's prefix (simulate --intersect PREFIX)")
     g.add_argument("--records", help="calibration records (SQLite) to mutate copies of")
+    g.add_argument("--separation", help="a simulated raw intersect's prefix (simulate --intersect PREFIX --raw)")
     a.add_argument("--procedure", help="--records: a procedure to store into the mutated records")
     a.add_argument("--runs", type=int, default=200)
     a.add_argument("--seed", type=int, default=1)
     args = a.parse_args()
+    if args.separation:
+        counts, bad, done = run_separation(args, random.Random(args.seed))
+        for b in bad:
+            print("BAD:", b)
+        print(f"{done} separation and track mutations: {counts['refused']} refused, {counts['answered']} answered, "
+              f"{len(bad)} bad")
+        return 1 if bad else 0
     if args.records:
         counts, bad, done = run_records(args, random.Random(args.seed))
         for b in bad:

@@ -29,6 +29,15 @@ else
   cat report2.txt
   ko "an intersect mutation crashed, answered wrong or left a partial output"
 fi
+# The separation and track --ranging-out on a raw intersect's files: a cell of a stations file or
+# a tracking log, a tie-on's number, --md-b; exit 0 or one line, and what track wrote reads back.
+"$bin" simulate --intersect r --seed 7 --length 1100 --gap 9 --raw > /dev/null
+if /usr/bin/python3 "$here/../../scripts/mutations.py" --bin "$bin" --separation r --runs "$count" --seed 46 > report4.txt; then
+  ok "$(tail -n 1 report4.txt)"
+else
+  cat report4.txt
+  ko "a separation or track mutation crashed, refused in more than a line, or wrote what its reader refuses"
+fi
 # The records: bytes of the file overwritten; list, diff, export and a store each exit 0 or
 # refuse in one line, a refusal leaves the file as it was, a reader never writes.
 for i in 1 2 3; do
