@@ -9,7 +9,9 @@
 #include "commands.hpp"
 #include "format.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/io/as_built_csv.hpp"
 #include "hddcal/io/bore_stations_csv.hpp"
+#include "hddcal/io/csv_field.hpp"
 #include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/navigation/borepath/separation.hpp"
@@ -25,43 +27,87 @@ struct SeparationArgs {
   SiteArgs site;
   SeparationOptions o;
   std::vector<double> levels;
+  std::vector<std::string> as_built;      ///< NAME=FILE
+  std::optional<double> as_built_sigma;   ///< m, for files without σ columns
+};
+
+/// One offset's rows, named.
+struct OffsetRows {
+  std::string name;
+  bool line = false;  ///< an as-built line (its md along the line, m)
+  std::vector<SeparationRow> rows;
 };
 
 int run_separation(SeparationArgs x) {
   if (!x.levels.empty()) x.o.stop_below = x.levels[0], x.o.caution_below = x.levels[1];
   x.o.validate();
-  check_outputs({x.ref, x.off, x.model, x.model_offset, x.reference}, {x.output});
+  if (x.off.empty() && x.as_built.empty())
+    throw ArgumentError("give the offset: its stations (with --tie-on-offset), or --as-built NAME=FILE, or both");
+  if (x.off.empty() != x.tie_offset.empty())
+    throw ArgumentError(x.off.empty() ? "--tie-on-offset: only with the offset's stations"
+                                      : "--tie-on-offset: the offset well's tie-on is required with its stations");
+  std::vector<std::pair<std::string, std::string>> lines;  // name, file
+  for (const auto& nf : x.as_built) {
+    const auto eq = nf.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == nf.size())
+      throw ArgumentError(fmt::format("--as-built: NAME=FILE, not '{}'", excerpt(nf)));
+    lines.emplace_back(nf.substr(0, eq), nf.substr(eq + 1));
+  }
+  std::vector<std::string> inputs{x.ref, x.off, x.model, x.model_offset, x.reference};
+  for (const auto& [name, file] : lines) inputs.push_back(file);
+  check_outputs(inputs, {x.output});
   const SiteReference ref = required_site_reference(x.reference, x.site);
   StationUnits ur, uo;
   set_current_input(x.ref);
   const std::vector<BoreStation> rs = read_bore_stations(x.ref, ref, &ur);
-  set_current_input(x.off);
-  const std::vector<BoreStation> os = read_bore_stations(x.off, ref, &uo);
   const ErrorModel mr = x.model.empty() ? builtin_rev5_model() : read_error_model(x.model);
-  const ErrorModel mo = x.model_offset.empty() ? mr : read_error_model(x.model_offset);
-  std::optional<double> kick;
-  if (x.kick_off) kick = *x.kick_off * ur.depth_to_m;
-  WellSeparation w = separate_wells(rs, mr, tie_on_from(x.tie, ur, "--tie-on"), os, mo, tie_on_from(x.tie_offset, uo, "--tie-on-offset"),
-                                    ref, kick, x.o);
-  // md in the wells' depth unit (the reference's), named in md_unit (docs/anticollision.md).
+  const TieOn tie = tie_on_from(x.tie, ur, "--tie-on");
+  std::vector<OffsetRows> offsets;
+  if (!x.off.empty()) {
+    set_current_input(x.off);
+    const std::vector<BoreStation> os = read_bore_stations(x.off, ref, &uo);
+    const ErrorModel mo = x.model_offset.empty() ? mr : read_error_model(x.model_offset);
+    std::optional<double> kick;
+    if (x.kick_off) kick = *x.kick_off * ur.depth_to_m;
+    WellSeparation w = separate_wells(rs, mr, tie, os, mo, tie_on_from(x.tie_offset, uo, "--tie-on-offset"), ref, kick, x.o);
+    offsets.push_back({std::filesystem::path(x.off).stem().string(), false, std::move(w.rows)});
+  }
+  for (const auto& [name, file] : lines) {
+    set_current_input(file);
+    AsBuiltLine line = read_as_built(file, x.as_built_sigma);
+    line.name = name;
+    offsets.push_back({name, true, separate_from_line(rs, mr, tie, ref, line, x.o)});
+  }
+  // md in the wells' depth unit (the reference's), named in md_unit (docs/anticollision.md); an
+  // as-built line's md is its length along the line (m).
   const char* unit = ref.feet ? "ft" : "m";
   const double to_unit = 1.0 / ref.depth_to_m();
-  const std::vector<SeparationRow>& rows = w.rows;
-  std::string csv = "kind,md,md_unit,offset_md,distance_m,clearance_m,sigma_s_m,separation_factor,level,highside_deg,"
-                    "offset_direction\n";
-  for (const SeparationRow& r : rows)
-    csv += fmt::format("{},{:.4f},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{:.1f},{}\n",
-                       r.kind == SeparationRow::Kind::Station ? "station" : "minimum", r.md_m * to_unit, unit,
-                       r.offset_md_m * to_unit, r.distance_m, r.clearance_m, r.sigma_s_m, r.separation_factor,
-                       to_string(r.level), r.highside_deg, r.direction);
+  std::string csv = "offset,kind,md,md_unit,offset_md,offset_md_unit,distance_m,clearance_m,sigma_s_m,separation_factor,level,"
+                    "highside_deg,offset_direction\n";
+  for (const OffsetRows& o : offsets)
+    for (const SeparationRow& r : o.rows)
+      csv += fmt::format("{},{},{:.4f},{},{:.4f},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{:.1f},{}\n", csv_field(o.name),
+                         r.kind == SeparationRow::Kind::Station ? "station" : "minimum", r.md_m * to_unit, unit,
+                         r.offset_md_m * (o.line ? 1.0 : to_unit), o.line ? "m" : unit, r.distance_m, r.clearance_m,
+                         r.sigma_s_m, r.separation_factor, to_string(r.level), r.highside_deg, r.direction);
   write_outputs({{x.output, csv}});
-  const auto worst = std::min_element(rows.begin(), rows.end(), [](const SeparationRow& a, const SeparationRow& b) {
-    return a.separation_factor < b.separation_factor;
-  });
-  fmt::print("least separation factor {:.3f} ({}) at md {:.2f} {} (the offset's md {:.2f} {}, {:.2f} m apart, clearance "
-             "{:.2f} m, {}, σ_S {:.3f} m)\n",
-             worst->separation_factor, to_string(worst->level), worst->md_m * to_unit, unit, worst->offset_md_m * to_unit,
-             unit, worst->distance_m, worst->clearance_m, worst->direction, worst->sigma_s_m);
+  // Per offset its least SF, then the least of all where there are several.
+  const SeparationRow* least = nullptr;
+  std::string least_name;
+  for (const OffsetRows& o : offsets) {
+    const auto worst = std::min_element(o.rows.begin(), o.rows.end(), [](const SeparationRow& a, const SeparationRow& b) {
+      return a.separation_factor < b.separation_factor;
+    });
+    fmt::print("{}least separation factor {:.3f} ({}) at md {:.2f} {} (the offset's md {:.2f} {}, {:.2f} m apart, clearance "
+               "{:.2f} m, {}, σ_S {:.3f} m)\n",
+               offsets.size() > 1 ? o.name + ": " : "", worst->separation_factor, to_string(worst->level),
+               worst->md_m * to_unit, unit, worst->offset_md_m * (o.line ? 1.0 : to_unit), o.line ? "m" : unit,
+               worst->distance_m, worst->clearance_m, worst->direction, worst->sigma_s_m);
+    if (!least || worst->separation_factor < least->separation_factor) least = &*worst, least_name = o.name;
+  }
+  if (offsets.size() > 1)
+    fmt::print("least of all: {:.3f} ({}) against {} at md {:.2f} {}\n", least->separation_factor, to_string(least->level),
+               least_name, least->md_m * to_unit, unit);
   return kExitOk;
 }
 
@@ -70,13 +116,20 @@ int run_separation(SeparationArgs x) {
 Action add_separation(CLI::App& app) {
   auto a = std::make_shared<SeparationArgs>();
   app.add_option("reference-stations", a->ref, "the reference well's stations (the bore drilled), as path takes them")->required();
-  app.add_option("offset-stations", a->off, "the offset well's stations (the existing line)")->required();
+  app.add_option("offset-stations", a->off, "the offset well's stations (the existing line), with --tie-on-offset");
+  app.add_option("--as-built", a->as_built,
+                 "an as-built line as NAME=FILE (AS_BUILT.csv: north_m, east_m, tvd_m and sigma_m, or sigma_north_m, "
+                 "sigma_east_m, sigma_tvd_m; docs/anticollision.md); repeatable")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--as-built-sigma", a->as_built_sigma, "the σ per axis (m) of an as-built line without σ columns")
+      ->check(positive());
   app.add_option("--model", a->model, "error model (OWSG CSV); default: the ISCWSA MWD Rev5 model built in");
   app.add_option("--model-offset", a->model_offset, "the offset well's error model (default: --model)");
   app.add_option("--reference", a->reference, "site reference data (JSON); or --site and --date");
   add_site_options(app, a->site, false);
   app.add_option("--tie-on", a->tie, "the reference well's tie-on: MD,INC,AZ,NORTH,EAST,TVD")->delimiter(',')->expected(6)->required();
-  app.add_option("--tie-on-offset", a->tie_offset, "the offset well's tie-on in the same frame")->delimiter(',')->expected(6)->required();
+  app.add_option("--tie-on-offset", a->tie_offset, "the offset well's tie-on in the same frame")->delimiter(',')->expected(6);
   app.add_option("--kick-off", a->kick_off,
                  "the offset is a sidetrack of the reference from this md (its depth units): both wells' uncertainty "
                  "zero there, rows from there on");

@@ -2,6 +2,7 @@
 // checks that none is missing.
 #pragma once
 
+#include "hddcal/core/as_built_line.hpp"
 #include "hddcal/core/bha.hpp"
 #include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/calibration.hpp"
@@ -19,6 +20,7 @@
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/core/sensor_model.hpp"
 #include "hddcal/core/statistics.hpp"
+#include "hddcal/io/as_built_csv.hpp"
 #include "hddcal/io/atomic_output.hpp"
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/calibration_json.hpp"

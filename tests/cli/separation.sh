@@ -56,4 +56,25 @@ if "$bin" separation Referencewell.csv 10well.csv "${common[@]}" --tie-on "$(tie
 check "one line naming the kick-off" test "$(wc -l < err.txt)" = 1
 check "it says why" grep -q "kick-off md 5000 m lies outside" err.txt
 check "no output" test ! -e none.csv
+# An as-built line beside a well: well 04 surveyed as points (its stations' N, E, TVD, σ 0.5 m)
+# with the stations' offset in one run: rows named by offset, the least of each and of all.
+grep "^04 - well," "$set_dir/wells.csv" | awk -F, 'BEGIN { print "north_m,east_m,tvd_m" } { print $5","$6","$7 }' > line04.csv
+"$bin" separation Referencewell.csv 04well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \
+  --tie-on-offset "$(tie '04 - well')" --as-built main=line04.csv --as-built-sigma 0.5 -o sepl.csv > outl.txt
+check "two offsets: each one's least" test "$(grep -c '^04well: least separation factor\|^main: least separation factor' outl.txt)" = 2
+check "and the least of all" grep -q "^least of all: " outl.txt
+/usr/bin/python3 - sepl.csv <<'PY' && ok "the as-built line's distances those of the well's arcs (25 cm: chords for 30 m arcs)" || ko "as-built"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+well = {float(r["md"]): r for r in rows if r["offset"] == "04well" and r["kind"] == "station"}
+line = {float(r["md"]): r for r in rows if r["offset"] == "main" and r["kind"] == "station"}
+assert well.keys() == line.keys() and len(line) == 100
+assert all(r["offset_md_unit"] == "m" for r in line.values())
+assert max(abs(float(well[m]["distance_m"]) - float(line[m]["distance_m"])) for m in well) < 0.25
+PY
+set +e; "$bin" separation Referencewell.csv "${common[@]}" --tie-on "$(tie 'Reference well')" --as-built main=line04.csv \
+  -o never.csv > /dev/null 2> err.txt; rc=$?; set -e
+check "an as-built line without σ: refused in one line" test "$rc" = 2 -a "$(wc -l < err.txt)" = 1
+check "asking for one" grep -q "no σ: give a sigma_m column" err.txt
+check "no output" test ! -e never.csv
 finish

@@ -179,4 +179,12 @@ WellSeparation separate_wells(const std::vector<BoreStation>& reference, const E
   return out;
 }
 
+std::vector<SeparationRow> separate_from_line(const std::vector<BoreStation>& reference, const ErrorModel& model,
+                                              const TieOn& tie_on, const SiteReference& site, const AsBuiltLine& line,
+                                              const SeparationOptions& options) {
+  options.validate();
+  const BorePath r = well_path(reference, model, site, tie_on);
+  return separation(well_arcs(reference, r, tie_on), polyline_arcs(line), options);
+}
+
 }  // namespace hddcal

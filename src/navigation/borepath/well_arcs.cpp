@@ -37,6 +37,37 @@ WellArcs well_arcs(const std::vector<BoreStation>& stations, const BorePath& pat
   return w;
 }
 
+WellArcs polyline_arcs(const AsBuiltLine& line) {
+  const auto& v = line.points_N;
+  if (v.size() < 2 || line.sigma_N.size() != v.size()) throw ArgumentError("as-built line: two points or more, a σ each");
+  const auto station = [](double md, const Eigen::Vector3d& d) {
+    return BoreStation{md, std::acos(std::clamp(d.z(), -1.0, 1.0)), wrap_2pi(std::atan2(d.y(), d.x())), ""};
+  };
+  WellArcs w;
+  double md = 0.0;
+  Eigen::Vector3d at = v.front();
+  for (std::size_t i = 0; i + 1 < v.size(); ++i) {
+    const Eigen::Vector3d d = (v[i + 1] - at).normalized();
+    const Eigen::Matrix3d C = line.sigma_N[i].cwiseAbs2().asDiagonal();
+    if (i == 0) {
+      w.stations.push_back(station(md, d)), w.position_N.push_back(at), w.covariance_N.push_back(C);
+    } else {
+      // The vertex: a turn from the last segment's direction to this one's over a tiny course.
+      BoreStation s = station(md + kVertexCourseM, d);
+      const std::vector<Eigen::Vector3d> turn = minimum_curvature({w.stations.back(), s});
+      at += turn[1];
+      w.stations.push_back(s), w.position_N.push_back(at), w.covariance_N.push_back(C);
+      md += kVertexCourseM;
+    }
+    const double length = (v[i + 1] - at).norm();
+    md += length;
+    at += length * d;
+    w.stations.push_back(station(md, d)), w.position_N.push_back(at);
+    w.covariance_N.push_back(line.sigma_N[i + 1].cwiseAbs2().asDiagonal());
+  }
+  return w;
+}
+
 WellPoint well_point(const WellArcs& w, double md) {
   const PathPoint q = point_at_md(w.stations, w.position_N, md);
   const MdBracket b = md_bracket(w.stations, q.md_m);

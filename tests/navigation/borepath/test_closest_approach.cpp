@@ -133,6 +133,35 @@ TEST(ClosestApproach, ACrossingAt83DegreesIsFoundBetweenStations) {
   EXPECT_GE(minimum->separation_factor, brute - 0.01 * std::abs(brute) - 1e-3);
 }
 
+TEST(ClosestApproach, AnAsBuiltLineIsSearchedAlongItsStraightSegments) {
+  // A gas main surveyed as three points (σ 0.3 m), bending at (50, 0, 12.5): its first segment
+  // crosses under the bore (level at TVD 10, heading north from the origin) at right angles,
+  // 2.5 m below at md 50; its second runs off north-east. Closed form at the crossing; the least
+  // SF never above a brute force along both.
+  TieOn ref;
+  ref.station = {0.0, deg2rad(90.0), 0.0, "0"};
+  ref.position_N = Eigen::Vector3d(0.0, 0.0, 10.0);
+  const auto rs = bore(120, 9.6, [](double) { return std::pair(90.0, 0.0); });
+  AsBuiltLine line;
+  line.points_N = {{50.0, -40.0, 12.5}, {50.0, 0.0, 12.5}, {90.0, 40.0, 12.5}};
+  line.sigma_N.assign(3, Eigen::Vector3d::Constant(0.3));
+  const WellArcs R = arcs_of(rs, ref), L = polyline_arcs(line);
+  EXPECT_NEAR(L.stations.back().md_m, 40.0 + std::hypot(40.0, 40.0), 1e-5);  // md: the length along the line (µm at a vertex)
+  EXPECT_NEAR((L.position_N.back() - line.points_N.back()).norm(), 0.0, 1e-5);
+  const SeparationOptions o;
+  const auto rows = separation(R, L, o);
+  const auto least = std::min_element(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+    return a.separation_factor < b.separation_factor;
+  });
+  EXPECT_NEAR(least->md_m, 50.0, 0.5);
+  EXPECT_NEAR(least->distance_m, 2.5, 0.01);
+  EXPECT_NEAR(least->offset_md_m, 40.0, 0.5);  // at the bend, 40 m along the line
+  EXPECT_EQ(least->direction, "below");
+  const double brute = brute_least_sf(R, L, o);
+  EXPECT_LE(least->separation_factor, brute + 1e-9);
+  EXPECT_GE(least->separation_factor, brute - 0.01 * std::abs(brute) - 1e-3);
+}
+
 /// A random HDD bore: entry 8–16° down, bends of up to 6°/30 m, a station every 9.6 m.
 std::vector<BoreStation> random_bore(std::mt19937& g, double length, double inc0, double az0) {
   std::uniform_real_distribution<double> turn(-0.6, 0.6);

@@ -96,4 +96,11 @@ WellSeparation separate_wells(const std::vector<BoreStation>& reference, const E
                               const ErrorModel& offset_model, const TieOn& offset_tie_on, const SiteReference& site,
                               std::optional<double> kick_off_md_m, const SeparationOptions& options);
 
+/// The reference well, from its stations under its model from its tie-on, against an as-built
+/// line (its straight segments, each point's σ; polyline_arcs): the rows as separation's, the
+/// offset's md the length along the line from its first point (m).
+std::vector<SeparationRow> separate_from_line(const std::vector<BoreStation>& reference, const ErrorModel& model,
+                                              const TieOn& tie_on, const SiteReference& site, const AsBuiltLine& line,
+                                              const SeparationOptions& options);
+
 }  // namespace hddcal

@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "hddcal/core/as_built_line.hpp"
 #include "hddcal/core/error_model.hpp"
 #include "hddcal/navigation/borepath/path_pipeline.hpp"
 
@@ -25,6 +26,12 @@ struct WellArcs {
 /// fused positions and covariances: `fused` picks the fused where the path has them).
 WellArcs well_arcs(const std::vector<BoreStation>& stations, const BorePath& path, const std::optional<TieOn>& tie_on,
                    bool fused = false);
+
+/// An as-built line as arcs: its straight segments, md the length along the line from its first
+/// point; each vertex a turn over a course of kVertexCourseM (its points' covariances the
+/// vertex's σ² per axis).
+inline constexpr double kVertexCourseM = 1e-6;
+WellArcs polyline_arcs(const AsBuiltLine& line);
 
 /// The point of a well at an md: on its course's arc, the covariance linear in md between the
 /// course's ends.
