@@ -38,6 +38,45 @@ struct OffsetRows {
   std::vector<SeparationRow> rows;
 };
 
+/// SEPARATION.csv of every offset's rows: md in the wells' depth unit (the reference's), named in
+/// md_unit (docs/anticollision.md); an as-built line's md its length along the line (m).
+std::string separation_csv(const std::vector<OffsetRows>& offsets, const SiteReference& ref) {
+  const char* unit = ref.feet ? "ft" : "m";
+  const double to_unit = 1.0 / ref.depth_to_m();
+  std::string csv = "offset,kind,md,md_unit,offset_md,offset_md_unit,distance_m,clearance_m,sigma_s_m,separation_factor,level,"
+                    "highside_deg,offset_direction\n";
+  for (const OffsetRows& o : offsets)
+    for (const SeparationRow& r : o.rows)
+      csv += fmt::format("{},{},{:.4f},{},{:.4f},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{:.1f},{}\n", csv_field(o.name),
+                         r.kind == SeparationRow::Kind::Station ? "station" : "minimum", r.md_m * to_unit, unit,
+                         r.offset_md_m * (o.line ? 1.0 : to_unit), o.line ? "m" : unit, r.distance_m, r.clearance_m,
+                         r.sigma_s_m, r.separation_factor, to_string(r.level), r.highside_deg, r.direction);
+  return csv;
+}
+
+/// Per offset its least SF with its level, md, distance, clearance and direction; then the least
+/// of all where there are several.
+void print_least(const std::vector<OffsetRows>& offsets, const SiteReference& ref) {
+  const char* unit = ref.feet ? "ft" : "m";
+  const double to_unit = 1.0 / ref.depth_to_m();
+  const SeparationRow* least = nullptr;
+  std::string least_name;
+  for (const OffsetRows& o : offsets) {
+    const auto worst = std::min_element(o.rows.begin(), o.rows.end(), [](const SeparationRow& a, const SeparationRow& b) {
+      return a.separation_factor < b.separation_factor;
+    });
+    fmt::print("{}least separation factor {:.3f} ({}) at md {:.2f} {} (the offset's md {:.2f} {}, {:.2f} m apart, clearance "
+               "{:.2f} m, {}, σ_S {:.3f} m)\n",
+               offsets.size() > 1 ? o.name + ": " : "", worst->separation_factor, to_string(worst->level),
+               worst->md_m * to_unit, unit, worst->offset_md_m * (o.line ? 1.0 : to_unit), o.line ? "m" : unit,
+               worst->distance_m, worst->clearance_m, worst->direction, worst->sigma_s_m);
+    if (!least || worst->separation_factor < least->separation_factor) least = &*worst, least_name = o.name;
+  }
+  if (offsets.size() > 1)
+    fmt::print("least of all: {:.3f} ({}) against {} at md {:.2f} {}\n", least->separation_factor, to_string(least->level),
+               least_name, least->md_m * to_unit, unit);
+}
+
 int run_separation(SeparationArgs x) {
   if (!x.levels.empty()) x.o.stop_below = x.levels[0], x.o.caution_below = x.levels[1];
   x.o.validate();
@@ -78,36 +117,8 @@ int run_separation(SeparationArgs x) {
     line.name = name;
     offsets.push_back({name, true, separate_from_line(rs, mr, tie, ref, line, x.o)});
   }
-  // md in the wells' depth unit (the reference's), named in md_unit (docs/anticollision.md); an
-  // as-built line's md is its length along the line (m).
-  const char* unit = ref.feet ? "ft" : "m";
-  const double to_unit = 1.0 / ref.depth_to_m();
-  std::string csv = "offset,kind,md,md_unit,offset_md,offset_md_unit,distance_m,clearance_m,sigma_s_m,separation_factor,level,"
-                    "highside_deg,offset_direction\n";
-  for (const OffsetRows& o : offsets)
-    for (const SeparationRow& r : o.rows)
-      csv += fmt::format("{},{},{:.4f},{},{:.4f},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{:.1f},{}\n", csv_field(o.name),
-                         r.kind == SeparationRow::Kind::Station ? "station" : "minimum", r.md_m * to_unit, unit,
-                         r.offset_md_m * (o.line ? 1.0 : to_unit), o.line ? "m" : unit, r.distance_m, r.clearance_m,
-                         r.sigma_s_m, r.separation_factor, to_string(r.level), r.highside_deg, r.direction);
-  write_outputs({{x.output, csv}});
-  // Per offset its least SF, then the least of all where there are several.
-  const SeparationRow* least = nullptr;
-  std::string least_name;
-  for (const OffsetRows& o : offsets) {
-    const auto worst = std::min_element(o.rows.begin(), o.rows.end(), [](const SeparationRow& a, const SeparationRow& b) {
-      return a.separation_factor < b.separation_factor;
-    });
-    fmt::print("{}least separation factor {:.3f} ({}) at md {:.2f} {} (the offset's md {:.2f} {}, {:.2f} m apart, clearance "
-               "{:.2f} m, {}, σ_S {:.3f} m)\n",
-               offsets.size() > 1 ? o.name + ": " : "", worst->separation_factor, to_string(worst->level),
-               worst->md_m * to_unit, unit, worst->offset_md_m * (o.line ? 1.0 : to_unit), o.line ? "m" : unit,
-               worst->distance_m, worst->clearance_m, worst->direction, worst->sigma_s_m);
-    if (!least || worst->separation_factor < least->separation_factor) least = &*worst, least_name = o.name;
-  }
-  if (offsets.size() > 1)
-    fmt::print("least of all: {:.3f} ({}) against {} at md {:.2f} {}\n", least->separation_factor, to_string(least->level),
-               least_name, least->md_m * to_unit, unit);
+  write_outputs({{x.output, separation_csv(offsets, ref)}});
+  print_least(offsets, ref);
   return kExitOk;
 }
 

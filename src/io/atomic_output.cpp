@@ -47,6 +47,34 @@ detail::AtomicWriteFaults& detail::atomic_write_faults() {
   return faults;
 }
 
+namespace {
+
+/// The old files kept beside their temporaries until every rename has succeeded: as hard links,
+/// or as copies where the file system has none; a file whose old content cannot be kept is not
+/// replaced (InputError). Per file whether it had one; the backups appended to `backups`.
+std::vector<bool> keep_old_files(const std::vector<std::pair<fs::path, std::string>>& files, const std::vector<fs::path>& targets,
+                                 const std::vector<fs::path>& temps, std::vector<fs::path>& backups,
+                                 const detail::AtomicWriteFaults& faults) {
+  std::vector<bool> had_old(files.size(), false);
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::error_code ec;
+    fs::path backup = temps[i];
+    backup += ".old";
+    if (!fs::exists(targets[i], ec)) continue;
+    if (faults.no_hard_links) ec = std::make_error_code(std::errc::operation_not_permitted);
+    else fs::create_hard_link(targets[i], backup, ec);
+    if (ec) {
+      ec.clear();
+      fs::copy_file(targets[i], backup, fs::copy_options::overwrite_existing, ec);
+    }
+    if (ec) throw InputError(files[i].first.string(), 0, 0, "cannot keep the old file while writing: " + ec.message());
+    backups.push_back(backup), had_old[i] = true;
+  }
+  return had_old;
+}
+
+}  // namespace
+
 void check_distinct_paths(const std::vector<fs::path>& inputs, const std::vector<fs::path>& outputs) {
   auto same = [](const fs::path& a, const fs::path& b) {
     std::error_code ec;
@@ -105,26 +133,12 @@ void write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& fil
     throw;
   }
   const detail::AtomicWriteFaults& faults = detail::atomic_write_faults();
-  // Old files kept as hard links until every rename has succeeded, then dropped; where the file
-  // system has none, as copies. A file whose old content cannot be kept is not replaced.
-  std::vector<bool> had_old(files.size(), false);
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    std::error_code ec;
-    fs::path backup = temps[i];
-    backup += ".old";
-    if (!fs::exists(targets[i], ec)) continue;
-    if (faults.no_hard_links) ec = std::make_error_code(std::errc::operation_not_permitted);
-    else fs::create_hard_link(targets[i], backup, ec);
-    if (ec) {
-      ec.clear();
-      fs::copy_file(targets[i], backup, fs::copy_options::overwrite_existing, ec);
-    }
-    if (ec) {
-      const std::string why = ec.message();
-      discard();
-      throw InputError(files[i].first.string(), 0, 0, "cannot keep the old file while writing: " + why);
-    }
-    backups.push_back(backup), had_old[i] = true;
+  std::vector<bool> had_old;
+  try {
+    had_old = keep_old_files(files, targets, temps, backups, faults);
+  } catch (...) {
+    discard();
+    throw;
   }
   for (std::size_t i = 0; i < files.size(); ++i) {
     std::error_code ec;

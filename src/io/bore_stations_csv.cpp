@@ -59,6 +59,32 @@ void check_not_radians(const std::vector<BoreStation>& st, const std::string& so
 }
 /// A survey result's inclination_deg and 90° + pitch_deg agree to its printed digits (deg).
 constexpr double kInclinationPitchTolDeg = 0.01;
+constexpr std::size_t kNoColumn = static_cast<std::size_t>(-1);
+
+/// Row `r`'s md (× `to_m`), inclination and azimuth as written (rad, the azimuth not yet turned
+/// to true), checked at their cells; a survey result's inclination against its pitch (column
+/// `c_pitch`, kNoColumn for none).
+BoreStation station_of_row(const csv::Row& r, const std::string& source, std::size_t md, std::size_t inc, std::size_t az,
+                           std::size_t c_pitch, double to_m) {
+  BoreStation s;
+  s.md_text = std::string(r.fields[md]);
+  s.md_m = csv::parse_number(r.fields[md], source, r.line, r.positions[md], "measured depth") * to_m;
+  const double i = csv::parse_number(r.fields[inc], source, r.line, r.positions[inc], "inclination");
+  if (i < 0 || i > 180) throw InputError(source, r.line, r.positions[inc], "an inclination lies in 0…180°");
+  if (c_pitch != kNoColumn) {
+    const double pitch = csv::parse_number(r.fields[c_pitch], source, r.line, r.positions[c_pitch], "pitch");
+    if (std::abs(i - (90.0 + pitch)) > kInclinationPitchTolDeg)
+      throw InputError(source, r.line, r.positions[inc],
+                       fmt::format("inclination_deg {} is not 90° + pitch_deg ({}): a survey result of the old "
+                                   "convention (90° − pitch) turns the bore upside down; survey it again",
+                                   csv::excerpt(r.fields[inc]), csv::excerpt(r.fields[c_pitch])));
+  }
+  const double a = csv::parse_number(r.fields[az], source, r.line, r.positions[az], "azimuth");
+  if (a < -360 || a > 720) throw InputError(source, r.line, r.positions[az], "an azimuth lies in 0…360°");
+  s.inclination_rad = deg2rad(i);
+  s.azimuth_rad = deg2rad(a);
+  return s;
+}
 
 }  // namespace
 
@@ -84,42 +110,26 @@ std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::s
   const double turn = survey ? reference.declination_rad : (reference.grid_azimuth ? reference.convergence_rad : 0.0);
   if (units) *units = StationUnits{to_m, turn};
   // A survey result's inclination is 90° + pitch (formats.md); an old one's 90° − pitch.
-  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
-  const std::size_t c_pitch = survey ? csv::find_column(h, {"pitch_deg"}).value_or(kNone) : kNone;
+  const std::size_t c_pitch = survey ? csv::find_column(h, {"pitch_deg"}).value_or(kNoColumn) : kNoColumn;
   // A survey result's station that failed its checks (|g|, |B|, dip against the references) is
   // not to be trusted: left out, and said (formats.md: the stations a path is made from pass).
-  const std::size_t c_failed = survey ? csv::find_column(h, {"failed_checks"}).value_or(kNone) : kNone;
+  const std::size_t c_failed = survey ? csv::find_column(h, {"failed_checks"}).value_or(kNoColumn) : kNoColumn;
   std::vector<std::string> left_out;
   std::vector<BoreStation> out;
   out.reserve(t.rows.size());
   for (const auto& r : t.rows) {
-    if (c_failed != kNone && !csv::unescape(r.fields[c_failed]).empty()) {
+    if (c_failed != kNoColumn && !csv::unescape(r.fields[c_failed]).empty()) {
       left_out.push_back(fmt::format("md {} ({})", csv::excerpt(r.fields[md]), csv::excerpt(csv::unescape(r.fields[c_failed]))));
       continue;
     }
-    BoreStation s;
-    s.md_text = std::string(r.fields[md]);
-    s.md_m = csv::parse_number(r.fields[md], source, r.line, r.positions[md], "measured depth") * to_m;
-    const double i = csv::parse_number(r.fields[inc], source, r.line, r.positions[inc], "inclination");
-    if (i < 0 || i > 180) throw InputError(source, r.line, r.positions[inc], "an inclination lies in 0…180°");
-    if (c_pitch != kNone) {
-      const double pitch = csv::parse_number(r.fields[c_pitch], source, r.line, r.positions[c_pitch], "pitch");
-      if (std::abs(i - (90.0 + pitch)) > kInclinationPitchTolDeg)
-        throw InputError(source, r.line, r.positions[inc],
-                         fmt::format("inclination_deg {} is not 90° + pitch_deg ({}): a survey result of the old "
-                                     "convention (90° − pitch) turns the bore upside down; survey it again",
-                                     csv::excerpt(r.fields[inc]), csv::excerpt(r.fields[c_pitch])));
-    }
-    const double a = csv::parse_number(r.fields[az], source, r.line, r.positions[az], "azimuth");
-    if (a < -360 || a > 720) throw InputError(source, r.line, r.positions[az], "an azimuth lies in 0…360°");
+    BoreStation s = station_of_row(r, source, md, inc, az, c_pitch, to_m);
     if (std::abs(s.md_m) > kMaxDepthM)
       throw InputError(source, r.line, r.positions[md], fmt::format("a measured depth beyond {} km", kMaxDepthM / 1000));
     if (!out.empty() && !(s.md_m > out.back().md_m))
       throw InputError(source, r.line, r.positions[md],
                        fmt::format("the measured depth must increase from station to station ({} after {})",
                                    csv::excerpt(s.md_text), csv::excerpt(out.back().md_text)));
-    s.inclination_rad = deg2rad(i);
-    double azimuth = deg2rad(a) + turn;
+    double azimuth = s.azimuth_rad + turn;
     azimuth = std::fmod(azimuth, 2 * kPi);
     if (azimuth < 0) azimuth += 2 * kPi;
     s.azimuth_rad = azimuth;
