@@ -294,6 +294,14 @@ def run_separation(args, rng):
     return counts, bad, done
 
 
+def report(bad, summary):
+    """Prints what went wrong and the summary line; the exit status: 1 where anything did."""
+    for b in bad:
+        print("BAD:", b)
+    print(f"{summary}, {len(bad)} bad")
+    return 1 if bad else 0
+
+
 def main():
     a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     a.add_argument("--bin", required=True)
@@ -306,27 +314,13 @@ def main():
     a.add_argument("--runs", type=int, default=200)
     a.add_argument("--seed", type=int, default=1)
     args = a.parse_args()
-    if args.separation:
-        counts, bad, done = run_separation(args, random.Random(args.seed))
-        for b in bad:
-            print("BAD:", b)
-        print(f"{done} separation and track mutations: {counts['refused']} refused, {counts['answered']} answered, "
-              f"{len(bad)} bad")
-        return 1 if bad else 0
-    if args.records:
-        counts, bad, done = run_records(args, random.Random(args.seed))
-        for b in bad:
-            print("BAD:", b)
-        print(f"{done} records mutations: {counts['refused']} commands refused, {counts['answered']} answered, "
-              f"{len(bad)} bad")
-        return 1 if bad else 0
-    if args.intersect:
-        counts, bad, done = run_intersect(args, random.Random(args.seed))
-        for b in bad:
-            print("BAD:", b)
-        print(f"{done} intersect mutations: {counts['refused']} refused, {counts['answered']} answered within 5σ, "
-              f"{len(bad)} bad")
-        return 1 if bad else 0
+    runs = {"separation": (run_separation, "separation and track mutations", "refused", "answered"),
+            "records": (run_records, "records mutations", "commands refused", "answered"),
+            "intersect": (run_intersect, "intersect mutations", "refused", "answered within 5σ")}
+    for mode, (run, label, refused, answered) in runs.items():
+        if getattr(args, mode):
+            counts, bad, done = run(args, random.Random(args.seed))
+            return report(bad, f"{done} {label}: {counts['refused']} {refused}, {counts['answered']} {answered}")
     job = json.load(open(os.path.join(args.job, "job.json")))
     truth = json.load(open(os.path.join(args.job, "truth.json")))
     rng = random.Random(args.seed)
@@ -358,10 +352,7 @@ def main():
             bad.append(f"{what}: exit {p.returncode}: {p.stderr.strip()[:200]}")
         os.remove(name)
         print(f"{what}: exit {p.returncode} {p.stderr.strip()[:160]}")
-    for b in bad:
-        print("BAD:", b)
-    print(f"{done} mutations: {counts['refused']} refused, {counts['answered']} answered within 5σ, {len(bad)} bad")
-    return 1 if bad else 0
+    return report(bad, f"{done} mutations: {counts['refused']} refused, {counts['answered']} answered within 5σ")
 
 
 if __name__ == "__main__":
