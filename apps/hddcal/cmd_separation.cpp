@@ -12,6 +12,9 @@
 #include "hddcal/io/as_built_csv.hpp"
 #include "hddcal/io/bore_stations_csv.hpp"
 #include "hddcal/io/csv_field.hpp"
+#include "hddcal/io/path_csv.hpp"
+#include "hddcal/navigation/borepath/path_pipeline.hpp"
+#include "hddcal/navigation/borepath/well_arcs.hpp"
 #include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/navigation/borepath/separation.hpp"
@@ -28,6 +31,7 @@ struct SeparationArgs {
   SeparationOptions o;
   std::vector<double> levels;
   std::vector<std::string> as_built;      ///< NAME=FILE
+  std::vector<std::string> paths;         ///< NAME=PATH.csv: a path hddcal wrote
   std::optional<double> as_built_sigma;   ///< m, for files without σ columns
 };
 
@@ -37,6 +41,18 @@ struct OffsetRows {
   bool line = false;  ///< an as-built line (its md along the line, m)
   std::vector<SeparationRow> rows;
 };
+
+/// NAME=FILE options as (name, file) pairs; ArgumentError for another form.
+std::vector<std::pair<std::string, std::string>> named_files(const std::vector<std::string>& given, const char* option) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& nf : given) {
+    const auto eq = nf.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == nf.size())
+      throw ArgumentError(fmt::format("{}: NAME=FILE, not '{}'", option, excerpt(nf)));
+    out.emplace_back(nf.substr(0, eq), nf.substr(eq + 1));
+  }
+  return out;
+}
 
 /// SEPARATION.csv of every offset's rows: md in the wells' depth unit (the reference's), named in
 /// md_unit (docs/anticollision.md); an as-built line's md its length along the line (m).
@@ -80,20 +96,17 @@ void print_least(const std::vector<OffsetRows>& offsets, const SiteReference& re
 int run_separation(SeparationArgs x) {
   if (!x.levels.empty()) x.o.stop_below = x.levels[0], x.o.caution_below = x.levels[1];
   x.o.validate();
-  if (x.off.empty() && x.as_built.empty())
-    throw ArgumentError("give the offset: its stations (with --tie-on-offset), or --as-built NAME=FILE, or both");
+  if (x.off.empty() && x.as_built.empty() && x.paths.empty())
+    throw ArgumentError("give the offset: its stations (with --tie-on-offset), --offset-path NAME=PATH.csv or --as-built "
+                        "NAME=FILE");
   if (x.off.empty() != x.tie_offset.empty())
     throw ArgumentError(x.off.empty() ? "--tie-on-offset: only with the offset's stations"
                                       : "--tie-on-offset: the offset well's tie-on is required with its stations");
-  std::vector<std::pair<std::string, std::string>> lines;  // name, file
-  for (const auto& nf : x.as_built) {
-    const auto eq = nf.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == nf.size())
-      throw ArgumentError(fmt::format("--as-built: NAME=FILE, not '{}'", excerpt(nf)));
-    lines.emplace_back(nf.substr(0, eq), nf.substr(eq + 1));
-  }
+  const std::vector<std::pair<std::string, std::string>> lines = named_files(x.as_built, "--as-built"),
+                                                           paths = named_files(x.paths, "--offset-path");
   std::vector<std::string> inputs{x.ref, x.off, x.model, x.model_offset, x.reference};
-  for (const auto& [name, file] : lines) inputs.push_back(file);
+  for (const auto& list : {lines, paths})
+    for (const auto& [name, file] : list) inputs.push_back(file);
   check_outputs(inputs, {x.output});
   const SiteReference ref = required_site_reference(x.reference, x.site);
   StationUnits ur, uo;
@@ -110,6 +123,19 @@ int run_separation(SeparationArgs x) {
     if (x.kick_off) kick = *x.kick_off * ur.depth_to_m;
     WellSeparation w = separate_wells(rs, mr, tie, os, mo, tie_on_from(x.tie_offset, uo, "--tie-on-offset"), ref, kick, x.o);
     offsets.push_back({std::filesystem::path(x.off).stem().string(), false, std::move(w.rows)});
+  }
+  if (!paths.empty()) {
+    const BorePath r = compute_bore_path(rs, mr, ref, [&] {
+      BorePathOptions po;
+      po.uncertainty = options_for(mr);
+      po.uncertainty.per_source = false;
+      po.tie_on = tie;
+      return po;
+    }());
+    for (const auto& [name, file] : paths) {
+      set_current_input(file);
+      offsets.push_back({name, false, separation(well_arcs(rs, r, tie), well_arcs(read_path_csv(file, ref.depth_to_m())), x.o)});
+    }
   }
   for (const auto& [name, file] : lines) {
     set_current_input(file);
@@ -131,6 +157,11 @@ Action add_separation(CLI::App& app) {
   app.add_option("--as-built", a->as_built,
                  "an as-built line as NAME=FILE (AS_BUILT.csv: north_m, east_m, tvd_m and sigma_m, or sigma_north_m, "
                  "sigma_east_m, sigma_tvd_m; docs/anticollision.md); repeatable")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--offset-path", a->paths,
+                 "a path hddcal wrote (PATH.csv of path, job or intersect: a fused path with its covariance) as NAME=FILE, "
+                 "its md in the reference's depth units; repeatable")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--as-built-sigma", a->as_built_sigma, "the σ per axis (m) of an as-built line without σ columns")

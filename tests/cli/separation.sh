@@ -72,6 +72,20 @@ assert well.keys() == line.keys() and len(line) == 100
 assert all(r["offset_md_unit"] == "m" for r in line.values())
 assert max(abs(float(well[m]["distance_m"]) - float(line[m]["distance_m"])) for m in well) < 0.25
 PY
+# A path hddcal wrote as the offset (PATH.csv of `path`: positions and covariances as they are, no
+# model): the same SF at every station as from the well's stations and model (to 1e-3: the file's
+# printed digits).
+"$bin" path 04well.csv --model "$data/iscwsa/mwd-rev4.example-1.model.csv" --reference "$set_dir/reference.json" \
+  --tie-on "$(tie '04 - well')" -o p04.csv > /dev/null
+"$bin" separation Referencewell.csv "${common[@]}" --tie-on "$(tie 'Reference well')" --offset-path w04=p04.csv -o sepp.csv > /dev/null
+/usr/bin/python3 - sep4.csv sepp.csv <<'PY' && ok "--offset-path: the written path's SF those of its stations'" || ko "offset path"
+import csv, sys
+a = {float(r["md"]): r for r in csv.DictReader(open(sys.argv[1])) if r["kind"] == "station"}
+b = {float(r["md"]): r for r in csv.DictReader(open(sys.argv[2])) if r["kind"] == "station"}
+assert a.keys() == b.keys() and len(a) == 100
+assert max(abs(float(a[m]["separation_factor"]) - float(b[m]["separation_factor"])) for m in a) < 1e-3
+assert all(r["offset"] == "w04" for r in b.values())
+PY
 set +e; "$bin" separation Referencewell.csv "${common[@]}" --tie-on "$(tie 'Reference well')" --as-built main=line04.csv \
   -o never.csv > /dev/null 2> err.txt; rc=$?; set -e
 check "an as-built line without σ: refused in one line" test "$rc" = 2 -a "$(wc -l < err.txt)" = 1

@@ -37,6 +37,13 @@ WellArcs well_arcs(const std::vector<BoreStation>& stations, const BorePath& pat
   return w;
 }
 
+WellArcs well_arcs(const WrittenPath& path) {
+  if (path.stations.size() < 2 || path.position_N.size() != path.stations.size() ||
+      path.covariance_N.size() != path.stations.size())
+    throw ArgumentError("well arcs: a written path of two stations or more, a position and covariance each");
+  return WellArcs{path.stations, path.position_N, path.covariance_N, 0};
+}
+
 WellArcs polyline_arcs(const AsBuiltLine& line) {
   const auto& v = line.points_N;
   if (v.size() < 2 || line.sigma_N.size() != v.size()) throw ArgumentError("as-built line: two points or more, a σ each");

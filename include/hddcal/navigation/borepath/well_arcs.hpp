@@ -10,6 +10,7 @@
 
 #include "hddcal/core/as_built_line.hpp"
 #include "hddcal/core/error_model.hpp"
+#include "hddcal/core/written_path.hpp"
 #include "hddcal/navigation/borepath/path_pipeline.hpp"
 
 namespace hddcal {
@@ -26,6 +27,10 @@ struct WellArcs {
 /// fused positions and covariances: `fused` picks the fused where the path has them).
 WellArcs well_arcs(const std::vector<BoreStation>& stations, const BorePath& path, const std::optional<TieOn>& tie_on,
                    bool fused = false);
+
+/// A path as hddcal wrote it (PATH.csv read back): its stations' arcs through its positions as
+/// written (a fused path's, conditioned on its fixes), its covariances as written.
+WellArcs well_arcs(const WrittenPath& path);
 
 /// An as-built line as arcs: its straight segments, md the length along the line from its first
 /// point; each vertex a turn over a course of kVertexCourseM (its points' covariances the
