@@ -13,8 +13,6 @@
 #include "hddcal/io/bore_stations_csv.hpp"
 #include "hddcal/io/csv_field.hpp"
 #include "hddcal/io/path_csv.hpp"
-#include "hddcal/navigation/borepath/path_pipeline.hpp"
-#include "hddcal/navigation/borepath/well_arcs.hpp"
 #include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/navigation/borepath/separation.hpp"
@@ -124,18 +122,9 @@ int run_separation(SeparationArgs x) {
     WellSeparation w = separate_wells(rs, mr, tie, os, mo, tie_on_from(x.tie_offset, uo, "--tie-on-offset"), ref, kick, x.o);
     offsets.push_back({std::filesystem::path(x.off).stem().string(), false, std::move(w.rows)});
   }
-  if (!paths.empty()) {
-    const BorePath r = compute_bore_path(rs, mr, ref, [&] {
-      BorePathOptions po;
-      po.uncertainty = options_for(mr);
-      po.uncertainty.per_source = false;
-      po.tie_on = tie;
-      return po;
-    }());
-    for (const auto& [name, file] : paths) {
-      set_current_input(file);
-      offsets.push_back({name, false, separation(well_arcs(rs, r, tie), well_arcs(read_path_csv(file, ref.depth_to_m())), x.o)});
-    }
+  for (const auto& [name, file] : paths) {
+    set_current_input(file);
+    offsets.push_back({name, false, separate_from_path(rs, mr, tie, ref, read_path_csv(file, ref.depth_to_m()), x.o)});
   }
   for (const auto& [name, file] : lines) {
     set_current_input(file);

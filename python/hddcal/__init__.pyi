@@ -289,6 +289,9 @@ def separation(
     surface_margin_m: float = 0.3,
     sigma_pa_m: float = 0.5,
     levels: Optional[Sequence[float]] = None,
+    offset_paths: dict[str, PathLike] = {},
+    as_built: dict[str, PathLike] = {},
+    as_built_sigma_m: Optional[float] = None,
 ) -> dict[str, Any]:
     """ISCWSA's separation factor at every reference station and each local minimum between
     them (docs/anticollision.md): kind, md_m, offset_md_m, distance_m, clearance_m, sigma_s_m,

@@ -1,6 +1,8 @@
 // Python bindings: the bore path with its ellipses, conditioned on coil fixes; two bores meeting.
 #include "convert.hpp"
 #include "hddcal/navigation/borepath/separation.hpp"
+#include "hddcal/io/as_built_csv.hpp"
+#include "hddcal/io/path_csv.hpp"
 #include "hddcal/io/atomic_output.hpp"
 #include "hddcal/navigation/borepath/intersect.hpp"
 #include "hddcal/simulation/intersect_simulation.hpp"
@@ -156,7 +158,8 @@ py::dict separation_dict(const py::object& reference_stations, const py::object&
                          const py::object& reference, const py::object& model_offset, const std::vector<double>& tie_on,
                          const std::vector<double>& tie_on_offset, const std::optional<double>& kick_off, double radius_m,
                          double radius_offset_m, double k, double surface_margin_m, double sigma_pa_m,
-                         const std::optional<std::vector<double>>& levels) {
+                         const std::optional<std::vector<double>>& levels, const py::dict& offset_paths,
+                         const py::dict& as_built, const std::optional<double>& as_built_sigma_m) {
   const TwoWells t = two_wells_of(reference_stations, offset_stations, model, reference, model_offset, "reference_stations",
                                   "offset_stations");
   const SiteReference& ref = t.ref;
@@ -172,21 +175,36 @@ py::dict separation_dict(const py::object& reference_stations, const py::object&
   }
   std::optional<double> kick;
   if (kick_off) kick = *kick_off * ur.depth_to_m;
-  WellSeparation w;
+  // The offsets: the offset well's stations (where given), each written path, each as-built line.
+  std::vector<std::pair<std::string, std::vector<SeparationRow>>> rows;
+  std::vector<std::pair<std::string, WrittenPath>> written;
+  for (const auto& [name, file] : offset_paths)
+    written.emplace_back(name.cast<std::string>(), read_path_csv(path_of(py::reinterpret_borrow<py::object>(file)), ref.depth_to_m()));
+  std::vector<AsBuiltLine> lines;
+  for (const auto& [name, file] : as_built) {
+    lines.push_back(read_as_built(path_of(py::reinterpret_borrow<py::object>(file)), as_built_sigma_m));
+    lines.back().name = name.cast<std::string>();
+  }
   {
     py::gil_scoped_release nogil;
-    w = separate_wells(r, mr, tie_on_from(tie_on, ur, "tie_on"), o, mo, tie_on_from(tie_on_offset, uo, "tie_on_offset"), ref,
-                       kick, so);
+    const TieOn tie = tie_on_from(tie_on, ur, "tie_on");
+    if (!o.empty())
+      rows.emplace_back("offset", separate_wells(r, mr, tie, o, mo, tie_on_from(tie_on_offset, uo, "tie_on_offset"), ref, kick, so).rows);
+    for (const auto& [name, p] : written) rows.emplace_back(name, separate_from_path(r, mr, tie, ref, p, so));
+    for (const auto& l : lines) rows.emplace_back(l.name, separate_from_line(r, mr, tie, ref, l, so));
   }
   std::vector<double> md, off, dist, clear, sig, sf, clock;
-  std::vector<std::string> kind, level, direction;
-  for (const SeparationRow& x : w.rows) {
-    md.push_back(x.md_m), off.push_back(x.offset_md_m), dist.push_back(x.distance_m), clear.push_back(x.clearance_m);
-    sig.push_back(x.sigma_s_m), sf.push_back(x.separation_factor), clock.push_back(x.highside_deg);
-    kind.push_back(x.kind == SeparationRow::Kind::Station ? "station" : "minimum");
-    level.push_back(to_string(x.level)), direction.push_back(x.direction);
-  }
+  std::vector<std::string> kind, level, direction, offset;
+  for (const auto& [name, list] : rows)
+    for (const SeparationRow& x : list) {
+      offset.push_back(name);
+      md.push_back(x.md_m), off.push_back(x.offset_md_m), dist.push_back(x.distance_m), clear.push_back(x.clearance_m);
+      sig.push_back(x.sigma_s_m), sf.push_back(x.separation_factor), clock.push_back(x.highside_deg);
+      kind.push_back(x.kind == SeparationRow::Kind::Station ? "station" : "minimum");
+      level.push_back(to_string(x.level)), direction.push_back(x.direction);
+    }
   py::dict d;
+  d["offset"] = offset;
   d["kind"] = kind, d["md_m"] = to_array(md), d["offset_md_m"] = to_array(off), d["distance_m"] = to_array(dist);
   d["clearance_m"] = to_array(clear), d["sigma_s_m"] = to_array(sig), d["separation_factor"] = to_array(sf);
   d["level"] = level, d["highside_deg"] = to_array(clock), d["offset_direction"] = direction;
@@ -201,7 +219,8 @@ void bind_intersect(py::module_& m) {
         py::arg("tie_on_offset"), py::arg("kick_off") = py::none(), py::arg("radius_m") = 0.0,
         py::arg("radius_offset_m") = 0.0, py::arg("k") = SeparationOptions{}.k,
         py::arg("surface_margin_m") = SeparationOptions{}.surface_margin_m, py::arg("sigma_pa_m") = SeparationOptions{}.sigma_pa_m,
-        py::arg("levels") = py::none(),
+        py::arg("levels") = py::none(), py::arg("offset_paths") = py::dict(), py::arg("as_built") = py::dict(),
+        py::arg("as_built_sigma_m") = py::none(),
         R"doc(ISCWSA's separation factor of a well against another at every reference station, the same
 call as `hddcal separation` (docs/intersect.md): stations as path() takes them, each well's
 tie-on (MD, INC, AZ, NORTH, EAST, TVD) in one frame, model (model_offset) the OWSG error models
@@ -209,7 +228,9 @@ tie-on (MD, INC, AZ, NORTH, EAST, TVD) in one frame, model (model_offset) the OW
 of it. Returns, per reference station and per local minimum of the SF between them (kind
 "station" or "minimum"), md_m, offset_md_m, distance_m, clearance_m, sigma_s_m,
 separation_factor, level ("stop", "caution", "clear": levels=(stop, caution) the SF below which each
-applies, default (1.0, 1.5)), highside_deg and offset_direction.)doc");
+applies, default (1.0, 1.5)), highside_deg and offset_direction, and per row its offset's name
+("offset" for offset_stations). offset_paths {name: PATH.csv} adds paths hddcal wrote (fused
+ones too), as_built {name: AS_BUILT.csv} as-built lines (as_built_sigma_m for a file without σ).)doc");
 
   m.def("intersect", &intersect_dict,
         py::arg("stations_a"), py::arg("stations_b"), py::arg("model") = py::none(), py::arg("reference") = py::none(),

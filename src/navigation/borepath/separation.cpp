@@ -187,4 +187,12 @@ std::vector<SeparationRow> separate_from_line(const std::vector<BoreStation>& re
   return separation(well_arcs(reference, r, tie_on), polyline_arcs(line), options);
 }
 
+std::vector<SeparationRow> separate_from_path(const std::vector<BoreStation>& reference, const ErrorModel& model,
+                                              const TieOn& tie_on, const SiteReference& site, const WrittenPath& path,
+                                              const SeparationOptions& options) {
+  options.validate();
+  const BorePath r = well_path(reference, model, site, tie_on);
+  return separation(well_arcs(reference, r, tie_on), well_arcs(path), options);
+}
+
 }  // namespace hddcal

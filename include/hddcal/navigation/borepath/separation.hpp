@@ -103,4 +103,10 @@ std::vector<SeparationRow> separate_from_line(const std::vector<BoreStation>& re
                                               const TieOn& tie_on, const SiteReference& site, const AsBuiltLine& line,
                                               const SeparationOptions& options);
 
+/// The reference well against a path hddcal wrote (PATH.csv read back: its positions and
+/// covariances as written, a fused path's included; no model).
+std::vector<SeparationRow> separate_from_path(const std::vector<BoreStation>& reference, const ErrorModel& model,
+                                              const TieOn& tie_on, const SiteReference& site, const WrittenPath& path,
+                                              const SeparationOptions& options);
+
 }  // namespace hddcal
