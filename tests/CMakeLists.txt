@@ -86,11 +86,13 @@ add_test(NAME cli_intersect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/interse
 add_test(NAME cli_separation COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/separation.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_records COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/records.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_mistakes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mistakes.sh $<TARGET_FILE:hddcal_cli>)
+add_test(NAME cli_interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_units COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/units.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_mutations COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mutations.sh $<TARGET_FILE:hddcal_cli> 16)
 add_test(NAME cli_job COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/job.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_reference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reference.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # What needs the optimized, unsanitized build (scripts/test.sh runs these in Release, every test
-# in the sanitizer build): the install, and the hostile inputs' time and memory limits. The
+# in the sanitizer build): the install, the hostile inputs' time and memory limits, and how soon
+# a job stops on SIGTERM. The
 # Python tests (python/CMakeLists.txt) carry the label too.
-set_tests_properties(install_and_consume cli_hostile_input_2 PROPERTIES LABELS optimized)
+set_tests_properties(install_and_consume cli_hostile_input_2 cli_interrupt PROPERTIES LABELS optimized)

@@ -6,7 +6,7 @@
 # given magnetic, a tie-on md in feet, every coil's moment of the wrong sign, one coil log
 # listed twice, a NUL in a file name; a coil log listing mag2 before mag1 (the same path), a
 # station that fails its checks (left out, named), no coils (said), a run into the OUT_DIR of
-# an earlier one (only this run's files).
+# an earlier one (only this run's files). A job interrupted while it calibrates: interrupt.sh.
 set -eu
 bin=$1
 source "$(dirname "$0")/lib.sh"
@@ -124,23 +124,4 @@ set +e; "$bin" track j/coil-01.tracklog.csv --calibration base/calibration.json 
 check "--md-b 1e308: refused" test "$rc" -ne 0
 check "--md-b: one line naming it" grep -q -- "--md-b" err.txt
 check "--md-b: nothing written" test ! -e r.csv -a ! -e t.csv
-# A job stops on SIGTERM within a few seconds while it calibrates (a procedure of 40,000 steps,
-# seconds of solving): exit 143, no OUT_DIR.
-"$bin" simulate -o j/big.procedure.csv --preset random --roll-steps 20000 --azimuth-steps 20000 --seed 3 > /dev/null
-edit bigcal 'j["procedure"] = "big.procedure.csv"'
-"$bin" job j/bigcal.json -o out-bigcal > /dev/null 2> err.txt & pid=$!
-# Once the procedure has been read (opened, then closed again), the job is calibrating; where the
-# open is missed under load, 2 s after the start it is calibrating all the same (the solve takes
-# seconds).
-opened=0 start=$SECONDS
-while [ $((SECONDS - start)) -lt 2 ] || [ $opened = 1 ]; do
-  if ls -l "/proc/$pid/fd" 2> /dev/null | grep -q big.procedure.csv; then opened=1; elif [ $opened = 1 ]; then break; fi
-  sleep 0.01
-done
-sleep 0.3; t0=$(date +%s.%N); kill -TERM $pid 2> /dev/null || true
-set +e; wait $pid; rc=$?; set -e
-t1=$(date +%s.%N)
-check "interrupted while calibrating: exit 143 (was $rc)" test "$rc" -eq 143
-check "within 3 s of the signal" /usr/bin/python3 -c "import sys; sys.exit(0 if $t1 - $t0 < 3 else 1)"
-check "no OUT_DIR" test ! -e out-bigcal
 finish
