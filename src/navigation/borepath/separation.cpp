@@ -83,12 +83,13 @@ std::vector<SeparationRow> separation(const WellArcs& ref, const WellArcs& off, 
   if (ref.stations.size() < 2 || off.stations.size() < 2)
     throw ArgumentError("separation: each well of two points or more (a tie-on and a station)");
   const ArcIndex offset(off);
-  // The reference sampled along every course (its first too), the stations among the samples.
+  // The reference sampled along every course (its first too), the stations among the samples:
+  // each station's row is its sample's.
   struct Sample {
     double md, sf;
-    bool station;
   };
   std::vector<Sample> samples;
+  std::vector<SeparationRow> out;
   const auto& st = ref.stations;
   for (std::size_t k = 0; k < st.size(); ++k) {
     if (k > 0) {
@@ -96,13 +97,13 @@ std::vector<SeparationRow> separation(const WellArcs& ref, const WellArcs& off, 
       const int n = std::max(1, static_cast<int>(std::ceil(length / o.sample_m)));
       for (int j = 1; j < n; ++j) {
         const double md = st[k - 1].md_m + length * j / n;
-        samples.push_back({md, row_at(ref, offset, md, o).separation_factor, false});
+        samples.push_back({md, row_at(ref, offset, md, o).separation_factor});
       }
     }
-    samples.push_back({st[k].md_m, row_at(ref, offset, st[k].md_m, o).separation_factor, k >= ref.first_station});
+    SeparationRow row = row_at(ref, offset, st[k].md_m, o);
+    samples.push_back({st[k].md_m, row.separation_factor});
+    if (k >= ref.first_station) out.push_back(std::move(row));
   }
-  std::vector<SeparationRow> out;
-  for (std::size_t k = ref.first_station; k < st.size(); ++k) out.push_back(row_at(ref, offset, st[k].md_m, o));
   // Each local minimum of the samples refined between its neighbours; a row of its own where it
   // lies between stations (beyond 1 mm of one) and below the stations' rows there.
   for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -179,20 +180,27 @@ WellSeparation separate_wells(const std::vector<BoreStation>& reference, const E
   return out;
 }
 
+namespace {
+/// The reference well from its stations (its path under its model from its tie-on) against an
+/// offset's arcs.
+std::vector<SeparationRow> against_reference(const std::vector<BoreStation>& reference, const ErrorModel& model,
+                                             const TieOn& tie_on, const SiteReference& site, const WellArcs& offset,
+                                             const SeparationOptions& options) {
+  options.validate();
+  return separation(well_arcs(reference, well_path(reference, model, site, tie_on), tie_on), offset, options);
+}
+}  // namespace
+
 std::vector<SeparationRow> separate_from_line(const std::vector<BoreStation>& reference, const ErrorModel& model,
                                               const TieOn& tie_on, const SiteReference& site, const AsBuiltLine& line,
                                               const SeparationOptions& options) {
-  options.validate();
-  const BorePath r = well_path(reference, model, site, tie_on);
-  return separation(well_arcs(reference, r, tie_on), polyline_arcs(line), options);
+  return against_reference(reference, model, tie_on, site, polyline_arcs(line), options);
 }
 
 std::vector<SeparationRow> separate_from_path(const std::vector<BoreStation>& reference, const ErrorModel& model,
                                               const TieOn& tie_on, const SiteReference& site, const WrittenPath& path,
                                               const SeparationOptions& options) {
-  options.validate();
-  const BorePath r = well_path(reference, model, site, tie_on);
-  return separation(well_arcs(reference, r, tie_on), well_arcs(path), options);
+  return against_reference(reference, model, tie_on, site, well_arcs(path), options);
 }
 
 }  // namespace hddcal

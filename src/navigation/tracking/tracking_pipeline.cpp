@@ -24,6 +24,12 @@ Eigen::Vector3d moment_of(const TrackRunOptions& o, const std::optional<Eigen::V
   throw InputError(source, line, 1, "no coil moment: give the coil moment or coil_m_n/e/d columns");
 }
 
+/// The value named `name` in a by-name list, or nullptr.
+const Eigen::Vector3d* named(const std::vector<std::pair<std::string, Eigen::Vector3d>>& list, const std::string& name) {
+  const auto it = std::find_if(list.begin(), list.end(), [&](const auto& f) { return f.first == name; });
+  return it == list.end() ? nullptr : &it->second;
+}
+
 /// The interference correction of `o` in the order of `triads` (zero for the accelerometer);
 /// empty without one.
 std::vector<Eigen::Vector3d> interference_in_order(const std::vector<Triad>& triads, const TrackRunOptions& o) {
@@ -34,11 +40,9 @@ std::vector<Eigen::Vector3d> interference_in_order(const std::vector<Triad>& tri
       out.push_back(Eigen::Vector3d::Zero());
       continue;
     }
-    const auto it = std::find_if(o.interference_H.begin(), o.interference_H.end(),
-                                 [&](const auto& f) { return f.first == t.name; });
-    if (it == o.interference_H.end())
-      throw ArgumentError(fmt::format("the interference estimate has no correction for magnetometer '{}'", t.name));
-    out.push_back(it->second);
+    const Eigen::Vector3d* c = named(o.interference_H, t.name);
+    if (!c) throw ArgumentError(fmt::format("the interference estimate has no correction for magnetometer '{}'", t.name));
+    out.push_back(*c);
   }
   return out;
 }
@@ -50,11 +54,9 @@ std::vector<Eigen::Vector3d> positions_in_order(const std::vector<Triad>& triads
   std::vector<Eigen::Vector3d> out;
   for (const auto& t : triads) {
     if (t.kind != TriadKind::Magnetometer) continue;
-    const auto it = std::find_if(o.mag_positions_by_name.begin(), o.mag_positions_by_name.end(),
-                                 [&](const auto& p) { return p.first == t.name; });
-    if (it == o.mag_positions_by_name.end())
-      throw ArgumentError(fmt::format("no position for magnetometer '{}' (the BHA places its magnetometers by name)", t.name));
-    out.push_back(it->second);
+    const Eigen::Vector3d* p = named(o.mag_positions_by_name, t.name);
+    if (!p) throw ArgumentError(fmt::format("no position for magnetometer '{}' (the BHA places its magnetometers by name)", t.name));
+    out.push_back(*p);
   }
   return out;
 }
