@@ -16,6 +16,7 @@ add_executable(hddcal_tests
   navigation/tracking/test_fix_uncertainty.cpp
   navigation/tracking/test_demodulation.cpp
   navigation/borepath/test_path_uncertainty.cpp
+  navigation/borepath/test_owsg_models.cpp
   navigation/borepath/test_path_pipeline.cpp
   navigation/borepath/test_path_fusion.cpp
   navigation/borepath/test_intersect.cpp
@@ -87,6 +88,7 @@ add_test(NAME cli_separation COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/separa
 add_test(NAME cli_records COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/records.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_mistakes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mistakes.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.sh $<TARGET_FILE:hddcal_cli>)
+add_test(NAME cli_models COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/models.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_units COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/units.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_mutations COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mutations.sh $<TARGET_FILE:hddcal_cli> 16)
 add_test(NAME cli_job COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/job.sh $<TARGET_FILE:hddcal_cli>)

@@ -51,7 +51,7 @@ std::string intersect_page(const std::vector<BoreStation>& a, const std::vector<
   return report_html(in);
 }
 
-ErrorModel model_of(const std::string& path) { return path.empty() ? builtin_rev5_model() : read_error_model(path); }
+ErrorModel model_of(const std::string& path) { return path.empty() ? builtin_rev5_model() : load_error_model(path); }
 
 int run_intersect(const IntersectArgs& x) {
   check_outputs({x.a, x.b, x.model, x.model_b, x.reference, x.ranging},
@@ -99,7 +99,7 @@ Action add_intersect(CLI::App& app) {
   auto a = std::make_shared<IntersectArgs>();
   app.add_option("stations-a", a->a, "bore A's stations (the unit's bore), as path takes them")->required();
   app.add_option("stations-b", a->b, "bore B's stations (the coil's bore), its md from B's entry")->required();
-  app.add_option("--model", a->model, "error model (OWSG CSV); default: the ISCWSA MWD Rev5 model built in");
+  app.add_option("--model", a->model, "error model: an OWSG table or sheet (CSV), or a shipped model by name (`hddcal models`); default: ISCWSA-MWD-Rev5");
   app.add_option("--model-b", a->model_b, "bore B's error model (default: --model)");
   app.add_option("--reference", a->reference, "site reference data (JSON); or --site and --date");
   add_site_options(app, a->site, false);

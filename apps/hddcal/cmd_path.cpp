@@ -61,7 +61,7 @@ int run_path(const PathArgs& a) {
   const SiteReference ref = required_site_reference(a.reference, a.site);
   if (a.model.empty()) refuse_unused({{"--model-info", !a.model_info.empty()}, {"--as-printed", a.as_printed}}, "without --model");
   // Without --model the ISCWSA MWD Rev5 model compiled in.
-  ErrorModel model = a.model.empty() ? builtin_rev5_model() : read_error_model(a.model, !a.as_printed);
+  ErrorModel model = a.model.empty() ? builtin_rev5_model() : load_error_model(a.model, !a.as_printed);
   const std::string info = a.model_info.empty() && !a.model.empty() ? existing_model_info_beside(a.model) : a.model_info;
   if (!info.empty()) model.info = read_error_model_info(info);
   const std::string model_name = a.model.empty() ? std::string("built-in") : a.model;
@@ -126,7 +126,7 @@ Action add_path(CLI::App& app) {
   auto a = std::make_shared<PathArgs>();
   app.add_option("stations", a->stations, "survey stations: md,inclination_deg,azimuth_true_deg, or a survey result with md_m")
       ->required();
-  app.add_option("--model", a->model, "error model, OWSG table layout (CSV); default: the ISCWSA MWD Rev5 model built in");
+  app.add_option("--model", a->model, "error model: an OWSG table or sheet (CSV), or a shipped model by name (`hddcal models`); default: ISCWSA-MWD-Rev5");
   app.add_option("--reference", a->reference, "site reference data (JSON); or --site and --date");
   add_site_options(app, a->site, false);
   app.add_option("-o,--output", a->output, "positions and covariances per station (CSV)")->required();

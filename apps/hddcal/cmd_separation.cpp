@@ -110,13 +110,13 @@ int run_separation(SeparationArgs x) {
   StationUnits ur, uo;
   set_current_input(x.ref);
   const std::vector<BoreStation> rs = read_bore_stations(x.ref, ref, &ur);
-  const ErrorModel mr = x.model.empty() ? builtin_rev5_model() : read_error_model(x.model);
+  const ErrorModel mr = x.model.empty() ? builtin_rev5_model() : load_error_model(x.model);
   const TieOn tie = tie_on_from(x.tie, ur, "--tie-on");
   std::vector<OffsetRows> offsets;
   if (!x.off.empty()) {
     set_current_input(x.off);
     const std::vector<BoreStation> os = read_bore_stations(x.off, ref, &uo);
-    const ErrorModel mo = x.model_offset.empty() ? mr : read_error_model(x.model_offset);
+    const ErrorModel mo = x.model_offset.empty() ? mr : load_error_model(x.model_offset);
     std::optional<double> kick;
     if (x.kick_off) kick = *x.kick_off * ur.depth_to_m;
     WellSeparation w = separate_wells(rs, mr, tie, os, mo, tie_on_from(x.tie_offset, uo, "--tie-on-offset"), ref, kick, x.o);
@@ -155,7 +155,7 @@ Action add_separation(CLI::App& app) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--as-built-sigma", a->as_built_sigma, "the σ per axis (m) of an as-built line without σ columns")
       ->check(positive());
-  app.add_option("--model", a->model, "error model (OWSG CSV); default: the ISCWSA MWD Rev5 model built in");
+  app.add_option("--model", a->model, "error model: an OWSG table or sheet (CSV), or a shipped model by name (`hddcal models`); default: ISCWSA-MWD-Rev5");
   app.add_option("--model-offset", a->model_offset, "the offset well's error model (default: --model)");
   app.add_option("--reference", a->reference, "site reference data (JSON); or --site and --date");
   add_site_options(app, a->site, false);

@@ -79,6 +79,7 @@ void add_subcommands(CLI::App& app, std::map<CLI::App*, hddcal::cli::Action>& ac
   add("segment", "find, average and label the static intervals of a continuous log", cli::add_segment);
   add("intersect", "two drill heads meeting: both bores conditioned on the ranging fixes, B − A and the steer", cli::add_intersect);
   add("separation", "ISCWSA's separation factor of a bore against an existing line, every station", cli::add_separation);
+  add("models", "the tool error models shipped by name (ISCWSA MWD Rev5, the OWSG Set A MWD models)", cli::add_models);
   add("records", "a unit's calibration history: list, diff (what changed, in σ units), export (CSV, certificates)", cli::add_records);
   add("job", "the crossing as one job: from the unit's raw recordings to the fused path", cli::add_job);
   add("report", "write the HTML report of a calibration and its procedure", cli::add_report);

@@ -116,8 +116,8 @@ TwoWells two_wells_of(const py::object& stations_a, const py::object& stations_b
   t.ref = reference_of(reference);
   t.a = bore_stations_of(stations_a, t.ref, t.ua, name_a);
   t.b = bore_stations_of(stations_b, t.ref, t.ub, name_b);
-  t.ma = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
-  t.mb = model_b.is_none() ? t.ma : read_error_model(path_of(model_b));
+  t.ma = model.is_none() ? builtin_rev5_model() : load_error_model(path_of(model));
+  t.mb = model_b.is_none() ? t.ma : load_error_model(path_of(model_b));
   return t;
 }
 
@@ -283,7 +283,7 @@ void bind_path(py::module_& m) {
         const std::vector<BoreStation> st = bore_stations_of(stations, ref, units, "stations");
         std::vector<BoreStation> pl;
         if (!plan.is_none()) pl = bore_stations_of(plan, ref, plan_units, "plan");
-        ErrorModel em = model.is_none() ? builtin_rev5_model() : read_error_model(path_of(model));
+        ErrorModel em = model.is_none() ? builtin_rev5_model() : load_error_model(path_of(model));
         if (!calibration.is_none()) em = tool_error_model(calibration_of(calibration), em).model;
         BorePathOptions o;
         o.uncertainty = options_for(em);

@@ -30,6 +30,9 @@ std::optional<double> error_model_unit_to_si(const std::string& unit) {
   if (u == "1/ft") return 1.0 / 0.3048;
   if (u == "deg" || u == "deg.nt") return std::numbers::pi / 180.0;
   if (u == "mg") return 9.80665e-3;
+  // Gyro rates (OWSG Set A): in rad/hr, as EarthRate, so that their ratio is an angle.
+  if (u == "deg/hr" || u == "deg/h" || u == "deg/sqr(hr)" || u == "deg/sqrt(hr)") return std::numbers::pi / 180.0;
+  if (u == "rad/hr" || u == "rad/sqrt(hr)") return 1.0;
   return std::nullopt;
 }
 
@@ -43,12 +46,17 @@ std::optional<double> error_model_unit_limit_si(const std::string& unit) {
   if (u == "m/s2" || u == "m/s^2" || u == "mg") return kGravity;
   if (u == "rad" || u == "deg") return std::numbers::pi;
   if (u == "rad.nt" || u == "deg.nt") return std::numbers::pi * kEarthFieldTwiceNT;
+  // A gyro's drift: 1000°/hr is ~70 times the Earth's rate, beyond any gyro that finds north.
+  constexpr double kGyroRateRadPerHr = 1000.0 * std::numbers::pi / 180.0;
+  if (u == "deg/hr" || u == "deg/h" || u == "deg/sqr(hr)" || u == "deg/sqrt(hr)" || u == "rad/hr" || u == "rad/sqrt(hr)")
+    return kGyroRateRadPerHr;
   return std::nullopt;
 }
 
 const std::vector<std::string>& error_model_variables() {
   static const std::vector<std::string> names{"inc", "azt", "azm", "az", "dip", "bfield", "gfield",
-                                              "md", "tvd", "incprev", "azprev", "mdprev", "lat", "tortuosity"};
+                                              "md", "tvd", "incprev", "azprev", "mdprev", "lat", "tortuosity",
+                                              "latitude", "xcltortuosity", "rad", "earthrate"};
   return names;
 }
 

@@ -134,16 +134,25 @@ void LineParser::check_header_kind(std::string_view line, std::size_t line_no, s
                      "',' between fields and '.' in numbers");
 }
 
-bool LineParser::feed(std::string_view line, std::size_t line_no, Row& row) {
+namespace {
+/// A line as every reader takes it: its length limited, a BOM on line 1 and a trailing '\r'
+/// removed, control bytes refused.
+std::string_view checked_line(std::string_view line, std::size_t line_no, const std::string& source) {
   if (line.size() > kMaxLineBytes + 1)  // + 1: a '\r' before the '\n'
-    throw InputError(source_, line_no, 0, fmt::format("a line longer than {} bytes", kMaxLineBytes));
+    throw InputError(source, line_no, 0, fmt::format("a line longer than {} bytes", kMaxLineBytes));
   if (line_no == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
   for (std::size_t c = 0; c < line.size(); ++c) {
     const auto b = static_cast<unsigned char>(line[c]);
     if ((b < 0x20 && b != '\t') || b == 0x7F)
-      throw InputError(source_, line_no, c + 1, fmt::format("not a text CSV file: control byte 0x{:02X}", b));
+      throw InputError(source, line_no, c + 1, fmt::format("not a text CSV file: control byte 0x{:02X}", b));
   }
+  return line;
+}
+}  // namespace
+
+bool LineParser::feed(std::string_view line, std::size_t line_no, Row& row) {
+  line = checked_line(line, line_no, source_);
   std::size_t first = 0;
   while (first < line.size() && (line[first] == ' ' || line[first] == '\t')) ++first;
   if (first == line.size() || line[first] == '#') return false;
@@ -190,6 +199,24 @@ Table parse(std::string_view text, const std::string& source) {
   parser.finish();
   table.header = parser.header();
   return table;
+}
+
+std::vector<Row> parse_rows(std::string_view text, const std::string& source) {
+  std::vector<Row> rows;
+  std::size_t line_no = 0, pos = 0;
+  while (pos < text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string_view::npos) nl = text.size();
+    const std::string_view line = checked_line(text.substr(pos, nl - pos), ++line_no, source);
+    pos = nl + 1;
+    if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
+    Row row;
+    if (const std::size_t open = split(line, row.fields, row.positions))
+      throw InputError(source, line_no, open, "a quoted field is not closed on its line");
+    row.line = line_no;
+    rows.push_back(std::move(row));
+  }
+  return rows;
 }
 
 namespace {

@@ -95,6 +95,12 @@ void read_lines(const std::filesystem::path& path, std::uintmax_t max_bytes, std
 /// the rows point into `text`, which must outlive the table.
 Table parse(std::string_view text, const std::string& source);
 
+/// Splits CSV text into its rows as they are, with the line rules of LineParser (a BOM, `\r\n`,
+/// control bytes, the line length) but no header and no field count: a spreadsheet's sheet
+/// saved as CSV (a block of key/value cells beside a table, its rows of different lengths).
+/// Blank lines are skipped; '#' starts no comment here. Views point into `text`.
+std::vector<Row> parse_rows(std::string_view text, const std::string& source);
+
 /// Parses a finite floating-point number that fills the whole field (fast_float).
 double parse_number(std::string_view field, const std::string& source, std::size_t line,
                     std::size_t column, const char* what);

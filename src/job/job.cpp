@@ -289,7 +289,7 @@ JobCoilOutcome locate_job_coil(const JobCoil& coil, const JobOptions& o, const J
 /// reference's declination σ in Rev5's terms), or the one given.
 void tool_model_of(const JobSpec& job, JobResult& r) {
   if (!job.model.empty()) {
-    r.model = read_error_model(job.model);
+    r.model = load_error_model(job.model);
     r.log.push_back(fmt::format("model: {} ({} terms)", job.model.filename().string(), r.model.terms.size()));
     return;
   }

@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <cctype>
 #include <nlohmann/json.hpp>
@@ -199,7 +201,11 @@ std::string export_owsg_model_info(const ErrorModel& model, const ExportIdentity
   id.validate();
   nlohmann::ordered_json j;
   j["Short Name"] = model.info.name;
-  if (model.info.revision) j["Revision No"] = *model.info.revision;
+  if (model.info.revision) {
+    const double rev = *model.info.revision;  // 5 as 5, 5.1 as 5.1
+    if (rev == std::floor(rev)) j["Revision No"] = static_cast<int>(rev);
+    else j["Revision No"] = rev;
+  }
   if (model.info.tortuosity_rad_per_m) j["Default Tortusity (rad/m)"] = *model.info.tortuosity_rad_per_m;
   j["Source"] = std::string("hddcal ") + kVersion;
   j["Unit"] = id.unit;

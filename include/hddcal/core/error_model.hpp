@@ -58,8 +58,11 @@ struct ErrorTerm {
 /// The header of a model (`*.model-info.json`), where known.
 struct ErrorModelInfo {
   std::string name;                         ///< "ISCWSA MWD Rev5"
-  std::optional<int> revision;              ///< "Revision No"
-  std::optional<double> tortuosity_rad_per_m;  ///< "Default Tortuosity (rad/m)"
+  std::optional<double> revision;           ///< "Revision No" (5, 5.1)
+  std::optional<double> tortuosity_rad_per_m;  ///< "Default Tortuosity (rad/m)", "XCL Tortuosity"
+  std::string prefix;                       ///< the OWSG prefix ("A005Mc"), where given
+  std::string long_name;                    ///< "OWSG MWD + IFR1", where given
+  std::string application;                  ///< what the model is for, where given
 };
 
 struct ErrorModel {
@@ -69,7 +72,8 @@ struct ErrorModel {
 };
 
 /// The factor that turns a magnitude in `unit` (as the OWSG tables write it: m, ft, 1/m,
-/// 1/ft, deg, rad, deg.nT, nT, m/s2, mg, -) into SI; unset for an unknown unit.
+/// 1/ft, deg, rad, deg.nT, nT, m/s2, mg, -) into SI; gyro rates (deg/hr, deg/sqr(hr)) into
+/// rad/hr and rad/√hr, the unit of EarthRate; unset for an unknown unit.
 std::optional<double> error_model_unit_to_si(const std::string& unit);
 /// The largest 1σ (in SI) a term of `unit` can plausibly have: a scale factor of 1 (100 %),
 /// 1000 m of depth, 1/m, a half turn (π rad), 10⁵ nT (twice the Earth's field), 1 g of
@@ -80,7 +84,9 @@ std::optional<double> error_model_unit_limit_si(const std::string& unit);
 /// The variables a weighting formula may read, in the order of their values:
 /// Inc, AzT (true azimuth), AzM (magnetic), Az (the survey's azimuth, = AzT), Dip (rad),
 /// BField (nT), Gfield (m/s²), MD, TVD (m), IncPrev, AzPrev (rad), MDPrev (m) of the previous
-/// station, Lat (rad), Tortuosity (rad/m).
+/// station, Lat (rad), Tortuosity (rad/m); and as the OWSG Set A sheets write them: Latitude
+/// (= Lat), XCLTortuosity (= Tortuosity), RAD (π/180, a degree in rad) and EarthRate (the
+/// Earth's rotation, 15.041°/hr, in rad/hr: the unit gyro rates are read in).
 const std::vector<std::string>& error_model_variables();
 
 /// The site's reference data (`*.reference.json`).

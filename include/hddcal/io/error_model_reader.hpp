@@ -3,7 +3,9 @@
 // bore_stations_csv.hpp.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -35,6 +37,27 @@ std::string error_model_to_csv(const ErrorModel& model);
 /// The ISCWSA MWD Rev5 model (the OWSG table of tests/data/iscwsa, compiled in), with its
 /// header and its errata corrected: the default base of a unit's own tool model.
 ErrorModel builtin_rev5_model();
+
+/// A tool model shipped with the project (docs/anticollision.md, "Tool models by name"): the
+/// ISCWSA MWD Rev5 model (`ISCWSA-MWD-Rev5`, also `MWD`) and the fixed-rig MWD sheets of the
+/// OWSG "Set A" tool models, Rev 5.1 (`MWD+SRGM`, `MWD+IFR1`, `MWD+IFR2+SAG+MS`, …) as
+/// published, each read by parse_error_model from the sheet as it is.
+struct BuiltinModelEntry {
+  std::string name;         ///< what `--model NAME` takes (case-insensitive)
+  std::string long_name;    ///< "OWSG MWD + IFR1"
+  std::string prefix;       ///< the OWSG prefix ("A005Mc"), empty for the ISCWSA model
+  std::string application;  ///< what the model is for, as the sheet says
+  std::optional<double> revision;
+  std::size_t terms = 0;
+};
+std::vector<BuiltinModelEntry> builtin_error_models();
+/// The shipped model `name` (case-insensitive). Throws ArgumentError for another name, with
+/// the nearest shipped one and the list.
+ErrorModel builtin_error_model(std::string_view name);
+
+/// A model by file or by name (`--model`, JOB.json's `model`): the file `path` where it exists
+/// or ends in `.csv`, else the shipped model named as its file name (builtin_error_model).
+ErrorModel load_error_model(const std::filesystem::path& path, bool errata = true);
 
 /// The model's header (`*.model-info.json`): its name, "Revision No", "Default Tortusity (rad/m)"
 /// (the workbooks' spelling; "Tortuosity" is accepted too).

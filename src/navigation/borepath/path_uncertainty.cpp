@@ -5,6 +5,7 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <numbers>
 #include <algorithm>
 
 #include "hddcal/core/errors.hpp"
@@ -26,14 +27,20 @@ constexpr double kMaxWeighting = 1e12;
 
 
 /// The values of error_model_variables() at one station.
-enum Var { kInc, kAzT, kAzM, kAz, kDip, kBField, kGField, kMD, kTVD, kIncPrev, kAzPrev, kMDPrev, kLat, kTortuosity, kVars };
+enum Var { kInc, kAzT, kAzM, kAz, kDip, kBField, kGField, kMD, kTVD, kIncPrev, kAzPrev, kMDPrev, kLat, kTortuosity,
+           kLatitude, kXclTortuosity, kRad, kEarthRate, kVars };
+/// The Earth's rotation in rad/hr (15.041067°/hr, 7.2921159e-5 rad/s): gyro rates are read in rad/hr.
+constexpr double kEarthRateRadPerHr = 7.2921159e-5 * 3600.0;
 
 std::string csv_upper(std::string s) {
   for (auto& ch : s) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
   return s;
 }
 
-bool reads_previous(const Formula& f) { return f.uses("incprev") || f.uses("azprev") || f.uses("mdprev"); }
+/// A formula that reads the previous station's direction: a course-length term's (XCL).
+/// MDPrev alone does not make one: the published OWSG Set A sheets write the close-station
+/// factor Max(1, sqrt(10/(MD−MDPrev))) into XYM3E/XYM4E, per-station terms.
+bool reads_previous_direction(const Formula& f) { return f.uses("incprev") || f.uses("azprev"); }
 
 /// Which way a course-length term acts, from its code's last letter.
 struct CourseDirections {
@@ -55,6 +62,9 @@ CourseDirections course_directions(const std::string& code) {
 /// course. docs/model.md.
 constexpr double kCloseStationCourseM = 10.0;
 bool close_station_rule(const ErrorTerm& t) {
+  // Written into the formulas already (the OWSG Set A sheets): not applied twice.
+  for (const std::string* f : {&t.inclination, &t.azimuth})
+    if (Formula(*f, error_model_variables()).uses("mdprev")) return false;
   for (const std::string& name : {csv_upper(t.code), csv_upper(t.weighting)})
     if (name == "XYM3E" || name == "XYM4E" || name == "XYM3L" || name == "XYM4L") return true;
   return false;
@@ -72,8 +82,8 @@ CompiledTerm compile(const ErrorTerm& t) {
   CompiledTerm c{Formula(t.depth, v),          Formula(t.inclination, v),   Formula(t.azimuth, v),
                  Formula(t.singular_north, v), Formula(t.singular_east, v), Formula(t.singular_vertical, v),
                  false, false, close_station_rule(t), {}};
-  c.course_length = csv_upper(t.weighting) == "XCL" || reads_previous(c.depth) || reads_previous(c.inc) ||
-                    reads_previous(c.az);
+  c.course_length = csv_upper(t.weighting).starts_with("XCL") || reads_previous_direction(c.depth) ||
+                    reads_previous_direction(c.inc) || reads_previous_direction(c.az);
   if (c.course_length) c.directions = course_directions(t.code);
   c.singular = t.has_singularity();
   return c;
@@ -155,7 +165,10 @@ void set_variables(PathLinearization& l, const std::vector<BoreStation>& st, con
     v[kAzPrev] = l.vertical[p] ? v[kAzT] : v[kAzT] - wrap_pi(st[k].azimuth_rad - st[p].azimuth_rad);
     v[kMDPrev] = st[p].md_m;
     v[kLat] = ref.latitude_rad;
-    v[kTortuosity] = options.tortuosity_rad_per_m;
+    v[kTortuosity] = v[kXclTortuosity] = options.tortuosity_rad_per_m;
+    v[kLatitude] = ref.latitude_rad;
+    v[kRad] = std::numbers::pi / 180.0;
+    v[kEarthRate] = kEarthRateRadPerHr;
   }
 }
 
