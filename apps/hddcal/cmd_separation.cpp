@@ -16,13 +16,14 @@
 #include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/navigation/borepath/separation.hpp"
+#include "hddcal/output/report.hpp"
 #include "site_option.hpp"
 
 namespace hddcal::cli {
 namespace {
 
 struct SeparationArgs {
-  std::string ref, off, model, model_offset, reference, output;
+  std::string ref, off, model, model_offset, reference, output, report;
   std::vector<double> tie, tie_offset;
   std::optional<double> kick_off;  ///< the offset is a sidetrack of the reference from this md
   SiteArgs site;
@@ -38,7 +39,11 @@ struct OffsetRows {
   std::string name;
   bool line = false;  ///< an as-built line (its md along the line, m)
   std::vector<SeparationRow> rows;
+  WellArcs reference, offset;  ///< for the page
 };
+OffsetRows named(std::string name, bool line, WellSeparation w) {
+  return {std::move(name), line, std::move(w.rows), std::move(w.reference), std::move(w.offset)};
+}
 
 /// NAME=FILE options as (name, file) pairs; ArgumentError for another form.
 std::vector<std::pair<std::string, std::string>> named_files(const std::vector<std::string>& given, const char* option) {
@@ -91,6 +96,22 @@ void print_least(const std::vector<OffsetRows>& offsets, const SiteReference& re
                least_name, least->md_m * to_unit, unit);
 }
 
+/// The page (`--report`): the least SF first, then SF along the bore, the travelling cylinder,
+/// plan and section at the closest approach.
+std::string separation_page(const std::vector<OffsetRows>& offsets, const SiteReference& ref, const SeparationArgs& x) {
+  ReportInput in;
+  in.title = "hddcal separation: " + std::filesystem::path(x.ref).filename().string();
+  in.generated = "hddcal separation " + std::filesystem::path(x.ref).filename().string();
+  ReportSeparation s;
+  s.reference_name = std::filesystem::path(x.ref).stem().string();
+  s.stop_below = x.o.stop_below, s.caution_below = x.o.caution_below;
+  s.depth_unit = ref.feet ? "ft" : "m";
+  s.m_to_depth_unit = 1.0 / ref.depth_to_m();
+  for (const auto& o : offsets) s.offsets.push_back({o.name, o.rows, o.reference, o.offset});
+  in.separation = std::move(s);
+  return report_html(in);
+}
+
 int run_separation(SeparationArgs x) {
   if (!x.levels.empty()) x.o.stop_below = x.levels[0], x.o.caution_below = x.levels[1];
   x.o.validate();
@@ -105,7 +126,7 @@ int run_separation(SeparationArgs x) {
   std::vector<std::string> inputs{x.ref, x.off, x.model, x.model_offset, x.reference};
   for (const auto& list : {lines, paths})
     for (const auto& [name, file] : list) inputs.push_back(file);
-  check_outputs(inputs, {x.output});
+  check_outputs(inputs, {x.output, x.report});
   const SiteReference ref = required_site_reference(x.reference, x.site);
   StationUnits ur, uo;
   set_current_input(x.ref);
@@ -120,19 +141,21 @@ int run_separation(SeparationArgs x) {
     std::optional<double> kick;
     if (x.kick_off) kick = *x.kick_off * ur.depth_to_m;
     WellSeparation w = separate_wells(rs, mr, tie, os, mo, tie_on_from(x.tie_offset, uo, "--tie-on-offset"), ref, kick, x.o);
-    offsets.push_back({std::filesystem::path(x.off).stem().string(), false, std::move(w.rows)});
+    offsets.push_back(named(std::filesystem::path(x.off).stem().string(), false, std::move(w)));
   }
   for (const auto& [name, file] : paths) {
     set_current_input(file);
-    offsets.push_back({name, false, separate_from_path(rs, mr, tie, ref, read_path_csv(file, ref.depth_to_m()), x.o)});
+    offsets.push_back(named(name, false, separate_from_path(rs, mr, tie, ref, read_path_csv(file, ref.depth_to_m()), x.o)));
   }
   for (const auto& [name, file] : lines) {
     set_current_input(file);
     AsBuiltLine line = read_as_built(file, x.as_built_sigma);
     line.name = name;
-    offsets.push_back({name, true, separate_from_line(rs, mr, tie, ref, line, x.o)});
+    offsets.push_back(named(name, true, separate_from_line(rs, mr, tie, ref, line, x.o)));
   }
-  write_outputs({{x.output, separation_csv(offsets, ref)}});
+  std::vector<std::pair<std::filesystem::path, std::string>> files{{x.output, separation_csv(offsets, ref)}};
+  if (!x.report.empty()) files.emplace_back(x.report, separation_page(offsets, ref, x));
+  write_outputs(files);
   print_least(offsets, ref);
   return kExitOk;
 }
@@ -174,6 +197,9 @@ Action add_separation(CLI::App& app) {
                  "(default 1.0,1.5)")
       ->delimiter(',')
       ->expected(2);
+  app.add_option("--report", a->report,
+                 "an HTML page: the least SF and its level first, SF along the bore with the levels as bands, the "
+                 "travelling cylinder, plan and section at the closest approach with both 95 % ellipses");
   app.add_option("-o,--output", a->output, "per reference station and local minimum between them: kind, md, md_unit, offset_md, distance_m, clearance_m, "
                  "sigma_s_m, separation_factor, level, highside_deg, offset_direction (CSV)")->required();
   return [a]() { return run_separation(*a); };

@@ -190,8 +190,8 @@ py::dict separation_dict(const py::object& reference_stations, const py::object&
     const TieOn tie = tie_on_from(tie_on, ur, "tie_on");
     if (!o.empty())
       rows.emplace_back("offset", separate_wells(r, mr, tie, o, mo, tie_on_from(tie_on_offset, uo, "tie_on_offset"), ref, kick, so).rows);
-    for (const auto& [name, p] : written) rows.emplace_back(name, separate_from_path(r, mr, tie, ref, p, so));
-    for (const auto& l : lines) rows.emplace_back(l.name, separate_from_line(r, mr, tie, ref, l, so));
+    for (const auto& [name, p] : written) rows.emplace_back(name, separate_from_path(r, mr, tie, ref, p, so).rows);
+    for (const auto& l : lines) rows.emplace_back(l.name, separate_from_line(r, mr, tie, ref, l, so).rows);
   }
   std::vector<double> md, off, dist, clear, sig, sf, clock;
   std::vector<std::string> kind, level, direction, offset;

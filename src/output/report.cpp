@@ -488,6 +488,70 @@ json meeting_json(const ReportMeeting& m) {
   return j;
 }
 
+/// At most this many points of a well on the page (a 10,000-station well thinned evenly; the
+/// closest approach's own points are added exactly).
+constexpr std::size_t kMaxSeparationPoints = 2000;
+
+json well_points(const WellArcs& w, const Eigen::Vector3d& u) {
+  json a = json::array();
+  const std::size_t n = w.position_N.size(), step = std::max<std::size_t>(1, n / kMaxSeparationPoints);
+  for (std::size_t k = 0; k < n; k += step) {
+    const auto& x = w.position_N[k];
+    a.push_back({{"n", x.x()}, {"e", x.y()}, {"s", u.dot(x)}, {"v", x.z()}});
+  }
+  if (n && (n - 1) % step) {
+    const auto& x = w.position_N.back();
+    a.push_back({{"n", x.x()}, {"e", x.y()}, {"s", u.dot(x)}, {"v", x.z()}});
+  }
+  return a;
+}
+
+/// One well's point at the closest approach: plan and section coordinates and 95 % ellipses.
+json closest_point(const WellPoint& p, const Eigen::Vector3d& u) {
+  Eigen::Matrix<double, 2, 3> J;
+  J << u.transpose(), 0, 0, 1;
+  const Eigen::Vector3d& x = p.position_N;
+  return {{"n", x.x()},
+          {"e", x.y()},
+          {"s", u.dot(x)},
+          {"v", x.z()},
+          {"md", p.md_m},
+          {"plan_ellipse", plan_ellipse(x, p.covariance_N)},
+          {"section_ellipse", ellipse_polygon(Eigen::Vector2d(u.dot(x), x.z()), J * p.covariance_N * J.transpose(), 48)}};
+}
+
+json separation_json(const ReportSeparation& s) {
+  json j{{"reference", s.reference_name},   {"stop_below", s.stop_below}, {"caution_below", s.caution_below},
+         {"unit", s.depth_unit},            {"offsets", json::array()}};
+  const SeparationRow* least = nullptr;
+  const ReportSeparation::Offset* least_offset = nullptr;
+  for (const auto& o : s.offsets) {
+    json rows = json::array();
+    for (const auto& r : o.rows) {
+      rows.push_back({{"md", r.md_m * s.m_to_depth_unit}, {"sf", r.separation_factor}, {"level", to_string(r.level)},
+                      {"distance", r.distance_m}, {"clearance", r.clearance_m}, {"hs", r.highside_deg},
+                      {"kind", r.kind == SeparationRow::Kind::Station ? "station" : "minimum"}});
+      if (!least || r.separation_factor < least->separation_factor) least = &r, least_offset = &o;
+    }
+    j["offsets"].push_back({{"name", o.name}, {"rows", rows}});
+  }
+  if (!least) throw ArgumentError("report: a separation without rows");
+  j["least"] = {{"offset", least_offset->name}, {"md", least->md_m * s.m_to_depth_unit}, {"sf", least->separation_factor},
+                {"level", to_string(least->level)}, {"distance", least->distance_m}, {"clearance", least->clearance_m},
+                {"direction", least->direction}, {"offset_md", least->offset_md_m}};
+  // Plan and section at the least SF of all: the section along the reference's direction there.
+  const WellPoint pr = well_point(least_offset->reference, least->md_m);
+  const WellPoint po = well_point(least_offset->offset, least->offset_md_m);
+  Eigen::Vector3d u(pr.tangent_N.x(), pr.tangent_N.y(), 0.0);
+  u = u.norm() > 1e-9 ? Eigen::Vector3d(u / u.norm()) : Eigen::Vector3d::UnitX();
+  j["section_azimuth_deg"] = std::fmod(rad2deg(std::atan2(u.y(), u.x())) + 360.0, 360.0);
+  j["reference_points"] = well_points(least_offset->reference, u);
+  j["wells"] = json::array();
+  for (const auto& o : s.offsets) j["wells"].push_back({{"name", o.name}, {"points", well_points(o.offset, u)}});
+  j["closest"] = {{"reference", closest_point(pr, u)}, {"offset", closest_point(po, u)}};
+  return j;
+}
+
 }  // namespace
 
 json certificate_json(const ReportCertificate& c) {
@@ -524,6 +588,7 @@ std::string report_html(const ReportInput& in) {
   if (in.path_b) data["path_b"] = path_json(*in.path_b);
   if (in.meeting) data["meeting"] = meeting_json(*in.meeting);
   if (in.run) data["run"] = run_json(*in.run);
+  if (in.separation) data["separation"] = separation_json(*in.separation);
 
   std::string page;
   page.reserve(detail::embedded_chartjs_size + 200000);

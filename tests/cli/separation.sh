@@ -6,7 +6,8 @@
 # line with no output.
 set -eu
 bin=$1 data=$2
-source "$(dirname "$0")/lib.sh"
+here=$(cd "$(dirname "$0")" && pwd)
+source "$here/lib.sh"
 cd "$tmp"
 set_dir=$data/iscwsa/clearance
 # One stations file per well (md, inclination, azimuth; the set's azimuths are grid, convergence 0).
@@ -91,4 +92,19 @@ set +e; "$bin" separation Referencewell.csv "${common[@]}" --tie-on "$(tie 'Refe
 check "an as-built line without σ: refused in one line" test "$rc" = 2 -a "$(wc -l < err.txt)" = 1
 check "asking for one" grep -q "no σ: give a sigma_m column" err.txt
 check "no output" test ! -e never.csv
+# The page: the least SF of all (against two offsets: the well and an as-built line) and its
+# level first, the charts drawn with data in headless Chromium, nothing fetched from outside.
+"$bin" separation Referencewell.csv 04well.csv "${common[@]}" --tie-on "$(tie 'Reference well')" \
+  --tie-on-offset "$(tie '04 - well')" --as-built main=line04.csv --as-built-sigma 0.5 -o sepr.csv --report sep.html > outr.txt
+cat outr.txt
+if /usr/bin/python3 "$here/../report/check_report.py" sep.html --min-charts 4 --lead least-sf > page.txt; then ok; else ko "the page"; fi
+cat page.txt
+/usr/bin/python3 - sepr.csv page.txt <<'PY' && ok "the page leads with the CSV's least SF and its level" || ko "the page's least SF"
+import csv, re, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+least = min(rows, key=lambda r: float(r["separation_factor"]))
+lead = dict(re.findall(r"(data-[a-z]+)=(\S+)", open(sys.argv[2]).read().split("lead least-sf", 1)[1]))
+assert abs(float(lead["data-sf"]) - float(least["separation_factor"])) < 5e-5, (lead, least)
+assert lead["data-level"] == least["level"] and lead["data-offset"] == least["offset"], (lead, least)
+PY
 finish

@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Opens an hddcal HTML report in headless Chromium and checks that it works offline.
 
-    check_report.py REPORT.html --min-charts N [--screenshot OUT.png]
+    check_report.py REPORT.html --min-charts N [--screenshot OUT.png] [--lead ID]
 
 Checks: the page loads from file:// with every network request refused; the browser logs no
 console message (errors, warnings or logs from the page); the report script finished
 (body data-status="rendered", data-errors="0"); at least N charts, each with data points
 (data-points > 0) placed inside the plot area (data-drawn > 0) and drawn pixels (data-ink); no resource is fetched from outside the page
-(no src or href attribute to http). With --screenshot, a full-page PNG is kept as an artifact.
+(no src or href attribute to http). With --lead ID, the page's first element has that id (its
+data-* attributes printed: what a reader sees first). With --screenshot, a full-page PNG is kept as an artifact.
 Prints one line per report and exits non-zero on the first failure. Standard library only.
 """
 import argparse
@@ -37,9 +38,14 @@ class Dom(html.parser.HTMLParser):
     def __init__(self):
         super().__init__()
         self.body, self.canvases, self.external = None, [], []
+        self.in_main, self.lead = False, None  # the first element inside <main id="report">
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
+        if self.in_main and self.lead is None:
+            self.lead = a
+        if tag == "main" and a.get("id") == "report":
+            self.in_main = True
         if tag == "body" and self.body is None:
             self.body = a
         elif tag == "canvas":
@@ -59,6 +65,7 @@ def main():
     p.add_argument("report")
     p.add_argument("--min-charts", type=int, required=True)
     p.add_argument("--screenshot")
+    p.add_argument("--lead", help="the id the page's first element must have; its data-* attributes are printed")
     a = p.parse_args()
     path = pathlib.Path(a.report).resolve()
     url = path.as_uri()
@@ -85,6 +92,11 @@ def main():
         points, drawn, ink = (int(c.get(k, 0)) for k in ("data-points", "data-drawn", "data-ink"))
         if points == 0 or drawn == 0 or ink < MIN_INK:
             fail(path.name, f"chart {i + 1} has {points} data points, {drawn} inside the plot area, {ink} drawn pixels")
+    if a.lead:
+        lead = dom.lead or {}
+        if lead.get("id") != a.lead:
+            fail(path.name, f"the page leads with {lead.get('id')!r}, not {a.lead!r}")
+        print("lead " + a.lead + " " + " ".join(f"{k}={v}" for k, v in sorted(lead.items()) if k.startswith("data-")))
     if a.screenshot:
         height = min(int(body.get("data-height", 4000)) + 20, 16000)
         with tempfile.TemporaryDirectory() as profile:

@@ -18,6 +18,8 @@
 
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
+#include "hddcal/navigation/borepath/separation.hpp"
+#include "hddcal/navigation/borepath/well_arcs.hpp"
 #include "hddcal/core/recording.hpp"
 #include "hddcal/navigation/survey/survey_pipeline.hpp"
 
@@ -109,6 +111,23 @@ struct ReportCertificate {
   std::vector<History> history;
 };
 
+/// Anti-collision (`separation --report`): the least SF of all and its level first; per offset
+/// SF against the reference's md with the levels as bands, the travelling cylinder (each row's
+/// clock position around the reference and its distance, coloured by level); plan and section
+/// of the wells with both 95 % ellipses at the least SF of all.
+struct ReportSeparation {
+  std::string reference_name;
+  double stop_below = 1.0, caution_below = 1.5;  ///< the action levels
+  std::string depth_unit = "m";                  ///< the md's unit on the page
+  double m_to_depth_unit = 1.0;                  ///< 1/0.3048 for ft
+  struct Offset {
+    std::string name;
+    std::vector<SeparationRow> rows;
+    WellArcs reference, offset;  ///< both wells as the rows were computed on
+  };
+  std::vector<Offset> offsets;
+};
+
 struct ReportInput {
   std::string title = "hddcal calibration report";
   std::string generated;  ///< a line on how the page was made (command, date)
@@ -125,6 +144,8 @@ struct ReportInput {
   /// A second bore (two bores meeting) and the meeting itself.
   std::optional<ReportPath> path_b;
   std::optional<ReportMeeting> meeting;
+  /// Anti-collision: the page leads with it.
+  std::optional<ReportSeparation> separation;
   /// A certificate's identity and history (then the calibration's table follows).
   std::optional<ReportCertificate> certificate;
   /// The path first, before the calibration (a job's page: what the driller reads first).

@@ -176,28 +176,31 @@ WellSeparation separate_wells(const std::vector<BoreStation>& reference, const E
     ref_tie = k.tie_on;
     out.reference_stations = std::move(k.stations);
   }
-  out.rows = separation(well_arcs(out.reference_stations, r, ref_tie), well_arcs(offset, o, offset_tie_on), options);
+  out.reference = well_arcs(out.reference_stations, r, ref_tie);
+  out.offset = well_arcs(offset, o, offset_tie_on);
+  out.rows = separation(out.reference, out.offset, options);
   return out;
 }
 
 namespace {
 /// The reference well from its stations (its path under its model from its tie-on) against an
 /// offset's arcs.
-std::vector<SeparationRow> against_reference(const std::vector<BoreStation>& reference, const ErrorModel& model,
-                                             const TieOn& tie_on, const SiteReference& site, const WellArcs& offset,
-                                             const SeparationOptions& options) {
+WellSeparation against_reference(const std::vector<BoreStation>& reference, const ErrorModel& model, const TieOn& tie_on,
+                                 const SiteReference& site, WellArcs offset, const SeparationOptions& options) {
   options.validate();
-  return separation(well_arcs(reference, well_path(reference, model, site, tie_on), tie_on), offset, options);
+  WellSeparation out{reference, {}, well_arcs(reference, well_path(reference, model, site, tie_on), tie_on), std::move(offset)};
+  out.rows = separation(out.reference, out.offset, options);
+  return out;
 }
 }  // namespace
 
-std::vector<SeparationRow> separate_from_line(const std::vector<BoreStation>& reference, const ErrorModel& model,
+WellSeparation separate_from_line(const std::vector<BoreStation>& reference, const ErrorModel& model,
                                               const TieOn& tie_on, const SiteReference& site, const AsBuiltLine& line,
                                               const SeparationOptions& options) {
   return against_reference(reference, model, tie_on, site, polyline_arcs(line), options);
 }
 
-std::vector<SeparationRow> separate_from_path(const std::vector<BoreStation>& reference, const ErrorModel& model,
+WellSeparation separate_from_path(const std::vector<BoreStation>& reference, const ErrorModel& model,
                                               const TieOn& tie_on, const SiteReference& site, const WrittenPath& path,
                                               const SeparationOptions& options) {
   return against_reference(reference, model, tie_on, site, well_arcs(path), options);

@@ -42,6 +42,8 @@
   // One chart: datasets of {label, points [{x,y}], line, color, ...}; axis titles.
   function chart(parent, title, xTitle, yTitle, datasets, caption, extra) {
     const box = el("div", { class: "box" });
+    // square: the plot at one scale on both axes (a box as tall as it is wide; equal ranges given).
+    if (extra && extra.square) { box.classList.add("square"); extra = Object.assign({}, extra); delete extra.square; }
     const canvas = el("canvas");
     box.append(canvas);
     const card = el("div", { class: "chart" }, el("h3", {}, title), box);
@@ -419,6 +421,86 @@
     for (const n of r.notes) root.append(el("p", { class: "caption" }, n));
   }
 
+  // Anti-collision. The least SF of all and its level: the first thing on the page.
+  const LEVEL_COLORS = { stop: "#c62828", caution: "#ef8f00", clear: "#2e7d32" };
+  function separationBanner(s) {
+    const l = s.least;
+    const box = el("div", { class: "least level-" + l.level, id: "least-sf", "data-sf": String(l.sf), "data-level": l.level,
+      "data-md": String(l.md), "data-offset": l.offset },
+      el("div", { class: "least-value" }, "SF " + fmt(l.sf, 2) + " · " + l.level.toUpperCase()),
+      el("div", {}, `least separation factor against ${l.offset} at md ${fmt(l.md, 2)} ${s.unit}: ${fmt(l.distance, 2)} m centre to centre, ` +
+        `clearance ${fmt(l.clearance, 2)} m, the offset ${l.direction}`),
+      el("div", { class: "caption" }, `Levels: stop below ${fmt(s.stop_below, 2)}, caution below ${fmt(s.caution_below, 2)}, clear above.`));
+    root.append(box);
+  }
+
+  function separation(s) {
+    root.append(el("h2", {}, "Separation of " + s.reference + " from every offset"));
+    const tab = el("table", {}, el("tr", {}, el("th", { class: "name" }, "offset"), el("th", {}, "least SF"), el("th", { class: "name" }, "level"),
+      el("th", {}, `md (${s.unit})`), el("th", {}, "distance (m)"), el("th", {}, "clearance (m)"), el("th", {}, "rows")));
+    const leastOf = (o) => o.rows.reduce((a, r) => (a === null || r.sf < a.sf ? r : a), null);
+    for (const o of s.offsets) {
+      const r = leastOf(o);
+      tab.append(el("tr", {}, el("td", { class: "name" }, o.name), el("td", {}, fmt(r.sf, 3)),
+        el("td", { class: "name level-text-" + r.level }, r.level), el("td", {}, fmt(r.md, 2)), el("td", {}, fmt(r.distance, 2)),
+        el("td", {}, fmt(r.clearance, 2)), el("td", {}, o.rows.length)));
+    }
+    root.append(tab);
+    const grid = el("div", { class: "grid wide" });
+    root.append(grid);
+    // SF against md, the levels as bands (stop red, caution amber, clear green).
+    const mds = s.offsets.flatMap((o) => o.rows.map((r) => r.md));
+    const x0 = Math.min(...mds), x1 = Math.max(...mds);
+    const sfMax = Math.max(...s.offsets.flatMap((o) => o.rows.map((r) => r.sf)));
+    const top = Math.max(2 * s.caution_below, Math.min(sfMax * 1.05, 5 * s.caution_below));
+    const band = (y, fill, label, target) => ({ label, points: [{ x: x0, y }, { x: x1, y }], line: true, color: "rgba(0,0,0,0)", fill, target });
+    const sets = [band(s.stop_below, "rgba(198,40,40,0.18)", "stop", "origin"), band(s.caution_below, "rgba(239,143,0,0.18)", "caution", "-1"),
+      band(top, "rgba(46,125,50,0.10)", "clear", "-1")];
+    s.offsets.forEach((o, i) => sets.push({ label: o.name, points: o.rows.map((r) => ({ x: r.md, y: Math.min(r.sf, top) })), line: true,
+      markers: true, radius: 1.5, color: COLORS[i % COLORS.length] }));
+    const c = chart(grid, "Separation factor along the bore", `reference md (${s.unit})`, "separation factor (–)", sets,
+      `SF = (D − R_r − R_o − S_m) / (k √(σ_S² + σ_pa²)) at each station and at each local minimum between; values above ${fmt(top, 1)} drawn at the top.`,
+      { scales: { y: { min: 0, max: top } } });
+    c.data.datasets.forEach((d, i) => { if (i < 3) { d.fill = sets[i].target; d.pointRadius = 0; } });
+    // The travelling cylinder: each row's offset around the reference, high side up, clockwise looking down-hole.
+    const tc = { stop: [], caution: [], clear: [] };
+    for (const o of s.offsets) for (const r of o.rows) {
+      const a = r.hs * Math.PI / 180;
+      tc[r.level].push({ x: r.distance * Math.sin(a), y: r.distance * Math.cos(a) });
+    }
+    const rMax = Math.max(1, ...s.offsets.flatMap((o) => o.rows.map((r) => r.distance)));
+    const ring = (rad) => Array.from({ length: 73 }, (_, k) => ({ x: rad * Math.sin(k * Math.PI / 36), y: rad * Math.cos(k * Math.PI / 36) }));
+    const tcSets = Object.entries(tc).filter(([, p]) => p.length).map(([lv, p]) => ({ label: lv, points: p, color: LEVEL_COLORS[lv], radius: 2.5 }));
+    tcSets.push({ label: `${fmt(rMax, 1)} m`, points: ring(rMax), line: true, color: "#9aa3ad", dash: [4, 3] });
+    tcSets.push({ label: `${fmt(rMax / 2, 1)} m`, points: ring(rMax / 2), line: true, color: "#c5cbd2", dash: [2, 3] });
+    chart(grid, "Travelling cylinder", "left ← of the reference (m) → right", "above the reference (m, high side up)", tcSets,
+      "Centre-to-centre distance to the offset at each row, by its clock position around the reference's axis (the high side at the top, clockwise looking down-hole), coloured by level.",
+      { scales: { x: { min: -1.05 * rMax, max: 1.05 * rMax }, y: { min: -1.05 * rMax, max: 1.05 * rMax } }, square: true });
+    // Plan and section at the least SF with both 95 % ellipses.
+    const cr = s.closest.reference, co = s.closest.offset;
+    const views = [["Plan at the closest approach", "e", "n", "east (m)", "north (m)", "plan_ellipse", {}],
+      [`Section at the closest approach (along the reference's azimuth ${fmt(s.section_azimuth_deg, 1)}°)`, "s", "v",
+        "horizontal, along the reference (m)", "true vertical depth (m, down)", "section_ellipse", { y: true }]];
+    const pair = el("div", { class: "grid" });
+    root.append(pair);
+    for (const [title, x, y, xt, yt, ell, flip] of views) {
+      const cx = (cr[x] + co[x]) / 2, cy = (cr[y] + co[y]) / 2;
+      // Half the view: both ellipses and both points inside, at least 2 m.
+      const reach = [cr, co].flatMap((p) => [[p[x], p[y]], ...p[ell]]).map((q) => Math.max(Math.abs(q[0] - cx), Math.abs(q[1] - cy)));
+      const span = Math.max(2, 1.25 * Math.max(...reach));
+      const near = (p) => Math.abs(p[x] - cx) <= 3 * span && Math.abs(p[y] - cy) <= 3 * span;
+      const vs = [{ label: s.reference, points: s.reference_points.filter(near).map((p) => ({ x: p[x], y: p[y] })), line: true, color: COLORS[0], markers: true, radius: 1.5 }];
+      s.wells.forEach((w, i) => vs.push({ label: w.name, points: w.points.filter(near).map((p) => ({ x: p[x], y: p[y] })), line: true,
+        color: COLORS[(i + 1) % COLORS.length], markers: true, radius: 1.5 }));
+      vs.push({ label: "reference, 95 % ellipse", points: cr[ell].map((q) => ({ x: q[0], y: q[1] })), line: true, color: COLORS[0], dash: [3, 2] });
+      vs.push({ label: s.least.offset + ", 95 % ellipse", points: co[ell].map((q) => ({ x: q[0], y: q[1] })), line: true, color: COLORS[3], dash: [3, 2] });
+      vs.push({ label: "closest approach", points: [{ x: cr[x], y: cr[y] }, { x: co[x], y: co[y] }], line: true, color: "#000", markers: true, radius: 3 });
+      const scales = { x: { min: cx - span, max: cx + span }, y: { min: cy - span, max: cy + span } };
+      if (flip.y) scales.y.reverse = true;
+      chart(pair, title, xt, yt, vs, `Both wells within ${fmt(span, 1)} m of the closest approach (md ${fmt(s.least.md, 2)} ${s.unit}), the same range on both axes.`, { scales, square: true });
+    }
+  }
+
   // Data points Chart.js placed inside the plot area.
   function drawn(c) {
     const a = c.chartArea;
@@ -440,7 +522,9 @@
   }
 
   try {
+    if (data.separation) separationBanner(data.separation);
     header();
+    if (data.separation) separation(data.separation);
     // A job's page leads with its path: what the driller reads first.
     if (data.path && data.lead === "path") borePath(data.path);
     if (data.certificate) certificate(data.certificate);

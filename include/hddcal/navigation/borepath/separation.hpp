@@ -90,6 +90,7 @@ KickOff kick_off(const std::vector<BoreStation>& stations, const std::vector<Eig
 struct WellSeparation {
   std::vector<BoreStation> reference_stations;  ///< the rows' stations (from the kick-off, with one)
   std::vector<SeparationRow> rows;
+  WellArcs reference, offset;  ///< both wells as the rows were computed on (for a page)
 };
 WellSeparation separate_wells(const std::vector<BoreStation>& reference, const ErrorModel& reference_model,
                               const TieOn& reference_tie_on, const std::vector<BoreStation>& offset,
@@ -99,13 +100,13 @@ WellSeparation separate_wells(const std::vector<BoreStation>& reference, const E
 /// The reference well, from its stations under its model from its tie-on, against an as-built
 /// line (its straight segments, each point's σ; polyline_arcs): the rows as separation's, the
 /// offset's md the length along the line from its first point (m).
-std::vector<SeparationRow> separate_from_line(const std::vector<BoreStation>& reference, const ErrorModel& model,
+WellSeparation separate_from_line(const std::vector<BoreStation>& reference, const ErrorModel& model,
                                               const TieOn& tie_on, const SiteReference& site, const AsBuiltLine& line,
                                               const SeparationOptions& options);
 
 /// The reference well against a path hddcal wrote (PATH.csv read back: its positions and
 /// covariances as written, a fused path's included; no model).
-std::vector<SeparationRow> separate_from_path(const std::vector<BoreStation>& reference, const ErrorModel& model,
+WellSeparation separate_from_path(const std::vector<BoreStation>& reference, const ErrorModel& model,
                                               const TieOn& tie_on, const SiteReference& site, const WrittenPath& path,
                                               const SeparationOptions& options);
 
