@@ -70,6 +70,20 @@ bool close_station_rule(const ErrorTerm& t) {
   return false;
 }
 
+}  // namespace
+
+bool turns_measured_attitude(const ErrorTerm& t) {
+  const std::string type = csv_upper(t.type);
+  if (!type.empty()) return type != "ALIGN" && type != "DEPTH";
+  // No Type column: by the ISCWSA codes of the tool-in-hole and depth terms.
+  const std::string code = csv_upper(t.code);
+  for (const char* prefix : {"SAG", "XYM", "XCL", "DRF", "DSF", "DST", "DREF"})
+    if (code.starts_with(prefix)) return false;
+  return true;
+}
+
+namespace {
+
 /// A term's compiled formulas.
 struct CompiledTerm {
   Formula depth, inc, az, sn, se, sv;
@@ -228,6 +242,7 @@ PathTermErrors term_errors(const ErrorTerm& term, const ErrorModel& model, const
   const std::size_t n = st.size();
   const CompiledTerm c = compile(term);
   const double mag = term.magnitude;
+  const bool attitude = turns_measured_attitude(term);
   const auto weight = [&](const Formula& f, std::size_t which, std::span<const double> v, std::size_t k) {
     return checked_weight(f.evaluate(v), which, model, term, st[k], l.vertical[k] && !c.singular);
   };
@@ -251,7 +266,7 @@ PathTermErrors term_errors(const ErrorTerm& term, const ErrorModel& model, const
       if (c.close_stations) eps.tail<2>() *= std::max(1.0, std::sqrt(kCloseStationCourseM / l.course[k]));
       e_star[k] = l.A[k] * eps;
       e[k] = (l.A[k] + l.B[k]) * eps;
-      out.omega[k] = eps[1] * l.right[k] + eps[2] * Vec3::UnitZ();
+      if (attitude) out.omega[k] = eps[1] * l.right[k] + eps[2] * Vec3::UnitZ();
     }
     if (!e[k].allFinite() || !e_star[k].allFinite())
       throw InputError(model.source, term.line, 0,

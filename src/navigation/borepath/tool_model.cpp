@@ -134,12 +134,6 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
       {"MSXY-TI1S", m.has_scale, m.scale_xy, "mean mag sensitivity y,z RMS σ"},
       {"MSXY-TI2S", m.has_scale, m.scale_xy, "mean mag sensitivity y,z RMS σ"},
       {"MSXY-TI3S", m.has_scale, m.scale_xy, "mean mag sensitivity y,z RMS σ"},
-      {"XYM1", true, tilt, "acc and mean mag axis tilt RMS σ"},
-      {"XYM2", true, tilt, "acc and mean mag axis tilt RMS σ"},
-      {"XYM3", true, tilt, "acc and mean mag axis tilt RMS σ"},
-      {"XYM4", true, tilt, "acc and mean mag axis tilt RMS σ"},
-      {"XYM3E", true, tilt, "acc and mean mag axis tilt RMS σ"},
-      {"XYM4E", true, tilt, "acc and mean mag axis tilt RMS σ"},
       {"AMIL", options.axial_interference_nT.has_value(), options.axial_interference_nT.value_or(0.0),
        "the run's interference estimate: σ of the mean mag's axial field"},
   });
@@ -160,6 +154,25 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
       if (auto n = noise_twin(term, acc->noise_sigma * kMilliG, mag_noise)) noise.push_back(std::move(*n));
   }
   for (auto& n : noise) out.model.terms.push_back(std::move(n));
+  // The XYM terms stay the base's: the tool's axis against the borehole's (sag,
+  // centralisation, the housing in the hole), which a calibration against the housing does not
+  // measure. The calibration's own residual tilt of the sensors to the housing is a term of
+  // its own beside each (code + "-CAL"): a sensor term, which turns the measured attitude.
+  std::vector<ErrorTerm> own_tilt;
+  for (const auto& term : out.model.terms) {
+    if (!term.code.starts_with("XYM") || term.code.ends_with("-CAL")) continue;
+    ErrorTerm t = term;
+    t.code = t.weighting = term.code + "-CAL";
+    t.type = "Sensor";
+    t.unit = "deg";
+    t.magnitude = tilt;
+    t.magnitude_as_given = tilt * 180.0 / kPi;
+    t.description = term.description + ": the calibration's sensor-to-housing tilt (hddcal: acc and mean mag axis tilt RMS σ)";
+    t.erratum.clear();
+    out.replaced.push_back({t.code, 0.0, t.magnitude_as_given, t.unit, "acc and mean mag axis tilt RMS σ (added)"});
+    own_tilt.push_back(std::move(t));
+  }
+  for (auto& t : own_tilt) out.model.terms.push_back(std::move(t));
   return out;
 }
 

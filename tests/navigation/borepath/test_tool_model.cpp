@@ -61,8 +61,17 @@ TEST(ToolModel, SensorTermsAreTheCalibrationsSigma) {
   // Axis tilt: RMS over acc (γ 0.01°, δ 0.02°) and the mean magnetometer (0.03°, 0.04°, /√2).
   const double acc_tilt = std::sqrt((0.01 * 0.01 + 0.02 * 0.02) / 2), mag_tilt = std::sqrt((0.03 * 0.03 + 0.04 * 0.04) / 2) / std::sqrt(2.0);
   const double tilt = std::sqrt((acc_tilt * acc_tilt + mag_tilt * mag_tilt) / 2);
-  EXPECT_NEAR(term(tm.model, "XYM3E").magnitude_as_given, tilt, 1e-12);  // deg
-  EXPECT_NEAR(term(tm.model, "XYM1").magnitude, deg2rad(tilt), 1e-15);
+  EXPECT_NEAR(term(tm.model, "XYM3E-CAL").magnitude_as_given, tilt, 1e-12);  // deg
+  EXPECT_NEAR(term(tm.model, "XYM1-CAL").magnitude, deg2rad(tilt), 1e-15);
+  EXPECT_EQ(term(tm.model, "XYM1-CAL").propagation, term(base, "XYM1").propagation);
+  EXPECT_EQ(term(tm.model, "XYM3E-CAL").propagation, term(base, "XYM3E").propagation);
+  // The tool in the hole stays the base's (0.1°, 0.3°); the calibration's tilt turns the
+  // measured attitude, the housing's tilt in the hole does not.
+  for (const char* code : {"XYM1", "XYM2", "XYM3E", "XYM4E"}) {
+    EXPECT_EQ(term(tm.model, code).magnitude, term(base, code).magnitude) << code;
+    EXPECT_FALSE(turns_measured_attitude(term(tm.model, code))) << code;
+    EXPECT_TRUE(turns_measured_attitude(term(tm.model, std::string(code) + "-CAL"))) << code;
+  }
   // No K estimated: the scale terms and every non-sensor term stay the base's.
   for (const char* code : {"ASZ", "MSXY-TI1S", "DEC-OS", "AMIL", "SAGE", "DSFS", "XCLH"})
     EXPECT_EQ(term(tm.model, code).magnitude, term(base, code).magnitude) << code;
@@ -70,7 +79,7 @@ TEST(ToolModel, SensorTermsAreTheCalibrationsSigma) {
   EXPECT_EQ(term(tm.model, "ABZ-R").propagation, Propagation::Random);
   EXPECT_NEAR(term(tm.model, "ABZ-R").magnitude, 2.0 * g, 1e-15);
   EXPECT_NEAR(term(tm.model, "MBZ-R").magnitude, 40.0 / std::sqrt(2.0), 1e-12);
-  EXPECT_EQ(tm.model.terms.size(), base.terms.size() + 6);
+  EXPECT_EQ(tm.model.terms.size(), base.terms.size() + 6 + 4);  // 6 noise twins, 4 tilt terms
 }
 
 TEST(ToolModel, WithoutCovarianceIsRefused) {

@@ -85,9 +85,18 @@ struct PathTermErrors {
   /// amplitude): an inclination error δI about the bore's right, an azimuth error δA about
   /// the vertical, ω = δI right + δA down. A vector turned to north with that orientation
   /// moves by ω × v. Zero for the course-length terms and near vertical (errors of the course,
-  /// not of the station's orientation).
+  /// not of the station's orientation), and for a term that does not turn the measured
+  /// attitude (turns_measured_attitude).
   std::vector<Eigen::Vector3d> omega;
 };
+
+/// Whether a term's error turns the unit's measured attitude (and so a vector the unit measured
+/// and turned to north with it, a coil's relative position): the sensor, reference
+/// (declination), magnetic and interference terms. Not the tool-in-hole terms (Type `Align`:
+/// SAG, SAGE, XYM1–4: the housing lies askew in the hole, but its sensors measure the housing's
+/// own attitude, and the coil in the housing's frame, correctly) nor the depth terms (Type
+/// `Depth`). Without a Type, by the ISCWSA codes (SAG…, XYM…, XCL…, DRF…, DSF…, DST…).
+bool turns_measured_attitude(const ErrorTerm& term);
 /// Every term's errors along `stations` (path_uncertainty's linearisation); same throws.
 std::vector<PathTermErrors> path_term_errors(const std::vector<BoreStation>& stations, const ErrorModel& model,
                                              const SiteReference& reference, const PathUncertaintyOptions& options);

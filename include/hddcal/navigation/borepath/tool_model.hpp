@@ -48,9 +48,11 @@ struct ToolModel {
 /// - ASZ, ASXY-TI1S/2S/3S, MSZ, MSXY-TI1S/2S/3S: the σ of the sensitivities (K's diagonal),
 ///   where the calibration estimated K; otherwise the base's (the scalar calibration was
 ///   done elsewhere, and its accuracy is the base's claim).
-/// - XYM1, XYM2, XYM3(E), XYM4(E): the RMS σ of the calibrated axis tilts (γ, δ) of the
-///   accelerometer and the mean magnetometer: the sensors' residual misalignment to the
-///   housing. The housing's own misalignment in the bore is SAG/SAGE, kept from the base.
+/// - XYM1, XYM2, XYM3(E), XYM4(E) stay the base's (the tool in the hole: its axis against
+///   the borehole's, which the calibration does not measure); beside each a term of the same
+///   weighting and propagation, code + "-CAL", Type Sensor, at the RMS σ of the calibrated axis
+///   tilts (γ, δ) of the accelerometer and the mean magnetometer: the sensors' residual
+///   misalignment to the housing, which turns the measured attitude (and a coil's fix with it).
 /// Throws ArgumentError when the calibration has no covariance or no accelerometer or
 /// magnetometer.
 ToolModel tool_error_model(const Calibration& calibration, const ErrorModel& base, const ToolModelOptions& options = {});
