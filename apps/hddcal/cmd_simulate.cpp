@@ -180,6 +180,9 @@ void add_crossing_options(CLI::App& app, CrossingArgs& c) {
   app.add_option("--depth-scale", s.depth_scale, "1σ of the depth scale error (relative)")->group(g)->capture_default_str()->check(non_negative());
   app.add_option("--azimuth-noise", s.azimuth_noise_deg, "1σ azimuth noise per station, deg")->group(g)->capture_default_str()->check(non_negative());
   app.add_option("--inclination-noise", s.inclination_noise_deg, "1σ inclination noise per station, deg")->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--tool-sag", s.tool_sag_deg, "1σ of the housing's sag in the hole (× sin I, one draw per bore), deg")->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--tool-misalignment", s.tool_misalignment_deg, "1σ of the housing's tilt in the hole per station, deg")->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--md-error", s.md_sigma_m, "1σ of each station's md error, m")->group(g)->capture_default_str()->check(non_negative());
 }
 
 /// The bore's options: the crossing's design, its BHA and its site.

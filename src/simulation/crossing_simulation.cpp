@@ -82,7 +82,9 @@ std::string crossing_truth_json(const CrossingSpec& s, const SurveyErrors& e, co
       {"tie_on", {{"md", 0.0}, {"inclination_deg", entry.inclination_deg}, {"azimuth_true_deg", entry.azimuth_true_deg},
                   {"north_m", 0.0}, {"east_m", 0.0}, {"tvd_m", 0.0}}},
       {"errors", {{"declination_deg", e.declination / kDeg}, {"axial_interference_nT", e.axial_nT},
-                  {"inclination_bias_deg", e.inclination / kDeg}, {"depth_scale", e.depth_scale}}},
+                  {"inclination_bias_deg", e.inclination / kDeg}, {"depth_scale", e.depth_scale},
+                  {"tool_sag_deg", e.sag / kDeg}, {"tool_misalignment_sigma_deg", s.tool_misalignment_deg},
+                  {"md_sigma_m", s.md_sigma_m}}},
       {"bad_fix", s.bad_fix},
       {"bad_fix_east_m", s.bad_fix_east_m},
       {"stations", st}};
@@ -94,7 +96,7 @@ std::string crossing_truth_json(const CrossingSpec& s, const SurveyErrors& e, co
 void CrossingSpec::validate() const {
   bore.validate();
   for (double v : {declination_error_deg, axial_interference_nT, inclination_bias_deg, depth_scale, azimuth_noise_deg,
-                   inclination_noise_deg, coil_sigma_m, coil_noise_nT})
+                   inclination_noise_deg, coil_sigma_m, coil_noise_nT, tool_sag_deg, tool_misalignment_deg, md_sigma_m})
     if (!(v >= 0 && std::isfinite(v))) throw ArgumentError("crossing: every σ must be a finite number ≥ 0");
   if (!(coil_spacing_m >= 0 && std::isfinite(coil_spacing_m))) throw ArgumentError("crossing: the coil spacing must be ≥ 0");
   if (coil_spacing_m > 0)

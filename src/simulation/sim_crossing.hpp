@@ -25,6 +25,7 @@ namespace hddcal {
 /// The survey's systematic errors of one crossing (rad, relative).
 struct SurveyErrors {
   double declination = 0.0, axial_nT = 0.0, inclination = 0.0, depth_scale = 0.0;
+  double sag = 0.0;  ///< the housing's sag in the hole (rad, times sin I)
 };
 
 /// A turn from the true frame to the magnetic one: azimuth_magnetic = azimuth_true − declination.
@@ -62,12 +63,27 @@ inline ErrorModel crossing_model(const CrossingSpec& s, Propagation declination 
   term("IBS", "Inclination bias", s.inclination_bias_deg, "deg", Propagation::Systematic, "0", "1", "0");
   term("AZR", "Azimuth noise per station", s.azimuth_noise_deg, "deg", Propagation::Random, "0", "0", "1");
   term("INR", "Inclination noise per station", s.inclination_noise_deg, "deg", Propagation::Random, "0", "1", "0");
+  // The tool in the hole and the depth per station (Type Align and Depth: they do not turn the
+  // measured attitude, so not a coil's fix), where the crossing carries them.
+  const auto tool = [&](const char* code, const char* what, double magnitude, const char* unit, Propagation p,
+                        const char* depth, const char* inc, const char* az, const char* type) {
+    if (magnitude <= 0) return;
+    term(code, what, magnitude, unit, p, depth, inc, az);
+    m.terms.back().type = type;
+  };
+  tool("SAG", "The housing's sag in the hole", s.tool_sag_deg, "deg", Propagation::Systematic, "0", "Sin(Inc)", "0", "Align");
+  tool("XYMI", "The housing's tilt in the hole per station, high side", s.tool_misalignment_deg, "deg", Propagation::Random,
+       "0", "1", "0", "Align");
+  tool("XYML", "The housing's tilt in the hole per station, lateral", s.tool_misalignment_deg, "deg", Propagation::Random,
+       "0", "0", "1 / Sin(Inc)", "Align");
+  tool("DRFR", "The md's error per station", s.md_sigma_m, "m", Propagation::Random, "1", "0", "0", "Depth");
   return m;
 }
 
-/// One station as surveyed under errors `e`: its md stretched, its inclination off by the bias
-/// and noise, its azimuth by the declination error, the axial interference and noise. `dI_dA`
-/// receives the angle errors (rad).
+/// One station as surveyed under errors `e`: its md stretched (and off by its own error), its
+/// inclination off by the bias and noise, its azimuth by the declination error, the axial
+/// interference and noise, both by the housing's sag and tilt in the hole. `dI_dA` receives the
+/// attitude's errors (rad), without the housing's tilt: what turns a coil's fix.
 inline BoreStation surveyed_station(const CrossingSpec& s, const SurveyErrors& e, const BoreTruthStation& t,
                                     std::normal_distribution<double>& N01, std::mt19937_64& rng, Eigen::Vector2d& dI_dA) {
   const Eigen::Vector3d& F = s.bore.field_N_nT;
@@ -76,9 +92,17 @@ inline BoreStation surveyed_station(const CrossingSpec& s, const SurveyErrors& e
   const double dI = e.inclination + s.inclination_noise_deg * kDeg * N01(rng);
   const double dA = e.declination + e.axial_nT * std::sin(inc) * std::sin(az_m) / (B * std::cos(dip)) +
                     s.azimuth_noise_deg * kDeg * N01(rng);
-  BoreStation st{t.md_m * (1 + e.depth_scale), inc + dI, wrap_2pi(t.azimuth_true_deg * kDeg + dA), ""};
+  // The housing askew in the hole: its sensors measure its own attitude, not the hole's.
+  double tool_dI = e.sag * std::sin(inc), tool_dA = 0.0;
+  if (s.tool_misalignment_deg > 0) {
+    tool_dI += s.tool_misalignment_deg * kDeg * N01(rng);
+    tool_dA = s.tool_misalignment_deg * kDeg * N01(rng) / std::sin(inc);
+  }
+  double md = t.md_m * (1 + e.depth_scale);
+  if (s.md_sigma_m > 0) md += s.md_sigma_m * N01(rng);
+  BoreStation st{md, inc + dI + tool_dI, wrap_2pi(t.azimuth_true_deg * kDeg + dA + tool_dA), ""};
   st.md_text = fmt::format("{:.4f}", st.md_m);
-  dI_dA = {dI, dA};
+  dI_dA = {dI, dA};  // what turns a vector the unit measured: the attitude's error alone
   return st;
 }
 
@@ -90,6 +114,7 @@ inline SurveyErrors draw_survey_errors(const CrossingSpec& s, double declination
   e.axial_nT = s.axial_interference_nT * N01(rng);
   e.inclination = s.inclination_bias_deg * kDeg * N01(rng);
   e.depth_scale = s.depth_scale * N01(rng);
+  if (s.tool_sag_deg > 0) e.sag = s.tool_sag_deg * kDeg * N01(rng);
   return e;
 }
 

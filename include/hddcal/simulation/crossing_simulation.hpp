@@ -31,6 +31,14 @@ struct CrossingSpec {
   double depth_scale = 5e-4;  ///< relative (500 ppm)
   double azimuth_noise_deg = 0.1;
   double inclination_noise_deg = 0.05;
+  /// The tool in the hole (0: none): the housing's sag, δI = s sin I with s drawn N(0, σ) per
+  /// crossing (ISCWSA SAG); its tilt per station, N(0, σ) high side and laterally; each
+  /// station's md off by N(0, σ) (m). The survey takes the housing's attitude for the hole's;
+  /// the coil is measured in the housing's frame, whose attitude is measured right: a fix is
+  /// turned by the attitude's errors alone. In the model as SAG, XYMI/XYML (Align), DRFR (Depth).
+  double tool_sag_deg = 0.0;
+  double tool_misalignment_deg = 0.0;
+  double md_sigma_m = 0.0;
   /// The coils: at the stations nearest every `coil_spacing_m` of md (true; 0: none) and at
   /// `coil_md_m`, each `coil_right_m` to the bore's right at `coil_tvd_m` (the ground: 0 below
   /// the entry), surveyed to `coil_sigma_m` per axis.

@@ -453,3 +453,51 @@ TEST(PathFusion, MonteCarloWithGrossFixes) {
   EXPECT_GE(clean_runs, 0.95 * runs);
   EXPECT_LE(worst, 4.0);
 }
+
+// The tool in the hole (crossings that carry it: the housing's sag drawn with σ 0.25° × sin I
+// per crossing, its tilt 0.07° per station, each station's md off by 2 cm, the md stretch of
+// 500 ppm): the fused path within 0.05 m median and 0.15 m 95th; its 95 % interval holding
+// 85–99.5 % of the stations along the hole, laterally and vertically each; and the mean of the
+// 3-D normalised error d² within 0.75–1.25 of its expected 3. The housing askew in its hole
+// measures its own attitude and the coil in its frame right: only the attitude's errors turn a
+// fix (turns_measured_attitude).
+TEST(PathFusion, MonteCarloWithTheToolInTheHole) {
+  std::vector<double> err;
+  std::array<int, 3> inside{0, 0, 0};
+  double d2 = 0;
+  int total = 0;
+  for (std::uint64_t run = 0; run < 30; ++run) {
+    CrossingSpec spec;
+    spec.bore.seed = 500 + run;
+    spec.bore.heading_deg = 12.0 * static_cast<double>(run);
+    spec.bore.declination_deg = -8.0 + 0.5 * static_cast<double>(run);
+    spec.tool_sag_deg = 0.25;
+    spec.tool_misalignment_deg = 0.07;
+    spec.md_sigma_m = 0.02;
+    const Fused f = fused_crossing(spec);
+    for (std::size_t k = 0; k < f.sim.stations.size(); ++k) {
+      const Eigen::Vector3d e = f.path.fused->position_N[k] - f.sim.truth_N[k];
+      const Eigen::Matrix3d& C = f.path.fused->covariance_N[k];
+      const double inc = f.sim.stations[k].inclination_rad, az = f.sim.stations[k].azimuth_rad;
+      const Eigen::Vector3d t = bore_tangent(inc, az), lateral = bore_right(az), up = t.cross(lateral).normalized();
+      const std::array<Eigen::Vector3d, 3> axes{t, lateral, up};
+      for (std::size_t a = 0; a < 3; ++a) inside[a] += std::abs(axes[a].dot(e)) <= 1.959964 * std::sqrt(axes[a].dot(C * axes[a]));
+      d2 += e.dot(C.ldlt().solve(e));
+      err.push_back(e.norm());
+      ++total;
+    }
+  }
+  const double mean_d2 = d2 / total;
+  std::printf("tool in the hole: fused median %.3f m, p95 %.3f m; 95 %% intervals hold %.1f %% along, %.1f %% lateral, "
+              "%.1f %% vertical; mean d² %.2f (3 expected)\n",
+              quantile(err, 0.5), quantile(err, 0.95), 100.0 * inside[0] / total, 100.0 * inside[1] / total,
+              100.0 * inside[2] / total, mean_d2);
+  EXPECT_LE(quantile(err, 0.5), 0.05);
+  EXPECT_LE(quantile(err, 0.95), 0.15);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_GE(100.0 * inside[a] / total, 85.0) << a;
+    EXPECT_LE(100.0 * inside[a] / total, 99.5) << a;
+  }
+  EXPECT_GE(mean_d2, 0.75 * 3);
+  EXPECT_LE(mean_d2, 1.25 * 3);
+}
