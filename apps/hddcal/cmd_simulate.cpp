@@ -238,6 +238,14 @@ void add_job_options(CLI::App& app, JobArgs& j) {
   app.add_option("--job-length", j.spec.length_m, "horizontal length entry → exit, m")->group(g)->capture_default_str()->check(positive());
   app.add_option("--job-coil-every", j.spec.coil_spacing_m, "a surface coil every this many m of md (0: none)")
       ->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--job-tool-sag", j.spec.tool_sag_deg, "1σ of the housing's sag in the hole (× sin I, one draw), deg")
+      ->group(g)->capture_default_str()->check(CLI::Range(0.0, 5.0));
+  app.add_option("--job-tool-misalignment", j.spec.tool_misalignment_deg, "1σ of the housing's tilt in the hole per station, deg")
+      ->group(g)->capture_default_str()->check(CLI::Range(0.0, 5.0));
+  app.add_option("--job-md-stretch", j.spec.md_stretch, "the recorded md's stretch (relative, e.g. 5e-4)")
+      ->group(g)->capture_default_str()->check(CLI::Range(-0.01, 0.01));
+  app.add_option("--job-md-error", j.spec.md_sigma_m, "1σ of each station's recorded md error, m")
+      ->group(g)->capture_default_str()->check(CLI::Range(0.0, 1.0));
 }
 
 /// `simulate --job DIR`: the job's files in DIR (created), all or none.

@@ -287,7 +287,7 @@ JobCoilOutcome locate_job_coil(const JobCoil& coil, const JobOptions& o, const J
 
 /// Step 5's model: the job's own (the unit's calibration, the run's interference, the
 /// reference's declination σ in Rev5's terms), or the one given.
-void tool_model_of(const JobSpec& job, JobResult& r) {
+void tool_model_of(const JobSpec& job, const JobOptions& options, JobResult& r) {
   if (!job.model.empty()) {
     r.model = load_error_model(job.model);
     r.log.push_back(fmt::format("model: {} ({} terms)", job.model.filename().string(), r.model.terms.size()));
@@ -296,6 +296,8 @@ void tool_model_of(const JobSpec& job, JobResult& r) {
   ToolModelOptions to;
   if (!r.survey.interference.empty()) to.axial_interference_nT = r.survey.interference.mean_axial_sigma_nT();
   to.declination_sigma_rad = r.reference.declination_sigma_rad;
+  to.depth_reference_sigma_m = options.md_sigma_m;
+  to.tool_tilt_sigma_rad = options.tool_tilt_deg * kPi / 180.0;
   ToolModel tm = tool_error_model(r.calibration, builtin_rev5_model(), to);
   r.model = std::move(tm.model);
   r.model_terms = std::move(tm.replaced);
@@ -393,33 +395,35 @@ double fix_deviance(const BorePath& path, const std::vector<bool>& kept) {
   return d;
 }
 
-/// The model with the long-course-length terms (weighting XCL) scaled by `s`.
-ErrorModel with_course_scale(ErrorModel model, double s) {
+/// The terms that stand for how the path departs between the fixes from what the stations
+/// say, sized by ISCWSA for any bore: the long-course-length terms (XCL) and the random
+/// declination (DECR, DBHR: the field's change from station to station). Not the HDD terms the
+/// job sizes itself (the md per station, the housing's tilt) nor the readings' noise twins.
+bool between_fixes_term(const ErrorTerm& t) {
+  return t.weighting == "XCL" || t.code == "DECR" || t.code == "DBHR";
+}
+
+/// The model with the terms `in` scaled by `s`.
+template <class In>
+ErrorModel scaled(ErrorModel model, In in, double s) {
   for (auto& t : model.terms)
-    if (t.weighting == "XCL") t.magnitude *= s, t.magnitude_as_given *= s;
+    if (in(t)) t.magnitude *= s, t.magnitude_as_given *= s;
   return model;
 }
 
-/// Step 5 with the job's own model: the path, its long-course-length terms sized by the fixes.
-/// Those terms (ISCWSA's XCL, Rev5's 0.167) stand for the path between stations departing from
-/// minimum curvature's arcs, sized for any bore; the coil fixes measure the path between them.
-/// Their scale s ∈ [kMinCourseScale, 1] is the one whose path predicts each fix best from the
-/// others (the least leave-one-out deviance over a grid of factors of 2), never wider than
-/// Rev5's; with fewer than kMinFixesForCourseScale fixes used, Rev5's.
-constexpr int kMinFixesForCourseScale = 3;
-constexpr double kMinCourseScale = 1.0 / 64;
-void fused_path_with_course_scale(JobResult& r, const BorePathOptions& po) {
-  r.path = compute_bore_path(r.stations, r.model, r.reference, po, r.plan, r.fixes);
-  if (!r.path.fused || r.path.fused->used < kMinFixesForCourseScale || !r.job.model.empty()) return;
-  std::vector<bool> kept;
-  for (const auto& f : r.path.fused->fixes) kept.push_back(f.used);
-  const double rev5 = fix_deviance(r.path, kept);
-  double best_s = 1.0, best = rev5;
+/// The scale of the terms `in` among `scales` whose path predicts each fix best from the others
+/// (the least leave-one-out deviance; 1, the model as it is, unless another is better): the
+/// path, the model and its notes set to it.
+template <class In>
+void size_by_fixes(JobResult& r, const BorePathOptions& po, const std::vector<bool>& kept, In in,
+                   const std::vector<double>& scales, const char* what) {
+  const double as_is = fix_deviance(r.path, kept);
+  double best_s = 1.0, best = as_is;
   std::optional<BorePath> best_path;
-  for (double s = 0.5; s >= kMinCourseScale * (1 - 1e-9); s *= 0.5) {
+  for (double s : scales) {
     if (po.fusion.stop && po.fusion.stop->load()) throw Interrupted();
     try {
-      BorePath p = compute_bore_path(r.stations, with_course_scale(r.model, s), r.reference, po, r.plan, r.fixes);
+      BorePath p = compute_bore_path(r.stations, scaled(r.model, in, s), r.reference, po, r.plan, r.fixes);
       const double d = fix_deviance(p, kept);
       if (d < best) best = d, best_s = s, best_path = std::move(p);
     } catch (const InconsistentError&) {
@@ -428,15 +432,33 @@ void fused_path_with_course_scale(JobResult& r, const BorePathOptions& po) {
   }
   if (!best_path) return;
   for (const auto& t : r.model.terms)
-    if (t.weighting == "XCL")
+    if (in(t))
       r.model_terms.push_back({t.code, t.magnitude_as_given, t.magnitude_as_given * best_s, t.unit,
                                fmt::format("scaled ×{:.3g} to what the coil fixes show between them", best_s)});
-  r.model = with_course_scale(r.model, best_s);
-  r.model.info.name += fmt::format(", course terms ×{:.3g} by the fixes", best_s);
+  r.model = scaled(r.model, in, best_s);
+  r.model.info.name += fmt::format(", {} ×{:.3g} by the fixes", what, best_s);
   r.path = std::move(*best_path);
-  r.log.push_back(fmt::format("model: the long-course-length terms scaled ×{:.3g} (the fixes' leave-one-out deviance "
-                              "{:.1f}, Rev5's {:.1f})",
-                              best_s, best, rev5));
+  r.log.push_back(fmt::format("model: the {} scaled ×{:.3g} (the fixes' leave-one-out deviance {:.1f}, as given {:.1f})",
+                              what, best_s, best, as_is));
+}
+
+/// Step 5 with the job's own model: the path, the terms between the fixes sized by them.
+/// ISCWSA's long-course-length and random declination terms (between_fixes_term) are sized for
+/// any bore; the coil fixes measure the path between them: their scale among factors of 2 down
+/// to kMinCourseScale, never wider than Rev5's. (The HDD terms, the md per station and the
+/// housing's tilt, keep their priors: sized by the fixes too, the least deviance of a handful of
+/// fixes chose them narrower than they were, 83–86 % along the hole held.) With fewer than
+/// kMinFixesForCourseScale fixes used, the model as it is.
+constexpr int kMinFixesForCourseScale = 3;
+constexpr double kMinCourseScale = 1.0 / 64;
+void fused_path_with_course_scale(JobResult& r, const BorePathOptions& po) {
+  r.path = compute_bore_path(r.stations, r.model, r.reference, po, r.plan, r.fixes);
+  if (!r.path.fused || r.path.fused->used < kMinFixesForCourseScale || !r.job.model.empty()) return;
+  std::vector<bool> kept;
+  for (const auto& f : r.path.fused->fixes) kept.push_back(f.used);
+  std::vector<double> course;
+  for (double s = 0.5; s >= kMinCourseScale * (1 - 1e-9); s *= 0.5) course.push_back(s);
+  size_by_fixes(r, po, kept, between_fixes_term, course, "course and random declination terms");
 }
 
 }  // namespace
@@ -447,6 +469,8 @@ void JobOptions::validate() const {
   read.validate();
   if (!(station_match_deg > 0 && station_match_deg <= 90))
     throw ArgumentError("job: the station match must lie in (0, 90]°");
+  if (!(md_sigma_m >= 0 && md_sigma_m <= 10)) throw ArgumentError("job: the md's σ per station must lie in 0 … 10 m");
+  if (!(tool_tilt_deg >= 0 && tool_tilt_deg <= 5)) throw ArgumentError("job: the tool's tilt σ must lie in 0 … 5°");
 }
 
 JobResult run_job(const JobSpec& job, const JobOptions& options) {
@@ -461,7 +485,7 @@ JobResult run_job(const JobSpec& job, const JobOptions& options) {
   check_tie_on(job, r);
   check_stop(options);
   locate_coils(job, options, r);
-  tool_model_of(job, r);
+  tool_model_of(job, options, r);
   if (!job.plan.empty()) r.plan = read_bore_stations(job.plan, r.reference);
   BorePathOptions po;
   po.uncertainty = options_for(r.model);

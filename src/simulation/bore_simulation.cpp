@@ -70,6 +70,10 @@ void BoreSpec::validate() const {
     if (!(v > 0 && v <= 60)) throw ArgumentError("bore: the entry and exit angles must lie in (0°, 60°]");
   if (!std::isfinite(heading_deg) || !std::isfinite(declination_deg) || !field_N_nT.allFinite())
     throw ArgumentError("bore: the heading, declination and field must be finite");
+  if (!(tool_sag_deg >= 0 && tool_sag_deg <= 5) || !(tool_misalignment_deg >= 0 && tool_misalignment_deg <= 5))
+    throw ArgumentError("bore: the tool's sag and misalignment σ must lie in 0 … 5°");
+  if (!(std::abs(md_stretch) <= 0.01) || !(md_sigma_m >= 0 && md_sigma_m <= 1))
+    throw ArgumentError("bore: the md stretch must lie within ±1 % and the md's σ in 0 … 1 m");
   const Layout l = layout(*this);
   if (l.entry_tangent < 0 || l.exit_tangent < 0)
     throw ArgumentError(fmt::format("bore: a bend of radius {:g} m does not fit the depth of {:g} m", radius_m, depth_m));
@@ -128,7 +132,7 @@ BoreTruthStation bore_design_at(const BoreSpec& spec, double md) {
     if (left <= 0) break;
   }
   BoreTruthStation t;
-  t.md_m = md;
+  t.md_m = t.md_recorded_m = md;
   t.inclination_deg = inc / kDeg;
   t.pitch_deg = t.inclination_deg - 90.0;
   t.azimuth_deg = std::fmod(std::fmod(spec.heading_deg, 360.0) + 360.0, 360.0);
@@ -153,8 +157,26 @@ std::vector<Eigen::Matrix3d> misalignments(const SimulationSpec& unit) {
   return C;
 }
 
+/// The housing askew in its hole and the md as recorded (BoreSpec's tool-in-hole terms): the
+/// station's angles become the housing's, its position stays the hole's. No draw where a σ is 0.
+void tool_in_hole(const BoreSpec& spec, double sag_deg, BoreTruthStation& t, std::normal_distribution<double>& N01,
+                  std::mt19937_64& rng) {
+  const double sin_i = std::sin(t.inclination_deg * kDeg);
+  double d_inc = sag_deg * sin_i, d_az = 0.0;
+  if (spec.tool_misalignment_deg > 0) {
+    d_inc += spec.tool_misalignment_deg * N01(rng);
+    d_az = spec.tool_misalignment_deg * N01(rng) / std::max(sin_i, 0.05);
+  }
+  t.inclination_deg += d_inc;
+  t.pitch_deg = t.inclination_deg - 90.0;
+  t.azimuth_deg = std::fmod(t.azimuth_deg + d_az + 360.0, 360.0);
+  t.azimuth_true_deg = std::fmod(t.azimuth_true_deg + d_az + 360.0, 360.0);
+  t.md_recorded_m = t.md_m * (1 + spec.md_stretch);
+  if (spec.md_sigma_m > 0) t.md_recorded_m += spec.md_sigma_m * N01(rng);
+}
+
 nlohmann::ordered_json station_json(const BoreTruthStation& t) {
-  return nlohmann::ordered_json{{"md_m", t.md_m},           {"inclination_deg", t.inclination_deg},
+  return nlohmann::ordered_json{{"md_m", t.md_m},           {"md_recorded_m", t.md_recorded_m}, {"inclination_deg", t.inclination_deg},
                                 {"azimuth_deg", t.azimuth_deg}, {"azimuth_true_deg", t.azimuth_true_deg},
                                 {"pitch_deg", t.pitch_deg},   {"roll_deg", t.roll_deg},
                                 {"north_m", t.position_N[0]}, {"east_m", t.position_N[1]},
@@ -172,7 +194,9 @@ nlohmann::ordered_json bore_config(const SimulationSpec& unit, const BoreSpec& s
       {"entry_tangent_m", l.entry_tangent}, {"level_m", l.level},                   {"exit_tangent_m", l.exit_tangent},
       {"field_N_nT", {spec.field_N_nT[0], spec.field_N_nT[1], spec.field_N_nT[2]}},
       {"acc_noise_mg", unit.acc_noise_mg}, {"mag_noise_nT", unit.mag_noise_nT},     {"seed", spec.seed},
-      {"interference_H_nT", interference}};
+      {"interference_H_nT", interference},
+      {"tool_sag_sigma_deg", spec.tool_sag_deg}, {"tool_misalignment_deg", spec.tool_misalignment_deg},
+      {"md_stretch", spec.md_stretch}, {"md_sigma_m", spec.md_sigma_m}};
   if (spec.bha) {
     nlohmann::ordered_json poles = nlohmann::ordered_json::object();
     const auto names = spec.bha->pole_names();
@@ -210,16 +234,18 @@ SimulatedBore simulate_bore(const SimulationSpec& unit, const BoreSpec& spec) {
   for (const auto& t : unit.triads) csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
   csv += "\n";
   nlohmann::ordered_json stations = nlohmann::ordered_json::array();
+  const double sag = spec.tool_sag_deg > 0 ? spec.tool_sag_deg * N01(rng) : 0.0;  // deg, × sin I
   for (std::size_t i = 0; i < mds.size(); ++i) {
     BoreTruthStation t = bore_design_at(spec, mds[i]);
     t.roll_deg = U(rng);
+    tool_in_hole(spec, sag, t, N01, rng);
     // f_H = Tx(R) Ty(P) Tz(A) f_N, from active rotations (A magnetic).
     const Eigen::Matrix3d H_N = (Eigen::AngleAxisd(t.azimuth_deg * kDeg, Eigen::Vector3d::UnitZ()) *
                                  Eigen::AngleAxisd(t.pitch_deg * kDeg, Eigen::Vector3d::UnitY()) *
                                  Eigen::AngleAxisd(t.roll_deg * kDeg, Eigen::Vector3d::UnitX()))
                                     .toRotationMatrix()
                                     .transpose();
-    csv += fmt::format("{},{:.4f}", i, t.md_m);
+    csv += fmt::format("{},{:.4f}", i, t.md_recorded_m);
     for (std::size_t k = 0; k < unit.triads.size(); ++k) {
       const bool acc = unit.triads[k].kind == TriadKind::Accelerometer;
       const double sigma = acc ? unit.acc_noise_mg : unit.mag_noise_nT;

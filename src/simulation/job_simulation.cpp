@@ -51,6 +51,8 @@ BoreSpec job_bore(const JobSimSpec& spec, std::mt19937_64& rng, const SiteRefere
   BoreSpec b;
   b.length_m = spec.length_m, b.depth_m = spec.depth_m, b.entry_deg = spec.entry_deg, b.exit_deg = spec.exit_deg;
   b.radius_m = spec.radius_m, b.spacing_m = spec.spacing_m;
+  b.tool_sag_deg = spec.tool_sag_deg, b.tool_misalignment_deg = spec.tool_misalignment_deg;
+  b.md_stretch = spec.md_stretch, b.md_sigma_m = spec.md_sigma_m;
   b.seed = rng();
   const double heading_true = spec.heading_true_deg ? *spec.heading_true_deg : 360.0 * U(rng);
   b.field_N_nT = draw_local_field(ref.field_nT, rad2deg(ref.dip_rad), rad2deg(ref.declination_rad),
@@ -102,7 +104,7 @@ void add_coils(const JobSimSpec& spec, const SimulationSpec& unit, const BoreSpe
     log.rate_hz = spec.rate_hz;
     log.window_s = spec.coil_window_s;
     log.interference_H = interference;
-    log.md_m = t.md_m;
+    log.md_m = t.md_recorded_m;
     for (int e = 0; e < spec.coil_epochs; ++e) {
       TrackingEpoch ep;
       ep.pose_rad = Eigen::Vector3d(t.azimuth_deg, t.pitch_deg, t.roll_deg) * kDeg;
@@ -114,7 +116,7 @@ void add_coils(const JobSimSpec& spec, const SimulationSpec& unit, const BoreSpe
     out.files.emplace_back(name, simulate_tracking_log(unit, log).csv);
     JobCoil jc;
     jc.log = kFolder / name;
-    jc.md_m = t.md_m;
+    jc.md_m = t.md_recorded_m;
     jc.position_N = coil + spec.coil_sigma_m * Eigen::Vector3d(N01(rng), N01(rng), N01(rng));
     jc.position_sigma_m = spec.coil_sigma_m;
     jc.moment_N = moment_T;

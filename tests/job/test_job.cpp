@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -56,13 +57,15 @@ JobSimSpec seeded(std::uint64_t seed, int poles = -1) {
 /// alone's horizontal error.
 struct StationErrors {
   std::vector<double> horizontal, tvd, cross_m2, survey_horizontal;
+  std::array<int, 3> inside_1d{0, 0, 0};  ///< along, lateral, vertical: within 1.96σ
+  double d2 = 0;                          ///< the sum of the 3-D squared normalised errors
 };
 
 void add_errors(const JobResult& r, const JobTruth& truth, StationErrors& e) {
   // The path's stations: those that pass their checks (a station failing is left out), each
   // with its row of the survey.
   ASSERT_EQ(r.station_rows.size(), r.stations.size());
-  ASSERT_GE(r.stations.size(), truth.stations.size() - 2);
+  ASSERT_GE(static_cast<double>(r.stations.size()), 0.95 * static_cast<double>(truth.stations.size()));  // a few may fail their checks
   for (std::size_t i = 0; i < r.stations.size(); ++i) {
     const BoreTruthStation& truth_i = truth.stations[r.station_rows[i]];
     const Eigen::Vector3d d = r.path.position_N()[i] - truth_i.position_N;
@@ -78,6 +81,12 @@ void add_errors(const JobResult& r, const JobTruth& truth, StationErrors& e) {
     e.survey_horizontal.push_back(ds.head<2>().norm());
     e.tvd.push_back(std::abs(d.z()));
     e.cross_m2.push_back(e2.dot(C2.ldlt().solve(e2)));
+    const Eigen::Matrix3d& C = r.path.covariance_N()[i];
+    const Eigen::Vector3d lateral = Eigen::Vector3d(-std::sin(az), std::cos(az), 0.0), up = t.cross(lateral).normalized();
+    const std::array<Eigen::Vector3d, 3> axes{t, lateral, up};
+    for (std::size_t a = 0; a < 3; ++a)
+      e.inside_1d[a] += std::abs(axes[a].dot(d)) <= 1.959964 * std::sqrt(axes[a].dot(C * axes[a]));
+    e.d2 += d.dot(C.ldlt().solve(d));
   }
 }
 
@@ -128,27 +137,46 @@ TEST(JobSpec, RefusesWhatAJobCannotBe) {
 }
 
 // The acceptance of the job: over simulated jobs (random sites, headings, units with up to 3°
-// misalignment, BHAs of 0–2 poles at 100–800 nT, coils every 150 m) the fused path's horizontal
-// error has a median ≤ 0.05 m and a 95th percentile ≤ 0.15 m, TVD within 0.5 m everywhere; its
-// 95 % region in the bore's cross-section holds 85–99.5 % of the stations; the survey alone is
-// metres off. Measured over 40 seeds: median 0.024 m, 95th 0.057 m, 96.5 % held (docs/results.md).
+// misalignment, BHAs of 0–2 poles at 100–800 nT, coils every 150 m) that carry the tool in the
+// hole as drilled (the housing's sag σ 0.2° × sin I, its tilt per station 0.05–0.1°, the md
+// stretched 0.02–0.1 % and off by 1–3 cm per station), the fused path's horizontal error has a
+// median ≤ 0.05 m and a 95th percentile ≤ 0.15 m, TVD within 0.5 m everywhere; its 95 % region
+// in the bore's cross-section and its 95 % intervals along the hole, laterally and vertically
+// each hold 85–99.5 % of the stations, the mean 3-D squared normalised error within 0.75–1.25 of
+// its expected 3; the survey alone is metres off. More seeds in scripts/results.py.
 TEST(Job, FusedPathOfSimulatedJobsIsRightWithAnHonestRegion) {
   StationErrors e;
   for (std::uint64_t seed = 1; seed <= 16; ++seed) {
-    const JobFolder f(seeded(seed));
+    JobSimSpec spec = seeded(seed);
+    const double u = static_cast<double>(seed - 1) / 15.0;  // the magnitudes across their ranges
+    spec.tool_sag_deg = 0.2;
+    spec.tool_misalignment_deg = 0.05 + 0.05 * u;
+    spec.md_stretch = 2e-4 + 8e-4 * (1 - u);
+    spec.md_sigma_m = 0.01 + 0.02 * u;
+    const JobFolder f(spec);
     const JobResult r = run_job(f.spec());
     ASSERT_TRUE(r.path.fused);
     EXPECT_EQ(r.path.fused->used, static_cast<int>(r.fixes.size())) << "seed " << seed;  // no good fix left out
     add_errors(r, f.sim.truth, e);
   }
+  const double n = static_cast<double>(e.cross_m2.size());
   const double inside = static_cast<double>(std::count_if(e.cross_m2.begin(), e.cross_m2.end(),
-                                                          [](double m2) { return m2 <= 5.991; })) /
-                        static_cast<double>(e.cross_m2.size());
+                                                          [](double m2) { return m2 <= 5.991; })) / n;
+  std::printf("fused: median %.3f m, p95 %.3f m; 95 %% held: cross-section %.1f %%, along %.1f %%, lateral %.1f %%, "
+              "vertical %.1f %%; mean d² %.2f (3)\n",
+              percentile(e.horizontal, 0.5), percentile(e.horizontal, 0.95), 100 * inside, 100 * e.inside_1d[0] / n,
+              100 * e.inside_1d[1] / n, 100 * e.inside_1d[2] / n, e.d2 / n);
   EXPECT_LE(percentile(e.horizontal, 0.5), 0.05);
   EXPECT_LE(percentile(e.horizontal, 0.95), 0.15);
   EXPECT_LE(*std::max_element(e.tvd.begin(), e.tvd.end()), 0.5);
   EXPECT_GE(inside, 0.85);
   EXPECT_LE(inside, 0.995);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_GE(e.inside_1d[a] / n, 0.85) << a;
+    EXPECT_LE(e.inside_1d[a] / n, 0.995) << a;
+  }
+  EXPECT_GE(e.d2 / n, 0.75 * 3);
+  EXPECT_LE(e.d2 / n, 1.25 * 3);
   EXPECT_GE(percentile(e.survey_horizontal, 0.5), 10 * percentile(e.horizontal, 0.5));
 }
 

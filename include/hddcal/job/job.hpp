@@ -46,6 +46,11 @@ struct JobOptions {
   /// logs the coil, so its inclination and azimuth must agree with the station's within this
   /// (deg) and 5σ of their difference, whichever is larger.
   double station_match_deg = 3.0;
+  /// The unit's own tool model for an HDD bore (ToolModelOptions): the md's random error per
+  /// station (m; ISCWSA's 0.35 m is an offshore rig's depth reference) and the housing's tilt in
+  /// the hole from station to station (deg, random, high side and lateral).
+  double md_sigma_m = 0.02;
+  double tool_tilt_deg = 0.075;
   /// Throws ArgumentError for an option out of range.
   void validate() const;
 };

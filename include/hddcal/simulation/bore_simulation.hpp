@@ -34,6 +34,12 @@ struct BoreSpec {
   std::optional<BhaGeometry> bha;
   std::vector<double> poles_nT_m2;
   std::vector<Eigen::Vector2d> cross_axial_nT;
+  /// The tool in the hole and the depth (0: none): the housing's sag δI = s sin I (s drawn
+  /// N(0, tool_sag_deg) per bore), its tilt per station N(0, tool_misalignment_deg) high side
+  /// and laterally; the md recorded md·(1 + md_stretch) + N(0, md_sigma_m). The unit reads at
+  /// the housing's attitude (the truth's angles are the housing's), where the hole's design
+  /// puts it (the truth's positions at the true md).
+  double tool_sag_deg = 0.0, tool_misalignment_deg = 0.0, md_stretch = 0.0, md_sigma_m = 0.0;
   /// Throws ArgumentError for a design that cannot be drilled (a bend that does not fit the
   /// depth or the length, non-positive lengths, angles outside 0…60°), or a BHA with other than
   /// one strength per pole or strengths not finite.
@@ -42,7 +48,8 @@ struct BoreSpec {
 
 /// One station of the truth: where the unit was and how it was turned.
 struct BoreTruthStation {
-  double md_m = 0.0;
+  double md_m = 0.0;              ///< the true md
+  double md_recorded_m = 0.0;     ///< as recorded (BoreSpec's md errors; else the true)
   double inclination_deg = 0.0;   ///< drilling inclination, 90° + pitch
   double azimuth_deg = 0.0;       ///< magnetic
   double azimuth_true_deg = 0.0;

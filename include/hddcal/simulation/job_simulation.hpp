@@ -44,6 +44,10 @@ struct JobSimSpec {
   double coil_spacing_m = 150.0, coil_right_m = 3.0, coil_sigma_m = 0.02, moment_Am2 = 1500.0;
   int coil_epochs = 3;
   double coil_window_s = 4.0, rate_hz = 100.0;
+  /// The tool in the hole and the depth (BoreSpec's: 0 none): the housing's sag (σ, × sin I,
+  /// one draw per job) and tilt per station (deg); the md's stretch (relative) and error per
+  /// station (m). The coils' md in JOB.json are the recorded ones.
+  double tool_sag_deg = 0.0, tool_misalignment_deg = 0.0, md_stretch = 0.0, md_sigma_m = 0.0;
   /// Throws ArgumentError for a value out of range (the crossing's own checks, BoreSpec::validate),
   /// more than kMaxJobCoils coils or kMaxJobLogSamples samples in the coils' logs.
   void validate() const;

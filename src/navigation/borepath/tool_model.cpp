@@ -102,7 +102,56 @@ void ToolModelOptions::validate() const {
     throw ArgumentError("tool model: the axial interference σ must lie in 0 … 100 000 nT");
   if (declination_sigma_rad && !(*declination_sigma_rad >= 0 && *declination_sigma_rad <= kPi / 2))
     throw ArgumentError("tool model: the declination σ must lie in 0 … 90°");
+  if (depth_reference_sigma_m && !(*depth_reference_sigma_m >= 0 && *depth_reference_sigma_m <= 10))
+    throw ArgumentError("tool model: the depth reference's σ must lie in 0 … 10 m");
+  if (tool_tilt_sigma_rad && !(*tool_tilt_sigma_rad >= 0 && *tool_tilt_sigma_rad <= 5 * kPi / 180))
+    throw ArgumentError("tool model: the tool's tilt σ in the hole must lie in 0 … 5°");
 }
+
+namespace {
+/// The housing's random tilt in the hole (ToolModelOptions::tool_tilt_sigma_rad): two Align
+/// terms, R, high side (inclination weight 1) and lateral (azimuth weight 1/sin I).
+std::vector<ErrorTerm> tool_tilt_terms(double sigma_rad) {
+  std::vector<ErrorTerm> out;
+  for (const bool high : {true, false}) {
+    ErrorTerm t;
+    t.code = t.weighting = high ? "XYMR-H" : "XYMR-L";
+    t.description = std::string("HDD: the housing's tilt in the hole from station to station, ") + (high ? "high side" : "lateral");
+    t.reference = "hddcal";
+    t.type = "Align";
+    t.unit = "deg";
+    t.magnitude = sigma_rad;
+    t.magnitude_as_given = sigma_rad * 180.0 / kPi;
+    t.propagation = Propagation::Random;
+    t.depth = "0";
+    t.inclination = high ? "1" : "0";
+    t.azimuth = high ? "0" : "1 / Sin(Inc)";
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+/// Beside each XYM term of `tm`'s model a term of the same weighting and propagation at the
+/// calibration's tilt σ (rad), code + "-CAL", Type Sensor; each said in tm.replaced.
+std::vector<ErrorTerm> calibration_tilt_terms(ToolModel& tm, double tilt) {
+  std::vector<ErrorTerm> own_tilt;
+  for (const auto& term : tm.model.terms) {
+    if (!term.code.starts_with("XYM") || term.code.ends_with("-CAL")) continue;
+    ErrorTerm t = term;
+    t.code = t.weighting = term.code + "-CAL";
+    t.type = "Sensor";
+    t.unit = "deg";
+    t.magnitude = tilt;
+    t.magnitude_as_given = tilt * 180.0 / kPi;
+    t.description = term.description + ": the calibration's sensor-to-housing tilt (hddcal: acc and mean mag axis tilt RMS σ)";
+    t.erratum.clear();
+    tm.replaced.push_back({t.code, 0.0, t.magnitude_as_given, t.unit, "acc and mean mag axis tilt RMS σ (added)"});
+    own_tilt.push_back(std::move(t));
+  }
+  return own_tilt;
+}
+
+}  // namespace
 
 ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const ToolModelOptions& options) {
   options.validate();
@@ -136,6 +185,8 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
       {"MSXY-TI3S", m.has_scale, m.scale_xy, "mean mag sensitivity y,z RMS σ"},
       {"AMIL", options.axial_interference_nT.has_value(), options.axial_interference_nT.value_or(0.0),
        "the run's interference estimate: σ of the mean mag's axial field"},
+      {"DRFR", options.depth_reference_sigma_m.has_value(), options.depth_reference_sigma_m.value_or(0.0),
+       "an HDD rig's md per station (a count of rods)"},
   });
   ToolModel out;
   out.model = base;
@@ -158,21 +209,13 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
   // centralisation, the housing in the hole), which a calibration against the housing does not
   // measure. The calibration's own residual tilt of the sensors to the housing is a term of
   // its own beside each (code + "-CAL"): a sensor term, which turns the measured attitude.
-  std::vector<ErrorTerm> own_tilt;
-  for (const auto& term : out.model.terms) {
-    if (!term.code.starts_with("XYM") || term.code.ends_with("-CAL")) continue;
-    ErrorTerm t = term;
-    t.code = t.weighting = term.code + "-CAL";
-    t.type = "Sensor";
-    t.unit = "deg";
-    t.magnitude = tilt;
-    t.magnitude_as_given = tilt * 180.0 / kPi;
-    t.description = term.description + ": the calibration's sensor-to-housing tilt (hddcal: acc and mean mag axis tilt RMS σ)";
-    t.erratum.clear();
-    out.replaced.push_back({t.code, 0.0, t.magnitude_as_given, t.unit, "acc and mean mag axis tilt RMS σ (added)"});
-    own_tilt.push_back(std::move(t));
-  }
+  std::vector<ErrorTerm> own_tilt = calibration_tilt_terms(out, tilt);
   for (auto& t : own_tilt) out.model.terms.push_back(std::move(t));
+  if (options.tool_tilt_sigma_rad)
+    for (auto& t : tool_tilt_terms(*options.tool_tilt_sigma_rad)) {
+      out.replaced.push_back({t.code, 0.0, t.magnitude_as_given, t.unit, "the housing's tilt in the hole (added)"});
+      out.model.terms.push_back(std::move(t));
+    }
   return out;
 }
 

@@ -23,8 +23,17 @@ struct ToolModelOptions {
   /// DEC-U takes it, and the base's other global declination terms (DEC-OS/OH/OI, DBH-*), which
   /// the reference's σ already holds, are set to 0. Unset: the base's.
   std::optional<double> declination_sigma_rad;
+  /// The depth reference's random error per station (m): DRFR takes it. ISCWSA's 0.35 m is a
+  /// rig's depth reference; an HDD rig's md is a count of rods and the carriage's place when
+  /// the station is read (centimetres). Unset: the base's.
+  std::optional<double> depth_reference_sigma_m;
+  /// The housing's tilt against the hole from station to station (rad), random, high side and
+  /// laterally: terms XYMR-H and XYMR-L (Type Align). The base's XYM3/XYM4 act across a
+  /// horizontal hole's axis only through cos I (none at I = 90°), and XYM1/XYM2 and SAG(E)
+  /// are systematic: a horizontal bore's tilt changing rod to rod is none of them. Unset: none.
+  std::optional<double> tool_tilt_sigma_rad;
   /// Throws ArgumentError for an axial interference σ not finite and ≥ 0 (nT, at most 10⁵), a
-  /// declination σ not within 0…π/2.
+  /// declination σ not within 0…π/2, a depth σ not within 0…10 m, a tilt σ not within 0…5°.
   void validate() const;
 };
 

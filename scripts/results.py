@@ -1,0 +1,224 @@
+#!/usr/bin/python3
+"""Reruns the tables of docs/results.md from their seeds and writes them into it.
+
+    scripts/results.py [--bin build/bin/hddcal] [--section NAME ...] [--write] [--list]
+
+Each section is a function below that runs the project's own binary (`hddcal simulate ...`,
+`hddcal job ...`, `hddcal path ...`) on seeded inputs, compares with the simulators' truth and
+returns a Markdown block. docs/results.md holds each block between the markers
+`<!-- results.py: NAME -->` and `<!-- /results.py: NAME -->`; with --write the blocks are
+replaced in place (the prose around them stays), without it they are printed. Everything is
+seeded: the same binary gives the same tables. Long: the default set takes a few minutes on
+2 cores (the tests run a seeded sample of each, with the same bounds).
+
+Needs Debian's /usr/bin/python3 with python3-numpy (scripts/setup.sh --test installs it).
+"""
+import argparse
+import csv
+import json
+import math
+import pathlib
+import random
+import re
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+DOC = ROOT / "docs" / "results.md"
+SECTIONS = {}
+
+
+def section(name):
+    def register(fn):
+        SECTIONS[name] = fn
+        return fn
+    return register
+
+
+def run(args, **kw):
+    r = subprocess.run([str(a) for a in args], capture_output=True, text=True, **kw)
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(map(str, args))}: exit {r.returncode}: {r.stderr.strip()[-400:]}")
+    return r.stdout
+
+
+def covariance(row):
+    f = lambda k: float(row[k])
+    return np.array([[f("nn_m2"), f("ne_m2"), f("nv_m2")], [f("ne_m2"), f("ee_m2"), f("ev_m2")],
+                     [f("nv_m2"), f("ev_m2"), f("vv_m2")]])
+
+
+class Tally:
+    """Per station: the horizontal error, and whether the 95 % interval along the hole, laterally
+    and vertically (each 1-D) and the 95 % region of the cross-section (2-D) hold the truth; the
+    3-D squared normalised error."""
+
+    def __init__(self):
+        self.horizontal, self.d2, self.cross, self.inside = [], [], [], [[], [], []]
+
+    def add(self, e, C, inc_deg, az_deg):
+        i, a = math.radians(inc_deg), math.radians(az_deg)
+        t = np.array([math.sin(i) * math.cos(a), math.sin(i) * math.sin(a), math.cos(i)])
+        lateral = np.array([-math.sin(a), math.cos(a), 0.0])
+        up = np.cross(t, lateral)
+        up /= np.linalg.norm(up)
+        for k, u in enumerate((t, lateral, up)):
+            self.inside[k].append(abs(u @ e) <= 1.959964 * math.sqrt(u @ C @ u))
+        P = np.vstack([lateral, up])
+        e2, C2 = P @ e, P @ C @ P.T
+        self.cross.append(e2 @ np.linalg.solve(C2, e2) <= 5.991465)
+        self.d2.append(e @ np.linalg.solve(C, e))
+        self.horizontal.append(float(np.linalg.norm(e[:2])))
+
+    def row(self, label):
+        h = np.array(self.horizontal)
+        pct = lambda v: f"{100 * np.mean(v):.1f} %"
+        return (f"| {label} | {len(h)} | {np.median(h):.3f} m | {np.percentile(h, 95):.3f} m | {h.max():.3f} m | "
+                f"{pct(self.cross)} | {pct(self.inside[0])} | {pct(self.inside[1])} | {pct(self.inside[2])} | "
+                f"{np.mean(self.d2):.2f} |")
+
+
+HEADER = ("| | stations | horizontal error, median | 95th | largest | 95 % cross-section region holds | "
+          "95 % along | lateral | vertical | mean d² (3 expected) |\n|---|---|---|---|---|---|---|---|---|---|")
+
+
+def tool_in_hole_draw(seed):
+    """The held-out ranges of the tool in the hole, one draw per seed: the housing's sag σ
+    0.15–0.3° (× sin I), its tilt 0.05–0.1° per station, the md stretched 0.02–0.1 % and off
+    by 1–3 cm per station."""
+    r = random.Random(seed)
+    return {"sag": r.uniform(0.15, 0.3), "tilt": r.uniform(0.05, 0.1), "stretch": r.uniform(2e-4, 1e-3),
+            "md": r.uniform(0.01, 0.03)}
+
+
+def job_tally(binary, seeds, tool, tmp):
+    tally, refused = Tally(), []
+    tally.survey, tally.tvd = [], []
+    for seed in seeds:
+        d = pathlib.Path(tmp) / f"job{seed}{'t' if tool else ''}"
+        extra = []
+        if tool:
+            x = tool_in_hole_draw(seed)
+            extra = ["--job-tool-sag", x["sag"], "--job-tool-misalignment", x["tilt"], "--job-md-stretch", x["stretch"],
+                     "--job-md-error", x["md"]]
+        run([binary, "simulate", "--job", d / "j", "--seed", seed, *extra])
+        try:
+            run([binary, "job", d / "j" / "job.json", "-o", d / "out"])
+        except RuntimeError as e:
+            refused.append(f"seed {seed}: {e}")
+            continue
+        truth = json.load(open(d / "j" / "truth.json"))["stations"]
+        by_md = {}
+        for t in truth:
+            by_md[round(t["md_m"], 3)] = t
+        rows = list(csv.DictReader(open(d / "out" / "path.csv")))
+        # The path's rows: the stations that pass their checks, in order; matched to the truth by
+        # their survey row's place (the recorded md differs from the true one).
+        survey = list(csv.DictReader(open(d / "out" / "survey.csv")))
+        kept = [i for i, s in enumerate(survey) if s.get("pass", "pass") == "pass" and not s.get("failed_checks")]
+        for i, p in zip(kept, rows[-len(kept):]):
+            t = truth[i]
+            e = np.array([float(p["north_m"]) - t["north_m"], float(p["east_m"]) - t["east_m"],
+                          float(p["tvd_m"]) - t["tvd_m"]])
+            tally.add(e, covariance(p), float(p["inclination_deg"]), float(p["azimuth_true_deg"]))
+            tally.tvd.append(abs(e[2]))
+            tally.survey.append(math.hypot(float(p["survey_north_m"]) - t["north_m"], float(p["survey_east_m"]) - t["east_m"]))
+    return tally, refused
+
+
+@section("jobs")
+def jobs(binary, tmp):
+    """`hddcal job` on 40 simulated jobs (seeds 100–139) without the tool in the hole: fused and survey alone."""
+    t, refused = job_tally(binary, range(100, 140), False, tmp)
+    h, s = np.array(t.horizontal), np.array(t.survey)
+    return (f"| 40 jobs (seeds 100–139), {len(h):,} stations | fused path | survey alone |\n|---|---|---|\n"
+            f"| horizontal error, median | {np.median(h):.3f} m | {np.median(s):.2f} m |\n"
+            f"| horizontal error, 95th percentile | {np.percentile(h, 95):.3f} m | {np.percentile(s, 95):.2f} m |\n"
+            f"| horizontal error, largest | {h.max():.3f} m | |\n"
+            f"| TVD error, largest | {max(t.tvd):.3f} m | |\n"
+            f"| 95 % region in the bore's cross-section holds | {100 * np.mean(t.cross):.1f} % (mean 3-D squared "
+            f"normalised error {np.mean(t.d2) / 3:.2f} of its expected value) | |\n"
+            f"\nRefused: {len(refused)}.\n")
+
+
+@section("jobs-tool-in-hole")
+def jobs_tool_in_hole(binary, tmp):
+    """`hddcal job` on 40 simulated jobs (seeds 100–139), with and without the tool in the hole."""
+    seeds = range(100, 140)
+    lines = [HEADER]
+    notes = []
+    for tool, label in ((True, "tool in the hole (drawn per job)"), (False, "no tool-in-hole error")):
+        tally, refused = job_tally(binary, seeds, tool, tmp)
+        lines.append(tally.row(label))
+        notes += refused
+    text = "\n".join(lines) + "\n"
+    text += f"\n40 jobs each (seeds 100–139); refused: {len(notes)}" + ("".join(f"\n- {n}" for n in notes)) + "\n"
+    return text
+
+
+@section("crossings-tool-in-hole")
+def crossings_tool_in_hole(binary, tmp):
+    """`simulate --crossing` + `path --fixes` on 30 crossings (seeds 500–529) with the tool in the hole."""
+    lines = [HEADER]
+    for tool, label in ((True, "tool in the hole (drawn per crossing)"), (False, "no tool-in-hole error")):
+        tally = Tally()
+        for seed in range(500, 530):
+            p = pathlib.Path(tmp) / f"x{seed}{'t' if tool else ''}"
+            extra = []
+            if tool:
+                x = tool_in_hole_draw(seed)
+                extra = ["--tool-sag", x["sag"], "--tool-misalignment", x["tilt"], "--md-error", x["md"]]
+            run([binary, "simulate", "--crossing", p, "--seed", seed, "--heading", (12 * seed) % 360, *extra])
+            tie = json.load(open(f"{p}.truth.json"))["tie_on"]
+            tie_on = f"{tie['md']},{tie['inclination_deg']},{tie['azimuth_true_deg']},0,0,0"
+            run([binary, "path", f"{p}.stations.csv", "--model", f"{p}.model.csv", "--reference", f"{p}.reference.json",
+                 "--tie-on", tie_on, "--fixes", f"{p}.fixes.csv", "-o", f"{p}.path.csv"])
+            truth = json.load(open(f"{p}.truth.json"))["stations"]
+            rows = list(csv.DictReader(open(f"{p}.path.csv")))[-len(truth):]
+            for t, r in zip(truth, rows):
+                e = np.array([float(r["north_m"]) - t["north_m"], float(r["east_m"]) - t["east_m"],
+                              float(r["tvd_m"]) - t["tvd_m"]])
+                tally.add(e, covariance(r), float(r["inclination_deg"]), float(r["azimuth_true_deg"]))
+        lines.append(tally.row(label))
+    return "\n".join(lines) + "\n\n30 crossings each (seeds 500–529, headings 12° × seed).\n"
+
+
+def replace_block(doc, name, body):
+    start, end = f"<!-- results.py: {name} -->", f"<!-- /results.py: {name} -->"
+    pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)
+    if not pattern.search(doc):
+        raise SystemExit(f"results.py: docs/results.md has no block {start} … {end}")
+    return pattern.sub(lambda _: f"{start}\n{body}{end}", doc)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bin", default=str(ROOT / "build" / "bin" / "hddcal"))
+    ap.add_argument("--section", action="append", choices=sorted(SECTIONS))
+    ap.add_argument("--write", action="store_true", help="replace the blocks in docs/results.md")
+    ap.add_argument("--list", action="store_true")
+    a = ap.parse_args()
+    if a.list:
+        for name, fn in SECTIONS.items():
+            print(f"{name}: {fn.__doc__}")
+        return
+    names = a.section or list(SECTIONS)
+    doc = DOC.read_text()
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in names:
+            print(f"results.py: {name} ...", file=sys.stderr, flush=True)
+            body = SECTIONS[name](a.bin, tmp)
+            if a.write:
+                doc = replace_block(doc, name, body)
+            else:
+                print(f"## {name}\n{body}")
+    if a.write:
+        DOC.write_text(doc)
+        print(f"results.py: wrote {', '.join(names)} into {DOC.relative_to(ROOT)}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
