@@ -1,7 +1,8 @@
 // Two bores meeting: intersect_bores' cost against the bores' stations and the ranging fixes
 // (the ISCWSA MWD Rev5 model on both bores, its declination terms global: shared). Asked: two
-// bores of 10,000 stations with 200 ranging fixes ≤ 1 s. Each fix pairs one of A's last stations
-// with one of B's (both advancing), the vector the surveys' own plus a centimetre. A station
+// bores of 10,000 stations with 800 ranging fixes ≤ 1 s. B runs alongside A 10 m away; each fix
+// pairs one of A's last stations with B's station of the same md, the vector the surveys' own
+// plus a centimetre (10 m: within the tracker's reach). A station
 // before the bores' first fix point is conditioned by one small product ((G + 3)², G the
 // systematic amplitudes); the stations among the fixes and the fixes' own system cost (3m)² to
 // (3m)³: time grows linearly in the stations and as m³ in the fixes.
@@ -23,8 +24,10 @@ void BM_Intersect(benchmark::State& state) {
   hddcal::IntersectOptions o;
   o.uncertainty_a = o.uncertainty_b = hddcal::options_for(model);
   o.tie_on_a.station = {0.0, hddcal::deg2rad(78.0), hddcal::deg2rad(90.0), "0"};
-  o.tie_on_b.station = {0.0, hddcal::deg2rad(78.0), hddcal::deg2rad(270.0), "0"};
-  o.tie_on_b.position_N = Eigen::Vector3d(0.0, 2 * 9.6 * static_cast<double>(n), 0.0);
+  // B alongside A, 10 m to its north (ranging along a parallel bore): every fix within the
+  // tracker's reach (kMaxTrackingRangeM).
+  o.tie_on_b.station = {0.0, hddcal::deg2rad(78.0), hddcal::deg2rad(90.0), "0"};
+  o.tie_on_b.position_N = Eigen::Vector3d(10.0, 0.0, 0.0);
   hddcal::BorePathOptions po;
   po.uncertainty = o.uncertainty_a;
   po.uncertainty.per_source = false;

@@ -17,6 +17,7 @@ add_executable(hddcal_tests
   navigation/tracking/test_demodulation.cpp
   navigation/borepath/test_path_uncertainty.cpp
   navigation/borepath/test_owsg_models.cpp
+  navigation/borepath/test_fix_selection.cpp
   navigation/borepath/test_path_pipeline.cpp
   navigation/borepath/test_path_fusion.cpp
   navigation/borepath/test_intersect.cpp

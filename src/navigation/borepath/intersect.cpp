@@ -1,4 +1,5 @@
 #include "hddcal/navigation/borepath/intersect.hpp"
+#include "hddcal/navigation/borepath/fix_selection.hpp"
 
 #include <fmt/format.h>
 
@@ -364,10 +365,9 @@ Meeting meeting_of(const Problem& pr, const std::vector<std::size_t>& used, cons
   return m;
 }
 
-/// The pre-test (as the path fusion's): each fix against the two surveys alone, its innovation
-/// y_f of covariance S_ff = H_f H_fᵀ + its random terms' + its noise. Beyond the χ²(3) bound of
-/// the outlier probability over all the fixes (Bonferroni: a family-wise false alarm) a fix is
-/// gross and not used. Most fixes gross at once is one slip, not bad fixes: refused, with the
+/// The pre-test (fix_selection.hpp's step 1): each fix against the two surveys alone, its
+/// innovation y_f of covariance S_ff = H_f H_fᵀ + its random terms' + its noise. Beyond the
+/// family-wise threshold over all the fixes (Šidák) a fix is gross and starts out. Most fixes gross at once is one slip, not bad fixes: refused, with the
 /// shift along B's hole they agree on (an md_b mis-entered: the coil's offset behind B's bit).
 std::vector<std::size_t> pre_tested(const Problem& pr, const Eigen::VectorXd& y, const Eigen::MatrixXd& H,
                                     const IntersectOptions& o, std::vector<FixResult>& out) {
@@ -382,7 +382,7 @@ std::vector<std::size_t> pre_tested(const Problem& pr, const Eigen::VectorXd& y,
     x.residual_covariance_N = S;
     x.normalised = std::sqrt(std::max(0.0, x.residual_N.dot(S.ldlt().solve(x.residual_N))));
     x.chi2_probability = chi2_3_tail(x.normalised * x.normalised);
-    x.used = !(x.chi2_probability < o.outlier_probability / static_cast<double>(m));
+    x.used = !(x.chi2_probability < per_fix_probability(o.outlier_probability, m));
     if (x.used) used.push_back(f);
     const Vec3 t = point_at_md(pr.B.st, pr.B.survey.position_N, pr.fixes[f].md_b).tangent_N;
     along_b.push_back(x.residual_N.dot(t));
@@ -433,6 +433,9 @@ Intersection intersect_bores(const std::vector<BoreStation>& stations_a, const E
     const RangingFix& x = fixes[f];
     if (!x.rel_N.allFinite() || Eigen::LLT<Mat3>(x.rel_covariance_N).info() != Eigen::Success)
       throw ArgumentError(fmt::format("{} line {}: the fix's covariance is not positive definite", x.source, x.line));
+    if (x.rel_N.norm() > kMaxTrackingRangeM)
+      throw ArgumentError(fmt::format("{} line {}: B's coil {:.4g} m from A's unit lies beyond a tracker's reach ({:g} m)",
+                                      x.source, x.line, x.rel_N.norm(), kMaxTrackingRangeM));
     pr.pa.push_back(point_on(A, x.md_a, "md_a", x));
     pr.pb.push_back(point_on(B, x.md_b, "md_b", x));
   }
@@ -443,40 +446,48 @@ Intersection intersect_bores(const std::vector<BoreStation>& stations_a, const E
   }
   Intersection out;
   out.fixes.assign(fixes.size(), FixResult{});
-  // Leave out the worst fix while it fails against the others, one at a time, from the fixes
-  // that pass the pre-test against the surveys.
-  std::vector<std::size_t> used = pre_tested(pr, y, H, options, out.fixes);
-  for (;;) {
+  // The one outlier policy (fix_selection.hpp), from the pre-test against the surveys alone.
+  pre_tested(pr, y, H, options, out.fixes);
+  const auto used_of = [](const std::vector<bool>& kept) {
+    std::vector<std::size_t> used;
+    for (std::size_t f = 0; f < kept.size(); ++f)
+      if (kept[f]) used.push_back(f);
+    return used;
+  };
+  const auto evaluate = [&](const std::vector<bool>& kept) {
+    std::vector<FixResult> v = out.fixes;
+    const std::vector<std::size_t> used = used_of(kept);
+    if (used.empty()) return v;
     const FixSystem s = fix_system(pr, used, y, H);
     const Eigen::LLT<Eigen::MatrixXd> llt(s.S);
     if (llt.info() != Eigen::Success) throw SolverError("intersect: the fixes' covariance is not positive definite");
-    verdicts(pr, used, s, llt, out.fixes, y, H);
-    std::size_t worst = used.size();
-    for (std::size_t u = 0; u < used.size(); ++u)
-      if (out.fixes[used[u]].chi2_probability < options.outlier_probability &&
-          (worst == used.size() || out.fixes[used[u]].normalised > out.fixes[used[worst]].normalised))
-        worst = u;
-    if (worst == used.size() || used.size() == 1) {
-      if (2 * used.size() < fixes.size()) {
-        std::vector<double> off;
-        for (std::size_t f = 0; f < fixes.size(); ++f) off.push_back(y.segment<3>(static_cast<Eigen::Index>(3 * f)).norm());
-        std::nth_element(off.begin(), off.begin() + static_cast<std::ptrdiff_t>(off.size() / 2), off.end());
-        throw InconsistentError(fmt::format(
-            "{}: {} of {} ranging fixes disagree with the two surveys and with each other beyond their σ; they lie a "
-            "median {:.3g} m from where the surveys put them: are both tie-ons in one frame, the md of each bore its own?",
-            fixes.front().source, fixes.size() - used.size(), fixes.size(), off[off.size() / 2]));
-      }
-      const Eigen::VectorXd v = llt.solve(s.y);
-      condition_bore(pr, 0, used, s, llt, v, out.a);
-      condition_bore(pr, 1, used, s, llt, v, out.b);
-      out.meeting = meeting_of(pr, used, s, llt, v);
-      out.meeting.a_end_N = out.a.position_N().back();
-      out.meeting.b_end_N = out.b.position_N().back();
-      out.used = static_cast<int>(used.size());
-      return out;
-    }
-    used.erase(used.begin() + static_cast<std::ptrdiff_t>(worst));
+    verdicts(pr, used, s, llt, v, y, H);
+    return v;
+  };
+  FixSelectionOptions so;
+  so.false_alarm = options.outlier_probability;
+  const std::vector<std::size_t> used = used_of(select_fixes(out.fixes, evaluate, so, out.summary));
+  if (used.empty() || 2 * used.size() < fixes.size()) {
+    std::vector<double> off;
+    for (std::size_t f = 0; f < fixes.size(); ++f) off.push_back(y.segment<3>(static_cast<Eigen::Index>(3 * f)).norm());
+    std::nth_element(off.begin(), off.begin() + static_cast<std::ptrdiff_t>(off.size() / 2), off.end());
+    throw InconsistentError(fmt::format(
+        "{}: {} of {} ranging fixes disagree with the two surveys and with each other beyond their σ; they lie a "
+        "median {:.3g} m from where the surveys put them: are both tie-ons in one frame, the md of each bore its own?",
+        fixes.front().source, fixes.size() - used.size(), fixes.size(), off[off.size() / 2]));
   }
+  const FixSystem s = fix_system(pr, used, y, H);
+  const Eigen::LLT<Eigen::MatrixXd> llt(s.S);
+  if (llt.info() != Eigen::Success) throw SolverError("intersect: the fixes' covariance is not positive definite");
+  verdicts(pr, used, s, llt, out.fixes, y, H);
+  const Eigen::VectorXd v = llt.solve(s.y);
+  condition_bore(pr, 0, used, s, llt, v, out.a);
+  condition_bore(pr, 1, used, s, llt, v, out.b);
+  out.meeting = meeting_of(pr, used, s, llt, v);
+  out.meeting.a_end_N = out.a.position_N().back();
+  out.meeting.b_end_N = out.b.position_N().back();
+  out.used = static_cast<int>(used.size());
+  return out;
 }
 
 }  // namespace hddcal

@@ -333,43 +333,15 @@ Pass smooth(const Schedule& plan, const std::vector<bool>& kept, bool stations, 
   return out;
 }
 
-/// Which fixes the path is conditioned on, by a rule that is consistent with itself: every fix
-/// kept passes its leave-one-out test against the other kept ones and the survey, every fix left
-/// out fails its test against the kept ones.
-///  1. Each fix against the survey alone (z_f ~ N(0, S_ff)): one the survey's error model cannot
-///     reach starts out, so that it cannot mask the good ones (with two fixes, one 3.5 m off, the
-///     leave-one-out test alone cannot tell which is which).
-///  2. The others: the least probable beyond the threshold left out, one at a time.
-///  3. A fix left out that the kept ones now accept is taken back (the most probable first),
-///     and 2–3 repeat; a fix taken back and left out again stays out.
-/// Each change is one smoothing pass. Returns the last pass, with the stations.
-Pass test_fixes(const Schedule& plan, const FusionOptions& o) {
+/// Which fixes the path is conditioned on (fix_selection.hpp), each evaluation one smoothing
+/// pass. Returns the last pass, with the stations.
+Pass test_fixes(const Schedule& plan, const FusionOptions& o, FixSelectionSummary& summary) {
   const std::size_t m = plan.fx.size();
-  std::vector<bool> kept(m, false);
-  const Pass alone = smooth(plan, kept, false, o.stop);
-  for (std::size_t f = 0; f < m; ++f) kept[f] = alone.fixes[f].chi2_probability >= o.outlier_probability;
-  std::vector<int> returns(m, 0);
-  for (std::size_t change = 0; change <= 4 * m + 2; ++change) {
-    const Pass pass = smooth(plan, kept, false, o.stop);
-    std::size_t worst = m, best = m, count = 0;
-    for (std::size_t f = 0; f < m; ++f) {
-      const double p = pass.fixes[f].chi2_probability;
-      if (kept[f]) {
-        ++count;
-        if (worst == m || p < pass.fixes[worst].chi2_probability) worst = f;
-      } else if (returns[f] < 2 && p >= o.outlier_probability && (best == m || p > pass.fixes[best].chi2_probability)) {
-        best = f;
-      }
-    }
-    if (count > 1 && pass.fixes[worst].chi2_probability < o.outlier_probability) {
-      kept[worst] = false;  // 2.
-    } else if (best < m) {
-      kept[best] = true;  // 3.
-      ++returns[best];
-    } else {
-      break;
-    }
-  }
+  const Pass alone = smooth(plan, std::vector<bool>(m, false), false, o.stop);
+  FixSelectionOptions so;
+  so.false_alarm = o.outlier_probability;
+  const std::vector<bool> kept = select_fixes(
+      alone.fixes, [&](const std::vector<bool>& k) { return smooth(plan, k, false, o.stop).fixes; }, so, summary);
   return smooth(plan, kept, true, o.stop);
 }
 
@@ -392,10 +364,6 @@ void FusionOptions::validate() const {
     throw ArgumentError("the outlier probability of a fix must lie in (0, 0.5)");
 }
 
-double chi2_3_tail(double x) {
-  if (!(x > 0)) return 1.0;
-  return std::erfc(std::sqrt(x / 2)) + std::sqrt(2 * x / kPi) * std::exp(-x / 2);
-}
 
 FusedPath fuse_fixes(const std::vector<BoreStation>& st, const PathUncertainty& survey,
                      const std::vector<PathTermErrors>& terms, const std::vector<PathFix>& fixes,
@@ -414,14 +382,14 @@ FusedPath fuse_fixes(const std::vector<BoreStation>& st, const PathUncertainty& 
   std::iota(plan.order.begin(), plan.order.end(), std::size_t{0});
   std::stable_sort(plan.order.begin(), plan.order.end(), [&](std::size_t a, std::size_t b) { return all[a].step < all[b].step; });
 
-  Pass pass = test_fixes(plan, options);
+  Pass pass = test_fixes(plan, options, out.summary);
   out.fixes = std::move(pass.fixes);
   for (const auto& r : out.fixes) out.used += r.used ? 1 : 0;
   if (2 * static_cast<std::size_t>(out.used) < fixes.size() || out.used == 0)
     throw InconsistentError(fmt::format("{} of {} coil fixes disagree with the survey and with each other beyond "
-                                        "their σ (χ²(3) probability below {:g}); {}",
+                                        "their σ (χ²(3) probability below {:.2g} each); {}",
                                         fixes.size() - static_cast<std::size_t>(out.used), fixes.size(),
-                                        options.outlier_probability, disagreement_cause(fixes, out.fixes)));
+                                        out.summary.per_fix_probability, disagreement_cause(fixes, out.fixes)));
   for (std::size_t k = 0; k < n; ++k) {
     out.position_N[k] -= pass.shift_N[k];
     out.covariance_N[k] -= pass.reduction_N[k];

@@ -501,3 +501,31 @@ TEST(PathFusion, MonteCarloWithTheToolInTheHole) {
   EXPECT_GE(mean_d2, 0.75 * 3);
   EXPECT_LE(mean_d2, 1.25 * 3);
 }
+
+// A coil at every station (about 104 good fixes per crossing): each selection says its
+// threshold (Šidák over the fixes), does not stop at its limit, and keeps every fix in all but
+// at most one of 40 runs; the fixes' leave-one-out d² averages 3 (their χ²(3)) within 10 %.
+// (The policy's family-wise rate itself: FixSelection.FamilyWiseFalseAlarm.)
+TEST(PathFusion, ManyGoodFixesAreKeptFamilyWise) {
+  int runs_with_a_drop = 0;
+  double loo_d2 = 0;
+  int beyond = 0;  // beyond χ²(3) at 1e-3
+  int loo_n = 0;
+  for (std::uint64_t run = 0; run < 40; ++run) {
+    CrossingSpec spec;
+    spec.bore.seed = 700 + run;
+    spec.bore.heading_deg = 9.0 * static_cast<double>(run);
+    spec.coil_spacing_m = spec.bore.spacing_m;
+    const Fused f = fused_crossing(spec);
+    const FixSelectionSummary& s = f.path.fused->summary;
+    ASSERT_GE(s.fixes, 100u);
+    EXPECT_NEAR(s.per_fix_probability, 1 - std::pow(1 - 1e-3, 1.0 / static_cast<double>(s.fixes)), 1e-12);
+    EXPECT_FALSE(s.stopped_at_limit);
+    runs_with_a_drop += s.used < s.fixes ? 1 : 0;
+    for (const auto& r : f.path.fused->fixes) loo_d2 += r.normalised * r.normalised, ++loo_n, beyond += r.normalised * r.normalised > 16.266;
+  }
+  std::printf("leave-one-out d²: mean %.2f (3 expected), %d of %d beyond the 1e-3 tail\n", loo_d2 / loo_n, beyond, loo_n);
+  std::printf("runs leaving a good fix out: %d of 40\n", runs_with_a_drop);
+  EXPECT_LE(runs_with_a_drop, 1);
+  EXPECT_NEAR(loo_d2 / loo_n, 3.0, 0.3);
+}

@@ -34,7 +34,7 @@ namespace hddcal {
 struct IntersectOptions {
   PathUncertaintyOptions uncertainty_a, uncertainty_b;  ///< each bore's propagation (origin from its tie-on)
   TieOn tie_on_a, tie_on_b;  ///< each bore's entry, in one frame (true N, E, TVD; m)
-  /// A fix whose leave-one-out residual has a χ²(3) tail probability below this is left out.
+  /// The family-wise false alarm of the fixes' tests (fix_selection.hpp, as the path fusion's).
   double outlier_probability = 1e-3;
   /// A floor on every fix's σ, isotropic (m): what a fix's own covariance, from the coil field's
   /// noise alone, leaves out (the coil's moment, the magnetometers' places, the housing's steel)
@@ -63,13 +63,14 @@ struct Intersection {
   BorePath a, b;                  ///< each bore: survey alone and fused (fused->fixes empty)
   std::vector<FixResult> fixes;   ///< per ranging fix, in the input's order
   int used = 0;
+  FixSelectionSummary summary;    ///< what the selection of the fixes did (fix_selection.hpp)
   Meeting meeting;
 };
 
 /// Both bores conditioned on the ranging fixes. Stations as compute_bore_path takes them, each
 /// from its tie-on; `model_b` may be `model_a`. Throws ArgumentError for a fix outside either
-/// bore's md or a covariance not positive definite; InconsistentError when fewer than half the
-/// fixes pass (the message gives their median offset).
+/// bore's md, a covariance not positive definite or a vector beyond kMaxTrackingRangeM;
+/// InconsistentError when fewer than half the fixes pass (the message gives their median offset).
 Intersection intersect_bores(const std::vector<BoreStation>& stations_a, const ErrorModel& model_a,
                              const std::vector<BoreStation>& stations_b, const ErrorModel& model_b,
                              const SiteReference& reference, const IntersectOptions& options,

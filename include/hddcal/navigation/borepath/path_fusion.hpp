@@ -22,7 +22,8 @@
 // residual z_f − E[z_f | z_others] (its Mahalanobis norm, χ² with 3 degrees of freedom): the
 // worst beyond the threshold is left out and the test repeated, and a fix left out that the
 // fixes kept accept is taken back, so that at the end every fix kept passes and every fix left
-// out fails. When fewer than half the fixes remain, the fixes and the survey contradict each
+// out fails (fix_selection.hpp: one rule for every conditioning on fixes, its threshold
+// family-wise over the fixes). When fewer than half the fixes remain, the fixes and the survey contradict each
 // other (another frame, no tie-on, other units, an error model far too narrow): no path.
 #pragma once
 
@@ -33,13 +34,15 @@
 
 #include "hddcal/core/path_fix.hpp"
 #include "hddcal/core/error_model.hpp"
+#include "hddcal/navigation/borepath/fix_selection.hpp"
 #include "hddcal/navigation/borepath/path_uncertainty.hpp"
 
 namespace hddcal {
 
 struct FusionOptions {
-  /// A fix whose leave-one-out residual has a χ²(3) tail probability below this is left out
-  /// (1e-3: a Mahalanobis norm beyond 4.03).
+  /// The family-wise false alarm of the fixes' tests (fix_selection.hpp): a good fix among all
+  /// m of them is left out with this probability (each fix's χ²(3) tail below
+  /// 1 − (1 − p)^(1/m): 1e-3 over 7 fixes a Mahalanobis norm beyond 4.5).
   double outlier_probability = 1e-3;
   /// Polled between the tests and along the stations (not owned; nullptr: none): when it turns
   /// true fuse_fixes throws Interrupted.
@@ -48,22 +51,12 @@ struct FusionOptions {
   void validate() const;
 };
 
-/// A fix's verdict.
-struct FixResult {
-  bool used = true;
-  /// z_f − E[z_f | every other fix used] (N, m) and its covariance: how far the fix lies from
-  /// where the path and the other fixes put it.
-  Eigen::Vector3d residual_N = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d residual_covariance_N = Eigen::Matrix3d::Zero();
-  double normalised = 0.0;  ///< √(rᵀ C⁻¹ r): the Mahalanobis norm of the residual
-  double chi2_probability = 1.0;  ///< its χ²(3) tail probability
-};
-
 struct FusedPath {
   std::vector<Eigen::Vector3d> position_N;    ///< per station: the fused position (N, E, TVD; m)
   std::vector<Eigen::Matrix3d> covariance_N;  ///< and its posterior covariance (m²)
   std::vector<FixResult> fixes;               ///< per fix, in the input's order
   int used = 0;                               ///< the fixes the path is conditioned on
+  FixSelectionSummary summary;                ///< what the selection of the fixes did
 };
 
 /// `survey` (path_uncertainty of `stations`) conditioned on `fixes`, with `terms` the same
@@ -76,8 +69,5 @@ struct FusedPath {
 FusedPath fuse_fixes(const std::vector<BoreStation>& stations, const PathUncertainty& survey,
                      const std::vector<PathTermErrors>& terms, const std::vector<PathFix>& fixes,
                      const FusionOptions& options = {});
-
-/// The tail probability P(χ²(3) > x).
-double chi2_3_tail(double x);
 
 }  // namespace hddcal
