@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <optional>
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -454,15 +456,25 @@ Intersection intersect_bores(const std::vector<BoreStation>& stations_a, const E
       if (kept[f]) used.push_back(f);
     return used;
   };
+  // The last evaluation's system is kept: the selection's last pass is of the fixes it keeps.
+  std::vector<std::size_t> last_used;
+  std::optional<FixSystem> last_system;
+  std::optional<Eigen::LLT<Eigen::MatrixXd>> last_llt;
+  std::vector<FixResult> last_verdicts;
+  const auto system_of = [&](const std::vector<std::size_t>& used) {
+    if (last_system && used == last_used) return;
+    last_used = used;
+    last_system = fix_system(pr, used, y, H);
+    last_llt.emplace(last_system->S);
+    if (last_llt->info() != Eigen::Success) throw SolverError("intersect: the fixes' covariance is not positive definite");
+    last_verdicts = out.fixes;
+    verdicts(pr, used, *last_system, *last_llt, last_verdicts, y, H);
+  };
   const auto evaluate = [&](const std::vector<bool>& kept) {
-    std::vector<FixResult> v = out.fixes;
     const std::vector<std::size_t> used = used_of(kept);
-    if (used.empty()) return v;
-    const FixSystem s = fix_system(pr, used, y, H);
-    const Eigen::LLT<Eigen::MatrixXd> llt(s.S);
-    if (llt.info() != Eigen::Success) throw SolverError("intersect: the fixes' covariance is not positive definite");
-    verdicts(pr, used, s, llt, v, y, H);
-    return v;
+    if (used.empty()) return out.fixes;
+    system_of(used);
+    return last_verdicts;
   };
   FixSelectionOptions so;
   so.false_alarm = options.outlier_probability;
@@ -476,10 +488,10 @@ Intersection intersect_bores(const std::vector<BoreStation>& stations_a, const E
         "median {:.3g} m from where the surveys put them: are both tie-ons in one frame, the md of each bore its own?",
         fixes.front().source, fixes.size() - used.size(), fixes.size(), off[off.size() / 2]));
   }
-  const FixSystem s = fix_system(pr, used, y, H);
-  const Eigen::LLT<Eigen::MatrixXd> llt(s.S);
-  if (llt.info() != Eigen::Success) throw SolverError("intersect: the fixes' covariance is not positive definite");
-  verdicts(pr, used, s, llt, out.fixes, y, H);
+  system_of(used);
+  out.fixes = last_verdicts;
+  const FixSystem& s = *last_system;
+  const Eigen::LLT<Eigen::MatrixXd>& llt = *last_llt;
   const Eigen::VectorXd v = llt.solve(s.y);
   condition_bore(pr, 0, used, s, llt, v, out.a);
   condition_bore(pr, 1, used, s, llt, v, out.b);
