@@ -186,6 +186,54 @@ def crossings_tool_in_hole(binary, tmp):
     return "\n".join(lines) + "\n\n30 crossings each (seeds 500–529, headings 12° × seed).\n"
 
 
+@section("intersects-raw")
+def intersects_raw(binary, tmp):
+    """The chain from the raw recordings: `simulate --intersect --raw`, `calibrate`, `track --ranging-out`,
+    `intersect`, on 30 intersects (seeds 300–329): B − A against the truth, its d²."""
+    errs, d2, inside, fixes, refused = [], [], 0, 0, 0
+    for seed in range(300, 330):
+        r = random.Random(seed)
+        d = pathlib.Path(tmp) / f"i{seed}"
+        d.mkdir()
+        p = d / "r"
+        run([binary, "simulate", "--intersect", p, "--seed", seed, "--length", round(r.uniform(800, 1600)),
+             "--gap", round(r.uniform(4, 29), 1), "--raw"])
+        run([binary, "calibrate", f"{p}.unit.procedure.csv", "-o", d / "cal.json"])
+        ranging = list(csv.reader(open(f"{p}.ranging.csv")))
+        md_b = ranging[1][1]
+        rows = [ranging[0]]
+        for log in sorted(d.glob("r.ranging-*.tracklog.csv")):
+            out = d / f"fix.{log.name}"
+            try:
+                run([binary, "track", log, "--calibration", d / "cal.json", "--reference", f"{p}.reference.json",
+                     "--ranging-out", out, "--md-b", md_b, "-o", d / f"t.{log.name}"])
+            except RuntimeError:
+                refused += 1  # the tracker's refusal (no epoch ok): no fix from this log
+                continue
+            rows += list(csv.reader(open(out)))[1:]
+        with open(d / "raw.ranging.csv", "w", newline="") as f:
+            csv.writer(f, lineterminator="\n").writerows(rows)
+        truth = json.load(open(f"{p}.truth.json"))
+        tie = lambda t: f"{t['md']},{t['inclination_deg']},{t['azimuth_true_deg']},{t['north_m']},{t['east_m']},{t['tvd_m']}"
+        run([binary, "intersect", f"{p}.a.stations.csv", f"{p}.b.stations.csv", "--model", f"{p}.model.csv",
+             "--reference", f"{p}.reference.json", "--tie-on-a", tie(truth["tie_on_a"]), "--tie-on-b",
+             tie(truth["tie_on_b"]), "--ranging", d / "raw.ranging.csv", "-o", d / "a.csv", "--path-b", d / "b.csv",
+             "--meeting", d / "m.json"])
+        m = json.load(open(d / "m.json"))
+        e = np.array([m["b_minus_a"][k] for k in ("north_m", "east_m", "tvd_m")]) - np.array(truth["b_minus_a"])
+        x = e @ np.linalg.solve(np.array(m["b_minus_a"]["covariance_m2"]), e)
+        errs.append(float(np.linalg.norm(e)))
+        d2.append(x)
+        inside += x <= 7.814728
+        fixes += len(rows) - 1
+    errs = np.array(errs)
+    return ("| 30 intersects from the raw recordings (seeds 300–329) | B − A |\n|---|---|\n"
+            f"| error, median | {np.median(errs):.3f} m |\n| 95th percentile | {np.percentile(errs, 95):.3f} m |\n"
+            f"| largest | {errs.max():.3f} m |\n| 95 % region holds | {100 * inside / len(errs):.1f} % |\n"
+            f"| mean d² (3 expected) | {np.mean(d2):.2f} |\n\n{fixes} ranging fixes; {refused} logs the tracker "
+            "refused (no epoch ok: no fix).\n")
+
+
 def replace_block(doc, name, body):
     start, end = f"<!-- results.py: {name} -->", f"<!-- /results.py: {name} -->"
     pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)

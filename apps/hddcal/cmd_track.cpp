@@ -145,10 +145,11 @@ int run_track(const TrackArgs& a) {
   std::vector<std::pair<std::filesystem::path, std::string>> files{{a.output, tracking_to_csv(run)}};
   if (fix && !a.fixes_out.empty()) files.emplace_back(a.fixes_out, path_fixes_to_csv(fixes_of(run, *fix, "--fixes-out").fixes));
   if (fix && !a.ranging_out.empty()) {
-    // The coil in the other bore, relative to this unit turned to true north: a ranging fix.
+    // The coil in the other bore, relative to this unit turned to true north with its own
+    // attitude at the epoch: a ranging fix.
     std::vector<RangingFix> ranging;
     for (const PathFix& f : fixes_of(run, *fix, "--ranging-out").fixes)
-      ranging.push_back({f.md_m, *a.md_b, f.md_text, "", 0, f.rel_N, f.rel_covariance_N});
+      ranging.push_back({f.md_m, *a.md_b, f.md_text, "", 0, f.rel_N, f.rel_covariance_N, RangingFix::Attitude::Epoch});
     files.emplace_back(a.ranging_out, ranging_fixes_to_csv(ranging));
   }
   if (!a.report.empty()) {

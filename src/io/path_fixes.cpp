@@ -146,9 +146,19 @@ std::vector<RangingFix> parse_ranging_fixes(std::string_view text, const std::st
   const auto [md_a, a_to_m] = md_column("md_a", units_a.depth_to_m);
   const auto [md_b, b_to_m] = md_column("md_b", units_b.depth_to_m);
   const RelativeColumns relative(h, source);
+  const auto attitude = csv::find_column(h, {"attitude"});
   std::vector<RangingFix> out;
   for (const auto& r : t.rows) {
     RangingFix f;
+    if (attitude) {
+      const std::string a = csv::lower(r.fields[*attitude]);
+      if (a == "epoch") f.attitude = RangingFix::Attitude::Epoch;
+      else if (a != "station" && !a.empty())
+        throw InputError(source, r.line, r.positions[*attitude],
+                         fmt::format("attitude '{}': station (the survey station's) or epoch (the unit's own at the "
+                                     "ranging epoch, as track --ranging-out writes)",
+                                     csv::excerpt(r.fields[*attitude])));
+    }
     f.source = source;
     f.line = static_cast<int>(r.line);
     f.md_a_text = std::string(r.fields[md_a]);
@@ -173,9 +183,10 @@ std::vector<RangingFix> read_ranging_fixes(const std::filesystem::path& path, co
 std::string ranging_fixes_to_csv(const std::vector<RangingFix>& fixes) {
   // Both md in metres, named so: the file reads the same beside stations in m or in ft.
   std::string csv = "md_a_m,md_b_m,rel_north_m,rel_east_m,rel_down_m,sigma_north_m,sigma_east_m,sigma_down_m,cov_ne_m2,"
-                    "cov_nd_m2,cov_ed_m2\n";
+                    "cov_nd_m2,cov_ed_m2,attitude\n";
   for (const auto& f : fixes)
-    csv += fmt::format("{},{},{}\n", f.md_a, f.md_b, relative_cells(f.rel_N, f.rel_covariance_N));
+    csv += fmt::format("{},{},{},{}\n", f.md_a, f.md_b, relative_cells(f.rel_N, f.rel_covariance_N),
+                       f.attitude == RangingFix::Attitude::Epoch ? "epoch" : "station");
   return csv;
 }
 

@@ -35,6 +35,12 @@ struct RangingFix {
   /// The coil relative to A's unit, turned to true north with A's own orientation: N, E, down (m).
   Eigen::Vector3d rel_N = Eigen::Vector3d::Zero();
   Eigen::Matrix3d rel_covariance_N = Eigen::Matrix3d::Zero();  ///< its covariance (m²)
+  /// Which orientation of A turned the vector to north. `Station`: the survey station's (the
+  /// vector shares that station's attitude errors, random ones included). `Epoch`: the unit's own
+  /// at the ranging epoch, from its readings there (the tracker's, `track --ranging-out`): it
+  /// shares the station's systematic errors (the calibration, the reference, the interference)
+  /// but not its random ones, and its own noise is in rel_covariance_N.
+  enum class Attitude { Station, Epoch } attitude = Attitude::Station;
 };
 
 }  // namespace hddcal

@@ -41,14 +41,15 @@ std::string path_fixes_to_csv(const std::vector<PathFix>& fixes, const std::vect
 
 /// RANGING.csv (docs/intersect.md): A's md as `md_a_m` (m), `md_a_ft` (ft) or `md_a` (A's
 /// stations' depth units: `units_a`), B's likewise (`md_b_m`, `md_b_ft`, `md_b` in `units_b`),
-/// then the relative vector and its covariance as FIXES.csv has them, with the same checks. A
-/// row repeating another (the same md and vector) is refused. Throws InputError at the cell.
+/// then the relative vector and its covariance as FIXES.csv has them, with the same checks, and
+/// optionally `attitude`: `station` (the default) or `epoch` (RangingFix::Attitude). A row
+/// repeating another (the same md and vector) is refused. Throws InputError at the cell.
 std::vector<RangingFix> parse_ranging_fixes(std::string_view text, const std::string& source, const StationUnits& units_a,
                                             const StationUnits& units_b);
 std::vector<RangingFix> read_ranging_fixes(const std::filesystem::path& path, const StationUnits& units_a,
                                            const StationUnits& units_b);
 /// RANGING.csv of `fixes`: `md_a_m`, `md_b_m` (m, whatever the stations' units), the rest as
-/// FIXES.csv's numbers.
+/// FIXES.csv's numbers, then `attitude`.
 std::string ranging_fixes_to_csv(const std::vector<RangingFix>& fixes);
 
 }  // namespace hddcal

@@ -185,6 +185,9 @@ struct Problem {
   }
   /// E[Δ_A(p) u_aᵀ], interpolated over the point p, u_a the turn of fix f at its station.
   Mat3 turn_cov(const Point& p, std::size_t f) const {
+    // A vector turned with the unit's own attitude at the epoch shares none of the station's
+    // random attitude errors (its own noise is in its covariance).
+    if (fixes[f].attitude == RangingFix::Attitude::Epoch) return Mat3::Zero();
     const std::size_t a = pa[f].nearest();
     return (1 - p.w) * A.random_cov_turn(p.k0, a, fixes[f].rel_N) + p.w * A.random_cov_turn(p.k1, a, fixes[f].rel_N);
   }
@@ -207,7 +210,8 @@ struct Problem {
     Mat3 c = between(pa[f], pa[g], [&](std::size_t i, std::size_t j) { return A.random_cov(i, j); }) +
              between(pb[f], pb[g], [&](std::size_t i, std::size_t j) { return B.random_cov(i, j); });
     c += turn_cov(pa[f], g) + turn_cov(pa[g], f).transpose();
-    if (pa[f].nearest() == pa[g].nearest())
+    if (pa[f].nearest() == pa[g].nearest() && fixes[f].attitude == RangingFix::Attitude::Station &&
+        fixes[g].attitude == RangingFix::Attitude::Station)
       c += skew(fixes[f].rel_N) * A.W[pa[f].nearest()] * skew(fixes[g].rel_N).transpose();
     return c;
   }
