@@ -129,6 +129,21 @@ def job_tally(binary, seeds, tool, tmp):
     return tally, refused
 
 
+@section("montecarlo")
+def montecarlo(binary, tmp):
+    """`hddcal montecarlo --runs 500 --seed 1`: ml and the paper's method against the Cramér–Rao bound."""
+    out = run([binary, "montecarlo", "--runs", 500, "--seed", 1])
+    lines = ["| triad | angle | CRB (deg) | ml RMS | ml/CRB | ml 2σ coverage | paper RMS | paper/CRB | paper 2σ coverage |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for line in out.splitlines():
+        f = line.split()
+        if len(f) == 9 and f[0] in ("acc", "mag1", "mag2"):
+            lines.append(f"| {f[0]} | {f[1]} | {f[2]} | {f[3]} | {f[4]} | {f[5].replace('%', ' %')} | {f[6]} | {f[7]} | "
+                         f"{f[8].replace('%', ' %')} |")
+    worst = [l for l in out.splitlines() if "worst-angle" in l]
+    return "\n".join(lines) + "\n\n" + "; ".join(w.strip() for w in worst) + ".\n"
+
+
 @section("jobs")
 def jobs(binary, tmp):
     """`hddcal job` on 40 simulated jobs (seeds 100–139) without the tool in the hole: fused and survey alone."""
