@@ -261,17 +261,26 @@ FixSystem fix_system(const Problem& pr, const std::vector<std::size_t>& used, co
 void verdicts(const Problem& pr, const std::vector<std::size_t>& used, const FixSystem& s,
               const Eigen::LLT<Eigen::MatrixXd>& llt, std::vector<FixResult>& out, const Eigen::VectorXd& y_all,
               const Eigen::MatrixXd& H_all) {
-  const Eigen::MatrixXd Sinv = llt.solve(Eigen::MatrixXd::Identity(s.S.rows(), s.S.cols()));
+  // Only S⁻¹'s 3 × 3 diagonal blocks are needed: with S = L Lᵀ, S⁻¹ = L⁻ᵀ L⁻¹, so block f is
+  // (L⁻¹)_{·,f}ᵀ (L⁻¹)_{·,f} over L⁻¹'s rows from f's down (a third of S⁻¹'s whole cost).
+  const Eigen::Index n3 = s.S.rows();
+  Eigen::MatrixXd Linv = Eigen::MatrixXd::Identity(n3, n3);
+  llt.matrixL().solveInPlace(Linv);
+  const auto inverse_block = [&](Eigen::Index r) -> Mat3 {
+    const auto cols = Linv.block(r, r, n3 - r, 3);
+    return cols.transpose() * cols;
+  };
   const Eigen::VectorXd v = llt.solve(s.y);
   std::vector<bool> in(pr.fixes.size(), false);
   for (std::size_t u = 0; u < used.size(); ++u) {
     const auto r = static_cast<Eigen::Index>(3 * u);
-    const Mat3 C = Sinv.block<3, 3>(r, r).inverse();
+    const Mat3 Sinv_ff = inverse_block(r);
+    const Mat3 C = Sinv_ff.inverse();
     FixResult& f = out[used[u]];
     f.used = true;
     f.residual_N = C * v.segment<3>(r);
     f.residual_covariance_N = C;
-    f.normalised = std::sqrt(std::max(0.0, f.residual_N.dot(Sinv.block<3, 3>(r, r) * f.residual_N)));
+    f.normalised = std::sqrt(std::max(0.0, f.residual_N.dot(Sinv_ff * f.residual_N)));
     f.chi2_probability = chi2_3_tail(f.normalised * f.normalised);
     in[used[u]] = true;
   }
