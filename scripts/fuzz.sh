@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-15}
 targets=(procedure sensor_log calibration_json tracking_truth error_model bore_stations site_reference tracking_log
-         segment_log geomagnetic_coefficients bha_json interference_json path_fixes interference as_built job_spec path_csv)
+         segment_log geomagnetic_coefficients bha_json interference_json path_fixes interference as_built job_spec path_csv
+         iaga2002)
 # FUZZ_BUILD: a build directory configured with -DHDDCAL_FUZZ=ON already (scripts/test.sh's
 # sanitizer build); without it build-fuzz is configured here.
 build=${FUZZ_BUILD:-build-fuzz}

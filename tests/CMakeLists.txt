@@ -5,6 +5,7 @@ add_executable(hddcal_tests
   core/test_rotation.cpp
   io/test_io.cpp
   io/test_readers.cpp
+  io/test_iaga2002.cpp
   simulation/test_simulation.cpp
   simulation/test_bore_simulation.cpp
   estimation/test_ml_calibrator.cpp

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "hddcal/core/as_built_line.hpp"
+#include "hddcal/core/base_station.hpp"
 #include "hddcal/core/bha.hpp"
 #include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/calibration.hpp"
@@ -25,6 +26,7 @@
 #include "hddcal/io/atomic_output.hpp"
 #include "hddcal/io/path_csv.hpp"
 #include "hddcal/io/bha_json.hpp"
+#include "hddcal/io/iaga2002.hpp"
 #include "hddcal/io/calibration_json.hpp"
 #include "hddcal/io/path_fixes.hpp"
 #include "hddcal/io/procedure_writer.hpp"

@@ -18,6 +18,7 @@
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/job_spec.hpp"
 #include "hddcal/io/path_fixes.hpp"
+#include "hddcal/io/procedure_reader.hpp"
 #include "hddcal/job/job.hpp"
 #include "hddcal/output/job_report.hpp"
 #include "hddcal/simulation/job_simulation.hpp"

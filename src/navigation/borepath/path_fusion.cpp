@@ -372,7 +372,7 @@ FusedPath fuse_fixes(const std::vector<BoreStation>& st, const PathUncertainty& 
   const std::size_t n = st.size();
   if (n < 2 || survey.position_N.size() != n || survey.covariance_N.size() != n)
     throw ArgumentError("fuse_fixes: the survey is not of these stations");
-  FusedPath out{survey.position_N, survey.covariance_N, std::vector<FixResult>(fixes.size()), 0};
+  FusedPath out{survey.position_N, survey.covariance_N, std::vector<FixResult>(fixes.size()), 0, {}};
   if (fixes.empty()) return out;
   for (const auto& f : fixes) check_fix(f);
   const ErrorStructure s = structure_of(terms, n);

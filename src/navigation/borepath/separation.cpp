@@ -165,7 +165,7 @@ WellSeparation separate_wells(const std::vector<BoreStation>& reference, const E
                               const ErrorModel& offset_model, const TieOn& offset_tie_on, const SiteReference& site,
                               std::optional<double> kick_off_md_m, const SeparationOptions& options) {
   options.validate();
-  WellSeparation out{reference, {}};
+  WellSeparation out{reference, {}, {}, {}};
   BorePath r = well_path(reference, reference_model, site, reference_tie_on);
   TieOn ref_tie = reference_tie_on;
   const BorePath o = well_path(offset, offset_model, site, offset_tie_on);
