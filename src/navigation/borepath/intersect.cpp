@@ -431,6 +431,31 @@ void IntersectOptions::validate() const {
 
 namespace hddcal {
 
+namespace {
+/// Each fix checked and placed on both bores (pr.pa, pr.pb), its innovation y_f (the vector less
+/// the surveys' B − A) and its functional of the systematic amplitudes H_f.
+void place_fixes(Problem& pr, Eigen::VectorXd& y, Eigen::MatrixXd& H) {
+  const std::vector<RangingFix>& fixes = pr.fixes;
+  const auto m = static_cast<Eigen::Index>(fixes.size());
+  y.resize(3 * m);
+  H.resize(3 * m, static_cast<Eigen::Index>(pr.groups.size()));
+  for (const RangingFix& x : fixes) {
+    if (!x.rel_N.allFinite() || Eigen::LLT<Mat3>(x.rel_covariance_N).info() != Eigen::Success)
+      throw ArgumentError(fmt::format("{} line {}: the fix's covariance is not positive definite", x.source, x.line));
+    if (x.rel_N.norm() > kMaxTrackingRangeM)
+      throw ArgumentError(fmt::format("{} line {}: B's coil {:.4g} m from A's unit lies beyond a tracker's reach ({:g} m)",
+                                      x.source, x.line, x.rel_N.norm(), kMaxTrackingRangeM));
+    pr.pa.push_back(point_on(pr.A, x.md_a, "md_a", x));
+    pr.pb.push_back(point_on(pr.B, x.md_b, "md_b", x));
+  }
+  for (std::size_t f = 0; f < fixes.size(); ++f) {
+    const auto r = static_cast<Eigen::Index>(3 * f);
+    y.segment<3>(r) = fixes[f].rel_N - (pr.pb[f].position_N - pr.pa[f].position_N);
+    H.middleRows<3>(r) = pr.h(f);
+  }
+}
+}  // namespace
+
 Intersection intersect_bores(const std::vector<BoreStation>& stations_a, const ErrorModel& model_a,
                              const std::vector<BoreStation>& stations_b, const ErrorModel& model_b,
                              const SiteReference& reference, const IntersectOptions& options,
@@ -441,24 +466,9 @@ Intersection intersect_bores(const std::vector<BoreStation>& stations_a, const E
   const BoreModel A = bore_model(stations_a, model_a, reference, options.uncertainty_a, options.tie_on_a, "bore A's tie-on");
   const BoreModel B = bore_model(stations_b, model_b, reference, options.uncertainty_b, options.tie_on_b, "bore B's tie-on");
   Problem pr{A, B, amplitude_groups(A, B), fixes, {}, {}, options.fix_floor_m};
-  const auto m = static_cast<Eigen::Index>(fixes.size());
-  Eigen::VectorXd y(3 * m);
-  Eigen::MatrixXd H(3 * m, static_cast<Eigen::Index>(pr.groups.size()));
-  for (std::size_t f = 0; f < fixes.size(); ++f) {
-    const RangingFix& x = fixes[f];
-    if (!x.rel_N.allFinite() || Eigen::LLT<Mat3>(x.rel_covariance_N).info() != Eigen::Success)
-      throw ArgumentError(fmt::format("{} line {}: the fix's covariance is not positive definite", x.source, x.line));
-    if (x.rel_N.norm() > kMaxTrackingRangeM)
-      throw ArgumentError(fmt::format("{} line {}: B's coil {:.4g} m from A's unit lies beyond a tracker's reach ({:g} m)",
-                                      x.source, x.line, x.rel_N.norm(), kMaxTrackingRangeM));
-    pr.pa.push_back(point_on(A, x.md_a, "md_a", x));
-    pr.pb.push_back(point_on(B, x.md_b, "md_b", x));
-  }
-  for (std::size_t f = 0; f < fixes.size(); ++f) {
-    const auto r = static_cast<Eigen::Index>(3 * f);
-    y.segment<3>(r) = fixes[f].rel_N - (pr.pb[f].position_N - pr.pa[f].position_N);
-    H.middleRows<3>(r) = pr.h(f);
-  }
+  Eigen::VectorXd y;
+  Eigen::MatrixXd H;
+  place_fixes(pr, y, H);
   Intersection out;
   out.fixes.assign(fixes.size(), FixResult{});
   // The one outlier policy (fix_selection.hpp), from the pre-test against the surveys alone.
