@@ -85,15 +85,30 @@ if(HDDCAL_PCH)
 endif()
 # The sanitizer builds (-O1 by scripts/test.sh): UBSan's checks keep Eigen's expression
 # templates from inlining, and the autodiff cost functions ran 25 times slower than without
-# sanitizers; at -O2 the general calibrator's Monte Carlo test takes 78 s instead of 110 s.
+# sanitizers; at -O2 the general calibrator's Monte Carlo test takes 78 s instead of 110 s. These
+# files (the cost functions' arithmetic on ceres::Jet: no input reaches them unparsed) are built
+# under ASan without UBSan: a real recording's calibration 2.0 → 0.75 s, the rest keeps both.
 if(HDDCAL_SANITIZE OR HDDCAL_FUZZ)
   set_source_files_properties(estimation/general_model.cpp estimation/thermal_calibrator.cpp estimation/paper_calibrator.cpp
-    navigation/survey/interference.cpp navigation/tracking/tracking.cpp PROPERTIES COMPILE_OPTIONS -O2)
+    navigation/survey/interference.cpp navigation/tracking/tracking.cpp PROPERTIES COMPILE_OPTIONS "-O2;-fno-sanitize=undefined")
 endif()
-# A unity build (CMAKE_UNITY_BUILD, as scripts/test.sh builds) compiles batches of files as one;
-# the fuzz build's coverage allowlist (tests/fuzz/coverage_allowlist.txt) names the files the
-# fuzzers search by their own paths, so there they are compiled one by one.
-if(HDDCAL_FUZZ)
-  set_source_files_properties(${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_navigation}
-                              PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# A unity build (CMAKE_UNITY_BUILD, as scripts/test.sh builds) compiles batches of files as one.
+# The fuzz build's coverage allowlist (tests/fuzz/coverage_allowlist.txt) names the sources the
+# fuzzers search by their translation unit's name, so there the batches are named groups of 8:
+# unity_fuzzed_N_cxx.cxx for the layers the readers use (core, io, procedure, navigation: the
+# allowlist's), unity_plain_N_cxx.cxx for the rest (one by one they took 290 of the sanitizer
+# build's 700 CPU seconds).
+if(HDDCAL_FUZZ AND CMAKE_UNITY_BUILD)
+  set_target_properties(hddcal PROPERTIES UNITY_BUILD_MODE GROUP)
+  function(hddcal_unity_groups prefix)
+    set(i 0)
+    foreach(file ${ARGN})
+      math(EXPR group "${i} / 8")
+      set_source_files_properties(${file} PROPERTIES UNITY_GROUP ${prefix}${group})
+      math(EXPR i "${i} + 1")
+    endforeach()
+  endfunction()
+  hddcal_unity_groups(fuzzed_ ${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_navigation})
+  hddcal_unity_groups(plain_ ${hddcal_estimation} ${hddcal_records} ${hddcal_job} ${hddcal_simulation} ${hddcal_output}
+                      ${embedded})
 endif()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The HTML reports of calibrate, report, track, path, survey, job, intersect and demo, opened in headless Chromium
-# (tests/report/check_report.py); screenshots kept in ARTIFACTS. Also: a report that cannot
+# (tests/report/check_report.py); screenshots kept in ARTIFACTS with HDDCAL_SCREENSHOTS=1. Also: a report that cannot
 # be written leaves no output at all.
 set -u
 hddcal=$1; data=$2; artifacts=$3
@@ -11,8 +11,12 @@ mkdir -p "$artifacts"
 pass=0; fail=0
 ok() { echo "ok: $1"; pass=$((pass + 1)); }
 bad() { echo "FAIL: $1"; fail=$((fail + 1)); }
+# The screenshots are for a reader, not a check: taken only with HDDCAL_SCREENSHOTS=1 (a second
+# Chromium run per page, a third of this test's time).
 run_check() {  # report min_charts [screenshot]
-  if "$py" "$check" "$1" --min-charts "$2" ${3:+--screenshot "$3"}; then pass=$((pass + 1)); else fail=$((fail + 1)); fi
+  local shot=${3:-}
+  [[ "${HDDCAL_SCREENSHOTS:-0}" == 1 ]] || shot=
+  if "$py" "$check" "$1" --min-charts "$2" ${shot:+--screenshot "$shot"}; then pass=$((pass + 1)); else fail=$((fail + 1)); fi
 }
 
 proc="$data/paper-unit.procedure.csv"

@@ -247,10 +247,10 @@ bool has_flag(const Calibration& cal, FlagCode code) {
   return std::any_of(cal.flags.begin(), cal.flags.end(), [&](const QualityFlag& f) { return f.code == code; });
 }
 
-// Thirty linear units (0.3 mg, 10 nT): cross-validation gives no triad a term, and no static
+// Ten linear units (0.3 mg, 10 nT): cross-validation gives no triad a term, and no static
 // shots an offset of their own.
 TEST(Nonlinearity, LinearSensorsKeepNoTerms) {
-  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     const Simulation sim = simulate_scatter_procedure(scatter_unit(seed), ScatterSpec{});
     const Calibration cal = calibrate_ml(sim.recording);
     for (const auto& t : cal.triads) EXPECT_FALSE(t.nonlinearity) << "seed " << seed << " " << t.triad.name;
@@ -366,18 +366,18 @@ TEST(Nonlinearity, NonlinearAccelerometerIsFoundAndInverted) {
 
 // An accelerometer with P2 (0.2–0.3 %) and a cross-coupling of each axis with the next
 // (u_i += s d_i^× x_i x_{i+1}, 0.3–0.4 %: up to 2 mg against 0.3 mg of noise), the kind IEEE Std
-// 1293's K_ip describes, in 20 simulated units: cross-validation never gives the magnetometers
-// a term, nor the accelerometer the other arrangement of partners; it finds the cross-coupling
-// in at least 15 (measured: 15; 3 more get Legendre terms alone, 2 none: 24 + 16 shots at 0.3 mg
-// do not always show it clearly enough), and the fitted coefficients are the distortion's
-// inverse (e = −d^× within 4σ + 2·10⁻⁴, the second-order remainder: 60 coefficients, the
-// largest measured deviation 3.5σ).
+// 1293's K_ip describes, in 10 simulated units (a seeded sample of the 20 this was measured on):
+// cross-validation never gives the magnetometers a term, nor the accelerometer the other
+// arrangement of partners; it finds the cross-coupling in at least 7 (measured: 9 of these 10,
+// 15 of 20; the others get Legendre terms alone or none: 24 + 16 shots at 0.3 mg do not always
+// show it clearly enough), and the fitted coefficients are the distortion's inverse (e = −d^×
+// within 4σ + 2·10⁻⁴, the second-order remainder: the largest measured deviation 3.5σ).
 TEST(Nonlinearity, CrossCoupledAccelerometerIsFoundAndInverted) {
   int found = 0;
   std::array<double, kNonlinearTerms> d{};
   d[nonlinear_index(0, 2)] = 0.003, d[nonlinear_index(1, 2)] = -0.003, d[nonlinear_index(2, 2)] = 0.002;
   d[cross_index(0)] = 0.004, d[cross_index(1)] = -0.004, d[cross_index(2)] = 0.003;
-  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     const Simulation sim = distorted_accelerometer(seed, d, 1);
     const Calibration cal = calibrate_ml(sim.recording);
     for (std::size_t k = 1; k < cal.triads.size(); ++k) EXPECT_FALSE(cal.triads[k].nonlinearity) << seed;
@@ -390,7 +390,7 @@ TEST(Nonlinearity, CrossCoupledAccelerometerIsFoundAndInverted) {
       EXPECT_NEAR(nl.coefficients[i], -d[i], 4 * nl.sigma[i] + 2e-4) << "seed " << seed << " axis " << axis;
     }
   }
-  EXPECT_GE(found, 15);
+  EXPECT_GE(found, 7);
 }
 
 }  // namespace

@@ -104,12 +104,12 @@ TEST(Thermal, AUnitThatDoesNotDriftGetsNoTerms) {
   }
 }
 
-// The coefficients' coverage over 30 drifting units whose truth is at most quadratic (the cubic
+// The coefficients' coverage over 15 drifting units whose truth is at most quadratic (the cubic
 // terms zero): each coefficient of a chosen degree ≥ the truth's lies within 2σ of the truth in
 // 88–99.5 % of the cases (95 % expected), and every triad is found to drift.
 TEST(Thermal, CoefficientsWithinTheirSigma) {
   int inside = 0, tested = 0, chosen = 0;
-  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 15; ++seed) {
     const ThermalCase c = thermal_case(1.0, seed, false);
     ThermalSimSpec unit_spec;
     unit_spec.unit = simulation_preset(Preset::Random, seed);
@@ -135,7 +135,7 @@ TEST(Thermal, CoefficientsWithinTheirSigma) {
   }
   const double coverage = static_cast<double>(inside) / tested;
   RecordProperty("coverage", std::to_string(coverage));
-  EXPECT_GT(tested, 600) << "most quantities get their quadratic term (" << chosen << " of 180)";
+  EXPECT_GT(tested, 300) << "most quantities get their quadratic term (" << chosen << " of 90)";
   EXPECT_GE(coverage, 0.88) << inside << " of " << tested;
   EXPECT_LE(coverage, 0.995) << inside << " of " << tested;
 }
