@@ -53,7 +53,7 @@ configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/
 set(hddcal_core core/base_station.cpp core/bha.cpp core/calendar_date.cpp core/calibration.cpp core/edit_distance.cpp core/error_model.cpp core/errors.cpp core/formula.cpp core/nonlinearity.cpp core/paper_table1.cpp core/pointing.cpp core/parameter_id.cpp core/recording.cpp core/sensor_model.cpp core/thermal.cpp)
 set(hddcal_io io/atomic_output.cpp io/bha_json.cpp io/iaga2002.cpp io/path_fixes.cpp io/interference_json.cpp io/calibration_json.cpp io/csv.cpp io/csv_field.cpp io/error_model_reader.cpp io/site_reference_json.cpp io/bore_stations_csv.cpp io/geomagnetic_coefficients.cpp io/plausibility.cpp io/procedure_reader.cpp io/procedure_writer.cpp io/sample_log.cpp io/sensor_log.cpp io/tracking_truth.cpp io/tracking_log.cpp io/job_spec.cpp io/json_fields.cpp io/as_built_csv.cpp io/path_csv.cpp)
 set(hddcal_procedure procedure/coverage.cpp procedure/segment.cpp)
-set(hddcal_estimation estimation/calibrate.cpp estimation/ellipsoid_fit.cpp estimation/general_calibrator.cpp estimation/term_search.cpp estimation/general_model.cpp estimation/general_start.cpp
+set(hddcal_estimation estimation/calibrate.cpp estimation/ellipsoid_fit.cpp estimation/field_variation.cpp estimation/general_calibrator.cpp estimation/term_search.cpp estimation/general_model.cpp estimation/general_start.cpp
     estimation/ml_calibrator.cpp estimation/paper_calibrator.cpp estimation/robust_fit.cpp
     estimation/rotations_model.cpp estimation/solver.cpp estimation/step_prediction.cpp estimation/thermal_calibrator.cpp)
 set(hddcal_records records/calibration_records.cpp)

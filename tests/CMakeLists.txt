@@ -10,6 +10,7 @@ add_executable(hddcal_tests
   simulation/test_bore_simulation.cpp
   estimation/test_ml_calibrator.cpp
   estimation/test_paper_calibrator.cpp
+  estimation/test_field_variation.cpp
   simulation/test_montecarlo.cpp
   navigation/survey/test_survey.cpp
   navigation/tracking/test_tracking.cpp
@@ -95,6 +96,7 @@ add_test(NAME cli_units COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/units.sh $<
 add_test(NAME cli_mutations COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mutations.sh $<TARGET_FILE:hddcal_cli> 16)
 add_test(NAME cli_job COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/job.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_reference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reference.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME cli_site_field COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/site_field.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # What needs the optimized, unsanitized build (scripts/test.sh runs these in Release, every test
 # in the sanitizer build): the install, the hostile inputs' time and memory limits, and how soon
 # a job stops on SIGTERM. The

@@ -1,5 +1,6 @@
 // hddcal calibrate PROCEDURE.csv -o CALIBRATION.json [--method ml|paper] [--thermal THERMAL.csv [--t-ref C]]
 //                  [--report REPORT.html] [--unit SN [--records hddcal.sqlite] [--date YYYY-MM-DD]]
+//                  [--base-station BASE.min[,MORE.min] [--declination DEG]] [--start ISO]
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -10,7 +11,9 @@
 
 #include "commands.hpp"
 #include "format.hpp"
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/io/iaga2002.hpp"
 #include "hddcal/io/io.hpp"
 #include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/output/report.hpp"
@@ -44,8 +47,9 @@ std::vector<std::pair<std::string, NonlinearShape>> parse_nonlinear_shapes(const
 
 struct CalibrateArgs {
   std::string input, output, report, method = "ml", scalar = "auto", nonlinear = "auto", thermal;
-  std::string unit, records, date;
-  std::optional<double> t_ref;
+  std::string unit, records, date, start;
+  std::vector<std::string> base_station;
+  std::optional<double> t_ref, declination;
   double huber = MlOptions{}.huber_sigma, gravity = MlOptions{}.gravity_mg;
   double acc_sigma = 0, mag_sigma = 0;
   bool no_tilt = false, quiet = false;
@@ -77,6 +81,8 @@ CalibrationOptions calibration_options(const CalibrateArgs& args, const CLI::App
   else if (a->nonlinear != "auto") o.ml.nonlinear_shape = parse_nonlinear_shapes(a->nonlinear);
   if (a->thermal.empty()) refuse_unused({{"--t-ref", a->t_ref.has_value()}}, "without --thermal");
   o.thermal.reference_c = a->t_ref;
+  if (a->base_station.empty()) refuse_unused({{"--declination", a->declination.has_value()}}, "without --base-station");
+  o.field.declination_deg = a->declination;
   o.validate();
   return o;
 }
@@ -85,8 +91,11 @@ CalibrationOptions calibration_options(const CalibrateArgs& args, const CLI::App
 
 /// The calibration of the arguments: read, calibrate, write (and store, with --records).
 int run_calibrate(const CalibrateArgs& a, const CLI::App& app) {
-  const CalibrationOptions o = calibration_options(a, app);
-  check_outputs({a.input, a.thermal, a.records.empty() && !a.unit.empty() ? kDefaultRecords : a.records}, {a.output, a.report});
+  CalibrationOptions o = calibration_options(a, app);
+  std::vector<std::string> inputs{a.input, a.thermal, a.records.empty() && !a.unit.empty() ? kDefaultRecords : a.records};
+  inputs.insert(inputs.end(), a.base_station.begin(), a.base_station.end());
+  check_outputs(inputs, {a.output, a.report});
+  const double start_utc_s = a.start.empty() ? 0.0 : parse_iso_utc(a.start);
   // The records checked (a foreign or damaged file refused) before any work, but created or
   // written only once the calibration is made: a procedure that fails leaves no records behind.
   std::optional<StoreRequest> store;
@@ -98,8 +107,17 @@ int run_calibrate(const CalibrateArgs& a, const CLI::App& app) {
   set_current_input(a.input);
   // One read of the procedure: what is calibrated is what is fingerprinted.
   const std::string text = read_procedure_text(a.input, cli_read_options());
-  const Recording rec = parse_procedure(text, a.input, cli_read_options());
+  Recording rec = parse_procedure(text, a.input, cli_read_options());
+  if (!a.start.empty()) set_start_utc(rec, start_utc_s);
   if (store) store->procedure_sha256 = sha256_hex(text);
+  std::optional<BaseStationRecord> base;
+  if (!a.base_station.empty()) {
+    std::vector<std::filesystem::path> files(a.base_station.begin(), a.base_station.end());
+    set_current_input(a.base_station.front());
+    base = read_iaga2002_files(files);
+    o.field.base_station = &*base;
+    set_current_input(a.input);
+  }
   std::optional<Recording> chamber;
   if (!a.thermal.empty()) {
     set_current_input(a.thermal);
@@ -127,6 +145,10 @@ int run_calibrate(const CalibrateArgs& a, const CLI::App& app) {
     if (records) id = records->store(cal, *store);
   });
   if (!a.quiet) fmt::print("{}", format_calibration_table(cal));
+  if (cal.field_variation && !a.quiet)
+    fmt::print("field variation removed: {} ({}) over {:.0f} min from {}, up to {:.1f} nT{}\n", cal.field_variation->station,
+               cal.field_variation->source, cal.field_variation->duration_s / 60.0, format_iso_utc(cal.field_variation->start_utc_s),
+               cal.field_variation->range_nT, cal.field_variation->total_only ? " (F alone: the magnitude)" : "");
   if (records && !a.quiet) fmt::print("stored as record {} of unit {} in {}\n", id, store->unit, db);
   return 0;
 }
@@ -160,6 +182,18 @@ Action add_calibrate(CLI::App& app) {
       ->check(CLI::Range(kMinPlausibleTemperatureC, kMaxPlausibleTemperatureC));
   app.add_option("--report", a->report, "also write the calibration report (HTML, self-contained)");
   app.add_flag("-q,--quiet", a->quiet, "print nothing on success");
+  const char* f = "The field's variation (docs/site-field.md)";
+  app.add_option("--base-station", a->base_station,
+                 "a base station's record of the field during the procedure (IAGA-2002, minute or second files; "
+                 "several days as FILE,FILE): its variation removed from the readings (needs each step's time)")
+      ->delimiter(',')->group(f);
+  app.add_option("--declination", a->declination,
+                 "--base-station: the site's declination, deg east, that turns it to magnetic north (default: the base "
+                 "station's own)")
+      ->check(CLI::Range(-180.0, 180.0))->group(f);
+  app.add_option("--start", a->start,
+                 "the procedure's start in UTC (ISO 8601, 2026-05-10T14:03:27Z): each step's time_s counts from it")
+      ->group(f);
   const char* g = "Calibration records (docs/records.md)";
   app.add_option("--unit", a->unit, "store the calibration under this serial number in the records (docs/records.md)")->group(g);
   app.add_option("--records", a->records, "the records to store it in (SQLite; created where absent; default with --unit: hddcal.sqlite)")

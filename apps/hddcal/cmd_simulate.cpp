@@ -7,7 +7,9 @@
 
 #include "commands.hpp"
 #include "format.hpp"
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/io/iaga2002.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/site_reference_json.hpp"
@@ -274,6 +276,8 @@ struct SimulateArgs {
   std::uint64_t seed = 1;
   std::optional<std::uint64_t> unit_seed;
   std::vector<std::string> turns;  ///< NAME,AZ,PITCH,ROLL (deg): the unit moved
+  std::vector<std::string> base_station;  ///< IAGA-2002 files: the field's variation during the procedure
+  std::string start;                      ///< the procedure's first step (ISO 8601, UTC)
   SimulationSpec spec;
 };
 
@@ -325,6 +329,7 @@ void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
     else if (group.starts_with("Job")) used = job;
     else if (group.starts_with("Tracking")) used = tracking;
     else if (group.starts_with("Procedure conditions") || name == "--preset") used = procedure || bore || thermal || tracking;
+    else if (group.starts_with("Procedure times")) used = procedure;
     else if (group.starts_with("Bore"))
       used = bore || ((crossing || intersect) && std::find(design.begin(), design.end(), name) != design.end());
     else if (group.starts_with("Reference")) used = bore;
@@ -356,6 +361,37 @@ int run_without_procedure(const SimulateArgs& args) {
   return run_prefixes(a->crossing, a->bore.spec, a->thermal, unit_of(*a), a->seed);
 }
 
+/// The steps' times and the field's variation of the arguments: `base` holds the record
+/// `spec` points to.
+void set_procedure_times(const SimulateArgs& a, SimulationSpec& spec, std::optional<BaseStationRecord>& base) {
+  if (!a.base_station.empty()) {
+    base = read_iaga2002_files(std::vector<std::filesystem::path>(a.base_station.begin(), a.base_station.end()));
+    spec.field_variation = &*base;
+    if (a.start.empty()) spec.start_utc_s = base->time_s.front();
+  }
+  if (!a.start.empty()) spec.start_utc_s = parse_iso_utc(a.start);
+  if ((base || !a.start.empty()) && !(spec.step_interval_s > 0)) spec.step_interval_s = 60.0;
+}
+
+/// The procedure's times and the field's variation during it (-o).
+void add_procedure_time_options(CLI::App& app, SimulateArgs& args) {
+  SimulateArgs* a = &args;
+  const char* times = "Procedure times (the field's variation during the procedure, docs/site-field.md)";
+  app.add_option("--step-interval", a->spec.step_interval_s,
+                 "seconds from one step to the next: each step's time_utc written (default with --start or "
+                 "--base-station: 60)")
+      ->check(CLI::Range(0.1, 86400.0))->group(times);
+  app.add_option("--start", a->start, "the first step's time in UTC (ISO 8601; default: the base station's first sample)")
+      ->group(times);
+  app.add_option("--base-station", a->base_station,
+                 "the field varies as this base station's record does (IAGA-2002, FILE,FILE for several days), turned "
+                 "to the table by --field-declination; calibrate --base-station with the same file removes it")
+      ->delimiter(',')->group(times);
+  app.add_option("--field-declination", a->spec.declination_deg,
+                 "--base-station: the site's declination, deg east (the table's x axis points magnetic West)")
+      ->check(CLI::Range(-180.0, 180.0))->capture_default_str()->group(times);
+}
+
 }  // namespace
 
 Action add_simulate(CLI::App& app) {
@@ -371,6 +407,7 @@ Action add_simulate(CLI::App& app) {
                  "calibrated again (default: --seed)");
   app.add_option("--turn", a->turns, "the unit moved: NAME,AZ,PITCH,ROLL degrees added to a triad's misalignment (repeatable)");
   add_condition_options(app, a->spec);
+  add_procedure_time_options(app, *a);
   app.add_option("--log", a->log, "also write the procedure as a continuous log (CSV, time_s, label, triads)");
   app.add_option("--log-rate", a->log_spec.rate_hz, "log sampling rate, Hz")->capture_default_str()->check(CLI::Range(1.0, 10000.0));
   add_tracking_log_options(app, a->tracking_log, a->tracking_truth, a->tl, a->asynchronous);
@@ -391,7 +428,9 @@ Action add_simulate(CLI::App& app) {
                     "without --bore");
     if (a->tl.placement.min_range_m > a->tl.placement.max_range_m)
       throw ArgumentError("--min-range must not exceed --max-range");
-    const SimulationSpec spec = unit_of(*a);
+    SimulationSpec spec = unit_of(*a);
+    std::optional<BaseStationRecord> base;
+    set_procedure_times(*a, spec, base);
     const Simulation sim = simulate_procedure(spec);
     const std::string csv = recording_to_csv(sim.recording);
     const std::string truth = truth_to_json(sim);

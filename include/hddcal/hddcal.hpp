@@ -48,6 +48,7 @@
 #include "hddcal/procedure/segment.hpp"
 #include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/estimation/ellipsoid_fit.hpp"
+#include "hddcal/estimation/field_variation.hpp"
 #include "hddcal/estimation/thermal_calibrator.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
 #include "hddcal/estimation/paper_calibrator.hpp"

@@ -4,6 +4,8 @@
 
 #include <charconv>
 #include <chrono>
+#include <cmath>
+#include <optional>
 
 #include "hddcal/core/errors.hpp"
 
@@ -44,6 +46,65 @@ CalendarDate parse_iso_date(std::string_view text) {
   } catch (const ArgumentError&) {
     throw fail();
   }
+}
+
+double epoch_seconds(const CalendarDate& date) {
+  return static_cast<double>(std::chrono::sys_days(ymd_of(date)).time_since_epoch().count()) * 86400.0;
+}
+
+namespace {
+
+/// The digits of `text` at [at, at + n) as a number; nullopt where one is not a digit.
+std::optional<int> digits(std::string_view text, std::size_t at, std::size_t n) {
+  if (text.size() < at + n) return std::nullopt;
+  int v = 0;
+  for (std::size_t c = at; c < at + n; ++c) {
+    if (text[c] < '0' || text[c] > '9') return std::nullopt;
+    v = v * 10 + (text[c] - '0');
+  }
+  return v;
+}
+
+}  // namespace
+
+double parse_iso_utc(std::string_view text) {
+  const auto fail = [&](const char* why) {
+    const std::string shown(text.substr(0, 40));
+    return ArgumentError(fmt::format("'{}{}' is not a time in UTC (YYYY-MM-DDTHH:MM:SSZ): {}", shown,
+                                     text.size() > 40 ? "…" : "", why));
+  };
+  if (text.size() < 20 || (text[10] != 'T' && text[10] != 't' && text[10] != ' ') || text[13] != ':' || text[16] != ':')
+    throw fail("not of that shape");
+  CalendarDate date;
+  try {
+    date = parse_iso_date(text.substr(0, 10));
+  } catch (const ArgumentError&) {
+    throw fail("no such date");
+  }
+  const auto h = digits(text, 11, 2), mi = digits(text, 14, 2), s = digits(text, 17, 2);
+  if (!h || !mi || !s) throw fail("not of that shape");
+  if (*h > 23 || *mi > 59 || *s > 60) throw fail("an hour, minute or second out of range");
+  std::size_t i = 19;
+  double fraction = 0.0;
+  if (i < text.size() && text[i] == '.') {
+    double scale = 0.1;
+    for (++i; i < text.size() && text[i] >= '0' && text[i] <= '9'; ++i, scale /= 10) fraction += (text[i] - '0') * scale;
+    if (text[i - 1] == '.') throw fail("no digits after the decimal point");
+  }
+  const std::string_view zone = text.substr(i);
+  if (zone != "Z" && zone != "z" && zone != "+00:00" && zone != "-00:00" && zone != "+0000")
+    throw fail("not in UTC (Z or +00:00)");
+  return epoch_seconds(date) + *h * 3600.0 + *mi * 60.0 + *s + fraction;
+}
+
+std::string format_iso_utc(double seconds) {
+  const double ms = std::round(seconds * 1000.0);
+  const auto day = static_cast<long long>(std::floor(ms / 86'400'000.0));
+  const auto in_day = static_cast<long long>(ms - static_cast<double>(day) * 86'400'000.0);
+  const std::chrono::year_month_day ymd{std::chrono::sys_days{std::chrono::days{day}}};
+  return fmt::format("{:04d}-{:02d}-{:02d}T{:02d}:{:02d}:{:02d}.{:03d}Z", static_cast<int>(ymd.year()),
+                     static_cast<unsigned>(ymd.month()), static_cast<unsigned>(ymd.day()), in_day / 3'600'000,
+                     in_day / 60'000 % 60, in_day / 1000 % 60, in_day % 1000);
 }
 
 double CalendarDate::decimal_year() const {

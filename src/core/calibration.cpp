@@ -16,7 +16,7 @@ constexpr detail::EnumNames<RollReference, 2> kRollReferences{
     {{RollReference::Housing, "housing"}, {RollReference::Accelerometer, "accelerometer"}}};
 constexpr detail::EnumNames<ParameterStatus, 2> kStatuses{
     {{ParameterStatus::Determined, "determined"}, {ParameterStatus::Fixed, "fixed"}}};
-constexpr detail::EnumNames<FlagCode, 13> kFlagCodes{{{FlagCode::NominalAngleMismatch, "nominal_angle_mismatch"},
+constexpr detail::EnumNames<FlagCode, 14> kFlagCodes{{{FlagCode::NominalAngleMismatch, "nominal_angle_mismatch"},
                                                     {FlagCode::LargeTilt, "large_tilt"},
                                                     {FlagCode::OutlierStep, "outlier_step"},
                                                     {FlagCode::NotConverged, "not_converged"},
@@ -28,6 +28,7 @@ constexpr detail::EnumNames<FlagCode, 13> kFlagCodes{{{FlagCode::NominalAngleMis
                                                     {FlagCode::StaticOffsetApart, "static_offset_apart"},
                                                     {FlagCode::GroupDirectionMoved, "group_direction_moved"},
                                                     {FlagCode::TermsNotSupported, "terms_not_supported"},
+                                                    {FlagCode::FieldVaried, "field_varied"},
                                                     {FlagCode::Other, "other"}}};
 }  // namespace
 

@@ -27,6 +27,16 @@ const char* to_string(TriadKind k) {
   return k == TriadKind::Accelerometer ? "accelerometer" : "magnetometer";
 }
 
+void set_start_utc(Recording& recording, double start_utc_s) {
+  bool any = false;
+  for (Step& s : recording.steps)
+    if (s.time_s) {
+      any = true;
+      if (!s.time_utc_s) s.time_utc_s = start_utc_s + *s.time_s;
+    }
+  if (!any) throw ArgumentError(recording.source + ": a start time was given, but no step has a time_s column to place");
+}
+
 std::size_t Recording::accelerometer() const {
   for (std::size_t k = 0; k < triads.size(); ++k)
     if (triads[k].kind == TriadKind::Accelerometer) return k;

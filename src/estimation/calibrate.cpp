@@ -114,10 +114,13 @@ void CalibrationOptions::validate() const {
   if (method == Method::Ml) ml.validate();
   else paper.validate();
   thermal.validate();
+  field.validate();
 }
 
-Calibration calibrate(const Recording& recording, const CalibrationOptions& options) {
-  options.validate();
+namespace {
+
+/// One fit of `recording` by the chosen method, checked.
+Calibration fit(const Recording& recording, const CalibrationOptions& options) {
   Calibration cal;
   switch (options.method) {
     case Method::Ml: cal = calibrate_ml(recording, options.ml); break;
@@ -126,6 +129,24 @@ Calibration calibrate(const Recording& recording, const CalibrationOptions& opti
   }
   check_physical(cal, recording);
   check_fit(cal, recording);
+  return cal;
+}
+
+}  // namespace
+
+Calibration calibrate(const Recording& recording, const CalibrationOptions& options) {
+  options.validate();
+  Calibration cal = fit(recording, options);
+  if (options.field.base_station) {
+    // The field's variation removed with the orientation the first fit reads at each step,
+    // then the unit calibrated again on the corrected readings.
+    FieldVariationSummary removed;
+    const Recording corrected = remove_field_variation(recording, cal, options.field, &removed);
+    cal = fit(corrected, options);
+    cal.field_variation = removed;
+  } else if (auto flag = field_varied_flag(recording, cal, options.field.alpha)) {
+    cal.flags.push_back(std::move(*flag));
+  }
   // The temperature the procedure was recorded at: where a calibration without thermal terms holds.
   double sum = 0.0;
   int n = 0;

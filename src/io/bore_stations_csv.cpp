@@ -108,7 +108,7 @@ std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::s
   const std::size_t az = survey ? csv::required_column(h, {"azimuth_deg"}, source) : csv::required_column(h, {"azimuth_true_deg"}, source);
   const double to_m = survey ? 1.0 : reference.depth_to_m();
   const double turn = survey ? reference.declination_rad : (reference.grid_azimuth ? reference.convergence_rad : 0.0);
-  if (units) *units = StationUnits{to_m, turn};
+  if (units) *units = StationUnits{to_m, turn, {}};
   // A survey result's inclination is 90° + pitch (formats.md); an old one's 90° − pitch.
   const std::size_t c_pitch = survey ? csv::find_column(h, {"pitch_deg"}).value_or(kNoColumn) : kNoColumn;
   // A survey result's station that failed its checks (|g|, |B|, dip against the references) is

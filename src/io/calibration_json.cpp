@@ -11,6 +11,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "io/csv.hpp"
@@ -96,6 +97,17 @@ ojson triad_thermal_json(const TriadThermal& t) {
           {"offset_per_c", to_json_array(t.offset_coefficients)},
           {"sensitivity_per_c", to_json_array(t.sensitivity_coefficients)},
           {"covariance", cov}};
+}
+
+/// The base station's variation removed before the fit (times in UTC as ISO 8601).
+ojson field_variation_json(const FieldVariationSummary& f) {
+  return {{"source", f.source},
+          {"station", f.station},
+          {"elements", f.total_only ? "F" : "vector"},
+          {"declination_deg", f.declination_deg},
+          {"start_utc", format_iso_utc(f.start_utc_s)},
+          {"duration_s", f.duration_s},
+          {"range_nT", f.range_nT}};
 }
 
 /// The thermal calibration's record: T_ref, the range, every term with its σ, the notes.
@@ -190,6 +202,7 @@ std::string calibration_to_json(const Calibration& cal, const Recording* rec) {
   if (!cal.observability.empty()) j["observability"] = observability_json(cal);
   if (cal.thermal) j["thermal"] = thermal_json(*cal.thermal);
   if (cal.procedure_temperature_c) j["procedure_temperature_c"] = *cal.procedure_temperature_c;
+  if (cal.field_variation) j["base_station"] = field_variation_json(*cal.field_variation);
   auto& flags = j["flags"];
   flags = ojson::array();
   for (const auto& f : cal.flags) flags.push_back({{"code", f.name()}, {"message", f.message}});
@@ -375,6 +388,25 @@ TriadThermal triad_thermal_from_json(const nlohmann::json& j, const std::string&
   return t;
 }
 
+/// The base station's record of a calibration (field_variation_json's keys).
+FieldVariationSummary field_variation_from_json(const nlohmann::json& b, const JsonFields& in) {
+  FieldVariationSummary f;
+  f.source = in.text(in.member(b, "base_station", "source"), "base_station.source");
+  if (const nlohmann::json* v = JsonFields::find(b, "station")) f.station = in.text(*v, "base_station.station");
+  const std::string elements = in.text(in.member(b, "base_station", "elements"), "base_station.elements");
+  if (elements != "F" && elements != "vector") throw in.error("base_station.elements", "expected \"vector\" or \"F\"");
+  f.total_only = elements == "F";
+  f.declination_deg = in.number_in(in.member(b, "base_station", "declination_deg"), "base_station.declination_deg", -180, 180, "°");
+  try {
+    f.start_utc_s = parse_iso_utc(in.text(in.member(b, "base_station", "start_utc"), "base_station.start_utc"));
+  } catch (const ArgumentError& e) {
+    throw in.error("base_station.start_utc", e.what());
+  }
+  f.duration_s = in.number_in(in.member(b, "base_station", "duration_s"), "base_station.duration_s", 0, 1e7, "s");
+  f.range_nT = in.number_in(in.member(b, "base_station", "range_nT"), "base_station.range_nT", 0, 1e5, "nT");
+  return f;
+}
+
 /// The thermal record: T_ref and the range are required, the terms and notes kept where given.
 ThermalCalibration thermal_from_json(const nlohmann::json& j, const JsonFields& in) {
   ThermalCalibration t;
@@ -532,6 +564,7 @@ Calibration calibration_from_json(std::string_view text, const std::string& sour
                                                             kMinPlausibleTemperatureC, kMaxPlausibleTemperatureC));
     cal.procedure_temperature_c = t;
   }
+  if (const nlohmann::json* b = JsonFields::find(j, "base_station")) cal.field_variation = field_variation_from_json(*b, in);
   for (const auto& t : cal.triads)
     if (t.thermal && !cal.thermal)
       throw in.error("sensors." + t.triad.name + ".thermal", "thermal terms need the top-level \"thermal\" (T_ref, range)");

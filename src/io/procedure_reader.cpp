@@ -7,6 +7,7 @@
 #include <set>
 #include <tuple>
 
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/statistics.hpp"
 #include "io/csv.hpp"
 #include "io/plausibility.hpp"
@@ -23,10 +24,11 @@ constexpr long long kMaxStepIndex = 1000000;
 
 namespace {
 
-/// The procedure's columns: rotation and step (required), angle_deg, group, time_s, the triads.
+/// The procedure's columns: rotation and step (required), angle_deg, group, time_s, time_utc,
+/// temperature_c, the triads.
 struct ProcedureColumns {
   std::size_t rotation = 0, step = 0;
-  std::optional<std::size_t> angle, group, time, temperature;
+  std::optional<std::size_t> angle, group, time, time_utc, temperature;
   std::vector<csv::UnitTriad> triads;
 };
 
@@ -41,7 +43,7 @@ ProcedureColumns procedure_columns(const csv::Header& header, const std::string&
   if (!rotation) throw InputError(source, header.line, 1, "missing column 'rotation'");
   if (!step) throw InputError(source, header.line, 1, "missing column 'step'");
   c.rotation = *rotation, c.step = *step;
-  c.angle = find("angle_deg"), c.group = find("group"), c.time = find("time_s");
+  c.angle = find("angle_deg"), c.group = find("group"), c.time = find("time_s"), c.time_utc = find("time_utc");
   c.temperature = find("temperature_c");
   c.triads = csv::find_unit_triads(header, source);
   return c;
@@ -74,6 +76,13 @@ Step procedure_step(const csv::Row& row, const csv::Header& header, const Proced
   };
   if (c.angle && !field(*c.angle).empty()) step.nominal_deg = number(*c.angle, "angle_deg");
   if (c.time && !field(*c.time).empty()) step.time_s = number(*c.time, "time_s");
+  if (c.time_utc && !field(*c.time_utc).empty()) {
+    try {
+      step.time_utc_s = parse_iso_utc(field(*c.time_utc));
+    } catch (const ArgumentError& e) {
+      throw InputError(source, row.line, row.positions[*c.time_utc], e.what());
+    }
+  }
   if (c.temperature && !field(*c.temperature).empty())
     step.temperature_c = csv::parse_temperature(field(*c.temperature), source, row.line, row.positions[*c.temperature]);
   for (const auto& t : c.triads) {

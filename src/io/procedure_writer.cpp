@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/io/csv_field.hpp"
 
 namespace hddcal {
@@ -9,10 +10,12 @@ namespace hddcal {
 std::string recording_to_csv(const Recording& rec) {
   std::string out = "rotation";
   bool groups = false;
-  bool temperatures = false;
-  for (const auto& s : rec.steps) groups |= !s.group.empty(), temperatures |= s.temperature_c.has_value();
+  bool temperatures = false, times = false;
+  for (const auto& s : rec.steps)
+    groups |= !s.group.empty(), temperatures |= s.temperature_c.has_value(), times |= s.time_utc_s.has_value();
   if (groups) out += ",group";
   out += ",step,angle_deg";
+  if (times) out += ",time_utc";
   if (temperatures) out += ",temperature_c";
   for (const auto& t : rec.triads) out += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
   out += '\n';
@@ -24,6 +27,7 @@ std::string recording_to_csv(const Recording& rec) {
     }
     out += fmt::format(",{},", s.index);
     if (s.nominal_deg) out += fmt::format("{}", *s.nominal_deg);
+    if (times) out += s.time_utc_s ? "," + format_iso_utc(*s.time_utc_s) : std::string(",");
     if (temperatures) out += s.temperature_c ? fmt::format(",{:.2f}", *s.temperature_c) : std::string(",");
     for (const auto& m : s.readings) out += fmt::format(",{:.6f},{:.6f},{:.6f}", m[0], m[1], m[2]);
     out += '\n';

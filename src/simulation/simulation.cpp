@@ -127,6 +127,20 @@ void set_unit_truth(SimulationTruth& truth, const SimulationSpec& spec, double g
 
 }  // namespace
 
+namespace {
+
+/// The field's change since the procedure's start at time `t_s` (nT), turned from true north,
+/// east, down into W: x magnetic West (true azimuth h = 270° + D), y magnetic North, z down;
+/// zero without a variation or a time.
+Eigen::Vector3d variation_W(const SimulationSpec& spec, const std::optional<double>& t_s) {
+  if (!spec.field_variation || !t_s) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d d = field_variation_nT(*spec.field_variation, spec.start_utc_s, *t_s);
+  const double h = (270.0 + spec.declination_deg) * kDeg;
+  return {d[0] * std::cos(h) + d[1] * std::sin(h), -d[0] * std::sin(h) + d[1] * std::cos(h), d[2]};
+}
+
+}  // namespace
+
 Simulation simulate_procedure(const SimulationSpec& spec) {
   if (spec.triads.empty()) throw ArgumentError("simulation: no triads");
   if (spec.roll_steps < 1 || spec.azimuth_steps < 1) throw ArgumentError("simulation: no steps");
@@ -164,11 +178,14 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
   auto& truth = sim.truth;
   set_unit_truth(truth, spec, g, tilt, axis, field);
 
+  if (spec.field_variation && !(spec.step_interval_s > 0))
+    throw ArgumentError("simulation: a field variation needs the steps' times (a step interval above 0 s)");
+  int order = 0;  // the step's place in the procedure: its time
   for (StepKind r : {StepKind::Roll, StepKind::Azimuth}) {
     const int n = r == StepKind::Roll ? spec.roll_steps : spec.azimuth_steps;
     // Diurnal drift, common to the magnetometers: linear over the rotation.
     const Eigen::Vector3d drift = normal_vector(normal, spec.drift_nT);
-    for (int s = 0; s < n; ++s) {
+    for (int s = 0; s < n; ++s, ++order) {
       const double nominal = 360.0 * s / n;
       const double actual = (nominal + normal(spec.step_error_deg)) * kDeg;
       (r == StepKind::Roll ? truth.parameters.roll : truth.parameters.azimuth).push_back(actual);
@@ -179,9 +196,11 @@ Simulation simulate_procedure(const SimulationSpec& spec) {
       step.index = s;
       if (!spec.blank_angles) step.nominal_deg = nominal;
       const double frac = n > 1 ? static_cast<double>(s) / (n - 1) : 0.0;
+      if (spec.step_interval_s > 0) step.time_utc_s = spec.start_utc_s + order * spec.step_interval_s;
+      const Eigen::Vector3d varied = variation_W(spec, step.time_utc_s);  // the base station's, in W
       for (std::size_t k = 0; k < spec.triads.size(); ++k) {
         const bool acc = spec.triads[k].kind == TriadKind::Accelerometer;
-        const Eigen::Vector3d f_W = acc ? field[k] : Eigen::Vector3d(field[k] + frac * drift);
+        const Eigen::Vector3d f_W = acc ? field[k] : Eigen::Vector3d(field[k] + frac * drift + varied);
         const double sigma = acc ? spec.acc_noise_mg : spec.mag_noise_nT;
         const Eigen::Vector3d noise = normal_vector(normal, sigma);
         step.readings.push_back(C[k] * (H_W * f_W) + spec.triads[k].offset + noise);
@@ -258,7 +277,7 @@ Simulation simulate_scatter_procedure(const SimulationSpec& spec, const ScatterS
   };
   for (int s = 0; s < ps.static_shots; ++s) {
     const Eigen::Quaterniond q(draw_vector<4>(N01, rng).normalized());
-    shoot(Step{StepKind::Static, "scatter", s, std::nullopt, std::nullopt, std::nullopt, {}, 0}, q.toRotationMatrix());
+    shoot(Step{StepKind::Static, "scatter", s, std::nullopt, std::nullopt, std::nullopt, std::nullopt, {}, 0}, q.toRotationMatrix());
   }
   int roll_shot = 0;
   for (int gi = 0; gi < ps.groups; ++gi) {

@@ -254,7 +254,7 @@ TEST(Readers, AFixListedTwiceIsRefusedAtItsLine) {
 TEST(Readers, RangingMdNamesItsUnit) {
   const std::string rest = ",1.5,3,0.2,0.01,0.01,0.01,0,0,0\n";
   const std::string cells = "sigma_north_m,sigma_east_m,sigma_down_m,cov_ne_m2,cov_nd_m2,cov_ed_m2\n";
-  const hddcal::StationUnits feet{0.3048, 0.0};
+  const hddcal::StationUnits feet{0.3048, 0.0, {}};
   const auto m = hddcal::parse_ranging_fixes("md_a_m,md_b_m,rel_north_m,rel_east_m,rel_down_m," + cells + "304.8,30.48" + rest,
                                              "r.csv", feet, feet);
   const auto ft = hddcal::parse_ranging_fixes("md_a_ft,md_b_ft,rel_north_m,rel_east_m,rel_down_m," + cells + "1000,100" + rest,

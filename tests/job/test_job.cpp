@@ -215,8 +215,11 @@ TEST(Job, ACoilBeyondTheSurveyIsKeptAndLeftOut) {
   EXPECT_EQ(r.path.fused->used, static_cast<int>(job.coils.size()) - 1);  // the others all used
   // fixes.csv is the fusion's input (what `path --fixes` reproduces the fusion from): the coil
   // left out before the fusion is not in it.
-  for (const auto& [name, text] : job_files(r, false))
-    if (name == "fixes.csv") EXPECT_EQ(parse_path_fixes(text, "fixes.csv", {}).size(), job.coils.size() - 1);
+  for (const auto& [name, text] : job_files(r, false)) {
+    if (name == "fixes.csv") {
+      EXPECT_EQ(parse_path_fixes(text, "fixes.csv", {}).size(), job.coils.size() - 1);
+    }
+  }
 }
 
 TEST(Job, AnotherUnitsCalibrationStopsNamingIt) {

@@ -24,4 +24,16 @@ CalendarDate parse_iso_date(std::string_view text);
 /// The date of year, month and day; throws ArgumentError for a day that does not exist.
 CalendarDate calendar_date(int year, int month, int day);
 
+/// Seconds since 1970-01-01T00:00:00Z of the day's start (UTC).
+double epoch_seconds(const CalendarDate& date);
+
+/// A time in UTC as the formats write it (ISO 8601): `YYYY-MM-DDTHH:MM:SS[.fff]` followed by `Z`
+/// or `+00:00` (a space may stand for the T), read as seconds since 1970-01-01T00:00:00Z (leap
+/// seconds not counted, as POSIX and IAGA-2002 count). Another offset than UTC's, an hour beyond
+/// 23, a minute or second beyond 59 (60.x, a leap second, is read as 59.x + 1) or a day that
+/// does not exist throws ArgumentError naming the text.
+double parse_iso_utc(std::string_view text);
+/// `seconds` since 1970 as `YYYY-MM-DDTHH:MM:SS.sssZ` (milliseconds).
+std::string format_iso_utc(double seconds);
+
 }  // namespace hddcal

@@ -96,6 +96,9 @@ enum class FlagCode {
   GroupDirectionMoved,
   /// "terms_not_supported": such terms set aside, the whole recording not supporting them
   TermsNotSupported,
+  /// "field_varied": without a base station, the residuals follow a field drift in time
+  /// (estimation/field_variation.hpp); its size in nT in the message
+  FieldVaried,
   Other,                 ///< a code this version does not know (read from a file): QualityFlag::other_code
 };
 /// The code's name in the calibration JSON ("other" for Other).
@@ -172,6 +175,18 @@ struct SolverSummary {
   std::string termination;                     ///< the last solve's message (empty: unknown)
 };
 
+/// A base station's variation removed from a calibration's procedure (calibrate --base-station,
+/// estimation/field_variation.hpp).
+struct FieldVariationSummary {
+  std::string source;             ///< the base station's file(s)
+  std::string station;            ///< its IAGA code (or name)
+  bool total_only = false;        ///< F alone: the magnitude corrected, along the field
+  double declination_deg = 0.0;   ///< what turned it to magnetic north (deg east)
+  double start_utc_s = 0.0;       ///< the reference epoch: the procedure's first step (s since 1970)
+  double duration_s = 0.0;        ///< from the first step to the last
+  double range_nT = 0.0;          ///< the largest change removed at a step (|ΔB|, or |ΔF|)
+};
+
 /// A complete calibration of a unit.
 struct Calibration {
   Method method = Method::Ml;
@@ -195,6 +210,8 @@ struct Calibration {
   /// The procedure's temperature (°C: the mean of its rows' temperature_c), where it recorded
   /// one: what a calibration without thermal terms is valid at.
   std::optional<double> procedure_temperature_c;
+  /// The base station's variation removed before the fit; unset without one.
+  std::optional<FieldVariationSummary> field_variation;
 
   /// The triad of this name; throws ArgumentError if absent.
   const TriadCalibration& triad(const std::string& name) const;

@@ -57,12 +57,20 @@ struct Step {
   int index = 0;                         ///< order within its rotation (and group), from 0
   std::optional<double> nominal_deg;     ///< nominal rotation angle (deg); approximate only
   std::optional<double> time_s;          ///< time of the step (s), where recorded
+  /// The step's time in UTC (s since 1970-01-01T00:00:00Z): a `time_utc` column, or `time_s`
+  /// with the recording's start (set_start_utc). What a base station's variation is taken at.
+  std::optional<double> time_utc_s;
   std::optional<double> temperature_c;   ///< the unit's temperature (°C), where recorded
   std::vector<Eigen::Vector3d> readings; ///< per triad, in Recording::triads order (mg or nT)
   std::size_t line = 0;                  ///< 1-based line in the source file; 0 if synthetic
 };
 
 /// A whole procedure recording. Steps are kept sorted by (rotation, group, index).
+struct Recording;
+/// Every step of `recording` with a `time_s` and no UTC time gets start_utc_s + time_s (s since
+/// 1970). Throws ArgumentError when no step has a time_s to place.
+void set_start_utc(Recording& recording, double start_utc_s);
+
 struct Recording {
   std::string source;          ///< file name, or a description for synthetic recordings
   std::vector<Triad> triads;   ///< the accelerometer first, then the magnetometers in order

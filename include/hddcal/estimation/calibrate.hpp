@@ -4,6 +4,7 @@
 
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/core/recording.hpp"
+#include "hddcal/estimation/field_variation.hpp"
 #include "hddcal/estimation/ml_calibrator.hpp"
 #include "hddcal/estimation/paper_calibrator.hpp"
 #include "hddcal/estimation/thermal_calibrator.hpp"
@@ -15,6 +16,9 @@ struct CalibrationOptions {
   MlOptions ml;                ///< used by Method::Ml
   PaperOptions paper;          ///< used by Method::Paper
   ThermalOptions thermal;      ///< used with a thermal recording
+  /// The field's variation during the procedure: a base station's record removes it (the
+  /// recording fitted twice), else the fit is tested for it (flag field_varied).
+  FieldVariationOptions field;
 
   /// Throws ArgumentError naming the first option out of its range (of the chosen method).
   void validate() const;

@@ -26,7 +26,7 @@ struct StationUnits {
   double azimuth_turn_rad = 0.0;  ///< azimuth + this = true azimuth
   /// A survey result's rows that failed their checks (a non-empty `failed_checks`): left out of
   /// the stations, each as "md M (its checks)", for the caller to say so.
-  std::vector<std::string> left_out;
+  std::vector<std::string> left_out{};
 };
 std::vector<BoreStation> parse_bore_stations(std::string_view text, const std::string& source,
                                              const SiteReference& reference, StationUnits* units = nullptr);

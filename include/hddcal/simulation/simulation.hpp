@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hddcal/core/base_station.hpp"
 #include "hddcal/core/nonlinearity.hpp"
 #include "hddcal/core/recording.hpp"
 #include "hddcal/io/procedure_writer.hpp"
@@ -66,6 +67,17 @@ struct SimulationSpec {
   /// unit was bumped or not settled: pitched by bump_deg about its y axis; −1 = none.
   int bumped_step = -1;
   double bump_deg = 2.0;
+  /// The time of each roll and azimuth step, in procedure order: the first at start_utc_s (s
+  /// since 1970), each next one step_interval_s later (the turn to it and the dwell), written as
+  /// the steps' time_utc. 0: the recording carries no times.
+  double step_interval_s = 0.0;
+  double start_utc_s = 0.0;
+  /// The Earth's field's variation during the procedure: a base station's record (not owned),
+  /// whose change since start_utc_s (true north, east, down) is added to the field at each
+  /// step's time, turned into W by `declination_deg` (W's x axis points magnetic West, true
+  /// azimuth 270° + D). nullptr: the field stays as it is (drift_nT aside). Needs the times.
+  const BaseStationRecord* field_variation = nullptr;
+  double declination_deg = 0.0;
   std::uint64_t seed = 1;
 };
 

@@ -82,7 +82,7 @@ struct Rule {
   const char* code;
   bool applies;
   double si;
-  std::string from;
+  const char* from;  ///< a literal (a std::string here drew gcc 12's false -Warray-bounds)
 };
 
 /// The declination's terms where the reference gives its σ: DEC-U takes it, the other global
@@ -199,7 +199,7 @@ ToolModel tool_error_model(const Calibration& cal, const ErrorModel& base, const
       out.replaced.push_back({term.code, term.magnitude_as_given, r.si / factor, term.unit, r.from});
       term.magnitude = r.si;
       term.magnitude_as_given = r.si / factor;
-      term.description += " (hddcal: " + r.from + ")";
+      term.description += std::string(" (hddcal: ") + r.from + ")";
     }
     if (options.noise_terms)
       if (auto n = noise_twin(term, acc->noise_sigma * kMilliG, mag_noise)) noise.push_back(std::move(*n));

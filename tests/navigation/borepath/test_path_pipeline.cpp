@@ -110,7 +110,7 @@ TEST(PathPipeline, PlanTiedToTheSurveyOrAtItsOwnTieOn) {
 
 TEST(PathPipeline, TieOnFromTheCommandLineReadsAsAStationRow) {
   // In feet with a grid reference: md × 0.3048, azimuth + convergence; positions in metres.
-  const StationUnits ft{0.3048, deg2rad(1.5)};
+  const StationUnits ft{0.3048, deg2rad(1.5), {}};
   const TieOn t = tie_on_from({100.0, 78.0, 90.0, 1.0, 2.0, 3.0}, ft, "--tie-on");
   EXPECT_NEAR(t.station.md_m, 30.48, 1e-12);
   EXPECT_NEAR(rad2deg(t.station.azimuth_rad), 91.5, 1e-12);

@@ -63,7 +63,7 @@ class ArcIndex {
     double md1 = 0, length = 0, dogleg = 0, radius = 0;
   };
   struct Node {
-    Eigen::Vector3d centre;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     double radius = 0;
     int lo = 0, hi = 0, left = -1, right = -1;  ///< courses [lo, hi); children where not a leaf
   };

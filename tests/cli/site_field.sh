@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The field's variation in a calibration (docs/site-field.md), from the command line: a
+# procedure simulated under Boulder's real variation (tests/data/geomag/iaga2002, 2014-11-02
+# 14:00 UTC, 38 nT in the hour) with each step's time_utc; `calibrate --base-station` with the
+# same files removes it (what it removed, 20–60 nT, in the calibration's "base_station") and
+# gives the misalignments of the same procedure under a constant field within 1.25× + 0.005°;
+# without it the calibration carries field_varied. The refusals: a step without a time, a base
+# station that does not cover the procedure, --declination without --base-station, a start
+# that is not UTC; each one line, no output.
+set -eu
+bin=$1; data=$2
+source "$(dirname "$0")/lib.sh"
+cd "$tmp"
+d=$data/geomag/iaga2002
+bou=$d/bou20141101vmin.min,$d/bou20141102vmin.min
+"$bin" simulate --preset random --seed 2 --mag-noise 3 -o varied.csv --truth truth.json --base-station "$bou" \
+  --start 2014-11-02T14:00:00Z --field-declination 8.9
+"$bin" simulate --preset random --seed 2 --mag-noise 3 -o constant.csv --start 2014-11-02T14:00:00Z
+if head -1 varied.csv | grep -q ",time_utc," && sed -n 2p varied.csv | grep -q ",2014-11-02T14:00:00.000Z,"; then ok
+else ko "the procedure without its times: $(head -2 varied.csv)"; fi
+"$bin" calibrate varied.csv -o with.json -q --base-station "$bou"
+"$bin" calibrate varied.csv -o without.json -q
+"$bin" calibrate constant.csv -o constant.json -q
+if /usr/bin/python3 - with.json without.json constant.json truth.json <<'PY'
+import json, sys
+w, wo, c, t = (json.load(open(f)) for f in sys.argv[1:5])
+b = w["base_station"]
+assert b["station"] == "BOU" and b["elements"] == "vector" and 20 < b["range_nT"] < 60, b
+assert b["start_utc"] == "2014-11-02T14:00:00.000Z" and b["duration_s"] == 47 * 60, b
+codes = lambda cal: [f["code"] for f in cal["flags"]]
+assert "field_varied" in codes(wo) and "field_varied" not in codes(w) and "field_varied" not in codes(c), (codes(wo), codes(c))
+def worst(cal):
+    return max(abs(cal["sensors"][name]["misalignment_deg"][a] - t[name][a])
+               for name in ("acc", "mag1", "mag2") for a in ("azimuth", "pitch", "roll"))
+print(f"worst misalignment error: with the base station {worst(w):.4f}°, without {worst(wo):.4f}°, constant field {worst(c):.4f}°")
+assert worst(w) <= 1.25 * worst(c) + 0.005
+PY
+then ok; else ko "calibrate --base-station"; fi
+
+refused() {  # name, exit code, text, args
+  local name=$1 want=$2 text=$3; shift 3
+  set +e; "$bin" "$@" > /dev/null 2> err; local rc=$?; set -e
+  if [[ $rc -eq $want && $(wc -l < err) -eq 1 ]] && grep -qF -- "$text" err && [[ ! -e x.json ]]; then ok
+  else ko "$name (rc $rc): $(cat err)"; fi
+}
+grep -v "^roll,5," varied.csv | sed 's/^roll,4,60,2014-11-02T14:04:00.000Z/roll,4,60,/' > untimed.csv
+refused "a step without a time" 64 "step 4 of the roll rotation (line 6) has no time" calibrate untimed.csv -o x.json --base-station "$bou"
+refused "a base station that does not cover the procedure" 64 "does not cover the procedure" calibrate varied.csv -o x.json --base-station "$d/bou20141101vmin.min"
+refused "--declination without --base-station" 64 "--declination" calibrate varied.csv -o x.json --declination 9
+refused "a start not in UTC" 64 "not in UTC" calibrate constant.csv -o x.json --start 2014-11-02T14:00:00+01:00
+finish
