@@ -13,6 +13,7 @@ add_executable(hddcal_tests
   estimation/test_field_variation.cpp
   simulation/test_montecarlo.cpp
   navigation/survey/test_survey.cpp
+  navigation/survey/test_reference_shots.cpp
   navigation/tracking/test_tracking.cpp
   navigation/survey/test_survey_uncertainty.cpp
   navigation/tracking/test_fix_uncertainty.cpp

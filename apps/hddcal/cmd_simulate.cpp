@@ -10,6 +10,7 @@
 #include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/iaga2002.hpp"
+#include "hddcal/simulation/shots_simulation.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/site_reference_json.hpp"
@@ -278,6 +279,9 @@ struct SimulateArgs {
   std::vector<std::string> turns;  ///< NAME,AZ,PITCH,ROLL (deg): the unit moved
   std::vector<std::string> base_station;  ///< IAGA-2002 files: the field's variation during the procedure
   std::string start;                      ///< the procedure's first step (ISO 8601, UTC)
+  std::string shots;                      ///< reference shots to write (CSV)
+  ReferenceShotsSpec shots_spec;
+  int steel_spot = 0;                     ///< 1-based; 0: none
   SimulationSpec spec;
 };
 
@@ -329,7 +333,7 @@ void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
     else if (group.starts_with("Job")) used = job;
     else if (group.starts_with("Tracking")) used = tracking;
     else if (group.starts_with("Procedure conditions") || name == "--preset") used = procedure || bore || thermal || tracking;
-    else if (group.starts_with("Procedure times")) used = procedure;
+    else if (group.starts_with("Procedure times") || group.starts_with("Reference shots")) used = procedure;
     else if (group.starts_with("Bore"))
       used = bore || ((crossing || intersect) && std::find(design.begin(), design.end(), name) != design.end());
     else if (group.starts_with("Reference")) used = bore;
@@ -373,6 +377,19 @@ void set_procedure_times(const SimulateArgs& a, SimulationSpec& spec, std::optio
   if ((base || !a.start.empty()) && !(spec.step_interval_s > 0)) spec.step_interval_s = 60.0;
 }
 
+/// Reference shots of the procedure's unit (-o).
+void add_shots_options(CLI::App& app, SimulateArgs& a) {
+  const char* g = "Reference shots (the same unit on a staked line: reference --shots, docs/site-field.md)";
+  app.add_option("--reference-shots", a.shots, "also write the unit's reference shots (CSV: station, direction, triads)")->group(g);
+  app.add_option("--shots-line", a.shots_spec.line_azimuth_deg, "the line's true azimuth, deg")
+      ->check(CLI::Range(0.0, 360.0))->capture_default_str()->group(g);
+  app.add_option("--shots-declination", a.shots_spec.declination_deg, "the site's true declination, deg east")
+      ->check(CLI::Range(-180.0, 180.0))->capture_default_str()->group(g);
+  app.add_option("--shots-spots", a.shots_spec.spots, "spots along the line")->check(CLI::Range(1, 1000))->capture_default_str()->group(g);
+  app.add_option("--steel-spot", a.steel_spot, "this spot (from 1) lies over steel: +400 nT, its declination turned 1°")
+      ->check(CLI::Range(1, 1000))->group(g);
+}
+
 /// The procedure's times and the field's variation during it (-o).
 void add_procedure_time_options(CLI::App& app, SimulateArgs& args) {
   SimulateArgs* a = &args;
@@ -408,6 +425,7 @@ Action add_simulate(CLI::App& app) {
   app.add_option("--turn", a->turns, "the unit moved: NAME,AZ,PITCH,ROLL degrees added to a triad's misalignment (repeatable)");
   add_condition_options(app, a->spec);
   add_procedure_time_options(app, *a);
+  add_shots_options(app, *a);
   app.add_option("--log", a->log, "also write the procedure as a continuous log (CSV, time_s, label, triads)");
   app.add_option("--log-rate", a->log_spec.rate_hz, "log sampling rate, Hz")->capture_default_str()->check(CLI::Range(1.0, 10000.0));
   add_tracking_log_options(app, a->tracking_log, a->tracking_truth, a->tl, a->asynchronous);
@@ -419,7 +437,7 @@ Action add_simulate(CLI::App& app) {
     refuse_unused_by_modes(app, *a);
     if (a->output.empty()) return run_without_procedure(*a);
     if (!a->job.dir.empty()) throw ArgumentError("--job: a job of its own (not with -o)");
-    check_outputs({a->bore.bha}, {a->output, a->truth, a->log, a->tracking_log, a->tracking_truth, a->bore.bore,
+    check_outputs({a->bore.bha}, {a->output, a->truth, a->shots, a->log, a->tracking_log, a->tracking_truth, a->bore.bore,
                                   a->bore.bore_truth, a->bore.reference_out});
     if (a->tracking_log.empty()) refuse_unused({{"--tracking-truth", !a->tracking_truth.empty()}}, "without --tracking-log");
     if (a->bore.bore.empty())
@@ -452,6 +470,11 @@ Action add_simulate(CLI::App& app) {
     }
     if (!a->crossing.prefix.empty() || !a->crossing.intersect.empty()) crossing_files(a->crossing, a->bore.spec, a->seed + 3, files);
     if (!a->thermal.prefix.empty()) thermal_files(a->thermal, spec, a->seed + 4, files);
+    if (!a->shots.empty()) {
+      ReferenceShotsSpec shots = a->shots_spec;
+      shots.steel_spot = a->steel_spot - 1, shots.seed = a->seed + 5;
+      files.emplace_back(a->shots, simulate_reference_shots(spec, shots).csv);
+    }
     write_outputs(files);
     return 0;
   };

@@ -27,7 +27,7 @@ std::string recording_to_csv(const Recording& rec) {
     }
     out += fmt::format(",{},", s.index);
     if (s.nominal_deg) out += fmt::format("{}", *s.nominal_deg);
-    if (times) out += s.time_utc_s ? "," + format_iso_utc(*s.time_utc_s) : std::string(",");
+    if (times) out.append(1, ',').append(s.time_utc_s ? format_iso_utc(*s.time_utc_s) : std::string());
     if (temperatures) out += s.temperature_c ? fmt::format(",{:.2f}", *s.temperature_c) : std::string(",");
     for (const auto& m : s.readings) out += fmt::format(",{:.6f},{:.6f},{:.6f}", m[0], m[1], m[2]);
     out += '\n';

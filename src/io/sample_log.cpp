@@ -93,7 +93,7 @@ void SampleLogWriter::row(std::string& out, double time_s, std::string_view id,
   if (readings.size() != c_.triads.size())
     throw ArgumentError(fmt::format("sample log writer: {} readings for {} triads", readings.size(), c_.triads.size()));
   out += fmt::format("{:.{}f}", time_s, c_.time_decimals);
-  if (!c_.id.empty()) out += "," + csv_field(id);
+  if (!c_.id.empty()) out.append(1, ',').append(csv_field(id));
   for (const auto& m : readings)
     out += fmt::format(",{:.{}f},{:.{}f},{:.{}f}", m[0], c_.reading_decimals, m[1], c_.reading_decimals, m[2],
                        c_.reading_decimals);

@@ -29,7 +29,7 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source, con
   for (const auto& t : unit) log.triads.push_back(t.triad);
   for (const auto& t : coils) log.coils.push_back(t.name);
   std::vector<std::size_t> id_cols, moment_cols;
-  for (const char* id : {"rotation", "group", "step", "epoch", "station", "md_m"})
+  for (const char* id : {"rotation", "group", "step", "epoch", "station", "md_m", "direction"})
     for (std::size_t c = 0; c < h.names.size(); ++c)
       if (h.names[c] == id) log.id_names.push_back(id), id_cols.push_back(c);
   for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})

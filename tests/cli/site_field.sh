@@ -6,7 +6,11 @@
 # gives the misalignments of the same procedure under a constant field within 1.25× + 0.005°;
 # without it the calibration carries field_varied. The refusals: a step without a time, a base
 # station that does not cover the procedure, --declination without --base-station, a start
-# that is not UTC; each one line, no output.
+# that is not UTC; each one line, no output. Reference shots: the same kind of unit on a staked
+# line at 63.2° under a declination of 10.3° (the WMM says about 7.9° at the site), spot 3 over
+# steel: `reference --shots` gives the declination within 3σ, leaves spot 3 out naming it, puts
+# the WMM's values beside with the difference in σ and a warning beyond 4σ; its REFERENCE.json
+# is read as any other (`path --reference`).
 set -eu
 bin=$1; data=$2
 source "$(dirname "$0")/lib.sh"
@@ -48,4 +52,26 @@ refused "a step without a time" 64 "step 4 of the roll rotation (line 6) has no 
 refused "a base station that does not cover the procedure" 64 "does not cover the procedure" calibrate varied.csv -o x.json --base-station "$d/bou20141101vmin.min"
 refused "--declination without --base-station" 64 "--declination" calibrate varied.csv -o x.json --declination 9
 refused "a start not in UTC" 64 "not in UTC" calibrate constant.csv -o x.json --start 2014-11-02T14:00:00+01:00
+
+"$bin" simulate --preset random --seed 5 -o unit.csv --reference-shots shots.csv --shots-line 63.2 --shots-declination 10.3 \
+  --steel-spot 3
+"$bin" calibrate unit.csv -o unit.json -q
+"$bin" reference --shots shots.csv --calibration unit.json --line-azimuth 63.2,0.05 --site 40.1,-105.2,1600 --date 2026-06-01 \
+  -o ref.json > ref.txt
+if /usr/bin/python3 - ref.json <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["Source"] == "reference shots", r
+assert abs(r["Declination (deg)"] - 10.3) <= 3 * r["Declination sigma (deg)"], r
+spots = {s["Spot"]: s for s in r["Spots"]}
+assert not spots["spot3"]["Used"] and "from the other spots" in spots["spot3"]["Left out"], spots["spot3"]
+assert all(s["Used"] for n, s in spots.items() if n != "spot3")
+assert 7 < r["Model Declination (deg)"] < 9 and r["Declination difference (sigma)"] > 4 and "Warning" in r, r
+PY
+then ok; else ko "reference --shots: $(cat ref.txt)"; fi
+w=$data/iscwsa/mwd-rev5.example-1
+check "path reads the shots' REFERENCE.json" "$bin" path "$w.wellpath.csv" --model "$w.model.csv" --reference ref.json -o p.csv
+refused "--shots without --calibration" 64 "--calibration" reference --shots shots.csv --line-azimuth 63.2 -o x.json
+cut -d, -f1,3- shots.csv > nodir.csv
+refused "shots without a direction" 2 "need a 'direction' column" reference --shots nodir.csv --calibration unit.json --line-azimuth 63.2 -o x.json
 finish

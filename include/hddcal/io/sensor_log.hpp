@@ -22,7 +22,7 @@ struct SensorLog {
   std::string source;
   std::vector<Triad> triads;       ///< acc, mag1..magN (the recording's triads)
   std::vector<std::string> coils;  ///< coil1..coilN present (half-difference readings)
-  std::vector<std::string> id_names;  ///< of rotation, group, step, epoch, station, md_m: those present
+  std::vector<std::string> id_names;  ///< of rotation, group, step, epoch, station, md_m, direction: those present
   struct Row {
     std::size_t line = 0;
     std::vector<std::string> ids;              ///< parallel to id_names
