@@ -241,6 +241,10 @@ void add_job_options(CLI::App& app, JobArgs& j) {
   app.add_option("--job-length", j.spec.length_m, "horizontal length entry → exit, m")->group(g)->capture_default_str()->check(positive());
   app.add_option("--job-coil-every", j.spec.coil_spacing_m, "a surface coil every this many m of md (0: none)")
       ->group(g)->capture_default_str()->check(non_negative());
+  app.add_flag("--job-reference-shots", j.spec.reference_shots,
+               "also the unit's reference shots near the entry (shots.csv, JOB.json reference_shots: the site's own "
+               "declination in place of the model's)")
+      ->group(g);
   app.add_option("--job-tool-sag", j.spec.tool_sag_deg, "1σ of the housing's sag in the hole (× sin I, one draw), deg")
       ->group(g)->capture_default_str()->check(CLI::Range(0.0, 5.0));
   app.add_option("--job-tool-misalignment", j.spec.tool_misalignment_deg, "1σ of the housing's tilt in the hole per station, deg")

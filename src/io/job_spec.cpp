@@ -41,6 +41,17 @@ struct JobReader {
     const std::filesystem::path p(text);
     return p.is_absolute() ? p : folder / p;
   }
+  JobReferenceShots shots(const nlohmann::json& s) const {
+    if (!s.is_object()) throw in.error("reference_shots", "expected an object");
+    in.only_keys(s, "reference_shots", {"shots", "line_azimuth_deg", "line_azimuth_sigma_deg"});
+    JobReferenceShots out;
+    out.shots = file(s, "shots", true);
+    out.line_azimuth_deg = in.number_in(in.member(s, "reference_shots", "line_azimuth_deg"), "reference_shots.line_azimuth_deg",
+                                        0, 360, "°");
+    out.line_azimuth_sigma_deg =
+        in.optional_number_in(s, "reference_shots", "line_azimuth_sigma_deg", 0, 10, "°", 0.05).value();
+    return out;
+  }
   JobSite site(const nlohmann::json& s) const {
     if (!s.is_object()) throw in.error("site", "expected an object");
     in.only_keys(s, "site", {"latitude_deg", "longitude_deg", "height_m", "date"});
@@ -125,7 +136,7 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   const JobReader r{detail::JsonFields(source), folder};
   // Every key known: a misspelt one ("coil", "position_sigma", "BHA") would silently be a job
   // without it.
-  r.in.only_keys(j, "", {"format", "name", "procedure", "calibration", "thermal", "site", "reference", "bha",
+  r.in.only_keys(j, "", {"format", "name", "procedure", "calibration", "thermal", "site", "reference", "reference_shots", "bha",
                          "interference", "stations", "tie_on", "model", "plan", "coils"});
   JobSpec job;
   job.source = source;
@@ -135,6 +146,7 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   job.thermal = r.file(j, "thermal");
   if (const auto* s = detail::JsonFields::find(j, "site"); s && !s->is_null()) job.site = r.site(*s);
   job.reference = r.file(j, "reference");
+  if (const auto* s = detail::JsonFields::find(j, "reference_shots"); s && !s->is_null()) job.reference_shots = r.shots(*s);
   job.bha = r.file(j, "bha");
   if (const auto* m = detail::JsonFields::find(j, "interference"); m && !m->is_null()) {
     job.interference = r.in.text(*m, "interference");
@@ -181,6 +193,10 @@ std::string job_spec_to_json(const JobSpec& job, const std::filesystem::path& fo
   else
     j["site"] = nullptr;
   j["reference"] = file(job.reference);
+  if (job.reference_shots)
+    j["reference_shots"] = {{"shots", file(job.reference_shots->shots)},
+                            {"line_azimuth_deg", job.reference_shots->line_azimuth_deg},
+                            {"line_azimuth_sigma_deg", job.reference_shots->line_azimuth_sigma_deg}};
   j["bha"] = file(job.bha);
   j["interference"] = job.interference;
   j["stations"] = file(job.stations);

@@ -20,6 +20,7 @@
 #include "hddcal/io/procedure_reader.hpp"
 #include "hddcal/navigation/borepath/path_uncertainty.hpp"
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"
+#include "hddcal/navigation/survey/reference_shots.hpp"
 
 namespace hddcal {
 namespace {
@@ -63,8 +64,34 @@ void calibrate_unit(const JobSpec& job, const JobOptions& o, JobResult& r) {
   }
 }
 
+/// The crustal field's change of declination along a bore from the spot of the reference shots
+/// (1σ, rad): a point measurement near the entry keeps this of the declination's uncertainty
+/// away from it. ISCWSA's IFR1 models keep 0.11° (DEC-U) of a surveyed local model; 0.1° here
+/// for a bore of about a kilometre from its entry (docs/site-field.md).
+constexpr double kCrustalDeclinationAlongBoreRad = 0.1 * kPi / 180.0;
+
+/// Step 2's reference shots: the site's field, dip and declination from them (σ: the shots' and,
+/// for the declination, the crustal change along the bore), its latitude and gravity kept.
+void take_reference_shots(const JobReferenceShots& spec, const JobOptions& options, JobResult& r) {
+  ReferenceShotsOptions o;
+  o.line_azimuth_deg = spec.line_azimuth_deg, o.line_azimuth_sigma_deg = spec.line_azimuth_sigma_deg;
+  const ReferenceShots shots = reference_from_shots(read_sensor_log(spec.shots, options.read), r.calibration, o);
+  const SiteReference model = r.reference;
+  r.reference.field_nT = shots.reference.field_nT, r.reference.field_sigma_nT = shots.reference.field_sigma_nT;
+  r.reference.dip_rad = shots.reference.dip_rad, r.reference.dip_sigma_rad = shots.reference.dip_sigma_rad;
+  r.reference.declination_rad = shots.reference.declination_rad;
+  r.reference.declination_sigma_rad = std::hypot(*shots.reference.declination_sigma_rad, kCrustalDeclinationAlongBoreRad);
+  r.log.push_back(fmt::format("reference shots: {} of {} spots agree; declination {:.3f}° ± {:.3f}° (the model's {:.3f}°), "
+                              "with the crustal change along the bore ± {:.3f}°",
+                              shots.used, shots.spots.size(), rad2deg(shots.reference.declination_rad),
+                              rad2deg(*shots.reference.declination_sigma_rad), rad2deg(model.declination_rad),
+                              rad2deg(*r.reference.declination_sigma_rad)));
+  for (const auto& spot : shots.spots)
+    if (!spot.used) r.log.push_back(fmt::format("reference shots: spot {} left out: {}", spot.name, spot.reason));
+}
+
 /// Step 2: the site's reference field.
-void site_reference_of(const JobSpec& job, JobResult& r) {
+void site_reference_of(const JobSpec& job, const JobOptions& options, JobResult& r) {
   if (!job.site) {
     r.reference = read_site_reference(job.reference);
     r.log.push_back(fmt::format("reference: read from {}", job.reference.filename().string()));
@@ -79,6 +106,7 @@ void site_reference_of(const JobSpec& job, JobResult& r) {
     r.reference = site_reference(model, {job.site->latitude_deg, job.site->longitude_deg, job.site->height_m}, year);
     r.provenance = {model.name(), job.site->date, year, job.site->longitude_deg, job.site->height_m};
   }
+  if (job.reference_shots) take_reference_shots(*job.reference_shots, options, r);
   const SiteReference& f = r.reference;
   r.log.push_back(fmt::format("reference: |B| {:.1f} nT, dip {:.3f}°, declination {:.3f}° ± {:.3f}°", f.field_nT,
                               rad2deg(f.dip_rad), rad2deg(f.declination_rad),
@@ -480,7 +508,7 @@ JobResult run_job(const JobSpec& job, const JobOptions& options) {
   r.job = job;
   calibrate_unit(job, options, r);
   check_stop(options);
-  site_reference_of(job, r);
+  site_reference_of(job, options, r);
   survey_stations(job, options, r);
   check_tie_on(job, r);
   check_stop(options);

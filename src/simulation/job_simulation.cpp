@@ -13,6 +13,7 @@
 #include "hddcal/io/atomic_output.hpp"
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/procedure_writer.hpp"
+#include "hddcal/simulation/shots_simulation.hpp"
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"
 #include "simulation/sim_crossing.hpp"
 
@@ -182,6 +183,20 @@ void JobSimSpec::validate() const {
                                     kMaxJobLogSamples));
 }
 
+/// The unit's reference shots under the site's true field (their own draws: the job's others
+/// stay as they were without them).
+void add_reference_shots(const JobSimSpec& spec, const SimulationSpec& unit, const BoreSpec& bore, SimulatedJob& out) {
+  std::mt19937_64 rng(spec.seed * 7919 + 17);
+  ReferenceShotsSpec s;
+  s.line_azimuth_deg = std::uniform_real_distribution<double>(0.0, 360.0)(rng);
+  s.declination_deg = bore.declination_deg;
+  s.seed = rng();
+  SimulationSpec on_site = unit;
+  on_site.field_W_nT = {0.0, bore.field_N_nT.head<2>().norm(), bore.field_N_nT.z()};
+  out.files.emplace_back("shots.csv", simulate_reference_shots(on_site, s).csv);
+  out.job.reference_shots = JobReferenceShots{kFolder / "shots.csv", s.line_azimuth_deg, 0.05};
+}
+
 SimulatedJob simulate_job(const JobSimSpec& spec) {
   spec.validate();
   std::mt19937_64 rng(spec.seed);
@@ -216,6 +231,7 @@ SimulatedJob simulate_job(const JobSimSpec& spec) {
     out.files.emplace_back("bha.json", bha_to_json(*bore.bha));
   }
   add_coils(spec, unit, bore, sb, rng, out);
+  if (spec.reference_shots) add_reference_shots(spec, unit, bore, out);
   out.files.front().second = job_spec_to_json(job, kFolder);
   out.files.emplace_back("truth.json", truth_json(out, unit, bore, sb));
   return out;

@@ -181,6 +181,43 @@ TEST(Job, FusedPathOfSimulatedJobsIsRightWithAnHonestRegion) {
   EXPECT_GE(percentile(e.survey_horizontal, 0.5), 10 * percentile(e.horizontal, 0.5));
 }
 
+// Reference shots (docs/site-field.md) on simulated jobs whose site's declination the WMM misses
+// by its own σ (drawn). Without errors of the tool in the hole (seeds 100–104), the survey
+// alone's horizontal error at the exit falls from metres (the WMM's declination: 8.4 m median
+// on seeds 100–105) to within 0.6 m median (measured 0.31 m); with them (the test above's
+// magnitudes, whose md stretch alone moves the exit along the hole by up to 1 m), the fused
+// path's 95 % region in the cross-section holds 85–99.5 % of the stations (measured 97.3 %), the
+// declination's σ now the shots' with the crustal term.
+TEST(Job, ReferenceShotsBringTheSurveyAlonesExitWithinAFewDecimetres) {
+  StationErrors e;
+  std::vector<double> exit_error;
+  for (const bool tool : {false, true})
+    for (std::uint64_t seed = 100; seed <= 104; ++seed) {
+      JobSimSpec spec = seeded(seed);
+      spec.reference_shots = true;
+      if (tool) {
+        const double u = static_cast<double>(seed - 100) / 4.0;
+        spec.tool_sag_deg = 0.2, spec.tool_misalignment_deg = 0.05 + 0.05 * u;
+        spec.md_stretch = 2e-4 + 8e-4 * (1 - u), spec.md_sigma_m = 0.01 + 0.02 * u;
+      }
+      const JobFolder f(spec, tool ? "t" : "");
+      const JobResult r = run_job(f.spec());
+      EXPECT_NE(std::find_if(r.log.begin(), r.log.end(), [](const std::string& l) { return l.starts_with("reference shots:"); }),
+                r.log.end());
+      StationErrors one;
+      add_errors(r, f.sim.truth, tool ? e : one);
+      if (!tool) exit_error.push_back(one.survey_horizontal.back());
+    }
+  const double n = static_cast<double>(e.cross_m2.size());
+  const double inside = static_cast<double>(std::count_if(e.cross_m2.begin(), e.cross_m2.end(),
+                                                          [](double m2) { return m2 <= 5.991; })) / n;
+  std::printf("reference shots: survey alone's exit error median %.2f m; fused 95 %% held %.1f %%\n",
+              percentile(exit_error, 0.5), 100 * inside);
+  EXPECT_LE(percentile(exit_error, 0.5), 0.6);
+  EXPECT_GE(inside, 0.85);
+  EXPECT_LE(inside, 0.995);
+}
+
 TEST(Job, AFixThatDisagreesIsLeftOutAndTheRestUsed) {
   const JobFolder f(seeded(7, 1));
   JobSpec job = f.spec();

@@ -32,6 +32,13 @@ struct JobSite {
   std::string date;                                                 ///< YYYY-MM-DD
 };
 
+/// The site's own reference from reference shots (JOB.json `reference_shots`; docs/site-field.md):
+/// the shots' file and the staked line's true azimuth with its σ.
+struct JobReferenceShots {
+  std::filesystem::path shots;
+  double line_azimuth_deg = 0.0, line_azimuth_sigma_deg = 0.05;
+};
+
 /// A job. Paths are absolute once read (JOB.json gives them relative to its folder); an empty
 /// path is a file not given.
 struct JobSpec {
@@ -42,6 +49,9 @@ struct JobSpec {
   std::filesystem::path thermal;      ///< optional: the unit's thermal recording
   std::optional<JobSite> site;        ///< the site and date (WMM2025) ...
   std::filesystem::path reference;    ///< ... or a REFERENCE.json (one of the two)
+  /// Optional: reference shots, whose field, dip and declination replace the site's (its
+  /// latitude, gravity and convergence kept).
+  std::optional<JobReferenceShots> reference_shots;
   std::filesystem::path bha;          ///< optional: the BHA's geometry (hddcal.bha.v1)
   std::string interference = "auto";  ///< auto, dual, msa or off (as survey --interference)
   std::filesystem::path stations;     ///< the unit's raw readings at every station (station, md_m, acc_*, magK_*)

@@ -47,6 +47,9 @@ struct JobSimSpec {
   /// The tool in the hole and the depth (BoreSpec's: 0 none): the housing's sag (σ, × sin I,
   /// one draw per job) and tilt per station (deg); the md's stretch (relative) and error per
   /// station (m). The coils' md in JOB.json are the recorded ones.
+  /// Reference shots of the unit near the entry (shots.csv, JOB.json reference_shots): 5 spots on
+  /// a line of azimuth drawn in 0–360°, under the site's true (drawn) field.
+  bool reference_shots = false;
   double tool_sag_deg = 0.0, tool_misalignment_deg = 0.0, md_stretch = 0.0, md_sigma_m = 0.0;
   /// Throws ArgumentError for a value out of range (the crossing's own checks, BoreSpec::validate),
   /// more than kMaxJobCoils coils or kMaxJobLogSamples samples in the coils' logs.
