@@ -226,7 +226,7 @@ void add_tracking_log_options(CLI::App& app, std::string& log, std::string& trut
 }
 
 struct JobArgs {
-  std::string dir;
+  std::string dir, start;
   std::optional<double> heading;
   JobSimSpec spec;
 };
@@ -241,6 +241,14 @@ void add_job_options(CLI::App& app, JobArgs& j) {
   app.add_option("--job-length", j.spec.length_m, "horizontal length entry → exit, m")->group(g)->capture_default_str()->check(positive());
   app.add_option("--job-coil-every", j.spec.coil_spacing_m, "a surface coil every this many m of md (0: none)")
       ->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--job-base-station", j.spec.base_station_files,
+                 "the field varies while drilling as this base station's record (IAGA-2002, FILE,FILE) does; copied into "
+                 "the job (JOB.json base_station), the stations timed from --job-start every --job-station-interval")
+      ->delimiter(',')->group(g);
+  app.add_option("--job-start", j.start, "--job-base-station: the shots' time, UTC (ISO 8601; default 2014-11-02T14:00:00Z)")
+      ->group(g);
+  app.add_option("--job-station-interval", j.spec.station_interval_s, "--job-base-station: seconds between stations")
+      ->check(CLI::Range(1.0, 86400.0))->capture_default_str()->group(g);
   app.add_flag("--job-reference-shots", j.spec.reference_shots,
                "also the unit's reference shots near the entry (shots.csv, JOB.json reference_shots: the site's own "
                "declination in place of the model's)")
@@ -260,6 +268,7 @@ int run_job_simulation(const JobArgs& j, std::uint64_t seed) {
   JobSimSpec spec = j.spec;
   spec.seed = seed;
   spec.heading_true_deg = j.heading;
+  if (!j.start.empty()) spec.start_utc_s = parse_iso_utc(j.start);
   const SimulatedJob job = simulate_job(spec);
   throw_if_interrupted();
   write_simulated_job(job, j.dir);

@@ -63,47 +63,92 @@ Eigen::Vector3d change_in_housing(const Eigen::Vector3d& d, const Eigen::Vector3
 
 }  // namespace
 
-Recording remove_field_variation(const Recording& rec, const Calibration& cal, const FieldVariationOptions& options,
-                                 FieldVariationSummary* summary) {
-  options.validate();
-  if (!options.base_station) throw ArgumentError("remove_field_variation: no base station");
-  const BaseStationRecord& b = *options.base_station;
-  const std::vector<double> t = step_times(rec);
-  const double t0 = *std::min_element(t.begin(), t.end()), t1 = *std::max_element(t.begin(), t.end());
+namespace {
+
+/// Throws ArgumentError when `b` does not cover t0 … t1.
+void check_covers(const BaseStationRecord& b, double t0, double t1) {
   if (b.time_s.empty() || t0 < b.time_s.front() || t1 > b.time_s.back())
-    throw ArgumentError(fmt::format("{}: the base station's record ({} … {}) does not cover the procedure ({} … {}): "
+    throw ArgumentError(fmt::format("{}: the base station's record ({} … {}) does not cover the recording ({} … {}): "
                                     "give the files of the days it was recorded on",
                                     b.source, b.time_s.empty() ? "empty" : format_iso_utc(b.time_s.front()),
                                     b.time_s.empty() ? "empty" : format_iso_utc(b.time_s.back()), format_iso_utc(t0),
                                     format_iso_utc(t1)));
-  const bool vector = b.has_vector();
-  const double D = options.declination_deg ? deg2rad(*options.declination_deg) : vector ? record_declination(b, t0) : 0.0;
-  const std::size_t acc = rec.accelerometer();
-  const std::vector<std::size_t> mags = rec.magnetometers();
-  const TriadCalibration& a = cal.triad(rec.triads[acc].name);
+}
+
+/// Removes a base station's variation from one set of readings (a step, a station).
+struct VariationRemover {
+  const BaseStationRecord& b;
+  double t0 = 0.0, D = 0.0;
+  bool vector = true;
+  std::size_t acc = 0;
+  std::vector<std::size_t> mags;
+  const TriadCalibration* a = nullptr;
   std::vector<const TriadCalibration*> m;
-  for (std::size_t k : mags) m.push_back(&cal.triad(rec.triads[k].name));
-  Recording out = rec;
   double range = 0.0;
-  for (std::size_t i = 0; i < out.steps.size(); ++i) {
-    Step& s = out.steps[i];
+
+  VariationRemover(const BaseStationRecord& record, const std::vector<Triad>& triads, const Calibration& cal,
+                   const FieldVariationOptions& options, double reference_s)
+      : b(record), t0(reference_s), vector(record.has_vector()) {
+    D = options.declination_deg ? deg2rad(*options.declination_deg) : vector ? record_declination(b, t0) : 0.0;
+    for (std::size_t k = 0; k < triads.size(); ++k) {
+      if (triads[k].kind == TriadKind::Accelerometer) acc = k, a = &cal.triad(triads[k].name);
+      else mags.push_back(k), m.push_back(&cal.triad(triads[k].name));
+    }
+    if (!a || mags.empty()) throw ArgumentError("removing the field's variation needs an accelerometer and a magnetometer");
+  }
+  /// The readings at time `t` less the change since t0: m − K C ΔB_H per magnetometer.
+  void remove(std::vector<Eigen::Vector3d>& readings, double t) {
     std::vector<Eigen::Vector3d> f_H;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (std::size_t j = 0; j < mags.size(); ++j) f_H.push_back(m[j]->to_housing(s.readings[mags[j]])), mean += f_H.back();
-    const Eigen::Vector3d change = vector ? field_variation_nT(b, t0, t[i]) : Eigen::Vector3d::Zero();
-    const double dF = vector ? 0.0 : total_variation_nT(b, t0, t[i]);
+    for (std::size_t j = 0; j < mags.size(); ++j) f_H.push_back(m[j]->to_housing(readings[mags[j]])), mean += f_H.back();
+    const Eigen::Vector3d change = vector ? field_variation_nT(b, t0, t) : Eigen::Vector3d::Zero();
+    const double dF = vector ? 0.0 : total_variation_nT(b, t0, t);
     range = std::max(range, vector ? change.norm() : std::abs(dF));
-    const Eigen::Vector3d d_H = vector ? change_in_housing(change, a.to_housing(s.readings[acc]), mean, D) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d d_H = vector ? change_in_housing(change, a->to_housing(readings[acc]), mean, D) : Eigen::Vector3d::Zero();
     for (std::size_t j = 0; j < mags.size(); ++j) {
       const Eigen::Vector3d d = vector ? d_H : Eigen::Vector3d(dF * f_H[j].normalized());
-      s.readings[mags[j]] -= m[j]->correction_matrix().inverse() * d;  // K C δ_H: the reading's change
+      readings[mags[j]] -= m[j]->correction_matrix().inverse() * d;  // K C δ_H: the reading's change
     }
   }
+};
+
+}  // namespace
+
+Recording remove_field_variation(const Recording& rec, const Calibration& cal, const FieldVariationOptions& options,
+                                 FieldVariationSummary* summary) {
+  options.validate();
+  if (!options.base_station) throw ArgumentError("remove_field_variation: no base station");
+  const std::vector<double> t = step_times(rec);
+  const double t0 = *std::min_element(t.begin(), t.end()), t1 = *std::max_element(t.begin(), t.end());
+  check_covers(*options.base_station, t0, t1);
+  VariationRemover remover(*options.base_station, rec.triads, cal, options, t0);
+  Recording out = rec;
+  for (std::size_t i = 0; i < out.steps.size(); ++i) remover.remove(out.steps[i].readings, t[i]);
   if (summary) {
+    const BaseStationRecord& b = *options.base_station;
     summary->source = b.source, summary->station = b.code.empty() ? b.station : b.code;
-    summary->total_only = !vector, summary->declination_deg = rad2deg(D);
-    summary->start_utc_s = t0, summary->duration_s = t1 - t0, summary->range_nT = range;
+    summary->total_only = !remover.vector, summary->declination_deg = rad2deg(remover.D);
+    summary->start_utc_s = t0, summary->duration_s = t1 - t0, summary->range_nT = remover.range;
   }
+  return out;
+}
+
+SensorLog remove_field_variation(const SensorLog& log, const Calibration& cal, const FieldVariationOptions& options,
+                                 double reference_utc_s, double* range_nT) {
+  options.validate();
+  if (!options.base_station) throw ArgumentError("remove_field_variation: no base station");
+  double t0 = reference_utc_s, t1 = reference_utc_s;
+  for (const auto& row : log.rows) {
+    if (!row.time_utc_s)
+      throw ArgumentError(fmt::format("{}: the row of line {} has no time: a base station needs each station's time_utc",
+                                      log.source, row.line));
+    t0 = std::min(t0, *row.time_utc_s), t1 = std::max(t1, *row.time_utc_s);
+  }
+  check_covers(*options.base_station, t0, t1);
+  VariationRemover remover(*options.base_station, log.triads, cal, options, reference_utc_s);
+  SensorLog out = log;
+  for (auto& row : out.rows) remover.remove(row.readings, *row.time_utc_s);
+  if (range_nT) *range_nT = remover.range;
   return out;
 }
 

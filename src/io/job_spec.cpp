@@ -136,7 +136,7 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   const JobReader r{detail::JsonFields(source), folder};
   // Every key known: a misspelt one ("coil", "position_sigma", "BHA") would silently be a job
   // without it.
-  r.in.only_keys(j, "", {"format", "name", "procedure", "calibration", "thermal", "site", "reference", "reference_shots", "bha",
+  r.in.only_keys(j, "", {"format", "name", "procedure", "calibration", "thermal", "site", "reference", "reference_shots", "base_station", "bha",
                          "interference", "stations", "tie_on", "model", "plan", "coils"});
   JobSpec job;
   job.source = source;
@@ -147,6 +147,17 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   if (const auto* s = detail::JsonFields::find(j, "site"); s && !s->is_null()) job.site = r.site(*s);
   job.reference = r.file(j, "reference");
   if (const auto* s = detail::JsonFields::find(j, "reference_shots"); s && !s->is_null()) job.reference_shots = r.shots(*s);
+  if (const auto* b = detail::JsonFields::find(j, "base_station"); b && !b->is_null()) {
+    if (b->is_array()) {
+      for (std::size_t i = 0; i < b->size(); ++i) {
+        const std::string key = fmt::format("base_station[{}]", i);
+        const std::filesystem::path p(r.in.file_name((*b)[i], key.c_str()));
+        job.base_station.push_back(p.is_absolute() ? p : folder / p);
+      }
+    } else {
+      job.base_station.push_back(r.file(j, "base_station"));
+    }
+  }
   job.bha = r.file(j, "bha");
   if (const auto* m = detail::JsonFields::find(j, "interference"); m && !m->is_null()) {
     job.interference = r.in.text(*m, "interference");
@@ -197,6 +208,11 @@ std::string job_spec_to_json(const JobSpec& job, const std::filesystem::path& fo
     j["reference_shots"] = {{"shots", file(job.reference_shots->shots)},
                             {"line_azimuth_deg", job.reference_shots->line_azimuth_deg},
                             {"line_azimuth_sigma_deg", job.reference_shots->line_azimuth_sigma_deg}};
+  if (job.base_station.size() == 1) j["base_station"] = file(job.base_station.front());
+  else if (!job.base_station.empty()) {
+    j["base_station"] = nlohmann::ordered_json::array();
+    for (const auto& b : job.base_station) j["base_station"].push_back(file(b));
+  }
   j["bha"] = file(job.bha);
   j["interference"] = job.interference;
   j["stations"] = file(job.stations);

@@ -3,6 +3,7 @@
 
 #include "io/csv.hpp"
 #include "io/plausibility.hpp"
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/io.hpp"
 
@@ -14,6 +15,15 @@ namespace {
 /// path as the stations' depths.
 void check_md(const csv::Row& row, std::size_t col, const std::string& source) {
   if (!row.fields[col].empty()) csv::parse_md(row.fields[col], source, row.line, row.positions[col]);
+}
+
+/// The row's time in UTC at column `c`; InputError at its place when it is not one.
+double utc_field(const csv::Row& row, std::size_t c, const std::string& source) {
+  try {
+    return parse_iso_utc(row.fields[c]);
+  } catch (const ArgumentError& e) {
+    throw InputError(source, row.line, row.positions[c], e.what());
+  }
 }
 
 }  // namespace
@@ -35,9 +45,10 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source, con
   for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
     for (std::size_t c = 0; c < h.names.size(); ++c)
       if (h.names[c] == m) moment_cols.push_back(c);
-  std::optional<std::size_t> temperature_col;
+  std::optional<std::size_t> temperature_col, time_col;
   for (std::size_t c = 0; c < h.names.size(); ++c)
     if (h.names[c] == "temperature_c") temperature_col = c;
+    else if (h.names[c] == "time_utc") time_col = c;
   if (!moment_cols.empty() && moment_cols.size() != 3)
     throw InputError(source, h.line, 1, "the coil moment needs all of 'coil_m_n', 'coil_m_e', 'coil_m_d'");
   if (table.rows.empty()) throw InputError(source, h.line, 1, "header only: the file has no data rows");
@@ -58,6 +69,7 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source, con
       r.ids.emplace_back(row.fields[id_cols[i]]);
     }
     for (const auto& t : unit) r.readings.push_back(triad(row, t.columns));
+    if (time_col && !row.fields[*time_col].empty()) r.time_utc_s = utc_field(row, *time_col, source);
     if (temperature_col && !row.fields[*temperature_col].empty())
       r.temperature_c = csv::parse_temperature(row.fields[*temperature_col], source, row.line, row.positions[*temperature_col]);
     for (const auto& t : coils) r.coil.push_back(triad(row, t));

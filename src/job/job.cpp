@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <GeographicLib/Geodesic.hpp>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -21,6 +23,8 @@
 #include "hddcal/navigation/borepath/path_uncertainty.hpp"
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"
 #include "hddcal/navigation/survey/reference_shots.hpp"
+#include "hddcal/estimation/field_variation.hpp"
+#include "hddcal/io/iaga2002.hpp"
 
 namespace hddcal {
 namespace {
@@ -75,7 +79,12 @@ constexpr double kCrustalDeclinationAlongBoreRad = 0.1 * kPi / 180.0;
 void take_reference_shots(const JobReferenceShots& spec, const JobOptions& options, JobResult& r) {
   ReferenceShotsOptions o;
   o.line_azimuth_deg = spec.line_azimuth_deg, o.line_azimuth_sigma_deg = spec.line_azimuth_sigma_deg;
-  const ReferenceShots shots = reference_from_shots(read_sensor_log(spec.shots, options.read), r.calibration, o);
+  const SensorLog log = read_sensor_log(spec.shots, options.read);
+  const ReferenceShots shots = reference_from_shots(log, r.calibration, o);
+  std::vector<double> times;
+  for (const auto& row : log.rows)
+    if (row.time_utc_s) times.push_back(*row.time_utc_s);
+  if (!times.empty()) r.reference_epoch_utc_s = median(times);
   const SiteReference model = r.reference;
   r.reference.field_nT = shots.reference.field_nT, r.reference.field_sigma_nT = shots.reference.field_sigma_nT;
   r.reference.dip_rad = shots.reference.dip_rad, r.reference.dip_sigma_rad = shots.reference.dip_sigma_rad;
@@ -166,8 +175,42 @@ void path_stations(const JobSpec& job, std::size_t c, JobResult& r) {
 }
 
 /// Step 3: every station surveyed, with the run's interference; the stations for the path.
+/// The farthest a base station may lie from the site (km; docs/site-field.md).
+constexpr double kMaxBaseStationKm = 500.0;
+
+/// A base station's variation removed from the stations (JOB.json base_station), counted from
+/// the reference's epoch (the shots') or else the stations' median time.
+void remove_base_station(const JobSpec& job, JobResult& r) {
+  const BaseStationRecord b = read_iaga2002_files(job.base_station);
+  if (job.site) {
+    // A base station far from the site sees another variation: a few nT per 100 km at mid-
+    // latitudes on a quiet day, more in a storm; beyond kMaxBaseStationKm it is refused.
+    double s12 = 0.0;
+    GeographicLib::Geodesic::WGS84().Inverse(job.site->latitude_deg, job.site->longitude_deg, b.latitude_deg, b.longitude_deg, s12);
+    if (s12 > kMaxBaseStationKm * 1000.0)
+      throw InputError(job.base_station.front().string(), 0, 0,
+                       fmt::format("the base station {} lies {:.0f} km from the site, beyond {:g} km: its variation is not "
+                                   "the site's",
+                                   b.code, s12 / 1000.0, kMaxBaseStationKm));
+    r.log.push_back(fmt::format("base station {}: {:.0f} km from the site", b.code, s12 / 1000.0));
+  }
+  std::vector<double> times;
+  for (const auto& row : r.stations_log.rows)
+    if (row.time_utc_s) times.push_back(*row.time_utc_s);
+  const double epoch = r.reference_epoch_utc_s ? *r.reference_epoch_utc_s : times.empty() ? 0.0 : median(times);
+  FieldVariationOptions fo;
+  fo.base_station = &b;
+  fo.declination_deg = rad2deg(r.reference.declination_rad);
+  double range = 0.0;
+  r.stations_log = remove_field_variation(r.stations_log, r.calibration, fo, epoch, &range);
+  r.base_station_range_nT = range;
+  r.log.push_back(fmt::format("base station {}: the field's variation since {} removed from the stations, up to {:.1f} nT",
+                              b.code.empty() ? b.station : b.code, format_iso_utc(epoch), range));
+}
+
 void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
   r.stations_log = read_sensor_log(job.stations, o.read);
+  if (!job.base_station.empty()) remove_base_station(job, r);
   const SensorLog& log = r.stations_log;
   require_unit(r.calibration, calibration_source(job), log.triads, job.stations);
   const auto md_col = std::find(log.id_names.begin(), log.id_names.end(), "md_m");

@@ -1,6 +1,8 @@
 // The crossing simulator. As simulation.cpp: rotations from Eigen::AngleAxis only.
 #include "hddcal/simulation/bore_simulation.hpp"
 
+#include "hddcal/core/calendar_date.hpp"
+
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
@@ -230,7 +232,7 @@ SimulatedBore simulate_bore(const SimulationSpec& unit, const BoreSpec& spec) {
   for (int k = 1; k * spec.spacing_m < total - 1e-6; ++k) mds.push_back(k * spec.spacing_m);
   mds.push_back(total);
   std::string& csv = out.stations_csv;
-  csv = "station,md_m";
+  csv = spec.station_interval_s > 0 ? "station,md_m,time_utc" : "station,md_m";
   for (const auto& t : unit.triads) csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
   csv += "\n";
   nlohmann::ordered_json stations = nlohmann::ordered_json::array();
@@ -246,10 +248,20 @@ SimulatedBore simulate_bore(const SimulationSpec& unit, const BoreSpec& spec) {
                                     .toRotationMatrix()
                                     .transpose();
     csv += fmt::format("{},{:.4f}", i, t.md_recorded_m);
+    Eigen::Vector3d varied = Eigen::Vector3d::Zero();  // the base station's change, magnetic north
+    if (spec.station_interval_s > 0) {
+      const double time = spec.start_utc_s + static_cast<double>(i) * spec.station_interval_s;
+      csv.append(1, ',').append(format_iso_utc(time));
+      if (spec.field_variation) {
+        const Eigen::Vector3d d = field_variation_nT(*spec.field_variation, spec.start_utc_s, time);
+        const double D = spec.declination_deg * kDeg;
+        varied = {d[0] * std::cos(D) + d[1] * std::sin(D), -d[0] * std::sin(D) + d[1] * std::cos(D), d[2]};
+      }
+    }
     for (std::size_t k = 0; k < unit.triads.size(); ++k) {
       const bool acc = unit.triads[k].kind == TriadKind::Accelerometer;
       const double sigma = acc ? unit.acc_noise_mg : unit.mag_noise_nT;
-      const Eigen::Vector3d f_N = acc ? Eigen::Vector3d(0, 0, unit.gravity_mg) : spec.field_N_nT;
+      const Eigen::Vector3d f_N = acc ? Eigen::Vector3d(0, 0, unit.gravity_mg) : Eigen::Vector3d(spec.field_N_nT + varied);
       const Eigen::Vector3d m = C[k] * (H_N * f_N + interference[k]) + unit.triads[k].offset +
                                 sigma * draw_vector<3>(N01, rng);
       csv += fmt::format(",{:.4f},{:.4f},{:.4f}", m[0], m[1], m[2]);

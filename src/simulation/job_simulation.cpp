@@ -14,6 +14,10 @@
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/procedure_writer.hpp"
 #include "hddcal/simulation/shots_simulation.hpp"
+#include "hddcal/io/iaga2002.hpp"
+
+#include <fstream>
+#include <iterator>
 #include "hddcal/navigation/survey/geomagnetic_model.hpp"
 #include "simulation/sim_crossing.hpp"
 
@@ -191,6 +195,7 @@ void add_reference_shots(const JobSimSpec& spec, const SimulationSpec& unit, con
   s.line_azimuth_deg = std::uniform_real_distribution<double>(0.0, 360.0)(rng);
   s.declination_deg = bore.declination_deg;
   s.seed = rng();
+  if (!spec.base_station_files.empty()) s.start_utc_s = spec.start_utc_s, s.shot_interval_s = 30.0;
   SimulationSpec on_site = unit;
   on_site.field_W_nT = {0.0, bore.field_N_nT.head<2>().norm(), bore.field_N_nT.z()};
   out.files.emplace_back("shots.csv", simulate_reference_shots(on_site, s).csv);
@@ -203,14 +208,27 @@ SimulatedJob simulate_job(const JobSimSpec& spec) {
   SimulatedJob out;
   SimulationSpec unit = simulation_preset(Preset::Random, rng());
   for (auto& t : unit.triads) t.misalignment_deg *= spec.max_misalignment_deg / 3.0;
-  const JobSite site = spec.site ? *spec.site : draw_site(rng);
+  JobSite site = spec.site ? *spec.site : draw_site(rng);
+  if (!spec.base_station_files.empty() && !spec.site) {
+    // A site within reach of the base station: 0.4° north-east of it (about 50 km), the date drawn.
+    const BaseStationRecord b = read_iaga2002_files(spec.base_station_files);
+    site.latitude_deg = b.latitude_deg + 0.4, site.longitude_deg = b.longitude_deg + 0.4, site.height_m = b.elevation_m;
+  }
   const SiteReference ref = site_reference(GeomagneticModel::wmm2025(), {site.latitude_deg, site.longitude_deg, site.height_m},
                                            parse_iso_date(site.date).decimal_year());
   const BoreSpec bore = job_bore(spec, rng, ref, &out.truth.declination_deg);
   out.truth.field_N_nT = bore.field_N_nT;
   out.truth.poles_nT_m2 = bore.poles_nT_m2;
   const Simulation procedure = simulate_procedure(unit);
-  const SimulatedBore sb = simulate_bore(unit, bore);
+  std::optional<BaseStationRecord> base;
+  BoreSpec drilled = bore;
+  if (!spec.base_station_files.empty()) {
+    base = read_iaga2002_files(spec.base_station_files);
+    drilled.field_variation = &*base;
+    drilled.start_utc_s = spec.start_utc_s + 600.0;  // the first station 10 min after the shots
+    drilled.station_interval_s = spec.station_interval_s;
+  }
+  const SimulatedBore sb = simulate_bore(unit, drilled);
   out.truth.stations = sb.stations;
 
   JobSpec& job = out.job;
@@ -232,6 +250,12 @@ SimulatedJob simulate_job(const JobSimSpec& spec) {
   }
   add_coils(spec, unit, bore, sb, rng, out);
   if (spec.reference_shots) add_reference_shots(spec, unit, bore, out);
+  for (std::size_t i = 0; i < spec.base_station_files.size(); ++i) {  // the record, copied as it is
+    const std::string name = fmt::format("base-{}.min", i + 1);
+    std::ifstream in(spec.base_station_files[i], std::ios::binary);
+    out.files.emplace_back(name, std::string(std::istreambuf_iterator<char>(in), {}));
+    job.base_station.push_back(kFolder / name);
+  }
   out.files.front().second = job_spec_to_json(job, kFolder);
   out.files.emplace_back("truth.json", truth_json(out, unit, bore, sb));
   return out;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "simulation/sim_frames.hpp"
 
@@ -18,7 +19,8 @@ SimulatedShots simulate_reference_shots(const SimulationSpec& unit, const Refere
   std::normal_distribution<double> N01(0.0, 1.0);
   const double H = unit.field_W_nT.head<2>().norm(), Z = unit.field_W_nT.z();
   SimulatedShots out;
-  out.csv = "station,direction";
+  out.csv = spec.shot_interval_s > 0 ? "station,direction,time_utc" : "station,direction";
+  int shot = 0;
   for (const auto& t : unit.triads) out.csv += fmt::format(",{0}_x,{0}_y,{0}_z", t.name);
   out.csv += '\n';
   for (int p = 0; p < spec.spots; ++p) {
@@ -32,6 +34,8 @@ SimulatedShots simulate_reference_shots(const SimulationSpec& unit, const Refere
         const double R = (360.0 * (s + (forward ? 0.0 : 0.5)) / spec.shots_per_direction) * kDeg;
         const Eigen::Matrix3d C = detail::housing_from_nav(A, 0.2 * kDeg * N01(rng), R);
         out.csv += fmt::format("spot{},{}", p + 1, forward ? "forward" : "back");
+        if (spec.shot_interval_s > 0) out.csv.append(1, ',').append(format_iso_utc(spec.start_utc_s + shot * spec.shot_interval_s));
+        ++shot;
         for (const auto& t : unit.triads) {
           const bool acc = t.kind == TriadKind::Accelerometer;
           const Eigen::Vector3d f_H = C * (acc ? Eigen::Vector3d(0, 0, unit.gravity_mg) : field_N);

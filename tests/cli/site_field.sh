@@ -49,7 +49,7 @@ refused() {  # name, exit code, text, args
 }
 grep -v "^roll,5," varied.csv | sed 's/^roll,4,60,2014-11-02T14:04:00.000Z/roll,4,60,/' > untimed.csv
 refused "a step without a time" 64 "step 4 of the roll rotation (line 6) has no time" calibrate untimed.csv -o x.json --base-station "$bou"
-refused "a base station that does not cover the procedure" 64 "does not cover the procedure" calibrate varied.csv -o x.json --base-station "$d/bou20141101vmin.min"
+refused "a base station that does not cover the procedure" 64 "does not cover the recording" calibrate varied.csv -o x.json --base-station "$d/bou20141101vmin.min"
 refused "--declination without --base-station" 64 "--declination" calibrate varied.csv -o x.json --declination 9
 refused "a start not in UTC" 64 "not in UTC" calibrate constant.csv -o x.json --start 2014-11-02T14:00:00+01:00
 

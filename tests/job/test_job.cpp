@@ -218,6 +218,40 @@ TEST(Job, ReferenceShotsBringTheSurveyAlonesExitWithinAFewDecimetres) {
   EXPECT_LE(inside, 0.995);
 }
 
+// The field varying while the bore is drilled as Boulder's did on 2014-11-02 from 14 UTC (tens of
+// nT, mostly the declination turning), a station every 5 min: with the shots and the base station
+// in JOB.json the survey alone's exit error stays within 0.6 m median on seeds 100–104 (measured
+// 0.38 m; shots alone on the same jobs 0.67 m median over seeds 100–105, the WMM's 7.9 m), the
+// variation removed named in the log; a base station beyond 500 km of the site is refused.
+TEST(Job, ABaseStationRemovesTheVariationWhileDrilling) {
+  const std::filesystem::path iaga = std::filesystem::path(HDDCAL_TEST_DATA) / "geomag" / "iaga2002";
+  std::vector<double> exit_error;
+  for (std::uint64_t seed = 100; seed <= 104; ++seed) {
+    JobSimSpec spec = seeded(seed);
+    spec.reference_shots = true;
+    spec.base_station_files = {iaga / "bou20141101vmin.min", iaga / "bou20141102vmin.min"};
+    const JobFolder f(spec, "b");
+    const JobResult r = run_job(f.spec());
+    ASSERT_TRUE(r.base_station_range_nT) << seed;
+    EXPECT_GT(*r.base_station_range_nT, 10.0) << seed;
+    StationErrors one;
+    add_errors(r, f.sim.truth, one);
+    exit_error.push_back(one.survey_horizontal.back());
+  }
+  std::printf("shots and base station: survey alone's exit error median %.2f m\n", percentile(exit_error, 0.5));
+  EXPECT_LE(percentile(exit_error, 0.5), 0.6);
+  JobSimSpec far = seeded(100);
+  far.base_station_files = {iaga / "bou20141101vmin.min", iaga / "bou20141102vmin.min"};
+  far.site = JobSite{50.08, 14.42, 300.0, "2026-06-01"};  // Prague, 8,500 km from Boulder
+  const JobFolder f(far, "far");
+  try {
+    run_job(f.spec());
+    ADD_FAILURE() << "a base station 8,500 km away was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("beyond 500 km"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Job, AFixThatDisagreesIsLeftOutAndTheRestUsed) {
   const JobFolder f(seeded(7, 1));
   JobSpec job = f.spec();

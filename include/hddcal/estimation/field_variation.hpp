@@ -19,6 +19,7 @@
 #include "hddcal/core/base_station.hpp"
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/core/recording.hpp"
+#include "hddcal/io/sensor_log.hpp"
 
 namespace hddcal {
 
@@ -43,6 +44,14 @@ struct FieldVariationOptions {
 /// record does not cover a step's time (field_variation_nT's refusals, naming it).
 Recording remove_field_variation(const Recording& recording, const Calibration& calibration,
                                  const FieldVariationOptions& options, FieldVariationSummary* summary = nullptr);
+
+/// A survey recording (the stations of a run) with the base station's variation since
+/// `reference_utc_s` removed from every magnetometer reading, as remove_field_variation does
+/// for a procedure: each row turned by its own calibrated readings. `range_nT` (if given) gets
+/// the largest change removed. Throws ArgumentError naming a row without a time (time_utc) or
+/// a record that does not cover the rows.
+SensorLog remove_field_variation(const SensorLog& log, const Calibration& calibration, const FieldVariationOptions& options,
+                                 double reference_utc_s, double* range_nT = nullptr);
 
 /// The test for a field that varied during the procedure, on a fit without a base station: the
 /// whitened residuals regressed on a drift of the field in W common to the magnetometers (per

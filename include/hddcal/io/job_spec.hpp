@@ -52,6 +52,10 @@ struct JobSpec {
   /// Optional: reference shots, whose field, dip and declination replace the site's (its
   /// latitude, gravity and convergence kept).
   std::optional<JobReferenceShots> reference_shots;
+  /// Optional: a base station's record of the field while the bore was drilled (IAGA-2002, one
+  /// file a day): its variation removed from every station (their time_utc), counted from the
+  /// reference shots' time (else the stations' median).
+  std::vector<std::filesystem::path> base_station;
   std::filesystem::path bha;          ///< optional: the BHA's geometry (hddcal.bha.v1)
   std::string interference = "auto";  ///< auto, dual, msa or off (as survey --interference)
   std::filesystem::path stations;     ///< the unit's raw readings at every station (station, md_m, acc_*, magK_*)

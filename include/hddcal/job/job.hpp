@@ -73,6 +73,11 @@ struct JobResult {
   std::optional<Recording> procedure;  ///< where the job calibrated the unit
   SiteReference reference;
   ReferenceProvenance provenance;
+  /// The epoch the site's reference holds at (s since 1970): the reference shots' median time,
+  /// where they carry times; what a base station's variation is counted from.
+  std::optional<double> reference_epoch_utc_s;
+  /// The largest change of the field a base station's record removed from the stations (nT).
+  std::optional<double> base_station_range_nT;
   std::optional<BhaGeometry> bha;      ///< the BHA's geometry, where the job gives one      ///< its model, date and site (empty for a given reference)
   SensorLog stations_log;
   SurveyRun survey;

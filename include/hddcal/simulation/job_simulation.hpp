@@ -50,6 +50,12 @@ struct JobSimSpec {
   /// Reference shots of the unit near the entry (shots.csv, JOB.json reference_shots): 5 spots on
   /// a line of azimuth drawn in 0–360°, under the site's true (drawn) field.
   bool reference_shots = false;
+  /// The field varies while the bore is drilled as this base station's record does (IAGA-2002
+  /// files, copied into the job as base-N.min and named in JOB.json base_station): the shots at
+  /// start_utc_s, then a station every station_interval_s. Empty: a constant field, no times.
+  std::vector<std::filesystem::path> base_station_files;
+  double start_utc_s = 1414936800.0;  ///< 2014-11-02T14:00:00Z (Boulder's active hour)
+  double station_interval_s = 300.0;
   double tool_sag_deg = 0.0, tool_misalignment_deg = 0.0, md_stretch = 0.0, md_sigma_m = 0.0;
   /// Throws ArgumentError for a value out of range (the crossing's own checks, BoreSpec::validate),
   /// more than kMaxJobCoils coils or kMaxJobLogSamples samples in the coils' logs.

@@ -18,6 +18,9 @@ struct ReferenceShotsSpec {
   double housing_sigma_deg = 0.1;  ///< the housing laid on the line by eye, 1σ per shot (deg)
   int steel_spot = -1;             ///< a spot (0-based) over steel; −1: none
   double steel_nT = 400.0, steel_deg = 1.0;  ///< what the steel adds to |B| and turns the declination by
+  /// Each shot's time: the first at start_utc_s (s since 1970), each next shot_interval_s later,
+  /// written as time_utc (0: no times).
+  double start_utc_s = 0.0, shot_interval_s = 0.0;
   std::uint64_t seed = 1;
 };
 
