@@ -261,8 +261,8 @@ std::optional<QualityFlag> field_varied_flag(const Recording& rec, const Calibra
     t[i] = *time;
     if (rec.steps[i].rotation != StepKind::Static && cal.step_fits[i].angle_deg && cal.step_fits[i].weight >= 1.0) w.steps.push_back(i);
   }
-  const auto [lo, hi] = std::minmax_element(t.begin(), t.end());
-  if (!(*hi > *lo) || w.steps.size() < 8) return std::nullopt;
+  const double t_lo = *std::min_element(t.begin(), t.end()), t_hi = *std::max_element(t.begin(), t.end());
+  if (!(t_hi > t_lo) || w.steps.size() < 8) return std::nullopt;
   Eigen::VectorXd at;
   try {
     at = whitened_prediction(cal, rec, w);
@@ -273,7 +273,7 @@ std::optional<QualityFlag> field_varied_flag(const Recording& rec, const Calibra
   const std::size_t n = rec.triads.size();
   Eigen::VectorXd r(at.size());
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(at.size(), 12);
-  const auto tau = [&](std::size_t i) { return 2 * (t[i] - *lo) / (*hi - *lo) - 1; };
+  const auto tau = [&](std::size_t i) { return 2 * (t[i] - t_lo) / (t_hi - t_lo) - 1; };
   for (std::size_t q = 0; q < w.steps.size(); ++q) {
     const std::size_t i = w.steps[q];
     const double angle = deg2rad(*cal.step_fits[i].angle_deg);
@@ -293,7 +293,7 @@ std::optional<QualityFlag> field_varied_flag(const Recording& rec, const Calibra
     double size = 0.0;  // the drift's largest change from the first step, in W (nT)
     const Eigen::Vector3d first = drift_basis(rec.steps[w.steps.front()].rotation, tau(w.steps.front())) * theta;
     for (std::size_t i : w.steps) size = std::max(size, (drift_basis(rec.steps[i].rotation, tau(i)) * theta - first).norm());
-    return std::pair{size, (*hi - *lo) / 60.0};
+    return std::pair{size, (t_hi - t_lo) / 60.0};
   });
 }
 
