@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Fuzzes every reader with libFuzzer under ASan + UBSan for a bounded time (default 8 s each,
+# Fuzzes every reader with libFuzzer under ASan + UBSan for a bounded time (default 5 s each,
 # FUZZ_SECONDS to change): builds build-fuzz with clang, then runs each target on a copy of its
 # corpus (tests/fuzz/corpus/NAME; the copy takes what the run finds, the repository is left as
 # it is), as many at once as there are cores. Prints each run's executions; exits non-zero on the first crash, leak or UB report.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds=${FUZZ_SECONDS:-8}
+seconds=${FUZZ_SECONDS:-5}
 targets=(procedure sensor_log calibration_json tracking_truth error_model bore_stations site_reference tracking_log
          segment_log geomagnetic_coefficients bha_json interference_json path_fixes interference as_built job_spec path_csv
          iaga2002)

@@ -249,6 +249,67 @@ def intersects_raw(binary, tmp):
             "refused (no epoch ok: no fix).\n")
 
 
+BOULDER = ROOT / "tests" / "data" / "geomag" / "iaga2002"
+BOULDER_DAYS = f"{BOULDER / 'bou20141101vmin.min'},{BOULDER / 'bou20141102vmin.min'}"
+
+
+@section("site-field-jobs")
+def site_field_jobs(binary, tmp):
+    """`simulate --job --job-base-station` (Boulder's 2014-11-02 from 14 UTC) on 20 jobs (seeds 100–119): the survey
+    alone's horizontal error at the exit with the WMM, the reference shots, the base station, and both."""
+    modes = {"WMM": (False, False), "WMM and base station": (False, True), "reference shots": (True, False),
+             "reference shots and base station": (True, True)}
+    exits = {m: [] for m in modes}
+    for seed in range(100, 120):
+        for mode, (shots, base) in modes.items():
+            d = pathlib.Path(tmp) / f"sf{seed}{int(shots)}{int(base)}"
+            run([binary, "simulate", "--job", d / "j", "--seed", seed, "--job-base-station", BOULDER_DAYS,
+                 *(["--job-reference-shots"] if shots else [])])
+            if not base:  # the field varied while drilling, but the job is not told
+                spec = json.load(open(d / "j" / "job.json"))
+                spec.pop("base_station")
+                json.dump(spec, open(d / "j" / "job.json", "w"))
+            run([binary, "job", d / "j" / "job.json", "-o", d / "out", "-q"])
+            p = list(csv.DictReader(open(d / "out" / "path.csv")))[-1]
+            t = json.load(open(d / "j" / "truth.json"))["stations"][-1]
+            exits[mode].append(math.hypot(float(p["survey_north_m"]) - t["north_m"], float(p["survey_east_m"]) - t["east_m"]))
+    lines = ["| 20 jobs (seeds 100–119), the survey alone at the exit | median | 95th percentile | largest |",
+             "|---|---|---|---|"]
+    for mode, e in exits.items():
+        lines.append(f"| {mode} | {np.median(e):.2f} m | {np.percentile(e, 95):.2f} m | {max(e):.2f} m |")
+    return "\n".join(lines) + "\n"
+
+
+@section("site-field-calibration")
+def site_field_calibration(binary, tmp):
+    """Procedures (random units, 3 nT per step, a step a minute) under Boulder's real variation, one per hour of
+    2014-11-01/02: the field's range in the hour, the worst misalignment error with and without the base station
+    against the same procedure under a constant field, and whether field_varied was raised."""
+    lines = ["| hour (UTC) | field's range (nT) | worst error, constant field | with the base station | without | "
+             "field_varied |", "|---|---|---|---|---|---|"]
+    truth_names = ("acc", "mag1", "mag2")
+    for day, hour in [(1, h) for h in (3, 7, 16)] + [(2, h) for h in (5, 12, 14, 15, 16, 17)]:
+        d = pathlib.Path(tmp) / f"h{day}{hour}"
+        d.mkdir()
+        start = f"2014-11-0{day}T{hour:02d}:00:00Z"
+        seed = 10 * day + hour
+        common = ["--preset", "random", "--seed", seed, "--mag-noise", 3, "--start", start]
+        run([binary, "simulate", *common, "-o", d / "v.csv", "--truth", d / "t.json", "--base-station", BOULDER_DAYS,
+             "--field-declination", 8.9])
+        run([binary, "simulate", *common, "-o", d / "c.csv"])
+        run([binary, "calibrate", d / "v.csv", "-o", d / "with.json", "-q", "--base-station", BOULDER_DAYS])
+        run([binary, "calibrate", d / "v.csv", "-o", d / "without.json", "-q"])
+        run([binary, "calibrate", d / "c.csv", "-o", d / "constant.json", "-q"])
+        t = json.load(open(d / "t.json"))
+        worst = lambda c: max(abs(c["sensors"][n]["misalignment_deg"][a] - t[n][a]) for n in truth_names
+                              for a in ("azimuth", "pitch", "roll"))
+        w, wo, c = (json.load(open(d / f)) for f in ("with.json", "without.json", "constant.json"))
+        flagged = any(f["code"] == "field_varied" for f in wo["flags"])
+        lines.append(f"| {start[:13]} | {w['base_station']['range_nT']:.0f} | {worst(c):.4f}° | {worst(w):.4f}° | "
+                     f"{worst(wo):.4f}° | {'yes' if flagged else 'no'} |")
+    return "\n".join(lines) + "\n"
+
+
 def replace_block(doc, name, body):
     start, end = f"<!-- results.py: {name} -->", f"<!-- /results.py: {name} -->"
     pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)

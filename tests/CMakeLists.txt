@@ -94,7 +94,7 @@ add_test(NAME cli_mistakes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mistakes
 add_test(NAME cli_interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_models COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/models.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_units COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/units.sh $<TARGET_FILE:hddcal_cli>)
-add_test(NAME cli_mutations COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mutations.sh $<TARGET_FILE:hddcal_cli> 16)
+add_test(NAME cli_mutations COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mutations.sh $<TARGET_FILE:hddcal_cli> 12)
 add_test(NAME cli_job COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/job.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_reference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reference.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_site_field COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/site_field.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)

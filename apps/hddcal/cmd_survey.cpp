@@ -1,6 +1,6 @@
 // hddcal survey RECORDING.csv [--calibration CALIBRATION.json] [--reference REF | --site --date]
 //               [--bha BHA.json --interference auto|dual|msa|off [--interference-out EST.json]]
-//               -o SURVEY.csv
+//               [--base-station BASE.min[,MORE.min] [--epoch ISO]] -o SURVEY.csv
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -8,7 +8,11 @@
 
 #include "commands.hpp"
 #include "format.hpp"
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/statistics.hpp"
+#include "hddcal/estimation/field_variation.hpp"
+#include "hddcal/io/iaga2002.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/io.hpp"
@@ -23,7 +27,8 @@ namespace hddcal::cli {
 namespace {
 
 struct SurveyArgs {
-  std::string input, calibration, output, reference, bha, interference = "off", interference_out, report;
+  std::string input, calibration, output, reference, bha, interference = "off", interference_out, report, epoch;
+  std::vector<std::string> base_station;
   double gravity = 0;
   SurveyRunOptions o;
   SiteArgs site;
@@ -55,6 +60,12 @@ Action add_survey(CLI::App& app) {
       ->check(positive());
   app.add_option("--mag-sigma", a->o.mag_sigma_nT, "magnetometer noise σ per reading, nT (default: the calibration's)")
       ->check(positive());
+  app.add_option("--base-station", a->base_station,
+                 "a base station's record of the field during the run (IAGA-2002, FILE,FILE): its variation removed "
+                 "from each station (time_utc; needs --calibration)")
+      ->delimiter(',');
+  app.add_option("--epoch", a->epoch, "--base-station: the time the reference holds at, UTC (ISO 8601; default the "
+                                      "stations' median)");
   SurveyOptions& s = a->o.survey;
   app.add_option("--max-field-error", s.max_field_error_nT, "limit of |ΔB|, nT")->capture_default_str()->check(non_negative());
   app.add_option("--max-dip-error", s.max_dip_error_deg, "limit of |Δdip|, deg")->capture_default_str()->check(non_negative());
@@ -63,6 +74,26 @@ Action add_survey(CLI::App& app) {
 }
 
 namespace {
+
+/// The stations of `log` with the base station's variation since the epoch removed.
+SensorLog without_variation(const SurveyArgs& a, const SensorLog& log, const std::optional<Calibration>& cal,
+                            const SurveyRunOptions& o) {
+  if (!cal) throw ArgumentError("--base-station needs --calibration: each station is turned by its calibrated readings");
+  set_current_input(a.base_station.front());
+  const BaseStationRecord b = read_iaga2002_files(std::vector<std::filesystem::path>(a.base_station.begin(), a.base_station.end()));
+  set_current_input(a.input);
+  std::vector<double> times;
+  for (const auto& row : log.rows)
+    if (row.time_utc_s) times.push_back(*row.time_utc_s);
+  const double epoch = !a.epoch.empty() ? parse_iso_utc(a.epoch) : times.empty() ? 0.0 : median(times);
+  FieldVariationOptions fo;
+  fo.base_station = &b;
+  fo.declination_deg = o.declination_deg;
+  double range = 0.0;
+  SensorLog out = remove_field_variation(log, *cal, fo, epoch, &range);
+  fmt::print("base station {}: the field's variation since {} removed, up to {:.1f} nT\n", b.code, format_iso_utc(epoch), range);
+  return out;
+}
 
 /// The estimate's terms and notes, on the terminal.
 void print_interference(const InterferenceEstimate& e) {
@@ -131,6 +162,7 @@ int run_survey(const SurveyArgs* a) {
     refuse_unused({{"--interference-out", !a->interference_out.empty()}, {"--bha", !a->bha.empty()},
                    {"--report", !a->report.empty()}},
                   "with --interference off");
+  if (a->base_station.empty()) refuse_unused({{"--epoch", !a->epoch.empty()}}, "without --base-station");
   SurveyRunOptions o = a->o;
   apply_reference(*a, o);
   o.interference.mode = *interference_mode_from_string(a->interference);
@@ -138,10 +170,11 @@ int run_survey(const SurveyArgs* a) {
   o.interference.stop = interrupt_flag();
   o.validate();
   set_current_input(a->input);
-  const SensorLog log = read_sensor_log(a->input, cli_read_options());
+  SensorLog log = read_sensor_log(a->input, cli_read_options());
   std::optional<Calibration> cal;
   if (!a->calibration.empty()) cal = read_calibration(a->calibration);
   if (cal) require_triads(*cal, a->calibration, log.triads, a->input);
+  if (!a->base_station.empty()) log = without_variation(*a, log, cal, o);
   if (o.interference.bha)
     for (const auto& t : log.triads)
       if (t.kind == TriadKind::Magnetometer &&

@@ -136,7 +136,7 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   const JobReader r{detail::JsonFields(source), folder};
   // Every key known: a misspelt one ("coil", "position_sigma", "BHA") would silently be a job
   // without it.
-  r.in.only_keys(j, "", {"format", "name", "procedure", "calibration", "thermal", "site", "reference", "reference_shots", "base_station", "bha",
+  r.in.only_keys(j, "", {"format", "name", "procedure", "calibration", "thermal", "site", "reference", "reference_shots", "base_station", "start_utc", "bha",
                          "interference", "stations", "tie_on", "model", "plan", "coils"});
   JobSpec job;
   job.source = source;
@@ -147,6 +147,13 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   if (const auto* s = detail::JsonFields::find(j, "site"); s && !s->is_null()) job.site = r.site(*s);
   job.reference = r.file(j, "reference");
   if (const auto* s = detail::JsonFields::find(j, "reference_shots"); s && !s->is_null()) job.reference_shots = r.shots(*s);
+  if (const auto* t = detail::JsonFields::find(j, "start_utc"); t && !t->is_null()) {
+    try {
+      job.start_utc_s = parse_iso_utc(r.in.text(*t, "start_utc"));
+    } catch (const ArgumentError& e) {
+      throw r.in.error("start_utc", e.what());
+    }
+  }
   if (const auto* b = detail::JsonFields::find(j, "base_station"); b && !b->is_null()) {
     if (b->is_array()) {
       for (std::size_t i = 0; i < b->size(); ++i) {
@@ -208,6 +215,7 @@ std::string job_spec_to_json(const JobSpec& job, const std::filesystem::path& fo
     j["reference_shots"] = {{"shots", file(job.reference_shots->shots)},
                             {"line_azimuth_deg", job.reference_shots->line_azimuth_deg},
                             {"line_azimuth_sigma_deg", job.reference_shots->line_azimuth_sigma_deg}};
+  if (job.start_utc_s) j["start_utc"] = format_iso_utc(*job.start_utc_s);
   if (job.base_station.size() == 1) j["base_station"] = file(job.base_station.front());
   else if (!job.base_station.empty()) {
     j["base_station"] = nlohmann::ordered_json::array();

@@ -1,6 +1,8 @@
 // Reader of any recording with triad columns (procedure or tracking, formats.md).
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "io/csv.hpp"
 #include "io/plausibility.hpp"
 #include "hddcal/core/calendar_date.hpp"
@@ -15,6 +17,12 @@ namespace {
 /// path as the stations' depths.
 void check_md(const csv::Row& row, std::size_t col, const std::string& source) {
   if (!row.fields[col].empty()) csv::parse_md(row.fields[col], source, row.line, row.positions[col]);
+}
+
+/// The column of that name, where the header has one.
+std::optional<std::size_t> column_of(const csv::Header& h, const char* name) {
+  const auto it = std::find(h.names.begin(), h.names.end(), name);
+  return it == h.names.end() ? std::nullopt : std::optional<std::size_t>(static_cast<std::size_t>(it - h.names.begin()));
 }
 
 /// The row's time in UTC at column `c`; InputError at its place when it is not one.
@@ -45,10 +53,8 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source, con
   for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
     for (std::size_t c = 0; c < h.names.size(); ++c)
       if (h.names[c] == m) moment_cols.push_back(c);
-  std::optional<std::size_t> temperature_col, time_col;
-  for (std::size_t c = 0; c < h.names.size(); ++c)
-    if (h.names[c] == "temperature_c") temperature_col = c;
-    else if (h.names[c] == "time_utc") time_col = c;
+  const auto temperature_col = column_of(h, "temperature_c"), time_col = column_of(h, "time_utc"),
+             seconds_col = column_of(h, "time_s");
   if (!moment_cols.empty() && moment_cols.size() != 3)
     throw InputError(source, h.line, 1, "the coil moment needs all of 'coil_m_n', 'coil_m_e', 'coil_m_d'");
   if (table.rows.empty()) throw InputError(source, h.line, 1, "header only: the file has no data rows");
@@ -70,6 +76,8 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source, con
     }
     for (const auto& t : unit) r.readings.push_back(triad(row, t.columns));
     if (time_col && !row.fields[*time_col].empty()) r.time_utc_s = utc_field(row, *time_col, source);
+    if (seconds_col && !row.fields[*seconds_col].empty())
+      r.time_s = csv::parse_number(row.fields[*seconds_col], source, row.line, row.positions[*seconds_col], "time_s");
     if (temperature_col && !row.fields[*temperature_col].empty())
       r.temperature_c = csv::parse_temperature(row.fields[*temperature_col], source, row.line, row.positions[*temperature_col]);
     for (const auto& t : coils) r.coil.push_back(triad(row, t));

@@ -42,12 +42,30 @@ void check_stop(const JobOptions& o) {
 }
 
 /// Step 1: the unit's calibration, made from its procedure (with its thermal recording) or read.
+/// Whether every step of `procedure` has a time within `record` (the job's base station serves
+/// the calibration too where it was recording then).
+bool covers(const Recording& procedure, const BaseStationRecord& record) {
+  if (record.time_s.empty()) return false;
+  return std::all_of(procedure.steps.begin(), procedure.steps.end(), [&](const Step& s) {
+    return s.time_utc_s && *s.time_utc_s >= record.time_s.front() && *s.time_utc_s <= record.time_s.back();
+  });
+}
+
 void calibrate_unit(const JobSpec& job, const JobOptions& o, JobResult& r) {
   if (job.calibration.empty()) {
     r.procedure = read_procedure(job.procedure, o.read);
     // The calibration's solves poll the job's stop flag too (unless the caller gave its own).
     CalibrationOptions co = o.calibration;
     if (!co.ml.stop) co.ml.stop = o.read.stop;
+    std::optional<BaseStationRecord> base;
+    if (job.start_utc_s && std::any_of(r.procedure->steps.begin(), r.procedure->steps.end(),
+                                       [](const Step& s) { return s.time_s.has_value(); }))
+      set_start_utc(*r.procedure, *job.start_utc_s);
+    if (!job.base_station.empty()) base = read_iaga2002_files(job.base_station);
+    if (base && covers(*r.procedure, *base)) {
+      co.field.base_station = &*base;
+      r.log.push_back(fmt::format("calibration: the base station {}'s variation removed from the procedure", base->code));
+    }
     if (job.thermal.empty()) {
       r.calibration = calibrate(*r.procedure, co);
     } else {
@@ -74,12 +92,20 @@ void calibrate_unit(const JobSpec& job, const JobOptions& o, JobResult& r) {
 /// for a bore of about a kilometre from its entry (docs/site-field.md).
 constexpr double kCrustalDeclinationAlongBoreRad = 0.1 * kPi / 180.0;
 
+/// Every row of `log` with a time_s and no time_utc gets start + time_s (JOB.json start_utc).
+void place_in_utc(SensorLog& log, double start_utc_s) {
+  for (auto& row : log.rows)
+    if (row.time_s && !row.time_utc_s) row.time_utc_s = start_utc_s + *row.time_s;
+}
+
 /// Step 2's reference shots: the site's field, dip and declination from them (σ: the shots' and,
 /// for the declination, the crustal change along the bore), its latitude and gravity kept.
-void take_reference_shots(const JobReferenceShots& spec, const JobOptions& options, JobResult& r) {
+void take_reference_shots(const JobReferenceShots& spec, const std::optional<double>& start_utc_s, const JobOptions& options,
+                          JobResult& r) {
   ReferenceShotsOptions o;
   o.line_azimuth_deg = spec.line_azimuth_deg, o.line_azimuth_sigma_deg = spec.line_azimuth_sigma_deg;
-  const SensorLog log = read_sensor_log(spec.shots, options.read);
+  SensorLog log = read_sensor_log(spec.shots, options.read);
+  if (start_utc_s) place_in_utc(log, *start_utc_s);
   const ReferenceShots shots = reference_from_shots(log, r.calibration, o);
   std::vector<double> times;
   for (const auto& row : log.rows)
@@ -115,7 +141,7 @@ void site_reference_of(const JobSpec& job, const JobOptions& options, JobResult&
     r.reference = site_reference(model, {job.site->latitude_deg, job.site->longitude_deg, job.site->height_m}, year);
     r.provenance = {model.name(), job.site->date, year, job.site->longitude_deg, job.site->height_m};
   }
-  if (job.reference_shots) take_reference_shots(*job.reference_shots, options, r);
+  if (job.reference_shots) take_reference_shots(*job.reference_shots, job.start_utc_s, options, r);
   const SiteReference& f = r.reference;
   r.log.push_back(fmt::format("reference: |B| {:.1f} nT, dip {:.3f}°, declination {:.3f}° ± {:.3f}°", f.field_nT,
                               rad2deg(f.dip_rad), rad2deg(f.declination_rad),
@@ -210,6 +236,7 @@ void remove_base_station(const JobSpec& job, JobResult& r) {
 
 void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
   r.stations_log = read_sensor_log(job.stations, o.read);
+  if (job.start_utc_s) place_in_utc(r.stations_log, *job.start_utc_s);
   if (!job.base_station.empty()) remove_base_station(job, r);
   const SensorLog& log = r.stations_log;
   require_unit(r.calibration, calibration_source(job), log.triads, job.stations);

@@ -74,4 +74,20 @@ check "path reads the shots' REFERENCE.json" "$bin" path "$w.wellpath.csv" --mod
 refused "--shots without --calibration" 64 "--calibration" reference --shots shots.csv --line-azimuth 63.2 -o x.json
 cut -d, -f1,3- shots.csv > nodir.csv
 refused "shots without a direction" 2 "need a 'direction' column" reference --shots nodir.csv --calibration unit.json --line-azimuth 63.2 -o x.json
+
+# The survey of a crossing drilled under the variation (simulate --job --job-base-station): the
+# stations carry time_utc; `survey --base-station` removes tens of nT from them and turns their
+# azimuths by hundredths of a degree (the declination turning through the afternoon).
+"$bin" simulate --job drilled --seed 100 --job-base-station "$bou" > /dev/null
+"$bin" calibrate drilled/unit.procedure.csv -o drilled.json -q
+"$bin" survey drilled/stations.csv --calibration drilled.json -o plain.csv > /dev/null
+"$bin" survey drilled/stations.csv --calibration drilled.json -o based.csv --base-station "$bou" > based.txt
+if grep -q "^base station BOU: the field's variation since .* removed, up to [1-9][0-9]" based.txt && /usr/bin/python3 - plain.csv based.csv <<'PY'
+import csv, sys
+a, b = (list(csv.DictReader(open(f))) for f in sys.argv[1:3])
+d = max(abs((float(x["azimuth_deg"]) - float(y["azimuth_deg"]) + 180) % 360 - 180) for x, y in zip(a, b))
+assert 0.01 < d < 1, d
+PY
+then ok; else ko "survey --base-station: $(cat based.txt)"; fi
+refused "--base-station without --calibration" 64 "needs --calibration" survey drilled/stations.csv -o x.json --base-station "$bou"
 finish

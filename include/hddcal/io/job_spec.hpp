@@ -56,6 +56,9 @@ struct JobSpec {
   /// file a day): its variation removed from every station (their time_utc), counted from the
   /// reference shots' time (else the stations' median).
   std::vector<std::filesystem::path> base_station;
+  /// Optional (JOB.json start_utc, ISO 8601): where the procedure, the shots or the stations
+  /// carry time_s, the time in UTC they count from (s since 1970).
+  std::optional<double> start_utc_s;
   std::filesystem::path bha;          ///< optional: the BHA's geometry (hddcal.bha.v1)
   std::string interference = "auto";  ///< auto, dual, msa or off (as survey --interference)
   std::filesystem::path stations;     ///< the unit's raw readings at every station (station, md_m, acc_*, magK_*)

@@ -31,6 +31,7 @@ struct SensorLog {
     std::optional<Eigen::Vector3d> coil_moment_N;  ///< coil_m_n, coil_m_e, coil_m_d (A·m²)
     std::optional<double> temperature_c;           ///< temperature_c (°C), where given
     std::optional<double> time_utc_s;              ///< time_utc (s since 1970), where given
+    std::optional<double> time_s;                  ///< time_s (s, from a start the file does not give), where given
   };
   std::vector<Row> rows;
 };
