@@ -17,6 +17,7 @@
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/job_spec.hpp"
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/io/path_fixes.hpp"
 #include "hddcal/io/procedure_reader.hpp"
 #include "hddcal/job/job.hpp"
@@ -114,6 +115,34 @@ TEST(JobSpec, RoundTripsThroughItsWriter) {
   // The BHA's file round-trips too.
   const BhaGeometry g = read_bha(a.bha);
   EXPECT_EQ(bha_to_json(g), f.read("bha.json"));
+}
+
+// The field's keys (docs/site-field.md): reference_shots, a list of base station files and
+// start_utc read, written and read back the same; a start that is not UTC refused at its key.
+TEST(JobSpec, TheFieldsKeysRoundTrip) {
+  JobSimSpec spec = seeded(6);
+  spec.reference_shots = true;
+  const std::filesystem::path iaga = std::filesystem::path(HDDCAL_TEST_DATA) / "geomag" / "iaga2002";
+  spec.base_station_files = {iaga / "bou20141101vmin.min", iaga / "bou20141102vmin.min"};
+  const JobFolder f(spec, "keys");
+  JobSpec a = f.spec();
+  a.start_utc_s = parse_iso_utc("2014-11-02T14:00:00Z");
+  const JobSpec b = parse_job_spec(job_spec_to_json(a, f.dir), "again", f.dir);
+  ASSERT_TRUE(b.reference_shots);
+  EXPECT_EQ(b.reference_shots->shots, f.dir / "shots.csv");
+  EXPECT_EQ(b.reference_shots->line_azimuth_deg, a.reference_shots->line_azimuth_deg);
+  ASSERT_EQ(b.base_station.size(), 2u);
+  EXPECT_EQ(b.base_station[1], f.dir / "base-2.min");
+  ASSERT_TRUE(b.start_utc_s);
+  EXPECT_DOUBLE_EQ(*b.start_utc_s, *a.start_utc_s);
+  std::string text = job_spec_to_json(a, f.dir);
+  text.replace(text.find("14:00:00.000Z"), 13, "14:00:00+01:00");
+  try {
+    parse_job_spec(text, "job.json", f.dir);
+    ADD_FAILURE() << "a start not in UTC was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("start_utc"), std::string::npos) << e.what();
+  }
 }
 
 TEST(JobSpec, RefusesWhatAJobCannotBe) {
