@@ -51,8 +51,7 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source, con
     for (std::size_t c = 0; c < h.names.size(); ++c)
       if (h.names[c] == id) log.id_names.push_back(id), id_cols.push_back(c);
   for (const char* m : {"coil_m_n", "coil_m_e", "coil_m_d"})
-    for (std::size_t c = 0; c < h.names.size(); ++c)
-      if (h.names[c] == m) moment_cols.push_back(c);
+    if (const auto c = column_of(h, m)) moment_cols.push_back(*c);
   const auto temperature_col = column_of(h, "temperature_c"), time_col = column_of(h, "time_utc"),
              seconds_col = column_of(h, "time_s");
   if (!moment_cols.empty() && moment_cols.size() != 3)
