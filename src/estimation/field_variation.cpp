@@ -178,9 +178,17 @@ Eigen::VectorXd whitened_prediction(const Calibration& cal, const Recording& rec
   return out;
 }
 
-/// The fit's Jacobian at its solution, by differences of its predictions: every triad's
-/// angles, offset and field in W, every step angle, the turntable's tilt. What the fit absorbs.
-Eigen::MatrixXd fit_jacobian(const Calibration& cal, const Recording& rec, const Whitened& w, const Eigen::VectorXd& at) {
+/// The fit's Jacobian at its solution, by differences of its predictions. `global`: every
+/// triad's angles, offset and field in W and the turntable's tilt (a column each); `steps`: the
+/// step angles, each of which moves its own step's rows alone, so all of them are differenced
+/// at once (the column of step q lies in its rows: one vector holds them all). Linear in the
+/// steps, in time and memory.
+struct FitJacobian {
+  Eigen::MatrixXd global;
+  Eigen::VectorXd steps;
+};
+
+FitJacobian fit_jacobian(const Calibration& cal, const Recording& rec, const Whitened& w, const Eigen::VectorXd& at) {
   std::vector<Eigen::VectorXd> cols;
   Calibration c = cal;
   const auto column = [&](double& x, double h) {
@@ -191,12 +199,24 @@ Eigen::MatrixXd fit_jacobian(const Calibration& cal, const Recording& rec, const
   };
   for (auto& t : c.triads)
     for (int a = 0; a < 3; ++a) column(t.angles_rad[a], 1e-7), column(t.offset[a], 1e-4), column((*t.field_W)[a], 1e-4);
-  for (std::size_t i : w.steps) column(*c.step_fits[i].angle_deg, 1e-6);
   if (c.tilt_deg)
     for (int a = 0; a < 2; ++a) column((*c.tilt_deg)[a], 1e-6);
-  Eigen::MatrixXd J(at.size(), static_cast<Eigen::Index>(cols.size()));
-  for (std::size_t j = 0; j < cols.size(); ++j) J.col(static_cast<Eigen::Index>(j)) = cols[j];
+  FitJacobian J;
+  J.global.resize(at.size(), static_cast<Eigen::Index>(cols.size()));
+  for (std::size_t j = 0; j < cols.size(); ++j) J.global.col(static_cast<Eigen::Index>(j)) = cols[j];
+  for (std::size_t i : w.steps) *c.step_fits[i].angle_deg += 1e-6;
+  J.steps = (whitened_prediction(c, rec, w) - at) / 1e-6;
   return J;
+}
+
+/// `X` with the step angles' columns projected off, step by step (`rows` rows a step).
+Eigen::MatrixXd off_the_steps(Eigen::MatrixXd X, const Eigen::VectorXd& steps, Eigen::Index rows) {
+  for (Eigen::Index at = 0; at + rows <= X.rows(); at += rows) {
+    const Eigen::VectorXd s = steps.segment(at, rows);
+    const double n2 = s.squaredNorm();
+    if (n2 > 0) X.middleRows(at, rows) -= s * (s.transpose() * X.middleRows(at, rows)) / n2;
+  }
+  return X;
 }
 
 /// The drift's basis at a step: per turn a constant and a slope in time (τ in −1…1 over the
@@ -212,16 +232,20 @@ Eigen::Matrix<double, 3, 12> drift_basis(StepKind turn, double tau) {
 /// The score test for the drift: A's columns projected off the fit's Jacobian J (what the fit
 /// absorbs: a field turning about a step's axis is that step's angle, and the azimuth turn's
 /// declination change is all of that kind), then r's χ² on what is left, whose degrees of
-/// freedom are that part's rank. Under a constant field χ² follows χ² of those degrees.
+/// freedom are that part's rank. Under a constant field χ² follows χ² of those degrees. The
+/// projection off J = [G S], S one column a step: off S step by step, then off S's complement
+/// of G (span J = span S ⊕ span P⊥_S G), linear in the steps.
 template <class Size>
-std::optional<QualityFlag> drift_test(const Eigen::MatrixXd& A, const Eigen::VectorXd& r, Eigen::MatrixXd J, double alpha,
-                                      Size size_of) {
-  for (Eigen::Index j = 0; j < J.cols(); ++j)
-    if (const double norm = J.col(j).norm(); norm > 0) J.col(j) /= norm;
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J);
+std::optional<QualityFlag> drift_test(const Eigen::MatrixXd& A, const Eigen::VectorXd& r, const FitJacobian& fit,
+                                      Eigen::Index rows, double alpha, Size size_of) {
+  Eigen::MatrixXd G = off_the_steps(fit.global, fit.steps, rows);
+  for (Eigen::Index j = 0; j < G.cols(); ++j)
+    if (const double norm = G.col(j).norm(); norm > 0) G.col(j) /= norm;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(G);
   qr.setThreshold(1e-9);
-  const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(J.rows(), qr.rank());
-  const Eigen::MatrixXd P = A - Q * (Q.transpose() * A);
+  const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(G.rows(), qr.rank());
+  const Eigen::MatrixXd As = off_the_steps(A, fit.steps, rows);
+  const Eigen::MatrixXd P = As - Q * (Q.transpose() * As);
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(P, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const double scale = A.colwise().norm().maxCoeff();
   int dof = 0;
@@ -289,7 +313,7 @@ std::optional<QualityFlag> field_varied_flag(const Recording& rec, const Calibra
       A.middleRows<3>(row) = G * drift_basis(rec.steps[i].rotation, tau(i)) / w.sigma[k];
     }
   }
-  return drift_test(A, r, fit_jacobian(cal, rec, w, at), alpha, [&](const Eigen::VectorXd& theta) {
+  return drift_test(A, r, fit_jacobian(cal, rec, w, at), static_cast<Eigen::Index>(n * 3), alpha, [&](const Eigen::VectorXd& theta) {
     double size = 0.0;  // the drift's largest change from the first step, in W (nT)
     const Eigen::Vector3d first = drift_basis(rec.steps[w.steps.front()].rotation, tau(w.steps.front())) * theta;
     for (std::size_t i : w.steps) size = std::max(size, (drift_basis(rec.steps[i].rotation, tau(i)) * theta - first).norm());
