@@ -88,7 +88,7 @@ SensorLog without_variation(const SurveyArgs& a, const SensorLog& log, const std
   const double epoch = !a.epoch.empty() ? parse_iso_utc(a.epoch) : times.empty() ? 0.0 : median(times);
   FieldVariationOptions fo;
   fo.base_station = &b;
-  fo.declination_deg = o.declination_deg;
+  if (o.declination_deg) fo.declination_deg = rad2deg(wrap_pi(deg2rad(*o.declination_deg)));
   double range = 0.0;
   SensorLog out = remove_field_variation(log, *cal, fo, epoch, &range);
   fmt::print("base station {}: the field's variation since {} removed, up to {:.1f} nT\n", b.code, format_iso_utc(epoch), range);

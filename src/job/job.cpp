@@ -226,7 +226,7 @@ void remove_base_station(const JobSpec& job, JobResult& r) {
   const double epoch = r.reference_epoch_utc_s ? *r.reference_epoch_utc_s : times.empty() ? 0.0 : median(times);
   FieldVariationOptions fo;
   fo.base_station = &b;
-  fo.declination_deg = rad2deg(r.reference.declination_rad);
+  fo.declination_deg = rad2deg(wrap_pi(r.reference.declination_rad));
   double range = 0.0;
   r.stations_log = remove_field_variation(r.stations_log, r.calibration, fo, epoch, &range);
   r.base_station_range_nT = range;
