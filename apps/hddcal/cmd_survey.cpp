@@ -10,7 +10,6 @@
 #include "format.hpp"
 #include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
-#include "hddcal/core/statistics.hpp"
 #include "hddcal/estimation/field_variation.hpp"
 #include "hddcal/io/iaga2002.hpp"
 #include "hddcal/core/rotation.hpp"
@@ -82,10 +81,7 @@ SensorLog without_variation(const SurveyArgs& a, const SensorLog& log, const std
   set_current_input(a.base_station.front());
   const BaseStationRecord b = read_iaga2002_files(std::vector<std::filesystem::path>(a.base_station.begin(), a.base_station.end()));
   set_current_input(a.input);
-  std::vector<double> times;
-  for (const auto& row : log.rows)
-    if (row.time_utc_s) times.push_back(*row.time_utc_s);
-  const double epoch = !a.epoch.empty() ? parse_iso_utc(a.epoch) : times.empty() ? 0.0 : median(times);
+  const double epoch = !a.epoch.empty() ? parse_iso_utc(a.epoch) : median_time_utc(log).value_or(0.0);
   FieldVariationOptions fo;
   fo.base_station = &b;
   if (o.declination_deg) fo.declination_deg = rad2deg(wrap_pi(deg2rad(*o.declination_deg)));

@@ -3,11 +3,11 @@
 
 #include <fmt/format.h>
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
 
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
 #include "io/csv.hpp"
 
@@ -39,16 +39,14 @@ std::vector<std::pair<std::string_view, std::size_t>> words(std::string_view lin
   return out;
 }
 
-/// "2014-11-01" "00:01:00.000" as seconds since 1970 (UTC); unset when not one.
+/// "2014-11-01" "00:01:00.000" as seconds since 1970 (UTC, core/calendar_date's parser); unset
+/// when not one.
 std::optional<double> epoch_seconds(std::string_view date, std::string_view time) {
-  int y = 0, mo = 0, d = 0, h = 0, mi = 0;
-  double s = 0;
-  if (date.size() != 10 || std::sscanf(std::string(date).c_str(), "%4d-%2d-%2d", &y, &mo, &d) != 3) return std::nullopt;
-  if (time.size() < 8 || std::sscanf(std::string(time).c_str(), "%2d:%2d:%lf", &h, &mi, &s) != 3) return std::nullopt;
-  using namespace std::chrono;
-  const year_month_day ymd{year{y}, month{static_cast<unsigned>(mo)}, day{static_cast<unsigned>(d)}};
-  if (!ymd.ok() || h < 0 || h > 23 || mi < 0 || mi > 59 || !(s >= 0 && s < 61)) return std::nullopt;
-  return static_cast<double>(sys_days(ymd).time_since_epoch().count()) * 86400.0 + h * 3600.0 + mi * 60.0 + s;
+  try {
+    return parse_iso_utc(fmt::format("{}T{}Z", date, time));
+  } catch (const ArgumentError&) {
+    return std::nullopt;
+  }
 }
 
 struct Header {

@@ -7,6 +7,7 @@
 #include "io/plausibility.hpp"
 #include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/statistics.hpp"
 #include "hddcal/io/io.hpp"
 
 namespace hddcal {
@@ -105,6 +106,13 @@ SensorLog parse_sensor_log(std::string_view text, const std::string& source, con
                             options);
   }
   return log;
+}
+
+std::optional<double> median_time_utc(const SensorLog& log) {
+  std::vector<double> times;
+  for (const auto& row : log.rows)
+    if (row.time_utc_s) times.push_back(*row.time_utc_s);
+  return times.empty() ? std::nullopt : std::optional<double>(median(times));
 }
 
 SensorLog read_sensor_log(const std::filesystem::path& path, const ReadOptions& options) {

@@ -107,10 +107,7 @@ void take_reference_shots(const JobReferenceShots& spec, const std::optional<dou
   SensorLog log = read_sensor_log(spec.shots, options.read);
   if (start_utc_s) place_in_utc(log, *start_utc_s);
   const ReferenceShots shots = reference_from_shots(log, r.calibration, o);
-  std::vector<double> times;
-  for (const auto& row : log.rows)
-    if (row.time_utc_s) times.push_back(*row.time_utc_s);
-  if (!times.empty()) r.reference_epoch_utc_s = median(times);
+  r.reference_epoch_utc_s = median_time_utc(log);
   const SiteReference model = r.reference;
   r.reference.field_nT = shots.reference.field_nT, r.reference.field_sigma_nT = shots.reference.field_sigma_nT;
   r.reference.dip_rad = shots.reference.dip_rad, r.reference.dip_sigma_rad = shots.reference.dip_sigma_rad;
@@ -220,10 +217,7 @@ void remove_base_station(const JobSpec& job, JobResult& r) {
                                    b.code, s12 / 1000.0, kMaxBaseStationKm));
     r.log.push_back(fmt::format("base station {}: {:.0f} km from the site", b.code, s12 / 1000.0));
   }
-  std::vector<double> times;
-  for (const auto& row : r.stations_log.rows)
-    if (row.time_utc_s) times.push_back(*row.time_utc_s);
-  const double epoch = r.reference_epoch_utc_s ? *r.reference_epoch_utc_s : times.empty() ? 0.0 : median(times);
+  const double epoch = r.reference_epoch_utc_s.value_or(median_time_utc(r.stations_log).value_or(0.0));
   FieldVariationOptions fo;
   fo.base_station = &b;
   fo.declination_deg = rad2deg(wrap_pi(r.reference.declination_rad));

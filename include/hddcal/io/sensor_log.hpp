@@ -39,5 +39,7 @@ struct SensorLog {
 /// reading against its sensor's range, per triad the median against its unit's.
 SensorLog parse_sensor_log(std::string_view text, const std::string& source, const ReadOptions& options = {});
 SensorLog read_sensor_log(const std::filesystem::path& path, const ReadOptions& options = {});
+/// The median of the rows' UTC times (s since 1970); unset when no row has one.
+std::optional<double> median_time_utc(const SensorLog& log);
 
 }  // namespace hddcal
