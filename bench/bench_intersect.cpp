@@ -2,10 +2,8 @@
 // (the ISCWSA MWD Rev5 model on both bores, its declination terms global: shared). Asked: two
 // bores of 10,000 stations with 800 ranging fixes ≤ 1 s. B runs alongside A 10 m away; each fix
 // pairs one of A's last stations with B's station of the same md, the vector the surveys' own
-// plus a centimetre (10 m: within the tracker's reach). A station
-// before the bores' first fix point is conditioned by one small product ((G + 3)², G the
-// systematic amplitudes); the stations among the fixes and the fixes' own system cost (3m)² to
-// (3m)³: time grows linearly in the stations and as m³ in the fixes.
+// plus a centimetre (10 m: within the tracker's reach). Both bores are conditioned by the one
+// engine (path_conditioning.hpp), one pass linear in the stations and in the fixes.
 #include <benchmark/benchmark.h>
 
 #include "hdd_path.hpp"
@@ -44,7 +42,13 @@ void BM_Intersect(benchmark::State& state) {
     f.rel_covariance_N = Eigen::Vector3d(0.02, 0.02, 0.02).cwiseAbs2().asDiagonal();
     fixes.push_back(f);
   }
-  for (auto _ : state) benchmark::DoNotOptimize(hddcal::intersect_bores(a, model, b, model, ref, o, fixes));
+  std::size_t passes = 0;
+  for (auto _ : state) {
+    const hddcal::Intersection x = hddcal::intersect_bores(a, model, b, model, ref, o, fixes);
+    passes = x.summary.passes;
+    benchmark::DoNotOptimize(x);
+  }
+  state.counters["passes"] = static_cast<double>(passes);
   state.counters["stations"] = static_cast<double>(2 * n);
   state.counters["fixes"] = static_cast<double>(m);
 }

@@ -22,6 +22,7 @@ add_executable(hddcal_tests
   navigation/borepath/test_owsg_models.cpp
   navigation/borepath/test_fix_selection.cpp
   navigation/borepath/test_path_pipeline.cpp
+  navigation/borepath/test_path_conditioning.cpp
   navigation/borepath/test_path_fusion.cpp
   navigation/borepath/test_intersect.cpp
   navigation/borepath/test_closest_approach.cpp

@@ -60,6 +60,7 @@
 #include "hddcal/navigation/borepath/well_arcs.hpp"
 #include "hddcal/records/calibration_records.hpp"
 #include "hddcal/navigation/borepath/fix_selection.hpp"
+#include "hddcal/navigation/borepath/path_conditioning.hpp"
 #include "hddcal/navigation/borepath/path_fusion.hpp"
 #include "hddcal/navigation/borepath/path_uncertainty.hpp"
 #include "hddcal/navigation/borepath/tool_model.hpp"

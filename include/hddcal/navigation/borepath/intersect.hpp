@@ -14,8 +14,10 @@
 // (ω_A: A's orientation error at a_f, shared with A's station). With p̂ the surveyed paths
 // (p̂ = p + Δ) the innovation y_f = z_f − (p̂_B(b_f) − p̂_A(a_f)) = Δ_A(a_f) − Δ_B(b_f) +
 // ω_A(a_f) × z_f + n_f is linear in the amplitudes; every station of both bores is conditioned
-// on y by the Gaussian rule (E[Δ | y] = C_Δy S⁻¹ y, Cov = C_ΔΔ − C_Δy S⁻¹ C_yΔ), the random
-// terms' covariances summed along each bore (prefix sums), never as amplitudes.
+// on y by the Gaussian rule (E[Δ | y] = C_Δy S⁻¹ y, Cov = C_ΔΔ − C_Δy S⁻¹ C_yΔ), evaluated by
+// the one conditioning engine (path_conditioning.hpp: each ranging fix a factor with a leg on
+// each bore, linear in the stations and in the fixes), whose one outlier policy it shares with
+// the path fusion.
 #pragma once
 
 #include <Eigen/Core>

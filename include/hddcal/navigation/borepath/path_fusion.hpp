@@ -10,11 +10,9 @@
 // at that depth), c the coil's surveyed position, δr the survey's position error. Every δr and
 // z are jointly Gaussian under the model's prior, so the smoothed error of station k is
 //   δr̂_k = Σ_kz S⁻¹ z,   P_k|z = P_k − Σ_kz S⁻¹ Σ_zk,   S = Σ_zz + R
-// and the fused position p_k − δr̂_k. It is evaluated as a smoother over the stations: a state
-// of the systematic amplitudes, the random terms' accumulated walk and the random amplitudes of
-// the station and the one before (every δr_k and every fix a linear function of it), a Kalman
-// filter forward and the modified Bryson–Frazier smoother back, which needs no inverse of the
-// state's covariance (it holds amplitudes of zero variance).
+// and the fused position p_k − δr̂_k, evaluated by the one conditioning engine
+// (path_conditioning.hpp: a Kalman filter forward and the modified Bryson–Frazier smoother back
+// over the stations, linear in the stations and the fixes).
 //
 // Between stations the error is interpolated linearly in md (the survey's position at md on its
 // minimum-curvature arc). A fix is tested first against the survey alone (z_f against its prior
@@ -64,8 +62,8 @@ struct FusedPath {
 /// md range (InputError at its md's cell for a fix read from a file), with a covariance not
 /// positive definite or a relative position beyond kMaxTrackingRangeM; InconsistentError when
 /// fewer than half the fixes pass (the message names the likely cause); Interrupted on stop.
-/// Cost: one smoothing pass, O((n + m) d²) for a state of d = S + 3 + 2R (S systematic, R random
-/// terms), per verdict: linear in the stations and in the fixes.
+/// Cost: one pass of condition_on_fixes, O((n + m) d²) for a state of d = S + 3 + 2R (S
+/// systematic, R random terms), per verdict: linear in the stations and in the fixes.
 FusedPath fuse_fixes(const std::vector<BoreStation>& stations, const PathUncertainty& survey,
                      const std::vector<PathTermErrors>& terms, const std::vector<PathFix>& fixes,
                      const FusionOptions& options = {});

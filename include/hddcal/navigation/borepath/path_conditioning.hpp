@@ -1,0 +1,103 @@
+// The one engine that conditions bores on fixes (docs/model.md, "One conditioning engine"): one
+// bore or several, a coil's fixes of one bore (path_fusion), ranging fixes between two
+// (intersect), as one linear-Gaussian problem over the error model's amplitudes.
+//
+// The factor graph. Each bore's position error at station k is, in unit-normal amplitudes,
+//   δr_k = G_k α + W_k + E*_k ε_k,        W_k = Σ_{j<k} E_j ε_j
+// with α the systematic amplitudes (a Global term is one amplitude for every bore, the site's
+// reference; a Systematic or Well-by-well term one per bore), ε_k station k's random amplitudes
+// and W_k their walk. Its orientation error there is ω_k = Gω_k α + Eω_k ε_k. A fix is a sum of
+// legs, each a point of one bore at an md (linear between its stations, as the minimum-
+// curvature position is to first order), measuring
+//   y = Σ_legs [ s δr(md) + ω(md) × v ] + n,        n ~ N(0, R)
+// (s = ±1: a coil fix y = p_survey + rel − c is +δr + ω × rel; a ranging fix's y = rel − (p̂_B −
+// p̂_A) is +δr_A + ω_A × rel − δr_B). A leg whose vector was turned with the unit's attitude at
+// its own epoch (random_attitude false) shares the station's systematic orientation errors but
+// not its random ones.
+//
+// It is solved as a smoother along one chain: the state holds α and per bore (W, ε_k, ε_{k−1});
+// each bore's stations are taken in turn as the fixes need them (both bores of a ranging fix at
+// its two points together), a Kalman filter forward and the modified Bryson–Frazier smoother
+// back (no inverse of a state covariance: α's unused amplitudes have zero variance). A fix whose
+// point on a bore the chain has already passed (the fixes do not advance along both bores
+// together) is taken from a copy of that bore's state kept from where the chain passed it.
+// Cost per pass: O((n + m) d²) for n stations of all bores, m fixes and a state of
+// d = S + Σ_bores (3 + 2 R_b) (+ 3 + 2 R per copy): linear in the stations and the fixes.
+//
+// Which fixes are kept is fix_selection's one rule (a pre-test against the surveys alone, the
+// worst left out while it fails, a fix the kept ones accept taken back), each of its
+// evaluations one pass.
+#pragma once
+
+#include <Eigen/Core>
+#include <atomic>
+#include <cstddef>
+#include <vector>
+
+#include "hddcal/core/error_model.hpp"
+#include "hddcal/navigation/borepath/fix_selection.hpp"
+#include "hddcal/navigation/borepath/path_uncertainty.hpp"
+
+namespace hddcal {
+
+/// One bore's survey: its stations (md ascending, m) and each error term's errors along them
+/// (path_term_errors of the same stations).
+struct ConditionedBore {
+  const std::vector<BoreStation>* stations = nullptr;
+  const std::vector<PathTermErrors>* terms = nullptr;
+};
+
+/// One point of a fix: a bore at an md.
+struct FixLeg {
+  std::size_t bore = 0;   ///< index into the bores
+  double md_m = 0.0;      ///< within the bore's stations (m)
+  double sign = 1.0;      ///< +1 or −1: how the bore's position error enters the fix
+  /// The vector the bore's attitude there turned to north (N frame, m; zero: none); it moves
+  /// by ω × v.
+  Eigen::Vector3d turned_N = Eigen::Vector3d::Zero();
+  /// Whether the station's random attitude errors turned it (false: the unit's attitude at its
+  /// own epoch, whose noise the fix's covariance holds).
+  bool random_attitude = true;
+};
+
+/// One fix: its legs, its innovation (the measurement less the surveys' prediction) and noise.
+struct ConditioningFix {
+  std::vector<FixLeg> legs;
+  Eigen::Vector3d innovation_N = Eigen::Vector3d::Zero();  ///< y (m)
+  Eigen::Matrix3d noise_N = Eigen::Matrix3d::Identity();   ///< R (m²), positive definite
+};
+
+struct ConditioningOptions {
+  /// fix_selection's family-wise false alarm over the fixes.
+  double false_alarm = 1e-3;
+  /// Polled along the stations (not owned; nullptr: none): when it turns true, Interrupted.
+  const std::atomic<bool>* stop = nullptr;
+  /// Throws ArgumentError for a probability outside (0, 0.5).
+  void validate() const;
+};
+
+/// One bore conditioned: per station E[δr_k | fixes kept] and Cov(δr_k) − Cov(δr_k | fixes kept).
+struct ConditionedShift {
+  std::vector<Eigen::Vector3d> shift_N;    ///< m
+  std::vector<Eigen::Matrix3d> reduction_N;  ///< m²
+};
+
+struct Conditioning {
+  std::vector<ConditionedShift> bores;  ///< per bore, in the input's order
+  std::vector<FixResult> fixes;         ///< per fix: kept, its leave-one-out verdict; left out, against the kept
+  std::vector<FixResult> alone;         ///< per fix: against the surveys alone (the pre-test)
+  FixSelectionSummary summary;
+  /// The bores' last stations stacked (3 per bore): E[δr | fixes], their joint prior covariance
+  /// and its reduction by the fixes (m, m²), for what is said of them together (B − A at a
+  /// meeting; a Global term correlates the bores).
+  Eigen::VectorXd end_shift_N;
+  Eigen::MatrixXd end_prior_N, end_reduction_N;
+};
+
+/// Every bore conditioned on the fixes kept by fix_selection's rule. Throws ArgumentError for a
+/// leg's md outside its bore or a bore not of its terms; Interrupted on stop. The caller says what
+/// too few fixes kept means.
+Conditioning condition_on_fixes(const std::vector<ConditionedBore>& bores, const std::vector<ConditioningFix>& fixes,
+                                const ConditioningOptions& options = {});
+
+}  // namespace hddcal
