@@ -81,6 +81,8 @@ class Tally:
                 f"{np.mean(self.d2):.2f} |")
 
 
+SEEDS_INTERSECTS = range(200, 260)
+
 HEADER = ("| | stations | horizontal error, median | 95th | largest | 95 % cross-section region holds | "
           "95 % along | lateral | vertical | mean d² (3 expected) |\n|---|---|---|---|---|---|---|---|---|---|")
 
@@ -199,6 +201,56 @@ def crossings_tool_in_hole(binary, tmp):
                 tally.add(e, covariance(r), float(r["inclination_deg"]), float(r["azimuth_true_deg"]))
         lines.append(tally.row(label))
     return "\n".join(lines) + "\n\n30 crossings each (seeds 500–529, headings 12° × seed).\n"
+
+
+@section("intersects")
+def intersects(binary, tmp):
+    """`simulate --intersect` + `intersect` on 60 intersects (seeds 200–259, designs 800–1600 m, ends
+    4–29 m apart) with the drawn fixes, with and without the tool in the hole: B − A against the
+    truth, and every station of both bores in their last 100 m."""
+    lines = []
+    rows_out = [HEADER.replace("| | stations |", "| stations of both bores in their last 100 m | stations |")]
+    for tool, label in ((True, "tool in the hole (drawn per intersect)"), (False, "no tool-in-hole error")):
+        errs, survey, d2, inside, tally = [], [], [], 0, Tally()
+        for seed in SEEDS_INTERSECTS:
+            r = random.Random(seed)
+            d = pathlib.Path(tmp) / f"d{seed}{'t' if tool else ''}"
+            d.mkdir()
+            p = d / "s"
+            extra = []
+            if tool:
+                x = tool_in_hole_draw(seed)
+                extra = ["--tool-sag", x["sag"], "--tool-misalignment", x["tilt"], "--md-error", x["md"]]
+            run([binary, "simulate", "--intersect", p, "--seed", seed, "--length", round(r.uniform(800, 1600)),
+                 "--gap", round(r.uniform(4, 29), 1), *extra])
+            truth = json.load(open(f"{p}.truth.json"))
+            tie = lambda t: f"{t['md']},{t['inclination_deg']},{t['azimuth_true_deg']},{t['north_m']},{t['east_m']},{t['tvd_m']}"
+            run([binary, "intersect", f"{p}.a.stations.csv", f"{p}.b.stations.csv", "--model", f"{p}.model.csv",
+                 "--reference", f"{p}.reference.json", "--tie-on-a", tie(truth["tie_on_a"]), "--tie-on-b",
+                 tie(truth["tie_on_b"]), "--ranging", f"{p}.ranging.csv", "-o", d / "a.csv", "--path-b", d / "b.csv",
+                 "--meeting", d / "m.json"])
+            m = json.load(open(d / "m.json"))
+            e = np.array([m["b_minus_a"][k] for k in ("north_m", "east_m", "tvd_m")]) - np.array(truth["b_minus_a"])
+            x = e @ np.linalg.solve(np.array(m["b_minus_a"]["covariance_m2"]), e)
+            errs.append(float(np.linalg.norm(e)))
+            d2.append(x)
+            inside += x <= 7.814728
+            for bore, name in (("a", "a.csv"), ("b", "b.csv")):
+                t = truth[bore]
+                rows = list(csv.DictReader(open(d / name)))[-len(t):]
+                end = t[-1]["md_m"]
+                for tt, row in zip(t, rows):
+                    if tt["md_m"] < end - 100:
+                        continue
+                    e = np.array([float(row["north_m"]) - tt["north_m"], float(row["east_m"]) - tt["east_m"],
+                                  float(row["tvd_m"]) - tt["tvd_m"]])
+                    tally.add(e, covariance(row), float(row["inclination_deg"]), float(row["azimuth_true_deg"]))
+        errs = np.array(errs)
+        lines.append(f"| {label} | {np.median(errs):.3f} m | {np.percentile(errs, 95):.3f} m | {errs.max():.3f} m | "
+                     f"{100 * inside / len(errs):.1f} % | {np.mean(d2):.2f} |")
+        rows_out.append(tally.row(label))
+    return ("| 60 intersects (seeds 200–259), B − A | median | 95th | largest | 95 % region holds | mean d² (3 expected) |\n"
+            "|---|---|---|---|---|---|\n" + "\n".join(lines) + "\n\n" + "\n".join(rows_out) + "\n")
 
 
 @section("intersects-raw")
