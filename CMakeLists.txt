@@ -37,6 +37,12 @@ find_package(GeographicLib REQUIRED)
 # The calibration records: SQLite (Debian's libsqlite3), the procedures' SHA-256 by OpenSSL's libcrypto.
 find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# The as-built in a project's coordinates: PROJ places the path on the grid; pugixml writes
+# KML and LandXML; dxflib writes DXF (Debian ships it with a pkg-config file only).
+find_package(PROJ REQUIRED CONFIG)
+find_package(pugixml REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(DXFLIB REQUIRED IMPORTED_TARGET dxflib)
 find_package(Threads REQUIRED)
 
 add_library(hddcal_warnings INTERFACE)

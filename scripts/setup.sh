@@ -9,11 +9,11 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libceres-dev libcli11-dev nlohmann-json3-dev libfmt-dev libfast-float-dev
   libgtest-dev libgmock-dev libbenchmark-dev libjs-chart.js libmuparser-dev libgeographiclib-dev
-  libsqlite3-dev libssl-dev
+  libsqlite3-dev libssl-dev libproj-dev proj-data libpugixml-dev libdxflib-dev libcpp-httplib-dev
 )
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib chromium fonts-dejavu-core
-             clang libclang-rt-14-dev time python3-venv python3-pip python3-setuptools)
+             clang libclang-rt-14-dev time proj-bin gdal-bin python3-venv python3-pip python3-setuptools)
 fi
 
 missing=()

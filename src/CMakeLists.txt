@@ -57,10 +57,10 @@ set(hddcal_estimation estimation/calibrate.cpp estimation/ellipsoid_fit.cpp esti
     estimation/ml_calibrator.cpp estimation/paper_calibrator.cpp estimation/robust_fit.cpp
     estimation/rotations_model.cpp estimation/solver.cpp estimation/step_prediction.cpp estimation/thermal_calibrator.cpp)
 set(hddcal_records records/calibration_records.cpp)
-set(hddcal_navigation navigation/borepath/bore_path.cpp navigation/borepath/intersect.cpp navigation/borepath/separation.cpp navigation/borepath/well_arcs.cpp navigation/tracking/tracking_pipeline.cpp navigation/survey/survey_pipeline.cpp navigation/survey/interference.cpp navigation/survey/geomagnetic_model.cpp navigation/survey/reference_shots.cpp navigation/horizontal_ellipse.cpp navigation/borepath/path_uncertainty.cpp navigation/borepath/path_pipeline.cpp navigation/borepath/fix_selection.cpp navigation/borepath/path_conditioning.cpp navigation/borepath/path_fusion.cpp navigation/borepath/tool_model.cpp navigation/tracking/epoch_fix.cpp navigation/survey/survey.cpp navigation/survey/survey_uncertainty.cpp navigation/tracking/tracking.cpp navigation/tracking/fix_uncertainty.cpp navigation/tracking/demodulation.cpp)
+set(hddcal_navigation navigation/borepath/bore_path.cpp navigation/borepath/intersect.cpp navigation/borepath/separation.cpp navigation/borepath/well_arcs.cpp navigation/tracking/tracking_pipeline.cpp navigation/survey/survey_pipeline.cpp navigation/survey/interference.cpp navigation/survey/geomagnetic_model.cpp navigation/survey/reference_shots.cpp navigation/horizontal_ellipse.cpp navigation/borepath/path_uncertainty.cpp navigation/borepath/path_pipeline.cpp navigation/borepath/fix_selection.cpp navigation/borepath/path_conditioning.cpp navigation/borepath/projected_path.cpp navigation/borepath/path_fusion.cpp navigation/borepath/tool_model.cpp navigation/tracking/epoch_fix.cpp navigation/survey/survey.cpp navigation/survey/survey_uncertainty.cpp navigation/tracking/tracking.cpp navigation/tracking/fix_uncertainty.cpp navigation/tracking/demodulation.cpp)
 set(hddcal_job job/job.cpp)
 set(hddcal_simulation simulation/bore_simulation.cpp simulation/job_simulation.cpp simulation/intersect_simulation.cpp simulation/crossing_simulation.cpp simulation/montecarlo.cpp simulation/shots_simulation.cpp simulation/simulation.cpp simulation/thermal_simulation.cpp)
-set(hddcal_output output/export.cpp output/records_report.cpp output/job_report.cpp output/intersect_report.cpp output/segment_report.cpp output/path_report.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp output/thermal_plot.cpp)
+set(hddcal_output output/as_built_export.cpp output/export.cpp output/records_report.cpp output/job_report.cpp output/intersect_report.cpp output/segment_report.cpp output/path_report.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp output/thermal_plot.cpp)
 
 add_library(hddcal
   ${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_estimation} ${hddcal_records} ${hddcal_navigation} ${hddcal_job}
@@ -77,6 +77,7 @@ target_include_directories(hddcal SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(hddcal
   PUBLIC Eigen3::Eigen
   PRIVATE Ceres::ceres muparser::muparser SQLite::SQLite3 OpenSSL::Crypto ${GeographicLib_LIBRARIES} nlohmann_json::nlohmann_json fmt::fmt FastFloat::fast_float
+          PROJ::proj pugixml::pugixml PkgConfig::DXFLIB
           $<BUILD_INTERFACE:hddcal_warnings>)
 set_target_properties(hddcal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(HDDCAL_PCH)

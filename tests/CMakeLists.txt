@@ -37,6 +37,7 @@ add_executable(hddcal_tests
   core/test_sensor_model.cpp
   output/test_report.cpp
   output/test_export.cpp
+  output/test_as_built_export.cpp
   estimation/test_general_calibrator.cpp
   estimation/test_rotations_model.cpp
   estimation/test_nonlinear.cpp
@@ -50,7 +51,7 @@ add_executable(hddcal_tests
 target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json hddcal_warnings)
 # The private estimation headers (src/) and Ceres for the tests of the models' residuals.
 target_include_directories(hddcal_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(hddcal_tests PRIVATE Ceres::ceres SQLite::SQLite3)
+target_link_libraries(hddcal_tests PRIVATE Ceres::ceres SQLite::SQLite3 PROJ::proj pugixml::pugixml PkgConfig::DXFLIB)
 target_compile_definitions(hddcal_tests PRIVATE HDDCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 if(HDDCAL_PCH)
   target_precompile_headers(hddcal_tests PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Dense> <ceres/ceres.h>
@@ -68,6 +69,7 @@ add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inp
 add_test(NAME cli_calibrate_roundtrip COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/calibrate.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME install_and_consume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 900)
+add_test(NAME cli_as_built COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/as_built.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/export.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_track COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/track.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_BINARY_DIR}/test-artifacts)

@@ -74,6 +74,7 @@ void add_subcommands(CLI::App& app, std::map<CLI::App*, hddcal::cli::Action>& ac
   add("survey", "orientation and survey checks of every row of a recording", cli::add_survey);
   add("track", "locate the excitation coil for every epoch of a tracking recording", cli::add_track);
   add("export", "write the correction for a firmware (C header) or as JSON matrices", cli::add_export);
+  add("export-path", "the as-built: a path placed in the project's coordinates (PROJ) as CSV, GeoJSON, KML, DXF or LandXML", cli::add_export_path);
   add("path", "bore path by minimum curvature and its uncertainty from an error model (ISCWSA)", cli::add_path);
   add("reference", "the site's reference field (total, dip, declination with their 1σ) from the WMM2025", cli::add_reference);
   add("segment", "find, average and label the static intervals of a continuous log", cli::add_segment);
