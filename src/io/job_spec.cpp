@@ -52,6 +52,33 @@ struct JobReader {
         in.optional_number_in(s, "reference_shots", "line_azimuth_sigma_deg", 0, 10, "°", 0.05).value();
     return out;
   }
+  JobAsBuilt as_built(const nlohmann::json& a) const {
+    if (!a.is_object()) throw in.error("as_built", "expected an object");
+    in.only_keys(a, "as_built", {"crs", "entry", "formats"});
+    JobAsBuilt out;
+    out.crs = in.text(in.member(a, "as_built", "crs"), "as_built.crs");
+    if (out.crs.empty()) throw in.error("as_built.crs", "an empty CRS (EPSG:CODE)");
+    if (const auto* e = detail::JsonFields::find(a, "entry"); e && !e->is_null()) {
+      if (!e->is_object()) throw in.error("as_built.entry", "expected an object (easting, northing, elevation_m)");
+      in.only_keys(*e, "as_built.entry", {"easting", "northing", "elevation_m"});
+      out.entry = Eigen::Vector3d(in.number_in(in.member(*e, "as_built.entry", "easting"), "as_built.entry.easting", -1e8, 1e8, ""),
+                                  in.number_in(in.member(*e, "as_built.entry", "northing"), "as_built.entry.northing", -1e8, 1e8, ""),
+                                  in.number_in(in.member(*e, "as_built.entry", "elevation_m"), "as_built.entry.elevation_m",
+                                               -1e4, 1e4, "m"));
+    }
+    if (const auto* f = detail::JsonFields::find(a, "formats"); f && !f->is_null()) {
+      if (!f->is_array() || f->empty()) throw in.error("as_built.formats", "expected a list of formats");
+      out.formats.clear();
+      for (std::size_t i = 0; i < f->size(); ++i) {
+        const std::string key = fmt::format("as_built.formats[{}]", i);
+        const std::string name = in.text((*f)[i], key.c_str());
+        if (name != "csv" && name != "geojson" && name != "kml" && name != "dxf" && name != "landxml")
+          throw in.error(key.c_str(), fmt::format("'{}' is none of csv, geojson, kml, dxf, landxml", csv::excerpt(name)));
+        out.formats.push_back(name);
+      }
+    }
+    return out;
+  }
   JobSite site(const nlohmann::json& s) const {
     if (!s.is_object()) throw in.error("site", "expected an object");
     in.only_keys(s, "site", {"latitude_deg", "longitude_deg", "height_m", "date"});
@@ -126,6 +153,13 @@ void JobSpec::validate() const {
     if (!(c.moment_N.norm() > 0 && c.moment_N.norm() <= kMaxMoment_Am2))
       throw ArgumentError("job: a coil's moment of zero or beyond 10⁶ A·m²");
   }
+  if (as_built) {
+    if (as_built->crs.empty()) throw ArgumentError("job: as_built: a CRS (EPSG:CODE)");
+    if (!as_built->entry && !site)
+      throw ArgumentError("job: as_built: the entry on the grid (as_built.entry), where the job has no site");
+    if (as_built->entry && !as_built->entry->allFinite()) throw ArgumentError("job: as_built: an entry not finite");
+    if (as_built->formats.empty()) throw ArgumentError("job: as_built: no format");
+  }
 }
 
 JobSpec parse_job_spec(std::string_view text, const std::string& source, const std::filesystem::path& folder) {
@@ -137,7 +171,7 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   // Every key known: a misspelt one ("coil", "position_sigma", "BHA") would silently be a job
   // without it.
   r.in.only_keys(j, "", {"format", "name", "procedure", "calibration", "thermal", "site", "reference", "reference_shots", "base_station", "start_utc", "bha",
-                         "interference", "stations", "tie_on", "model", "plan", "coils"});
+                         "interference", "stations", "tie_on", "model", "plan", "coils", "as_built"});
   JobSpec job;
   job.source = source;
   if (const auto* n = detail::JsonFields::find(j, "name"); n && !n->is_null()) job.name = r.in.text(*n, "name");
@@ -175,6 +209,7 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   job.tie_on = r.tie_on(r.in.member(j, "", "tie_on"));
   job.model = r.file(j, "model");
   job.plan = r.file(j, "plan");
+  if (const auto* a = detail::JsonFields::find(j, "as_built"); a && !a->is_null()) job.as_built = r.as_built(*a);
   if (const auto* c = detail::JsonFields::find(j, "coils"); c && !c->is_null()) {
     if (!c->is_array()) throw r.in.error("coils", "expected an array of coils");
     for (std::size_t i = 0; i < c->size(); ++i) job.coils.push_back(r.coil((*c)[i], fmt::format("coils[{}]", i)));
@@ -238,6 +273,13 @@ std::string job_spec_to_json(const JobSpec& job, const std::filesystem::path& fo
     coils.push_back(x);
   }
   j["coils"] = coils;
+  if (job.as_built) {
+    nlohmann::ordered_json a = {{"crs", job.as_built->crs}, {"formats", job.as_built->formats}};
+    if (job.as_built->entry)
+      a["entry"] = {{"easting", (*job.as_built->entry)[0]}, {"northing", (*job.as_built->entry)[1]},
+                    {"elevation_m", (*job.as_built->entry)[2]}};
+    j["as_built"] = a;
+  }
   return j.dump(2) + "\n";
 }
 

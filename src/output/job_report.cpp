@@ -10,6 +10,9 @@
 #include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/path_fixes.hpp"
 #include "hddcal/io/site_reference_json.hpp"
+#include "hddcal/core/errors.hpp"
+#include "hddcal/navigation/borepath/projected_path.hpp"
+#include "hddcal/output/as_built_export.hpp"
 #include "hddcal/output/path_report.hpp"
 #include "hddcal/output/report.hpp"
 #include "hddcal/output/survey_report.hpp"
@@ -37,6 +40,35 @@ std::vector<FixVerdict> job_fix_verdicts(const JobResult& r) {
   return out;
 }
 
+namespace {
+
+/// The as-built (JOB.json as_built): the job's path placed on the project's grid, from its entry
+/// or the site; as-built.<ext> per format. A placement PROJ cannot make is refused at the key.
+std::vector<std::pair<std::string, std::string>> as_built_files(const JobResult& r) {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (!r.job.as_built) return out;
+  const JobAsBuilt& a = *r.job.as_built;
+  ProjectionOptions o;
+  o.crs = a.crs;
+  if (a.entry) o.entry_grid = *a.entry;
+  else o.entry_geographic = Eigen::Vector3d(r.job.site->latitude_deg, r.job.site->longitude_deg, r.job.site->height_m);
+  const WrittenPath path{r.stations, r.path.position_N(), r.path.covariance_N()};
+  ProjectedPath placed;
+  try {
+    placed = place_path(path, o);
+  } catch (const ArgumentError& e) {
+    throw InputError(r.job.source, 0, 0, std::string("as_built: ") + e.what());
+  }
+  const std::string title = r.job.name.empty() ? r.job.stations.filename().string() : r.job.name;
+  for (const std::string& f : a.formats) {
+    const AsBuiltFormat format = as_built_format(f);
+    out.emplace_back(std::string("as-built") + as_built_extension(format), as_built_text(placed, format, title));
+  }
+  return out;
+}
+
+}  // namespace
+
 std::vector<std::pair<std::string, std::string>> job_files(const JobResult& r, bool report, const std::string& generated) {
   // fixes.csv holds the fusion's input, so that `path --fixes` on it reproduces the fusion; a
   // coil left out before it (no ok epoch, logged outside the survey) is in job.log.
@@ -57,6 +89,7 @@ std::vector<std::pair<std::string, std::string>> job_files(const JobResult& r, b
   files.emplace_back("fixes.csv", path_fixes_to_csv(fused, verdicts));
   files.emplace_back("model.csv", error_model_to_csv(r.model));
   files.emplace_back("path.csv", path_to_csv(r.stations, r.path));
+  for (auto& f : as_built_files(r)) files.push_back(std::move(f));
   if (report) {
     ReportInput in;
     in.title = "hddcal job: " + (r.job.name.empty() ? r.job.stations.filename().string() : r.job.name);
@@ -78,7 +111,8 @@ std::vector<std::pair<std::string, std::string>> job_files(const JobResult& r, b
 
 const std::vector<std::string>& job_file_names() {
   static const std::vector<std::string> names{"calibration.json", "reference.json", "survey.csv", "interference.json",
-                                              "fixes.csv", "model.csv", "path.csv", "report.html", "job.log"};
+                                              "fixes.csv", "model.csv", "path.csv", "as-built.csv", "as-built.geojson", "as-built.kml",
+                                              "as-built.dxf", "as-built.xml", "report.html", "job.log"};
   return names;
 }
 

@@ -98,6 +98,32 @@ for r, p in zip(rows, line):
 assert "POLYGON" in t
 PY
 
+# A job writes its as-built (JOB.json as_built, the entry from its site): every format, the
+# path's stations, the site where cs2cs puts it.
+"$bin" simulate --job job --seed 3 > /dev/null
+/usr/bin/python3 - <<'PY'
+import json
+j = json.load(open("job/job.json"))
+j["as_built"] = {"crs": "EPSG:32736"}
+json.dump(j, open("job/job.json", "w"))
+PY
+"$bin" job job/job.json -o out -q > /dev/null
+check "the job wrote its as-built in every format"   sh -c 'for e in csv geojson kml dxf xml; do test -s out/as-built.$e || exit 1; done'
+check "ogrinfo reads the job's GeoJSON" sh -c 'ogrinfo -ro -so -al out/as-built.geojson | grep -q "Feature Count"'
+site=$(/usr/bin/python3 -c "import json; s=json.load(open('job/job.json'))['site']; print(s['latitude_deg'], s['longitude_deg'])")
+echo "$site" | cs2cs -f %.6f EPSG:4326 EPSG:32736 > site.txt
+/usr/bin/python3 - <<'PY' && ok "the job's as-built: one row per path station, the origin at the site (1 mm)" || ko "job as-built"
+import csv, json, math
+rows = list(csv.DictReader(open("out/as-built.csv")))
+path = list(csv.DictReader(open("out/path.csv")))
+assert len(rows) == len(path)
+e0, n0 = map(float, open("site.txt").read().split()[:2])
+g = json.load(open("out/as-built.geojson"))["features"][0]["properties"]
+assert abs(g["entry"]["easting"] - e0) < 1e-3 and abs(g["entry"]["northing"] - n0) < 1e-3, (g["entry"], e0, n0)
+for r, p in zip(rows, path):
+    assert abs(float(r["north_m"]) - float(p["north_m"])) < 1e-3 and abs(float(r["tvd_m"]) - float(p["tvd_m"])) < 1e-3
+PY
+
 # Refusals: one line, non-zero, no output.
 for bad in "--crs EPSG:999999 --entry 1,2,3" "--crs EPSG:4326 --entry 1,2,3" \
            "--crs EPSG:32633 --entry 500000,5400000,0 --entry-latlon 48,15,0"; do

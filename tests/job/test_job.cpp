@@ -135,6 +135,15 @@ TEST(JobSpec, TheFieldsKeysRoundTrip) {
   EXPECT_EQ(b.base_station[1], f.dir / "base-2.min");
   ASSERT_TRUE(b.start_utc_s);
   EXPECT_DOUBLE_EQ(*b.start_utc_s, *a.start_utc_s);
+  // The as-built's key: the CRS, an entry on the grid, the formats asked.
+  a.as_built = JobAsBuilt{"EPSG:32631", Eigen::Vector3d(612345.5, 5712345.25, 12.5), {"geojson", "dxf"}};
+  const JobSpec c = parse_job_spec(job_spec_to_json(a, f.dir), "again", f.dir);
+  ASSERT_TRUE(c.as_built);
+  EXPECT_EQ(c.as_built->crs, "EPSG:32631");
+  ASSERT_TRUE(c.as_built->entry);
+  EXPECT_EQ(*c.as_built->entry, *a.as_built->entry);
+  EXPECT_EQ(c.as_built->formats, (std::vector<std::string>{"geojson", "dxf"}));
+  a.as_built.reset();
   std::string text = job_spec_to_json(a, f.dir);
   text.replace(text.find("14:00:00.000Z"), 13, "14:00:00+01:00");
   try {
@@ -159,6 +168,9 @@ TEST(JobSpec, RefusesWhatAJobCannotBe) {
     }
   };
   refused(R"(, "calibration": "c.json")", "one of the two");
+  refused(R"(, "as_built": {"crs": "EPSG:32631", "formats": ["shp"]})", "as_built.formats[0]");
+  refused(R"(, "as_built": {"crs": "EPSG:32631", "entry": {"easting": 1, "northing": 2}})", "elevation_m");
+  refused(R"(, "as_built": {"crs": "EPSG:32631", "grid": 1})", "grid");
   refused(R"(, "reference": "r.json")", "one of the two");
   refused(R"(, "interference": "strong")", "none of auto");
   refused(R"(, "coils": [{"log": "c.csv", "md_m": -3, "position_m": [0,0,0], "moment_Am2": [0,0,-1]}])", "coils[0].md_m");

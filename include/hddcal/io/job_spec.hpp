@@ -39,6 +39,16 @@ struct JobReferenceShots {
   double line_azimuth_deg = 0.0, line_azimuth_sigma_deg = 0.05;
 };
 
+/// The as-built the job writes (JOB.json `as_built`; docs/as-built.md): the path placed on a
+/// projected CRS, in the formats asked.
+struct JobAsBuilt {
+  std::string crs;  ///< as PROJ names it: "EPSG:32633"
+  /// The path frame's origin on the grid: easting, northing (the CRS's unit), elevation (m);
+  /// unset: the job's site (latitude, longitude, height).
+  std::optional<Eigen::Vector3d> entry;
+  std::vector<std::string> formats{"csv", "geojson", "kml", "dxf", "landxml"};
+};
+
 /// A job. Paths are absolute once read (JOB.json gives them relative to its folder); an empty
 /// path is a file not given.
 struct JobSpec {
@@ -66,6 +76,7 @@ struct JobSpec {
   TieOn tie_on;
   std::filesystem::path model;  ///< the ISCWSA tool model (OWSG CSV); empty: the unit's own
   std::filesystem::path plan;   ///< optional: the planned path
+  std::optional<JobAsBuilt> as_built;  ///< optional: the as-built in the project's coordinates
   std::vector<JobCoil> coils;
   /// Throws ArgumentError for what a job cannot be: neither or both of procedure and calibration,
   /// of site and reference; an interference mode not known; no stations; a tie-on or a coil not
