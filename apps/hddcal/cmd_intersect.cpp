@@ -4,6 +4,8 @@
 //                  [--ranging-out VERDICTS.csv] [--report R.html]
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
+
 #include "commands.hpp"
 #include "format.hpp"
 #include "hddcal/core/errors.hpp"
@@ -46,7 +48,21 @@ std::string intersect_page(const std::vector<BoreStation>& a, const std::vector<
   for (std::size_t f = 0; f < fixes.size(); ++f) {
     m.coil_N.push_back(point_at_md(a, r.a.position_N(), fixes[f].md_a).position_N + fixes[f].rel_N);
     m.used.push_back(r.fixes[f].used);
+    m.fixes.push_back({fixes[f].md_a, fixes[f].md_b, r.fixes[f].normalised, r.fixes[f].residual_N.norm(), r.fixes[f].used});
   }
+  const Meeting& x = r.meeting;
+  const auto sd = [&](const Eigen::Vector3d& u) { return std::sqrt(std::max(0.0, u.dot(x.covariance * u))); };
+  const Eigen::Vector3d t = bore_tangent(a.back().inclination_rad, a.back().azimuth_rad), right = bore_right(a.back().azimuth_rad);
+  m.words = x.words;
+  m.numbers = {{"B − A ahead of A's bit", fmt::format("{:.3f} m ± {:.3f} m (1σ)", x.ahead_m, sd(t))},
+               {"right", fmt::format("{:.3f} m ± {:.3f} m", x.right_m, sd(right))},
+               {"up", fmt::format("{:.3f} m ± {:.3f} m", x.up_m, sd(right.cross(t)))},
+               {"the surveys alone", fmt::format("{:.2f} m apart", x.b_minus_a_survey.norm())},
+               {"steer", fmt::format("toolface {:.0f}° ({}), {:.2f}°/30 m; inclination {:.2f}°, azimuth {:.2f}°",
+                                     x.toolface_deg, x.turn, x.dogleg_deg_per_30m, x.steer_inclination_deg, x.steer_azimuth_deg)},
+               {"B's hole at its bit", fmt::format("inclination {:.2f}°, azimuth {:.2f}°", x.b_inclination_deg, x.b_azimuth_deg)},
+               {"stab-in angle", fmt::format("{:.1f}°", x.stab_in_deg)},
+               {"ranging fixes used", fmt::format("{} of {}", r.used, fixes.size())}};
   in.meeting = m;
   return report_html(in);
 }
@@ -82,8 +98,9 @@ int run_intersect(const IntersectArgs& x) {
              "alone: {:.2f} m, σ {:.2f} m)\n",
              m.ahead_m, m.right_m, m.up_m, m.b_minus_a.norm(), sd(m.covariance), m.b_minus_a_survey.norm(),
              sd(m.covariance_survey));
-  fmt::print("steer: inclination {:.2f}°, azimuth {:.2f}°, a constant turn of {:.2f}°/30 m onto B's last station\n",
-             m.steer_inclination_deg, m.steer_azimuth_deg, m.dogleg_deg_per_30m);
+  fmt::print("steer: inclination {:.2f}°, azimuth {:.2f}°, a constant turn of {:.2f}°/30 m onto B's last station, "
+             "toolface {:.0f}° ({}); stab-in {:.1f}° off B's hole\n",
+             m.steer_inclination_deg, m.steer_azimuth_deg, m.dogleg_deg_per_30m, m.toolface_deg, m.turn, m.stab_in_deg);
   fmt::print("ranging fixes: {} of {} used\n", r.used, fixes.size());
   for (std::size_t f = 0; f < fixes.size(); ++f)
     if (!r.fixes[f].used)

@@ -45,7 +45,10 @@ std::string meeting_to_json(const Intersection& x, const std::vector<RangingFix>
   j["b_minus_a_survey_only"] = vector_json(m.b_minus_a_survey, &m.covariance_survey);
   j["in_a_frame"] = {{"ahead_m", m.ahead_m}, {"right_m", m.right_m}, {"up_m", m.up_m}};
   j["steer"] = {{"inclination_deg", m.steer_inclination_deg}, {"azimuth_deg", m.steer_azimuth_deg},
-                {"dogleg_deg_per_30m", m.dogleg_deg_per_30m}};
+                {"dogleg_deg_per_30m", m.dogleg_deg_per_30m}, {"toolface_deg", m.toolface_deg}, {"turn", m.turn}};
+  j["b_hole"] = {{"inclination_deg", m.b_inclination_deg}, {"azimuth_deg", m.b_azimuth_deg}};
+  j["stab_in_deg"] = m.stab_in_deg;
+  j["in_words"] = m.words;
   j["fixes_used"] = x.used;
   nlohmann::ordered_json out = nlohmann::ordered_json::array();
   for (std::size_t f = 0; f < fixes.size(); ++f)

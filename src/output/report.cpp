@@ -485,6 +485,13 @@ json meeting_json(const ReportMeeting& m) {
   j["plan_ellipse"] = plan_ellipse(b_end, m.covariance);
   j["section_ellipse"] = ellipse_polygon(Eigen::Vector2d(u.dot(b_end), b_end.z()), J * m.covariance * J.transpose(), 48);
   j["section_azimuth_deg"] = std::fmod(rad2deg(m.a_azimuth_rad) + 360.0, 360.0);
+  j["words"] = m.words;
+  json numbers = json::array(), fixes = json::array();
+  for (const auto& [label, value] : m.numbers) numbers.push_back({label, value});
+  for (const auto& f : m.fixes)
+    fixes.push_back({{"md_a_m", f.md_a_m}, {"md_b_m", f.md_b_m}, {"used", f.used}, {"normalised", f.normalised},
+                     {"offset_m", f.offset_m}});
+  j["numbers"] = numbers, j["fixes"] = fixes;
   return j;
 }
 

@@ -93,6 +93,15 @@ struct ReportMeeting {
   std::vector<Eigen::Vector3d> coil_N;             ///< per fix: A's point + the fix's vector
   std::vector<bool> used;
   double a_azimuth_rad = 0.0;                      ///< A's last azimuth: the section's
+  /// The numbers beside the pictures: (label, value with its unit) rows, the meeting in the
+  /// driller's words, and per fix its md on A and B (m), whether used, its normalised residual.
+  std::vector<std::pair<std::string, std::string>> numbers;
+  std::string words;
+  struct Fix {
+    double md_a_m = 0.0, md_b_m = 0.0, normalised = 0.0, offset_m = 0.0;
+    bool used = true;
+  };
+  std::vector<Fix> fixes;
 };
 
 /// A calibration certificate (records export): the record's identity, and each misalignment

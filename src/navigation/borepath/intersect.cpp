@@ -98,6 +98,30 @@ BorePath conditioned_bore(const BoreModel& X, const ConditionedShift& c, int use
   return out;
 }
 
+/// The constant-curvature turn from A's last station (direction t, right r, up) onto B's bit
+/// (m.b_minus_a = d): its direction, dogleg and toolface; the arc ends along t reflected in d̂,
+/// and its angle with B's hole back from the bit (−t_B) is the stab-in.
+void steer_of(const Vec3& t, const Vec3& r, const Vec3& up, const Vec3& t_b, Meeting& m) {
+  const Vec3& d = m.b_minus_a;
+  const double len = d.norm();
+  if (!(len > 0)) return;
+  m.steer_inclination_deg = rad2deg(std::acos(std::clamp(d.z() / len, -1.0, 1.0)));
+  m.steer_azimuth_deg = rad2deg(wrap_2pi(std::atan2(d.y(), d.x())));
+  // The arc tangent to t at A through B turns by 2θ over |d| θ / sin θ (θ between t and d).
+  const Vec3 u = d / len;
+  const double theta = std::acos(std::clamp(t.dot(u), -1.0, 1.0));
+  const double arc = theta > 1e-9 ? len * theta / std::sin(theta) : len;
+  m.dogleg_deg_per_30m = rad2deg(2 * theta) / arc * 30.0;
+  const Vec3 across = d - d.dot(t) * t;  // the turn's direction across A's hole
+  m.toolface_deg = across.norm() > 1e-9 * len ? rad2deg(wrap_2pi(std::atan2(across.dot(r), across.dot(up)))) : 0.0;
+  const double tf = m.toolface_deg;
+  const char* vertical = (tf < 67.5 || tf > 292.5) ? "build" : (tf > 112.5 && tf < 247.5) ? "drop" : "";
+  const char* side = (tf > 22.5 && tf < 157.5) ? "turn right" : (tf > 202.5 && tf < 337.5) ? "turn left" : "";
+  m.turn = theta < 1e-6 ? "hold" : *vertical && *side ? fmt::format("{} and {}", vertical, side) : std::string(*vertical ? vertical : side);
+  const Vec3 arrive = 2 * t.dot(u) * u - t;
+  m.stab_in_deg = rad2deg(std::acos(std::clamp(arrive.dot(-t_b), -1.0, 1.0)));
+}
+
 /// What the driller needs: B's last station − A's, fused and alone, in A's frame, the steer.
 Meeting meeting_of(const BoreModel& A, const BoreModel& B, const Conditioning& c) {
   const std::size_t na = A.st.size() - 1, nb = B.st.size() - 1;
@@ -115,15 +139,14 @@ Meeting meeting_of(const BoreModel& A, const BoreModel& B, const Conditioning& c
   const Vec3 t = bore_tangent(la.inclination_rad, la.azimuth_rad), r = bore_right(la.azimuth_rad), up = r.cross(t);
   const Vec3& d = m.b_minus_a;
   m.ahead_m = d.dot(t), m.right_m = d.dot(r), m.up_m = d.dot(up);
-  const double len = d.norm();
-  if (len > 0) {
-    m.steer_inclination_deg = rad2deg(std::acos(std::clamp(d.z() / len, -1.0, 1.0)));
-    m.steer_azimuth_deg = rad2deg(wrap_2pi(std::atan2(d.y(), d.x())));
-    // The arc tangent to t at A through B turns by 2θ over |d| θ / sin θ (θ between t and d).
-    const double theta = std::acos(std::clamp(t.dot(d) / len, -1.0, 1.0));
-    const double arc = theta > 1e-9 ? len * theta / std::sin(theta) : len;
-    m.dogleg_deg_per_30m = rad2deg(2 * theta) / arc * 30.0;
-  }
+  const BoreStation& lb = B.st[nb];
+  m.b_inclination_deg = rad2deg(lb.inclination_rad), m.b_azimuth_deg = rad2deg(wrap_2pi(lb.azimuth_rad));
+  steer_of(t, r, up, bore_tangent(lb.inclination_rad, lb.azimuth_rad), m);
+  m.words = fmt::format("B's bit {:.2f} m {}, {:.2f} m {}, {:.2f} m {}; steer toolface {:.0f}° ({}) at {:.1f}°/30 m; "
+                        "stab-in {:.1f}° off B's hole",
+                        std::abs(m.ahead_m), m.ahead_m >= 0 ? "ahead" : "behind", std::abs(m.right_m),
+                        m.right_m >= 0 ? "right" : "left", std::abs(m.up_m), m.up_m >= 0 ? "high" : "low", m.toolface_deg,
+                        m.turn, m.dogleg_deg_per_30m, m.stab_in_deg);
   return m;
 }
 

@@ -377,6 +377,15 @@
   // B's end as the fused B − A puts it with its 95 % ellipse.
   function meeting(m) {
     root.append(el("h2", {}, "The meeting"));
+    if (m.words) root.append(el("p", { class: "note" }, m.words + "."));
+    if (m.numbers && m.numbers.length)
+      root.append(el("table", {}, ...m.numbers.map((r) => el("tr", {}, el("th", {}, r[0]), el("td", {}, r[1])))));
+    if (m.fixes && m.fixes.length) {
+      const head = ["md on A (m)", "md on B (m)", "verdict", "normalised residual", "offset (m)"];
+      root.append(el("table", {}, el("tr", {}, ...head.map((h) => el("th", {}, h))),
+        ...m.fixes.map((f) => el("tr", {}, el("td", {}, fmt(f.md_a_m, 2)), el("td", {}, fmt(f.md_b_m, 2)),
+          el("td", {}, f.used ? "used" : "left out"), el("td", {}, fmt(f.normalised, 2)), el("td", {}, fmt(f.offset_m, 3))))));
+    }
     const grid = el("div", { class: "grid" });
     root.append(grid);
     for (const [title, x, y, xt, yt, ring, extra] of [

@@ -12,6 +12,7 @@
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/error_model_reader.hpp"
 #include "hddcal/io/path_fixes.hpp"
+#include "hddcal/navigation/borepath/path_uncertainty.hpp"
 #include "hddcal/navigation/borepath/intersect.hpp"
 #include "hddcal/simulation/intersect_simulation.hpp"
 
@@ -129,6 +130,38 @@ TEST(Intersect, AGrossRangingFixIsLeftOutAndNamed) {
   for (std::size_t f = 0; f < r.fixes.size(); ++f) EXPECT_EQ(r.fixes[f].used, f != 1) << "fix " << f;
   EXPECT_GT(r.fixes[1].normalised, 10.0);
   EXPECT_LT(o.error, 0.3);  // the others still meet B
+}
+
+TEST(Intersect, TheSteerInTheDrillersWords) {
+  // A drilled east, level, to 90 m; B drilled west from 200 m east, 3 m to the north, its bit at
+  // 100 m east. From A's end B's bit is 10 m ahead and 3 m left (looking east, north is left):
+  // toolface 270° (turn left); the arc tangent to A through B turns by 2 atan(3/10) = 33.40°,
+  // and B's hole back from its bit runs east, A's direction at the start: the stab-in is that turn.
+  std::vector<BoreStation> a, b;
+  for (int k = 0; k <= 9; ++k) a.push_back({10.0 * k, deg2rad(90.0), deg2rad(90.0), ""});
+  for (int k = 0; k <= 10; ++k) b.push_back({10.0 * k, deg2rad(90.0), deg2rad(270.0), ""});
+  const ErrorModel model = builtin_rev5_model();
+  IntersectOptions o;
+  o.uncertainty_a = o.uncertainty_b = options_for(model);
+  o.tie_on_a.station = a.front();
+  o.tie_on_b.station = b.front();
+  o.tie_on_b.position_N = Eigen::Vector3d(3.0, 200.0, 0.0);
+  RangingFix f;
+  f.md_a = 90.0, f.md_b = 100.0;
+  f.rel_N = Eigen::Vector3d(3.0, 10.0, 0.0);
+  f.rel_covariance_N = Eigen::Matrix3d::Identity() * 1e-4;
+  const Meeting m = intersect_bores(a, model, b, model, SiteReference{}, o, {f}).meeting;
+  EXPECT_NEAR(m.ahead_m, 10.0, 1e-3);
+  EXPECT_NEAR(m.right_m, -3.0, 1e-3);
+  EXPECT_NEAR(m.up_m, 0.0, 1e-3);
+  EXPECT_NEAR(m.toolface_deg, 270.0, 0.01);
+  EXPECT_EQ(m.turn, "turn left");
+  EXPECT_NEAR(m.stab_in_deg, rad2deg(2 * std::atan(0.3)), 0.01);
+  EXPECT_NEAR(m.b_azimuth_deg, 270.0, 1e-9);
+  // The dogleg: 33.40° over the arc's length |d| θ / sin θ, per 30 m.
+  const double theta = std::atan(0.3), len = std::hypot(3.0, 10.0);
+  EXPECT_NEAR(m.dogleg_deg_per_30m, rad2deg(2 * theta) / (len * theta / std::sin(theta)) * 30.0, 0.01);
+  EXPECT_NE(m.words.find("3.00 m left"), std::string::npos) << m.words;
 }
 
 }  // namespace

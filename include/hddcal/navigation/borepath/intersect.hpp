@@ -59,6 +59,17 @@ struct Meeting {
   /// The vector's drilling inclination and true azimuth (deg), and the constant-curvature turn
   /// from A's last station and direction onto B's last station (deg per 30 m).
   double steer_inclination_deg = 0.0, steer_azimuth_deg = 0.0, dogleg_deg_per_30m = 0.0;
+  /// That turn's toolface: the direction of the turn across A's hole, from A's high side
+  /// clockwise looking down the hole (0 build, 90 right, 180 drop, 270 left; deg), and in words
+  /// ("build and turn right").
+  double toolface_deg = 0.0;
+  std::string turn;
+  /// B's hole at its last station (drilling inclination, true azimuth; deg), and the angle
+  /// between A's direction arriving there on the turn and B's hole back from its bit (the
+  /// stab-in angle: 0 enters B's hole straight; deg).
+  double b_inclination_deg = 0.0, b_azimuth_deg = 0.0, stab_in_deg = 0.0;
+  /// The meeting in the driller's words, one line.
+  std::string words;
 };
 
 struct Intersection {
