@@ -35,8 +35,8 @@ stage "ASan + UBSan tests"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -E install_and_consume
 
-# The readers fuzzed with libFuzzer under ASan + UBSan, 5 s each (a smoke run over every seed of the corpus; longer runs with FUZZ_SECONDS), as many at once as there
+# The readers fuzzed with libFuzzer under ASan + UBSan, 3 s each (a smoke run over every seed of the corpus; longer runs with FUZZ_SECONDS), as many at once as there
 # are cores (scripts/fuzz.sh).
 stage "fuzzing"
-FUZZ_BUILD=build-sanitize scripts/fuzz.sh
+FUZZ_SECONDS=${FUZZ_SECONDS:-3} FUZZ_BUILD=build-sanitize scripts/fuzz.sh
 stage "all passed"

@@ -200,11 +200,18 @@ void path_stations(const JobSpec& job, std::size_t c, JobResult& r) {
 /// Step 3: every station surveyed, with the run's interference; the stations for the path.
 /// The farthest a base station may lie from the site (km; docs/site-field.md).
 constexpr double kMaxBaseStationKm = 500.0;
+/// What a base station leaves of the variation at the site (docs/site-field.md): the variation
+/// at two places differs by about d / kDecorrelationKm of itself (a regional disturbance's scale
+/// at mid-latitudes; at the 500 km limit half of it), and the record's own resolution and the
+/// turn into each housing leave a floor.
+constexpr double kDecorrelationKm = 1000.0;
+constexpr double kBaseStationFloorRad = 0.01 * kPi / 180.0;
 
 /// A base station's variation removed from the stations (JOB.json base_station), counted from
 /// the reference's epoch (the shots') or else the stations' median time.
 void remove_base_station(const JobSpec& job, JobResult& r) {
   const BaseStationRecord b = read_iaga2002_files(job.base_station);
+  double distance_km = kMaxBaseStationKm;  // a reference without a site: the limit's
   if (job.site) {
     // A base station far from the site sees another variation: a few nT per 100 km at mid-
     // latitudes on a quiet day, more in a storm; beyond kMaxBaseStationKm it is refused.
@@ -216,6 +223,7 @@ void remove_base_station(const JobSpec& job, JobResult& r) {
                                    "the site's",
                                    b.code, s12 / 1000.0, kMaxBaseStationKm));
     r.log.push_back(fmt::format("base station {}: {:.0f} km from the site", b.code, s12 / 1000.0));
+    distance_km = s12 / 1000.0;
   }
   const double epoch = r.reference_epoch_utc_s.value_or(median_time_utc(r.stations_log).value_or(0.0));
   FieldVariationOptions fo;
@@ -224,8 +232,12 @@ void remove_base_station(const JobSpec& job, JobResult& r) {
   double range = 0.0;
   r.stations_log = remove_field_variation(r.stations_log, r.calibration, fo, epoch, &range);
   r.base_station_range_nT = range;
-  r.log.push_back(fmt::format("base station {}: the field's variation since {} removed from the stations, up to {:.1f} nT",
-                              b.code.empty() ? b.station : b.code, format_iso_utc(epoch), range));
+  const double horizontal_nT = std::max(1.0, r.reference.field_nT * std::cos(r.reference.dip_rad));
+  r.base_station_random_declination_rad = std::hypot(kBaseStationFloorRad, distance_km / kDecorrelationKm * range / horizontal_nT);
+  r.log.push_back(fmt::format("base station {}: the field's variation since {} removed from the stations, up to {:.1f} nT; "
+                              "the declination's random error it leaves ± {:.3f}° (DECR)",
+                              b.code.empty() ? b.station : b.code, format_iso_utc(epoch), range,
+                              rad2deg(*r.base_station_random_declination_rad)));
 }
 
 void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
@@ -388,6 +400,7 @@ void tool_model_of(const JobSpec& job, const JobOptions& options, JobResult& r) 
   ToolModelOptions to;
   if (!r.survey.interference.empty()) to.axial_interference_nT = r.survey.interference.mean_axial_sigma_nT();
   to.declination_sigma_rad = r.reference.declination_sigma_rad;
+  to.random_declination_sigma_rad = r.base_station_random_declination_rad;
   to.depth_reference_sigma_m = options.md_sigma_m;
   to.tool_tilt_sigma_rad = options.tool_tilt_deg * kPi / 180.0;
   ToolModel tm = tool_error_model(r.calibration, builtin_rev5_model(), to);

@@ -2,6 +2,8 @@
 // the fused path against the simulator's truth, and the refusals of inputs that disagree.
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include <atomic>
 
 #include <Eigen/Dense>
@@ -275,6 +277,25 @@ TEST(Job, ABaseStationRemovesTheVariationWhileDrilling) {
     const JobResult r = run_job(f.spec());
     ASSERT_TRUE(r.base_station_range_nT) << seed;
     EXPECT_GT(*r.base_station_range_nT, 10.0) << seed;
+    // The tool model's random declination is what the base station leaves: at least its floor
+    // (0.01°), below Rev5's unmeasured 0.1°; DBHR, which it holds, 0 (before the fixes size them).
+    ASSERT_TRUE(r.base_station_random_declination_rad) << seed;
+    int set = 0;
+    bool decr = false, dbhr = false;  // the first of each: the tool model's (the sizing by the fixes notes its own after)
+    for (const ToolModelTerm& t : r.model_terms) {
+      if (t.code == "DECR" && !std::exchange(decr, true)) {
+        ++set;
+        EXPECT_NEAR(t.base_magnitude, 0.1, 1e-12);
+        EXPECT_NEAR(t.own_magnitude, rad2deg(*r.base_station_random_declination_rad), 1e-9);
+        EXPECT_GE(t.own_magnitude, 0.01 - 1e-12);
+        EXPECT_LT(t.own_magnitude, 0.1);
+      }
+      if (t.code == "DBHR" && !std::exchange(dbhr, true)) {
+        ++set;
+        EXPECT_EQ(t.own_magnitude, 0.0);
+      }
+    }
+    EXPECT_EQ(set, 2) << seed;
     StationErrors one;
     add_errors(r, f.sim.truth, one);
     exit_error.push_back(one.survey_horizontal.back());

@@ -78,6 +78,9 @@ struct JobResult {
   std::optional<double> reference_epoch_utc_s;
   /// The largest change of the field a base station's record removed from the stations (nT).
   std::optional<double> base_station_range_nT;
+  /// The declination's random error per station the base station leaves (rad): the tool
+  /// model's DECR (docs/site-field.md).
+  std::optional<double> base_station_random_declination_rad;
   std::optional<BhaGeometry> bha;      ///< the BHA's geometry, where the job gives one      ///< its model, date and site (empty for a given reference)
   SensorLog stations_log;
   SurveyRun survey;

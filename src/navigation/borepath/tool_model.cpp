@@ -92,6 +92,9 @@ std::vector<Rule> declination_rules(const ToolModelOptions& options) {
   std::vector<Rule> out{{"DEC-U", given, options.declination_sigma_rad.value_or(0.0), "the reference's declination σ"}};
   for (const char* code : {"DEC-OS", "DEC-OH", "DEC-OI", "DBH-U", "DBH-OS", "DBH-OH", "DBH-OI"})
     out.push_back({code, given, 0.0, "in the reference's declination σ"});
+  const bool base = options.random_declination_sigma_rad.has_value();
+  out.push_back({"DECR", base, options.random_declination_sigma_rad.value_or(0.0), "what the base station leaves"});
+  out.push_back({"DBHR", base, 0.0, "in DECR (the base station's)"});
   return out;
 }
 
@@ -102,6 +105,8 @@ void ToolModelOptions::validate() const {
     throw ArgumentError("tool model: the axial interference σ must lie in 0 … 100 000 nT");
   if (declination_sigma_rad && !(*declination_sigma_rad >= 0 && *declination_sigma_rad <= kPi / 2))
     throw ArgumentError("tool model: the declination σ must lie in 0 … 90°");
+  if (random_declination_sigma_rad && !(*random_declination_sigma_rad >= 0 && *random_declination_sigma_rad <= kPi / 2))
+    throw ArgumentError("tool model: the random declination σ must lie in 0 … 90°");
   if (depth_reference_sigma_m && !(*depth_reference_sigma_m >= 0 && *depth_reference_sigma_m <= 10))
     throw ArgumentError("tool model: the depth reference's σ must lie in 0 … 10 m");
   if (tool_tilt_sigma_rad && !(*tool_tilt_sigma_rad >= 0 && *tool_tilt_sigma_rad <= 5 * kPi / 180))

@@ -23,6 +23,11 @@ struct ToolModelOptions {
   /// DEC-U takes it, and the base's other global declination terms (DEC-OS/OH/OI, DBH-*), which
   /// the reference's σ already holds, are set to 0. Unset: the base's.
   std::optional<double> declination_sigma_rad;
+  /// The declination's random error from station to station (rad) where a base station's record
+  /// removed the field's variation from every station: DECR takes what the removal leaves, and
+  /// DBHR (the same variation through the horizontal field), which it then holds, is set to 0.
+  /// Unset: the base's (Rev5: DECR 0.1°, DBHR 3000 deg·nT: an unmeasured variation).
+  std::optional<double> random_declination_sigma_rad;
   /// The depth reference's random error per station (m): DRFR takes it. ISCWSA's 0.35 m is a
   /// rig's depth reference; an HDD rig's md is a count of rods and the carriage's place when
   /// the station is read (centimetres). Unset: the base's.
@@ -33,7 +38,7 @@ struct ToolModelOptions {
   /// are systematic: a horizontal bore's tilt changing rod to rod is none of them. Unset: none.
   std::optional<double> tool_tilt_sigma_rad;
   /// Throws ArgumentError for an axial interference σ not finite and ≥ 0 (nT, at most 10⁵), a
-  /// declination σ not within 0…π/2, a depth σ not within 0…10 m, a tilt σ not within 0…5°.
+  /// declination σ (either) not within 0…π/2, a depth σ not within 0…10 m, a tilt σ not within 0…5°.
   void validate() const;
 };
 
