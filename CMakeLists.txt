@@ -43,6 +43,9 @@ find_package(PROJ REQUIRED CONFIG)
 find_package(pugixml REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(DXFLIB REQUIRED IMPORTED_TARGET dxflib)
+# The driller's screen (`steer`): cpp-httplib serves the page and its server-sent events
+# (Debian's, with a pkg-config file only).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Threads REQUIRED)
 
 add_library(hddcal_warnings INTERFACE)

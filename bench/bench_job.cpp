@@ -12,28 +12,20 @@
 #include "hddcal/io/job_spec.hpp"
 #include "hddcal/job/job.hpp"
 #include "hddcal/simulation/job_simulation.hpp"
+#include "job_folder.hpp"
 
 namespace {
 
 void BM_Job(benchmark::State& state) {
-  hddcal::JobSimSpec spec;
-  spec.seed = 5;
-  spec.poles = 2;
-  spec.spacing_m = 9.6;
-  spec.length_m = static_cast<double>(state.range(0)) * spec.spacing_m * 0.99;  // ≈ range(0) stations
-  spec.coil_spacing_m = spec.length_m / static_cast<double>(state.range(1) + 1);
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("hddcal_bench_job_" + std::to_string(::getpid()) + "_" + std::to_string(state.range(0)));
-  const hddcal::SimulatedJob sim = hddcal::simulate_job(spec);
-  hddcal::write_simulated_job(sim, dir);
-  const hddcal::JobSpec job = hddcal::read_job_spec(dir / "job.json");
+  const double length = static_cast<double>(state.range(0)) * 9.6 * 0.99;
+  const hddcal::bench::JobFolder folder(5, state.range(0), length / static_cast<double>(state.range(1) + 1), "job");
+  const hddcal::JobSpec job = hddcal::read_job_spec(folder.dir / "job.json");
   std::size_t stations = 0, coils = 0;
   for (auto _ : state) {
     const hddcal::JobResult r = hddcal::run_job(job);
     stations = r.stations.size(), coils = r.fixes.size();
     benchmark::DoNotOptimize(r.path.position_N().back());
   }
-  std::filesystem::remove_all(dir);
   state.counters["stations"] = static_cast<double>(stations);
   state.counters["coils"] = static_cast<double>(coils);
 }

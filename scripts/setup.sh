@@ -13,7 +13,7 @@ packages=(
 )
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib chromium fonts-dejavu-core
-             clang libclang-rt-14-dev time proj-bin gdal-bin python3-venv python3-pip python3-setuptools)
+             clang libclang-rt-14-dev time proj-bin gdal-bin python3-websocket python3-venv python3-pip python3-setuptools)
 fi
 
 missing=()

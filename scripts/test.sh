@@ -31,9 +31,11 @@ CC=clang CXX=clang++ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Re
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DHDDCAL_FUZZ=ON -DHDDCAL_BUILD_BENCHMARKS=OFF \
       -DCMAKE_UNITY_BUILD=ON >/dev/null
 cmake --build build-sanitize -j "$jobs"
+# The browser's test runs in the Release stage only (Chromium and the page are not what the
+# sanitizers check; the server's own test runs under them).
 stage "ASan + UBSan tests"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -E install_and_consume
+  ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -E "install_and_consume|cli_steer_browser"
 
 # The readers fuzzed with libFuzzer under ASan + UBSan, 3 s each (a smoke run over every seed of the corpus; longer runs with FUZZ_SECONDS), as many at once as there
 # are cores (scripts/fuzz.sh).

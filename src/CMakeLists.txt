@@ -6,6 +6,7 @@ find_file(HDDCAL_CHARTJS chart.min.js PATHS /usr/share/javascript/chart.js NO_DE
 set(embedded)
 foreach(pair "chartjs=${HDDCAL_CHARTJS}" "report_js=${CMAKE_CURRENT_SOURCE_DIR}/output/report/report.js"
              "report_css=${CMAKE_CURRENT_SOURCE_DIR}/output/report/report.css"
+             "steer_html=${CMAKE_CURRENT_SOURCE_DIR}/output/steer/steer.html"
              "rev5_model=${CMAKE_CURRENT_SOURCE_DIR}/io/models/iscwsa-mwd-rev5.model.csv"
              "rev5_info=${CMAKE_CURRENT_SOURCE_DIR}/io/models/iscwsa-mwd-rev5.model-info.json"
              "wmm2025_cof=${CMAKE_CURRENT_SOURCE_DIR}/io/models/WMM2025.COF")
@@ -58,9 +59,9 @@ set(hddcal_estimation estimation/calibrate.cpp estimation/ellipsoid_fit.cpp esti
     estimation/rotations_model.cpp estimation/solver.cpp estimation/step_prediction.cpp estimation/thermal_calibrator.cpp)
 set(hddcal_records records/calibration_records.cpp)
 set(hddcal_navigation navigation/borepath/bore_path.cpp navigation/borepath/intersect.cpp navigation/borepath/separation.cpp navigation/borepath/well_arcs.cpp navigation/tracking/tracking_pipeline.cpp navigation/survey/survey_pipeline.cpp navigation/survey/interference.cpp navigation/survey/geomagnetic_model.cpp navigation/survey/reference_shots.cpp navigation/horizontal_ellipse.cpp navigation/borepath/path_uncertainty.cpp navigation/borepath/path_pipeline.cpp navigation/borepath/fix_selection.cpp navigation/borepath/path_conditioning.cpp navigation/borepath/projected_path.cpp navigation/borepath/path_fusion.cpp navigation/borepath/tool_model.cpp navigation/tracking/epoch_fix.cpp navigation/survey/survey.cpp navigation/survey/survey_uncertainty.cpp navigation/tracking/tracking.cpp navigation/tracking/fix_uncertainty.cpp navigation/tracking/demodulation.cpp)
-set(hddcal_job job/job.cpp)
+set(hddcal_job job/job.cpp job/live_job.cpp)
 set(hddcal_simulation simulation/bore_simulation.cpp simulation/job_simulation.cpp simulation/intersect_simulation.cpp simulation/crossing_simulation.cpp simulation/montecarlo.cpp simulation/shots_simulation.cpp simulation/simulation.cpp simulation/thermal_simulation.cpp)
-set(hddcal_output output/as_built_export.cpp output/export.cpp output/records_report.cpp output/job_report.cpp output/intersect_report.cpp output/segment_report.cpp output/path_report.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp output/thermal_plot.cpp)
+set(hddcal_output output/as_built_export.cpp output/steer_page.cpp output/export.cpp output/records_report.cpp output/job_report.cpp output/intersect_report.cpp output/segment_report.cpp output/path_report.cpp output/tracking_report.cpp output/survey_report.cpp output/report.cpp output/thermal_plot.cpp)
 
 add_library(hddcal
   ${hddcal_core} ${hddcal_io} ${hddcal_procedure} ${hddcal_estimation} ${hddcal_records} ${hddcal_navigation} ${hddcal_job}

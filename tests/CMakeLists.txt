@@ -69,6 +69,11 @@ add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inp
 add_test(NAME cli_calibrate_roundtrip COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/calibrate.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME install_and_consume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 900)
+# The driller's screen: the page in headless Chromium over its DevTools protocol, and the
+# server's safety and load on the loopback (docs/steer.md).
+add_test(NAME cli_steer_browser COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/steer_browser.py $<TARGET_FILE:hddcal_cli>)
+add_test(NAME cli_steer_server COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/steer_server.py $<TARGET_FILE:hddcal_cli> 8 20)
+set_tests_properties(cli_steer_browser cli_steer_server PROPERTIES LABELS optimized TIMEOUT 300)
 add_test(NAME cli_as_built COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/as_built.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/export.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_track COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/track.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)

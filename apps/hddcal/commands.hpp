@@ -27,6 +27,7 @@ Action add_separation(CLI::App& app);
 Action add_records(CLI::App& app);
 Action add_models(CLI::App& app);
 Action add_export_path(CLI::App& app);
+Action add_steer(CLI::App& app);
 
 /// The input file a command is working on, to name it in error lines that are not bound to
 /// a line of the file (e.g. "the recording has no azimuth rotation").

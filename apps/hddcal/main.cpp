@@ -82,6 +82,7 @@ void add_subcommands(CLI::App& app, std::map<CLI::App*, hddcal::cli::Action>& ac
   add("separation", "ISCWSA's separation factor of a bore against an existing line, every station", cli::add_separation);
   add("models", "the tool error models shipped by name (ISCWSA MWD Rev5, the OWSG Set A MWD models)", cli::add_models);
   add("records", "a unit's calibration history: list, diff (what changed, in σ units), export (CSV, certificates)", cli::add_records);
+  add("steer", "the driller's screen while the bore is drilled: the job taken in as it grows, served to a page", cli::add_steer);
   add("job", "the crossing as one job: from the unit's raw recordings to the fused path", cli::add_job);
   add("report", "write the HTML report of a calibration and its procedure", cli::add_report);
   add("demo", "the paper's experiment end to end on a simulated unit", cli::add_demo);

@@ -79,6 +79,19 @@ struct JobReader {
     }
     return out;
   }
+  JobUtility utility(const nlohmann::json& u, const std::string& key) const {
+    if (!u.is_object()) throw in.error(key, "expected an object (name, line, sigma_m)");
+    in.only_keys(u, key, {"name", "line", "sigma_m"});
+    JobUtility out;
+    out.name = in.text(in.member(u, key, "name"), key + ".name");
+    if (out.name.empty()) throw in.error(key + ".name", "an empty name");
+    const std::string file = in.file_name(in.member(u, key, "line"), key + ".line");
+    if (file.empty()) throw in.error(key + ".line", "an empty file name");
+    const std::filesystem::path p(file);
+    out.line = p.is_absolute() ? p : folder / p;
+    out.sigma_m = in.optional_number_in(u, key, "sigma_m", 1e-4, 100, "m", std::nullopt);
+    return out;
+  }
   JobSite site(const nlohmann::json& s) const {
     if (!s.is_object()) throw in.error("site", "expected an object");
     in.only_keys(s, "site", {"latitude_deg", "longitude_deg", "height_m", "date"});
@@ -171,7 +184,7 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   // Every key known: a misspelt one ("coil", "position_sigma", "BHA") would silently be a job
   // without it.
   r.in.only_keys(j, "", {"format", "name", "procedure", "calibration", "thermal", "site", "reference", "reference_shots", "base_station", "start_utc", "bha",
-                         "interference", "stations", "tie_on", "model", "plan", "coils", "as_built"});
+                         "interference", "stations", "tie_on", "model", "plan", "coils", "as_built", "utilities"});
   JobSpec job;
   job.source = source;
   if (const auto* n = detail::JsonFields::find(j, "name"); n && !n->is_null()) job.name = r.in.text(*n, "name");
@@ -210,6 +223,10 @@ JobSpec parse_job_spec(std::string_view text, const std::string& source, const s
   job.model = r.file(j, "model");
   job.plan = r.file(j, "plan");
   if (const auto* a = detail::JsonFields::find(j, "as_built"); a && !a->is_null()) job.as_built = r.as_built(*a);
+  if (const auto* u = detail::JsonFields::find(j, "utilities"); u && !u->is_null()) {
+    if (!u->is_array()) throw r.in.error("utilities", "expected an array of utilities");
+    for (std::size_t i = 0; i < u->size(); ++i) job.utilities.push_back(r.utility((*u)[i], fmt::format("utilities[{}]", i)));
+  }
   if (const auto* c = detail::JsonFields::find(j, "coils"); c && !c->is_null()) {
     if (!c->is_array()) throw r.in.error("coils", "expected an array of coils");
     for (std::size_t i = 0; i < c->size(); ++i) job.coils.push_back(r.coil((*c)[i], fmt::format("coils[{}]", i)));
@@ -273,6 +290,15 @@ std::string job_spec_to_json(const JobSpec& job, const std::filesystem::path& fo
     coils.push_back(x);
   }
   j["coils"] = coils;
+  if (!job.utilities.empty()) {
+    nlohmann::ordered_json u = nlohmann::ordered_json::array();
+    for (const auto& x : job.utilities) {
+      nlohmann::ordered_json e = {{"name", x.name}, {"line", file(x.line)}};
+      if (x.sigma_m) e["sigma_m"] = *x.sigma_m;
+      u.push_back(e);
+    }
+    j["utilities"] = u;
+  }
   if (job.as_built) {
     nlohmann::ordered_json a = {{"crs", job.as_built->crs}, {"formats", job.as_built->formats}};
     if (job.as_built->entry)

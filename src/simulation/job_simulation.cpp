@@ -244,6 +244,16 @@ SimulatedJob simulate_job(const JobSimSpec& spec) {
   out.files.emplace_back("job.json", "");
   out.files.emplace_back("unit.procedure.csv", recording_to_csv(procedure.recording));
   out.files.emplace_back("stations.csv", sb.stations_csv);
+  // The design the crew drills to, as a plan: a station every 10 m and the exit.
+  std::string plan = "md,inclination_deg,azimuth_true_deg\n";
+  const double length = bore_design_length(bore);
+  for (double md = 0.0;; md = std::min(md + 10.0, length)) {
+    const BoreTruthStation d = bore_design_at(bore, md);
+    plan += fmt::format("{:.4f},{:.6f},{:.6f}\n", md, d.inclination_deg, d.azimuth_true_deg);
+    if (md >= length) break;
+  }
+  job.plan = kFolder / "plan.csv";
+  out.files.emplace_back("plan.csv", plan);
   if (bore.bha) {
     job.bha = kFolder / "bha.json";
     out.files.emplace_back("bha.json", bha_to_json(*bore.bha));

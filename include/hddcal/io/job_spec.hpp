@@ -49,6 +49,14 @@ struct JobAsBuilt {
   std::vector<std::string> formats{"csv", "geojson", "kml", "dxf", "landxml"};
 };
 
+/// A utility in the ground near the bore (JOB.json `utilities`; docs/steer.md): its as-built
+/// line (AS_BUILT.csv, docs/anticollision.md) and the σ per axis of a line without σ columns.
+struct JobUtility {
+  std::string name;
+  std::filesystem::path line;
+  std::optional<double> sigma_m;
+};
+
 /// A job. Paths are absolute once read (JOB.json gives them relative to its folder); an empty
 /// path is a file not given.
 struct JobSpec {
@@ -77,6 +85,7 @@ struct JobSpec {
   std::filesystem::path model;  ///< the ISCWSA tool model (OWSG CSV); empty: the unit's own
   std::filesystem::path plan;   ///< optional: the planned path
   std::optional<JobAsBuilt> as_built;  ///< optional: the as-built in the project's coordinates
+  std::vector<JobUtility> utilities;   ///< optional: what the bore must keep clear of (steer)
   std::vector<JobCoil> coils;
   /// Throws ArgumentError for what a job cannot be: neither or both of procedure and calibration,
   /// of site and reference; an interference mode not known; no stations; a tie-on or a coil not

@@ -102,15 +102,26 @@ PathPoint closest_point(const std::vector<BoreStation>& plan, const std::vector<
                         const Eigen::Vector3d& x) {
   if (plan.size() < 2 || plan.size() != pp.size()) throw ArgumentError("closest_point: a path of two stations or more");
   // The best of a sampling of every course, then a golden-section search in the samples around
-  // it (the distance is unimodal within a course's arc).
+  // it (the distance is unimodal within a course's arc). A course none of whose points can be
+  // nearer than the best so far is not sampled: every point of its arc lies within half its
+  // length of one of its ends, so it is at least min(|x − ends|) − L/2 away (linear in the
+  // plan's stations, where sampling every course against every station was quadratic).
   constexpr int kSamples = 16;
   double best_md = plan.front().md_m, best = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 1; k < plan.size(); ++k)
+  std::vector<double> to_station(plan.size());
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    to_station[k] = (pp[k] - x).norm();
+    if (to_station[k] * to_station[k] < best) best = to_station[k] * to_station[k], best_md = plan[k].md_m;
+  }
+  for (std::size_t k = 1; k < plan.size(); ++k) {
+    const double bound = std::min(to_station[k - 1], to_station[k]) - 0.5 * (plan[k].md_m - plan[k - 1].md_m);
+    if (bound > 0 && bound * bound > best) continue;
     for (int j = 0; j <= kSamples; ++j) {
       const double md = plan[k - 1].md_m + (plan[k].md_m - plan[k - 1].md_m) * j / kSamples;
       const double d = (point_at_md(plan, pp, md).position_N - x).squaredNorm();
       if (d < best) best = d, best_md = md;
     }
+  }
   const double step = [&] {
     double longest = 0;
     for (std::size_t k = 1; k < plan.size(); ++k) longest = std::max(longest, plan[k].md_m - plan[k - 1].md_m);
@@ -146,6 +157,28 @@ PlanDeviation deviation_from_plan(const std::vector<BoreStation>& plan, const st
   dev.sigma_high_m = std::sqrt(std::max(0.0, h.dot(cov * h)));
   dev.sigma_right_m = std::sqrt(std::max(0.0, r.dot(cov * r)));
   return dev;
+}
+
+ConstantTurn constant_turn(const Eigen::Vector3d& t, const Eigen::Vector3d& right, const Eigen::Vector3d& up,
+                           const Eigen::Vector3d& d) {
+  ConstantTurn c;
+  const double len = d.norm();
+  c.arrive_N = t;
+  c.turn = "hold";
+  if (!(len > 0)) return c;
+  const Eigen::Vector3d u = d / len;
+  const double theta = std::acos(std::clamp(t.dot(u), -1.0, 1.0));
+  c.length_m = theta > 1e-9 ? len * theta / std::sin(theta) : len;
+  c.dogleg_deg_per_30m = rad2deg(2 * theta) / c.length_m * 30.0;
+  c.arrive_N = 2 * t.dot(u) * u - t;
+  const Eigen::Vector3d across = d - d.dot(t) * t;  // the turn's direction across the hole
+  if (theta < 1e-6 || !(across.norm() > 1e-9 * len)) return c;
+  c.toolface_deg = rad2deg(wrap_2pi(std::atan2(across.dot(right), across.dot(up))));
+  const double tf = c.toolface_deg;
+  const std::string vertical = (tf < 67.5 || tf > 292.5) ? "build" : (tf > 112.5 && tf < 247.5) ? "drop" : "";
+  const std::string side = (tf > 22.5 && tf < 157.5) ? "turn right" : (tf > 202.5 && tf < 337.5) ? "turn left" : "";
+  c.turn = !vertical.empty() && !side.empty() ? vertical + " and " + side : vertical.empty() ? side : vertical;
+  return c;
 }
 
 }  // namespace hddcal

@@ -99,27 +99,17 @@ BorePath conditioned_bore(const BoreModel& X, const ConditionedShift& c, int use
 }
 
 /// The constant-curvature turn from A's last station (direction t, right r, up) onto B's bit
-/// (m.b_minus_a = d): its direction, dogleg and toolface; the arc ends along t reflected in d̂,
-/// and its angle with B's hole back from the bit (−t_B) is the stab-in.
+/// (m.b_minus_a): its direction, dogleg and toolface; the angle of its arrival with B's hole
+/// back from the bit (−t_B) is the stab-in.
 void steer_of(const Vec3& t, const Vec3& r, const Vec3& up, const Vec3& t_b, Meeting& m) {
   const Vec3& d = m.b_minus_a;
   const double len = d.norm();
   if (!(len > 0)) return;
   m.steer_inclination_deg = rad2deg(std::acos(std::clamp(d.z() / len, -1.0, 1.0)));
   m.steer_azimuth_deg = rad2deg(wrap_2pi(std::atan2(d.y(), d.x())));
-  // The arc tangent to t at A through B turns by 2θ over |d| θ / sin θ (θ between t and d).
-  const Vec3 u = d / len;
-  const double theta = std::acos(std::clamp(t.dot(u), -1.0, 1.0));
-  const double arc = theta > 1e-9 ? len * theta / std::sin(theta) : len;
-  m.dogleg_deg_per_30m = rad2deg(2 * theta) / arc * 30.0;
-  const Vec3 across = d - d.dot(t) * t;  // the turn's direction across A's hole
-  m.toolface_deg = across.norm() > 1e-9 * len ? rad2deg(wrap_2pi(std::atan2(across.dot(r), across.dot(up)))) : 0.0;
-  const double tf = m.toolface_deg;
-  const char* vertical = (tf < 67.5 || tf > 292.5) ? "build" : (tf > 112.5 && tf < 247.5) ? "drop" : "";
-  const char* side = (tf > 22.5 && tf < 157.5) ? "turn right" : (tf > 202.5 && tf < 337.5) ? "turn left" : "";
-  m.turn = theta < 1e-6 ? "hold" : *vertical && *side ? fmt::format("{} and {}", vertical, side) : std::string(*vertical ? vertical : side);
-  const Vec3 arrive = 2 * t.dot(u) * u - t;
-  m.stab_in_deg = rad2deg(std::acos(std::clamp(arrive.dot(-t_b), -1.0, 1.0)));
+  const ConstantTurn c = constant_turn(t, r, up, d);
+  m.dogleg_deg_per_30m = c.dogleg_deg_per_30m, m.toolface_deg = c.toolface_deg, m.turn = c.turn;
+  m.stab_in_deg = rad2deg(std::acos(std::clamp(c.arrive_N.dot(-t_b), -1.0, 1.0)));
 }
 
 /// What the driller needs: B's last station − A's, fused and alone, in A's frame, the steer.

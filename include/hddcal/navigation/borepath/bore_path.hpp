@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "hddcal/core/error_model.hpp"
@@ -34,6 +35,22 @@ struct PathPoint {
 /// minimum_curvature), on the arc of its course; clamped to the first and last station.
 PathPoint point_at_md(const std::vector<BoreStation>& stations, const std::vector<Eigen::Vector3d>& positions_N,
                       double md_m);
+
+/// The constant-curvature turn from a point with direction `t` onto a target `d` ahead of it
+/// (N, m): the circular arc tangent to t through the target. It turns by 2θ (θ between t and
+/// d) over |d| θ / sin θ, and arrives along t reflected in d̂. Its toolface is the direction of
+/// the turn across the hole from the high side, clockwise looking down the hole (0 build, 90
+/// right, 180 drop, 270 left).
+struct ConstantTurn {
+  double dogleg_deg_per_30m = 0.0;
+  double length_m = 0.0;        ///< the arc's length
+  double toolface_deg = 0.0;
+  std::string turn;             ///< "build and turn right", "drop", "hold", …
+  Eigen::Vector3d arrive_N = Eigen::Vector3d::UnitX();  ///< the direction at the target
+};
+/// `t` a unit direction (N); `right`, `up` its right and high side; `d` the target less the point.
+ConstantTurn constant_turn(const Eigen::Vector3d& t, const Eigen::Vector3d& right, const Eigen::Vector3d& up,
+                           const Eigen::Vector3d& d);
 
 /// How far an md may lie beyond a path's first or last station and be taken as that end (m):
 /// two files' md written to different decimals (a survey's to 0.1 mm, a log's or a fix's to
