@@ -5,6 +5,10 @@
 // hddcal simulate --thermal PREFIX [--drift-scale S] [--chamber-temperatures T,...] [--station-temperatures T,...]
 #include <fmt/format.h>
 
+#include <chrono>
+#include <fstream>
+#include <thread>
+
 #include "commands.hpp"
 #include "format.hpp"
 #include "hddcal/core/calendar_date.hpp"
@@ -19,6 +23,7 @@
 #include "hddcal/simulation/crossing_simulation.hpp"
 #include "hddcal/simulation/intersect_simulation.hpp"
 #include "hddcal/simulation/job_simulation.hpp"
+#include "hddcal/io/atomic_output.hpp"
 #include "hddcal/simulation/simulation.hpp"
 #include "hddcal/simulation/thermal_simulation.hpp"
 #include "site_option.hpp"
@@ -228,6 +233,7 @@ void add_tracking_log_options(CLI::App& app, std::string& log, std::string& trut
 struct JobArgs {
   std::string dir, start;
   std::optional<double> heading;
+  std::optional<double> drill_s;  ///< --job-drill: seconds between stations
   JobSimSpec spec;
 };
 
@@ -261,6 +267,56 @@ void add_job_options(CLI::App& app, JobArgs& j) {
       ->group(g)->capture_default_str()->check(CLI::Range(-0.01, 0.01));
   app.add_option("--job-md-error", j.spec.md_sigma_m, "1σ of each station's recorded md error, m")
       ->group(g)->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--job-drill", j.drill_s,
+                 "write the job as it is drilled: the stations appended one by one this many seconds apart, each "
+                 "coil's log once the bore has passed it (for steer; Ctrl-C stops, the folder as drilled so far)")
+      ->group(g)->check(CLI::Range(0.0, 3600.0));
+}
+
+/// The job drilled into DIR: every file but the stations' rows and the coils' logs at once, then
+/// a station every `seconds`, each coil's log once the bore has passed its md.
+int drill_job(const SimulatedJob& job, const std::filesystem::path& dir, double seconds) {
+  std::vector<std::pair<std::filesystem::path, std::string>> now;
+  std::string rows;
+  std::vector<std::pair<double, std::pair<std::filesystem::path, std::string>>> logs;  // md, file
+  for (const auto& [name, text] : job.files) {
+    if (name == "stations.csv") rows = text;
+    else if (name.ends_with(".tracklog.csv")) {
+      double md = 0.0;
+      for (const auto& c : job.job.coils)
+        if (c.log.filename() == name) md = c.md_m;
+      logs.push_back({md, {dir / name, text}});
+    } else {
+      now.emplace_back(dir / name, text);
+    }
+  }
+  std::filesystem::create_directories(dir);
+  const std::size_t header = rows.find('\n') + 1;
+  now.emplace_back(dir / "stations.csv", rows.substr(0, header));
+  write_files_atomic(now);
+  std::size_t at = header, k = 0;
+  const std::size_t n = job.truth.stations.size();
+  while (at < rows.size()) {
+    throw_if_interrupted();
+    const std::size_t end = rows.find('\n', at) + 1;
+    {
+      std::ofstream out(dir / "stations.csv", std::ios::app | std::ios::binary);
+      out << rows.substr(at, end - at);
+    }
+    at = end;
+    const double md = job.truth.stations[std::min(k, n - 1)].md_recorded_m;
+    for (auto& [coil_md, file] : logs)
+      if (!file.first.empty() && coil_md <= md + 1e-3) {
+        write_file_atomic(file.first, file.second);
+        fmt::print("  coil log {} (md {:.1f} m)\n", file.first.filename().string(), coil_md);
+        file.first.clear();
+      }
+    fmt::print("station {} of {}: md {:.2f} m\n", ++k, n, md);
+    std::fflush(stdout);
+    for (double waited = 0; waited < seconds && !interrupted(); waited += 0.05)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return 0;
 }
 
 /// `simulate --job DIR`: the job's files in DIR (created), all or none.
@@ -271,6 +327,7 @@ int run_job_simulation(const JobArgs& j, std::uint64_t seed) {
   if (!j.start.empty()) spec.start_utc_s = parse_iso_utc(j.start);
   const SimulatedJob job = simulate_job(spec);
   throw_if_interrupted();
+  if (j.drill_s) return drill_job(job, j.dir, *j.drill_s);
   write_simulated_job(job, j.dir);
   fmt::print("job: {} stations, {} coils, declination {:.3f}°, {} poles -> {}\n", job.truth.stations.size(),
              job.job.coils.size(), job.truth.declination_deg, job.truth.poles_nT_m2.size(),

@@ -6,8 +6,8 @@
 // required. Serves only its page, the state and the job's outputs; any other method or path is
 // refused. A bounded number of clients, each sent only the newest state (no queue to grow).
 #include <fmt/format.h>
-#include <httplib.h>
 
+#include <Eigen/Dense>  // before httplib.h: the system's network headers it pulls in break Eigen's under clang
 #include <chrono>
 #include <condition_variable>
 #include <map>
@@ -20,6 +20,8 @@
 #include "hddcal/job/live_job.hpp"
 #include "hddcal/output/job_report.hpp"
 #include "hddcal/output/steer_page.hpp"
+
+#include <httplib.h>
 
 namespace hddcal::cli {
 

@@ -77,4 +77,12 @@ check "the inputs untouched" cmp -s before.csv k/unit.procedure.csv
 set +e; "$bin" simulate --job x --coil-every 50 > /dev/null 2> err.txt; rc=$?; set -e
 check "simulate --job refuses another mode's option" test "$rc" -ne 0
 check "and says which" grep -q -- "--coil-every does nothing with --job" err.txt
+# simulate --job --job-drill: the job as it is drilled ends as the job written at once (the same
+# stations, every coil's log, the design as plan.csv).
+"$bin" simulate --job once --seed 21 > /dev/null
+"$bin" simulate --job drilled --seed 21 --job-drill 0 > drilled.txt
+check "drilled: the stations one by one, the same in the end" cmp -s once/stations.csv drilled/stations.csv
+check "drilled: every file" test "$(ls once)" = "$(ls drilled)"
+check "drilled: a line per station" test "$(grep -c '^station ' drilled.txt)" -eq "$(($(wc -l < once/stations.csv) - 1))"
+check "the design as the plan" grep -q '"plan": "plan.csv"' once/job.json
 finish

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "hddcal/core/errors.hpp"
+#include "hddcal/core/rotation.hpp"
 
 namespace hddcal {
 
