@@ -14,6 +14,7 @@ and time).
     steer_server.py HDDCAL_BINARY [SECONDS] [CLIENTS]
 """
 import json
+import os
 import pathlib
 import shutil
 import socket
@@ -169,7 +170,9 @@ def main():
         ok(f"{CLIENTS} clients for {SECONDS:g} s, {n - 8} stations: every state seen by every client (last {final})",
            not missed, missed[:3])
         half = len(memory) // 2
-        if half:
+        if "ASAN_OPTIONS" in os.environ:  # ASan's quarantine keeps freed memory: measured in the Release run
+            print(f"memory under ASan: {max(memory) / 1024:.1f} MB (not checked)")
+        elif half:
             grow = max(memory[half:]) - max(memory[:half])
             ok(f"memory flat: {max(memory[:half]) / 1024:.1f} MB then {max(memory[half:]) / 1024:.1f} MB", grow < 8 * 1024)
     finally:
