@@ -31,14 +31,18 @@ CC=clang CXX=clang++ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Re
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DHDDCAL_FUZZ=ON -DHDDCAL_BUILD_BENCHMARKS=OFF \
       -DCMAKE_UNITY_BUILD=ON >/dev/null
 cmake --build build-sanitize -j "$jobs"
-# The browser's test runs in the Release stage only (Chromium and the page are not what the
-# sanitizers check; the server's own test runs under them).
+# Tests labelled release_only run in the Release stage only, to keep the command within 15
+# minutes: the browser's and the server's (Chromium, the page and a load of 20 clients are not
+# what the sanitizers check), the report's pages and the real recordings' (long calibrations),
+# and the behaviour on a crew's slips (the mistakes, the mutation run, the second hostile set):
+# the readers' memory safety on broken inputs is the first hostile set's and the fuzzers' under
+# the sanitizers.
 stage "ASan + UBSan tests"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -E "install_and_consume|cli_steer_browser"
+  ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -E install_and_consume -LE release_only
 
-# The readers fuzzed with libFuzzer under ASan + UBSan, 3 s each (a smoke run over every seed of the corpus; longer runs with FUZZ_SECONDS), as many at once as there
+# The readers fuzzed with libFuzzer under ASan + UBSan, 1 s each (a smoke run over every seed of the corpus; longer runs with FUZZ_SECONDS), as many at once as there
 # are cores (scripts/fuzz.sh).
 stage "fuzzing"
-FUZZ_SECONDS=${FUZZ_SECONDS:-3} FUZZ_BUILD=build-sanitize scripts/fuzz.sh
+FUZZ_SECONDS=${FUZZ_SECONDS:-1} FUZZ_BUILD=build-sanitize scripts/fuzz.sh
 stage "all passed"

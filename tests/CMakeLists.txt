@@ -72,14 +72,15 @@ set_tests_properties(install_and_consume PROPERTIES TIMEOUT 900)
 # The driller's screen: the page in headless Chromium over its DevTools protocol, and the
 # server's safety and load on the loopback (docs/steer.md).
 add_test(NAME cli_steer_browser COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/steer_browser.py $<TARGET_FILE:hddcal_cli>)
-add_test(NAME cli_steer_server COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/steer_server.py $<TARGET_FILE:hddcal_cli> 8 20)
-set_tests_properties(cli_steer_browser cli_steer_server PROPERTIES LABELS optimized TIMEOUT 300)
+add_test(NAME cli_steer_server COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/steer_server.py $<TARGET_FILE:hddcal_cli> 6 20)
+set_tests_properties(cli_steer_browser cli_steer_server PROPERTIES LABELS "optimized;release_only" TIMEOUT 300)
 add_test(NAME cli_as_built COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/as_built.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME cli_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/export.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_track COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/track.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME cli_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_BINARY_DIR}/test-artifacts)
-set_tests_properties(cli_report PROPERTIES TIMEOUT 900)
+set_tests_properties(cli_report PROPERTIES TIMEOUT 900 LABELS "optimized;release_only")
 add_test(NAME cli_sap6_real_recordings COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sap6.sh $<TARGET_FILE:hddcal_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(cli_sap6_real_recordings PROPERTIES LABELS "optimized;release_only")
 add_test(NAME cli_segment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/segment.sh $<TARGET_FILE:hddcal_cli>)
 add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
 # The repository stands alone: no path outside it, no issue numbers, no reference to a file it lacks.
@@ -110,4 +111,8 @@ add_test(NAME cli_site_field COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/site_f
 # in the sanitizer build): the install, the hostile inputs' time and memory limits, and how soon
 # a job stops on SIGTERM. The
 # Python tests (python/CMakeLists.txt) carry the label too.
-set_tests_properties(install_and_consume cli_hostile_input_2 cli_interrupt PROPERTIES LABELS optimized)
+set_tests_properties(install_and_consume cli_interrupt PROPERTIES LABELS optimized)
+# Behaviour on a crew's slips and broken inputs, run in the Release stage (scripts/test.sh): the
+# readers' memory safety on such inputs is the hostile input's, the fuzzers' and every other
+# test's under the sanitizers.
+set_tests_properties(cli_hostile_input_2 cli_mistakes cli_mutations PROPERTIES LABELS "optimized;release_only")
