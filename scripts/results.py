@@ -203,6 +203,18 @@ def crossings_tool_in_hole(binary, tmp):
     return "\n".join(lines) + "\n\n30 crossings each (seeds 500–529, headings 12° × seed).\n"
 
 
+def meeting_error(binary, p, truth, ranging, d):
+    """`intersect` on a simulated intersect PREFIX `p` with RANGING `ranging` into folder `d` (a.csv,
+    b.csv, m.json): B − A less the truth's, and its squared normalised error."""
+    tie = lambda t: f"{t['md']},{t['inclination_deg']},{t['azimuth_true_deg']},{t['north_m']},{t['east_m']},{t['tvd_m']}"
+    run([binary, "intersect", f"{p}.a.stations.csv", f"{p}.b.stations.csv", "--model", f"{p}.model.csv",
+         "--reference", f"{p}.reference.json", "--tie-on-a", tie(truth["tie_on_a"]), "--tie-on-b",
+         tie(truth["tie_on_b"]), "--ranging", ranging, "-o", d / "a.csv", "--path-b", d / "b.csv", "--meeting", d / "m.json"])
+    m = json.load(open(d / "m.json"))
+    e = np.array([m["b_minus_a"][k] for k in ("north_m", "east_m", "tvd_m")]) - np.array(truth["b_minus_a"])
+    return e, e @ np.linalg.solve(np.array(m["b_minus_a"]["covariance_m2"]), e)
+
+
 @section("intersects")
 def intersects(binary, tmp):
     """`simulate --intersect` + `intersect` on 60 intersects (seeds 200–259, designs 800–1600 m, ends
@@ -224,14 +236,7 @@ def intersects(binary, tmp):
             run([binary, "simulate", "--intersect", p, "--seed", seed, "--length", round(r.uniform(800, 1600)),
                  "--gap", round(r.uniform(4, 29), 1), *extra])
             truth = json.load(open(f"{p}.truth.json"))
-            tie = lambda t: f"{t['md']},{t['inclination_deg']},{t['azimuth_true_deg']},{t['north_m']},{t['east_m']},{t['tvd_m']}"
-            run([binary, "intersect", f"{p}.a.stations.csv", f"{p}.b.stations.csv", "--model", f"{p}.model.csv",
-                 "--reference", f"{p}.reference.json", "--tie-on-a", tie(truth["tie_on_a"]), "--tie-on-b",
-                 tie(truth["tie_on_b"]), "--ranging", f"{p}.ranging.csv", "-o", d / "a.csv", "--path-b", d / "b.csv",
-                 "--meeting", d / "m.json"])
-            m = json.load(open(d / "m.json"))
-            e = np.array([m["b_minus_a"][k] for k in ("north_m", "east_m", "tvd_m")]) - np.array(truth["b_minus_a"])
-            x = e @ np.linalg.solve(np.array(m["b_minus_a"]["covariance_m2"]), e)
+            e, x = meeting_error(binary, p, truth, f"{p}.ranging.csv", d)
             errs.append(float(np.linalg.norm(e)))
             d2.append(x)
             inside += x <= 7.814728
@@ -281,14 +286,7 @@ def intersects_raw(binary, tmp):
         with open(d / "raw.ranging.csv", "w", newline="") as f:
             csv.writer(f, lineterminator="\n").writerows(rows)
         truth = json.load(open(f"{p}.truth.json"))
-        tie = lambda t: f"{t['md']},{t['inclination_deg']},{t['azimuth_true_deg']},{t['north_m']},{t['east_m']},{t['tvd_m']}"
-        run([binary, "intersect", f"{p}.a.stations.csv", f"{p}.b.stations.csv", "--model", f"{p}.model.csv",
-             "--reference", f"{p}.reference.json", "--tie-on-a", tie(truth["tie_on_a"]), "--tie-on-b",
-             tie(truth["tie_on_b"]), "--ranging", d / "raw.ranging.csv", "-o", d / "a.csv", "--path-b", d / "b.csv",
-             "--meeting", d / "m.json"])
-        m = json.load(open(d / "m.json"))
-        e = np.array([m["b_minus_a"][k] for k in ("north_m", "east_m", "tvd_m")]) - np.array(truth["b_minus_a"])
-        x = e @ np.linalg.solve(np.array(m["b_minus_a"]["covariance_m2"]), e)
+        e, x = meeting_error(binary, p, truth, d / "raw.ranging.csv", d)
         errs.append(float(np.linalg.norm(e)))
         d2.append(x)
         inside += x <= 7.814728
