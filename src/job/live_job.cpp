@@ -147,15 +147,12 @@ SteerPicture steer_picture(const JobResult& r, const LiveJobOptions& o) {
   s.sensor = against_plan(r.path, pos[k], cov[k], s.md_m);
   const auto [bit, t_bit] = continued(pos[k], t, axis, rate, o.bit_offset_m);
   s.bit = against_plan(r.path, bit, cov[k], s.md_m + o.bit_offset_m);
-  const auto [ahead, t_ahead] = continued(bit, t_bit, axis, rate, o.rod_length_m);
-  (void)t_ahead;
+  const Vec3 ahead = continued(bit, t_bit, axis, rate, o.rod_length_m).first;
   s.ahead = against_plan(r.path, ahead, cov[k], s.md_m + o.bit_offset_m + o.rod_length_m);
   if (s.has_plan) {
     const double md = std::min(s.bit.plan_md_m + o.rejoin_m, r.path.plan_stations.back().md_m);
     const Vec3 target = point_at_md(r.path.plan_stations, r.path.plan_N, md).position_N;
-    const double inc = std::acos(std::clamp(t_bit.z(), -1.0, 1.0)), az = std::atan2(t_bit.y(), t_bit.x());
-    const Vec3 right = bore_right(az), up = right.cross(t_bit);
-    (void)inc;
+    const Vec3 right = bore_right(std::atan2(t_bit.y(), t_bit.x())), up = right.cross(t_bit);
     s.steer = constant_turn(t_bit, right, up, target - bit);
     s.rods = static_cast<int>(std::ceil(s.steer.length_m / o.rod_length_m - 1e-9));
   }
