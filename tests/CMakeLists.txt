@@ -26,6 +26,7 @@ add_executable(hddcal_tests
   navigation/borepath/test_path_fusion.cpp
   navigation/borepath/test_intersect.cpp
   navigation/borepath/test_closest_approach.cpp
+  navigation/borepath/test_path_locator.cpp
   navigation/borepath/test_separation.cpp
   navigation/borepath/test_separation_iscwsa.cpp
   records/test_calibration_records.cpp

@@ -54,6 +54,7 @@
 #include "hddcal/estimation/paper_calibrator.hpp"
 #include "hddcal/estimation/step_prediction.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
+#include "hddcal/navigation/borepath/path_locator.hpp"
 #include "hddcal/navigation/borepath/intersect.hpp"
 #include "hddcal/navigation/borepath/path_pipeline.hpp"
 #include "hddcal/navigation/borepath/separation.hpp"

@@ -90,14 +90,14 @@ ReportPath report_path_data(const std::vector<BoreStation>& stations, const Bore
   rp.positions_N = path.survey.position_N;
   rp.covariance_N = path.survey.covariance_N;
   rp.plan_N = path.plan_N;
-  if (path.plan_N.size() >= 2)
+  if (path.plan_N.size() >= 2) {
+    const PathLocator plan(path.plan_stations, path.plan_N);
     for (std::size_t k = 0; k < path.survey.position_N.size(); ++k) {
-      rp.plan_deviation.push_back(
-          deviation_from_plan(path.plan_stations, path.plan_N, path.survey.position_N[k], path.survey.covariance_N[k]));
+      rp.plan_deviation.push_back(deviation_from_plan(plan, path.survey.position_N[k], path.survey.covariance_N[k]));
       if (path.fused)
-        rp.fused_plan_deviation.push_back(deviation_from_plan(path.plan_stations, path.plan_N, path.fused->position_N[k],
-                                                              path.fused->covariance_N[k]));
+        rp.fused_plan_deviation.push_back(deviation_from_plan(plan, path.fused->position_N[k], path.fused->covariance_N[k]));
     }
+  }
   if (path.fused) {
     rp.fused_N = path.fused->position_N;
     rp.fused_covariance_N = path.fused->covariance_N;

@@ -18,6 +18,7 @@
 
 #include "hddcal/core/calibration.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
+#include "hddcal/navigation/borepath/path_locator.hpp"
 #include "hddcal/navigation/borepath/separation.hpp"
 #include "hddcal/navigation/borepath/well_arcs.hpp"
 #include "hddcal/core/recording.hpp"

@@ -99,67 +99,6 @@ MdBracket md_bracket(const std::vector<BoreStation>& st, double md) {
   return b;
 }
 
-PathPoint closest_point(const std::vector<BoreStation>& plan, const std::vector<Eigen::Vector3d>& pp,
-                        const Eigen::Vector3d& x) {
-  if (plan.size() < 2 || plan.size() != pp.size()) throw ArgumentError("closest_point: a path of two stations or more");
-  // The best of a sampling of every course, then a golden-section search in the samples around
-  // it (the distance is unimodal within a course's arc). A course none of whose points can be
-  // nearer than the best so far is not sampled: every point of its arc lies within half its
-  // length of one of its ends, so it is at least min(|x − ends|) − L/2 away (linear in the
-  // plan's stations, where sampling every course against every station was quadratic).
-  constexpr int kSamples = 16;
-  double best_md = plan.front().md_m, best = std::numeric_limits<double>::infinity();
-  std::vector<double> to_station(plan.size());
-  for (std::size_t k = 0; k < plan.size(); ++k) {
-    to_station[k] = (pp[k] - x).norm();
-    if (to_station[k] * to_station[k] < best) best = to_station[k] * to_station[k], best_md = plan[k].md_m;
-  }
-  for (std::size_t k = 1; k < plan.size(); ++k) {
-    const double bound = std::min(to_station[k - 1], to_station[k]) - 0.5 * (plan[k].md_m - plan[k - 1].md_m);
-    if (bound > 0 && bound * bound > best) continue;
-    for (int j = 0; j <= kSamples; ++j) {
-      const double md = plan[k - 1].md_m + (plan[k].md_m - plan[k - 1].md_m) * j / kSamples;
-      const double d = (point_at_md(plan, pp, md).position_N - x).squaredNorm();
-      if (d < best) best = d, best_md = md;
-    }
-  }
-  const double step = [&] {
-    double longest = 0;
-    for (std::size_t k = 1; k < plan.size(); ++k) longest = std::max(longest, plan[k].md_m - plan[k - 1].md_m);
-    return longest / kSamples;
-  }();
-  double a = std::max(plan.front().md_m, best_md - step), b = std::min(plan.back().md_m, best_md + step);
-  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
-  auto dist = [&](double md) { return (point_at_md(plan, pp, md).position_N - x).squaredNorm(); };
-  double c = b - g * (b - a), d = a + g * (b - a), fc = dist(c), fd = dist(d);
-  for (int it = 0; it < 80 && b - a > 1e-9; ++it) {
-    if (fc < fd) b = d, d = c, fd = fc, c = b - g * (b - a), fc = dist(c);
-    else a = c, c = d, fc = fd, d = a + g * (b - a), fd = dist(d);
-  }
-  return point_at_md(plan, pp, dist(0.5 * (a + b)) < best ? 0.5 * (a + b) : best_md);
-}
-
-PlanDeviation deviation_from_plan(const std::vector<BoreStation>& plan, const std::vector<Eigen::Vector3d>& pp,
-                                  const Eigen::Vector3d& x, const Eigen::Matrix3d& cov) {
-  if (plan.size() < 2 || plan.size() != pp.size()) throw ArgumentError("deviation_from_plan: a plan of two stations or more");
-  const PathPoint q = closest_point(plan, pp, x);
-  const double md = q.md_m;
-  // The plan's frame at q: its tangent, and high side and right from the tangent's angles.
-  const double inc = std::acos(std::clamp(q.tangent_N.z(), -1.0, 1.0));
-  const double az = std::atan2(q.tangent_N.y(), q.tangent_N.x());
-  const Eigen::Vector3d h = bore_high_side(inc, az), r = bore_right(az);
-  const Eigen::Vector3d off = x - q.position_N;
-  PlanDeviation dev;
-  dev.plan_md_m = md;
-  dev.distance_m = off.norm();
-  dev.high_m = off.dot(h);
-  dev.right_m = off.dot(r);
-  dev.along_m = off.dot(q.tangent_N);
-  dev.sigma_high_m = std::sqrt(std::max(0.0, h.dot(cov * h)));
-  dev.sigma_right_m = std::sqrt(std::max(0.0, r.dot(cov * r)));
-  return dev;
-}
-
 ConstantTurn constant_turn(const Eigen::Vector3d& t, const Eigen::Vector3d& right, const Eigen::Vector3d& up,
                            const Eigen::Vector3d& d) {
   ConstantTurn c;

@@ -158,9 +158,9 @@ BorePath compute_bore_path(const std::vector<BoreStation>& stations, const Error
   }
   for (auto& p : out.plan_N) p += shift;
   out.deviations.reserve(stations.size());
+  const PathLocator locator(out.plan_stations, out.plan_N);
   for (std::size_t k = 0; k < stations.size(); ++k)
-    out.deviations.push_back(
-        deviation_from_plan(out.plan_stations, out.plan_N, out.position_N()[k], out.covariance_N()[k]));
+    out.deviations.push_back(deviation_from_plan(locator, out.position_N()[k], out.covariance_N()[k]));
   return out;
 }
 

@@ -16,6 +16,7 @@
 #include "hddcal/io/site_reference_json.hpp"
 #include "hddcal/io/bore_stations_csv.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
+#include "hddcal/navigation/borepath/path_locator.hpp"
 #include "hddcal/navigation/borepath/path_uncertainty.hpp"
 
 using namespace hddcal;

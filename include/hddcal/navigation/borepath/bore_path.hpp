@@ -65,24 +65,6 @@ struct MdBracket {
 };
 MdBracket md_bracket(const std::vector<BoreStation>& stations, double md_m);
 
-/// The point of the path through `stations` (positions from minimum_curvature) closest to `x`
-/// (m, N): the best of 16 samples of every course's arc, refined by a golden-section search.
-PathPoint closest_point(const std::vector<BoreStation>& stations, const std::vector<Eigen::Vector3d>& positions_N,
-                        const Eigen::Vector3d& x_N);
 
-/// A station's offset from a designed path, in the plan's frame at the closest plan point.
-struct PlanDeviation {
-  double plan_md_m = 0.0;  ///< measured depth of the closest point of the plan
-  double distance_m = 0.0; ///< |station − plan point|
-  double high_m = 0.0;     ///< above (+) or below (−) the plan, across the bore
-  double right_m = 0.0;    ///< right (+) or left (−) of the plan, looking along the bore
-  double along_m = 0.0;    ///< ahead (+) of the closest point, along the plan's tangent
-  double sigma_high_m = 0.0, sigma_right_m = 0.0;  ///< the station's 1σ in those directions
-};
-
-/// The offset of `position_N` (covariance `covariance_N`, m²) from the plan through
-/// `plan` (positions `plan_positions_N`, the same origin as the station's).
-PlanDeviation deviation_from_plan(const std::vector<BoreStation>& plan, const std::vector<Eigen::Vector3d>& plan_positions_N,
-                                  const Eigen::Vector3d& position_N, const Eigen::Matrix3d& covariance_N);
 
 }  // namespace hddcal

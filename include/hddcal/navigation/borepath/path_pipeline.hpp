@@ -9,6 +9,7 @@
 
 #include "hddcal/core/error_model.hpp"
 #include "hddcal/navigation/borepath/bore_path.hpp"
+#include "hddcal/navigation/borepath/path_locator.hpp"
 #include "hddcal/navigation/borepath/path_fusion.hpp"
 #include "hddcal/navigation/borepath/path_uncertainty.hpp"
 
