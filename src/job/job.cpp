@@ -156,13 +156,14 @@ void require_unit(const Calibration& cal, const std::filesystem::path& cal_file,
   }
 }
 
-/// Step 3's stations for the path: each row's md (its `md_m` column `c`), drilling inclination and
-/// true azimuth, those that pass their checks; the job refused where fewer than half do.
-void path_stations(const JobSpec& job, std::size_t c, JobResult& r) {
+/// The rows from `from` on taken as stations for the path (those that pass their checks): each
+/// row's md (its `md_m` column `c`), drilling inclination and true azimuth; the reasons of those
+/// that fail.
+std::vector<std::string> take_stations(const JobSpec& job, std::size_t c, std::size_t from, JobResult& r) {
   const SensorLog& log = r.stations_log;
   std::vector<std::string> failed;
-  double previous_md = -std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+  double previous_md = from > 0 ? r.row_md_m[from - 1] : -std::numeric_limits<double>::infinity();
+  for (std::size_t i = from; i < log.rows.size(); ++i) {
     const SurveyRunStation& s = r.survey.stations[i];
     BoreStation b;
     b.md_text = log.rows[i].ids[c];
@@ -182,16 +183,29 @@ void path_stations(const JobSpec& job, std::size_t c, JobResult& r) {
     r.stations.push_back(b);
     r.station_rows.push_back(i);
   }
-  const std::size_t n = log.rows.size(), pass = r.stations.size();
-  // Most stations failing is not a few bad stations: the references or the readings are wrong.
+  for (std::size_t i = from; i < log.rows.size(); ++i) r.row_md_m.push_back(std::strtod(log.rows[i].ids[c].c_str(), nullptr));
+  return failed;
+}
+
+/// Most stations failing is not a few bad stations: the references or the readings are wrong.
+void require_most_pass(const JobSpec& job, const JobResult& r, const std::vector<std::string>& failed) {
+  const std::size_t n = r.stations_log.rows.size(), pass = r.stations.size();
   if (2 * pass < n)
     throw InputError(job_file(job), 0, 0,
                      fmt::format("{}: only {} of the {} stations of {} pass their checks against the references ({}; "
                                  "first: {}): a wrong site or date, readings in other units, or interference beyond "
                                  "what the run can estimate (interference \"{}\"; the BHA?)",
                                  job.site ? "site" : "reference", pass, n, job.stations.filename().string(),
-                                 check_limits_text(r.survey.options), failed.front(), job.interference));
-  for (const auto& row : log.rows) r.row_md_m.push_back(std::strtod(row.ids[c].c_str(), nullptr));
+                                 check_limits_text(r.survey.options),
+                                 failed.empty() ? std::string("among the rows before") : failed.front(), job.interference));
+}
+
+/// Step 3's stations for the path; the job refused where fewer than half pass.
+void path_stations(const JobSpec& job, std::size_t c, JobResult& r) {
+  const SensorLog& log = r.stations_log;
+  const std::vector<std::string> failed = take_stations(job, c, 0, r);
+  require_most_pass(job, r, failed);
+  const std::size_t n = log.rows.size(), pass = r.stations.size();
   r.log.push_back(fmt::format("survey: {} stations, md {}–{} m, {} pass the checks{}", n, log.rows.front().ids[c],
                               log.rows.back().ids[c], pass,
                               failed.empty() ? "" : fmt::format("; left out of the path: {}", fmt::join(failed, ", "))));
@@ -206,6 +220,13 @@ constexpr double kMaxBaseStationKm = 500.0;
 /// turn into each housing leave a floor.
 constexpr double kDecorrelationKm = 1000.0;
 constexpr double kBaseStationFloorRad = 0.01 * kPi / 180.0;
+
+FieldVariationOptions base_station_options(const BaseStationRecord& b, const JobResult& r) {
+  FieldVariationOptions fo;
+  fo.base_station = &b;
+  fo.declination_deg = rad2deg(wrap_pi(r.reference.declination_rad));
+  return fo;
+}
 
 /// A base station's variation removed from the stations (JOB.json base_station), counted from
 /// the reference's epoch (the shots') or else the stations' median time.
@@ -226,11 +247,9 @@ void remove_base_station(const JobSpec& job, JobResult& r) {
     distance_km = s12 / 1000.0;
   }
   const double epoch = r.reference_epoch_utc_s.value_or(median_time_utc(r.stations_log).value_or(0.0));
-  FieldVariationOptions fo;
-  fo.base_station = &b;
-  fo.declination_deg = rad2deg(wrap_pi(r.reference.declination_rad));
+  r.base_station_epoch_utc_s = epoch;
   double range = 0.0;
-  r.stations_log = remove_field_variation(r.stations_log, r.calibration, fo, epoch, &range);
+  r.stations_log = remove_field_variation(r.stations_log, r.calibration, base_station_options(b, r), epoch, &range);
   r.base_station_range_nT = range;
   const double horizontal_nT = std::max(1.0, r.reference.field_nT * std::cos(r.reference.dip_rad));
   r.base_station_random_declination_rad = std::hypot(kBaseStationFloorRad, distance_km / kDecorrelationKm * range / horizontal_nT);
@@ -240,15 +259,16 @@ void remove_base_station(const JobSpec& job, JobResult& r) {
                               rad2deg(*r.base_station_random_declination_rad)));
 }
 
-void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
-  r.stations_log = read_sensor_log(job.stations, o.read);
-  if (job.start_utc_s) place_in_utc(r.stations_log, *job.start_utc_s);
-  if (!job.base_station.empty()) remove_base_station(job, r);
-  const SensorLog& log = r.stations_log;
-  require_unit(r.calibration, calibration_source(job), log.triads, job.stations);
+/// The stations' md_m column.
+std::size_t md_column(const JobSpec& job, const SensorLog& log) {
   const auto md_col = std::find(log.id_names.begin(), log.id_names.end(), "md_m");
-  if (md_col == log.id_names.end())
-    throw InputError(job.stations.string(), 1, 0, "the stations need an md_m column (m)");
+  if (md_col == log.id_names.end()) throw InputError(job.stations.string(), 1, 0, "the stations need an md_m column (m)");
+  return static_cast<std::size_t>(md_col - log.id_names.begin());
+}
+
+/// How the stations are surveyed: the site's reference with its σ, the job's interference mode
+/// and BHA (read into r.bha).
+SurveyRunOptions survey_options_of(const JobSpec& job, const JobOptions& o, JobResult& r) {
   SurveyRunOptions so;
   so.survey.reference_field_nT = r.reference.field_nT;
   so.survey.reference_dip_deg = rad2deg(r.reference.dip_rad);
@@ -257,9 +277,20 @@ void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
   if (r.reference.declination_sigma_rad) so.declination_sigma_deg = rad2deg(*r.reference.declination_sigma_rad);
   so.declination_deg = rad2deg(r.reference.declination_rad);
   so.interference.mode = *interference_mode_from_string(job.interference);
-  if (!job.bha.empty()) r.bha = read_bha(job.bha);
+  if (!job.bha.empty() && !r.bha) r.bha = read_bha(job.bha);
   so.interference.bha = r.bha;
   so.interference.stop = o.read.stop;
+  return so;
+}
+
+void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
+  r.stations_log = read_sensor_log(job.stations, o.read);
+  if (job.start_utc_s) place_in_utc(r.stations_log, *job.start_utc_s);
+  if (!job.base_station.empty()) remove_base_station(job, r);
+  const SensorLog& log = r.stations_log;
+  require_unit(r.calibration, calibration_source(job), log.triads, job.stations);
+  const std::size_t md_col = md_column(job, log);
+  const SurveyRunOptions so = survey_options_of(job, o, r);
   try {
     r.survey = survey_run(log, &r.calibration, so);
   } catch (const ReferenceMismatchError& e) {
@@ -272,7 +303,7 @@ void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
     throw InputError(calibration_source(job).string(), 0, 0,
                      fmt::format("the stations of {} do not fit this unit's calibration: {}", job.stations.string(), e.what()));
   }
-  path_stations(job, static_cast<std::size_t>(md_col - log.id_names.begin()), r);
+  path_stations(job, md_col, r);
   if (!r.survey.interference.empty()) {
     std::vector<std::string> terms;
     for (const auto& t : r.survey.interference.terms)
@@ -410,13 +441,33 @@ void tool_model_of(const JobSpec& job, const JobOptions& options, JobResult& r) 
                               r.model_terms.size()));
 }
 
-void locate_coils(const JobSpec& job, const JobOptions& o, JobResult& r) {
-  if (job.coils.empty()) {
-    r.log.push_back("coils: none (the path is the survey's alone)");
-    return;
+/// The job's coil `i` located and taken among the fixes (or left out, with its reasons).
+void locate_coil_i(const JobSpec& job, std::size_t i, const JobOptions& o, JobResult& r) {
+  const JobCoil& coil = job.coils[i];
+  check_stop(o);
+  // An md beyond the survey that feet would put within it: the md's unit, not the coil's place.
+  if (const std::string ft = feet_hint(coil.md_m, r); !ft.empty())
+    throw InputError(job_file(job), 0, 0,
+                     fmt::format("coils[{}].md_m: {:g} m lies beyond the survey (the last station at {} m){}: md_m is "
+                                 "in metres",
+                                 i, coil.md_m, r.stations.back().md_text, ft));
+  JobCoilOutcome c = locate_job_coil(coil, o, r);
+  if (c.left_out.empty()) {
+    c.fusion_index = r.fixes.size();
+    r.fixes.push_back(*c.fix);
+    const PathFix& f = *c.fix;
+    r.log.push_back(fmt::format("coil {}: at md {:.2f} m, range {:.2f} m, σ {:.3f} m", coil.log.filename().string(),
+                                coil.md_m, f.rel_N.norm(), std::sqrt(f.rel_covariance_N.trace() / 3)));
+  } else {
+    r.log.push_back(fmt::format("coil {}: left out: {}", coil.log.filename().string(), c.left_out));
   }
-  // Counted once: the same log (the same file, through any path) is one measurement.
-  for (std::size_t a = 0; a < job.coils.size(); ++a)
+  r.coils.push_back(std::move(c));
+}
+
+/// Counted once: the same log (the same file, through any path) is one measurement; coils
+/// from `from` on against every one before them.
+void require_distinct_logs(const JobSpec& job, std::size_t from) {
+  for (std::size_t a = from; a < job.coils.size(); ++a)
     for (std::size_t b = 0; b < a; ++b) {
       std::error_code ec;
       if (job.coils[a].log == job.coils[b].log || std::filesystem::equivalent(job.coils[a].log, job.coils[b].log, ec))
@@ -425,27 +476,15 @@ void locate_coils(const JobSpec& job, const JobOptions& o, JobResult& r) {
                                      "be trusted twice",
                                      a, job.coils[a].log.filename().string(), b));
     }
-  for (std::size_t i = 0; i < job.coils.size(); ++i) {
-    const JobCoil& coil = job.coils[i];
-    check_stop(o);
-    // An md beyond the survey that feet would put within it: the md's unit, not the coil's place.
-    if (const std::string ft = feet_hint(coil.md_m, r); !ft.empty())
-      throw InputError(job_file(job), 0, 0,
-                       fmt::format("coils[{}].md_m: {:g} m lies beyond the survey (the last station at {} m){}: md_m is "
-                                   "in metres",
-                                   i, coil.md_m, r.stations.back().md_text, ft));
-    JobCoilOutcome c = locate_job_coil(coil, o, r);
-    if (c.left_out.empty()) {
-      c.fusion_index = r.fixes.size();
-      r.fixes.push_back(*c.fix);
-      const PathFix& f = *c.fix;
-      r.log.push_back(fmt::format("coil {}: at md {:.2f} m, range {:.2f} m, σ {:.3f} m", coil.log.filename().string(),
-                                  coil.md_m, f.rel_N.norm(), std::sqrt(f.rel_covariance_N.trace() / 3)));
-    } else {
-      r.log.push_back(fmt::format("coil {}: left out: {}", coil.log.filename().string(), c.left_out));
-    }
-    r.coils.push_back(std::move(c));
+}
+
+void locate_coils(const JobSpec& job, const JobOptions& o, JobResult& r) {
+  if (job.coils.empty()) {
+    r.log.push_back("coils: none (the path is the survey's alone)");
+    return;
   }
+  require_distinct_logs(job, 0);
+  for (std::size_t i = 0; i < job.coils.size(); ++i) locate_coil_i(job, i, o, r);
   if (!r.fixes.empty()) return;
   // Every coil left out: a systematic slip, not bad luck. Say which the numbers point to.
   std::string cause = "the coils' logs of other stations, or moments or positions mistyped";
@@ -566,6 +605,27 @@ void fused_path_with_course_scale(JobResult& r, const BorePathOptions& po) {
   size_by_fixes(r, po, kept, between_fixes_term, course, "course and random declination terms");
 }
 
+/// Step 5's options: the model's, the tie-on, the fixes' test and the stop flag.
+BorePathOptions path_options_of(const JobSpec& job, const JobOptions& options, const JobResult& r) {
+  BorePathOptions po;
+  po.uncertainty = options_for(r.model);
+  po.uncertainty.per_source = false;  // OUT_DIR has no per-source table: 41 covariances per station saved
+  po.tie_on = job.tie_on;
+  po.fusion = options.fusion;
+  if (!po.fusion.stop) po.fusion.stop = options.read.stop;  // a caller's own flag kept
+  return po;
+}
+
+void log_path(JobResult& r) {
+  const auto& p = r.path.position_N().back();
+  const auto& s = r.path.survey.position_N.back();
+  r.log.push_back(fmt::format("path: {} stations to md {}: north {:.2f} m, east {:.2f} m, tvd {:.2f} m{}",
+                              r.stations.size(), r.stations.back().md_text, p.x(), p.y(), p.z(),
+                              r.path.fused ? fmt::format(" (survey only {:.2f}, {:.2f}, {:.2f}); {} of {} fixes used",
+                                                         s.x(), s.y(), s.z(), r.path.fused->used, r.fixes.size())
+                                           : std::string()));
+}
+
 }  // namespace
 
 void JobOptions::validate() const {
@@ -592,21 +652,63 @@ JobResult run_job(const JobSpec& job, const JobOptions& options) {
   locate_coils(job, options, r);
   tool_model_of(job, options, r);
   if (!job.plan.empty()) r.plan = read_bore_stations(job.plan, r.reference);
-  BorePathOptions po;
-  po.uncertainty = options_for(r.model);
-  po.uncertainty.per_source = false;  // OUT_DIR has no per-source table: 41 covariances per station saved
-  po.tie_on = job.tie_on;
-  po.fusion = options.fusion;
-  if (!po.fusion.stop) po.fusion.stop = options.read.stop;  // a caller's own flag kept
+  const BorePathOptions po = path_options_of(job, options, r);
   check_fixes_near_path(r, compute_bore_path(r.stations, r.model, r.reference, po, r.plan));
   fused_path_with_course_scale(r, po);
-  const auto& p = r.path.position_N().back();
-  const auto& s = r.path.survey.position_N.back();
-  r.log.push_back(fmt::format("path: {} stations to md {}: north {:.2f} m, east {:.2f} m, tvd {:.2f} m{}",
-                              r.stations.size(), r.stations.back().md_text, p.x(), p.y(), p.z(),
-                              r.path.fused ? fmt::format(" (survey only {:.2f}, {:.2f}, {:.2f}); {} of {} fixes used",
-                                                         s.x(), s.y(), s.z(), r.path.fused->used, r.fixes.size())
-                                           : std::string()));
+  log_path(r);
+  return r;
+}
+
+std::optional<JobResult> extend_job(const JobResult& base, const JobSpec& job, const JobOptions& options) {
+  options.validate();
+  job.validate();
+  if (job.coils.size() < base.job.coils.size() || base.stations.empty()) return std::nullopt;
+  SensorLog grown = read_sensor_log(job.stations, options.read);
+  if (job.start_utc_s) place_in_utc(grown, *job.start_utc_s);
+  const std::size_t from = base.stations_log.rows.size();
+  if (grown.rows.size() < from || grown.triads.size() != base.stations_log.triads.size() ||
+      grown.id_names != base.stations_log.id_names)
+    return std::nullopt;
+  // The rows the base surveyed, the same rows still (their readings, where no base station's
+  // variation was taken from them).
+  for (std::size_t k = 0; k < from; ++k) {
+    const SensorLog::Row &a = grown.rows[k], &b = base.stations_log.rows[k];
+    if (a.ids != b.ids || a.time_utc_s != b.time_utc_s || (job.base_station.empty() && a.readings != b.readings))
+      return std::nullopt;
+  }
+  JobResult r = base;
+  r.job = job;
+  r.log.clear();
+  SensorLog more = grown;
+  more.rows.erase(more.rows.begin(), more.rows.begin() + static_cast<std::ptrdiff_t>(from));
+  if (!job.base_station.empty() && !more.rows.empty()) {
+    const BaseStationRecord b = read_iaga2002_files(job.base_station);
+    double range = 0.0;
+    more = remove_field_variation(more, r.calibration, base_station_options(b, r), *r.base_station_epoch_utc_s, &range);
+    r.base_station_range_nT = std::max(r.base_station_range_nT.value_or(0.0), range);
+  }
+  check_stop(options);
+  extend_survey_run(r.survey, more, &r.calibration, survey_options_of(job, options, r));
+  r.stations_log.rows.insert(r.stations_log.rows.end(), more.rows.begin(), more.rows.end());
+  const std::size_t c = md_column(job, r.stations_log), passed = r.stations.size();
+  require_most_pass(job, r, take_stations(job, c, from, r));
+  require_distinct_logs(job, base.job.coils.size());
+  const std::size_t fixes = r.fixes.size();
+  for (std::size_t i = base.job.coils.size(); i < job.coils.size(); ++i) locate_coil_i(job, i, options, r);
+  const BorePathOptions po = path_options_of(job, options, r);
+  try {
+    r.path = compute_bore_path(r.stations, r.model, r.reference, po, r.plan, r.fixes);
+  } catch (const InconsistentError&) {
+    // A new fix kilometres off is said as such, not as the fixes disagreeing.
+    check_fixes_near_path(r, compute_bore_path(r.stations, r.model, r.reference, po, r.plan));
+    throw;
+  }
+  if (r.fixes.size() > fixes) check_fixes_near_path(r, r.path);
+  r.log.push_back(fmt::format("live: {} rows surveyed ({} stations for the path) and {} coils located with the "
+                              "calibration, interference estimate and tool model held",
+                              r.stations_log.rows.size() - from, r.stations.size() - passed,
+                              job.coils.size() - base.job.coils.size()));
+  log_path(r);
   return r;
 }
 

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 
@@ -312,6 +313,64 @@ TEST(Job, ABaseStationRemovesTheVariationWhileDrilling) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("beyond 500 km"), std::string::npos) << e.what();
   }
+}
+
+/// The job as drilled to its first `fraction` of rows: the stations recording cut there (as
+/// stations-part.csv) and the coils the bore has reached.
+JobSpec drilled_part(const JobFolder& f, double fraction) {
+  JobSpec part = f.spec();
+  std::istringstream in(f.read("stations.csv"));
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  const std::size_t rows = static_cast<std::size_t>(fraction * static_cast<double>(lines.size() - 1));
+  std::string text;
+  for (std::size_t k = 0; k <= rows; ++k) text += lines[k] + "\n";
+  f.write("stations-part.csv", text);
+  part.stations = f.dir / "stations-part.csv";
+  const double reached = f.sim.truth.stations[rows - 1].md_m;
+  part.coils.erase(std::remove_if(part.coils.begin(), part.coils.end(), [&](const JobCoil& c) { return c.md_m > reached; }),
+                   part.coils.end());
+  return part;
+}
+
+// A job taken on while it is drilled (extend_job): the first 60 % of its stations and the coils
+// they reach run as a job, then the rest of the rows and coils taken in with the calibration,
+// interference estimate and tool model held. Without new rows the path is the base's to
+// rounding; with them the exit lies where the whole job puts it within a fraction of its σ
+// (the two differ by the interference estimated from 60 % of the stations or all of them, and
+// the course terms sized by fewer fixes), and where the truth is within its 99 % region.
+TEST(Job, ExtendedByItsNextRowsAndCoilsItAgreesWithTheWholeJob) {
+  const JobFolder f(seeded(3));
+  const JobSpec part = drilled_part(f, 0.6), whole = f.spec();
+  ASSERT_LT(part.coils.size(), whole.coils.size());
+  const JobResult base = run_job(part);
+  const std::optional<JobResult> same = extend_job(base, part);
+  ASSERT_TRUE(same);
+  ASSERT_EQ(same->path.position_N().size(), base.path.position_N().size());
+  EXPECT_LT((same->path.position_N().back() - base.path.position_N().back()).norm(), 1e-9);
+  const std::optional<JobResult> grown = extend_job(base, whole);
+  ASSERT_TRUE(grown);
+  const JobResult batch = run_job(whole);
+  ASSERT_EQ(grown->stations_log.rows.size(), batch.stations_log.rows.size());
+  EXPECT_EQ(grown->stations.size(), batch.stations.size());
+  EXPECT_EQ(grown->fixes.size(), batch.fixes.size());
+  ASSERT_TRUE(grown->path.fused);
+  EXPECT_EQ(grown->path.fused->used, static_cast<int>(grown->fixes.size()));
+  const Eigen::Vector3d end = grown->path.position_N().back(), exit = f.sim.truth.stations.back().position_N;
+  const Eigen::Matrix3d& C = batch.path.covariance_N().back();
+  const Eigen::Vector3d to_batch = end - batch.path.position_N().back();
+  EXPECT_LT(to_batch.dot(C.ldlt().solve(to_batch)), 0.5 * 0.5) << to_batch.transpose();  // within 0.5σ
+  const Eigen::Vector3d to_truth = end - exit;
+  std::printf("extended: to the whole job d %.3f σ (%.4f m), to the truth d² %.2f\n", std::sqrt(to_batch.dot(C.ldlt().solve(to_batch))), to_batch.norm(), to_truth.dot(grown->path.covariance_N().back().ldlt().solve(to_truth)));
+  EXPECT_LT(to_truth.dot(grown->path.covariance_N().back().ldlt().solve(to_truth)), 11.34);  // χ²(3) 99 %
+  // A row the base surveyed changed: not the base's recording grown.
+  std::string text = f.read("stations.csv");
+  const std::size_t second = text.find('\n', text.find('\n') + 1) + 1;
+  text.replace(text.find(',', text.find(',', second) + 1) + 1, 1, "9");
+  f.write("stations-changed.csv", text);
+  JobSpec changed = whole;
+  changed.stations = f.dir / "stations-changed.csv";
+  EXPECT_FALSE(extend_job(base, changed));
 }
 
 TEST(Job, AFixThatDisagreesIsLeftOutAndTheRestUsed) {

@@ -81,6 +81,8 @@ struct JobResult {
   /// The declination's random error per station the base station leaves (rad): the tool
   /// model's DECR (docs/site-field.md).
   std::optional<double> base_station_random_declination_rad;
+  /// The epoch the base station's variation is counted from (s since 1970).
+  std::optional<double> base_station_epoch_utc_s;
   std::optional<BhaGeometry> bha;      ///< the BHA's geometry, where the job gives one      ///< its model, date and site (empty for a given reference)
   SensorLog stations_log;
   SurveyRun survey;
@@ -104,5 +106,17 @@ struct JobResult {
 /// match its station, a fix kilometres from the path); InconsistentError (the fusion refusing
 /// fixes that mostly disagree), ObservabilityError, SolverError; Interrupted on stop.
 JobResult run_job(const JobSpec& job, const JobOptions& options = {});
+
+/// The job `base` (run_job's) taken on to `job`: `base.job` with rows appended to its stations
+/// recording and coils appended to its list, nothing else changed (the caller knows the files:
+/// job/live_job.hpp). What the base measured is held: the calibration, the site's reference,
+/// the interference estimate (the new rows surveyed with it, the base station's variation
+/// counted from the same epoch), the tool model with its terms sized by the fixes, the plan.
+/// Only the new rows are surveyed and the new coils located; the path is conditioned on every
+/// fix (one pass of the conditioning engine, linear in the stations and fixes). Unset where the
+/// recording is not the base's grown (fewer rows, other columns) or the coils fewer. Throws as
+/// run_job for what is new: a malformed row, a coil that does not fit its station, a fix
+/// kilometres off, the fixes mostly disagreeing.
+std::optional<JobResult> extend_job(const JobResult& base, const JobSpec& job, const JobOptions& options = {});
 
 }  // namespace hddcal

@@ -163,18 +163,69 @@ void SurveyRunOptions::validate() const {
   interference.validate();
 }
 
+namespace {
+
+/// The noise per triad: given, or the calibration's estimate; without either, none (no σ).
+std::optional<std::vector<double>> noise_of(const SensorLog& log, const Calibration* cal, const SurveyRunOptions& options) {
+  try {
+    return survey_noise(log.triads, cal, options.acc_sigma_mg, options.mag_sigma_nT);
+  } catch (const ArgumentError&) {
+    if (options.acc_sigma_mg > 0 || options.mag_sigma_nT > 0) throw;
+  }
+  return std::nullopt;
+}
+
+/// What surveys each row with the run's estimate: the noise and the calibration's covariance
+/// grown by the estimate's misfit (a Birge ratio: a calibration a little off grows the stations'
+/// whole error budget; the corrected azimuths' 2σ coverage 83.5 → 91 % at k = 2σ off,
+/// docs/results.md), the references and the correction.
+struct RowSurveyor {
+  const std::vector<Triad>& triads;
+  const Calibration* cal;
+  std::optional<std::vector<double>> noise;
+  std::optional<Calibration> grown;
+  SurveyOptions corrected;
+  double dec_var = 0.0;
+
+  RowSurveyor(const SensorLog& log, const Calibration* c, const SurveyRunOptions& options, const SurveyRun& run)
+      : triads(log.triads), cal(c), noise(noise_of(log, c, options)) {
+    if (!run.interference.empty()) {
+      if (noise)
+        for (std::size_t k = 0; k < noise->size(); ++k) (*noise)[k] *= run.interference.noise_scale[k];
+      if (cal) {
+        grown = *cal;
+        for (std::size_t k = 0; k < triads.size(); ++k)
+          for (auto& t : grown->triads)
+            if (t.triad.name == triads[k].name && t.covariance) *t.covariance *= std::pow(run.interference.noise_scale[k], 2);
+      }
+    }
+    corrected = run.options;
+    corrected.interference_H = run.interference.correction();
+    dec_var = std::pow(deg2rad(options.declination_sigma_deg.value_or(0.0)), 2);
+  }
+
+  SurveyRunStation operator()(const CompensatedReadings& row, const SurveyRun& run, const SurveyRunOptions& options) const {
+    SurveyRunStation s;
+    s.thermal = row.status;
+    s.station = survey_station(triads, row.readings, cal, corrected);
+    if (options.declination_deg)
+      s.azimuth_true = wrap_2pi(s.station.orientation.azimuth + deg2rad(*options.declination_deg));
+    if (!run.interference.empty()) s.uncorrected = survey_station(triads, row.readings, cal, run.options);
+    if (noise) {
+      s.sigma = survey_sigma(triads, row.readings, grown ? &*grown : cal, *noise, &run.interference, &row.covariance);
+      if (options.declination_sigma_deg) s.sigma_azimuth_true = std::sqrt(s.sigma->covariance(0, 0) + dec_var);
+    }
+    return s;
+  }
+};
+
+}  // namespace
+
 SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyRunOptions& options) {
   options.validate();
   SurveyRun run;
   const std::vector<CompensatedReadings> rows = compensated_rows(log, cal);
-  // The noise per triad: given, or the calibration's estimate; without either, no σ.
-  std::optional<std::vector<double>> noise;
-  try {
-    noise = survey_noise(log.triads, cal, options.acc_sigma_mg, options.mag_sigma_nT);
-  } catch (const ArgumentError&) {
-    if (options.acc_sigma_mg > 0 || options.mag_sigma_nT > 0) throw;
-  }
-  std::optional<Calibration> grown;  // the calibration with its covariance grown by the run's misfit
+  const std::optional<std::vector<double>> noise = noise_of(log, cal, options);
   if (options.interference.mode != InterferenceMode::Off) {
     InterferenceOptions io = options.interference;
     // The noise the stations' σ use; the magnetometers' largest where they differ.
@@ -195,41 +246,26 @@ SurveyRun survey_run(const SensorLog& log, const Calibration* cal, const SurveyR
     const std::optional<ReferencePrior> prior = reference_prior(options);
     run.interference = estimate_interference(log.triads, housing_readings(log, rows, cal), prior, io, row_labels(log));
     check_field(run, prior, options);
-    // A misfit beyond the noise (a calibration a little off) grows the stations' whole error
-    // budget by it (a Birge ratio): the noise, and the calibration's covariance (k = 2σ off:
-    // the corrected azimuths' 2σ coverage 83.5 → 91 %; docs/results.md).
-    if (noise)
-      for (std::size_t k = 0; k < noise->size(); ++k) (*noise)[k] *= run.interference.noise_scale[k];
-    if (cal) {
-      grown = *cal;
-      for (std::size_t k = 0; k < log.triads.size(); ++k)
-        for (auto& t : grown->triads)
-          if (t.triad.name == log.triads[k].name && t.covariance)
-            *t.covariance *= std::pow(run.interference.noise_scale[k], 2);
-    }
   }
+  std::optional<std::vector<double>> scaled = noise;
+  if (scaled && !run.interference.empty())
+    for (std::size_t k = 0; k < scaled->size(); ++k) (*scaled)[k] *= run.interference.noise_scale[k];
   run.options = with_check_sigmas(cal ? with_calibration_references(options.survey, *cal) : options.survey, options,
-                                  run.interference, log.triads, noise);
-  SurveyOptions corrected = run.options;
-  corrected.interference_H = run.interference.correction();
-  const double dec_var = std::pow(deg2rad(options.declination_sigma_deg.value_or(0.0)), 2);
+                                  run.interference, log.triads, scaled);
+  const RowSurveyor survey_row(log, cal, options, run);
   run.stations.reserve(log.rows.size());
-  for (const auto& row : rows) {
-    SurveyRunStation s;
-    s.thermal = row.status;
-    s.station = survey_station(log.triads, row.readings, cal, corrected);
-    if (options.declination_deg)
-      s.azimuth_true = wrap_2pi(s.station.orientation.azimuth + deg2rad(*options.declination_deg));
-    if (!run.interference.empty()) s.uncorrected = survey_station(log.triads, row.readings, cal, run.options);
-    if (noise) {
-      s.sigma = survey_sigma(log.triads, row.readings, grown ? &*grown : cal, *noise, &run.interference, &row.covariance);
-      if (options.declination_sigma_deg) s.sigma_azimuth_true = std::sqrt(s.sigma->covariance(0, 0) + dec_var);
-    }
-    run.stations.push_back(std::move(s));
-  }
+  for (const auto& row : rows) run.stations.push_back(survey_row(row, run, options));
   run.spread = roll_group_spread(log, cal);
   check_some_pass(run, options);
   return run;
+}
+
+void extend_survey_run(SurveyRun& run, const SensorLog& more, const Calibration* cal, const SurveyRunOptions& options) {
+  options.validate();
+  const RowSurveyor survey_row(more, cal, options, run);
+  const std::vector<CompensatedReadings> rows = compensated_rows(more, cal);
+  run.stations.reserve(run.stations.size() + rows.size());
+  for (const auto& row : rows) run.stations.push_back(survey_row(row, run, options));
 }
 
 }  // namespace hddcal

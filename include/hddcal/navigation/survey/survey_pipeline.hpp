@@ -84,4 +84,11 @@ struct SurveyRun {
 /// passes its checks (the likely causes named).
 SurveyRun survey_run(const SensorLog& log, const Calibration* calibration, const SurveyRunOptions& options);
 
+/// `run` (survey_run's of a log with `options`) taken on to the rows of `more`, the log's next
+/// rows (the same triads): each surveyed with the run's interference estimate, references and
+/// checks' σ as they are (not estimated again; the roll groups' spread not taken on), appended
+/// to run.stations. For a log that grows while it is drilled (job/live_job.hpp). Throws
+/// ArgumentError as survey_run.
+void extend_survey_run(SurveyRun& run, const SensorLog& more, const Calibration* calibration, const SurveyRunOptions& options);
+
 }  // namespace hddcal
