@@ -1,5 +1,8 @@
 #include "hddcal/job/job.hpp"
 
+#include <sys/stat.h>
+
+
 #include <fmt/format.h>
 
 #include <GeographicLib/Geodesic.hpp>
@@ -8,6 +11,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <limits>
 
@@ -464,18 +468,23 @@ void locate_coil_i(const JobSpec& job, std::size_t i, const JobOptions& o, JobRe
   r.coils.push_back(std::move(c));
 }
 
-/// Counted once: the same log (the same file, through any path) is one measurement; coils
-/// from `from` on against every one before them.
+/// Counted once: the same log (the same file, through any path or link: the same device and
+/// inode) is one measurement; coils from `from` on against every one before them.
 void require_distinct_logs(const JobSpec& job, std::size_t from) {
-  for (std::size_t a = from; a < job.coils.size(); ++a)
-    for (std::size_t b = 0; b < a; ++b) {
-      std::error_code ec;
-      if (job.coils[a].log == job.coils[b].log || std::filesystem::equivalent(job.coils[a].log, job.coils[b].log, ec))
-        throw InputError(job_file(job), 0, 0,
-                         fmt::format("coils[{}].log: {} is coils[{}]'s log again: one measurement counted twice would "
-                                     "be trusted twice",
-                                     a, job.coils[a].log.filename().string(), b));
-    }
+  // Each log's key: its device and inode, or (a log that cannot be stat'ed) its path.
+  std::map<std::string, std::size_t> seen;
+  for (std::size_t a = 0; a < job.coils.size(); ++a) {
+    struct stat st {};
+    const std::string key = ::stat(job.coils[a].log.c_str(), &st) == 0
+                                ? fmt::format("{}:{}", st.st_dev, st.st_ino)
+                                : job.coils[a].log.lexically_normal().string();
+    const auto [at, fresh] = seen.emplace(key, a);
+    if (fresh || a < from) continue;
+    throw InputError(job_file(job), 0, 0,
+                     fmt::format("coils[{}].log: {} is coils[{}]'s log again: one measurement counted twice would "
+                                 "be trusted twice",
+                                 a, job.coils[a].log.filename().string(), at->second));
+  }
 }
 
 void locate_coils(const JobSpec& job, const JobOptions& o, JobResult& r) {

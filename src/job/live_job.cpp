@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <future>
 #include <sstream>
 #include <system_error>
 
@@ -20,6 +21,25 @@
 #include "hddcal/navigation/borepath/bore_path.hpp"
 
 namespace hddcal {
+
+namespace detail {
+
+/// What a state was made from, to tell whether the next snapshot only grew from it.
+struct LiveRunInputs {
+  std::string rest;                ///< JOB.json but its coils and what only the screen reads; every other file's stamp
+  std::string stations;            ///< the stations' complete text
+  std::vector<std::string> coils;  ///< per coil of the run: its entry and its log's stamp
+  /// Whether `next` is this with rows appended to the stations and coils to the list.
+  bool grown_into(const LiveRunInputs& next) const {
+    return rest == next.rest && next.stations.size() >= stations.size() &&
+           next.stations.compare(0, stations.size(), stations) == 0 && next.coils.size() >= coils.size() &&
+           std::equal(coils.begin(), coils.end(), next.coils.begin());
+  }
+};
+
+}  // namespace detail
+
+using RunInputs = detail::LiveRunInputs;
 
 namespace {
 
@@ -166,7 +186,20 @@ struct LiveJob::Snapshot {
   std::string fingerprint;
   std::string procedure_stamp;          ///< the procedure calibrated, while it is unchanged
   std::filesystem::path calibration;    ///< its calibration, kept
+  std::vector<std::string> coil_copies; ///< per coil of the job: the stamp of its log copied, "" none
+  RunInputs state;                      ///< what the state was made from
+  std::size_t run_rows = 0, run_fixes = 0;  ///< the last run's (or refit's) stations and fixes
+  // The refit running in the background, on inputs of its own.
+  std::atomic<bool> cancel{false};
+  std::future<JobResult> refit;
+  RunInputs refit_inputs;
+  std::size_t refit_failed_rows = 0;  ///< a refit failed at this many rows: the next waits for more
   ~Snapshot() {
+    cancel = true;
+    if (refit.valid()) try {
+        refit.get();
+      } catch (...) {  // its outcome is nobody's now
+      }
     std::error_code ec;
     if (!dir.empty()) std::filesystem::remove_all(dir, ec);
   }
@@ -186,11 +219,31 @@ namespace {
 
 /// Every file the job reads, stamped: what changes when the crew adds to the job.
 std::string fingerprint_of(const std::filesystem::path& job_file, const JobSpec& spec) {
-  std::string f = stamp(job_file) + stamp(spec.stations) + stamp(spec.procedure) + stamp(spec.calibration) + stamp(spec.plan);
+  std::string f = stamp(job_file) + stamp(spec.stations) + stamp(spec.procedure) + stamp(spec.calibration) +
+                  stamp(spec.plan) + stamp(spec.thermal) + stamp(spec.reference) + stamp(spec.bha) + stamp(spec.model);
+  if (spec.reference_shots) f += stamp(spec.reference_shots->shots);
   for (const auto& c : spec.coils) f += stamp(c.log);
   for (const auto& u : spec.utilities) f += stamp(u.line);
   for (const auto& b : spec.base_station) f += stamp(b);
   return f;
+}
+
+/// What a run reads but the stations and the coils: JOB.json's other keys (not the utilities
+/// and the as-built, which only the screen reads) and every other file's stamp.
+std::string rest_of(const JobSpec& spec, const std::filesystem::path& folder) {
+  JobSpec rest = spec;
+  rest.coils.clear(), rest.utilities.clear(), rest.as_built.reset();
+  std::string f = job_spec_to_json(rest, folder) + stamp(spec.procedure) + stamp(spec.calibration) + stamp(spec.plan) +
+                  stamp(spec.thermal) + stamp(spec.reference) + stamp(spec.bha) + stamp(spec.model);
+  if (spec.reference_shots) f += stamp(spec.reference_shots->shots);
+  for (const auto& b : spec.base_station) f += stamp(b);
+  return f;
+}
+
+std::string coil_key(const JobCoil& c, const std::string& log_stamp) {
+  return fmt::format("{:.17g};{:.17g},{:.17g},{:.17g};{:.17g};{:.17g},{:.17g},{:.17g};{:.17g};{}", c.md_m, c.position_N.x(),
+                     c.position_N.y(), c.position_N.z(), c.position_sigma_m, c.moment_N.x(), c.moment_N.y(), c.moment_N.z(),
+                     c.frequency_hz.value_or(-1.0), log_stamp);
 }
 
 /// The message with the snapshot's folder named as the job's own.
@@ -199,68 +252,176 @@ std::string as_the_jobs(std::string what, const std::filesystem::path& snapshot,
     const std::string c = copy.string();
     for (std::size_t at = what.find(c); at != std::string::npos; at = what.find(c, at + 1)) what.replace(at, c.size(), original.string());
   };
+  swap(snapshot / "refit-stations.csv", spec.stations);
   swap(snapshot / "stations.csv", spec.stations);
   for (std::size_t i = 0; i < spec.coils.size(); ++i) swap(snapshot / fmt::format("coil-{}.csv", i), spec.coils[i].log);
   return what;
+}
+
+/// The job's options for a refit: stopped by the live job's own flag.
+JobOptions refit_options(JobOptions o, const std::atomic<bool>* cancel) {
+  o.read.stop = cancel;
+  o.fusion.stop = cancel;
+  o.calibration.ml.stop = cancel;
+  return o;
+}
+
+}  // namespace
+
+bool LiveJob::refitting() const { return snapshot_->refit.valid(); }
+
+namespace {
+
+/// One snapshot of the job's files: the spec the run reads (its paths the snapshot's), what it
+/// was made from.
+struct Taken {
+  JobSpec run;
+  RunInputs inputs;
+};
+
+/// The job's files copied into `d`, each recording to its last complete line, the coils the
+/// bore has reached whose log is there (a coil's copy written again only when its log changed).
+Taken take_snapshot(const JobSpec& spec, const std::filesystem::path& folder, const std::filesystem::path& d,
+                    std::vector<std::string>& coil_copies) {
+  Taken t;
+  t.run = spec;
+  t.inputs.stations = complete_lines(spec.stations);
+  write_file_atomic(d / "stations.csv", t.inputs.stations);
+  t.run.stations = d / "stations.csv";
+  t.run.coils.clear();
+  t.inputs.rest = rest_of(spec, folder);
+  const std::optional<double> reached = last_md(t.inputs.stations);
+  coil_copies.resize(spec.coils.size());
+  for (std::size_t i = 0; i < spec.coils.size(); ++i) {
+    std::error_code ec;
+    if (!std::filesystem::exists(spec.coils[i].log, ec) || std::filesystem::file_size(spec.coils[i].log, ec) == 0) continue;
+    if (reached && spec.coils[i].md_m > *reached + kMdRoundingM) continue;  // not reached yet
+    JobCoil c = spec.coils[i];
+    c.log = d / fmt::format("coil-{}.csv", i);
+    const std::string st = stamp(spec.coils[i].log);
+    if (coil_copies[i] != st) write_file_atomic(c.log, complete_lines(spec.coils[i].log)), coil_copies[i] = st;
+    t.inputs.coils.push_back(coil_key(c, st));
+    t.run.coils.push_back(std::move(c));
+  }
+  return t;
 }
 
 }  // namespace
 
 bool LiveJob::refresh() {
   const auto started = std::chrono::steady_clock::now();
+  Snapshot& snap = *snapshot_;
+  if (options_.job.read.stop && options_.job.read.stop->load()) snap.cancel = true;
   JobSpec spec;
   std::string fp;
   const auto fail = [&](const std::string& what) {
     const bool changed = what != error_;
     error_ = what, error_utc_s_ = now_utc_s();
-    snapshot_->fingerprint = fp;
+    snap.fingerprint = fp;
     if (changed) ++version_;
     return changed;
   };
   try {
+    const bool refit = take_refit();
     spec = read_job_spec(job_file_);
     fp = fingerprint_of(job_file_, spec);
-    if (fp == snapshot_->fingerprint) return false;
-    JobSpec run = spec;
-    const std::filesystem::path& d = snapshot_->dir;
-    const std::string stations = complete_lines(spec.stations);
-    write_file_atomic(d / "stations.csv", stations);
-    run.stations = d / "stations.csv";
-    run.coils.clear();
-    const std::optional<double> reached = last_md(stations);
-    for (std::size_t i = 0; i < spec.coils.size(); ++i) {
-      std::error_code ec;
-      if (!std::filesystem::exists(spec.coils[i].log, ec) || std::filesystem::file_size(spec.coils[i].log, ec) == 0) continue;
-      if (reached && spec.coils[i].md_m > *reached + kMdRoundingM) continue;  // not reached yet
-      JobCoil c = spec.coils[i];
-      c.log = d / fmt::format("coil-{}.csv", i);
-      write_file_atomic(c.log, complete_lines(spec.coils[i].log));
-      run.coils.push_back(std::move(c));
-    }
-    const std::string procedure = stamp(spec.procedure);
-    const bool kept = !snapshot_->calibration.empty() && snapshot_->procedure_stamp == procedure && spec.thermal.empty();
-    if (kept && !spec.procedure.empty()) run.procedure.clear(), run.calibration = snapshot_->calibration;
-    JobResult r = run_job(run, options_.job);
-    if (!kept && !spec.procedure.empty() && spec.thermal.empty()) {
-      snapshot_->calibration = d / "calibration.json";
-      write_file_atomic(snapshot_->calibration, calibration_to_json(r.calibration, r.procedure ? &*r.procedure : nullptr));
-      snapshot_->procedure_stamp = procedure;
-    }
-    SteerPicture picture = steer_picture(r, options_);
-    r.job.stations = spec.stations;
-    result_ = std::move(r);
-    picture_ = std::move(picture);
-    error_.clear();
-    snapshot_->fingerprint = fp;
-    updated_utc_s_ = now_utc_s();
-    compute_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    ++version_;
+    if (fp == snap.fingerprint && !refit) return false;
+    Taken t = take_snapshot(spec, job_file_.parent_path(), snap.dir, snap.coil_copies);
+    std::optional<JobResult> r;
+    if (result_ && snap.state.grown_into(t.inputs)) r = extend_job(*result_, t.run, options_.job);
+    extended_ = r.has_value();
+    if (!r) r = run_fully(spec, t.run);
+    finish(std::move(*r), spec, std::move(t.inputs), fp, started);
+    start_refit(t.run);
     return true;
   } catch (const Interrupted&) {
     throw;
   } catch (const std::exception& e) {
-    return fail(as_the_jobs(e.what(), snapshot_->dir, spec));
+    return fail(as_the_jobs(e.what(), snap.dir, spec));
   }
+}
+
+JobResult LiveJob::run_fully(const JobSpec& spec, JobSpec run) {
+  Snapshot& snap = *snapshot_;
+  const std::string procedure = stamp(spec.procedure);
+  const bool kept = !snap.calibration.empty() && snap.procedure_stamp == procedure && spec.thermal.empty();
+  if (kept && !spec.procedure.empty()) run.procedure.clear(), run.calibration = snap.calibration;
+  JobResult r = run_job(run, options_.job);
+  if (!kept && !spec.procedure.empty() && spec.thermal.empty()) {
+    snap.calibration = snap.dir / "calibration.json";
+    write_file_atomic(snap.calibration, calibration_to_json(r.calibration, r.procedure ? &*r.procedure : nullptr));
+    snap.procedure_stamp = procedure;
+  }
+  snap.run_rows = r.stations_log.rows.size(), snap.run_fixes = r.fixes.size();
+  return r;
+}
+
+void LiveJob::finish(JobResult r, const JobSpec& spec, RunInputs inputs, const std::string& fp,
+                     std::chrono::steady_clock::time_point started) {
+  // What only the screen reads, as JOB.json has it now.
+  r.job.utilities = spec.utilities, r.job.as_built = spec.as_built;
+  SteerPicture picture = steer_picture(r, options_);
+  r.job.stations = spec.stations;
+  result_ = std::move(r);
+  picture_ = std::move(picture);
+  error_.clear();
+  snapshot_->state = std::move(inputs);
+  snapshot_->fingerprint = fp;
+  updated_utc_s_ = now_utc_s();
+  compute_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ++version_;
+}
+
+void LiveJob::start_refit(const JobSpec& run) {
+  Snapshot& snap = *snapshot_;
+  if (snap.refit.valid() || !extended_) return;
+  const std::size_t rows = result_->stations_log.rows.size(), fixes = result_->fixes.size();
+  const double g = 1.0 + options_.refit_growth;
+  const bool more_rows = rows >= static_cast<std::size_t>(g * static_cast<double>(snap.run_rows)) &&
+                         rows >= snap.run_rows + static_cast<std::size_t>(options_.refit_min_rows);
+  const bool more_fixes = fixes > snap.run_fixes && fixes >= static_cast<std::size_t>(g * static_cast<double>(snap.run_fixes));
+  if (!(more_rows || more_fixes) || rows < snap.refit_failed_rows) return;
+  // Its own copy of the stations (the snapshot's is rewritten by every refresh); the coils'
+  // copies change only with their logs, when the state is not taken on but run again.
+  JobSpec refit = run;
+  refit.stations = snap.dir / "refit-stations.csv";
+  write_file_atomic(refit.stations, snap.state.stations);
+  if (!snap.calibration.empty() && !refit.procedure.empty() && refit.thermal.empty())
+    refit.procedure.clear(), refit.calibration = snap.calibration;
+  snap.refit_inputs = snap.state;
+  const JobOptions o = refit_options(options_.job, &snap.cancel);
+  snap.refit = std::async(options_.refit_in_background ? std::launch::async : std::launch::deferred,
+                          [refit, o] { return run_job(refit, o); });
+}
+
+bool LiveJob::take_refit() {
+  Snapshot& snap = *snapshot_;
+  if (!snap.refit.valid()) return false;
+  if (options_.refit_in_background && snap.refit.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+  try {
+    JobResult r = snap.refit.get();
+    if (!snap.refit_inputs.grown_into(snap.state)) return false;  // the job changed meanwhile: run again already
+    snap.run_rows = r.stations_log.rows.size(), snap.run_fixes = r.fixes.size();
+    result_ = std::move(r);
+    snap.state = std::move(snap.refit_inputs);
+    snap.fingerprint.clear();  // taken on to what arrived meanwhile by this refresh
+    return true;
+  } catch (const Interrupted&) {
+    if (options_.job.read.stop && options_.job.read.stop->load()) throw;
+    return false;
+  } catch (const std::exception&) {
+    // What the held estimates took the rows with stays: the next refit waits for more rows.
+    snap.refit_failed_rows = static_cast<std::size_t>((1.0 + options_.refit_growth) *
+                                                      static_cast<double>(result_ ? result_->stations_log.rows.size() : 0));
+    throw;
+  }
+}
+
+bool LiveJob::settle() {
+  if (!snapshot_->refit.valid()) return false;
+  snapshot_->refit.wait();
+  snapshot_->fingerprint.clear();
+  return refresh();
 }
 
 }  // namespace hddcal

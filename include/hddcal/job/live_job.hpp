@@ -4,11 +4,22 @@
 //
 // Each refresh looks at the job's files (their sizes and times). When one changed it takes a
 // snapshot of them into a folder of its own, each recording cut after its last complete line
-// (a row still being written waits for the rest), listing only the coils whose log is there,
-// and runs the job on that snapshot. The unit's calibration is made once from its procedure
-// and kept while the procedure does not change. An input that cannot be used (a malformed
-// row, a coil log that does not fit) is said in `error()` with the time it was seen, and the
-// last good state stays: a refresh never throws for an input.
+// (a row still being written waits for the rest), listing only the coils the bore has reached
+// whose log is there. What it does with the snapshot:
+//   - rows appended to the stations and coils appended to the list, nothing else changed: the
+//     state is taken on (extend_job): the new rows surveyed and the new coils located with the
+//     calibration, the interference estimate and the tool model held, the path conditioned on
+//     every fix once;
+//   - anything else changed (JOB.json's other keys, a row rewritten, a coil's log replaced, the
+//     plan, a utility): the job is run on the snapshot (run_job), the unit's calibration kept
+//     while its procedure does not change.
+// What the held estimates leave out of the new rows is taken back by a refit: once the stations
+// or the fixes have grown by a tenth since the last job run (RefitPolicy), the job is run again
+// on a copy of the snapshot in the background, and its result, taken on to the rows that
+// arrived meanwhile, becomes the state; the screen keeps following the stations while it runs.
+// An input that cannot be used (a malformed row, a coil log that does not fit) is said in
+// `error()` with the time it was seen, and the last good state stays: a refresh never throws
+// for an input.
 //
 // What the screen shows (SteerPicture) comes from the job's fused path: the bit projected from
 // the last station along its direction by the sensor-to-bit distance, one rod ahead at the
@@ -20,6 +31,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -32,14 +44,24 @@
 
 namespace hddcal {
 
+namespace detail {
+struct LiveRunInputs;
+}
+
 struct LiveJobOptions {
   JobOptions job;
   double bit_offset_m = 0.0;    ///< the bit ahead of the sensors along the hole (m)
   double rod_length_m = 3.0;    ///< one rod (m): the projection ahead and the steer's count
   double rejoin_m = 30.0;       ///< the steer back rejoins the plan this far ahead of the bit (m)
   SeparationOptions separation; ///< the utilities' SF and action levels
+  /// A refit (the job run again on everything) once the stations or the fixes grew by this
+  /// fraction since the last run (and by `refit_min_rows` rows or one fix); 0: every change.
+  double refit_growth = 0.1;
+  int refit_min_rows = 10;
+  /// The refit runs in the background (false: by the refresh after the one that calls for it).
+  bool refit_in_background = true;
   /// Throws ArgumentError for a length not finite or out of range (0…100 m; a rod and the
-  /// rejoin distance > 0).
+  /// rejoin distance > 0), a refit growth outside 0…10 or negative rows.
   void validate() const;
 };
 
@@ -92,9 +114,20 @@ class LiveJob {
   std::uint64_t version() const { return version_; }  ///< counts the states
   double updated_utc_s() const { return updated_utc_s_; }  ///< when the result was made
   double compute_s() const { return compute_s_; }          ///< how long the last refresh took
+  /// Whether the last state was taken on from the one before (extend_job) rather than a run of
+  /// the job; whether a refit is running.
+  bool extended() const { return extended_; }
+  bool refitting() const;
+  /// Waits for a refit running and takes it in (as refresh); false when none ran.
+  bool settle();
 
  private:
   struct Snapshot;
+  JobResult run_fully(const JobSpec& spec, JobSpec run);
+  void finish(JobResult r, const JobSpec& spec, detail::LiveRunInputs inputs, const std::string& fingerprint,
+              std::chrono::steady_clock::time_point started);
+  void start_refit(const JobSpec& run);
+  bool take_refit();
   std::filesystem::path job_file_;
   LiveJobOptions options_;
   std::unique_ptr<Snapshot> snapshot_;
@@ -103,6 +136,7 @@ class LiveJob {
   std::string error_;
   double error_utc_s_ = 0.0, updated_utc_s_ = 0.0, compute_s_ = 0.0;
   std::uint64_t version_ = 0;
+  bool extended_ = false;
 };
 
 }  // namespace hddcal

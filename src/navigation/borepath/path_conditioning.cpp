@@ -205,6 +205,7 @@ struct Plan {
   std::vector<Event> events;
   std::vector<MatX> H;  ///< per fix, 3 × d
   const std::vector<ConditioningFix>* fixes = nullptr;
+  std::vector<std::vector<Index>> columns;  ///< per bore, its systematic terms' columns of α
 };
 
 /// The order of the fixes along the chain: by their legs' stations, in leg order.
@@ -376,6 +377,7 @@ struct Pass {
   std::vector<ConditionedShift> bores;  ///< with `stations` only
   VecX end_shift;
   MatX end_prior, end_reduction;
+  std::vector<ConditionedTail> tails;  ///< with `stations` only
 };
 
 /// The forward filter over the chain; with `stations`, what each station's output needs.
@@ -453,13 +455,44 @@ void ends_of(const Plan& plan, const Forward& fw, Pass& out) {
   out.end_prior = std::move(prior);
 }
 
+/// Each bore's state at its last station: α and the bore's rows of the filter's final state
+/// (the copies' rows, of points passed, marginalised out).
+void tails_of(const Plan& plan, const std::vector<ConditionedBore>& bores, const std::vector<std::vector<Index>>& columns,
+              const Forward& fw, Pass& out) {
+  for (std::size_t b = 0; b < plan.bores.size(); ++b) {
+    const BoreBlock& s = plan.bores[b];
+    ConditionedTail t;
+    t.station = s.n - 1;
+    for (const auto& term : *bores[b].terms) t.terms.push_back(term.code);
+    t.columns = columns[b];
+    t.R = s.rows.R;
+    const Index S = plan.S, r = s.rows.size();
+    std::vector<Index> keep(static_cast<std::size_t>(S + r));
+    std::iota(keep.begin(), keep.begin() + S, Index{0});
+    std::iota(keep.begin() + S, keep.end(), s.rows.at);
+    t.mean = fw.x(keep);
+    t.covariance = fw.P(keep, keep);
+    t.sum_N = MatX::Zero(3, S);
+    std::size_t i = 0;
+    for (const PathTermErrors& term : *bores[b].terms) {
+      if (term.propagation == Propagation::Random) continue;
+      for (std::size_t k = 0; k + 1 < s.n; ++k) t.sum_N.col(t.columns[i]) += term.e[k];
+      ++i;
+    }
+    t.walk_prior_N = s.walk_prior[s.n - 1];
+    out.tails.push_back(std::move(t));
+  }
+}
+
 /// Kalman filter forward along the chain, the modified Bryson–Frazier smoother back.
-Pass smooth(const Plan& plan, const std::vector<bool>& kept, bool stations, const std::atomic<bool>* stop) {
+Pass smooth(const Plan& plan, const std::vector<bool>& kept, bool stations, const std::atomic<bool>* stop,
+            const std::vector<ConditionedBore>* bores = nullptr, const std::vector<std::vector<Index>>* columns = nullptr) {
   Forward fw = forward(plan, kept, stations, stop);
   Pass out;
   out.fixes.resize(plan.H.size());
   if (stations) {
     ends_of(plan, fw, out);
+    if (bores && columns) tails_of(plan, *bores, *columns, fw, out);
     for (const BoreBlock& s : plan.bores) out.bores.push_back({std::vector<Vec3>(s.n), std::vector<Mat3>(s.n)});
   }
   const Index d = plan.d;
@@ -506,7 +539,8 @@ Pass smooth(const Plan& plan, const std::vector<bool>& kept, bool stations, cons
 Plan plan_of(const std::vector<ConditionedBore>& bores, const std::vector<ConditioningFix>& fixes) {
   Plan plan;
   plan.fixes = &fixes;
-  const std::vector<std::vector<Index>> columns = alpha_columns(bores, plan.S);
+  plan.columns = alpha_columns(bores, plan.S);
+  const std::vector<std::vector<Index>>& columns = plan.columns;
   plan.d = plan.S;
   for (std::size_t b = 0; b < bores.size(); ++b) {
     if (!bores[b].stations || !bores[b].terms || bores[b].stations->size() < 2)
@@ -546,12 +580,58 @@ Conditioning condition_on_fixes(const std::vector<ConditionedBore>& bores, const
              : select_fixes(
                    out.alone, [&](const std::vector<bool>& k) { return smooth(plan, k, false, options.stop).fixes; }, so,
                    out.summary);
-  Pass pass = smooth(plan, kept, true, options.stop);
+  Pass pass = smooth(plan, kept, true, options.stop, &bores, &plan.columns);
   out.fixes = std::move(pass.fixes);
   out.bores = std::move(pass.bores);
+  out.tails = std::move(pass.tails);
   out.end_shift_N = std::move(pass.end_shift);
   out.end_reduction_N = std::move(pass.end_reduction);
   out.end_prior_N = std::move(pass.end_prior);
+  return out;
+}
+
+ConditionedShift extend_conditioning(ConditionedTail& tail, const ConditionedBore& grown) {
+  if (!grown.stations || !grown.terms || grown.stations->size() <= tail.station)
+    throw ArgumentError("extend_conditioning: a bore of the tail's stations and more");
+  const std::size_t n = grown.stations->size();
+  std::vector<const PathTermErrors*> sys, rnd;
+  std::vector<std::string> codes;
+  for (const auto& t : *grown.terms) {
+    if (t.e.size() != n || t.e_star.size() != n) throw ArgumentError("extend_conditioning: term errors not of the bore's stations");
+    codes.push_back(t.code);
+    (t.propagation == Propagation::Random ? rnd : sys).push_back(&t);
+  }
+  if (codes != tail.terms || static_cast<Index>(rnd.size()) != tail.R || sys.size() != tail.columns.size())
+    throw ArgumentError("extend_conditioning: the bore's terms are not the tail's");
+  const Index S = tail.sum_N.cols(), R = tail.R;
+  const Rows x{S, R};
+  const auto E_of = [&](const std::vector<const PathTermErrors*>& terms, std::size_t k, bool star) {
+    MatX E(3, static_cast<Index>(terms.size()));
+    for (std::size_t i = 0; i < terms.size(); ++i) E.col(static_cast<Index>(i)) = star ? terms[i]->e_star[k] : terms[i]->e[k];
+    return E;
+  };
+  ConditionedShift out;
+  for (std::size_t k = tail.station + 1; k < n; ++k) {
+    // Carried from station k − 1 to k: W += E_{k−1} ε_{k−1}, ε_{k−1} the previous, ε_k new.
+    const MatX E = E_of(rnd, k - 1, false);
+    carry_rows(tail.mean, x, E);
+    carry_rows(tail.covariance, x, E);
+    carry_cols(tail.covariance, x, E);
+    tail.covariance.block(x.eps(), x.eps(), R, R).setIdentity();
+    tail.walk_prior_N += E * E.transpose();
+    for (std::size_t i = 0; i < sys.size(); ++i) tail.sum_N.col(tail.columns[i]) += sys[i]->e[k - 1];
+    MatX G = tail.sum_N;
+    for (std::size_t i = 0; i < sys.size(); ++i) G.col(tail.columns[i]) += sys[i]->e_star[k];
+    const MatX E_star = E_of(rnd, k, true);
+    MatX C = MatX::Zero(3, tail.mean.size());
+    C.leftCols(S) = G;
+    C.middleCols<3>(x.walk()).setIdentity();
+    C.middleCols(x.eps(), R) = E_star;
+    const Mat3 prior = G * G.transpose() + tail.walk_prior_N + E_star * E_star.transpose();
+    out.shift_N.push_back(C * tail.mean);
+    out.reduction_N.push_back(prior - C * tail.covariance * C.transpose());
+  }
+  tail.station = n - 1;
   return out;
 }
 

@@ -225,3 +225,41 @@ TEST(PathConditioning, RefusesALegOffItsBore) {
   f.legs = {{2, 10.0, 1.0, Vec3::Zero(), true}};  // no third bore
   EXPECT_THROW(condition_on_fixes({{&b.st[0], &b.terms[0]}, {&b.st[1], &b.terms[1]}}, {f}), ArgumentError);
 }
+
+// Stations appended to a bore beyond every fix (extend_conditioning): from the state at the
+// bore's last station, the new stations' shifts and reductions are those of conditioning the
+// grown bores from scratch, and the stations it had keep theirs (the new ones say nothing of
+// them). Bore A of the two (a Global term shared with B) grown from 12 to 20 stations.
+TEST(PathConditioning, StationsAppendedBeyondTheFixesFollowFromTheTail) {
+  std::mt19937 rng(11);
+  TwoBores grown = two_bores(rng);
+  const std::size_t n0 = grown.st[0].size(), n = 20;
+  for (std::size_t k = n0; k < n; ++k) grown.st[0].push_back({10.0 * static_cast<double>(k), 1.5, 0.3, ""});
+  for (auto& t : grown.terms[0])
+    for (std::size_t k = n0; k < n; ++k) t.e.push_back(draw(rng, 0.05)), t.e_star.push_back(draw(rng, 0.02)), t.omega.push_back(draw(rng, 0.002));
+  TwoBores part = grown;
+  part.st[0].resize(n0);
+  for (auto& t : part.terms[0]) t.e.resize(n0), t.e_star.resize(n0), t.omega.resize(n0);
+  const std::vector<ConditioningFix> fixes = fixes_of();
+  const auto bores_of = [](const TwoBores& b) {
+    return std::vector<ConditionedBore>{{&b.st[0], &b.terms[0]}, {&b.st[1], &b.terms[1]}};
+  };
+  const Conditioning before = condition_on_fixes(bores_of(part), fixes);
+  const Conditioning whole = condition_on_fixes(bores_of(grown), fixes);
+  ASSERT_EQ(before.tails.size(), 2u);
+  ConditionedTail tail = before.tails[0];
+  const ConditionedShift more = extend_conditioning(tail, {&grown.st[0], &grown.terms[0]});
+  ASSERT_EQ(more.shift_N.size(), n - n0);
+  EXPECT_EQ(tail.station, n - 1);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3& s = k < n0 ? before.bores[0].shift_N[k] : more.shift_N[k - n0];
+    const Mat3& r = k < n0 ? before.bores[0].reduction_N[k] : more.reduction_N[k - n0];
+    EXPECT_LT((s - whole.bores[0].shift_N[k]).norm(), 1e-10) << "station " << k;
+    EXPECT_LT((r - whole.bores[0].reduction_N[k]).norm(), 1e-10) << "station " << k;
+  }
+  // Another model's terms are refused.
+  TwoBores other = grown;
+  other.terms[0].pop_back();
+  ConditionedTail t2 = before.tails[0];
+  EXPECT_THROW(extend_conditioning(t2, {&other.st[0], &other.terms[0]}), ArgumentError);
+}

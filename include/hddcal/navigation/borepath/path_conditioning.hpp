@@ -32,6 +32,7 @@
 #include <Eigen/Core>
 #include <atomic>
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "hddcal/core/error_model.hpp"
@@ -82,8 +83,25 @@ struct ConditionedShift {
   std::vector<Eigen::Matrix3d> reduction_N;  ///< m²
 };
 
+/// A bore's state at its last station given the fixes kept: the filter's there, which no fix
+/// lies beyond, so the smoothed one. Stations appended to the bore without new fixes follow from
+/// it by the model alone (extend_conditioning): the fixes say nothing more of the stations it
+/// had, and of each new one what its state carried on from here says.
+struct ConditionedTail {
+  std::size_t station = 0;          ///< the bore's last station (its index)
+  std::vector<std::string> terms;   ///< the bore's terms' codes, in order: the model it extends with
+  std::vector<Eigen::Index> columns;  ///< per systematic term its column of α
+  Eigen::Index R = 0;               ///< the random terms
+  /// E[·| fixes] and covariance of [α (S), W_k (3), ε_k (R), ε_{k−1} (R)] (unit amplitudes, m).
+  Eigen::VectorXd mean;
+  Eigen::MatrixXd covariance;
+  Eigen::MatrixXd sum_N;            ///< 3 × S: Σ_{j<k} e_j of each systematic term's column (m)
+  Eigen::Matrix3d walk_prior_N = Eigen::Matrix3d::Zero();  ///< Cov(W_k) (m²)
+};
+
 struct Conditioning {
   std::vector<ConditionedShift> bores;  ///< per bore, in the input's order
+  std::vector<ConditionedTail> tails;   ///< per bore, at its last station
   std::vector<FixResult> fixes;         ///< per fix: kept, its leave-one-out verdict; left out, against the kept
   std::vector<FixResult> alone;         ///< per fix: against the surveys alone (the pre-test)
   FixSelectionSummary summary;
@@ -99,5 +117,13 @@ struct Conditioning {
 /// too few fixes kept means.
 Conditioning condition_on_fixes(const std::vector<ConditionedBore>& bores, const std::vector<ConditioningFix>& fixes,
                                 const ConditioningOptions& options = {});
+
+/// The stations of `grown` after `tail`'s (the bore it was made of with stations appended; its
+/// term errors path_term_errors of all of them, the same model) conditioned on the same fixes:
+/// their E[δr_k | fixes] and reduction of Cov(δr_k), in order from tail.station + 1; `tail` moved
+/// on to grown's last station. Exact: what condition_on_fixes gives for them on the grown bore.
+/// Cost O(n d²) for n new stations. Throws ArgumentError for a bore of fewer stations or of
+/// other terms.
+ConditionedShift extend_conditioning(ConditionedTail& tail, const ConditionedBore& grown);
 
 }  // namespace hddcal
