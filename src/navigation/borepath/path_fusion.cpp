@@ -86,7 +86,7 @@ FusedPath fuse_fixes(const std::vector<BoreStation>& st, const PathUncertainty& 
   const std::size_t n = st.size();
   if (n < 2 || survey.position_N.size() != n || survey.covariance_N.size() != n)
     throw ArgumentError("fuse_fixes: the survey is not of these stations");
-  FusedPath out{survey.position_N, survey.covariance_N, std::vector<FixResult>(fixes.size()), 0, {}};
+  FusedPath out{survey.position_N, survey.covariance_N, std::vector<FixResult>(fixes.size()), 0, {}, {}};
   if (fixes.empty()) return out;
   for (const auto& f : fixes) check_fix(f);
   std::vector<ConditioningFix> factors;
@@ -97,6 +97,7 @@ FusedPath fuse_fixes(const std::vector<BoreStation>& st, const PathUncertainty& 
   Conditioning c = condition_on_fixes({ConditionedBore{&st, &terms}}, factors, co);
   out.summary = c.summary;
   out.fixes = std::move(c.fixes);
+  out.tail = std::move(c.tails.front());
   for (const auto& r : out.fixes) out.used += r.used ? 1 : 0;
   if (2 * static_cast<std::size_t>(out.used) < fixes.size() || out.used == 0)
     throw InconsistentError(fmt::format("{} of {} coil fixes disagree with the survey and with each other beyond "

@@ -164,4 +164,43 @@ BorePath compute_bore_path(const std::vector<BoreStation>& stations, const Error
   return out;
 }
 
+std::optional<BorePath> extend_bore_path(const BorePath& path, const std::vector<BoreStation>& stations,
+                                         const ErrorModel& model, const SiteReference& reference,
+                                         const BorePathOptions& options, const std::vector<PathFix>& fixes) {
+  options.validate();
+  const std::size_t n_old = path.survey.position_N.size();
+  if (stations.size() < n_old || n_old < 2) return std::nullopt;
+  if (path.fused ? (!path.fused->tail || path.fused->fixes.size() != fixes.size()) : !fixes.empty()) return std::nullopt;
+  BorePath out;
+  PathUncertaintyOptions uo = options.uncertainty;
+  bool prepended = false;
+  const std::vector<BoreStation> st = options.tie_on ? stations_from_tie_on(stations, *options.tie_on, "the tie-on", prepended,
+                                                                           reference.declination_rad)
+                                                     : stations;
+  uo.origin_N = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
+  out.survey = path_uncertainty(st, model, reference, uo);
+  const std::size_t first = prepended ? 1 : 0;  // the survey's first station among st
+  if (path.fused) {
+    out.fused = *path.fused;
+    const std::vector<PathTermErrors> terms = path_term_errors(st, model, reference, uo);
+    ConditionedTail& tail = *out.fused->tail;
+    if (tail.station + 1 != n_old + first) return std::nullopt;
+    const ConditionedShift more = extend_conditioning(tail, ConditionedBore{&st, &terms});
+    for (std::size_t i = 0; i < more.shift_N.size(); ++i) {
+      const std::size_t k = n_old + first + i;
+      out.fused->position_N.push_back(out.survey.position_N[k] - more.shift_N[i]);
+      out.fused->covariance_N.push_back(out.survey.covariance_N[k] - more.reduction_N[i]);
+    }
+  }
+  if (prepended) drop_first(out.survey);
+  out.plan_stations = path.plan_stations;
+  out.plan_N = path.plan_N;
+  if (out.plan_N.size() < 2) return out;
+  out.deviations = path.deviations;
+  const PathLocator locator(out.plan_stations, out.plan_N);
+  for (std::size_t k = n_old; k < stations.size(); ++k)
+    out.deviations.push_back(deviation_from_plan(locator, out.position_N()[k], out.covariance_N()[k]));
+  return out;
+}
+
 }  // namespace hddcal

@@ -120,3 +120,48 @@ TEST(PathPipeline, TieOnFromTheCommandLineReadsAsAStationRow) {
   EXPECT_THROW(tie_on_from({0.0, 90.0, 0.0, 1e300, 0.0, 0.0}, ft, "--tie-on"), ArgumentError);
 }
 
+
+// A path taken on to stations appended beyond its fixes (extend_bore_path) is the path computed
+// from scratch on all of them: a bending bore under ISCWSA's Rev5 model, from a tie-on before
+// its first station (prepended), with a plan and three coil fixes within its first 40 stations,
+// grown to 60.
+TEST(PathPipeline, ExtendedBeyondItsFixesItIsThePathComputedAgain) {
+  std::vector<BoreStation> s;
+  for (int k = 0; k < 60; ++k) s.push_back({9.6 + 9.6 * k, deg2rad(80.0 + 0.2 * k), deg2rad(30.0 + 0.15 * k), ""});
+  const std::vector<BoreStation> plan = hold(0.0, 88.0, 35.0, 70);
+  const ErrorModel model = builtin_rev5_model();
+  SiteReference ref;
+  ref.field_nT = 49000, ref.dip_rad = deg2rad(66.0), ref.declination_rad = deg2rad(4.0), ref.latitude_rad = deg2rad(52.0);
+  BorePathOptions o;
+  o.uncertainty = options_for(model);
+  o.tie_on = tie(0.0, 80.0, 30.0, Eigen::Vector3d(0, 0, 1));
+  const std::vector<BoreStation> first(s.begin(), s.begin() + 40);
+  const BorePath survey = compute_bore_path(first, model, ref, o);
+  std::vector<PathFix> fixes;
+  for (const double md : {100.0, 250.5, 384.0}) {
+    PathFix f;
+    f.md_m = md;
+    f.rel_N = Eigen::Vector3d(1.0, -2.0, -10.0);
+    f.coil_N = point_at_md(first, survey.survey.position_N, md).position_N + f.rel_N + Eigen::Vector3d(0.1, -0.2, 0.05);
+    f.rel_covariance_N = Eigen::Vector3d(0.01, 0.02, 0.04).asDiagonal();
+    f.coil_sigma_m = 0.02;
+    fixes.push_back(f);
+  }
+  const BorePath before = compute_bore_path(first, model, ref, o, plan, fixes);
+  ASSERT_TRUE(before.fused && before.fused->tail);
+  const std::optional<BorePath> grown = extend_bore_path(before, s, model, ref, o, fixes);
+  ASSERT_TRUE(grown);
+  const BorePath whole = compute_bore_path(s, model, ref, o, plan, fixes);
+  ASSERT_EQ(grown->position_N().size(), s.size());
+  ASSERT_EQ(grown->deviations.size(), s.size());
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    EXPECT_LT((grown->position_N()[k] - whole.position_N()[k]).norm(), 1e-9) << k;
+    EXPECT_LT((grown->covariance_N()[k] - whole.covariance_N()[k]).norm(), 1e-9 * whole.covariance_N()[k].norm()) << k;
+    EXPECT_NEAR(grown->deviations[k].right_m, whole.deviations[k].right_m, 1e-9) << k;
+    EXPECT_NEAR(grown->deviations[k].sigma_high_m, whole.deviations[k].sigma_high_m, 1e-9) << k;
+  }
+  // The fixes moved the path: the extension carries what they said on to the new stations.
+  EXPECT_GT((whole.position_N().back() - whole.survey.position_N.back()).norm(), 0.05);
+  // Other fixes than it was fused with: not an extension.
+  EXPECT_FALSE(extend_bore_path(before, s, model, ref, o, std::vector<PathFix>(fixes.begin(), fixes.end() - 1)));
+}

@@ -27,12 +27,14 @@
 
 #include <Eigen/Core>
 #include <atomic>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "hddcal/core/path_fix.hpp"
 #include "hddcal/core/error_model.hpp"
 #include "hddcal/navigation/borepath/fix_selection.hpp"
+#include "hddcal/navigation/borepath/path_conditioning.hpp"
 #include "hddcal/navigation/borepath/path_uncertainty.hpp"
 
 namespace hddcal {
@@ -55,6 +57,9 @@ struct FusedPath {
   std::vector<FixResult> fixes;               ///< per fix, in the input's order
   int used = 0;                               ///< the fixes the path is conditioned on
   FixSelectionSummary summary;                ///< what the selection of the fixes did
+  /// The conditioning's state at the last station fused (path_conditioning.hpp), for stations
+  /// appended beyond it without new fixes (extend_bore_path).
+  std::optional<ConditionedTail> tail;
 };
 
 /// `survey` (path_uncertainty of `stations`) conditioned on `fixes`, with `terms` the same
