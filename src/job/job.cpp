@@ -706,9 +706,9 @@ std::optional<JobResult> extend_job(const JobResult& base, const JobSpec& job, c
   for (std::size_t i = base.job.coils.size(); i < job.coils.size(); ++i) locate_coil_i(job, i, options, r);
   const BorePathOptions po = path_options_of(job, options, r);
   try {
-    // No new fix: the path taken on from the conditioning's state at its last station.
-    std::optional<BorePath> path;
-    if (r.fixes.size() == fixes) path = extend_bore_path(base.path, r.stations, r.model, r.reference, po, r.fixes);
+    // The path taken on from the conditioning's state at its last station (new fixes at the
+    // end); fused again where it cannot be.
+    std::optional<BorePath> path = extend_bore_path(base.path, r.stations, r.model, r.reference, po, r.fixes);
     r.path = path ? std::move(*path) : compute_bore_path(r.stations, r.model, r.reference, po, r.plan, r.fixes);
   } catch (const InconsistentError&) {
     // A new fix kilometres off is said as such, not as the fixes disagreeing.

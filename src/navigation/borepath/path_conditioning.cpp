@@ -590,46 +590,123 @@ Conditioning condition_on_fixes(const std::vector<ConditionedBore>& bores, const
   return out;
 }
 
-ConditionedShift extend_conditioning(ConditionedTail& tail, const ConditionedBore& grown) {
+namespace {
+
+/// The few stations of a bore a tail's extension reads, in the BoreBlock a leg is added from.
+BoreBlock stations_block(const std::vector<const PathTermErrors*>& sys, const std::vector<const PathTermErrors*>& rnd,
+                         const ConditionedTail& tail, std::size_t n) {
+  BoreBlock s;
+  s.n = n;
+  s.rows = {tail.sum_N.cols(), tail.R};
+  s.G.assign(n, MatX()), s.G_omega.assign(n, MatX()), s.E.assign(n, MatX()), s.E_star.assign(n, MatX()), s.E_omega.assign(n, MatX());
+  (void)sys, (void)rnd;
+  return s;
+}
+
+/// Station k's columns in `s` (G from the tail's running sum, which holds Σ_{j<k} e_j).
+void fill_station(BoreBlock& s, const std::vector<const PathTermErrors*>& sys, const std::vector<const PathTermErrors*>& rnd,
+                  const ConditionedTail& tail, std::size_t k) {
+  const Index S = tail.sum_N.cols(), R = tail.R;
+  s.G[k] = tail.sum_N;
+  s.G_omega[k] = MatX::Zero(3, S);
+  for (std::size_t i = 0; i < sys.size(); ++i) {
+    s.G[k].col(tail.columns[i]) += sys[i]->e_star[k];
+    s.G_omega[k].col(tail.columns[i]) += sys[i]->omega[k];
+  }
+  s.E[k] = MatX(3, R), s.E_star[k] = MatX(3, R), s.E_omega[k] = MatX(3, R);
+  for (Index i = 0; i < R; ++i) {
+    const PathTermErrors& t = *rnd[static_cast<std::size_t>(i)];
+    s.E[k].col(i) = t.e[k], s.E_star[k].col(i) = t.e_star[k], s.E_omega[k].col(i) = t.omega[k];
+  }
+}
+
+/// A new fix at the tail's state: tested by its innovation ν against S = H P Hᵀ + R, kept (the
+/// Kalman update) where its χ²(3) probability ≥ `p`.
+FixResult update_tail(ConditionedTail& tail, const MatX& H, const ConditioningFix& f, double p) {
+  const Vec3 nu = f.innovation_N - H * tail.mean;
+  const MatX HP = H * tail.covariance;
+  Mat3 S = HP * H.transpose() + f.noise_N;
+  S = 0.5 * (S + S.transpose()).eval();
+  const Eigen::LLT<Mat3> llt(S);
+  if (llt.info() != Eigen::Success) throw ArgumentError("extend_conditioning: a fix's covariance is not positive definite");
+  FixResult r;
+  r.residual_N = nu;
+  r.residual_covariance_N = S;
+  set_norm(r, nu.dot(llt.solve(nu)));
+  r.used = r.chi2_probability >= p;
+  if (!r.used) return r;
+  const MatX K = llt.solve(HP).transpose();  // P Hᵀ S⁻¹
+  tail.mean += K * nu;
+  tail.covariance -= K * HP;
+  tail.covariance = 0.5 * (tail.covariance + tail.covariance.transpose()).eval();
+  return r;
+}
+
+}  // namespace
+
+TailExtension extend_conditioning(ConditionedTail& tail, const ConditionedBore& grown,
+                                  const std::vector<ConditioningFix>& fixes, double per_fix_probability) {
   if (!grown.stations || !grown.terms || grown.stations->size() <= tail.station)
     throw ArgumentError("extend_conditioning: a bore of the tail's stations and more");
-  const std::size_t n = grown.stations->size();
+  const std::vector<BoreStation>& st = *grown.stations;
+  const std::size_t n = st.size();
   std::vector<const PathTermErrors*> sys, rnd;
   std::vector<std::string> codes;
   for (const auto& t : *grown.terms) {
-    if (t.e.size() != n || t.e_star.size() != n) throw ArgumentError("extend_conditioning: term errors not of the bore's stations");
+    if (t.e.size() != n || t.e_star.size() != n || t.omega.size() != n)
+      throw ArgumentError("extend_conditioning: term errors not of the bore's stations");
     codes.push_back(t.code);
     (t.propagation == Propagation::Random ? rnd : sys).push_back(&t);
   }
   if (codes != tail.terms || static_cast<Index>(rnd.size()) != tail.R || sys.size() != tail.columns.size())
     throw ArgumentError("extend_conditioning: the bore's terms are not the tail's");
+  // The new fixes by where the chain takes them in.
+  std::vector<std::pair<std::size_t, std::size_t>> order;  // (step, fix)
+  std::vector<Place> places;
+  for (std::size_t f = 0; f < fixes.size(); ++f) {
+    if (fixes[f].legs.size() != 1 || fixes[f].legs[0].bore != 0)
+      throw ArgumentError("extend_conditioning: a fix of one leg on the bore");
+    places.push_back(place_of(st, fixes[f].legs[0].md_m));
+    if (places.back().step < tail.station || (places.back().w > 0 && places.back().a < tail.station))
+      throw ArgumentError("extend_conditioning: a new fix before the tail's station");
+    order.emplace_back(places.back().step, f);
+  }
+  std::stable_sort(order.begin(), order.end());
   const Index S = tail.sum_N.cols(), R = tail.R;
   const Rows x{S, R};
-  const auto E_of = [&](const std::vector<const PathTermErrors*>& terms, std::size_t k, bool star) {
-    MatX E(3, static_cast<Index>(terms.size()));
-    for (std::size_t i = 0; i < terms.size(); ++i) E.col(static_cast<Index>(i)) = star ? terms[i]->e_star[k] : terms[i]->e[k];
-    return E;
-  };
-  ConditionedShift out;
-  for (std::size_t k = tail.station + 1; k < n; ++k) {
-    // Carried from station k − 1 to k: W += E_{k−1} ε_{k−1}, ε_{k−1} the previous, ε_k new.
-    const MatX E = E_of(rnd, k - 1, false);
-    carry_rows(tail.mean, x, E);
-    carry_rows(tail.covariance, x, E);
-    carry_cols(tail.covariance, x, E);
-    tail.covariance.block(x.eps(), x.eps(), R, R).setIdentity();
-    tail.walk_prior_N += E * E.transpose();
-    for (std::size_t i = 0; i < sys.size(); ++i) tail.sum_N.col(tail.columns[i]) += sys[i]->e[k - 1];
-    MatX G = tail.sum_N;
-    for (std::size_t i = 0; i < sys.size(); ++i) G.col(tail.columns[i]) += sys[i]->e_star[k];
-    const MatX E_star = E_of(rnd, k, true);
+  BoreBlock block = stations_block(sys, rnd, tail, n);
+  fill_station(block, sys, rnd, tail, tail.station);
+  TailExtension out;
+  out.fixes.resize(fixes.size());
+  std::size_t next = 0;
+  for (std::size_t k = tail.station; k < n; ++k) {
+    if (k > tail.station) {
+      // Carried from station k − 1 to k: W += E_{k−1} ε_{k−1}, ε_{k−1} the previous, ε_k new.
+      const MatX& E = block.E[k - 1];
+      carry_rows(tail.mean, x, E);
+      carry_rows(tail.covariance, x, E);
+      carry_cols(tail.covariance, x, E);
+      tail.covariance.block(x.eps(), x.eps(), R, R).setIdentity();
+      tail.walk_prior_N += E * E.transpose();
+      for (std::size_t i = 0; i < sys.size(); ++i) tail.sum_N.col(tail.columns[i]) += sys[i]->e[k - 1];
+      fill_station(block, sys, rnd, tail, k);
+    }
+    for (; next < order.size() && order[next].first == k; ++next) {
+      const std::size_t f = order[next].second;
+      MatX H = MatX::Zero(3, tail.mean.size());
+      const std::size_t b = places[f].a + 1;  // at a station (w = 0) the next one's weight is nought
+      if (block.G[b].size() == 0) block.G[b] = block.G_omega[b] = MatX::Zero(3, S);
+      add_leg(H, block, x, fixes[f].legs[0], places[f], S);
+      out.fixes[f] = update_tail(tail, H, fixes[f], per_fix_probability);
+    }
     MatX C = MatX::Zero(3, tail.mean.size());
-    C.leftCols(S) = G;
+    C.leftCols(S) = block.G[k];
     C.middleCols<3>(x.walk()).setIdentity();
-    C.middleCols(x.eps(), R) = E_star;
-    const Mat3 prior = G * G.transpose() + tail.walk_prior_N + E_star * E_star.transpose();
-    out.shift_N.push_back(C * tail.mean);
-    out.reduction_N.push_back(prior - C * tail.covariance * C.transpose());
+    C.middleCols(x.eps(), R) = block.E_star[k];
+    const Mat3 prior = block.G[k] * block.G[k].transpose() + tail.walk_prior_N + block.E_star[k] * block.E_star[k].transpose();
+    out.stations.shift_N.push_back(C * tail.mean);
+    out.stations.reduction_N.push_back(prior - C * tail.covariance * C.transpose());
+    if (k >= 1) block.G[k - 1] = MatX(), block.G_omega[k - 1] = MatX();  // no longer read
   }
   tail.station = n - 1;
   return out;

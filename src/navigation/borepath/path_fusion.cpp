@@ -111,4 +111,35 @@ FusedPath fuse_fixes(const std::vector<BoreStation>& st, const PathUncertainty& 
   return out;
 }
 
+bool extend_fused_path(FusedPath& fused, const std::vector<BoreStation>& st, const PathUncertainty& survey,
+                       const std::vector<PathTermErrors>& terms, const std::vector<PathFix>& fixes,
+                       const FusionOptions& options) {
+  options.validate();
+  const std::size_t n = st.size(), m0 = fused.fixes.size();
+  if (!fused.tail || fused.tail->station >= n || fixes.size() < m0 || survey.position_N.size() != n) return false;
+  const std::size_t k0 = fused.tail->station;
+  if (fused.position_N.size() != k0 + 1) return false;
+  std::vector<ConditioningFix> factors;
+  for (std::size_t f = m0; f < fixes.size(); ++f) {
+    check_fix(fixes[f]);
+    if (fixes[f].md_m < st[k0].md_m) return false;  // behind the tail: the whole fused again
+    factors.push_back(factor_of(st, survey.position_N, fixes[f]));
+  }
+  ConditionedTail tail = *fused.tail;
+  const TailExtension more = extend_conditioning(tail, ConditionedBore{&st, &terms}, factors,
+                                                 per_fix_probability(options.outlier_probability, fixes.size()));
+  // The tail's station again (a fix there moves it), then the new ones.
+  fused.position_N.pop_back(), fused.covariance_N.pop_back();
+  for (std::size_t i = 0; i < more.stations.shift_N.size(); ++i) {
+    fused.position_N.push_back(survey.position_N[k0 + i] - more.stations.shift_N[i]);
+    fused.covariance_N.push_back(survey.covariance_N[k0 + i] - more.stations.reduction_N[i]);
+  }
+  for (const FixResult& r : more.fixes) {
+    fused.fixes.push_back(r);
+    fused.used += r.used ? 1 : 0;
+  }
+  fused.tail = std::move(tail);
+  return true;
+}
+
 }  // namespace hddcal

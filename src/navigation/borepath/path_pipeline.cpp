@@ -170,7 +170,7 @@ std::optional<BorePath> extend_bore_path(const BorePath& path, const std::vector
   options.validate();
   const std::size_t n_old = path.survey.position_N.size();
   if (stations.size() < n_old || n_old < 2) return std::nullopt;
-  if (path.fused ? (!path.fused->tail || path.fused->fixes.size() != fixes.size()) : !fixes.empty()) return std::nullopt;
+  if (path.fused ? (!path.fused->tail || path.fused->fixes.size() > fixes.size()) : !fixes.empty()) return std::nullopt;
   BorePath out;
   PathUncertaintyOptions uo = options.uncertainty;
   bool prepended = false;
@@ -180,25 +180,26 @@ std::optional<BorePath> extend_bore_path(const BorePath& path, const std::vector
   uo.origin_N = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
   out.survey = path_uncertainty(st, model, reference, uo);
   const std::size_t first = prepended ? 1 : 0;  // the survey's first station among st
+  std::size_t moved = n_old;  // the first station the extension moves
   if (path.fused) {
-    out.fused = *path.fused;
+    // The fused path of st (with the tie-on, where prepended) as fuse_fixes left it.
+    FusedPath fused = *path.fused;
+    if (prepended) fused.position_N.insert(fused.position_N.begin(), out.survey.position_N.front()),
+                   fused.covariance_N.insert(fused.covariance_N.begin(), out.survey.covariance_N.front());
     const std::vector<PathTermErrors> terms = path_term_errors(st, model, reference, uo);
-    ConditionedTail& tail = *out.fused->tail;
-    if (tail.station + 1 != n_old + first) return std::nullopt;
-    const ConditionedShift more = extend_conditioning(tail, ConditionedBore{&st, &terms});
-    for (std::size_t i = 0; i < more.shift_N.size(); ++i) {
-      const std::size_t k = n_old + first + i;
-      out.fused->position_N.push_back(out.survey.position_N[k] - more.shift_N[i]);
-      out.fused->covariance_N.push_back(out.survey.covariance_N[k] - more.reduction_N[i]);
-    }
+    if (!extend_fused_path(fused, st, out.survey, terms, fixes, options.fusion)) return std::nullopt;
+    if (2 * static_cast<std::size_t>(fused.used) < fixes.size()) return std::nullopt;  // the fusion of the whole says why
+    if (prepended) fused.position_N.erase(fused.position_N.begin()), fused.covariance_N.erase(fused.covariance_N.begin());
+    out.fused = std::move(fused);
+    moved = n_old - 1;
   }
   if (prepended) drop_first(out.survey);
   out.plan_stations = path.plan_stations;
   out.plan_N = path.plan_N;
   if (out.plan_N.size() < 2) return out;
-  out.deviations = path.deviations;
+  out.deviations.assign(path.deviations.begin(), path.deviations.begin() + static_cast<std::ptrdiff_t>(moved));
   const PathLocator locator(out.plan_stations, out.plan_N);
-  for (std::size_t k = n_old; k < stations.size(); ++k)
+  for (std::size_t k = moved; k < stations.size(); ++k)
     out.deviations.push_back(deviation_from_plan(locator, out.position_N()[k], out.covariance_N()[k]));
   return out;
 }

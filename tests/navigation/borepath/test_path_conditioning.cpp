@@ -248,12 +248,12 @@ TEST(PathConditioning, StationsAppendedBeyondTheFixesFollowFromTheTail) {
   const Conditioning whole = condition_on_fixes(bores_of(grown), fixes);
   ASSERT_EQ(before.tails.size(), 2u);
   ConditionedTail tail = before.tails[0];
-  const ConditionedShift more = extend_conditioning(tail, {&grown.st[0], &grown.terms[0]});
-  ASSERT_EQ(more.shift_N.size(), n - n0);
+  const ConditionedShift more = extend_conditioning(tail, {&grown.st[0], &grown.terms[0]}).stations;
+  ASSERT_EQ(more.shift_N.size(), n - n0 + 1);  // from the tail's station on
   EXPECT_EQ(tail.station, n - 1);
   for (std::size_t k = 0; k < n; ++k) {
-    const Vec3& s = k < n0 ? before.bores[0].shift_N[k] : more.shift_N[k - n0];
-    const Mat3& r = k < n0 ? before.bores[0].reduction_N[k] : more.reduction_N[k - n0];
+    const Vec3& s = k + 1 < n0 ? before.bores[0].shift_N[k] : more.shift_N[k + 1 - n0];
+    const Mat3& r = k + 1 < n0 ? before.bores[0].reduction_N[k] : more.reduction_N[k + 1 - n0];
     EXPECT_LT((s - whole.bores[0].shift_N[k]).norm(), 1e-10) << "station " << k;
     EXPECT_LT((r - whole.bores[0].reduction_N[k]).norm(), 1e-10) << "station " << k;
   }
@@ -262,4 +262,50 @@ TEST(PathConditioning, StationsAppendedBeyondTheFixesFollowFromTheTail) {
   other.terms[0].pop_back();
   ConditionedTail t2 = before.tails[0];
   EXPECT_THROW(extend_conditioning(t2, {&other.st[0], &other.terms[0]}), ArgumentError);
+}
+
+// New coil fixes taken in at the tail (a Kalman filter's step): the end of the bore is then
+// conditioned on every fix exactly as the smoother of the whole conditions it, and the last
+// new fix's test is its leave-one-out test of the whole (no fix after it).
+TEST(PathConditioning, NewFixesAtTheTailConditionTheEndAsTheWhole) {
+  std::mt19937 rng(12);
+  TwoBores grown = two_bores(rng);
+  const std::size_t n0 = grown.st[0].size(), n = 20;
+  for (std::size_t k = n0; k < n; ++k) grown.st[0].push_back({10.0 * static_cast<double>(k), 1.5, 0.3, ""});
+  for (auto& t : grown.terms[0])
+    for (std::size_t k = n0; k < n; ++k) t.e.push_back(draw(rng, 0.05)), t.e_star.push_back(draw(rng, 0.02)), t.omega.push_back(draw(rng, 0.002));
+  TwoBores part = grown;
+  part.st[0].resize(n0);
+  for (auto& t : part.terms[0]) t.e.resize(n0), t.e_star.resize(n0), t.omega.resize(n0);
+  std::vector<ConditioningFix> fixes = fixes_of(), added;
+  for (const double md : {110.0, 155.0, 190.0}) {  // at the tail's station, between two new ones, at the last
+    ConditioningFix x;
+    x.legs.push_back({0, md, 1.0, Vec3(2.0, 1.0, -6.0), true});
+    x.noise_N = Vec3(2e-4, 1e-4, 3e-4).asDiagonal();
+    x.innovation_N = draw(rng, 0.05);
+    added.push_back(x);
+  }
+  const auto bores_of = [](const TwoBores& b) {
+    return std::vector<ConditionedBore>{{&b.st[0], &b.terms[0]}, {&b.st[1], &b.terms[1]}};
+  };
+  ConditioningOptions keep_all;
+  keep_all.false_alarm = 1e-300;
+  const Conditioning before = condition_on_fixes(bores_of(part), fixes, keep_all);
+  std::vector<ConditioningFix> all = fixes;
+  all.insert(all.end(), added.begin(), added.end());
+  const Conditioning whole = condition_on_fixes(bores_of(grown), all, keep_all);
+  for (const auto& f : whole.fixes) ASSERT_TRUE(f.used);
+  ConditionedTail tail = before.tails[0];
+  const TailExtension more = extend_conditioning(tail, {&grown.st[0], &grown.terms[0]}, added, 1e-300);
+  ASSERT_EQ(more.fixes.size(), 3u);
+  for (const auto& f : more.fixes) EXPECT_TRUE(f.used);
+  EXPECT_LT((more.stations.shift_N.back() - whole.bores[0].shift_N.back()).norm(), 1e-10);
+  EXPECT_LT((more.stations.reduction_N.back() - whole.bores[0].reduction_N.back()).norm(), 1e-10);
+  EXPECT_NEAR(more.fixes.back().normalised, whole.fixes.back().normalised, 1e-8 * whole.fixes.back().normalised);
+  // The state at the end is the tail's: a station appended with no fix follows from it alike.
+  // A fix behind the tail's station is refused.
+  ConditionedTail t2 = before.tails[0];
+  std::vector<ConditioningFix> behind{added.front()};
+  behind.front().legs[0].md_m = 95.0;
+  EXPECT_THROW(extend_conditioning(t2, {&grown.st[0], &grown.terms[0]}, behind, 1e-300), ArgumentError);
 }

@@ -118,12 +118,29 @@ struct Conditioning {
 Conditioning condition_on_fixes(const std::vector<ConditionedBore>& bores, const std::vector<ConditioningFix>& fixes,
                                 const ConditioningOptions& options = {});
 
-/// The stations of `grown` after `tail`'s (the bore it was made of with stations appended; its
-/// term errors path_term_errors of all of them, the same model) conditioned on the same fixes:
-/// their E[δr_k | fixes] and reduction of Cov(δr_k), in order from tail.station + 1; `tail` moved
-/// on to grown's last station. Exact: what condition_on_fixes gives for them on the grown bore.
-/// Cost O(n d²) for n new stations. Throws ArgumentError for a bore of fewer stations or of
-/// other terms.
-ConditionedShift extend_conditioning(ConditionedTail& tail, const ConditionedBore& grown);
+/// What a tail taken on gives.
+struct TailExtension {
+  /// Per station from the tail's (again: a fix there moves it) to the grown bore's last:
+  /// E[δr_k | fixes] and the reduction of Cov(δr_k).
+  ConditionedShift stations;
+  /// Per new fix (in the input's order): its test against the state where it lies, given the
+  /// stations and every fix before it along the bore (no fix lies after it: its leave-one-out
+  /// test), kept where its χ²(3) probability is at least the one asked.
+  std::vector<FixResult> fixes;
+};
+
+/// The stations of `grown` from `tail`'s on (the bore it was made of with stations appended; its
+/// term errors path_term_errors of all of them, the same model), conditioned on the tail's fixes
+/// and on `fixes` (coil fixes of this one bore, none before the tail's station), each new fix
+/// tested where the chain reaches it and kept where its χ²(3) probability ≥
+/// `per_fix_probability`; `tail` moved on to grown's last station. Without new fixes exact: what
+/// condition_on_fixes gives on the grown bore. With them, a Kalman filter's step: each station
+/// from where a fix lies on, and the state at the end, are conditioned on every fix (at the end
+/// exactly the smoother's); the stations before a new fix are not (the smoother's pass back over
+/// the bore, which a refit of the whole makes). Cost O((n + m) d²) for n new stations and m new
+/// fixes. Throws ArgumentError for a bore of fewer stations or of other terms, a fix before the
+/// tail's station or not of one leg on this bore.
+TailExtension extend_conditioning(ConditionedTail& tail, const ConditionedBore& grown,
+                                  const std::vector<ConditioningFix>& fixes = {}, double per_fix_probability = 0.0);
 
 }  // namespace hddcal

@@ -73,4 +73,17 @@ FusedPath fuse_fixes(const std::vector<BoreStation>& stations, const PathUncerta
                      const std::vector<PathTermErrors>& terms, const std::vector<PathFix>& fixes,
                      const FusionOptions& options = {});
 
+/// `fused` (fuse_fixes's of the first stations of `stations`, with the first fixes of `fixes`)
+/// taken on to `stations` (`survey` and `terms` of all of them) and to the fixes after its own,
+/// none before its last station, from its tail (extend_conditioning): the new stations
+/// conditioned on every fix; each new fix tested against the state where it lies (its leave-one-
+/// out test, no fix lying after it) at the family-wise threshold over all the fixes, and kept
+/// or left out; the stations before a new fix keep what they had (the pass back over the bore is
+/// a fusion of the whole). `fused.used` counts the new fixes kept. False, `fused` unchanged,
+/// where it cannot be taken on so (no tail, fewer stations or fixes, a new fix before its last
+/// station); throws ArgumentError for a new fix as fuse_fixes.
+bool extend_fused_path(FusedPath& fused, const std::vector<BoreStation>& stations, const PathUncertainty& survey,
+                       const std::vector<PathTermErrors>& terms, const std::vector<PathFix>& fixes,
+                       const FusionOptions& options = {});
+
 }  // namespace hddcal

@@ -71,13 +71,16 @@ BorePath compute_bore_path(const std::vector<BoreStation>& stations, const Error
                            const SiteReference& reference, const BorePathOptions& options,
                            const std::vector<BoreStation>& plan = {}, const std::vector<PathFix>& fixes = {});
 
-/// `path` (compute_bore_path's with `fixes`, the same model, reference, options and plan) taken
-/// on to `stations`, its stations with more appended: the survey computed again (linear in the
-/// stations), the fused stations kept and the new ones conditioned from the conditioning's
-/// state at the last one (ConditionedTail: no fix lies beyond it, so the new stations say
-/// nothing of the old), the new stations' deviations from the plan. What compute_bore_path gives
-/// for the same inputs. Unset where `path` cannot be taken on so: fewer stations, other fixes
-/// than it was fused with, a fused path without its tail.
+/// `path` (compute_bore_path's with the first fixes of `fixes`, the same model, reference,
+/// options and plan) taken on to `stations`, its stations with more appended, and to the fixes
+/// after its own (extend_fused_path: none before its last station): the survey computed again
+/// (linear in the stations), the fused stations kept and the new ones conditioned from the
+/// conditioning's state at the last one (ConditionedTail), the new stations' deviations from the
+/// plan. Without new fixes what compute_bore_path gives for the same inputs; with them the
+/// stations from the first new fix on and the end are conditioned on every fix, those before it
+/// not yet (a fusion of the whole does that). Unset where `path` cannot be taken on so: fewer
+/// stations, a fused path without its tail, a new fix behind its last station, fewer than half
+/// the fixes kept.
 std::optional<BorePath> extend_bore_path(const BorePath& path, const std::vector<BoreStation>& stations,
                                          const ErrorModel& model, const SiteReference& reference,
                                          const BorePathOptions& options, const std::vector<PathFix>& fixes = {});
