@@ -48,6 +48,7 @@ add_executable(hddcal_tests
   procedure/test_segment.cpp
   procedure/test_coverage.cpp
   job/test_job.cpp
+  job/test_live_job.cpp
 )
 target_link_libraries(hddcal_tests PRIVATE hddcal::hddcal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json hddcal_warnings)
 # The private estimation headers (src/) and Ceres for the tests of the models' residuals.

@@ -29,6 +29,7 @@ struct LiveRunInputs {
   std::string rest;                ///< JOB.json but its coils and what only the screen reads; every other file's stamp
   std::string stations;            ///< the stations' complete text
   std::vector<std::string> coils;  ///< per coil of the run: its entry and its log's stamp
+  bool same_as(const LiveRunInputs& o) const { return rest == o.rest && stations == o.stations && coils == o.coils; }
   /// Whether `next` is this with rows appended to the stations and coils to the list.
   bool grown_into(const LiveRunInputs& next) const {
     return rest == next.rest && next.stations.size() >= stations.size() &&
@@ -328,8 +329,10 @@ bool LiveJob::refresh() {
     if (fp == snap.fingerprint && !refit) return false;
     Taken t = take_snapshot(spec, job_file_.parent_path(), snap.dir, snap.coil_copies);
     std::optional<JobResult> r;
-    if (result_ && snap.state.grown_into(t.inputs)) r = extend_job(*result_, t.run, options_.job);
-    extended_ = r.has_value();
+    const bool same = result_ && snap.state.same_as(t.inputs);
+    if (refit && same) r = *result_;  // the refit, on what the job is now
+    else if (result_ && snap.state.grown_into(t.inputs)) r = extend_job(*result_, t.run, options_.job);
+    extended_ = r.has_value() && !(refit && same);
     if (!r) r = run_fully(spec, t.run);
     finish(std::move(*r), spec, std::move(t.inputs), fp, started);
     start_refit(t.run);
