@@ -360,6 +360,25 @@ def site_field_calibration(binary, tmp):
     return "\n".join(lines) + "\n"
 
 
+@section("live-job")
+def live_job(binary, tmp):
+    """BM_LiveJobNewStation (bench/bench_live_job.cpp, the job simulated with seed 6, a coil every 100 m): from one
+    station appended to the updated state, against the bore's length; the median of 5 repetitions."""
+    bench = pathlib.Path(binary).with_name("hddcal_bench")
+    out = run([bench, "--benchmark_filter=BM_LiveJobNewStation", "--benchmark_format=json",
+               "--benchmark_repetitions=5", "--benchmark_report_aggregates_only=true"])
+    rows = {}
+    for b in json.loads(out)["benchmarks"]:
+        if b.get("aggregate_name") == "median":
+            n = int(b["run_name"].split("/")[1])
+            rows[n] = (b["real_time"] * {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b["time_unit"]], b["extended"])
+    asked = {1000: "≤ 0.1 s", 10000: "≤ 0.3 s"}
+    lines = ["| stations | refresh | every refresh taken on | asked |", "|---|---|---|---|"]
+    for n, (t, extended) in sorted(rows.items()):
+        lines.append(f"| {n:,} | {t * 1e3:.0f} ms | {'yes' if extended == 1 else 'no'} | {asked.get(n, '')} |")
+    return "\n".join(lines) + "\n"
+
+
 def replace_block(doc, name, body):
     start, end = f"<!-- results.py: {name} -->", f"<!-- /results.py: {name} -->"
     pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)
