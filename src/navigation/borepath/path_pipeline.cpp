@@ -179,7 +179,6 @@ std::optional<BorePath> extend_bore_path(const BorePath& path, const std::vector
                                                      : stations;
   uo.origin_N = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
   out.survey = path_uncertainty(st, model, reference, uo);
-  const std::size_t first = prepended ? 1 : 0;  // the survey's first station among st
   std::size_t moved = n_old;  // the first station the extension moves
   if (path.fused) {
     // The fused path of st (with the tie-on, where prepended) as fuse_fixes left it.

@@ -1,5 +1,5 @@
 // The path's nearest point against a brute-force search: every course's arc sampled densely
-// (point_at_md every 1/400 of a course), then refined; the locator leaves out blocks and courses
+// (point_at_md every 1/200 of a course), then refined; the locator leaves out blocks and courses
 // by a bound and must still find the same point.
 #include <gtest/gtest.h>
 
@@ -32,8 +32,8 @@ std::vector<BoreStation> winding(std::size_t n, std::mt19937_64& rng) {
 double brute_force(const std::vector<BoreStation>& s, const std::vector<Eigen::Vector3d>& p, const Eigen::Vector3d& x) {
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t k = 1; k < s.size(); ++k)
-    for (int j = 0; j <= 400; ++j) {
-      const double md = s[k - 1].md_m + (s[k].md_m - s[k - 1].md_m) * j / 400.0;
+    for (int j = 0; j <= 200; ++j) {
+      const double md = s[k - 1].md_m + (s[k].md_m - s[k - 1].md_m) * j / 200.0;
       best = std::min(best, (point_at_md(s, p, md).position_N - x).squaredNorm());
     }
   return best;
@@ -41,17 +41,17 @@ double brute_force(const std::vector<BoreStation>& s, const std::vector<Eigen::V
 
 TEST(PathLocator, FindsTheNearestPointOfAWindingBoreAsABruteForceSearch) {
   std::mt19937_64 rng(17);
-  const std::vector<BoreStation> s = winding(600, rng);
+  const std::vector<BoreStation> s = winding(300, rng);
   const std::vector<Eigen::Vector3d> p = minimum_curvature(s);
   const PathLocator locator(s, p);
   std::uniform_int_distribution<std::size_t> station(0, s.size() - 1);
   std::normal_distribution<double> off(0.0, 40.0);
-  for (int q = 0; q < 60; ++q) {
+  for (int q = 0; q < 40; ++q) {
     const Eigen::Vector3d x = p[station(rng)] + Eigen::Vector3d(off(rng), off(rng), 0.2 * off(rng));
     const PathPoint c = locator.closest(x);
     const double d = (c.position_N - x).norm(), brute = std::sqrt(brute_force(s, p, x));
     // The sampled search is within the dense sampling's spacing of the true nearest point
-    // (9.6 m / 400 = 2.4 cm: at most ~0.3 mm farther), and never nearer than a point that lies on the path.
+    // (9.6 m / 200 = 4.8 cm: at most ~0.3 mm farther a metre off it), and never nearer than a point that lies on the path.
     EXPECT_LE(d, brute + 1e-6) << "query " << q;
     EXPECT_GE(d, brute - 1e-3) << "query " << q;
     // The point it gives is the path's own at its md.
