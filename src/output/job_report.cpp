@@ -1,5 +1,7 @@
 #include "hddcal/output/job_report.hpp"
 
+#include "hddcal/output/steer_page.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -102,6 +104,8 @@ std::vector<std::pair<std::string, std::string>> job_files(const JobResult& r, b
     in.lead_with_path = true;
     in.path = report_path_data(r.stations, r.path, r.model.info.name.empty() ? "the job's path" : r.model.info.name, r.fixes);
     files.emplace_back("report.html", report_html(in));
+    // The driller's screen as of the job's end: the steer page with its state embedded.
+    files.emplace_back("steer.html", steer_page_html(in.title, steer_state_json(r, steer_picture(r, LiveJobOptions{}))));
   }
   std::string log;
   for (const auto& line : r.log) log += line + "\n";
@@ -112,7 +116,7 @@ std::vector<std::pair<std::string, std::string>> job_files(const JobResult& r, b
 const std::vector<std::string>& job_file_names() {
   static const std::vector<std::string> names{"calibration.json", "reference.json", "survey.csv", "interference.json",
                                               "fixes.csv", "model.csv", "path.csv", "as-built.csv", "as-built.geojson", "as-built.kml",
-                                              "as-built.dxf", "as-built.xml", "report.html", "job.log"};
+                                              "as-built.dxf", "as-built.xml", "report.html", "steer.html", "job.log"};
   return names;
 }
 

@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
+
 #include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/output/job_report.hpp"
@@ -102,7 +104,21 @@ std::string steer_state_json(const LiveJob& live) {
   return j.dump() + "\n";
 }
 
-std::string steer_page_html(const std::string& title) {
+std::string steer_state_json(const JobResult& result, const SteerPicture& picture) {
+  json j;
+  j["format"] = "hddcal.steer.v1";
+  j["version"] = 1;
+  j["updated_utc"] = format_iso_utc(std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+  j["compute_ms"] = nullptr;
+  j["error"] = nullptr, j["error_utc"] = nullptr;
+  j["job"] = result.job.name;
+  const json r = result_json(result);
+  for (const auto& [k, v] : r.items()) j[k] = v;
+  j["picture"] = picture_json(picture);
+  return j.dump() + "\n";
+}
+
+std::string steer_page_html(const std::string& title, const std::string& state) {
   std::string page(reinterpret_cast<const char*>(detail::embedded_steer_html), detail::embedded_steer_html_size);
   std::string safe;
   for (const char c : title) {
@@ -113,6 +129,19 @@ std::string steer_page_html(const std::string& title) {
   }
   for (std::size_t at = page.find("TITLE"); at != std::string::npos; at = page.find("TITLE", at + safe.size()))
     page.replace(at, 5, safe);
+  // The state embedded as JSON in a script element of its own: "</" written "<\/" (the same
+  // JSON) so that no text in it ends the element.
+  std::string embedded;
+  if (!state.empty()) {
+    embedded = "<script id=\"state\" type=\"application/json\">";
+    for (std::size_t i = 0; i < state.size(); ++i) {
+      if (state[i] == '<' && i + 1 < state.size() && state[i + 1] == '/') embedded += "<\\";
+      else embedded += state[i];
+    }
+    embedded += "</script>";
+  }
+  const std::size_t at = page.find("STATE_SCRIPT");
+  if (at != std::string::npos) page.replace(at, 12, embedded);
   return page;
 }
 

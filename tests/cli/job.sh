@@ -16,9 +16,22 @@ for f in job.json unit.procedure.csv stations.csv bha.json coil-01.tracklog.csv 
   check "simulate --job wrote $f" test -s "j/$f"
 done
 "$bin" job j/job.json -o out --report > term.txt
-for f in calibration.json reference.json survey.csv interference.json fixes.csv model.csv path.csv report.html job.log; do
+for f in calibration.json reference.json survey.csv interference.json fixes.csv model.csv path.csv report.html steer.html job.log; do
   check "OUT_DIR has $f" test -s "out/$f"
 done
+# steer.html: the driller's screen with its state embedded, the state the job's own (its
+# stations and their positions those of path.csv, the picture at the last station).
+/usr/bin/python3 - out/steer.html out/path.csv <<'PY' && ok "steer.html holds the job's state" || ko "steer.html's state"
+import csv, json, re, sys
+page = open(sys.argv[1]).read()
+state = json.loads(re.search(r'<script id="state" type="application/json">(.*?)</script>', page, re.S).group(1))
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert state["format"] == "hddcal.steer.v1" and len(state["stations"]) == len(rows), (len(state["stations"]), len(rows))
+last = rows[-1]
+assert abs(state["picture"]["md_m"] - float(last["md"])) < 1e-3, (state["picture"]["md_m"], last["md"])
+assert abs(state["stations"][-1]["north_m"] - float(last["north_m"])) < 1e-3
+assert all(c["used"] for c in state["coils"]) and len(state["coils"]) == 6, state["coils"]
+PY
 check "the terminal's lines are job.log's" cmp -s term.txt out/job.log
 check "job.log: every fix used" grep -q "; 6 of 6 fixes used" out/job.log
 check "survey.csv has the true azimuth" grep -q "azimuth_true_deg" out/survey.csv

@@ -180,6 +180,21 @@ def main():
                   (e.get("method") == "Runtime.consoleAPICalled" and e["params"]["type"] == "error") or
                   (e.get("method") == "Log.entryAdded" and e["params"]["entry"]["level"] == "error")]
         ok("no console errors", not errors, errors[:3])
+        # The same page written with its state by `job --report` (OUT_DIR/steer.html): the job's
+        # end shown from the file alone, nothing asked of any server, no console error.
+        run([BIN, "job", tmp / "full" / "job.json", "-o", tmp / "out", "--report", "-q"])
+        page.events.clear()
+        page.send("Page.navigate", url=(tmp / "out" / "steer.html").as_uri())
+        ok("job --report's steer.html shows the job's end", page.wait(at(md_of(len(rows) - 1)), 5) is not None,
+           page.value(shown))
+        ok("steer.html says it is the state as of the report",
+           page.value("document.querySelector('#link').textContent") == "as of the report")
+        requests = [e["params"]["request"]["url"] for e in page.events if e.get("method") == "Network.requestWillBeSent"]
+        ok(f"steer.html fetched nothing but itself ({len(requests)} requests)",
+           all(u.startswith("file://") for u in requests), requests)
+        errors = [e for e in page.events if e.get("method") == "Runtime.exceptionThrown" or
+                  (e.get("method") == "Runtime.consoleAPICalled" and e["params"]["type"] == "error")]
+        ok("steer.html: no console errors", not errors, errors[:3])
     finally:
         for p in procs:
             p.terminate()

@@ -14,8 +14,12 @@ namespace hddcal {
 /// the steer back, every utility's least SF and level, each coil's verdict, the QC and the
 /// interference estimate, the reference. Every key names its unit.
 std::string steer_state_json(const LiveJob& live);
+/// The same of a job's result and its picture (state 1, made now): for a page written with its
+/// state (`hddcal job --report`'s steer.html).
+std::string steer_state_json(const JobResult& result, const SteerPicture& picture);
 
-/// The page.
-std::string steer_page_html(const std::string& title);
+/// The page. Without `state` it follows a server's state (`steer`); with it (steer_state_json's
+/// text) the page shows that state alone, embedded, and asks nothing of any server.
+std::string steer_page_html(const std::string& title, const std::string& state = "");
 
 }  // namespace hddcal
