@@ -303,31 +303,51 @@ BOULDER = ROOT / "tests" / "data" / "geomag" / "iaga2002"
 BOULDER_DAYS = f"{BOULDER / 'bou20141101vmin.min'},{BOULDER / 'bou20141102vmin.min'}"
 
 
-@section("site-field-jobs")
-def site_field_jobs(binary, tmp):
-    """`simulate --job --job-base-station` (Boulder's 2014-11-02 from 14 UTC) on 20 jobs (seeds 100–119): the survey
-    alone's horizontal error at the exit with the WMM, the reference shots, the base station, and both."""
+def field_jobs(binary, tmp, record, start):
+    """The survey alone's exit error on 20 jobs (seeds 100–119) drilled under `record` from `start`, four ways."""
     modes = {"WMM": (False, False), "WMM and base station": (False, True), "reference shots": (True, False),
              "reference shots and base station": (True, True)}
     exits = {m: [] for m in modes}
+    refused = {m: 0 for m in modes}
     for seed in range(100, 120):
         for mode, (shots, base) in modes.items():
-            d = pathlib.Path(tmp) / f"sf{seed}{int(shots)}{int(base)}"
-            run([binary, "simulate", "--job", d / "j", "--seed", seed, "--job-base-station", BOULDER_DAYS,
+            d = pathlib.Path(tmp) / f"sf{seed}{int(shots)}{int(base)}{abs(hash(record)) % 1000}"
+            run([binary, "simulate", "--job", d / "j", "--seed", seed, "--job-base-station", record, "--job-start", start,
                  *(["--job-reference-shots"] if shots else [])])
             if not base:  # the field varied while drilling, but the job is not told
                 spec = json.load(open(d / "j" / "job.json"))
                 spec.pop("base_station")
                 json.dump(spec, open(d / "j" / "job.json", "w"))
-            run([binary, "job", d / "j" / "job.json", "-o", d / "out", "-q"])
+            r = subprocess.run([str(a) for a in [binary, "job", d / "j" / "job.json", "-o", d / "out", "-q"]],
+                               capture_output=True, text=True)
+            if r.returncode != 0:  # refused (one line): counted, not an error of this script
+                refused[mode] += 1
+                continue
             p = list(csv.DictReader(open(d / "out" / "path.csv")))[-1]
             t = json.load(open(d / "j" / "truth.json"))["stations"][-1]
             exits[mode].append(math.hypot(float(p["survey_north_m"]) - t["north_m"], float(p["survey_east_m"]) - t["east_m"]))
-    lines = ["| 20 jobs (seeds 100–119), the survey alone at the exit | median | 95th percentile | largest |",
-             "|---|---|---|---|"]
+    lines = ["| 20 jobs (seeds 100–119), the survey alone at the exit | median | 95th percentile | largest | refused |",
+             "|---|---|---|---|---|"]
     for mode, e in exits.items():
-        lines.append(f"| {mode} | {np.median(e):.2f} m | {np.percentile(e, 95):.2f} m | {max(e):.2f} m |")
+        lines.append(f"| {mode} | {np.median(e):.2f} m | {np.percentile(e, 95):.2f} m | {max(e):.2f} m | {refused[mode]} |"
+                     if e else f"| {mode} | | | | {refused[mode]} |")
     return "\n".join(lines) + "\n"
+
+
+@section("site-field-jobs")
+def site_field_jobs(binary, tmp):
+    """`simulate --job --job-base-station` (Boulder's 2014-11-02 from 14 UTC) on 20 jobs (seeds 100–119): the survey
+    alone's horizontal error at the exit with the WMM, the reference shots, the base station, and both."""
+    return field_jobs(binary, tmp, BOULDER_DAYS, "2014-11-02T14:00:00Z")
+
+
+@section("storm-jobs")
+def storm_jobs(binary, tmp):
+    """The same 20 jobs drilled through a synthetic storm (`simulate --storm`, seed 1: Dst −150 nT, its onset at
+    12:00 UTC) from its main phase (13:00 UTC): the survey alone's exit error four ways, and the jobs refused."""
+    record = pathlib.Path(tmp) / "storm.min"
+    run([binary, "simulate", "--storm", record, "--seed", 1])
+    return field_jobs(binary, tmp, str(record), "2014-11-01T13:00:00Z")
 
 
 @section("site-field-calibration")

@@ -8,6 +8,7 @@ add_executable(hddcal_tests
   io/test_iaga2002.cpp
   simulation/test_simulation.cpp
   simulation/test_bore_simulation.cpp
+  simulation/test_storm_simulation.cpp
   estimation/test_ml_calibrator.cpp
   estimation/test_paper_calibrator.cpp
   estimation/test_field_variation.cpp

@@ -1,22 +1,28 @@
 // hddcal demo: the paper's experiment end to end. Simulate the paper's unit, run the
 // calibration procedure, calibrate, then locate a coil at 5–40 m over random poses with and
 // without the correction (the paper's Fig. 3 against Fig. 8); then a whole simulated crossing
-// run as one job, from the raw recordings to the fused path, against its truth.
+// run as one job, from the raw recordings to the fused path, against its truth; last, the field
+// while drilling: a synthetic storm as the base station's record, the calibration and the job
+// under it with and without the base station and the site's reference shots.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
 #include <filesystem>
+#include <tuple>
 #include <unistd.h>
 
 #include "commands.hpp"
 #include "format.hpp"
+#include "hddcal/core/calendar_date.hpp"
 #include "hddcal/core/statistics.hpp"
 #include "hddcal/io/job_spec.hpp"
 #include "hddcal/job/job.hpp"
 #include "hddcal/simulation/job_simulation.hpp"
 #include "hddcal/estimation/calibrate.hpp"
 #include "hddcal/io/io.hpp"
+#include "hddcal/io/iaga2002.hpp"
+#include "hddcal/simulation/storm_simulation.hpp"
 #include "hddcal/output/report.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/simulation/simulation.hpp"
@@ -119,6 +125,87 @@ void print_job(std::uint64_t seed, const std::filesystem::path& dir) {
              *std::max_element(fused.begin(), fused.end()));
 }
 
+/// The worst misalignment error (deg) of `cal` against the unit's truth.
+double worst_error_deg(const SimulationSpec& unit, const Calibration& cal) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < cal.triads.size(); ++k)
+    for (int i = 0; i < 3; ++i)
+      worst = std::max(worst, std::abs(rad2deg(cal.triads[k].angles_rad[i]) - unit.triads[k].misalignment_deg[i]));
+  return worst;
+}
+
+/// The calibration under the storm (a procedure a step a minute in its main phase): the worst
+/// misalignment error with the base station, without it, and under a constant field.
+void print_storm_calibration(std::uint64_t seed, const BaseStationRecord& storm, double start_utc_s) {
+  SimulationSpec spec = simulation_preset(Preset::Random, seed);
+  spec.seed = seed;
+  spec.start_utc_s = start_utc_s, spec.step_interval_s = 60.0;
+  spec.mag_noise_nT = 3.0;  // a unit that averages its readings at each step
+  // The table's field turned as the record's own horizontal field points (the correction's).
+  spec.declination_deg = rad2deg(std::atan2(storm.field_NED_nT.front().y(), storm.field_NED_nT.front().x()));
+  SimulationSpec calm = spec;
+  spec.field_variation = &storm;
+  const Simulation varied = simulate_procedure(spec), constant = simulate_procedure(calm);
+  CalibrationOptions with;
+  with.field.base_station = &storm;
+  const Calibration a = calibrate(varied.recording, with), b = calibrate(varied.recording), c = calibrate(constant.recording);
+  const bool flagged = std::any_of(b.flags.begin(), b.flags.end(), [](const QualityFlag& f) { return f.code == FlagCode::FieldVaried; });
+  fmt::print("Calibration under it (a random unit, a step a minute from {}): worst misalignment error {:.4f}° with the "
+             "base station, {:.4f}° without ({}), {:.4f}° under a constant field\n",
+             format_iso_utc(start_utc_s).substr(0, 16), worst_error_deg(spec, a), worst_error_deg(spec, b),
+             flagged ? "flagged field_varied" : "not flagged", worst_error_deg(spec, c));
+}
+
+/// The field while drilling: a synthetic storm written as a base station's record in `dir`, a
+/// procedure and a job simulated under it; the job run with the WMM alone, with the base
+/// station, with the site's reference shots, and with both: the survey alone's error at the exit.
+void print_storm(std::uint64_t seed, const std::filesystem::path& dir) {
+  StormSpec st;
+  st.seed = seed;
+  const BaseStationRecord storm = synthetic_storm(st);
+  std::filesystem::create_directories(dir);
+  write_outputs({{(dir / "storm.min").string(), iaga2002_text(storm)}});
+  const double main_phase = st.start_utc_s + (st.onset_h + 1.0) * 3600.0;
+  fmt::print("\nThe field while drilling: a synthetic storm (Dst {:.0f} nT, its onset at {}; {}) as the base station's "
+             "record\n",
+             st.dst_nT, format_iso_utc(st.start_utc_s + st.onset_h * 3600.0).substr(0, 16), (dir / "storm.min").string());
+  print_storm_calibration(seed, storm, main_phase);
+  // Five crossings (seeds seed … seed + 4) drilled through it, each run four ways.
+  const std::vector<std::tuple<const char*, bool, bool>> ways{{"WMM", false, false},
+                                                             {"WMM and base station", false, true},
+                                                             {"reference shots", true, false},
+                                                             {"reference shots and base station", true, true}};
+  std::vector<std::vector<double>> exits(ways.size());
+  JobOptions o;
+  o.read = cli_read_options();
+  for (std::uint64_t s = seed; s < seed + 5; ++s) {
+    JobSimSpec js;
+    js.seed = s;
+    js.base_station_files = {dir / "storm.min"};
+    js.start_utc_s = main_phase;
+    js.reference_shots = true;
+    const SimulatedJob sim = simulate_job(js);
+    const std::filesystem::path folder = dir / fmt::format("job-{}", s);
+    write_simulated_job(sim, folder);
+    const JobSpec whole = read_job_spec(folder / "job.json");
+    for (std::size_t w = 0; w < ways.size(); ++w) {
+      JobSpec job = whole;
+      if (!std::get<1>(ways[w])) job.reference_shots.reset();
+      if (!std::get<2>(ways[w])) job.base_station.clear();
+      const JobResult r = run_job(job, o);
+      exits[w].push_back(
+          (r.path.survey.position_N.back() - sim.truth.stations[r.station_rows.back()].position_N).head<2>().norm());
+    }
+  }
+  fmt::print("Five crossings drilled through it (seeds {}–{}), the survey alone's horizontal error at the exit, median "
+             "(largest):",
+             seed, seed + 4);
+  for (std::size_t w = 0; w < ways.size(); ++w)
+    fmt::print("{} {} {:.2f} m ({:.2f})", w == 0 ? "" : ";", std::get<0>(ways[w]), median(exits[w]),
+               *std::max_element(exits[w].begin(), exits[w].end()));
+  fmt::print("\n");
+}
+
 }  // namespace
 
 Action add_demo(CLI::App& app) {
@@ -168,6 +255,7 @@ Action add_demo(CLI::App& app) {
                                                          : std::filesystem::path(a->job_dir);
     try {
       print_job(a->seed, dir);
+      print_storm(a->seed, dir / "storm");
     } catch (...) {
       if (a->job_dir.empty()) std::filesystem::remove_all(dir);
       throw;

@@ -15,6 +15,7 @@
 #include "hddcal/core/errors.hpp"
 #include "hddcal/io/iaga2002.hpp"
 #include "hddcal/simulation/shots_simulation.hpp"
+#include "hddcal/simulation/storm_simulation.hpp"
 #include "hddcal/core/rotation.hpp"
 #include "hddcal/io/bha_json.hpp"
 #include "hddcal/io/site_reference_json.hpp"
@@ -230,6 +231,27 @@ void add_tracking_log_options(CLI::App& app, std::string& log, std::string& trut
   app.add_option("--mains-nT", tl.mains_nT, "mains interference amplitude, nT")->group(g)->capture_default_str()->check(non_negative());
 }
 
+struct StormArgs {
+  std::string file, start;
+  std::vector<double> site;  ///< LAT,LON (deg)
+  StormSpec spec;
+};
+
+void add_storm_options(CLI::App& app, StormArgs& s) {
+  const char* g = "Storm (a synthetic geomagnetic storm as a base station's record, docs/site-field.md)";
+  app.add_option("--storm", s.file, "write a base station's record of a synthetic storm (IAGA-2002, minute values) for "
+                                    "--base-station, --job-base-station, calibrate/job --base-station")->group(g);
+  app.add_option("--storm-start", s.start, "the record's first sample, UTC (ISO 8601; default 2014-11-01T00:00:00Z)")->group(g);
+  app.add_option("--storm-hours", s.spec.hours, "the record's length, h")->group(g)->capture_default_str()->check(CLI::Range(0.1, 744.0));
+  app.add_option("--storm-onset", s.spec.onset_h, "the sudden commencement, h after the start")->group(g)->capture_default_str();
+  app.add_option("--storm-dst", s.spec.dst_nT, "the main phase's depression of the horizontal field (Dst), nT (≤ 0)")
+      ->group(g)->capture_default_str()->check(CLI::Range(-2000.0, 0.0));
+  app.add_option("--storm-disturbance", s.spec.disturbance_nT, "1σ of the disturbance on top (north), nT")
+      ->group(g)->capture_default_str()->check(non_negative());
+  app.add_option("--storm-site", s.site, "the station's LAT,LON, deg (east +): local noon for the quiet day's variation")
+      ->group(g)->delimiter(',')->expected(2);
+}
+
 struct JobArgs {
   std::string dir, start;
   std::optional<double> heading;
@@ -338,6 +360,7 @@ int run_job_simulation(const JobArgs& j, std::uint64_t seed) {
 struct SimulateArgs {
   std::string output, truth, log, preset = "paper", tracking_log, tracking_truth;
   JobArgs job;
+  StormArgs storm;
   BoreArgs bore;
   CrossingArgs crossing;
   ThermalArgs thermal;
@@ -391,9 +414,10 @@ void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
   // that the crossing uses too).
   static const std::vector<std::string> design{"--heading", "--declination", "--length", "--depth",
                                                "--entry-angle", "--exit-angle", "--radius", "--spacing"};
-  const std::string active = fmt::format("{}{}{}{}{}{}", procedure ? " -o" : "", bore ? " --bore" : "",
+  const std::string active = fmt::format("{}{}{}{}{}{}{}", procedure ? " -o" : "", bore ? " --bore" : "",
                                          crossing ? " --crossing" : "", thermal ? " --thermal" : "",
-                                         tracking ? " --tracking-log" : "", job ? " --job" : "");
+                                         tracking ? " --tracking-log" : "", job ? " --job" : "",
+                                         a.storm.file.empty() ? "" : " --storm");
   for (const CLI::Option* o : app.get_options()) {
     if (o->count() == 0) continue;
     const std::string group = o->get_group(), name = o->get_name();
@@ -401,6 +425,7 @@ void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
     if (group.starts_with("Crossing")) used = crossing || intersect;
     else if (group.starts_with("Thermal")) used = thermal;
     else if (group.starts_with("Job")) used = job;
+    else if (group.starts_with("Storm")) used = !a.storm.file.empty();
     else if (group.starts_with("Tracking")) used = tracking;
     else if (group.starts_with("Procedure conditions") || name == "--preset") used = procedure || bore || thermal || tracking;
     else if (group.starts_with("Procedure times") || group.starts_with("Reference shots")) used = procedure;
@@ -419,6 +444,17 @@ void refuse_unused_by_modes(const CLI::App& app, const SimulateArgs& a) {
 /// `simulate` without -o: --crossing and/or --thermal alone.
 int run_without_procedure(const SimulateArgs& args) {
   const SimulateArgs* a = &args;
+  if (!a->storm.file.empty()) {
+    if (!a->job.dir.empty() || !a->crossing.prefix.empty() || !a->crossing.intersect.empty() || !a->thermal.prefix.empty())
+      throw ArgumentError("--storm: a record of its own (not with --job, --crossing, --intersect or --thermal)");
+    StormSpec spec = a->storm.spec;
+    spec.seed = a->seed;
+    if (!a->storm.start.empty()) spec.start_utc_s = parse_iso_utc(a->storm.start);
+    if (!a->storm.site.empty()) spec.latitude_deg = a->storm.site[0], spec.longitude_deg = a->storm.site[1];
+    check_outputs({}, {a->storm.file});
+    write_outputs({{a->storm.file, iaga2002_text(synthetic_storm(spec))}});
+    return 0;
+  }
   if (!a->job.dir.empty()) {
     if (!a->crossing.prefix.empty() || !a->crossing.intersect.empty() || !a->thermal.prefix.empty())
       throw ArgumentError("--job: a job of its own (not with --crossing, --intersect or --thermal)");
@@ -428,7 +464,7 @@ int run_without_procedure(const SimulateArgs& args) {
     return run_job_simulation(a->job, a->seed);
   }
   if (a->crossing.prefix.empty() && a->crossing.intersect.empty() && a->thermal.prefix.empty())
-    throw ArgumentError("give -o PROCEDURE.csv (or --crossing PREFIX, --intersect PREFIX, --thermal PREFIX or --job DIR)");
+    throw ArgumentError("give -o PROCEDURE.csv (or --crossing PREFIX, --intersect PREFIX, --thermal PREFIX, --job DIR or --storm FILE)");
   refuse_unused({{"--truth", !a->truth.empty()}, {"--log", !a->log.empty()}, {"--tracking-log", !a->tracking_log.empty()},
                  {"--bore", !a->bore.bore.empty()}},
                 "without -o");
@@ -503,10 +539,12 @@ Action add_simulate(CLI::App& app) {
   add_crossing_options(app, a->crossing);
   add_thermal_options(app, a->thermal);
   add_job_options(app, a->job);
+  add_storm_options(app, a->storm);
   return [a, &app]() {
     refuse_unused_by_modes(app, *a);
     if (a->output.empty()) return run_without_procedure(*a);
     if (!a->job.dir.empty()) throw ArgumentError("--job: a job of its own (not with -o)");
+    if (!a->storm.file.empty()) throw ArgumentError("--storm: a record of its own (not with -o: give it to --base-station)");
     check_outputs({a->bore.bha}, {a->output, a->truth, a->shots, a->log, a->tracking_log, a->tracking_truth, a->bore.bore,
                                   a->bore.bore_truth, a->bore.reference_out});
     if (a->tracking_log.empty()) refuse_unused({{"--tracking-truth", !a->tracking_truth.empty()}}, "without --tracking-log");

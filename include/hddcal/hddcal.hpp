@@ -87,6 +87,7 @@
 #include "hddcal/simulation/montecarlo.hpp"
 #include "hddcal/simulation/random.hpp"
 #include "hddcal/simulation/shots_simulation.hpp"
+#include "hddcal/simulation/storm_simulation.hpp"
 #include "hddcal/simulation/simulation.hpp"
 #include "hddcal/simulation/thermal_simulation.hpp"
 #include "hddcal/output/as_built_export.hpp"

@@ -196,4 +196,32 @@ BaseStationRecord read_iaga2002_files(const std::vector<std::filesystem::path>& 
   return all;
 }
 
+std::string iaga2002_text(const BaseStationRecord& r) {
+  if (r.time_s.empty() || r.field_NED_nT.size() != r.time_s.size() || r.total_nT.size() != r.time_s.size())
+    throw ArgumentError("iaga2002_text: a record of samples, each with its vector and F");
+  const auto header = [](std::string_view label, const std::string& value) {
+    return fmt::format(" {:<22} {:<45}|\n", label, value);
+  };
+  const std::string code = r.code.empty() ? std::string("SYN") : r.code;
+  std::string out = header("Format", "IAGA-2002") + header("Source of Data", "hddcal") +
+                    header("Station Name", r.station.empty() ? code : r.station) + header("IAGA CODE", code) +
+                    header("Geodetic Latitude", fmt::format("{:.3f}", r.latitude_deg)) +
+                    header("Geodetic Longitude", fmt::format("{:.3f}", r.longitude_deg < 0 ? r.longitude_deg + 360.0 : r.longitude_deg)) +
+                    header("Elevation", fmt::format("{:.0f}", r.elevation_m)) + header("Reported", "XYZF") +
+                    header("Data Interval Type", fmt::format("{:g}-second", r.interval_s > 0 ? r.interval_s : 60.0)) +
+                    header("Data Type", r.data_type.empty() ? std::string("variation") : r.data_type);
+  out += fmt::format("DATE       TIME         DOY     {0}X      {0}Y      {0}Z      {0}F   |\n", code.substr(0, 3));
+  const auto value = [](double v) { return std::isfinite(v) ? fmt::format("{:9.2f}", v) : std::string(" 99999.00"); };
+  for (std::size_t i = 0; i < r.time_s.size(); ++i) {
+    if (i > 0 && !(r.time_s[i] > r.time_s[i - 1])) throw ArgumentError("iaga2002_text: the times must increase");
+    const std::string iso = format_iso_utc(r.time_s[i]);  // YYYY-MM-DDTHH:MM:SS.sssZ
+    const int year = std::stoi(iso.substr(0, 4));
+    const int doy = static_cast<int>(std::floor((r.time_s[i] - epoch_seconds(calendar_date(year, 1, 1))) / 86400.0)) + 1;
+    const Eigen::Vector3d& b = r.field_NED_nT[i];
+    out += fmt::format("{} {} {:03d}   {} {} {} {}\n", iso.substr(0, 10), iso.substr(11, 12), doy, value(b.x()), value(b.y()),
+                       value(b.z()), value(r.total_nT[i]));
+  }
+  return out;
+}
+
 }  // namespace hddcal

@@ -102,19 +102,40 @@ void place_in_utc(SensorLog& log, double start_utc_s) {
     if (row.time_s && !row.time_utc_s) row.time_utc_s = start_utc_s + *row.time_s;
 }
 
+/// What the field's magnitude may move between reference shots and the stations drilled after
+/// them where no base station measures it (nT, 1σ): a disturbed day's at mid-latitudes (Kp 4–5:
+/// tens of nT over hours). A storm's main phase moves it by hundreds: the job is then refused,
+/// naming a base station.
+constexpr double kUnmeasuredVariationNT = 30.0;
+
 /// Step 2's reference shots: the site's field, dip and declination from them (σ: the shots' and,
 /// for the declination, the crustal change along the bore), its latitude and gravity kept.
-void take_reference_shots(const JobReferenceShots& spec, const std::optional<double>& start_utc_s, const JobOptions& options,
-                          JobResult& r) {
+void take_reference_shots(const JobSpec& job, const JobOptions& options, JobResult& r) {
+  const JobReferenceShots& spec = *job.reference_shots;
   ReferenceShotsOptions o;
   o.line_azimuth_deg = spec.line_azimuth_deg, o.line_azimuth_sigma_deg = spec.line_azimuth_sigma_deg;
   SensorLog log = read_sensor_log(spec.shots, options.read);
-  if (start_utc_s) place_in_utc(log, *start_utc_s);
-  const ReferenceShots shots = reference_from_shots(log, r.calibration, o);
+  if (job.start_utc_s) place_in_utc(log, *job.start_utc_s);
   r.reference_epoch_utc_s = median_time_utc(log);
+  // With a base station the shots too are taken to their median time: in a storm the field
+  // moves tens of nT within the minutes the shots take.
+  if (!job.base_station.empty() && r.reference_epoch_utc_s) {
+    const BaseStationRecord b = read_iaga2002_files(job.base_station);
+    FieldVariationOptions fo;
+    fo.base_station = &b;
+    fo.declination_deg = rad2deg(wrap_pi(r.reference.declination_rad));
+    log = remove_field_variation(log, r.calibration, fo, *r.reference_epoch_utc_s);
+  }
+  const ReferenceShots shots = reference_from_shots(log, r.calibration, o);
   const SiteReference model = r.reference;
   r.reference.field_nT = shots.reference.field_nT, r.reference.field_sigma_nT = shots.reference.field_sigma_nT;
   r.reference.dip_rad = shots.reference.dip_rad, r.reference.dip_sigma_rad = shots.reference.dip_sigma_rad;
+  if (job.base_station.empty()) {
+    // Nothing measures how the field moves between the shots and the stations: its magnitude
+    // and dip carry that too (kUnmeasuredVariationNT, a disturbed day's).
+    r.reference.field_sigma_nT = std::hypot(r.reference.field_sigma_nT.value_or(0.0), kUnmeasuredVariationNT);
+    r.reference.dip_sigma_rad = std::hypot(r.reference.dip_sigma_rad.value_or(0.0), kUnmeasuredVariationNT / r.reference.field_nT);
+  }
   r.reference.declination_rad = shots.reference.declination_rad;
   r.reference.declination_sigma_rad = std::hypot(*shots.reference.declination_sigma_rad, kCrustalDeclinationAlongBoreRad);
   r.log.push_back(fmt::format("reference shots: {} of {} spots agree; declination {:.3f}° ± {:.3f}° (the model's {:.3f}°), "
@@ -142,7 +163,7 @@ void site_reference_of(const JobSpec& job, const JobOptions& options, JobResult&
     r.reference = site_reference(model, {job.site->latitude_deg, job.site->longitude_deg, job.site->height_m}, year);
     r.provenance = {model.name(), job.site->date, year, job.site->longitude_deg, job.site->height_m};
   }
-  if (job.reference_shots) take_reference_shots(*job.reference_shots, job.start_utc_s, options, r);
+  if (job.reference_shots) take_reference_shots(job, options, r);
   const SiteReference& f = r.reference;
   r.log.push_back(fmt::format("reference: |B| {:.1f} nT, dip {:.3f}°, declination {:.3f}° ± {:.3f}°", f.field_nT,
                               rad2deg(f.dip_rad), rad2deg(f.declination_rad),
@@ -303,9 +324,16 @@ void survey_stations(const JobSpec& job, const JobOptions& o, JobResult& r) {
                      fmt::format("{}: the stations of {} do not fit this site's field: {}",
                                  job.site ? "site" : "reference", job.stations.filename().string(), e.what()));
   } catch (const InconsistentError& e) {
-    // The run does not fit the calibration: most likely another unit's, named with the stations.
+    // The run does not fit the calibration: most likely another unit's, named with the stations;
+    // or, where the stations are timed and no base station is given, a field that varied while
+    // they were drilled (a constant field is what the run's model holds).
+    const bool timed = !log.rows.empty() && log.rows.front().time_utc_s.has_value();
     throw InputError(calibration_source(job).string(), 0, 0,
-                     fmt::format("the stations of {} do not fit this unit's calibration: {}", job.stations.string(), e.what()));
+                     fmt::format("the stations of {} do not fit this unit's calibration: {}{}", job.stations.string(), e.what(),
+                                 timed && job.base_station.empty()
+                                     ? "; or the field varied while they were drilled (a magnetic storm): a base station's "
+                                       "record (JOB.json base_station) removes it"
+                                     : ""));
   }
   path_stations(job, md_col, r);
   if (!r.survey.interference.empty()) {

@@ -253,7 +253,8 @@ SimulatedBore simulate_bore(const SimulationSpec& unit, const BoreSpec& spec) {
       const double time = spec.start_utc_s + static_cast<double>(i) * spec.station_interval_s;
       csv.append(1, ',').append(format_iso_utc(time));
       if (spec.field_variation) {
-        const Eigen::Vector3d d = field_variation_nT(*spec.field_variation, spec.start_utc_s, time);
+        const Eigen::Vector3d d =
+            field_variation_nT(*spec.field_variation, spec.variation_epoch_utc_s.value_or(spec.start_utc_s), time);
         const double D = spec.declination_deg * kDeg;
         varied = {d[0] * std::cos(D) + d[1] * std::sin(D), -d[0] * std::sin(D) + d[1] * std::cos(D), d[2]};
       }

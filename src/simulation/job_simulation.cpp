@@ -189,13 +189,15 @@ void JobSimSpec::validate() const {
 
 /// The unit's reference shots under the site's true field (their own draws: the job's others
 /// stay as they were without them).
-void add_reference_shots(const JobSimSpec& spec, const SimulationSpec& unit, const BoreSpec& bore, SimulatedJob& out) {
+void add_reference_shots(const JobSimSpec& spec, const SimulationSpec& unit, const BoreSpec& bore, const BaseStationRecord* base,
+                         SimulatedJob& out) {
   std::mt19937_64 rng(spec.seed * 7919 + 17);
   ReferenceShotsSpec s;
   s.line_azimuth_deg = std::uniform_real_distribution<double>(0.0, 360.0)(rng);
   s.declination_deg = bore.declination_deg;
   s.seed = rng();
   if (!spec.base_station_files.empty()) s.start_utc_s = spec.start_utc_s, s.shot_interval_s = 30.0;
+  s.field_variation = base;  // the shots under the same variation as the stations, from the same epoch
   SimulationSpec on_site = unit;
   on_site.field_W_nT = {0.0, bore.field_N_nT.head<2>().norm(), bore.field_N_nT.z()};
   out.files.emplace_back("shots.csv", simulate_reference_shots(on_site, s).csv);
@@ -226,6 +228,7 @@ SimulatedJob simulate_job(const JobSimSpec& spec) {
     base = read_iaga2002_files(spec.base_station_files);
     drilled.field_variation = &*base;
     drilled.start_utc_s = spec.start_utc_s + 600.0;  // the first station 10 min after the shots
+    drilled.variation_epoch_utc_s = spec.start_utc_s;  // the site's field is the one the shots measure
     drilled.station_interval_s = spec.station_interval_s;
   }
   const SimulatedBore sb = simulate_bore(unit, drilled);
@@ -259,7 +262,7 @@ SimulatedJob simulate_job(const JobSimSpec& spec) {
     out.files.emplace_back("bha.json", bha_to_json(*bore.bha));
   }
   add_coils(spec, unit, bore, sb, rng, out);
-  if (spec.reference_shots) add_reference_shots(spec, unit, bore, out);
+  if (spec.reference_shots) add_reference_shots(spec, unit, bore, base ? &*base : nullptr, out);
   for (std::size_t i = 0; i < spec.base_station_files.size(); ++i) {  // the record, copied as it is
     const std::string name = fmt::format("base-{}.min", i + 1);
     std::ifstream in(spec.base_station_files[i], std::ios::binary);

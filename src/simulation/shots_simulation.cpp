@@ -34,11 +34,18 @@ SimulatedShots simulate_reference_shots(const SimulationSpec& unit, const Refere
         const double R = (360.0 * (s + (forward ? 0.0 : 0.5)) / spec.shots_per_direction) * kDeg;
         const Eigen::Matrix3d C = detail::housing_from_nav(A, 0.2 * kDeg * N01(rng), R);
         out.csv += fmt::format("spot{},{}", p + 1, forward ? "forward" : "back");
-        if (spec.shot_interval_s > 0) out.csv.append(1, ',').append(format_iso_utc(spec.start_utc_s + shot * spec.shot_interval_s));
+        const double time = spec.start_utc_s + shot * spec.shot_interval_s;
+        if (spec.shot_interval_s > 0) out.csv.append(1, ',').append(format_iso_utc(time));
         ++shot;
+        // The field then: the base station's change since the epoch added (true north, east, down).
+        const Eigen::Vector3d varied =
+            spec.field_variation && spec.shot_interval_s > 0
+                ? Eigen::Vector3d(field_N + field_variation_nT(*spec.field_variation,
+                                                               spec.variation_epoch_utc_s.value_or(spec.start_utc_s), time))
+                : field_N;
         for (const auto& t : unit.triads) {
           const bool acc = t.kind == TriadKind::Accelerometer;
-          const Eigen::Vector3d f_H = C * (acc ? Eigen::Vector3d(0, 0, unit.gravity_mg) : field_N);
+          const Eigen::Vector3d f_H = C * (acc ? Eigen::Vector3d(0, 0, unit.gravity_mg) : varied);
           const double sigma = acc ? unit.acc_noise_mg : unit.mag_noise_nT;
           Eigen::Vector3d m = detail::sensor_from_housing(t.misalignment_deg * kDeg) * f_H + t.offset;
           for (int i = 2; i >= 0; --i) m[i] += sigma * N01(rng);

@@ -25,21 +25,30 @@ else ko "the procedure without its times: $(head -2 varied.csv)"; fi
 "$bin" calibrate varied.csv -o with.json -q --base-station "$bou"
 "$bin" calibrate varied.csv -o without.json -q
 "$bin" calibrate constant.csv -o constant.json -q
-if /usr/bin/python3 - with.json without.json constant.json truth.json <<'PY'
+# WITH WITHOUT CONSTANT TRUTH STATION MIN_NT MAX_NT: the calibration with the base station names
+# it and its range; field_varied without it only; its worst misalignment error within 1.25× +
+# 0.005° of the same procedure's under a constant field.
+compare_base_station() {
+  /usr/bin/python3 - "$@" <<'PY'
 import json, sys
 w, wo, c, t = (json.load(open(f)) for f in sys.argv[1:5])
+station, lo, hi = sys.argv[5], float(sys.argv[6]), float(sys.argv[7])
 b = w["base_station"]
-assert b["station"] == "BOU" and b["elements"] == "vector" and 20 < b["range_nT"] < 60, b
-assert b["start_utc"] == "2014-11-02T14:00:00.000Z" and b["duration_s"] == 47 * 60, b
+assert b["station"] == station and lo < b["range_nT"] < hi, b
 codes = lambda cal: [f["code"] for f in cal["flags"]]
 assert "field_varied" in codes(wo) and "field_varied" not in codes(w) and "field_varied" not in codes(c), (codes(wo), codes(c))
 def worst(cal):
     return max(abs(cal["sensors"][name]["misalignment_deg"][a] - t[name][a])
                for name in ("acc", "mag1", "mag2") for a in ("azimuth", "pitch", "roll"))
-print(f"worst misalignment error: with the base station {worst(w):.4f}°, without {worst(wo):.4f}°, constant field {worst(c):.4f}°")
+print(f"{station}: worst misalignment error with the base station {worst(w):.4f}°, without {worst(wo):.4f}°, constant field {worst(c):.4f}°")
 assert worst(w) <= 1.25 * worst(c) + 0.005
 PY
-then ok; else ko "calibrate --base-station"; fi
+}
+check "calibrate --base-station" compare_base_station with.json without.json constant.json truth.json BOU 20 60
+check "the base station's record: its start and duration" /usr/bin/python3 -c '
+import json, sys; b = json.load(open("with.json"))["base_station"]
+assert b["elements"] == "vector" and b["start_utc"] == "2014-11-02T14:00:00.000Z" and b["duration_s"] == 47 * 60, b'
+
 
 refused() {  # name, exit code, text, args
   local name=$1 want=$2 text=$3; shift 3
@@ -90,4 +99,20 @@ assert 0.01 < d < 1, d
 PY
 then ok; else ko "survey --base-station: $(cat based.txt)"; fi
 refused "--base-station without --calibration" 64 "needs --calibration" survey drilled/stations.csv -o x.json --base-station "$bou"
+
+# A synthetic storm (simulate --storm, an IAGA-2002 minute file): read as any base station's
+# record; a procedure in its main phase (13 h after the start) calibrated with it lies within
+# 1.25× + 0.005° of the same procedure under a constant field, and is flagged without it.
+"$bin" simulate --storm storm.min --seed 3 --storm-hours 24
+if head -1 storm.min | grep -q "IAGA-2002" && grep -q "^DATE       TIME         DOY     SYNX" storm.min; then ok
+else ko "the storm's file: $(head -3 storm.min)"; fi
+"$bin" simulate --preset random --seed 4 --mag-noise 3 -o stormy.csv --truth stormy-truth.json --base-station storm.min \
+  --start 2014-11-01T13:00:00Z --field-declination 5.47
+"$bin" simulate --preset random --seed 4 --mag-noise 3 -o calm.csv --start 2014-11-01T13:00:00Z
+"$bin" calibrate stormy.csv -o s-with.json -q --base-station storm.min
+"$bin" calibrate stormy.csv -o s-without.json -q
+"$bin" calibrate calm.csv -o s-calm.json -q
+check "the calibration under the synthetic storm" compare_base_station s-with.json s-without.json s-calm.json stormy-truth.json SYN 20 10000
+refused "--storm-dst without --storm" 64 "--storm-dst does nothing" simulate --job x --storm-dst -100
+refused "a storm with a positive Dst" 64 "--storm-dst: Value 50 not in range" simulate --storm x.min --storm-dst 50
 finish

@@ -1,5 +1,6 @@
 // The crossing as one job (job/job.hpp) on simulated jobs of raw recordings (simulate_job):
 // the fused path against the simulator's truth, and the refusals of inputs that disagree.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <utility>

@@ -26,4 +26,10 @@ BaseStationRecord read_iaga2002(const std::filesystem::path& path);
 /// each beginning after the last ended; InputError naming the file otherwise.
 BaseStationRecord read_iaga2002_files(const std::vector<std::filesystem::path>& paths);
 
+/// The record as an IAGA-2002 file of its own (XYZF: true north, east, down and F, nT; its
+/// station, code, place and data type in the header; a missing value 99999.00), to 0.01 nT: what
+/// parse_iaga2002 reads back. For a simulated base station (simulation/storm_simulation.hpp).
+/// Throws ArgumentError for a record without samples or with times that do not increase.
+std::string iaga2002_text(const BaseStationRecord& record);
+
 }  // namespace hddcal

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,10 +31,12 @@ struct BoreSpec {
   Eigen::Vector3d field_N_nT{20000.0, 0.0, 44000.0};
   /// Each station's time: the first at start_utc_s (s since 1970), each next station_interval_s
   /// later, written as time_utc (0: no times). With `field_variation` (a base station's record,
-  /// not owned) the field at each station changes by the record's change since start_utc_s
-  /// (true north, east, down; turned to magnetic north by declination_deg).
+  /// not owned) the field at each station changes by the record's change since
+  /// `variation_epoch_utc_s` (true north, east, down; turned to magnetic north by declination_deg):
+  /// field_N_nT is the field then (unset: at start_utc_s, the first station's time).
   double start_utc_s = 0.0, station_interval_s = 0.0;
   const BaseStationRecord* field_variation = nullptr;
+  std::optional<double> variation_epoch_utc_s;
   std::uint64_t seed = 3;
   /// The drill string's interference (docs/model.md, "The drill string's interference"): the BHA's geometry with
   /// its pole strengths (nT·m², in the order of BhaGeometry::pole_names) and a constant

@@ -3,6 +3,10 @@
 // where asked. The simulator's own frames (simulation/sim_frames.hpp), no estimator's code.
 #pragma once
 
+#include "hddcal/core/base_station.hpp"
+
+#include <optional>
+
 #include <cstdint>
 #include <string>
 
@@ -21,6 +25,11 @@ struct ReferenceShotsSpec {
   /// Each shot's time: the first at start_utc_s (s since 1970), each next shot_interval_s later,
   /// written as time_utc (0: no times).
   double start_utc_s = 0.0, shot_interval_s = 0.0;
+  /// With the times, the field varies as this base station's record does (not owned; true
+  /// north, east, down), by its change since `variation_epoch_utc_s` (unset: start_utc_s): the
+  /// unit's field is the field then. nullptr: constant.
+  const BaseStationRecord* field_variation = nullptr;
+  std::optional<double> variation_epoch_utc_s;
   std::uint64_t seed = 1;
 };
 

@@ -112,8 +112,9 @@ SurveyOptions with_check_sigmas(SurveyOptions s, const SurveyRunOptions& o, cons
 
 /// The likely causes of a field that is not the reference's, for the refusals' messages.
 constexpr const char* kFieldCauses =
-    "a wrong site (a longitude or latitude sign?) or date, readings in other units, or a drill string's "
-    "interference beyond what the run can estimate (the BHA?)";
+    "a wrong site (a longitude or latitude sign?) or date, readings in other units, a drill string's "
+    "interference beyond what the run can estimate (the BHA?), or a field that moved since the reference was "
+    "measured (a magnetic storm: a base station's record removes it)";
 
 /// The run's estimated local field against the reference (its departure kept in `run`); refused
 /// beyond k σ.
