@@ -399,6 +399,22 @@ def live_job(binary, tmp):
     return "\n".join(lines) + "\n"
 
 
+@section("steer-load")
+def steer_load(binary, tmp):
+    """tests/cli/steer_server.py at its full length: 20 clients following `steer` on the loopback for 60 s while a
+    station arrives every 0.4 s (a simulated job, seed 12): every state seen by every client, the server's memory."""
+    r = subprocess.run(["/usr/bin/python3", ROOT / "tests" / "cli" / "steer_server.py", binary, "60", "20"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"steer_server.py: {r.stdout[-600:]}")
+    load = re.search(r"ok: (\d+) clients for (\S+) s, (\d+) stations: every state seen by every client \(last (\d+)\)", r.stdout)
+    memory = re.search(r"memory flat: (\S+) MB then (\S+) MB", r.stdout)
+    clients, seconds, stations, states = load.groups()
+    return ("| clients | seconds | stations arrived | states | every state seen by every client | server's memory, first half "
+            "→ second half |\n|---|---|---|---|---|---|\n"
+            f"| {clients} | {seconds} | {stations} | {states} | yes | {memory.group(1)} MB → {memory.group(2)} MB |\n")
+
+
 def replace_block(doc, name, body):
     start, end = f"<!-- results.py: {name} -->", f"<!-- /results.py: {name} -->"
     pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)

@@ -97,7 +97,10 @@ def rss_kb(pid):
 def main():
     tmp = pathlib.Path(tempfile.mkdtemp())
     try:
-        r = subprocess.run([BIN, "simulate", "--job", tmp / "full", "--seed", "12", "--job-length", "600"], capture_output=True)
+        # Long enough for a station every 0.4 s all through the load (600 m: 63 stations).
+        length = max(600, int(SECONDS / 0.4 * 10 + 200))
+        r = subprocess.run([BIN, "simulate", "--job", tmp / "full", "--seed", "12", "--job-length", str(length)],
+                           capture_output=True)
         assert r.returncode == 0, r.stderr
         live = tmp / "live"
         shutil.copytree(tmp / "full", live)
