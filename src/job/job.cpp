@@ -218,8 +218,9 @@ void require_most_pass(const JobSpec& job, const JobResult& r, const std::vector
   if (2 * pass < n)
     throw InputError(job_file(job), 0, 0,
                      fmt::format("{}: only {} of the {} stations of {} pass their checks against the references ({}; "
-                                 "first: {}): a wrong site or date, readings in other units, or interference beyond "
-                                 "what the run can estimate (interference \"{}\"; the BHA?)",
+                                 "first: {}): a wrong site or date, readings in other units, interference beyond "
+                                 "what the run can estimate (interference \"{}\"; the BHA?), or a field that moved "
+                                 "while drilling (a magnetic storm: a base station's record removes it)",
                                  job.site ? "site" : "reference", pass, n, job.stations.filename().string(),
                                  check_limits_text(r.survey.options),
                                  failed.empty() ? std::string("among the rows before") : failed.front(), job.interference));
