@@ -309,6 +309,7 @@ def field_jobs(binary, tmp, record, start):
              "reference shots and base station": (True, True)}
     exits = {m: [] for m in modes}
     refused = {m: 0 for m in modes}
+    inside = {m: 0 for m in modes}
     for seed in range(100, 120):
         for mode, (shots, base) in modes.items():
             d = pathlib.Path(tmp) / f"sf{seed}{int(shots)}{int(base)}{abs(hash(record)) % 1000}"
@@ -325,12 +326,18 @@ def field_jobs(binary, tmp, record, start):
                 continue
             p = list(csv.DictReader(open(d / "out" / "path.csv")))[-1]
             t = json.load(open(d / "j" / "truth.json"))["stations"][-1]
-            exits[mode].append(math.hypot(float(p["survey_north_m"]) - t["north_m"], float(p["survey_east_m"]) - t["east_m"]))
-    lines = ["| 20 jobs (seeds 100–119), the survey alone at the exit | median | 95th percentile | largest | refused |",
-             "|---|---|---|---|---|"]
+            dn, de = float(p["survey_north_m"]) - t["north_m"], float(p["survey_east_m"]) - t["east_m"]
+            exits[mode].append(math.hypot(dn, de))
+            # Inside the survey alone's 95 % horizontal ellipse (its axes' azimuth clockwise from north)?
+            az = math.radians(float(p["survey_ellipse_azimuth_deg"]))
+            a = dn * math.cos(az) + de * math.sin(az)
+            b = -dn * math.sin(az) + de * math.cos(az)
+            inside[mode] += (a / float(p["survey_ellipse_major_m"])) ** 2 + (b / float(p["survey_ellipse_minor_m"])) ** 2 <= 1
+    lines = ["| 20 jobs (seeds 100–119), the survey alone at the exit | median | 95th percentile | largest | inside its 95 % "
+             "ellipse | refused |", "|---|---|---|---|---|---|"]
     for mode, e in exits.items():
-        lines.append(f"| {mode} | {np.median(e):.2f} m | {np.percentile(e, 95):.2f} m | {max(e):.2f} m | {refused[mode]} |"
-                     if e else f"| {mode} | | | | {refused[mode]} |")
+        lines.append(f"| {mode} | {np.median(e):.2f} m | {np.percentile(e, 95):.2f} m | {max(e):.2f} m | "
+                     f"{inside[mode]} of {len(e)} | {refused[mode]} |" if e else f"| {mode} | | | | | {refused[mode]} |")
     return "\n".join(lines) + "\n"
 
 

@@ -138,6 +138,11 @@ void take_reference_shots(const JobSpec& job, const JobOptions& options, JobResu
   }
   r.reference.declination_rad = shots.reference.declination_rad;
   r.reference.declination_sigma_rad = std::hypot(*shots.reference.declination_sigma_rad, kCrustalDeclinationAlongBoreRad);
+  if (job.base_station.empty()) {
+    // The declination moves with the field: across the horizontal field, the same 30 nT.
+    const double horizontal_nT = std::max(1.0, r.reference.field_nT * std::cos(r.reference.dip_rad));
+    r.reference.declination_sigma_rad = std::hypot(*r.reference.declination_sigma_rad, kUnmeasuredVariationNT / horizontal_nT);
+  }
   r.log.push_back(fmt::format("reference shots: {} of {} spots agree; declination {:.3f}° ± {:.3f}° (the model's {:.3f}°), "
                               "with the crustal change along the bore ± {:.3f}°",
                               shots.used, shots.spots.size(), rad2deg(shots.reference.declination_rad),
