@@ -1,5 +1,7 @@
 #include "hddcal/navigation/borepath/path_pipeline.hpp"
 
+#include <utility>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -107,6 +109,30 @@ std::vector<BoreStation> stations_from_tie_on(const std::vector<BoreStation>& st
   return out;
 }
 
+namespace {
+
+/// The stations from the tie-on (prepended where it lies before the first) and their survey.
+struct Surveyed {
+  std::vector<BoreStation> stations;
+  PathUncertaintyOptions options;
+  bool prepended = false;
+  PathUncertainty survey;
+};
+
+Surveyed surveyed(const std::vector<BoreStation>& stations, const ErrorModel& model, const SiteReference& reference,
+                  const BorePathOptions& options) {
+  Surveyed s;
+  s.options = options.uncertainty;
+  s.stations = options.tie_on ? stations_from_tie_on(stations, *options.tie_on, "the tie-on", s.prepended,
+                                                     reference.declination_rad)
+                              : stations;
+  s.options.origin_N = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
+  s.survey = path_uncertainty(s.stations, model, reference, s.options);
+  return s;
+}
+
+}  // namespace
+
 void BorePathOptions::validate() const {
   if (tie_on) validate_tie_on(*tie_on, "the tie-on");
   if (plan_tie_on) validate_tie_on(*plan_tie_on, "the plan's tie-on");
@@ -120,13 +146,11 @@ BorePath compute_bore_path(const std::vector<BoreStation>& stations, const Error
   if (stations.size() < 2) throw ArgumentError("bore path: at least two stations");
   if (plan.size() == 1) throw ArgumentError("bore path: a plan needs at least two stations");
   BorePath out;
-  PathUncertaintyOptions uo = options.uncertainty;
-  bool prepended = false;
-  const std::vector<BoreStation> st = options.tie_on ? stations_from_tie_on(stations, *options.tie_on, "the tie-on", prepended,
-                                                                           reference.declination_rad)
-                                                     : stations;
-  uo.origin_N = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
-  out.survey = path_uncertainty(st, model, reference, uo);
+  Surveyed sv = surveyed(stations, model, reference, options);
+  const std::vector<BoreStation>& st = sv.stations;
+  const PathUncertaintyOptions& uo = sv.options;
+  const bool prepended = sv.prepended;
+  out.survey = std::move(sv.survey);
   if (!fixes.empty()) {
     try {
       out.fused = fuse_fixes(st, out.survey, path_term_errors(st, model, reference, uo), fixes, options.fusion);
@@ -172,13 +196,11 @@ std::optional<BorePath> extend_bore_path(const BorePath& path, const std::vector
   if (stations.size() < n_old || n_old < 2) return std::nullopt;
   if (path.fused ? (!path.fused->tail || path.fused->fixes.size() > fixes.size()) : !fixes.empty()) return std::nullopt;
   BorePath out;
-  PathUncertaintyOptions uo = options.uncertainty;
-  bool prepended = false;
-  const std::vector<BoreStation> st = options.tie_on ? stations_from_tie_on(stations, *options.tie_on, "the tie-on", prepended,
-                                                                           reference.declination_rad)
-                                                     : stations;
-  uo.origin_N = options.tie_on ? options.tie_on->position_N : Eigen::Vector3d::Zero();
-  out.survey = path_uncertainty(st, model, reference, uo);
+  Surveyed sv = surveyed(stations, model, reference, options);
+  const std::vector<BoreStation>& st = sv.stations;
+  const PathUncertaintyOptions& uo = sv.options;
+  const bool prepended = sv.prepended;
+  out.survey = std::move(sv.survey);
   std::size_t moved = n_old;  // the first station the extension moves
   if (path.fused) {
     // The fused path of st (with the tie-on, where prepended) as fuse_fixes left it.

@@ -117,6 +117,24 @@ MatX fix_rows(const TwoBores& b, const Dense& d, const ConditioningFix& f) {
   return H;
 }
 
+/// The two bores with bore A grown to `n` stations (its new term errors drawn), and the bores
+/// as they were before (A's first stations).
+std::pair<TwoBores, TwoBores> grown_bores(std::mt19937& rng, std::size_t n) {
+  TwoBores grown = two_bores(rng);
+  const std::size_t n0 = grown.st[0].size();
+  for (std::size_t k = n0; k < n; ++k) grown.st[0].push_back({10.0 * static_cast<double>(k), 1.5, 0.3, ""});
+  for (auto& t : grown.terms[0])
+    for (std::size_t k = n0; k < n; ++k) t.e.push_back(draw(rng, 0.05)), t.e_star.push_back(draw(rng, 0.02)), t.omega.push_back(draw(rng, 0.002));
+  TwoBores part = grown;
+  part.st[0].resize(n0);
+  for (auto& t : part.terms[0]) t.e.resize(n0), t.e_star.resize(n0), t.omega.resize(n0);
+  return {std::move(grown), std::move(part)};
+}
+
+std::vector<ConditionedBore> bores_of(const TwoBores& b) {
+  return {{&b.st[0], &b.terms[0]}, {&b.st[1], &b.terms[1]}};
+}
+
 std::vector<ConditioningFix> fixes_of() {
   std::vector<ConditioningFix> f;
   const auto coil = [](double md) {
@@ -232,18 +250,9 @@ TEST(PathConditioning, RefusesALegOffItsBore) {
 // them). Bore A of the two (a Global term shared with B) grown from 12 to 20 stations.
 TEST(PathConditioning, StationsAppendedBeyondTheFixesFollowFromTheTail) {
   std::mt19937 rng(11);
-  TwoBores grown = two_bores(rng);
-  const std::size_t n0 = grown.st[0].size(), n = 20;
-  for (std::size_t k = n0; k < n; ++k) grown.st[0].push_back({10.0 * static_cast<double>(k), 1.5, 0.3, ""});
-  for (auto& t : grown.terms[0])
-    for (std::size_t k = n0; k < n; ++k) t.e.push_back(draw(rng, 0.05)), t.e_star.push_back(draw(rng, 0.02)), t.omega.push_back(draw(rng, 0.002));
-  TwoBores part = grown;
-  part.st[0].resize(n0);
-  for (auto& t : part.terms[0]) t.e.resize(n0), t.e_star.resize(n0), t.omega.resize(n0);
+  const auto [grown, part] = grown_bores(rng, 20);
+  const std::size_t n0 = part.st[0].size(), n = grown.st[0].size();
   const std::vector<ConditioningFix> fixes = fixes_of();
-  const auto bores_of = [](const TwoBores& b) {
-    return std::vector<ConditionedBore>{{&b.st[0], &b.terms[0]}, {&b.st[1], &b.terms[1]}};
-  };
   const Conditioning before = condition_on_fixes(bores_of(part), fixes);
   const Conditioning whole = condition_on_fixes(bores_of(grown), fixes);
   ASSERT_EQ(before.tails.size(), 2u);
@@ -269,14 +278,7 @@ TEST(PathConditioning, StationsAppendedBeyondTheFixesFollowFromTheTail) {
 // new fix's test is its leave-one-out test of the whole (no fix after it).
 TEST(PathConditioning, NewFixesAtTheTailConditionTheEndAsTheWhole) {
   std::mt19937 rng(12);
-  TwoBores grown = two_bores(rng);
-  const std::size_t n0 = grown.st[0].size(), n = 20;
-  for (std::size_t k = n0; k < n; ++k) grown.st[0].push_back({10.0 * static_cast<double>(k), 1.5, 0.3, ""});
-  for (auto& t : grown.terms[0])
-    for (std::size_t k = n0; k < n; ++k) t.e.push_back(draw(rng, 0.05)), t.e_star.push_back(draw(rng, 0.02)), t.omega.push_back(draw(rng, 0.002));
-  TwoBores part = grown;
-  part.st[0].resize(n0);
-  for (auto& t : part.terms[0]) t.e.resize(n0), t.e_star.resize(n0), t.omega.resize(n0);
+  const auto [grown, part] = grown_bores(rng, 20);  // bore A: 12 stations (md 0–110 m), then 20
   std::vector<ConditioningFix> fixes = fixes_of(), added;
   for (const double md : {110.0, 155.0, 190.0}) {  // at the tail's station, between two new ones, at the last
     ConditioningFix x;
@@ -285,9 +287,6 @@ TEST(PathConditioning, NewFixesAtTheTailConditionTheEndAsTheWhole) {
     x.innovation_N = draw(rng, 0.05);
     added.push_back(x);
   }
-  const auto bores_of = [](const TwoBores& b) {
-    return std::vector<ConditionedBore>{{&b.st[0], &b.terms[0]}, {&b.st[1], &b.terms[1]}};
-  };
   ConditioningOptions keep_all;
   keep_all.false_alarm = 1e-300;
   const Conditioning before = condition_on_fixes(bores_of(part), fixes, keep_all);
