@@ -102,6 +102,14 @@ void place_in_utc(SensorLog& log, double start_utc_s) {
     if (row.time_s && !row.time_utc_s) row.time_utc_s = start_utc_s + *row.time_s;
 }
 
+/// A base station's record as the variation to remove, turned by the site's declination.
+FieldVariationOptions base_station_options(const BaseStationRecord& b, const JobResult& r) {
+  FieldVariationOptions fo;
+  fo.base_station = &b;
+  fo.declination_deg = rad2deg(wrap_pi(r.reference.declination_rad));
+  return fo;
+}
+
 /// What the field's magnitude may move between reference shots and the stations drilled after
 /// them where no base station measures it (nT, 1σ): a disturbed day's at mid-latitudes (Kp 4–5:
 /// tens of nT over hours). A storm's main phase moves it by hundreds: the job is then refused,
@@ -121,10 +129,7 @@ void take_reference_shots(const JobSpec& job, const JobOptions& options, JobResu
   // moves tens of nT within the minutes the shots take.
   if (!job.base_station.empty() && r.reference_epoch_utc_s) {
     const BaseStationRecord b = read_iaga2002_files(job.base_station);
-    FieldVariationOptions fo;
-    fo.base_station = &b;
-    fo.declination_deg = rad2deg(wrap_pi(r.reference.declination_rad));
-    log = remove_field_variation(log, r.calibration, fo, *r.reference_epoch_utc_s);
+    log = remove_field_variation(log, r.calibration, base_station_options(b, r), *r.reference_epoch_utc_s);
   }
   const ReferenceShots shots = reference_from_shots(log, r.calibration, o);
   const SiteReference model = r.reference;
@@ -251,13 +256,6 @@ constexpr double kMaxBaseStationKm = 500.0;
 /// turn into each housing leave a floor.
 constexpr double kDecorrelationKm = 1000.0;
 constexpr double kBaseStationFloorRad = 0.01 * kPi / 180.0;
-
-FieldVariationOptions base_station_options(const BaseStationRecord& b, const JobResult& r) {
-  FieldVariationOptions fo;
-  fo.base_station = &b;
-  fo.declination_deg = rad2deg(wrap_pi(r.reference.declination_rad));
-  return fo;
-}
 
 /// A base station's variation removed from the stations (JOB.json base_station), counted from
 /// the reference's epoch (the shots') or else the stations' median time.

@@ -218,14 +218,20 @@ LiveJob::~LiveJob() = default;
 
 namespace {
 
+/// The stamps of the files a run reads besides the job's own, its stations and its coils'.
+std::string other_files_stamp(const JobSpec& spec) {
+  std::string f = stamp(spec.procedure) + stamp(spec.calibration) + stamp(spec.plan) + stamp(spec.thermal) +
+                  stamp(spec.reference) + stamp(spec.bha) + stamp(spec.model);
+  if (spec.reference_shots) f += stamp(spec.reference_shots->shots);
+  for (const auto& b : spec.base_station) f += stamp(b);
+  return f;
+}
+
 /// Every file the job reads, stamped: what changes when the crew adds to the job.
 std::string fingerprint_of(const std::filesystem::path& job_file, const JobSpec& spec) {
-  std::string f = stamp(job_file) + stamp(spec.stations) + stamp(spec.procedure) + stamp(spec.calibration) +
-                  stamp(spec.plan) + stamp(spec.thermal) + stamp(spec.reference) + stamp(spec.bha) + stamp(spec.model);
-  if (spec.reference_shots) f += stamp(spec.reference_shots->shots);
+  std::string f = stamp(job_file) + stamp(spec.stations) + other_files_stamp(spec);
   for (const auto& c : spec.coils) f += stamp(c.log);
   for (const auto& u : spec.utilities) f += stamp(u.line);
-  for (const auto& b : spec.base_station) f += stamp(b);
   return f;
 }
 
@@ -234,11 +240,7 @@ std::string fingerprint_of(const std::filesystem::path& job_file, const JobSpec&
 std::string rest_of(const JobSpec& spec, const std::filesystem::path& folder) {
   JobSpec rest = spec;
   rest.coils.clear(), rest.utilities.clear(), rest.as_built.reset();
-  std::string f = job_spec_to_json(rest, folder) + stamp(spec.procedure) + stamp(spec.calibration) + stamp(spec.plan) +
-                  stamp(spec.thermal) + stamp(spec.reference) + stamp(spec.bha) + stamp(spec.model);
-  if (spec.reference_shots) f += stamp(spec.reference_shots->shots);
-  for (const auto& b : spec.base_station) f += stamp(b);
-  return f;
+  return job_spec_to_json(rest, folder) + other_files_stamp(spec);
 }
 
 std::string coil_key(const JobCoil& c, const std::string& log_stamp) {

@@ -593,13 +593,11 @@ Conditioning condition_on_fixes(const std::vector<ConditionedBore>& bores, const
 namespace {
 
 /// The few stations of a bore a tail's extension reads, in the BoreBlock a leg is added from.
-BoreBlock stations_block(const std::vector<const PathTermErrors*>& sys, const std::vector<const PathTermErrors*>& rnd,
-                         const ConditionedTail& tail, std::size_t n) {
+BoreBlock stations_block(const ConditionedTail& tail, std::size_t n) {
   BoreBlock s;
   s.n = n;
   s.rows = {tail.sum_N.cols(), tail.R};
   s.G.assign(n, MatX()), s.G_omega.assign(n, MatX()), s.E.assign(n, MatX()), s.E_star.assign(n, MatX()), s.E_omega.assign(n, MatX());
-  (void)sys, (void)rnd;
   return s;
 }
 
@@ -674,7 +672,7 @@ TailExtension extend_conditioning(ConditionedTail& tail, const ConditionedBore& 
   std::stable_sort(order.begin(), order.end());
   const Index S = tail.sum_N.cols(), R = tail.R;
   const Rows x{S, R};
-  BoreBlock block = stations_block(sys, rnd, tail, n);
+  BoreBlock block = stations_block(tail, n);
   fill_station(block, sys, rnd, tail, tail.station);
   TailExtension out;
   out.fixes.resize(fixes.size());

@@ -146,11 +146,8 @@ BorePath compute_bore_path(const std::vector<BoreStation>& stations, const Error
   if (stations.size() < 2) throw ArgumentError("bore path: at least two stations");
   if (plan.size() == 1) throw ArgumentError("bore path: a plan needs at least two stations");
   BorePath out;
-  Surveyed sv = surveyed(stations, model, reference, options);
-  const std::vector<BoreStation>& st = sv.stations;
-  const PathUncertaintyOptions& uo = sv.options;
-  const bool prepended = sv.prepended;
-  out.survey = std::move(sv.survey);
+  auto [st, uo, prepended, survey] = surveyed(stations, model, reference, options);
+  out.survey = std::move(survey);
   if (!fixes.empty()) {
     try {
       out.fused = fuse_fixes(st, out.survey, path_term_errors(st, model, reference, uo), fixes, options.fusion);
@@ -196,11 +193,8 @@ std::optional<BorePath> extend_bore_path(const BorePath& path, const std::vector
   if (stations.size() < n_old || n_old < 2) return std::nullopt;
   if (path.fused ? (!path.fused->tail || path.fused->fixes.size() > fixes.size()) : !fixes.empty()) return std::nullopt;
   BorePath out;
-  Surveyed sv = surveyed(stations, model, reference, options);
-  const std::vector<BoreStation>& st = sv.stations;
-  const PathUncertaintyOptions& uo = sv.options;
-  const bool prepended = sv.prepended;
-  out.survey = std::move(sv.survey);
+  auto [st, uo, prepended, survey] = surveyed(stations, model, reference, options);
+  out.survey = std::move(survey);
   std::size_t moved = n_old;  // the first station the extension moves
   if (path.fused) {
     // The fused path of st (with the tie-on, where prepended) as fuse_fixes left it.
